@@ -1,0 +1,94 @@
+"""Shared command-line plumbing: ``--out``, ``--config FILE.toml``, progress, errors."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tomllib
+from pathlib import Path
+
+
+class UserError(Exception):
+    """A problem with the user's input: printed as one clear line, exit code 2."""
+
+
+def add_common(parser: argparse.ArgumentParser, default_out: str) -> None:
+    """Add ``--out`` and ``--config`` to a command's parser."""
+    parser.add_argument("--out", default=default_out, help=f"output folder, created if missing (default: {default_out})")
+    parser.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file; flags given on the command line win")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+
+
+def _subparser_for(parser: argparse.ArgumentParser, argv: list[str]) -> argparse.ArgumentParser | None:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for tok in argv:
+                if tok in action.choices:
+                    return action.choices[tok]
+    return None
+
+
+def config_to_argv(sub: argparse.ArgumentParser, path: str) -> list[str]:
+    """Turn a TOML config into command-line tokens for ``sub``, refusing unknown keys.
+
+    Keys are option names without the leading dashes, with ``-`` or ``_``
+    (``mean-radius = 1.0`` or ``mean_radius = 1.0``); booleans switch flags on;
+    lists give multi-valued options. Positional arguments are not configurable.
+    """
+    try:
+        with open(path, "rb") as fh:
+            cfg = tomllib.load(fh)
+    except FileNotFoundError:
+        raise UserError(f"--config: file not found: {path}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"--config {path}: not valid TOML: {exc}") from None
+    options = {}
+    for action in sub._actions:
+        for opt in action.option_strings:
+            if opt.startswith("--"):
+                options[opt[2:].replace("_", "-")] = action
+    tokens: list[str] = []
+    for key, value in cfg.items():
+        name = key.replace("_", "-")
+        if name in ("config", "help") or name not in options:
+            known = ", ".join(sorted(k for k in options if k not in ("config", "help")))
+            raise UserError(f"--config {path}: unknown key '{key}' (known: {known})")
+        action = options[name]
+        if isinstance(action, (argparse._StoreTrueAction, argparse._StoreFalseAction)):
+            if not isinstance(value, bool):
+                raise UserError(f"--config {path}: key '{key}' must be true or false, got {value!r}")
+            if value == isinstance(action, argparse._StoreTrueAction):
+                tokens.append(f"--{name}")
+        elif isinstance(value, list):
+            tokens += [f"--{name}", *map(str, value)]
+        else:
+            tokens += [f"--{name}", str(value)]
+    return tokens
+
+
+def parse_with_config(parser: argparse.ArgumentParser, argv: list[str]) -> argparse.Namespace:
+    """Parse ``argv``; options from ``--config`` come first so explicit flags override them."""
+    args = parser.parse_args(argv)
+    cfg = getattr(args, "config", None)
+    if not cfg:
+        return args
+    sub = _subparser_for(parser, argv)
+    try:
+        extra = config_to_argv(sub, cfg)
+    except UserError as exc:
+        parser.exit(2, f"poregas: error: {exc}\n")
+    cmd = argv.index(args.command)
+    return parser.parse_args(argv[: cmd + 1] + extra + argv[cmd + 1 :])
+
+
+def out_dir(args: argparse.Namespace) -> Path:
+    """The command's ``--out`` folder, created if missing."""
+    path = Path(args.out)
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def say(args: argparse.Namespace, text: str) -> None:
+    """Print a summary line unless ``--quiet``."""
+    if not getattr(args, "quiet", False):
+        print(text, file=sys.stdout)

@@ -1,0 +1,49 @@
+"""Entry point of the ``poregas`` command: discovers the command modules of ``poregas.cli``."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from .. import __version__
+from . import _common
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with one sub-command per module of ``poregas.cli``."""
+    parser = argparse.ArgumentParser(
+        prog="poregas",
+        description="Grain-scale models of gas invasion into water-saturated sediments.",
+    )
+    parser.add_argument("--version", action="version", version=f"poregas {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    import poregas.cli as pkg
+
+    for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
+        if info.name.startswith("_") or info.name == "main":
+            continue
+        module = importlib.import_module(f"poregas.cli.{info.name}")
+        if hasattr(module, "register"):
+            module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``poregas`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    args = _common.parse_with_config(parser, argv)
+    if getattr(args, "func", None) is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except _common.UserError as exc:
+        print(f"poregas {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,5 @@
+"""File output shared by every command: atomic JSON/CSV writes, VTK, OpenPNM export."""
+
+from .files import atomic_write, read_csv, write_csv, write_json
+
+__all__ = ["atomic_write", "read_csv", "write_csv", "write_json"]

@@ -1,0 +1,111 @@
+"""Atomic result files: a crash mid-write never leaves a half-written output."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+
+def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (temporary file in the same folder, then rename).
+
+    Parameters
+    ----------
+    path : path-like
+        Destination; its folder is created if missing.
+    data : str or bytes
+        Content. Text is written as UTF-8.
+
+    Returns
+    -------
+    Path
+        The destination path.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(raw)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _jsonable(obj):
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None  # JSON has no NaN/inf: write null
+    return obj
+
+
+def write_json(path: str | os.PathLike, obj: Mapping) -> Path:
+    """Write a mapping as indented JSON, atomically; numpy values become plain Python, NaN -> null."""
+    return atomic_write(path, json.dumps(_jsonable(obj), indent=2) + "\n")
+
+
+def write_csv(path: str | os.PathLike, columns: Mapping[str, np.ndarray], float_format: str = "%.10g") -> Path:
+    """Write equal-length columns as CSV with a header line, atomically.
+
+    Parameters
+    ----------
+    path : path-like
+    columns : mapping of name -> 1-D array
+        Written in mapping order.
+    float_format : str
+        printf-style format for floating-point values.
+    """
+    names = list(columns)
+    cols = [np.asarray(columns[k]) for k in names]
+    n = {c.shape[0] for c in cols}
+    if len(n) > 1:
+        raise ValueError(f"write_csv: columns differ in length: { {k: c.shape[0] for k, c in zip(names, cols)} }")
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(names)
+    fmt = [
+        (lambda v: float_format % v) if np.issubdtype(c.dtype, np.floating) else str
+        for c in cols
+    ]
+    for row in zip(*cols):
+        w.writerow([f(v) for f, v in zip(fmt, row)])
+    return atomic_write(path, buf.getvalue())
+
+
+def read_csv(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    """Read a CSV written by :func:`write_csv` into columns (numeric where possible)."""
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise ValueError(f"{path}: empty CSV file")
+    header, body = rows[0], rows[1:]
+    out: dict[str, np.ndarray] = {}
+    for j, name in enumerate(header):
+        vals = [r[j] for r in body]
+        try:
+            arr = np.array([float(v) for v in vals])
+            if np.all(np.mod(arr, 1) == 0) and all("." not in v and "e" not in v.lower() for v in vals):
+                arr = arr.astype(np.int64)
+            out[name] = arr
+        except ValueError:
+            out[name] = np.array(vals, dtype=object)
+    return out

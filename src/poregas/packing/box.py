@@ -1,0 +1,106 @@
+"""The simulation cell shared by every model: lengths, origin and periodic flags.
+
+One ``Box`` type is used by packings, networks, level sets and DEM so that
+minimum-image and wrapping logic lives in exactly one place.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Box:
+    """An axis-aligned cell ``[origin, origin + lengths)``.
+
+    Parameters
+    ----------
+    lengths : array_like, shape (d,)
+        Edge lengths, d = 2 or 3, all positive.
+    periodic : bool or array_like of bool, shape (d,)
+        Periodic flag per axis (a scalar applies to all axes).
+    origin : array_like, shape (d,), optional
+        Lower corner; zero by default (periodic packings always use zero).
+    """
+
+    lengths: np.ndarray
+    periodic: np.ndarray = field(default=True)  # type: ignore[assignment]
+    origin: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        lengths = np.asarray(self.lengths, dtype=float).reshape(-1)
+        if lengths.size not in (2, 3):
+            raise ValueError(f"box: need 2 or 3 lengths, got {lengths.size}")
+        if not np.all(np.isfinite(lengths)) or np.any(lengths <= 0):
+            raise ValueError(f"box: lengths must be finite and > 0, got {lengths.tolist()}")
+        periodic = np.broadcast_to(np.asarray(self.periodic, dtype=bool), lengths.shape).copy()
+        origin = np.zeros_like(lengths) if self.origin is None else np.asarray(self.origin, float).reshape(-1)
+        if origin.shape != lengths.shape:
+            raise ValueError("box: origin and lengths must have the same size")
+        for name, value in (("lengths", lengths), ("periodic", periodic), ("origin", origin)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    @property
+    def dim(self) -> int:
+        """Number of spatial dimensions (2 or 3)."""
+        return int(self.lengths.size)
+
+    @property
+    def volume(self) -> float:
+        """Volume (area in 2D) of the cell."""
+        return float(np.prod(self.lengths))
+
+    @property
+    def is_periodic(self) -> bool:
+        """True when every axis is periodic (a torus)."""
+        return bool(np.all(self.periodic))
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper corner ``origin + lengths``."""
+        return self.origin + self.lengths
+
+    def wrap(self, x: np.ndarray) -> np.ndarray:
+        """Wrap points into the cell along periodic axes.
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., d)
+
+        Returns
+        -------
+        ndarray, shape (..., d)
+            Coordinates in ``[origin, origin + L)`` along periodic axes, unchanged elsewhere.
+        """
+        x = np.asarray(x, dtype=float)
+        rel = x - self.origin
+        wrapped = rel - np.floor(rel / self.lengths) * self.lengths
+        # floor can round a tiny negative to exactly L; fold it back to 0
+        wrapped = np.where(wrapped >= self.lengths, wrapped - self.lengths, wrapped)
+        return np.where(self.periodic, wrapped + self.origin, x)
+
+    def image_shift(self, x: np.ndarray) -> np.ndarray:
+        """Integer image index of points: ``x = wrap(x) + shift * L`` on periodic axes."""
+        rel = np.asarray(x, dtype=float) - self.origin
+        return np.where(self.periodic, np.floor(rel / self.lengths), 0).astype(np.int64)
+
+    def minimum_image(self, d: np.ndarray) -> np.ndarray:
+        """Shortest periodic image of separation vectors ``d`` (shape (..., d))."""
+        d = np.asarray(d, dtype=float)
+        return np.where(self.periodic, d - np.round(d / self.lengths) * self.lengths, d)
+
+    def to_dict(self) -> dict:
+        """Plain-Python form for JSON."""
+        return {
+            "lengths": self.lengths.tolist(),
+            "periodic": self.periodic.tolist(),
+            "origin": self.origin.tolist(),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Box:
+        """Inverse of :meth:`to_dict`."""
+        return cls(d["lengths"], d.get("periodic", True), d.get("origin"))
