@@ -1,0 +1,38 @@
+"""Model sediments: grain-size distributions, dense random packings, known packs, packing files."""
+
+from .box import Box
+from .distributions import (
+    Lognormal,
+    Mixture,
+    Monodisperse,
+    Tabulated,
+    TruncatedNormal,
+    make_distribution,
+    sorting_of,
+)
+from .io import PackingFileError, read_packing, write_packing
+from .known import central_spheres, cross_section, cubic_sub_box, finney_pack, triangular_disks
+from .packing import Packing
+from .stats import quantile_diameter, trask_sorting
+
+__all__ = [
+    "Box",
+    "Lognormal",
+    "Mixture",
+    "Monodisperse",
+    "Packing",
+    "PackingFileError",
+    "Tabulated",
+    "TruncatedNormal",
+    "central_spheres",
+    "cross_section",
+    "cubic_sub_box",
+    "finney_pack",
+    "make_distribution",
+    "quantile_diameter",
+    "read_packing",
+    "sorting_of",
+    "trask_sorting",
+    "triangular_disks",
+    "write_packing",
+]

@@ -1,0 +1,178 @@
+"""Packing files: text ``x y z r`` / ``x y r`` with ``# box:`` for periodic cells, or ``.npz``.
+
+Format (DESIGN.md, "Packing files"): one grain a line, ``#`` starts a comment; a
+line ``# box: Lx Ly Lz`` (``# box: Lx Ly`` in 2D) makes the pack periodic with the
+origin at 0, and centres outside ``[0, L)`` are wrapped in. Without it the pack is
+finite. The binary form is ``.npz`` with arrays ``centers``, ``radii`` and ``box``
+(an empty ``box`` array for a finite pack). Bad files are refused with a
+:class:`PackingFileError` that names the file, the line and the problem.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..io.files import atomic_write
+from .box import Box
+from .packing import Packing
+
+
+class PackingFileError(ValueError):
+    """A packing file that cannot be read; the message names the file and line."""
+
+
+def _parse_box(text: str, path, lineno: int) -> np.ndarray:
+    try:
+        vals = np.array([float(t) for t in text.split()])
+    except ValueError:
+        raise PackingFileError(f"{path}:{lineno}: box line must hold 2 or 3 numbers, got '{text.strip()}'") from None
+    if vals.size not in (2, 3) or not np.all(np.isfinite(vals)) or np.any(vals <= 0):
+        raise PackingFileError(f"{path}:{lineno}: box needs 2 or 3 positive finite lengths, got '{text.strip()}'")
+    return vals
+
+
+def _read_text(path: Path) -> Packing:
+    box = None
+    box_line = 0
+    rows: list[list[float]] = []
+    linenos: list[int] = []
+    ncol = None
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for lineno, line in enumerate(fh, start=1):
+            body, _, comment = line.partition("#")
+            c = comment.strip()
+            if c.lower().startswith("box:"):
+                if box is not None:
+                    raise PackingFileError(f"{path}:{lineno}: a second '# box:' line (first on line {box_line})")
+                box, box_line = _parse_box(c[4:], path, lineno), lineno
+            tokens = body.split()
+            if not tokens:
+                continue
+            try:
+                vals = [float(t) for t in tokens]
+            except ValueError:
+                bad = next(t for t in tokens if not _is_float(t))
+                raise PackingFileError(f"{path}:{lineno}: '{bad}' is not a number") from None
+            if len(vals) not in (3, 4):
+                raise PackingFileError(
+                    f"{path}:{lineno}: expected 4 columns (x y z r) or 3 (x y r), got {len(vals)}"
+                )
+            if ncol is None:
+                ncol = len(vals)
+            elif len(vals) != ncol:
+                raise PackingFileError(
+                    f"{path}:{lineno}: {len(vals)} columns, but the first grain line had {ncol}"
+                )
+            if not all(np.isfinite(vals)):
+                raise PackingFileError(f"{path}:{lineno}: NaN or infinite value")
+            if vals[-1] <= 0:
+                raise PackingFileError(f"{path}:{lineno}: radius must be > 0, got {vals[-1]}")
+            rows.append(vals)
+            linenos.append(lineno)
+    if not rows:
+        raise PackingFileError(f"{path}: no grains (empty packing file)")
+    data = np.asarray(rows)
+    centers, radii = data[:, :-1], data[:, -1]
+    if box is None:
+        return Packing.finite(centers, radii)
+    if box.size != centers.shape[1]:
+        raise PackingFileError(
+            f"{path}:{box_line}: box has {box.size} lengths but grains have {centers.shape[1]} coordinates"
+        )
+    too_big = np.nonzero(2 * radii > box.min())[0]
+    if too_big.size:
+        k = too_big[0]
+        raise PackingFileError(
+            f"{path}:{linenos[k]}: grain of radius {radii[k]} is larger than the box {box.tolist()}"
+        )
+    return Packing(centers, radii, Box(box, periodic=True))
+
+
+def _is_float(t: str) -> bool:
+    try:
+        float(t)
+        return True
+    except ValueError:
+        return False
+
+
+def _read_npz(path: Path) -> Packing:
+    try:
+        with np.load(path) as z:
+            missing = {"centers", "radii"} - set(z.files)
+            if missing:
+                raise PackingFileError(f"{path}: missing array(s) {sorted(missing)} (need centers, radii, box)")
+            centers, radii = z["centers"].astype(float), z["radii"].astype(float)
+            box = z["box"].astype(float) if "box" in z.files else np.zeros(0)
+    except (OSError, ValueError) as exc:
+        if isinstance(exc, PackingFileError):
+            raise
+        raise PackingFileError(f"{path}: not a readable .npz file ({exc})") from None
+    if centers.ndim != 2 or centers.shape[1] not in (2, 3) or radii.shape != (centers.shape[0],):
+        raise PackingFileError(f"{path}: centers must be (n, 2|3) and radii (n,), got {centers.shape}, {radii.shape}")
+    if centers.shape[0] == 0:
+        raise PackingFileError(f"{path}: no grains")
+    bad = np.nonzero(~np.isfinite(centers).all(axis=1) | ~np.isfinite(radii) | (radii <= 0))[0]
+    if bad.size:
+        raise PackingFileError(f"{path}: grain {bad[0]} has a NaN/inf coordinate or radius <= 0")
+    if box.size == 0:
+        return Packing.finite(centers, radii)
+    try:
+        return Packing(centers, radii, Box(box, periodic=True))
+    except ValueError as exc:
+        raise PackingFileError(f"{path}: {exc}") from None
+
+
+def read_packing(path: str | os.PathLike) -> Packing:
+    """Read a packing file (text ``.xyzr``/``.xyr``/``.txt`` or binary ``.npz``).
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    Packing
+        Periodic when the file has a ``# box:`` line (or a non-empty ``box`` array).
+
+    Raises
+    ------
+    PackingFileError
+        For a missing, empty or malformed file; the message names the line.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise PackingFileError(f"{path}: no such file")
+    if path.suffix == ".npz":
+        return _read_npz(path)
+    return _read_text(path)
+
+
+def write_packing(path: str | os.PathLike, packing: Packing, comment: str | None = None) -> Path:
+    """Write ``packing`` atomically, as text or (for a ``.npz`` suffix) binary.
+
+    Text files hold a ``# box:`` line only for a periodic pack; a finite pack's box is
+    its grains' bounding box and is not stored. Values are written with 17
+    significant digits so a round trip is exact.
+    """
+    path = Path(path)
+    if path.suffix == ".npz":
+        buf = io.BytesIO()
+        box = packing.box.lengths if packing.periodic else np.zeros(0)
+        np.savez(buf, centers=packing.centers, radii=packing.radii, box=box)
+        return atomic_write(path, buf.getvalue())
+    lines = []
+    if comment:
+        lines += [f"# {c}" for c in comment.splitlines()]
+    cols = "x y z r" if packing.dim == 3 else "x y r"
+    lines.append(f"# {packing.n} grains; columns: {cols}")
+    if packing.periodic:
+        lines.append("# box: " + " ".join(repr(float(v)) for v in packing.box.lengths))
+    data = np.column_stack([packing.centers, packing.radii])
+    body = io.StringIO()
+    np.savetxt(body, data, fmt="%.17g")
+    return atomic_write(path, "\n".join(lines) + "\n" + body.getvalue())
