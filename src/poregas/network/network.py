@@ -6,11 +6,22 @@ This dataclass is the contract between network extraction and every consumer
 
 from __future__ import annotations
 
+import json
+import os
 from dataclasses import dataclass, field, fields
+from pathlib import Path
 
 import numpy as np
 
+from ..io.files import atomic_write
 from ..packing.box import Box
+
+#: Box faces of a finite network, in the order used by ``boundary_face``.
+FACE_NAMES = ("x-", "x+", "y-", "y+", "z-", "z+")
+
+
+def _empty(*shape: int, dtype=float):
+    return field(default_factory=lambda: np.zeros(shape, dtype=dtype))
 
 
 @dataclass
@@ -62,6 +73,34 @@ class PoreNetwork:
     pore_faces : dict of str -> ndarray of bool (Np,)
         Finite networks: pores open to each box face (``"x-"``, ``"x+"``, ...).
         Empty for periodic networks.
+    tessellation : str
+        ``"delaunay"`` or ``"regular"``.
+    contact_tolerance : float
+        Gap tolerance of the contacts, as a fraction of ``r_avg``.
+    bulk_volume : float
+        Volume tessellated: the box (periodic) or the sum of the cells (finite).
+    porosity_grains : float
+        Porosity from the grains alone (periodic: ``Packing.porosity``; finite:
+        grains with centres in the sub-box over the sub-box volume).
+    pore_cell_volume : ndarray (Np,)
+        Volume of each tetrahedron.
+    pore_grain_shift : ndarray of int (Np, 4, 3)
+        Periodic image of each vertex grain in the pore's frame: vertex k of pore
+        p is at ``centers[pore_grains[p, k]] + pore_grain_shift[p, k] * L``.
+    pore_throats : ndarray of int (Np, 4)
+        Throat across the face opposite vertex k of each pore (-1: finite boundary).
+    throat_centered : ndarray of bool (Nt,)
+        True where the circle tangent to the three grains is centred inside the
+        face; False where the throat is the constrained circle on an edge.
+    contact_shift : ndarray of int (Nc, 3)
+        Periodic image of ``contact_grains[:, 1]`` seen from ``contact_grains[:, 0]``.
+    n_edges : int
+        Number of distinct grain edges of the tessellation (contacts are a subset).
+    boundary_pores, boundary_face : ndarray of int (Nb,)
+        Finite networks: pore and box face (index into ``FACE_NAMES``) of each
+        boundary face, i.e. each throat leading out of the network.
+    boundary_r_inscribed, boundary_c_crit, boundary_area : ndarray (Nb,)
+        Geometry of those boundary throats (as for ``throat_*``).
     """
 
     box: Box
@@ -84,6 +123,21 @@ class PoreNetwork:
     contact_pores: np.ndarray
     contact_pore_shift: np.ndarray
     pore_faces: dict[str, np.ndarray] = field(default_factory=dict)
+    tessellation: str = "delaunay"
+    contact_tolerance: float = 0.0
+    bulk_volume: float = float("nan")
+    porosity_grains: float = float("nan")
+    pore_cell_volume: np.ndarray = _empty(0)
+    pore_grain_shift: np.ndarray = _empty(0, 4, 3, dtype=np.int64)
+    pore_throats: np.ndarray = _empty(0, 4, dtype=np.int64)
+    throat_centered: np.ndarray = _empty(0, dtype=bool)
+    contact_shift: np.ndarray = _empty(0, 3, dtype=np.int64)
+    n_edges: int = 0
+    boundary_pores: np.ndarray = _empty(0, dtype=np.int64)
+    boundary_face: np.ndarray = _empty(0, dtype=np.int64)
+    boundary_r_inscribed: np.ndarray = _empty(0)
+    boundary_c_crit: np.ndarray = _empty(0)
+    boundary_area: np.ndarray = _empty(0)
 
     @property
     def n_pores(self) -> int:
@@ -100,6 +154,137 @@ class PoreNetwork:
         """Number of grain contacts and near-contacts."""
         return int(self.contact_grains.shape[0])
 
+    @property
+    def n_negative_pores(self) -> int:
+        """Pores of negative volume (a grain sector larger than its cell; plain Delaunay of polydisperse packs)."""
+        return int(np.count_nonzero(self.pore_volume < 0))
+
+    @property
+    def porosity(self) -> float:
+        """Porosity from the pores: ``sum(pore_volume) / bulk_volume``."""
+        return float(self.pore_volume.sum() / self.bulk_volume)
+
+    def coordination(self) -> np.ndarray:
+        """Number of throats of each pore (4 everywhere in a periodic network)."""
+        return np.bincount(self.throat_conns.ravel(), minlength=self.n_pores)
+
+    def contact_ring(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Pores around contact ``k`` (cyclic order about the edge) and their image shifts."""
+        a, b = self.contact_pore_ptr[k], self.contact_pore_ptr[k + 1]
+        return self.contact_pores[a:b], self.contact_pore_shift[a:b]
+
+    def summary(self) -> dict:
+        """Scalar description: the keys of ``network.json``."""
+        coord = self.coordination()
+        r = self.throat_r_inscribed / self.r_avg
+        finite_c = self.throat_c_crit[np.isfinite(self.throat_c_crit)]
+        out = {
+            "periodic": self.periodic,
+            "tessellation": self.tessellation,
+            "n_grains": int(self.grain_radii.size),
+            "r_avg": self.r_avg,
+            "n_pores": self.n_pores,
+            "n_throats": self.n_throats,
+            "n_edges": self.n_edges,
+            "n_contacts": self.n_contacts,
+            "contact_gap_tolerance": self.contact_tolerance,
+            "porosity_from_pores": self.porosity,
+            "porosity_from_grains": self.porosity_grains,
+            "bulk_volume": self.bulk_volume,
+            "neighbours_min": int(coord.min()) if coord.size else 0,
+            "neighbours_max": int(coord.max()) if coord.size else 0,
+            "n_negative_pores": self.n_negative_pores,
+            "negative_pore_fraction": self.n_negative_pores / max(self.n_pores, 1),
+            "n_closed_throats": int(np.count_nonzero(self.throat_r_inscribed <= 0)),
+            "throat_off_center_fraction": float(1.0 - self.throat_centered.mean()) if self.throat_centered.size else 0.0,
+            "throat_r_mean": float(r.mean()) if r.size else float("nan"),
+            "throat_r_median": float(np.median(r)) if r.size else float("nan"),
+            "throat_c_crit_median": float(np.median(finite_c)) if finite_c.size else float("nan"),
+            "pore_r_mean": float(self.pore_r_inscribed.mean() / self.r_avg) if self.n_pores else float("nan"),
+        }
+        if not self.periodic:
+            out["pores_open_to_face"] = {k: int(v.sum()) for k, v in self.pore_faces.items()}
+            out["n_boundary_throats"] = int(self.boundary_pores.size)
+        return out
+
     def array_fields(self) -> dict[str, np.ndarray]:
         """All array attributes by name (for saving)."""
         return {f.name: getattr(self, f.name) for f in fields(self) if isinstance(getattr(self, f.name), np.ndarray)}
+
+    def to_dict(self) -> dict:
+        """Plain-Python metadata plus every array (arrays stay numpy)."""
+        d: dict = {f.name: getattr(self, f.name) for f in fields(self)}
+        d["box"] = self.box.to_dict()
+        d["pore_faces"] = dict(self.pore_faces)
+        return d
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the network to ``path`` (``.npz``, atomically); read back with :meth:`load`."""
+        import io
+
+        arrays = self.array_fields()
+        for name, mask in self.pore_faces.items():
+            arrays[f"pore_faces/{name}"] = mask
+        meta = {f.name: getattr(self, f.name) for f in fields(self) if not isinstance(getattr(self, f.name), (np.ndarray, dict, Box))}
+        meta["box"] = self.box.to_dict()
+        meta["pore_faces"] = list(self.pore_faces)
+        buf = io.BytesIO()
+        np.savez_compressed(buf, __meta__=np.array(json.dumps(meta)), **arrays)
+        return atomic_write(path, buf.getvalue())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> PoreNetwork:
+        """Read a network written by :meth:`save`."""
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["__meta__"]))
+            kw = {k: z[k] for k in z.files if k != "__meta__" and not k.startswith("pore_faces/")}
+            faces = {name: z[f"pore_faces/{name}"] for name in meta.pop("pore_faces")}
+        box = Box.from_dict(meta.pop("box"))
+        return cls(box=box, pore_faces=faces, **meta, **kw)
+
+    def to_openpnm(self, inlet: str | None = None, outlet: str | None = None) -> dict[str, np.ndarray]:
+        """The network as a plain dict of OpenPNM-named arrays (no OpenPNM import needed).
+
+        ``network = openpnm.network.Network(); network.update(net.to_openpnm())``
+        loads it in OpenPNM 3. Periodic throats carry ``throat.periodic_shift``
+        (OpenPNM has no notion of images: its coordinates of a wrapped throat's
+        far pore are the wrapped ones).
+
+        Parameters
+        ----------
+        inlet, outlet : str, optional
+            Finite networks: box faces (``"x-"``, ...) labelled ``pore.inlet`` and
+            ``pore.outlet``.
+
+        Returns
+        -------
+        dict
+            ``pore.coords``, ``pore.volume``, ``pore.diameter`` (inscribed),
+            ``throat.conns``, ``throat.diameter`` (inscribed),
+            ``throat.cross_sectional_area``, ``throat.critical_curvature``,
+            ``throat.periodic_shift``, ``pore.all``, ``throat.all``, face labels
+            ``pore.xmin`` ... ``pore.zmax`` and ``pore.inlet``/``pore.outlet``.
+        """
+        d = {
+            "pore.coords": self.pore_coords.copy(),
+            "pore.volume": self.pore_volume.copy(),
+            "pore.diameter": 2.0 * self.pore_r_inscribed,
+            "pore.all": np.ones(self.n_pores, dtype=bool),
+            "throat.conns": self.throat_conns.copy(),
+            "throat.diameter": 2.0 * self.throat_r_inscribed,
+            "throat.cross_sectional_area": self.throat_area.copy(),
+            "throat.critical_curvature": self.throat_c_crit.copy(),
+            "throat.periodic_shift": self.throat_shift.copy(),
+            "throat.all": np.ones(self.n_throats, dtype=bool),
+        }
+        names = {"x-": "xmin", "x+": "xmax", "y-": "ymin", "y+": "ymax", "z-": "zmin", "z+": "zmax"}
+        for face, mask in self.pore_faces.items():
+            d[f"pore.{names[face]}"] = mask.copy()
+        for label, face in (("inlet", inlet), ("outlet", outlet)):
+            if face is None:
+                continue
+            if face not in self.pore_faces:
+                known = ", ".join(self.pore_faces) or "none: the network is periodic"
+                raise ValueError(f"to_openpnm: {label} must be a box face of a finite network ({known}), got {face!r}")
+            d[f"pore.{label}"] = self.pore_faces[face].copy()
+        return d

@@ -1,0 +1,239 @@
+"""``extract_network``: the pore network of a packing, periodic (infinite-acting) or finite."""
+
+from __future__ import annotations
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from ..packing.packing import Packing
+from . import geometry
+from .network import FACE_NAMES, PoreNetwork
+from .tessellation import FACE_VERTICES, Cells, _images, finite_cells, periodic_cells
+from .topology import cell_edges, finite_faces, periodic_faces
+
+#: Default gap tolerance for grain contacts / near-contacts, as a fraction of R_avg.
+DEFAULT_CONTACT_GAP = 0.01
+TESSELLATIONS = ("delaunay", "regular")
+
+
+def _bounds(pack: Packing, sub_box) -> np.ndarray:
+    if sub_box is None:
+        return np.column_stack([pack.box.origin, pack.box.upper])
+    b = np.asarray(sub_box, dtype=float).reshape(-1)
+    if b.size != 6 or not np.all(np.isfinite(b)):
+        raise ValueError(f"extract_network: sub_box must be 6 finite numbers (xmin xmax ymin ymax zmin zmax), got {b.tolist()}")
+    b = b.reshape(3, 2)
+    if np.any(b[:, 1] <= b[:, 0]):
+        raise ValueError(f"extract_network: sub_box max must exceed min on every axis, got {b.ravel().tolist()}")
+    return b
+
+
+def _finite_points(pack: Packing, bounds: np.ndarray):
+    """Points to triangulate for a finite network: the grains, or a periodic pack's images around ``bounds``."""
+    if not pack.periodic:
+        n = pack.n
+        return pack.centers, pack.radii, np.arange(n), np.zeros((n, 3), dtype=np.int64)
+    L = pack.box.lengths
+    spacing = (pack.box.volume / pack.n) ** (1.0 / 3.0)
+    pad = 3.0 * spacing + 4.0 * float(pack.radii.max())
+    reach = max(0.0, float(np.max(-bounds[:, 0])), float(np.max(bounds[:, 1] - L))) + pad
+    pts, grain, shift = _images(pack.centers, L, reach)
+    near = np.all((pts >= bounds[:, 0] - pad) & (pts <= bounds[:, 1] + pad), axis=1)
+    return pts[near], pack.radii[grain[near]], grain[near], shift[near]
+
+
+def _face_labels(cells: Cells, boundary: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """Index into FACE_NAMES of the box face each boundary face opens to (largest excess)."""
+    x = cells.exterior[boundary[:, 0], boundary[:, 1]]
+    lo, hi = bounds[:, 0], bounds[:, 1]
+    excess = np.empty((len(x), 6))
+    excess[:, 0::2] = lo - x
+    excess[:, 1::2] = x - hi
+    return np.argmax(excess, axis=1).astype(np.int64)
+
+
+def extract_network(
+    pack: Packing,
+    *,
+    sub_box: tuple[float, ...] | np.ndarray | None = None,
+    tessellation: str = "delaunay",
+    contact_gap: float = DEFAULT_CONTACT_GAP,
+    progress: bool = False,
+) -> PoreNetwork:
+    """Pore network of a sphere packing: Delaunay cells are pores, their faces throats.
+
+    Parameters
+    ----------
+    pack : Packing
+        A 3D packing. Periodic packs give an infinite-acting network on the
+        3-torus (every pore has exactly four neighbours; throats crossing the box
+        carry an integer image shift) unless ``sub_box`` is given.
+    sub_box : sequence of 6 floats, optional
+        ``(xmin, xmax, ymin, ymax, zmin, zmax)``: a finite network of the cells
+        whose centroids lie in this box, with ``pore_faces`` masks of the pores
+        open to each box face. For a finite pack without ``sub_box`` the whole
+        pack (its convex hull) is used.
+    tessellation : {"delaunay", "regular"}
+        Plain Delaunay of the centres (the paper), or the regular (weighted,
+        power) tessellation, whose faces do not cut through large grains.
+    contact_gap : float
+        Grain pairs joined by a cell edge whose surface gap is at most
+        ``contact_gap * R_avg`` are contacts / near-contacts (pendular rings and
+        liquid bridges). Default 0.01: touching grains of a generated pack (overlap
+        < 0.1 % R) plus gaps narrow enough to hold a bridge at the curvatures of
+        drainage (C ~ 5 gives a meniscus radius ~ 0.4 R_avg, far above 0.01 R_avg).
+    progress : bool
+        Show a progress bar over the stages.
+
+    Returns
+    -------
+    PoreNetwork
+
+    Notes
+    -----
+    Per throat: the largest circle centred in the face that clears its three
+    grains (:func:`poregas.network.geometry.throat_inscribed_circle`; exact), the
+    critical curvature of Eq. 1 (``+inf`` for a closed face, whose radius is
+    stored as 0) and the open area. Per pore: volume (tetrahedron minus grain
+    sectors; periodic totals equal box minus grain volume to round-off, overlaps
+    counted as in ``Packing.porosity``), and the inscribed sphere.
+
+    Cost: a periodic network of N grains has about 6.7 N pores and 13.4 N
+    throats; time and memory are dominated by Qhull on the ~1.5-2 N points of
+    the image shell (see benchmarks/bench_network.py: 7,000 grains in about a
+    second, 100,000 within a minute and a few GB).
+
+    Examples
+    --------
+    >>> from poregas.packing.known import finney_pack
+    >>> net = extract_network(finney_pack(), sub_box=(-8, 8, -8, 8, -8, 8))
+    >>> net.periodic, int(net.pore_faces["x-"].sum()) > 0
+    (False, True)
+    """
+    if not isinstance(pack, Packing):
+        raise TypeError(f"extract_network: pack must be a Packing, got {type(pack).__name__}")
+    if pack.dim != 3:
+        raise ValueError(f"extract_network: 3D packs only, got a {pack.dim}D pack")
+    if tessellation not in TESSELLATIONS:
+        raise ValueError(f"extract_network: tessellation must be one of {TESSELLATIONS}, got {tessellation!r}")
+    contact_gap = float(contact_gap)
+    if not np.isfinite(contact_gap) or contact_gap < 0:
+        raise ValueError(f"extract_network: contact_gap must be finite and >= 0, got {contact_gap}")
+    regular = tessellation == "regular"
+    periodic = pack.periodic and sub_box is None
+    r_avg = pack.mean_radius
+    L = pack.box.lengths
+    bar = tqdm(total=5, desc="network", disable=not progress, leave=False)
+
+    bar.set_postfix_str("tessellation")
+    if periodic:
+        cells = periodic_cells(pack.centers, pack.radii, L, regular=regular)
+        bounds = np.column_stack([np.zeros(3), L])
+    else:
+        bounds = _bounds(pack, sub_box)
+        pts, rad, grain, shift = _finite_points(pack, bounds)
+        cells = finite_cells(pts, rad, grain, shift, bounds, regular=regular)
+    if cells.n_hidden:
+        raise ValueError(
+            f"extract_network: {cells.n_hidden} grain(s) are no vertex of the {tessellation} tessellation "
+            "(duplicated centres, or grains buried inside their neighbours)"
+        )
+    bar.update()
+
+    bar.set_postfix_str("throats")
+    faces = periodic_faces(cells) if periodic else finite_faces(cells)
+    bar.update()
+
+    bar.set_postfix_str("geometry")
+    rg = pack.radii[cells.grains]
+    cell_volume = geometry.tetra_volume(cells.positions)
+    pore_volume = geometry.pore_volume(cells.positions, rg)
+    pore_r, _, _ = geometry.pore_inscribed_sphere(cells.positions, rg)
+    tr = pack.radii[faces.grains]
+    throat_r, _, interior = geometry.throat_inscribed_circle(faces.positions, tr)
+    throat_area = geometry.face_open_area(faces.positions, tr)
+    bar.update()
+
+    bar.set_postfix_str("contacts")
+    edges = cell_edges(cells, L if pack.periodic else np.zeros(3))
+    gap = np.linalg.norm(edges.vector, axis=1) - pack.radii[edges.grains].sum(axis=1)
+    is_contact = gap <= contact_gap * r_avg
+    sizes = np.diff(edges.ring_ptr)
+    take = np.repeat(is_contact, sizes)
+    cptr = np.concatenate([[0], np.cumsum(sizes[is_contact])]).astype(np.int64)
+    bar.update()
+
+    bar.set_postfix_str("assemble")
+    coords = cells.positions.mean(axis=1)
+    if periodic:
+        coords = np.clip(coords, 0.0, np.nextafter(L, 0.0))
+    pore_faces: dict[str, np.ndarray] = {}
+    boundary = dict(
+        boundary_pores=np.zeros(0, dtype=np.int64),
+        boundary_face=np.zeros(0, dtype=np.int64),
+        boundary_r_inscribed=np.zeros(0),
+        boundary_c_crit=np.zeros(0),
+        boundary_area=np.zeros(0),
+    )
+    if not periodic:
+        bnd = faces.boundary
+        label = _face_labels(cells, bnd, bounds)
+        for k, name in enumerate(FACE_NAMES):
+            mask = np.zeros(len(cells.grains), dtype=bool)
+            mask[bnd[label == k, 0]] = True
+            pore_faces[name] = mask
+        local = FACE_VERTICES[bnd[:, 1]]
+        bpos = cells.positions[bnd[:, 0][:, None], local]
+        brad = pack.radii[cells.grains[bnd[:, 0][:, None], local]]
+        br, _, _ = geometry.throat_inscribed_circle(bpos, brad)
+        boundary = dict(
+            boundary_pores=bnd[:, 0].copy(),
+            boundary_face=label,
+            boundary_r_inscribed=np.maximum(br, 0.0),
+            boundary_c_crit=geometry.critical_curvature(br, r_avg),
+            boundary_area=geometry.face_open_area(bpos, brad),
+        )
+    if periodic:
+        bulk = pack.box.volume
+        porosity_grains = pack.porosity
+    else:
+        bulk = float(cell_volume.sum())
+        inside = np.all((pack.centers >= bounds[:, 0]) & (pack.centers <= bounds[:, 1]), axis=1)
+        box_volume = float(np.prod(bounds[:, 1] - bounds[:, 0]))
+        porosity_grains = float(1.0 - pack.grain_volumes()[inside].sum() / box_volume)
+    net = PoreNetwork(
+        box=pack.box,
+        periodic=periodic,
+        r_avg=r_avg,
+        grain_radii=pack.radii.copy(),
+        pore_coords=coords,
+        pore_grains=cells.grains,
+        pore_volume=pore_volume,
+        pore_r_inscribed=np.maximum(pore_r, 0.0),
+        throat_conns=faces.conns,
+        throat_shift=faces.shift,
+        throat_grains=faces.grains,
+        throat_r_inscribed=np.maximum(throat_r, 0.0),
+        throat_c_crit=geometry.critical_curvature(throat_r, r_avg),
+        throat_area=throat_area,
+        contact_grains=edges.grains[is_contact],
+        contact_gap=gap[is_contact],
+        contact_pore_ptr=cptr,
+        contact_pores=edges.ring_pores[take],
+        contact_pore_shift=edges.ring_shift[take],
+        pore_faces=pore_faces,
+        tessellation=tessellation,
+        contact_tolerance=contact_gap,
+        bulk_volume=bulk,
+        porosity_grains=porosity_grains,
+        pore_cell_volume=cell_volume,
+        pore_grain_shift=cells.shifts,
+        pore_throats=faces.pore_throats,
+        throat_centered=interior,
+        contact_shift=edges.shift[is_contact],
+        n_edges=int(len(edges.grains)),
+        **boundary,
+    )
+    bar.update()
+    bar.close()
+    return net

@@ -1,0 +1,209 @@
+"""Geometry of Delaunay pores and throats: inscribed circles and spheres, volumes, areas.
+
+All functions take the vertex positions of the cells (or faces) directly, already
+unwrapped into one periodic image, so they work the same for periodic and finite
+networks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _kernels
+
+#: Additive correction of Eq. 1 (Mason and Mellor 1995).
+EQ1_CORRECTION = 1.6
+
+
+def _check(points: np.ndarray, radii: np.ndarray, k: int, name: str) -> tuple[np.ndarray, np.ndarray]:
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    radii = np.ascontiguousarray(radii, dtype=np.float64)
+    if points.ndim != 3 or points.shape[1:] != (k, 3):
+        raise ValueError(f"{name}: points must have shape (n, {k}, 3), got {points.shape}")
+    if radii.shape != points.shape[:2]:
+        raise ValueError(f"{name}: radii must have shape {points.shape[:2]}, got {radii.shape}")
+    if not (np.all(np.isfinite(points)) and np.all(np.isfinite(radii))):
+        raise ValueError(f"{name}: points and radii must be finite")
+    if np.any(radii <= 0):
+        raise ValueError(f"{name}: radii must be > 0")
+    return points, radii
+
+
+def throat_inscribed_circle(points: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Largest circle in each face plane, centred in the face, that clears its three grains.
+
+    In the plane of a Delaunay face the three grains appear as circles of their own
+    radii centred at the triangle's vertices. The throat radius is
+
+        r = max over P in the closed triangle of  min_i ( |P - X_i| - r_i ).
+
+    When the circle tangent to the three grain circles (the Apollonius problem
+    ``|P - X_i| = r_i + r``, solved exactly: two linear equations and a quadratic)
+    has its centre inside the triangle, that circle is the answer. Otherwise the
+    maximum lies on an edge, where two clearances are equal; every such crossing
+    is evaluated, so the result is exact for unequal radii and any triangle shape.
+
+    Overlapping or touching grains need no special case: an edge with
+    overlapping grains simply has a negative crossing value, and the opening that
+    remains elsewhere in the face is found. If the three grain circles cover the
+    whole triangle the returned radius is <= 0 (the face is closed); callers set
+    the throat radius to 0 and its critical curvature to +inf.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 3, 3)
+        Vertex (grain centre) positions of each face.
+    radii : ndarray, shape (n, 3)
+        Grain radii at those vertices.
+
+    Returns
+    -------
+    r : ndarray, shape (n,)
+        Throat radius (may be <= 0 for a closed face).
+    center : ndarray, shape (n, 3)
+        Centre of the throat circle.
+    interior : ndarray of bool, shape (n,)
+        True where the tangent (Apollonius) circle's centre lies inside the face;
+        False where the throat is the constrained circle centred on an edge.
+
+    Examples
+    --------
+    Three touching spheres of radius 1 leave a throat of radius 2/sqrt(3) - 1:
+
+    >>> import numpy as np
+    >>> s = np.sqrt(3.0)
+    >>> pts = np.array([[[0, 0, 0], [2, 0, 0], [1, s, 0]]], float)
+    >>> r, c, inside = throat_inscribed_circle(pts, np.ones((1, 3)))
+    >>> bool(abs(r[0] - (2 / s - 1)) < 1e-12), bool(inside[0])
+    (True, True)
+    """
+    points, radii = _check(points, radii, 3, "throat_inscribed_circle")
+    if points.shape[0] == 0:
+        return np.zeros(0), np.zeros((0, 3)), np.zeros(0, bool)
+    return _kernels.face_max_clearance(points, radii)
+
+
+def pore_inscribed_sphere(points: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Largest sphere centred in each tetrahedron that clears its four grains.
+
+    ``max over P in the closed tetrahedron of min_i (|P - X_i| - r_i)``: the sphere
+    tangent to all four grains when its centre is inside the cell, otherwise the
+    best constrained sphere centred on a face or an edge (all critical points of
+    the clearance are enumerated exactly; see :mod:`poregas.network._kernels`).
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 4, 3)
+        Vertex positions of each cell.
+    radii : ndarray, shape (n, 4)
+        Grain radii.
+
+    Returns
+    -------
+    r : ndarray, shape (n,)
+        Inscribed radius (<= 0 if the grains fill the cell).
+    center : ndarray, shape (n, 3)
+    interior : ndarray of bool, shape (n,)
+        True where the four-sphere tangent sphere is centred inside the cell.
+
+    Examples
+    --------
+    Four touching unit spheres at the vertices of a regular tetrahedron leave a
+    hole of radius sqrt(3/2) - 1:
+
+    >>> import numpy as np
+    >>> s = np.sqrt(3.0)
+    >>> pts = np.array([[[0, 0, 0], [2, 0, 0], [1, s, 0], [1, s / 3, np.sqrt(8 / 3)]]])
+    >>> r, c, inside = pore_inscribed_sphere(pts, np.ones((1, 4)))
+    >>> bool(abs(r[0] - (np.sqrt(1.5) - 1)) < 1e-12)
+    True
+    """
+    points, radii = _check(points, radii, 4, "pore_inscribed_sphere")
+    if points.shape[0] == 0:
+        return np.zeros(0), np.zeros((0, 3)), np.zeros(0, bool)
+    return _kernels.cell_max_clearance(points, radii)
+
+
+def critical_curvature(r_inscribed: np.ndarray, r_avg: float) -> np.ndarray:
+    """Dimensionless critical curvature of a throat, Eq. 1: ``C = 2 R_avg / r - 1.6``.
+
+    Closed throats (``r <= 0``) get ``C = +inf``: no finite capillary pressure opens them.
+
+    >>> float(critical_curvature(np.array([2 / np.sqrt(3) - 1]), 1.0)[0])  # doctest: +ELLIPSIS
+    11.328...
+    """
+    r = np.asarray(r_inscribed, dtype=float)
+    out = np.full(r.shape, np.inf)
+    ok = r > 0
+    out[ok] = 2.0 * r_avg / r[ok] - EQ1_CORRECTION
+    return out
+
+
+def tetra_volume(points: np.ndarray) -> np.ndarray:
+    """Unsigned volume of tetrahedra ``points`` (n, 4, 3)."""
+    a = points[:, 1] - points[:, 0]
+    b = points[:, 2] - points[:, 0]
+    c = points[:, 3] - points[:, 0]
+    return np.abs(np.einsum("ij,ij->i", a, np.cross(b, c))) / 6.0
+
+
+def solid_angles(points: np.ndarray) -> np.ndarray:
+    """Solid angle subtended by the cell at each of its four vertices, shape (n, 4).
+
+    Van Oosterom and Strackee (1983): with a, b, c the edge vectors from the vertex,
+    ``tan(Omega/2) = |a.(b x c)| / (abc + (a.b)c + (a.c)b + (b.c)a)``.
+    The solid angles around any vertex of a space-filling tessellation sum to 4 pi.
+    """
+    n = points.shape[0]
+    out = np.empty((n, 4))
+    for k in range(4):
+        others = [j for j in range(4) if j != k]
+        a = points[:, others[0]] - points[:, k]
+        b = points[:, others[1]] - points[:, k]
+        c = points[:, others[2]] - points[:, k]
+        la, lb, lc = (np.linalg.norm(v, axis=1) for v in (a, b, c))
+        num = np.abs(np.einsum("ij,ij->i", a, np.cross(b, c)))
+        den = (
+            la * lb * lc
+            + np.einsum("ij,ij->i", a, b) * lc
+            + np.einsum("ij,ij->i", a, c) * lb
+            + np.einsum("ij,ij->i", b, c) * la
+        )
+        out[:, k] = 2.0 * np.arctan2(num, den)
+    return out
+
+
+def pore_volume(points: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Pore volume of each cell: tetrahedron minus the four spherical sectors of its grains.
+
+    ``V = V_tet - sum_i Omega_i r_i^3 / 3`` with ``Omega_i`` the solid angle at vertex i.
+    Because the solid angles around every grain of a space-filling tessellation sum
+    to 4 pi, the volumes of all cells sum to ``V_box - sum(4/3 pi r^3)`` to
+    round-off: overlaps between grains are counted twice, exactly as in
+    ``Packing.porosity``. A sector of a large grain can exceed its cell (its cap
+    pokes through the opposite face), which makes that cell's volume negative
+    while the total stays exact.
+    """
+    return tetra_volume(points) - (solid_angles(points) * radii**3).sum(axis=1) / 3.0
+
+
+def face_open_area(points: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Open (pore-space) area of each face: triangle minus the three grain sectors, >= 0.
+
+    ``A = A_tri - sum_i theta_i r_i^2 / 2`` with ``theta_i`` the triangle's angle at
+    vertex i. Exact when the three grain circles are disjoint inside the face and
+    none reaches past the opposite edge; where sectors overlap (touching or
+    overlapping grains are fine, their sectors only meet at a point) the formula
+    undercounts, and the result is clipped at 0.
+    """
+    a = points[:, 1] - points[:, 0]
+    b = points[:, 2] - points[:, 0]
+    area = 0.5 * np.linalg.norm(np.cross(a, b), axis=1)
+    sectors = np.zeros(points.shape[0])
+    for k in range(3):
+        u = points[:, (k + 1) % 3] - points[:, k]
+        v = points[:, (k + 2) % 3] - points[:, k]
+        cosang = np.einsum("ij,ij->i", u, v) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
+        theta = np.arccos(np.clip(cosang, -1.0, 1.0))
+        sectors += 0.5 * theta * radii[:, k] ** 2
+    return np.maximum(area - sectors, 0.0)

@@ -1,0 +1,303 @@
+"""Delaunay and regular (power) tessellations of sphere centres, periodic and finite.
+
+Periodic (3-torus) construction
+-------------------------------
+Qhull triangulates the centres together with their periodic images in a shell of
+width ``margin`` around the box. Every periodic cell has translates in that set;
+the one kept is the translate whose *canonical vertex* - the vertex with the
+smallest ``(grain, image)`` code, an order that translation does not change -
+lies in the primary image. The kept cells are then proven correct, not assumed:
+
+1. every kept cell's circumsphere (for the regular tessellation, its orthosphere
+   enlarged by the largest radius) lies inside the shell, so no point outside
+   the triangulated set can violate it: the cell is a cell of the infinite
+   periodic tessellation;
+2. the kept volumes sum to the box volume: no cell is missing.
+
+If either check fails the shell is widened and the triangulation repeated.
+Each cell is finally re-expressed in the image where its centroid lies in the
+box ("pore frame"); vertex image shifts are integers relative to that frame.
+
+Regular tessellation
+--------------------
+The weighted Delaunay (regular) triangulation with weights ``r^2`` is the lower
+convex hull of the centres lifted to 4D with height ``|x|^2 - r^2``; it is dual
+to the power (Laguerre) diagram, whose cell walls are the radical planes of
+neighbouring grains, so a face never cuts through a large grain the way a plain
+Delaunay face can. With equal radii it is the plain Delaunay triangulation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import ConvexHull, Delaunay, QhullError
+
+from .geometry import tetra_volume
+
+#: Local vertex indices of the face opposite vertex j (scipy's neighbour convention).
+FACE_VERTICES = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]], dtype=np.int64)
+#: Local vertex pairs of the six edges of a tetrahedron.
+EDGE_VERTICES = np.array([[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]], dtype=np.int64)
+
+
+class TessellationError(ValueError):
+    """The input cannot be tessellated consistently (degenerate or too few grains)."""
+
+
+@dataclass
+class Cells:
+    """Tetrahedral cells of a tessellation.
+
+    Attributes
+    ----------
+    grains : ndarray of int (T, 4)
+        Grain index of each vertex.
+    shifts : ndarray of int (T, 4, 3)
+        Periodic image of each vertex in the cell's own frame (zeros when finite).
+    positions : ndarray (T, 4, 3)
+        Vertex positions ``centers[grains] + shifts * L``.
+    neighbors : ndarray of int (T, 4)
+        Finite only: the kept cell across face j, -1 if none (boundary). Empty for periodic.
+    exterior : ndarray (T, 4, 3)
+        Finite only: a point just beyond each boundary face (the neighbouring
+        cell's centroid, or a point past a hull face). NaN for interior faces.
+    margin : float
+        Periodic only: width of the image shell that proved sufficient.
+    n_hidden : int
+        Grains that are no vertex of any cell (possible only in the regular
+        tessellation of strongly overlapping grains).
+    """
+
+    grains: np.ndarray
+    shifts: np.ndarray
+    positions: np.ndarray
+    neighbors: np.ndarray
+    exterior: np.ndarray
+    margin: float = 0.0
+    n_hidden: int = 0
+
+
+def _triangulate(points: np.ndarray, radii: np.ndarray, regular: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Simplices (T, 4) and neighbours (T, 4; -1 = none) of a 3D point set."""
+    centred = points - points.mean(axis=0)
+    try:
+        if not regular:
+            tri = Delaunay(centred)
+            return tri.simplices.astype(np.int64), tri.neighbors.astype(np.int64)
+        lifted = np.column_stack([centred, np.einsum("ij,ij->i", centred, centred) - radii**2])
+        hull = ConvexHull(lifted)
+    except QhullError as exc:
+        raise TessellationError(f"Qhull could not triangulate {len(points)} points: {exc}") from None
+    lower = hull.equations[:, 3] < -1e-12
+    index = np.full(lower.size, -1, dtype=np.int64)
+    index[lower] = np.arange(int(lower.sum()))
+    simplices = hull.simplices[lower].astype(np.int64)
+    neighbors = index[hull.neighbors[lower]]
+    # ConvexHull orders facet vertices arbitrarily; the neighbour opposite vertex k
+    # stays attached to k, so the pair (simplices, neighbors) is still consistent.
+    return simplices, neighbors
+
+
+def _sphere_centres(pos: np.ndarray, radii: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Circumcentres (orthocentres if ``radii``) and squared radii of tetrahedra (T, 4, 3)."""
+    a = pos[:, 1:] - pos[:, :1]  # (T, 3, 3)
+    rhs = np.einsum("tij,tij->ti", a, a)
+    if radii is not None:
+        rhs = rhs - (radii[:, 1:] ** 2 - radii[:, :1] ** 2)
+    # singular (flat) cells give no finite centre: mark them as failing the check
+    det = np.linalg.det(a)
+    ok = np.abs(det) > 1e-300
+    x = np.full((pos.shape[0], 3), np.nan)
+    if ok.any():
+        x[ok] = np.linalg.solve(2.0 * a[ok], rhs[ok][..., None])[..., 0]
+    centre = pos[:, 0] + x
+    r2 = np.einsum("ti,ti->t", x, x)
+    if radii is not None:
+        r2 = r2 - radii[:, 0] ** 2
+    return centre, r2
+
+
+def _codes(grains: np.ndarray, shifts: np.ndarray, k: int) -> np.ndarray:
+    """Integer code of (grain, image) pairs, lexicographic in (grain, sx, sy, sz); |s| <= k."""
+    base = 2 * k + 1
+    s = shifts + k
+    return ((grains * base + s[..., 0]) * base + s[..., 1]) * base + s[..., 2]
+
+
+def _images(centers: np.ndarray, lengths: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Centres plus all periodic images within ``margin`` of the box: points, grain, shift."""
+    k = int(np.ceil(margin / lengths.min()))
+    rng = np.arange(-k, k + 1)
+    shifts = np.stack(np.meshgrid(rng, rng, rng, indexing="ij"), axis=-1).reshape(-1, 3)
+    shifts = shifts[np.argsort(np.abs(shifts).sum(axis=1), kind="stable")]  # primary image first
+    pts, grain, shift = [], [], []
+    idx = np.arange(len(centers))
+    for s in shifts:
+        p = centers + s * lengths
+        inside = np.all((p >= -margin) & (p < lengths + margin), axis=1)
+        pts.append(p[inside])
+        grain.append(idx[inside])
+        shift.append(np.broadcast_to(s, (int(inside.sum()), 3)))
+    return np.concatenate(pts), np.concatenate(grain), np.concatenate(shift).astype(np.int64)
+
+
+def periodic_cells(
+    centers: np.ndarray,
+    radii: np.ndarray,
+    lengths: np.ndarray,
+    *,
+    regular: bool = False,
+    margin: float | None = None,
+    max_tries: int = 6,
+) -> Cells:
+    """Cells of the periodic (3-torus) Delaunay or regular tessellation, each exactly once.
+
+    Parameters
+    ----------
+    centers : ndarray (N, 3)
+        Centres wrapped into ``[0, L)``.
+    radii : ndarray (N,)
+    lengths : ndarray (3,)
+        Box lengths L.
+    regular : bool
+        Regular (weighted, power) tessellation instead of plain Delaunay.
+    margin : float, optional
+        Initial width of the image shell; default ``2 a + 2 r_max`` with ``a`` the
+        mean centre spacing. Widened automatically until the result is proven.
+    max_tries : int
+        Widenings before giving up.
+
+    Returns
+    -------
+    Cells
+        ``neighbors`` and ``exterior`` are empty; faces are matched by
+        :func:`poregas.network.topology.match_faces`.
+
+    Notes
+    -----
+    Memory is dominated by Qhull and the extended point set: about
+    ``(1 + 6 margin / L) N`` points, a few hundred bytes each.
+    """
+    n = len(centers)
+    if n < 4:
+        raise TessellationError(f"a periodic tessellation needs at least 4 grains, got {n}")
+    spacing = (np.prod(lengths) / n) ** (1.0 / 3.0)
+    width = 2.0 * spacing + 2.0 * float(radii.max()) if margin is None else float(margin)
+    box_volume = float(np.prod(lengths))
+    r_max = float(radii.max())
+    for _ in range(max_tries):
+        pts, grain, shift = _images(centers, lengths, width)
+        simp, _ = _triangulate(pts, radii[grain], regular)
+        k = int(np.abs(shift).max())
+        g = grain[simp]
+        s = shift[simp]
+        code = _codes(g, s, k)
+        cmin = np.argmin(code, axis=1)
+        keep = np.all(s[np.arange(len(simp)), cmin] == 0, axis=1)
+        g, s, simp = g[keep], s[keep], simp[keep]
+        pos = pts[simp]
+        centre, r2 = _sphere_centres(pos, radii[g] if regular else None)
+        reach = np.sqrt(np.maximum(r2 + (r_max**2 if regular else 0.0), 0.0))
+        room = np.minimum(centre + width, lengths + width - centre).min(axis=1)
+        proven = np.all(np.isfinite(centre)) and np.all(reach < room)
+        vol = tetra_volume(pos)
+        complete = abs(vol.sum() - box_volume) <= 1e-9 * box_volume
+        if proven and complete:
+            break
+        width *= 1.6
+    else:
+        raise TessellationError(
+            "periodic tessellation could not be proven after widening the image shell "
+            f"{max_tries} times (box {lengths.tolist()}, {n} grains); the box may be too "
+            "small for its grains or the centres degenerate (exact lattice: add a tiny jitter)"
+        )
+    # re-express each cell in the image where its centroid lies in the box
+    centroid = pos.mean(axis=1)
+    w = np.floor(centroid / lengths).astype(np.int64)
+    s = s - w[:, None, :]
+    pos = pos - (w * lengths)[:, None, :]
+    used = np.zeros(n, dtype=bool)
+    used[g.ravel()] = True
+    return Cells(
+        grains=g,
+        shifts=s,
+        positions=pos,
+        neighbors=np.zeros((0, 4), dtype=np.int64),
+        exterior=np.zeros((0, 4, 3)),
+        margin=width,
+        n_hidden=int(n - used.sum()),
+    )
+
+
+def finite_cells(
+    points: np.ndarray,
+    radii: np.ndarray,
+    grain: np.ndarray,
+    shift: np.ndarray,
+    bounds: np.ndarray,
+    *,
+    regular: bool = False,
+) -> Cells:
+    """Cells of a finite point set whose centroids lie inside ``bounds``.
+
+    Parameters
+    ----------
+    points : ndarray (M, 3)
+        Centres (for a periodic pack, the centres and their images).
+    radii : ndarray (M,)
+    grain : ndarray of int (M,)
+        Grain index of each point (identity for a finite pack).
+    shift : ndarray of int (M, 3)
+        Periodic image of each point (zeros for a finite pack); ``(grain, shift)``
+        identifies a point.
+    bounds : ndarray (3, 2)
+        ``[[xmin, xmax], [ymin, ymax], [zmin, zmax]]``.
+    regular : bool
+        Regular tessellation instead of plain Delaunay.
+
+    Returns
+    -------
+    Cells
+        With ``neighbors`` (kept-cell indices, -1 at the boundary) and
+        ``exterior`` points for boundary faces.
+    """
+    if len(points) < 4:
+        raise TessellationError(f"a tessellation needs at least 4 grains, got {len(points)}")
+    simp, nbr = _triangulate(points, radii, regular)
+    pos = points[simp]
+    centroid = pos.mean(axis=1)
+    lo, hi = bounds[:, 0], bounds[:, 1]
+    keep = np.all((centroid >= lo) & (centroid <= hi), axis=1)
+    if not keep.any():
+        raise TessellationError(f"no Delaunay cell has its centroid inside the sub-box {bounds.ravel().tolist()}")
+    new = np.full(len(simp), -1, dtype=np.int64)
+    new[keep] = np.arange(int(keep.sum()))
+    nb_all = nbr[keep]
+    kept_nb = np.where(nb_all >= 0, new[np.maximum(nb_all, 0)], -1)
+    # a point beyond each boundary face: the outside neighbour's centroid, or past the hull face
+    pos_k = pos[keep]
+    ext = np.full(pos_k.shape, np.nan)
+    boundary = kept_nb < 0
+    has_out = boundary & (nb_all >= 0)
+    ext[has_out] = centroid[nb_all[has_out]]
+    hull_face = boundary & (nb_all < 0)
+    if hull_face.any():
+        t, j = np.nonzero(hull_face)
+        face = pos_k[t[:, None], FACE_VERTICES[j]]  # (m, 3, 3)
+        fc = face.mean(axis=1)
+        normal = np.cross(face[:, 1] - face[:, 0], face[:, 2] - face[:, 0])
+        away = fc - pos_k[t, j]
+        normal *= np.sign(np.einsum("ij,ij->i", normal, away))[:, None]
+        normal /= np.linalg.norm(normal, axis=1)[:, None]
+        ext[t, j] = fc + normal * (hi - lo).max()
+    g = grain[simp[keep]]
+    return Cells(
+        grains=g,
+        shifts=shift[simp[keep]],
+        positions=pos_k,
+        neighbors=kept_nb,
+        exterior=ext,
+        n_hidden=0,
+    )

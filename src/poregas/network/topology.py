@@ -1,0 +1,182 @@
+"""Topology of a tessellation: throats (shared faces), grain edges and the pores ringing them.
+
+Periodic faces and edges are identified under translation: each is written as
+its vertices' ``(grain, image)`` codes relative to its canonical vertex (smallest
+code), so two cells that share a face in any pair of images produce the same key.
+A face key must occur exactly twice; anything else means the triangulation of
+the translates disagreed (degenerate, e.g. co-spherical, input) and is refused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .tessellation import EDGE_VERTICES, FACE_VERTICES, Cells, TessellationError, _codes
+
+
+@dataclass
+class Faces:
+    """Throats: faces shared by two cells.
+
+    ``conns[:, 1]`` is seen from ``conns[:, 0]`` in image ``shift``; ``positions``
+    are the face vertices in the frame of ``conns[:, 0]``. ``pore_throats[p, j]``
+    is the throat across the face of pore p opposite its vertex j (-1 at a finite
+    boundary). ``boundary`` lists ``(pore, j)`` of finite boundary faces.
+    """
+
+    conns: np.ndarray
+    shift: np.ndarray
+    grains: np.ndarray
+    positions: np.ndarray
+    pore_throats: np.ndarray
+    boundary: np.ndarray
+
+
+@dataclass
+class Edges:
+    """Grain pairs joined by a cell edge and the ring of cells around each edge.
+
+    ``grains[e] = (a, b)`` with grain b in image ``shift[e]`` seen from grain a.
+    The cells around edge e are ``ring_pores[ring_ptr[e]:ring_ptr[e + 1]]``, in
+    cyclic order about the edge, each in image ``ring_shift`` relative to the
+    first cell of that ring.
+    """
+
+    grains: np.ndarray
+    shift: np.ndarray
+    vector: np.ndarray
+    ring_ptr: np.ndarray
+    ring_pores: np.ndarray
+    ring_shift: np.ndarray
+
+
+def _canonical(grains: np.ndarray, shifts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per simplex (last-but-one axis = its vertices): sorted relative codes, canonical vertex, its shift."""
+    k = int(np.abs(shifts).max()) if shifts.size else 0
+    code = _codes(grains, shifts, k)
+    c = np.argmin(code, axis=-1)
+    sc = np.take_along_axis(shifts, c[..., None, None], axis=-2)[..., 0, :]
+    rel = shifts - sc[..., None, :]
+    key = np.sort(_codes(grains, rel, 2 * k), axis=-1)
+    return key, c, sc
+
+
+def periodic_faces(cells: Cells) -> Faces:
+    """Match the four faces of every periodic cell with the cell on the other side."""
+    T = len(cells.grains)
+    fg = cells.grains[:, FACE_VERTICES]  # (T, 4, 3)
+    fs = cells.shifts[:, FACE_VERTICES]  # (T, 4, 3, 3)
+    key, _, sc = _canonical(fg, fs)
+    key = key.reshape(-1, 3)
+    order = np.lexsort(key.T[::-1])
+    sk = key[order]
+    first, second = sk[0::2], sk[1::2]
+    paired = len(sk) % 2 == 0 and np.array_equal(first, second)
+    if paired and len(first) > 1:
+        paired = not np.any(np.all(second[:-1] == first[1:], axis=1))
+    if not paired:
+        raise TessellationError(
+            "periodic faces do not pair up (each face must border exactly two cells): the "
+            "centres are degenerate (co-spherical, e.g. an exact lattice); add a tiny random jitter"
+        )
+    ia, ib = order[0::2], order[1::2]
+    pa, ja = ia // 4, ia % 4
+    pb, jb = ib // 4, ib % 4
+    sc = sc.reshape(T, 4, 3)
+    nt = len(ia)
+    pore_throats = np.empty((T, 4), dtype=np.int64)
+    pore_throats[pa, ja] = np.arange(nt)
+    pore_throats[pb, jb] = np.arange(nt)
+    return Faces(
+        conns=np.column_stack([pa, pb]).astype(np.int64),
+        shift=(sc[pa, ja] - sc[pb, jb]).astype(np.int64),
+        grains=fg[pa, ja],
+        positions=cells.positions[pa[:, None], FACE_VERTICES[ja]],
+        pore_throats=pore_throats,
+        boundary=np.zeros((0, 2), dtype=np.int64),
+    )
+
+
+def finite_faces(cells: Cells) -> Faces:
+    """Throats between kept cells of a finite tessellation, and its boundary faces."""
+    T = len(cells.grains)
+    nb = cells.neighbors
+    t, j = np.nonzero((nb >= 0) & (nb > np.arange(T)[:, None]))
+    u = nb[t, j]
+    ju = np.argmax(nb[u] == t[:, None], axis=1)
+    nt = len(t)
+    pore_throats = np.full((T, 4), -1, dtype=np.int64)
+    pore_throats[t, j] = np.arange(nt)
+    pore_throats[u, ju] = np.arange(nt)
+    bt, bj = np.nonzero(nb < 0)
+    return Faces(
+        conns=np.column_stack([t, u]).astype(np.int64),
+        shift=np.zeros((nt, 3), dtype=np.int64),
+        grains=cells.grains[t[:, None], FACE_VERTICES[j]],
+        positions=cells.positions[t[:, None], FACE_VERTICES[j]],
+        pore_throats=pore_throats,
+        boundary=np.column_stack([bt, bj]).astype(np.int64),
+    )
+
+
+def cell_edges(cells: Cells, lengths: np.ndarray) -> Edges:
+    """Unique grain edges of the tessellation with the cyclically ordered ring of cells around each.
+
+    Works for periodic and finite cells alike (finite cells carry absolute image
+    shifts of their points, periodic cells shifts in their own frame).
+    """
+    T = len(cells.grains)
+    eg = cells.grains[:, EDGE_VERTICES]  # (T, 6, 2)
+    es = cells.shifts[:, EDGE_VERTICES]  # (T, 6, 2, 3)
+    key, c, sc = _canonical(eg, es)
+    key = key.reshape(-1, 2)
+    c = c.reshape(-1)
+    sc = sc.reshape(-1, 3)
+    occ_pore = np.repeat(np.arange(T), 6)
+    occ_local = np.tile(np.arange(6), T)
+    order = np.lexsort(key.T[::-1])
+    sk = key[order]
+    new = np.ones(len(sk), dtype=bool)
+    new[1:] = np.any(sk[1:] != sk[:-1], axis=1)
+    edge_of = np.cumsum(new) - 1  # edge id of each sorted occurrence
+    ne = int(edge_of[-1]) + 1
+    # vertex positions of every occurrence, moved into the canonical edge frame
+    occ = order
+    p = occ_pore[occ]
+    va = EDGE_VERTICES[occ_local[occ], c[occ]]
+    vb = EDGE_VERTICES[occ_local[occ], 1 - c[occ]]
+    move = sc[occ] * lengths
+    xa = cells.positions[p, va] - move
+    xb = cells.positions[p, vb] - move
+    centroid = cells.positions[p].mean(axis=1) - move
+    firsts = np.flatnonzero(new)
+    axis = (xb - xa)[firsts]
+    axis /= np.linalg.norm(axis, axis=1)[:, None]
+    helper = np.where((np.abs(axis[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    e1 = np.cross(axis, helper)
+    e1 /= np.linalg.norm(e1, axis=1)[:, None]
+    e2 = np.cross(axis, e1)
+    d = centroid - xa
+    angle = np.arctan2(np.einsum("ij,ij->i", d, e2[edge_of]), np.einsum("ij,ij->i", d, e1[edge_of]))
+    ring = np.lexsort((angle, edge_of))
+    occ_sorted = occ[ring]
+    edge_sorted = edge_of[ring]
+    ptr = np.zeros(ne + 1, dtype=np.int64)
+    np.add.at(ptr, edge_sorted + 1, 1)
+    ptr = np.cumsum(ptr)
+    first_sc = sc[occ_sorted[ptr[:-1]]]
+    ring_shift = first_sc[edge_sorted] - sc[occ_sorted]
+    f = occ[firsts]
+    ga = eg.reshape(-1, 2)[f, c[f]]
+    gb = eg.reshape(-1, 2)[f, 1 - c[f]]
+    shift_b = es.reshape(-1, 2, 3)[f, 1 - c[f]] - sc[f]
+    return Edges(
+        grains=np.column_stack([ga, gb]).astype(np.int64),
+        shift=shift_b.astype(np.int64),
+        vector=(xb - xa)[firsts],
+        ring_ptr=ptr,
+        ring_pores=occ_pore[occ_sorted].astype(np.int64),
+        ring_shift=ring_shift.astype(np.int64),
+    )

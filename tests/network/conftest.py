@@ -1,0 +1,54 @@
+"""Seeded test packs for the network tests.
+
+``relaxed_pack`` places random centres in a periodic box at a nominal packing
+fraction and pushes overlapping pairs apart (soft-sphere relaxation on the torus)
+until the largest overlap is below ``tol`` of the mean radius: dense, random,
+non-overlapping packs in a fraction of a second, independent of the packing
+generator under test elsewhere.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from poregas.packing import Box, Packing
+
+
+def relaxed_pack(n: int, *, std: float = 0.0, phi: float = 0.58, seed: int = 0, tol: float = 1e-4, steps: int = 3000) -> Packing:
+    rng = np.random.default_rng(seed)
+    if std > 0:
+        s2 = np.log(1 + std**2)
+        radii = rng.lognormal(-0.5 * s2, np.sqrt(s2), n)
+    else:
+        radii = np.ones(n)
+    L = (4.0 / 3.0 * np.pi * np.sum(radii**3) / phi) ** (1.0 / 3.0)
+    x = rng.uniform(0, L, (n, 3))
+    for _ in range(steps):
+        tree = cKDTree(x, boxsize=L)
+        pairs = tree.query_pairs(2 * radii.max(), output_type="ndarray")
+        d = x[pairs[:, 1]] - x[pairs[:, 0]]
+        d -= np.round(d / L) * L
+        dist = np.linalg.norm(d, axis=1)
+        over = radii[pairs[:, 0]] + radii[pairs[:, 1]] - dist
+        hit = over > 0
+        if not hit.any() or over.max() < tol * radii.mean():
+            break
+        p, d, dist, over = pairs[hit], d[hit], dist[hit], over[hit]
+        push = (0.5 * 1.05 * over / dist)[:, None] * d
+        disp = np.zeros_like(x)
+        np.add.at(disp, p[:, 1], push)
+        np.add.at(disp, p[:, 0], -push)
+        x = np.mod(x + disp, L)
+    return Packing(x, radii, Box([L, L, L], periodic=True))
+
+
+@pytest.fixture(scope="session")
+def mono_pack() -> Packing:
+    return relaxed_pack(400, seed=1)
+
+
+@pytest.fixture(scope="session")
+def poly_pack() -> Packing:
+    return relaxed_pack(400, std=0.5, seed=2)
