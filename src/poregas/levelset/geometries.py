@@ -154,6 +154,11 @@ def _box_outside_distance(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.where((u < 0) & (v < 0), np.maximum(u, v), np.hypot(np.maximum(u, 0), np.maximum(v, 0)))
 
 
+def _quadrant_depth(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Signed distance to the quadrant {u > 0, v > 0}: > 0 inside it, < 0 outside."""
+    return -_box_outside_distance(-u, -v)
+
+
 def polygon_signed_distance(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
     """Signed distance of 2-D points to a convex polygon, > 0 outside.
 
@@ -260,9 +265,8 @@ def slit2d(width: float = 0.5, radius: float = 1.0, *, dx: float | None = None, 
     wide = 2.5 * w
     grid = grid_for_bounds((0.0, -wide / 2 - 3 * dx), (L, wide / 2 + 3 * dx), dx)
     x, y = _mesh(grid)
-    slit_wall = np.abs(y) - w / 2
-    chamber_wall = _box_outside_distance(x - L / 2, np.abs(y) - wide / 2)
-    psi = np.minimum(slit_wall, chamber_wall)
+    # grain = outer walls {|y| > 2.5w/2}  U  slit walls {x > L/2, |y| > w/2}
+    psi = np.maximum(np.abs(y) - wide / 2, _quadrant_depth(x - L / 2, np.abs(y) - w / 2))
     return Geometry("slit2d", psi, grid, r, exact_entry_curvature=2.0 / w,
                     params={"width": w, "radius": r, "dx": dx, "length": L})
 
@@ -290,7 +294,7 @@ def tube3d(radius: float = 1.0, *, dx: float | None = None, length: float | None
     grid = grid_for_bounds((0.0, -a, -a), (L, a, a), dx)
     x, y, z = _mesh(grid)
     rho = np.sqrt(y**2 + z**2)
-    psi = np.minimum(rho - r, _box_outside_distance(x - L / 2, rho - wide))
+    psi = np.maximum(rho - wide, _quadrant_depth(x - L / 2, rho - r))
     return Geometry("tube3d", psi, grid, r, exact_entry_curvature=2.0 / r,
                     params={"radius": r, "dx": dx, "length": L})
 
