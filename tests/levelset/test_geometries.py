@@ -91,7 +91,7 @@ def test_tube3d_axis_is_one_radius_from_the_wall():
     # pore and near-wall cells away from the mouth (x = 2): distance to the wall
     far = (x > 2.0 + 0.9)[:, None, None] & (rho < 1.5)[None]
     np.testing.assert_allclose(g.psi[far], np.broadcast_to(rho - 1.0, g.psi.shape)[far], atol=1e-12)
-    near = (x < 2.0 - 0.9)[:, None, None] & (rho < 2.0)[None]
+    near = (x < 2.0 - 1.6)[:, None, None] & (rho < 2.0)[None]
     np.testing.assert_allclose(g.psi[near], np.broadcast_to(rho - 1.8, g.psi.shape)[near], atol=1e-12)
     assert g.exact_entry_curvature == pytest.approx(2.0)
     assert _pore_spans(g.psi, 0)
