@@ -1,0 +1,216 @@
+"""Observables of a drainage curve: saturations, interfacial areas, connected fractions, menisci.
+
+Everything is computed from two integers per pore, so the cost is
+O(N + events x nodes + steps), never steps x N:
+
+- ``drain_step[p]``: first step at which pore ``p`` holds gas (-1 for sources,
+  ``n_steps`` if it is still wet at the last step);
+- ``connected_until[p]``: pore ``p`` is wet and part of an escaping wetting
+  cluster (wrapping the periodic cell, or holding an outlet pore) at step
+  ``s`` exactly when ``s < connected_until[p]``.
+
+Geometric model of the gas/water interface
+------------------------------------------
+*Throat menisci.* A throat with one drained and one wet pore holds a
+meniscus; its area is the open area of the throat (``throat_area``, a flat
+meniscus: the cap of a sphere of radius ``2 R_avg / C`` over a throat of
+radius ``r`` adds at most a few percent for ``C r / R_avg < 1``). It is on
+connected water when its wet pore is connected. A throat whose two pores hold
+gas is invaded once the applied curvature exceeds its critical curvature (the
+water left in narrower throats belongs to the pendular rings).
+
+*Ring menisci.* Each contact (touching or near-touching grain pair) carries
+a pendular ring (or liquid bridge across a gap), shared equally by the pores
+around the contact; the share in each drained pore is ring water, with the
+toroidal volume and meniscus area of :mod:`poregas.analysis.rings` at the
+current curvature. With ring connectivity on, a contact's ring water and area
+are on connected water while any of its pores is wet and connected (the
+partial ring joins that water); a fully formed ring (all pores drained) or
+``rings=False`` counts as disconnected.
+
+``Sw`` = (volume of wet pores + ring water in drained pores) / total pore volume.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..network.network import PoreNetwork
+from ._kernels import ring_sums
+from .rings import BETA_MAX, ring_tables
+
+#: columns of ``drainage.csv`` (DESIGN.md), in order
+CURVE_COLUMNS = (
+    "curvature",
+    "sw",
+    "sw_connected",
+    "throats_invaded_fraction",
+    "interface_area",
+    "interface_area_connected_fraction",
+    "menisci_connected",
+)
+
+_LOG_STEP = 0.1  # spacing of the curvature nodes (natural log) for the ring sums
+_C_FLOOR = 0.1  # rings are evaluated at max(C, _C_FLOOR) (they are held at beta_max there anyway)
+
+
+def _interval_sum(lo: np.ndarray, hi: np.ndarray, weight: np.ndarray, n_steps: int) -> np.ndarray:
+    """Sum of ``weight`` over the items active at each step, item i active for lo[i] <= s < hi[i]."""
+    keep = hi > lo
+    diff = np.zeros(n_steps + 1)
+    np.add.at(diff, np.clip(lo[keep], 0, n_steps), weight[keep])
+    np.add.at(diff, np.clip(hi[keep], 0, n_steps), -weight[keep])
+    return np.cumsum(diff[:-1])
+
+
+def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, connected_until: np.ndarray,
+               *, rings: bool = True, beta_max: float = BETA_MAX) -> dict[str, np.ndarray]:
+    """Ring water volume and ring meniscus area at each step, total and on connected water.
+
+    Parameters
+    ----------
+    net : PoreNetwork
+    curvature : ndarray (S,)
+        Dimensionless applied curvature at each step.
+    drain_step, connected_until : ndarray of int (Np,)
+        Per-pore state (module docstring).
+    rings : bool
+        Whether partial rings connect the water of their wet pores.
+    beta_max : float
+        Filling-angle cap of the ring model.
+
+    Returns
+    -------
+    dict with ``volume, area, volume_connected, area_connected`` (each (S,)).
+    Memory: O(contact-pore incidences + table), no (contacts x steps) array.
+    """
+    n_steps = curvature.size
+    nc = net.n_contacts
+    zero = np.zeros(n_steps)
+    if nc == 0:
+        return {"volume": zero, "area": zero.copy(), "volume_connected": zero.copy(), "area_connected": zero.copy()}
+    ptr = np.asarray(net.contact_pore_ptr, dtype=np.int64)
+    pores = np.asarray(net.contact_pores, dtype=np.int64)
+    m = np.diff(ptr)
+    k_of = np.repeat(np.arange(nc), m)
+    r = np.asarray(net.grain_radii, float)[np.asarray(net.contact_grains)]
+    rh = 2 * r[:, 0] * r[:, 1] / (r[:, 0] + r[:, 1])
+    d = np.maximum(np.asarray(net.contact_gap, float), 0.0) / 2 / rh
+    rho = rh / net.r_avg
+    ceff = np.maximum(np.asarray(curvature, float), _C_FLOOR)
+    lc0, lc1 = np.log(ceff.min()), np.log(ceff.max())
+    nj = int(np.ceil((lc1 - lc0) / _LOG_STEP)) + 2
+    node_c = np.exp(lc0 + _LOG_STEP * np.arange(nj))
+    pos = (np.log(ceff) - lc0) / _LOG_STEP
+    lr = np.log(rho)
+    lr0 = lr.min()
+    q = (lr - lr0) / _LOG_STEP
+    i0 = np.floor(q).astype(np.int64)
+    frac = q - i0
+    n_x = int(i0.max()) + nj + 3
+    x = np.exp(lc0 + lr0 + _LOG_STEP * np.arange(n_x))
+    gmax = float(d.max())
+    g = np.linspace(0.0, gmax, 9) if gmax > 0 else np.array([0.0, 1.0])
+    gq = d / (g[1] - g[0])
+    ig = np.minimum(np.floor(gq).astype(np.int64), g.size - 2)
+    wg = gq - ig
+    tab_v, tab_a = ring_tables(x, g, beta_max)
+    scale_v = rh**3 / m  # each pore holds 1/m of the ring
+    scale_a = rh**2 / m
+    # events: a pore's share becomes ring water when it drains; connected until T_k
+    ds = np.asarray(drain_step, dtype=np.int64)[pores]
+    ds = np.where(ds < 0, 0, ds)
+    if rings:
+        t_k = np.zeros(nc, np.int64)
+        np.maximum.at(t_k, k_of, np.asarray(connected_until, np.int64)[pores])
+    else:
+        t_k = np.zeros(nc, np.int64)
+    on = ds < n_steps
+    ev_step = [ds[on]]
+    ev_k = [k_of[on]]
+    ev_w = [np.ones(on.sum())]
+    conn = on & (ds < t_k[k_of])
+    ev_wc = [conn[on].astype(float)]
+    n_conn = np.bincount(k_of[conn], minlength=nc)
+    lose = (t_k < n_steps) & (n_conn > 0)
+    ev_step.append(t_k[lose])
+    ev_k.append(np.flatnonzero(lose))
+    ev_w.append(np.zeros(lose.sum()))
+    ev_wc.append(-n_conn[lose].astype(float))
+    ev_step, ev_k, ev_w, ev_wc = (np.concatenate(a) for a in (ev_step, ev_k, ev_w, ev_wc))
+    o = np.argsort(ev_step, kind="stable")
+    ev_ptr = np.searchsorted(ev_step[o], np.arange(n_steps + 1), side="left").astype(np.int64)
+    vol, area, volc, areac = ring_sums(pos, ceff, ev_ptr, ev_k[o], ev_w[o], ev_wc[o], i0, frac, ig, wg,
+                                       scale_v, scale_a, tab_v, tab_a, node_c)
+    return {"volume": vol, "area": area, "volume_connected": volc, "area_connected": areac}
+
+
+def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, connected_until: np.ndarray,
+                   *, rings: bool = True) -> dict[str, np.ndarray]:
+    """The columns of ``drainage.csv`` (and a few more) at every step.
+
+    Parameters
+    ----------
+    net : PoreNetwork
+    curvature : ndarray (S,)
+        Dimensionless applied curvature of each step, increasing.
+    drain_step, connected_until : ndarray of int (Np,)
+        Per-pore state (module docstring).
+    rings : bool
+        Ring connectivity on (partial rings count as connected water).
+
+    Returns
+    -------
+    dict of ndarray (S,)
+        :data:`CURVE_COLUMNS` plus ``sw_rings`` (ring water / pore volume),
+        ``interface_area_throats``, ``interface_area_rings``, ``menisci`` (throat
+        menisci), ``throats_open_fraction`` (throats with ``C_crit <= C``).
+    """
+    curvature = np.asarray(curvature, float)
+    n = curvature.size
+    ds = np.asarray(drain_step, np.int64)
+    until = np.asarray(connected_until, np.int64)
+    vp = np.asarray(net.pore_volume, float)
+    total = vp.sum()
+    # wet pore volume: pore wet at s iff ds > s  (ds in -1..n)
+    wet_vol = _interval_sum(np.zeros_like(ds), ds, vp, n)
+    conn_vol = _interval_sum(np.zeros_like(until), until, vp, n)
+    # throat menisci
+    conns = np.asarray(net.throat_conns, np.int64)
+    da, db = ds[conns[:, 0]], ds[conns[:, 1]]
+    lo = np.maximum(np.minimum(da, db), 0)
+    hi = np.maximum(da, db)
+    wet_end = np.where(da > db, conns[:, 0], conns[:, 1])
+    hi_c = np.maximum(lo, np.minimum(hi, until[wet_end]))
+    at = np.asarray(net.throat_area, float)
+    ones = np.ones(at.size)
+    men_area = _interval_sum(lo, hi, at, n)
+    men_area_c = _interval_sum(lo, hi_c, at, n)
+    men = _interval_sum(lo, hi, ones, n)
+    men_c = _interval_sum(lo, hi_c, ones, n)
+    # invaded throats: both pores hold gas and C >= C_crit
+    c_crit = np.asarray(net.throat_c_crit, float)
+    open_step = np.searchsorted(curvature, c_crit, side="left")
+    inv = np.maximum(np.maximum(hi, 0), open_step)
+    nt = max(conns.shape[0], 1)
+    invaded = np.cumsum(np.bincount(inv[inv < n], minlength=n)[:n]) / nt
+    open_frac = np.cumsum(np.bincount(open_step[open_step < n], minlength=n)[:n]) / nt
+    ring = ring_water(net, curvature, ds, until, rings=rings)
+    area = men_area + ring["area"]
+    area_c = men_area_c + ring["area_connected"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frac_c = np.where(area > 0, area_c / np.where(area > 0, area, 1.0), np.nan)
+    return {
+        "curvature": curvature,
+        "sw": (wet_vol + ring["volume"]) / total,
+        "sw_connected": (conn_vol + ring["volume_connected"]) / total,
+        "throats_invaded_fraction": invaded,
+        "interface_area": area,
+        "interface_area_connected_fraction": frac_c,
+        "menisci_connected": np.rint(men_c).astype(np.int64),
+        "sw_rings": ring["volume"] / total,
+        "interface_area_throats": men_area,
+        "interface_area_rings": ring["area"],
+        "menisci": np.rint(men).astype(np.int64),
+        "throats_open_fraction": open_frac,
+    }

@@ -1,0 +1,371 @@
+"""Numba kernels of the drainage model (called only from :mod:`poregas.drainage.drain`).
+
+Union-find with periodic shift vectors
+--------------------------------------
+Every union-find node ``x`` stores ``parent[x]`` and ``off[x]``: the integer
+image-cell position of ``x`` minus that of its parent. ``find`` returns the root
+and the position of ``x`` relative to the root. Uniting two nodes that are
+already in one cluster through a connection of shift ``s`` closes a loop whose
+net shift is ``off(a) + s - off(b)``; a non-zero net shift means the cluster
+wraps around the periodic cell (it percolates in the infinite-acting network).
+``flag[root]`` records "wraps" (periodic) or "contains an outlet pore" (finite).
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+# ----------------------------------------------------------------------------
+# binary heap of throat entries, ordered by (key, throat index)
+# ----------------------------------------------------------------------------
+
+
+@nb.njit(cache=True, inline="always")
+def _less(key, t1, t2):
+    k1 = key[t1]
+    k2 = key[t2]
+    return k1 < k2 or (k1 == k2 and t1 < t2)
+
+
+@nb.njit(cache=True)
+def _heap_push(heap_t, heap_p, size, key, t, p):
+    i = size
+    heap_t[i] = t
+    heap_p[i] = p
+    while i > 0:
+        parent = (i - 1) >> 1
+        if _less(key, heap_t[i], heap_t[parent]):
+            heap_t[i], heap_t[parent] = heap_t[parent], heap_t[i]
+            heap_p[i], heap_p[parent] = heap_p[parent], heap_p[i]
+            i = parent
+        else:
+            break
+    return size + 1
+
+
+@nb.njit(cache=True)
+def _heap_pop(heap_t, heap_p, size, key):
+    t = heap_t[0]
+    p = heap_p[0]
+    size -= 1
+    heap_t[0] = heap_t[size]
+    heap_p[0] = heap_p[size]
+    i = 0
+    while True:
+        left = 2 * i + 1
+        if left >= size:
+            break
+        child = left
+        right = left + 1
+        if right < size and _less(key, heap_t[right], heap_t[left]):
+            child = right
+        if _less(key, heap_t[child], heap_t[i]):
+            heap_t[i], heap_t[child] = heap_t[child], heap_t[i]
+            heap_p[i], heap_p[child] = heap_p[child], heap_p[i]
+            i = child
+        else:
+            break
+    return t, p, size
+
+
+@nb.njit(cache=True)
+def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
+    """Invasion percolation without trapping from the source pores.
+
+    Returns ``order`` (pores in the order they are invaded, sources excluded),
+    ``c_inv`` (running maximum of the popped throat curvature: the applied
+    curvature at which each pore is reached in a continuous ramp; inf if never)
+    and ``via`` (the throat through which each pore was reached, -1 if none).
+    Cost O(Nt log Nt).
+    """
+    n = is_source.size
+    nt = c_crit.size
+    popped = is_source.copy()
+    c_inv = np.full(n, np.inf)
+    via = np.full(n, -1, np.int64)
+    order = np.empty(n, np.int64)
+    heap_t = np.empty(nt + 1, np.int64)
+    heap_p = np.empty(nt + 1, np.int64)
+    size = 0
+    for s in range(n):
+        if is_source[s]:
+            c_inv[s] = -np.inf
+            for j in range(ptr[s], ptr[s + 1]):
+                q = adj_pore[j]
+                if not popped[q]:
+                    size = _heap_push(heap_t, heap_p, size, c_crit, adj_throat[j], q)
+    k = 0
+    running = -np.inf
+    while size > 0:
+        t, p, size = _heap_pop(heap_t, heap_p, size, c_crit)
+        if popped[p]:
+            continue
+        popped[p] = True
+        if c_crit[t] > running:
+            running = c_crit[t]
+        c_inv[p] = running
+        via[p] = t
+        order[k] = p
+        k += 1
+        for j in range(ptr[p], ptr[p + 1]):
+            q = adj_pore[j]
+            if not popped[q]:
+                size = _heap_push(heap_t, heap_p, size, c_crit, adj_throat[j], q)
+    return order[:k], c_inv, via
+
+
+# ----------------------------------------------------------------------------
+# union-find with shifts
+# ----------------------------------------------------------------------------
+
+
+@nb.njit(cache=True)
+def _find(parent, off, x, out):
+    """Root of ``x``; writes the position of ``x`` relative to the root into ``out``."""
+    # first pass: find root and total offset
+    r = x
+    o0 = 0
+    o1 = 0
+    o2 = 0
+    while parent[r] != r:
+        o0 += off[r, 0]
+        o1 += off[r, 1]
+        o2 += off[r, 2]
+        r = parent[r]
+    out[0] = o0
+    out[1] = o1
+    out[2] = o2
+    # second pass: path compression, each node's offset becomes relative to the root
+    y = x
+    while parent[y] != r:
+        nxt = parent[y]
+        n0 = off[y, 0]
+        n1 = off[y, 1]
+        n2 = off[y, 2]
+        off[y, 0] = o0
+        off[y, 1] = o1
+        off[y, 2] = o2
+        o0 -= n0
+        o1 -= n1
+        o2 -= n2
+        parent[y] = r
+        y = nxt
+    return r
+
+
+@nb.njit(cache=True)
+def _union(parent, off, size, flag, a, b, s0, s1, s2, oa, ob):
+    """Unite ``a`` and ``b`` where pos(b) = pos(a) + s. Returns the new root.
+
+    Sets ``flag`` of the root when a loop with a non-zero net shift closes, and
+    ORs the flags of two merged roots.
+    """
+    ra = _find(parent, off, a, oa)
+    rb = _find(parent, off, b, ob)
+    d0 = oa[0] + s0 - ob[0]
+    d1 = oa[1] + s1 - ob[1]
+    d2 = oa[2] + s2 - ob[2]
+    if ra == rb:
+        if d0 != 0 or d1 != 0 or d2 != 0:
+            flag[ra] = True
+        return ra
+    # pos(rb) - pos(ra) = d
+    if size[ra] < size[rb]:
+        parent[ra] = rb
+        off[ra, 0] = -d0
+        off[ra, 1] = -d1
+        off[ra, 2] = -d2
+        size[rb] += size[ra]
+        flag[rb] = flag[rb] or flag[ra]
+        return rb
+    parent[rb] = ra
+    off[rb, 0] = d0
+    off[rb, 1] = d1
+    off[rb, 2] = d2
+    size[ra] += size[rb]
+    flag[ra] = flag[ra] or flag[rb]
+    return ra
+
+
+@nb.njit(cache=True)
+def _add_pore(p, parent, off, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
+              occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, oa, ob):
+    """Make pore ``p`` wet and unite it with its wet neighbours (throats and, optionally, rings)."""
+    wet[p] = True
+    for j in range(ptr[p], ptr[p + 1]):
+        q = adj_pore[j]
+        if wet[q]:
+            _union(parent, off, size, flag, p, q, adj_shift[j, 0], adj_shift[j, 1], adj_shift[j, 2], oa, ob)
+    if use_rings:
+        for i in range(occ_ptr[p], occ_ptr[p + 1]):
+            pos = occ_pos[i]
+            k = contact_of_pos[pos]
+            r = rep[k]
+            if r < 0:
+                rep[k] = pos
+            else:
+                # pos(p) - pos(rep pore) in the frame of the contact's first pore
+                _union(parent, off, size, flag, contact_pores[r], p,
+                       contact_shift[pos, 0] - contact_shift[r, 0],
+                       contact_shift[pos, 1] - contact_shift[r, 1],
+                       contact_shift[pos, 2] - contact_shift[r, 2], oa, ob)
+
+
+@nb.njit(cache=True)
+def trapping_pass(order, is_source, outlet, ptr, adj_pore, adj_shift, use_rings,
+                  occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, n_contacts):
+    """Reverse-time union-find: which invaded pores had an escaping wetting cluster.
+
+    Pores never invaded are added first, then the invaded pores in reverse
+    invasion order; a pore escapes if, once added, its cluster wraps (or holds
+    an outlet pore). Returns ``escapes`` (bool per entry of ``order``) and
+    ``initial_escape`` (whether the initial wet set, all but the sources, has any
+    escaping cluster).
+    """
+    n = is_source.size
+    parent = np.arange(n)
+    off = np.zeros((n, 3), np.int64)
+    size = np.ones(n, np.int64)
+    flag = outlet.copy()
+    wet = np.zeros(n, np.bool_)
+    rep = np.full(n_contacts, -1, np.int64)
+    oa = np.zeros(3, np.int64)
+    ob = np.zeros(3, np.int64)
+    in_order = np.zeros(n, np.bool_)
+    for i in range(order.size):
+        in_order[order[i]] = True
+    for p in range(n):
+        if not is_source[p] and not in_order[p]:
+            _add_pore(p, parent, off, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
+                      occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, oa, ob)
+    escapes = np.zeros(order.size, np.bool_)
+    for i in range(order.size - 1, -1, -1):
+        p = order[i]
+        _add_pore(p, parent, off, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
+                  occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, oa, ob)
+        escapes[i] = flag[_find(parent, off, p, oa)]
+    initial_escape = False
+    for p in range(n):
+        if wet[p] and parent[p] == p and flag[p]:
+            initial_escape = True
+            break
+    return escapes, initial_escape
+
+
+@nb.njit(cache=True)
+def connection_pass(drain_step, n_steps, outlet, ptr, adj_pore, adj_shift, use_rings,
+                    occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, n_contacts):
+    """Per-step connectivity of the wetting phase, by reverse-time union-find over steps.
+
+    ``drain_step[p]`` is the first step at which pore ``p`` holds gas (-1 for
+    sources, ``n_steps`` if it stays wet). Returns ``connected_until``: pore
+    ``p`` belongs to an escaping (wrapping / outlet-connected) wet cluster at
+    step ``s`` exactly when ``s < connected_until[p]``. Going back in time wet
+    clusters only merge and escaping clusters stay escaping, so every pore is
+    assigned once, when its cluster first escapes: cost O(N alpha(N)).
+    """
+    n = drain_step.size
+    parent = np.arange(n)
+    off = np.zeros((n, 3), np.int64)
+    size = np.ones(n, np.int64)
+    flag = outlet.copy()
+    wet = np.zeros(n, np.bool_)
+    rep = np.full(n_contacts, -1, np.int64)
+    oa = np.zeros(3, np.int64)
+    ob = np.zeros(3, np.int64)
+    nxt = np.arange(n)  # circular member lists, merged with the roots
+    until = np.zeros(n, np.int64)
+    # bucket pores by drain step (0..n_steps); sources (-1) are never wet
+    count = np.zeros(n_steps + 2, np.int64)
+    for p in range(n):
+        if drain_step[p] >= 0:
+            count[drain_step[p] + 1] += 1
+    for g in range(1, n_steps + 2):
+        count[g] += count[g - 1]
+    bucket = np.empty(count[n_steps + 1], np.int64)
+    fill = count[:-1].copy()
+    for p in range(n):
+        g = drain_step[p]
+        if g >= 0:
+            bucket[fill[g]] = p
+            fill[g] += 1
+    for s in range(n_steps - 1, -1, -1):
+        g = s + 1  # pores with drain_step == g are wet at steps <= s
+        for i in range(count[g], count[g + 1]):
+            p = bucket[i]
+            if flag[p]:
+                until[p] = s + 1
+            wet[p] = True
+            for j in range(ptr[p], ptr[p + 1]):
+                q = adj_pore[j]
+                if wet[q]:
+                    _union_listed(parent, off, size, flag, nxt, until, s + 1, p, q,
+                                  adj_shift[j, 0], adj_shift[j, 1], adj_shift[j, 2], oa, ob)
+            if use_rings:
+                for ii in range(occ_ptr[p], occ_ptr[p + 1]):
+                    pos = occ_pos[ii]
+                    k = contact_of_pos[pos]
+                    r = rep[k]
+                    if r < 0:
+                        rep[k] = pos
+                    else:
+                        _union_listed(parent, off, size, flag, nxt, until, s + 1, contact_pores[r], p,
+                                      contact_shift[pos, 0] - contact_shift[r, 0],
+                                      contact_shift[pos, 1] - contact_shift[r, 1],
+                                      contact_shift[pos, 2] - contact_shift[r, 2], oa, ob)
+    return until
+
+
+@nb.njit(cache=True)
+def _mark_members(r, nxt, until, value):
+    x = r
+    while True:
+        until[x] = value
+        x = nxt[x]
+        if x == r:
+            break
+
+
+@nb.njit(cache=True)
+def _union_listed(parent, off, size, flag, nxt, until, value, a, b, s0, s1, s2, oa, ob):
+    """``_union`` that also keeps circular member lists and stamps ``until`` on
+    the members of a cluster at the moment it starts to escape."""
+    ra = _find(parent, off, a, oa)
+    rb = _find(parent, off, b, ob)
+    fa = flag[ra]
+    fb = flag[rb]
+    r = _union(parent, off, size, flag, a, b, s0, s1, s2, oa, ob)
+    if ra == rb:
+        if flag[r] and not fa:
+            _mark_members(r, nxt, until, value)
+        return r
+    if fa and not fb:
+        _mark_members(rb, nxt, until, value)
+    elif fb and not fa:
+        _mark_members(ra, nxt, until, value)
+    t = nxt[ra]
+    nxt[ra] = nxt[rb]
+    nxt[rb] = t
+    return r
+
+
+@nb.njit(cache=True)
+def gas_wrap_step(conns, shift, invaded_step, order_t, n_pores):
+    """First step at which the gas (drained pores joined by invaded throats) wraps the cell.
+
+    ``order_t`` lists throats by increasing ``invaded_step`` (throats never
+    invaded excluded). Returns the step, or -1 if the gas never wraps.
+    """
+    parent = np.arange(n_pores)
+    off = np.zeros((n_pores, 3), np.int64)
+    size = np.ones(n_pores, np.int64)
+    flag = np.zeros(n_pores, np.bool_)
+    oa = np.zeros(3, np.int64)
+    ob = np.zeros(3, np.int64)
+    for i in range(order_t.size):
+        t = order_t[i]
+        r = _union(parent, off, size, flag, conns[t, 0], conns[t, 1], shift[t, 0], shift[t, 1], shift[t, 2], oa, ob)
+        if flag[r]:
+            return invaded_step[t]
+    return -1

@@ -1,0 +1,183 @@
+"""drain(): exactness against the literal reference, hand-drawn graphs, percolation, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from poregas.drainage import DrainageResult, drain
+from poregas.drainage.testing import cubic_lattice, lattice_network
+
+from ._reference import reference_drain
+
+
+def random_network(seed: int, n: int = 40, periodic: bool = True) -> object:
+    """An irregular graph: a ring backbone, random chords with random shifts, random contacts."""
+    rng = np.random.default_rng(seed)
+    conns, shifts = [], []
+    for i in range(n):  # backbone: a loop around the cell along x (wraps once when periodic)
+        conns.append((i, (i + 1) % n))
+        shifts.append((1, 0, 0) if (periodic and i == n - 1) else (0, 0, 0))
+    if not periodic:
+        conns.pop()
+        shifts.pop()
+    for _ in range(int(1.2 * n)):
+        a, b = rng.integers(0, n, 2)
+        if a == b:
+            continue
+        conns.append((a, b))
+        shifts.append(tuple(rng.integers(-1, 2, 3)) if periodic else (0, 0, 0))
+    m = len(conns)
+    c = rng.uniform(1.0, 8.0, m)
+    cps, css = [], []
+    for _ in range(n // 2):
+        k = int(rng.integers(3, 6))
+        ps = rng.choice(n, k, replace=False)
+        cps.append([int(p) for p in ps])
+        css.append([(0, 0, 0)] + [tuple(int(v) for v in rng.integers(-1, 2, 3)) if periodic else (0, 0, 0)
+                                  for _ in range(k - 1)])
+    faces = {}
+    if not periodic:
+        faces = {"x-": np.arange(n) < 3, "x+": np.arange(n) >= n - 3}
+    return lattice_network(np.array(conns), np.array(shifts), c, n_pores=n, periodic=periodic,
+                           contact_pores=cps, contact_shifts=css, pore_faces=faces,
+                           pore_volume=rng.uniform(0.5, 1.5, n))
+
+
+def _compare(net, res, schedule, sources, rings, outlet=None):
+    ref_d, ref_c = reference_drain(net, sources, schedule, rings=rings, outlet=outlet)
+    for s in range(len(schedule)):
+        np.testing.assert_array_equal(res.drained_at(s), ref_d[s], err_msg=f"drained set differs at step {s}")
+        np.testing.assert_array_equal(res.connected_until > s, ref_c[s], err_msg=f"connected water differs at step {s}")
+
+
+@pytest.mark.parametrize("rings", [True, False])
+@pytest.mark.parametrize("seed", range(6))
+def test_periodic_random_graphs_match_literal_reference_at_every_step(seed, rings):
+    net = random_network(seed, n=36)
+    schedule = np.arange(0.5, 8.6, 0.7)
+    res = drain(net, sources=2, seed=seed, schedule=schedule, rings=rings)
+    _compare(net, res, schedule, res.sources, rings)
+
+
+@pytest.mark.parametrize("rings", [True, False])
+@pytest.mark.parametrize("seed", range(3))
+def test_cubic_torus_matches_literal_reference_at_every_step(seed, rings):
+    net = cubic_lattice(4, seed=seed)
+    schedule = np.linspace(1.0, 10.0, 13)
+    res = drain(net, sources=3, seed=seed, schedule=schedule, rings=rings)
+    _compare(net, res, schedule, res.sources, rings)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_finite_network_matches_literal_reference_with_outlet_escape(seed):
+    net = random_network(seed, n=36, periodic=False)
+    schedule = np.arange(0.5, 8.6, 0.9)
+    res = drain(net, schedule=schedule, inlet="x-", outlet="x+", rings=bool(seed % 2))
+    outlet = net.pore_faces["x+"] & ~np.isin(np.arange(net.n_pores), res.sources)
+    _compare(net, res, schedule, res.sources, bool(seed % 2), outlet=outlet)
+
+
+def test_infinitesimal_steps_equal_reference_at_every_throat_curvature():
+    net = random_network(11, n=30)
+    res = drain(net, sources=[0], dc=0)
+    fine = np.unique(net.throat_c_crit)
+    ref_d, _ = reference_drain(net, [0], fine, rings=True)
+    # the curvature at which each pore drains in the reference's finest schedule
+    first = np.full(net.n_pores, np.inf)
+    for s in range(len(fine) - 1, -1, -1):
+        first[ref_d[s]] = fine[s]
+    first[0] = -np.inf
+    np.testing.assert_array_equal(res.invasion_curvature, first)
+    # dc = 0 has one row per distinct drainage curvature
+    np.testing.assert_array_equal(res.curve["curvature"], np.unique(first[np.isfinite(first)]))
+
+
+def test_two_pore_loop_with_shift_wraps_and_its_last_pore_is_trapped():
+    # pore 2 is the source; 0 and 1 form a loop 0-1-0 of net shift +x; 0 is reached first
+    conns = [(0, 1), (0, 1), (2, 0)]
+    shift = [(0, 0, 0), (1, 0, 0), (0, 0, 0)]
+    net = lattice_network(conns, shift, [3.0, 5.0, 2.0], n_pores=3)
+    res = drain(net, sources=[2], schedule=[1.0, 2.5, 4.0, 6.0], rings=False)
+    np.testing.assert_array_equal(res.drain_step, [1, 4, -1])
+    assert res.trapped.tolist() == [False, True, False]
+    assert res.invasion_curvature[0] == 2.0 and np.isinf(res.invasion_curvature[1])
+
+
+def test_self_loop_with_shift_lets_its_pore_drain():
+    net = lattice_network([(0, 1), (1, 1)], [(0, 0, 0), (0, 0, 1)], [2.0, 9.0], n_pores=2)
+    res = drain(net, sources=[0], schedule=[1.0, 3.0], rings=False)
+    np.testing.assert_array_equal(res.drain_step, [-1, 1])
+
+
+def test_partial_ring_connects_water_that_throats_alone_would_trap():
+    # loop P=1, Q=2 (wraps); A=3 hangs off the source S=0; a contact surrounds S, A and P
+    conns = [(1, 2), (1, 2), (0, 3), (0, 1)]
+    shift = [(0, 0, 0), (0, 1, 0), (0, 0, 0), (0, 0, 0)]
+    c = [9.0, 9.0, 2.0, 8.0]
+    kw = dict(n_pores=4, contact_pores=[[0, 3, 1]])
+    net = lattice_network(conns, shift, c, **kw)
+    with_rings = drain(net, sources=[0], schedule=[1.0, 3.0], rings=True)
+    throats_only = drain(net, sources=[0], schedule=[1.0, 3.0], rings=False)
+    assert with_rings.drain_step[3] == 1
+    assert throats_only.drain_step[3] == 2 and throats_only.trapped[3]
+
+
+def test_tree_without_wrapping_cluster_is_refused():
+    net = lattice_network([(0, 1), (1, 2), (1, 3)], np.zeros((3, 3)), [2.0, 3.0, 4.0], n_pores=4)
+    with pytest.raises(ValueError, match="no wetting cluster wraps"):
+        drain(net, sources=[0])
+
+
+def test_bad_input_gives_clear_errors():
+    net = cubic_lattice(3, seed=0)
+    with pytest.raises(ValueError, match="sources"):
+        drain(net, sources=0)
+    with pytest.raises(ValueError, match="sources is empty"):
+        drain(net, sources=[])
+    with pytest.raises(ValueError, match="strictly increasing"):
+        drain(net, schedule=[1.0, 3.0, 2.0])
+    with pytest.raises(ValueError, match="periodic"):
+        drain(net, inlet="x-")
+    bad = cubic_lattice(3, seed=0)
+    bad.throat_r_inscribed[5] = np.nan
+    with pytest.raises(ValueError, match="throat_r_inscribed is NaN .* throat 5"):
+        drain(bad)
+    with pytest.raises(ValueError, match="outlet must be one of"):
+        drain(cubic_lattice(3, seed=0, periodic=False), outlet="w+")
+
+
+def test_sc_lattice_drains_at_the_bond_percolation_threshold():
+    # uniform C_crit on [1, 10]: half-open at p_c = 0.2488 -> C = 1 + 9 * 0.2488 = 3.24
+    net = cubic_lattice(24, seed=3, rings=False)
+    res = drain(net, sources=5, seed=1, dc=0.05, rings=False)
+    assert abs(res.threshold_curvature - 3.24) < 0.15
+    assert abs(res.throats_open_at_threshold - 0.2488) < 0.02
+    # gas first wraps the torus at the threshold too
+    assert abs(res.wrap_curvature - 3.24) < 0.2
+
+
+def test_result_round_trips_through_save_and_load(tmp_path):
+    res = drain(cubic_lattice(4, seed=2), sources=2, dc=0.5)
+    path = res.save(tmp_path / "res.npz")
+    back = DrainageResult.load(path)
+    assert back.summary() == res.summary()
+    for k, v in res.curve.items():
+        np.testing.assert_array_equal(back.curve[k], v)
+    np.testing.assert_array_equal(back.drain_step, res.drain_step)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(40))
+def test_many_random_graphs_match_literal_reference(seed):
+    periodic = seed % 3 != 0
+    net = random_network(100 + seed, n=48, periodic=periodic)
+    schedule = np.sort(np.random.default_rng(seed).uniform(0.5, 8.5, 9))
+    rings = seed % 2 == 0
+    if periodic:
+        res = drain(net, sources=1 + seed % 3, seed=seed, schedule=schedule, rings=rings)
+        _compare(net, res, schedule, res.sources, rings)
+    else:
+        res = drain(net, schedule=schedule, rings=rings)
+        outlet = net.pore_faces["x+"] & ~np.isin(np.arange(net.n_pores), res.sources)
+        _compare(net, res, schedule, res.sources, rings, outlet=outlet)
