@@ -23,8 +23,9 @@ def register(sub) -> None:
     p.add_argument(
         "--distribution",
         choices=("mono", "normal", "lognormal", "mixture", "table"),
-        default="mono",
-        help="grain-size distribution (default mono)",
+        default=None,
+        help="grain-size distribution (default: mono in 3D; in 2D a 50:50 bidisperse mix, radius ratio 1.4, "
+        "since equal disks crystallise)",
     )
     p.add_argument("--mean-radius", type=_positive_float, default=1.0, help="mean grain radius (default 1)")
     spread = p.add_mutually_exclusive_group()
@@ -75,9 +76,14 @@ def _read_table(path: str) -> tuple[np.ndarray, np.ndarray]:
     return a[:, 0], a[:, 1]
 
 
-def make_radii(args: argparse.Namespace, rng: np.random.Generator) -> np.ndarray:
-    """Draw the grain radii the options ask for (raises UserError for inconsistent options)."""
+def make_distribution_from_args(args: argparse.Namespace):
+    """The distribution the options ask for, or None for the generator's default (raises UserError)."""
     from ..packing.distributions import make_distribution
+
+    if args.distribution is None:
+        if args.std is not None or args.sorting is not None or args.radii or args.table:
+            raise _common.UserError("--std/--sorting/--radii/--table need --distribution")
+        return None
 
     kw: dict = {"mean_radius": args.mean_radius, "std": args.std, "sorting": args.sorting}
     if args.distribution == "mixture":
@@ -88,10 +94,9 @@ def make_radii(args: argparse.Namespace, rng: np.random.Generator) -> np.ndarray
         r, c = _read_table(args.table)
         kw = {"mean_radius": args.mean_radius, "radii": r, "cdf": c, "basis": args.basis}
     try:
-        dist = make_distribution(args.distribution, **kw)
+        return make_distribution(args.distribution, **kw)
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
-    return dist.sample(args.n, rng)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -102,16 +107,17 @@ def run(args: argparse.Namespace) -> int:
     from ..plots.packing import grain_size_figure, packing_view_figure
 
     out = _common.out_dir(args)
-    rng = np.random.default_rng(args.seed)
-    radii = make_radii(args, rng)
+    dist = make_distribution_from_args(args)
     try:
         pack = generate_packing(
-            args.n, radii=radii, dim=args.dim, seed=rng, progress=not args.quiet
+            args.n, distribution=dist, mean_radius=args.mean_radius, dim=args.dim, seed=args.seed,
+            progress=not args.quiet,
         )
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
-    stats = pack.stats() | {"distribution": args.distribution, "seed": args.seed, "box": pack.box.lengths}
-    write_packing(out / "packing.xyzr", pack, comment=f"poregas pack --distribution {args.distribution} --seed {args.seed}")
+    name = args.distribution or ("mono" if args.dim == 3 else "bidisperse 1:1.4")
+    stats = pack.stats() | {"distribution": name, "seed": args.seed, "box": pack.box.lengths}
+    write_packing(out / "packing.xyzr", pack, comment=f"poregas pack: {name}, seed {args.seed}")
     write_json(out / "stats.json", stats)
     save_figure(grain_size_figure(pack), out / "grain_sizes.png")
     save_figure(packing_view_figure(pack), out / "packing.png")

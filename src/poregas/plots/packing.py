@@ -17,8 +17,9 @@ def grain_size_figure(packing: Packing, title: str | None = None):
     r = packing.radii / packing.mean_radius
     bins = max(10, min(60, int(np.sqrt(packing.n))))
     if np.ptp(r) < 1e-9:
-        ax.axvline(1.0, lw=3)
+        ax.bar([1.0], [packing.n], width=0.03, color="tab:blue")
         ax.set_xlim(0.5, 1.5)
+        cx_lim = (0.5, 1.5)
     else:
         ax.hist(r, bins=bins, color="tab:blue", alpha=0.8)
     ax.set_xlabel("r / R_avg")
@@ -29,6 +30,8 @@ def grain_size_figure(packing: Packing, title: str | None = None):
     for q, d in ((0.25, d25), (0.75, d75)):
         cx.axhline(q, color="0.7", lw=0.8)
         cx.axvline(d, color="tab:red", lw=0.8)
+    if np.ptp(r) < 1e-9:
+        cx.set_xlim(*cx_lim)
     cx.set_xlabel("r / R_avg")
     cx.set_ylabel("cumulative number fraction")
     cx.set_title(f"S0 = sqrt(d75/d25) = {packing.trask_sorting:.3f}", fontsize=9)
