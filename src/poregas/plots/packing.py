@@ -54,8 +54,15 @@ def packing_view_figure(packing: Packing):
 
         sec = cross_section(packing, axis=2)
         c, r = sec.centers, sec.radii
-    ax.add_collection(PatchCollection([Circle(xy, rr) for xy, rr in zip(c, r)], facecolor="0.35", edgecolor="k", lw=0.3))
     lo, hi = packing.box.origin[:2], packing.box.upper[:2]
+    if packing.periodic:  # draw the periodic images that reach into the cell
+        L = hi - lo
+        shifts = np.array([(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)]) * L
+        c = (c[None, :, :] + shifts[:, None, :]).reshape(-1, 2)
+        r = np.tile(r, len(shifts))
+        near = np.all((c + r[:, None] > lo) & (c - r[:, None] < hi), axis=1)
+        c, r = c[near], r[near]
+    ax.add_collection(PatchCollection([Circle(xy, rr) for xy, rr in zip(c, r)], facecolor="0.35", edgecolor="k", lw=0.3))
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
