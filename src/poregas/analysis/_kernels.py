@@ -17,7 +17,7 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, i0, frac, ig, wg, scal
     and ``wg`` (gap row ``ig``). Each event (a change of a contact's drained
     share, ``ev_w``, or of its connected drained share, ``ev_wc``) adds its
     node values, scaled by ``C^2`` (volume) and ``C^1.5`` (area), to running
-    node sums; a step reads the sums at its two bracketing nodes. Cost
+    node sums; a step reads them by quadratic interpolation in log C. Cost
     O(events x nodes + steps).
     """
     n_steps = pos.size
@@ -53,24 +53,27 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, i0, frac, ig, wg, scal
                 ba[j] += w * ta
                 bvc[j] += wc * tv
                 bac[j] += wc * ta
-        q = pos[s]
-        j = int(np.floor(q))
+        # quadratic (3-node Lagrange) interpolation in log C around the nearest node
+        if nj < 3:
+            j = 0 if nj == 1 else int(min(max(np.rint(pos[s]), 0), 1))
+            vol[s] = bv[j] / cv[j]
+            area[s] = ba[j] / ca[j]
+            volc[s] = bvc[j] / cv[j]
+            areac[s] = bac[j] / ca[j]
+            continue
+        j = int(np.rint(pos[s]))
+        if j < 1:
+            j = 1
         if j > nj - 2:
             j = nj - 2
-        if j < 0:
-            j = 0
-        t = q - j
-        if nj == 1:
-            j, t = 0, 0.0
-            vol[s] = bv[0] / cv[0]
-            area[s] = ba[0] / ca[0]
-            volc[s] = bvc[0] / cv[0]
-            areac[s] = bac[0] / ca[0]
-            continue
+        t = pos[s] - j
+        wm = 0.5 * t * (t - 1.0)
+        w0 = 1.0 - t * t
+        wp = 0.5 * t * (t + 1.0)
         c2 = ceff[s] ** 2
         c15 = ceff[s] ** 1.5
-        vol[s] = ((1 - t) * bv[j] + t * bv[j + 1]) / c2
-        area[s] = ((1 - t) * ba[j] + t * ba[j + 1]) / c15
-        volc[s] = ((1 - t) * bvc[j] + t * bvc[j + 1]) / c2
-        areac[s] = ((1 - t) * bac[j] + t * bac[j + 1]) / c15
+        vol[s] = (wm * bv[j - 1] + w0 * bv[j] + wp * bv[j + 1]) / c2
+        area[s] = (wm * ba[j - 1] + w0 * ba[j] + wp * ba[j + 1]) / c15
+        volc[s] = (wm * bvc[j - 1] + w0 * bvc[j] + wp * bvc[j + 1]) / c2
+        areac[s] = (wm * bac[j - 1] + w0 * bac[j] + wp * bac[j + 1]) / c15
     return vol, area, volc, areac

@@ -50,7 +50,7 @@ CURVE_COLUMNS = (
     "menisci_connected",
 )
 
-_LOG_STEP = 0.1  # spacing of the curvature nodes (natural log) for the ring sums
+_LOG_STEP = 0.04  # spacing (natural log) of the curvature nodes of the ring sums: within 0.3 % of the exact ring
 _C_FLOOR = 0.1  # rings are evaluated at max(C, _C_FLOOR) (they are held at beta_max there anyway)
 
 
