@@ -1,0 +1,155 @@
+"""Tests of the dense random packing generator (poregas.packing.generate).
+
+N = 1000 is used for the thresholds: the sample-to-sample spread of the jamming
+fraction of N soft spheres falls as about N^-1/2 (O'Hern et al. 2003 measured a
+width of ~0.002 at N = 1000 in 3D), while the margin between what the generator
+reaches (0.644 for equal spheres, 0.67 at std/mean 0.5) and the thresholds is
+0.004 or more; larger N only narrows the spread (the benchmark runs N = 5000+).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from poregas.packing.distributions import make_distribution
+from poregas.packing.generate import generate_packing
+
+
+def _packing_fraction(pack) -> float:
+    return 1.0 - pack.porosity
+
+
+def _non_rattler_contacts(pack, gap: float) -> tuple[float, float]:
+    """Mean contact number of grains with >= dim + 1 contacts (rattlers removed iteratively)."""
+    pairs, _ = pack.pairs_within(gap)
+    keep = np.ones(pack.n, bool)
+    for _ in range(50):
+        live = keep[pairs[:, 0]] & keep[pairs[:, 1]]
+        z = np.bincount(pairs[live].ravel(), minlength=pack.n)
+        new = z >= pack.dim + 1
+        if np.array_equal(new, keep):
+            break
+        keep = new
+    return float(z[keep].mean()), float(1.0 - keep.mean())
+
+
+@pytest.fixture(scope="module")
+def mono3d():
+    return generate_packing(1000, seed=3)
+
+
+def test_monodisperse_spheres_reach_porosity_below_037_and_fraction_064(mono3d):
+    assert mono3d.periodic and mono3d.dim == 3 and mono3d.n == 1000
+    assert mono3d.porosity <= 0.37
+    assert _packing_fraction(mono3d) >= 0.640
+
+
+def test_monodisperse_pack_is_isostatic_jammed(mono3d):
+    # frictionless spheres jam with z = 2d = 6 contacts per non-rattler (O'Hern et al. 2003);
+    # contacts are gaps below 2e-3 R, twice the largest overlap the final relaxation removes
+    z, rattlers = _non_rattler_contacts(mono3d, 2e-3)
+    assert z == pytest.approx(6.0, abs=0.15)
+    assert rattlers < 0.06
+
+
+def test_largest_overlap_is_below_a_thousandth_of_the_mean_radius(mono3d):
+    assert mono3d.max_overlap < 1e-3
+    _, sep = mono3d.pairs_within(0.0)
+    assert sep.size == 0 or sep.min() > -1e-9 * mono3d.mean_radius
+
+
+@pytest.mark.parametrize("kind", ["normal", "lognormal"])
+def test_std_half_the_mean_reaches_porosity_below_034(kind):
+    pack = generate_packing(1000, distribution=kind, mean_radius=2.0, std=1.0, seed=2)
+    assert pack.porosity <= 0.34
+    assert pack.max_overlap < 1e-3
+
+
+def test_same_seed_gives_the_same_pack_bit_for_bit():
+    a = generate_packing(200, distribution="lognormal", std=0.3, seed=11)
+    b = generate_packing(200, distribution="lognormal", std=0.3, seed=11)
+    assert np.array_equal(a.centers, b.centers)
+    assert np.array_equal(a.radii, b.radii)
+    assert np.array_equal(a.box.lengths, b.box.lengths)
+
+
+def test_different_seeds_give_different_packs():
+    a = generate_packing(200, seed=1)
+    b = generate_packing(200, seed=2)
+    assert not np.allclose(a.centers, b.centers)
+
+
+def test_radii_are_exactly_the_distribution_sample_so_trask_sorting_is_preserved():
+    dist = make_distribution("normal", mean_radius=2.01, std=0.66)
+    expected = dist.sample(500, np.random.default_rng(5))
+    pack = generate_packing(500, distribution="normal", mean_radius=2.01, std=0.66, seed=5)
+    assert np.array_equal(pack.radii, expected)
+    assert pack.trask_sorting == pytest.approx(float(np.sqrt(np.percentile(expected, 75) / np.percentile(expected, 25))))
+    assert pack.mean_radius == pytest.approx(expected.mean())
+
+
+def test_given_radii_are_used_and_the_box_is_a_periodic_cube_at_origin():
+    radii = np.random.default_rng(0).uniform(0.5, 1.5, 300)
+    pack = generate_packing(radii=radii, seed=0)
+    assert np.array_equal(pack.radii, radii)
+    assert np.all(pack.box.origin == 0) and pack.box.is_periodic
+    assert np.allclose(pack.box.lengths, pack.box.lengths[0])
+    assert np.all((pack.centers >= 0) & (pack.centers < pack.box.lengths))
+
+
+def test_two_dimensional_default_is_bidisperse_and_jams_near_084():
+    pack = generate_packing(1000, dim=2, mean_radius=1.5, seed=4)
+    assert pack.dim == 2 and pack.periodic
+    assert pack.mean_radius == pytest.approx(1.5)
+    assert np.allclose(np.unique(pack.radii), [1.5 / 1.2, 1.5 * 1.4 / 1.2])
+    # 50:50 disks of ratio 1.4 jam at 0.84 (O'Hern et al. 2003)
+    assert _packing_fraction(pack) == pytest.approx(0.842, abs=0.012)
+    assert pack.max_overlap < 1e-3
+
+
+def test_target_fraction_gives_a_looser_pack_at_that_fraction():
+    pack = generate_packing(400, seed=0, target_fraction=0.60)
+    assert _packing_fraction(pack) == pytest.approx(0.60, rel=1e-6)
+    assert pack.max_overlap < 1e-3
+    tight = generate_packing(400, seed=0, target_fraction=0.64)
+    assert _packing_fraction(tight) == pytest.approx(0.64, rel=1e-6)
+
+
+def test_target_fraction_above_jamming_is_refused():
+    with pytest.raises(ValueError, match="target_fraction"):
+        generate_packing(200, seed=0, target_fraction=0.70)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(n=0), "n must be >= 1"),
+        (dict(n=-5), "n must be >= 1"),
+        (dict(n=2.5), "n must be an integer"),
+        (dict(radii=[1.0, -0.5, 1.0] * 20), r"radii\[1\]"),
+        (dict(n=100, distribution="gaussian"), "unknown distribution 'gaussian'"),
+        (dict(n=100, dim=4), "dim must be 2 or 3"),
+        (dict(n=3), "too few"),
+        (dict(n=100, std=0.3), "distribution"),
+        (dict(n=10, radii=np.ones(20)), "n = 10 but 20 radii"),
+        (dict(n=100, force_tol=0.0), "force_tol"),
+    ],
+)
+def test_bad_arguments_are_refused_with_a_message_naming_them(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        generate_packing(**kwargs)
+
+
+@pytest.mark.slow
+def test_five_thousand_equal_spheres_reach_064():
+    pack = generate_packing(5000, seed=0)
+    assert _packing_fraction(pack) >= 0.64
+    assert pack.max_overlap < 1e-3
+
+
+@pytest.mark.slow
+def test_seven_thousand_spheres_like_paper_pack_56_reach_its_porosity():
+    # Table 1, pack 56: mean 1.71, std 1.05, porosity 0.31
+    pack = generate_packing(7000, distribution="normal", mean_radius=1.71, std=1.05, seed=0)
+    assert pack.porosity <= 0.34
