@@ -10,6 +10,7 @@ from .distributions import (
     make_distribution,
     sorting_of,
 )
+from .generate import generate_packing
 from .io import PackingFileError, read_packing, write_packing
 from .known import central_spheres, cross_section, cubic_sub_box, finney_pack, triangular_disks
 from .packing import Packing
@@ -28,6 +29,7 @@ __all__ = [
     "cross_section",
     "cubic_sub_box",
     "finney_pack",
+    "generate_packing",
     "make_distribution",
     "quantile_diameter",
     "read_packing",
