@@ -1,0 +1,90 @@
+"""Narrow-band reinitialisation of a level set to a signed distance."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import _kernels
+from .grid import as3d
+
+
+def reinitialize(
+    phi: np.ndarray,
+    dx: float = 1.0,
+    *,
+    width: float | None = None,
+    periodic: bool | Sequence[bool] = False,
+    keep_interface: bool = False,
+) -> np.ndarray:
+    """Signed distance to the zero level set of ``phi`` in a narrow band.
+
+    Cells next to a sign change get a closest point on the interface from
+    sub-cell crossings along each axis (quadratic interpolation with a minmod
+    limited second difference, exact for planes); closest points are then
+    carried outward layer by layer through the 8- (2-D) or 26- (3-D)
+    neighbourhood, every cell keeping the nearest of its neighbours' closest
+    points, followed by one correcting sweep (a vector distance transform
+    seeded with sub-cell interface points). The sign of ``phi`` is kept.
+
+    Parameters
+    ----------
+    phi : ndarray, 2-D or 3-D
+        Level set; only its sign and its values next to sign changes are used.
+    dx : float
+        Cell size.
+    width : float, optional
+        Band half-width (length units); cells farther from the interface get
+        ``+-width``. Default ``6 * dx``.
+    periodic : bool or sequence of bool
+        Periodic axes (the interface wraps around).
+    keep_interface : bool
+        Keep the values of the cells next to the interface (so the zero level
+        set does not move at all) and rebuild only the rest of the band.
+
+    Returns
+    -------
+    ndarray of float64, same shape as ``phi``
+
+    Notes
+    -----
+    Cost is one pass over the grid plus work proportional to the number of band
+    cells; memory is the output, an int32 array of the grid's size and 40 bytes
+    per band cell.
+
+    Examples
+    --------
+    >>> x = np.arange(8.0)
+    >>> reinitialize(3.0 * (x - 3.5)).tolist()   # a steep level set becomes |distance|
+    [-3.5, -2.5, -1.5, -0.5, 0.5, 1.5, 2.5, 3.5]
+    """
+    arr = np.asarray(phi, dtype=float)
+    if arr.ndim == 1:
+        return reinitialize(arr[:, None], dx, width=width, periodic=periodic, keep_interface=keep_interface)[:, 0]
+    if arr.ndim not in (2, 3):
+        raise ValueError(f"reinitialize: phi must be 1-, 2- or 3-D, got {arr.ndim}-D")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("reinitialize: phi contains NaN or inf")
+    if not np.isfinite(dx) or dx <= 0:
+        raise ValueError(f"reinitialize: dx must be finite and > 0, got {dx}")
+    width = 6.0 * dx if width is None else float(width)
+    if width <= 0:
+        raise ValueError(f"reinitialize: width must be > 0, got {width}")
+    per = np.broadcast_to(np.asarray(periodic, dtype=bool), (arr.ndim,))
+    per3 = tuple(bool(p) for p in per) + (False,) * (3 - arr.ndim)
+    out, _ = reinit_with_band(arr, dx, width, per3, keep_interface)
+    return out
+
+
+def reinit_with_band(
+    phi: np.ndarray, dx: float, width: float, periodic: tuple[bool, bool, bool], keep_interface: bool,
+    out: np.ndarray | None = None, scratch: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`reinitialize` on validated input, also returning the band's flat indices (engine use)."""
+    a3 = np.ascontiguousarray(as3d(phi / dx))
+    o3 = np.empty_like(a3) if out is None else as3d(out)
+    slot = np.empty(a3.size, np.int32) if scratch is None else scratch
+    band = _kernels.reinit_band(a3, width / dx, periodic[0], periodic[1], periodic[2], keep_interface, o3, slot)
+    o3 *= dx
+    return o3.reshape(phi.shape), band

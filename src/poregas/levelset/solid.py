@@ -1,0 +1,139 @@
+"""The grain level set psi: signed distance, positive inside grains, negative in pore space."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+from scipy import ndimage
+
+from poregas.packing.packing import Packing
+
+from . import _kernels
+from .grid import Grid
+
+
+def grain_levelset(packing: Packing, grid: Grid) -> np.ndarray:
+    """Signed distance to the union of a packing's grains on a grid (psi > 0 inside).
+
+    Outside the grains the value is exact: ``max_i (r_i - |x - c_i|)``, the
+    (negative) distance to the nearest grain surface. Inside a grain it is the
+    depth below that grain's own surface, which is exact for grains that do not
+    overlap (touching included); inside the lens of two overlapping grains it is
+    a lower bound of the true depth. The zero level set is exact in all cases.
+    Periodic axes of ``packing.box`` contribute the grains' periodic images.
+
+    Parameters
+    ----------
+    packing : Packing
+        Disks (2-D) or spheres (3-D); periodic or finite.
+    grid : Grid
+        Grid of the same dimension as the packing.
+
+    Returns
+    -------
+    ndarray of float64, shape ``grid.shape``
+
+    Notes
+    -----
+    Cost: each grain visits the cells within ``2 * max radius`` of its surface;
+    cells left unvisited (far from every grain) are finished by a scan over all
+    grains. Memory: the output plus a boolean array of the grid's size.
+
+    Examples
+    --------
+    >>> from poregas.packing.packing import Packing
+    >>> p = Packing.finite([[1.0, 1.0]], [0.5])
+    >>> psi = grain_levelset(p, Grid(shape=(4, 4), dx=0.5))
+    >>> round(float(psi[1, 1]), 4), round(float(psi[3, 3]), 4)   # centres (0.75,0.75), (1.75,1.75)
+    (0.1464, -0.5607)
+    """
+    if packing.dim != grid.dim:
+        raise ValueError(f"grain_levelset: packing is {packing.dim}-D but grid is {grid.dim}-D")
+    centers = np.asarray(packing.centers, float)
+    radii = np.asarray(packing.radii, float)
+    box = packing.box
+    # periodic images that can reach the grid
+    lo = np.asarray(grid.origin) - 2.0 * radii.max()
+    hi = np.asarray(grid.origin) + grid.lengths + 2.0 * radii.max()
+    shifts = [(-1, 0, 1) if p else (0,) for p in box.periodic]
+    all_c, all_r = [], []
+    for s in itertools.product(*shifts):
+        c = centers + np.asarray(s, float) * box.lengths
+        keep = np.all((c + radii[:, None] >= lo) & (c - radii[:, None] <= hi), axis=1)
+        all_c.append(c[keep])
+        all_r.append(radii[keep])
+    c = np.concatenate(all_c)
+    r = np.concatenate(all_r)
+    shape3 = tuple(grid.shape) + (1,) * (3 - grid.dim)
+    out = np.full(shape3, -np.inf)
+    if r.size == 0:
+        # no grain near the grid: exact values from every grain
+        c = np.concatenate([centers + np.asarray(s, float) * box.lengths for s in itertools.product(*shifts)])
+        r = np.tile(radii, len(list(itertools.product(*shifts))))
+    c3 = np.zeros((c.shape[0], 3))
+    c3[:, : grid.dim] = c
+    origin3 = np.zeros(3)
+    origin3[: grid.dim] = grid.origin
+    touched = np.zeros(shape3, dtype=bool)
+    _kernels.spheres_sdf(out, touched, origin3, grid.dx, c3, r, 2.0 * float(r.max()))
+    rest = np.flatnonzero(~touched.ravel())
+    if rest.size:
+        _kernels.spheres_sdf_brute(out, rest.astype(np.int64), origin3, grid.dx, c3, r)
+    return out.reshape(grid.shape)
+
+
+def image_levelset(mask: np.ndarray, dx: float = 1.0) -> np.ndarray:
+    """Signed distance of a binary image (True = grain) by exact Euclidean distance transforms.
+
+    The grain surface is placed half-way between a grain voxel and a pore voxel:
+    a grain voxel gets ``d_pore - dx/2`` (``d_pore`` = distance between voxel
+    centres to the nearest pore voxel), a pore voxel ``-(d_grain - dx/2)``.
+
+    Parameters
+    ----------
+    mask : ndarray of bool or of 0/1 values, 2-D or 3-D
+        Grain voxels True (1), pore voxels False (0); a micro-CT segmentation.
+    dx : float
+        Voxel size.
+
+    Returns
+    -------
+    ndarray of float64, same shape as ``mask``
+
+    Raises
+    ------
+    ValueError
+        If the image is not 2-D/3-D, holds values other than 0/1, or has no pore voxel.
+
+    Examples
+    --------
+    >>> m = np.zeros((5, 5), bool); m[2, 2] = True
+    >>> psi = image_levelset(m)
+    >>> float(psi[2, 2]), float(psi[2, 3]), float(psi[0, 2])
+    (0.5, -0.5, -1.5)
+    """
+    arr = np.asarray(mask)
+    if arr.ndim not in (2, 3):
+        raise ValueError(f"image_levelset: mask must be 2-D or 3-D, got {arr.ndim}-D")
+    if not np.isfinite(dx) or dx <= 0:
+        raise ValueError(f"image_levelset: dx must be finite and > 0, got {dx}")
+    if arr.dtype != bool:
+        if arr.dtype.kind not in "biuf":
+            raise ValueError(f"image_levelset: mask must be boolean or 0/1 numbers, got dtype {arr.dtype}")
+        vals = np.unique(arr)
+        bad = vals[(vals != 0) & (vals != 1)]
+        if bad.size:
+            raise ValueError(
+                f"image_levelset: mask is not binary: found values {vals[:6].tolist()}"
+                f"{' ...' if vals.size > 6 else ''} (expected only 0 and 1; segment the image first)"
+            )
+        arr = arr.astype(bool)
+    if arr.all():
+        raise ValueError("image_levelset: mask has no pore voxel (every voxel is grain)")
+    d_pore = ndimage.distance_transform_edt(arr) * dx  # grain voxels: distance to nearest pore voxel
+    if arr.any():
+        d_grain = ndimage.distance_transform_edt(~arr) * dx
+    else:
+        d_grain = np.full(arr.shape, float(np.linalg.norm(arr.shape)) * dx)
+    return np.where(arr, d_pore - 0.5 * dx, -(d_grain - 0.5 * dx))
