@@ -11,69 +11,101 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, i0, frac, ig, wg, scal
               tab_v, tab_a, node_c):
     """Ring water volume and ring gas/water area at every step, total and connected.
 
-    Ring values of a contact at the curvature nodes ``node_c`` (log-spaced with
-    the same spacing as the table's log-curvature axis) are table look-ups with a
-    per-contact fixed index offset ``i0 + j`` and weights ``frac`` (curvature)
-    and ``wg`` (gap row ``ig``). Each event (a change of a contact's drained
-    share, ``ev_w``, or of its connected drained share, ``ev_wc``) adds its
-    node values, scaled by ``C^2`` (volume) and ``C^1.5`` (area), to running
-    node sums; a step reads them by quadratic interpolation in log C. Cost
-    O(events x nodes + steps).
+    The ring of contact ``k`` at curvature node ``j`` (nodes log-spaced with the
+    spacing of the table's log-curvature axis) is the table entry at index
+    ``i0[k] + j`` (weights ``frac`` along curvature, ``wg`` between gap rows
+    ``ig, ig + 1``). So the sum over contacts at node ``j`` is a correlation
+    ``sum_{g,i} W[g, i] T[g, i + j]`` of a weight array ``W`` that each event
+    (a change ``ev_w`` of a contact's drained share, ``ev_wc`` of its connected
+    drained share) updates in O(1). A step evaluates the three nodes nearest its
+    curvature and interpolates quadratically in log C (after scaling by
+    ``C^2`` for volume, ``C^1.5`` for area). Cost O(events + steps x table).
     """
     n_steps = pos.size
     nj = node_c.size
-    bv = np.zeros(nj)
-    ba = np.zeros(nj)
-    bvc = np.zeros(nj)
-    bac = np.zeros(nj)
-    cv = node_c**2
-    ca = node_c**1.5
+    ng, nx = tab_v.shape
+    wv = np.zeros((ng, nx))
+    wa = np.zeros((ng, nx))
+    wvc = np.zeros((ng, nx))
+    wac = np.zeros((ng, nx))
     vol = np.zeros(n_steps)
     area = np.zeros(n_steps)
     volc = np.zeros(n_steps)
     areac = np.zeros(n_steps)
+    imin = nx
+    imax = -1
+    node = np.zeros(3, np.int64)
+    wts = np.zeros(3)
     for s in range(n_steps):
         for e in range(ev_ptr[s], ev_ptr[s + 1]):
             k = ev_contact[e]
-            w = ev_w[e]
-            wc = ev_wc[e]
             a0 = i0[k]
             f = frac[k]
             g0 = ig[k]
             u = wg[k]
-            for j in range(nj):
-                i = a0 + j
-                tv = (1 - u) * ((1 - f) * tab_v[g0, i] + f * tab_v[g0, i + 1]) + u * (
-                    (1 - f) * tab_v[g0 + 1, i] + f * tab_v[g0 + 1, i + 1])
-                ta = (1 - u) * ((1 - f) * tab_a[g0, i] + f * tab_a[g0, i + 1]) + u * (
-                    (1 - f) * tab_a[g0 + 1, i] + f * tab_a[g0 + 1, i + 1])
-                tv *= scale_v[k] * cv[j]
-                ta *= scale_a[k] * ca[j]
-                bv[j] += w * tv
-                ba[j] += w * ta
-                bvc[j] += wc * tv
-                bac[j] += wc * ta
-        # quadratic (3-node Lagrange) interpolation in log C around the nearest node
-        if nj < 3:
-            j = 0 if nj == 1 else int(min(max(np.rint(pos[s]), 0), 1))
-            vol[s] = bv[j] / cv[j]
-            area[s] = ba[j] / ca[j]
-            volc[s] = bvc[j] / cv[j]
-            areac[s] = bac[j] / ca[j]
+            if a0 < imin:
+                imin = a0
+            if a0 + 1 > imax:
+                imax = a0 + 1
+            for gg in range(2):
+                gw = (1.0 - u) if gg == 0 else u
+                if gw == 0.0:
+                    continue
+                for ii in range(2):
+                    fw = (1.0 - f) if ii == 0 else f
+                    x = gw * fw
+                    wv[g0 + gg, a0 + ii] += ev_w[e] * scale_v[k] * x
+                    wa[g0 + gg, a0 + ii] += ev_w[e] * scale_a[k] * x
+                    wvc[g0 + gg, a0 + ii] += ev_wc[e] * scale_v[k] * x
+                    wac[g0 + gg, a0 + ii] += ev_wc[e] * scale_a[k] * x
+        if imax < 0:
             continue
-        j = int(np.rint(pos[s]))
-        if j < 1:
-            j = 1
-        if j > nj - 2:
-            j = nj - 2
-        t = pos[s] - j
-        wm = 0.5 * t * (t - 1.0)
-        w0 = 1.0 - t * t
-        wp = 0.5 * t * (t + 1.0)
+        if nj < 3:
+            nn = 1
+            node[0] = 0 if nj == 1 else int(min(max(np.rint(pos[s]), 0), 1))
+            wts[0] = 1.0
+        else:
+            nn = 3
+            j = int(np.rint(pos[s]))
+            if j < 1:
+                j = 1
+            if j > nj - 2:
+                j = nj - 2
+            t = pos[s] - j
+            node[0], node[1], node[2] = j - 1, j, j + 1
+            wts[0] = 0.5 * t * (t - 1.0)
+            wts[1] = 1.0 - t * t
+            wts[2] = 0.5 * t * (t + 1.0)
+        v = 0.0
+        a = 0.0
+        vc = 0.0
+        ac = 0.0
+        for q in range(nn):
+            jj = node[q]
+            sv = 0.0
+            sa = 0.0
+            svc = 0.0
+            sac = 0.0
+            for g in range(ng):
+                for i in range(imin, imax + 1):
+                    tv = tab_v[g, i + jj]
+                    ta = tab_a[g, i + jj]
+                    sv += wv[g, i] * tv
+                    sa += wa[g, i] * ta
+                    svc += wvc[g, i] * tv
+                    sac += wac[g, i] * ta
+            cj = node_c[jj]
+            v += wts[q] * sv * cj * cj
+            a += wts[q] * sa * cj ** 1.5
+            vc += wts[q] * svc * cj * cj
+            ac += wts[q] * sac * cj ** 1.5
         c2 = ceff[s] ** 2
         c15 = ceff[s] ** 1.5
-        vol[s] = (wm * bv[j - 1] + w0 * bv[j] + wp * bv[j + 1]) / c2
-        area[s] = (wm * ba[j - 1] + w0 * ba[j] + wp * ba[j + 1]) / c15
-        volc[s] = (wm * bvc[j - 1] + w0 * bvc[j] + wp * bvc[j + 1]) / c2
-        areac[s] = (wm * bac[j - 1] + w0 * bac[j] + wp * bac[j + 1]) / c15
+        if nn == 1:
+            c2 = node_c[node[0]] ** 2
+            c15 = node_c[node[0]] ** 1.5
+        vol[s] = v / c2
+        area[s] = a / c15
+        volc[s] = vc / c2
+        areac[s] = ac / c15
     return vol, area, volc, areac

@@ -57,9 +57,9 @@ _C_FLOOR = 0.1  # rings are evaluated at max(C, _C_FLOOR) (they are held at beta
 def _interval_sum(lo: np.ndarray, hi: np.ndarray, weight: np.ndarray, n_steps: int) -> np.ndarray:
     """Sum of ``weight`` over the items active at each step, item i active for lo[i] <= s < hi[i]."""
     keep = hi > lo
-    diff = np.zeros(n_steps + 1)
-    np.add.at(diff, np.clip(lo[keep], 0, n_steps), weight[keep])
-    np.add.at(diff, np.clip(hi[keep], 0, n_steps), -weight[keep])
+    w = weight[keep]
+    diff = np.bincount(np.clip(lo[keep], 0, n_steps), w, minlength=n_steps + 1)
+    diff -= np.bincount(np.clip(hi[keep], 0, n_steps), w, minlength=n_steps + 1)
     return np.cumsum(diff[:-1])
 
 
@@ -120,11 +120,10 @@ def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, 
     # events: a pore's share becomes ring water when it drains; connected until T_k
     ds = np.asarray(drain_step, dtype=np.int64)[pores]
     ds = np.where(ds < 0, 0, ds)
-    if rings:
-        t_k = np.zeros(nc, np.int64)
-        np.maximum.at(t_k, k_of, np.asarray(connected_until, np.int64)[pores])
-    else:
-        t_k = np.zeros(nc, np.int64)
+    t_k = np.zeros(nc, np.int64)
+    if rings and pores.size:
+        full = m > 0
+        t_k[full] = np.maximum.reduceat(np.asarray(connected_until, np.int64)[pores], ptr[:-1][full])
     on = ds < n_steps
     ev_step = [ds[on]]
     ev_k = [k_of[on]]

@@ -1,6 +1,6 @@
 """Quasi-static drainage with wetting-phase trapping in infinite-acting and finite pore networks."""
 
-from .drain import drain
+from .quasistatic import drain
 from .result import SUMMARY_KEYS, DrainageResult
 
 __all__ = ["SUMMARY_KEYS", "DrainageResult", "drain"]

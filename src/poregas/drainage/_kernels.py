@@ -22,51 +22,56 @@ import numpy as np
 
 
 @nb.njit(cache=True, inline="always")
-def _less(key, t1, t2):
-    k1 = key[t1]
-    k2 = key[t2]
+def _before(k1, t1, k2, t2):
     return k1 < k2 or (k1 == k2 and t1 < t2)
 
 
 @nb.njit(cache=True)
-def _heap_push(heap_t, heap_p, size, key, t, p):
+def _heap_push(hk, ht, hp, size, k, t, p):
     i = size
-    heap_t[i] = t
-    heap_p[i] = p
     while i > 0:
         parent = (i - 1) >> 1
-        if _less(key, heap_t[i], heap_t[parent]):
-            heap_t[i], heap_t[parent] = heap_t[parent], heap_t[i]
-            heap_p[i], heap_p[parent] = heap_p[parent], heap_p[i]
+        if _before(k, t, hk[parent], ht[parent]):
+            hk[i] = hk[parent]
+            ht[i] = ht[parent]
+            hp[i] = hp[parent]
             i = parent
         else:
             break
+    hk[i] = k
+    ht[i] = t
+    hp[i] = p
     return size + 1
 
 
 @nb.njit(cache=True)
-def _heap_pop(heap_t, heap_p, size, key):
-    t = heap_t[0]
-    p = heap_p[0]
+def _heap_pop(hk, ht, hp, size):
+    k0 = hk[0]
+    t0 = ht[0]
+    p0 = hp[0]
     size -= 1
-    heap_t[0] = heap_t[size]
-    heap_p[0] = heap_p[size]
+    k = hk[size]
+    t = ht[size]
+    p = hp[size]
     i = 0
     while True:
-        left = 2 * i + 1
-        if left >= size:
+        child = 2 * i + 1
+        if child >= size:
             break
-        child = left
-        right = left + 1
-        if right < size and _less(key, heap_t[right], heap_t[left]):
-            child = right
-        if _less(key, heap_t[child], heap_t[i]):
-            heap_t[i], heap_t[child] = heap_t[child], heap_t[i]
-            heap_p[i], heap_p[child] = heap_p[child], heap_p[i]
+        if child + 1 < size and _before(hk[child + 1], ht[child + 1], hk[child], ht[child]):
+            child += 1
+        if _before(hk[child], ht[child], k, t):
+            hk[i] = hk[child]
+            ht[i] = ht[child]
+            hp[i] = hp[child]
             i = child
         else:
             break
-    return t, p, size
+    if size > 0:
+        hk[i] = k
+        ht[i] = t
+        hp[i] = p
+    return k0, t0, p0, size
 
 
 @nb.njit(cache=True)
@@ -77,7 +82,7 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
     ``c_inv`` (running maximum of the popped throat curvature: the applied
     curvature at which each pore is reached in a continuous ramp; inf if never)
     and ``via`` (the throat through which each pore was reached, -1 if none).
-    Cost O(Nt log Nt).
+    The heap is keyed by ``(C_crit, throat index)``. Cost O(Nt log Nt).
     """
     n = is_source.size
     nt = c_crit.size
@@ -85,8 +90,9 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
     c_inv = np.full(n, np.inf)
     via = np.full(n, -1, np.int64)
     order = np.empty(n, np.int64)
-    heap_t = np.empty(nt + 1, np.int64)
-    heap_p = np.empty(nt + 1, np.int64)
+    hk = np.empty(nt + 1)
+    ht = np.empty(nt + 1, np.int64)
+    hp = np.empty(nt + 1, np.int64)
     size = 0
     for s in range(n):
         if is_source[s]:
@@ -94,16 +100,17 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
             for j in range(ptr[s], ptr[s + 1]):
                 q = adj_pore[j]
                 if not popped[q]:
-                    size = _heap_push(heap_t, heap_p, size, c_crit, adj_throat[j], q)
+                    t = adj_throat[j]
+                    size = _heap_push(hk, ht, hp, size, c_crit[t], t, q)
     k = 0
     running = -np.inf
     while size > 0:
-        t, p, size = _heap_pop(heap_t, heap_p, size, c_crit)
+        key, t, p, size = _heap_pop(hk, ht, hp, size)
         if popped[p]:
             continue
         popped[p] = True
-        if c_crit[t] > running:
-            running = c_crit[t]
+        if key > running:
+            running = key
         c_inv[p] = running
         via[p] = t
         order[k] = p
@@ -111,7 +118,8 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
         for j in range(ptr[p], ptr[p + 1]):
             q = adj_pore[j]
             if not popped[q]:
-                size = _heap_push(heap_t, heap_p, size, c_crit, adj_throat[j], q)
+                tt = adj_throat[j]
+                size = _heap_push(hk, ht, hp, size, c_crit[tt], tt, q)
     return order[:k], c_inv, via
 
 
@@ -120,57 +128,37 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
 # ----------------------------------------------------------------------------
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _find(parent, off, x, out):
-    """Root of ``x``; writes the position of ``x`` relative to the root into ``out``."""
-    # first pass: find root and total offset
-    r = x
+    """Root of ``x`` (path halving); writes the position of ``x`` relative to the root into ``out``."""
     o0 = 0
     o1 = 0
     o2 = 0
-    while parent[r] != r:
-        o0 += off[r, 0]
-        o1 += off[r, 1]
-        o2 += off[r, 2]
-        r = parent[r]
+    while parent[x] != x:
+        p = parent[x]
+        gp = parent[p]
+        if gp != p:  # halve: x now points to its grandparent
+            off[x, 0] += off[p, 0]
+            off[x, 1] += off[p, 1]
+            off[x, 2] += off[p, 2]
+            parent[x] = gp
+        o0 += off[x, 0]
+        o1 += off[x, 1]
+        o2 += off[x, 2]
+        x = parent[x]
     out[0] = o0
     out[1] = o1
     out[2] = o2
-    # second pass: path compression, each node's offset becomes relative to the root
-    y = x
-    while parent[y] != r:
-        nxt = parent[y]
-        n0 = off[y, 0]
-        n1 = off[y, 1]
-        n2 = off[y, 2]
-        off[y, 0] = o0
-        off[y, 1] = o1
-        off[y, 2] = o2
-        o0 -= n0
-        o1 -= n1
-        o2 -= n2
-        parent[y] = r
-        y = nxt
-    return r
+    return x
 
 
-@nb.njit(cache=True)
-def _union(parent, off, size, flag, a, b, s0, s1, s2, oa, ob):
-    """Unite ``a`` and ``b`` where pos(b) = pos(a) + s. Returns the new root.
-
-    Sets ``flag`` of the root when a loop with a non-zero net shift closes, and
-    ORs the flags of two merged roots.
-    """
-    ra = _find(parent, off, a, oa)
-    rb = _find(parent, off, b, ob)
-    d0 = oa[0] + s0 - ob[0]
-    d1 = oa[1] + s1 - ob[1]
-    d2 = oa[2] + s2 - ob[2]
+@nb.njit(cache=True, inline="always")
+def _link(parent, off, size, flag, ra, rb, d0, d1, d2):
+    """Join roots ``ra`` and ``rb`` where pos(rb) - pos(ra) = d (a loop if ra == rb). Returns the root."""
     if ra == rb:
         if d0 != 0 or d1 != 0 or d2 != 0:
             flag[ra] = True
         return ra
-    # pos(rb) - pos(ra) = d
     if size[ra] < size[rb]:
         parent[ra] = rb
         off[ra, 0] = -d0
@@ -186,6 +174,18 @@ def _union(parent, off, size, flag, a, b, s0, s1, s2, oa, ob):
     size[ra] += size[rb]
     flag[ra] = flag[ra] or flag[rb]
     return ra
+
+
+@nb.njit(cache=True)
+def _union(parent, off, size, flag, a, b, s0, s1, s2, oa, ob):
+    """Unite ``a`` and ``b`` where pos(b) = pos(a) + s. Returns the new root.
+
+    Sets ``flag`` of the root when a loop with a non-zero net shift closes, and
+    ORs the flags of two merged roots.
+    """
+    ra = _find(parent, off, a, oa)
+    rb = _find(parent, off, b, ob)
+    return _link(parent, off, size, flag, ra, rb, oa[0] + s0 - ob[0], oa[1] + s1 - ob[1], oa[2] + s2 - ob[2])
 
 
 @nb.njit(cache=True)
@@ -335,7 +335,7 @@ def _union_listed(parent, off, size, flag, nxt, until, value, a, b, s0, s1, s2, 
     rb = _find(parent, off, b, ob)
     fa = flag[ra]
     fb = flag[rb]
-    r = _union(parent, off, size, flag, a, b, s0, s1, s2, oa, ob)
+    r = _link(parent, off, size, flag, ra, rb, oa[0] + s0 - ob[0], oa[1] + s1 - ob[1], oa[2] + s2 - ob[2])
     if ra == rb:
         if flag[r] and not fa:
             _mark_members(r, nxt, until, value)

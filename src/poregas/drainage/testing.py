@@ -30,7 +30,7 @@ def lattice_network(conns: np.ndarray, shift: np.ndarray, c_crit: np.ndarray, *,
         Critical curvatures; the throat radius follows from Eq. 1 with ``r_avg = 1``.
     n_pores : int
     periodic : bool
-    contact_pores, contact_shifts : lists, optional
+    contact_pores, contact_shifts : lists or arrays (Nc, k) and (Nc, k, 3), optional
         Pores around each grain contact and their shifts relative to the first.
     pore_volume : (Np,) float, optional
         Default 1 each.
@@ -43,13 +43,19 @@ def lattice_network(conns: np.ndarray, shift: np.ndarray, c_crit: np.ndarray, *,
     shift = np.asarray(shift, np.int64).reshape(-1, 3)
     c_crit = np.asarray(c_crit, float)
     r = 2.0 / (c_crit + 1.6)
-    contact_pores = contact_pores or []
-    contact_shifts = contact_shifts or [[(0, 0, 0)] * len(c) for c in contact_pores]
+    if contact_pores is None:
+        contact_pores = []
+    if contact_shifts is None:
+        contact_shifts = [[(0, 0, 0)] * len(c) for c in contact_pores]
     nc = len(contact_pores)
     ptr = np.zeros(nc + 1, np.int64)
     ptr[1:] = np.cumsum([len(c) for c in contact_pores])
-    cp = np.array([p for c in contact_pores for p in c], np.int64)
-    cs = np.array([s for c in contact_shifts for s in c], np.int64).reshape(-1, 3)
+    if isinstance(contact_pores, np.ndarray):
+        cp = contact_pores.reshape(-1).astype(np.int64)
+        cs = np.asarray(contact_shifts, np.int64).reshape(-1, 3)
+    else:
+        cp = np.array([p for c in contact_pores for p in c], np.int64)
+        cs = np.array([s for c in contact_shifts for s in c], np.int64).reshape(-1, 3)
     return PoreNetwork(
         box=Box([length] * 3, periodic=periodic),
         periodic=periodic,
@@ -111,20 +117,22 @@ def cubic_lattice(n: int, *, seed: int = 0, periodic: bool = True, rings: bool =
     conns = np.concatenate(conns)
     shifts = np.concatenate(shifts).astype(np.int64)
     c = rng.uniform(*c_range, size=conns.shape[0])
-    cps, css = [], []
+    cps = np.zeros((0, 4), np.int64)
+    css = np.zeros((0, 4, 3), np.int64)
     if rings:
+        grid = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), axis=-1).reshape(-1, 3)
+        plist, slist = [], []
         for a in range(3):
             b = (a + 1) % 3
-            for i in range(n):
-                for j in range(n):
-                    for k in range(n):
-                        base = np.array([i, j, k])
-                        corners = [base, base + unit[a], base + unit[a] + unit[b], base + unit[b]]
-                        if not periodic and any(np.any(q >= n) for q in corners):
-                            continue
-                        cps.append([int(idx[tuple(q % n)]) for q in corners])
-                        s0 = corners[0] // n
-                        css.append([tuple(int(v) for v in (q // n - s0)) for q in corners])
+            corners = np.stack([grid, grid + unit[a], grid + unit[a] + unit[b], grid + unit[b]], axis=1)
+            if not periodic:
+                corners = corners[np.all(corners < n, axis=(1, 2))]
+            wrapped = corners % n
+            plist.append(idx[wrapped[..., 0], wrapped[..., 1], wrapped[..., 2]])
+            img = corners // n
+            slist.append(img - img[:, :1])
+        cps = np.concatenate(plist)
+        css = np.concatenate(slist)
     faces = {}
     if not periodic:
         for ax, name in enumerate("xyz"):
