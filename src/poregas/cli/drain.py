@@ -1,0 +1,103 @@
+"""``poregas drain PACKING``: quasi-static drainage with trapping of a packing's pore network."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..io.files import write_csv, write_json
+from . import _common
+
+_FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
+
+
+def register(sub) -> None:
+    """Add the ``drain`` sub-command."""
+    p = sub.add_parser(
+        "drain",
+        help="drain the pore network of a packing (trapping, wrapping escape, pendular rings)",
+        description="Extract the pore network of PACKING (periodic = infinite-acting unless --sub-box) and "
+        "drain it quasi-statically: gas enters from source pores as the curvature rises; water is trapped "
+        "unless its cluster wraps the periodic cell (or reaches the outlet face). Writes drainage.csv, "
+        "summary.json and plots.",
+    )
+    p.add_argument("packing", help="packing file (.xyzr text or .npz)")
+    p.add_argument("--sources", type=_positive_int, default=5, help="number of random gas source pores (default 5)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the source choice (default 0)")
+    p.add_argument("--dc", type=_nonneg_float, default=0.05,
+                   help="curvature step (default 0.05); 0 = infinitesimal steps (one row per drainage curvature)")
+    p.add_argument("--no-rings", action="store_true", help="connect water through throats only (no pendular rings)")
+    p.add_argument("--sub-box", type=float, nargs=6, metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
+                   help="finite network of this sub-box (inlet/outlet faces apply)")
+    p.add_argument("--inlet", choices=_FACES, help="finite networks: gas enters through this face (default x-)")
+    p.add_argument("--outlet", choices=_FACES, help="finite networks: water leaves through this face (default x+)")
+    p.add_argument("--tessellation", choices=("delaunay", "regular"), default="delaunay",
+                   help="plain Delaunay (the paper) or regular (weighted) tessellation (default delaunay)")
+    p.add_argument("--contact-gap", type=_nonneg_float, default=None,
+                   help="grain gap (fraction of R_avg) up to which a pair holds a ring/bridge (network default)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    _common.add_common(p, "poregas-drain")
+    p.set_defaults(func=run)
+
+
+def _positive_int(text: str) -> int:
+    v = int(text)
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+    return v
+
+
+def _nonneg_float(text: str) -> float:
+    v = float(text)
+    if not np.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text}")
+    return v
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``poregas drain``."""
+    from ..drainage import drain
+    from ..network import extract_network
+    from ..packing import read_packing
+
+    try:
+        pack = read_packing(args.packing)
+    except FileNotFoundError:
+        raise _common.UserError(f"packing file not found: {args.packing}") from None
+    except ValueError as exc:
+        raise _common.UserError(str(exc)) from None
+    finite = args.sub_box is not None or not pack.periodic
+    if not finite and (args.inlet or args.outlet):
+        raise _common.UserError("--inlet/--outlet need a finite network: give --sub-box (or a finite packing)")
+    kw = {} if args.contact_gap is None else {"contact_gap": args.contact_gap}
+    progress = not args.quiet
+    try:
+        net = extract_network(pack, sub_box=args.sub_box, tessellation=args.tessellation, progress=progress, **kw)
+        if finite:
+            res = drain(net, inlet=args.inlet or "x-", outlet=args.outlet or "x+", dc=args.dc,
+                        rings=not args.no_rings, progress=progress)
+        else:
+            res = drain(net, sources=args.sources, seed=args.seed, dc=args.dc, rings=not args.no_rings,
+                        progress=progress)
+    except ValueError as exc:
+        raise _common.UserError(str(exc)) from None
+    out = _common.out_dir(args)
+    write_csv(out / "drainage.csv", res.curve)
+    summary = res.summary()
+    summary.update(trask_sorting=pack.trask_sorting, mean_radius=pack.mean_radius, porosity=pack.porosity,
+                   tessellation=args.tessellation, sources=args.sources if not finite else int(res.sources.size),
+                   seed=args.seed, dc=args.dc)
+    write_json(out / "summary.json", summary)
+    if not args.no_plots:
+        from ..plots.drainage import plot_all
+
+        plot_all(res, net, out)
+    _common.say(args, (
+        f"drained {'finite' if finite else 'periodic'} network: {net.n_pores} pores, {net.n_throats} throats; "
+        f"threshold C = {res.threshold_curvature:.3g}, gas wraps/breaks through at C = {res.wrap_curvature:.3g}, "
+        f"Sw_irr = {res.sw_irreducible:.3f} ({'rings' if res.rings else 'throats only'}); "
+        f"throats open / invaded at threshold {res.throats_open_at_threshold:.2f} / "
+        f"{res.throats_invaded_at_threshold:.2f}  -> {out}"
+    ))
+    return 0
