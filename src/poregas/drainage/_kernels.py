@@ -369,3 +369,58 @@ def gas_wrap_step(conns, shift, invaded_step, order_t, n_pores):
         if flag[r]:
             return invaded_step[t]
     return -1
+
+
+@nb.njit(cache=True)
+def build_graph(n, conns, shift, contact_ptr, contact_pores):
+    """CSR adjacency of the throat graph (both directions, with shifts) and pore -> contact occurrences.
+
+    Counting sort, O(N + Nt + M). Returns ``ptr, adj_pore, adj_throat, adj_shift,
+    occ_ptr, occ_pos, contact_of_pos``.
+    """
+    nt = conns.shape[0]
+    ptr = np.zeros(n + 1, np.int64)
+    for t in range(nt):
+        ptr[conns[t, 0] + 1] += 1
+        ptr[conns[t, 1] + 1] += 1
+    for i in range(n):
+        ptr[i + 1] += ptr[i]
+    fill = ptr[:-1].copy()
+    adj_pore = np.empty(2 * nt, np.int64)
+    adj_throat = np.empty(2 * nt, np.int64)
+    adj_shift = np.empty((2 * nt, 3), np.int64)
+    for t in range(nt):
+        a = conns[t, 0]
+        b = conns[t, 1]
+        j = fill[a]
+        fill[a] += 1
+        adj_pore[j] = b
+        adj_throat[j] = t
+        adj_shift[j, 0] = shift[t, 0]
+        adj_shift[j, 1] = shift[t, 1]
+        adj_shift[j, 2] = shift[t, 2]
+        j = fill[b]
+        fill[b] += 1
+        adj_pore[j] = a
+        adj_throat[j] = t
+        adj_shift[j, 0] = -shift[t, 0]
+        adj_shift[j, 1] = -shift[t, 1]
+        adj_shift[j, 2] = -shift[t, 2]
+    m = contact_pores.size
+    nc = contact_ptr.size - 1
+    contact_of_pos = np.empty(m, np.int64)
+    for k in range(nc):
+        for i in range(contact_ptr[k], contact_ptr[k + 1]):
+            contact_of_pos[i] = k
+    occ_ptr = np.zeros(n + 1, np.int64)
+    for i in range(m):
+        occ_ptr[contact_pores[i] + 1] += 1
+    for i in range(n):
+        occ_ptr[i + 1] += occ_ptr[i]
+    fill = occ_ptr[:-1].copy()
+    occ_pos = np.empty(m, np.int64)
+    for i in range(m):
+        p = contact_pores[i]
+        occ_pos[fill[p]] = i
+        fill[p] += 1
+    return ptr, adj_pore, adj_throat, adj_shift, occ_ptr, occ_pos, contact_of_pos

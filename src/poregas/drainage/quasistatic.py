@@ -47,28 +47,16 @@ def _check_network(net: PoreNetwork) -> None:
 
 def _graph(net: PoreNetwork) -> dict[str, np.ndarray]:
     """CSR adjacency (with shifts) and pore -> contact-occurrence lists."""
-    n = net.n_pores
-    conns = np.asarray(net.throat_conns, np.int64)
-    shift = np.asarray(net.throat_shift, np.int64)
-    nt = conns.shape[0]
-    src = np.concatenate([conns[:, 0], conns[:, 1]])
-    dst = np.concatenate([conns[:, 1], conns[:, 0]])
-    sh = np.concatenate([shift, -shift])
-    th = np.concatenate([np.arange(nt), np.arange(nt)])
-    o = np.argsort(src, kind="stable")
-    ptr = np.zeros(n + 1, np.int64)
-    np.cumsum(np.bincount(src, minlength=n), out=ptr[1:])
-    cptr = np.asarray(net.contact_pore_ptr, np.int64)
-    cpores = np.asarray(net.contact_pores, np.int64)
-    cshift = np.asarray(net.contact_pore_shift, np.int64).reshape(-1, 3)
-    occ_pos = np.argsort(cpores, kind="stable").astype(np.int64)
-    occ_ptr = np.zeros(n + 1, np.int64)
-    np.cumsum(np.bincount(cpores, minlength=n), out=occ_ptr[1:])
-    contact_of_pos = np.repeat(np.arange(net.n_contacts, dtype=np.int64), np.diff(cptr))
+    conns = np.ascontiguousarray(net.throat_conns, dtype=np.int64)
+    shift = np.ascontiguousarray(net.throat_shift, dtype=np.int64)
+    cptr = np.ascontiguousarray(net.contact_pore_ptr, dtype=np.int64)
+    cpores = np.ascontiguousarray(net.contact_pores, dtype=np.int64)
+    cshift = np.ascontiguousarray(np.asarray(net.contact_pore_shift, dtype=np.int64).reshape(-1, 3))
+    ptr, adj_pore, adj_throat, adj_shift, occ_ptr, occ_pos, contact_of_pos = K.build_graph(
+        net.n_pores, conns, shift, cptr, cpores)
     return {
-        "ptr": ptr, "adj_pore": dst[o].astype(np.int64), "adj_throat": th[o].astype(np.int64),
-        "adj_shift": np.ascontiguousarray(sh[o]), "occ_ptr": occ_ptr, "occ_pos": occ_pos,
-        "contact_of_pos": contact_of_pos, "contact_pores": cpores, "contact_shift": np.ascontiguousarray(cshift),
+        "ptr": ptr, "adj_pore": adj_pore, "adj_throat": adj_throat, "adj_shift": adj_shift, "occ_ptr": occ_ptr,
+        "occ_pos": occ_pos, "contact_of_pos": contact_of_pos, "contact_pores": cpores, "contact_shift": cshift,
     }
 
 
