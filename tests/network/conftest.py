@@ -52,3 +52,9 @@ def mono_pack() -> Packing:
 @pytest.fixture(scope="session")
 def poly_pack() -> Packing:
     return relaxed_pack(400, std=0.5, seed=2)
+
+
+@pytest.fixture(scope="session")
+def make_pack():
+    """The ``relaxed_pack`` factory, for tests that need their own seeds or sizes."""
+    return relaxed_pack

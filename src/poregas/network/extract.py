@@ -36,10 +36,13 @@ def _finite_points(pack: Packing, bounds: np.ndarray):
     L = pack.box.lengths
     spacing = (pack.box.volume / pack.n) ** (1.0 / 3.0)
     pad = 3.0 * spacing + 4.0 * float(pack.radii.max())
-    reach = max(0.0, float(np.max(-bounds[:, 0])), float(np.max(bounds[:, 1] - L))) + pad
+    # a periodic pack fills all space: move the sub-box next to the primary cell first
+    cell = np.floor(bounds[:, 0] / L).astype(np.int64)
+    local = bounds - (cell * L)[:, None]
+    reach = max(0.0, float(np.max(local[:, 1] - L))) + pad
     pts, grain, shift = _images(pack.centers, L, reach)
-    near = np.all((pts >= bounds[:, 0] - pad) & (pts <= bounds[:, 1] + pad), axis=1)
-    return pts[near], pack.radii[grain[near]], grain[near], shift[near]
+    near = np.all((pts >= local[:, 0] - pad) & (pts <= local[:, 1] + pad), axis=1)
+    return pts[near] + cell * L, pack.radii[grain[near]], grain[near], shift[near] + cell
 
 
 def _face_labels(cells: Cells, boundary: np.ndarray, bounds: np.ndarray) -> np.ndarray:

@@ -150,7 +150,7 @@ def periodic_cells(
     *,
     regular: bool = False,
     margin: float | None = None,
-    max_tries: int = 6,
+    max_tries: int = 8,
 ) -> Cells:
     """Cells of the periodic (3-torus) Delaunay or regular tessellation, each exactly once.
 
@@ -187,6 +187,7 @@ def periodic_cells(
     width = 2.0 * spacing + 2.0 * float(radii.max()) if margin is None else float(margin)
     box_volume = float(np.prod(lengths))
     r_max = float(radii.max())
+    max_points = max(20 * n, 20_000)
     for _ in range(max_tries):
         pts, grain, shift = _images(centers, lengths, width)
         simp, _ = _triangulate(pts, radii[grain], regular)
@@ -198,19 +199,29 @@ def periodic_cells(
         keep = np.all(s[np.arange(len(simp)), cmin] == 0, axis=1)
         g, s, simp = g[keep], s[keep], simp[keep]
         pos = pts[simp]
+        vol = tetra_volume(pos)
+        if np.any(vol <= 1e-12 * vol.mean()):
+            raise TessellationError(
+                "flat (zero-volume) cells: the centres are degenerate (co-spherical or "
+                "co-planar, e.g. an exact lattice); add a tiny random jitter"
+            )
         centre, r2 = _sphere_centres(pos, radii[g] if regular else None)
         reach = np.sqrt(np.maximum(r2 + (r_max**2 if regular else 0.0), 0.0))
         room = np.minimum(centre + width, lengths + width - centre).min(axis=1)
         proven = np.all(np.isfinite(centre)) and np.all(reach < room)
-        vol = tetra_volume(pos)
         complete = abs(vol.sum() - box_volume) <= 1e-9 * box_volume
         if proven and complete:
             break
-        width *= 1.6
+        short = np.where(np.isfinite(reach - room), reach - room, 0.0)
+        width = max(1.6 * width, width + 1.1 * float(short.max(initial=0.0)))
+        if n * np.prod((lengths + 2 * width) / lengths) > max_points:
+            break
     else:
+        proven = complete = False
+    if not (proven and complete):
         raise TessellationError(
-            "periodic tessellation could not be proven after widening the image shell "
-            f"{max_tries} times (box {lengths.tolist()}, {n} grains); the box may be too "
+            "periodic tessellation could not be proven: the image shell needed is too wide "
+            f"(box {lengths.tolist()}, {n} grains, shell {width:.3g}); the box may be too "
             "small for its grains or the centres degenerate (exact lattice: add a tiny jitter)"
         )
     # re-express each cell in the image where its centroid lies in the box

@@ -1,0 +1,237 @@
+"""extract_network on periodic and finite packs: topology, exact sums, invariances, paper values."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from poregas.network import FACE_NAMES, extract_network
+from poregas.network.topology import _canonical
+from poregas.packing import Box, Packing
+from poregas.packing.known import finney_pack
+
+
+@pytest.fixture(scope="module")
+def nets(mono_pack, poly_pack):
+    return {
+        (name, tess): extract_network(pack, tessellation=tess)
+        for name, pack in (("mono", mono_pack), ("poly", poly_pack))
+        for tess in ("delaunay", "regular")
+    }
+
+
+@pytest.fixture(scope="module")
+def finney():
+    return finney_pack()
+
+
+@pytest.fixture(scope="module")
+def finney_net(finney):
+    return extract_network(finney, sub_box=(-8, 8, -8, 8, -8, 8))
+
+
+KEYS = [("mono", "delaunay"), ("mono", "regular"), ("poly", "delaunay"), ("poly", "regular")]
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_every_periodic_pore_has_exactly_four_neighbours(nets, key):
+    net = nets[key]
+    assert net.periodic
+    assert np.all(net.coordination() == 4)
+    assert net.n_throats == 2 * net.n_pores
+    assert np.all(net.pore_throats >= 0)
+    # pore_throats is the inverse of throat_conns
+    t = net.pore_throats
+    assert np.all(np.any(net.throat_conns[t] == np.arange(net.n_pores)[:, None, None], axis=2))
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_pore_volumes_sum_to_the_pore_volume_of_the_box(nets, key, mono_pack, poly_pack):
+    pack = mono_pack if key[0] == "mono" else poly_pack
+    net = nets[key]
+    expected = pack.box.volume - pack.grain_volumes().sum()
+    assert net.pore_volume.sum() == pytest.approx(expected, rel=1e-12)
+    assert net.pore_cell_volume.sum() == pytest.approx(pack.box.volume, rel=1e-12)
+    assert net.porosity == pytest.approx(pack.porosity, rel=1e-12)
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_euler_characteristic_of_the_torus_vanishes(nets, key):
+    net = nets[key]
+    V = net.grain_radii.size
+    assert V - net.n_edges + net.n_throats - net.n_pores == 0
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_no_pore_is_listed_twice(nets, key):
+    net = nets[key]
+    k, _, _ = _canonical(net.pore_grains, net.pore_grain_shift)
+    assert len(np.unique(k, axis=0)) == net.n_pores
+
+
+@pytest.mark.parametrize("key", [("mono", "delaunay"), ("poly", "regular")])
+def test_throat_shift_maps_the_shared_face_onto_itself(nets, key, mono_pack, poly_pack):
+    net = nets[key]
+    pack = mono_pack if key[0] == "mono" else poly_pack
+    L = pack.box.lengths
+    assert np.any(np.any(net.throat_shift != 0, axis=1)), "some throats must cross the box"
+    for t in range(net.n_throats):
+        p, q = net.throat_conns[t]
+        s = net.throat_shift[t]
+        vp = {(g, *sh) for g, sh in zip(net.pore_grains[p], net.pore_grain_shift[p].tolist())}
+        vq = {(g, *(np.add(sh, s))) for g, sh in zip(net.pore_grains[q], net.pore_grain_shift[q].tolist())}
+        assert len(vp & vq) == 3
+        assert set(net.throat_grains[t]) <= {v[0] for v in vp & vq}
+    gap = net.pore_coords[net.throat_conns[:, 1]] + net.throat_shift * L - net.pore_coords[net.throat_conns[:, 0]]
+    assert np.linalg.norm(gap, axis=1).max() < 4 * pack.radii.max()
+
+
+@pytest.mark.parametrize("key", [("mono", "delaunay"), ("poly", "delaunay"), ("poly", "regular")])
+def test_translating_a_periodic_pack_leaves_throat_radii_unchanged(nets, key, mono_pack, poly_pack):
+    pack = mono_pack if key[0] == "mono" else poly_pack
+    moved = extract_network(pack.translated([3.3, -7.1, 11.9]), tessellation=key[1])
+    net = nets[key]
+    np.testing.assert_allclose(np.sort(moved.throat_r_inscribed), np.sort(net.throat_r_inscribed), atol=1e-9)
+    np.testing.assert_allclose(np.sort(moved.pore_volume), np.sort(net.pore_volume), atol=1e-9)
+    assert moved.n_contacts == net.n_contacts
+
+
+@pytest.mark.parametrize("key", [("mono", "delaunay"), ("poly", "delaunay")])
+def test_contact_rings_close_around_their_edge(nets, key, mono_pack, poly_pack):
+    net = nets[key]
+    assert net.n_contacts > 0
+    pair_of_throat = {}
+    for t, (p, q) in enumerate(net.throat_conns):
+        s = tuple(net.throat_shift[t])
+        pair_of_throat.setdefault((p, q), set()).add(s)
+        pair_of_throat.setdefault((q, p), set()).add(tuple(-np.asarray(s)))
+    for k in range(net.n_contacts):
+        pores, shifts = net.contact_ring(k)
+        a, b = net.contact_grains[k]
+        assert len(pores) >= 3
+        assert np.all(shifts[0] == 0)
+        # every pore in the ring holds both grains, in the same two images
+        images = []
+        for p, s in zip(pores, shifts):
+            verts = {(g, *(np.add(sh, s))) for g, sh in zip(net.pore_grains[p], net.pore_grain_shift[p].tolist())}
+            ia = {v[1:] for v in verts if v[0] == a}
+            ib = {v[1:] for v in verts if v[0] == b}
+            images.append((ia, ib))
+        common_a = set.intersection(*[ia for ia, _ in images])
+        common_b = set.intersection(*[ib for _, ib in images])
+        assert common_a and common_b
+        # consecutive pores (cyclically) are neighbours through a throat, in the right image
+        for i in range(len(pores)):
+            p, q = pores[i], pores[(i + 1) % len(pores)]
+            rel = tuple(shifts[(i + 1) % len(pores)] - shifts[i])
+            assert rel in pair_of_throat.get((p, q), set())
+
+
+def test_touching_grains_are_contacts(nets, mono_pack, poly_pack):
+    for key, pack in ((("mono", "delaunay"), mono_pack), (("poly", "regular"), poly_pack)):
+        net = nets[key]
+        pairs, _ = pack.pairs_within(0.0)
+        found = {tuple(sorted(p)) for p in net.contact_grains.tolist()}
+        assert len(pairs) > 100
+        assert {tuple(sorted(p)) for p in pairs.tolist()} <= found
+        assert np.all(net.contact_gap <= net.contact_tolerance * net.r_avg)
+
+
+def test_contact_gap_tolerance_selects_among_all_edges(mono_pack):
+    everything = extract_network(mono_pack, contact_gap=100.0)
+    assert everything.n_contacts == everything.n_edges
+    assert everything.contact_pore_ptr[-1] == 6 * everything.n_pores  # each pore rings its six edges
+    none = extract_network(mono_pack, contact_gap=0.0)
+    assert np.all(none.contact_gap <= 0.0)
+
+
+def test_regular_tessellation_avoids_the_negative_pores_of_plain_delaunay(nets):
+    assert nets[("poly", "delaunay")].n_negative_pores > 0
+    assert nets[("poly", "regular")].n_negative_pores == 0
+    assert nets[("mono", "delaunay")].n_negative_pores == 0
+
+
+def test_off_centre_throats_are_rarer_in_monodisperse_packs(nets):
+    mono = 1 - nets[("mono", "delaunay")].throat_centered.mean()
+    poly = 1 - nets[("poly", "delaunay")].throat_centered.mean()
+    assert mono < poly
+    assert 0.2 < poly < 0.45  # "a third in a polydisperse one" (issue 2, independent implementation)
+
+
+def test_finney_throats_match_the_paper_monodisperse_values(finney_net):
+    # the issue's independent implementation: about 5 % of faces off-centre in a dense
+    # monodisperse pack; the paper (Fig. 8, pack 4): median r_throat / R_avg = 0.28, C = 5.6
+    off = 1 - finney_net.throat_centered.mean()
+    assert 0.03 < off < 0.07
+    assert np.median(finney_net.throat_r_inscribed) == pytest.approx(0.28, abs=0.015)
+    assert np.median(finney_net.throat_c_crit) == pytest.approx(5.6, abs=0.3)
+
+
+def test_finite_network_marks_the_pores_open_to_each_face(finney_net):
+    net = finney_net
+    assert not net.periodic
+    assert set(net.pore_faces) == set(FACE_NAMES)
+    assert net.coordination().max() == 4
+    lo, hi = -8.0, 8.0
+    for axis, name in enumerate("xyz"):
+        minus, plus = net.pore_faces[f"{name}-"], net.pore_faces[f"{name}+"]
+        assert minus.sum() > 50 and plus.sum() > 50
+        assert np.all(net.pore_coords[minus, axis] < lo + 2.5)
+        assert np.all(net.pore_coords[plus, axis] > hi - 2.5)
+    # pores short of four throats are exactly those with boundary faces
+    missing = 4 - net.coordination()
+    np.testing.assert_array_equal(missing, np.bincount(net.boundary_pores, minlength=net.n_pores))
+    assert np.all(np.isfinite(net.boundary_c_crit))
+    # both porosity estimates of the same interior region agree (the Finney interior is ~0.36)
+    assert net.porosity == pytest.approx(net.porosity_grains, abs=0.01)
+    assert 0.34 < net.porosity < 0.39
+
+
+def test_finite_network_of_a_periodic_box_recovers_the_periodic_pores(nets, mono_pack):
+    L = mono_pack.box.lengths
+    fin = extract_network(mono_pack, sub_box=(0, L[0], 0, L[1], 0, L[2]))
+    per = nets[("mono", "delaunay")]
+    assert fin.n_pores == per.n_pores
+    np.testing.assert_allclose(np.sort(fin.pore_volume), np.sort(per.pore_volume), atol=1e-9)
+    assert fin.n_throats + fin.boundary_pores.size // 2 == per.n_throats
+
+
+def test_finite_pack_without_sub_box_uses_the_whole_pack(finney):
+    small = Packing.finite(finney.centers[:300], finney.radii[:300])
+    net = extract_network(small)
+    assert not net.periodic
+    assert net.pore_cell_volume.sum() > 0
+    assert net.boundary_pores.size > 0
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"tessellation": "voronoi"}, "tessellation must be one of"),
+        ({"contact_gap": -1.0}, "contact_gap must be finite and >= 0"),
+        ({"sub_box": (0, 1, 0, 1, 0)}, "sub_box must be 6 finite numbers"),
+        ({"sub_box": (0, 1, 2, 1, 0, 1)}, "max must exceed min"),
+    ],
+)
+def test_bad_options_are_refused_by_name(mono_pack, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        extract_network(mono_pack, **kwargs)
+
+
+def test_sub_box_outside_a_finite_pack_is_refused(finney):
+    with pytest.raises(ValueError, match="no Delaunay cell"):
+        extract_network(finney, sub_box=(100, 101, 100, 101, 100, 101))
+
+
+def test_sub_box_of_a_periodic_pack_may_lie_in_any_image(mono_pack):
+    L = mono_pack.box.lengths[0]
+    a = extract_network(mono_pack, sub_box=(1, 6, 1, 6, 1, 6))
+    b = extract_network(mono_pack, sub_box=(1 + 3 * L, 6 + 3 * L, 1 - L, 6 - L, 1, 6))
+    assert a.n_pores == b.n_pores
+    np.testing.assert_allclose(b.pore_coords - a.pore_coords, np.tile([3 * L, -L, 0], (a.n_pores, 1)), atol=1e-9)
+
+
+def test_two_dimensional_packs_are_refused():
+    pack = Packing(np.random.default_rng(0).uniform(0, 10, (20, 2)), np.full(20, 0.3), Box([10.0, 10.0]))
+    with pytest.raises(ValueError, match="3D packs only"):
+        extract_network(pack)
