@@ -1,0 +1,119 @@
+"""``poregas network PACKING``: the pore network of a packing, written as JSON/CSV and plots."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from ..io.files import write_csv, write_json
+from . import _common
+
+
+def register(sub) -> None:
+    """Add the ``network`` sub-command."""
+    from ..network import DEFAULT_CONTACT_GAP
+
+    p = sub.add_parser(
+        "network",
+        help="extract the (periodic or finite) Delaunay pore network of a packing",
+        description="Extract the pore network of PACKING: Delaunay (or regular) cells are pores, faces are "
+        "throats (inscribed radius, Eq. 1 critical curvature, open area), edges with a small grain gap are "
+        "contacts. A periodic packing gives an infinite-acting network unless --sub-box is given. Writes "
+        "network.json, pores.csv, throats.csv, contacts.csv and throat-size plots.",
+    )
+    p.add_argument("packing", help="packing file (.xyzr text or .npz), read with poregas.packing.read_packing")
+    p.add_argument("--sub-box", type=float, nargs=6, metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
+                   help="finite network of the cells whose centroids lie in this box (pores open to each face are marked)")
+    p.add_argument("--tessellation", choices=("delaunay", "regular"), default="delaunay",
+                   help="plain Delaunay of the centres (the paper) or the regular (power) tessellation (default delaunay)")
+    p.add_argument("--contact-gap", type=_nonneg_float, default=DEFAULT_CONTACT_GAP,
+                   help=f"grain pairs closer than this gap (fraction of R_avg) are contacts (default {DEFAULT_CONTACT_GAP})")
+    p.add_argument("--npz", action="store_true", help="also save the whole network as network.npz (PoreNetwork.load)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    _common.add_common(p, "poregas-network")
+    p.set_defaults(func=run)
+
+
+def _nonneg_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text!r}") from None
+    if not np.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text}")
+    return v
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``poregas network``: write ``network.json``, ``pores.csv``, ``throats.csv``, ``contacts.csv``, plots."""
+    from ..network import FACE_NAMES, TessellationError, extract_network
+    from ..packing import read_packing
+
+    try:
+        pack = read_packing(args.packing)
+    except FileNotFoundError:
+        raise _common.UserError(f"packing file not found: {args.packing}") from None
+    except ValueError as exc:
+        raise _common.UserError(str(exc)) from None
+    if pack.dim != 3:
+        raise _common.UserError(f"{args.packing}: a {pack.dim}D packing; pore networks need a 3D packing")
+    out = _common.out_dir(args)
+    t0 = time.perf_counter()
+    try:
+        net = extract_network(pack, sub_box=args.sub_box, tessellation=args.tessellation,
+                              contact_gap=args.contact_gap, progress=not args.quiet)
+    except TessellationError as exc:
+        raise _common.UserError(f"{args.packing}: {exc}") from None
+    except ValueError as exc:
+        raise _common.UserError(str(exc)) from None
+    seconds = time.perf_counter() - t0
+
+    summary = net.summary() | {
+        "packing": str(args.packing),
+        "sub_box": args.sub_box,
+        "seconds": seconds,
+    }
+    write_json(out / "network.json", summary)
+    pores = {
+        "x": net.pore_coords[:, 0], "y": net.pore_coords[:, 1], "z": net.pore_coords[:, 2],
+        "volume": net.pore_volume, "r_inscribed": net.pore_r_inscribed, "cell_volume": net.pore_cell_volume,
+        **{f"grain_{k}": net.pore_grains[:, k] for k in range(4)},
+    }
+    if not net.periodic:
+        names = {"x-": "xmin", "x+": "xmax", "y-": "ymin", "y+": "ymax", "z-": "zmin", "z+": "zmax"}
+        for face in FACE_NAMES:
+            pores[f"open_{names[face]}"] = net.pore_faces[face].astype(np.int64)
+    write_csv(out / "pores.csv", pores)
+    write_csv(out / "throats.csv", {
+        "pore_a": net.throat_conns[:, 0], "pore_b": net.throat_conns[:, 1],
+        "shift_x": net.throat_shift[:, 0], "shift_y": net.throat_shift[:, 1], "shift_z": net.throat_shift[:, 2],
+        "r_inscribed": net.throat_r_inscribed, "c_crit": net.throat_c_crit, "area": net.throat_area,
+        "centered": net.throat_centered.astype(np.int64),
+        **{f"grain_{k}": net.throat_grains[:, k] for k in range(3)},
+    })
+    sizes = np.diff(net.contact_pore_ptr)
+    write_csv(out / "contacts.csv", {
+        "grain_a": net.contact_grains[:, 0], "grain_b": net.contact_grains[:, 1],
+        "shift_x": net.contact_shift[:, 0], "shift_y": net.contact_shift[:, 1], "shift_z": net.contact_shift[:, 2],
+        "gap": net.contact_gap, "n_pores": sizes,
+    })
+    if args.npz:
+        net.save(out / "network.npz")
+    if not args.no_plots:
+        from ..plots import save_figure
+        from ..plots.network import pore_size_figure, throat_size_figure
+
+        save_figure(throat_size_figure(net), out / "throat_sizes.png")
+        save_figure(pore_size_figure(net), out / "pore_sizes.png")
+    kind = "periodic" if net.periodic else "finite"
+    _common.say(
+        args,
+        f"{kind} {net.tessellation} network of {pack.n} grains in {seconds:.2f} s: {net.n_pores} pores, "
+        f"{net.n_throats} throats, {net.n_contacts} contacts; neighbours {summary['neighbours_min']}-"
+        f"{summary['neighbours_max']}; porosity {summary['porosity_from_pores']:.4f} (pores) / "
+        f"{summary['porosity_from_grains']:.4f} (grains); {net.n_negative_pores} negative pores; "
+        f"median throat r/R_avg {summary['throat_r_median']:.3f} -> {out}/",
+    )
+    return 0
