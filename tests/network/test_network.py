@@ -25,7 +25,8 @@ def test_save_and_load_round_trip_every_field(tmp_path, periodic_net, finite_net
         back = PoreNetwork.load(path)
         for name, value in net.array_fields().items():
             np.testing.assert_array_equal(getattr(back, name), value, err_msg=name)
-        assert back.box == net.box or np.array_equal(back.box.lengths, net.box.lengths)
+        for attr in ("lengths", "periodic", "origin"):
+            np.testing.assert_array_equal(getattr(back.box, attr), getattr(net.box, attr))
         assert back.periodic == net.periodic and back.tessellation == net.tessellation
         assert set(back.pore_faces) == set(net.pore_faces)
         for k in net.pore_faces:
