@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from poregas.packing import _kernels
 from poregas.packing.distributions import make_distribution
 from poregas.packing.generate import generate_packing
 
@@ -32,6 +33,60 @@ def _non_rattler_contacts(pack, gap: float) -> tuple[float, float]:
             break
         keep = new
     return float(z[keep].mean()), float(1.0 - keep.mean())
+
+
+def _random_grains(rng, dim: int, n: int, spread: float):
+    r = rng.lognormal(0.0, spread, n)
+    r /= r.mean()
+    low = 2.0 * (np.sort(r)[-2:].sum() + 0.3) + 0.01
+    box = rng.uniform(low, max(low, 25.0), size=dim)
+    return rng.random((n, dim)) * box, r, box
+
+
+def _reference_separations(x, r, box):
+    d = x[None, :, :] - x[:, None, :]
+    d -= box * np.round(d / box)
+    dist = np.sqrt((d**2).sum(-1))
+    return d, dist, r[None, :] + r[:, None]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_cell_list_pairs_equal_a_brute_force_search(dim):
+    rng = np.random.default_rng(dim)
+    for _ in range(10):
+        x, r, box = _random_grains(rng, dim, int(rng.integers(2, 300)), 0.6)
+        pi = np.empty(40 * r.size, np.int64)
+        pj = np.empty_like(pi)
+        m = _kernels.build_pairs(x, r, 0.3, box, pi, pj)
+        assert m <= pi.size
+        got = np.sort(np.column_stack([pi[:m], pj[:m]]), axis=1)
+        assert len({tuple(p) for p in got}) == m  # no pair twice
+        _, dist, sig = _reference_separations(x, r, box)
+        ii, jj = np.nonzero(np.triu(dist < sig + 0.3, 1))
+        assert {tuple(p) for p in got} == set(zip(ii.tolist(), jj.tolist()))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_overlap_forces_and_energy_equal_the_direct_sums(dim):
+    rng = np.random.default_rng(10 + dim)
+    x, r, box = _random_grains(rng, dim, 200, 0.3)
+    r = r * 1.6  # dense enough to overlap
+    box = np.maximum(box, 2.0 * (np.sort(r)[-2:].sum() + 0.3) + 0.01)
+    pi = np.empty(40 * r.size, np.int64)
+    pj = np.empty_like(pi)
+    m = _kernels.build_pairs(x, r, 0.3, box, pi, pj)
+    f = np.zeros_like(x)
+    u, nco, sov = _kernels.forces(x, r, box, pi, pj, m, f)
+    d, dist, sig = _reference_separations(x, r, box)
+    ov = np.triu(np.where(dist < sig, sig - dist, 0.0), 1)
+    assert nco == np.count_nonzero(ov) > 0
+    assert u == pytest.approx(0.5 * (ov**2).sum(), rel=1e-12)
+    assert sov == pytest.approx(ov.sum(), rel=1e-12)
+    ov = ov + ov.T
+    with np.errstate(invalid="ignore", divide="ignore"):
+        unit = np.where(dist[..., None] > 0, d / dist[..., None], 0.0)
+    f_ref = -(ov[..., None] * unit).sum(axis=1)  # pushed away from each overlapping neighbour
+    assert np.allclose(f, f_ref, atol=1e-12)
 
 
 @pytest.fixture(scope="module")
@@ -153,3 +208,17 @@ def test_seven_thousand_spheres_like_paper_pack_56_reach_its_porosity():
     # Table 1, pack 56: mean 1.71, std 1.05, porosity 0.31
     pack = generate_packing(7000, distribution="normal", mean_radius=1.71, std=1.05, seed=0)
     assert pack.porosity <= 0.34
+
+
+def test_example_script_makes_its_packs_and_figure(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "examples" / "make_packing.py"
+    spec = importlib.util.spec_from_file_location("make_packing_example", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    stats = module.main(["--out", str(tmp_path), "--n2d", "150", "--n3d", "200"])
+    assert (tmp_path / "packing.png").stat().st_size > 10_000
+    assert (tmp_path / "disks.xyr").exists() and (tmp_path / "spheres.xyzr").exists()
+    assert stats["spheres_3d"]["n"] == 200 and stats["spheres_3d"]["max_overlap"] < 1e-3

@@ -134,40 +134,82 @@ def build_pairs(x, r, skin, box, pi, pj):
 
 
 @njit(cache=True)
-def forces(x, r, box, pi, pj, m, f):
-    """Harmonic overlap forces into ``f``; returns (energy, number of contacts, sum of overlaps)."""
-    n, d = x.shape
-    for i in range(n):
-        for k in range(d):
-            f[i, k] = 0.0
-    inv = 1.0 / box
+def _forces3(x, r, box, pi, pj, m, f):
+    bx, by, bz = box[0], box[1], box[2]
+    ix, iy, iz = 1.0 / bx, 1.0 / by, 1.0 / bz
     u = 0.0
     nco = 0
     sov = 0.0
-    dx = np.empty(d)
     for p in range(m):
         i = pi[p]
         j = pj[p]
-        s = 0.0
-        for k in range(d):
-            t = x[j, k] - x[i, k]
-            t -= box[k] * np.floor(t * inv[k] + 0.5)
-            dx[k] = t
-            s += t * t
+        dx = x[j, 0] - x[i, 0]
+        dx -= bx * np.floor(dx * ix + 0.5)
+        dy = x[j, 1] - x[i, 1]
+        dy -= by * np.floor(dy * iy + 0.5)
+        dz = x[j, 2] - x[i, 2]
+        dz -= bz * np.floor(dz * iz + 0.5)
+        s = dx * dx + dy * dy + dz * dz
         sig = r[i] + r[j]
-        if s < sig * sig:
+        if s < sig * sig and s > 0.0:
             dist = np.sqrt(s)
             ov = sig - dist
             u += 0.5 * ov * ov
             nco += 1
             sov += ov
-            if dist > 0.0:
-                g = ov / dist
-                for k in range(d):
-                    fk = g * dx[k]
-                    f[i, k] -= fk
-                    f[j, k] += fk
+            g = ov / dist
+            f[i, 0] -= g * dx
+            f[j, 0] += g * dx
+            f[i, 1] -= g * dy
+            f[j, 1] += g * dy
+            f[i, 2] -= g * dz
+            f[j, 2] += g * dz
     return u, nco, sov
+
+
+@njit(cache=True)
+def _forces2(x, r, box, pi, pj, m, f):
+    bx, by = box[0], box[1]
+    ix, iy = 1.0 / bx, 1.0 / by
+    u = 0.0
+    nco = 0
+    sov = 0.0
+    for p in range(m):
+        i = pi[p]
+        j = pj[p]
+        dx = x[j, 0] - x[i, 0]
+        dx -= bx * np.floor(dx * ix + 0.5)
+        dy = x[j, 1] - x[i, 1]
+        dy -= by * np.floor(dy * iy + 0.5)
+        s = dx * dx + dy * dy
+        sig = r[i] + r[j]
+        if s < sig * sig and s > 0.0:
+            dist = np.sqrt(s)
+            ov = sig - dist
+            u += 0.5 * ov * ov
+            nco += 1
+            sov += ov
+            g = ov / dist
+            f[i, 0] -= g * dx
+            f[j, 0] += g * dx
+            f[i, 1] -= g * dy
+            f[j, 1] += g * dy
+    return u, nco, sov
+
+
+@njit(cache=True)
+def forces(x, r, box, pi, pj, m, f):
+    """Harmonic overlap forces into ``f``; returns (energy, number of contacts, sum of overlaps).
+
+    Two grains at the same point exert no force on each other (no direction).
+    """
+    n, d = x.shape
+    for i in range(n):
+        for k in range(d):
+            f[i, k] = 0.0
+    if d == 3:
+        return _forces3(x, r, box, pi, pj, m, f)
+    return _forces2(x, r, box, pi, pj, m, f)
 
 
 @njit(cache=True)
@@ -190,13 +232,16 @@ def new_pair_arrays(n: int, d: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def fire_minimize(x, r, box, skin, max_steps, u_tol, f_tol, dt0, pi, pj):
+def fire_minimize(x, r, inv_mass, box, skin, max_steps, u_tol, f_tol, dt0, pi, pj):
     """Minimise the overlap energy of grains ``x`` (modified in place) with FIRE.
 
     Stops when the energy per grain falls below ``u_tol`` (RELAXED), when the
     root-mean-square net force falls below ``f_tol`` times the mean contact
     overlap while overlaps remain (JAMMED), or after ``max_steps`` (MAX_STEPS).
     The Verlet list is rebuilt whenever a grain moved more than ``skin/2``.
+    ``inv_mass`` holds the inverse inertia of each grain (FIRE only needs the
+    right order of magnitude: it sets the stable time step of grains with many
+    contacts).
 
     Returns
     -------
@@ -248,12 +293,13 @@ def fire_minimize(x, r, box, skin, max_steps, u_tol, f_tol, dt0, pi, pj):
             alpha = _ALPHA0
             a1 = 0.0
             c = 0.0
-        # semi-implicit Euler step (unit masses), tracking the largest displacement
+        # semi-implicit Euler step, tracking the largest displacement
         moved = 0.0
         for i in range(n):
             s = 0.0
+            w = dt * inv_mass[i]
             for k in range(d):
-                vk = a1 * v[i, k] + c * f[i, k] + dt * f[i, k]
+                vk = a1 * v[i, k] + c * f[i, k] + w * f[i, k]
                 v[i, k] = vk
                 x[i, k] += dt * vk
                 t = x[i, k] - x0[i, k]

@@ -30,8 +30,10 @@ overlapping side of jamming, where FIRE converges fast, and step 4 turns the
 near-jammed state into an overlap-free one at a cost of about 3x the final mean
 overlap in packing fraction. The relaxation depth per minimisation
 (``force_tol``) trades speed for density: fuller relaxation lets the grains
-rearrange more and gives a denser pack (3D equal spheres, N = 1000:
-``force_tol`` 1e-2 -> 0.642, 3e-3 -> 0.644, 1e-3 -> 0.645).
+rearrange more and gives a denser pack. It matters most in the first stages,
+far above jamming, which therefore run at half the tolerance of the last ones
+(3D equal spheres, N = 3000: 0.6456 with the default schedule; 0.6446 with a
+uniform 1e-2; 0.6433 when the first stages are loosened instead).
 
 Two-dimensional packs
 ---------------------
@@ -59,9 +61,12 @@ __all__ = ["generate_packing"]
 
 _PHI0 = {3: 0.80, 2: 0.92}  # starting packing fraction, well above jamming
 _SKIN = 0.3  # Verlet skin, in mean radii
-_DT0 = 0.1  # initial FIRE step (unit mass, unit stiffness, lengths in mean radii)
+_DT0 = 0.05  # initial FIRE step (unit mass, unit stiffness, lengths in mean radii)
 _U_TOL = 1e-14  # energy per grain below which a minimisation counts as overlap-free
 _MAX_STAGES = 400
+_EARLY_FTOL_FACTOR = 0.5  # force_tol factor of the stages far above jamming
+_EARLY_OVERLAP = 1e-2  # mean overlap (mean radii) above which a stage counts as far above jamming
+_SHRINK = 0.5  # fraction of the mean overlap removed per stage
 _BIDISPERSE_RATIO = 1.4
 
 
@@ -129,10 +134,10 @@ class _Minimiser:
         cap = int(needed * 1.25) + 64
         self.pi, self.pj = np.empty(cap, np.int64), np.empty(cap, np.int64)
 
-    def minimise(self, x, r, box, max_steps, f_tol):
+    def minimise(self, x, r, inv_mass, box, max_steps, f_tol):
         while True:
             status, steps, u, nco, mean_ov, m = K.fire_minimize(
-                x, r, box, _SKIN, max_steps, _U_TOL, f_tol, _DT0, self.pi, self.pj
+                x, r, inv_mass, box, _SKIN, max_steps, _U_TOL, f_tol, _DT0, self.pi, self.pj
             )
             if m <= self.pi.shape[0]:
                 return status, steps, mean_ov
@@ -146,6 +151,13 @@ class _Minimiser:
             self._grow(m)
 
 
+def _cell_order(x: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Permutation sorting grains by cell of a ~2-radius grid, so neighbours sit close in memory."""
+    nc = np.maximum(1, np.floor(box / (2.0 + _SKIN))).astype(np.int64)
+    c = np.minimum((x / box * nc).astype(np.int64), nc - 1)
+    return np.argsort(np.ravel_multi_index(tuple(c.T), tuple(nc)), kind="stable")
+
+
 def generate_packing(
     n: int | None = None,
     *,
@@ -157,7 +169,7 @@ def generate_packing(
     dim: int = 3,
     seed: int | np.random.Generator | None = None,
     target_fraction: float | None = None,
-    force_tol: float = 5e-3,
+    force_tol: float = 1e-2,
     overlap_tol: float = 1e-4,
     max_steps: int = 50_000,
     distribution_options: dict | None = None,
@@ -194,7 +206,9 @@ def generate_packing(
         jamming fraction reached raises ``ValueError``. Default: jam.
     force_tol : float
         Each FIRE minimisation stops when the rms net force falls below
-        ``force_tol`` times the mean overlap. Smaller: denser, slower.
+        ``force_tol`` times the mean overlap (half that while the mean overlap
+        is above 0.01 mean radii: the rearrangement far above jamming sets the
+        final density). Smaller: denser, slower.
     overlap_tol : float
         The walk down the jamming branch stops when the mean overlap (in mean
         radii) is below this; the final relaxation then removes all overlaps.
@@ -252,7 +266,12 @@ def generate_packing(
             "use more grains"
         )
     box = np.full(dim, edge)
-    x = np.ascontiguousarray(rng.random((n, dim)) * edge)
+    x = rng.random((n, dim)) * edge
+    # grains are kept in cell order for memory locality; order[k] is the caller's index of grain k
+    order = _cell_order(x, box)
+    x, r = np.ascontiguousarray(x[order]), r[order]
+    # inertia ~ number of contacts (~ r^2 for grains larger than the mean), for a stable FIRE step
+    inv_mass = 1.0 / np.maximum(1.0, r**2)
     fire = _Minimiser(n, dim)
     s = 1.0
 
@@ -262,8 +281,14 @@ def generate_packing(
     bar = tqdm(total=None, desc="packing", unit="stage", disable=not progress, leave=False)
     try:
         jammed_once = False
+        last_ov = np.inf
         for _stage in range(_MAX_STAGES):
-            status, _steps, mean_ov = fire.minimise(x, r * s, box, int(max_steps), force_tol)
+            tol = force_tol * (_EARLY_FTOL_FACTOR if last_ov > _EARLY_OVERLAP else 1.0)
+            status, _steps, mean_ov = fire.minimise(x, r * s, inv_mass, box, int(max_steps), tol)
+            last_ov = mean_ov
+            if _stage == 0:  # the grains moved far in the first relaxation: restore memory locality
+                resort = _cell_order(x, box)
+                x, r, inv_mass, order = np.ascontiguousarray(x[resort]), r[resort], inv_mass[resort], order[resort]
             bar.update(1)
             bar.set_postfix(phi=f"{phi(s):.4f}", overlap=f"{mean_ov:.1e}")
             if target_fraction is not None and _stage == 0:
@@ -280,7 +305,7 @@ def generate_packing(
             jammed_once = True
             if mean_ov < overlap_tol:
                 break
-            s *= 1.0 - 0.5 * mean_ov / 2.0
+            s *= 1.0 - _SHRINK * mean_ov / 2.0
         else:
             raise RuntimeError(f"packing did not converge in {_MAX_STAGES} stages (phi = {phi(s):.4f})")
     finally:
@@ -301,4 +326,6 @@ def generate_packing(
             s *= (target_fraction / reached) ** (1.0 / dim)
     # physical units: radii exactly as drawn, box and positions scaled to match
     scale = rbar / s
-    return Packing(x * scale, radii_out, Box(box * scale, periodic=True))
+    centers = np.empty_like(x)
+    centers[order] = x
+    return Packing(centers * scale, radii_out, Box(box * scale, periodic=True))

@@ -1,0 +1,102 @@
+"""Benchmark: poregas.generate_packing against spheropack 0.2 (event-driven Lubachevsky–Stillinger).
+
+Same N and the same radii for both codes. spheropack runs with ``density="max"``
+and its ``Jammed`` criterion (quasi-static compression to jamming), bounded by a
+``Timeout``; a run stopped by the timeout is reported as such.
+
+Run::
+
+    python benchmarks/bench_packing.py              # 5,000 mono, 5,000 lognormal 0.3, 7,000 polydisperse
+    python benchmarks/bench_packing.py --big        # also 100,000 equal spheres (poregas only)
+    python benchmarks/bench_packing.py --no-spheropack --big
+
+The first poregas call includes numba compilation (cached afterwards); a warm-up
+on a small pack is timed separately and excluded.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from poregas.packing.distributions import make_distribution
+from poregas.packing.generate import generate_packing
+from poregas.packing.packing import Packing
+
+
+def _row(case: str, code: str, pack: Packing | None, seconds: float, status: str) -> dict:
+    if pack is None:
+        return dict(case=case, code=code, n=0, seconds=seconds, phi=float("nan"), mean=float("nan"),
+                    std=float("nan"), porosity=float("nan"), s0=float("nan"), overlap=float("nan"), status=status)
+    return dict(case=case, code=code, n=pack.n, seconds=seconds, phi=1 - pack.porosity, mean=pack.mean_radius,
+                std=pack.std_radius, porosity=pack.porosity, s0=pack.trask_sorting, overlap=pack.max_overlap,
+                status=status)
+
+
+def run_poregas(case: str, radii: np.ndarray, seed: int) -> dict:
+    t = time.perf_counter()
+    pack = generate_packing(radii=radii, seed=seed)
+    return _row(case, "poregas", pack, time.perf_counter() - t, "jammed")
+
+
+def run_spheropack(case: str, radii: np.ndarray, seed: int, timeout: float) -> dict:
+    import spheropack as sp
+
+    t = time.perf_counter()
+    res = sp.pack(radii=radii, container=sp.PeriodicBox(1.0), density="max",
+                  stop=[sp.stop.Jammed(), sp.stop.Timeout(timeout)], seed=seed)
+    seconds = time.perf_counter() - t
+    lengths = np.asarray(res.container.lengths, float)
+    from poregas.packing.box import Box
+
+    pack = Packing(np.asarray(res.positions, float), np.asarray(res.radii, float), Box(lengths, periodic=True))
+    return _row(case, "spheropack", pack, seconds, str(res.status))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--big", action="store_true", help="also pack 100,000 equal spheres (poregas)")
+    ap.add_argument("--no-spheropack", action="store_true", help="skip the spheropack runs")
+    ap.add_argument("--timeout", type=float, default=120.0, help="spheropack time limit per run, s")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+
+    generate_packing(300, seed=0)  # numba warm-up (compilation or cache load)
+    generate_packing(300, dim=2, seed=0)
+
+    rng = np.random.default_rng(args.seed)
+    cases = [
+        ("mono 5000", np.ones(5000)),
+        ("lognormal std/mean 0.3, 5000", make_distribution("lognormal", std=0.3).sample(5000, rng)),
+        ("normal std/mean 0.5, 7000", make_distribution("normal", std=0.5).sample(7000, rng)),
+        ("paper pack 56 (normal 1.71 +- 1.05), 7000",
+         make_distribution("normal", mean_radius=1.71, std=1.05).sample(7000, rng)),
+    ]
+    if args.big:
+        cases.append(("mono 100000", np.ones(100_000)))
+    rows = []
+    for case, radii in cases:
+        rows.append(run_poregas(case, radii, args.seed))
+        print(_fmt(rows[-1]), flush=True)
+        if not args.no_spheropack and radii.size <= 10_000:
+            rows.append(run_spheropack(case, radii, args.seed, args.timeout))
+            print(_fmt(rows[-1]), flush=True)
+    print()
+    print(_HEADER)
+    for row in rows:
+        print(_fmt(row))
+
+
+_HEADER = f"{'case':44s} {'code':10s} {'N':>7s} {'time s':>8s} {'phi':>7s} {'R_avg':>6s} {'std':>6s} " \
+          f"{'poros.':>7s} {'S0':>5s} {'overlap/R':>9s}  status"
+
+
+def _fmt(r: dict) -> str:
+    return (f"{r['case']:44s} {r['code']:10s} {r['n']:7d} {r['seconds']:8.2f} {r['phi']:7.4f} {r['mean']:6.3f} "
+            f"{r['std']:6.3f} {r['porosity']:7.4f} {r['s0']:5.3f} {r['overlap']:9.2e}  {r['status']}")
+
+
+if __name__ == "__main__":
+    main()
