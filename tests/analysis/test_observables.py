@@ -38,13 +38,14 @@ def test_ring_water_follows_the_exact_ring_at_every_step():
     curv = np.array([2.0, 3.0, 4.0, 6.0, 8.0, 13.0])
     ds = np.array([-1, 2])
     until = np.array([0, 2])
-    out = ring_water(net, curv, ds, until, rings=True)
+    out = ring_water(net, curv, ds, until)
     v, a = pendular_ring(curv, np.ones(6), np.ones(6), np.zeros(6))
     share = np.array([0.5, 0.5, 1.0, 1.0, 1.0, 1.0])
     np.testing.assert_allclose(out["volume"], share * v, rtol=3e-3)
     np.testing.assert_allclose(out["area"], share * a, rtol=3e-3)
     np.testing.assert_allclose(out["volume_connected"], np.where(np.arange(6) < 2, 0.5 * v, 0.0), rtol=3e-3)
-    off = ring_water(net, curv, ds, until, rings=False)
+    # a fully formed ring (both pores drained, from step 2) is disconnected whatever the rule
+    off = ring_water(net, curv, ds, np.array([0, 0]))
     assert np.all(off["volume_connected"] == 0) and np.allclose(off["volume"], out["volume"])
 
 

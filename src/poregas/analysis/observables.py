@@ -23,10 +23,11 @@ water left in narrower throats belongs to the pendular rings).
 a pendular ring (or liquid bridge across a gap), shared equally by the pores
 around the contact; the share in each drained pore is ring water, with the
 toroidal volume and meniscus area of :mod:`poregas.analysis.rings` at the
-current curvature. With ring connectivity on, a contact's ring water and area
-are on connected water while any of its pores is wet and connected (the
-partial ring joins that water); a fully formed ring (all pores drained) or
-``rings=False`` counts as disconnected.
+current curvature. A contact's ring water and area are on connected water
+while any of its pores is wet and connected (the partial ring is part of that
+pore's water); a fully formed ring (all pores drained) is disconnected.
+The ``rings`` switch of ``drain`` only changes which pores are connected (partial rings joining the
+wet pores around a contact into one cluster, or not).
 
 ``Sw`` = (volume of wet pores + ring water in drained pores) / total pore volume.
 """
@@ -64,7 +65,7 @@ def _interval_sum(lo: np.ndarray, hi: np.ndarray, weight: np.ndarray, n_steps: i
 
 
 def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, connected_until: np.ndarray,
-               *, rings: bool = True, beta_max: float = BETA_MAX) -> dict[str, np.ndarray]:
+               *, beta_max: float = BETA_MAX) -> dict[str, np.ndarray]:
     """Ring water volume and ring meniscus area at each step, total and on connected water.
 
     Parameters
@@ -74,8 +75,6 @@ def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, 
         Dimensionless applied curvature at each step.
     drain_step, connected_until : ndarray of int (Np,)
         Per-pore state (module docstring).
-    rings : bool
-        Whether partial rings connect the water of their wet pores.
     beta_max : float
         Filling-angle cap of the ring model.
 
@@ -120,8 +119,8 @@ def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, 
     # events: a pore's share becomes ring water when it drains; connected until T_k
     ds = np.asarray(drain_step, dtype=np.int64)[pores]
     ds = np.where(ds < 0, 0, ds)
-    t_k = np.zeros(nc, np.int64)
-    if rings and pores.size:
+    t_k = np.zeros(nc, np.int64)  # the ring is on connected water while any of its pores is wet and connected
+    if pores.size:
         full = m > 0
         t_k[full] = np.maximum.reduceat(np.asarray(connected_until, np.int64)[pores], ptr[:-1][full])
     on = ds < n_steps
@@ -144,8 +143,8 @@ def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, 
     return {"volume": vol, "area": area, "volume_connected": volc, "area_connected": areac}
 
 
-def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, connected_until: np.ndarray,
-                   *, rings: bool = True) -> dict[str, np.ndarray]:
+def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray,
+                   connected_until: np.ndarray) -> dict[str, np.ndarray]:
     """The columns of ``drainage.csv`` (and a few more) at every step.
 
     Parameters
@@ -154,9 +153,8 @@ def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarr
     curvature : ndarray (S,)
         Dimensionless applied curvature of each step, increasing.
     drain_step, connected_until : ndarray of int (Np,)
-        Per-pore state (module docstring).
-    rings : bool
-        Ring connectivity on (partial rings count as connected water).
+        Per-pore state (module docstring); ring connectivity acts through
+        ``connected_until``.
 
     Returns
     -------
@@ -194,7 +192,7 @@ def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarr
     nt = max(conns.shape[0], 1)
     invaded = np.cumsum(np.bincount(inv[inv < n], minlength=n)[:n]) / nt
     open_frac = np.cumsum(np.bincount(open_step[open_step < n], minlength=n)[:n]) / nt
-    ring = ring_water(net, curvature, ds, until, rings=rings)
+    ring = ring_water(net, curvature, ds, until)
     area = men_area + ring["area"]
     area_c = men_area_c + ring["area_connected"]
     with np.errstate(invalid="ignore", divide="ignore"):

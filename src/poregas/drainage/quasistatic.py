@@ -247,7 +247,7 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
     step[is_source] = -1
     until = K.connection_pass(step, n_steps, outlet_mask, g["ptr"], g["adj_pore"], g["adj_shift"], *ring_args)
     bar.update()
-    curve = drainage_curve(net, sched, step, until, rings=rings)
+    curve = drainage_curve(net, sched, step, until)
     infinitesimal = schedule is None and dc == 0
     thr, row = _threshold(sched, curve["sw"], infinitesimal)
     curve["regime"] = hydrate_regimes(sched, curve["interface_area_connected_fraction"], thr)
