@@ -182,7 +182,7 @@ def _inside(lam, m):
 
 
 @njit(cache=True)
-def _consider(P, sites, radii, k, best, center, nsites):
+def _consider(P, sites, radii, best, center, nsites):
     v = _clearance(P[0], P[1], P[2], sites, radii, nsites)
     # a later candidate must beat the current one by more than round-off to replace it
     if best[0] == -np.inf or v > best[0] + 1e-12 * abs(best[0]):
@@ -209,7 +209,7 @@ def _face_clearance(X, r, V, Xs, rs, lam, P, ws, bary, best, center, edges, pair
     n = _equal_clearance(X, X, r, 2, lam, P, ws)
     for k in range(n):
         if _inside(lam[k], 2):
-            if _consider(P[k], X, r, 0, best, center, 3):
+            if _consider(P[k], X, r, best, center, 3):
                 interior = True
     # 2. crossings of two clearance functions on each edge
     for e in range(3):
@@ -227,7 +227,7 @@ def _face_clearance(X, r, V, Xs, rs, lam, P, ws, bary, best, center, edges, pair
             n = _equal_clearance(V, Xs, rs, 1, lam, P, ws)
             for k in range(n):
                 if _inside(lam[k], 1):
-                    if _consider(P[k], X, r, 0, best, center, 3):
+                    if _consider(P[k], X, r, best, center, 3):
                         interior = False
     return interior
 
@@ -239,7 +239,8 @@ def face_max_clearance(X, r):
     rho = np.empty(n)
     center = np.empty((n, 3))
     interior = np.zeros(n, dtype=np.bool_)
-    for t in prange(n):
+    nchunk = max(1, min(n, 256))
+    for ch in prange(nchunk):
         V = np.empty((4, 3))
         Xs = np.empty((4, 3))
         rs = np.empty(4)
@@ -249,12 +250,97 @@ def face_max_clearance(X, r):
         bary = np.empty(2)
         best = np.empty(1)
         c = np.empty(3)
-        interior[t] = _face_clearance(X[t], r[t], V, Xs, rs, lam, P, ws, bary, best, c, _EDGES3, _PAIRS3)
-        rho[t] = best[0]
-        center[t, 0] = c[0]
-        center[t, 1] = c[1]
-        center[t, 2] = c[2]
+        for t in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+            interior[t] = _face_clearance(X[t], r[t], V, Xs, rs, lam, P, ws, bary, best, c, _EDGES3, _PAIRS3)
+            rho[t] = best[0]
+            center[t, 0] = c[0]
+            center[t, 1] = c[1]
+            center[t, 2] = c[2]
     return rho, center, interior
+
+
+@njit(cache=True)
+def _cell_clearance(Xt, rt, V, Xs, rs, lam, P, ws, bary, best, c, L):
+    """Max clearance over tetrahedron Xt[0..3]; returns True if the four-sphere tangent point wins."""
+    best[0] = -np.inf
+    inner = False
+    # 1. the sphere tangent to all four grains, if its centre is inside the cell
+    m = _equal_clearance(Xt, Xt, rt, 3, lam, P, ws)
+    for k in range(m):
+        if _inside(lam[k], 3):
+            if _consider(P[k], Xt, rt, best, c, 4):
+                inner = True
+    for f in range(4):
+        fa, fb, fc = _FACES4[f, 0], _FACES4[f, 1], _FACES4[f, 2]
+        o = f  # the vertex opposite face f
+        for a_ in range(3):
+            V[0, a_] = Xt[fa, a_]
+            V[1, a_] = Xt[fb, a_]
+            V[2, a_] = Xt[fc, a_]
+        # 2. three active sites in the face plane: the face's own three, or two + the opposite vertex
+        for drop in range(4):
+            # site triples drawn from (fa, fb, fc, o) omitting one of the face vertices or o
+            cnt = 0
+            for s_ in range(4):
+                if s_ == drop:
+                    continue
+                g = fa if s_ == 0 else (fb if s_ == 1 else (fc if s_ == 2 else o))
+                for a_ in range(3):
+                    Xs[cnt, a_] = Xt[g, a_]
+                rs[cnt] = rt[g]
+                cnt += 1
+            m = _equal_clearance(V, Xs, rs, 2, lam, P, ws)
+            for k in range(m):
+                if _inside(lam[k], 2):
+                    if _consider(P[k], Xt, rt, best, c, 4):
+                        inner = False
+        # 3. two active sites, face vertex i and opposite vertex o, on the line X_i -> proj(X_o)
+        nx = (V[1, 1] - V[0, 1]) * (V[2, 2] - V[0, 2]) - (V[1, 2] - V[0, 2]) * (V[2, 1] - V[0, 1])
+        ny = (V[1, 2] - V[0, 2]) * (V[2, 0] - V[0, 0]) - (V[1, 0] - V[0, 0]) * (V[2, 2] - V[0, 2])
+        nz = (V[1, 0] - V[0, 0]) * (V[2, 1] - V[0, 1]) - (V[1, 1] - V[0, 1]) * (V[2, 0] - V[0, 0])
+        nn = nx * nx + ny * ny + nz * nz
+        if nn <= 0.0:
+            continue
+        h = ((Xt[o, 0] - V[0, 0]) * nx + (Xt[o, 1] - V[0, 1]) * ny + (Xt[o, 2] - V[0, 2]) * nz) / nn
+        qx = Xt[o, 0] - h * nx
+        qy = Xt[o, 1] - h * ny
+        qz = Xt[o, 2] - h * nz
+        for s_ in range(3):
+            g = fa if s_ == 0 else (fb if s_ == 1 else fc)
+            L[0, 0], L[0, 1], L[0, 2] = Xt[g, 0], Xt[g, 1], Xt[g, 2]
+            L[1, 0], L[1, 1], L[1, 2] = qx, qy, qz
+            if (qx - Xt[g, 0]) ** 2 + (qy - Xt[g, 1]) ** 2 + (qz - Xt[g, 2]) ** 2 <= 1e-24 * nn:
+                continue
+            for a_ in range(3):
+                Xs[0, a_] = Xt[g, a_]
+                Xs[1, a_] = Xt[o, a_]
+            rs[0] = rt[g]
+            rs[1] = rt[o]
+            m = _equal_clearance(L, Xs, rs, 1, lam, P, ws)
+            for k in range(m):
+                _bary_triangle(P[k], V[0], V[1], V[2], bary)
+                if _inside(bary, 2):
+                    if _consider(P[k], Xt, rt, best, c, 4):
+                        inner = False
+    # 4. crossings of two clearance functions on each edge
+    for e in range(6):
+        a, bb = _EDGES4[e, 0], _EDGES4[e, 1]
+        for a_ in range(3):
+            V[0, a_] = Xt[a, a_]
+            V[1, a_] = Xt[bb, a_]
+        for q in range(6):
+            i, j = _EDGES4[q, 0], _EDGES4[q, 1]
+            for a_ in range(3):
+                Xs[0, a_] = Xt[i, a_]
+                Xs[1, a_] = Xt[j, a_]
+            rs[0] = rt[i]
+            rs[1] = rt[j]
+            m = _equal_clearance(V, Xs, rs, 1, lam, P, ws)
+            for k in range(m):
+                if _inside(lam[k], 1):
+                    if _consider(P[k], Xt, rt, best, c, 4):
+                        inner = False
+    return inner
 
 
 @njit(cache=True, parallel=True)
@@ -264,9 +350,8 @@ def cell_max_clearance(X, r):
     rho = np.empty(n)
     center = np.empty((n, 3))
     interior = np.zeros(n, dtype=np.bool_)
-    for t in prange(n):
-        Xt = X[t]
-        rt = r[t]
+    nchunk = max(1, min(n, 256))
+    for ch in prange(nchunk):
         V = np.empty((4, 3))
         Xs = np.empty((4, 3))
         rs = np.empty(4)
@@ -275,89 +360,12 @@ def cell_max_clearance(X, r):
         ws = np.zeros((13, 3))
         bary = np.empty(2)
         best = np.empty(1)
-        best[0] = -np.inf
         c = np.empty(3)
         L = np.empty((2, 3))
-        inner = False
-        # 1. the sphere tangent to all four grains, if its centre is inside the cell
-        m = _equal_clearance(Xt, Xt, rt, 3, lam, P, ws)
-        for k in range(m):
-            if _inside(lam[k], 3):
-                if _consider(P[k], Xt, rt, 0, best, c, 4):
-                    inner = True
-        for f in range(4):
-            fa, fb, fc = _FACES4[f, 0], _FACES4[f, 1], _FACES4[f, 2]
-            o = f  # the vertex opposite face f
-            for a_ in range(3):
-                V[0, a_] = Xt[fa, a_]
-                V[1, a_] = Xt[fb, a_]
-                V[2, a_] = Xt[fc, a_]
-            # 2. three active sites in the face plane: the face's own three, or two + the opposite vertex
-            for drop in range(4):
-                # site triples drawn from (fa, fb, fc, o) omitting one of the face vertices or o
-                cnt = 0
-                for s_ in range(4):
-                    if s_ == drop:
-                        continue
-                    g = fa if s_ == 0 else (fb if s_ == 1 else (fc if s_ == 2 else o))
-                    for a_ in range(3):
-                        Xs[cnt, a_] = Xt[g, a_]
-                    rs[cnt] = rt[g]
-                    cnt += 1
-                m = _equal_clearance(V, Xs, rs, 2, lam, P, ws)
-                for k in range(m):
-                    if _inside(lam[k], 2):
-                        if _consider(P[k], Xt, rt, 0, best, c, 4):
-                            inner = False
-            # 3. two active sites, face vertex i and opposite vertex o, on the line X_i -> proj(X_o)
-            nx = (V[1, 1] - V[0, 1]) * (V[2, 2] - V[0, 2]) - (V[1, 2] - V[0, 2]) * (V[2, 1] - V[0, 1])
-            ny = (V[1, 2] - V[0, 2]) * (V[2, 0] - V[0, 0]) - (V[1, 0] - V[0, 0]) * (V[2, 2] - V[0, 2])
-            nz = (V[1, 0] - V[0, 0]) * (V[2, 1] - V[0, 1]) - (V[1, 1] - V[0, 1]) * (V[2, 0] - V[0, 0])
-            nn = nx * nx + ny * ny + nz * nz
-            if nn <= 0.0:
-                continue
-            h = ((Xt[o, 0] - V[0, 0]) * nx + (Xt[o, 1] - V[0, 1]) * ny + (Xt[o, 2] - V[0, 2]) * nz) / nn
-            qx = Xt[o, 0] - h * nx
-            qy = Xt[o, 1] - h * ny
-            qz = Xt[o, 2] - h * nz
-            for s_ in range(3):
-                g = fa if s_ == 0 else (fb if s_ == 1 else fc)
-                L[0, 0], L[0, 1], L[0, 2] = Xt[g, 0], Xt[g, 1], Xt[g, 2]
-                L[1, 0], L[1, 1], L[1, 2] = qx, qy, qz
-                if (qx - Xt[g, 0]) ** 2 + (qy - Xt[g, 1]) ** 2 + (qz - Xt[g, 2]) ** 2 <= 1e-24 * nn:
-                    continue
-                for a_ in range(3):
-                    Xs[0, a_] = Xt[g, a_]
-                    Xs[1, a_] = Xt[o, a_]
-                rs[0] = rt[g]
-                rs[1] = rt[o]
-                m = _equal_clearance(L, Xs, rs, 1, lam, P, ws)
-                for k in range(m):
-                    _bary_triangle(P[k], V[0], V[1], V[2], bary)
-                    if _inside(bary, 2):
-                        if _consider(P[k], Xt, rt, 0, best, c, 4):
-                            inner = False
-        # 4. crossings of two clearance functions on each edge
-        for e in range(6):
-            a, bb = _EDGES4[e, 0], _EDGES4[e, 1]
-            for a_ in range(3):
-                V[0, a_] = Xt[a, a_]
-                V[1, a_] = Xt[bb, a_]
-            for q in range(6):
-                i, j = _EDGES4[q, 0], _EDGES4[q, 1]
-                for a_ in range(3):
-                    Xs[0, a_] = Xt[i, a_]
-                    Xs[1, a_] = Xt[j, a_]
-                rs[0] = rt[i]
-                rs[1] = rt[j]
-                m = _equal_clearance(V, Xs, rs, 1, lam, P, ws)
-                for k in range(m):
-                    if _inside(lam[k], 1):
-                        if _consider(P[k], Xt, rt, 0, best, c, 4):
-                            inner = False
-        rho[t] = best[0]
-        center[t, 0] = c[0]
-        center[t, 1] = c[1]
-        center[t, 2] = c[2]
-        interior[t] = inner
+        for t in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+            interior[t] = _cell_clearance(X[t], r[t], V, Xs, rs, lam, P, ws, bary, best, c, L)
+            rho[t] = best[0]
+            center[t, 0] = c[0]
+            center[t, 1] = c[1]
+            center[t, 2] = c[2]
     return rho, center, interior

@@ -122,8 +122,8 @@ def _sphere_centres(pos: np.ndarray, radii: np.ndarray | None) -> tuple[np.ndarr
 def _codes(grains: np.ndarray, shifts: np.ndarray, k: int) -> np.ndarray:
     """Integer code of (grain, image) pairs, lexicographic in (grain, sx, sy, sz); |s| <= k."""
     base = 2 * k + 1
-    s = shifts + k
-    return ((grains * base + s[..., 0]) * base + s[..., 1]) * base + s[..., 2]
+    g = grains.astype(np.int64)
+    return ((g * base + (shifts[..., 0] + k)) * base + (shifts[..., 1] + k)) * base + (shifts[..., 2] + k)
 
 
 def _images(centers: np.ndarray, lengths: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

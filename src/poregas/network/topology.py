@@ -52,6 +52,13 @@ class Edges:
     ring_shift: np.ndarray
 
 
+def _small(shifts: np.ndarray) -> np.ndarray:
+    """Image shifts as int8 (they are a few cells at most) to keep the per-face/edge copies small."""
+    if shifts.size and int(np.abs(shifts).max()) > 30:
+        raise TessellationError("image shifts beyond 30 boxes: the box is far too small for its grains")
+    return shifts.astype(np.int8)
+
+
 def _canonical(grains: np.ndarray, shifts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per simplex (last-but-one axis = its vertices): sorted relative codes, canonical vertex, its shift."""
     k = int(np.abs(shifts).max()) if shifts.size else 0
@@ -59,7 +66,7 @@ def _canonical(grains: np.ndarray, shifts: np.ndarray) -> tuple[np.ndarray, np.n
     c = np.argmin(code, axis=-1)
     sc = np.take_along_axis(shifts, c[..., None, None], axis=-2)[..., 0, :]
     rel = shifts - sc[..., None, :]
-    key = np.sort(_codes(grains, rel, 2 * k), axis=-1)
+    key = np.sort(_codes(grains, rel.astype(np.int64), 2 * k), axis=-1)
     return key, c, sc
 
 
@@ -67,7 +74,7 @@ def periodic_faces(cells: Cells) -> Faces:
     """Match the four faces of every periodic cell with the cell on the other side."""
     T = len(cells.grains)
     fg = cells.grains[:, FACE_VERTICES]  # (T, 4, 3)
-    fs = cells.shifts[:, FACE_VERTICES]  # (T, 4, 3, 3)
+    fs = _small(cells.shifts)[:, FACE_VERTICES]  # (T, 4, 3, 3)
     key, _, sc = _canonical(fg, fs)
     key = key.reshape(-1, 3)
     order = np.lexsort(key.T[::-1])
@@ -91,7 +98,7 @@ def periodic_faces(cells: Cells) -> Faces:
     pore_throats[pb, jb] = np.arange(nt)
     return Faces(
         conns=np.column_stack([pa, pb]).astype(np.int64),
-        shift=(sc[pa, ja] - sc[pb, jb]).astype(np.int64),
+        shift=(sc[pa, ja].astype(np.int64) - sc[pb, jb]),
         grains=fg[pa, ja],
         positions=cells.positions[pa[:, None], FACE_VERTICES[ja]],
         pore_throats=pore_throats,
@@ -129,7 +136,7 @@ def cell_edges(cells: Cells, lengths: np.ndarray) -> Edges:
     """
     T = len(cells.grains)
     eg = cells.grains[:, EDGE_VERTICES]  # (T, 6, 2)
-    es = cells.shifts[:, EDGE_VERTICES]  # (T, 6, 2, 3)
+    es = _small(cells.shifts)[:, EDGE_VERTICES]  # (T, 6, 2, 3)
     key, c, sc = _canonical(eg, es)
     key = key.reshape(-1, 2)
     c = c.reshape(-1)
@@ -150,7 +157,7 @@ def cell_edges(cells: Cells, lengths: np.ndarray) -> Edges:
     move = sc[occ] * lengths
     xa = cells.positions[p, va] - move
     xb = cells.positions[p, vb] - move
-    centroid = cells.positions[p].mean(axis=1) - move
+    centroid = cells.positions.mean(axis=1)[p] - move
     firsts = np.flatnonzero(new)
     axis = (xb - xa)[firsts]
     axis /= np.linalg.norm(axis, axis=1)[:, None]
@@ -167,11 +174,11 @@ def cell_edges(cells: Cells, lengths: np.ndarray) -> Edges:
     np.add.at(ptr, edge_sorted + 1, 1)
     ptr = np.cumsum(ptr)
     first_sc = sc[occ_sorted[ptr[:-1]]]
-    ring_shift = first_sc[edge_sorted] - sc[occ_sorted]
+    ring_shift = first_sc[edge_sorted].astype(np.int64) - sc[occ_sorted]
     f = occ[firsts]
     ga = eg.reshape(-1, 2)[f, c[f]]
     gb = eg.reshape(-1, 2)[f, 1 - c[f]]
-    shift_b = es.reshape(-1, 2, 3)[f, 1 - c[f]] - sc[f]
+    shift_b = es.reshape(-1, 2, 3)[f, 1 - c[f]].astype(np.int64) - sc[f]
     return Edges(
         grains=np.column_stack([ga, gb]).astype(np.int64),
         shift=shift_b.astype(np.int64),

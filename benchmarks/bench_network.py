@@ -1,0 +1,120 @@
+"""Speed and memory of ``extract_network`` (periodic Delaunay and regular networks).
+
+Targets (issue 2): a network of 7,000 spheres in under 5 s; 100,000 spheres in
+under 2 minutes and 4 GB.
+
+Each extraction runs in a fresh child process, so its peak resident memory
+(``VmHWM`` from /proc/self/status, everything: Python, numba, Qhull, arrays) is
+its own. Numba kernels are compiled (or loaded from cache) on a small pack
+before the clock starts. Times are wall clock and process CPU time (the machine
+may be shared; numba's parallel kernels make CPU time exceed wall time on
+several cores).
+
+Packs come from ``poregas.packing.generate_packing`` (seeded) and are cached in
+``--cache`` so repeated runs time only the network:
+
+    python benchmarks/bench_network.py [--sizes 7000 100000] [--std 0.0 0.5] [--cache /tmp/poregas-bench]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+
+def _vm_hwm_mb() -> float:
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return float(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+def child(pack_file: str, tessellation: str) -> None:
+    """Time one extraction (run in a fresh process) and print a JSON line."""
+    import numpy as np
+
+    from poregas.network import extract_network
+    from poregas.packing import Box, Packing, read_packing
+
+    rng = np.random.default_rng(0)
+    warm = Packing(rng.uniform(0, 8, (40, 3)), np.full(40, 0.5), Box([8.0, 8.0, 8.0]))
+    extract_network(warm, tessellation=tessellation)  # compile / load the numba kernels
+    pack = read_packing(pack_file)
+    base = _vm_hwm_mb()
+    w0, c0 = time.perf_counter(), time.process_time()
+    net = extract_network(pack, tessellation=tessellation)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    s = net.summary()
+    print(json.dumps({
+        "n": pack.n, "std_over_mean": pack.std_radius / pack.mean_radius, "tessellation": tessellation,
+        "wall_s": wall, "cpu_s": cpu, "peak_mb": _vm_hwm_mb(), "baseline_mb": base,
+        "n_pores": s["n_pores"], "n_throats": s["n_throats"], "n_contacts": s["n_contacts"],
+        "neighbours": [s["neighbours_min"], s["neighbours_max"]],
+        "porosity_pores": s["porosity_from_pores"], "porosity_grains": s["porosity_from_grains"],
+        "negative_pores": s["n_negative_pores"], "off_centre_throats": s["throat_off_center_fraction"],
+        "median_r": s["throat_r_median"],
+    }))
+
+
+def get_pack(n: int, std: float, seed: int, cache: Path) -> Path:
+    """A cached generate_packing pack (lognormal with std/mean = std, or mono for std = 0)."""
+    from poregas.packing import generate_packing, write_packing
+
+    cache.mkdir(parents=True, exist_ok=True)
+    path = cache / f"pack_n{n}_std{std:g}_seed{seed}.npz"
+    if not path.exists():
+        t0 = time.perf_counter()
+        kw = {"distribution": "mono"} if std == 0 else {"distribution": "lognormal", "std": std}
+        pack = generate_packing(n, seed=seed, **kw)
+        write_packing(path, pack)
+        print(f"  generated {path.name} in {time.perf_counter() - t0:.1f} s "
+              f"(porosity {pack.porosity:.4f}, max overlap {pack.max_overlap:.1e} R)", flush=True)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", type=int, nargs="+", default=[7000, 100000])
+    ap.add_argument("--std", type=float, nargs="+", default=[0.0, 0.5], help="std/mean of the radii (0 = mono)")
+    ap.add_argument("--tessellations", nargs="+", default=["delaunay", "regular"])
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--cache", type=Path, default=Path(os.environ.get("TMPDIR", "/tmp")) / "poregas-bench")
+    ap.add_argument("--pack", help="use this packing file instead of generating (one size)")
+    ap.add_argument("--child", nargs=2, metavar=("PACK", "TESSELLATION"), help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.child:
+        child(*args.child)
+        return 0
+    jobs = []
+    if args.pack:
+        jobs = [Path(args.pack)]
+    else:
+        for n in args.sizes:
+            for std in args.std:
+                jobs.append(get_pack(n, std, args.seed, args.cache))
+    header = (f"{'N':>7} {'std/R':>5} {'tessellation':>12} {'wall s':>7} {'cpu s':>7} {'peak MB':>8} "
+              f"{'pores':>8} {'nbr':>5} {'phi_pores':>9} {'phi_grains':>10} {'neg':>5} {'offc':>5} {'med r':>6}")
+    print(header)
+    for path in jobs:
+        for tess in args.tessellations:
+            res = subprocess.run([sys.executable, __file__, "--child", str(path), tess],
+                                 capture_output=True, text=True, check=False)
+            if res.returncode != 0:
+                print(f"{path.name} {tess}: failed\n{res.stderr[-2000:]}")
+                continue
+            r = json.loads(res.stdout.strip().splitlines()[-1])
+            print(f"{r['n']:>7} {r['std_over_mean']:>5.2f} {tess:>12} {r['wall_s']:>7.2f} {r['cpu_s']:>7.2f} "
+                  f"{r['peak_mb']:>8.0f} {r['n_pores']:>8} {r['neighbours'][0]}-{r['neighbours'][1]:<3} "
+                  f"{r['porosity_pores']:>9.6f} {r['porosity_grains']:>10.6f} {r['negative_pores']:>5} "
+                  f"{r['off_centre_throats']:>5.3f} {r['median_r']:>6.3f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
