@@ -101,15 +101,15 @@ def plot_interfaces(results, path: str | os.PathLike | None = None):
     matplotlib.figure.Figure
     """
     fig, axes = new_figure(ncols=2)
-    for label, res in _curves(results).items():
+    for i, (label, res) in enumerate(_curves(results).items()):
         c = res.curve
         a = np.asarray(c["interface_area"], float)
         line, = axes[0].plot(c["sw"], a / max(a.max(), 1e-300), label=f"{label} total area" if label else "total area")
         col = line.get_color()
         axes[0].plot(c["sw"], c["sw_connected"] / np.maximum(c["sw"], 1e-300), color=col, ls="-.",
-                     label="connected water fraction")
+                     label="connected water fraction" if i == 0 else None)
         m = np.asarray(c["menisci_connected"], float)
-        axes[0].plot(c["sw"], m / max(m.max(), 1.0), color=col, ls="--", label="connected menisci")
+        axes[0].plot(c["sw"], m / max(m.max(), 1.0), color=col, ls="--", label="connected menisci" if i == 0 else None)
         axes[1].plot(c["sw"], c["interface_area_connected_fraction"], color=col, label=label or None)
     axes[0].set_xlabel("wetting saturation $S_w$")
     axes[0].set_ylabel("normalised")
