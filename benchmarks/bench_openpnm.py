@@ -8,7 +8,11 @@ both warm (best of several runs).
 OpenPNM treats outlet pores as the water reservoir during its trapping pass
 (their invasion sequence is set after every other pore). To pose the same
 problem to both codes, the throats into outlet pores get a critical curvature
-above every other throat, so outlet pores are invaded last in both.
+above every other throat, so outlet pores are invaded last in both. The one
+remaining difference is by design: a dead-end pore reachable only through an
+outlet pore is invaded through that outlet pore by OpenPNM while OpenPNM still
+counts the outlet pore as water reservoir; here an invaded outlet pore holds
+gas, so the dead end's water is trapped (the script reports those pores).
 
 OpenPNM is an optional benchmark dependency (about 1.5 GB installed)::
 
@@ -97,7 +101,7 @@ def main() -> None:
     outlet_flag = outlet & ~is_src
 
     def core():
-        order, c_inv, _ = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c, is_src)
+        order, c_inv = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c, is_src)
         esc, _ = K.trapping_pass(order, is_src, outlet_flag, g["ptr"], g["adj_pore"], g["adj_shift"], False,
                                  g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
                                  g["contact_shift"], net.n_contacts)
@@ -113,8 +117,13 @@ def main() -> None:
     ours = res.trapped
     compare = ~inlet
     same = np.array_equal(ours[compare], op_trapped[compare])
+    differ = np.flatnonzero(compare & (ours != op_trapped))
+    # pores whose every neighbour is an outlet pore: OpenPNM lets gas reach them through an outlet pore while
+    # still counting that outlet pore as the water reservoir; here an invaded outlet pore holds gas
+    behind_outlet = [p for p in differ if np.all(outlet[g["adj_pore"][g["ptr"][p]:g["ptr"][p + 1]]])]
     print(f"trapped pores: poregas {ours[compare].sum()}, OpenPNM {op_trapped[compare].sum()}, "
-          f"identical sets: {same} (differ at {np.sum(ours[compare] != op_trapped[compare])} pores)")
+          f"identical sets: {same} (differ at {differ.size} pores, {len(behind_outlet)} of them reachable only "
+          f"through outlet pores; identical elsewhere: {differ.size == len(behind_outlet)})")
     print(f"OpenPNM 3.{op.__version__.split('.', 1)[1]}: InvasionPercolation.run {t_run:.4f} s + apply_trapping "
           f"{t_trap:.4f} s = {t_run + t_trap:.4f} s (warm, best of {args.repeat})")
     print(f"poregas: invasion + trapping kernels {t_core:.4f} s (+ graph build {t_graph:.4f} s); full drain() with "

@@ -80,15 +80,13 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
 
     Returns ``order`` (pores in the order they are invaded, sources excluded),
     ``c_inv`` (running maximum of the popped throat curvature: the applied
-    curvature at which each pore is reached in a continuous ramp; inf if never)
-    and ``via`` (the throat through which each pore was reached, -1 if none).
+    curvature at which each pore is reached in a continuous ramp; inf if never).
     The heap is keyed by ``(C_crit, throat index)``. Cost O(Nt log Nt).
     """
     n = is_source.size
     nt = c_crit.size
     popped = is_source.copy()
     c_inv = np.full(n, np.inf)
-    via = np.full(n, -1, np.int64)
     order = np.empty(n, np.int64)
     hk = np.empty(nt + 1)
     ht = np.empty(nt + 1, np.int64)
@@ -105,14 +103,13 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
     k = 0
     running = -np.inf
     while size > 0:
-        key, t, p, size = _heap_pop(hk, ht, hp, size)
+        key, _, p, size = _heap_pop(hk, ht, hp, size)
         if popped[p]:
             continue
         popped[p] = True
         if key > running:
             running = key
         c_inv[p] = running
-        via[p] = t
         order[k] = p
         k += 1
         for j in range(ptr[p], ptr[p + 1]):
@@ -120,7 +117,7 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
             if not popped[q]:
                 tt = adj_throat[j]
                 size = _heap_push(hk, ht, hp, size, c_crit[tt], tt, q)
-    return order[:k], c_inv, via
+    return order[:k], c_inv
 
 
 # ----------------------------------------------------------------------------

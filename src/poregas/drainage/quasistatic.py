@@ -226,7 +226,7 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
     g = _graph(net)
     c_crit = np.ascontiguousarray(net.throat_c_crit, dtype=float)
     bar.update()
-    order, c_inv, _ = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c_crit, is_source)
+    order, c_inv = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c_crit, is_source)
     bar.update()
     ring_args = (bool(rings), g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
                  g["contact_shift"], net.n_contacts)
