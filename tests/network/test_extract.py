@@ -235,3 +235,17 @@ def test_two_dimensional_packs_are_refused():
     pack = Packing(np.random.default_rng(0).uniform(0, 10, (20, 2)), np.full(20, 0.3), Box([10.0, 10.0]))
     with pytest.raises(ValueError, match="3D packs only"):
         extract_network(pack)
+
+
+def test_finite_contact_rings_start_after_a_missing_cell(finney_net):
+    net = finney_net
+    nbrs = {(int(p), int(q)) for p, q in net.throat_conns} | {(int(q), int(p)) for p, q in net.throat_conns}
+    open_rings = 0
+    for k in range(net.n_contacts):
+        pores, shifts = net.contact_ring(k)
+        assert np.all(shifts == 0)
+        links = [(int(pores[i]), int(pores[(i + 1) % len(pores)])) in nbrs for i in range(len(pores))]
+        if not all(links):
+            open_rings += 1
+            assert not links[-1], "an open ring must be listed from one end of an arc"
+    assert open_rings > 0  # boundary edges have open rings

@@ -191,10 +191,11 @@ def face_open_area(points: np.ndarray, radii: np.ndarray) -> np.ndarray:
     """Open (pore-space) area of each face: triangle minus the three grain sectors, >= 0.
 
     ``A = A_tri - sum_i theta_i r_i^2 / 2`` with ``theta_i`` the triangle's angle at
-    vertex i. Exact when the three grain circles are disjoint inside the face and
-    none reaches past the opposite edge; where sectors overlap (touching or
-    overlapping grains are fine, their sectors only meet at a point) the formula
-    undercounts, and the result is clipped at 0.
+    vertex i. Exact when no two grain circles overlap and none reaches past the
+    opposite edge (touching grains are fine: their sectors meet at a point).
+    Overlapping sectors are subtracted twice and a sector poking past the opposite
+    edge subtracts area outside the face, so there the value is an underestimate;
+    it is clipped at 0.
     """
     a = points[:, 1] - points[:, 0]
     b = points[:, 2] - points[:, 0]

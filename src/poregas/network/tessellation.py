@@ -304,11 +304,14 @@ def finite_cells(
         normal /= np.linalg.norm(normal, axis=1)[:, None]
         ext[t, j] = fc + normal * (hi - lo).max()
     g = grain[simp[keep]]
+    used = np.zeros(len(points), dtype=bool)
+    used[simp.ravel()] = True
+    inside = np.all((points >= lo) & (points <= hi), axis=1)
     return Cells(
         grains=g,
         shifts=shift[simp[keep]],
         positions=pos_k,
         neighbors=kept_nb,
         exterior=ext,
-        n_hidden=0,
+        n_hidden=int(np.count_nonzero(inside & ~used)),
     )

@@ -40,8 +40,9 @@ class Edges:
 
     ``grains[e] = (a, b)`` with grain b in image ``shift[e]`` seen from grain a.
     The cells around edge e are ``ring_pores[ring_ptr[e]:ring_ptr[e + 1]]``, in
-    cyclic order about the edge, each in image ``ring_shift`` relative to the
-    first cell of that ring.
+    cyclic order about the edge (a finite network's open ring starts after a
+    missing cell, otherwise after the widest angular gap), each in
+    image ``ring_shift`` relative to the first cell of that ring.
     """
 
     grains: np.ndarray
@@ -168,11 +169,28 @@ def cell_edges(cells: Cells, lengths: np.ndarray) -> Edges:
     d = centroid - xa
     angle = np.arctan2(np.einsum("ij,ij->i", d, e2[edge_of]), np.einsum("ij,ij->i", d, e1[edge_of]))
     ring = np.lexsort((angle, edge_of))
-    occ_sorted = occ[ring]
     edge_sorted = edge_of[ring]
     ptr = np.zeros(ne + 1, dtype=np.int64)
     np.add.at(ptr, edge_sorted + 1, 1)
     ptr = np.cumsum(ptr)
+    # start each ring after its widest angular gap, so an open ring (finite boundary) is one arc
+    ang = angle[ring]
+    nxt = np.arange(1, len(ang) + 1)
+    last = ptr[1:] - 1
+    nxt[last] = ptr[:-1]
+    gap_after = ang[nxt] - ang
+    gap_after[last] += 2.0 * np.pi
+    if cells.neighbors.size:  # finite: a missing cell between two ring members is the place to cut
+        pore_sorted = occ_pore[occ[ring]]
+        linked = np.any(cells.neighbors[pore_sorted] == pore_sorted[nxt][:, None], axis=1)
+        gap_after[~linked] += 4.0 * np.pi
+    widest = np.lexsort((-gap_after, edge_sorted))[ptr[:-1]]  # per edge: index of its widest gap
+    size = np.diff(ptr)
+    local = np.arange(len(ang)) - ptr[:-1][edge_sorted]
+    start = (widest - ptr[:-1] + 1) % size
+    rank = (local - start[edge_sorted]) % size[edge_sorted]
+    ring = ring[np.lexsort((rank, edge_sorted))]
+    occ_sorted = occ[ring]
     first_sc = sc[occ_sorted[ptr[:-1]]]
     ring_shift = first_sc[edge_sorted].astype(np.int64) - sc[occ_sorted]
     f = occ[firsts]
