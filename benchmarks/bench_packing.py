@@ -10,8 +10,9 @@ Run::
     python benchmarks/bench_packing.py --big        # also 100,000 equal spheres (poregas only)
     python benchmarks/bench_packing.py --no-spheropack --big
 
-The first poregas call includes numba compilation (cached afterwards); a warm-up
-on a small pack is timed separately and excluded.
+Wall-clock and CPU (process) time are both printed: on a shared machine the CPU
+time is the fairer figure. numba compilation (cached afterwards) is excluded by a
+warm-up on a small pack.
 """
 
 from __future__ import annotations
@@ -26,33 +27,30 @@ from poregas.packing.generate import generate_packing
 from poregas.packing.packing import Packing
 
 
-def _row(case: str, code: str, pack: Packing | None, seconds: float, status: str) -> dict:
-    if pack is None:
-        return dict(case=case, code=code, n=0, seconds=seconds, phi=float("nan"), mean=float("nan"),
-                    std=float("nan"), porosity=float("nan"), s0=float("nan"), overlap=float("nan"), status=status)
-    return dict(case=case, code=code, n=pack.n, seconds=seconds, phi=1 - pack.porosity, mean=pack.mean_radius,
+def _row(case: str, code: str, pack: Packing, seconds: float, cpu: float, status: str) -> dict:
+    return dict(case=case, code=code, n=pack.n, seconds=seconds, cpu=cpu, phi=1 - pack.porosity, mean=pack.mean_radius,
                 std=pack.std_radius, porosity=pack.porosity, s0=pack.trask_sorting, overlap=pack.max_overlap,
                 status=status)
 
 
 def run_poregas(case: str, radii: np.ndarray, seed: int) -> dict:
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     pack = generate_packing(radii=radii, seed=seed)
-    return _row(case, "poregas", pack, time.perf_counter() - t, "jammed")
+    return _row(case, "poregas", pack, time.perf_counter() - t, time.process_time() - c, "jammed")
 
 
 def run_spheropack(case: str, radii: np.ndarray, seed: int, timeout: float) -> dict:
     import spheropack as sp
 
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     res = sp.pack(radii=radii, container=sp.PeriodicBox(1.0), density="max",
                   stop=[sp.stop.Jammed(), sp.stop.Timeout(timeout)], seed=seed)
-    seconds = time.perf_counter() - t
+    seconds, cpu = time.perf_counter() - t, time.process_time() - c
     lengths = np.asarray(res.container.lengths, float)
     from poregas.packing.box import Box
 
     pack = Packing(np.asarray(res.positions, float), np.asarray(res.radii, float), Box(lengths, periodic=True))
-    return _row(case, "spheropack", pack, seconds, str(res.status))
+    return _row(case, "spheropack", pack, seconds, cpu, str(res.status))
 
 
 def main() -> None:
@@ -89,12 +87,12 @@ def main() -> None:
         print(_fmt(row))
 
 
-_HEADER = f"{'case':44s} {'code':10s} {'N':>7s} {'time s':>8s} {'phi':>7s} {'R_avg':>6s} {'std':>6s} " \
+_HEADER = f"{'case':44s} {'code':10s} {'N':>7s} {'wall s':>8s} {'cpu s':>8s} {'phi':>7s} {'R_avg':>6s} {'std':>6s} " \
           f"{'poros.':>7s} {'S0':>5s} {'overlap/R':>9s}  status"
 
 
 def _fmt(r: dict) -> str:
-    return (f"{r['case']:44s} {r['code']:10s} {r['n']:7d} {r['seconds']:8.2f} {r['phi']:7.4f} {r['mean']:6.3f} "
+    return (f"{r['case']:44s} {r['code']:10s} {r['n']:7d} {r['seconds']:8.2f} {r['cpu']:8.2f} {r['phi']:7.4f} {r['mean']:6.3f} "
             f"{r['std']:6.3f} {r['porosity']:7.4f} {r['s0']:5.3f} {r['overlap']:9.2e}  {r['status']}")
 
 

@@ -171,6 +171,11 @@ def test_target_fraction_gives_a_looser_pack_at_that_fraction():
     assert _packing_fraction(tight) == pytest.approx(0.64, rel=1e-6)
 
 
+def test_progress_bar_is_shown_on_request(capsys):
+    generate_packing(200, seed=0, progress=True)
+    assert "packing" in capsys.readouterr().err
+
+
 def test_target_fraction_above_jamming_is_refused():
     with pytest.raises(ValueError, match="target_fraction"):
         generate_packing(200, seed=0, target_fraction=0.70)

@@ -278,6 +278,13 @@ def generate_packing(
     def phi(scale: float) -> float:
         return _grain_volume(r * scale, dim) / edge**dim
 
+    def grow(factor: float) -> float:
+        if 2.0 * (two_largest * s * factor + _SKIN) >= edge:
+            raise ValueError(
+                f"n = {n} grains are too few: at jamming the largest grains would span half the box; use more grains"
+            )
+        return s * factor
+
     bar = tqdm(total=None, desc="packing", unit="stage", disable=not progress, leave=False)
     try:
         jammed_once = False
@@ -295,12 +302,12 @@ def generate_packing(
                 if status == K.RELAXED:
                     break  # overlap-free at the target
                 # jammed below the target: compress well above jamming and walk down from there
-                s *= max(1.0, (_PHI0[dim] / phi(s)) ** (1.0 / dim))
+                s = grow(max(1.0, (_PHI0[dim] / phi(s)) ** (1.0 / dim)))
                 continue
             if status == K.RELAXED:
                 if jammed_once:
                     break  # walked just past the jamming point: overlap-free and near-jammed
-                s *= 1.02  # started below jamming (very wide distributions): grow
+                s = grow(1.02)  # started below jamming (very wide distributions): grow
                 continue
             jammed_once = True
             if mean_ov < overlap_tol:
