@@ -57,7 +57,7 @@ def register(sub) -> None:
         "sampled network throats (--throats). Writes pqs.csv, summary.json, result.npz, plots and phi snapshots "
         "(.npz, .vti). Curvatures are kappa = 1/r1 + 1/r2 in 1/length; C = kappa R is reported beside them.",
     )
-    src = p.add_mutually_exclusive_group(required=True)
+    src = p.add_mutually_exclusive_group()  # one is required; checked in run() so --config can supply it
     src.add_argument("--geometry", choices=GEOMETRIES, help="a built-in geometry")
     src.add_argument("--packing", metavar="FILE", help="a packing file (use with --sub-box)")
     src.add_argument("--image", metavar="FILE", help="a segmented image: .npy, .tif/.tiff stack, or raw (--shape, --dtype)")
@@ -273,6 +273,8 @@ def run(args: argparse.Namespace) -> int:
     """Build the geometry, run PQS (resuming a checkpoint in ``--out``), write tables, plots, snapshots."""
     from ..levelset.pqs import PQSSimulation
 
+    if not (args.geometry or args.packing or args.image or args.throats):
+        raise _common.UserError("give one of --geometry, --packing, --image or --throats")
     out = _common.out_dir(args)
     if args.throats:
         return _run_throats(args, out)

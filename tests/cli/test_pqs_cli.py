@@ -1,0 +1,120 @@
+"""``poregas pqs``: contract files, exact entry curvature on a coarse case, resume after a kill, clear errors."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from poregas.cli.main import main
+from poregas.io.files import read_csv
+from poregas.io.vtk import read_vti
+
+CONTRACT_COLUMNS = ["step", "curvature", "sw", "area_fluid_fluid", "area_fluid_solid", "components_w",
+                    "components_nw", "event"]
+# a coarse two-disk gap: g = 0.5, 8 cells across it
+GAP_ARGS = ["pqs", "--geometry", "gap2d", "--gap", "0.5", "--dx", "0.0625", "--curvature-start", "3.4",
+            "--quiet"]
+
+
+def test_gap2d_writes_the_contract_files_and_enters_near_two_over_g(tmp_path):
+    out = tmp_path / "gap"
+    assert main(GAP_ARGS + ["--dkappa", "0.2", "--out", str(out)]) == 0
+    curve = read_csv(out / "pqs.csv")
+    assert list(curve)[:8] == CONTRACT_COLUMNS
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["dx"] == pytest.approx(0.0625)
+    # exact entry 2/g = 4; the level set sees the gap narrowed by about one cell (first-order
+    # error), so 8 cells across the gap may enter up to 2/(g - 1.5 dx) = 4.8, plus one curvature step
+    assert 4.0 <= summary["entry_curvature"] <= 2 / (0.5 - 1.5 * 0.0625) + 0.2
+    assert summary["exact_entry_curvature"] == pytest.approx(4.0)
+    # saturation falls through the Haines jump into the far pore, flagged as an event
+    assert curve["sw"][-1] < 0.2 < curve["sw"][0]
+    assert "haines" in str(curve["event"][-1]) and "breakthrough" in str(curve["event"][-1])
+    for name in ("pqs_curve.png", "interfaces_drainage.png", "psi.vti", "result.npz"):
+        assert (out / name).stat().st_size > 0
+    last = int(curve["step"][-1])
+    img = read_vti(out / "snapshots" / f"phi_{last:04d}.vti")
+    snap = np.load(out / "snapshots" / f"phi_{last:04d}.npz")["phi"]
+    np.testing.assert_array_equal(img.fields["phi"], snap)
+    assert img.fields["nonwetting"].sum() == np.sum((snap < 0) & (read_vti(out / "psi.vti").fields["psi"] < 0))
+
+
+def _checkpoint_steps(path) -> int:
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return len(json.loads(str(z["state"]))["rows"])
+    except Exception:  # not written yet or being replaced
+        return 0
+
+
+def test_rerun_after_a_kill_resumes_and_ends_with_the_same_table(tmp_path):
+    args = GAP_ARGS + ["--dkappa", "0.1"]
+    ref = tmp_path / "ref"
+    assert main(args + ["--out", str(ref)]) == 0
+    n_ref = len(read_csv(ref / "pqs.csv")["step"])
+    out = tmp_path / "killed"
+    ckpt = out / "checkpoint" / "pqs_checkpoint.npz"
+    env = dict(os.environ)
+    proc = subprocess.Popen([sys.executable, "-m", "poregas.cli.main", *args, "--out", str(out)], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.time()
+    while _checkpoint_steps(ckpt) < 2 and proc.poll() is None and time.time() - t0 < 300:
+        time.sleep(0.05)
+    killed = proc.poll() is None
+    if killed:
+        proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    if not killed:
+        pytest.skip("the run finished before it could be killed")
+    done_before = _checkpoint_steps(ckpt)
+    assert 2 <= done_before < n_ref
+    assert not (out / "pqs.csv").exists()
+    assert main(args + ["--out", str(out)]) == 0
+    assert (out / "pqs.csv").read_text() == (ref / "pqs.csv").read_text()
+
+
+def test_image_input_from_npy_enters_a_slit_at_two_over_w(tmp_path):
+    # a channel of 12 pore voxels between grain walls, 2 voxels of grain each side
+    img = np.ones((24, 16), dtype=np.uint8)
+    img[:, 2:14] = 0
+    np.save(tmp_path / "slit.npy", img)
+    out = tmp_path / "img"
+    assert main(["pqs", "--image", str(tmp_path / "slit.npy"), "--curvature-start", "0.12", "--dkappa", "0.01",
+                 "--out", str(out), "--quiet", "--no-vtk"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    # straight slit of width w = 12 voxels: kappa = 2/w = 0.1667 per voxel; the level set narrows
+    # the aperture by about one voxel at most (first-order error), plus one curvature step
+    assert 2 / 12 <= s["entry_curvature"] <= 2 / (12 - 1.5) + 0.01
+    assert s["dx"] == 1.0
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--geometry", "gap2d", "--gap", "0"], "gap"),
+    (["--geometry", "gap2d", "--gap", "0.5", "--dx", "0.4"], "dx"),
+    (["--packing", "/nonexistent/pack.xyzr"], "--packing"),
+    (["--geometry", "slit2d", "--inlet", "q+"], "inlet"),
+])
+def test_bad_input_exits_2_with_a_message_naming_it(tmp_path, capsys, argv, message):
+    rc = main(["pqs", *argv, "--out", str(tmp_path / "x"), "--quiet"])
+    assert rc == 2
+    assert message in capsys.readouterr().err
+
+
+def test_grey_level_image_is_refused(tmp_path, capsys):
+    np.save(tmp_path / "grey.npy", np.arange(16).reshape(4, 4))
+    assert main(["pqs", "--image", str(tmp_path / "grey.npy"), "--out", str(tmp_path / "x"), "--quiet"]) == 2
+    assert "not binary" in capsys.readouterr().err
+
+
+def test_config_file_gives_the_same_options(tmp_path):
+    cfg = tmp_path / "pqs.toml"
+    cfg.write_text('geometry = "gap2d"\ngap = 0.5\ndx = 0.0625\ncurvature-start = 3.8\ndkappa = 0.4\nquiet = true\n')
+    out = tmp_path / "cfg"
+    assert main(["pqs", "--config", str(cfg), "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["params"]["gap"] == 0.5 and s["dkappa"] == pytest.approx(0.4)
