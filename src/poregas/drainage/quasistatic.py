@@ -112,7 +112,7 @@ def _threshold(c: np.ndarray, sw: np.ndarray, infinitesimal: bool) -> tuple[floa
     if c.size < 2:
         return float("nan"), 0
     if infinitesimal:
-        grid = np.arange(np.floor(c[0] / _THRESHOLD_DC) * _THRESHOLD_DC, c[-1] + _THRESHOLD_DC, _THRESHOLD_DC)
+        grid = _THRESHOLD_DC * np.arange(np.floor(c[0] / _THRESHOLD_DC), np.ceil(c[-1] / _THRESHOLD_DC) + 1)
         row = np.searchsorted(c, grid, side="right") - 1
         swg = np.where(row >= 0, sw[np.maximum(row, 0)], sw[0])
         k = int(np.argmax(-np.diff(swg)))
