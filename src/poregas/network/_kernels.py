@@ -16,7 +16,9 @@ quadratic). On a tetrahedron face the opposite vertex is off the plane, which ad
 the case of two active sites, the in-plane vertex i and the off-plane vertex o,
 whose in-plane gradients are antiparallel: P then lies on the line through X_i and
 the projection of X_o. On an edge, ``f`` is the minimum of functions convex along
-the line, so its maximum is at a crossing of two of them. Every candidate is
+the line, so its maximum is at a crossing of two of them; since f is at most the
+clearance of either end, no point of edge ab beats half the a-b surface gap, and
+edges that cannot beat the best candidate so far are skipped. Every candidate is
 evaluated with the full ``f``, so a spurious root can never give a wrong answer:
 the result is the maximum of ``f`` over the simplex.
 """
@@ -40,6 +42,13 @@ def _clearance(px, py, pz, sites, radii, k):
         if v < best:
             best = v
     return best
+
+
+@njit(cache=True)
+def _half_gap(X, r, a, b):
+    """Half the surface gap between sites a and b: the largest min(clearance a, clearance b) on segment ab."""
+    d = np.sqrt((X[a, 0] - X[b, 0]) ** 2 + (X[a, 1] - X[b, 1]) ** 2 + (X[a, 2] - X[b, 2]) ** 2)
+    return 0.5 * (d - r[a] - r[b])
 
 
 @njit(cache=True)
@@ -214,6 +223,9 @@ def _face_clearance(X, r, V, Xs, rs, lam, P, ws, bary, best, center, edges, pair
     # 2. crossings of two clearance functions on each edge
     for e in range(3):
         a, bb = edges[e, 0], edges[e, 1]
+        # on edge ab, f <= min(clearance to a, to b) <= half the a-b gap: skip hopeless edges
+        if _half_gap(X, r, a, bb) <= best[0]:
+            continue
         for a_ in range(3):
             V[0, a_] = X[a, a_]
             V[1, a_] = X[bb, a_]
@@ -325,6 +337,8 @@ def _cell_clearance(Xt, rt, V, Xs, rs, lam, P, ws, bary, best, c, L):
     # 4. crossings of two clearance functions on each edge
     for e in range(6):
         a, bb = _EDGES4[e, 0], _EDGES4[e, 1]
+        if _half_gap(Xt, rt, a, bb) <= best[0]:
+            continue
         for a_ in range(3):
             V[0, a_] = Xt[a, a_]
             V[1, a_] = Xt[bb, a_]
