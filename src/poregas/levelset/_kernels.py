@@ -108,26 +108,38 @@ def _axis_cross(pf, c, stride, p, n, per, a, neg):
 # reinitialisation: closest-point propagation in a narrow band
 # ---------------------------------------------------------------------------
 @njit(cache=True)
-def reinit_band(phi, width, px, py, pz, keep_interface, out, slot):
+def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floor, use_floor):
     """Signed distance to the zero level set of ``phi`` within ``width`` cells.
 
-    Cells next to a sign change get a closest point from sub-cell (quadratic)
-    crossings along each axis; the closest points are then carried outward
-    layer by layer through the 26-neighbourhood, each cell taking the nearest
-    of its neighbours' closest points, with one correcting sweep. Cells beyond
-    ``width`` get ``+-width``. ``slot`` (int32, size N) is scratch.
+    Cells next to a sign change get a closest point and normal on the
+    interface (sub-cell axis crossings, or ``phi / |grad phi|`` where smaller);
+    closest points are carried outward layer by layer through the
+    26-neighbourhood, each cell keeping the nearest of its neighbours' points,
+    then one correcting sweep. A cell's value is its distance to the tangent
+    plane at its closest point (blending into the point distance more than a
+    cell off the normal). Cells outside the band get ``+-width``.
 
-    Returns the number of band cells and their flat indices (band order).
+    ``scan``: cells that may hold the interface (the previous band); empty
+    means the whole grid. With a non-empty ``scan`` only those cells and the
+    new band are written, so ``out`` may be ``phi`` itself (in place) provided
+    every cell outside ``scan`` already holds ``+-width``. ``slot`` (int32,
+    size N) must be all -1 and is left so. ``floor``: with ``use_floor`` the
+    written values are ``max(value, floor)``.
+
+    Values of ``phi`` and ``floor`` are lengths, ``h`` is the cell size and
+    ``width`` is in cells (the construction itself is scale-free).
+
+    Returns the flat indices of the band cells.
     """
     nx, ny, nz = phi.shape
     pf = phi.ravel()
     of = out.ravel()
+    ff = floor.ravel()
     n = pf.size
     per = (px and nx > 1, py and ny > 1, pz and nz > 1)
     dims = (nx, ny, nz)
-    for q in range(n):
-        slot[q] = -1
-        of[q] = -width if pf[q] < 0.0 else width
+    full = scan.size == 0
+    nscan = n if full else scan.size
     cap = 4096
     idxs = np.empty(cap, np.int64)
     cp = np.empty((cap, 6))  # closest point (0:3) and unit normal towards it (3:6)
@@ -136,7 +148,8 @@ def reinit_band(phi, width, px, py, pz, keep_interface, out, slot):
     count = 0
     # ---- pass 1: interface cells ------------------------------------------
     sx = ny * nz
-    for c in range(n):
+    for qq in range(nscan):
+        c = qq if full else scan[qq]
         a = pf[c]
         neg = a < 0.0
         i = c // sx
@@ -150,9 +163,7 @@ def reinit_band(phi, width, px, py, pz, keep_interface, out, slot):
         if count == cap:
             cap *= 2
             idxs, cp, dist, iface = _grow(idxs, cp, dist, iface, cap)
-        idxs[count] = c
-        iface[count] = True
-        # plane through the axis crossings (exact for planes, an upper bound)
+        # plane through the axis crossings (exact for planes)
         if min(t0, t1, t2) < 1e-9:
             d = 0.0
             o0 = 0.0
@@ -183,6 +194,8 @@ def reinit_band(phi, width, px, py, pz, keep_interface, out, slot):
                 o0 = f * g0
                 o1 = f * g1
                 o2 = f * g2
+        idxs[count] = c
+        iface[count] = True
         cp[count, 0] = i + o0
         cp[count, 1] = j + o1
         cp[count, 2] = k + o2
@@ -203,15 +216,20 @@ def reinit_band(phi, width, px, py, pz, keep_interface, out, slot):
         slot[c] = count
         count += 1
     # ---- pass 2: layers outward through the 26-neighbourhood ----------------
+    # each front cell offers its closest point to its unassigned neighbours, which
+    # keep the nearest offer (slot = -10 - candidate) and join the band if < width
     start = 0
     end = count
     ccap = 4096
     cand = np.empty(ccap, np.int64)
+    cbest = np.empty(ccap)
+    csrc = np.empty(ccap, np.int64)
+    nc = 0
     while start < end:
-        nc = 0
+        c_first = nc
         for q in range(start, end):
             c = idxs[q]
-            i = c // (ny * nz)
+            i = c // sx
             j = (c // nz) % ny
             k = c % nz
             for di in (-1, 0, 1):
@@ -227,51 +245,37 @@ def reinit_band(phi, width, px, py, pz, keep_interface, out, slot):
                         if kk < 0:
                             continue
                         m = (ii * ny + jj) * nz + kk
-                        if slot[m] == -1:
-                            slot[m] = -2
+                        sm = slot[m]
+                        if sm >= 0 or sm == -3:
+                            continue
+                        dd = _cpdist(ii, jj, kk, cp, q, dims, per)
+                        if sm == -1:
                             if nc == ccap:
                                 ccap *= 2
-                                tmp = np.empty(ccap, np.int64)
-                                tmp[:nc] = cand[:nc]
-                                cand = tmp
+                                cand, cbest, csrc = _grow3(cand, cbest, csrc, nc, ccap)
                             cand[nc] = m
+                            cbest[nc] = dd
+                            csrc[nc] = q
+                            slot[m] = -10 - nc
                             nc += 1
+                        else:
+                            r = -10 - sm
+                            if dd < cbest[r]:
+                                cbest[r] = dd
+                                csrc[r] = q
         new_start = count
-        for r in range(nc):
+        for r in range(c_first, nc):
             m = cand[r]
-            i = m // (ny * nz)
-            j = (m // nz) % ny
-            k = m % nz
-            best = _BIG
-            bq = -1
-            for di in (-1, 0, 1):
-                ii = _nb(i + di, nx, per[0])
-                if ii < 0:
-                    continue
-                for dj in (-1, 0, 1):
-                    jj = _nb(j + dj, ny, per[1])
-                    if jj < 0:
-                        continue
-                    for dk in (-1, 0, 1):
-                        kk = _nb(k + dk, nz, per[2])
-                        if kk < 0:
-                            continue
-                        s = slot[(ii * ny + jj) * nz + kk]
-                        if s < 0:
-                            continue
-                        dd = _cpdist(i, j, k, cp, s, dims, per)
-                        if dd < best:
-                            best = dd
-                            bq = s
-            if bq >= 0 and best < width:
+            if cbest[r] < width:
                 if count == cap:
                     cap *= 2
                     idxs, cp, dist, iface = _grow(idxs, cp, dist, iface, cap)
+                bq = csrc[r]
                 idxs[count] = m
                 iface[count] = False
                 for col in range(6):
                     cp[count, col] = cp[bq, col]
-                dist[count] = best
+                dist[count] = cbest[r]
                 slot[m] = count
                 count += 1
             else:
@@ -283,7 +287,7 @@ def reinit_band(phi, width, px, py, pz, keep_interface, out, slot):
         if iface[q]:
             continue
         c = idxs[q]
-        i = c // (ny * nz)
+        i = c // sx
         j = (c // nz) % ny
         k = c % nz
         for di in (-1, 0, 1):
@@ -306,31 +310,46 @@ def reinit_band(phi, width, px, py, pz, keep_interface, out, slot):
                         dist[q] = dd
                         for col in range(6):
                             cp[q, col] = cp[s, col]
-    # ---- write ---------------------------------------------------------------
+    # ---- write: cells leaving the band, then the band ------------------------
+    for qq in range(nscan):
+        c = qq if full else scan[qq]
+        if slot[c] < 0:
+            v = -width * h if pf[c] < 0.0 else width * h
+            if use_floor and ff[c] > v:
+                v = ff[c]
+            of[c] = v
     for q in range(count):
         c = idxs[q]
         if iface[q] and keep_interface:
-            of[c] = pf[c]
-            continue
-        d = dist[q]
-        if not iface[q]:
-            # distance to the tangent plane at the closest point, blending into the
-            # point distance for points more than one cell off the normal line
-            i = c // (ny * nz)
-            j = (c // nz) % ny
-            k = c % nz
-            dp = 0.0
-            pos = (i, j, k)
-            for ax in range(3):
-                dd = pos[ax] - cp[q, ax]
-                if per[ax]:
-                    dd -= dims[ax] * np.floor(dd / dims[ax] + 0.5)
-                dp += dd * cp[q, 3 + ax]
-            dp = abs(dp)
-            lat2 = d * d - dp * dp - 1.0
-            d = np.sqrt(dp * dp + lat2) if lat2 > 0.0 else dp
-        d = min(d, width)
-        of[c] = -d if pf[c] < 0.0 else d
+            v = pf[c]
+        else:
+            d = dist[q]
+            if not iface[q]:
+                # distance to the tangent plane at the closest point, blending into
+                # the point distance for points more than one cell off the normal
+                i = c // sx
+                j = (c // nz) % ny
+                k = c % nz
+                dp = 0.0
+                pos = (i, j, k)
+                for ax in range(3):
+                    dd = pos[ax] - cp[q, ax]
+                    if per[ax]:
+                        dd -= dims[ax] * np.floor(dd / dims[ax] + 0.5)
+                    dp += dd * cp[q, 3 + ax]
+                dp = abs(dp)
+                lat2 = d * d - dp * dp - 1.0
+                d = np.sqrt(dp * dp + lat2) if lat2 > 0.0 else dp
+            d = min(d, width) * h
+            v = -d if pf[c] < 0.0 else d
+        if use_floor and ff[c] > v:
+            v = ff[c]
+        of[c] = v
+    # ---- leave the scratch clean ---------------------------------------------
+    for q in range(count):
+        slot[idxs[q]] = -1
+    for r in range(nc):
+        slot[cand[r]] = -1
     return idxs[:count].copy()
 
 
@@ -345,6 +364,17 @@ def _cpdist(i, j, k, cp, s, dims, per):
             dd -= L * np.floor(dd / L + 0.5)
         d2 += dd * dd
     return np.sqrt(d2)
+
+
+@njit(cache=True)
+def _grow3(cand, cbest, csrc, n, cap):
+    a = np.empty(cap, np.int64)
+    b = np.empty(cap)
+    c = np.empty(cap, np.int64)
+    a[:n] = cand[:n]
+    b[:n] = cbest[:n]
+    c[:n] = csrc[:n]
+    return a, b, c
 
 
 @njit(cache=True)
@@ -469,44 +499,30 @@ def evolve(phi, psi, band, a, b, dx, dt, n_iter, kcap, work):
 
 
 @njit(cache=True)
-def build_band(phi, band_all, active, limit):
-    """The cells of ``band_all`` with ``|phi| < limit`` whose ``active`` flag is set."""
+def build_band(phi, psi, band_all, active, limit, grain_depth):
+    """Cells of ``band_all`` with ``|phi| < limit``, ``psi < grain_depth`` and the ``active`` flag."""
     pf = phi.ravel()
+    sf = psi.ravel()
     af = active.ravel()
     out = np.empty(band_all.size, np.int64)
     m = 0
     for q in range(band_all.size):
         c = band_all[q]
-        if af[c] and abs(pf[c]) < limit:
+        if af[c] and abs(pf[c]) < limit and sf[c] < grain_depth:
             out[m] = c
             m += 1
-    return out[:m].copy()
-
-
-@njit(cache=True)
-def max_change(phi, ref, psi, band, near, grain_gap):
-    """Largest ``|phi - ref|`` over band cells with ``|phi| < near`` and ``psi < -grain_gap``."""
-    pf = phi.ravel()
-    rf = ref.ravel()
-    sf = psi.ravel()
-    nb = band.size
-    part = np.zeros(nb)
-    for q in range(nb):
-        c = band[q]
-        if abs(pf[c]) < near and sf[c] < -grain_gap:
-            part[q] = abs(pf[c] - rf[c])
-    return part.max() if nb > 0 else 0.0
+    return np.sort(out[:m])
 
 
 # ---------------------------------------------------------------------------
 # exact signed distance to a union of spheres / disks
 # ---------------------------------------------------------------------------
 @njit(cache=True)
-def spheres_sdf(out, touched, origin, dx, centers, radii, reach):
+def spheres_sdf(out, origin, dx, centers, radii, reach):
     """Signed distance (positive inside) to a union of balls on a cell-centred grid.
 
-    ``out`` must be pre-filled with ``-inf``; each ball updates the cells within
-    ``reach`` of its surface. ``touched`` marks updated cells. Centres already
+    ``out`` must be pre-filled with ``-inf``; each ball updates the cells of its
+    bounding box grown by ``reach``, so every value ``>= -reach`` is exact. Centres already
     include periodic image shifts; ``centers`` is (m, 3) with z = 0 in 2-D.
     """
     nx, ny, nz = out.shape
@@ -538,7 +554,6 @@ def spheres_sdf(out, touched, origin, dx, centers, radii, reach):
                     v = r - np.sqrt(x * x + y * y + z * z)
                     if v > out[i, j, k]:
                         out[i, j, k] = v
-                    touched[i, j, k] = True
 
 
 @njit(cache=True)

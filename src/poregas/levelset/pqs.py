@@ -67,10 +67,11 @@ class PQSParams:
     a0: float | None = None
     bulk_modulus: float = 2.0
     volume_gain: float = 0.25
-    band: float = 6.0
+    band: float = 5.0
     inlet_depth: float = 3.0
     steady_tol: float = 0.1
     window: int = 60
+    reinit_every: int = 20
     max_iter: int = 40000
     cfl: float = 0.8
     jump_sw: float = 0.02
@@ -258,8 +259,16 @@ class PQSSimulation:
         if self._load_checkpoint():
             return self
         self.phi = self._initial_phi(self.phase)
-        self.scratch = np.empty(self.phi.size, np.int32)
+        self._start_arrays(fresh=True)
         return self
+
+    def _start_arrays(self, fresh: bool) -> None:
+        self.phi = np.ascontiguousarray(self.phi, dtype=float)
+        self.slot = np.full(self.phi.size, -1, np.int32)
+        self.band_all = None
+        self._update_trapping()
+        if fresh:
+            self._reinit(full=True, keep=False)
 
     def _next_kappa(self) -> float | None:
         """Curvature of the next step, or None when the run is over."""
@@ -339,13 +348,19 @@ class PQSSimulation:
         return self
 
     # -------------------------------------------------------------- physics
-    def _reinit(self) -> None:
-        out, band_all = reinit_with_band(self.phi, self.dx, self.params.band * self.dx,
-                                         (False, False, False), True, scratch=self.scratch)
-        np.maximum(out, self.psi, out=out)
-        self.phi = out
-        self.band = _kernels.build_band(as3d(self.phi), band_all, self.active3,
-                                        (self.params.band - 2.0) * self.dx)
+    def _reinit(self, full: bool = False, keep: bool = True) -> None:
+        """Rebuild the band in place (whole grid when ``full``), then the list of cells to evolve.
+
+        ``keep``: the cells next to the interface keep their values, so the zero
+        level set does not move.
+        """
+        scan = None if full or self.band_all is None else self.band_all
+        _, self.band_all = reinit_with_band(self.phi, self.dx, self.params.band * self.dx, (False, False, False),
+                                            keep, out=self.phi, slot=self.slot, scan=scan, floor=self.psi)
+        # evolve where the stencil (two cells) stays inside the rebuilt band; cells more
+        # than 1.5 cells deep in a grain only feed stencils and keep their distances
+        self.band = _kernels.build_band(as3d(self.phi), self.psi3, self.band_all, self.active3,
+                                        (self.params.band - 2.0) * self.dx, 1.5 * self.dx)
 
     def _dt(self, a: float) -> float:
         d, dx, b = self.grid.dim, self.dx, self.params.b
@@ -358,47 +373,36 @@ class PQSSimulation:
         """Evolve Eq. 2 at pressure ``a`` (or Eq. 3) until steady; returns (iterations, converged)."""
         p, dx = self.params, self.dx
         self._update_trapping()
-        self._reinit()
-        chunk = 10
+        self._reinit(full=True)  # a step depends on phi alone: resumed runs repeat it exactly
+        chunk = p.reinit_every
         ref = self.phi.copy()
-        at_reinit = self.phi.copy()
-        since_check = 0
-        since_reinit = 0
-        iters = 0
+        since_check = iters = windows = 0
         work = np.empty(self.phi.size)
         while iters < p.max_iter:
             if compressible is not None:
                 a0, K, vm = compressible
                 vol = region_volume(self.phi, dx)
                 a = a0 * np.exp(min(K * (1.0 - vol / vm), 50.0))
-            _kernels.evolve(as3d(self.phi), self.psi3, self.band, a, p.b, dx, self._dt(a), chunk,
-                            self._kcap(), work)
+            dt = self._dt(a)
+            _kernels.evolve(as3d(self.phi), self.psi3, self.band, a, p.b, dx, dt, chunk, self._kcap(), work)
             iters += chunk
             since_check += chunk
-            since_reinit += chunk
-            moved = _kernels.max_change(as3d(self.phi), as3d(at_reinit), self.psi3, self.band,
-                                        2.0 * dx, -1e300)
-            if moved > 0.5 * dx or since_reinit >= 400:
-                self._reinit()
-                at_reinit = self.phi.copy()
-                since_reinit = 0
-            if since_check >= p.window:
-                shift = _kernels.interface_shift(as3d(self.phi), as3d(ref), self.psi3, self.band, dx)
-                speed = shift * dx / (since_check * self._dt(a))
-                if speed < p.steady_tol * p.b * self.dkappa:
-                    if not self._update_trapping():
-                        self._last_a = a
-                        return iters, True
+            self._reinit()
+            if since_check < p.window:
+                continue
+            windows += 1
+            shift = _kernels.interface_shift(as3d(self.phi), as3d(ref), self.psi3, self.band, dx)
+            speed = shift * dx / (since_check * dt)
+            steady = speed < p.steady_tol * p.b * self.dkappa
+            if steady or windows % 5 == 0:
+                if self._update_trapping():
                     self._reinit()
-                    at_reinit = self.phi.copy()
-                    since_reinit = 0
-                elif iters % 200 == 0:
-                    if self._update_trapping():
-                        self._reinit()
-                        at_reinit = self.phi.copy()
-                        since_reinit = 0
-                ref = self.phi.copy()
-                since_check = 0
+                    steady = False
+                if steady:
+                    self._last_a = a
+                    return iters, True
+            ref = self.phi.copy()
+            since_check = 0
         self._update_trapping()
         self._last_a = a
         return iters, False
@@ -459,7 +463,15 @@ class PQSSimulation:
                 events.append("snap-off")
         if not self.breakthrough and (phi[self.break_layer] < 0).any():
             self.breakthrough = True
-            self.entry_curvature = float(self.kappa)
+            # a drainage step that ran out of iterations with the front still advancing
+            # would have reached the outlet at its own curvature: the entry is the first
+            # step of that unbroken chain
+            entry = float(self.kappa)
+            for r in reversed(self.rows):
+                if r["cycle"] != "drainage" or r["converged"]:
+                    break
+                entry = r["curvature"]
+            self.entry_curvature = entry
             events.append("breakthrough")
         if not converged:
             events.append("unconverged")
@@ -509,7 +521,7 @@ class PQSSimulation:
         self.phase = state["phase"]
         self.entry_curvature = float("nan") if state["entry"] is None else float(state["entry"])
         self.breakthrough = state["breakthrough"]
-        self.scratch = np.empty(self.phi.size, np.int32)
+        self._start_arrays(fresh=False)
         return True
 
 

@@ -73,18 +73,26 @@ def reinitialize(
         raise ValueError(f"reinitialize: width must be > 0, got {width}")
     per = np.broadcast_to(np.asarray(periodic, dtype=bool), (arr.ndim,))
     per3 = tuple(bool(p) for p in per) + (False,) * (3 - arr.ndim)
-    out, _ = reinit_with_band(arr, dx, width, per3, keep_interface)
+    out, _ = reinit_with_band(np.ascontiguousarray(arr), dx, width, per3, keep_interface)
     return out
 
 
 def reinit_with_band(
     phi: np.ndarray, dx: float, width: float, periodic: tuple[bool, bool, bool], keep_interface: bool,
-    out: np.ndarray | None = None, scratch: np.ndarray | None = None,
+    *, out: np.ndarray | None = None, slot: np.ndarray | None = None, scan: np.ndarray | None = None,
+    floor: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`reinitialize` on validated input, also returning the band's flat indices (engine use)."""
-    a3 = np.ascontiguousarray(as3d(phi / dx))
+    """:func:`reinitialize` on validated input, also returning the band's flat indices (engine use).
+
+    ``out`` may be ``phi`` itself when ``scan`` (the previous band) is given and
+    every other cell holds ``+-width``; ``slot`` is an all ``-1`` int32 scratch
+    array of the grid's size (kept so); ``floor`` bounds the result from below.
+    """
+    a3 = as3d(phi)
     o3 = np.empty_like(a3) if out is None else as3d(out)
-    slot = np.empty(a3.size, np.int32) if scratch is None else scratch
-    band = _kernels.reinit_band(a3, width / dx, periodic[0], periodic[1], periodic[2], keep_interface, o3, slot)
-    o3 *= dx
+    slot = np.full(a3.size, -1, np.int32) if slot is None else slot
+    scan = np.zeros(0, np.int64) if scan is None else scan
+    fl = as3d(floor) if floor is not None else np.zeros((1, 1, 1))
+    band = _kernels.reinit_band(a3, dx, width / dx, periodic[0], periodic[1], periodic[2], keep_interface,
+                                o3, slot, scan, fl, floor is not None)
     return o3.reshape(phi.shape), band

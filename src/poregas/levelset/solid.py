@@ -36,9 +36,9 @@ def grain_levelset(packing: Packing, grid: Grid) -> np.ndarray:
 
     Notes
     -----
-    Cost: each grain visits the cells within ``2 * max radius`` of its surface;
-    cells left unvisited (far from every grain) are finished by a scan over all
-    grains. Memory: the output plus a boolean array of the grid's size.
+    Cost: each grain visits the cells of its bounding box grown by ``2 * max
+    radius``; cells farther than that from every grain surface are finished by
+    a scan over all grains. Memory: the output (float64 of the grid's size).
 
     Examples
     --------
@@ -75,9 +75,9 @@ def grain_levelset(packing: Packing, grid: Grid) -> np.ndarray:
     c3[:, : grid.dim] = c
     origin3 = np.zeros(3)
     origin3[: grid.dim] = grid.origin
-    touched = np.zeros(shape3, dtype=bool)
-    _kernels.spheres_sdf(out, touched, origin3, grid.dx, c3, r, 2.0 * float(r.max()))
-    rest = np.flatnonzero(~touched.ravel())
+    reach = 2.0 * float(r.max())
+    _kernels.spheres_sdf(out, origin3, grid.dx, c3, r, reach)
+    rest = np.flatnonzero(out.ravel() < -reach)  # a nearer grain may lie beyond the local pass
     if rest.size:
         _kernels.spheres_sdf_brute(out, rest.astype(np.int64), origin3, grid.dx, c3, r)
     return out.reshape(grid.shape)
