@@ -120,7 +120,7 @@ def _build_geometry(args: argparse.Namespace):
         gaps = tuple(args.gaps) if args.gaps else (0.6, 0.45, 0.3)
         geo = G.fracture2d(gaps, args.radius, **kw)
         ks = [2.0 / g for g in gaps]
-        ladder = (0.8 * min(ks), 0.02 * max(ks), 1.1 * max(ks), 0.15 * min(ks))
+        ladder = (0.8 * min(ks), 0.04 * max(ks), 1.3 * max(ks), 0.3 / args.radius)
     else:  # finney75
         geo = G.finney75(**kw) if kw else G.finney75()
         R = geo.length_scale

@@ -358,7 +358,7 @@ def fracture2d(
     gaps: tuple[float, ...] = (0.6, 0.45, 0.3),
     radius: float = 1.0,
     *,
-    pore_length: float = 1.0,
+    pore_length: float | tuple[float, ...] = (0.9, 0.5),
     dx: float | None = None,
 ) -> Geometry:
     """The 2D model fracture of the paper's Fig. 11: pores and throats in a row.
@@ -369,8 +369,9 @@ def fracture2d(
     apart surface to surface, bound a pore. Grain-space walls along
     ``|y| = R + max(gaps)/2`` close the fracture outside the disks. The default
     apertures shrink downstream, so drainage shows one Haines jump per throat
-    (at C = 3.33, 4.44, 6.67) and imbibition withdraws the non-wetting phase
-    pore by pore when menisci meet on a disk (Melrose).
+    (at C = 3.33, 4.44, 6.67); the default pores shrink downstream too, so
+    imbibition from the outlet withdraws the non-wetting phase pore by pore, each
+    when its menisci meet on a disk (Melrose), the smallest pore first.
 
     Parameters
     ----------
@@ -378,8 +379,9 @@ def fracture2d(
         Throat apertures in flow order, each in (0, 2R).
     radius : float
         Disk radius R.
-    pore_length : float
-        Surface-to-surface distance of consecutive pairs along x.
+    pore_length : float or tuple of float
+        Surface-to-surface distance of consecutive pairs along x (one value, or
+        one per pore: ``len(gaps) - 1`` values).
     dx : float, optional
         Default ``min(gaps) / 12``.
     """
@@ -389,10 +391,18 @@ def fracture2d(
         raise ValueError("gaps: need at least one throat")
     if max(gaps) - min(gaps) >= 2 * R:
         raise ValueError("gaps: apertures must differ by less than 2R so that the walls meet every disk")
-    s = _check_positive("pore_length", pore_length)
+    pl = np.atleast_1d(np.asarray(pore_length, float))
+    npores = len(gaps) - 1
+    if pl.size == 1 or npores == 0:
+        lengths = np.full(npores, pl[0])
+    elif pl.size == npores:
+        lengths = pl
+    else:
+        raise ValueError(f"pore_length: need one value or {npores} (one per pore), got {pl.size}")
+    lengths = np.array([_check_positive("pore_length", v) for v in lengths])
     dx = min(gaps) / 12 if dx is None else _check_positive("dx", dx)
     _resolution("narrowest throat", min(gaps), dx)
-    xs = np.arange(len(gaps)) * (2 * R + s)
+    xs = np.concatenate([[0.0], np.cumsum(2 * R + lengths)])
     hs = R + np.asarray(gaps) / 2
     centers = np.column_stack([np.repeat(xs, 2), np.ravel(np.column_stack([hs, -hs]))])
     pack = Packing.finite(centers, np.full(len(centers), R))
@@ -405,7 +415,7 @@ def fracture2d(
     return Geometry(
         "fracture2d", psi, grid, R, packing=pack,
         exact_entry_curvature=2.0 / min(gaps) if list(gaps) == sorted(gaps, reverse=True) else None,
-        params={"gaps": list(gaps), "radius": R, "pore_length": s, "dx": dx, "pairs": labels,
+        params={"gaps": list(gaps), "radius": R, "pore_length": lengths.tolist(), "dx": dx, "pairs": labels,
                 "throat_x": xs.tolist(), "throat_curvatures": [2.0 / g for g in gaps]},
     )
 

@@ -85,18 +85,33 @@ class ThroatProblem:
 
 
 def _inscribed_radius_2d(tri: np.ndarray, radii: np.ndarray) -> float:
-    """Largest circle in the triangle clearing the three grain circles (dense sampling + refinement)."""
+    """Largest circle centred in the triangle that clears the three grain circles.
+
+    ``max over P in the triangle of min_i (|P - X_i| - r_i)``: a barycentric grid
+    search, refined by Nelder-Mead with the triangle as a hard constraint.
+    """
     from scipy.optimize import minimize
 
-    def neg_clear(p):
-        return -(np.min(np.hypot(*(p[None, :] - tri).T) - radii))
+    tri = np.asarray(tri, float)
+    radii = np.asarray(radii, float)
 
-    best = None
-    for w in ([1 / 3, 1 / 3, 1 / 3], [0.5, 0.25, 0.25], [0.25, 0.5, 0.25], [0.25, 0.25, 0.5]):
-        res = minimize(neg_clear, np.asarray(w) @ tri, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-12})
-        if best is None or res.fun < best.fun:
-            best = res
-    return float(-best.fun)
+    def clearance(p):
+        return np.min(np.hypot(p[..., 0, None] - tri[:, 0], p[..., 1, None] - tri[:, 1]) - radii, axis=-1)
+
+    u = np.linspace(0.0, 1.0, 121)
+    l1, l2 = np.meshgrid(u, u, indexing="ij")
+    ok = l1 + l2 <= 1.0
+    lam = np.column_stack([l1[ok], l2[ok], 1.0 - l1[ok] - l2[ok]])
+    pts = lam @ tri
+    c = clearance(pts)
+    p0 = pts[int(np.argmax(c))]
+
+    def objective(p):
+        out = polygon_signed_distance(p[None], tri)[0]
+        return -clearance(p[None])[0] + (1e3 * out if out > 0 else 0.0)
+
+    res = minimize(objective, p0, method="Nelder-Mead", options={"xatol": 1e-11, "fatol": 1e-13, "maxiter": 4000})
+    return float(max(-res.fun, c.max()))
 
 
 def local_throat_problem(
@@ -221,7 +236,8 @@ def _ladder(psi, grid, k0, k1, dk, *, x_pass, progress=False, **pqs) -> tuple[fl
             return below, np.nan, steps
         steps += 1
         if progress:
-            print(f"  kappa = {row['curvature']:.4f}  sw = {row['sw']:.4f}  {row['event']}", flush=True)
+            print(f"  kappa = {row['curvature']:.4f}  sw = {row['sw']:.4f}  iterations = {row['iterations']}  "
+                  f"{row['event']}", flush=True)
         if _passed(sim.phi, psi, beyond):
             return below, float(row["curvature"]), steps
         below = float(row["curvature"])
