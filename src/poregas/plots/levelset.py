@@ -36,8 +36,9 @@ _EVENT_STYLE = {
 def split_cycles(curve: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
     """Row indices of the drainage and imbibition branches of a PQS curve.
 
-    A branch is a maximal run of steps in which the curvature rises (drainage)
-    or falls (imbibition); the first row belongs to the branch that follows it.
+    With a ``cycle`` column (as written by PQS) a branch is a run of rows of one
+    cycle; otherwise it is a maximal run of steps in which the curvature rises
+    (drainage) or falls (imbibition).
 
     Returns
     -------
@@ -46,6 +47,16 @@ def split_cycles(curve: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]
         their turning row so that the plotted lines join.
     """
     k = np.asarray(curve["curvature"], float)
+    if "cycle" in curve and len(curve["cycle"]) == k.size and k.size:
+        cyc = np.asarray(curve["cycle"]).astype(str)
+        out_c: list[tuple[str, np.ndarray]] = []
+        start = 0
+        for i in range(1, k.size + 1):
+            if i == k.size or cyc[i] != cyc[start]:
+                rows = np.arange(max(start - 1, 0) if out_c else start, i)
+                out_c.append(("imbibition" if cyc[start] == "imbibition" else "drainage", rows))
+                start = i
+        return out_c
     if k.size < 2:
         return [("drainage", np.arange(k.size))]
     d = np.sign(np.diff(k))
@@ -115,13 +126,14 @@ def pqs_curve_figure(
         ev = curve.get("event")
         if ev is not None:
             for i, label in enumerate(ev):
-                kind = _event_kind(label)
-                if kind is None:
-                    continue
-                st = _EVENT_STYLE.get(kind, dict(marker="D", color="k", label=kind))
-                ax.scatter([sw[i]], [c[i]], marker=st["marker"], color=st["color"], s=50, zorder=5,
-                           label=None if st["label"] in seen else st["label"], edgecolors="k", linewidths=0.5)
-                seen.add(st["label"])
+                for part in str(label).split("+"):
+                    kind = _event_kind(part)
+                    if kind is None or kind == "unconverged":
+                        continue
+                    st = _EVENT_STYLE.get(kind, dict(marker="D", color="k", label=kind))
+                    ax.scatter([sw[i]], [c[i]], marker=st["marker"], color=st["color"], s=50, zorder=5,
+                               label=None if st["label"] in seen else st["label"], edgecolors="k", linewidths=0.5)
+                    seen.add(st["label"])
     if reference is not None:
         ax.plot(reference["sw"], reference["c"], "k^", mfc="none", label=reference.get("label", "reference"))
     if entry_curvature is not None and np.isfinite(entry_curvature):
