@@ -13,7 +13,9 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from poregas.network import extract_network
 from poregas.packing import Box, Packing
+from poregas.packing.known import finney_pack
 
 
 def relaxed_pack(n: int, *, std: float = 0.0, phi: float = 0.58, seed: int = 0, tol: float = 1e-4, steps: int = 3000) -> Packing:
@@ -58,3 +60,22 @@ def poly_pack() -> Packing:
 def make_pack():
     """The ``relaxed_pack`` factory, for tests that need their own seeds or sizes."""
     return relaxed_pack
+
+
+@pytest.fixture(scope="session")
+def nets(mono_pack, poly_pack):
+    return {
+        (name, tess): extract_network(pack, tessellation=tess)
+        for name, pack in (("mono", mono_pack), ("poly", poly_pack))
+        for tess in ("delaunay", "regular")
+    }
+
+
+@pytest.fixture(scope="session")
+def finney():
+    return finney_pack()
+
+
+@pytest.fixture(scope="session")
+def finney_net(finney):
+    return extract_network(finney, sub_box=(-8, 8, -8, 8, -8, 8))

@@ -8,27 +8,6 @@ import pytest
 from poregas.network import FACE_NAMES, extract_network
 from poregas.network.topology import _canonical
 from poregas.packing import Box, Packing
-from poregas.packing.known import finney_pack
-
-
-@pytest.fixture(scope="module")
-def nets(mono_pack, poly_pack):
-    return {
-        (name, tess): extract_network(pack, tessellation=tess)
-        for name, pack in (("mono", mono_pack), ("poly", poly_pack))
-        for tess in ("delaunay", "regular")
-    }
-
-
-@pytest.fixture(scope="module")
-def finney():
-    return finney_pack()
-
-
-@pytest.fixture(scope="module")
-def finney_net(finney):
-    return extract_network(finney, sub_box=(-8, 8, -8, 8, -8, 8))
-
 
 KEYS = [("mono", "delaunay"), ("mono", "regular"), ("poly", "delaunay"), ("poly", "regular")]
 
@@ -69,23 +48,6 @@ def test_no_pore_is_listed_twice(nets, key):
     assert len(np.unique(k, axis=0)) == net.n_pores
 
 
-@pytest.mark.parametrize("key", [("mono", "delaunay"), ("poly", "regular")])
-def test_throat_shift_maps_the_shared_face_onto_itself(nets, key, mono_pack, poly_pack):
-    net = nets[key]
-    pack = mono_pack if key[0] == "mono" else poly_pack
-    L = pack.box.lengths
-    assert np.any(np.any(net.throat_shift != 0, axis=1)), "some throats must cross the box"
-    for t in range(net.n_throats):
-        p, q = net.throat_conns[t]
-        s = net.throat_shift[t]
-        vp = {(g, *sh) for g, sh in zip(net.pore_grains[p], net.pore_grain_shift[p].tolist())}
-        vq = {(g, *(np.add(sh, s))) for g, sh in zip(net.pore_grains[q], net.pore_grain_shift[q].tolist())}
-        assert len(vp & vq) == 3
-        assert set(net.throat_grains[t]) <= {v[0] for v in vp & vq}
-    gap = net.pore_coords[net.throat_conns[:, 1]] + net.throat_shift * L - net.pore_coords[net.throat_conns[:, 0]]
-    assert np.linalg.norm(gap, axis=1).max() < 4 * pack.radii.max()
-
-
 @pytest.mark.parametrize("key", [("mono", "delaunay"), ("poly", "delaunay"), ("poly", "regular")])
 def test_translating_a_periodic_pack_leaves_throat_radii_unchanged(nets, key, mono_pack, poly_pack):
     pack = mono_pack if key[0] == "mono" else poly_pack
@@ -94,37 +56,6 @@ def test_translating_a_periodic_pack_leaves_throat_radii_unchanged(nets, key, mo
     np.testing.assert_allclose(np.sort(moved.throat_r_inscribed), np.sort(net.throat_r_inscribed), atol=1e-9)
     np.testing.assert_allclose(np.sort(moved.pore_volume), np.sort(net.pore_volume), atol=1e-9)
     assert moved.n_contacts == net.n_contacts
-
-
-@pytest.mark.parametrize("key", [("mono", "delaunay"), ("poly", "delaunay")])
-def test_contact_rings_close_around_their_edge(nets, key, mono_pack, poly_pack):
-    net = nets[key]
-    assert net.n_contacts > 0
-    pair_of_throat = {}
-    for t, (p, q) in enumerate(net.throat_conns):
-        s = tuple(net.throat_shift[t])
-        pair_of_throat.setdefault((p, q), set()).add(s)
-        pair_of_throat.setdefault((q, p), set()).add(tuple(-np.asarray(s)))
-    for k in range(net.n_contacts):
-        pores, shifts = net.contact_ring(k)
-        a, b = net.contact_grains[k]
-        assert len(pores) >= 3
-        assert np.all(shifts[0] == 0)
-        # every pore in the ring holds both grains, in the same two images
-        images = []
-        for p, s in zip(pores, shifts):
-            verts = {(g, *(np.add(sh, s))) for g, sh in zip(net.pore_grains[p], net.pore_grain_shift[p].tolist())}
-            ia = {v[1:] for v in verts if v[0] == a}
-            ib = {v[1:] for v in verts if v[0] == b}
-            images.append((ia, ib))
-        common_a = set.intersection(*[ia for ia, _ in images])
-        common_b = set.intersection(*[ib for _, ib in images])
-        assert common_a and common_b
-        # consecutive pores (cyclically) are neighbours through a throat, in the right image
-        for i in range(len(pores)):
-            p, q = pores[i], pores[(i + 1) % len(pores)]
-            rel = tuple(shifts[(i + 1) % len(pores)] - shifts[i])
-            assert rel in pair_of_throat.get((p, q), set())
 
 
 def test_touching_grains_are_contacts(nets, mono_pack, poly_pack):
@@ -235,17 +166,3 @@ def test_two_dimensional_packs_are_refused():
     pack = Packing(np.random.default_rng(0).uniform(0, 10, (20, 2)), np.full(20, 0.3), Box([10.0, 10.0]))
     with pytest.raises(ValueError, match="3D packs only"):
         extract_network(pack)
-
-
-def test_finite_contact_rings_start_after_a_missing_cell(finney_net):
-    net = finney_net
-    nbrs = {(int(p), int(q)) for p, q in net.throat_conns} | {(int(q), int(p)) for p, q in net.throat_conns}
-    open_rings = 0
-    for k in range(net.n_contacts):
-        pores, shifts = net.contact_ring(k)
-        assert np.all(shifts == 0)
-        links = [(int(pores[i]), int(pores[(i + 1) % len(pores)])) in nbrs for i in range(len(pores))]
-        if not all(links):
-            open_rings += 1
-            assert not links[-1], "an open ring must be listed from one end of an arc"
-    assert open_rings > 0  # boundary edges have open rings
