@@ -32,11 +32,17 @@ MAX_STEPS = 2  # step budget exhausted
 
 
 @njit(cache=True)
-def _axis_range(c, reach, nc):
-    """Cells to scan along one axis: ``c - reach .. c + reach`` or all of them, once each."""
-    if 2 * reach + 1 >= nc:
+def _axis_range(xw, cut, hc, nc):
+    """Cells that the interval ``[xw - cut, xw + cut]`` touches along one axis.
+
+    Returns ``(first, last, wrap)``; every cell once: all of them (no wrap) when
+    the interval spans the axis, else ``first..last`` taken modulo ``nc``.
+    """
+    lo = int(np.floor((xw - cut) / hc))
+    hi = int(np.floor((xw + cut) / hc))
+    if hi - lo + 1 >= nc:
         return 0, nc - 1, False
-    return c - reach, c + reach, True
+    return lo, hi, True
 
 
 @njit(cache=True)
@@ -44,7 +50,8 @@ def build_pairs(x, r, skin, box, pi, pj):
     """Fill ``pi, pj`` with the pairs closer than ``r_i + r_j + skin`` (minimum image).
 
     Cell list with cells of edge >= 2 mean(r) + skin. Each pair is found from
-    its larger grain, which scans the cells within ``2 r_i + skin``; so a wide
+    its larger grain, which scans the cells that the cube of half-edge
+    ``2 r_i + skin`` around it touches; so a wide
     size distribution costs O(sum r_i^d) rather than O(n r_max^d). Returns the
     number of pairs; when it exceeds ``len(pi)`` the arrays hold only the first
     ones and the caller must retry with larger arrays. Needs
@@ -61,6 +68,7 @@ def build_pairs(x, r, skin, box, pi, pj):
     inv = 1.0 / box
     # counting sort of the grains by cell (CSR layout)
     cid = np.zeros((n, 3), np.int64)
+    xw = np.zeros((n, 3))
     count = np.zeros(ncell + 1, np.int64)
     for i in range(n):
         for k in range(d):
@@ -70,6 +78,7 @@ def build_pairs(x, r, skin, box, pi, pj):
             if ck >= nc[k]:
                 ck = nc[k] - 1
             cid[i, k] = ck
+            xw[i, k] = u * box[k]
         c = (cid[i, 0] * nc[1] + cid[i, 1]) * nc[2] + cid[i, 2]
         count[c + 1] += 1
     for c in range(ncell):
@@ -85,10 +94,10 @@ def build_pairs(x, r, skin, box, pi, pj):
     for i in range(n):
         ri = r[i]
         cut_i = 2.0 * ri + skin
-        a0, a1, wa = _axis_range(cid[i, 0], int(np.ceil(cut_i / hc[0])), nc[0])
-        b0, b1, wb = _axis_range(cid[i, 1], int(np.ceil(cut_i / hc[1])), nc[1])
+        a0, a1, wa = _axis_range(xw[i, 0], cut_i, hc[0], nc[0])
+        b0, b1, wb = _axis_range(xw[i, 1], cut_i, hc[1], nc[1])
         if d == 3:
-            c0, c1, wc = _axis_range(cid[i, 2], int(np.ceil(cut_i / hc[2])), nc[2])
+            c0, c1, wc = _axis_range(xw[i, 2], cut_i, hc[2], nc[2])
         else:
             c0, c1, wc = 0, 0, False
         for a in range(a0, a1 + 1):

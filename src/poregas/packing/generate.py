@@ -60,7 +60,7 @@ from .packing import Packing
 __all__ = ["generate_packing"]
 
 _PHI0 = {3: 0.80, 2: 0.92}  # starting packing fraction, well above jamming
-_SKIN = 0.3  # Verlet skin, in mean radii
+_SKIN = 0.3  # Verlet skin, in mean radii (0.1-0.5 all cost about the same)
 _DT0 = 0.05  # initial FIRE step (unit mass, unit stiffness, lengths in mean radii)
 _U_TOL = 1e-14  # energy per grain below which a minimisation counts as overlap-free
 _MAX_STAGES = 400
