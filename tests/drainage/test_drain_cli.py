@@ -1,4 +1,4 @@
-"""``poregas drain``: files and keys of the contract, finite sub-box, clear errors."""
+"""``poregas drain`` (the CLI of poregas.drainage): files and keys of the contract, finite sub-box, clear errors."""
 
 from __future__ import annotations
 
