@@ -67,9 +67,10 @@ def _summary_text(table: dict, finite: dict, first: dict) -> str:
             f"Boundary effect ({table['sediment'][0]}): finite sub-box network (inlet x-, outlet x+) drains at "
             f"C = {finite.get('threshold_curvature', float('nan')):.2f} with Sw_irr = "
             f"{finite.get('sw_irreducible', float('nan')):.3f}; periodic: C = {first.get('threshold_curvature', float('nan')):.2f}, "
-            f"Sw_irr = {first.get('sw_irreducible', float('nan')):.3f}. Wetting phase next to the outlet face escapes "
-            "directly in the finite network, and gas entering at one face meets fewer percolation paths than in the "
-            "infinite-acting one."
+            f"Sw_irr = {first.get('sw_irreducible', float('nan')):.3f}. In the finite network gas enters over a whole "
+            "face and water escapes wherever it still touches the outlet face, so water beside the outlet is never "
+            "trapped and the threshold is set by a path across a small box; the periodic network has no boundary, "
+            "and escape requires a wetting cluster that wraps the cell."
         )
     return "\n".join(lines) + "\n"
 
