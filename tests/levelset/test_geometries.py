@@ -219,3 +219,37 @@ def test_image_geometry_has_no_pore_error():
         image_geometry(np.ones((4, 4), bool))
     g = image_geometry(np.pad(np.ones((2, 2), bool), 3), dx=0.5)
     assert g.grid.shape == (8, 8) and g.psi.max() == pytest.approx(0.25)
+
+
+# -- exact entry curvatures by PQS -------------------------------------------------
+def _pqs_entry(geo, start=0.9, step=0.01):
+    from poregas.levelset import run_pqs
+
+    k = geo.exact_entry_curvature
+    res = run_pqs(geo.psi, geo.grid, curvature_start=start * k, dkappa=step * k, steady_tol=0.005, window=200,
+                  **geo.pqs_kwargs())
+    return res.entry_curvature / k - 1.0
+
+
+@pytest.mark.slow
+def test_gap2d_entry_curvature_converges_to_two_over_g_as_dx_shrinks():
+    # 8 and 16 cells across the gap: the level set narrows the gap by under one cell, so the
+    # error is positive, about dx/g, and falls with dx (first order)
+    # (curvature steps of 2 % from 0.9 x exact: the bracket adds at most 0.02)
+    coarse = _pqs_entry(gap2d(0.5, dx=0.5 / 8), step=0.02)
+    fine = _pqs_entry(gap2d(0.5, dx=0.5 / 16), step=0.02)
+    assert 0.0 <= fine < coarse <= 1.5 / 8 + 0.02
+    assert fine <= 1.5 / 16 + 0.02
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("builder, size, cells", [(gap2d, 0.5, 40), (slit2d, 0.5, 40)])
+def test_2d_entry_curvature_is_within_3_percent_at_40_cells_across(builder, size, cells):
+    err = _pqs_entry(builder(size, dx=size / cells), start=0.97, step=0.005)
+    assert abs(err) <= 0.03
+
+
+@pytest.mark.slow
+def test_tube3d_entry_curvature_two_over_r_within_3_percent_at_30_cells_per_radius():
+    err = _pqs_entry(tube3d(1.0, dx=1.0 / 30), start=0.97, step=0.005)
+    assert abs(err) <= 0.03
