@@ -135,12 +135,12 @@ def test_throat3_only_opening_is_the_throat():
 def test_fracture2d_throats_have_the_requested_apertures():
     g = fracture2d((0.6, 0.45, 0.3), dx=0.01)
     x, y = cell_centres(g.grid)
-    for gap, xt in zip(g.params["gaps"], g.params["throat_x"]):
+    for gap, xt in zip(g.params["gaps"] + [0.15], g.params["throat_x"]):
         i = np.argmin(np.abs(x - xt))
         open_y = y[g.psi[i] < 0]
         assert open_y.max() - open_y.min() + g.grid.dx == pytest.approx(gap, abs=2 * g.grid.dx)
-    assert g.params["pairs"] == ["(A,B)", "(C,D)", "(E,F)"]
-    assert g.exact_entry_curvature == pytest.approx(2 / 0.3)
+    assert g.params["pairs"] == ["(A,B)", "(C,D)", "(E,F)", "(G,H)"]
+    assert g.exact_entry_curvature == pytest.approx(2 / 0.15)
     assert _pore_spans(g.psi, 0)
 
 

@@ -358,7 +358,8 @@ def fracture2d(
     gaps: tuple[float, ...] = (0.6, 0.45, 0.3),
     radius: float = 1.0,
     *,
-    pore_length: float | tuple[float, ...] = (0.9, 0.5),
+    pore_length: float | tuple[float, ...] = (0.9, 0.6, 0.4),
+    closing_gap: float | None = 0.15,
     dx: float | None = None,
 ) -> Geometry:
     """The 2D model fracture of the paper's Fig. 11: pores and throats in a row.
@@ -367,11 +368,15 @@ def fracture2d(
     fracture axis ``y = 0``; pair k leaves a throat of aperture ``gaps[k]``
     (entered at ``kappa = 2/gaps[k]``) and consecutive pairs, ``pore_length``
     apart surface to surface, bound a pore. Grain-space walls along
-    ``|y| = R + max(gaps)/2`` close the fracture outside the disks. The default
-    apertures shrink downstream, so drainage shows one Haines jump per throat
-    (at C = 3.33, 4.44, 6.67); the default pores shrink downstream too, so
-    imbibition from the outlet withdraws the non-wetting phase pore by pore, each
-    when its menisci meet on a disk (Melrose), the smallest pore first.
+    ``|y| = R + max(gaps)/2`` close the fracture outside the disks.
+
+    The default apertures shrink downstream, so drainage shows one Haines jump
+    per throat (at C = 3.33, 4.44, 6.67). A last pair with the narrow
+    ``closing_gap`` (entered only at ``2/closing_gap``, C = 13.3) keeps the
+    wetting phase connected to the outlet through its throat, so imbibition
+    withdraws the non-wetting phase pore by pore from the right, each pore when
+    its menisci meet on a disk (Melrose); the pores shrink downstream so that
+    happens at distinct curvatures.
 
     Parameters
     ----------
@@ -381,7 +386,10 @@ def fracture2d(
         Disk radius R.
     pore_length : float or tuple of float
         Surface-to-surface distance of consecutive pairs along x (one value, or
-        one per pore: ``len(gaps) - 1`` values).
+        one per pore: ``len(gaps) - 1`` values, plus one for the closing pair).
+    closing_gap : float or None
+        Aperture of the closing pair; None for no closing pair (the non-wetting
+        phase then reaches the outlet after the last Haines jump).
     dx : float, optional
         Default ``min(gaps) / 12``.
     """
@@ -389,21 +397,24 @@ def fracture2d(
     gaps = tuple(_check_positive("gaps", g) for g in gaps)
     if not gaps:
         raise ValueError("gaps: need at least one throat")
-    if max(gaps) - min(gaps) >= 2 * R:
+    all_gaps = gaps + ((_check_positive("closing_gap", closing_gap),) if closing_gap is not None else ())
+    if max(all_gaps) - min(all_gaps) >= 2 * R:
         raise ValueError("gaps: apertures must differ by less than 2R so that the walls meet every disk")
     pl = np.atleast_1d(np.asarray(pore_length, float))
-    npores = len(gaps) - 1
+    npores = len(all_gaps) - 1
     if pl.size == 1 or npores == 0:
         lengths = np.full(npores, pl[0])
-    elif pl.size == npores:
-        lengths = pl
+    elif pl.size >= npores:
+        lengths = pl[:npores]
     else:
         raise ValueError(f"pore_length: need one value or {npores} (one per pore), got {pl.size}")
     lengths = np.array([_check_positive("pore_length", v) for v in lengths])
     dx = min(gaps) / 12 if dx is None else _check_positive("dx", dx)
     _resolution("narrowest throat", min(gaps), dx)
+    if closing_gap is not None:
+        _resolution("closing gap", closing_gap, dx, cells=2.0)
     xs = np.concatenate([[0.0], np.cumsum(2 * R + lengths)])
-    hs = R + np.asarray(gaps) / 2
+    hs = R + np.asarray(all_gaps) / 2
     centers = np.column_stack([np.repeat(xs, 2), np.ravel(np.column_stack([hs, -hs]))])
     pack = Packing.finite(centers, np.full(len(centers), R))
     H = hs.max()
@@ -411,12 +422,13 @@ def fracture2d(
     grid = grid_for_bounds((-R - m, -H - 2 * dx), (xs[-1] + R + m, H + 2 * dx), dx)
     _, y = _mesh(grid)
     psi = np.maximum(grain_levelset(pack, grid), np.abs(y) - H)
-    labels = [f"({chr(65 + 2 * k)},{chr(66 + 2 * k)})" for k in range(len(gaps))]
+    labels = [f"({chr(65 + 2 * k)},{chr(66 + 2 * k)})" for k in range(len(all_gaps))]
+    decreasing = list(all_gaps) == sorted(all_gaps, reverse=True)
     return Geometry(
         "fracture2d", psi, grid, R, packing=pack,
-        exact_entry_curvature=2.0 / min(gaps) if list(gaps) == sorted(gaps, reverse=True) else None,
-        params={"gaps": list(gaps), "radius": R, "pore_length": lengths.tolist(), "dx": dx, "pairs": labels,
-                "throat_x": xs.tolist(), "throat_curvatures": [2.0 / g for g in gaps]},
+        exact_entry_curvature=2.0 / min(all_gaps) if decreasing else None,
+        params={"gaps": list(gaps), "closing_gap": closing_gap, "radius": R, "pore_length": lengths.tolist(),
+                "dx": dx, "pairs": labels, "throat_x": xs.tolist(), "throat_curvatures": [2.0 / g for g in gaps]},
     )
 
 
