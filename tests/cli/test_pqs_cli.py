@@ -118,3 +118,34 @@ def test_config_file_gives_the_same_options(tmp_path):
     assert main(["pqs", "--config", str(cfg), "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
     assert s["params"]["gap"] == 0.5 and s["dkappa"] == pytest.approx(0.4)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("script, outputs", [
+    ("pqs_fracture2d.py", ["fig11_drainage.png", "fig12_curve.png", "pqs.csv"]),
+    ("pqs_finney75.py", ["fig13a.png", "fig13c.png", "fig14_curve.png", "psi.vti", "summary.json"]),
+])
+def test_examples_run_and_make_their_figures(tmp_path, script, outputs):
+    import pathlib
+    import runpy
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "examples" / script
+    module = runpy.run_path(str(path))
+    assert module["main"](["--quick", "--out", str(tmp_path)]) == 0
+    for name in outputs:
+        assert (tmp_path / name).stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_fracture2d_drainage_shows_one_haines_jump_per_throat_near_two_over_g(tmp_path):
+    out = tmp_path / "frac"
+    assert main(["pqs", "--geometry", "fracture2d", "--dx", "0.025", "--dkappa", "0.1", "--curvature-start", "3.0",
+                 "--kappa-max", "8.0", "--out", str(out), "--quiet", "--no-vtk"]) == 0
+    curve = read_csv(out / "pqs.csv")
+    jumps = [k for k, e in zip(curve["curvature"], curve["event"]) if "haines" in str(e)]
+    exact = [2 / 0.6, 2 / 0.45, 2 / 0.3]
+    assert len(jumps) == 3
+    # each jump at the first step past the throat's entry curvature, with the level set's
+    # one-cell narrowing (<= 1.5 dx / g) and one step of 0.1
+    for k, ke, g in zip(jumps, exact, (0.6, 0.45, 0.3)):
+        assert ke <= k <= 2 / (g - 1.5 * 0.025) + 0.1
