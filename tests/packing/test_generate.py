@@ -1,10 +1,10 @@
 """Tests of the dense random packing generator (poregas.packing.generate).
 
-N = 1000 is used for the thresholds: the sample-to-sample spread of the jamming
-fraction of N soft spheres falls as about N^-1/2 (O'Hern et al. 2003 measured a
-width of ~0.002 at N = 1000 in 3D), while the margin between what the generator
-reaches (0.644 for equal spheres, 0.67 at std/mean 0.5) and the thresholds is
-0.004 or more; larger N only narrows the spread (the benchmark runs N = 5000+).
+N = 1000 is enough for the thresholds: over 8 seeds the generator gives
+0.6447 +- 0.0006 (mean +- sd) for 1000 equal spheres, so 0.640 is 8 sd away,
+and 0.67-0.70 at std/mean 0.5 against the threshold 0.66. The spread of the
+jamming fraction only narrows with N (roughly as N^-1/2, O'Hern et al. 2003);
+the benchmark and the slow tests run N = 5000-7000.
 """
 
 from __future__ import annotations

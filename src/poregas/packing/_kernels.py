@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# FIRE parameters (Bitzek et al. 2006, PRL 97, 170201; defaults also of FIRE 2.0).
+# FIRE parameters: the values recommended by Bitzek et al. 2006, PRL 97, 170201.
 _N_MIN = 5
 _F_INC = 1.1
 _F_DEC = 0.5
