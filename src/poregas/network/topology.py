@@ -133,64 +133,74 @@ def cell_edges(cells: Cells, lengths: np.ndarray) -> Edges:
     """Unique grain edges of the tessellation with the cyclically ordered ring of cells around each.
 
     Works for periodic and finite cells alike (finite cells carry absolute image
-    shifts of their points, periodic cells shifts in their own frame).
+    shifts of their points, periodic cells shifts in their own frame). Memory:
+    a few tens of bytes per (cell, edge) occurrence, temporaries freed as soon
+    as they are used.
     """
     T = len(cells.grains)
     eg = cells.grains[:, EDGE_VERTICES]  # (T, 6, 2)
     es = _small(cells.shifts)[:, EDGE_VERTICES]  # (T, 6, 2, 3)
     key, c, sc = _canonical(eg, es)
     key = key.reshape(-1, 2)
-    c = c.reshape(-1)
+    c = c.reshape(-1).astype(np.int8)
     sc = sc.reshape(-1, 3)
-    occ_pore = np.repeat(np.arange(T), 6)
-    occ_local = np.tile(np.arange(6), T)
-    order = np.lexsort(key.T[::-1])
-    sk = key[order]
+    occ = np.lexsort(key.T[::-1])  # occurrences (pore * 6 + local edge) grouped by edge
+    sk = key[occ]
+    del key
     new = np.ones(len(sk), dtype=bool)
     new[1:] = np.any(sk[1:] != sk[:-1], axis=1)
+    del sk
     edge_of = np.cumsum(new) - 1  # edge id of each sorted occurrence
     ne = int(edge_of[-1]) + 1
-    # vertex positions of every occurrence, moved into the canonical edge frame
-    occ = order
-    p = occ_pore[occ]
-    va = EDGE_VERTICES[occ_local[occ], c[occ]]
-    vb = EDGE_VERTICES[occ_local[occ], 1 - c[occ]]
-    move = sc[occ] * lengths
-    xa = cells.positions[p, va] - move
-    xb = cells.positions[p, vb] - move
-    centroid = cells.positions.mean(axis=1)[p] - move
     firsts = np.flatnonzero(new)
-    axis = (xb - xa)[firsts]
-    axis /= np.linalg.norm(axis, axis=1)[:, None]
+    del new
+    p = occ // 6
+    va = EDGE_VERTICES[occ % 6, c[occ]]
+    # edge axis (same in every image) from each edge's first occurrence
+    pf, lf, cf = p[firsts], occ[firsts] % 6, c[occ[firsts]]
+    vector = cells.positions[pf, EDGE_VERTICES[lf, 1 - cf]] - cells.positions[pf, EDGE_VERTICES[lf, cf]]
+    axis = vector / np.linalg.norm(vector, axis=1)[:, None]
     helper = np.where((np.abs(axis[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
     e1 = np.cross(axis, helper)
     e1 /= np.linalg.norm(e1, axis=1)[:, None]
     e2 = np.cross(axis, e1)
-    d = centroid - xa
+    del axis, helper
+    # angle of each cell's centroid about its edge (image shifts cancel in the difference)
+    d = cells.positions.mean(axis=1)[p] - cells.positions[p, va]
+    del va
     angle = np.arctan2(np.einsum("ij,ij->i", d, e2[edge_of]), np.einsum("ij,ij->i", d, e1[edge_of]))
+    del d, e1, e2
     ring = np.lexsort((angle, edge_of))
     edge_sorted = edge_of[ring]
+    del edge_of
     ptr = np.zeros(ne + 1, dtype=np.int64)
     np.add.at(ptr, edge_sorted + 1, 1)
     ptr = np.cumsum(ptr)
-    # start each ring after its widest angular gap, so an open ring (finite boundary) is one arc
+    # start each ring after its widest angular gap (finite networks: after a missing cell)
     ang = angle[ring]
+    del angle
     nxt = np.arange(1, len(ang) + 1)
     last = ptr[1:] - 1
     nxt[last] = ptr[:-1]
     gap_after = ang[nxt] - ang
     gap_after[last] += 2.0 * np.pi
+    del ang
     if cells.neighbors.size:  # finite: a missing cell between two ring members is the place to cut
-        pore_sorted = occ_pore[occ[ring]]
+        pore_sorted = p[ring]
         linked = np.any(cells.neighbors[pore_sorted] == pore_sorted[nxt][:, None], axis=1)
         gap_after[~linked] += 4.0 * np.pi
+        del pore_sorted, linked
     widest = np.lexsort((-gap_after, edge_sorted))[ptr[:-1]]  # per edge: index of its widest gap
+    del gap_after, nxt
     size = np.diff(ptr)
-    local = np.arange(len(ang)) - ptr[:-1][edge_sorted]
+    local = np.arange(len(ring)) - ptr[:-1][edge_sorted]
     start = (widest - ptr[:-1] + 1) % size
     rank = (local - start[edge_sorted]) % size[edge_sorted]
+    del local
     ring = ring[np.lexsort((rank, edge_sorted))]
+    del rank
     occ_sorted = occ[ring]
+    del ring
     first_sc = sc[occ_sorted[ptr[:-1]]]
     ring_shift = first_sc[edge_sorted].astype(np.int64) - sc[occ_sorted]
     f = occ[firsts]
@@ -199,9 +209,9 @@ def cell_edges(cells: Cells, lengths: np.ndarray) -> Edges:
     shift_b = es.reshape(-1, 2, 3)[f, 1 - c[f]].astype(np.int64) - sc[f]
     return Edges(
         grains=np.column_stack([ga, gb]).astype(np.int64),
-        shift=shift_b.astype(np.int64),
-        vector=(xb - xa)[firsts],
+        shift=shift_b,
+        vector=vector,
         ring_ptr=ptr,
-        ring_pores=occ_pore[occ_sorted].astype(np.int64),
-        ring_shift=ring_shift.astype(np.int64),
+        ring_pores=(occ_sorted // 6).astype(np.int64),
+        ring_shift=ring_shift,
     )
