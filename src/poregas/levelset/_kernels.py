@@ -432,7 +432,7 @@ def _axis_terms(pf, c, stride, p, n, a, inv):
     return max(lo * lo, hi * hi), 0.5 * (vp1 - vm1) * inv, d0 * inv * inv
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def evolve(phi, psi, band, a, b, dx, dt, n_iter, kcap, work):
     """``n_iter`` explicit Euler steps of Eq. 2 on the cells ``band``.
 

@@ -68,23 +68,46 @@ def wetting_levelset(phi: np.ndarray, psi: np.ndarray) -> np.ndarray:
 
 
 def phase_areas(phi: np.ndarray, psi: np.ndarray, dx: float) -> tuple[float, float]:
-    """Fluid-fluid and non-wetting-fluid/solid areas.
+    """Fluid-fluid and non-wetting-fluid/solid areas of a constrained fluid level set.
 
-    With ``A_n`` the boundary area of the non-wetting region, ``A_w`` that of
-    the wetting region and ``A_s`` the grain surface area, the fluid-fluid area
-    is ``(A_n + A_w - A_s) / 2`` and the non-wetting/solid area is
-    ``A_n - A_ff`` (each boundary is shared by exactly two of the three regions).
+    Where the non-wetting phase touches a grain the constraint makes
+    ``phi == psi``; under the wetting phase ``phi > psi``. The non-wetting/solid
+    area is the grain surface ``{psi = 0}`` weighted by a contact indicator
+    that is 1 for ``phi - psi < dx/4`` and 0 beyond ``3 dx/4`` (linear
+    between); the fluid-fluid area is the rest of the boundary of the
+    non-wetting region, ``A_ff = A_n - A_ns``.
 
     Returns
     -------
     area_fluid_fluid, area_fluid_solid : float
-        ``area_fluid_solid`` is the grain surface wetted by the non-wetting phase.
+        ``area_fluid_solid`` is the grain surface covered by the non-wetting phase.
+
+    Examples
+    --------
+    >>> x = (np.arange(40) + 0.5) * 0.05
+    >>> X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    >>> psi = 0.5 - Y                               # grain slab y < 0.5
+    >>> phi = np.maximum(X - 1.03, psi)             # non-wetting phase at x < 1.03
+    >>> [round(a, 2) for a in phase_areas(phi, psi, 0.05)]   # exact: 3.0, 2.06
+    [2.9, 2.12]
     """
+    phi = np.asarray(phi, dtype=float)
+    psi = np.asarray(psi, dtype=float)
     a_n = surface_area(phi, dx)
-    a_w = surface_area(wetting_levelset(phi, psi), dx)
-    a_s = surface_area(-psi, dx)
-    ff = max(0.0, 0.5 * (a_n + a_w - a_s))
-    return ff, max(0.0, a_n - ff)
+    contact = np.clip(1.5 - 2.0 * (phi - psi) / dx, 0.0, 1.0)
+    a_ns = _weighted_area(psi, dx, contact)
+    return max(0.0, a_n - a_ns), a_ns
+
+
+def _weighted_area(f: np.ndarray, dx: float, weight: np.ndarray, epsilon: float = 1.5) -> float:
+    eps = epsilon * dx
+    near = np.abs(f) < eps
+    if not near.any():
+        return 0.0
+    grads = np.gradient(f, dx)
+    g = np.sqrt(sum(gi[near] ** 2 for gi in grads))
+    delta = (1.0 + np.cos(np.pi * f[near] / eps)) / (2.0 * eps)
+    return float((delta * g * weight[near]).sum() * dx**f.ndim)
 
 
 def _structure(ndim: int, full: bool) -> np.ndarray:

@@ -65,8 +65,8 @@ class PQSParams:
     max_steps: int = 1000
     b: float = 1.0
     a0: float | None = None
-    bulk_modulus: float = 2.0
-    volume_gain: float = 0.25
+    bulk_modulus: float = 10.0
+    volume_gain: float = 0.1
     band: float = 5.0
     inlet_depth: float = 3.0
     steady_tol: float = 0.1
@@ -360,7 +360,7 @@ class PQSSimulation:
         # evolve where the stencil (two cells) stays inside the rebuilt band; cells more
         # than 1.5 cells deep in a grain only feed stencils and keep their distances
         self.band = _kernels.build_band(as3d(self.phi), self.psi3, self.band_all, self.active3,
-                                        (self.params.band - 2.0) * self.dx, 1.5 * self.dx)
+                                        (self.params.band - 2.5) * self.dx, 1.5 * self.dx)
 
     def _dt(self, a: float) -> float:
         d, dx, b = self.grid.dim, self.dx, self.params.b
@@ -412,8 +412,11 @@ class PQSSimulation:
         p = self.params
         v0 = region_volume(self.phi, self.dx)
         vm = v0 * (1.0 + p.volume_gain) if v0 > 0 else self.pore_volume * 0.05
-        a0 = p.a0 if p.a0 is not None else p.b * 2.0 / float(np.min(self.grid.lengths[1:] if self.grid.dim > 1
-                                                                    else self.grid.lengths))
+        if p.a0 is not None:
+            a0 = p.a0
+        else:  # a pore-scale pressure: the curvature of a meniscus twice the mean pore-cell depth
+            depth = float(np.mean(-self.psi[self.psi < 0]))
+            a0 = p.b * 0.5 / depth
         iters, conv = self._relax(a0, compressible=(a0, p.bulk_modulus, vm))
         return self._last_a / p.b, iters, conv
 

@@ -1,0 +1,170 @@
+"""PQS against exact entry curvatures (2/w slit, 2/R tube, 2/g gap) and the driver's contracts.
+
+Resolutions are stated per test; the error is first order in dx where the
+contact line slides along a curved grain (the gap), and well below it where the
+meniscus stays pinned at the inlet rim until it enters (slit, tube).
+"""
+
+import numpy as np
+import pytest
+
+from poregas.levelset import CURVE_COLUMNS, Grid, PQSResult, PQSSimulation, run_pqs
+
+
+def slit2d(w=0.5, cells=16, length=1.0):
+    """Walls y < 0 and y > w; the non-wetting phase enters from x = 0."""
+    dx = w / cells
+    grid = Grid(shape=(int(round(length / dx)), cells + 4), dx=dx, origin=(0.0, -2 * dx))
+    y = grid.coords()[1]
+    return np.maximum(-y, y - w), grid
+
+
+def tube3d(radius=0.5, cells=10, length=0.8):
+    """A quarter of a tube of radius R along x (mirror planes y = 0 and z = 0 hold its axis)."""
+    dx = radius / cells
+    grid = Grid(shape=(int(round(length / dx)), cells + 3, cells + 3), dx=dx)
+    _, y, z = grid.coords()
+    return np.hypot(y, z) - radius, grid
+
+
+def gap2d(gap=0.4, radius=1.0, cells=16):
+    """Half of the gap between two disks: the disk centred on y = R + g/2 and its mirror image in y = 0."""
+    dx = gap / cells
+    grid = Grid(shape=(int(round(2.2 * radius / dx)), int(round((radius + gap / 2) / dx))), dx=dx,
+                origin=(-1.1 * radius, 0.0))
+    x, y = grid.coords()
+    return radius - np.hypot(x, y - (radius + gap / 2)), grid
+
+
+def _entry(psi, grid, exact, start=0.9, **kw):
+    res = run_pqs(psi, grid, curvature_start=start * exact, dkappa=0.01 * exact, **kw)
+    return res, res.entry_curvature / exact - 1.0
+
+
+def test_slit_is_entered_at_two_over_its_width():
+    psi, grid = slit2d(cells=20)                       # 20 cells across the slit
+    res, err = _entry(psi, grid, 4.0)
+    assert abs(err) < 0.03
+    assert res.curve["converged"][0] and "breakthrough" in res.curve["event"][-1]
+    assert not ((res.phi < 0) & (psi > 0)).any()     # the non-wetting phase never enters a grain
+    sw = res.curve["sw"]
+    assert np.all(np.diff(sw) <= 1e-3)               # drainage only removes water
+    assert sw[-1] < 0.1 and "haines" in "".join(res.curve["event"])
+
+
+def test_tube_is_entered_at_two_over_its_radius():
+    psi, grid = tube3d(cells=10)                       # 10 cells per radius
+    res, err = _entry(psi, grid, 4.0, start=0.93)
+    assert abs(err) < 0.03
+    assert not ((res.phi < 0) & (psi > 0)).any()
+
+
+def test_gap_between_two_disks_is_entered_near_two_over_the_gap():
+    psi, grid = gap2d(cells=16)                        # 16 cells across the gap
+    res, err = _entry(psi, grid, 5.0, start=0.96)
+    # a wetting film about 0.6 dx thick stays on the curved grains: entry is
+    # late by ~1.2 dx / g (7 % here; see the slow test for the convergence)
+    assert 0.0 <= err < 0.09
+
+
+@pytest.mark.slow
+def test_gap_entry_error_shrinks_with_the_cell_size():
+    errs = []
+    for cells in (16, 32, 48):
+        psi, grid = gap2d(cells=cells)
+        errs.append(_entry(psi, grid, 5.0, start=0.96)[1])
+    assert errs[0] > errs[1] > errs[2] >= 0.0
+    assert errs[2] < 0.04
+
+
+@pytest.mark.slow
+def test_slit_and_tube_stay_within_three_percent_when_refined():
+    psi, grid = slit2d(cells=32)
+    assert abs(_entry(psi, grid, 4.0, start=0.95)[1]) < 0.03
+    psi, grid = tube3d(cells=16)
+    assert abs(_entry(psi, grid, 4.0, start=0.95)[1]) < 0.03
+
+
+def test_compressible_first_step_is_a_steady_state_of_the_prescribed_curvature_model():
+    psi, grid = slit2d(cells=12)
+    sim = PQSSimulation(psi, grid, dkappa=1e-3, max_steps=2)
+    sim.run()
+    c = sim.result.curve
+    assert c["converged"].all()
+    assert 0 < c["curvature"][0] < 4.0                 # meniscus still pinned at the inlet
+    assert abs(c["sw"][1] - c["sw"][0]) < 2e-3        # Eq. 4 at kappa_I + 0.001 does not move it
+
+
+def test_trapped_water_stops_moving():
+    # channel 0 < y < 0.5 with a side pocket behind a neck of width 0.2 (entry 2/0.2 = 10)
+    dx = 0.025
+    grid = Grid(shape=(40, 44), dx=dx, origin=(0.0, -0.05))
+    x, y = grid.coords()
+    channel = np.maximum(-y, y - 0.5)
+    neck = np.maximum(np.abs(x - 0.5) - 0.1, np.maximum(0.45 - y, y - 0.75))
+    pocket = np.hypot(x - 0.5, y - 0.85) - 0.14
+    psi = -np.maximum(np.maximum(-channel, -neck), -pocket)   # grain = complement of the three pores
+    res = run_pqs(psi, grid, curvature_start=3.6, dkappa=0.8, kappa_max=14.0)
+    c = res.curve
+    assert np.isfinite(res.entry_curvature) and res.entry_curvature < 10.0
+    after = c["curvature"] > 10.5
+    assert after.any()
+    pocket_cells = (pocket < 0) & (neck > 0)
+    assert (res.phi[pocket_cells] > 0).all()           # past the neck's entry curvature, still water
+    assert (c["components_w"][after] >= 2).all()
+
+
+def test_drainage_then_imbibition_shows_hysteresis():
+    psi, grid = gap2d(cells=12)
+    res = run_pqs(psi, grid, cycle="both", curvature_start=4.0, dkappa=0.25, kappa_min=1.0)
+    c = res.curve
+    dr = c["cycle"] == "drainage"
+    im = c["cycle"] == "imbibition"
+    assert dr.any() and im.any()
+    assert (np.diff(c["curvature"][im]) < 0).all()
+    jumps = [k for k in np.flatnonzero(im) if "melrose" in c["event"][k]]
+    assert jumps, "no imbibition jump"
+    assert c["curvature"][jumps[0]] < res.entry_curvature     # water re-enters at lower curvature
+    assert c["sw"][im][-1] > c["sw"][dr][-1] + 0.2
+
+
+def test_resuming_from_a_checkpoint_repeats_the_uninterrupted_curve(tmp_path):
+    psi, grid = slit2d(cells=10, length=0.8)
+    kw = dict(curvature_start=3.0, dkappa=0.25)
+    whole = run_pqs(psi, grid, **kw)
+    first = PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw).prepare()
+    for _ in range(3):
+        first.step()                                   # ... and the process is killed here
+    resumed = PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw).run().result
+    for k in CURVE_COLUMNS:
+        assert np.array_equal(resumed.curve[k], whole.curve[k]), k
+    assert np.array_equal(resumed.phi, whole.phi)
+    with pytest.raises(ValueError, match="different parameters"):
+        PQSSimulation(psi, grid, checkpoint_dir=tmp_path, curvature_start=3.0, dkappa=0.3).run()
+
+
+def test_result_round_trips_through_a_file(tmp_path):
+    psi, grid = slit2d(cells=8, length=0.5)
+    res = run_pqs(psi, grid, curvature_start=3.0, dkappa=0.5, snapshot_every=1)
+    back = PQSResult.load(res.save(tmp_path / "r.npz"))
+    assert back.entry_curvature == res.entry_curvature and back.dx == res.dx
+    for k in CURVE_COLUMNS:
+        assert list(back.curve[k]) == list(res.curve[k])
+    assert sorted(back.snapshots) == list(range(res.n_steps))
+    assert res.to_dict()["curve"]["event"][-1].endswith("breakthrough")
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    ({"cycle": "sideways"}, "cycle"),
+    ({"inlet": "w-"}, "inlet"),
+    ({"outlet": None}, "open_faces"),
+    ({"inlet": None}, "nw_seed_mask"),
+    ({"dkappa": -1.0}, "dkappa"),
+    ({"cycle": "imbibition"}, "curvature_start"),
+    ({"inlet": "z-"}, "does not exist"),
+    ({"warp": 3}, "unknown option"),
+])
+def test_bad_arguments_are_named(kwargs, word):
+    psi, grid = slit2d(cells=4, length=0.5)
+    with pytest.raises((ValueError, TypeError), match=word):
+        PQSSimulation(psi, grid, **kwargs)

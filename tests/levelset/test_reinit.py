@@ -1,0 +1,75 @@
+import numpy as np
+import pytest
+
+from poregas.levelset import reinitialize
+
+
+def _sphere_grid(n=48, dim=3):
+    dx = 1.0 / n
+    x = (np.arange(n) + 0.5) * dx
+    grids = np.meshgrid(*([x] * dim), indexing="ij")
+    r = np.sqrt(sum((g - 0.5) ** 2 for g in grids))
+    return grids, r - 0.3, dx
+
+
+def test_a_tilted_plane_is_recovered_exactly():
+    x = (np.arange(30) + 0.5) / 30
+    X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    n = np.array([0.3, -0.5, 0.81])
+    n /= np.linalg.norm(n)
+    sd = n[0] * (X - 0.5) + n[1] * (Y - 0.4) + n[2] * (Z - 0.55)
+    out = reinitialize(4.0 * sd, 1 / 30, width=5 / 30)
+    inner = np.zeros(sd.shape, bool)
+    inner[5:-5, 5:-5, 5:-5] = True        # near the faces the interface ends and its distance differs
+    band = (np.abs(sd) < 4 / 30) & inner
+    np.testing.assert_allclose(out[band], sd[band], atol=1e-9)
+
+
+def test_a_distorted_sphere_becomes_its_distance_to_a_small_fraction_of_a_cell():
+    (X, Y, Z), sd, dx = _sphere_grid()
+    phi = sd * (1.0 + 0.5 * np.sin(5 * X)) * (1.0 + (Y - 0.3) ** 2)   # same zero set, not a distance
+    out = reinitialize(phi, dx, width=6 * dx)
+    band = np.abs(sd) < 5 * dx
+    err = np.abs(out - sd)[band] / dx
+    assert err.mean() < 0.01          # scikit-fmm on the same case: 0.064 (order 2)
+    assert err.max() < 0.15           # scikit-fmm: 0.32
+    assert np.array_equal(out < 0, phi < 0)
+
+
+def test_cells_beyond_the_band_are_clamped_with_their_sign():
+    (X, Y), sd, dx = _sphere_grid(40, dim=2)
+    out = reinitialize(sd, dx, width=3 * dx)
+    far = np.abs(sd) > 4 * dx
+    np.testing.assert_allclose(np.abs(out[far]), 3 * dx)
+    assert np.array_equal(np.sign(out[far]), np.sign(sd[far]))
+
+
+def test_keep_interface_leaves_cells_next_to_the_zero_set_untouched():
+    (X, Y), sd, dx = _sphere_grid(40, dim=2)
+    phi = 2.0 * sd
+    out = reinitialize(phi, dx, keep_interface=True)
+    s = phi < 0
+    edge = np.zeros_like(s)
+    for ax in (0, 1):
+        d = s != np.roll(s, 1, axis=ax)
+        d[0 if ax == 0 else slice(None), 0 if ax == 1 else slice(None)] = False
+        edge |= d | np.roll(d, -1, axis=ax)
+    np.testing.assert_array_equal(out[edge], phi[edge])
+
+
+def test_periodic_axes_wrap_the_interface():
+    n = 40
+    x = (np.arange(n) + 0.5) / n
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    dxp = np.minimum(np.abs(X - 0.02), 1 - np.abs(X - 0.02))
+    sd = np.hypot(dxp, Y - 0.5) - 0.2               # a circle cut by the x faces
+    out = reinitialize(3 * sd, 1 / n, periodic=(True, False))
+    band = np.abs(sd) < 4 / n
+    assert np.abs(out - sd)[band].max() * n < 0.1
+
+
+def test_reports_bad_input():
+    with pytest.raises(ValueError, match="NaN"):
+        reinitialize(np.array([[np.nan, 1.0]]))
+    with pytest.raises(ValueError, match="width"):
+        reinitialize(np.ones((3, 3)), width=-1.0)
