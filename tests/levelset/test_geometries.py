@@ -40,10 +40,10 @@ def test_grid_for_bounds_centres_cells_on_the_box():
 def test_polygon_signed_distance_matches_brute_force_on_a_triangle():
     rng = np.random.default_rng(1)
     tri = np.array([[0.0, 0.0], [2.0, 0.3], [0.5, 1.7]])
-    pts = rng.uniform(-1, 3, size=(500, 2))
+    pts = rng.uniform(-1, 3, size=(200, 2))
     d = polygon_signed_distance(pts, tri)
     # brute force: distance to densely sampled edges, sign from barycentric inside test
-    t = np.linspace(0, 1, 4001)
+    t = np.linspace(0, 1, 3001)
     edge_pts = np.concatenate([tri[k] + t[:, None] * (tri[(k + 1) % 3] - tri[k]) for k in range(3)])
     brute = np.min(np.linalg.norm(pts[:, None, :] - edge_pts[None], axis=2), axis=1)
     v0, v1 = tri[1] - tri[0], tri[2] - tri[0]

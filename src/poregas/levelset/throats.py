@@ -243,11 +243,12 @@ def _ladder(psi, grid, k0, k1, dk, *, x_pass, progress=False, **pqs) -> tuple[fl
         below = float(row["curvature"])
 
 
-def _entry_curvature(psi, grid, r_in, x_pass, *, coarse=0.04, fine=0.005, progress=False, **pqs) -> dict:
-    """Two-ladder search of the passage curvature; fractions are of ``2 / r_in``."""
+def _entry_curvature(psi, grid, r_in, x_pass, *, coarse=0.04, fine=0.005, start=0.6, progress=False, **pqs) -> dict:
+    """Two-ladder search of the passage curvature; ``start``, ``coarse``, ``fine`` are fractions of ``2 / r_in``."""
     k_ins = 2.0 / r_in
     t0 = time.perf_counter()
-    lo, hi, n1 = _ladder(psi, grid, 0.6 * k_ins, 1.2 * k_ins, coarse * k_ins, x_pass=x_pass, progress=progress, **pqs)
+    lo, hi, n1 = _ladder(psi, grid, start * k_ins, 1.2 * k_ins, coarse * k_ins, x_pass=x_pass, progress=progress,
+                         **pqs)
     if not np.isfinite(hi):
         return {"kappa": np.nan, "kappa_below": lo, "steps": n1, "seconds": time.perf_counter() - t0}
     start = hi - coarse * k_ins if not np.isfinite(lo) else lo
@@ -258,7 +259,7 @@ def _entry_curvature(psi, grid, r_in, x_pass, *, coarse=0.04, fine=0.005, progre
 
 
 def throat3_entry_curvature(gap: float = 0.0, radius: float = 1.0, *, dx: float | None = None,
-                            coarse: float = 0.04, fine: float = 0.005, **pqs) -> dict:
+                            coarse: float = 0.04, fine: float = 0.005, start: float = 0.6, **pqs) -> dict:
     """PQS entry curvature of three equal spheres with gap G (the ``throat3`` geometry).
 
     Returns
@@ -270,7 +271,7 @@ def throat3_entry_curvature(gap: float = 0.0, radius: float = 1.0, *, dx: float 
     geo = throat3(gap, radius, dx=dx)
     r_in = geo.params["r_inscribed"]
     x_pass = 2 * r_in + 2 * geo.grid.dx
-    out = _entry_curvature(geo.psi, geo.grid, r_in, x_pass, coarse=coarse, fine=fine, **pqs)
+    out = _entry_curvature(geo.psi, geo.grid, r_in, x_pass, coarse=coarse, fine=fine, start=start, **pqs)
     return {
         "c_pqs": out["kappa"] * radius, "c_below": out["kappa_below"] * radius,
         "c_eq1": geo.params["c_eq1"], "c_inscribed": geo.params["c_inscribed"], "r_inscribed": r_in,
