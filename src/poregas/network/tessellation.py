@@ -164,8 +164,8 @@ def periodic_cells(
     regular : bool
         Regular (weighted, power) tessellation instead of plain Delaunay.
     margin : float, optional
-        Initial width of the image shell; default ``2 a + 2 r_max`` with ``a`` the
-        mean centre spacing. Widened automatically until the result is proven.
+        Initial width of the image shell; default ``2 sqrt(a^2 + r_max^2)`` with
+        ``a`` the mean centre spacing. Widened automatically until the result is proven.
     max_tries : int
         Widenings before giving up.
 
@@ -184,7 +184,9 @@ def periodic_cells(
     if n < 4:
         raise TessellationError(f"a periodic tessellation needs at least 4 grains, got {n}")
     spacing = (np.prod(lengths) / n) ** (1.0 / 3.0)
-    width = 2.0 * spacing + 2.0 * float(radii.max()) if margin is None else float(margin)
+    # a kept cell's vertex is in the box and its circumsphere (radius ~ spacing in dense
+    # packs, up to ~ the largest radius next to big grains) must fit in the shell
+    width = 2.0 * np.hypot(spacing, float(radii.max())) if margin is None else float(margin)
     box_volume = float(np.prod(lengths))
     r_max = float(radii.max())
     max_points = max(20 * n, 20_000)
