@@ -166,3 +166,15 @@ def test_two_dimensional_packs_are_refused():
     pack = Packing(np.random.default_rng(0).uniform(0, 10, (20, 2)), np.full(20, 0.3), Box([10.0, 10.0]))
     with pytest.raises(ValueError, match="3D packs only"):
         extract_network(pack)
+
+
+def test_periodic_box_with_an_origin_gives_the_same_network(mono_pack, nets):
+    o = np.array([-3.0, 10.0, 0.5])
+    moved = Packing(mono_pack.centers + o, mono_pack.radii, Box(mono_pack.box.lengths, periodic=True, origin=o))
+    net = extract_network(moved)
+    ref = nets[("mono", "delaunay")]
+    np.testing.assert_allclose(np.sort(net.throat_r_inscribed), np.sort(ref.throat_r_inscribed), atol=1e-9)
+    assert np.all((net.pore_coords >= o) & (net.pore_coords < o + mono_pack.box.lengths))
+    L = mono_pack.box.lengths
+    fin = extract_network(moved, sub_box=(o[0], o[0] + L[0], o[1], o[1] + L[1], o[2], o[2] + L[2]))
+    assert fin.n_pores == ref.n_pores

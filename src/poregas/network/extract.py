@@ -37,12 +37,13 @@ def _finite_points(pack: Packing, bounds: np.ndarray):
     spacing = (pack.box.volume / pack.n) ** (1.0 / 3.0)
     pad = 3.0 * spacing + 4.0 * float(pack.radii.max())
     # a periodic pack fills all space: move the sub-box next to the primary cell first
-    cell = np.floor(bounds[:, 0] / L).astype(np.int64)
-    local = bounds - (cell * L)[:, None]
+    origin = pack.box.origin
+    cell = np.floor((bounds[:, 0] - origin) / L).astype(np.int64)
+    local = bounds - (origin + cell * L)[:, None]
     reach = max(0.0, float(np.max(local[:, 1] - L))) + pad
-    pts, grain, shift = _images(pack.centers, L, reach)
+    pts, grain, shift = _images(pack.centers - origin, L, reach)
     near = np.all((pts >= local[:, 0] - pad) & (pts <= local[:, 1] + pad), axis=1)
-    return pts[near] + cell * L, pack.radii[grain[near]], grain[near], shift[near] + cell
+    return pts[near] + origin + cell * L, pack.radii[grain[near]], grain[near], shift[near] + cell
 
 
 def _face_labels(cells: Cells, boundary: np.ndarray, bounds: np.ndarray) -> np.ndarray:
@@ -130,8 +131,10 @@ def extract_network(
 
     bar.set_postfix_str("tessellation")
     if periodic:
-        cells = periodic_cells(pack.centers, pack.radii, L, regular=regular)
-        bounds = np.column_stack([np.zeros(3), L])
+        origin = pack.box.origin
+        cells = periodic_cells(pack.centers - origin, pack.radii, L, regular=regular)
+        cells.positions += origin
+        bounds = np.column_stack([origin, origin + L])
     else:
         bounds = _bounds(pack, sub_box)
         pts, rad, grain, shift = _finite_points(pack, bounds)
@@ -169,7 +172,7 @@ def extract_network(
     bar.set_postfix_str("assemble")
     coords = cells.positions.mean(axis=1)
     if periodic:
-        coords = np.clip(coords, 0.0, np.nextafter(L, 0.0))
+        coords = np.clip(coords, bounds[:, 0], np.nextafter(bounds[:, 1], bounds[:, 0]))
     pore_faces: dict[str, np.ndarray] = {}
     boundary = dict(
         boundary_pores=np.zeros(0, dtype=np.int64),
