@@ -2,6 +2,21 @@
 
 Pores are the tetrahedra of the Delaunay (or regular) tessellation of the grain
 centres, throats their faces, grain contacts their edges.
+
+Conventions
+-----------
+- Periodic networks: every pore has exactly four throats; ``throat_shift[t]``
+  is the integer image of ``throat_conns[t, 1]`` seen from ``throat_conns[t, 0]``
+  (``pore_coords[b] + shift * L`` is next to ``pore_coords[a]``); no pore is
+  duplicated; each pore's coordinates lie in the box.
+- Throat radius: the largest circle centred in the face clearing its three
+  grains (exact; the tangent circle when its centre is in the face). A face the
+  grains close completely has radius 0 and critical curvature ``+inf``.
+- Pore volumes: tetrahedron minus grain sectors; periodic totals are exact
+  (overlaps counted as in ``Packing.porosity``); plain Delaunay of polydisperse
+  packs has some negative pores, the regular tessellation avoids them.
+- Contacts: cell edges whose grain gap is at most ``contact_gap * R_avg``
+  (default 0.01), with the ring of pores around each edge and their images.
 """
 
 from .extract import DEFAULT_CONTACT_GAP, TESSELLATIONS, extract_network
