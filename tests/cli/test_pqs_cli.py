@@ -149,3 +149,16 @@ def test_fracture2d_drainage_shows_one_haines_jump_per_throat_near_two_over_g(tm
     # one-cell narrowing (<= 1.5 dx / g) and one step of 0.1
     for k, ke, g in zip(jumps, exact, (0.6, 0.45, 0.3)):
         assert ke <= k <= 2 / (g - 1.5 * 0.025) + 0.1
+
+
+def test_packing_file_with_a_sub_box_is_the_two_disk_gap(tmp_path):
+    from poregas.packing import Packing, write_packing
+
+    write_packing(tmp_path / "disks.xyr", Packing.finite(np.array([[0.0, 1.25], [0.0, -1.25]]), np.ones(2)))
+    out = tmp_path / "pack"
+    assert main(["pqs", "--packing", str(tmp_path / "disks.xyr"), "--sub-box", "-1.5", "1.5", "-1.25", "1.25",
+                 "--dx", "0.0625", "--curvature-start", "3.4", "--dkappa", "0.2", "--out", str(out), "--quiet",
+                 "--no-vtk"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["geometry"] == "sub-box" and s["params"]["n_grains"] == 2
+    assert 4.0 <= s["entry_curvature"] <= 2 / (0.5 - 1.5 * 0.0625) + 0.2
