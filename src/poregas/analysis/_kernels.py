@@ -7,6 +7,62 @@ import numpy as np
 
 
 @nb.njit(cache=True)
+def ring_events(cptr, cpores, drain_step, until, n_steps):
+    """Events of the ring sums, bucketed by step (counting sort, O(M + steps)).
+
+    A contact's share in a pore becomes ring water when the pore drains
+    (``drain_step``, sources at step 0); the shares drained while the contact
+    still has a connected wet pore (``until`` > step) are connected ring water
+    until step ``T_k = max(until)`` over the contact's pores. Returns ``ptr``
+    (events of step ``s`` at ``ptr[s]:ptr[s + 1]``), ``contact``, ``w`` (change
+    of the drained-pore count) and ``wc`` (change of the connected count).
+    """
+    nc = cptr.size - 1
+    t_k = np.zeros(nc, np.int64)
+    n_conn = np.zeros(nc, np.int64)
+    count = np.zeros(n_steps + 1, np.int64)
+    for k in range(nc):
+        t = 0
+        for i in range(cptr[k], cptr[k + 1]):
+            u = until[cpores[i]]
+            if u > t:
+                t = u
+        t_k[k] = t
+        for i in range(cptr[k], cptr[k + 1]):
+            d = max(drain_step[cpores[i]], 0)
+            if d < n_steps:
+                count[d + 1] += 1
+                if d < t:
+                    n_conn[k] += 1
+        if t < n_steps and n_conn[k] > 0:
+            count[t + 1] += 1
+    for s in range(n_steps):
+        count[s + 1] += count[s]
+    m = count[n_steps]
+    contact = np.empty(m, np.int64)
+    w = np.empty(m)
+    wc = np.empty(m)
+    fill = count[:-1].copy()
+    for k in range(nc):
+        t = t_k[k]
+        for i in range(cptr[k], cptr[k + 1]):
+            d = max(drain_step[cpores[i]], 0)
+            if d < n_steps:
+                e = fill[d]
+                fill[d] += 1
+                contact[e] = k
+                w[e] = 1.0
+                wc[e] = 1.0 if d < t else 0.0
+        if t < n_steps and n_conn[k] > 0:
+            e = fill[t]
+            fill[t] += 1
+            contact[e] = k
+            w[e] = 0.0
+            wc[e] = -float(n_conn[k])
+    return count, contact, w, wc
+
+
+@nb.njit(cache=True)
 def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, i0, frac, ig, wg, scale_v, scale_a,
               tab_v, tab_a, node_c):
     """Ring water volume and ring gas/water area at every step, total and connected.

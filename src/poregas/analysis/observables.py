@@ -37,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..network.network import PoreNetwork
-from ._kernels import ring_sums
+from ._kernels import ring_events, ring_sums
 from .rings import BETA_MAX, ring_tables
 
 #: columns of ``drainage.csv`` (DESIGN.md), in order
@@ -90,8 +90,7 @@ def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, 
         return {"volume": zero, "area": zero.copy(), "volume_connected": zero.copy(), "area_connected": zero.copy()}
     ptr = np.asarray(net.contact_pore_ptr, dtype=np.int64)
     pores = np.asarray(net.contact_pores, dtype=np.int64)
-    m = np.diff(ptr)
-    k_of = np.repeat(np.arange(nc), m)
+    m = np.maximum(np.diff(ptr), 1)
     r = np.asarray(net.grain_radii, float)[np.asarray(net.contact_grains)]
     rh = 2 * r[:, 0] * r[:, 1] / (r[:, 0] + r[:, 1])
     d = np.maximum(np.asarray(net.contact_gap, float), 0.0) / 2 / rh
@@ -116,29 +115,9 @@ def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, 
     tab_v, tab_a = ring_tables(x, g, beta_max)
     scale_v = rh**3 / m  # each pore holds 1/m of the ring
     scale_a = rh**2 / m
-    # events: a pore's share becomes ring water when it drains; connected until T_k
-    ds = np.asarray(drain_step, dtype=np.int64)[pores]
-    ds = np.where(ds < 0, 0, ds)
-    t_k = np.zeros(nc, np.int64)  # the ring is on connected water while any of its pores is wet and connected
-    if pores.size:
-        full = m > 0
-        t_k[full] = np.maximum.reduceat(np.asarray(connected_until, np.int64)[pores], ptr[:-1][full])
-    on = ds < n_steps
-    ev_step = [ds[on]]
-    ev_k = [k_of[on]]
-    ev_w = [np.ones(on.sum())]
-    conn = on & (ds < t_k[k_of])
-    ev_wc = [conn[on].astype(float)]
-    n_conn = np.bincount(k_of[conn], minlength=nc)
-    lose = (t_k < n_steps) & (n_conn > 0)
-    ev_step.append(t_k[lose])
-    ev_k.append(np.flatnonzero(lose))
-    ev_w.append(np.zeros(lose.sum()))
-    ev_wc.append(-n_conn[lose].astype(float))
-    ev_step, ev_k, ev_w, ev_wc = (np.concatenate(a) for a in (ev_step, ev_k, ev_w, ev_wc))
-    o = np.argsort(ev_step, kind="stable")
-    ev_ptr = np.searchsorted(ev_step[o], np.arange(n_steps + 1), side="left").astype(np.int64)
-    vol, area, volc, areac = ring_sums(pos, ceff, ev_ptr, ev_k[o], ev_w[o], ev_wc[o], i0, frac, ig, wg,
+    ev_ptr, ev_k, ev_w, ev_wc = ring_events(ptr, pores, np.ascontiguousarray(drain_step, dtype=np.int64),
+                                            np.ascontiguousarray(connected_until, dtype=np.int64), n_steps)
+    vol, area, volc, areac = ring_sums(pos, ceff, ev_ptr, ev_k, ev_w, ev_wc, i0, frac, ig, wg,
                                        scale_v, scale_a, tab_v, tab_a, node_c)
     return {"volume": vol, "area": area, "volume_connected": volc, "area_connected": areac}
 
