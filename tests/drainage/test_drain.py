@@ -181,3 +181,23 @@ def test_many_random_graphs_match_literal_reference(seed):
         res = drain(net, schedule=schedule, rings=rings)
         outlet = net.pore_faces["x+"] & ~np.isin(np.arange(net.n_pores), res.sources)
         _compare(net, res, schedule, res.sources, rings, outlet=outlet)
+
+
+def test_result_does_not_depend_on_pore_numbering():
+    import dataclasses
+
+    net = cubic_lattice(7, seed=5)
+    perm = np.random.default_rng(0).permutation(net.n_pores)
+    inv = np.empty_like(perm)
+    inv[perm] = np.arange(perm.size)
+    kw = {f.name: getattr(net, f.name) for f in dataclasses.fields(net)}
+    for k in ("pore_coords", "pore_grains", "pore_volume", "pore_r_inscribed"):
+        kw[k] = kw[k][perm]
+    kw["throat_conns"] = inv[net.throat_conns]
+    kw["contact_pores"] = inv[net.contact_pores]
+    renumbered = type(net)(**kw)
+    a = drain(net, sources=[3, 50], dc=0.25)
+    b = drain(renumbered, sources=inv[[3, 50]], dc=0.25)
+    np.testing.assert_array_equal(a.drain_step, b.drain_step[inv])
+    np.testing.assert_array_equal(a.connected_until, b.connected_until[inv])
+    np.testing.assert_allclose(a.curve["sw"], b.curve["sw"], rtol=1e-12)
