@@ -35,6 +35,13 @@ far above jamming, which therefore run at half the tolerance of the last ones
 (3D equal spheres, N = 3000: 0.6456 with the default schedule; 0.6446 with a
 uniform 1e-2; 0.6433 when the first stages are loosened instead).
 
+What it reaches (default settings): packing fraction 0.6447 +- 0.0006 for
+1,000 equal spheres (8 seeds), 0.6455 for 5,000 and for 100,000; 0.669 for a
+lognormal pack with std/mean 0.3, 0.676 for a truncated normal with std/mean
+0.5; no overlap left (``max_overlap`` = 0), and the equal-sphere packs are
+isostatic, ~6.03 contacts per non-rattler with ~2 % rattlers, as jammed
+frictionless spheres must be (z = 2d).
+
 Two-dimensional packs
 ---------------------
 Equal disks crystallise into hexagonal patches, so in 2D the default
