@@ -153,6 +153,14 @@ def test_given_radii_are_used_and_the_box_is_a_periodic_cube_at_origin():
     assert np.all((pack.centers >= 0) & (pack.centers < pack.box.lengths))
 
 
+def test_a_distribution_object_or_a_named_mixture_gives_the_same_radii():
+    mix = make_distribution("mixture", radii=(1.0, 2.0), fractions=(0.25, 0.75))
+    a = generate_packing(200, distribution=mix, seed=7)
+    b = generate_packing(200, distribution="mixture", distribution_options=dict(radii=(1.0, 2.0), fractions=(1, 3)), seed=7)
+    assert np.array_equal(a.radii, b.radii)
+    assert np.count_nonzero(a.radii == 1.0) == 50 and np.count_nonzero(a.radii == 2.0) == 150
+
+
 def test_two_dimensional_default_is_bidisperse_and_jams_near_084():
     pack = generate_packing(1000, dim=2, mean_radius=1.5, seed=4)
     assert pack.dim == 2 and pack.periodic
@@ -194,6 +202,9 @@ def test_target_fraction_above_jamming_is_refused():
         (dict(n=100, std=0.3), "distribution"),
         (dict(n=10, radii=np.ones(20)), "n = 10 but 20 radii"),
         (dict(n=100, force_tol=0.0), "force_tol"),
+        (dict(n=100, distribution=make_distribution("mono"), std=0.2), "not to an object"),
+        (dict(n=100, distribution=3.0), "distribution must be a name"),
+        (dict(n=100, target_fraction=1.2), "target_fraction"),
     ],
 )
 def test_bad_arguments_are_refused_with_a_message_naming_them(kwargs, message):

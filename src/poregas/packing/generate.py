@@ -125,6 +125,8 @@ def _draw_radii(
         distribution = make_distribution(distribution, mean_radius=mean_radius, std=std, sorting=sorting, **opts)
     elif not hasattr(distribution, "sample"):
         raise ValueError(f"distribution must be a name or an object with .sample(n, rng), got {distribution!r}")
+    elif std is not None or sorting is not None or distribution_options:
+        raise ValueError("std/sorting/distribution_options apply to a distribution given by name, not to an object")
     r = np.asarray(distribution.sample(int(n), rng), dtype=float).reshape(-1)
     if r.size != n or not np.all(np.isfinite(r)) or np.any(r <= 0):
         raise ValueError("distribution: sample() must return n finite radii > 0")
