@@ -30,6 +30,8 @@ The ``rings`` switch of ``drain`` only changes which pores are connected (partia
 wet pores around a contact into one cluster, or not).
 
 ``Sw`` = (volume of wet pores + ring water in drained pores) / total pore volume.
+``menisci_connected`` counts the throat menisci whose wet pore is connected
+(rings are not counted as menisci; their area is in ``interface_area``).
 """
 
 from __future__ import annotations

@@ -187,8 +187,10 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
 
     Notes
     -----
-    Memory: about 30 integers per pore plus the CSR graph (2 Nt entries with
-    shifts); no arrays of size steps x pores.
+    Memory: about 70 eight-byte words per pore at peak (the CSR graph with
+    shifts, union-find arrays, per-pore steps and the observables'
+    temporaries; about 1.5x the network itself, measured 0.63 GB at 1.16 M
+    pores); no arrays of size steps x pores.
 
     Examples
     --------
