@@ -250,6 +250,7 @@ def test_2d_entry_curvature_is_within_3_percent_at_40_cells_across(builder, size
 
 
 @pytest.mark.slow
-def test_tube3d_entry_curvature_two_over_r_within_3_percent_at_30_cells_per_radius():
-    err = _pqs_entry(tube3d(1.0, dx=1.0 / 30), start=0.97, step=0.005)
+def test_tube3d_entry_curvature_two_over_r_within_3_percent_at_10_cells_per_radius():
+    # measured: kappa = 2.02 (+1.0 %, steps of 0.5 %) on the 40^3 grid
+    err = _pqs_entry(tube3d(1.0, dx=1.0 / 10), start=0.97, step=0.005)
     assert abs(err) <= 0.03
