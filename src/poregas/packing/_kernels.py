@@ -22,7 +22,7 @@ from numba import njit
 _N_MIN = 5
 _F_INC = 1.1
 _F_DEC = 0.5
-_ALPHA0 = 0.1
+ALPHA0 = 0.1
 _F_ALPHA = 0.99
 
 # status codes of fire_minimize
@@ -241,7 +241,7 @@ def new_pair_arrays(n: int, d: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def fire_minimize(x, r, inv_mass, box, skin, max_steps, u_tol, f_tol, dt0, pi, pj):
+def fire_minimize(x, v, state, r, inv_mass, box, skin, max_steps, u_tol, f_tol, pi, pj):
     """Minimise the overlap energy of grains ``x`` (modified in place) with FIRE.
 
     Stops when the energy per grain falls below ``u_tol`` (RELAXED), when the
@@ -252,24 +252,31 @@ def fire_minimize(x, r, inv_mass, box, skin, max_steps, u_tol, f_tol, dt0, pi, p
     right order of magnitude: it sets the stable time step of grains with many
     contacts).
 
+    The FIRE state lives in ``v`` (velocities) and ``state`` = ``[dt, alpha,
+    n_positive, dt_max]``, both updated in place, so a minimisation can be run
+    in chunks of ``max_steps``: consecutive calls continue one minimisation
+    (start a new one with ``v = 0`` and ``state = [dt0, 0.1, 0, 10 dt0]``).
+    Each call starts with a fresh pair list and ends with the grains wrapped
+    into the box, so the chunk length is part of the (deterministic) result.
+
     Returns
     -------
     status, steps, energy, n_contacts, mean_overlap, n_pairs_needed
-        ``n_pairs_needed > len(pi)`` means the pair arrays were too small and
-        nothing was done; the caller retries with larger arrays.
+        ``n_pairs_needed > len(pi)`` means the pair arrays were too small: the
+        call stopped early with its state saved, and the caller continues it
+        with larger arrays.
     """
     n, d = x.shape
     f = np.zeros((n, d))
-    v = np.zeros((n, d))
     x0 = x.copy()
     m = build_pairs(x, r, skin, box, pi, pj)
     if m > pi.shape[0]:
         return MAX_STEPS, 0, 0.0, 0, 0.0, m
     u, nco, sov = forces(x, r, box, pi, pj, m, f)
-    dt = dt0
-    dtmax = 10.0 * dt0
-    alpha = _ALPHA0
-    npos = 0
+    dt = state[0]
+    alpha = state[1]
+    npos = int(state[2])
+    dtmax = state[3]
     half2 = 0.25 * skin * skin
     status = MAX_STEPS
     step = 0
@@ -299,7 +306,7 @@ def fire_minimize(x, r, inv_mass, box, skin, max_steps, u_tol, f_tol, dt0, pi, p
         else:
             npos = 0
             dt *= _F_DEC
-            alpha = _ALPHA0
+            alpha = ALPHA0
             a1 = 0.0
             c = 0.0
         # semi-implicit Euler step, tracking the largest displacement
@@ -319,6 +326,10 @@ def fire_minimize(x, r, inv_mass, box, skin, max_steps, u_tol, f_tol, dt0, pi, p
             _wrap(x, box)
             m = build_pairs(x, r, skin, box, pi, pj)
             if m > pi.shape[0]:
+                step += 1
+                state[0] = dt
+                state[1] = alpha
+                state[2] = npos
                 return MAX_STEPS, step, u, nco, 0.0, m
             for i in range(n):
                 for k in range(d):
@@ -326,6 +337,9 @@ def fire_minimize(x, r, inv_mass, box, skin, max_steps, u_tol, f_tol, dt0, pi, p
         u, nco, sov = forces(x, r, box, pi, pj, m, f)
         step += 1
     _wrap(x, box)
+    state[0] = dt
+    state[1] = alpha
+    state[2] = npos
     mean_ov = sov / nco if nco > 0 else 0.0
     return status, step, u, nco, mean_ov, m
 

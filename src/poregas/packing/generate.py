@@ -71,6 +71,7 @@ _SKIN = 0.3  # Verlet skin, in mean radii (0.1-0.5 all cost about the same)
 _DT0 = 0.05  # initial FIRE step (unit mass, unit stiffness, lengths in mean radii)
 _U_TOL = 1e-14  # energy per grain below which a minimisation counts as overlap-free
 _MAX_STAGES = 400
+_CHUNK = 1000  # FIRE steps per kernel call (progress-bar granularity)
 _EARLY_FTOL_FACTOR = 0.5  # force_tol factor of the stages far above jamming
 _EARLY_OVERLAP = 1e-2  # mean overlap (mean radii) above which a stage counts as far above jamming
 _SHRINK = 0.5  # fraction of the mean overlap removed per stage
@@ -134,7 +135,8 @@ def _draw_radii(
 
 
 class _Minimiser:
-    """Holds the pair-list arrays and calls the FIRE kernel, growing the arrays on demand."""
+    """Runs FIRE minimisations in chunks of ``_CHUNK`` steps (for the progress bar),
+    growing the pair-list arrays on demand."""
 
     def __init__(self, n: int, dim: int) -> None:
         self.pi, self.pj = K.new_pair_arrays(n, dim)
@@ -143,14 +145,23 @@ class _Minimiser:
         cap = int(needed * 1.25) + 64
         self.pi, self.pj = np.empty(cap, np.int64), np.empty(cap, np.int64)
 
-    def minimise(self, x, r, inv_mass, box, max_steps, f_tol):
+    def minimise(self, x, r, inv_mass, box, max_steps, f_tol, on_steps) -> tuple[int, float]:
+        """One minimisation from rest; returns (status, mean overlap)."""
+        v = np.zeros_like(x)
+        state = np.array([_DT0, K.ALPHA0, 0.0, 10.0 * _DT0])
+        done = 0
         while True:
-            status, steps, u, nco, mean_ov, m = K.fire_minimize(
-                x, r, inv_mass, box, _SKIN, max_steps, _U_TOL, f_tol, _DT0, self.pi, self.pj
+            chunk = min(_CHUNK, max_steps - done)
+            status, steps, _u, _nco, mean_ov, m = K.fire_minimize(
+                x, v, state, r, inv_mass, box, _SKIN, chunk, _U_TOL, f_tol, self.pi, self.pj
             )
-            if m <= self.pi.shape[0]:
-                return status, steps, mean_ov
-            self._grow(m)
+            done += steps
+            on_steps(steps)
+            if m > self.pi.shape[0]:
+                self._grow(m)
+                continue
+            if status != K.MAX_STEPS or done >= max_steps:
+                return status, mean_ov
 
     def min_contact_ratio(self, x, r, box) -> float:
         while True:
@@ -294,19 +305,18 @@ def generate_packing(
             )
         return s * factor
 
-    bar = tqdm(total=None, desc="packing", unit="stage", disable=not progress, leave=False)
+    bar = tqdm(total=None, desc="packing", unit=" FIRE steps", disable=not progress, leave=False)
     try:
         jammed_once = False
         last_ov = np.inf
         for _stage in range(_MAX_STAGES):
             tol = force_tol * (_EARLY_FTOL_FACTOR if last_ov > _EARLY_OVERLAP else 1.0)
-            status, _steps, mean_ov = fire.minimise(x, r * s, inv_mass, box, int(max_steps), tol)
+            bar.set_postfix(stage=_stage, phi=f"{phi(s):.4f}", overlap=f"{last_ov:.1e}")
+            status, mean_ov = fire.minimise(x, r * s, inv_mass, box, int(max_steps), tol, bar.update)
             last_ov = mean_ov
             if _stage == 0:  # the grains moved far in the first relaxation: restore memory locality
                 resort = _cell_order(x, box)
                 x, r, inv_mass, order = np.ascontiguousarray(x[resort]), r[resort], inv_mass[resort], order[resort]
-            bar.update(1)
-            bar.set_postfix(phi=f"{phi(s):.4f}", overlap=f"{mean_ov:.1e}")
             if target_fraction is not None and _stage == 0:
                 if status == K.RELAXED:
                     break  # overlap-free at the target
