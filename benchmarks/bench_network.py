@@ -14,6 +14,20 @@ Packs come from ``poregas.packing.generate_packing`` (seeded) and are cached in
 ``--cache`` so repeated runs time only the network:
 
     python benchmarks/bench_network.py [--sizes 7000 100000] [--std 0.0 0.5] [--cache /tmp/poregas-bench]
+
+Measured 2026-12-12 (2 cores shared with other jobs, load average ~10; the
+100,000-sphere pack, lognormal std/mean 0.3, took generate_packing 1,818 s wall):
+
+      N std/R tessellation  wall s   cpu s  peak MB    pores   nbr phi_pores phi_grains   neg  offc  med r
+   7000  0.00     delaunay    2.83    1.31      286    42818 4-4    0.354361   0.354361     0 0.039  0.271
+   7000  0.00      regular    2.32    1.18      283    42818 4-4    0.354361   0.354361     0 0.039  0.271
+   7000  0.50     delaunay    4.53    2.03      285    44506 4-4    0.304132   0.304132   415 0.366  0.341
+   7000  0.50      regular    4.15    1.65      278    39115 4-4    0.304132   0.304132     0 0.119  0.314
+ 100000  0.30     delaunay   68.29   27.76     1271   616135 4-4    0.331352   0.331352    62 0.178  0.284
+ 100000  0.30      regular   57.46   25.23     1176   586839 4-4    0.331352   0.331352     0 0.071  0.281
+
+(neg = pores of negative volume, offc = fraction of throats whose tangent circle
+is centred outside the face, med r = median throat radius / R_avg.)
 """
 
 from __future__ import annotations

@@ -102,10 +102,12 @@ def extract_network(
     sectors; periodic totals equal box minus grain volume to round-off, overlaps
     counted as in ``Packing.porosity``), and the inscribed sphere.
 
-    Cost: a periodic network of N grains has about 6.7 N pores and 13.4 N
-    throats; time and memory are dominated by Qhull on the ~1.5-2 N points of
-    the image shell (see benchmarks/bench_network.py: 7,000 grains in about a
-    second, 100,000 within a minute and a few GB).
+    Cost: a periodic network of N grains has about 6.1-6.4 N pores and twice as
+    many throats; time and memory are dominated by Qhull on the grains plus their
+    images in a shell of width ``2 sqrt(a^2 + r_max^2)`` (a = mean spacing). Measured
+    with benchmarks/bench_network.py on a shared 2-core machine (load ~10):
+    7,000 spheres 2.3-4.5 s wall (1.2-2.0 s CPU), 290 MB peak; 100,000 spheres
+    (std/mean 0.3) 57-68 s wall (25-28 s CPU), 1.2-1.3 GB peak resident memory.
 
     Examples
     --------
