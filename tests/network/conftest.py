@@ -1,6 +1,7 @@
 """Seeded test packs for the network tests.
 
-``relaxed_pack`` places random centres in a periodic box at a nominal packing
+``mono_pack`` and ``poly_pack`` come from ``generate_packing``. ``relaxed_pack``
+(small special cases: few grains, lattices of a chosen size) places random centres in a periodic box at a nominal packing
 fraction and pushes overlapping pairs apart (soft-sphere relaxation on the torus)
 until the largest overlap is below ``tol`` of the mean radius: dense, random,
 non-overlapping packs in a fraction of a second, independent of the packing
@@ -15,6 +16,7 @@ from scipy.spatial import cKDTree
 
 from poregas.network import extract_network
 from poregas.packing import Box, Packing
+from poregas.packing.generate import generate_packing
 from poregas.packing.known import finney_pack
 
 
@@ -48,12 +50,14 @@ def relaxed_pack(n: int, *, std: float = 0.0, phi: float = 0.58, seed: int = 0, 
 
 @pytest.fixture(scope="session")
 def mono_pack() -> Packing:
-    return relaxed_pack(400, seed=1)
+    """A dense periodic pack of 400 equal spheres from the project's generator (porosity ~0.355)."""
+    return generate_packing(400, distribution="mono", seed=1)
 
 
 @pytest.fixture(scope="session")
 def poly_pack() -> Packing:
-    return relaxed_pack(400, std=0.5, seed=2)
+    """400 spheres, truncated normal radii with std/mean 0.5 (the paper's wider packs), porosity ~0.32."""
+    return generate_packing(400, distribution="normal", std=0.5, seed=2)
 
 
 @pytest.fixture(scope="session")

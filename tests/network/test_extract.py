@@ -58,13 +58,15 @@ def test_translating_a_periodic_pack_leaves_throat_radii_unchanged(nets, key, mo
     assert moved.n_contacts == net.n_contacts
 
 
-def test_touching_grains_are_contacts(nets, mono_pack, poly_pack):
+def test_touching_and_nearly_touching_grains_are_contacts(nets, mono_pack, poly_pack):
+    # equal spheres closer than 0.83 R are Gabriel (hence Delaunay) neighbours; in
+    # the regular tessellation near-touching spheres share a power-cell face
     for key, pack in ((("mono", "delaunay"), mono_pack), (("poly", "regular"), poly_pack)):
         net = nets[key]
-        pairs, _ = pack.pairs_within(0.0)
+        pairs, _ = pack.pairs_within(net.contact_tolerance * net.r_avg)
         found = {tuple(sorted(p)) for p in net.contact_grains.tolist()}
         assert len(pairs) > 100
-        assert {tuple(sorted(p)) for p in pairs.tolist()} <= found
+        assert {tuple(sorted(p)) for p in pairs.tolist()} == found
         assert np.all(net.contact_gap <= net.contact_tolerance * net.r_avg)
 
 
