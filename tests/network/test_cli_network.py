@@ -70,3 +70,13 @@ def test_network_refuses_missing_files_and_bad_options(tmp_path, pack_file, caps
     bad.write_text("0 0 0 1\n1 1 1 nan\n")
     assert main(["network", str(bad), "--out", str(tmp_path / "o2"), "--quiet"]) == 2
     assert "bad.xyzr:2:" in capsys.readouterr().err
+
+
+def test_network_options_from_a_config_file(tmp_path, pack_file):
+    cfg = tmp_path / "n.toml"
+    cfg.write_text('tessellation = "regular"\ncontact-gap = 0.05\nno-plots = true\nquiet = true\n')
+    out = tmp_path / "cfg"
+    assert main(["network", str(pack_file), "--config", str(cfg), "--out", str(out)]) == 0
+    info = json.loads((out / "network.json").read_text())
+    assert info["tessellation"] == "regular" and info["contact_gap_tolerance"] == 0.05
+    assert not (out / "throat_sizes.png").exists()

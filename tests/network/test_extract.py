@@ -88,7 +88,10 @@ def test_off_centre_throats_are_rarer_in_monodisperse_packs(nets):
     mono = 1 - nets[("mono", "delaunay")].throat_centered.mean()
     poly = 1 - nets[("poly", "delaunay")].throat_centered.mean()
     assert mono < poly
-    assert 0.2 < poly < 0.45  # "a third in a polydisperse one" (issue 2, independent implementation)
+    # issue 2 (independent implementation): about 5 % of faces in a dense monodisperse
+    # pack, a third in a polydisperse one
+    assert 0.02 < mono < 0.08
+    assert 0.25 < poly < 0.45
 
 
 def test_finney_throats_match_the_paper_monodisperse_values(finney_net):
