@@ -248,10 +248,13 @@ def generate_packing(
 
     Notes
     -----
-    Memory: about 0.5 kB per grain (positions, velocities, forces, cell and
-    Verlet lists). Time: O(n) per FIRE step; 5,000 equal spheres take a few
-    seconds (see ``benchmarks/bench_packing.py``). The algorithm is described in
-    the module docstring.
+    Memory: about 0.4 kB per grain (positions, velocities, forces, cell and
+    Verlet lists; 34 MB above the interpreter for 100,000 spheres). Time: O(n)
+    per FIRE step, about 20 stages of a few hundred steps each; measured on a
+    shared 2-core machine (CPU seconds): 4.2 s for 5,000 equal spheres, 6.3 s
+    for 5,000 lognormal (std/mean 0.3), 12 s for 7,000 normal (std/mean 0.5),
+    143 s for 100,000 equal spheres (``benchmarks/bench_packing.py``). The
+    algorithm is described in the module docstring.
 
     Examples
     --------
