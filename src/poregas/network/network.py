@@ -245,8 +245,15 @@ class PoreNetwork:
     def to_openpnm(self, inlet: str | None = None, outlet: str | None = None) -> dict[str, np.ndarray]:
         """The network as a plain dict of OpenPNM-named arrays (no OpenPNM import needed).
 
-        ``network = openpnm.network.Network(); network.update(net.to_openpnm())``
-        loads it in OpenPNM 3. Periodic throats carry ``throat.periodic_shift``
+        Load it in OpenPNM 3 with::
+
+            d = net.to_openpnm(inlet="x-", outlet="x+")
+            pn = openpnm.network.Network(conns=d["throat.conns"], coords=d["pore.coords"])
+            for key, value in d.items():
+                if key not in ("throat.conns", "pore.coords"):
+                    pn[key] = value
+
+        Periodic throats carry ``throat.periodic_shift``
         (OpenPNM has no notion of images: its coordinates of a wrapped throat's
         far pore are the wrapped ones).
 
