@@ -61,18 +61,27 @@ def test_wider_sorting_drains_at_lower_curvature_with_similar_residual_water(mon
     assert abs(_mean(wide, "sw_irreducible") - _mean(rings, "sw_irreducible")) < 0.04
 
 
+def _sw_where_connected_area_falls_below(res, level):
+    frac = np.nan_to_num(res.curve["interface_area_connected_fraction"], nan=1.0)
+    i = np.flatnonzero(frac < level)
+    return float(res.curve["sw"][i[0]]) if i.size else 0.0
+
+
 @pytest.mark.slow
 def test_threshold_falls_as_sorting_widens_at_paper_sizes():
-    thresholds, swirr = [], []
+    thresholds, swirr, falls = [], [], []
     for s0 in (1.0, 1.2, 1.4, 1.6):
         kw = {"distribution": "mono"} if s0 == 1.0 else {"distribution": "lognormal", "sorting": s0}
         net = extract_network(generate_packing(n=3000, seed=21, **kw))
         runs = _runs(net)
         thresholds.append(_mean(runs, "threshold_curvature"))
         swirr.append(_mean(runs, "sw_irreducible"))
+        falls.append(np.mean([_sw_where_connected_area_falls_below(r, 0.9) for r in runs]))
     assert np.all(np.diff(thresholds) < 0), thresholds
     assert 5.0 <= thresholds[0] <= 6.5
     assert max(swirr) - min(swirr) < 0.05 and 0.15 <= min(swirr) and max(swirr) <= 0.22, swirr
+    # Fig. 9: the interface leaves the connected water earlier (at higher Sw) in the wider-sorted packs
+    assert falls[2] > falls[0], falls
 
 
 @pytest.mark.slow
