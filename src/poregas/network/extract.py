@@ -163,7 +163,7 @@ def extract_network(
     bar.update()
 
     bar.set_postfix_str("contacts")
-    edges = cell_edges(cells, L if pack.periodic else np.zeros(3))
+    edges = cell_edges(cells)
     gap = np.linalg.norm(edges.vector, axis=1) - pack.radii[edges.grains].sum(axis=1)
     is_contact = gap <= contact_gap * r_avg
     sizes = np.diff(edges.ring_ptr)

@@ -129,7 +129,7 @@ def finite_faces(cells: Cells) -> Faces:
     )
 
 
-def cell_edges(cells: Cells, lengths: np.ndarray) -> Edges:
+def cell_edges(cells: Cells) -> Edges:
     """Unique grain edges of the tessellation with the cyclically ordered ring of cells around each.
 
     Works for periodic and finite cells alike (finite cells carry absolute image
@@ -137,7 +137,6 @@ def cell_edges(cells: Cells, lengths: np.ndarray) -> Edges:
     a few tens of bytes per (cell, edge) occurrence, temporaries freed as soon
     as they are used.
     """
-    T = len(cells.grains)
     eg = cells.grains[:, EDGE_VERTICES]  # (T, 6, 2)
     es = _small(cells.shifts)[:, EDGE_VERTICES]  # (T, 6, 2, 3)
     key, c, sc = _canonical(eg, es)
