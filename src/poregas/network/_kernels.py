@@ -210,7 +210,7 @@ _FACES4 = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]], dtype=np.int64)
 
 
 @njit(cache=True)
-def _face_clearance(X, r, V, Xs, rs, lam, P, ws, bary, best, center, edges, pairs):
+def _face_clearance(X, r, V, Xs, rs, lam, P, ws, best, center, edges, pairs):
     """Max clearance over triangle X[0..2] (sites = its vertices); returns True if interior wins."""
     best[0] = -np.inf
     interior = False
@@ -259,11 +259,10 @@ def face_max_clearance(X, r):
         lam = np.empty((2, 3))
         P = np.empty((2, 3))
         ws = np.zeros((13, 3))
-        bary = np.empty(2)
         best = np.empty(1)
         c = np.empty(3)
         for t in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-            interior[t] = _face_clearance(X[t], r[t], V, Xs, rs, lam, P, ws, bary, best, c, _EDGES3, _PAIRS3)
+            interior[t] = _face_clearance(X[t], r[t], V, Xs, rs, lam, P, ws, best, c, _EDGES3, _PAIRS3)
             rho[t] = best[0]
             center[t, 0] = c[0]
             center[t, 1] = c[1]
