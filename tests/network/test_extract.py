@@ -183,3 +183,22 @@ def test_periodic_box_with_an_origin_gives_the_same_network(mono_pack, nets):
     L = mono_pack.box.lengths
     fin = extract_network(moved, sub_box=(o[0], o[0] + L[0], o[1], o[1] + L[1], o[2], o[2] + L[2]))
     assert fin.n_pores == ref.n_pores
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tessellation", ["delaunay", "regular"])
+def test_invariants_hold_on_a_large_lognormal_pack(tessellation):
+    from poregas.packing.generate import generate_packing
+
+    pack = generate_packing(3000, distribution="lognormal", std=0.5, seed=4)
+    net = extract_network(pack, tessellation=tessellation)
+    assert np.all(net.coordination() == 4)
+    assert pack.n - net.n_edges + net.n_throats - net.n_pores == 0
+    assert net.pore_volume.sum() == pytest.approx(pack.box.volume - pack.grain_volumes().sum(), rel=1e-11)
+    k, _, _ = _canonical(net.pore_grains, net.pore_grain_shift)
+    assert len(np.unique(k, axis=0)) == net.n_pores
+    frac = net.n_negative_pores / net.n_pores
+    if tessellation == "delaunay":
+        assert 0.002 < frac < 0.03  # "about 1 % of pores at std/mean 0.5" (issue 2)
+    else:
+        assert frac == 0
