@@ -73,3 +73,14 @@ def test_curve_is_monotone_in_saturation_for_a_lattice(rings):
     assert np.all(np.diff(c["sw"] - c["sw_rings"]) <= 1e-12)  # pore water only leaves
     assert np.all(c["sw_connected"] <= c["sw"] + 1e-12)
     assert np.all(np.diff(c["throats_invaded_fraction"]) >= 0)
+
+
+@pytest.mark.parametrize("schedule", [np.linspace(1.0, 9.0, 161), np.sort(np.random.default_rng(1).uniform(0, 10, 50)),
+                                      np.array([2.0]), 0.05 * np.arange(-20, 200)])
+def test_step_index_equals_searchsorted_left(schedule):
+    from poregas.analysis.observables import step_index
+
+    rng = np.random.default_rng(2)
+    values = np.concatenate([rng.uniform(-2, 12, 5000), schedule, schedule + 1e-15, schedule - 1e-15,
+                             [np.inf, -np.inf]])
+    np.testing.assert_array_equal(step_index(schedule, values), np.searchsorted(schedule, values, side="left"))

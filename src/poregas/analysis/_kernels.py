@@ -165,3 +165,48 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, i0, frac, ig, wg, scal
         volc[s] = vc / c2
         areac[s] = ac / c15
     return vol, area, volc, areac
+
+
+@nb.njit(cache=True)
+def first_at_least(sched, x):
+    """For each value, the index of the first schedule entry >= it (``searchsorted(..., 'left')``).
+
+    O(1) per value on a uniform schedule (arithmetic guess, then exact fix-up by
+    comparison), binary search otherwise.
+    """
+    n = sched.size
+    out = np.empty(x.size, np.int64)
+    uniform = n >= 2
+    h = (sched[n - 1] - sched[0]) / (n - 1) if n >= 2 else 1.0
+    if uniform:
+        for i in range(1, n):
+            if abs(sched[i] - sched[i - 1] - h) > 1e-9 * max(abs(h), 1e-300):
+                uniform = False
+                break
+    for i in range(x.size):
+        v = x[i]
+        if not (v > sched[0]):
+            out[i] = 0 if v <= sched[0] else n  # NaN -> n
+            continue
+        if v > sched[n - 1]:
+            out[i] = n
+            continue
+        if uniform:
+            g = int(np.ceil((v - sched[0]) / h))
+            g = min(max(g, 0), n - 1)
+            while g < n and sched[g] < v:
+                g += 1
+            while g > 0 and sched[g - 1] >= v:
+                g -= 1
+        else:
+            lo = 0
+            hi = n
+            while lo < hi:
+                mid = (lo + hi) >> 1
+                if sched[mid] < v:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            g = lo
+        out[i] = g
+    return out

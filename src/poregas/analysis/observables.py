@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..network.network import PoreNetwork
-from ._kernels import ring_events, ring_sums
+from ._kernels import first_at_least, ring_events, ring_sums
 from .rings import BETA_MAX, ring_tables
 
 #: columns of ``drainage.csv`` (DESIGN.md), in order
@@ -55,6 +55,15 @@ CURVE_COLUMNS = (
 
 _LOG_STEP = 0.04  # spacing (natural log) of the curvature nodes of the ring sums: within 0.3 % of the exact ring
 _C_FLOOR = 0.1  # rings are evaluated at max(C, _C_FLOOR) (they are held at beta_max there anyway)
+
+
+def step_index(curvature: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Index of the first step whose curvature is >= each value (``len(curvature)`` if none).
+
+    Same as ``numpy.searchsorted(curvature, values, side="left")`` for an
+    increasing schedule, in O(1) per value when the schedule is uniform.
+    """
+    return first_at_least(np.ascontiguousarray(curvature, dtype=float), np.ascontiguousarray(values, dtype=float))
 
 
 def _interval_sum(lo: np.ndarray, hi: np.ndarray, weight: np.ndarray, n_steps: int) -> np.ndarray:
@@ -168,7 +177,7 @@ def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarr
     men_c = _interval_sum(lo, hi_c, ones, n)
     # invaded throats: both pores hold gas and C >= C_crit
     c_crit = np.asarray(net.throat_c_crit, float)
-    open_step = np.searchsorted(curvature, c_crit, side="left")
+    open_step = step_index(curvature, c_crit)
     inv = np.maximum(np.maximum(hi, 0), open_step)
     nt = max(conns.shape[0], 1)
     invaded = np.cumsum(np.bincount(inv[inv < n], minlength=n)[:n]) / nt

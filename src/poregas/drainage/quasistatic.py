@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..analysis.observables import drainage_curve
+from ..analysis.observables import drainage_curve, step_index
 from ..analysis.regimes import hydrate_regimes
 from ..network.network import PoreNetwork
 from . import _kernels as K
@@ -244,7 +244,7 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
     trapped[order[~escapes]] = True
     sched = _schedule(schedule, dc, c_drain)
     n_steps = sched.size
-    step = np.searchsorted(sched, c_drain, side="left").astype(np.int64)
+    step = step_index(sched, c_drain)
     step[~np.isfinite(c_drain)] = n_steps
     step[is_source] = -1
     until = K.connection_pass(step, n_steps, outlet_mask, g["ptr"], g["adj_pore"], g["adj_shift"], *ring_args)
@@ -257,7 +257,7 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
     if net.periodic:
         conns = np.asarray(net.throat_conns, np.int64)
         sa, sb = step[conns[:, 0]], step[conns[:, 1]]
-        inv = np.maximum(np.maximum(np.maximum(sa, sb), 0), np.searchsorted(sched, c_crit, side="left"))
+        inv = np.maximum(np.maximum(np.maximum(sa, sb), 0), step_index(sched, c_crit))
         ok = np.flatnonzero(inv < n_steps)
         order_t = ok[np.argsort(inv[ok], kind="stable")]
         ws = K.gas_wrap_step(conns, np.asarray(net.throat_shift, np.int64), inv, order_t, n)
