@@ -89,8 +89,8 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
     c_inv = np.full(n, np.inf)
     order = np.empty(n, np.int64)
     hk = np.empty(nt + 1)
-    ht = np.empty(nt + 1, np.int64)
-    hp = np.empty(nt + 1, np.int64)
+    ht = np.empty(nt + 1, np.int32)
+    hp = np.empty(nt + 1, np.int32)
     size = 0
     for s in range(n):
         if is_source[s]:
@@ -221,12 +221,12 @@ def trapping_pass(order, is_source, outlet, ptr, adj_pore, adj_shift, use_rings,
     escaping cluster).
     """
     n = is_source.size
-    parent = np.arange(n)
-    off = np.zeros((n, 3), np.int64)
-    size = np.ones(n, np.int64)
+    parent = np.arange(n).astype(np.int32)
+    off = np.zeros((n, 3), np.int32)
+    size = np.ones(n, np.int32)
     flag = outlet.copy()
     wet = np.zeros(n, np.bool_)
-    rep = np.full(n_contacts, -1, np.int64)
+    rep = np.full(n_contacts, -1, np.int32)
     oa = np.zeros(3, np.int64)
     ob = np.zeros(3, np.int64)
     in_order = np.zeros(n, np.bool_)
@@ -263,15 +263,15 @@ def connection_pass(drain_step, n_steps, outlet, ptr, adj_pore, adj_shift, use_r
     assigned once, when its cluster first escapes: cost O(N alpha(N)).
     """
     n = drain_step.size
-    parent = np.arange(n)
-    off = np.zeros((n, 3), np.int64)
-    size = np.ones(n, np.int64)
+    parent = np.arange(n).astype(np.int32)
+    off = np.zeros((n, 3), np.int32)
+    size = np.ones(n, np.int32)
     flag = outlet.copy()
     wet = np.zeros(n, np.bool_)
-    rep = np.full(n_contacts, -1, np.int64)
+    rep = np.full(n_contacts, -1, np.int32)
     oa = np.zeros(3, np.int64)
     ob = np.zeros(3, np.int64)
-    nxt = np.arange(n)  # circular member lists, merged with the roots
+    nxt = np.arange(n).astype(np.int32)  # circular member lists, merged with the roots
     until = np.zeros(n, np.int64)
     # bucket pores by drain step (0..n_steps); sources (-1) are never wet
     count = np.zeros(n_steps + 2, np.int64)
@@ -354,9 +354,9 @@ def gas_wrap_step(conns, shift, invaded_step, order_t, n_pores):
     ``order_t`` lists throats by increasing ``invaded_step`` (throats never
     invaded excluded). Returns the step, or -1 if the gas never wraps.
     """
-    parent = np.arange(n_pores)
-    off = np.zeros((n_pores, 3), np.int64)
-    size = np.ones(n_pores, np.int64)
+    parent = np.arange(n_pores).astype(np.int32)
+    off = np.zeros((n_pores, 3), np.int32)
+    size = np.ones(n_pores, np.int32)
     flag = np.zeros(n_pores, np.bool_)
     oa = np.zeros(3, np.int64)
     ob = np.zeros(3, np.int64)
@@ -373,7 +373,9 @@ def build_graph(n, conns, shift, contact_ptr, contact_pores):
     """CSR adjacency of the throat graph (both directions, with shifts) and pore -> contact occurrences.
 
     Counting sort, O(N + Nt + M). Returns ``ptr, adj_pore, adj_throat, adj_shift,
-    occ_ptr, occ_pos, contact_of_pos``.
+    occ_ptr, occ_pos, contact_of_pos``; indices are int32 and shifts int8 to
+    halve the memory traffic of the union-find passes (the wrapper checks the
+    ranges).
     """
     nt = conns.shape[0]
     ptr = np.zeros(n + 1, np.int64)
@@ -383,9 +385,9 @@ def build_graph(n, conns, shift, contact_ptr, contact_pores):
     for i in range(n):
         ptr[i + 1] += ptr[i]
     fill = ptr[:-1].copy()
-    adj_pore = np.empty(2 * nt, np.int64)
-    adj_throat = np.empty(2 * nt, np.int64)
-    adj_shift = np.empty((2 * nt, 3), np.int64)
+    adj_pore = np.empty(2 * nt, np.int32)
+    adj_throat = np.empty(2 * nt, np.int32)
+    adj_shift = np.empty((2 * nt, 3), np.int8)
     for t in range(nt):
         a = conns[t, 0]
         b = conns[t, 1]
@@ -405,7 +407,7 @@ def build_graph(n, conns, shift, contact_ptr, contact_pores):
         adj_shift[j, 2] = -shift[t, 2]
     m = contact_pores.size
     nc = contact_ptr.size - 1
-    contact_of_pos = np.empty(m, np.int64)
+    contact_of_pos = np.empty(m, np.int32)
     for k in range(nc):
         for i in range(contact_ptr[k], contact_ptr[k + 1]):
             contact_of_pos[i] = k
@@ -415,7 +417,7 @@ def build_graph(n, conns, shift, contact_ptr, contact_pores):
     for i in range(n):
         occ_ptr[i + 1] += occ_ptr[i]
     fill = occ_ptr[:-1].copy()
-    occ_pos = np.empty(m, np.int64)
+    occ_pos = np.empty(m, np.int32)
     for i in range(m):
         p = contact_pores[i]
         occ_pos[fill[p]] = i

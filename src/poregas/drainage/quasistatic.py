@@ -40,6 +40,12 @@ def _check_network(net: PoreNetwork) -> None:
         raise ValueError("drain: network pore volumes sum to <= 0")
     if not (np.isfinite(net.r_avg) and net.r_avg > 0):
         raise ValueError(f"drain: network r_avg must be finite and > 0, got {net.r_avg}")
+    if net.n_pores >= 2**31 - 1 or 2 * nt >= 2**31 - 1:
+        raise ValueError("drain: networks of 2**31 pores or 2**30 throats and more are not supported")
+    for name in ("throat_shift", "contact_pore_shift"):
+        a = np.asarray(getattr(net, name))
+        if a.size and np.abs(a).max() > 127:
+            raise ValueError(f"drain: network {name} has entries beyond +-127 image cells")
     ptr = np.asarray(net.contact_pore_ptr)
     if ptr.size != net.n_contacts + 1 or (ptr.size and ptr[-1] != np.asarray(net.contact_pores).size):
         raise ValueError("drain: contact_pore_ptr must have n_contacts + 1 entries ending at len(contact_pores)")
@@ -50,8 +56,8 @@ def _graph(net: PoreNetwork) -> dict[str, np.ndarray]:
     conns = np.ascontiguousarray(net.throat_conns, dtype=np.int64)
     shift = np.ascontiguousarray(net.throat_shift, dtype=np.int64)
     cptr = np.ascontiguousarray(net.contact_pore_ptr, dtype=np.int64)
-    cpores = np.ascontiguousarray(net.contact_pores, dtype=np.int64)
-    cshift = np.ascontiguousarray(np.asarray(net.contact_pore_shift, dtype=np.int64).reshape(-1, 3))
+    cpores = np.ascontiguousarray(net.contact_pores, dtype=np.int32)
+    cshift = np.ascontiguousarray(np.asarray(net.contact_pore_shift, dtype=np.int8).reshape(-1, 3))
     ptr, adj_pore, adj_throat, adj_shift, occ_ptr, occ_pos, contact_of_pos = K.build_graph(
         net.n_pores, conns, shift, cptr, cpores)
     return {
