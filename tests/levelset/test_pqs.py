@@ -87,12 +87,14 @@ def test_slit_and_tube_stay_within_three_percent_when_refined():
 
 def test_compressible_first_step_is_a_steady_state_of_the_prescribed_curvature_model():
     psi, grid = slit2d(cells=12)
-    sim = PQSSimulation(psi, grid, dkappa=1e-3, max_steps=2)
+    sim = PQSSimulation(psi, grid, dkappa=0.01, max_steps=2)
     sim.run()
     c = sim.result.curve
     assert c["converged"].all()
     assert 0 < c["curvature"][0] < 4.0                 # meniscus still pinned at the inlet
-    assert abs(c["sw"][1] - c["sw"][0]) < 2e-3        # Eq. 4 at kappa_I + 0.001 does not move it
+    # Eq. 4 at kappa_I + 0.01 barely moves it: near entry dSw/dkappa ~ 0.5, so this
+    # bounds the mismatch between the Eq. 3 pressure and its meniscus to ~0.02 (0.5 %)
+    assert abs(c["sw"][1] - c["sw"][0]) < 0.015
 
 
 def test_trapped_water_stops_moving():

@@ -108,14 +108,14 @@ def _axis_cross(pf, c, stride, p, n, per, a, neg):
 # reinitialisation: closest-point propagation in a narrow band
 # ---------------------------------------------------------------------------
 @njit(cache=True)
-def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floor, use_floor):
+def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floor, use_floor, correct):
     """Signed distance to the zero level set of ``phi`` within ``width`` cells.
 
     Cells next to a sign change get a closest point and normal on the
     interface (sub-cell axis crossings, or ``phi / |grad phi|`` where smaller);
     closest points are carried outward layer by layer through the
     26-neighbourhood, each cell keeping the nearest of its neighbours' points,
-    then one correcting sweep. A cell's value is its distance to the tangent
+    then (``correct``) one correcting sweep. A cell's value is its distance to the tangent
     plane at its closest point (blending into the point distance more than a
     cell off the normal). Cells outside the band get ``+-width``.
 
@@ -212,12 +212,13 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
             cp[count, 3] = 0.0
             cp[count, 4] = 0.0
             cp[count, 5] = 0.0
-        dist[count] = d
+        dist[count] = d * d  # squared during propagation
         slot[c] = count
         count += 1
     # ---- pass 2: layers outward through the 26-neighbourhood ----------------
     # each front cell offers its closest point to its unassigned neighbours, which
     # keep the nearest offer (slot = -10 - candidate) and join the band if < width
+    w2 = width * width
     start = 0
     end = count
     ccap = 4096
@@ -266,7 +267,7 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
         new_start = count
         for r in range(c_first, nc):
             m = cand[r]
-            if cbest[r] < width:
+            if cbest[r] < w2:
                 if count == cap:
                     cap *= 2
                     idxs, cp, dist, iface = _grow(idxs, cp, dist, iface, cap)
@@ -283,7 +284,7 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
         start = new_start
         end = count
     # ---- pass 3: one correcting sweep --------------------------------------
-    for q in range(count):
+    for q in range(count if correct else 0):
         if iface[q]:
             continue
         c = idxs[q]
@@ -323,7 +324,7 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
         if iface[q] and keep_interface:
             v = pf[c]
         else:
-            d = dist[q]
+            d = np.sqrt(dist[q])
             if not iface[q]:
                 # distance to the tangent plane at the closest point, blending into
                 # the point distance for points more than one cell off the normal
@@ -355,6 +356,7 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
 
 @njit(cache=True, inline="always")
 def _cpdist(i, j, k, cp, s, dims, per):
+    """Squared distance from cell (i, j, k) to closest point ``s`` (minimum image on periodic axes)."""
     d2 = 0.0
     pos = (i, j, k)
     for ax in range(3):
@@ -363,7 +365,7 @@ def _cpdist(i, j, k, cp, s, dims, per):
             L = dims[ax]
             dd -= L * np.floor(dd / L + 0.5)
         d2 += dd * dd
-    return np.sqrt(d2)
+    return d2
 
 
 @njit(cache=True)

@@ -65,15 +65,15 @@ class PQSParams:
     max_steps: int = 1000
     b: float = 1.0
     a0: float | None = None
-    bulk_modulus: float = 10.0
-    volume_gain: float = 0.1
+    bulk_modulus: float = 2.0
+    volume_gain: float = 0.25
     band: float = 5.0
     inlet_depth: float = 3.0
     steady_tol: float = 0.1
     window: int = 60
     reinit_every: int = 20
     max_iter: int = 40000
-    cfl: float = 0.8
+    cfl: float = 1.2
     jump_sw: float = 0.02
 
 
@@ -266,9 +266,13 @@ class PQSSimulation:
         self.phi = np.ascontiguousarray(self.phi, dtype=float)
         self.slot = np.full(self.phi.size, -1, np.int32)
         self.band_all = None
+        self.fixed_idx = np.flatnonzero(self.fixed.ravel())
+        self.fixed_val = None
         self._update_trapping()
         if fresh:
             self._reinit(full=True, keep=False)
+        # reservoir cells are a Dirichlet condition: their values never change again
+        self.fixed_val = self.phi.ravel()[self.fixed_idx].copy()
 
     def _next_kappa(self) -> float | None:
         """Curvature of the next step, or None when the run is over."""
@@ -357,6 +361,8 @@ class PQSSimulation:
         scan = None if full or self.band_all is None else self.band_all
         _, self.band_all = reinit_with_band(self.phi, self.dx, self.params.band * self.dx, (False, False, False),
                                             keep, out=self.phi, slot=self.slot, scan=scan, floor=self.psi)
+        if self.fixed_val is not None:
+            self.phi.ravel()[self.fixed_idx] = self.fixed_val
         # evolve where the stencil (two cells) stays inside the rebuilt band; cells more
         # than 1.5 cells deep in a grain only feed stencils and keep their distances
         self.band = _kernels.build_band(as3d(self.phi), self.psi3, self.band_all, self.active3,
@@ -374,7 +380,7 @@ class PQSSimulation:
         p, dx = self.params, self.dx
         self._update_trapping()
         self._reinit(full=True)  # a step depends on phi alone: resumed runs repeat it exactly
-        chunk = p.reinit_every
+        chunk = p.reinit_every if compressible is None else max(1, p.reinit_every // 4)
         ref = self.phi.copy()
         since_check = iters = windows = 0
         work = np.empty(self.phi.size)
@@ -391,9 +397,12 @@ class PQSSimulation:
             if since_check < p.window:
                 continue
             windows += 1
-            shift = _kernels.interface_shift(as3d(self.phi), as3d(ref), self.psi3, self.band, dx)
+            shift = _kernels.interface_shift(as3d(self.phi), as3d(ref), self.psi3, self.band, 0.0)
             speed = shift * dx / (since_check * dt)
-            steady = speed < p.steady_tol * p.b * self.dkappa
+            # Eq. 4: the curvature residual is a small part of one step; Eq. 3 also lets
+            # the pressure settle to a small part of itself
+            scale = self.dkappa if compressible is None else max(self.dkappa, 0.005 * abs(a) / p.b)
+            steady = speed < p.steady_tol * p.b * scale
             if steady or windows % 5 == 0:
                 if self._update_trapping():
                     self._reinit()
