@@ -193,10 +193,10 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
 
     Notes
     -----
-    Memory: about 70 eight-byte words per pore at peak (the CSR graph with
-    shifts, union-find arrays, per-pore steps and the observables'
-    temporaries; about 1.5x the network itself, measured 0.63 GB at 1.16 M
-    pores); no arrays of size steps x pores.
+    Memory: about 300 bytes per pore at peak beyond the network (CSR graph
+    with int32 indices and int8 shifts, union-find arrays, per-pore steps,
+    the observables' temporaries): measured 0.33 GB extra resident memory at
+    1.16 M pores, 0.8x the network itself; no arrays of size steps x pores.
 
     Examples
     --------
