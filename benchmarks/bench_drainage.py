@@ -44,8 +44,6 @@ def tile_network(net, k: int):
                         (cid(far % k) * n + conns[None, :, 1]).ravel()], axis=1)
     t_shift = (far // k).reshape(-1, 3)
     cp, cs = net.contact_pores, net.contact_pore_shift
-    first = np.repeat(np.arange(net.n_contacts), np.diff(net.contact_pore_ptr))
-    del first
     cimg = cells[:, None, :] + cs[None, :, :]
     c_pores = (cid(cimg % k) * n + cp[None, :]).ravel()
     c_shift = (cimg // k - (cells[:, None, :] // k)).reshape(-1, 3)
