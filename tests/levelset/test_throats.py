@@ -96,11 +96,13 @@ def test_fit_of_the_eq1_constant_recovers_a_known_shift():
 @pytest.mark.slow
 def test_three_touching_spheres_enter_near_the_mayer_stowe_princen_value():
     # MS-P (prism of three touching cylinders): C = 11.32; Eq. 1: 11.33; inscribed circle: 12.93.
-    # PQS in the real sphere geometry at 6 cells per inscribed radius: within 8 % of MS-P and
-    # below the inscribed-circle bound (the meniscus is not a spherical cap: wetting stays in the cusps).
-    out = throat3_entry_curvature(0.0, dx=(2 / S3 - 1) / 6, steady_tol=0.005, window=200)
-    assert out["c_pqs"] < out["c_inscribed"]
-    assert out["c_pqs"] == pytest.approx(11.32, rel=0.08)
+    # PQS in the real sphere geometry at 4 cells per inscribed radius (measured: C in (11.12, 11.25]):
+    # within 5 % of MS-P (a prism model: real spheres may differ a little) and below the
+    # inscribed-circle bound (the meniscus is not a spherical cap: wetting stays in the cusps).
+    out = throat3_entry_curvature(0.0, dx=(2 / S3 - 1) / 4, fine=0.01, start=0.8, steady_tol=0.02, window=60,
+                                  max_iter=20000)
+    assert out["c_below"] < out["c_pqs"] < out["c_inscribed"]
+    assert out["c_pqs"] == pytest.approx(11.32, rel=0.05)
 
 
 @pytest.mark.slow
@@ -113,7 +115,7 @@ def test_network_throat_table_of_a_bipyramid_has_the_pqs_entry_beside_eq1(tmp_pa
         throat_conns=np.array([[1, 0]]),
         pore_grains=np.array([[0, 1, 2, 3], [0, 1, 2, 4]]),
     )
-    table = throat_entry_curvatures(net, pack, sample=1, seed=0, dx=(2 / S3 - 1) / 5)
+    table = throat_entry_curvatures(net, pack, sample=1, seed=0, dx=(2 / S3 - 1) / 4, fine=0.01, max_iter=20000)
     c = table.columns
     assert c["c_eq1"][0] == pytest.approx(11.33, abs=0.005)
     assert 9.0 < c["c_pqs"][0] < c["c_inscribed"][0]
