@@ -66,3 +66,35 @@ def test_finite_contact_rings_start_after_a_missing_cell(finney_net):
             open_rings += 1
             assert not links[-1], "an open ring must be listed from one end of an arc"
     assert open_rings > 0  # boundary edges have open rings
+
+
+@pytest.mark.parametrize("name,regular", [("mono", False), ("poly", False), ("poly", True)])
+def test_numba_topology_reproduces_the_numpy_formulation_exactly(name, regular, mono_pack, poly_pack):
+    from poregas.network.tessellation import periodic_cells
+    from poregas.network.topology import cell_edges, periodic_faces
+
+    from _network_reference import reference_cell_edges, reference_periodic_faces
+
+    pack = mono_pack if name == "mono" else poly_pack
+    cells = periodic_cells(pack.centers - pack.box.origin, pack.radii, pack.box.lengths, regular=regular)
+    new, old = periodic_faces(cells), reference_periodic_faces(cells)
+    for field in ("conns", "shift", "grains", "positions", "pore_throats", "boundary"):
+        assert getattr(new, field).dtype == getattr(old, field).dtype, field
+        assert np.array_equal(getattr(new, field), getattr(old, field)), field
+    new, old = cell_edges(cells), reference_cell_edges(cells)
+    for field in ("grains", "shift", "vector", "ring_ptr", "ring_pores", "ring_shift"):
+        assert np.array_equal(getattr(new, field), getattr(old, field)), field
+
+
+def test_numba_rings_of_a_finite_network_match_the_numpy_formulation(finney):
+    from poregas.network.extract import _bounds, _finite_points
+    from poregas.network.tessellation import finite_cells
+    from poregas.network.topology import cell_edges
+
+    from _network_reference import reference_cell_edges
+
+    bounds = _bounds(finney, (-8, 8, -8, 8, -8, 8))
+    cells = finite_cells(*_finite_points(finney, bounds), bounds)
+    new, old = cell_edges(cells), reference_cell_edges(cells)
+    for field in ("grains", "shift", "vector", "ring_ptr", "ring_pores", "ring_shift"):
+        assert np.array_equal(getattr(new, field), getattr(old, field)), field

@@ -382,3 +382,180 @@ def cell_max_clearance(X, r):
             center[t, 1] = c[1]
             center[t, 2] = c[2]
     return rho, center, interior
+
+
+# --------------------------------------------------------------------------------------
+# Topology kernels (called from :mod:`poregas.network.topology`): canonical keys of the
+# faces / edges of periodic cells and the cyclic ordering of the cells around each edge.
+# They reproduce the former NumPy formulation operation for operation, without its
+# (T, m, q, 3) int64 temporaries.
+
+
+@njit(cache=True, parallel=True)
+def simplex_keys(grains, shifts, local, k):
+    """Sorted relative ``(grain, image)`` codes of the sub-simplices ``local`` of every cell.
+
+    grains (T, 4) int64, shifts (T, 4, 3) int8, local (m, q) local vertex indices,
+    k >= max |shift|. Returns key (T*m, q) int64 (ascending codes of the vertices
+    relative to the canonical one, code base 4k + 1), c (T*m,) int8 (position in
+    ``local`` of the canonical vertex: smallest code in base 2k + 1, first on ties)
+    and sc (T*m, 3) int8 (its shift).
+    """
+    T = grains.shape[0]
+    m, q = local.shape
+    base = 2 * k + 1
+    k2 = 2 * k
+    base2 = 2 * k2 + 1
+    key = np.empty((T * m, q), dtype=np.int64)
+    c = np.empty(T * m, dtype=np.int8)
+    sc = np.empty((T * m, 3), dtype=np.int8)
+    for t in prange(T):
+        for f in range(m):
+            o = t * m + f
+            best = 0
+            bcode = np.int64(0)
+            for v in range(q):
+                lv = local[f, v]
+                code = ((grains[t, lv] * base + (np.int64(shifts[t, lv, 0]) + k)) * base
+                        + (np.int64(shifts[t, lv, 1]) + k)) * base + (np.int64(shifts[t, lv, 2]) + k)
+                if v == 0 or code < bcode:
+                    best = v
+                    bcode = code
+            lb = local[f, best]
+            c[o] = best
+            s0 = np.int64(shifts[t, lb, 0])
+            s1 = np.int64(shifts[t, lb, 1])
+            s2 = np.int64(shifts[t, lb, 2])
+            sc[o, 0] = shifts[t, lb, 0]
+            sc[o, 1] = shifts[t, lb, 1]
+            sc[o, 2] = shifts[t, lb, 2]
+            for v in range(q):
+                lv = local[f, v]
+                code = ((grains[t, lv] * base2 + (np.int64(shifts[t, lv, 0]) - s0 + k2)) * base2
+                        + (np.int64(shifts[t, lv, 1]) - s1 + k2)) * base2 + (np.int64(shifts[t, lv, 2]) - s2 + k2)
+                # insertion into the ascending row
+                j = v
+                while j > 0 and key[o, j - 1] > code:
+                    key[o, j] = key[o, j - 1]
+                    j -= 1
+                key[o, j] = code
+    return key, c, sc
+
+
+@njit(cache=True)
+def faces_pair_up(key, order):
+    """True if the sorted face keys come in equal pairs and no key occurs more than twice."""
+    n = order.shape[0]
+    q = key.shape[1]
+    if n % 2:
+        return False
+    for i in range(0, n, 2):
+        a, b = order[i], order[i + 1]
+        for j in range(q):
+            if key[a, j] != key[b, j]:
+                return False
+        if i + 2 < n:
+            cnext = order[i + 2]
+            same = True
+            for j in range(q):
+                if key[b, j] != key[cnext, j]:
+                    same = False
+                    break
+            if same:
+                return False
+    return True
+
+
+@njit(cache=True, parallel=True)
+def ring_angles(positions, p, va, edge_of, e1, e2):
+    """Angle of each cell's centroid about its edge: arctan2(d.e2, d.e1), d = centroid - edge vertex."""
+    n = p.shape[0]
+    out = np.empty(n)
+    for i in prange(n):
+        t = p[i]
+        v = va[i]
+        e = edge_of[i]
+        d0 = (positions[t, 0, 0] + positions[t, 1, 0] + positions[t, 2, 0] + positions[t, 3, 0]) / 4.0 - positions[t, v, 0]
+        d1 = (positions[t, 0, 1] + positions[t, 1, 1] + positions[t, 2, 1] + positions[t, 3, 1]) / 4.0 - positions[t, v, 1]
+        d2 = (positions[t, 0, 2] + positions[t, 1, 2] + positions[t, 2, 2] + positions[t, 3, 2]) / 4.0 - positions[t, v, 2]
+        y = d0 * e2[e, 0] + d1 * e2[e, 1] + d2 * e2[e, 2]
+        x = d0 * e1[e, 0] + d1 * e1[e, 1] + d2 * e1[e, 2]
+        out[i] = np.arctan2(y, x)
+    return out
+
+
+@njit(cache=True)
+def _before(a, b):
+    # ascending order with NaN last, as NumPy sorts
+    return a < b or (b != b and a == a)
+
+
+@njit(cache=True, parallel=True)
+def order_rings(ptr, angle, pore, neighbors):
+    """Cyclic order of the occurrences of each edge (contiguous: ``ptr``).
+
+    Within each edge the occurrences are stably sorted by angle (NaN last), then
+    rotated to start after the widest angular gap (first on ties). With finite
+    ``neighbors`` (T, 4) a gap between two ring members that are not neighbours
+    (a missing cell) gets 4 pi more, so the ring is cut there; pass an empty
+    (0, 4) array for periodic cells. Returns the permutation of occurrences.
+    """
+    ne = ptr.shape[0] - 1
+    ring = np.empty(ptr[ne], dtype=np.int64)
+    two_pi = 2.0 * np.pi
+    four_pi = 4.0 * np.pi
+    finite = neighbors.shape[0] > 0
+    for e in prange(ne):
+        a, b = ptr[e], ptr[e + 1]
+        size = b - a
+        tmp = np.empty(size, dtype=np.int64)
+        for i in range(size):
+            x = angle[a + i]
+            j = i
+            while j > 0 and _before(x, angle[tmp[j - 1]]):
+                tmp[j] = tmp[j - 1]
+                j -= 1
+            tmp[j] = a + i
+        widest = 0
+        wgap = 0.0
+        for i in range(size):
+            nx = i + 1 if i + 1 < size else 0
+            g = angle[tmp[nx]] - angle[tmp[i]]
+            if i == size - 1:
+                g += two_pi
+            if finite:
+                pn = pore[tmp[nx]]
+                pi_ = pore[tmp[i]]
+                linked = False
+                for j in range(4):
+                    if neighbors[pi_, j] == pn:
+                        linked = True
+                if not linked:
+                    g += four_pi
+            # the widest gap, NaN never, first on ties
+            if i == 0 or (g > wgap) or (wgap != wgap and g == g):
+                widest = i
+                wgap = g
+        start = (widest + 1) % size
+        for i in range(size):
+            ring[a + i] = tmp[(start + i) % size]
+    return ring
+
+
+@njit(cache=True)
+def new_rows(key, order):
+    """Flags of the rows of ``key[order]`` that differ from the row before (the first is new)."""
+    n = order.shape[0]
+    q = key.shape[1]
+    out = np.empty(n, dtype=np.bool_)
+    if n:
+        out[0] = True
+    for i in range(1, n):
+        a, b = order[i - 1], order[i]
+        d = False
+        for j in range(q):
+            if key[a, j] != key[b, j]:
+                d = True
+                break
+        out[i] = d
+    return out

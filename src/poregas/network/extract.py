@@ -228,7 +228,7 @@ def extract_network(
         contact_gap=gap[is_contact],
         contact_pore_ptr=cptr,
         contact_pores=edges.ring_pores[take],
-        contact_pore_shift=edges.ring_shift[take],
+        contact_pore_shift=edges.ring_shift[take].astype(np.int64),
         pore_faces=pore_faces,
         tessellation=tessellation,
         contact_tolerance=contact_gap,

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernels
 from .tessellation import EDGE_VERTICES, FACE_VERTICES, Cells, TessellationError, _codes
 
 
@@ -71,37 +72,63 @@ def _canonical(grains: np.ndarray, shifts: np.ndarray) -> tuple[np.ndarray, np.n
     return key, c, sc
 
 
+def _stable_order(key: np.ndarray) -> np.ndarray:
+    """``np.lexsort(key.T[::-1])`` (rows in ascending lexicographic order, stable), with fewer sort keys.
+
+    Codes are >= 0, so the first two columns fold into one int64 key when their
+    range allows: one stable argsort for edges, a two-key lexsort for faces.
+    """
+    if len(key) == 0:
+        return np.zeros(0, dtype=np.int64)
+    span = int(key.max()) + 1
+    if span > 3_000_000_000:  # span**2 would overflow int64
+        return np.lexsort(key.T[::-1])
+    hi = key[:, 0] * span + key[:, 1]
+    if key.shape[1] == 2:
+        return np.argsort(hi, kind="stable")
+    return np.lexsort(tuple(key[:, j] for j in range(key.shape[1] - 1, 1, -1)) + (hi,))
+
+
+def _keys(cells: Cells, local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """int8 shifts and, per (cell, sub-simplex ``local``): sorted relative codes, canonical vertex, its shift."""
+    shifts = _small(cells.shifts)
+    k = int(np.abs(shifts).max()) if shifts.size else 0
+    grains = np.ascontiguousarray(cells.grains, dtype=np.int64)
+    key, c, sc = _kernels.simplex_keys(grains, np.ascontiguousarray(shifts), local, k)
+    return shifts, key, c, sc
+
+
 def periodic_faces(cells: Cells) -> Faces:
-    """Match the four faces of every periodic cell with the cell on the other side."""
+    """Match the four faces of every periodic cell with the cell on the other side.
+
+    Keys are built by a numba kernel (no (T, 4, 3, 3) temporaries) and ordered as
+    ``np.lexsort`` of the key rows, so the throat order is that of the plain
+    NumPy formulation.
+    """
     T = len(cells.grains)
-    fg = cells.grains[:, FACE_VERTICES]  # (T, 4, 3)
-    fs = _small(cells.shifts)[:, FACE_VERTICES]  # (T, 4, 3, 3)
-    key, _, sc = _canonical(fg, fs)
-    key = key.reshape(-1, 3)
-    order = np.lexsort(key.T[::-1])
-    sk = key[order]
-    first, second = sk[0::2], sk[1::2]
-    paired = len(sk) % 2 == 0 and np.array_equal(first, second)
-    if paired and len(first) > 1:
-        paired = not np.any(np.all(second[:-1] == first[1:], axis=1))
-    if not paired:
+    shifts, key, _, sc = _keys(cells, FACE_VERTICES)
+    order = _stable_order(key)
+    if not _kernels.faces_pair_up(key, order):
         raise TessellationError(
             "periodic faces do not pair up (each face must border exactly two cells): the "
             "centres are degenerate (co-spherical, e.g. an exact lattice); add a tiny random jitter"
         )
+    del key
     ia, ib = order[0::2], order[1::2]
     pa, ja = ia // 4, ia % 4
     pb, jb = ib // 4, ib % 4
+    del order, ia, ib
     sc = sc.reshape(T, 4, 3)
-    nt = len(ia)
+    nt = len(pa)
     pore_throats = np.empty((T, 4), dtype=np.int64)
     pore_throats[pa, ja] = np.arange(nt)
     pore_throats[pb, jb] = np.arange(nt)
+    local = FACE_VERTICES[ja]
     return Faces(
         conns=np.column_stack([pa, pb]).astype(np.int64),
         shift=(sc[pa, ja].astype(np.int64) - sc[pb, jb]),
-        grains=fg[pa, ja],
-        positions=cells.positions[pa[:, None], FACE_VERTICES[ja]],
+        grains=cells.grains[pa[:, None], local],
+        positions=cells.positions[pa[:, None], local],
         pore_throats=pore_throats,
         boundary=np.zeros((0, 2), dtype=np.int64),
     )
@@ -133,30 +160,25 @@ def cell_edges(cells: Cells) -> Edges:
     """Unique grain edges of the tessellation with the cyclically ordered ring of cells around each.
 
     Works for periodic and finite cells alike (finite cells carry absolute image
-    shifts of their points, periodic cells shifts in their own frame). Memory:
-    a few tens of bytes per (cell, edge) occurrence, temporaries freed as soon
-    as they are used.
+    shifts of their points, periodic cells shifts in their own frame). Edge keys,
+    ring angles and the cyclic ordering are numba kernels that reproduce the
+    NumPy formulation (stable sorts, first widest gap) exactly; memory is a few
+    tens of bytes per (cell, edge) occurrence. ``ring_shift`` is int8.
     """
-    eg = cells.grains[:, EDGE_VERTICES]  # (T, 6, 2)
-    es = _small(cells.shifts)[:, EDGE_VERTICES]  # (T, 6, 2, 3)
-    key, c, sc = _canonical(eg, es)
-    key = key.reshape(-1, 2)
-    c = c.reshape(-1).astype(np.int8)
-    sc = sc.reshape(-1, 3)
-    occ = np.lexsort(key.T[::-1])  # occurrences (pore * 6 + local edge) grouped by edge
-    sk = key[occ]
+    shifts, key, c, sc = _keys(cells, EDGE_VERTICES)
+    occ = _stable_order(key)  # occurrences (pore * 6 + local edge) grouped by edge
+    new = _kernels.new_rows(key, occ)
     del key
-    new = np.ones(len(sk), dtype=bool)
-    new[1:] = np.any(sk[1:] != sk[:-1], axis=1)
-    del sk
     edge_of = np.cumsum(new) - 1  # edge id of each sorted occurrence
-    ne = int(edge_of[-1]) + 1
     firsts = np.flatnonzero(new)
     del new
+    n_occ = len(occ)
+    ptr = np.append(firsts, n_occ).astype(np.int64)
     p = occ // 6
-    va = EDGE_VERTICES[occ % 6, c[occ]]
+    va = EDGE_VERTICES.astype(np.int8)[occ % 6, c[occ]]
     # edge axis (same in every image) from each edge's first occurrence
-    pf, lf, cf = p[firsts], occ[firsts] % 6, c[occ[firsts]]
+    f = occ[firsts]
+    pf, lf, cf = f // 6, f % 6, c[f]
     vector = cells.positions[pf, EDGE_VERTICES[lf, 1 - cf]] - cells.positions[pf, EDGE_VERTICES[lf, cf]]
     axis = vector / np.linalg.norm(vector, axis=1)[:, None]
     helper = np.where((np.abs(axis[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
@@ -165,52 +187,26 @@ def cell_edges(cells: Cells) -> Edges:
     e2 = np.cross(axis, e1)
     del axis, helper
     # angle of each cell's centroid about its edge (image shifts cancel in the difference)
-    d = cells.positions.mean(axis=1)[p] - cells.positions[p, va]
-    del va
-    angle = np.arctan2(np.einsum("ij,ij->i", d, e2[edge_of]), np.einsum("ij,ij->i", d, e1[edge_of]))
-    del d, e1, e2
-    ring = np.lexsort((angle, edge_of))
-    edge_sorted = edge_of[ring]
-    del edge_of
-    ptr = np.zeros(ne + 1, dtype=np.int64)
-    np.add.at(ptr, edge_sorted + 1, 1)
-    ptr = np.cumsum(ptr)
-    # start each ring after its widest angular gap (finite networks: after a missing cell)
-    ang = angle[ring]
-    del angle
-    nxt = np.arange(1, len(ang) + 1)
-    last = ptr[1:] - 1
-    nxt[last] = ptr[:-1]
-    gap_after = ang[nxt] - ang
-    gap_after[last] += 2.0 * np.pi
-    del ang
-    if cells.neighbors.size:  # finite: a missing cell between two ring members is the place to cut
-        pore_sorted = p[ring]
-        linked = np.any(cells.neighbors[pore_sorted] == pore_sorted[nxt][:, None], axis=1)
-        gap_after[~linked] += 4.0 * np.pi
-        del pore_sorted, linked
-    widest = np.lexsort((-gap_after, edge_sorted))[ptr[:-1]]  # per edge: index of its widest gap
-    del gap_after, nxt
-    size = np.diff(ptr)
-    local = np.arange(len(ring)) - ptr[:-1][edge_sorted]
-    start = (widest - ptr[:-1] + 1) % size
-    rank = (local - start[edge_sorted]) % size[edge_sorted]
-    del local
-    ring = ring[np.lexsort((rank, edge_sorted))]
-    del rank
+    positions = np.ascontiguousarray(cells.positions, dtype=np.float64)
+    angle = _kernels.ring_angles(positions, p, va, edge_of, e1, e2)
+    del va, e1, e2
+    # finite networks: a missing cell between two ring members is the place to cut
+    nbr = np.ascontiguousarray(cells.neighbors, dtype=np.int64) if cells.neighbors.size else np.zeros((0, 4), np.int64)
+    ring = _kernels.order_rings(ptr, angle, p, nbr)
+    del angle, p
     occ_sorted = occ[ring]
-    del ring
+    del ring, occ
     first_sc = sc[occ_sorted[ptr[:-1]]]
-    ring_shift = first_sc[edge_sorted].astype(np.int64) - sc[occ_sorted]
-    f = occ[firsts]
-    ga = eg.reshape(-1, 2)[f, c[f]]
-    gb = eg.reshape(-1, 2)[f, 1 - c[f]]
-    shift_b = es.reshape(-1, 2, 3)[f, 1 - c[f]].astype(np.int64) - sc[f]
+    ring_shift = first_sc[edge_of] - sc[occ_sorted]
+    del first_sc, edge_of
+    ga = cells.grains[pf, EDGE_VERTICES[lf, cf]]
+    gb = cells.grains[pf, EDGE_VERTICES[lf, 1 - cf]]
+    shift_b = shifts[pf, EDGE_VERTICES[lf, 1 - cf]].astype(np.int64) - sc[f]
     return Edges(
         grains=np.column_stack([ga, gb]).astype(np.int64),
         shift=shift_b,
         vector=vector,
         ring_ptr=ptr,
-        ring_pores=(occ_sorted // 6).astype(np.int64),
+        ring_pores=occ_sorted // 6,
         ring_shift=ring_shift,
     )
