@@ -79,25 +79,33 @@ class Cells:
     n_hidden: int = 0
 
 
-def _triangulate(points: np.ndarray, radii: np.ndarray, regular: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Simplices (T, 4) and neighbours (T, 4; -1 = none) of a 3D point set."""
+def _triangulate(
+    points: np.ndarray, radii: np.ndarray, regular: bool, neighbors: bool = True
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Simplices (T, 4) and neighbours (T, 4; -1 = none; None unless ``neighbors``) of a 3D point set."""
     centred = points - points.mean(axis=0)
     try:
         if not regular:
             tri = Delaunay(centred)
-            return tri.simplices.astype(np.int64), tri.neighbors.astype(np.int64)
+            del centred
+            simplices = tri.simplices.astype(np.int64)
+            nbr = tri.neighbors.astype(np.int64) if neighbors else None
+            del tri  # release Qhull's arrays before the caller allocates per-cell data
+            return simplices, nbr
         lifted = np.column_stack([centred, np.einsum("ij,ij->i", centred, centred) - radii**2])
         hull = ConvexHull(lifted)
     except QhullError as exc:
         raise TessellationError(f"Qhull could not triangulate {len(points)} points: {exc}") from None
+    del lifted, centred
     lower = hull.equations[:, 3] < -1e-12
+    simplices = hull.simplices[lower].astype(np.int64)
+    if not neighbors:
+        return simplices, None
     index = np.full(lower.size, -1, dtype=np.int64)
     index[lower] = np.arange(int(lower.sum()))
-    simplices = hull.simplices[lower].astype(np.int64)
-    neighbors = index[hull.neighbors[lower]]
     # ConvexHull orders facet vertices arbitrarily; the neighbour opposite vertex k
-    # stays attached to k, so the pair (simplices, neighbors) is still consistent.
-    return simplices, neighbors
+    # stays attached to k, so the pair (simplices, neighbours) is still consistent.
+    return simplices, index[hull.neighbors[lower]]
 
 
 def _sphere_centres(pos: np.ndarray, radii: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
@@ -192,14 +200,15 @@ def periodic_cells(
     max_points = max(20 * n, 20_000)
     for _ in range(max_tries):
         pts, grain, shift = _images(centers, lengths, width)
-        simp, _ = _triangulate(pts, radii[grain], regular)
+        simp, _ = _triangulate(pts, radii[grain], regular, neighbors=False)
         k = int(np.abs(shift).max())
-        g = grain[simp]
-        s = shift[simp]
-        code = _codes(g, s, k)
-        cmin = np.argmin(code, axis=1)
-        keep = np.all(s[np.arange(len(simp)), cmin] == 0, axis=1)
-        g, s, simp = g[keep], s[keep], simp[keep]
+        # codes per point, gathered per cell (same values as coding each cell's vertices)
+        cmin = np.argmin(_codes(grain, shift, k)[simp], axis=1)
+        primary = np.all(shift == 0, axis=1)
+        keep = primary[simp[np.arange(len(simp)), cmin]]
+        del cmin
+        simp = simp[keep]
+        g, s = grain[simp], shift[simp]
         pos = pts[simp]
         vol = tetra_volume(pos)
         if np.any(vol <= 1e-12 * vol.mean()):
