@@ -57,7 +57,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--big", action="store_true", help="also pack 100,000 equal spheres (poregas)")
     ap.add_argument("--no-spheropack", action="store_true", help="skip the spheropack runs")
-    ap.add_argument("--timeout", type=float, default=120.0, help="spheropack time limit per run, s")
+    ap.add_argument("--timeout", type=float, default=300.0,
+                    help="spheropack time limit of the equal-sphere run, s (it jams 5,000 in ~140 s wall here)")
+    ap.add_argument("--timeout-poly", type=float, default=120.0,
+                    help="spheropack time limit of each polydisperse run, s")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
 
@@ -79,7 +82,8 @@ def main() -> None:
         rows.append(run_poregas(case, radii, args.seed))
         print(_fmt(rows[-1]), flush=True)
         if not args.no_spheropack and radii.size <= 10_000:
-            rows.append(run_spheropack(case, radii, args.seed, args.timeout))
+            limit = args.timeout if np.all(radii == radii[0]) else args.timeout_poly
+            rows.append(run_spheropack(case, radii, args.seed, limit))
             print(_fmt(rows[-1]), flush=True)
     print()
     print(_HEADER)
