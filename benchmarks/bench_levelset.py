@@ -62,20 +62,27 @@ def bench_reinit() -> None:
 
 def bench_cycle2d() -> None:
     from poregas.levelset import Grid, grain_levelset, run_pqs
-    from poregas.packing import generate_packing
+    from poregas.packing.packing import Packing
 
-    pack = generate_packing(n=60, distribution="lognormal", mean_radius=1.0, std=0.2, dim=2, seed=3)
-    L = float(pack.box.lengths[0])
+    # a dense 2-D disk pack has no connected pore space, so: disks of radius
+    # 0.8..1.0 on a jittered 6 x 6 lattice of spacing 2.3 (throats 0.2..0.7 wide)
+    rng = np.random.default_rng(7)
+    n, s = 6, 2.3
+    ij = np.stack(np.meshgrid(np.arange(n), np.arange(n), indexing="ij"), -1).reshape(-1, 2)
+    centers = (ij + 0.5) * s + rng.uniform(-0.15, 0.15, (n * n, 2))
+    radii = rng.uniform(0.8, 1.0, n * n)
+    L = n * s
+    pack = Packing.finite(centers, radii)
     grid = Grid(shape=(400, 400), dx=L / 400)
     psi = grain_levelset(pack, grid)
     t = time.perf_counter()
-    res = run_pqs(psi, grid, cycle="both", curvature_start=1.0, dkappa=0.4, kappa_max=8.0, kappa_min=0.5)
+    res = run_pqs(psi, grid, cycle="both", curvature_start=1.0, dkappa=0.4, kappa_max=9.0, kappa_min=0.6)
     secs = time.perf_counter() - t
     c = res.curve
-    print(f"  400x400 disk pack (60 disks, box {L:.1f}, dx {grid.dx:.4f}): {res.n_steps} steps "
+    print(f"  400x400 disk lattice (36 disks, box {L:.1f}, dx {grid.dx:.4f}): {res.n_steps} steps "
           f"({(c['cycle'] == 'drainage').sum()} drainage + {(c['cycle'] == 'imbibition').sum()} imbibition) "
           f"in {secs:.1f} s; entry C = {res.entry_curvature:.2f}; Sw {c['sw'].min():.3f}..{c['sw'].max():.3f}; "
-          f"events {[e for e in c['event'] if e]}")
+          f"{sum(bool(e) for e in c['event'])} events: {sorted(set('+'.join(c['event']).split('+')) - {''})}")
 
 
 def bench_finney(dkappa: float, start: float) -> None:

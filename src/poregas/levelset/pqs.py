@@ -121,8 +121,21 @@ class PQSSimulation:
         Eq. 3, ``band`` (half-width in cells), ``steady_tol`` (steady when the
         fastest point of the fluid-fluid interface, measured over ``window``
         iterations, moves slower than ``steady_tol * b * dkappa``: the
-        curvature residual is a small fraction of one step), ``max_iter`` per step, ``cfl``, ``jump_sw`` (Sw change that
+        curvature residual is a small fraction of one step), ``max_iter``
+        per step, ``reinit_every`` (iterations between band rebuilds),
+        ``cfl`` (time step as a fraction of the CFL + curvature limit
+        ``1 / (|a| d / dx + 2 d b / dx^2)``), ``jump_sw`` (Sw change that
         flags a Haines / Melrose event).
+
+    Notes
+    -----
+    Each iteration updates only the band cells within ``band - 2.5`` cells of
+    the interface (numba kernel, cost proportional to the interface area);
+    every ``reinit_every`` iterations the band is rebuilt in place from the
+    previous band. Per step there is one full-grid pass (reinitialisation and
+    ``scipy.ndimage.label`` of both phases, repeated every few windows for
+    trapping). Memory: about 45 bytes per grid cell (phi, psi, a copy of phi,
+    scratch) plus about 100 bytes per band cell.
     """
 
     def __init__(self, psi: np.ndarray, grid: Grid, *, cycle: str = "drainage", inlet: str | None = "x-",
