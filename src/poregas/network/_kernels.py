@@ -271,8 +271,14 @@ def face_max_clearance(X, r):
 
 
 @njit(cache=True)
-def _cell_clearance(Xt, rt, V, Xs, rs, lam, P, ws, bary, best, c, L):
-    """Max clearance over tetrahedron Xt[0..3]; returns True if the four-sphere tangent point wins."""
+def _cell_clearance(Xt, rt, V, Xs, rs, lam, P, ws, bary, best, c, L, bound):
+    """Max clearance over tetrahedron Xt[0..3]; returns True if the four-sphere tangent point wins.
+
+    ``bound[f]`` is an upper bound of the clearance to the three vertices of face f
+    over that face (its throat radius; +inf if unknown): a face whose bound cannot
+    beat the best candidate so far (with a margin of 1e-6 of the largest radius for
+    round-off) is skipped, which cannot change the result.
+    """
     best[0] = -np.inf
     inner = False
     # 1. the sphere tangent to all four grains, if its centre is inside the cell
@@ -281,7 +287,11 @@ def _cell_clearance(Xt, rt, V, Xs, rs, lam, P, ws, bary, best, c, L):
         if _inside(lam[k], 3):
             if _consider(P[k], Xt, rt, best, c, 4):
                 inner = True
+    rmax = max(max(rt[0], rt[1]), max(rt[2], rt[3]))
     for f in range(4):
+        # every candidate of steps 2-3 lies in face f, where f(P) <= clearance to the face's grains
+        if bound[f] + 1e-6 * rmax <= best[0]:
+            continue
         fa, fb, fc = _FACES4[f, 0], _FACES4[f, 1], _FACES4[f, 2]
         o = f  # the vertex opposite face f
         for a_ in range(3):
@@ -357,8 +367,8 @@ def _cell_clearance(Xt, rt, V, Xs, rs, lam, P, ws, bary, best, c, L):
 
 
 @njit(cache=True, parallel=True)
-def cell_max_clearance(X, r):
-    """X (n, 4, 3) tetrahedron vertices, r (n, 4) radii -> (rho (n,), center (n, 3), interior (n,))."""
+def cell_max_clearance(X, r, bound):
+    """X (n, 4, 3) tetrahedron vertices, r (n, 4) radii, bound (n, 4) face bounds -> (rho (n,), center (n, 3), interior (n,))."""
     n = X.shape[0]
     rho = np.empty(n)
     center = np.empty((n, 3))
@@ -376,7 +386,7 @@ def cell_max_clearance(X, r):
         c = np.empty(3)
         L = np.empty((2, 3))
         for t in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-            interior[t] = _cell_clearance(X[t], r[t], V, Xs, rs, lam, P, ws, bary, best, c, L)
+            interior[t] = _cell_clearance(X[t], r[t], V, Xs, rs, lam, P, ws, bary, best, c, L, bound[t])
             rho[t] = best[0]
             center[t, 0] = c[0]
             center[t, 1] = c[1]

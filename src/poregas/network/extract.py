@@ -156,9 +156,12 @@ def extract_network(
     rg = pack.radii[cells.grains]
     cell_volume = geometry.tetra_volume(cells.positions)
     pore_volume = geometry.pore_volume(cells.positions, rg)
-    pore_r, _, _ = geometry.pore_inscribed_sphere(cells.positions, rg)
     tr = pack.radii[faces.grains]
     throat_r, _, interior = geometry.throat_inscribed_circle(faces.positions, tr)
+    # throat radii bound the clearance over each face: the pore kernel skips hopeless faces
+    bound = np.where(faces.pore_throats >= 0, throat_r[np.maximum(faces.pore_throats, 0)], np.inf)
+    pore_r, _, _ = geometry.pore_inscribed_sphere(cells.positions, rg, bound)
+    del bound
     throat_area = geometry.face_open_area(faces.positions, tr)
     bar.update()
 

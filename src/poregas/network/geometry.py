@@ -83,7 +83,9 @@ def throat_inscribed_circle(points: np.ndarray, radii: np.ndarray) -> tuple[np.n
     return _kernels.face_max_clearance(points, radii)
 
 
-def pore_inscribed_sphere(points: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def pore_inscribed_sphere(
+    points: np.ndarray, radii: np.ndarray, face_bound: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Largest sphere centred in each tetrahedron that clears its four grains.
 
     ``max over P in the closed tetrahedron of min_i (|P - X_i| - r_i)``: the sphere
@@ -97,6 +99,12 @@ def pore_inscribed_sphere(points: np.ndarray, radii: np.ndarray) -> tuple[np.nda
         Vertex positions of each cell.
     radii : ndarray, shape (n, 4)
         Grain radii.
+    face_bound : ndarray, shape (n, 4), optional
+        Upper bounds of ``min_i (|P - X_i| - r_i)`` over the three grains of the
+        face opposite vertex j, over that face: the throat radii
+        (:func:`throat_inscribed_circle`) of the cell's faces, ``+inf`` where
+        unknown. Faces that cannot beat the best candidate found so far are
+        skipped; the result is the same, about twice as fast in dense packs.
 
     Returns
     -------
@@ -119,9 +127,16 @@ def pore_inscribed_sphere(points: np.ndarray, radii: np.ndarray) -> tuple[np.nda
     True
     """
     points, radii = _check(points, radii, 4, "pore_inscribed_sphere")
+    if face_bound is None:
+        face_bound = np.full(radii.shape, np.inf)
+    face_bound = np.ascontiguousarray(face_bound, dtype=np.float64)
+    if face_bound.shape != radii.shape:
+        raise ValueError(f"pore_inscribed_sphere: face_bound must have shape {radii.shape}, got {face_bound.shape}")
+    if np.any(np.isnan(face_bound)):
+        raise ValueError("pore_inscribed_sphere: face_bound must not contain NaN")
     if points.shape[0] == 0:
         return np.zeros(0), np.zeros((0, 3)), np.zeros(0, bool)
-    return _kernels.cell_max_clearance(points, radii)
+    return _kernels.cell_max_clearance(points, radii, face_bound)
 
 
 def critical_curvature(r_inscribed: np.ndarray, r_avg: float) -> np.ndarray:
