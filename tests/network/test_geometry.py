@@ -179,3 +179,17 @@ def test_geometry_refuses_bad_shapes_and_radii():
         throat_inscribed_circle(np.zeros((2, 4, 3)), np.ones((2, 4)))
     with pytest.raises(ValueError, match="radii must be > 0"):
         pore_inscribed_sphere(np.random.default_rng(0).random((1, 4, 3)), np.zeros((1, 4)))
+
+
+def test_face_bounds_from_throat_radii_leave_pore_spheres_unchanged():
+    rng = np.random.default_rng(5)
+    X = rng.uniform(-1, 1, (4000, 4, 3)) * 2.5
+    r = rng.uniform(0.2, 1.5, (4000, 4))
+    faces = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])
+    tr, _, _ = throat_inscribed_circle(X[:, faces].reshape(-1, 3, 3), r[:, faces].reshape(-1, 3))
+    plain = pore_inscribed_sphere(X, r)
+    bounded = pore_inscribed_sphere(X, r, tr.reshape(-1, 4))
+    for a, b in zip(plain, bounded):
+        assert np.array_equal(a, b)
+    with pytest.raises(ValueError, match="face_bound"):
+        pore_inscribed_sphere(X, r, tr[:10])
