@@ -9,7 +9,8 @@ drainage (13c), the C-Sw curves (Fig. 14), and writes VTK files for ParaView.
 
     python examples/pqs_finney75.py [--out DIR] [--quick] [--kappa-max C]
 
-``--quick`` uses dx = 0.16 (50^3) and coarse curvature steps.
+``--quick`` is a smoke run of the pipeline: dx = 0.32 (25^3, three cells per
+radius), curvature steps of 0.5 up to C = 4.
 """
 
 from __future__ import annotations
@@ -31,15 +32,16 @@ from poregas.plots.levelset import interface_render_figure, pqs_curve_figure
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="pqs_finney75_out")
-    ap.add_argument("--quick", action="store_true", help="50^3 grid, coarse steps (a smoke run)")
+    ap.add_argument("--quick", action="store_true", help="25^3 grid, coarse steps (a smoke run)")
     ap.add_argument("--kappa-max", type=float, default=8.0, help="end of drainage, C = kappa R (default 8)")
     ap.add_argument("--dkappa", type=float, default=0.1, help="curvature step (default 0.1)")
     args = ap.parse_args(argv)
     out = Path(args.out)
-    geo = finney75(dx=0.16, cells=50) if args.quick else finney75()
+    geo = finney75(dx=0.32, cells=25) if args.quick else finney75()
     dk = 0.5 if args.quick else args.dkappa
+    k_max = min(args.kappa_max, 4.0) if args.quick else args.kappa_max
     t0 = time.perf_counter()
-    res = run_pqs(geo.psi, geo.grid, cycle="both", curvature_start=1.5, dkappa=dk, kappa_max=args.kappa_max,
+    res = run_pqs(geo.psi, geo.grid, cycle="both", curvature_start=1.5, dkappa=dk, kappa_max=k_max,
                   kappa_min=1.0, snapshot_every=1, progress=True, **geo.pqs_kwargs())
     seconds = time.perf_counter() - t0
     write_csv(out / "pqs.csv", {k: np.asarray(v) for k, v in res.curve.items() if k != "converged"})

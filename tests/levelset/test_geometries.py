@@ -150,7 +150,18 @@ def test_finney75_is_the_paper_sample():
     assert g.grid.shape == (100, 100, 100) and g.grid.dx == pytest.approx(0.08)
     assert np.all(g.packing.radii == 1.0)
     assert g.open_faces
-    assert 0.3 < g.porosity < 0.6
+    assert g.porosity == pytest.approx(0.45, abs=0.01)
+    # every sphere centre lies in the sample cube (no empty edges to percolate along)
+    lo = np.asarray(g.grid.origin)
+    assert np.all((g.packing.centers >= lo) & (g.packing.centers <= lo + g.grid.lengths))
+
+
+def test_finney75_nearest_selection_is_the_75_central_spheres():
+    from poregas.packing import central_spheres, finney_pack
+
+    g = finney75(selection="nearest")
+    ref = central_spheres(finney_pack(), 75, center=finney_pack().centers.mean(0))
+    np.testing.assert_array_equal(np.sort(g.packing.centers, axis=0), np.sort(ref.centers, axis=0))
 
 
 def test_packing_subbox_keeps_grains_cut_by_the_box_and_periodic_images():

@@ -507,25 +507,41 @@ def packing_subbox(
     return geo
 
 
-def finney75(*, n: int = 75, dx: float = 0.08, cells: int = 100, open_faces: bool = True) -> Geometry:
-    """The paper's Fig. 13 sample: the 75 Finney-pack spheres nearest its centre, R = 1.
+def finney75(*, n: int = 75, dx: float = 0.08, cells: int = 100, open_faces: bool = True,
+             selection: str = "cube") -> Geometry:
+    """The paper's Fig. 13 sample: 75 spheres of the Finney pack (R = 1) on a 100^3 grid, dx = 0.08.
 
-    The grid is ``cells^3`` (default 100^3 at dx = 0.08, a cube of side 8)
-    centred on the pack's centroid; drainage enters at ``x-`` and, as in the
-    paper's Fig. 14, every face is open to flow by default.
+    The grid is ``cells^3`` (a cube of side 8 by default) centred on the pack's
+    centroid. ``selection="cube"`` (default) keeps, among the spheres whose
+    centres lie in that cube (76 for the defaults), the ``n`` nearest the centre;
+    ``"nearest"`` keeps the ``n`` spheres nearest the centre wherever they are,
+    which leaves the cube's edges and corners empty (porosity 0.51 instead of
+    0.45) and lets the non-wetting phase percolate along them at C ~ 1.6
+    instead of C ~ 3.8 (largest sphere that passes from x- to x+: 1.24 vs 0.52).
+    Drainage enters at ``x-`` and, as in the paper's Fig. 14, every face is open
+    to flow by default.
     """
     from ..packing.known import central_spheres, finney_pack
 
     if int(cells) < 8:
         raise ValueError(f"cells must be >= 8, got {cells}")
+    if selection not in ("cube", "nearest"):
+        raise ValueError(f"selection must be 'cube' or 'nearest', got {selection!r}")
     full = finney_pack()
     centre = full.centers.mean(axis=0)
-    pack = central_spheres(full, int(n), center=centre)
     dx = _check_positive("dx", dx)
     half = 0.5 * int(cells) * dx
+    pool = full
+    if selection == "cube":
+        inside = np.all(np.abs(full.centers - centre) <= half, axis=1)
+        if inside.sum() < int(n):
+            raise ValueError(f"only {int(inside.sum())} sphere centres lie in the {2 * half:g} cube; lower n or enlarge it")
+        pool = Packing.finite(full.centers[inside], full.radii[inside])
+    pack = central_spheres(pool, int(n), center=centre)
     grid = grid_for_bounds(centre - half, centre + half, dx)
     return packing_geometry(pack, grid, name="finney75", outlet=None if open_faces else "x+", open_faces=open_faces,
-                            params={"n_spheres": pack.n, "dx": dx, "cells": int(cells), "centre": centre.tolist()})
+                            params={"n_spheres": pack.n, "dx": dx, "cells": int(cells), "centre": centre.tolist(),
+                                    "selection": selection})
 
 
 def read_binary_image(path: str | os.PathLike, *, shape=None, dtype: str | None = None) -> np.ndarray:
