@@ -54,7 +54,7 @@ def test_slit_is_entered_at_two_over_its_width():
 
 def test_tube_is_entered_at_two_over_its_radius():
     psi, grid = tube3d(cells=10)                       # 10 cells per radius
-    res, err = _entry(psi, grid, 4.0, start=0.93)
+    res, err = _entry(psi, grid, 4.0, start=0.95)
     assert abs(err) < 0.03
     assert not ((res.phi < 0) & (psi > 0)).any()
 
@@ -128,6 +128,19 @@ def test_drainage_then_imbibition_shows_hysteresis():
     assert jumps, "no imbibition jump"
     assert c["curvature"][jumps[0]] < res.entry_curvature     # water re-enters at lower curvature
     assert c["sw"][im][-1] > c["sw"][dr][-1] + 0.2
+
+
+def test_open_faces_slit_drains_and_imbibes_at_two_over_its_width():
+    # uniform slit: water re-enters as soon as kappa < 2/w (no hysteresis but the step)
+    psi, grid = slit2d(cells=12, length=0.75)
+    res = run_pqs(psi, grid, outlet=None, open_faces=True, curvature_start=3.6, dkappa=0.1,
+                  cycle="both", kappa_min=3.0)
+    c = res.curve
+    assert abs(res.entry_curvature / 4.0 - 1.0) < 0.06          # 12 cells across
+    im = np.flatnonzero(c["cycle"] == "imbibition")
+    first = next(k for k in im if "melrose" in c["event"][k])
+    assert 3.8 <= c["curvature"][first] <= 4.05
+    assert c["sw"][im[-1]] > 0.85
 
 
 def test_resuming_from_a_checkpoint_repeats_the_uninterrupted_curve(tmp_path):

@@ -16,9 +16,10 @@ Sign conventions
 
 Boundaries: the inlet face holds a fixed layer of cells that is a non-wetting
 reservoir; the outlet face a fixed wetting layer (a water-wet membrane). With
-``open_faces=True`` there is no outlet layer and every box face counts as
-connected to both reservoirs, so nothing is trapped at the faces (Fig. 14). The
-other faces are mirror planes. A component of either phase that is not
+``open_faces=True`` every box face counts as connected to both reservoirs, so
+nothing that touches a face is trapped (Fig. 14); the wetting layer then sits on
+the outlet face, or on the face opposite the inlet when ``outlet=None``, so
+that water can come back in imbibition. The other faces are mirror planes. A component of either phase that is not
 connected to its reservoir is trapped: its cells (and two cells around them)
 stop moving until it reconnects.
 """
@@ -211,8 +212,10 @@ class PQSSimulation:
     def _setup_faces(self) -> None:
         p, shape = self.params, self.grid.shape
         self.inlet_layer = self._face_mask(p.inlet) if p.inlet else np.zeros(shape, bool)
-        self.outlet_layer = (self._face_mask(p.outlet) if (p.outlet and not p.open_faces)
-                             else np.zeros(shape, bool))
+        w_face = p.outlet
+        if w_face is None and p.open_faces and p.inlet:
+            w_face = p.inlet[0] + ("+" if p.inlet[1] == "-" else "-")
+        self.outlet_layer = self._face_mask(w_face) if w_face else np.zeros(shape, bool)
         fixed = self.inlet_layer | self.outlet_layer
         if p.inlet is None:
             fixed |= self.seed
@@ -225,9 +228,7 @@ class PQSSimulation:
         self.nw_source = all_faces if p.open_faces else (self.inlet_layer if p.inlet else self.seed)
         self.w_source = all_faces if p.open_faces else self.outlet_layer
         # breakthrough layer: inlet_depth cells in from the outlet (or from the face opposite the inlet)
-        target = p.outlet
-        if target is None:
-            target = (p.inlet[0] + ("+" if p.inlet[1] == "-" else "-")) if p.inlet else "x+"
+        target = w_face or "x+"
         ax, side = _FACES[target]
         depth = min(int(round(p.inlet_depth)), shape[ax] - 1)
         idx = [slice(None)] * self.grid.dim
@@ -236,7 +237,7 @@ class PQSSimulation:
         self.break_layer[tuple(idx)] = True
         interior = ~(self.inlet_layer | self.outlet_layer)
         inner = [slice(None)] * self.grid.dim
-        for face in (p.inlet, None if p.open_faces else p.outlet):
+        for face in (p.inlet, w_face):
             if face is not None:
                 ax, side = _FACES[face]
                 lo, hi = inner[ax].start, inner[ax].stop
