@@ -49,7 +49,27 @@ def _vm_hwm_mb() -> float:
     return float("nan")
 
 
-def child(pack_file: str, tessellation: str) -> None:
+def tile(pack, k: int):
+    """The periodic pack repeated k x k x k times: a valid periodic Packing of k^3 N grains.
+
+    Every translate is a copy, so it is not a new random pack, but its
+    tessellation is that of an N k^3 pack and the extraction does the same work.
+    """
+    import numpy as np
+
+    from poregas.packing import Box, Packing
+
+    if k == 1:
+        return pack
+    if not pack.periodic:
+        raise SystemExit("--tile needs a periodic pack")
+    L = pack.box.lengths
+    cells = np.stack(np.meshgrid(*[np.arange(k)] * 3, indexing="ij"), axis=-1).reshape(-1, 3)
+    centers = (pack.centers[None] - pack.box.origin + cells[:, None] * L).reshape(-1, 3)
+    return Packing(centers, np.tile(pack.radii, len(cells)), Box(L * k, periodic=True))
+
+
+def child(pack_file: str, tessellation: str, k: str = "1") -> None:
     """Time one extraction (run in a fresh process) and print a JSON line."""
     import numpy as np
 
@@ -59,7 +79,7 @@ def child(pack_file: str, tessellation: str) -> None:
     rng = np.random.default_rng(0)
     warm = Packing(rng.uniform(0, 8, (40, 3)), np.full(40, 0.5), Box([8.0, 8.0, 8.0]))
     extract_network(warm, tessellation=tessellation)  # compile / load the numba kernels
-    pack = read_packing(pack_file)
+    pack = tile(read_packing(pack_file), int(k))
     base = _vm_hwm_mb()
     w0, c0 = time.perf_counter(), time.process_time()
     net = extract_network(pack, tessellation=tessellation)
@@ -100,7 +120,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cache", type=Path, default=Path(os.environ.get("TMPDIR", "/tmp")) / "poregas-bench")
     ap.add_argument("--pack", help="use this packing file instead of generating (one size)")
-    ap.add_argument("--child", nargs=2, metavar=("PACK", "TESSELLATION"), help=argparse.SUPPRESS)
+    ap.add_argument("--tile", type=int, default=1, metavar="K",
+                    help="repeat each pack K x K x K times (a valid periodic pack of K^3 N grains for timing)")
+    ap.add_argument("--child", nargs=3, metavar=("PACK", "TESSELLATION", "K"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         child(*args.child)
@@ -114,10 +136,15 @@ def main(argv: list[str] | None = None) -> int:
                 jobs.append(get_pack(n, std, args.seed, args.cache))
     header = (f"{'N':>7} {'std/R':>5} {'tessellation':>12} {'wall s':>7} {'cpu s':>7} {'peak MB':>8} "
               f"{'pores':>8} {'nbr':>5} {'phi_pores':>9} {'phi_grains':>10} {'neg':>5} {'offc':>5} {'med r':>6}")
+    if args.tile < 1:
+        raise SystemExit(f"--tile must be >= 1, got {args.tile}")
+    if args.tile > 1:
+        print(f"packs tiled {args.tile}x{args.tile}x{args.tile} ({args.tile ** 3} copies): valid periodic "
+              "input for timing the extraction, not a new random pack")
     print(header)
     for path in jobs:
         for tess in args.tessellations:
-            res = subprocess.run([sys.executable, __file__, "--child", str(path), tess],
+            res = subprocess.run([sys.executable, __file__, "--child", str(path), tess, str(args.tile)],
                                  capture_output=True, text=True, check=False)
             if res.returncode != 0:
                 print(f"{path.name} {tess}: failed\n{res.stderr[-2000:]}")

@@ -163,10 +163,15 @@ def extract_network(
     pore_r, _, _ = geometry.pore_inscribed_sphere(cells.positions, rg, bound)
     del bound
     throat_area = geometry.face_open_area(faces.positions, tr)
+    del tr, rg
+    faces.positions = np.zeros((0, 3, 3))  # no longer needed: release (F, 3, 3) floats
     bar.update()
 
     bar.set_postfix_str("contacts")
     edges = cell_edges(cells)
+    coords = cells.positions.mean(axis=1)
+    if periodic:
+        cells.positions = np.zeros((0, 4, 3))  # periodic assembly needs no vertex positions
     gap = np.linalg.norm(edges.vector, axis=1) - pack.radii[edges.grains].sum(axis=1)
     is_contact = gap <= contact_gap * r_avg
     sizes = np.diff(edges.ring_ptr)
@@ -175,7 +180,6 @@ def extract_network(
     bar.update()
 
     bar.set_postfix_str("assemble")
-    coords = cells.positions.mean(axis=1)
     if periodic:
         coords = np.clip(coords, bounds[:, 0], np.nextafter(bounds[:, 1], bounds[:, 0]))
     pore_faces: dict[str, np.ndarray] = {}
