@@ -238,3 +238,10 @@ def test_example_script_makes_its_packs_and_figure(tmp_path):
     assert (tmp_path / "packing.png").stat().st_size > 10_000
     assert (tmp_path / "disks.xyr").exists() and (tmp_path / "spheres.xyzr").exists()
     assert stats["spheres_3d"]["n"] == 200 and stats["spheres_3d"]["max_overlap"] < 1e-3
+
+
+def test_target_fraction_below_jamming_of_a_wide_pack_is_reached():
+    # a loose target relaxes force-free; removing its residual overlaps loses < 0.1 % of the fraction
+    pack = generate_packing(3000, distribution="lognormal", sorting=1.4, seed=1, target_fraction=0.65)
+    assert 1 - pack.porosity == pytest.approx(0.65, rel=1e-3)
+    assert pack.max_overlap < 1e-9

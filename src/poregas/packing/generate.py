@@ -311,6 +311,7 @@ def generate_packing(
     bar = tqdm(total=None, desc="packing", unit=" FIRE steps", disable=not progress, leave=False)
     try:
         jammed_once = False
+        relaxed_at_target = False
         last_ov = np.inf
         for _stage in range(_MAX_STAGES):
             tol = force_tol * (_EARLY_FTOL_FACTOR if last_ov > _EARLY_OVERLAP else 1.0)
@@ -322,7 +323,8 @@ def generate_packing(
                 x, r, inv_mass, order = np.ascontiguousarray(x[resort]), r[resort], inv_mass[resort], order[resort]
             if target_fraction is not None and _stage == 0:
                 if status == K.RELAXED:
-                    break  # overlap-free at the target
+                    relaxed_at_target = True
+                    break  # force-free at the target; residual overlaps go in the final scaling
                 # jammed below the target: compress well above jamming and walk down from there
                 s = grow(max(1.0, (_PHI0[dim] / phi(s)) ** (1.0 / dim)))
                 continue
@@ -344,7 +346,7 @@ def generate_packing(
     q = fire.min_contact_ratio(x, r * s, box)
     if q < 1.0:
         s *= q * (1.0 - 1e-12)
-    if target_fraction is not None:
+    if target_fraction is not None and not relaxed_at_target:
         reached = phi(s)
         if target_fraction > reached * (1.0 + 1e-6):
             raise ValueError(
