@@ -96,7 +96,8 @@ def test_fit_of_the_eq1_constant_recovers_a_known_shift():
 @pytest.mark.slow
 def test_three_touching_spheres_enter_near_the_mayer_stowe_princen_value():
     # MS-P (prism of three touching cylinders): C = 11.32; Eq. 1: 11.33; inscribed circle: 12.93.
-    # PQS in the real sphere geometry at 4 cells per inscribed radius (measured: C in (11.12, 11.25]):
+    # PQS in the real sphere geometry at 4 cells per inscribed radius (measured: C in (11.12, 11.25];
+    # with ladder steps of 0.25 %: 11.25 at r/dx = 4 and (11.215, 11.247] at r/dx = 6):
     # within 5 % of MS-P (a prism model: real spheres may differ a little) and below the
     # inscribed-circle bound (the meniscus is not a spherical cap: wetting stays in the cusps).
     out = throat3_entry_curvature(0.0, dx=(2 / S3 - 1) / 4, fine=0.01, start=0.8, steady_tol=0.02, window=60,
