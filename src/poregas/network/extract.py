@@ -103,11 +103,14 @@ def extract_network(
     counted as in ``Packing.porosity``), and the inscribed sphere.
 
     Cost: a periodic network of N grains has about 6.1-6.4 N pores and twice as
-    many throats; time and memory are dominated by Qhull on the grains plus their
-    images in a shell of width ``2 sqrt(a^2 + r_max^2)`` (a = mean spacing). Measured
-    with benchmarks/bench_network.py on a shared 2-core machine (load ~10):
-    7,000 spheres 2.3-4.5 s wall (1.2-2.0 s CPU), 290 MB peak; 100,000 spheres
-    (std/mean 0.3) 57-68 s wall (25-28 s CPU), 1.2-1.3 GB peak resident memory.
+    many throats. Qhull on the grains plus their images in a shell of width
+    ``2 sqrt(a^2 + r_max^2)`` (a = mean spacing) is about half the CPU time and
+    single-threaded; face/edge matching and the inscribed spheres are parallel
+    numba kernels. Measured with benchmarks/bench_network.py (fresh process per
+    run, peak = VmHWM) on a shared 2-core machine (load 5-10, so wall time is
+    2-4x the CPU time): 100,000 spheres (std/mean 0.3) 17-19 s CPU, 0.82-0.87 GB
+    peak; 10^6 spheres (that pack's 15,625-grain sibling tiled 4 x 4 x 4) 195 s
+    CPU, 7.1 GB peak, of which Qhull ~94 s CPU.
 
     Examples
     --------

@@ -186,7 +186,9 @@ def periodic_cells(
     Notes
     -----
     Memory is dominated by Qhull and the extended point set: about
-    ``(1 + 6 margin / L) N`` points, a few hundred bytes each.
+    ``(1 + 6 margin / L) N`` points, a few kB each while Qhull runs (3.8 GB
+    resident for 10^6 grains); Qhull's object is released before the per-cell
+    arrays are built.
     """
     n = len(centers)
     if n < 4:
