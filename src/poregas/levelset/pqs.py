@@ -396,6 +396,8 @@ class PQSSimulation:
         self._reinit(full=True)  # a step depends on phi alone: resumed runs repeat it exactly
         chunk = p.reinit_every if compressible is None else max(1, p.reinit_every // 4)
         ref = self.phi.copy()
+        ref_vol = region_volume(self.phi, dx)
+        last_flicker = False
         since_check = iters = windows = 0
         work = np.empty(self.phi.size)
         while iters < p.max_iter:
@@ -416,7 +418,15 @@ class PQSSimulation:
             # Eq. 4: the curvature residual is a small part of one step; Eq. 3 also lets
             # the pressure settle to a small part of itself
             scale = self.dkappa if compressible is None else max(self.dkappa, 0.005 * abs(a) / p.b)
-            steady = speed < p.steady_tol * p.b * scale
+            vtol = p.steady_tol * p.b * scale
+            # a grid-scale flicker (a few cells toggling near an unresolved wedge) moves
+            # the interface but not the volume: also steady when, for two windows in a
+            # row, the non-wetting volume changes less than ten cell faces creeping at vtol
+            vol = region_volume(self.phi, dx)
+            flicker = abs(vol - ref_vol) / (since_check * dt) < 10.0 * vtol * dx ** (self.grid.dim - 1)
+            steady = speed < vtol or (flicker and last_flicker)
+            last_flicker = flicker
+            ref_vol = vol
             if steady or windows % 5 == 0:
                 if self._update_trapping():
                     self._reinit()
