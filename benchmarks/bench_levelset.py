@@ -5,9 +5,10 @@
    at dx = 0.04, distorted so that it is no longer a distance), with the error
    in the 6-cell band measured against the exact distance.
 2. ``cycle2d``: a drainage-imbibition cycle in a 2-D disk pack on a 400x400 grid.
-3. ``finney``: drainage of the Fig. 13 sample (75 Finney spheres, R = 1,
-   dx = 0.08, 100^3) from x- to percolation at x+, >= 30 curvature steps, with
-   the time per step against the fluid-fluid interface area.
+3. ``finney``: drainage of the Fig. 13 sample (the 76 Finney spheres whose
+   centres lie in the central cube of side 8, R = 1, dx = 0.08, 100^3) from x-
+   to percolation at x+, dkappa = 0.1 from C = 1.5, with the time per step
+   against the area of the non-wetting region's boundary.
 
 Options: ``--only reinit|cycle2d|finney`` and ``--dkappa`` for the Finney run.
 """
@@ -85,12 +86,16 @@ def bench_cycle2d() -> None:
           f"{sum(bool(e) for e in c['event'])} events: {sorted(set('+'.join(c['event']).split('+')) - {''})}")
 
 
-def bench_finney(dkappa: float, start: float) -> None:
-    from poregas.levelset import PQSSimulation
-    from poregas.levelset.geometries import finney75
+def bench_finney(dkappa: float, start: float, max_steps: int) -> None:
+    from poregas.levelset import Grid, PQSSimulation, grain_levelset
+    from poregas.packing.known import cubic_sub_box, finney_pack
 
-    geo = finney75(open_faces=False)
-    sim = PQSSimulation(geo.psi, geo.grid, curvature_start=start, dkappa=dkappa, max_iter=10000)
+    # the cube of side 8 (100^3 cells at dx = 0.08) around the pack's centre holds
+    # 76 sphere centres: the paper's "75 spheres ... a 100^3 sample"
+    sub = cubic_sub_box(finney_pack(), 8.0)
+    grid = Grid.covering(sub.box, 0.08)
+    psi = grain_levelset(sub, grid)
+    sim = PQSSimulation(psi, grid, curvature_start=start, dkappa=dkappa, max_iter=8000, max_steps=max_steps)
     t0 = time.perf_counter()
     sim.prepare()
     times, areas, iters = [], [], []
@@ -108,7 +113,7 @@ def bench_finney(dkappa: float, start: float) -> None:
     t, a, it = np.array(times), np.array(areas), np.array(iters)
     per_it = t / np.maximum(it, 1)
     slope, icpt = np.polyfit(a, per_it * 1e3, 1)
-    print(f"  Finney 75 spheres 100^3: {len(t)} steps to percolation (entry C = {sim.entry_curvature:.2f}) "
+    print(f"  Finney {sub.n} spheres 100^3: {len(t)} steps to percolation (entry C = {sim.entry_curvature:.2f}) "
           f"in {total:.0f} s; {t.mean():.1f} s per step; time per iteration = {icpt:.2f} ms + "
           f"{slope:.3f} ms per unit of non-wetting boundary area (R^2) [{per_it.min()*1e3:.2f}..{per_it.max()*1e3:.2f} ms]")
 
@@ -117,7 +122,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", choices=["reinit", "cycle2d", "finney"])
     ap.add_argument("--dkappa", type=float, default=0.1)
-    ap.add_argument("--start", type=float, default=1.0)
+    ap.add_argument("--start", type=float, default=1.5)
+    ap.add_argument("--max-steps", type=int, default=60)
     args = ap.parse_args()
     print(f"bench_levelset ({_load()})")
     if args.only in (None, "reinit"):
@@ -128,7 +134,7 @@ def main() -> None:
         bench_cycle2d()
     if args.only in (None, "finney"):
         print("Finney 100^3 drainage:")
-        bench_finney(args.dkappa, args.start)
+        bench_finney(args.dkappa, args.start, args.max_steps)
     print(f"done ({_load()})")
 
 
