@@ -44,6 +44,9 @@ def bench_reinit() -> None:
     x, y, z = grid.coords()
     phi = exact * (1.0 + 0.3 * np.sin(1.3 * x) * np.cos(0.9 * y)) * (1.2 + 0.2 * np.cos(z))
     band = np.abs(exact) < 5.5 * dx
+    inner = np.zeros(band.shape, bool)
+    inner[8:-8, 8:-8, 8:-8] = True      # near the faces the surface is cut off and distances differ
+    band &= inner
     reinitialize(phi[:20, :20, :20], dx)  # compile outside the timing
 
     def report(name, out, secs):

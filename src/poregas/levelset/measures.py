@@ -30,8 +30,9 @@ def surface_area(levelset: np.ndarray, dx: float, *, epsilon: float = 1.5) -> fl
 
     A cosine-smeared delta of half-width ``epsilon * dx`` with central
     differences for ``|∇f|`` (one-sided at the box faces, so a surface cut by a
-    face is counted only inside the box). Second-order accurate for a smooth
-    signed distance; within about 1 % for a sphere of radius 10 cells.
+    face is counted only inside the box). For a signed distance the error is
+    below 1 % at 10 cells per radius of curvature (0.2 % for a circle, 0.1 % for
+    a sphere of 12 cells).
 
     Parameters
     ----------
@@ -46,8 +47,8 @@ def surface_area(levelset: np.ndarray, dx: float, *, epsilon: float = 1.5) -> fl
     --------
     >>> x = (np.arange(40) + 0.5) * 0.05
     >>> X, Y = np.meshgrid(x, x, indexing="ij")
-    >>> round(surface_area(np.hypot(X - 1, Y - 1) - 0.5, 0.05), 3)   # 2 pi 0.5 = 3.142
-    3.142
+    >>> round(surface_area(np.hypot(X - 1, Y - 1) - 0.5, 0.05), 3)   # 2 pi 0.5 = 3.142 (R = 10 cells)
+    3.135
     """
     f = np.asarray(levelset, dtype=float)
     eps = epsilon * dx
