@@ -1,7 +1,8 @@
 """Speed and memory of ``extract_network`` (periodic Delaunay and regular networks).
 
 Targets (issue 2): a network of 7,000 spheres in under 5 s; 100,000 spheres in
-under 2 minutes and 4 GB.
+under 2 minutes and 4 GB; the north star: 10^6 spheres in under ~3 minutes
+wall and ~8 GB.
 
 Each extraction runs in a fresh child process, so its peak resident memory
 (``VmHWM`` from /proc/self/status, everything: Python, numba, Qhull, arrays) is
@@ -11,12 +12,20 @@ may be shared; numba's parallel kernels make CPU time exceed wall time on
 several cores).
 
 Packs come from ``poregas.packing.generate_packing`` (seeded) and are cached in
-``--cache`` so repeated runs time only the network:
+``--cache`` so repeated runs time only the network. ``--tile K`` repeats each
+pack K x K x K times: a valid periodic pack of K^3 N grains (copies, not a new
+random pack) for timing at sizes too slow to generate:
 
     python benchmarks/bench_network.py [--sizes 7000 100000] [--std 0.0 0.5] [--cache /tmp/poregas-bench]
+    python benchmarks/bench_network.py --pack pack15625.npz --tile 4 --tessellations delaunay
 
-Measured 2026-12-12 (2 cores shared with other jobs, load average ~10; the
-100,000-sphere pack, lognormal std/mean 0.3, took generate_packing 1,818 s wall):
+Measured 2026-12-12 (2 cores shared with other jobs, load average 5-10, so wall
+time is 1.5-4x the CPU time; the 100,000-sphere pack, lognormal std/mean 0.3,
+took generate_packing 1,818 s wall; the 10^6 rows are a 15,625-grain pack
+``generate_packing(15625, distribution="lognormal", std=0.3, seed=1)`` tiled
+4 x 4 x 4).
+
+Before the numba topology kernels and face-bounded pore spheres:
 
       N std/R tessellation  wall s   cpu s  peak MB    pores   nbr phi_pores phi_grains   neg  offc  med r
    7000  0.00     delaunay    2.83    1.31      286    42818 4-4    0.354361   0.354361     0 0.039  0.271
@@ -25,6 +34,18 @@ Measured 2026-12-12 (2 cores shared with other jobs, load average ~10; the
    7000  0.50      regular    4.15    1.65      278    39115 4-4    0.304132   0.304132     0 0.119  0.314
  100000  0.30     delaunay   68.29   27.76     1271   616135 4-4    0.331352   0.331352    62 0.178  0.284
  100000  0.30      regular   57.46   25.23     1176   586839 4-4    0.331352   0.331352     0 0.071  0.281
+1000000  0.30     delaunay 1369.6   355.6     10388  6159872  (stage script, load ~8)
+
+After (identical networks):
+
+      N std/R tessellation  wall s   cpu s  peak MB    pores   nbr phi_pores phi_grains   neg  offc  med r
+ 100000  0.30     delaunay   95.93   19.17      868   616135 4-4    0.331352   0.331352    62 0.178  0.284
+ 100000  0.30      regular  119.70   16.68      817   586839 4-4    0.331352   0.331352     0 0.071  0.281
+1000000  0.30     delaunay  277.21  184.88     6492  6159872 4-4    0.331036   0.331036   448 0.178  0.283
+
+At 10^6 grains about half the CPU time (~94 s) is Qhull on the grains and their
+image shell (single-threaded); the rest is parallel numba kernels and NumPy
+geometry (pore volumes ~11 s, open areas ~14 s, CPU).
 
 (neg = pores of negative volume, offc = fraction of throats whose tangent circle
 is centred outside the face, med r = median throat radius / R_avg.)
