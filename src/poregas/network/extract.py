@@ -108,9 +108,9 @@ def extract_network(
     single-threaded; face/edge matching and the inscribed spheres are parallel
     numba kernels. Measured with benchmarks/bench_network.py (fresh process per
     run, peak = VmHWM) on a shared 2-core machine (load 5-10, so wall time is
-    2-4x the CPU time): 100,000 spheres (std/mean 0.3) 17-19 s CPU, 0.82-0.87 GB
-    peak; 10^6 spheres (that pack's 15,625-grain sibling tiled 4 x 4 x 4) 195 s
-    CPU, 7.1 GB peak, of which Qhull ~94 s CPU.
+    1.5-4x the CPU time): 100,000 spheres (std/mean 0.3) 17-19 s CPU, 0.82-0.87
+    GB peak; 10^6 spheres (a 15,625-grain pack tiled 4 x 4 x 4) 185 s CPU, 277 s
+    wall at load 5, 6.5 GB peak, of which Qhull ~94 s CPU.
 
     Examples
     --------
