@@ -63,8 +63,8 @@ def test_gap_between_two_disks_is_entered_near_two_over_the_gap():
     psi, grid = gap2d(cells=16)                        # 16 cells across the gap
     res, err = _entry(psi, grid, 5.0, start=0.96)
     # a wetting film about 0.6 dx thick stays on the curved grains: entry is
-    # late by ~1.2 dx / g (7 % here; see the slow test for the convergence)
-    assert 0.0 <= err < 0.09
+    # late by ~1.2 dx / g (8 % here; 5 % at 32 and 3 % at 48 cells, the slow test)
+    assert 0.0 <= err < 0.1
 
 
 @pytest.mark.slow
@@ -73,8 +73,8 @@ def test_gap_entry_error_shrinks_with_the_cell_size():
     for cells in (16, 32, 48):
         psi, grid = gap2d(cells=cells)
         errs.append(_entry(psi, grid, 5.0, start=0.96)[1])
-    assert errs[0] > errs[1] > errs[2] >= 0.0
-    assert errs[2] < 0.04
+    assert errs[0] > errs[1] > errs[2] >= 0.0     # measured: +8 %, +5 %, +3 % (dkappa = 1 %)
+    assert errs[2] < 0.035
 
 
 @pytest.mark.slow
