@@ -67,6 +67,23 @@ def test_cell_list_pairs_equal_a_brute_force_search(dim):
 
 
 @pytest.mark.parametrize("dim", [2, 3])
+def test_parallel_pair_build_gives_the_serial_pairs_in_the_same_order(dim):
+    # the FIRE loop uses the threaded build; the same order keeps packs bit-identical to the serial code
+    rng = np.random.default_rng(20 + dim)
+    for spread in (0.0, 0.6):
+        x, r, box = _random_grains(rng, dim, 3000, spread)
+        pi = np.empty(100 * r.size, np.int64)
+        pj, qi, qj = np.empty_like(pi), np.empty_like(pi), np.empty_like(pi)
+        m = _kernels.build_pairs(x, r, 0.3, box, pi, pj)
+        assert _kernels.build_pairs_parallel(x, r, 0.3, box, qi, qj) == m > 0
+        assert np.array_equal(pi[:m], qi[:m]) and np.array_equal(pj[:m], qj[:m])
+        # too-small arrays: the needed size is reported and nothing is written past them
+        small = np.full(m // 2, -1, np.int64)
+        assert _kernels.build_pairs_parallel(x, r, 0.3, box, small, small.copy()) == m
+        assert np.all(small == -1)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
 def test_overlap_forces_and_energy_equal_the_direct_sums(dim):
     rng = np.random.default_rng(10 + dim)
     x, r, box = _random_grains(rng, dim, 200, 0.3)

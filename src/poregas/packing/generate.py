@@ -74,7 +74,7 @@ _MAX_STAGES = 400
 _CHUNK = 1000  # FIRE steps per kernel call (progress-bar granularity)
 _EARLY_FTOL_FACTOR = 0.5  # force_tol factor of the stages far above jamming
 _EARLY_OVERLAP = 1e-2  # mean overlap (mean radii) above which a stage counts as far above jamming
-_SHRINK = 0.5  # fraction of the mean overlap removed per stage
+_SHRINK = 0.8  # fraction of the mean overlap removed per stage (0.5: 24 % more FIRE steps, same density)
 _BIDISPERSE_RATIO = 1.4
 
 
