@@ -42,6 +42,7 @@ After (identical networks):
  100000  0.30     delaunay   95.93   19.17      868   616135 4-4    0.331352   0.331352    62 0.178  0.284
  100000  0.30      regular  119.70   16.68      817   586839 4-4    0.331352   0.331352     0 0.071  0.281
 1000000  0.30     delaunay  277.21  184.88     6492  6159872 4-4    0.331036   0.331036   448 0.178  0.283
+1000000  0.30      regular  248.81  164.48     6180  5869056 4-4    0.331036   0.331036     0 0.070  0.280
 
 At 10^6 grains about half the CPU time (~94 s) is Qhull on the grains and their
 image shell (single-threaded); the rest is parallel numba kernels and NumPy
