@@ -9,6 +9,7 @@ Run::
     python benchmarks/bench_packing.py              # 5,000 mono, 5,000 lognormal 0.3, 7,000 polydisperse
     python benchmarks/bench_packing.py --big        # also 100,000 equal spheres (poregas only)
     python benchmarks/bench_packing.py --no-spheropack --big
+    python benchmarks/bench_packing.py --only 1000000 [--std 0.3]   # one large pack: wall, CPU, peak RSS
 
 Wall-clock and CPU (process) time are both printed: on a shared machine the CPU
 time is the fairer figure. numba compilation (cached afterwards) is excluded by a
@@ -53,6 +54,28 @@ def run_spheropack(case: str, radii: np.ndarray, seed: int, timeout: float) -> d
     return _row(case, "spheropack", pack, seconds, cpu, str(res.status))
 
 
+def peak_rss_gb() -> float:
+    """Peak resident set size of this process (Linux VmHWM), GB."""
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1e6
+    return float("nan")
+
+
+def run_only(n: int, std: float, seed: int) -> None:
+    import numba
+
+    generate_packing(300, seed=0)  # numba warm-up
+    kw = {"distribution": "lognormal", "std": std} if std > 0 else {}
+    t, c = time.perf_counter(), time.process_time()
+    pack = generate_packing(n, seed=seed, progress=True, **kw)
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
+    print(f"N = {n} ({'lognormal std/mean ' + str(std) if std > 0 else 'equal spheres'}), "
+          f"{numba.get_num_threads()} threads: {wall:.1f} s wall, {cpu:.1f} s CPU, phi {1 - pack.porosity:.4f}, "
+          f"max overlap {pack.max_overlap:.1e}, peak RSS {peak_rss_gb():.2f} GB", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--big", action="store_true", help="also pack 100,000 equal spheres (poregas)")
@@ -62,7 +85,12 @@ def main() -> None:
     ap.add_argument("--timeout-poly", type=float, default=120.0,
                     help="spheropack time limit of each polydisperse run, s")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--only", type=int, default=0, help="pack only this many grains (poregas), print peak memory")
+    ap.add_argument("--std", type=float, default=0.0, help="with --only: lognormal std/mean (0 = equal spheres)")
     args = ap.parse_args()
+    if args.only:
+        run_only(args.only, args.std, args.seed)
+        return
 
     generate_packing(300, seed=0)  # numba warm-up (compilation or cache load)
     generate_packing(300, dim=2, seed=0)

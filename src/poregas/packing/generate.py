@@ -67,7 +67,8 @@ from .packing import Packing
 __all__ = ["generate_packing"]
 
 _PHI0 = {3: 0.80, 2: 0.92}  # starting packing fraction, well above jamming
-_SKIN = 0.3  # Verlet skin, in mean radii (0.1-0.5 all cost about the same)
+_SKIN = 0.3  # Verlet skin, in mean radii (0.1-0.5 all cost about the same near jamming)
+_SKIN_EARLY = 0.6  # Verlet skin of the stages far above jamming, where grains move far between steps
 _DT0 = 0.05  # initial FIRE step (unit mass, unit stiffness, lengths in mean radii)
 _U_TOL = 1e-14  # energy per grain below which a minimisation counts as overlap-free
 _MAX_STAGES = 400
@@ -145,7 +146,7 @@ class _Minimiser:
         cap = int(needed * 1.25) + 64
         self.pi, self.pj = np.empty(cap, np.int64), np.empty(cap, np.int64)
 
-    def minimise(self, x, r, inv_mass, box, max_steps, f_tol, on_steps) -> tuple[int, float]:
+    def minimise(self, x, r, inv_mass, box, max_steps, f_tol, on_steps, skin=_SKIN) -> tuple[int, float]:
         """One minimisation from rest; returns (status, mean overlap)."""
         v = np.zeros_like(x)
         state = np.array([_DT0, K.ALPHA0, 0.0, 10.0 * _DT0])
@@ -153,7 +154,7 @@ class _Minimiser:
         while True:
             chunk = min(_CHUNK, max_steps - done)
             status, steps, _u, _nco, mean_ov, m = K.fire_minimize(
-                x, v, state, r, inv_mass, box, _SKIN, chunk, _U_TOL, f_tol, self.pi, self.pj
+                x, v, state, r, inv_mass, box, skin, chunk, _U_TOL, f_tol, self.pi, self.pj
             )
             done += steps
             on_steps(steps)
@@ -314,9 +315,11 @@ def generate_packing(
         relaxed_at_target = False
         last_ov = np.inf
         for _stage in range(_MAX_STAGES):
-            tol = force_tol * (_EARLY_FTOL_FACTOR if last_ov > _EARLY_OVERLAP else 1.0)
+            early = last_ov > _EARLY_OVERLAP
+            tol = force_tol * (_EARLY_FTOL_FACTOR if early else 1.0)
+            skin = _SKIN_EARLY if early and edge > 2.0 * (two_largest * s + _SKIN_EARLY) else _SKIN
             bar.set_postfix(stage=_stage, phi=f"{phi(s):.4f}", overlap=f"{last_ov:.1e}")
-            status, mean_ov = fire.minimise(x, r * s, inv_mass, box, int(max_steps), tol, bar.update)
+            status, mean_ov = fire.minimise(x, r * s, inv_mass, box, int(max_steps), tol, bar.update, skin)
             last_ov = mean_ov
             if _stage == 0:  # the grains moved far in the first relaxation: restore memory locality
                 resort = _cell_order(x, box)
