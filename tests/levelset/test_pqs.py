@@ -183,3 +183,25 @@ def test_bad_arguments_are_named(kwargs, word):
     psi, grid = slit2d(cells=4, length=0.5)
     with pytest.raises((ValueError, TypeError), match=word):
         PQSSimulation(psi, grid, **kwargs)
+
+
+def test_fracture_imbibition_refills_pores_by_melrose_events_without_losing_water():
+    from poregas.levelset.geometries import fracture2d
+
+    geo = fracture2d(dx=0.05)
+    ks = geo.params["throat_curvatures"]
+    res = run_pqs(geo.psi, geo.grid, cycle="both", curvature_start=0.8 * min(ks), dkappa=0.5,
+                  kappa_max=1.3 * max(ks), kappa_min=0.3, **geo.pqs_kwargs())
+    cyc = np.asarray(res.curve["cycle"]).astype(str)
+    sw = np.asarray(res.curve["sw"], float)
+    ev = np.asarray(res.curve["event"]).astype(str)
+    imb = cyc == "imbibition"
+    # trapped water keeps its volume until the curvature falls to the one it was trapped at:
+    # Sw never falls during imbibition (beyond area-estimate noise of 0.2 %)
+    assert np.all(np.diff(sw[imb]) > -2e-3)
+    # three throats drain by Haines jumps; pores refill by Melrose events at far lower curvature
+    assert sum("haines" in e for e in ev[~imb]) == 3
+    assert sum("melrose" in e for e in ev[imb]) >= 2
+    c_haines = np.asarray(res.curve["curvature"])[~imb][["haines" in e for e in ev[~imb]]]
+    c_melrose = np.asarray(res.curve["curvature"])[imb][["melrose" in e for e in ev[imb]]]
+    assert c_melrose.max() < c_haines.min()  # hysteresis

@@ -278,6 +278,9 @@ class PQSSimulation:
 
     def _start_arrays(self, fresh: bool) -> None:
         self.phi = np.ascontiguousarray(self.phi, dtype=float)
+        if fresh or getattr(self, "trap_kappa", None) is None:
+            self.trap_kappa = np.full(self.phi.shape, np.inf)
+        self._kappa_now = 0.0 if self.kappa is None else self.kappa
         self.slot = np.full(self.phi.size, -1, np.int32)
         self.band_all = None
         self.fixed_idx = np.flatnonzero(self.fixed.ravel())
@@ -392,6 +395,7 @@ class PQSSimulation:
     def _relax(self, a: float, compressible: tuple[float, float, float] | None = None) -> tuple[int, bool]:
         """Evolve Eq. 2 at pressure ``a`` (or Eq. 3) until steady; returns (iterations, converged)."""
         p, dx = self.params, self.dx
+        self._kappa_now = a / p.b
         self._update_trapping()
         self._reinit(full=True)  # a step depends on phi alone: resumed runs repeat it exactly
         chunk = p.reinit_every if compressible is None else max(1, p.reinit_every // 4)
@@ -405,8 +409,13 @@ class PQSSimulation:
                 a0, K, vm = compressible
                 vol = region_volume(self.phi, dx)
                 a = a0 * np.exp(min(K * (1.0 - vol / vm), 50.0))
+                self._kappa_now = a / p.b
             dt = self._dt(a)
             _kernels.evolve(as3d(self.phi), self.psi3, self.band, a, p.b, dx, dt, chunk, self._kcap(), work)
+            if self.grow_only is not None:
+                idx, floor = self.grow_only
+                flat = self.phi.ravel()
+                flat[idx] = np.maximum(flat[idx], floor)
             iters += chunk
             since_check += chunk
             self._reinit()
@@ -462,7 +471,23 @@ class PQSSimulation:
         lab_w, n_w = label_phase(w, full_connectivity=True)
         ok_n = connected_to(lab_n, n_n, self.nw_source)
         ok_w = connected_to(lab_w, n_w, self.w_source)
-        trapped = (nw & ~ok_n[lab_n]) | (w & ~ok_w[lab_w])
+        trapped_w = w & ~ok_w[lab_w]
+        self.grow_only = None
+        if self.phase == "drainage":
+            # remember the curvature at which each wetting cell was cut off from the outlet
+            new = trapped_w & np.isinf(self.trap_kappa)
+            self.trap_kappa[new] = self._kappa_now
+        else:
+            # imbibition: a trapped wetting component keeps its volume while the applied
+            # curvature is above the one it was trapped at; below it, zero-contact-angle
+            # films feed it, so pendular rings swell and merge (Melrose events)
+            comp_kappa = np.asarray(ndimage.minimum(self.trap_kappa, lab_w, index=np.arange(n_w + 1)))
+            comp_kappa[0] = np.inf
+            swelling = trapped_w & ~(self._kappa_now > comp_kappa[lab_w])
+            trapped_w &= ~swelling
+            if swelling.any():  # its water can grow but not drain: phi may only rise there
+                self.grow_only = (np.flatnonzero(swelling), phi.ravel()[swelling.ravel()].copy())
+        trapped = (nw & ~ok_n[lab_n]) | trapped_w
         if trapped.any():
             trapped = ndimage.binary_dilation(trapped, iterations=2)
         frozen = trapped | self.fixed
@@ -534,7 +559,7 @@ class PQSSimulation:
         state = {"rows": self.rows, "kappa": self.kappa, "phase": self.phase, "entry": self.entry_curvature,
                  "breakthrough": self.breakthrough, "fingerprint": self._fingerprint(),
                  "snap_steps": sorted(self.snapshots)}
-        arrays = {"phi": self.phi, "state": np.array(json.dumps(state))}
+        arrays = {"phi": self.phi, "trap_kappa": self.trap_kappa, "state": np.array(json.dumps(state))}
         for s, a in self.snapshots.items():
             arrays[f"snap_{s}"] = a
         buf = io.BytesIO()
@@ -551,6 +576,7 @@ class PQSSimulation:
                 raise ValueError(f"PQS: checkpoint {path} belongs to a run with different parameters; "
                                  "use another checkpoint_dir or delete it")
             self.phi = z["phi"].copy()
+            self.trap_kappa = z["trap_kappa"].copy() if "trap_kappa" in z.files else None
             self.snapshots = {int(s): z[f"snap_{s}"] for s in state["snap_steps"]}
         self.rows = state["rows"]
         self.kappa = state["kappa"]
