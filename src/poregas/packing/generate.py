@@ -42,6 +42,36 @@ lognormal pack with std/mean 0.3, 0.676 for a truncated normal with std/mean
 isostatic, ~6.03 contacts per non-rattler with ~2 % rattlers, as jammed
 frictionless spheres must be (z = 2d).
 
+Speed (measured on this shared 2-core machine, under a load average of 4-8 from
+other jobs, so wall times are inflated and noisy)
+-----------------------------------------------------------------------
+About half of a FIRE minimisation is spent rebuilding the Verlet list (0.85 us
+per grain per build against 0.06 us per force sweep); far above jamming the grains
+move far and the list is rebuilt every other step. Changes, each measured on
+runs of ``generate_packing(20_000, seed=1)`` (``benchmarks/bench_packing.py --only N``):
+
+* threaded Verlet-list build (``_kernels.build_pairs_parallel``: same pairs in
+  the same order as the serial build, so packs are bit-identical for any thread
+  count): build of 100,000 grains 73-92 ms wall with 2 threads against 106-116 ms
+  serial;
+* shrink factor 0.8 of the mean overlap per stage instead of 0.5: 6,540 FIRE
+  steps instead of 8,563 (20,000 equal spheres, fraction 0.6454 vs 0.6455) and
+  8,018 instead of 10,962 (10,000 lognormal std/mean 0.3, 0.6685 vs 0.6687);
+  0.95 gives 6,381 steps but risks overshooting jamming for wide distributions;
+* Verlet skin 0.6 instead of 0.3 while the mean overlap is above 0.01:
+  21.7 s CPU instead of 24.7 s (20,000, shrink 0.5); skin 1.0 gave no gain;
+* starting fraction 0.70 instead of 0.80: 2 % fewer steps but a looser pack
+  (0.6435), not adopted.
+
+With all of it, 20,000 equal spheres: 6,928 steps, 40.9 s wall / 23.1 s CPU
+(before: 8,563 steps, 55 s wall / 21 s CPU single-threaded), fraction 0.6455;
+100,000 equal spheres (``benchmarks/bench_packing.py --only 100000``): 125.6 s
+wall, 137.6 s CPU (2 threads, CPU includes thread spin-wait), peak RSS 0.32 GB,
+fraction 0.6454 (before: 317 s wall / 132 s CPU under load). The list build
+stays the bottleneck, most of all in the first stage, where the largest
+displacement among more grains crosses the skin sooner (measured 0.25 us per
+grain-step at 20,000 against 0.6 at 100,000 in that stage, under load).
+
 Two-dimensional packs
 ---------------------
 Equal disks crystallise into hexagonal patches, so in 2D the default
@@ -254,8 +284,10 @@ def generate_packing(
     per FIRE step, about 20 stages of a few hundred steps each; measured on a
     shared 2-core machine (CPU seconds): 4.2 s for 5,000 equal spheres, 6.3 s
     for 5,000 lognormal (std/mean 0.3), 12 s for 7,000 normal (std/mean 0.5),
-    143 s for 100,000 equal spheres (``benchmarks/bench_packing.py``). The
-    algorithm is described in the module docstring.
+    126 s wall / 138 s CPU for 100,000 equal spheres on 2 threads
+    (``benchmarks/bench_packing.py --only 100000``). The Verlet-list build
+    uses all numba threads; the result does not depend on their number. The
+    algorithm and the measured speed-ups are described in the module docstring.
 
     Examples
     --------
