@@ -7,6 +7,8 @@ import sys
 import tomllib
 from pathlib import Path
 
+import numpy as np
+
 
 class UserError(Exception):
     """A problem with the user's input: printed as one clear line, exit code 2."""
@@ -92,3 +94,49 @@ def say(args: argparse.Namespace, text: str) -> None:
     """Print a summary line unless ``--quiet``."""
     if not getattr(args, "quiet", False):
         print(text, file=sys.stdout)
+
+
+def _number(text: str, kind=float):
+    try:
+        v = kind(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a{'n integer' if kind is int else ' number'}: {text!r}") from None
+    if kind is float and not np.isfinite(v):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
+    return v
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    v = _number(text, int)
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+    return v
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    v = _number(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
+    return v
+
+
+def nonneg_float(text: str) -> float:
+    """argparse type: a finite number >= 0."""
+    v = _number(text)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text}")
+    return v
+
+
+def load_packing(path: str):
+    """Read a packing file for a command; a missing or bad file becomes a :class:`UserError`."""
+    from ..packing import read_packing
+
+    try:
+        return read_packing(path)
+    except FileNotFoundError:
+        raise UserError(f"packing file not found: {path}") from None
+    except ValueError as exc:
+        raise UserError(str(exc)) from None

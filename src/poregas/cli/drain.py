@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
 
 from ..io.files import write_csv, write_json
 from . import _common
@@ -23,9 +22,9 @@ def register(sub) -> None:
         "summary.json and plots.",
     )
     p.add_argument("packing", help="packing file (.xyzr text or .npz)")
-    p.add_argument("--sources", type=_positive_int, default=5, help="number of random gas source pores (default 5)")
+    p.add_argument("--sources", type=_common.positive_int, default=5, help="number of random gas source pores (default 5)")
     p.add_argument("--seed", type=int, default=0, help="seed of the source choice (default 0)")
-    p.add_argument("--dc", type=_nonneg_float, default=0.05,
+    p.add_argument("--dc", type=_common.nonneg_float, default=0.05,
                    help="curvature step (default 0.05); 0 = infinitesimal steps (one row per drainage curvature)")
     p.add_argument("--no-rings", action="store_true", help="connect water through throats only (no pendular rings)")
     p.add_argument("--sub-box", type=float, nargs=6, metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
@@ -34,39 +33,19 @@ def register(sub) -> None:
     p.add_argument("--outlet", choices=_FACES, help="finite networks: water leaves through this face (default x+)")
     p.add_argument("--tessellation", choices=("delaunay", "regular"), default="delaunay",
                    help="plain Delaunay (the paper) or regular (weighted) tessellation (default delaunay)")
-    p.add_argument("--contact-gap", type=_nonneg_float, default=None,
+    p.add_argument("--contact-gap", type=_common.nonneg_float, default=None,
                    help="grain gap (fraction of R_avg) up to which a pair holds a ring/bridge (network default)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     _common.add_common(p, "poregas-drain")
     p.set_defaults(func=run)
 
 
-def _positive_int(text: str) -> int:
-    v = int(text)
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
-    return v
-
-
-def _nonneg_float(text: str) -> float:
-    v = float(text)
-    if not np.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text}")
-    return v
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``poregas drain``."""
     from ..drainage import drain
     from ..network import extract_network
-    from ..packing import read_packing
 
-    try:
-        pack = read_packing(args.packing)
-    except FileNotFoundError:
-        raise _common.UserError(f"packing file not found: {args.packing}") from None
-    except ValueError as exc:
-        raise _common.UserError(str(exc)) from None
+    pack = _common.load_packing(args.packing)
     finite = args.sub_box is not None or not pack.periodic
     if not finite and (args.inlet or args.outlet):
         raise _common.UserError("--inlet/--outlet need a finite network: give --sub-box (or a finite packing)")

@@ -28,7 +28,7 @@ def register(sub) -> None:
                    help="finite network of the cells whose centroids lie in this box (pores open to each face are marked)")
     p.add_argument("--tessellation", choices=("delaunay", "regular"), default="delaunay",
                    help="plain Delaunay of the centres (the paper) or the regular (power) tessellation (default delaunay)")
-    p.add_argument("--contact-gap", type=_nonneg_float, default=DEFAULT_CONTACT_GAP,
+    p.add_argument("--contact-gap", type=_common.nonneg_float, default=DEFAULT_CONTACT_GAP,
                    help=f"grain pairs closer than this gap (fraction of R_avg) are contacts (default {DEFAULT_CONTACT_GAP})")
     p.add_argument("--npz", action="store_true", help="also save the whole network as network.npz (PoreNetwork.load)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
@@ -36,27 +36,11 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _nonneg_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text!r}") from None
-    if not np.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text}")
-    return v
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``poregas network``: write ``network.json``, ``pores.csv``, ``throats.csv``, ``contacts.csv``, plots."""
     from ..network import FACE_NAMES, TessellationError, extract_network
-    from ..packing import read_packing
 
-    try:
-        pack = read_packing(args.packing)
-    except FileNotFoundError:
-        raise _common.UserError(f"packing file not found: {args.packing}") from None
-    except ValueError as exc:
-        raise _common.UserError(str(exc)) from None
+    pack = _common.load_packing(args.packing)
     if pack.dim != 3:
         raise _common.UserError(f"{args.packing}: a {pack.dim}D packing; pore networks need a 3D packing")
     out = _common.out_dir(args)

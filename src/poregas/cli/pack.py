@@ -19,7 +19,7 @@ def register(sub) -> None:
         "with a prescribed grain-size distribution; write packing.xyzr, stats.json and plots.",
     )
     p.add_argument("--dim", type=int, choices=(2, 3), default=3, help="3 = spheres, 2 = disks (default 3)")
-    p.add_argument("--n", type=_positive_int, default=2000, help="number of grains (default 2000)")
+    p.add_argument("--n", type=_common.positive_int, default=2000, help="number of grains (default 2000)")
     p.add_argument(
         "--distribution",
         choices=("mono", "normal", "lognormal", "mixture", "table"),
@@ -27,31 +27,17 @@ def register(sub) -> None:
         help="grain-size distribution (default: mono in 3D; in 2D a 50:50 bidisperse mix, radius ratio 1.4, "
         "since equal disks crystallise)",
     )
-    p.add_argument("--mean-radius", type=_positive_float, default=1.0, help="mean grain radius (default 1)")
+    p.add_argument("--mean-radius", type=_common.positive_float, default=1.0, help="mean grain radius (default 1)")
     spread = p.add_mutually_exclusive_group()
     spread.add_argument("--std", type=float, help="standard deviation of the radius (normal, lognormal)")
     spread.add_argument("--sorting", type=float, help="target Trask coefficient S0 = sqrt(d75/d25) instead of --std")
-    p.add_argument("--radii", type=_positive_float, nargs="+", help="mixture: component radii")
+    p.add_argument("--radii", type=_common.positive_float, nargs="+", help="mixture: component radii")
     p.add_argument("--fractions", type=float, nargs="+", help="mixture: number fractions of the components")
     p.add_argument("--table", metavar="CSV", help="table: file of 'radius,cumulative_fraction' rows (sieve curve)")
     p.add_argument("--basis", choices=("number", "mass"), default="number", help="table: basis of the fractions")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     _common.add_common(p, "poregas-pack")
     p.set_defaults(func=run)
-
-
-def _positive_int(text: str) -> int:
-    v = int(text)
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
-    return v
-
-
-def _positive_float(text: str) -> float:
-    v = float(text)
-    if not np.isfinite(v) or v <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
-    return v
 
 
 def _read_table(path: str) -> tuple[np.ndarray, np.ndarray]:

@@ -26,27 +26,6 @@ GEOMETRIES = ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d", "finney75")
 MSP_TOUCHING = 11.32
 
 
-def _positive_float(text: str) -> float:
-    v = float(text)
-    if not np.isfinite(v) or v <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
-    return v
-
-
-def _nonneg_float(text: str) -> float:
-    v = float(text)
-    if not np.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text}")
-    return v
-
-
-def _positive_int(text: str) -> int:
-    v = int(text)
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
-    return v
-
-
 def register(sub) -> None:
     """Add the ``pqs`` sub-command."""
     p = sub.add_parser(
@@ -63,31 +42,31 @@ def register(sub) -> None:
     src.add_argument("--image", metavar="FILE", help="a segmented image: .npy, .tif/.tiff stack, or raw (--shape, --dtype)")
     src.add_argument("--throats", metavar="PACKING", help="PQS entry curvature of --sample throats of this pack's network")
     g = p.add_argument_group("geometry options")
-    g.add_argument("--gap", type=_nonneg_float, help="gap2d: disk gap (default 0.5); throat3: sphere gap G (default 0)")
-    g.add_argument("--radius", type=_positive_float, default=1.0, help="grain / tube radius R (default 1)")
-    g.add_argument("--width", type=_positive_float, default=0.5, help="slit2d: slit width W (default 0.5)")
-    g.add_argument("--gaps", type=_positive_float, nargs="+", help="fracture2d: throat apertures in flow order (default 0.6 0.45 0.3)")
+    g.add_argument("--gap", type=_common.nonneg_float, help="gap2d: disk gap (default 0.5); throat3: sphere gap G (default 0)")
+    g.add_argument("--radius", type=_common.positive_float, default=1.0, help="grain / tube radius R (default 1)")
+    g.add_argument("--width", type=_common.positive_float, default=0.5, help="slit2d: slit width W (default 0.5)")
+    g.add_argument("--gaps", type=_common.positive_float, nargs="+", help="fracture2d: throat apertures in flow order (default 0.6 0.45 0.3)")
     g.add_argument("--sub-box", type=float, nargs="+", metavar="V", help="--packing: XMIN XMAX YMIN YMAX [ZMIN ZMAX]")
-    g.add_argument("--shape", type=_positive_int, nargs="+", help="--image raw files: size per axis, x fastest")
+    g.add_argument("--shape", type=_common.positive_int, nargs="+", help="--image raw files: size per axis, x fastest")
     g.add_argument("--dtype", default="uint8", help="--image raw files: numpy dtype (default uint8)")
-    g.add_argument("--length-scale", type=_positive_float, help="R of C = kappa R for --image (default: dx)")
-    g.add_argument("--sample", type=_positive_int, default=10, help="--throats: number of throats (default 10)")
+    g.add_argument("--length-scale", type=_common.positive_float, help="R of C = kappa R for --image (default: dx)")
+    g.add_argument("--sample", type=_common.positive_int, default=10, help="--throats: number of throats (default 10)")
     g.add_argument("--seed", type=int, default=0, help="--throats: seed of the throat sample (default 0)")
     n = p.add_argument_group("PQS options")
-    n.add_argument("--dx", type=_positive_float, help="grid spacing (default: per geometry; voxel size for --image)")
+    n.add_argument("--dx", type=_common.positive_float, help="grid spacing (default: per geometry; voxel size for --image)")
     n.add_argument("--cycle", choices=("drainage", "imbibition", "both"), default="drainage")
-    n.add_argument("--dkappa", type=_positive_float, help="curvature step (default: per geometry)")
-    n.add_argument("--curvature-start", type=_positive_float, help="first curvature (default: per geometry; Eq. 3 for packs)")
-    n.add_argument("--kappa-max", type=_positive_float, help="drainage ends past this curvature (default: at breakthrough)")
-    n.add_argument("--kappa-min", type=_nonneg_float, help="imbibition ends below this curvature")
-    n.add_argument("--max-steps", type=_positive_int, default=400, help="cap on curvature steps (default 400)")
+    n.add_argument("--dkappa", type=_common.positive_float, help="curvature step (default: per geometry)")
+    n.add_argument("--curvature-start", type=_common.positive_float, help="first curvature (default: per geometry; Eq. 3 for packs)")
+    n.add_argument("--kappa-max", type=_common.positive_float, help="drainage ends past this curvature (default: at breakthrough)")
+    n.add_argument("--kappa-min", type=_common.nonneg_float, help="imbibition ends below this curvature")
+    n.add_argument("--max-steps", type=_common.positive_int, default=400, help="cap on curvature steps (default 400)")
     n.add_argument("--inlet", default=None, help="non-wetting inlet face (default x-)")
     n.add_argument("--outlet", default=None, help="wetting outlet face (default x+)")
     n.add_argument("--open-faces", action="store_true", help="all faces open to flow (Fig. 14); finney75 default")
-    n.add_argument("--steady-tol", type=_positive_float, default=0.005,
+    n.add_argument("--steady-tol", type=_common.positive_float, default=0.005,
                    help="steady state: interface moves less than this many cells over --window iterations (default 0.005)")
-    n.add_argument("--window", type=_positive_int, default=200, help="iterations between steady-state checks (default 200)")
-    n.add_argument("--snapshot-every", type=_positive_int, help="keep phi every N steps (default 1 in 2D, 5 in 3D)")
+    n.add_argument("--window", type=_common.positive_int, default=200, help="iterations between steady-state checks (default 200)")
+    n.add_argument("--snapshot-every", type=_common.positive_int, help="keep phi every N steps (default 1 in 2D, 5 in 3D)")
     n.add_argument("--no-vtk", action="store_true", help="do not write .vti snapshots")
     _common.add_common(p, "poregas-pqs")
     p.set_defaults(func=run)
