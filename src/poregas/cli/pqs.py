@@ -126,7 +126,8 @@ def _geometry_from_packing(args):
 
 
 def _geometry_from_image(args):
-    from ..levelset.geometries import image_geometry, read_binary_image
+    from ..levelset.geometries import image_geometry
+    from ..levelset.images import read_binary_image
 
     mask = read_binary_image(args.image, shape=args.shape, dtype=args.dtype)
     geo = image_geometry(mask, dx=args.dx or 1.0, length_scale=args.length_scale)
