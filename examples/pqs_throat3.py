@@ -38,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     for cells in args.cells:
         r_in = (2.0 + args.gap) / np.sqrt(3.0) - 1.0
         res = throat3_entry_curvature(args.gap, dx=r_in / cells, coarse=0.04, fine=0.01, start=0.8,
-                                      steady_tol=0.02, window=60, max_iter=20000)
+                                      sw_tol=1e-4, max_iter=20000)
         rows.append(res | {"cells": cells})
         print(f"r_in/dx = {cells:g}: C in ({res['c_below']:.3f}, {res['c_pqs']:.3f}]  (Eq. 1 {res['c_eq1']:.2f}, "
               f"inscribed {res['c_inscribed']:.2f}{', MS-P 11.32' if args.gap == 0 else ''}) "

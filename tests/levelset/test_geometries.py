@@ -209,7 +209,7 @@ def _pqs_entry(geo, start=0.9, step=0.01):
     from poregas.levelset import run_pqs
 
     k = geo.exact_entry_curvature
-    res = run_pqs(geo.psi, geo.grid, curvature_start=start * k, dkappa=step * k, steady_tol=0.005, window=200,
+    res = run_pqs(geo.psi, geo.grid, curvature_start=start * k, dkappa=step * k,
                   **geo.pqs_kwargs())
     return res.entry_curvature / k - 1.0
 

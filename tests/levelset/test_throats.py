@@ -100,7 +100,7 @@ def test_three_touching_spheres_enter_near_the_mayer_stowe_princen_value():
     # with ladder steps of 0.25 %: 11.25 at r/dx = 4 and (11.215, 11.247] at r/dx = 6):
     # within 5 % of MS-P (a prism model: real spheres may differ a little) and below the
     # inscribed-circle bound (the meniscus is not a spherical cap: wetting stays in the cusps).
-    out = throat3_entry_curvature(0.0, dx=(2 / S3 - 1) / 4, fine=0.01, start=0.8, steady_tol=0.02, window=60,
+    out = throat3_entry_curvature(0.0, dx=(2 / S3 - 1) / 4, fine=0.01, start=0.8, sw_tol=1e-4,
                                   max_iter=20000)
     assert out["c_below"] < out["c_pqs"] < out["c_inscribed"]
     assert out["c_pqs"] == pytest.approx(11.32, rel=0.05)

@@ -63,9 +63,10 @@ def register(sub) -> None:
     n.add_argument("--inlet", default=None, help="non-wetting inlet face (default x-)")
     n.add_argument("--outlet", default=None, help="wetting outlet face (default x+)")
     n.add_argument("--open-faces", action="store_true", help="all faces open to flow (Fig. 14); finney75 default")
-    n.add_argument("--steady-tol", type=_common.positive_float, default=0.005,
-                   help="steady state: interface moves less than this many cells over --window iterations (default 0.005)")
-    n.add_argument("--window", type=_common.positive_int, default=200, help="iterations between steady-state checks (default 200)")
+    n.add_argument("--sw-tol", type=_common.positive_float, default=1e-4,
+                   help="steady state: Sw changes by less than this over a --window, counting what is still to come "
+                        "(default 1e-4)")
+    n.add_argument("--window", type=_common.positive_int, default=60, help="iterations between steady-state checks (default 60)")
     n.add_argument("--snapshot-every", type=_common.positive_int, help="keep phi every N steps (default 1 in 2D, 5 in 3D)")
     n.add_argument("--no-vtk", action="store_true", help="do not write .vti snapshots")
     _common.add_common(p, "poregas-pqs")
@@ -228,7 +229,7 @@ def _run_throats(args, out: Path) -> int:
     t0 = time.perf_counter()
     net = extract_network(pack, progress=not args.quiet)
     table = throat_entry_curvatures(net, pack, sample=args.sample, seed=args.seed, dx=args.dx,
-                                    progress=not args.quiet, steady_tol=args.steady_tol, window=args.window)
+                                    progress=not args.quiet, sw_tol=args.sw_tol, window=args.window)
     table.save(out / "throats.csv")
     c = table.columns
     save_figure(throat_scatter_figure(c["c_eq1"], c["c_pqs"], c_inscribed=c["c_inscribed"],
@@ -287,7 +288,7 @@ def run(args: argparse.Namespace) -> int:
         sim = PQSSimulation(geo.psi, geo.grid, cycle=args.cycle, curvature_start=k_start, dkappa=dk,
                             kappa_max=k_max, kappa_min=k_min, max_steps=args.max_steps,
                             checkpoint_dir=out / "checkpoint", progress=not args.quiet, snapshot_every=snap,
-                            steady_tol=args.steady_tol, window=args.window, **bounds)
+                            sw_tol=args.sw_tol, window=args.window, **bounds)
         res = sim.run().result
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None

@@ -70,7 +70,7 @@ class PQSParams:
     volume_gain: float = 0.25
     band: float = 5.0
     inlet_depth: float = 3.0
-    steady_tol: float = 0.1
+    sw_tol: float = 1e-4
     window: int = 60
     reinit_every: int = 20
     max_iter: int = 40000
@@ -119,11 +119,13 @@ class PQSSimulation:
     **options
         Fields of :class:`PQSParams`: ``b`` (interfacial-tension coefficient),
         ``a0``, ``bulk_modulus`` K and ``volume_gain`` (Vm = V0 (1 + gain)) of
-        Eq. 3, ``band`` (half-width in cells), ``steady_tol`` (steady when the
-        fastest point of the fluid-fluid interface, measured over ``window``
-        iterations, moves slower than ``steady_tol * b * dkappa``: the
-        curvature residual is a small fraction of one step), ``max_iter``
-        per step, ``reinit_every`` (iterations between band rebuilds),
+        Eq. 3, ``band`` (half-width in cells), ``sw_tol`` (a step is steady
+        when, for two windows of ``window`` iterations in a row, the change of
+        Sw over the window plus the change still to come -- the geometric
+        series of the shrinking changes -- is below ``sw_tol``), ``max_iter``
+        per step, ``reinit_every`` (iterations between band rebuilds: the
+        cells off the interface drift from distances as they move with their
+        own curvature, which shifts the discrete curvature at the interface),
         ``cfl`` (time step as a fraction of the CFL + curvature limit
         ``1 / (|a| d / dx + 2 d b / dx^2)``), ``jump_sw`` (Sw change that
         flags a Haines / Melrose event).
@@ -382,8 +384,8 @@ class PQSSimulation:
             self.phi.ravel()[self.fixed_idx] = self.fixed_val
         # evolve where the stencil (two cells) stays inside the rebuilt band; cells more
         # than 1.5 cells deep in a grain only feed stencils and keep their distances
-        self.band = _kernels.build_band(as3d(self.phi), self.psi3, self.band_all, self.active3,
-                                        (self.params.band - 2.5) * self.dx, 1.5 * self.dx)
+        self.band, self.coords = _kernels.build_band(as3d(self.phi), self.psi3, self.band_all, self.active3,
+                                                     (self.params.band - 2.5) * self.dx, 1.5 * self.dx)
 
     def _dt(self, a: float) -> float:
         d, dx, b = self.grid.dim, self.dx, self.params.b
@@ -399,11 +401,11 @@ class PQSSimulation:
         self._update_trapping()
         self._reinit(full=True)  # a step depends on phi alone: resumed runs repeat it exactly
         chunk = p.reinit_every if compressible is None else max(1, p.reinit_every // 4)
-        ref = self.phi.copy()
         ref_vol = region_volume(self.phi, dx)
-        last_flicker = False
+        last_settled = False
+        last_dv = np.nan
         since_check = iters = windows = 0
-        work = np.empty(self.phi.size)
+        work = np.empty(0)
         while iters < p.max_iter:
             if compressible is not None:
                 a0, K, vm = compressible
@@ -411,7 +413,10 @@ class PQSSimulation:
                 a = a0 * np.exp(min(K * (1.0 - vol / vm), 50.0))
                 self._kappa_now = a / p.b
             dt = self._dt(a)
-            _kernels.evolve(as3d(self.phi), self.psi3, self.band, a, p.b, dx, dt, chunk, self._kcap(), work)
+            if work.size < self.band.size:
+                work = np.empty(2 * self.band.size)
+            _kernels.evolve(as3d(self.phi), self.psi3, self.band, self.coords, a, p.b, dx, dt, chunk,
+                            self._kcap(), work)
             if self.grow_only is not None:
                 idx, floor = self.grow_only
                 flat = self.phi.ravel()
@@ -422,19 +427,17 @@ class PQSSimulation:
             if since_check < p.window:
                 continue
             windows += 1
-            shift = _kernels.interface_shift(as3d(self.phi), as3d(ref), self.psi3, self.band, 0.0)
-            speed = shift * dx / (since_check * dt)
-            # Eq. 4: the curvature residual is a small part of one step; Eq. 3 also lets
-            # the pressure settle to a small part of itself
-            scale = self.dkappa if compressible is None else max(self.dkappa, 0.005 * abs(a) / p.b)
-            vtol = p.steady_tol * p.b * scale
-            # a grid-scale flicker (a few cells toggling near an unresolved wedge) moves
-            # the interface but not the volume: also steady when, for two windows in a
-            # row, the non-wetting volume changes less than ten cell faces creeping at vtol
+            # steady: the saturation change over the last window, plus what is still to
+            # come by the geometric series of the shrinking changes, is below sw_tol
+            # (for two windows in a row: a contact line pinned by the grid creeps in bursts)
             vol = region_volume(self.phi, dx)
-            flicker = abs(vol - ref_vol) / (since_check * dt) < 10.0 * vtol * dx ** (self.grid.dim - 1)
-            steady = speed < vtol or (flicker and last_flicker)
-            last_flicker = flicker
+            dv = (vol - ref_vol) / dx**self.grid.dim  # cells, as pore_volume
+            ratio = dv / last_dv if last_dv != 0.0 else 0.0
+            to_come = 0.0 if ratio <= 0.0 else (abs(dv) * ratio / (1.0 - ratio) if ratio < 1.0 else np.inf)
+            settled = dv == 0.0 or abs(dv) + to_come < p.sw_tol * self.pore_volume
+            steady = settled and last_settled
+            last_settled = settled
+            last_dv = dv
             ref_vol = vol
             if steady or windows % 5 == 0:
                 if self._update_trapping():
@@ -443,7 +446,6 @@ class PQSSimulation:
                 if steady:
                     self._last_a = a
                     return iters, True
-            ref = self.phi.copy()
             since_check = 0
         self._update_trapping()
         self._last_a = a

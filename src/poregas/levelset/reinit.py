@@ -22,11 +22,13 @@ def reinitialize(
 
     Cells next to a sign change get a closest point on the interface from
     sub-cell crossings along each axis (quadratic interpolation with a minmod
-    limited second difference, exact for planes); closest points are then
-    carried outward layer by layer through the 8- (2-D) or 26- (3-D)
-    neighbourhood, every cell keeping the nearest of its neighbours' closest
-    points, followed by one correcting sweep (a vector distance transform
-    seeded with sub-cell interface points). The sign of ``phi`` is kept.
+    limited second difference, exact for planes). An exact Euclidean feature
+    transform (separable lower envelopes, Felzenszwalb & Huttenlocher 2012)
+    gives every cell its nearest interface cell; one Jacobi sweep over the 26
+    neighbours then picks, among their interface cells, the nearest closest
+    point, and the cell's value is its distance to the tangent plane there.
+    The sign of ``phi`` is kept. Every pass runs over independent grid lines
+    on all cores.
 
     Parameters
     ----------
@@ -49,9 +51,13 @@ def reinitialize(
 
     Notes
     -----
-    Cost is one pass over the grid plus work proportional to the number of band
-    cells; memory is the output, an int32 array of the grid's size and 40 bytes
-    per band cell.
+    Cost is a few sweeps of the grid, shared by the cores, whatever the band
+    width; memory is about 30 bytes per cell besides the output. On the
+    200^3 grain level set of ``benchmarks/bench_levelset.py`` the band error
+    is a hundredth of a cell on average (scikit-fmm's ``distance``: 0.06).
+    Inside :class:`~poregas.levelset.PQSSimulation` the band is rebuilt from
+    the previous band instead (:func:`reinit_with_band`: cost proportional to
+    the band).
 
     Examples
     --------
@@ -73,8 +79,10 @@ def reinitialize(
         raise ValueError(f"reinitialize: width must be > 0, got {width}")
     per = np.broadcast_to(np.asarray(periodic, dtype=bool), (arr.ndim,))
     per3 = tuple(bool(p) for p in per) + (False,) * (3 - arr.ndim)
-    out, _ = reinit_with_band(np.ascontiguousarray(arr), dx, width, per3, keep_interface)
-    return out
+    a3 = np.ascontiguousarray(as3d(arr))
+    out = np.empty_like(a3)
+    _kernels.reinit_transform(a3, dx, width / dx, per3[0], per3[1], per3[2], keep_interface, out)
+    return out.reshape(arr.shape)
 
 
 def reinit_with_band(

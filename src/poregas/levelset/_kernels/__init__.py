@@ -1,0 +1,21 @@
+"""Numba kernels of the level-set PQS engine (private: call the wrappers).
+
+Every array is 3-D, C-ordered, shape ``(nx, ny, nz)``; a 2-D problem is stored
+with ``nz == 1`` (derivatives along a size-1 axis vanish). Lengths inside the
+kernels are in cell units unless a ``dx`` argument says otherwise.
+
+Sign convention (see ``pqs.py``): ``phi < 0`` in the non-wetting phase,
+``psi > 0`` in grains; the constraint is ``phi = max(phi, psi)``.
+
+* :mod:`.reinit` -- signed-distance reinitialisation of a narrow band, from the previous band;
+* :mod:`.transform` -- the same on the whole grid by an exact feature transform;
+* :mod:`.flow` -- Eq. 2 on the band cells;
+* :mod:`.sdf` -- the exact grain level set of a union of spheres.
+"""
+
+from .flow import build_band, evolve
+from .reinit import reinit_band
+from .transform import reinit_transform
+from .sdf import spheres_sdf, spheres_sdf_brute
+
+__all__ = ["build_band", "evolve", "reinit_band", "reinit_transform", "spheres_sdf", "spheres_sdf_brute"]

@@ -1,0 +1,137 @@
+"""Eq. 2 in the narrow band: ``phi_t + (a - b kappa) |grad phi| = 0``."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .stencil import _clamp, _minmod
+
+
+@njit(cache=True, inline="always")
+def _axis_terms(pf, c, stride, p, n, a, inv):
+    """Godunov/ENO2 squared-gradient part, central first and second derivative along one axis."""
+    if n == 1:
+        return 0.0, 0.0, 0.0
+    vm2 = pf[c + (_clamp(p - 2, n) - p) * stride]
+    vm1 = pf[c + (_clamp(p - 1, n) - p) * stride]
+    v0 = pf[c]
+    vp1 = pf[c + (_clamp(p + 1, n) - p) * stride]
+    vp2 = pf[c + (_clamp(p + 2, n) - p) * stride]
+    dm2 = v0 - 2.0 * vm1 + vm2
+    d0 = vp1 - 2.0 * v0 + vm1
+    dp2 = vp2 - 2.0 * vp1 + v0
+    dminus = (v0 - vm1 + 0.5 * _minmod(dm2, d0)) * inv
+    dplus = (vp1 - v0 - 0.5 * _minmod(d0, dp2)) * inv
+    if a >= 0.0:
+        lo = max(dminus, 0.0)
+        hi = min(dplus, 0.0)
+    else:
+        lo = min(dminus, 0.0)
+        hi = max(dplus, 0.0)
+    return max(lo * lo, hi * hi), 0.5 * (vp1 - vm1) * inv, d0 * inv * inv
+
+
+@njit(cache=True, inline="always")
+def _mixed(pf, c, sa, sb, pa, na, pb, nb_, inv2):
+    """Central mixed second derivative over two axes (strides ``sa``, ``sb``; mirror at the faces)."""
+    if na == 1 or nb_ == 1:
+        return 0.0
+    ap = (_clamp(pa + 1, na) - pa) * sa
+    am = (_clamp(pa - 1, na) - pa) * sa
+    bp = (_clamp(pb + 1, nb_) - pb) * sb
+    bm = (_clamp(pb - 1, nb_) - pb) * sb
+    return 0.25 * inv2 * (pf[c + ap + bp] - pf[c + ap + bm] - pf[c + am + bp] + pf[c + am + bm])
+
+
+@njit(cache=True, inline="always")
+def _rate(pf, c, i, j, k, nx, ny, nz, a, b, inv, inv2, kcap):
+    """``(a - b kappa) |grad phi|`` at cell c: Godunov/ENO2 for ``a``, central differences for kappa."""
+    sx = ny * nz
+    g0, px, xx = _axis_terms(pf, c, sx, i, nx, a, inv)
+    g1, py, yy = _axis_terms(pf, c, nz, j, ny, a, inv)
+    g2, pz, zz = _axis_terms(pf, c, 1, k, nz, a, inv)
+    gc2 = px * px + py * py + pz * pz
+    curv = 0.0
+    if gc2 > 1e-12:
+        dxy = _mixed(pf, c, sx, nz, i, nx, j, ny, inv2)
+        dxz = _mixed(pf, c, sx, 1, i, nx, k, nz, inv2)
+        dyz = _mixed(pf, c, nz, 1, j, ny, k, nz, inv2)
+        num = (xx * (py * py + pz * pz) + yy * (px * px + pz * pz) + zz * (px * px + py * py)
+               - 2.0 * (px * py * dxy + px * pz * dxz + py * pz * dyz))
+        gc = np.sqrt(gc2)
+        kap = num / (gc2 * gc)
+        if kap > kcap:
+            kap = kcap
+        elif kap < -kcap:
+            kap = -kcap
+        curv = b * kap * gc
+    return a * np.sqrt(g0 + g1 + g2) - curv
+
+
+@njit(cache=True, parallel=True, fastmath=True)
+def _euler_step(pf, band, coords, nx, ny, nz, a, b, dx, dt, kcap, work):
+    """``work[q]``: phi at band cell q after one explicit Euler step (both cores)."""
+    inv = 1.0 / dx
+    inv2 = inv * inv
+    for q in prange(band.size):
+        c = band[q]
+        work[q] = pf[c] - dt * _rate(pf, c, coords[q, 0], coords[q, 1], coords[q, 2], nx, ny, nz,
+                                     a, b, inv, inv2, kcap)
+
+
+@njit(cache=True, parallel=True)
+def _store(pf, sf, band, work):
+    """``phi = max(work, psi)`` on the band cells (a separate loop: the step reads neighbours)."""
+    for q in prange(band.size):
+        c = band[q]
+        v = work[q]
+        s = sf[c]
+        pf[c] = v if v > s else s
+
+
+@njit(cache=True)
+def evolve(phi, psi, band, coords, a, b, dx, dt, n_iter, kcap, work):
+    """``n_iter`` explicit Euler steps of Eq. 2 on the cells ``band``.
+
+    Godunov upwinding of ``a |grad phi|`` with ENO2 one-sided differences,
+    central differences for ``b kappa |grad phi|`` (kappa capped at ``kcap``),
+    mirror (zero-gradient) ghost cells at the box faces, then the grain
+    constraint ``phi = max(phi, psi)``. ``coords`` holds the ``(i, j, k)`` of
+    each band cell; ``work`` has at least ``band.size`` entries. Each step is a
+    Jacobi update spread over the cores, so the result does not depend on the
+    number of threads.
+    """
+    nx, ny, nz = phi.shape
+    pf = phi.ravel()
+    sf = psi.ravel()
+    for _ in range(n_iter):
+        _euler_step(pf, band, coords, nx, ny, nz, a, b, dx, dt, kcap, work)
+        _store(pf, sf, band, work)
+
+
+@njit(cache=True)
+def build_band(phi, psi, band_all, active, limit, grain_depth):
+    """Cells of ``band_all`` with ``|phi| < limit``, ``psi < grain_depth`` and the ``active`` flag.
+
+    Returns the sorted flat indices and their ``(i, j, k)`` as int32 rows.
+    """
+    nx, ny, nz = phi.shape
+    pf = phi.ravel()
+    sf = psi.ravel()
+    af = active.ravel()
+    out = np.empty(band_all.size, np.int64)
+    m = 0
+    for q in range(band_all.size):
+        c = band_all[q]
+        if af[c] and abs(pf[c]) < limit and sf[c] < grain_depth:
+            out[m] = c
+            m += 1
+    band = np.sort(out[:m])
+    coords = np.empty((m, 3), np.int32)
+    for q in range(m):
+        c = band[q]
+        coords[q, 0] = c // (ny * nz)
+        coords[q, 1] = (c // nz) % ny
+        coords[q, 2] = c % nz
+    return band, coords

@@ -1,0 +1,386 @@
+"""Reinitialisation to a signed distance: closest-point propagation in a narrow band."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .stencil import _minmod, _nb
+
+@njit(cache=True)
+def _crossing(a: float, b: float, am: float, bp: float, has_am: bool, has_bp: bool) -> float:
+    """Fraction t in [0, 1] where phi crosses zero between a (t=0) and b (t=1).
+
+    Quadratic through a, b with the second difference limited by minmod of the
+    second differences at both ends (Min & Gibou 2007); linear if unavailable.
+    """
+    lin = a / (a - b)
+    if not (has_am and has_bp):
+        return lin
+    c2 = 0.5 * _minmod(am - 2.0 * a + b, a - 2.0 * b + bp)
+    if abs(c2) < 1e-12 * (abs(a) + abs(b)) + 1e-300:
+        return lin
+    bb = b - a - c2
+    disc = bb * bb - 4.0 * c2 * a
+    if disc < 0.0:
+        return lin
+    sq = np.sqrt(disc)
+    q = -0.5 * (bb + (sq if bb >= 0.0 else -sq))
+    best = lin
+    bestd = 10.0
+    if q != 0.0:
+        for r in (q / c2, a / q):
+            if 0.0 <= r <= 1.0 and abs(r - lin) < bestd:
+                best = r
+                bestd = abs(r - lin)
+    return best
+
+
+@njit(cache=True, inline="always")
+def _cgrad(pf, c, stride, p, n, per):
+    """Central difference along one axis (one-sided at a non-periodic edge), cell units."""
+    if n == 1:
+        return 0.0
+    im = _nb(p - 1, n, per)
+    ip = _nb(p + 1, n, per)
+    if im >= 0 and ip >= 0:
+        return 0.5 * (pf[c + (ip - p) * stride] - pf[c + (im - p) * stride])
+    if ip >= 0:
+        return pf[c + (ip - p) * stride] - pf[c]
+    return pf[c] - pf[c + (im - p) * stride]
+
+
+@njit(cache=True, inline="always")
+def _axis_cross(pf, c, stride, p, n, per, a, neg):
+    """Nearest zero crossing of phi from cell c along one axis: (fraction, side)."""
+    best = 2.0
+    bs = 0
+    if n == 1:
+        return best, bs
+    for s in (-1, 1):
+        ii = _nb(p + s, n, per)
+        if ii < 0:
+            continue
+        b = pf[c + (ii - p) * stride]
+        if (b < 0.0) == neg:
+            continue
+        im = _nb(p - s, n, per)
+        ip = _nb(p + 2 * s, n, per)
+        am = pf[c + (im - p) * stride] if im >= 0 else 0.0
+        bp = pf[c + (ip - p) * stride] if ip >= 0 else 0.0
+        t = _crossing(a, b, am, bp, im >= 0, ip >= 0)
+        if t < best:
+            best = t
+            bs = s
+    return best, bs
+
+
+@njit(cache=True, inline="always")
+def _interface_point(pf, c, i, j, k, nx, ny, nz, per):
+    """Closest interface point of cell c if the sign of phi changes next to it.
+
+    Returns ``(hit, d, cp0, cp1, cp2, n0, n1, n2)``: ``d`` the distance (cells)
+    to the plane through the sub-cell axis crossings (exact for planes), or to
+    ``phi / |grad phi|`` where that is smaller; ``cp`` the closest point in
+    cell coordinates and ``n`` the unit normal from the cell towards it.
+    """
+    a = pf[c]
+    neg = a < 0.0
+    t0, s0 = _axis_cross(pf, c, ny * nz, i, nx, per[0], a, neg)
+    t1, s1 = _axis_cross(pf, c, nz, j, ny, per[1], a, neg)
+    t2, s2 = _axis_cross(pf, c, 1, k, nz, per[2], a, neg)
+    if s0 == 0 and s1 == 0 and s2 == 0:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    # plane through the axis crossings (exact for planes)
+    if min(t0, t1, t2) < 1e-9:
+        d = 0.0
+        o0 = 0.0
+        o1 = 0.0
+        o2 = 0.0
+    else:
+        inv2 = 0.0
+        if s0 != 0:
+            inv2 += 1.0 / (t0 * t0)
+        if s1 != 0:
+            inv2 += 1.0 / (t1 * t1)
+        if s2 != 0:
+            inv2 += 1.0 / (t2 * t2)
+        d = 1.0 / np.sqrt(inv2)
+        o0 = s0 * d * d / t0 if s0 != 0 else 0.0
+        o1 = s1 * d * d / t1 if s1 != 0 else 0.0
+        o2 = s2 * d * d / t2 if s2 != 0 else 0.0
+    # gradient estimate phi / |grad phi| (second order where phi is smooth)
+    g0 = _cgrad(pf, c, ny * nz, i, nx, per[0])
+    g1 = _cgrad(pf, c, nz, j, ny, per[1])
+    g2 = _cgrad(pf, c, 1, k, nz, per[2])
+    gg = np.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+    if gg > 1e-12:
+        dg = abs(a) / gg
+        if dg < d:
+            d = dg
+            f = -a / (gg * gg)
+            o0 = f * g0
+            o1 = f * g1
+            o2 = f * g2
+    if d > 0.0:
+        n0 = o0 / d
+        n1 = o1 / d
+        n2 = o2 / d
+    elif gg > 1e-12:
+        f = -1.0 / gg if a >= 0.0 else 1.0 / gg
+        n0 = f * g0
+        n1 = f * g1
+        n2 = f * g2
+    else:
+        n0 = 0.0
+        n1 = 0.0
+        n2 = 0.0
+    return True, d, i + o0, j + o1, k + o2, n0, n1, n2
+
+
+@njit(cache=True, inline="always")
+def _plane_distance(i, j, k, cp, s, d2, dims, per):
+    """Distance (cells) from cell (i, j, k) to the tangent plane at closest point ``s``.
+
+    ``d2`` is the squared distance to the point itself; the value blends into
+    the point distance when the point lies more than one cell off the normal.
+    """
+    d = np.sqrt(d2)
+    dp = 0.0
+    pos = (i, j, k)
+    for ax in range(3):
+        dd = pos[ax] - cp[s, ax]
+        if per[ax]:
+            dd -= dims[ax] * np.floor(dd / dims[ax] + 0.5)
+        dp += dd * cp[s, 3 + ax]
+    dp = abs(dp)
+    lat2 = d * d - dp * dp - 1.0
+    return np.sqrt(dp * dp + lat2) if lat2 > 0.0 else dp
+
+
+@njit(cache=True)
+def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floor, use_floor, correct):
+    """Signed distance to the zero level set of ``phi`` within ``width`` cells.
+
+    Cells next to a sign change get a closest point and normal on the
+    interface (sub-cell axis crossings, or ``phi / |grad phi|`` where smaller);
+    closest points are carried outward layer by layer through the
+    26-neighbourhood, each cell keeping the nearest of its neighbours' points,
+    then (``correct``) one correcting sweep. A cell's value is its distance to the tangent
+    plane at its closest point (blending into the point distance more than a
+    cell off the normal). Cells outside the band get ``+-width``.
+
+    ``scan``: cells that may hold the interface (the previous band); empty
+    means the whole grid. With a non-empty ``scan`` only those cells and the
+    new band are written, so ``out`` may be ``phi`` itself (in place) provided
+    every cell outside ``scan`` already holds ``+-width``. ``slot`` (int32,
+    size N) must be all -1 and is left so. ``floor``: with ``use_floor`` the
+    written values are ``max(value, floor)``.
+
+    Values of ``phi`` and ``floor`` are lengths, ``h`` is the cell size and
+    ``width`` is in cells (the construction itself is scale-free).
+
+    Returns the flat indices of the band cells.
+    """
+    nx, ny, nz = phi.shape
+    pf = phi.ravel()
+    of = out.ravel()
+    ff = floor.ravel()
+    n = pf.size
+    per = (px and nx > 1, py and ny > 1, pz and nz > 1)
+    dims = (nx, ny, nz)
+    full = scan.size == 0
+    nscan = n if full else scan.size
+    cap = 4096
+    idxs = np.empty(cap, np.int64)
+    cp = np.empty((cap, 6))  # closest point (0:3) and unit normal towards it (3:6)
+    dist = np.empty(cap)
+    iface = np.empty(cap, np.bool_)
+    count = 0
+    # ---- pass 1: interface cells ------------------------------------------
+    sx = ny * nz
+    for qq in range(nscan):
+        c = qq if full else scan[qq]
+        i = c // sx
+        j = (c // nz) % ny
+        k = c % nz
+        hit, d, cp0, cp1, cp2, n0, n1, n2 = _interface_point(pf, c, i, j, k, nx, ny, nz, per)
+        if not hit:
+            continue
+        if count == cap:
+            cap *= 2
+            idxs, cp, dist, iface = _grow(idxs, cp, dist, iface, cap)
+        idxs[count] = c
+        iface[count] = True
+        cp[count, 0] = cp0
+        cp[count, 1] = cp1
+        cp[count, 2] = cp2
+        cp[count, 3] = n0
+        cp[count, 4] = n1
+        cp[count, 5] = n2
+        dist[count] = d * d  # squared during propagation
+        slot[c] = count
+        count += 1
+    # ---- pass 2: layers outward through the 26-neighbourhood ----------------
+    # each front cell offers its closest point to its unassigned neighbours, which
+    # keep the nearest offer (slot = -10 - candidate) and join the band if < width
+    w2 = width * width
+    start = 0
+    end = count
+    ccap = 4096
+    cand = np.empty(ccap, np.int64)
+    cbest = np.empty(ccap)
+    csrc = np.empty(ccap, np.int64)
+    nc = 0
+    while start < end:
+        c_first = nc
+        for q in range(start, end):
+            c = idxs[q]
+            i = c // sx
+            j = (c // nz) % ny
+            k = c % nz
+            for di in (-1, 0, 1):
+                ii = _nb(i + di, nx, per[0])
+                if ii < 0:
+                    continue
+                for dj in (-1, 0, 1):
+                    jj = _nb(j + dj, ny, per[1])
+                    if jj < 0:
+                        continue
+                    for dk in (-1, 0, 1):
+                        kk = _nb(k + dk, nz, per[2])
+                        if kk < 0:
+                            continue
+                        m = (ii * ny + jj) * nz + kk
+                        sm = slot[m]
+                        if sm >= 0 or sm == -3:
+                            continue
+                        dd = _cpdist(ii, jj, kk, cp, q, dims, per)
+                        if sm == -1:
+                            if nc == ccap:
+                                ccap *= 2
+                                cand, cbest, csrc = _grow3(cand, cbest, csrc, nc, ccap)
+                            cand[nc] = m
+                            cbest[nc] = dd
+                            csrc[nc] = q
+                            slot[m] = -10 - nc
+                            nc += 1
+                        else:
+                            r = -10 - sm
+                            if dd < cbest[r]:
+                                cbest[r] = dd
+                                csrc[r] = q
+        new_start = count
+        for r in range(c_first, nc):
+            m = cand[r]
+            if cbest[r] < w2:
+                if count == cap:
+                    cap *= 2
+                    idxs, cp, dist, iface = _grow(idxs, cp, dist, iface, cap)
+                bq = csrc[r]
+                idxs[count] = m
+                iface[count] = False
+                for col in range(6):
+                    cp[count, col] = cp[bq, col]
+                dist[count] = cbest[r]
+                slot[m] = count
+                count += 1
+            else:
+                slot[m] = -3
+        start = new_start
+        end = count
+    # ---- pass 3: one correcting sweep --------------------------------------
+    for q in range(count if correct else 0):
+        if iface[q]:
+            continue
+        c = idxs[q]
+        i = c // sx
+        j = (c // nz) % ny
+        k = c % nz
+        for di in (-1, 0, 1):
+            ii = _nb(i + di, nx, per[0])
+            if ii < 0:
+                continue
+            for dj in (-1, 0, 1):
+                jj = _nb(j + dj, ny, per[1])
+                if jj < 0:
+                    continue
+                for dk in (-1, 0, 1):
+                    kk = _nb(k + dk, nz, per[2])
+                    if kk < 0:
+                        continue
+                    s = slot[(ii * ny + jj) * nz + kk]
+                    if s < 0 or s == q:
+                        continue
+                    dd = _cpdist(i, j, k, cp, s, dims, per)
+                    if dd < dist[q]:
+                        dist[q] = dd
+                        for col in range(6):
+                            cp[q, col] = cp[s, col]
+    # ---- write: cells leaving the band, then the band ------------------------
+    for qq in range(nscan):
+        c = qq if full else scan[qq]
+        if slot[c] < 0:
+            v = -width * h if pf[c] < 0.0 else width * h
+            if use_floor and ff[c] > v:
+                v = ff[c]
+            of[c] = v
+    for q in range(count):
+        c = idxs[q]
+        if iface[q] and keep_interface:
+            v = pf[c]
+        else:
+            if iface[q]:
+                d = np.sqrt(dist[q])
+            else:
+                d = _plane_distance(c // sx, (c // nz) % ny, c % nz, cp, q, dist[q], dims, per)
+            d = min(d, width) * h
+            v = -d if pf[c] < 0.0 else d
+        if use_floor and ff[c] > v:
+            v = ff[c]
+        of[c] = v
+    # ---- leave the scratch clean ---------------------------------------------
+    for q in range(count):
+        slot[idxs[q]] = -1
+    for r in range(nc):
+        slot[cand[r]] = -1
+    return idxs[:count].copy()
+
+
+@njit(cache=True, inline="always")
+def _cpdist(i, j, k, cp, s, dims, per):
+    """Squared distance from cell (i, j, k) to closest point ``s`` (minimum image on periodic axes)."""
+    d2 = 0.0
+    pos = (i, j, k)
+    for ax in range(3):
+        dd = pos[ax] - cp[s, ax]
+        if per[ax]:
+            L = dims[ax]
+            dd -= L * np.floor(dd / L + 0.5)
+        d2 += dd * dd
+    return d2
+
+
+@njit(cache=True)
+def _grow3(cand, cbest, csrc, n, cap):
+    a = np.empty(cap, np.int64)
+    b = np.empty(cap)
+    c = np.empty(cap, np.int64)
+    a[:n] = cand[:n]
+    b[:n] = cbest[:n]
+    c[:n] = csrc[:n]
+    return a, b, c
+
+
+@njit(cache=True)
+def _grow(idxs, cp, dist, iface, cap):
+    n = idxs.size
+    i2 = np.empty(cap, np.int64)
+    c2 = np.empty((cap, cp.shape[1]))
+    d2 = np.empty(cap)
+    f2 = np.empty(cap, np.bool_)
+    i2[:n] = idxs
+    c2[:n] = cp
+    d2[:n] = dist
+    f2[:n] = iface
+    return i2, c2, d2, f2
