@@ -7,7 +7,7 @@
 2. ``cycle2d``: a drainage-imbibition cycle in a 2-D disk pack on a 400x400 grid.
 3. ``finney``: drainage of the Fig. 13 sample (the 76 Finney spheres whose
    centres lie in the central cube of side 8, R = 1, dx = 0.08, 100^3) from x-
-   to percolation at x+, dkappa = 0.1 from C = 1.5, with the time per step
+   to percolation at x+, dkappa = 0.05 from C = 1.5 (>= 30 steps), with the time per step
    against the area of the non-wetting region's boundary.
 
 Options: ``--only reinit|cycle2d|finney`` and ``--dkappa`` for the Finney run.
@@ -53,9 +53,10 @@ def bench_reinit() -> None:
         err = np.abs(np.asarray(out) - exact)[band] / dx
         print(f"  {name:34s} {secs:7.2f} s   band error mean {err.mean():.4f} max {err.max():.3f} cells")
 
-    t = time.perf_counter()
-    mine = reinitialize(phi, dx, width=6 * dx)
-    report("poregas reinitialize (6-cell band)", mine, time.perf_counter() - t)
+    for refine in (0, 1, 2):
+        t = time.perf_counter()
+        mine = reinitialize(phi, dx, width=6 * dx, refine=refine)
+        report(f"poregas reinitialize refine={refine}", mine, time.perf_counter() - t)
     t = time.perf_counter()
     fm = skfmm.distance(phi, dx=dx, narrow=6 * dx)
     report("skfmm.distance narrow=6dx", np.ma.filled(fm, 0.0), time.perf_counter() - t)
@@ -124,7 +125,7 @@ def bench_finney(dkappa: float, start: float, max_steps: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", choices=["reinit", "cycle2d", "finney"])
-    ap.add_argument("--dkappa", type=float, default=0.1)
+    ap.add_argument("--dkappa", type=float, default=0.05)
     ap.add_argument("--start", type=float, default=1.5)
     ap.add_argument("--max-steps", type=int, default=60)
     args = ap.parse_args()

@@ -17,6 +17,7 @@ def reinitialize(
     width: float | None = None,
     periodic: bool | Sequence[bool] = False,
     keep_interface: bool = False,
+    refine: int = 0,
 ) -> np.ndarray:
     """Signed distance to the zero level set of ``phi`` in a narrow band.
 
@@ -24,11 +25,12 @@ def reinitialize(
     sub-cell crossings along each axis (quadratic interpolation with a minmod
     limited second difference, exact for planes). An exact Euclidean feature
     transform (separable lower envelopes, Felzenszwalb & Huttenlocher 2012)
-    gives every cell its nearest interface cell; one Jacobi sweep over the 26
-    neighbours then picks, among their interface cells, the nearest closest
-    point, and the cell's value is its distance to the tangent plane there.
-    The sign of ``phi`` is kept. Every pass runs over independent grid lines
-    on all cores.
+    gives every cell its nearest interface cell, and the cell's value is its
+    distance to the tangent plane at that cell's closest point (blending into
+    the distance to the point itself more than 1.4 cells off the normal).
+    ``refine`` Jacobi sweeps over the 26 neighbours then move each cell to the
+    nearest closest point among its neighbours' interface cells. The sign of
+    ``phi`` is kept. Every pass runs over independent grid lines on all cores.
 
     Parameters
     ----------
@@ -44,6 +46,10 @@ def reinitialize(
     keep_interface : bool
         Keep the values of the cells next to the interface (so the zero level
         set does not move at all) and rebuild only the rest of the band.
+    refine : int
+        Sweeps towards the nearest closest point (each costs about 80 % of the
+        ``refine=0`` time). Mean band error on the benchmark below: 0.014,
+        0.009, 0.0075, 0.0066 cells for 0..3 sweeps.
 
     Returns
     -------
@@ -53,8 +59,9 @@ def reinitialize(
     -----
     Cost is a few sweeps of the grid, shared by the cores, whatever the band
     width; memory is about 30 bytes per cell besides the output. On the
-    200^3 grain level set of ``benchmarks/bench_levelset.py`` the band error
-    is a hundredth of a cell on average (scikit-fmm's ``distance``: 0.06).
+    200^3 grain level set of ``benchmarks/bench_levelset.py`` (2 cores) it
+    takes 0.5 s with a mean band error of 0.014 cells; scikit-fmm's
+    ``distance`` takes 8.2 s in a 6-cell narrow band, with an error of 0.063.
     Inside :class:`~poregas.levelset.PQSSimulation` the band is rebuilt from
     the previous band instead (:func:`reinit_with_band`: cost proportional to
     the band).
@@ -67,13 +74,16 @@ def reinitialize(
     """
     arr = np.asarray(phi, dtype=float)
     if arr.ndim == 1:
-        return reinitialize(arr[:, None], dx, width=width, periodic=periodic, keep_interface=keep_interface)[:, 0]
+        return reinitialize(arr[:, None], dx, width=width, periodic=periodic, keep_interface=keep_interface,
+                            refine=refine)[:, 0]
     if arr.ndim not in (2, 3):
         raise ValueError(f"reinitialize: phi must be 1-, 2- or 3-D, got {arr.ndim}-D")
     if not np.all(np.isfinite(arr)):
         raise ValueError("reinitialize: phi contains NaN or inf")
     if not np.isfinite(dx) or dx <= 0:
         raise ValueError(f"reinitialize: dx must be finite and > 0, got {dx}")
+    if int(refine) != refine or refine < 0:
+        raise ValueError(f"reinitialize: refine must be an integer >= 0, got {refine}")
     width = 6.0 * dx if width is None else float(width)
     if width <= 0:
         raise ValueError(f"reinitialize: width must be > 0, got {width}")
@@ -81,7 +91,7 @@ def reinitialize(
     per3 = tuple(bool(p) for p in per) + (False,) * (3 - arr.ndim)
     a3 = np.ascontiguousarray(as3d(arr))
     out = np.empty_like(a3)
-    _kernels.reinit_transform(a3, dx, width / dx, per3[0], per3[1], per3[2], keep_interface, out)
+    _kernels.reinit_transform(a3, dx, width / dx, per3[0], per3[1], per3[2], keep_interface, out, int(refine))
     return out.reshape(arr.shape)
 
 

@@ -139,11 +139,12 @@ def _interface_point(pf, c, i, j, k, nx, ny, nz, per):
 
 
 @njit(cache=True, inline="always")
-def _plane_distance(i, j, k, cp, s, d2, dims, per):
+def _plane_distance(i, j, k, cp, s, d2, dims, per, slack):
     """Distance (cells) from cell (i, j, k) to the tangent plane at closest point ``s``.
 
     ``d2`` is the squared distance to the point itself; the value blends into
-    the point distance when the point lies more than one cell off the normal.
+    the point distance when the point lies more than ``sqrt(slack)`` cells off
+    the normal.
     """
     d = np.sqrt(d2)
     dp = 0.0
@@ -154,7 +155,7 @@ def _plane_distance(i, j, k, cp, s, d2, dims, per):
             dd -= dims[ax] * np.floor(dd / dims[ax] + 0.5)
         dp += dd * cp[s, 3 + ax]
     dp = abs(dp)
-    lat2 = d * d - dp * dp - 1.0
+    lat2 = d * d - dp * dp - slack
     return np.sqrt(dp * dp + lat2) if lat2 > 0.0 else dp
 
 
@@ -333,7 +334,7 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
             if iface[q]:
                 d = np.sqrt(dist[q])
             else:
-                d = _plane_distance(c // sx, (c // nz) % ny, c % nz, cp, q, dist[q], dims, per)
+                d = _plane_distance(c // sx, (c // nz) % ny, c % nz, cp, q, dist[q], dims, per, 1.0)
             d = min(d, width) * h
             v = -d if pf[c] < 0.0 else d
         if use_floor and ff[c] > v:

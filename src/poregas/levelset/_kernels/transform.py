@@ -231,7 +231,7 @@ def _relabel(nx, ny, nz, per, lab, cp, width, out):
 
 
 @njit(cache=True, parallel=True)
-def _band_values(pf, nx, ny, nz, per, seed, lab, cp, dist, width, h, keep_interface, out):
+def _band_values(pf, nx, ny, nz, per, seed, lab, cp, dist, width, h, keep_interface, slack, out):
     """Signed distance from each cell's seed (tangent plane); ``+-width`` beyond the band."""
     sx = ny * nz
     dims = (nx, ny, nz)
@@ -254,12 +254,12 @@ def _band_values(pf, nx, ny, nz, per, seed, lab, cp, dist, width, h, keep_interf
                     out[c] = -width * h if a < 0.0 else width * h
                     continue
                 d2 = _point_d2(i, j, k, cp, s, dims, per)
-                d = min(_plane_distance(i, j, k, cp, s, d2, dims, per), width) * h
+                d = min(_plane_distance(i, j, k, cp, s, d2, dims, per, slack), width) * h
                 out[c] = -d if a < 0.0 else d
 
 
 @njit(cache=True)
-def reinit_transform(phi, h, width, px, py, pz, keep_interface, out, sweeps=3):
+def reinit_transform(phi, h, width, px, py, pz, keep_interface, out, sweeps):
     """Signed distance to the zero level set of ``phi`` within ``width`` cells, whole grid.
 
     The same interface construction and tangent-plane values as
@@ -290,4 +290,6 @@ def reinit_transform(phi, h, width, px, py, pz, keep_interface, out, sweeps=3):
     for _ in range(sweeps):
         _relabel(nx, ny, nz, per, lab, cp, width, other)
         lab, other = other, lab
-    _band_values(pf, nx, ny, nz, per, seed, lab, cp, dist, width, h, keep_interface, of)
+    # unrefined, the nearest closest point may lie up to ~1.4 cells off the normal
+    slack = 2.0 if sweeps == 0 else 1.0
+    _band_values(pf, nx, ny, nz, per, seed, lab, cp, dist, width, h, keep_interface, slack, of)
