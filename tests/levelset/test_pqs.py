@@ -143,6 +143,30 @@ def test_open_faces_slit_drains_and_imbibes_at_two_over_its_width():
     assert c["sw"][im[-1]] > 0.85
 
 
+def test_tube_drains_and_imbibes_at_two_over_its_radius_in_3d():
+    # the 3-D twin of the slit: once through the tube, the meniscus retreats as soon as kappa < 2/R,
+    # and below 2/R the cap on the inlet rim is reversible (no hysteresis in a uniform tube)
+    psi, grid = tube3d(cells=8, length=1.0)
+    res = run_pqs(psi, grid, outlet=None, open_faces=True, curvature_start=3.7, dkappa=0.1,
+                  cycle="both", kappa_min=3.0)
+    c = res.curve
+    assert abs(res.entry_curvature / 4.0 - 1.0) < 0.06          # 8 cells per radius (measured +2.5 %)
+    dr = np.flatnonzero(c["cycle"] == "drainage")
+    im = np.flatnonzero(c["cycle"] == "imbibition")
+    first = im[0]
+    assert "melrose" in c["event"][first] and 3.8 <= c["curvature"][first] <= 4.05
+    assert c["sw"][first] - c["sw"][dr[-1]] > 0.3               # the nw column leaves the tube
+    for k in im:
+        same = dr[np.isclose(c["curvature"][dr], c["curvature"][k])]
+        if same.size:
+            assert abs(c["sw"][k] - c["sw"][same[0]]) < 0.01
+    # what is left is the spherical cap of curvature kappa_min on the inlet rim
+    r = 2.0 / c["curvature"][im[-1]]
+    sagitta = r - np.sqrt(r * r - 0.5**2)
+    x = grid.coords()[0]
+    assert abs(x[res.phi < 0].max() - sagitta) < 2 * grid.dx
+
+
 def test_resuming_from_a_checkpoint_repeats_the_uninterrupted_curve(tmp_path):
     psi, grid = slit2d(cells=10, length=0.8)
     kw = dict(curvature_start=3.0, dkappa=0.25)

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from .stencil import _minmod, _nb
+from .stencil import _differs, _minmod, _nb
 
 @njit(cache=True)
 def _crossing(a: float, b: float, am: float, bp: float, has_am: bool, has_bp: bool) -> float:
@@ -159,6 +159,249 @@ def _plane_distance(i, j, k, cp, s, d2, dims, per, slack):
     return np.sqrt(dp * dp + lat2) if lat2 > 0.0 else dp
 
 
+@njit(cache=True, parallel=True)
+def _count_interface(pf, cells, nx, ny, nz, per, nchunk, counts):
+    """Interface cells (a face neighbour of the other sign) among ``cells``, counted per chunk."""
+    sx = ny * nz
+    size = (cells.size + nchunk - 1) // nchunk
+    for chh in prange(nchunk):
+        ch = np.int64(chh)
+        cnt = 0
+        for qq in range(ch * size, min(cells.size, (ch + 1) * size)):
+            c = cells[qq]
+            i = c // sx
+            j = (c // nz) % ny
+            k = c % nz
+            neg = pf[c] < 0.0
+            if (_differs(pf, c, i, nx, sx, per[0], neg) or _differs(pf, c, j, ny, nz, per[1], neg)
+                    or _differs(pf, c, k, nz, 1, per[2], neg)):
+                cnt += 1
+        counts[ch] = cnt
+
+
+@njit(cache=True, parallel=True)
+def _fill_interface(pf, cells, nx, ny, nz, per, nchunk, first, idxs, cp, dist):
+    """Closest points of the interface cells among ``cells``, chunk by chunk from ``first``."""
+    sx = ny * nz
+    size = (cells.size + nchunk - 1) // nchunk
+    for chh in prange(nchunk):
+        ch = np.int64(chh)
+        m = first[ch]
+        for qq in range(ch * size, min(cells.size, (ch + 1) * size)):
+            c = cells[qq]
+            hit, d, c0, c1, c2, n0, n1, n2 = _interface_point(pf, c, c // sx, (c // nz) % ny, c % nz,
+                                                              nx, ny, nz, per)
+            if not hit:
+                continue
+            idxs[m] = c
+            cp[m, 0] = c0
+            cp[m, 1] = c1
+            cp[m, 2] = c2
+            cp[m, 3] = n0
+            cp[m, 4] = n1
+            cp[m, 5] = n2
+            dist[m] = d * d  # squared during propagation
+            m += 1
+
+
+@njit(cache=True)
+def _interface_cells(pf, cells, nx, ny, nz, per):
+    """``(idxs, cp, dist)`` of the interface cells among ``cells`` (both cores, in ``cells`` order)."""
+    nchunk = 64
+    counts = np.zeros(nchunk, np.int64)
+    _count_interface(pf, cells, nx, ny, nz, per, nchunk, counts)
+    first = np.zeros(nchunk, np.int64)
+    for ch in range(1, nchunk):
+        first[ch] = first[ch - 1] + counts[ch - 1]
+    m = first[-1] + counts[-1]
+    idxs = np.empty(m, np.int64)
+    cp = np.empty((m, 6))  # closest point (0:3) and unit normal towards it (3:6)
+    dist = np.empty(m)
+    _fill_interface(pf, cells, nx, ny, nz, per, nchunk, first, idxs, cp, dist)
+    return idxs, cp, dist
+
+
+@njit(cache=True)
+def _neighbours(nz):
+    """Offsets (di, dj, dk) of the 26 neighbours of a cell (the 8 in-plane ones when ``nz == 1``)."""
+    nn = 8 if nz == 1 else 26
+    off = np.empty((nn, 3), np.int64)
+    t = 0
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            for dk in (-1, 0, 1):
+                if (di == 0 and dj == 0 and dk == 0) or (nz == 1 and dk != 0):
+                    continue
+                off[t, 0] = di
+                off[t, 1] = dj
+                off[t, 2] = dk
+                t += 1
+    return off
+
+
+@njit(cache=True, inline="always")
+def _interior(i, j, k, nx, ny, nz):
+    """Are all neighbours of (i, j, k) inside the grid (no wrap or face to handle)?"""
+    return 0 < i < nx - 1 and 0 < j < ny - 1 and (nz == 1 or 0 < k < nz - 1)
+
+
+@njit(cache=True, inline="always")
+def _neighbour(i, j, k, off, t, nx, ny, nz, per, inside):
+    """Flat index and coordinates of neighbour t of (i, j, k); index -1 outside a closed face."""
+    if inside:
+        ii = i + off[t, 0]
+        jj = j + off[t, 1]
+        kk = k + off[t, 2]
+        return (ii * ny + jj) * nz + kk, ii, jj, kk
+    ii = _nb(i + off[t, 0], nx, per[0])
+    jj = _nb(j + off[t, 1], ny, per[1])
+    kk = _nb(k + off[t, 2], nz, per[2])
+    if ii < 0 or jj < 0 or kk < 0:
+        return -1, ii, jj, kk
+    return (ii * ny + jj) * nz + kk, ii, jj, kk
+
+
+@njit(cache=True)
+def _propagate(idxs, cp, dist, slot, nx, ny, nz, per, width):
+    """Carry closest points outward layer by layer through the 26-neighbourhood.
+
+    Each front cell offers its closest point to its unassigned neighbours, which
+    keep the nearest offer (``slot = -10 - candidate``) and join the band if
+    nearer than ``width``; ``slot`` ends as the band position of band cells, -3
+    for rejected candidates. Returns the grown ``(idxs, cp, dist)``, the band
+    size and the candidate cells (to reset ``slot``).
+    """
+    sx = ny * nz
+    dims = (nx, ny, nz)
+    count = idxs.size
+    cap = max(4096, 2 * count)
+    idxs, cp, dist = _grow(idxs, cp, dist, count, cap)
+    w2 = width * width
+    off = _neighbours(nz)
+    nn = off.shape[0]
+    start = 0
+    end = count
+    ccap = 4096
+    cand = np.empty(ccap, np.int64)
+    cbest = np.empty(ccap)
+    csrc = np.empty(ccap, np.int64)
+    nc = 0
+    while start < end:
+        c_first = nc
+        for q in range(start, end):
+            c = idxs[q]
+            i = c // sx
+            j = (c // nz) % ny
+            k = c % nz
+            inside = _interior(i, j, k, nx, ny, nz)
+            for t in range(nn):
+                m, ii, jj, kk = _neighbour(i, j, k, off, t, nx, ny, nz, per, inside)
+                if m < 0:
+                    continue
+                sm = slot[m]
+                if sm >= 0 or sm == -3:
+                    continue
+                dd = _cpdist(ii, jj, kk, cp, q, dims, per)
+                if sm == -1:
+                    if nc == ccap:
+                        ccap *= 2
+                        cand, cbest, csrc = _grow3(cand, cbest, csrc, nc, ccap)
+                    cand[nc] = m
+                    cbest[nc] = dd
+                    csrc[nc] = q
+                    slot[m] = -10 - nc
+                    nc += 1
+                else:
+                    r = -10 - sm
+                    if dd < cbest[r]:
+                        cbest[r] = dd
+                        csrc[r] = q
+        new_start = count
+        for r in range(c_first, nc):
+            m = cand[r]
+            if cbest[r] < w2:
+                if count == cap:
+                    cap *= 2
+                    idxs, cp, dist = _grow(idxs, cp, dist, count, cap)
+                bq = csrc[r]
+                idxs[count] = m
+                for col in range(6):
+                    cp[count, col] = cp[bq, col]
+                dist[count] = cbest[r]
+                slot[m] = count
+                count += 1
+            else:
+                slot[m] = -3
+        start = new_start
+        end = count
+    return idxs, cp, dist, count, cand[:nc]
+
+
+@njit(cache=True, parallel=True)
+def _correct(idxs, cp, dist, nseed, count, slot, nx, ny, nz, per, cp_out, dist_out):
+    """One Jacobi sweep: each propagated cell takes the nearest closest point of its 26 neighbours."""
+    sx = ny * nz
+    dims = (nx, ny, nz)
+    off = _neighbours(nz)
+    for qq in prange(nseed, count):
+        q = np.int64(qq)
+        c = idxs[q]
+        i = c // sx
+        j = (c // nz) % ny
+        k = c % nz
+        best = q
+        bd = dist[q]
+        inside = _interior(i, j, k, nx, ny, nz)
+        for t in range(off.shape[0]):
+            m, _, _, _ = _neighbour(i, j, k, off, t, nx, ny, nz, per, inside)
+            if m < 0:
+                continue
+            s = slot[m]
+            if s < 0:
+                continue
+            dd = _cpdist(i, j, k, cp, s, dims, per)
+            if dd < bd:
+                bd = dd
+                best = s
+        for col in range(6):
+            cp_out[q, col] = cp[best, col]
+        dist_out[q] = bd
+
+
+@njit(cache=True, parallel=True)
+def _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, count, keep_interface, width, h, nx, ny, nz, per):
+    """Band values: interface cells from their own point, the others from the tangent plane."""
+    sx = ny * nz
+    dims = (nx, ny, nz)
+    for qq in prange(count):
+        q = np.int64(qq)
+        c = idxs[q]
+        if q < nseed and keep_interface:
+            v = pf[c]
+        else:
+            if q < nseed:
+                d = np.sqrt(dist[q])
+            else:
+                d = _plane_distance(c // sx, (c // nz) % ny, c % nz, cp, q, dist[q], dims, per, 1.0)
+            d = min(d, width) * h
+            v = -d if pf[c] < 0.0 else d
+        if use_floor and ff[c] > v:
+            v = ff[c]
+        of[c] = v
+
+
+@njit(cache=True, parallel=True)
+def _write_outside(pf, of, ff, use_floor, cells, slot, width, h):
+    """``+-width`` (or the floor) on the scanned cells that left the band."""
+    for qq in prange(cells.size):
+        c = cells[qq]
+        if slot[c] < 0:
+            v = -width * h if pf[c] < 0.0 else width * h
+            if use_floor and ff[c] > v:
+                v = ff[c]
+            of[c] = v
+
+
 @njit(cache=True)
 def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floor, use_floor, correct):
     """Signed distance to the zero level set of ``phi`` within ``width`` cells.
@@ -167,7 +410,7 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
     interface (sub-cell axis crossings, or ``phi / |grad phi|`` where smaller);
     closest points are carried outward layer by layer through the
     26-neighbourhood, each cell keeping the nearest of its neighbours' points,
-    then (``correct``) one correcting sweep. A cell's value is its distance to the tangent
+    then (``correct``) one correcting Jacobi sweep. A cell's value is its distance to the tangent
     plane at its closest point (blending into the point distance more than a
     cell off the normal). Cells outside the band get ``+-width``.
 
@@ -187,163 +430,24 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
     pf = phi.ravel()
     of = out.ravel()
     ff = floor.ravel()
-    n = pf.size
     per = (px and nx > 1, py and ny > 1, pz and nz > 1)
-    dims = (nx, ny, nz)
-    full = scan.size == 0
-    nscan = n if full else scan.size
-    cap = 4096
-    idxs = np.empty(cap, np.int64)
-    cp = np.empty((cap, 6))  # closest point (0:3) and unit normal towards it (3:6)
-    dist = np.empty(cap)
-    iface = np.empty(cap, np.bool_)
-    count = 0
-    # ---- pass 1: interface cells ------------------------------------------
-    sx = ny * nz
-    for qq in range(nscan):
-        c = qq if full else scan[qq]
-        i = c // sx
-        j = (c // nz) % ny
-        k = c % nz
-        hit, d, cp0, cp1, cp2, n0, n1, n2 = _interface_point(pf, c, i, j, k, nx, ny, nz, per)
-        if not hit:
-            continue
-        if count == cap:
-            cap *= 2
-            idxs, cp, dist, iface = _grow(idxs, cp, dist, iface, cap)
-        idxs[count] = c
-        iface[count] = True
-        cp[count, 0] = cp0
-        cp[count, 1] = cp1
-        cp[count, 2] = cp2
-        cp[count, 3] = n0
-        cp[count, 4] = n1
-        cp[count, 5] = n2
-        dist[count] = d * d  # squared during propagation
-        slot[c] = count
-        count += 1
-    # ---- pass 2: layers outward through the 26-neighbourhood ----------------
-    # each front cell offers its closest point to its unassigned neighbours, which
-    # keep the nearest offer (slot = -10 - candidate) and join the band if < width
-    w2 = width * width
-    start = 0
-    end = count
-    ccap = 4096
-    cand = np.empty(ccap, np.int64)
-    cbest = np.empty(ccap)
-    csrc = np.empty(ccap, np.int64)
-    nc = 0
-    while start < end:
-        c_first = nc
-        for q in range(start, end):
-            c = idxs[q]
-            i = c // sx
-            j = (c // nz) % ny
-            k = c % nz
-            for di in (-1, 0, 1):
-                ii = _nb(i + di, nx, per[0])
-                if ii < 0:
-                    continue
-                for dj in (-1, 0, 1):
-                    jj = _nb(j + dj, ny, per[1])
-                    if jj < 0:
-                        continue
-                    for dk in (-1, 0, 1):
-                        kk = _nb(k + dk, nz, per[2])
-                        if kk < 0:
-                            continue
-                        m = (ii * ny + jj) * nz + kk
-                        sm = slot[m]
-                        if sm >= 0 or sm == -3:
-                            continue
-                        dd = _cpdist(ii, jj, kk, cp, q, dims, per)
-                        if sm == -1:
-                            if nc == ccap:
-                                ccap *= 2
-                                cand, cbest, csrc = _grow3(cand, cbest, csrc, nc, ccap)
-                            cand[nc] = m
-                            cbest[nc] = dd
-                            csrc[nc] = q
-                            slot[m] = -10 - nc
-                            nc += 1
-                        else:
-                            r = -10 - sm
-                            if dd < cbest[r]:
-                                cbest[r] = dd
-                                csrc[r] = q
-        new_start = count
-        for r in range(c_first, nc):
-            m = cand[r]
-            if cbest[r] < w2:
-                if count == cap:
-                    cap *= 2
-                    idxs, cp, dist, iface = _grow(idxs, cp, dist, iface, cap)
-                bq = csrc[r]
-                idxs[count] = m
-                iface[count] = False
-                for col in range(6):
-                    cp[count, col] = cp[bq, col]
-                dist[count] = cbest[r]
-                slot[m] = count
-                count += 1
-            else:
-                slot[m] = -3
-        start = new_start
-        end = count
-    # ---- pass 3: one correcting sweep --------------------------------------
-    for q in range(count if correct else 0):
-        if iface[q]:
-            continue
-        c = idxs[q]
-        i = c // sx
-        j = (c // nz) % ny
-        k = c % nz
-        for di in (-1, 0, 1):
-            ii = _nb(i + di, nx, per[0])
-            if ii < 0:
-                continue
-            for dj in (-1, 0, 1):
-                jj = _nb(j + dj, ny, per[1])
-                if jj < 0:
-                    continue
-                for dk in (-1, 0, 1):
-                    kk = _nb(k + dk, nz, per[2])
-                    if kk < 0:
-                        continue
-                    s = slot[(ii * ny + jj) * nz + kk]
-                    if s < 0 or s == q:
-                        continue
-                    dd = _cpdist(i, j, k, cp, s, dims, per)
-                    if dd < dist[q]:
-                        dist[q] = dd
-                        for col in range(6):
-                            cp[q, col] = cp[s, col]
-    # ---- write: cells leaving the band, then the band ------------------------
-    for qq in range(nscan):
-        c = qq if full else scan[qq]
-        if slot[c] < 0:
-            v = -width * h if pf[c] < 0.0 else width * h
-            if use_floor and ff[c] > v:
-                v = ff[c]
-            of[c] = v
-    for q in range(count):
-        c = idxs[q]
-        if iface[q] and keep_interface:
-            v = pf[c]
-        else:
-            if iface[q]:
-                d = np.sqrt(dist[q])
-            else:
-                d = _plane_distance(c // sx, (c // nz) % ny, c % nz, cp, q, dist[q], dims, per, 1.0)
-            d = min(d, width) * h
-            v = -d if pf[c] < 0.0 else d
-        if use_floor and ff[c] > v:
-            v = ff[c]
-        of[c] = v
-    # ---- leave the scratch clean ---------------------------------------------
+    cells = np.arange(pf.size) if scan.size == 0 else scan
+    idxs, cp, dist = _interface_cells(pf, cells, nx, ny, nz, per)
+    nseed = idxs.size
+    for q in range(nseed):
+        slot[idxs[q]] = q
+    idxs, cp, dist, count, cand = _propagate(idxs, cp, dist, slot, nx, ny, nz, per, width)
+    if correct:
+        cp2 = cp.copy()
+        dist2 = dist.copy()
+        _correct(idxs, cp, dist, nseed, count, slot, nx, ny, nz, per, cp2, dist2)
+        cp, dist = cp2, dist2
+    # cells leaving the band first: in place, the band values must not be overwritten
+    _write_outside(pf, of, ff, use_floor, cells, slot, width, h)
+    _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, count, keep_interface, width, h, nx, ny, nz, per)
     for q in range(count):
         slot[idxs[q]] = -1
-    for r in range(nc):
+    for r in range(cand.size):
         slot[cand[r]] = -1
     return idxs[:count].copy()
 
@@ -374,14 +478,11 @@ def _grow3(cand, cbest, csrc, n, cap):
 
 
 @njit(cache=True)
-def _grow(idxs, cp, dist, iface, cap):
-    n = idxs.size
+def _grow(idxs, cp, dist, n, cap):
     i2 = np.empty(cap, np.int64)
     c2 = np.empty((cap, cp.shape[1]))
     d2 = np.empty(cap)
-    f2 = np.empty(cap, np.bool_)
-    i2[:n] = idxs
-    c2[:n] = cp
-    d2[:n] = dist
-    f2[:n] = iface
-    return i2, c2, d2, f2
+    i2[:n] = idxs[:n]
+    c2[:n] = cp[:n]
+    d2[:n] = dist[:n]
+    return i2, c2, d2

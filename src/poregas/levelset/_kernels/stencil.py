@@ -29,3 +29,19 @@ def _clamp(i, n):
     if i >= n:
         return n - 1
     return i
+
+
+@njit(cache=True, inline="always")
+def _differs(pf, c, p, n, st, per, neg):
+    """Does a neighbour of c along one axis (index p of n, stride st) have the other sign?"""
+    if n == 1:
+        return False
+    for s in (-1, 1):
+        q = p + s
+        if q < 0 or q >= n:
+            if not per:
+                continue
+            q = q + n if q < 0 else q - n
+        if (pf[c + (q - p) * st] < 0.0) != neg:
+            return True
+    return False

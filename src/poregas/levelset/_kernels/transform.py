@@ -16,24 +16,9 @@ import numpy as np
 from numba import njit, prange
 
 from .reinit import _interface_point, _plane_distance
+from .stencil import _differs
 
 _INF = np.inf
-
-
-@njit(cache=True, inline="always")
-def _differs(pf, c, p, n, st, per, neg):
-    """Does a neighbour of c along one axis (index p of n, stride st) have the other sign?"""
-    if n == 1:
-        return False
-    for s in (-1, 1):
-        q = p + s
-        if q < 0 or q >= n:
-            if not per:
-                continue
-            q = q + n if q < 0 else q - n
-        if (pf[c + (q - p) * st] < 0.0) != neg:
-            return True
-    return False
 
 
 @njit(cache=True, parallel=True)
