@@ -7,7 +7,7 @@
 2. ``cycle2d``: a drainage-imbibition cycle in a 2-D disk pack on a 400x400 grid.
 3. ``finney``: drainage of the Fig. 13 sample (the 76 Finney spheres whose
    centres lie in the central cube of side 8, R = 1, dx = 0.08, 100^3) from x-
-   to percolation at x+, dkappa = 0.05 from C = 1.5 (>= 30 steps), with the time per step
+   to percolation at x+, dkappa = 0.05 from C = 1.4 (>= 30 steps), with the time per step
    against the area of the non-wetting region's boundary.
 
 Options: ``--only reinit|cycle2d|finney`` and ``--dkappa`` for the Finney run.
@@ -126,7 +126,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", choices=["reinit", "cycle2d", "finney"])
     ap.add_argument("--dkappa", type=float, default=0.05)
-    ap.add_argument("--start", type=float, default=1.5)
+    ap.add_argument("--start", type=float, default=1.4)
     ap.add_argument("--max-steps", type=int, default=60)
     args = ap.parse_args()
     print(f"bench_levelset ({_load()})")

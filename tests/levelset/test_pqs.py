@@ -156,7 +156,7 @@ def test_tube_drains_and_imbibes_at_two_over_its_radius_in_3d():
     first = im[0]
     assert "melrose" in c["event"][first] and 3.8 <= c["curvature"][first] <= 4.05
     assert c["sw"][first] - c["sw"][dr[-1]] > 0.3               # the nw column leaves the tube
-    for k in im:
+    for k in im[c["curvature"][im] < 3.95]:   # at 2/R itself the hemisphere is neutral anywhere in the tube
         same = dr[np.isclose(c["curvature"][dr], c["curvature"][k])]
         if same.size:
             assert abs(c["sw"][k] - c["sw"][same[0]]) < 0.01

@@ -33,9 +33,8 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
-from poregas.io.files import atomic_write
-
 from . import _kernels
+from .checkpoint import read_checkpoint, write_checkpoint
 from .grid import Grid, as3d
 from .measures import (
     connected_to,
@@ -72,7 +71,7 @@ class PQSParams:
     inlet_depth: float = 3.0
     sw_tol: float = 1e-4
     window: int = 60
-    reinit_every: int = 30
+    reinit_every: int = 20
     max_iter: int = 40000
     cfl: float = 1.2
     jump_sw: float = 0.02
@@ -557,29 +556,22 @@ class PQSSimulation:
         path = self._ckpt_path()
         if path is None:
             return
-        import io
         state = {"rows": self.rows, "kappa": self.kappa, "phase": self.phase, "entry": self.entry_curvature,
                  "breakthrough": self.breakthrough, "fingerprint": self._fingerprint(),
                  "snap_steps": sorted(self.snapshots)}
-        arrays = {"phi": self.phi, "trap_kappa": self.trap_kappa, "state": np.array(json.dumps(state))}
-        for s, a in self.snapshots.items():
-            arrays[f"snap_{s}"] = a
-        buf = io.BytesIO()
-        np.savez(buf, **arrays)
-        atomic_write(path, buf.getvalue())
+        arrays = {"phi": self.phi, "trap_kappa": self.trap_kappa}
+        arrays.update({f"snap_{s}": a for s, a in self.snapshots.items()})
+        write_checkpoint(path, state, arrays)
 
     def _load_checkpoint(self) -> bool:
         path = self._ckpt_path()
-        if path is None or not path.exists():
+        found = None if path is None else read_checkpoint(path, self._fingerprint())
+        if found is None:
             return False
-        with np.load(path, allow_pickle=False) as z:
-            state = json.loads(str(z["state"]))
-            if state["fingerprint"] != self._fingerprint():
-                raise ValueError(f"PQS: checkpoint {path} belongs to a run with different parameters; "
-                                 "use another checkpoint_dir or delete it")
-            self.phi = z["phi"].copy()
-            self.trap_kappa = z["trap_kappa"].copy() if "trap_kappa" in z.files else None
-            self.snapshots = {int(s): z[f"snap_{s}"] for s in state["snap_steps"]}
+        state, arrays = found
+        self.phi = arrays["phi"]
+        self.trap_kappa = arrays.get("trap_kappa")
+        self.snapshots = {int(s): arrays[f"snap_{s}"] for s in state["snap_steps"]}
         self.rows = state["rows"]
         self.kappa = state["kappa"]
         self.phase = state["phase"]

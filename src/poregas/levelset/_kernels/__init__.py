@@ -15,7 +15,7 @@ Sign convention (see ``pqs.py``): ``phi < 0`` in the non-wetting phase,
 
 from .flow import build_band, evolve
 from .reinit import reinit_band
-from .transform import reinit_transform
 from .sdf import spheres_sdf, spheres_sdf_brute
+from .transform import reinit_transform
 
 __all__ = ["build_band", "evolve", "reinit_band", "reinit_transform", "spheres_sdf", "spheres_sdf_brute"]

@@ -116,7 +116,7 @@ def build_band(phi, psi, band_all, active, limit, grain_depth):
 
     Returns the sorted flat indices and their ``(i, j, k)`` as int32 rows.
     """
-    nx, ny, nz = phi.shape
+    _, ny, nz = phi.shape
     pf = phi.ravel()
     sf = psi.ravel()
     af = active.ravel()

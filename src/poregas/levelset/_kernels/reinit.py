@@ -7,6 +7,7 @@ from numba import njit, prange
 
 from .stencil import _differs, _minmod, _nb
 
+
 @njit(cache=True)
 def _crossing(a: float, b: float, am: float, bp: float, has_am: bool, has_bp: bool) -> float:
     """Fraction t in [0, 1] where phi crosses zero between a (t=0) and b (t=1).
