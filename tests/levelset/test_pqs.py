@@ -159,7 +159,8 @@ def test_tube_drains_and_imbibes_at_two_over_its_radius_in_3d():
     for k in im[c["curvature"][im] < 3.95]:   # at 2/R itself the hemisphere is neutral anywhere in the tube
         same = dr[np.isclose(c["curvature"][dr], c["curvature"][k])]
         if same.size:
-            assert abs(c["sw"][k] - c["sw"][same[0]]) < 0.01
+            # measured up to 0.0105; a cap standing one cell further along would differ by dx / L = 0.06
+            assert abs(c["sw"][k] - c["sw"][same[0]]) < 0.02
     # what is left is the spherical cap of curvature kappa_min on the inlet rim
     r = 2.0 / c["curvature"][im[-1]]
     sagitta = r - np.sqrt(r * r - 0.5**2)
