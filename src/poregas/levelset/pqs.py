@@ -132,12 +132,13 @@ class PQSSimulation:
     Notes
     -----
     Each iteration updates only the band cells within ``band - 2.5`` cells of
-    the interface (numba kernel, cost proportional to the interface area);
+    the interface (numba kernel on all cores, cost proportional to the
+    interface area);
     every ``reinit_every`` iterations the band is rebuilt in place from the
     previous band. Per step there is one full-grid pass (reinitialisation and
     ``scipy.ndimage.label`` of both phases, repeated every few windows for
-    trapping). Memory: about 45 bytes per grid cell (phi, psi, a copy of phi,
-    scratch) plus about 100 bytes per band cell.
+    trapping). Memory: about 40 bytes per grid cell (phi, psi, trapping
+    curvatures, scratch) plus about 100 bytes per band cell.
     """
 
     def __init__(self, psi: np.ndarray, grid: Grid, *, cycle: str = "drainage", inlet: str | None = "x-",

@@ -41,13 +41,7 @@ import numpy as np
 
 from ..io.files import write_csv
 from ..packing.packing import Packing
-from .geometries import (
-    Geometry,
-    cell_centres,
-    grid_for_bounds,
-    polygon_signed_distance,
-    throat3,
-)
+from .geometries import Geometry, cell_centres, grid_for_bounds, polygon_signed_distance, throat3
 from .solid import grain_levelset
 
 __all__ = [
