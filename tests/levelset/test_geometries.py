@@ -216,19 +216,19 @@ def _pqs_entry(geo, start=0.9, step=0.01):
 
 @pytest.mark.slow
 def test_gap2d_entry_curvature_converges_to_two_over_g_as_dx_shrinks():
-    # 8 and 16 cells across the gap: the level set narrows the gap by under one cell, so the
-    # error is positive, about dx/g, and falls with dx (first order)
+    # 8 and 32 cells across the gap: the level set narrows the gap by about a cell, so the
+    # error is positive, about dx/g, and falls with dx (first order); measured +8 % and +6 %
     # (curvature steps of 2 % from 0.9 x exact: the bracket adds at most 0.02)
     coarse = _pqs_entry(gap2d(0.5, dx=0.5 / 8), step=0.02)
-    fine = _pqs_entry(gap2d(0.5, dx=0.5 / 16), step=0.02)
+    fine = _pqs_entry(gap2d(0.5, dx=0.5 / 32), step=0.02)
     assert 0.0 <= fine < coarse <= 1.5 / 8 + 0.02
-    assert fine <= 1.5 / 16 + 0.02
+    assert fine <= 1.5 / 32 + 0.02
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("builder, size, cells", [
     pytest.param(gap2d, 0.5, 40, marks=pytest.mark.xfail(
-        reason="engine: the two-disk gap enters at +4.0 % (g/dx = 20) and +3.5 % (g/dx = 40), see issue 4 note",
+        reason="first-order film lag: the walled two-disk gap enters at +3.5 % at g/dx = 40 (the half gap of test_pqs is within 3 % at g/dx = 64)",
         strict=False)),
     (slit2d, 0.5, 20),
 ])

@@ -63,18 +63,18 @@ def test_gap_between_two_disks_is_entered_near_two_over_the_gap():
     psi, grid = gap2d(cells=16)                        # 16 cells across the gap
     res, err = _entry(psi, grid, 5.0, start=0.96)
     # a wetting film about 0.6 dx thick stays on the curved grains: entry is
-    # late by ~1.2 dx / g (8 % here; 5 % at 32 and 3 % at 48 cells, the slow test)
+    # late by ~1.2 dx / g (8 % here; 5 % at 32 and 2 % at 64 cells, the slow test)
     assert 0.0 <= err < 0.1
 
 
 @pytest.mark.slow
 def test_gap_entry_error_shrinks_with_the_cell_size():
     errs = []
-    for cells in (16, 32, 48):
+    for cells in (16, 32, 64):
         psi, grid = gap2d(cells=cells)
         errs.append(_entry(psi, grid, 5.0, start=0.96)[1])
-    assert errs[0] > errs[1] > errs[2] >= 0.0     # measured: +8 %, +5 %, +3 % (dkappa = 1 %)
-    assert errs[2] < 0.035
+    assert errs[0] > errs[1] > errs[2] >= 0.0     # measured: +8 %, +5 %, +2 % (dkappa = 1 %)
+    assert errs[2] < 0.03                          # within 3 % at 64 cells across the gap
 
 
 @pytest.mark.slow
