@@ -284,6 +284,7 @@ class PQSSimulation:
             self.trap_kappa = np.full(self.phi.shape, np.inf)
         self._kappa_now = 0.0 if self.kappa is None else self.kappa
         self.slot = np.full(self.phi.size, -1, np.int32)
+        self.mark = np.zeros(self.phi.size, np.uint8)
         self.band_all = None
         self.fixed_idx = np.flatnonzero(self.fixed.ravel())
         self.fixed_val = None
@@ -385,7 +386,7 @@ class PQSSimulation:
         # evolve where the stencil (two cells) stays inside the rebuilt band; cells more
         # than 1.5 cells deep in a grain only feed stencils and keep their distances
         self.band, self.coords = _kernels.build_band(as3d(self.phi), self.psi3, self.band_all, self.active3,
-                                                     (self.params.band - 2.5) * self.dx, 1.5 * self.dx)
+                                                     (self.params.band - 2.5) * self.dx, 1.5 * self.dx, self.mark)
 
     def _dt(self, a: float) -> float:
         d, dx, b = self.grid.dim, self.dx, self.params.b

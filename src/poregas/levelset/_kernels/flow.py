@@ -9,15 +9,24 @@ from .stencil import _clamp, _minmod
 
 
 @njit(cache=True, inline="always")
-def _axis_terms(pf, c, stride, p, n, a, inv):
-    """Godunov/ENO2 squared-gradient part, central first and second derivative along one axis."""
+def _axis_terms(pf, c, stride, p, n, a, inv, inside):
+    """Godunov/ENO2 squared-gradient part, central first and second derivative along one axis.
+
+    ``inside``: the cell is two or more cells from every face (no mirror ghost needed).
+    """
     if n == 1:
         return 0.0, 0.0, 0.0
-    vm2 = pf[c + (_clamp(p - 2, n) - p) * stride]
-    vm1 = pf[c + (_clamp(p - 1, n) - p) * stride]
+    if inside:
+        vm2 = pf[c - 2 * stride]
+        vm1 = pf[c - stride]
+        vp1 = pf[c + stride]
+        vp2 = pf[c + 2 * stride]
+    else:
+        vm2 = pf[c + (_clamp(p - 2, n) - p) * stride]
+        vm1 = pf[c + (_clamp(p - 1, n) - p) * stride]
+        vp1 = pf[c + (_clamp(p + 1, n) - p) * stride]
+        vp2 = pf[c + (_clamp(p + 2, n) - p) * stride]
     v0 = pf[c]
-    vp1 = pf[c + (_clamp(p + 1, n) - p) * stride]
-    vp2 = pf[c + (_clamp(p + 2, n) - p) * stride]
     dm2 = v0 - 2.0 * vm1 + vm2
     d0 = vp1 - 2.0 * v0 + vm1
     dp2 = vp2 - 2.0 * vp1 + v0
@@ -33,10 +42,12 @@ def _axis_terms(pf, c, stride, p, n, a, inv):
 
 
 @njit(cache=True, inline="always")
-def _mixed(pf, c, sa, sb, pa, na, pb, nb_, inv2):
+def _mixed(pf, c, sa, sb, pa, na, pb, nb_, inv2, inside):
     """Central mixed second derivative over two axes (strides ``sa``, ``sb``; mirror at the faces)."""
     if na == 1 or nb_ == 1:
         return 0.0
+    if inside:
+        return 0.25 * inv2 * (pf[c + sa + sb] - pf[c + sa - sb] - pf[c - sa + sb] + pf[c - sa - sb])
     ap = (_clamp(pa + 1, na) - pa) * sa
     am = (_clamp(pa - 1, na) - pa) * sa
     bp = (_clamp(pb + 1, nb_) - pb) * sb
@@ -48,15 +59,16 @@ def _mixed(pf, c, sa, sb, pa, na, pb, nb_, inv2):
 def _rate(pf, c, i, j, k, nx, ny, nz, a, b, inv, inv2, kcap):
     """``(a - b kappa) |grad phi|`` at cell c: Godunov/ENO2 for ``a``, central differences for kappa."""
     sx = ny * nz
-    g0, px, xx = _axis_terms(pf, c, sx, i, nx, a, inv)
-    g1, py, yy = _axis_terms(pf, c, nz, j, ny, a, inv)
-    g2, pz, zz = _axis_terms(pf, c, 1, k, nz, a, inv)
+    inside = 2 <= i < nx - 2 and 2 <= j < ny - 2 and (nz == 1 or 2 <= k < nz - 2)
+    g0, px, xx = _axis_terms(pf, c, sx, i, nx, a, inv, inside)
+    g1, py, yy = _axis_terms(pf, c, nz, j, ny, a, inv, inside)
+    g2, pz, zz = _axis_terms(pf, c, 1, k, nz, a, inv, inside)
     gc2 = px * px + py * py + pz * pz
     curv = 0.0
     if gc2 > 1e-12:
-        dxy = _mixed(pf, c, sx, nz, i, nx, j, ny, inv2)
-        dxz = _mixed(pf, c, sx, 1, i, nx, k, nz, inv2)
-        dyz = _mixed(pf, c, nz, 1, j, ny, k, nz, inv2)
+        dxy = _mixed(pf, c, sx, nz, i, nx, j, ny, inv2, inside)
+        dxz = _mixed(pf, c, sx, 1, i, nx, k, nz, inv2, inside)
+        dyz = _mixed(pf, c, nz, 1, j, ny, k, nz, inv2, inside)
         num = (xx * (py * py + pz * pz) + yy * (px * px + pz * pz) + zz * (px * px + py * py)
                - 2.0 * (px * py * dxy + px * pz * dxz + py * pz * dyz))
         gc = np.sqrt(gc2)
@@ -110,27 +122,31 @@ def evolve(phi, psi, band, coords, a, b, dx, dt, n_iter, kcap, work):
         _store(pf, sf, band, work)
 
 
+@njit(cache=True, parallel=True)
+def _mark_band(pf, sf, af, band_all, limit, grain_depth, mark):
+    for qq in prange(band_all.size):
+        c = band_all[np.int64(qq)]
+        if af[c] and abs(pf[c]) < limit and sf[c] < grain_depth:
+            mark[c] = 1
+
+
 @njit(cache=True)
-def build_band(phi, psi, band_all, active, limit, grain_depth):
+def build_band(phi, psi, band_all, active, limit, grain_depth, mark):
     """Cells of ``band_all`` with ``|phi| < limit``, ``psi < grain_depth`` and the ``active`` flag.
 
-    Returns the sorted flat indices and their ``(i, j, k)`` as int32 rows.
+    Returns the flat indices in grid order (for memory locality) and their
+    ``(i, j, k)`` as int32 rows. ``mark`` is an all-zero uint8 scratch of the
+    grid's size, left so.
     """
     _, ny, nz = phi.shape
-    pf = phi.ravel()
-    sf = psi.ravel()
-    af = active.ravel()
-    out = np.empty(band_all.size, np.int64)
-    m = 0
-    for q in range(band_all.size):
-        c = band_all[q]
-        if af[c] and abs(pf[c]) < limit and sf[c] < grain_depth:
-            out[m] = c
-            m += 1
-    band = np.sort(out[:m])
+    mf = mark.ravel()
+    _mark_band(phi.ravel(), psi.ravel(), active.ravel(), band_all, limit, grain_depth, mf)
+    band = np.flatnonzero(mf)
+    m = band.size
     coords = np.empty((m, 3), np.int32)
     for q in range(m):
         c = band[q]
+        mf[c] = 0
         coords[q, 0] = c // (ny * nz)
         coords[q, 1] = (c // nz) % ny
         coords[q, 2] = c % nz
