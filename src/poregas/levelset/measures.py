@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from . import _kernels
+
 
 def volume_fraction(levelset: np.ndarray, dx: float) -> np.ndarray:
     """Per-cell volume fraction of the region ``{levelset < 0}`` (linear sub-cell estimate).
@@ -21,8 +23,10 @@ def volume_fraction(levelset: np.ndarray, dx: float) -> np.ndarray:
 
 
 def region_volume(levelset: np.ndarray, dx: float) -> float:
-    """Volume (area in 2-D) of ``{levelset < 0}``."""
-    return float(volume_fraction(levelset, dx).sum() * dx**levelset.ndim)
+    """Volume (area in 2-D) of ``{levelset < 0}``: the sum of :func:`volume_fraction` (one pass, no temporaries)."""
+    f = np.asarray(levelset, dtype=float)
+    f3 = f.reshape(f.shape + (1,) * (3 - f.ndim)) if f.ndim < 3 else f
+    return float(_kernels.region_cells(np.ascontiguousarray(f3), float(dx)) * dx**f.ndim)
 
 
 def surface_area(levelset: np.ndarray, dx: float, *, epsilon: float = 1.5) -> float:

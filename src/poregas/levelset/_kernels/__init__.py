@@ -10,12 +10,15 @@ Sign convention (see ``pqs.py``): ``phi < 0`` in the non-wetting phase,
 * :mod:`.reinit` -- signed-distance reinitialisation of a narrow band, from the previous band;
 * :mod:`.transform` -- the same on the whole grid by an exact feature transform;
 * :mod:`.flow` -- Eq. 2 on the band cells;
-* :mod:`.sdf` -- the exact grain level set of a union of spheres.
+* :mod:`.sdf` -- the exact grain level set of a union of spheres;
+* :mod:`.volume` -- the volume of a level set's negative region.
 """
 
 from .flow import build_band, evolve
 from .reinit import reinit_band
 from .sdf import spheres_sdf, spheres_sdf_brute
 from .transform import reinit_transform
+from .volume import region_cells
 
-__all__ = ["build_band", "evolve", "reinit_band", "reinit_transform", "spheres_sdf", "spheres_sdf_brute"]
+__all__ = ["build_band", "evolve", "region_cells", "reinit_band", "reinit_transform", "spheres_sdf",
+           "spheres_sdf_brute"]
