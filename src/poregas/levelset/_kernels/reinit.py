@@ -140,6 +140,17 @@ def _interface_point(pf, c, i, j, k, nx, ny, nz, per):
 
 
 @njit(cache=True, inline="always")
+def _put_point(cp, m, c0, c1, c2, n0, n1, n2):
+    """Row m of a closest-point table: the point (0:3) and the unit normal towards it (3:6)."""
+    cp[m, 0] = c0
+    cp[m, 1] = c1
+    cp[m, 2] = c2
+    cp[m, 3] = n0
+    cp[m, 4] = n1
+    cp[m, 5] = n2
+
+
+@njit(cache=True, inline="always")
 def _plane_distance(i, j, k, cp, s, d2, dims, per, slack):
     """Distance (cells) from cell (i, j, k) to the tangent plane at closest point ``s``.
 
@@ -195,12 +206,7 @@ def _fill_interface(pf, cells, nx, ny, nz, per, nchunk, first, idxs, cp, dist):
             if not hit:
                 continue
             idxs[m] = c
-            cp[m, 0] = c0
-            cp[m, 1] = c1
-            cp[m, 2] = c2
-            cp[m, 3] = n0
-            cp[m, 4] = n1
-            cp[m, 5] = n2
+            _put_point(cp, m, c0, c1, c2, n0, n1, n2)
             dist[m] = d * d  # squared during propagation
             m += 1
 

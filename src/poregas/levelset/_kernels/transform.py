@@ -15,7 +15,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .reinit import _interface_point, _plane_distance
+from .reinit import (
+    _cpdist,
+    _interface_point,
+    _interior,
+    _neighbour,
+    _neighbours,
+    _plane_distance,
+    _put_point,
+)
 from .stencil import _differs
 
 _INF = np.inf
@@ -54,12 +62,7 @@ def _fill_seeds(pf, nx, ny, nz, per, flag, first, seed, cp, dist, g):
                     g[c] = _INF
                     continue
                 _, d, c0, c1, c2, n0, n1, n2 = _interface_point(pf, c, i, j, k, nx, ny, nz, per)
-                cp[m, 0] = c0
-                cp[m, 1] = c1
-                cp[m, 2] = c2
-                cp[m, 3] = n0
-                cp[m, 4] = n1
-                cp[m, 5] = n2
+                _put_point(cp, m, c0, c1, c2, n0, n1, n2)
                 dist[m] = d
                 seed[c] = m
                 g[c] = 0.0
@@ -150,28 +153,6 @@ def _transform_axis(g, lab, nx, ny, nz, ax, periodic):
             lab[base + p * st] = lo[p]
 
 
-@njit(cache=True, inline="always")
-def _wrap(i, n, per):
-    if 0 <= i < n:
-        return i
-    if not per:
-        return -1
-    return i + n if i < 0 else i - n
-
-
-@njit(cache=True, inline="always")
-def _point_d2(i, j, k, cp, s, dims, per):
-    """Squared distance (cells) from cell (i, j, k) to closest point ``s`` (minimum image)."""
-    d2 = 0.0
-    pos = (i, j, k)
-    for ax in range(3):
-        dd = pos[ax] - cp[s, ax]
-        if per[ax]:
-            dd -= dims[ax] * np.floor(dd / dims[ax] + 0.5)
-        d2 += dd * dd
-    return d2
-
-
 @njit(cache=True, parallel=True)
 def _relabel(nx, ny, nz, per, lab, cp, width, out):
     """``out[c]``: of the seeds of c and of its 26 neighbours in ``lab``, the one whose closest point is nearest.
@@ -182,6 +163,7 @@ def _relabel(nx, ny, nz, per, lab, cp, width, out):
     sx = ny * nz
     dims = (nx, ny, nz)
     lim = (width + 2.0) * (width + 2.0)
+    off = _neighbours(nz)
     for ii in prange(nx):
         i = np.int64(ii)
         for j in range(ny):
@@ -191,27 +173,20 @@ def _relabel(nx, ny, nz, per, lab, cp, width, out):
                 out[c] = s
                 if s < 0:
                     continue
-                d2 = _point_d2(i, j, k, cp, s, dims, per)
+                d2 = _cpdist(i, j, k, cp, s, dims, per)
                 if d2 > lim:
                     continue
-                for di in (-1, 0, 1):
-                    i2 = _wrap(i + di, nx, per[0])
-                    if i2 < 0:
+                inside = _interior(i, j, k, nx, ny, nz)
+                for t in range(off.shape[0]):
+                    n, _, _, _ = _neighbour(i, j, k, off, t, nx, ny, nz, per, inside)
+                    if n < 0:
                         continue
-                    for dj in (-1, 0, 1):
-                        j2 = _wrap(j + dj, ny, per[1])
-                        if j2 < 0:
-                            continue
-                        for dk in (-1, 0, 1):
-                            k2 = _wrap(k + dk, nz, per[2])
-                            if k2 < 0:
-                                continue
-                            t = lab[i2 * sx + j2 * nz + k2]
-                            if t >= 0 and t != s:
-                                e2 = _point_d2(i, j, k, cp, t, dims, per)
-                                if e2 < d2:
-                                    d2 = e2
-                                    s = t
+                    u = lab[n]
+                    if u >= 0 and u != s:
+                        e2 = _cpdist(i, j, k, cp, u, dims, per)
+                        if e2 < d2:
+                            d2 = e2
+                            s = u
                 out[c] = s
 
 
@@ -238,7 +213,7 @@ def _band_values(pf, nx, ny, nz, per, seed, lab, cp, dist, width, h, keep_interf
                 if s < 0:
                     out[c] = -width * h if a < 0.0 else width * h
                     continue
-                d2 = _point_d2(i, j, k, cp, s, dims, per)
+                d2 = _cpdist(i, j, k, cp, s, dims, per)
                 d = min(_plane_distance(i, j, k, cp, s, d2, dims, per, slack), width) * h
                 out[c] = -d if a < 0.0 else d
 
