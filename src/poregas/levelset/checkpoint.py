@@ -16,6 +16,14 @@ import numpy as np
 from poregas.io.files import atomic_write
 
 
+def run_fingerprint(params: dict, dkappa: float, grid: dict, psi: np.ndarray, snapshot_every: int | None,
+                    seed: np.ndarray | None) -> str:
+    """The JSON text that identifies a run: a checkpoint is resumed only by the run that wrote it."""
+    h = {"params": params, "dkappa": dkappa, "grid": grid, "psi": float(np.round(psi.sum(), 6)),
+         "snapshot_every": snapshot_every, "seed": None if seed is None else int(seed.sum())}
+    return json.dumps(h, sort_keys=True)
+
+
 def write_checkpoint(path: Path, state: dict, arrays: dict[str, np.ndarray]) -> None:
     """Write ``arrays`` and the JSON-able ``state`` (which holds ``fingerprint``) to ``path``."""
     buf = io.BytesIO()

@@ -26,7 +26,6 @@ stop moving until it reconnects.
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -34,7 +33,7 @@ import numpy as np
 from scipy import ndimage
 
 from . import _kernels
-from .checkpoint import read_checkpoint, write_checkpoint
+from .checkpoint import read_checkpoint, run_fingerprint, write_checkpoint
 from .grid import Grid, as3d
 from .measures import (
     connected_to,
@@ -428,9 +427,8 @@ class PQSSimulation:
             if since_check < p.window:
                 continue
             windows += 1
-            # steady: the saturation change over the last window, plus what is still to
-            # come by the geometric series of the shrinking changes, is below sw_tol
-            # (for two windows in a row: a contact line pinned by the grid creeps in bursts)
+            # steady: the Sw change over the window plus what is still to come (geometric series of the
+            # shrinking changes) is below sw_tol, twice in a row (grid-pinned contact lines creep in bursts)
             vol = region_volume(self.phi, dx)
             dv = (vol - ref_vol) / dx**self.grid.dim  # cells, as pore_volume
             ratio = dv / last_dv if last_dv != 0.0 else 0.0
@@ -546,10 +544,8 @@ class PQSSimulation:
 
     # ----------------------------------------------------------- checkpoint
     def _fingerprint(self) -> str:
-        h = {"params": asdict(self.params), "dkappa": self.dkappa, "grid": self.grid.to_dict(),
-             "psi": float(np.round(self.psi.sum(), 6)), "snapshot_every": self.snapshot_every,
-             "seed": None if self.seed is None else int(self.seed.sum())}
-        return json.dumps(h, sort_keys=True)
+        return run_fingerprint(asdict(self.params), self.dkappa, self.grid.to_dict(), self.psi,
+                               self.snapshot_every, self.seed)
 
     def _ckpt_path(self) -> Path | None:
         return None if self.checkpoint_dir is None else self.checkpoint_dir / "pqs_checkpoint.npz"
