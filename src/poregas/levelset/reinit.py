@@ -27,7 +27,8 @@ def reinitialize(
     transform (separable lower envelopes, Felzenszwalb & Huttenlocher 2012)
     gives every cell its nearest interface cell, and the cell's value is its
     distance to the tangent plane at that cell's closest point (blending into
-    the distance to the point itself more than 1.4 cells off the normal).
+    the distance to the point itself more than 1.4 cells off the normal; 1
+    cell once refined).
     ``refine`` Jacobi sweeps over the 26 neighbours then move each cell to the
     nearest closest point among its neighbours' interface cells. The sign of
     ``phi`` is kept. Every pass runs over independent grid lines on all cores.
