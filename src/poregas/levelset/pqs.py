@@ -284,6 +284,7 @@ class PQSSimulation:
         self._kappa_now = 0.0 if self.kappa is None else self.kappa
         self.slot = np.full(self.phi.size, -1, np.int32)
         self.mark = np.zeros(self.phi.size, np.uint8)
+        self.best = np.full(self.phi.size, np.inf)
         self.band_all = None
         self.fixed_idx = np.flatnonzero(self.fixed.ravel())
         self.fixed_val = None
@@ -379,7 +380,8 @@ class PQSSimulation:
         """
         scan = None if full or self.band_all is None else self.band_all
         _, self.band_all = reinit_with_band(self.phi, self.dx, self.params.band * self.dx, (False, False, False),
-                                            keep, out=self.phi, slot=self.slot, scan=scan, floor=self.psi)
+                                            keep, out=self.phi, slot=self.slot, best=self.best, scan=scan,
+                                            floor=self.psi)
         if self.fixed_val is not None:
             self.phi.ravel()[self.fixed_idx] = self.fixed_val
         # evolve where the stencil (two cells) stays inside the rebuilt band; cells more

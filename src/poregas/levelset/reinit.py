@@ -98,20 +98,22 @@ def reinitialize(
 
 def reinit_with_band(
     phi: np.ndarray, dx: float, width: float, periodic: tuple[bool, bool, bool], keep_interface: bool,
-    *, out: np.ndarray | None = None, slot: np.ndarray | None = None, scan: np.ndarray | None = None,
-    floor: np.ndarray | None = None, correct: bool = True,
+    *, out: np.ndarray | None = None, slot: np.ndarray | None = None, best: np.ndarray | None = None,
+    scan: np.ndarray | None = None, floor: np.ndarray | None = None, correct: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`reinitialize` on validated input, also returning the band's flat indices (engine use).
 
     ``out`` may be ``phi`` itself when ``scan`` (the previous band) is given and
-    every other cell holds ``+-width``; ``slot`` is an all ``-1`` int32 scratch
-    array of the grid's size (kept so); ``floor`` bounds the result from below.
+    every other cell holds ``+-width``; ``slot`` (int32, all -1) and ``best``
+    (float, all +inf) are scratch arrays of the grid's size, kept so;
+    ``floor`` bounds the result from below.
     """
     a3 = as3d(phi)
     o3 = np.empty_like(a3) if out is None else as3d(out)
     slot = np.full(a3.size, -1, np.int32) if slot is None else slot
+    best = np.full(a3.size, np.inf) if best is None else best
     scan = np.zeros(0, np.int64) if scan is None else scan
     fl = as3d(floor) if floor is not None else np.zeros((1, 1, 1))
     band = _kernels.reinit_band(a3, dx, width / dx, periodic[0], periodic[1], periodic[2], keep_interface,
-                                o3, slot, scan, fl, floor is not None, correct)
+                                o3, slot, best, scan, fl, floor is not None, correct)
     return o3.reshape(phi.shape), band

@@ -269,79 +269,101 @@ def _neighbour(i, j, k, off, t, nx, ny, nz, per, inside):
 
 
 @njit(cache=True)
-def _propagate(idxs, cp, dist, slot, nx, ny, nz, per, width):
+def _propagate(idxs, cp, dist, slot, best, nx, ny, nz, per, width):
     """Carry closest points outward layer by layer through the 26-neighbourhood.
 
     Each front cell offers its closest point to its unassigned neighbours, which
-    keep the nearest offer (``slot = -10 - candidate``) and join the band if
-    nearer than ``width``; ``slot`` ends as the band position of band cells, -3
-    for rejected candidates. Returns the grown ``(idxs, cp, dist)``, the band
-    size and the candidate cells (to reset ``slot``).
+    keep the nearest offer and join the band if nearer than ``width``. ``best``
+    (float, size N, all +inf and left so) holds the nearest offer of each
+    candidate (-1 once assigned or rejected) and ``slot`` its source, then the
+    band position of band cells (-1 for the others on return). Returns the
+    grown ``(idxs, cp, dist)`` and the band size.
     """
     sx = ny * nz
     dims = (nx, ny, nz)
     count = idxs.size
-    cap = max(4096, 2 * count)
+    cap = max(4096, 4 * count)
     idxs, cp, dist = _grow(idxs, cp, dist, count, cap)
+    for q in range(count):
+        best[idxs[q]] = -1.0
     w2 = width * width
     off = _neighbours(nz)
     nn = off.shape[0]
+    step = np.empty(nn, np.int64)
+    for t in range(nn):
+        step[t] = off[t, 0] * sx + off[t, 1] * nz + off[t, 2]
+    plain = not (per[0] or per[1] or per[2])
+    ccap = max(4096, 4 * count)
+    cand = np.empty(ccap, np.int64)
+    nc = 0
     start = 0
     end = count
-    ccap = 4096
-    cand = np.empty(ccap, np.int64)
-    cbest = np.empty(ccap)
-    csrc = np.empty(ccap, np.int64)
-    nc = 0
     while start < end:
         c_first = nc
         for q in range(start, end):
+            if nc + nn > ccap:
+                ccap *= 2
+                c2 = np.empty(ccap, np.int64)
+                c2[:nc] = cand[:nc]
+                cand = c2
             c = idxs[q]
             i = c // sx
             j = (c // nz) % ny
             k = c % nz
             inside = _interior(i, j, k, nx, ny, nz)
-            for t in range(nn):
-                m, ii, jj, kk = _neighbour(i, j, k, off, t, nx, ny, nz, per, inside)
-                if m < 0:
-                    continue
-                sm = slot[m]
-                if sm >= 0 or sm == -3:
-                    continue
-                dd = _cpdist(ii, jj, kk, cp, q, dims, per)
-                if sm == -1:
-                    if nc == ccap:
-                        ccap *= 2
-                        cand, cbest, csrc = _grow3(cand, cbest, csrc, nc, ccap)
+            if inside and plain:  # the common case, without branches on the neighbour's state
+                p0 = cp[q, 0]
+                p1 = cp[q, 1]
+                p2 = cp[q, 2]
+                for t in range(nn):
+                    m = c + step[t]
+                    e0 = i + off[t, 0] - p0
+                    e1 = j + off[t, 1] - p1
+                    e2 = k + off[t, 2] - p2
+                    dd = e0 * e0 + e1 * e1 + e2 * e2
+                    bm = best[m]
                     cand[nc] = m
-                    cbest[nc] = dd
-                    csrc[nc] = q
-                    slot[m] = -10 - nc
-                    nc += 1
-                else:
-                    r = -10 - sm
-                    if dd < cbest[r]:
-                        cbest[r] = dd
-                        csrc[r] = q
+                    nc += bm == np.inf  # first offer: a new candidate
+                    if dd < bm:
+                        best[m] = dd
+                        slot[m] = q
+            else:
+                for t in range(nn):
+                    m, ii, jj, kk = _neighbour(i, j, k, off, t, nx, ny, nz, per, inside)
+                    if m < 0:
+                        continue
+                    dd = _cpdist(ii, jj, kk, cp, q, dims, per)
+                    bm = best[m]
+                    cand[nc] = m
+                    nc += bm == np.inf
+                    if dd < bm:
+                        best[m] = dd
+                        slot[m] = q
         new_start = count
         for r in range(c_first, nc):
             m = cand[r]
-            if cbest[r] < w2:
+            d2 = best[m]
+            best[m] = -1.0
+            if d2 < w2:
                 if count == cap:
                     cap *= 2
                     idxs, cp, dist = _grow(idxs, cp, dist, count, cap)
-                bq = csrc[r]
+                bq = slot[m]
                 idxs[count] = m
                 for col in range(6):
                     cp[count, col] = cp[bq, col]
-                dist[count] = cbest[r]
+                dist[count] = d2
                 slot[m] = count
                 count += 1
             else:
-                slot[m] = -3
+                slot[m] = -1
         start = new_start
         end = count
-    return idxs, cp, dist, count, cand[:nc]
+    for q in range(count):
+        best[idxs[q]] = np.inf
+    for r in range(nc):
+        best[cand[r]] = np.inf
+    return idxs, cp, dist, count
 
 
 @njit(cache=True, parallel=True)
@@ -410,7 +432,7 @@ def _write_outside(pf, of, ff, use_floor, cells, slot, width, h):
 
 
 @njit(cache=True)
-def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floor, use_floor, correct):
+def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan, floor, use_floor, correct):
     """Signed distance to the zero level set of ``phi`` within ``width`` cells.
 
     Cells next to a sign change get a closest point and normal on the
@@ -425,8 +447,9 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
     means the whole grid. With a non-empty ``scan`` only those cells and the
     new band are written, so ``out`` may be ``phi`` itself (in place) provided
     every cell outside ``scan`` already holds ``+-width``. ``slot`` (int32,
-    size N) must be all -1 and is left so. ``floor``: with ``use_floor`` the
-    written values are ``max(value, floor)``.
+    size N) must be all -1 and ``best`` (float, size N) all +inf; both are
+    left so. ``floor``: with ``use_floor`` the written values are
+    ``max(value, floor)``.
 
     Values of ``phi`` and ``floor`` are lengths, ``h`` is the cell size and
     ``width`` is in cells (the construction itself is scale-free).
@@ -443,7 +466,7 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
     nseed = idxs.size
     for q in range(nseed):
         slot[idxs[q]] = q
-    idxs, cp, dist, count, cand = _propagate(idxs, cp, dist, slot, nx, ny, nz, per, width)
+    idxs, cp, dist, count = _propagate(idxs, cp, dist, slot, best, nx, ny, nz, per, width)
     if correct:
         cp2 = cp.copy()
         dist2 = dist.copy()
@@ -454,8 +477,6 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, scan, floo
     _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, count, keep_interface, width, h, nx, ny, nz, per)
     for q in range(count):
         slot[idxs[q]] = -1
-    for r in range(cand.size):
-        slot[cand[r]] = -1
     return idxs[:count].copy()
 
 
@@ -471,17 +492,6 @@ def _cpdist(i, j, k, cp, s, dims, per):
             dd -= L * np.floor(dd / L + 0.5)
         d2 += dd * dd
     return d2
-
-
-@njit(cache=True)
-def _grow3(cand, cbest, csrc, n, cap):
-    a = np.empty(cap, np.int64)
-    b = np.empty(cap)
-    c = np.empty(cap, np.int64)
-    a[:n] = cand[:n]
-    b[:n] = cbest[:n]
-    c[:n] = csrc[:n]
-    return a, b, c
 
 
 @njit(cache=True)
