@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from poregas.levelset import reinitialize
+from poregas.levelset.reinit import reinit_with_band
 
 
 def _sphere_grid(n=48, dim=3):
@@ -77,6 +78,26 @@ def test_periodic_axes_wrap_the_interface():
     out = reinitialize(3 * sd, 1 / n, periodic=(True, False), refine=1)
     band = np.abs(sd) < 4 / n
     assert np.abs(out - sd)[band].max() * n < 0.1    # measured 0.082 (0.042 for the uncut circle)
+
+
+@pytest.mark.parametrize("dim, mean, worst", [(2, 0.02, 0.35), (3, 0.03, 0.8)])
+def test_the_engine_band_rebuild_gives_distances_in_place_from_its_previous_band(dim, mean, worst):
+    grids, sd, dx = _sphere_grid(48, dim)
+    phi = sd * (1.0 + 0.5 * np.sin(5 * grids[0])) * (1.0 + (grids[1] - 0.3) ** 2)
+    near = np.abs(sd) < 5 * dx
+    out, band = reinit_with_band(phi, dx, 6 * dx, (False, False, False), False)
+    assert np.abs(out - sd)[near].max() / dx < worst
+    # the PQS rebuild: distort the band again, rebuild in place, scanning only the previous band
+    out.ravel()[band] *= 1.3
+    again, _ = reinit_with_band(out, dx, 6 * dx, (False, False, False), False, out=out, scan=band)
+    err = np.abs(again - sd) / dx
+    # measured 0.012 / 0.27 (2-D) and 0.019 / 0.63 cells (3-D) within 5 cells; the worst
+    # cells are 3-5 cells out, where PQS only reads stencils: within the 2.5 cells it
+    # evolves the worst is 0.029 (2-D) and 0.042 cells (3-D)
+    assert err[near].mean() < mean
+    assert err[near].max() < worst
+    assert err[np.abs(sd) < 2.5 * dx].max() < 0.08
+    assert np.array_equal(again < 0, sd < 0)
 
 
 def test_reports_bad_input():

@@ -136,7 +136,7 @@ class PQSSimulation:
     every ``reinit_every`` iterations the band is rebuilt in place from the
     previous band. Per step there is one full-grid pass (reinitialisation and
     ``scipy.ndimage.label`` of both phases, repeated every few windows for
-    trapping). Memory: about 40 bytes per grid cell (phi, psi, trapping
+    trapping). Memory: about 50 bytes per grid cell (phi, psi, trapping
     curvatures, scratch) plus about 100 bytes per band cell.
     """
 
@@ -376,13 +376,12 @@ class PQSSimulation:
         """Rebuild the band in place (whole grid when ``full``), then the list of cells to evolve.
 
         ``keep``: the cells next to the interface keep their values, so the zero
-        level set does not move. Without the correcting sweep: it costs a
-        third of a rebuild in 3-D and moves no entry curvature of the tests.
+        level set does not move.
         """
         scan = None if full or self.band_all is None else self.band_all
         _, self.band_all = reinit_with_band(self.phi, self.dx, self.params.band * self.dx, (False, False, False),
                                             keep, out=self.phi, slot=self.slot, best=self.best, scan=scan,
-                                            floor=self.psi, correct=False)
+                                            floor=self.psi)
         if self.fixed_val is not None:
             self.phi.ravel()[self.fixed_idx] = self.fixed_val
         # evolve where the stencil (two cells) stays inside the rebuilt band; cells more

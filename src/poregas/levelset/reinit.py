@@ -99,7 +99,7 @@ def reinitialize(
 def reinit_with_band(
     phi: np.ndarray, dx: float, width: float, periodic: tuple[bool, bool, bool], keep_interface: bool,
     *, out: np.ndarray | None = None, slot: np.ndarray | None = None, best: np.ndarray | None = None,
-    scan: np.ndarray | None = None, floor: np.ndarray | None = None, correct: bool = True,
+    scan: np.ndarray | None = None, floor: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`reinitialize` on validated input, also returning the band's flat indices (engine use).
 
@@ -115,5 +115,5 @@ def reinit_with_band(
     scan = np.zeros(0, np.int64) if scan is None else scan
     fl = as3d(floor) if floor is not None else np.zeros((1, 1, 1))
     band = _kernels.reinit_band(a3, dx, width / dx, periodic[0], periodic[1], periodic[2], keep_interface,
-                                o3, slot, best, scan, fl, floor is not None, correct)
+                                o3, slot, best, scan, fl, floor is not None)
     return o3.reshape(phi.shape), band

@@ -367,37 +367,6 @@ def _propagate(idxs, cp, dist, slot, best, nx, ny, nz, per, width):
 
 
 @njit(cache=True, parallel=True)
-def _correct(idxs, cp, dist, nseed, count, slot, nx, ny, nz, per, cp_out, dist_out):
-    """One Jacobi sweep: each propagated cell takes the nearest closest point of its 26 neighbours."""
-    sx = ny * nz
-    dims = (nx, ny, nz)
-    off = _neighbours(nz)
-    for qq in prange(nseed, count):
-        q = np.int64(qq)
-        c = idxs[q]
-        i = c // sx
-        j = (c // nz) % ny
-        k = c % nz
-        best = q
-        bd = dist[q]
-        inside = _interior(i, j, k, nx, ny, nz)
-        for t in range(off.shape[0]):
-            m, _, _, _ = _neighbour(i, j, k, off, t, nx, ny, nz, per, inside)
-            if m < 0:
-                continue
-            s = slot[m]
-            if s < 0:
-                continue
-            dd = _cpdist(i, j, k, cp, s, dims, per)
-            if dd < bd:
-                bd = dd
-                best = s
-        for col in range(6):
-            cp_out[q, col] = cp[best, col]
-        dist_out[q] = bd
-
-
-@njit(cache=True, parallel=True)
 def _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, count, keep_interface, width, h, nx, ny, nz, per):
     """Band values: interface cells from their own point, the others from the tangent plane."""
     sx = ny * nz
@@ -432,14 +401,14 @@ def _write_outside(pf, of, ff, use_floor, cells, slot, width, h):
 
 
 @njit(cache=True)
-def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan, floor, use_floor, correct):
+def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan, floor, use_floor):
     """Signed distance to the zero level set of ``phi`` within ``width`` cells.
 
     Cells next to a sign change get a closest point and normal on the
     interface (sub-cell axis crossings, or ``phi / |grad phi|`` where smaller);
     closest points are carried outward layer by layer through the
-    26-neighbourhood, each cell keeping the nearest of its neighbours' points,
-    then (``correct``) one correcting Jacobi sweep. A cell's value is its distance to the tangent
+    26-neighbourhood, each cell keeping the nearest of the points offered by
+    the layer before it. A cell's value is its distance to the tangent
     plane at its closest point (blending into the point distance more than a
     cell off the normal). Cells outside the band get ``+-width``.
 
@@ -467,11 +436,6 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan
     for q in range(nseed):
         slot[idxs[q]] = q
     idxs, cp, dist, count = _propagate(idxs, cp, dist, slot, best, nx, ny, nz, per, width)
-    if correct:
-        cp2 = cp.copy()
-        dist2 = dist.copy()
-        _correct(idxs, cp, dist, nseed, count, slot, nx, ny, nz, per, cp2, dist2)
-        cp, dist = cp2, dist2
     # cells leaving the band first: in place, the band values must not be overwritten
     _write_outside(pf, of, ff, use_floor, cells, slot, width, h)
     _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, count, keep_interface, width, h, nx, ny, nz, per)
