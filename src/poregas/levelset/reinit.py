@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Sequence
 
 import numpy as np
@@ -101,12 +102,20 @@ def reinit_with_band(
     *, out: np.ndarray | None = None, slot: np.ndarray | None = None, best: np.ndarray | None = None,
     scan: np.ndarray | None = None, floor: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`reinitialize` on validated input, also returning the band's flat indices (engine use).
+    """:func:`reinitialize` on validated input by closest-point propagation, with the band (engine use).
 
-    ``out`` may be ``phi`` itself when ``scan`` (the previous band) is given and
-    every other cell holds ``+-width``; ``slot`` (int32, all -1) and ``best``
+    Interface cells get their closest points as in :func:`reinitialize`; the
+    points are carried outward layer by layer through the 26-neighbourhood
+    (each cell keeps the nearest offer of the layer before it), into the
+    cells of each sign at once in two threads. Cost is proportional to the
+    band.
+
+    ``scan``: cells that may hold the interface (the previous band), or the
+    whole grid. ``out`` may be ``phi`` itself when ``scan`` is given and every
+    other cell holds ``+-width``; ``slot`` (int32, all -1) and ``best``
     (float, all +inf) are scratch arrays of the grid's size, kept so;
-    ``floor`` bounds the result from below.
+    ``floor`` bounds the result from below. Returns the distances and the
+    flat indices of the band cells.
     """
     a3 = as3d(phi)
     o3 = np.empty_like(a3) if out is None else as3d(out)
@@ -114,6 +123,23 @@ def reinit_with_band(
     best = np.full(a3.size, np.inf) if best is None else best
     scan = np.zeros(0, np.int64) if scan is None else scan
     fl = as3d(floor) if floor is not None else np.zeros((1, 1, 1))
-    band = _kernels.reinit_band(a3, dx, width / dx, periodic[0], periodic[1], periodic[2], keep_interface,
-                                o3, slot, best, scan, fl, floor is not None)
+    px, py, pz = periodic
+    cells, cp, dist = _kernels.band_seeds(a3, px, py, pz, scan, slot, best)
+    sides: list = [None, None]
+    failed: list = []
+
+    def grow(k: int) -> None:
+        try:
+            sides[k] = _kernels.propagate(cells, cp, dist, a3, k == 0, slot, best, px, py, pz, width / dx)
+        except BaseException as exc:  # re-raised in the calling thread
+            failed.append(exc)
+
+    other = threading.Thread(target=grow, args=(1,))
+    other.start()
+    grow(0)
+    other.join()
+    if failed:
+        raise failed[0]
+    band = _kernels.band_write(a3, dx, width / dx, px, py, pz, keep_interface, o3, slot, best, scan, fl,
+                               floor is not None, cells.size, sides[0], sides[1])
     return o3.reshape(phi.shape), band

@@ -1,4 +1,8 @@
-"""Reinitialisation to a signed distance: closest-point propagation in a narrow band."""
+"""Reinitialisation to a signed distance: closest-point propagation in a narrow band.
+
+Three stages: :func:`band_seeds` (interface cells and their closest points),
+:func:`propagate` (once per sign, in two threads) and :func:`band_write`.
+"""
 
 from __future__ import annotations
 
@@ -268,24 +272,31 @@ def _neighbour(i, j, k, off, t, nx, ny, nz, per, inside):
     return (ii * ny + jj) * nz + kk, ii, jj, kk
 
 
-@njit(cache=True)
-def _propagate(idxs, cp, dist, slot, best, nx, ny, nz, per, width):
-    """Carry closest points outward layer by layer through the 26-neighbourhood.
+@njit(cache=True, nogil=True)
+def propagate(seeds, cps, dists, phi, negative, slot, best, px, py, pz, width):
+    """Carry the seeds' closest points into the cells of one sign, layer by layer (26-neighbourhood).
 
-    Each front cell offers its closest point to its unassigned neighbours, which
-    keep the nearest offer and join the band if nearer than ``width``. ``best``
-    (float, size N, all +inf and left so) holds the nearest offer of each
-    candidate (-1 once assigned or rejected) and ``slot`` its source, then the
-    band position of band cells (-1 for the others on return). Returns the
-    grown ``(idxs, cp, dist)`` and the band size.
+    Each front cell offers its closest point to the unassigned neighbours of
+    the sign chosen by ``negative`` (phi < 0, else phi >= 0), which keep the
+    nearest offer and join the band if nearer than ``width`` cells. The first
+    front is every seed (interface cell) of either sign; ``slot[seed]`` must
+    hold its position and ``best[seed]`` -1. ``best`` (float, size N) holds
+    the nearest offer of each candidate, +inf before any (-1 once settled),
+    and ``slot`` its source, then the band cell's position in the returned
+    arrays (-1 for rejected cells). The two signs touch disjoint cells, so
+    they can run at once in two threads (no GIL) with the same result.
+    Returns ``(idxs, cp, dist, count)``: the seeds, then the new band cells;
+    ``best`` is +inf again on every cell but the seeds.
     """
+    nx, ny, nz = phi.shape
+    pf = phi.ravel()
+    per = (px and nx > 1, py and ny > 1, pz and nz > 1)
     sx = ny * nz
     dims = (nx, ny, nz)
-    count = idxs.size
+    nseed = seeds.size
+    count = nseed
     cap = max(4096, 4 * count)
-    idxs, cp, dist = _grow(idxs, cp, dist, count, cap)
-    for q in range(count):
-        best[idxs[q]] = -1.0
+    idxs, cp, dist = _grow(seeds, cps, dists, count, cap)
     w2 = width * width
     off = _neighbours(nz)
     nn = off.shape[0]
@@ -317,6 +328,8 @@ def _propagate(idxs, cp, dist, slot, best, nx, ny, nz, per, width):
                 p2 = cp[q, 2]
                 for t in range(nn):
                     m = c + step[t]
+                    if (pf[m] < 0.0) != negative:
+                        continue
                     e0 = i + off[t, 0] - p0
                     e1 = j + off[t, 1] - p1
                     e2 = k + off[t, 2] - p2
@@ -330,7 +343,7 @@ def _propagate(idxs, cp, dist, slot, best, nx, ny, nz, per, width):
             else:
                 for t in range(nn):
                     m, ii, jj, kk = _neighbour(i, j, k, off, t, nx, ny, nz, per, inside)
-                    if m < 0:
+                    if m < 0 or (pf[m] < 0.0) != negative:
                         continue
                     dd = _cpdist(ii, jj, kk, cp, q, dims, per)
                     bm = best[m]
@@ -359,8 +372,6 @@ def _propagate(idxs, cp, dist, slot, best, nx, ny, nz, per, width):
                 slot[m] = -1
         start = new_start
         end = count
-    for q in range(count):
-        best[idxs[q]] = np.inf
     for r in range(nc):
         best[cand[r]] = np.inf
     return idxs, cp, dist, count
@@ -401,29 +412,41 @@ def _write_outside(pf, of, ff, use_floor, cells, slot, width, h):
 
 
 @njit(cache=True)
-def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan, floor, use_floor):
-    """Signed distance to the zero level set of ``phi`` within ``width`` cells.
+def band_seeds(phi, px, py, pz, scan, slot, best):
+    """The interface cells of ``phi`` among ``scan`` (the whole grid if empty), with their closest points.
 
-    Cells next to a sign change get a closest point and normal on the
-    interface (sub-cell axis crossings, or ``phi / |grad phi|`` where smaller);
-    closest points are carried outward layer by layer through the
-    26-neighbourhood, each cell keeping the nearest of the points offered by
-    the layer before it. A cell's value is its distance to the tangent
-    plane at its closest point (blending into the point distance more than a
-    cell off the normal). Cells outside the band get ``+-width``.
+    A cell is an interface cell if a face neighbour has the other sign; it
+    gets a closest point and normal on the interface (sub-cell axis
+    crossings, or ``phi / |grad phi|`` where smaller). Marks them for
+    :func:`propagate`: ``slot`` = position, ``best`` = -1. Returns
+    ``(idxs, cp, dist)`` with ``dist`` the squared distance in cells.
+    """
+    nx, ny, nz = phi.shape
+    pf = phi.ravel()
+    per = (px and nx > 1, py and ny > 1, pz and nz > 1)
+    cells = np.arange(pf.size) if scan.size == 0 else scan
+    idxs, cp, dist = _interface_cells(pf, cells, nx, ny, nz, per)
+    for q in range(idxs.size):
+        slot[idxs[q]] = q
+        best[idxs[q]] = -1.0
+    return idxs, cp, dist
 
-    ``scan``: cells that may hold the interface (the previous band); empty
-    means the whole grid. With a non-empty ``scan`` only those cells and the
-    new band are written, so ``out`` may be ``phi`` itself (in place) provided
-    every cell outside ``scan`` already holds ``+-width``. ``slot`` (int32,
-    size N) must be all -1 and ``best`` (float, size N) all +inf; both are
-    left so. ``floor``: with ``use_floor`` the written values are
-    ``max(value, floor)``.
 
-    Values of ``phi`` and ``floor`` are lengths, ``h`` is the cell size and
-    ``width`` is in cells (the construction itself is scale-free).
+@njit(cache=True)
+def band_write(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan, floor, use_floor, nseed,
+               neg, pos):
+    """Join the two signs' bands from :func:`propagate` and write the distances.
 
-    Returns the flat indices of the band cells.
+    ``neg`` and ``pos`` are the ``(idxs, cp, dist, count)`` of each sign (both
+    start with the same ``nseed`` seeds). A cell's value is its distance to
+    the tangent plane at its closest point (blending into the point distance
+    more than a cell off the normal); interface cells keep their value with
+    ``keep_interface``; the scanned cells that left the band get ``+-width``.
+    With a non-empty ``scan`` only those cells and the new band are written,
+    so ``out`` may be ``phi`` itself (in place) provided every cell outside
+    ``scan`` already holds ``+-width``. ``floor``: with ``use_floor`` the
+    written values are ``max(value, floor)``. Leaves ``slot`` all -1 and
+    ``best`` all +inf. Returns the flat indices of the band cells.
     """
     nx, ny, nz = phi.shape
     pf = phi.ravel()
@@ -431,17 +454,29 @@ def reinit_band(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan
     ff = floor.ravel()
     per = (px and nx > 1, py and ny > 1, pz and nz > 1)
     cells = np.arange(pf.size) if scan.size == 0 else scan
-    idxs, cp, dist = _interface_cells(pf, cells, nx, ny, nz, per)
-    nseed = idxs.size
-    for q in range(nseed):
+    n_idx, n_cp, n_dist, n_count = neg
+    p_idx, p_cp, p_dist, p_count = pos
+    extra = p_count - nseed
+    count = n_count + extra
+    idxs = np.empty(count, np.int64)
+    cp = np.empty((count, 6))
+    dist = np.empty(count)
+    idxs[:n_count] = n_idx[:n_count]
+    cp[:n_count] = n_cp[:n_count]
+    dist[:n_count] = n_dist[:n_count]
+    idxs[n_count:] = p_idx[nseed:p_count]
+    cp[n_count:] = p_cp[nseed:p_count]
+    dist[n_count:] = p_dist[nseed:p_count]
+    for q in range(n_count, count):
         slot[idxs[q]] = q
-    idxs, cp, dist, count = _propagate(idxs, cp, dist, slot, best, nx, ny, nz, per, width)
     # cells leaving the band first: in place, the band values must not be overwritten
     _write_outside(pf, of, ff, use_floor, cells, slot, width, h)
     _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, count, keep_interface, width, h, nx, ny, nz, per)
     for q in range(count):
         slot[idxs[q]] = -1
-    return idxs[:count].copy()
+    for q in range(nseed):
+        best[idxs[q]] = np.inf
+    return idxs
 
 
 @njit(cache=True, inline="always")

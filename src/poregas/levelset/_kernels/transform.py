@@ -1,7 +1,7 @@
 """Whole-grid reinitialisation by an exact Euclidean feature transform (both cores).
 
 The interface cells (a sign change next to them) get their sub-cell closest
-point as in :func:`.reinit.reinit_band`. A separable feature transform
+point as in :mod:`.reinit`. A separable feature transform
 (lower envelopes of parabolas along x, y and z: Felzenszwalb & Huttenlocher
 2012) then gives every cell its nearest interface cell, and the cell's value
 is its distance to the tangent plane at the nearest closest point among the
@@ -223,7 +223,7 @@ def reinit_transform(phi, h, width, px, py, pz, keep_interface, out, sweeps):
     """Signed distance to the zero level set of ``phi`` within ``width`` cells, whole grid.
 
     The same interface construction and tangent-plane values as
-    :func:`.reinit.reinit_band`, with the nearest interface cell found by the
+    :mod:`.reinit`, with the nearest interface cell found by the
     exact feature transform instead of layer-by-layer propagation. ``h`` is
     the cell size; ``out`` may not be ``phi``.
     """
