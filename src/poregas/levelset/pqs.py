@@ -131,13 +131,12 @@ class PQSSimulation:
     Notes
     -----
     Each iteration updates only the band cells within ``band - 2.5`` cells of
-    the interface (numba kernel on all cores, cost proportional to the
-    interface area);
-    every ``reinit_every`` iterations the band is rebuilt in place from the
-    previous band. Per step there is one full-grid pass (reinitialisation and
-    ``scipy.ndimage.label`` of both phases, repeated every few windows for
-    trapping). Memory: about 50 bytes per grid cell (phi, psi, trapping
-    curvatures, scratch) plus about 100 bytes per band cell.
+    the interface (numba, all cores: cost follows the interface area); every
+    ``reinit_every`` iterations the band is rebuilt in place from the previous
+    band (the two signs at once, in two threads). Per step there is one
+    full-grid pass (reinitialisation and ``scipy.ndimage.label`` of both
+    phases, repeated every few windows for trapping). Memory: about 50 bytes
+    per grid cell (phi, psi, trapping curvatures, scratch) and 100 per band cell.
     """
 
     def __init__(self, psi: np.ndarray, grid: Grid, *, cycle: str = "drainage", inlet: str | None = "x-",
@@ -379,9 +378,8 @@ class PQSSimulation:
         level set does not move.
         """
         scan = None if full or self.band_all is None else self.band_all
-        _, self.band_all = reinit_with_band(self.phi, self.dx, self.params.band * self.dx, (False, False, False),
-                                            keep, out=self.phi, slot=self.slot, best=self.best, scan=scan,
-                                            floor=self.psi)
+        _, self.band_all = reinit_with_band(self.phi, self.dx, self.params.band * self.dx, (False,) * 3, keep,
+                                            out=self.phi, slot=self.slot, best=self.best, scan=scan, floor=self.psi)
         if self.fixed_val is not None:
             self.phi.ravel()[self.fixed_idx] = self.fixed_val
         # evolve where the stencil (two cells) stays inside the rebuilt band; cells more

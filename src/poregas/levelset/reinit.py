@@ -131,7 +131,7 @@ def reinit_with_band(
     def grow(k: int) -> None:
         try:
             sides[k] = _kernels.propagate(cells, cp, dist, a3, k == 0, slot, best, px, py, pz, width / dx)
-        except BaseException as exc:  # re-raised in the calling thread
+        except BaseException as exc:  # noqa: BLE001 -- re-raised in the calling thread
             failed.append(exc)
 
     other = threading.Thread(target=grow, args=(1,))
