@@ -293,8 +293,7 @@ def propagate(seeds, cps, dists, phi, negative, slot, best, px, py, pz, width):
     per = (px and nx > 1, py and ny > 1, pz and nz > 1)
     sx = ny * nz
     dims = (nx, ny, nz)
-    nseed = seeds.size
-    count = nseed
+    count = seeds.size
     cap = max(4096, 4 * count)
     idxs, cp, dist = _grow(seeds, cps, dists, count, cap)
     w2 = width * width
@@ -378,11 +377,12 @@ def propagate(seeds, cps, dists, phi, negative, slot, best, px, py, pz, width):
 
 
 @njit(cache=True, parallel=True)
-def _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, count, keep_interface, width, h, nx, ny, nz, per):
-    """Band values: interface cells from their own point, the others from the tangent plane."""
+def _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, start, count, keep_interface, width, h, nx, ny, nz,
+                per):
+    """Values of band rows ``start:count``: the tangent-plane distance (the point's own below row ``nseed``)."""
     sx = ny * nz
     dims = (nx, ny, nz)
-    for qq in prange(count):
+    for qq in prange(start, count):
         q = np.int64(qq)
         c = idxs[q]
         if q < nseed and keep_interface:
@@ -456,23 +456,17 @@ def band_write(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan,
     cells = np.arange(pf.size) if scan.size == 0 else scan
     n_idx, n_cp, n_dist, n_count = neg
     p_idx, p_cp, p_dist, p_count = pos
-    extra = p_count - nseed
-    count = n_count + extra
-    idxs = np.empty(count, np.int64)
-    cp = np.empty((count, 6))
-    dist = np.empty(count)
-    idxs[:n_count] = n_idx[:n_count]
-    cp[:n_count] = n_cp[:n_count]
-    dist[:n_count] = n_dist[:n_count]
-    idxs[n_count:] = p_idx[nseed:p_count]
-    cp[n_count:] = p_cp[nseed:p_count]
-    dist[n_count:] = p_dist[nseed:p_count]
-    for q in range(n_count, count):
-        slot[idxs[q]] = q
+    # each side's slot holds its own row numbers: >= 0 marks a band cell for _write_outside
     # cells leaving the band first: in place, the band values must not be overwritten
     _write_outside(pf, of, ff, use_floor, cells, slot, width, h)
-    _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, count, keep_interface, width, h, nx, ny, nz, per)
-    for q in range(count):
+    _write_band(pf, of, ff, use_floor, n_idx, n_cp, n_dist, nseed, 0, n_count, keep_interface, width, h,
+                nx, ny, nz, per)
+    _write_band(pf, of, ff, use_floor, p_idx, p_cp, p_dist, nseed, nseed, p_count, keep_interface, width, h,
+                nx, ny, nz, per)
+    idxs = np.empty(n_count + p_count - nseed, np.int64)
+    idxs[:n_count] = n_idx[:n_count]
+    idxs[n_count:] = p_idx[nseed:p_count]
+    for q in range(idxs.size):
         slot[idxs[q]] = -1
     for q in range(nseed):
         best[idxs[q]] = np.inf
