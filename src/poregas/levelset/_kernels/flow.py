@@ -9,30 +9,17 @@ from .stencil import _clamp, _minmod
 
 
 @njit(cache=True, inline="always")
-def _axis_terms(pf, c, stride, p, n, a, inv, inside):
-    """Godunov/ENO2 squared-gradient part, central first and second derivative along one axis.
+def _eno_axis(vm2, vm1, v0, vp1, vp2, upwind_plus, inv):
+    """Godunov/ENO2 squared-gradient part, central first and second derivative from five values on a line.
 
-    ``inside``: the cell is two or more cells from every face (no mirror ghost needed).
+    ``upwind_plus``: the speed ``a`` is >= 0 (the front moves towards +phi).
     """
-    if n == 1:
-        return 0.0, 0.0, 0.0
-    if inside:
-        vm2 = pf[c - 2 * stride]
-        vm1 = pf[c - stride]
-        vp1 = pf[c + stride]
-        vp2 = pf[c + 2 * stride]
-    else:
-        vm2 = pf[c + (_clamp(p - 2, n) - p) * stride]
-        vm1 = pf[c + (_clamp(p - 1, n) - p) * stride]
-        vp1 = pf[c + (_clamp(p + 1, n) - p) * stride]
-        vp2 = pf[c + (_clamp(p + 2, n) - p) * stride]
-    v0 = pf[c]
     dm2 = v0 - 2.0 * vm1 + vm2
     d0 = vp1 - 2.0 * v0 + vm1
     dp2 = vp2 - 2.0 * vp1 + v0
     dminus = (v0 - vm1 + 0.5 * _minmod(dm2, d0)) * inv
     dplus = (vp1 - v0 - 0.5 * _minmod(d0, dp2)) * inv
-    if a >= 0.0:
+    if upwind_plus:
         lo = max(dminus, 0.0)
         hi = min(dplus, 0.0)
     else:
@@ -42,41 +29,64 @@ def _axis_terms(pf, c, stride, p, n, a, inv, inside):
 
 
 @njit(cache=True, inline="always")
-def _mixed(pf, c, sa, sb, pa, na, pb, nb_, inv2, inside):
-    """Central mixed second derivative over two axes (strides ``sa``, ``sb``; mirror at the faces)."""
+def _axis_terms(pf, c, stride, p, n, upwind_plus, inv):
+    """:func:`_eno_axis` along one axis at a cell near a face (mirror ghost cells); zeros if ``n == 1``."""
+    if n == 1:
+        return 0.0, 0.0, 0.0
+    return _eno_axis(pf[c + (_clamp(p - 2, n) - p) * stride], pf[c + (_clamp(p - 1, n) - p) * stride], pf[c],
+                     pf[c + (_clamp(p + 1, n) - p) * stride], pf[c + (_clamp(p + 2, n) - p) * stride],
+                     upwind_plus, inv)
+
+
+@njit(cache=True, inline="always")
+def _mixed(pf, c, sa, sb, pa, na, pb, nb_, q4):
+    """Central mixed second derivative over two axes near a face (mirror ghost cells); ``q4 = 1 / (4 dx^2)``."""
     if na == 1 or nb_ == 1:
         return 0.0
-    if inside:
-        return 0.25 * inv2 * (pf[c + sa + sb] - pf[c + sa - sb] - pf[c - sa + sb] + pf[c - sa - sb])
     ap = (_clamp(pa + 1, na) - pa) * sa
     am = (_clamp(pa - 1, na) - pa) * sa
     bp = (_clamp(pb + 1, nb_) - pb) * sb
     bm = (_clamp(pb - 1, nb_) - pb) * sb
-    return 0.25 * inv2 * (pf[c + ap + bp] - pf[c + ap + bm] - pf[c + am + bp] + pf[c + am + bm])
+    return q4 * (pf[c + ap + bp] - pf[c + ap + bm] - pf[c + am + bp] + pf[c + am + bm])
 
 
 @njit(cache=True, inline="always")
-def _rate(pf, c, i, j, k, nx, ny, nz, a, b, inv, inv2, kcap):
-    """``(a - b kappa) |grad phi|`` at cell c: Godunov/ENO2 for ``a``, central differences for kappa."""
+def _rate(pf, c, i, j, k, nx, ny, nz, a, b, inv, kcap):
+    """``(a - b kappa) |grad phi|`` at cell c: Godunov/ENO2 for ``a``, central differences for kappa.
+
+    Cells two or more cells from every face read their stencil at fixed
+    offsets (no ghost cells, no branches but the upwind choice); the others
+    mirror the values at the faces. Both paths give the same numbers.
+    """
     sx = ny * nz
-    inside = 2 <= i < nx - 2 and 2 <= j < ny - 2 and (nz == 1 or 2 <= k < nz - 2)
-    g0, px, xx = _axis_terms(pf, c, sx, i, nx, a, inv, inside)
-    g1, py, yy = _axis_terms(pf, c, nz, j, ny, a, inv, inside)
-    g2, pz, zz = _axis_terms(pf, c, 1, k, nz, a, inv, inside)
+    up = a >= 0.0
+    inv2 = inv * inv
+    q4 = 0.25 * inv2
+    flat = nz == 1
+    if 2 <= i < nx - 2 and 2 <= j < ny - 2 and (flat or 2 <= k < nz - 2):
+        g0, px, xx = _eno_axis(pf[c - 2 * sx], pf[c - sx], pf[c], pf[c + sx], pf[c + 2 * sx], up, inv)
+        g1, py, yy = _eno_axis(pf[c - 2 * nz], pf[c - nz], pf[c], pf[c + nz], pf[c + 2 * nz], up, inv)
+        dxy = q4 * (pf[c + sx + nz] - pf[c + sx - nz] - pf[c - sx + nz] + pf[c - sx - nz])
+        if flat:  # runtime zeros, as on the face path: the same arithmetic in 2-D as in 3-D
+            g2 = pz = zz = dxz = dyz = 0.0
+        else:
+            g2, pz, zz = _eno_axis(pf[c - 2], pf[c - 1], pf[c], pf[c + 1], pf[c + 2], up, inv)
+            dxz = q4 * (pf[c + sx + 1] - pf[c + sx - 1] - pf[c - sx + 1] + pf[c - sx - 1])
+            dyz = q4 * (pf[c + nz + 1] - pf[c + nz - 1] - pf[c - nz + 1] + pf[c - nz - 1])
+    else:
+        g0, px, xx = _axis_terms(pf, c, sx, i, nx, up, inv)
+        g1, py, yy = _axis_terms(pf, c, nz, j, ny, up, inv)
+        g2, pz, zz = _axis_terms(pf, c, 1, k, nz, up, inv)
+        dxy = _mixed(pf, c, sx, nz, i, nx, j, ny, q4)
+        dxz = _mixed(pf, c, sx, 1, i, nx, k, nz, q4)
+        dyz = _mixed(pf, c, nz, 1, j, ny, k, nz, q4)
     gc2 = px * px + py * py + pz * pz
     curv = 0.0
     if gc2 > 1e-12:
-        dxy = _mixed(pf, c, sx, nz, i, nx, j, ny, inv2, inside)
-        dxz = _mixed(pf, c, sx, 1, i, nx, k, nz, inv2, inside)
-        dyz = _mixed(pf, c, nz, 1, j, ny, k, nz, inv2, inside)
         num = (xx * (py * py + pz * pz) + yy * (px * px + pz * pz) + zz * (px * px + py * py)
                - 2.0 * (px * py * dxy + px * pz * dxz + py * pz * dyz))
         gc = np.sqrt(gc2)
-        kap = num / (gc2 * gc)
-        if kap > kcap:
-            kap = kcap
-        elif kap < -kcap:
-            kap = -kcap
+        kap = min(max(num / (gc2 * gc), -kcap), kcap)
         curv = b * kap * gc
     return a * np.sqrt(g0 + g1 + g2) - curv
 
@@ -85,11 +95,9 @@ def _rate(pf, c, i, j, k, nx, ny, nz, a, b, inv, inv2, kcap):
 def _euler_step(pf, band, coords, nx, ny, nz, a, b, dx, dt, kcap, work):
     """``work[q]``: phi at band cell q after one explicit Euler step (both cores)."""
     inv = 1.0 / dx
-    inv2 = inv * inv
     for q in prange(band.size):
         c = band[q]
-        work[q] = pf[c] - dt * _rate(pf, c, coords[q, 0], coords[q, 1], coords[q, 2], nx, ny, nz,
-                                     a, b, inv, inv2, kcap)
+        work[q] = pf[c] - dt * _rate(pf, c, coords[q, 0], coords[q, 1], coords[q, 2], nx, ny, nz, a, b, inv, kcap)
 
 
 @njit(cache=True, parallel=True)

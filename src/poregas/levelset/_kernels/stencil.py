@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 
@@ -17,9 +18,8 @@ def _nb(i: int, n: int, per: bool) -> int:
 
 @njit(cache=True, inline="always")
 def _minmod(a: float, b: float) -> float:
-    if a * b <= 0.0:
-        return 0.0
-    return a if abs(a) < abs(b) else b
+    """The argument of smaller magnitude if both have the same sign, else 0 (without branches)."""
+    return 0.5 * (np.sign(a) + np.sign(b)) * min(abs(a), abs(b))
 
 
 @njit(cache=True, inline="always")
