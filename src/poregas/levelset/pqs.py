@@ -43,7 +43,7 @@ from .measures import (
     volume_fraction,
     wetting_levelset,
 )
-from .reinit import reinit_with_band
+from .reinit import BandScratch, reinit_with_band
 from .result import CURVE_COLUMNS, PQSResult
 
 _FACES = {"x-": (0, 0), "x+": (0, 1), "y-": (1, 0), "y+": (1, 1), "z-": (2, 0), "z+": (2, 1)}
@@ -133,7 +133,7 @@ class PQSSimulation:
     Each iteration updates only the band cells within ``band - 2.5`` cells of
     the interface (numba, all cores: cost follows the interface area); every
     ``reinit_every`` iterations the band is rebuilt in place from the previous
-    band (the two signs at once, in two threads). Per step there is one
+    band (the two signs at once, one per core). Per step there is one
     full-grid pass (reinitialisation and ``scipy.ndimage.label`` of both
     phases, repeated every few windows for trapping). Memory: about 50 bytes
     per grid cell (phi, psi, trapping curvatures, scratch) and 100 per band cell.
@@ -281,9 +281,8 @@ class PQSSimulation:
         if fresh or getattr(self, "trap_kappa", None) is None:
             self.trap_kappa = np.full(self.phi.shape, np.inf)
         self._kappa_now = 0.0 if self.kappa is None else self.kappa
-        self.slot = np.full(self.phi.size, -1, np.int32)
+        self.scratch = BandScratch.for_grid(self.phi.size)
         self.mark = np.zeros(self.phi.size, np.uint8)
-        self.best = np.full(self.phi.size, np.inf)
         self.band_all = None
         self.fixed_idx = np.flatnonzero(self.fixed.ravel())
         self.fixed_val = None
@@ -379,7 +378,7 @@ class PQSSimulation:
         """
         scan = None if full or self.band_all is None else self.band_all
         _, self.band_all = reinit_with_band(self.phi, self.dx, self.params.band * self.dx, (False,) * 3, keep,
-                                            out=self.phi, slot=self.slot, best=self.best, scan=scan, floor=self.psi)
+                                            out=self.phi, scratch=self.scratch, scan=scan, floor=self.psi)
         if self.fixed_val is not None:
             self.phi.ravel()[self.fixed_idx] = self.fixed_val
         # evolve where the stencil (two cells) stays inside the rebuilt band; cells more

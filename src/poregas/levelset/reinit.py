@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -97,49 +97,65 @@ def reinitialize(
     return out.reshape(arr.shape)
 
 
+@dataclass
+class BandScratch:
+    """Scratch arrays of :func:`reinit_with_band`, kept between calls.
+
+    ``slot`` (int32, all -1) and ``best`` (float, all +inf) have the grid's
+    size; ``rows``, ``src``, ``d2`` and ``cand`` hold one row of band cells
+    per sign and grow when a band outgrows them.
+    """
+
+    slot: np.ndarray
+    best: np.ndarray
+    rows: np.ndarray
+    src: np.ndarray
+    d2: np.ndarray
+    cand: np.ndarray
+
+    @classmethod
+    def for_grid(cls, size: int, capacity: int | None = None) -> BandScratch:
+        """Scratch for a grid of ``size`` cells, first sized for ``capacity`` band cells per sign."""
+        s = cls(np.full(size, -1, np.int32), np.full(size, np.inf), *([np.empty(0)] * 4))
+        s.reserve(max(4096, size // 16) if capacity is None else capacity)
+        return s
+
+    def reserve(self, capacity: int) -> None:
+        """Room for ``capacity`` band cells per sign (and their candidates)."""
+        self.rows = np.empty((2, capacity), np.int64)
+        self.src = np.empty((2, capacity), np.int64)
+        self.d2 = np.empty((2, capacity))
+        self.cand = np.empty((2, capacity + 32), np.int64)
+
+
 def reinit_with_band(
     phi: np.ndarray, dx: float, width: float, periodic: tuple[bool, bool, bool], keep_interface: bool,
-    *, out: np.ndarray | None = None, slot: np.ndarray | None = None, best: np.ndarray | None = None,
-    scan: np.ndarray | None = None, floor: np.ndarray | None = None,
+    *, out: np.ndarray | None = None, scratch: BandScratch | None = None, scan: np.ndarray | None = None,
+    floor: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`reinitialize` on validated input by closest-point propagation, with the band (engine use).
 
     Interface cells get their closest points as in :func:`reinitialize`; the
     points are carried outward layer by layer through the 26-neighbourhood
     (each cell keeps the nearest offer of the layer before it), into the
-    cells of each sign at once in two threads. Cost is proportional to the
-    band.
+    cells of each sign at once, one sign per core. Cost is proportional to
+    the band.
 
     ``scan``: cells that may hold the interface (the previous band), or the
     whole grid. ``out`` may be ``phi`` itself when ``scan`` is given and every
-    other cell holds ``+-width``; ``slot`` (int32, all -1) and ``best``
-    (float, all +inf) are scratch arrays of the grid's size, kept so;
+    other cell holds ``+-width``; ``scratch`` is kept between calls;
     ``floor`` bounds the result from below. Returns the distances and the
     flat indices of the band cells.
     """
     a3 = as3d(phi)
     o3 = np.empty_like(a3) if out is None else as3d(out)
-    slot = np.full(a3.size, -1, np.int32) if slot is None else slot
-    best = np.full(a3.size, np.inf) if best is None else best
+    scratch = BandScratch.for_grid(a3.size) if scratch is None else scratch
     scan = np.zeros(0, np.int64) if scan is None else scan
     fl = as3d(floor) if floor is not None else np.zeros((1, 1, 1))
-    px, py, pz = periodic
-    cells, cp, dist = _kernels.band_seeds(a3, px, py, pz, scan, slot, best)
-    sides: list = [None, None]
-    failed: list = []
-
-    def grow(k: int) -> None:
-        try:
-            sides[k] = _kernels.propagate(cells, cp, dist, a3, k == 0, slot, best, px, py, pz, width / dx)
-        except BaseException as exc:  # noqa: BLE001 -- re-raised in the calling thread
-            failed.append(exc)
-
-    other = threading.Thread(target=grow, args=(1,))
-    other.start()
-    grow(0)
-    other.join()
-    if failed:
-        raise failed[0]
-    band = _kernels.band_write(a3, dx, width / dx, px, py, pz, keep_interface, o3, slot, best, scan, fl,
-                               floor is not None, cells.size, sides[0], sides[1])
-    return o3.reshape(phi.shape), band
+    while True:
+        band, ok = _kernels.band_rebuild(a3, dx, width / dx, *periodic, keep_interface, o3, scratch.slot,
+                                         scratch.best, scan, fl, floor is not None, scratch.rows, scratch.src,
+                                         scratch.d2, scratch.cand)
+        if ok:
+            return o3.reshape(phi.shape), band
+        scratch.reserve(max(2 * scratch.rows.shape[1], scan.size))

@@ -1,7 +1,8 @@
 """Reinitialisation to a signed distance: closest-point propagation in a narrow band.
 
-Three stages: :func:`band_seeds` (interface cells and their closest points),
-:func:`propagate` (once per sign, in two threads) and :func:`band_write`.
+:func:`band_rebuild` in three stages: :func:`band_seeds` (interface cells and
+their closest points), :func:`_propagate` (both signs at once, one per core)
+and the writes.
 """
 
 from __future__ import annotations
@@ -273,29 +274,35 @@ def _neighbour(i, j, k, off, t, nx, ny, nz, per, inside):
 
 
 @njit(cache=True, nogil=True)
-def propagate(seeds, cps, dists, phi, negative, slot, best, px, py, pz, width):
+def _propagate(seeds, cps, dists, phi, negative, slot, best, per, width, rows, src, d2, cand):
     """Carry the seeds' closest points into the cells of one sign, layer by layer (26-neighbourhood).
 
     Each front cell offers its closest point to the unassigned neighbours of
     the sign chosen by ``negative`` (phi < 0, else phi >= 0), which keep the
     nearest offer and join the band if nearer than ``width`` cells. The first
     front is every seed (interface cell) of either sign; ``slot[seed]`` must
-    hold its position and ``best[seed]`` -1. ``best`` (float, size N) holds
-    the nearest offer of each candidate, +inf before any (-1 once settled),
-    and ``slot`` its source, then the band cell's position in the returned
-    arrays (-1 for rejected cells). The two signs touch disjoint cells, so
-    they can run at once in two threads (no GIL) with the same result.
-    Returns ``(idxs, cp, dist, count)``: the seeds, then the new band cells;
-    ``best`` is +inf again on every cell but the seeds.
+    hold its position and ``best[seed]`` -1. ``best`` (float, grid size)
+    holds the nearest offer of each candidate, +inf before any (-1 once
+    settled), and ``slot`` its source seed, then the cell's row (-1 for
+    rejected cells). The two signs touch disjoint cells, so they can run at
+    once with the same result. Fills rows ``0:count`` of ``rows`` (cells),
+    ``src`` (their seed) and ``d2`` (squared distance); ``cand`` is scratch.
+    Returns ``count``, or -1 if a buffer is too small (``slot`` and ``best``
+    then restored on this sign's cells). ``best`` ends +inf on all but the seeds.
     """
     nx, ny, nz = phi.shape
     pf = phi.ravel()
-    per = (px and nx > 1, py and ny > 1, pz and nz > 1)
     sx = ny * nz
     dims = (nx, ny, nz)
-    count = seeds.size
-    cap = max(4096, 4 * count)
-    idxs, cp, dist = _grow(seeds, cps, dists, count, cap)
+    nseed = seeds.size
+    cap = rows.size
+    if cap < nseed:
+        return -1
+    for q in range(nseed):
+        rows[q] = seeds[q]
+        src[q] = q
+        d2[q] = dists[q]
+    count = nseed
     w2 = width * width
     off = _neighbours(nz)
     nn = off.shape[0]
@@ -303,28 +310,26 @@ def propagate(seeds, cps, dists, phi, negative, slot, best, px, py, pz, width):
     for t in range(nn):
         step[t] = off[t, 0] * sx + off[t, 1] * nz + off[t, 2]
     plain = not (per[0] or per[1] or per[2])
-    ccap = max(4096, 4 * count)
-    cand = np.empty(ccap, np.int64)
     nc = 0
     start = 0
     end = count
-    while start < end:
+    overflow = False
+    while start < end and not overflow:
         c_first = nc
         for q in range(start, end):
-            if nc + nn > ccap:
-                ccap *= 2
-                c2 = np.empty(ccap, np.int64)
-                c2[:nc] = cand[:nc]
-                cand = c2
-            c = idxs[q]
+            if nc + nn > cand.size:
+                overflow = True
+                break
+            c = rows[q]
+            s = src[q]
             i = c // sx
             j = (c // nz) % ny
             k = c % nz
             inside = _interior(i, j, k, nx, ny, nz)
             if inside and plain:  # the common case, without branches on the neighbour's state
-                p0 = cp[q, 0]
-                p1 = cp[q, 1]
-                p2 = cp[q, 2]
+                p0 = cps[s, 0]
+                p1 = cps[s, 1]
+                p2 = cps[s, 2]
                 for t in range(nn):
                     m = c + step[t]
                     if (pf[m] < 0.0) != negative:
@@ -338,60 +343,66 @@ def propagate(seeds, cps, dists, phi, negative, slot, best, px, py, pz, width):
                     nc += bm == np.inf  # first offer: a new candidate
                     if dd < bm:
                         best[m] = dd
-                        slot[m] = q
+                        slot[m] = s
             else:
                 for t in range(nn):
                     m, ii, jj, kk = _neighbour(i, j, k, off, t, nx, ny, nz, per, inside)
                     if m < 0 or (pf[m] < 0.0) != negative:
                         continue
-                    dd = _cpdist(ii, jj, kk, cp, q, dims, per)
+                    dd = _cpdist(ii, jj, kk, cps, s, dims, per)
                     bm = best[m]
                     cand[nc] = m
                     nc += bm == np.inf
                     if dd < bm:
                         best[m] = dd
-                        slot[m] = q
+                        slot[m] = s
         new_start = count
         for r in range(c_first, nc):
             m = cand[r]
-            d2 = best[m]
+            dd = best[m]
             best[m] = -1.0
-            if d2 < w2:
-                if count == cap:
-                    cap *= 2
-                    idxs, cp, dist = _grow(idxs, cp, dist, count, cap)
-                bq = slot[m]
-                idxs[count] = m
-                for col in range(6):
-                    cp[count, col] = cp[bq, col]
-                dist[count] = d2
+            if dd < w2 and count < cap:
+                rows[count] = m
+                src[count] = slot[m]
+                d2[count] = dd
                 slot[m] = count
                 count += 1
             else:
+                overflow |= dd < w2
                 slot[m] = -1
         start = new_start
         end = count
     for r in range(nc):
         best[cand[r]] = np.inf
-    return idxs, cp, dist, count
+        if overflow:
+            slot[cand[r]] = -1
+    return -1 if overflow else count
 
 
 @njit(cache=True, parallel=True)
-def _write_band(pf, of, ff, use_floor, idxs, cp, dist, nseed, start, count, keep_interface, width, h, nx, ny, nz,
-                per):
+def _propagate_both(seeds, cps, dists, phi, slot, best, per, width, rows, src, d2, cand, counts):
+    """:func:`_propagate` for both signs at once (row 0 of the buffers: phi < 0; row 1: phi >= 0)."""
+    for side in prange(2):
+        counts[side] = _propagate(seeds, cps, dists, phi, side == 0, slot, best, per, width, rows[side],
+                                  src[side], d2[side], cand[side])
+
+
+@njit(cache=True, parallel=True)
+def _write_band(pf, of, ff, use_floor, rows, src, cp, d2, nseed, start, count, keep_interface, width, h,
+                nx, ny, nz, per):
     """Values of band rows ``start:count``: the tangent-plane distance (the point's own below row ``nseed``)."""
     sx = ny * nz
     dims = (nx, ny, nz)
     for qq in prange(start, count):
         q = np.int64(qq)
-        c = idxs[q]
+        c = rows[q]
         if q < nseed and keep_interface:
             v = pf[c]
         else:
             if q < nseed:
-                d = np.sqrt(dist[q])
+                d = np.sqrt(d2[q])
             else:
-                d = _plane_distance(c // sx, (c // nz) % ny, c % nz, cp, q, dist[q], dims, per, 1.0)
+                d = _plane_distance(c // sx, (c // nz) % ny, c % nz, cp, src[q], d2[q], dims, per, 1.0)
             d = min(d, width) * h
             v = -d if pf[c] < 0.0 else d
         if use_floor and ff[c] > v:
@@ -418,7 +429,7 @@ def band_seeds(phi, px, py, pz, scan, slot, best):
     A cell is an interface cell if a face neighbour has the other sign; it
     gets a closest point and normal on the interface (sub-cell axis
     crossings, or ``phi / |grad phi|`` where smaller). Marks them for
-    :func:`propagate`: ``slot`` = position, ``best`` = -1. Returns
+    :func:`_propagate`: ``slot`` = position, ``best`` = -1. Returns
     ``(idxs, cp, dist)`` with ``dist`` the squared distance in cells.
     """
     nx, ny, nz = phi.shape
@@ -433,44 +444,56 @@ def band_seeds(phi, px, py, pz, scan, slot, best):
 
 
 @njit(cache=True)
-def band_write(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan, floor, use_floor, nseed,
-               neg, pos):
-    """Join the two signs' bands from :func:`propagate` and write the distances.
+def band_rebuild(phi, h, width, px, py, pz, keep_interface, out, slot, best, scan, floor, use_floor,
+                 rows, src, d2, cand):
+    """Rebuild the signed-distance band of ``phi`` into ``out``; returns ``(band cells, ok)``.
 
-    ``neg`` and ``pos`` are the ``(idxs, cp, dist, count)`` of each sign (both
-    start with the same ``nseed`` seeds). A cell's value is its distance to
-    the tangent plane at its closest point (blending into the point distance
-    more than a cell off the normal); interface cells keep their value with
-    ``keep_interface``; the scanned cells that left the band get ``+-width``.
-    With a non-empty ``scan`` only those cells and the new band are written,
-    so ``out`` may be ``phi`` itself (in place) provided every cell outside
-    ``scan`` already holds ``+-width``. ``floor``: with ``use_floor`` the
-    written values are ``max(value, floor)``. Leaves ``slot`` all -1 and
-    ``best`` all +inf. Returns the flat indices of the band cells.
+    :func:`band_seeds` finds the interface cells and their closest points,
+    :func:`_propagate` carries them into both signs at once, and each band
+    cell gets its distance to the tangent plane at its closest point
+    (blending into the point distance more than a cell off the normal);
+    interface cells keep their value with ``keep_interface``; the scanned
+    cells that left the band get ``+-width``. With a non-empty ``scan`` only
+    those cells and the new band are written, so ``out`` may be ``phi``
+    itself (in place) provided every cell outside ``scan`` already holds
+    ``+-width``. ``floor``: with ``use_floor`` the written values are
+    ``max(value, floor)``. ``rows``, ``src``, ``d2`` and ``cand`` are
+    ``(2, capacity)`` scratch buffers, one row per sign; if they are too
+    small nothing is written and ``ok`` is False. Leaves ``slot`` all -1 and
+    ``best`` all +inf.
     """
     nx, ny, nz = phi.shape
     pf = phi.ravel()
     of = out.ravel()
     ff = floor.ravel()
     per = (px and nx > 1, py and ny > 1, pz and nz > 1)
-    cells = np.arange(pf.size) if scan.size == 0 else scan
-    n_idx, n_cp, n_dist, n_count = neg
-    p_idx, p_cp, p_dist, p_count = pos
-    # each side's slot holds its own row numbers: >= 0 marks a band cell for _write_outside
-    # cells leaving the band first: in place, the band values must not be overwritten
-    _write_outside(pf, of, ff, use_floor, cells, slot, width, h)
-    _write_band(pf, of, ff, use_floor, n_idx, n_cp, n_dist, nseed, 0, n_count, keep_interface, width, h,
-                nx, ny, nz, per)
-    _write_band(pf, of, ff, use_floor, p_idx, p_cp, p_dist, nseed, nseed, p_count, keep_interface, width, h,
-                nx, ny, nz, per)
-    idxs = np.empty(n_count + p_count - nseed, np.int64)
-    idxs[:n_count] = n_idx[:n_count]
-    idxs[n_count:] = p_idx[nseed:p_count]
-    for q in range(idxs.size):
-        slot[idxs[q]] = -1
+    seeds, cp, dist = band_seeds(phi, px, py, pz, scan, slot, best)
+    nseed = seeds.size
+    counts = np.zeros(2, np.int64)
+    _propagate_both(seeds, cp, dist, phi, slot, best, per, width, rows, src, d2, cand, counts)
     for q in range(nseed):
-        best[idxs[q]] = np.inf
-    return idxs
+        best[seeds[q]] = np.inf
+    if counts[0] < 0 or counts[1] < 0:
+        for side in range(2):
+            for q in range(nseed, max(counts[side], 0)):
+                slot[rows[side, q]] = -1
+        for q in range(nseed):
+            slot[seeds[q]] = -1
+        return np.zeros(0, np.int64), False
+    # slot >= 0 marks the band cells for _write_outside (which writes no band cell)
+    cells = np.arange(pf.size) if scan.size == 0 else scan
+    _write_outside(pf, of, ff, use_floor, cells, slot, width, h)
+    n0, n1 = counts[0], counts[1]
+    _write_band(pf, of, ff, use_floor, rows[0], src[0], cp, d2[0], nseed, 0, n0, keep_interface, width, h,
+                nx, ny, nz, per)
+    _write_band(pf, of, ff, use_floor, rows[1], src[1], cp, d2[1], nseed, nseed, n1, keep_interface, width, h,
+                nx, ny, nz, per)
+    band = np.empty(n0 + n1 - nseed, np.int64)
+    band[:n0] = rows[0, :n0]
+    band[n0:] = rows[1, nseed:n1]
+    for q in range(band.size):
+        slot[band[q]] = -1
+    return band, True
 
 
 @njit(cache=True, inline="always")
@@ -485,14 +508,3 @@ def _cpdist(i, j, k, cp, s, dims, per):
             dd -= L * np.floor(dd / L + 0.5)
         d2 += dd * dd
     return d2
-
-
-@njit(cache=True)
-def _grow(idxs, cp, dist, n, cap):
-    i2 = np.empty(cap, np.int64)
-    c2 = np.empty((cap, cp.shape[1]))
-    d2 = np.empty(cap)
-    i2[:n] = idxs[:n]
-    c2[:n] = cp[:n]
-    d2[:n] = dist[:n]
-    return i2, c2, d2
