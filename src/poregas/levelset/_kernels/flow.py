@@ -56,7 +56,7 @@ def _rate(pf, c, i, j, k, nx, ny, nz, a, b, inv, kcap):
 
     Cells two or more cells from every face read their stencil at fixed
     offsets (no ghost cells, no branches but the upwind choice); the others
-    mirror the values at the faces. Both paths give the same numbers.
+    take the same stencil with mirrored values at the faces.
     """
     sx = ny * nz
     up = a >= 0.0
