@@ -226,14 +226,10 @@ def test_gap2d_entry_curvature_converges_to_two_over_g_as_dx_shrinks():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("builder, size, cells", [
-    pytest.param(gap2d, 0.5, 40, marks=pytest.mark.xfail(
-        reason="first-order film lag: the walled two-disk gap enters at +3.5 % at g/dx = 40 (the half gap of test_pqs is within 3 % at g/dx = 64)",
-        strict=False)),
-    (slit2d, 0.5, 20),
-])
+@pytest.mark.parametrize("builder, size, cells", [(gap2d, 0.5, 64), (slit2d, 0.5, 20)])
 def test_2d_entry_curvature_is_within_3_percent_at_stated_cells_across(builder, size, cells):
-    # measured: slit2d at w/dx = 20 enters at +1.5 %
+    # measured: slit2d at w/dx = 20 enters at +1.5 %; the walled two-disk gap2d, whose wetting
+    # film on the curved grains lags by about a cell, at +3.5 % at g/dx = 40 and +2.5 % at 64
     err = _pqs_entry(builder(size, dx=size / cells), start=0.97, step=0.005)
     assert abs(err) <= 0.03
 

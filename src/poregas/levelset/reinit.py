@@ -125,7 +125,7 @@ class BandScratch:
         self.rows = np.empty((2, capacity), np.int64)
         self.src = np.empty((2, capacity), np.int64)
         self.d2 = np.empty((2, capacity))
-        self.cand = np.empty((2, capacity + 32), np.int64)
+        self.cand = np.empty((2, 2 * capacity + 32), np.int64)  # band cells and the rejected ring
 
 
 def reinit_with_band(
