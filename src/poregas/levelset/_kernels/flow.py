@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .stencil import _clamp, _minmod
+from .stencil import _clamp, _minmod_select
 
 
 @njit(cache=True, inline="always")
@@ -17,8 +17,8 @@ def _eno_axis(vm2, vm1, v0, vp1, vp2, upwind_plus, inv):
     dm2 = v0 - 2.0 * vm1 + vm2
     d0 = vp1 - 2.0 * v0 + vm1
     dp2 = vp2 - 2.0 * vp1 + v0
-    dminus = (v0 - vm1 + 0.5 * _minmod(dm2, d0)) * inv
-    dplus = (vp1 - v0 - 0.5 * _minmod(d0, dp2)) * inv
+    dminus = (v0 - vm1 + 0.5 * _minmod_select(dm2, d0)) * inv
+    dplus = (vp1 - v0 - 0.5 * _minmod_select(d0, dp2)) * inv
     if upwind_plus:
         lo = max(dminus, 0.0)
         hi = min(dplus, 0.0)

@@ -18,7 +18,15 @@ def _nb(i: int, n: int, per: bool) -> int:
 
 @njit(cache=True, inline="always")
 def _minmod(a: float, b: float) -> float:
-    """The argument of smaller magnitude if both have the same sign, else 0 (without branches)."""
+    """The argument of smaller magnitude if both have the same sign, else 0."""
+    if a * b <= 0.0:
+        return 0.0
+    return a if abs(a) < abs(b) else b
+
+
+@njit(cache=True, inline="always")
+def _minmod_select(a: float, b: float) -> float:
+    """:func:`_minmod` without branches (the same value; faster where the signs vary from cell to cell)."""
     return 0.5 * (np.sign(a) + np.sign(b)) * min(abs(a), abs(b))
 
 
