@@ -131,8 +131,10 @@ def pqs_curve_figure(
                     if kind is None or kind == "unconverged":
                         continue
                     st = _EVENT_STYLE.get(kind, dict(marker="D", color="k", label=kind))
+                    filled = st["marker"] not in ("x", "+", "|", "_")  # line markers take no edge colour
                     ax.scatter([sw[i]], [c[i]], marker=st["marker"], color=st["color"], s=50, zorder=5,
-                               label=None if st["label"] in seen else st["label"], edgecolors="k", linewidths=0.5)
+                               label=None if st["label"] in seen else st["label"],
+                               edgecolors="k" if filled else None, linewidths=0.5 if filled else 1.5)
                     seen.add(st["label"])
     if reference is not None:
         ax.plot(reference["sw"], reference["c"], "k^", mfc="none", label=reference.get("label", "reference"))
