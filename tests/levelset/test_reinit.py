@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from poregas.levelset import reinitialize
-from poregas.levelset.reinit import reinit_with_band
+from poregas.levelset.reinit import BandScratch, reinit_with_band
 
 
 def _sphere_grid(n=48, dim=3):
@@ -98,6 +98,20 @@ def test_the_engine_band_rebuild_gives_distances_in_place_from_its_previous_band
     assert err[near].max() < worst
     assert err[np.abs(sd) < 2.5 * dx].max() < 0.08
     assert np.array_equal(again < 0, sd < 0)
+
+
+def test_band_rebuild_outgrowing_its_scratch_retries_with_the_same_result_and_restores_it():
+    grids, sd, dx = _sphere_grid(40, 3)
+    phi = sd * (1.0 + 0.5 * np.sin(5 * grids[0]))
+    roomy = BandScratch.for_grid(phi.size)
+    tight = BandScratch.for_grid(phi.size, capacity=64)   # the band: 5,700 + 13,000 cells
+    out, band = reinit_with_band(phi, dx, 5 * dx, (False, False, False), True, scratch=roomy)
+    out2, band2 = reinit_with_band(phi, dx, 5 * dx, (False, False, False), True, scratch=tight)
+    assert tight.rows.shape[1] > 64
+    np.testing.assert_array_equal(out2, out)
+    np.testing.assert_array_equal(np.sort(band2), np.sort(band))
+    for s in (roomy, tight):    # the grid-size scratch is left as it was given
+        assert (s.slot == -1).all() and np.isinf(s.best).all()
 
 
 def test_reports_bad_input():
