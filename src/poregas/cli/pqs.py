@@ -302,6 +302,7 @@ def run(args: argparse.Namespace) -> int:
     R = geo.length_scale
     exact = geo.exact_entry_curvature
     ev = [str(e) for e in res.curve["event"]]
+    entered = bool(np.isfinite(res.entry_curvature))
     summary = {
         "entry_curvature": res.entry_curvature,
         "entry_c": res.entry_curvature * R,
@@ -322,7 +323,7 @@ def run(args: argparse.Namespace) -> int:
         "snap_off_events": sum("snap-off" in e for e in ev),
         "unconverged_steps": sum("unconverged" in e for e in ev),
         "exact_entry_curvature": exact,
-        "entry_relative_error": (res.entry_curvature / exact - 1.0) if exact else None,
+        "entry_relative_error": (res.entry_curvature / exact - 1.0) if exact and entered else None,
         "snapshots": snaps, "plots": plots,
         "seconds_this_run": seconds,
     }
@@ -330,8 +331,15 @@ def run(args: argparse.Namespace) -> int:
         summary |= {"c_eq1": geo.params["c_eq1"], "c_inscribed": geo.params["c_inscribed"],
                     "c_msp": MSP_TOUCHING if geo.params["gap"] == 0 else None}
     write_json(out / "summary.json", summary)
-    msg = f"{geo.name}: {res.n_steps} steps, entry kappa = {res.entry_curvature:.4g} (C = {res.entry_curvature * R:.4g})"
-    if exact:
-        msg += f", exact {exact:.4g} ({100 * summary['entry_relative_error']:+.2f} %)"
+    msg = f"{geo.name}: {res.n_steps} steps, "
+    if entered:
+        msg += f"entry kappa = {res.entry_curvature:.4g} (C = {res.entry_curvature * R:.4g})"
+        if exact:
+            msg += f", exact {exact:.4g} ({100 * summary['entry_relative_error']:+.2f} %)"
+    else:
+        drained = res.curve["curvature"][res.curve["cycle"] == "drainage"] if res.n_steps else []
+        msg += f"no breakthrough up to kappa = {max(drained, default=float('nan')):.4g}"
+        if exact:
+            msg += f" (the narrowest throat opens at {exact:.4g})"
     _common.say(args, msg + f" -> {out}/pqs.csv")
     return 0
