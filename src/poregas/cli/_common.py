@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
+import tempfile
 import tomllib
 from pathlib import Path
 
 import numpy as np
+from numba.core import event as numba_event
+from tqdm.auto import tqdm
 
 
 class UserError(Exception):
@@ -30,6 +34,29 @@ def _subparser_for(parser: argparse.ArgumentParser, argv: list[str]) -> argparse
     return None
 
 
+def _read_toml(path: str) -> dict:
+    """The table of a TOML file; a missing, unreadable, non-UTF-8 or invalid file is a :class:`UserError`.
+
+    A UTF-8 byte-order mark at the start (as some Windows editors write) is accepted.
+    """
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise UserError(f"--config: file not found: {path}") from None
+    except OSError as exc:
+        raise UserError(f"--config {path}: cannot read it: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise UserError(f"--config {path}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}); "
+                        "a TOML file must be UTF-8") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"--config {path}: not valid TOML: {exc}") from None
+
+
 def config_to_argv(sub: argparse.ArgumentParser, path: str) -> list[str]:
     """Turn a TOML config into command-line tokens for ``sub``, refusing unknown keys.
 
@@ -37,13 +64,7 @@ def config_to_argv(sub: argparse.ArgumentParser, path: str) -> list[str]:
     (``mean-radius = 1.0`` or ``mean_radius = 1.0``); booleans switch flags on;
     lists give multi-valued options. Positional arguments are not configurable.
     """
-    try:
-        with open(path, "rb") as fh:
-            cfg = tomllib.load(fh)
-    except FileNotFoundError:
-        raise UserError(f"--config: file not found: {path}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise UserError(f"--config {path}: not valid TOML: {exc}") from None
+    cfg = _read_toml(path)
     options = {}
     for action in sub._actions:
         for opt in action.option_strings:
@@ -54,7 +75,7 @@ def config_to_argv(sub: argparse.ArgumentParser, path: str) -> list[str]:
         name = key.replace("_", "-")
         if name in ("config", "help") or name not in options:
             known = ", ".join(sorted(k for k in options if k not in ("config", "help")))
-            raise UserError(f"--config {path}: unknown key '{key}' (known: {known})")
+            raise UserError(f"--config {path}: unknown key {key!r} (known: {known})")
         action = options[name]
         if isinstance(action, (argparse._StoreTrueAction, argparse._StoreFalseAction)):
             if not isinstance(value, bool):
@@ -83,10 +104,35 @@ def parse_with_config(parser: argparse.ArgumentParser, argv: list[str]) -> argpa
     return parser.parse_args(argv[: cmd + 1] + extra + argv[cmd + 1 :])
 
 
+def check_out(out: str | Path) -> Path:
+    """Refuse an ``--out`` that is a file or lies under one, before any work is done (nothing is created)."""
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise UserError(f"--out {path}: is an existing file, not a folder; choose another --out")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise UserError(f"--out {path}: {parent} is a file, so no folder can be made under it")
+            break
+    return path
+
+
 def out_dir(args: argparse.Namespace) -> Path:
-    """The command's ``--out`` folder, created if missing."""
-    path = Path(args.out)
-    path.mkdir(parents=True, exist_ok=True)
+    """The command's ``--out`` folder, created if missing and checked to be writable.
+
+    Raises
+    ------
+    UserError
+        If ``--out`` is an existing file, lies under a file, or cannot be created
+        or written to.
+    """
+    path = check_out(args.out)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.NamedTemporaryFile(dir=path, prefix=".poregas-write-test.", delete=True)
+        probe.close()
+    except OSError as exc:
+        raise UserError(f"--out {path}: cannot write there ({exc.strerror or exc}); choose another --out") from None
     return path
 
 
@@ -103,6 +149,14 @@ def _number(text: str, kind=float):
         raise argparse.ArgumentTypeError(f"not a{'n integer' if kind is int else ' number'}: {text!r}") from None
     if kind is float and not np.isfinite(v):
         raise argparse.ArgumentTypeError(f"must be finite, got {text}")
+    return v
+
+
+def seed(text: str) -> int:
+    """argparse type: a random seed, an integer >= 0 (numpy's seeds are non-negative)."""
+    v = _number(text, int)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"a seed must be an integer >= 0, got {v}")
     return v
 
 
@@ -140,3 +194,36 @@ def load_packing(path: str):
         raise UserError(f"packing file not found: {path}") from None
     except ValueError as exc:
         raise UserError(str(exc)) from None
+
+
+
+class _CompileNotice(numba_event.Listener):
+    """numba event listener: says once, on the first kernel compilation, that the wait is one-off."""
+
+    def __init__(self) -> None:
+        self.told = False
+
+    def on_start(self, event: numba_event.Event) -> None:
+        if not self.told:
+            self.told = True
+            tqdm.write("compiling numba kernels (first run only; cached for later runs) ...", file=sys.stderr)
+
+    def on_end(self, event: numba_event.Event) -> None:
+        pass
+
+
+@contextlib.contextmanager
+def compile_notice(enabled: bool = True):
+    """While active, the first numba compilation prints one line saying it happens on the first run only.
+
+    Kernels are cached on disk (``cache=True``): a cache hit compiles nothing and
+    prints nothing.
+    """
+    listener = _CompileNotice()
+    if enabled:
+        numba_event.register("numba:compile", listener)
+    try:
+        yield
+    finally:
+        if enabled:
+            numba_event.unregister("numba:compile", listener)

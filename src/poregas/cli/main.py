@@ -39,10 +39,28 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        if getattr(args, "out", None) is not None:
+            _common.check_out(args.out)
+        with _common.compile_notice(enabled=not getattr(args, "quiet", False)):
+            return int(args.func(args) or 0)
     except _common.UserError as exc:
         print(f"poregas {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        if getattr(args, "resumable", False):
+            tail = "rerun the same command to resume"
+        else:
+            tail = "no half-written output was left (files are written whole or not at all); rerun the command to start again"
+        print(f"poregas {args.command}: interrupted; {tail}", file=sys.stderr)
+        return 130
+    except MemoryError:
+        print(f"poregas {args.command}: error: out of memory; try a smaller problem "
+              "(fewer grains, a coarser grid) or a machine with more memory", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+        print(f"poregas {args.command}: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

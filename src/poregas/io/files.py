@@ -13,8 +13,25 @@ from pathlib import Path
 import numpy as np
 
 
+def _umask() -> int:
+    """The process's file-creation mask, read without changing it where the OS allows."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except OSError:
+        pass
+    mask = os.umask(0o022)  # no way to read it without setting it elsewhere
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
     """Write ``data`` to ``path`` atomically (temporary file in the same folder, then rename).
+
+    The file gets the mode a plain ``open(path, "w")`` would give it (0666 less the
+    umask), so collaborators can read results wherever the umask lets them.
 
     Parameters
     ----------
@@ -34,6 +51,7 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as fh:
+            os.fchmod(fh.fileno(), 0o666 & ~_umask())
             fh.write(raw)
             fh.flush()
             os.fsync(fh.fileno())
@@ -44,23 +62,32 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
     return path
 
 
-def _jsonable(obj):
+def _jsonable(obj, digits: int | None):
     if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): _jsonable(v, digits) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [_jsonable(v, digits) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
+        return _jsonable(obj.tolist(), digits)
     if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None  # JSON has no NaN/inf: write null
+        obj = obj.item()
+    if isinstance(obj, float):
+        if not np.isfinite(obj):
+            return None  # JSON has no NaN/inf: write null
+        if digits is not None:
+            return float(f"{obj:.{digits}g}")
     return obj
 
 
-def write_json(path: str | os.PathLike, obj: Mapping) -> Path:
-    """Write a mapping as indented JSON, atomically; numpy values become plain Python, NaN -> null."""
-    return atomic_write(path, json.dumps(_jsonable(obj), indent=2) + "\n")
+def write_json(path: str | os.PathLike, obj: Mapping, digits: int | None = 12) -> Path:
+    """Write a mapping as indented JSON, atomically.
+
+    Numpy values become plain Python and NaN/inf become null. Floats are rounded to
+    ``digits`` significant digits (default 12), so that round-off such as
+    ``6.050000000000001`` reads ``6.05``; pass ``digits=None`` to keep every bit
+    (state that must round-trip exactly).
+    """
+    return atomic_write(path, json.dumps(_jsonable(obj, digits), indent=2) + "\n")
 
 
 def write_csv(path: str | os.PathLike, columns: Mapping[str, np.ndarray], float_format: str = "%.10g") -> Path:
