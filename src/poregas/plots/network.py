@@ -11,9 +11,11 @@ from .figure import new_figure
 def throat_size_figure(net: PoreNetwork, title: str | None = None):
     """Throat radii ``r / R_avg``: histogram (centred vs constrained throats) and cumulative fraction.
 
-    The cumulative panel marks the median throat, whose Eq. 1 curvature is where
-    bond percolation on the four-connected network (about half of the throats
-    invaded) places the drainage threshold (paper, Fig. 8).
+    The cumulative panel marks the median throat: the paper (Fig. 8) places the
+    drainage threshold where about half of the throats could be invaded, the
+    empirical threshold of equal-sphere packs (Bryant et al. 1996); the bond
+    percolation threshold of a four-coordinated (diamond-like) lattice is lower,
+    about 0.39.
     """
     fig, (ax, cx) = new_figure(2)
     r = net.throat_r_inscribed / net.r_avg
