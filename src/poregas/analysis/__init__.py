@@ -6,7 +6,7 @@ steps), so :mod:`poregas.drainage` can call it to fill its curve.
 
 from .observables import CURVE_COLUMNS, drainage_curve, ring_water
 from .regimes import REGIMES, hydrate_regimes
-from .rings import pendular_ring, ring_geometry, ring_tables
+from .rings import pendular_ring, ring_at_curvature, ring_geometry, ring_tables
 
 __all__ = [
     "CURVE_COLUMNS",
@@ -14,6 +14,7 @@ __all__ = [
     "drainage_curve",
     "hydrate_regimes",
     "pendular_ring",
+    "ring_at_curvature",
     "ring_geometry",
     "ring_tables",
     "ring_water",

@@ -7,7 +7,7 @@ import numpy as np
 
 
 @nb.njit(cache=True)
-def ring_events(cptr, cpores, drain_step, until, n_steps):
+def ring_events(cptr, cpores, drain_step, until, n_steps, share):
     """Events of the ring sums, bucketed by step (counting sort, O(M + steps)).
 
     A contact's share in a pore becomes ring water when the pore drains
@@ -15,11 +15,14 @@ def ring_events(cptr, cpores, drain_step, until, n_steps):
     still has a connected wet pore (``until`` > step) are connected ring water
     until step ``T_k = max(until)`` over the contact's pores. Returns ``ptr``
     (events of step ``s`` at ``ptr[s]:ptr[s + 1]``), ``contact``, ``w`` (change
-    of the drained-pore count) and ``wc`` (change of the connected count).
+    of the drained-pore count), ``wc`` (change of the connected count), and
+    ``wv``, ``wvc``: the same changes with each contact-pore incidence ``i``
+    weighted by ``share[i]`` (the volume factor of that pore's share).
     """
     nc = cptr.size - 1
     t_k = np.zeros(nc, np.int64)
     n_conn = np.zeros(nc, np.int64)
+    s_conn = np.zeros(nc)
     count = np.zeros(n_steps + 1, np.int64)
     for k in range(nc):
         t = 0
@@ -34,6 +37,7 @@ def ring_events(cptr, cpores, drain_step, until, n_steps):
                 count[d + 1] += 1
                 if d < t:
                     n_conn[k] += 1
+                    s_conn[k] += share[i]
         if t < n_steps and n_conn[k] > 0:
             count[t + 1] += 1
     for s in range(n_steps):
@@ -42,6 +46,8 @@ def ring_events(cptr, cpores, drain_step, until, n_steps):
     contact = np.empty(m, np.int64)
     w = np.empty(m)
     wc = np.empty(m)
+    wv = np.empty(m)
+    wvc = np.empty(m)
     fill = count[:-1].copy()
     for k in range(nc):
         t = t_k[k]
@@ -53,29 +59,82 @@ def ring_events(cptr, cpores, drain_step, until, n_steps):
                 contact[e] = k
                 w[e] = 1.0
                 wc[e] = 1.0 if d < t else 0.0
+                wv[e] = share[i]
+                wvc[e] = share[i] if d < t else 0.0
         if t < n_steps and n_conn[k] > 0:
             e = fill[t]
             fill[t] += 1
             contact[e] = k
             w[e] = 0.0
             wc[e] = -float(n_conn[k])
-    return count, contact, w, wc
+            wv[e] = 0.0
+            wvc[e] = -s_conn[k]
+    return count, contact, w, wc, wv, wvc
 
 
 @nb.njit(cache=True)
-def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, i0, frac, ig, wg, scale_v, scale_a,
-              tab_v, tab_a, node_c):
+def _node_sum(w, tab, imin, imax, jj):
+    """``sum_{g, i} w[g, i] * tab[g, i + jj]`` over the used columns ``imin..imax`` (fixed order)."""
+    total = 0.0
+    for g in range(w.shape[0]):
+        for i in range(imin, imax + 1):
+            total += w[g, i] * tab[g, i + jj]
+    return total
+
+
+@nb.njit(cache=True)
+def _monotone_between(a, b, u):
+    """Value between node sums ``a`` (lower curvature) and ``b`` (next node), ``u`` node spacings below ``b``.
+
+    Geometric (log-log linear) interpolation, exact for a local power law
+    ``V ~ C^-p`` (and for a constant), written as ``b + w(u) (a - b)`` with
+    ``w(u) = (e^(L u) - 1) / (e^L - 1)``, ``L = ln(a / b)`` (``p`` times the node spacing), summed
+    as its power series by Horner: every coefficient is positive and ``u >= 0``,
+    so each floating-point operation is monotone in ``u`` and the value never
+    rises as the curvature does (``u`` falls). Where ``L > 0.5`` (a bridge
+    snapping between the nodes) the weight is linear, ``w = u``. The result is
+    clamped to ``[min(a, b), max(a, b)]`` so consecutive node intervals join
+    without a rise of one unit in the last place.
+    """
+    lo = min(a, b)
+    hi = max(a, b)
+    if not (b > 0.0 and a > b):
+        return min(max(b + u * (a - b), lo), hi)
+    big_l = np.log(a / b)
+    if big_l > 0.5:
+        w = u
+    else:
+        norm = np.expm1(big_l)
+        w = 0.0
+        for n in range(16, 0, -1):  # w = sum_n L^n u^n / (n! (e^L - 1)), truncation < 1e-19
+            w = u * (big_l / n) * (1.0 + w)
+        w = w / norm
+    v = b + w * (a - b)
+    return min(max(v, lo), hi)
+
+
+@nb.njit(cache=True)
+def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, ev_wv, ev_wvc, i0, frac, fv, ig, wg, scale_v,
+              scale_a, tab_v, tab_a, node_c):
     """Ring water volume and ring gas/water area at every step, total and connected.
 
     The ring of contact ``k`` at curvature node ``j`` (nodes log-spaced with the
     spacing of the table's log-curvature axis) is the table entry at index
-    ``i0[k] + j`` (weights ``frac`` along curvature, ``wg`` between gap rows
-    ``ig, ig + 1``). So the sum over contacts at node ``j`` is a correlation
-    ``sum_{g,i} W[g, i] T[g, i + j]`` of a weight array ``W`` that each event
-    (a change ``ev_w`` of a contact's drained share, ``ev_wc`` of its connected
-    drained share) updates in O(1). A step evaluates the three nodes nearest its
-    curvature and interpolates quadratically in log C (after scaling by
-    ``C^2`` for volume, ``C^1.5`` for area). Cost O(events + steps x table).
+    ``i0[k] + j`` (weights along curvature ``frac`` for area, ``fv`` for
+    volume; ``wg`` between gap rows ``ig, ig + 1``). So the sum over contacts at
+    node ``j`` is a correlation ``sum_{g,i} W[g, i] T[g, i + j]`` of a weight
+    array ``W`` that each event (a change ``ev_w`` / ``ev_wv`` of a contact's
+    drained share, ``ev_wc`` / ``ev_wvc`` of its connected drained share, for
+    area / volume) updates in O(1).
+
+    Area: a step evaluates the three nodes nearest its curvature and
+    interpolates quadratically in log C (after scaling by ``C^1.5``).
+    Volume: a step evaluates the two nodes bracketing its curvature and
+    interpolates geometrically with :func:`_monotone_between` (exact for a
+    local power law in C). The table falls along curvature and
+    the weights are non-negative, so the node sums fall from node to node and
+    the volume at a fixed set of rings never rises with C, also in floating
+    point. Cost O(events + steps x table).
     """
     n_steps = pos.size
     nj = node_c.size
@@ -96,7 +155,6 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, i0, frac, ig, wg, scal
         for e in range(ev_ptr[s], ev_ptr[s + 1]):
             k = ev_contact[e]
             a0 = i0[k]
-            f = frac[k]
             g0 = ig[k]
             u = wg[k]
             if a0 < imin:
@@ -108,14 +166,26 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, i0, frac, ig, wg, scal
                 if gw == 0.0:
                     continue
                 for ii in range(2):
-                    fw = (1.0 - f) if ii == 0 else f
+                    fw = (1.0 - frac[k]) if ii == 0 else frac[k]
                     x = gw * fw
-                    wv[g0 + gg, a0 + ii] += ev_w[e] * scale_v[k] * x
+                    xv = gw * ((1.0 - fv[k]) if ii == 0 else fv[k])
+                    wv[g0 + gg, a0 + ii] += ev_wv[e] * scale_v[k] * xv
                     wa[g0 + gg, a0 + ii] += ev_w[e] * scale_a[k] * x
-                    wvc[g0 + gg, a0 + ii] += ev_wc[e] * scale_v[k] * x
+                    wvc[g0 + gg, a0 + ii] += ev_wvc[e] * scale_v[k] * xv
                     wac[g0 + gg, a0 + ii] += ev_wc[e] * scale_a[k] * x
         if imax < 0:
             continue
+        # volume: the two bracketing nodes, monotone interpolation
+        jv = int(np.floor(pos[s]))
+        jv = min(max(jv, 0), nj - 2)
+        uv = min(max(jv + 1.0 - pos[s], 0.0), 1.0)
+        a_tot = _node_sum(wv, tab_v, imin, imax, jv)
+        b_tot = _node_sum(wv, tab_v, imin, imax, jv + 1)
+        a_con = _node_sum(wvc, tab_v, imin, imax, jv)
+        b_con = _node_sum(wvc, tab_v, imin, imax, jv + 1)
+        vol[s] = _monotone_between(a_tot, b_tot, uv)
+        volc[s] = _monotone_between(a_con, b_con, uv)
+        # area: three nearest nodes, quadratic in log C
         if nj < 3:
             nn = 1
             node[0] = 0 if nj == 1 else int(min(max(np.rint(pos[s]), 0), 1))
@@ -132,37 +202,24 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, i0, frac, ig, wg, scal
             wts[0] = 0.5 * t * (t - 1.0)
             wts[1] = 1.0 - t * t
             wts[2] = 0.5 * t * (t + 1.0)
-        v = 0.0
         a = 0.0
-        vc = 0.0
         ac = 0.0
         for q in range(nn):
             jj = node[q]
-            sv = 0.0
             sa = 0.0
-            svc = 0.0
             sac = 0.0
             for g in range(ng):
                 for i in range(imin, imax + 1):
-                    tv = tab_v[g, i + jj]
                     ta = tab_a[g, i + jj]
-                    sv += wv[g, i] * tv
                     sa += wa[g, i] * ta
-                    svc += wvc[g, i] * tv
                     sac += wac[g, i] * ta
             cj = node_c[jj]
-            v += wts[q] * sv * cj * cj
             a += wts[q] * sa * cj ** 1.5
-            vc += wts[q] * svc * cj * cj
             ac += wts[q] * sac * cj ** 1.5
-        c2 = ceff[s] ** 2
         c15 = ceff[s] ** 1.5
         if nn == 1:
-            c2 = node_c[node[0]] ** 2
             c15 = node_c[node[0]] ** 1.5
-        vol[s] = v / c2
         area[s] = a / c15
-        volc[s] = vc / c2
         areac[s] = ac / c15
     return vol, area, volc, areac
 

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..network.network import PoreNetwork
 from ._kernels import first_at_least, ring_events, ring_sums
-from .rings import BETA_MAX, ring_tables
+from .rings import BETA_MAX, ring_geometry, ring_tables
 
 #: columns of ``drainage.csv`` (DESIGN.md), in order
 CURVE_COLUMNS = (
@@ -53,8 +53,9 @@ CURVE_COLUMNS = (
     "menisci_connected",
 )
 
-_LOG_STEP = 0.04  # spacing (natural log) of the curvature nodes of the ring sums: within 0.3 % of the exact ring
+_LOG_STEP = 0.04  # spacing (natural log) of the curvature nodes of the ring sums
 _C_FLOOR = 0.1  # rings are evaluated at max(C, _C_FLOOR) (they are held at beta_max there anyway)
+_VOLUME_POWER = 2.0  # a small ring's volume falls as C^-2: the weights between grain sizes are exact for it
 
 
 def step_index(curvature: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -75,9 +76,46 @@ def _interval_sum(lo: np.ndarray, hi: np.ndarray, weight: np.ndarray, n_steps: i
     return np.cumsum(diff[:-1])
 
 
+def _power_weight(f: np.ndarray, step: float, power: float) -> np.ndarray:
+    """Weight of the upper of two log-spaced nodes at fraction ``f`` of the way, exact for ``x^-power`` and constants.
+
+    ``(1 - e^(-p h f)) / (1 - e^(-p h))`` for node spacing ``h`` in log x: in
+    ``[0, 1]`` and increasing in ``f``, so interpolating a falling table with it
+    keeps the result falling.
+    """
+    return np.expm1(-power * step * f) / np.expm1(-power * step)
+
+
+def _share_factors(net: PoreNetwork, ptr: np.ndarray, pores: np.ndarray, vmax: np.ndarray,
+                   m: np.ndarray) -> np.ndarray:
+    """Volume factor of each contact-pore share: at most the pore's own volume of ring water.
+
+    The equal split of a ring among the pores around its contact can give a
+    small pore between large grains more ring water at ``beta_max`` than the
+    pore holds (about 3 % of the pores of an S0 = 1.45 pack, a few in 10^4
+    of an equal-sphere pack); the shares of such a pore are scaled by
+    ``V_pore / (sum of its shares at beta_max)``, every other share by 1. Rings
+    are largest at ``beta_max``, so a drained pore never holds more water than
+    its volume and draining a pore never raises Sw.
+    """
+    per_inc = np.repeat(vmax / m, np.diff(ptr))
+    full = np.bincount(pores, per_inc, minlength=net.n_pores)
+    vp = np.asarray(net.pore_volume, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = np.where(full > vp, np.maximum(vp, 0.0) / full, 1.0)
+    return np.ascontiguousarray(f[pores])
+
+
 def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, connected_until: np.ndarray,
                *, beta_max: float = BETA_MAX) -> dict[str, np.ndarray]:
     """Ring water volume and ring meniscus area at each step, total and on connected water.
+
+    The volume at a fixed set of rings never rises with the curvature (exactly,
+    in floating point), and is within 2e-4 (relative) of the exact toroidal
+    ring of each contact (:func:`poregas.analysis.rings.ring_at_curvature`)
+    for touching grains; a pore's ring water is at most its volume
+    (:func:`_share_factors`). The area is interpolated quadratically in log C
+    (within 0.3 % of the exact ring).
 
     Parameters
     ----------
@@ -110,7 +148,7 @@ def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, 
     lc0, lc1 = np.log(ceff.min()), np.log(ceff.max())
     nj = int(np.ceil((lc1 - lc0) / _LOG_STEP)) + 2
     node_c = np.exp(lc0 + _LOG_STEP * np.arange(nj))
-    pos = (np.log(ceff) - lc0) / _LOG_STEP
+    pos = np.maximum.accumulate((np.log(ceff) - lc0) / _LOG_STEP)  # the curvature rises: so does pos
     lr = np.log(rho)
     lr0 = lr.min()
     q = (lr - lr0) / _LOG_STEP
@@ -126,9 +164,13 @@ def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, 
     tab_v, tab_a = ring_tables(x, g, beta_max)
     scale_v = rh**3 / m  # each pore holds 1/m of the ring
     scale_a = rh**2 / m
-    ev_ptr, ev_k, ev_w, ev_wc = ring_events(ptr, pores, np.ascontiguousarray(drain_step, dtype=np.int64),
-                                            np.ascontiguousarray(connected_until, dtype=np.int64), n_steps)
-    vol, area, volc, areac = ring_sums(pos, ceff, ev_ptr, ev_k, ev_w, ev_wc, i0, frac, ig, wg,
+    _, vmax, _ = ring_geometry(np.array(beta_max), d)
+    share = _share_factors(net, ptr, pores, np.nan_to_num(np.maximum(vmax, 0.0)) * rh**3, m)
+    ev_ptr, ev_k, ev_w, ev_wc, ev_wv, ev_wvc = ring_events(
+        ptr, pores, np.ascontiguousarray(drain_step, dtype=np.int64),
+        np.ascontiguousarray(connected_until, dtype=np.int64), n_steps, share)
+    fv = _power_weight(frac, _LOG_STEP, _VOLUME_POWER)
+    vol, area, volc, areac = ring_sums(pos, ceff, ev_ptr, ev_k, ev_w, ev_wc, ev_wv, ev_wvc, i0, frac, fv, ig, wg,
                                        scale_v, scale_a, tab_v, tab_a, node_c)
     return {"volume": vol, "area": area, "volume_connected": volc, "area_connected": areac}
 

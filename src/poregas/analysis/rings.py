@@ -113,9 +113,77 @@ def ring_tables(x: np.ndarray, g: np.ndarray, beta_max: float = BETA_MAX, n_beta
     return vol, area
 
 
+def _stable_branch_start(d: float, beta_max: float) -> tuple[float, float]:
+    """Filling angle and curvature at the top of ``kappa(beta)`` for half-gap ``d`` (the snap-off point).
+
+    For touching grains (``d = 0``) the curvature rises without bound as
+    ``beta -> 0``; the start is then ``1e-8`` rad (``kappa R ~ 2e16``). Across
+    a gap a bridge needs a neck (``r2 > 0``): the top is bracketed on 4000
+    log-spaced angles and refined by golden-section search to 1e-12 rad.
+    """
+    if d <= 0:
+        b = 1e-8
+        return b, float(ring_geometry(np.array(b), 0.0)[0])
+    beta = np.geomspace(1e-4, beta_max, 4000)
+    kap, _, _ = ring_geometry(beta, d)
+    neck = (1.0 + d) * np.tan(beta) - ((1.0 + d) / np.cos(beta) - 1.0)
+    kap = np.where(np.isfinite(kap) & (neck > 0), kap, -np.inf)
+    top = int(np.argmax(kap))
+    lo, hi = beta[max(top - 1, 0)], beta[min(top + 1, beta.size - 1)]
+    g = (np.sqrt(5.0) - 1.0) / 2.0
+    f = lambda b: float(ring_geometry(np.array(b), d)[0])  # noqa: E731
+    while hi - lo > 1e-12:
+        m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        if f(m1) < f(m2):
+            lo = m1
+        else:
+            hi = m2
+    b = 0.5 * (lo + hi)
+    return b, f(b)
+
+
+def ring_at_curvature(x: np.ndarray, d: float = 0.0, beta_max: float = BETA_MAX) -> tuple[np.ndarray, np.ndarray]:
+    """Exact toroidal ring at dimensionless curvature ``x = kappa R``: volume and area by root-finding.
+
+    Solves ``kappa(beta) = x`` on the stable branch (``beta`` at or above the
+    top of ``kappa(beta)``) by 80 bisections (to the last bit of ``beta``);
+    ``beta = beta_max`` for ``x <= kappa(beta_max)``, and volume and area 0
+    above the largest curvature a bridge across the gap sustains. The
+    reference against which the tables and ring sums are tested. Cost O(80 X).
+
+    Parameters
+    ----------
+    x : array_like (X,)
+        Curvature times the pair's harmonic-mean radius.
+    d : float
+        Half-gap in units of that radius (``>= 0``).
+    beta_max : float
+        Filling-angle cap.
+
+    Returns
+    -------
+    volume, area : ndarray (X,)
+        ``V / R^3`` and ``A / R^2``.
+    """
+    x = np.asarray(x, dtype=float)
+    b0, k_top = _stable_branch_start(float(d), beta_max)
+    k_cap = float(ring_geometry(np.array(beta_max), d)[0])
+    lo = np.full(x.shape, b0)
+    hi = np.full(x.shape, float(beta_max))
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        above = ring_geometry(mid, d)[0] > x  # the root lies at a larger angle
+        lo = np.where(above, mid, lo)
+        hi = np.where(above, hi, mid)
+    beta = np.where(x <= k_cap, beta_max, 0.5 * (lo + hi))
+    _, v, a = ring_geometry(beta, d)
+    ok = x <= k_top
+    return np.where(ok, v, 0.0), np.where(ok, a, 0.0)
+
+
 def pendular_ring(kappa: np.ndarray, r1: np.ndarray, r2: np.ndarray, gap: np.ndarray,
                   beta_max: float = BETA_MAX) -> tuple[np.ndarray, np.ndarray]:
-    """Volume and area of the rings at curvature ``kappa`` for grain pairs (exact inversion).
+    """Volume and area of the rings at curvature ``kappa`` for grain pairs (exact inversion, :func:`ring_at_curvature`).
 
     Parameters
     ----------
@@ -140,6 +208,6 @@ def pendular_ring(kappa: np.ndarray, r1: np.ndarray, r2: np.ndarray, gap: np.nda
     vol = np.empty(rh.shape)
     area = np.empty(rh.shape)
     for i in np.ndindex(rh.shape):
-        v, a = ring_tables(np.array([x[i]]), np.array([d[i]]), beta_max)
-        vol[i], area[i] = v[0, 0] * rh[i] ** 3, a[0, 0] * rh[i] ** 2
+        v, a = ring_at_curvature(np.array([x[i]]), float(d[i]), beta_max)
+        vol[i], area[i] = v[0] * rh[i] ** 3, a[0] * rh[i] ** 2
     return vol, area
