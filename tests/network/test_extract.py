@@ -132,12 +132,9 @@ def test_finite_network_of_a_periodic_box_recovers_the_periodic_pores(nets, mono
     assert fin.n_throats + fin.boundary_pores.size // 2 == per.n_throats
 
 
-def test_finite_pack_without_sub_box_uses_the_whole_pack(finney):
-    small = Packing.finite(finney.centers[:300], finney.radii[:300])
-    net = extract_network(small)
-    assert not net.periodic
-    assert net.pore_cell_volume.sum() > 0
-    assert net.boundary_pores.size > 0
+def test_finite_pack_without_sub_box_is_refused_with_a_sub_box_inside_it(finney):
+    with pytest.raises(ValueError, match=r"finite pack .* needs sub_box inside it.*e\.g\. sub_box=\(-8\.19, 8\.12"):
+        extract_network(finney)
 
 
 @pytest.mark.parametrize(
@@ -155,16 +152,22 @@ def test_bad_options_are_refused_by_name(mono_pack, kwargs, message):
 
 
 def test_sub_box_outside_a_finite_pack_is_refused(finney):
-    with pytest.raises(ValueError, match="no Delaunay cell"):
+    with pytest.raises(ValueError, match="reaches outside the pack: its corner"):
         extract_network(finney, sub_box=(100, 101, 100, 101, 100, 101))
 
 
-def test_sub_box_of_a_periodic_pack_may_lie_in_any_image(mono_pack):
+def test_sub_box_of_a_periodic_pack_wholly_in_another_image_is_refused(mono_pack):
     L = mono_pack.box.lengths[0]
-    a = extract_network(mono_pack, sub_box=(1, 6, 1, 6, 1, 6))
-    b = extract_network(mono_pack, sub_box=(1 + 3 * L, 6 + 3 * L, 1 - L, 6 - L, 1, 6))
-    assert a.n_pores == b.n_pores
-    np.testing.assert_allclose(b.pore_coords - a.pore_coords, np.tile([3 * L, -L, 0], (a.n_pores, 1)), atol=1e-9)
+    with pytest.raises(ValueError, match=r"lies outside the periodic cell .* e\.g\. \(1, 6, 1, 6, 1, 6\)"):
+        extract_network(mono_pack, sub_box=(1 + 3 * L, 6 + 3 * L, 1 - L, 6 - L, 1, 6))
+
+
+def test_sub_box_reaching_beyond_the_periodic_cell_is_filled_by_images(mono_pack):
+    c = extract_network(mono_pack, sub_box=(-2, 3, 1, 6, 1, 6))  # straddles x = 0
+    d = extract_network(mono_pack.translated([3.0, 0, 0]), sub_box=(1, 6, 1, 6, 1, 6))
+    assert c.n_pores == d.n_pores > 0
+    np.testing.assert_allclose(np.sort(c.pore_volume), np.sort(d.pore_volume), atol=1e-9)
+    assert c.porosity_grains == pytest.approx(d.porosity_grains, abs=1e-12)
 
 
 def test_two_dimensional_packs_are_refused():

@@ -13,7 +13,7 @@ def _pack(dim=3):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_round_trip_is_exact(tmp_path, suffix, dim):
     pack = _pack(dim)
-    back = read_packing(write_packing(tmp_path / f"p{suffix}", pack))
+    back = read_packing(write_packing(tmp_path / f"p{suffix}", pack), max_overlap=np.inf)  # random, overlapping grains
     assert back.periodic and np.array_equal(back.centers, pack.centers) and np.array_equal(back.radii, pack.radii)
     assert np.array_equal(back.box.lengths, pack.box.lengths)
 
@@ -38,7 +38,7 @@ def test_centres_outside_the_box_are_wrapped(tmp_path):
         ("1 2 3 1\n1 2 3 -1\n", ":2: radius must be > 0"),
         ("1 2 3 1\n1 2 3 1 5\n", ":2: expected 4 columns"),
         ("1 2 3 1\n1 2 abc 1\n", ":2: 'abc' is not a number"),
-        ("# box: 4 4 4\n1 1 1 3\n", ":2: grain of radius 3.0 is larger than the box"),
+        ("# box: 4 4 4\n1 1 1 3\n", ":2: grain of radius 3 has diameter 6, larger than the periodic box length Lx 4"),
         ("# only a comment\n\n", "no grains"),
         ("1 2 3 1\n1 2 1\n", ":2: 3 columns, but the first grain line had 4"),
         ("# box: 10 10\n1 2 3 1\n", ":1: box has 2 lengths"),

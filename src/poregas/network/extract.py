@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from tqdm.auto import tqdm
 
-from ..packing.packing import Packing
+from ..packing.packing import OVERLAP_TOLERANCE, Packing
 from . import geometry
 from .network import FACE_NAMES, PoreNetwork
 from .tessellation import FACE_VERTICES, Cells, _images, finite_cells, periodic_cells
@@ -17,15 +17,31 @@ TESSELLATIONS = ("delaunay", "regular")
 
 
 def _bounds(pack: Packing, sub_box) -> np.ndarray:
-    if sub_box is None:
-        return np.column_stack([pack.box.origin, pack.box.upper])
-    b = np.asarray(sub_box, dtype=float).reshape(-1)
-    if b.size != 6 or not np.all(np.isfinite(b)):
-        raise ValueError(f"extract_network: sub_box must be 6 finite numbers (xmin xmax ymin ymax zmin zmax), got {b.tolist()}")
-    b = b.reshape(3, 2)
-    if np.any(b[:, 1] <= b[:, 0]):
-        raise ValueError(f"extract_network: sub_box max must exceed min on every axis, got {b.ravel().tolist()}")
-    return b
+    """Bounds (3, 2) of the network: ``sub_box`` checked by the shared rule, or the periodic cell.
+
+    :meth:`Packing.check_sub_box`: a finite pack needs a sub-box inside the hull
+    of its centres; a periodic pack's sub-box must intersect the cell.
+    ValueError naming ``sub_box``.
+    """
+    try:
+        b = pack.check_sub_box(sub_box, "sub_box")
+    except ValueError as exc:
+        raise ValueError(f"extract_network: {exc}") from None
+    return np.column_stack([pack.box.origin, pack.box.upper]) if b is None else b
+
+
+def _grain_porosity(pack: Packing, points: np.ndarray, grain: np.ndarray, bounds: np.ndarray) -> float:
+    """Porosity of a sub-box from the grains (or images) whose centres lie in it, each overlap counted once.
+
+    Each grain sheds half the lens of each of its overlapping pairs (none in generated packs).
+    """
+    inside = np.all((points >= bounds[:, 0]) & (points <= bounds[:, 1]), axis=1)
+    volume = pack.grain_volumes()[grain[inside]].sum()
+    pairs, _ = pack.overlapping_pairs()
+    if pairs.size:
+        count = np.bincount(grain[inside], minlength=pack.n)
+        volume = volume - 0.5 * float(pack.pair_lens_volumes() @ (count[pairs[:, 0]] + count[pairs[:, 1]]))
+    return float(1.0 - volume / np.prod(bounds[:, 1] - bounds[:, 0]))
 
 
 def _finite_points(pack: Packing, bounds: np.ndarray):
@@ -62,6 +78,7 @@ def extract_network(
     sub_box: tuple[float, ...] | np.ndarray | None = None,
     tessellation: str = "delaunay",
     contact_gap: float = DEFAULT_CONTACT_GAP,
+    max_overlap: float = OVERLAP_TOLERANCE,
     progress: bool = False,
 ) -> PoreNetwork:
     """Pore network of a sphere packing: Delaunay cells are pores, their faces throats.
@@ -75,8 +92,10 @@ def extract_network(
     sub_box : sequence of 6 floats, optional
         ``(xmin, xmax, ymin, ymax, zmin, zmax)``: a finite network of the cells
         whose centroids lie in this box, with ``pore_faces`` masks of the pores
-        open to each box face. For a finite pack without ``sub_box`` the whole
-        pack (its convex hull) is used.
+        open to each box face. Required for a finite pack, and must lie inside
+        the convex hull of its centres (:meth:`Packing.check_sub_box`; the
+        refusal suggests :meth:`Packing.interior_box`). For a periodic pack it
+        must intersect the cell and may reach beyond it (images fill it).
     tessellation : {"delaunay", "regular"}
         Plain Delaunay of the centres (the paper), or the regular (weighted,
         power) tessellation, whose faces do not cut through large grains.
@@ -86,6 +105,9 @@ def extract_network(
         liquid bridges). Default 0.01: touching grains of a generated pack (overlap
         < 0.1 % R) plus gaps narrow enough to hold a bridge at the curvatures of
         drainage (C ~ 5 gives a meniscus radius ~ 0.4 R_avg, far above 0.01 R_avg).
+    max_overlap : float
+        Largest grain overlap accepted, as a fraction of the smaller radius of the
+        pair (default 5 %: Finney's measured pack reaches 3.4 %, generated packs 0).
     progress : bool
         Show a progress bar over the stages.
 
@@ -120,7 +142,8 @@ def extract_network(
     (False, True)
     """
     if not isinstance(pack, Packing):
-        raise TypeError(f"extract_network: pack must be a Packing, got {type(pack).__name__}")
+        hint = " (read a file with poregas.packing.read_packing)" if isinstance(pack, (str, bytes)) else ""
+        raise TypeError(f"extract_network: pack must be a Packing, got {type(pack).__name__}{hint}")
     if pack.dim != 3:
         raise ValueError(f"extract_network: 3D packs only, got a {pack.dim}D pack")
     if tessellation not in TESSELLATIONS:
@@ -128,6 +151,11 @@ def extract_network(
     contact_gap = float(contact_gap)
     if not np.isfinite(contact_gap) or contact_gap < 0:
         raise ValueError(f"extract_network: contact_gap must be finite and >= 0, got {contact_gap}")
+    max_overlap = float(max_overlap)
+    if not max_overlap >= 0:
+        raise ValueError(f"extract_network: max_overlap must be >= 0 (a fraction of the smaller radius), got {max_overlap}")
+    bounds = _bounds(pack, sub_box)
+    pack.check_overlaps(max_overlap, where="extract_network")
     regular = tessellation == "regular"
     periodic = pack.periodic and sub_box is None
     r_avg = pack.mean_radius
@@ -141,7 +169,6 @@ def extract_network(
         cells.positions += origin
         bounds = np.column_stack([origin, origin + L])
     else:
-        bounds = _bounds(pack, sub_box)
         pts, rad, grain, shift = _finite_points(pack, bounds)
         cells = finite_cells(pts, rad, grain, shift, bounds, regular=regular)
     if cells.n_hidden:
@@ -216,9 +243,7 @@ def extract_network(
         porosity_grains = pack.porosity
     else:
         bulk = float(cell_volume.sum())
-        inside = np.all((pack.centers >= bounds[:, 0]) & (pack.centers <= bounds[:, 1]), axis=1)
-        box_volume = float(np.prod(bounds[:, 1] - bounds[:, 0]))
-        porosity_grains = float(1.0 - pack.grain_volumes()[inside].sum() / box_volume)
+        porosity_grains = _grain_porosity(pack, pts, grain, bounds)
     net = PoreNetwork(
         box=pack.box,
         periodic=periodic,

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, Delaunay, QhullError
 
+from ..packing.packing import degenerate_message
 from .geometry import tetra_volume
 
 #: Local vertex indices of the face opposite vertex j (scipy's neighbour convention).
@@ -95,7 +96,7 @@ def _triangulate(
         lifted = np.column_stack([centred, np.einsum("ij,ij->i", centred, centred) - radii**2])
         hull = ConvexHull(lifted)
     except QhullError as exc:
-        raise TessellationError(f"Qhull could not triangulate {len(points)} points: {exc}") from None
+        raise TessellationError(degenerate_message(exc)) from None
     del lifted, centred
     lower = hull.equations[:, 3] < -1e-12
     simplices = hull.simplices[lower].astype(np.int64)

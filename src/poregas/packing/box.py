@@ -92,6 +92,55 @@ class Box:
         d = np.asarray(d, dtype=float)
         return np.where(self.periodic, d - np.round(d / self.lengths) * self.lengths, d)
 
+    def check_sub_box(self, bounds, name: str = "sub_box") -> np.ndarray:
+        """Validate a sub-box ``(xmin, xmax, ymin, ymax[, zmin, zmax])`` of this cell.
+
+        The rule shared by networks, drainage and PQS: ``2 d`` finite numbers,
+        each max above its min, and on every periodic axis the sub-box must
+        intersect the cell ``[origin, origin + L)``. It may reach beyond the cell
+        (periodic images fill the rest), but a sub-box wholly in another image is
+        refused rather than silently moved: the caller meant some other place.
+
+        Parameters
+        ----------
+        bounds : sequence of 2*d floats
+        name : str
+            How the caller calls the sub-box in messages (``"sub_box"``, ``"--sub-box"``).
+
+        Returns
+        -------
+        ndarray, shape (d, 2)
+            ``[[min, max], ...]`` per axis.
+
+        Raises
+        ------
+        ValueError
+            One line naming ``name``, the values and the rule broken.
+        """
+        d = self.dim
+        try:
+            b = np.asarray(bounds, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be {2 * d} numbers, got {bounds!r:.60}") from None
+        labels = " ".join(f"{a}min {a}max" for a in "xyz"[:d])
+        if b.size != 2 * d or not np.all(np.isfinite(b)):
+            raise ValueError(f"{name} must be {2 * d} finite numbers ({labels}), got {b.tolist()}")
+        b = b.reshape(d, 2)
+        if np.any(b[:, 1] <= b[:, 0]):
+            raise ValueError(f"{name} max must exceed min on every axis, got {format_bounds(b, name)}")
+        lo, hi = self.origin, self.upper
+        out = self.periodic & ((b[:, 1] <= lo) | (b[:, 0] >= hi))
+        if out.any():
+            k = int(np.argmax(out))
+            shift = np.where(self.periodic, np.floor((b[:, 0] - lo) / self.lengths) * self.lengths, 0.0)
+            cell = " x ".join(f"[{a:.6g}, {c:.6g})" for a, c in zip(lo, hi))
+            raise ValueError(
+                f"{name} {format_bounds(b, name)} lies outside the periodic cell {cell} (axis {'xyz'[k]}); "
+                f"a sub-box must intersect the cell (it may reach beyond it), e.g. "
+                f"{format_bounds(b - shift[:, None], name)}"
+            )
+        return b
+
     def to_dict(self) -> dict:
         """Plain-Python form for JSON."""
         return {
@@ -104,3 +153,9 @@ class Box:
     def from_dict(cls, d: dict) -> Box:
         """Inverse of :meth:`to_dict`."""
         return cls(d["lengths"], d.get("periodic", True), d.get("origin"))
+
+
+def format_bounds(bounds: np.ndarray, name: str = "sub_box") -> str:
+    """Sub-box bounds (d, 2) as the caller writes them: ``-1 2 ...`` for a CLI option, a tuple otherwise."""
+    vals = [f"{v:.6g}" for v in np.asarray(bounds, float).reshape(-1)]
+    return " ".join(vals) if name.startswith("-") else "(" + ", ".join(vals) + ")"

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..io.files import atomic_write
 from .box import Box
-from .packing import Packing
+from .packing import OVERLAP_TOLERANCE, Packing
 
 
 class PackingFileError(ValueError):
@@ -35,14 +35,27 @@ def _parse_box(text: str, path, lineno: int) -> np.ndarray:
     return vals
 
 
-def _read_text(path: Path) -> Packing:
+def _shown(token: str, width: int = 40) -> str:
+    """A token as it appears in a message: a repr with escapes, clipped to ``width`` characters."""
+    text = ascii(token)
+    return text if len(text) <= width else text[: width - 4] + "...'"
+
+
+def _read_text(path: Path, max_overlap: float) -> Packing:
     box = None
     box_line = 0
     rows: list[list[float]] = []
     linenos: list[int] = []
     ncol = None
-    with open(path, encoding="utf-8", errors="replace") as fh:
+    # utf-8-sig drops a byte-order mark; undecodable bytes become U+FFFD and are named below
+    with open(path, encoding="utf-8-sig", errors="replace") as fh:
         for lineno, line in enumerate(fh, start=1):
+            if "\x00" in line or ("\ufffd" in line.partition("#")[0]):
+                raise PackingFileError(
+                    f"{path}:{lineno}: not a text packing file (binary data: "
+                    f"{'a NUL byte' if chr(0) in line else 'bytes that are not UTF-8'}); "
+                    "give a .xyzr text file or a .npz"
+                )
             body, _, comment = line.partition("#")
             c = comment.strip()
             if c.lower().startswith("box:"):
@@ -56,7 +69,7 @@ def _read_text(path: Path) -> Packing:
                 vals = [float(t) for t in tokens]
             except ValueError:
                 bad = next(t for t in tokens if not _is_float(t))
-                raise PackingFileError(f"{path}:{lineno}: '{bad}' is not a number") from None
+                raise PackingFileError(f"{path}:{lineno}: {_shown(bad)} is not a number") from None
             if len(vals) not in (3, 4):
                 raise PackingFileError(
                     f"{path}:{lineno}: expected 4 columns (x y z r) or 3 (x y r), got {len(vals)}"
@@ -78,18 +91,29 @@ def _read_text(path: Path) -> Packing:
     data = np.asarray(rows)
     centers, radii = data[:, :-1], data[:, -1]
     if box is None:
-        return Packing.finite(centers, radii)
+        return _checked(Packing.finite(centers, radii), path, max_overlap, linenos)
     if box.size != centers.shape[1]:
         raise PackingFileError(
             f"{path}:{box_line}: box has {box.size} lengths but grains have {centers.shape[1]} coordinates"
         )
     too_big = np.nonzero(2 * radii > box.min())[0]
     if too_big.size:
-        k = too_big[0]
+        k, axis = too_big[0], int(np.argmin(box))
         raise PackingFileError(
-            f"{path}:{linenos[k]}: grain of radius {radii[k]} is larger than the box {box.tolist()}"
+            f"{path}:{linenos[k]}: grain of radius {radii[k]:.6g} has diameter {2 * radii[k]:.6g}, larger than "
+            f"the periodic box length L{'xyz'[axis]} {box[axis]:.6g} (line {box_line})"
         )
-    return Packing(centers, radii, Box(box, periodic=True))
+    return _checked(Packing(centers, radii, Box(box, periodic=True)), path, max_overlap, linenos)
+
+
+def _checked(pack: Packing, path, max_overlap: float, linenos: list[int] | None = None) -> Packing:
+    """``pack`` if no pair overlaps more than ``max_overlap``; else a PackingFileError naming the pair."""
+    labels = None if linenos is None else [f"line {k}" for k in linenos]
+    try:
+        pack.check_overlaps(max_overlap, labels=labels, where=str(path))
+    except ValueError as exc:
+        raise PackingFileError(str(exc)) from None
+    return pack
 
 
 def _is_float(t: str) -> bool:
@@ -100,7 +124,7 @@ def _is_float(t: str) -> bool:
         return False
 
 
-def _read_npz(path: Path) -> Packing:
+def _read_npz(path: Path, max_overlap: float) -> Packing:
     try:
         with np.load(path) as z:
             missing = {"centers", "radii"} - set(z.files)
@@ -120,19 +144,24 @@ def _read_npz(path: Path) -> Packing:
     if bad.size:
         raise PackingFileError(f"{path}: grain {bad[0]} has a NaN/inf coordinate or radius <= 0")
     if box.size == 0:
-        return Packing.finite(centers, radii)
+        return _checked(Packing.finite(centers, radii), path, max_overlap)
     try:
-        return Packing(centers, radii, Box(box, periodic=True))
+        pack = Packing(centers, radii, Box(box, periodic=True))
     except ValueError as exc:
         raise PackingFileError(f"{path}: {exc}") from None
+    return _checked(pack, path, max_overlap)
 
 
-def read_packing(path: str | os.PathLike) -> Packing:
+def read_packing(path: str | os.PathLike, *, max_overlap: float = OVERLAP_TOLERANCE) -> Packing:
     """Read a packing file (text ``.xyzr``/``.xyr``/``.txt`` or binary ``.npz``).
 
     Parameters
     ----------
     path : path-like
+    max_overlap : float
+        Largest pair overlap accepted, as a fraction of the smaller radius
+        (default 5 %, :data:`poregas.packing.packing.OVERLAP_TOLERANCE`). Found
+        with a KD-tree, O(N log N).
 
     Returns
     -------
@@ -142,14 +171,15 @@ def read_packing(path: str | os.PathLike) -> Packing:
     Raises
     ------
     PackingFileError
-        For a missing, empty or malformed file; the message names the line.
+        For a missing, empty, binary or malformed file, or grains overlapping
+        more than ``max_overlap``; the message names the line(s).
     """
     path = Path(path)
     if not path.is_file():
         raise PackingFileError(f"{path}: no such file")
     if path.suffix == ".npz":
-        return _read_npz(path)
-    return _read_text(path)
+        return _read_npz(path, max_overlap)
+    return _read_text(path, max_overlap)
 
 
 def write_packing(path: str | os.PathLike, packing: Packing, comment: str | None = None) -> Path:
