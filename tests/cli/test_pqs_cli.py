@@ -47,7 +47,7 @@ def test_gap2d_writes_the_contract_files_and_enters_near_two_over_g(tmp_path):
 def _checkpoint_steps(path) -> int:
     try:
         with np.load(path, allow_pickle=False) as z:
-            return len(json.loads(str(z["state"]))["rows"])
+            return len(json.loads(str(z["__checkpoint__"]))["state"]["rows"])
     except Exception:  # not written yet or being replaced
         return 0
 
@@ -58,7 +58,7 @@ def test_rerun_after_a_kill_resumes_and_ends_with_the_same_table(tmp_path):
     assert main(args + ["--out", str(ref)]) == 0
     n_ref = len(read_csv(ref / "pqs.csv")["step"])
     out = tmp_path / "killed"
-    ckpt = out / "checkpoint" / "pqs_checkpoint.npz"
+    ckpt = out / "checkpoint" / "checkpoint.npz"
     env = dict(os.environ)
     proc = subprocess.Popen([sys.executable, "-m", "poregas.cli.main", *args, "--out", str(out)], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -179,7 +179,7 @@ def test_resuming_from_a_checkpoint_repeats_the_uninterrupted_curve(tmp_path):
     for k in CURVE_COLUMNS:
         assert np.array_equal(resumed.curve[k], whole.curve[k]), k
     assert np.array_equal(resumed.phi, whole.phi)
-    with pytest.raises(ValueError, match="different parameters"):
+    with pytest.raises(ValueError, match="belongs to another run"):
         PQSSimulation(psi, grid, checkpoint_dir=tmp_path, curvature_start=3.0, dkappa=0.3).run()
 
 

@@ -32,8 +32,9 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from poregas.io.checkpoint import Checkpointer, run_identity
+
 from . import _kernels
-from .checkpoint import read_checkpoint, run_fingerprint, write_checkpoint
 from .grid import Grid, as3d
 from .measures import (
     connected_to,
@@ -195,6 +196,7 @@ class PQSSimulation:
             if not (self.seed & (psi < 0)).any():
                 raise ValueError("PQS: nw_seed_mask has no cell in pore space")
         self._setup_faces()
+        self._ckpt = None if self.checkpoint_dir is None else Checkpointer(self.checkpoint_dir, self._identity())
         self.rows: list[dict] = []
         self.snapshots: dict[int, np.ndarray] = {}
         self.entry_curvature = float("nan")
@@ -335,6 +337,8 @@ class PQSSimulation:
         s = row["step"]
         if self.snapshot_every and s % self.snapshot_every == 0:
             self.snapshots[s] = self.phi.astype(np.float32)
+            if self._ckpt is not None:
+                self._ckpt.add_snapshot(f"phi_{s:04d}", {"phi": self.snapshots[s]})
         self._save_checkpoint()
         return row
 
@@ -542,33 +546,40 @@ class PQSSimulation:
                 "iterations": int(iters), "converged": bool(converged)}
 
     # ----------------------------------------------------------- checkpoint
-    def _fingerprint(self) -> str:
-        return run_fingerprint(asdict(self.params), self.dkappa, self.grid.to_dict(), self.psi,
-                               self.snapshot_every, self.seed)
+    def _identity(self) -> str:
+        """sha256 of everything that determines the run: parameters, grid, psi, seed and poregas version."""
+        params = {"run": "pqs", "params": asdict(self.params), "dkappa": self.dkappa, "grid": self.grid.to_dict(),
+                  "snapshot_every": self.snapshot_every}
+        return run_identity(params, {"psi": self.psi, "nw_seed_mask": self.seed})
 
-    def _ckpt_path(self) -> Path | None:
-        return None if self.checkpoint_dir is None else self.checkpoint_dir / "pqs_checkpoint.npz"
+    def resumes(self) -> bool:
+        """Does ``checkpoint_dir`` hold this run's checkpoint (so :meth:`prepare` resumes it)?
+
+        Raises
+        ------
+        poregas.io.checkpoint.CheckpointMismatch
+            If it holds the checkpoint of another run.
+        """
+        return self._ckpt is not None and self._ckpt.matches()
 
     def _save_checkpoint(self) -> None:
-        path = self._ckpt_path()
-        if path is None:
+        if self._ckpt is None:
             return
         state = {"rows": self.rows, "kappa": self.kappa, "phase": self.phase, "entry": self.entry_curvature,
-                 "breakthrough": self.breakthrough, "fingerprint": self._fingerprint(),
-                 "snap_steps": sorted(self.snapshots)}
-        arrays = {"phi": self.phi, "trap_kappa": self.trap_kappa}
-        arrays.update({f"snap_{s}": a for s, a in self.snapshots.items()})
-        write_checkpoint(path, state, arrays)
+                 "breakthrough": self.breakthrough}
+        self._ckpt.save(state, {"phi": self.phi, "trap_kappa": self.trap_kappa})
 
     def _load_checkpoint(self) -> bool:
-        path = self._ckpt_path()
-        found = None if path is None else read_checkpoint(path, self._fingerprint())
+        found = None if self._ckpt is None else self._ckpt.load()
         if found is None:
+            if self._ckpt is not None:
+                self._ckpt.clear()  # snapshots of an unfinished fresh start
             return False
         state, arrays = found
         self.phi = arrays["phi"]
         self.trap_kappa = arrays.get("trap_kappa")
-        self.snapshots = {int(s): arrays[f"snap_{s}"] for s in state["snap_steps"]}
+        self.snapshots = {int(name.split("_")[1]): self._ckpt.load_snapshot(name)["phi"]
+                          for name in self._ckpt.snapshot_names}
         self.rows = state["rows"]
         self.kappa = state["kappa"]
         self.phase = state["phase"]
@@ -576,7 +587,6 @@ class PQSSimulation:
         self.breakthrough = state["breakthrough"]
         self._start_arrays(fresh=False)
         return True
-
 
 def run_pqs(psi: np.ndarray, grid: Grid, **kwargs) -> PQSResult:
     """Run a PQS drainage / imbibition schedule in one call; see :class:`PQSSimulation`.
