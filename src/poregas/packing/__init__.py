@@ -2,27 +2,32 @@
 
 from .box import Box
 from .distributions import (
+    TABLE1,
     Lognormal,
     Mixture,
     Monodisperse,
+    Table1Row,
     Tabulated,
     TruncatedNormal,
     make_distribution,
     sorting_of,
 )
-from .generate import generate_packing
+from .generate import JammingLimitError, generate_packing
 from .io import PackingFileError, read_packing, write_packing
 from .known import central_spheres, cross_section, cubic_sub_box, finney_pack, triangular_disks
 from .packing import Packing
 from .stats import quantile_diameter, trask_sorting
 
 __all__ = [
+    "TABLE1",
     "Box",
+    "JammingLimitError",
     "Lognormal",
     "Mixture",
     "Monodisperse",
     "Packing",
     "PackingFileError",
+    "Table1Row",
     "Tabulated",
     "TruncatedNormal",
     "central_spheres",

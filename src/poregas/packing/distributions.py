@@ -2,10 +2,18 @@
 
 Every distribution is a frozen dataclass with ``sample(n, rng)``, ``ppf(q)`` (the
 radius at cumulative number fraction ``q``), ``mean`` and ``std``. Parameters are
-the *actual* mean and standard deviation of the radius, so a pack drawn from
-``normal`` or ``lognormal`` with ``mean_radius=2.01, std=0.66`` reproduces the
-paper's Table 1 columns. Sorting can be asked for instead of ``std``: the Trask
-coefficient ``S0 = sqrt(d75/d25)`` (number basis) fixes the spread.
+the *actual* mean and standard deviation of the radius. Sorting can be asked for
+instead of ``std``: the Trask coefficient ``S0 = sqrt(d75/d25)`` (number basis)
+fixes the spread.
+
+The paper's Table 1 (:data:`TABLE1`) gives each pack's mean radius, standard
+deviation and S0. The truncated ``normal`` with a row's mean and std reproduces
+its S0 column: the exact quartiles lie within +0.2 % to +2.6 % of the published
+S0 over the twelve rows (largest: pack 62, 1.569 against 1.53). The
+``lognormal`` with the same mean and std does not: it misses the wide rows by up
+to -10.7 % (pack 56, 1.464 against 1.64; -6.6 to -10.7 % for S0 >= 1.53, -3.0 to
+-3.6 % at S0 ~1.4). Use ``normal`` to build Table 1's sediments, or give
+``sorting`` rather than ``std`` to a lognormal.
 """
 
 from __future__ import annotations
@@ -16,6 +24,53 @@ import numpy as np
 from scipy import optimize, stats
 
 _Q25_Z = stats.norm.ppf(0.75)  # 0.6745: the quartiles of a standard normal
+
+
+@dataclass(frozen=True)
+class Table1Row:
+    """One pack of the paper's Table 1 ("Summary of Properties of Different Packings").
+
+    Attributes
+    ----------
+    packing : int
+        The paper's packing number.
+    mean_radius, std : float
+        Mean and standard deviation of the grain radius (the paper's length unit).
+    porosity : float
+        Porosity of the pack.
+    sorting : float
+        Published Trask coefficient ``S0 = sqrt(d75/d25)`` (number basis).
+    """
+
+    packing: int
+    mean_radius: float
+    std: float
+    porosity: float
+    sorting: float
+
+    def distribution(self) -> TruncatedNormal:
+        """The truncated normal with this row's mean and std (reproduces ``sorting`` within 2.6 %)."""
+        return TruncatedNormal.from_moments(self.mean_radius, self.std)
+
+
+#: The twelve rows of the paper's Table 1, in its order.
+TABLE1: tuple[Table1Row, ...] = tuple(
+    Table1Row(*row)
+    for row in (
+        (39, 2.19, 0.07, 0.34, 1.02),
+        (40, 2.19, 0.07, 0.35, 1.02),
+        (41, 2.17, 0.07, 0.38, 1.02),
+        (42, 2.19, 0.07, 0.37, 1.02),
+        (48, 2.01, 0.66, 0.33, 1.25),
+        (49, 2.01, 0.67, 0.34, 1.25),
+        (52, 1.85, 0.91, 0.34, 1.42),
+        (53, 1.86, 0.89, 0.35, 1.40),
+        (56, 1.71, 1.05, 0.31, 1.64),
+        (57, 1.71, 1.05, 0.35, 1.62),
+        (61, 1.77, 1.00, 0.31, 1.53),
+        (62, 1.76, 1.00, 0.35, 1.53),
+    )
+)
 
 
 def _rng(seed) -> np.random.Generator:

@@ -84,6 +84,10 @@ crystalline pack, packing fraction 0.84–0.88).
 
 from __future__ import annotations
 
+import math
+import os
+from dataclasses import dataclass
+from numbers import Integral, Real
 from typing import Any
 
 import numpy as np
@@ -94,23 +98,146 @@ from .box import Box
 from .distributions import make_distribution
 from .packing import Packing
 
-__all__ = ["generate_packing"]
+__all__ = ["JammingLimitError", "check_memory", "generate_packing", "memory_estimate"]
 
 _PHI0 = {3: 0.80, 2: 0.92}  # starting packing fraction, well above jamming
 _SKIN = 0.3  # Verlet skin, in mean radii (0.1-0.5 all cost about the same near jamming)
 _SKIN_EARLY = 0.6  # Verlet skin of the stages far above jamming, where grains move far between steps
 _DT0 = 0.05  # initial FIRE step (unit mass, unit stiffness, lengths in mean radii)
 _U_TOL = 1e-14  # energy per grain below which a minimisation counts as overlap-free
+_U_ZERO = float(np.finfo(float).tiny)  # energy per grain of "no overlap at all" (the polish at a porosity target)
+_POLISH_INFLATE = 1e-12  # relative radius margin of the polish: the true radii keep a gap of >= 1e-12 (r_i + r_j)
 _MAX_STAGES = 400
 _CHUNK = 1000  # FIRE steps per kernel call (progress-bar granularity)
 _EARLY_FTOL_FACTOR = 0.5  # force_tol factor of the stages far above jamming
 _EARLY_OVERLAP = 1e-2  # mean overlap (mean radii) above which a stage counts as far above jamming
 _SHRINK = 0.8  # fraction of the mean overlap removed per stage (0.5: 24 % more FIRE steps, same density)
 _BIDISPERSE_RATIO = 1.4
+_START_OVERLAP = 1.0  # mean overlap (mean radii) the progress bar counts from: random grains overlap by ~R
+#: Peak memory per grain above the interpreter, with a margin: measured 1.06 kB (equal spheres) and
+#: 0.79 kB (normal std/mean 0.5) at 10^4 grains, see ``benchmarks/bench_packing.py --memory``.
+_BYTES_PER_GRAIN = 2048
+_BYTES_FIXED = 256 * 2**20  # the interpreter, numpy, scipy and the compiled kernels
+
+
+class JammingLimitError(ValueError):
+    """A porosity target denser than the jammed pack of the same grains.
+
+    Attributes
+    ----------
+    porosity : float
+        The porosity asked for.
+    jammed_porosity : float
+        The porosity at which these grains jammed (what ``porosity=None`` gives, to ~1e-3).
+    """
+
+    def __init__(self, message: str, porosity: float, jammed_porosity: float) -> None:
+        super().__init__(message)
+        self.porosity = porosity
+        self.jammed_porosity = jammed_porosity
 
 
 def _grain_volume(r: np.ndarray, dim: int) -> float:
     return float((4.0 / 3.0 * np.pi * r**3).sum() if dim == 3 else (np.pi * r**2).sum())
+
+
+def _machine_memory() -> int | None:
+    """Physical memory of this machine in bytes (None where the OS does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def memory_estimate(n: int, dim: int = 3) -> int:
+    """Peak memory in bytes that :func:`generate_packing` needs for ``n`` grains (with a margin).
+
+    About 2 kB per grain (twice the 1.06 kB measured for 10^4 equal spheres) plus
+    256 MB for the interpreter and the kernels; a 2D pack needs less. Costs nothing.
+    """
+    return _BYTES_FIXED + _BYTES_PER_GRAIN * int(n)
+
+
+def check_memory(n: int, dim: int = 3, *, name: str = "n") -> None:
+    """Refuse (``ValueError`` naming ``name``) a pack whose memory estimate exceeds the machine's memory."""
+    need, have = memory_estimate(n, dim), _machine_memory()
+    if have is not None and need > have:
+        raise ValueError(
+            f"{name} = {n}: a pack of {n:,} grains needs about {need / 2**30:.1f} GiB, more than this machine's "
+            f"{have / 2**30:.1f} GiB of memory; use at most about {(have - _BYTES_FIXED) // _BYTES_PER_GRAIN:,} grains"
+        )
+
+
+def _is_real(value: Any) -> bool:
+    return isinstance(value, Real) and not isinstance(value, bool)
+
+
+def _check_real(name: str, value: Any, *, low: float, inclusive: bool, high: float | None = None,
+                optional: bool = False) -> None:
+    """A finite real number in ``(low, high)`` (``[low, high)`` if ``inclusive``), else TypeError/ValueError."""
+    if value is None and optional:
+        return
+    if not _is_real(value):
+        raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
+    v = float(value)
+    ok = math.isfinite(v) and (v >= low if inclusive else v > low) and (high is None or v < high)
+    if not ok:
+        what = f"{'>=' if inclusive else '>'} {low:g}" + ("" if high is None else f" and < {high:g}")
+        raise ValueError(f"{name} must be finite and {what}, got {value!r}")
+
+
+def _check_int(name: str, value: Any, *, low: int, optional: bool = False) -> None:
+    if value is None and optional:
+        return
+    if isinstance(value, bool) or not _is_real(value):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
+    if not isinstance(value, Integral):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if value < low:
+        raise ValueError(f"{name} must be >= {low}, got {value}")
+
+
+def _check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fraction, force_tol, overlap_tol,
+                     max_steps, distribution_options, progress) -> float | None:
+    """Type and range of every scalar argument of :func:`generate_packing`; returns the target fraction."""
+    _check_int("n", n, low=1, optional=True)
+    if dim not in (2, 3) or isinstance(dim, bool) or not isinstance(dim, Integral):
+        raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+    _check_real("mean_radius", mean_radius, low=0.0, inclusive=False)
+    _check_real("std", std, low=0.0, inclusive=True, optional=True)
+    _check_real("sorting", sorting, low=1.0, inclusive=True, optional=True)
+    if seed is not None and not isinstance(seed, np.random.Generator):
+        if isinstance(seed, bool) or not isinstance(seed, Integral):
+            raise TypeError(f"seed must be an integer >= 0, a numpy Generator or None, got {type(seed).__name__} {seed!r}")
+        if seed < 0:
+            raise ValueError(f"seed must be >= 0, got {seed}")
+    _check_real("porosity", porosity, low=0.0, inclusive=False, high=1.0, optional=True)
+    _check_real("target_fraction", target_fraction, low=0.0, inclusive=False, high=1.0, optional=True)
+    if porosity is not None and target_fraction is not None:
+        raise ValueError("give porosity or target_fraction (= 1 - porosity), not both")
+    _check_real("force_tol", force_tol, low=0.0, inclusive=False)
+    _check_real("overlap_tol", overlap_tol, low=0.0, inclusive=False)
+    _check_int("max_steps", max_steps, low=1)
+    if distribution_options is not None and not isinstance(distribution_options, dict):
+        raise TypeError(f"distribution_options must be a dict, got {type(distribution_options).__name__}")
+    if not isinstance(progress, (bool, np.bool_)):
+        raise TypeError(f"progress must be True or False, got {progress!r}")
+    if porosity is not None:
+        return 1.0 - float(porosity)
+    return None if target_fraction is None else float(target_fraction)
+
+
+def _as_radii(radii: Any) -> np.ndarray:
+    try:
+        r = np.asarray(radii, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise TypeError(f"radii must be an array of numbers, got {type(radii).__name__}") from None
+    if r.size < 1:
+        raise ValueError("radii: need at least one radius")
+    if not np.all(np.isfinite(r)) or np.any(r <= 0):
+        bad = int(np.flatnonzero(~np.isfinite(r) | (r <= 0))[0])
+        raise ValueError(f"radii must be finite and > 0 (radii[{bad}] = {r[bad]})")
+    return r
 
 
 def _draw_radii(
@@ -125,23 +252,12 @@ def _draw_radii(
     rng: np.random.Generator,
 ) -> np.ndarray:
     if radii is not None:
-        r = np.asarray(radii, dtype=float).reshape(-1)
+        r = _as_radii(radii)
         if n is not None and int(n) != r.size:
             raise ValueError(f"n = {n} but {r.size} radii were given; give one or make them agree")
-        if r.size < 1:
-            raise ValueError("radii: need at least one radius")
-        if not np.all(np.isfinite(r)) or np.any(r <= 0):
-            bad = int(np.flatnonzero(~np.isfinite(r) | (r <= 0))[0])
-            raise ValueError(f"radii must be finite and > 0 (radii[{bad}] = {r[bad]})")
         return r
     if n is None:
         raise ValueError("give n (the number of grains) or radii")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-        raise ValueError(f"n must be an integer, got {n!r}")
-    if n < 1:
-        raise ValueError(f"n must be >= 1, got {n}")
-    if not np.isfinite(mean_radius) or mean_radius <= 0:
-        raise ValueError(f"mean_radius must be > 0, got {mean_radius}")
     if distribution is None:
         if std is not None or sorting is not None:
             raise ValueError("std/sorting given without a distribution: pass distribution='normal' or 'lognormal'")
@@ -176,7 +292,7 @@ class _Minimiser:
         cap = int(needed * 1.25) + 64
         self.pi, self.pj = np.empty(cap, np.int64), np.empty(cap, np.int64)
 
-    def minimise(self, x, r, inv_mass, box, max_steps, f_tol, on_steps, skin=_SKIN) -> tuple[int, float]:
+    def minimise(self, x, r, inv_mass, box, max_steps, f_tol, on_steps, skin=_SKIN, u_tol=_U_TOL) -> tuple[int, float]:
         """One minimisation from rest; returns (status, mean overlap)."""
         v = np.zeros_like(x)
         state = np.array([_DT0, K.ALPHA0, 0.0, 10.0 * _DT0])
@@ -184,7 +300,7 @@ class _Minimiser:
         while True:
             chunk = min(_CHUNK, max_steps - done)
             status, steps, _u, _nco, mean_ov, m = K.fire_minimize(
-                x, v, state, r, inv_mass, box, skin, chunk, _U_TOL, f_tol, self.pi, self.pj
+                x, v, state, r, inv_mass, box, skin, chunk, u_tol, f_tol, self.pi, self.pj
             )
             done += steps
             on_steps(steps)
@@ -209,6 +325,180 @@ def _cell_order(x: np.ndarray, box: np.ndarray) -> np.ndarray:
     return np.argsort(np.ravel_multi_index(tuple(c.T), tuple(nc)), kind="stable")
 
 
+@dataclass
+class _Grains:
+    """The grains being packed, in internal units (mean radius 1, fixed box ``box`` of edge ``edge``).
+
+    ``r * s`` are the current radii; ``order[k]`` is the caller's index of grain ``k``.
+    """
+
+    x: np.ndarray
+    r: np.ndarray
+    inv_mass: np.ndarray
+    order: np.ndarray
+    box: np.ndarray
+    two_largest: float
+    dim: int
+    s: float = 1.0
+    last_overlap: float = np.inf
+
+    @property
+    def edge(self) -> float:
+        return float(self.box[0])
+
+    def phi(self, scale: float | None = None) -> float:
+        """Packing fraction at radii ``r * scale`` (default: the current ``s``)."""
+        return _grain_volume(self.r * (self.s if scale is None else scale), self.dim) / self.edge**self.dim
+
+    def grow(self, factor: float) -> None:
+        """Scale the radii by ``factor``, refusing a pack whose largest grains would span half the box."""
+        if 2.0 * (self.two_largest * self.s * factor + _SKIN) >= self.edge:
+            n = self.r.size
+            raise ValueError(
+                f"n = {n} grains are too few: at jamming the largest grains would span half the box; use more grains"
+            )
+        self.s *= factor
+
+    def resort(self) -> None:
+        """Restore memory locality after the grains moved far (cell order)."""
+        k = _cell_order(self.x, self.box)
+        self.x, self.r, self.inv_mass, self.order = (
+            np.ascontiguousarray(self.x[k]), self.r[k], self.inv_mass[k], self.order[k]
+        )
+
+
+def _place_grains(r: np.ndarray, dim: int, phi0: float, rng: np.random.Generator, rbar: float) -> _Grains:
+    """Grains of radii ``r`` (mean 1) at random in a periodic cube at packing fraction ``phi0``."""
+    n = r.size
+    edge = (_grain_volume(r, dim) / phi0) ** (1.0 / dim)
+    two_largest = float(np.sort(r)[-2:].sum()) if n > 1 else 2.0 * float(r[0])
+    if edge <= 2.0 * (two_largest + _SKIN):
+        raise ValueError(
+            f"n = {n} grains are too few for a periodic {'cube' if dim == 3 else 'square'}: the box edge "
+            f"({edge * rbar:.3g}) must exceed twice the two largest radii ({2 * two_largest * rbar:.3g}); "
+            "use more grains"
+        )
+    box = np.full(dim, edge)
+    x = rng.random((n, dim)) * edge
+    # grains are kept in cell order for memory locality
+    order = _cell_order(x, box)
+    x, r = np.ascontiguousarray(x[order]), r[order]
+    # inertia ~ number of contacts (~ r^2 for grains larger than the mean), for a stable FIRE step
+    inv_mass = 1.0 / np.maximum(1.0, r**2)
+    return _Grains(x, r, inv_mass, order, box, two_largest, dim)
+
+
+class _Progress:
+    """The progress bar: percent of the walk of the mean overlap from ~R down to ``overlap_tol``
+    (log scale), with the FIRE steps, the stage and the packing fraction as postfix."""
+
+    def __init__(self, enabled: bool, overlap_tol: float) -> None:
+        self.bar = tqdm(total=100, desc="packing", unit="%", disable=not enabled, leave=False,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}{postfix}]")
+        self.span = math.log(_START_OVERLAP / overlap_tol)
+        self.steps = 0
+        self.compiling = not K.fire_minimize.signatures
+        if self.compiling:
+            self.bar.set_description_str("packing: loading/compiling numba kernels (slow on the first run only)")
+
+    def on_steps(self, steps: int) -> None:
+        self.steps += steps
+        if self.compiling:
+            self.compiling = False
+            self.bar.set_description_str("packing")
+        self.bar.set_postfix_str(f"{self.steps} FIRE steps", refresh=False)
+        self.bar.refresh()
+
+    def stage(self, stage: int, phi: float, mean_overlap: float) -> None:
+        """Report a finished stage."""
+        done = 0.0 if not np.isfinite(mean_overlap) else math.log(_START_OVERLAP / max(mean_overlap, 1e-300))
+        pct = int(min(100, max(0, round(100 * done / self.span))))
+        self.bar.update(max(0, pct - self.bar.n))
+        self.bar.set_postfix_str(f"stage {stage}, phi {phi:.4f}, overlap {mean_overlap:.1e} R, {self.steps} FIRE steps")
+
+    def finish(self) -> None:
+        self.bar.update(100 - self.bar.n)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _walk_to_jamming(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: float, overlap_tol: float,
+                     max_steps: int, first_stage: int = 0, last_ov: float = np.inf) -> None:
+    """Minimise, shrink by a fraction of the mean overlap, repeat until the mean overlap is below
+    ``overlap_tol``; then remove every overlap by one uniform scaling of the radii (``g.s``)."""
+    jammed_once = False
+    for stage in range(first_stage, _MAX_STAGES):
+        early = last_ov > _EARLY_OVERLAP
+        tol = force_tol * (_EARLY_FTOL_FACTOR if early else 1.0)
+        skin = _SKIN_EARLY if early and g.edge > 2.0 * (g.two_largest * g.s + _SKIN_EARLY) else _SKIN
+        status, mean_ov = fire.minimise(g.x, g.r * g.s, g.inv_mass, g.box, max_steps, tol, bar.on_steps, skin)
+        last_ov = mean_ov
+        if stage == 0:  # the grains moved far in the first relaxation: restore memory locality
+            g.resort()
+        if status == K.RELAXED:
+            if jammed_once:
+                break  # walked just past the jamming point: overlap-free and near-jammed
+            g.grow(1.02)  # started below jamming (very wide distributions): grow
+            continue
+        jammed_once = True
+        bar.stage(stage, g.phi(), mean_ov)
+        if mean_ov < overlap_tol:
+            break
+        g.s *= 1.0 - _SHRINK * mean_ov / 2.0
+    else:
+        raise RuntimeError(f"packing did not converge in {_MAX_STAGES} stages (phi = {g.phi():.4f})")
+    q = fire.min_contact_ratio(g.x, g.r * g.s, g.box)
+    if q < 1.0:
+        g.s *= q * (1.0 - 1e-12)
+
+
+def _relax_at_fraction(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: float, max_steps: int) -> bool:
+    """Relax grains placed at the target fraction to no overlap at all; False if they jam instead.
+
+    The first minimisation is the default path's first stage (it tells a jam from
+    a zero-energy state); the second starts from its end with radii inflated by
+    ``1e-12`` and runs until the overlap energy is exactly zero, so the true radii
+    keep a gap of at least ``1e-12 (r_i + r_j)`` and the box stays the one that
+    gives the target exactly.
+    """
+    skin = _SKIN_EARLY if g.edge > 2.0 * (g.two_largest + _SKIN_EARLY) else _SKIN
+    status, mean_ov = fire.minimise(g.x, g.r, g.inv_mass, g.box, max_steps, force_tol * _EARLY_FTOL_FACTOR,
+                                    bar.on_steps, skin)
+    g.resort()
+    bar.stage(0, g.phi(), mean_ov)
+    if status != K.RELAXED:
+        g.last_overlap = mean_ov
+        return False
+    fire.minimise(g.x, g.r * (1.0 + _POLISH_INFLATE), g.inv_mass, g.box, max_steps, 0.0, bar.on_steps, _SKIN,
+                  u_tol=_U_ZERO)
+    q = fire.min_contact_ratio(g.x, g.r, g.box)
+    if q < 1.0:  # the polish ran out of steps: remove the last overlaps (the target is then missed by ~3 (1 - q))
+        g.s *= q * (1.0 - 1e-12)
+    return True
+
+
+def _jam_then_expand(g: _Grains, fire: _Minimiser, bar: _Progress, target: float, asked: str, force_tol: float,
+                     overlap_tol: float, max_steps: int) -> None:
+    """Grains that jam at the target: compress, walk down to jamming, expand uniformly to the target.
+
+    Raises :class:`JammingLimitError` when the jammed pack is denser than the target allows;
+    its message starts with ``asked`` (the target as the caller gave it).
+    """
+    g.grow(max(1.0, (_PHI0[g.dim] / g.phi()) ** (1.0 / g.dim)))
+    _walk_to_jamming(g, fire, bar, force_tol, overlap_tol, max_steps, first_stage=1, last_ov=g.last_overlap)
+    reached = g.phi()
+    if target > reached:
+        jammed = 1.0 - reached
+        raise JammingLimitError(
+            f"{asked} is below what this pack jams at (~{jammed:.4f} for these "
+            f"{g.r.size} grains and seed; a jammed pack is the densest the generator makes): ask for a porosity "
+            f"of at least {math.ceil(jammed * 1e4) / 1e4:.4f}, or none for the jammed pack",
+            1.0 - target, jammed,
+        )
+    g.s *= (target / reached) ** (1.0 / g.dim)
+
+
 def generate_packing(
     n: int | None = None,
     *,
@@ -219,6 +509,7 @@ def generate_packing(
     radii: np.ndarray | None = None,
     dim: int = 3,
     seed: int | np.random.Generator | None = None,
+    porosity: float | None = None,
     target_fraction: float | None = None,
     force_tol: float = 1e-2,
     overlap_tol: float = 1e-4,
@@ -226,35 +517,37 @@ def generate_packing(
     distribution_options: dict | None = None,
     progress: bool = False,
 ) -> Packing:
-    """Generate a dense random packing in a periodic cube (square in 2D).
+    """Generate a dense random packing in a periodic cube (square in 2D): jammed, or at a given porosity.
 
     Parameters
     ----------
     n : int, optional
-        Number of grains (needed unless ``radii`` is given).
+        Number of grains, >= 1 (needed unless ``radii`` is given).
     distribution : str or distribution object, optional
         ``"mono"``, ``"normal"``, ``"lognormal"``, ``"mixture"`` or ``"table"``
         (see :func:`poregas.packing.distributions.make_distribution`), or any
         object with ``sample(n, rng)``. Default: ``"mono"`` in 3D and a 50:50
         bidisperse mixture with radius ratio 1.4 in 2D (equal disks crystallise).
     mean_radius : float
-        Mean grain radius of the distribution.
+        Mean grain radius of the distribution (finite, > 0).
     std, sorting : float, optional
-        Standard deviation of the radius, or the Trask sorting ``S0`` instead
-        (normal and lognormal).
+        Standard deviation of the radius (>= 0), or the Trask sorting ``S0 >= 1``
+        instead (normal and lognormal).
     radii : array_like, optional
         The grain radii themselves; overrides the distribution.
     dim : {2, 3}
         Disks (2) or spheres (3).
-    seed : int or numpy.random.Generator, optional
+    seed : int >= 0 or numpy.random.Generator, optional
         Seed of the radii sample and the initial positions; the same seed gives
         the same pack bit for bit.
+    porosity : float, optional
+        Make a looser pack of exactly this porosity (0 < porosity < 1) instead
+        of a jammed one; see Notes. A porosity below what these grains jam at
+        raises :class:`JammingLimitError` (a ``ValueError``) giving the jammed
+        porosity. Default: jam.
     target_fraction : float, optional
-        Ask for a looser pack at exactly this packing fraction: the grains are
-        placed at random at that fraction and relaxed (the result is within a
-        relative 1e-6 of it, below); if they jam before it is reached, they are
-        jammed as usual and the jammed pack is expanded uniformly to it. A value above the
-        jamming fraction reached raises ``ValueError``. Default: jam.
+        The same target given as the packing fraction ``1 - porosity``; give one
+        of the two.
     force_tol : float
         Each FIRE minimisation stops when the rms net force falls below
         ``force_tol`` times the mean overlap (half that while the mean overlap
@@ -269,7 +562,9 @@ def generate_packing(
         Extra keywords of ``make_distribution`` (``radii``/``fractions`` of a
         mixture, ``radii``/``cdf``/``basis`` of a table).
     progress : bool
-        Show a tqdm progress bar.
+        Show a tqdm progress bar: percent of the walk of the mean overlap from
+        ~R down to ``overlap_tol`` (log scale), with the FIRE steps so far; the
+        first call in a fresh environment says that it is compiling the kernels.
 
     Returns
     -------
@@ -277,121 +572,81 @@ def generate_packing(
         Periodic pack (origin 0) of exactly the sampled radii, no overlap above
         round-off (``max_overlap`` ~ 1e-12).
 
+    Raises
+    ------
+    TypeError, ValueError
+        An argument of the wrong type or out of range (the message names it), or
+        more grains than this machine's memory holds (see :func:`check_memory`).
+
     Notes
     -----
-    Memory: about 0.4 kB per grain (positions, velocities, forces, cell and
-    Verlet lists; 34 MB above the interpreter for 100,000 spheres). Time: O(n)
-    per FIRE step, about 20 stages of a few hundred steps each; measured on a
-    shared 2-core machine (CPU seconds): 4.2 s for 5,000 equal spheres, 6.3 s
-    for 5,000 lognormal (std/mean 0.3), 12 s for 7,000 normal (std/mean 0.5),
-    126 s wall / 138 s CPU for 100,000 equal spheres on 2 threads
-    (``benchmarks/bench_packing.py --only 100000``). The Verlet-list build
-    uses all numba threads; the result does not depend on their number. The
-    algorithm and the measured speed-ups are described in the module docstring.
+    **Packs at a porosity.** With ``porosity`` the grains are placed at random
+    at exactly that packing fraction (the box size fixes it) and FIRE removes
+    their overlaps: below jamming a state of zero overlap energy exists, and the
+    minimisation runs until the overlap energy is exactly zero (radii inflated
+    by 1e-12 during it). The box is never changed, so the porosity is the target
+    to round-off (~1e-15), with no overlap. Such a pack is **not jammed**: it is
+    not mechanically stable, grains need not touch, and the rearrangement stops
+    as soon as overlaps vanish, so most grains are left touching or nearly
+    touching the neighbours they were pushed away from (2,000 equal spheres at
+    porosity 0.40: ~4 pairs per grain within 1e-6 R, against 6 jammed). Grain
+    contacts, and the pendular rings that the drainage places at them, are then
+    those of the network: Delaunay edges whose surface gap is at most
+    ``contact_gap * R_avg`` (:func:`poregas.network.extract_network`, default
+    0.01 R_avg), i.e. contacts and near-contacts. If the grains jam at the
+    target instead (a target within ~0.005 of the jammed fraction), the pack is
+    jammed as usual and then expanded uniformly to the target: its grains keep
+    gaps of ``((phi_J / phi)^(1/d) - 1)(r_i + r_j)``. A target above the jammed
+    fraction costs a full jamming run before it is refused. Physically stable
+    loose packs need friction (DEM), which this generator does not model.
+
+    Memory: about 1 kB per grain (measured peak 1.06 kB for 10^4 equal spheres,
+    0.79 kB at std/mean 0.5); larger requests than the machine holds are
+    refused before anything is allocated (:func:`memory_estimate` adds a
+    margin). Time: O(n) per FIRE step, about 10-20 stages of a few hundred
+    steps each; measured on a shared 2-core machine (CPU seconds): 4.2 s for
+    5,000 equal spheres, 6.3 s for 5,000 lognormal (std/mean 0.3), 12 s for
+    7,000 normal (std/mean 0.5), 126 s wall / 138 s CPU for 100,000 equal
+    spheres on 2 threads (``benchmarks/bench_packing.py --only 100000``). The
+    Verlet-list build uses all numba threads; the result does not depend on
+    their number. The algorithm and the measured speed-ups are described in the
+    module docstring.
 
     Examples
     --------
     >>> pack = generate_packing(300, seed=1)
     >>> pack.n, pack.periodic, pack.max_overlap < 1e-3
     (300, True, True)
+    >>> loose = generate_packing(300, seed=1, porosity=0.40)
+    >>> round(loose.porosity, 12), loose.max_overlap
+    (0.4, 0.0)
     """
-    if dim not in (2, 3):
-        raise ValueError(f"dim must be 2 or 3, got {dim!r}")
-    for name, val in (("force_tol", force_tol), ("overlap_tol", overlap_tol)):
-        if not np.isfinite(val) or val <= 0:
-            raise ValueError(f"{name} must be > 0, got {val}")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-        raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
-    if target_fraction is not None:
-        if not np.isfinite(target_fraction) or not 0 < target_fraction < 1:
-            raise ValueError(f"target_fraction must be in (0, 1), got {target_fraction}")
+    target = _check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fraction, force_tol,
+                              overlap_tol, max_steps, distribution_options, progress)
+    if n is not None:
+        check_memory(int(n), dim)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     radii_out = _draw_radii(n, distribution, mean_radius, std, sorting, radii, dim, distribution_options, rng)
-    n = radii_out.size
+    if n is None:
+        check_memory(radii_out.size, dim)
 
-    # internal units: mean radius 1; box fixed, radii scaled by s
+    # internal units: mean radius 1; box fixed, radii scaled by g.s
     rbar = float(radii_out.mean())
-    r = radii_out / rbar
-    phi0 = _PHI0[dim] if target_fraction is None else float(target_fraction)
-    edge = (_grain_volume(r, dim) / phi0) ** (1.0 / dim)
-    two_largest = float(np.sort(r)[-2:].sum()) if n > 1 else 2.0 * float(r[0])
-    if edge <= 2.0 * (two_largest + _SKIN):
-        raise ValueError(
-            f"n = {n} grains are too few for a periodic {'cube' if dim == 3 else 'square'}: the box edge "
-            f"({edge * rbar:.3g}) must exceed twice the two largest radii ({2 * two_largest * rbar:.3g}); "
-            "use more grains"
-        )
-    box = np.full(dim, edge)
-    x = rng.random((n, dim)) * edge
-    # grains are kept in cell order for memory locality; order[k] is the caller's index of grain k
-    order = _cell_order(x, box)
-    x, r = np.ascontiguousarray(x[order]), r[order]
-    # inertia ~ number of contacts (~ r^2 for grains larger than the mean), for a stable FIRE step
-    inv_mass = 1.0 / np.maximum(1.0, r**2)
-    fire = _Minimiser(n, dim)
-    s = 1.0
-
-    def phi(scale: float) -> float:
-        return _grain_volume(r * scale, dim) / edge**dim
-
-    def grow(factor: float) -> float:
-        if 2.0 * (two_largest * s * factor + _SKIN) >= edge:
-            raise ValueError(
-                f"n = {n} grains are too few: at jamming the largest grains would span half the box; use more grains"
-            )
-        return s * factor
-
-    bar = tqdm(total=None, desc="packing", unit=" FIRE steps", disable=not progress, leave=False)
+    g = _place_grains(radii_out / rbar, dim, _PHI0[dim] if target is None else target, rng, rbar)
+    fire = _Minimiser(radii_out.size, dim)
+    bar = _Progress(progress, overlap_tol)
     try:
-        jammed_once = False
-        relaxed_at_target = False
-        last_ov = np.inf
-        for _stage in range(_MAX_STAGES):
-            early = last_ov > _EARLY_OVERLAP
-            tol = force_tol * (_EARLY_FTOL_FACTOR if early else 1.0)
-            skin = _SKIN_EARLY if early and edge > 2.0 * (two_largest * s + _SKIN_EARLY) else _SKIN
-            bar.set_postfix(stage=_stage, phi=f"{phi(s):.4f}", overlap=f"{last_ov:.1e}")
-            status, mean_ov = fire.minimise(x, r * s, inv_mass, box, int(max_steps), tol, bar.update, skin)
-            last_ov = mean_ov
-            if _stage == 0:  # the grains moved far in the first relaxation: restore memory locality
-                resort = _cell_order(x, box)
-                x, r, inv_mass, order = np.ascontiguousarray(x[resort]), r[resort], inv_mass[resort], order[resort]
-            if target_fraction is not None and _stage == 0:
-                if status == K.RELAXED:
-                    relaxed_at_target = True
-                    break  # force-free at the target; residual overlaps go in the final scaling
-                # jammed below the target: compress well above jamming and walk down from there
-                s = grow(max(1.0, (_PHI0[dim] / phi(s)) ** (1.0 / dim)))
-                continue
-            if status == K.RELAXED:
-                if jammed_once:
-                    break  # walked just past the jamming point: overlap-free and near-jammed
-                s = grow(1.02)  # started below jamming (very wide distributions): grow
-                continue
-            jammed_once = True
-            if mean_ov < overlap_tol:
-                break
-            s *= 1.0 - _SHRINK * mean_ov / 2.0
-        else:
-            raise RuntimeError(f"packing did not converge in {_MAX_STAGES} stages (phi = {phi(s):.4f})")
+        if target is None:
+            _walk_to_jamming(g, fire, bar, force_tol, overlap_tol, int(max_steps))
+        elif not _relax_at_fraction(g, fire, bar, force_tol, int(max_steps)):
+            asked = f"porosity {porosity:g}" if porosity is not None else \
+                f"target_fraction {target_fraction:g}, i.e. porosity {1.0 - target:.4g},"
+            _jam_then_expand(g, fire, bar, target, asked, force_tol, overlap_tol, int(max_steps))
+        bar.finish()
     finally:
         bar.close()
-
-    # final relaxation: remove every overlap by one uniform scaling of the radii
-    q = fire.min_contact_ratio(x, r * s, box)
-    if q < 1.0:
-        s *= q * (1.0 - 1e-12)
-    if target_fraction is not None and not relaxed_at_target:
-        reached = phi(s)
-        if target_fraction > reached * (1.0 + 1e-6):
-            raise ValueError(
-                f"target_fraction = {target_fraction} is above the jamming fraction reached ({reached:.4f}) "
-                "for this size distribution"
-            )
-        if target_fraction < reached:
-            s *= (target_fraction / reached) ** (1.0 / dim)
     # physical units: radii exactly as drawn, box and positions scaled to match
-    scale = rbar / s
-    centers = np.empty_like(x)
-    centers[order] = x
-    return Packing(centers * scale, radii_out, Box(box * scale, periodic=True))
+    scale = rbar / g.s
+    centers = np.empty_like(g.x)
+    centers[g.order] = g.x
+    return Packing(centers * scale, radii_out, Box(g.box * scale, periodic=True))
