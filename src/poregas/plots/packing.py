@@ -45,7 +45,11 @@ def grain_size_figure(packing: Packing, title: str | None = None):
 
 
 def packing_view_figure(packing: Packing):
-    """The disks of a 2D pack, or a slab of a 3D pack (grains cut by the mid-plane z = Lz/2)."""
+    """The disks of a 2D pack, or a section of a 3D pack (grains cut by the mid-plane z = Lz/2).
+
+    Axes are x and y in the packing's length unit (that of its radii); the title
+    gives N, the porosity and S0 of the whole pack.
+    """
     fig, ax = new_figure(1, size=(5, 5))
     if packing.dim == 2:
         c, r = packing.centers, packing.radii
@@ -66,5 +70,10 @@ def packing_view_figure(packing: Packing):
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
-    ax.set_title("pack" if packing.dim == 2 else "section z = Lz/2", fontsize=9)
+    ax.set_xlabel("x (length unit of the radii)")
+    ax.set_ylabel("y (length unit of the radii)")
+    view = "pack" if packing.dim == 2 else "section z = Lz/2"
+    ax.set_title(
+        f"{view}: N = {packing.n}, porosity = {packing.porosity:.4f}, S0 = {packing.trask_sorting:.3f}", fontsize=9
+    )
     return fig
