@@ -36,6 +36,24 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check_sub_box(path: str, pack, sub_box) -> None:
+    """Apply the shared sub-box rule (:meth:`Packing.check_sub_box`) to ``--sub-box``.
+
+    A finite packing needs ``--sub-box`` inside the hull of its centres (the
+    message suggests one); a periodic packing's must intersect its cell.
+    ``network``, ``drain`` (and ``pqs --packing``) call it before any work.
+
+    Raises
+    ------
+    UserError
+        One line naming the file and ``--sub-box``.
+    """
+    try:
+        pack.check_sub_box(sub_box, "--sub-box")
+    except ValueError as exc:
+        raise _common.UserError(f"{path}: {exc}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``poregas network``: write ``network.json``, ``pores.csv``, ``throats.csv``, ``contacts.csv``, plots."""
     from ..network import FACE_NAMES, TessellationError, extract_network
@@ -43,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
     pack = _common.load_packing(args.packing)
     if pack.dim != 3:
         raise _common.UserError(f"{args.packing}: a {pack.dim}D packing; pore networks need a 3D packing")
+    check_sub_box(args.packing, pack, args.sub_box)
     out = _common.out_dir(args)
     t0 = time.perf_counter()
     try:

@@ -139,6 +139,15 @@ class PoreNetwork:
     boundary_c_crit: np.ndarray = _empty(0)
     boundary_area: np.ndarray = _empty(0)
 
+    def __repr__(self) -> str:
+        """Counts and scales only (the arrays of a network run to megabytes)."""
+        kind = "periodic" if self.periodic else "finite"
+        lengths = " x ".join(f"{v:.6g}" for v in self.box.lengths)
+        return (
+            f"PoreNetwork({kind}, {self.tessellation}, {self.grain_radii.size} grains, {self.n_pores} pores, "
+            f"{self.n_throats} throats, {self.n_contacts} contacts, box {lengths}, r_avg {self.r_avg:.6g})"
+        )
+
     @property
     def n_pores(self) -> int:
         """Number of pores."""

@@ -137,7 +137,7 @@ class Box:
             raise ValueError(
                 f"{name} {format_bounds(b, name)} lies outside the periodic cell {cell} (axis {'xyz'[k]}); "
                 f"a sub-box must intersect the cell (it may reach beyond it), e.g. "
-                f"{format_bounds(b - shift[:, None], name)}"
+                f"{format_option(b - shift[:, None], name)}"
             )
         return b
 
@@ -159,3 +159,8 @@ def format_bounds(bounds: np.ndarray, name: str = "sub_box") -> str:
     """Sub-box bounds (d, 2) as the caller writes them: ``-1 2 ...`` for a CLI option, a tuple otherwise."""
     vals = [f"{v:.6g}" for v in np.asarray(bounds, float).reshape(-1)]
     return " ".join(vals) if name.startswith("-") else "(" + ", ".join(vals) + ")"
+
+
+def format_option(bounds: np.ndarray, name: str = "sub_box") -> str:
+    """A sub-box as the caller would pass it: ``--sub-box -1 2 ...`` or ``sub_box=(-1, 2, ...)``."""
+    return f"{name}{' ' if name.startswith('-') else '='}{format_bounds(bounds, name)}"

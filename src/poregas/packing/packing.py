@@ -8,7 +8,7 @@ from functools import cached_property
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from .box import Box, format_bounds
+from .box import Box, format_bounds, format_option
 from .stats import trask_sorting
 
 #: Largest grain overlap accepted by ``read_packing`` and ``extract_network``, as a
@@ -22,6 +22,8 @@ OVERLAP_TOLERANCE = 0.05
 
 def _as_float_array(value, name: str) -> np.ndarray:
     """``value`` as a float array, or a one-line TypeError naming ``name``."""
+    if value is None or isinstance(value, (str, bytes, dict)):
+        raise TypeError(f"packing: {name} must be an array of numbers, got {type(value).__name__}")
     try:
         return np.array(value, dtype=float)
     except (TypeError, ValueError):
@@ -466,8 +468,7 @@ class Packing:
             box = self.interior_box()
         except ValueError as exc:
             return f"no sub-box fits: {exc}"
-        sep = " " if name.startswith("-") else "="
-        return f"e.g. {name}{sep}{format_bounds(box, name)} (two mean diameters inside the hull of the centres)"
+        return f"e.g. {format_option(box, name)} (two mean diameters inside the hull of the centres)"
 
     def stats(self) -> dict:
         """The columns of the paper's Table 1 plus N and the largest overlap."""
