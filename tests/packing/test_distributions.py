@@ -24,11 +24,12 @@ def test_truncated_normal_reproduces_table_1_sorting(mean, std, s0):
 
 @pytest.mark.parametrize("kind", ["normal", "lognormal"])
 @pytest.mark.parametrize("s0", [1.05, 1.25, 1.6])
-def test_a_target_sorting_is_met_exactly_and_by_a_large_sample(kind, s0):
+def test_a_target_sorting_is_met_exactly_and_by_a_large_sample(kind, s0, seed):
     d = make_distribution(kind, mean_radius=1.0, sorting=s0)
     assert sorting_of(d) == pytest.approx(s0, rel=1e-9)
-    # quartiles of 200,000 draws: standard error ~0.3 %
-    assert trask_sorting(d.sample(200_000, np.random.default_rng(0))) == pytest.approx(s0, rel=0.01)
+    # quartiles of 200,000 draws: relative sd 0.011-0.125 % (30 seeds; the widest, normal S0 1.6, the
+    # largest), so 1 % is 8 sd or more
+    assert trask_sorting(d.sample(200_000, np.random.default_rng(seed(0)))) == pytest.approx(s0, rel=0.01)
 
 
 def test_lognormal_sorting_has_the_closed_form():
@@ -37,15 +38,15 @@ def test_lognormal_sorting_has_the_closed_form():
     assert d.sigma == pytest.approx(sigma, rel=1e-9)
 
 
-def test_samples_are_deterministic_for_a_seed():
+def test_samples_are_deterministic_for_a_seed(seed):
     d = make_distribution("lognormal", mean_radius=1.0, std=0.3)
-    assert np.array_equal(d.sample(10, 7), d.sample(10, 7))
-    assert not np.array_equal(d.sample(10, 7), d.sample(10, 8))
+    assert np.array_equal(d.sample(10, seed(7)), d.sample(10, seed(7)))
+    assert not np.array_equal(d.sample(10, seed(7)), d.sample(10, seed(8)))
 
 
-def test_mixture_holds_exact_number_fractions():
+def test_mixture_holds_exact_number_fractions(seed):
     d = make_distribution("mixture", radii=[1.0, 1.4], fractions=[0.5, 0.5])
-    r = d.sample(1001, 3)
+    r = d.sample(1001, seed(3))
     assert abs((r == 1.0).sum() - 500.5) <= 0.5
     assert d.mean == pytest.approx(1.2)
 
@@ -57,9 +58,9 @@ def test_mass_based_sieve_table_is_converted_to_number_basis():
     assert frac_fine == pytest.approx(8 / 9, rel=1e-12)
 
 
-def test_normal_is_truncated_at_positive_radius():
+def test_normal_is_truncated_at_positive_radius(seed):
     d = make_distribution("normal", mean_radius=1.0, std=0.8)
-    assert d.sample(100_000, 1).min() > 0
+    assert d.sample(100_000, seed(1)).min() > 0
 
 
 @pytest.mark.parametrize(
