@@ -3,8 +3,17 @@
 A study packs a set of model sediments of increasing sorting, extracts the
 periodic (infinite-acting) network of each, drains it with and without
 pendular-ring connectivity and, for the first sediment, also drains a finite
-sub-box network so the boundary effect shows. Everything a report needs is
-returned as plain tables; :mod:`poregas.plots.study` draws the figures.
+sub-box network so the boundary effect shows. :func:`study_sediment` does one
+sediment (a pure function of the sediment and its seed); :func:`run_study`
+maps it over the sediments with independent seeds from
+``numpy.random.SeedSequence(seed).spawn(n)``.
+
+The paper's published numbers that a study can be checked against live in one
+place, :data:`PAPER_CLAIMS` (Table 1 itself is
+:data:`poregas.packing.distributions.TABLE1`); :func:`compare_with_paper` turns
+a study table into paper / poregas / difference rows and flags those more than
+:data:`FLAG_RELATIVE` apart. Everything a report needs is returned as plain
+tables; :mod:`poregas.plots.study` draws the figures.
 """
 
 from __future__ import annotations
@@ -17,34 +26,232 @@ from tqdm.auto import tqdm
 from .drainage import drain
 from .network import extract_network
 from .packing import generate_packing, make_distribution
+from .packing.distributions import TABLE1
+from .packing.generate import JammingLimitError
+
+#: relative difference from the paper above which a comparison is flagged
+FLAG_RELATIVE = 0.10
+
+#: Human headers (with symbols and units) of the study table's columns; lengths are in the pack's unit.
+TABLE_COLUMNS: dict[str, str] = {
+    "sediment": "Sediment",
+    "paper_pack": "Table 1 pack",
+    "n": "Grains N",
+    "mean_radius": "Mean radius R̄",
+    "std_radius": "Std. dev. σ_R",
+    "porosity_target": "Target porosity",
+    "porosity": "Porosity φ",
+    "jammed": "Jammed",
+    "paper_porosity": "Paper φ",
+    "trask_sorting": "Trask S0",
+    "paper_sorting": "Paper S0",
+    "max_overlap": "Max. overlap / R̄",
+    "n_pores": "Pores",
+    "negative_pores": "Pores of volume < 0",
+    "median_throat_radius": "Median throat r/R̄",
+    "median_throat_c_crit": "Median throat C_crit",
+    "threshold_curvature": "Threshold C = κR̄",
+    "wrap_curvature": "Gas wraps the cell at C",
+    "throats_open_at_threshold": "Throats with C_crit ≤ C at threshold",
+    "throats_invaded_at_threshold": "Throats invaded at threshold",
+    "sw_irreducible_pores": "Sw,irr pore water",
+    "sw_irreducible_with_rings": "Sw,irr with rings",
+    "c_irreducible": "C of Sw,irr",
+    "sw_irreducible": "Sw,irr with rings (last step)",
+    "sw_irreducible_no_rings": "Sw,irr, rings not connecting",
+}
+
+
+@dataclass(frozen=True)
+class PaperClaim:
+    """One number the paper publishes, where it says so, and why poregas may differ.
+
+    Attributes
+    ----------
+    key : str
+        Identifier used by :func:`compare_with_paper`.
+    quantity : str
+        What is compared, in words (with the symbol).
+    applies_to : str
+        Which sediments the paper means.
+    value : float or tuple of (float, float)
+        The published number, or a published band ``(low, high)``.
+    source : str
+        Where the paper states it.
+    reason_high, reason_low : str
+        The likely reason when poregas is above / below the paper by more than
+        :data:`FLAG_RELATIVE`.
+    """
+
+    key: str
+    quantity: str
+    applies_to: str
+    value: float | tuple[float, float]
+    source: str
+    reason_high: str
+    reason_low: str
+
+
+_SMALL_THROATS = (
+    "poregas's throats are smaller than the paper's (pack 57: median throat r/R_avg 0.51 in the paper); "
+    "an independent drainage code reproduces poregas's networks and thresholds on the same packs, so the "
+    "difference is most likely on the paper's side (its cooperative-rearrangement packs or its throat sizes), "
+    "not a bug; looser packs drain at lower C (see the porosity table)"
+)
+_SCATTER = (
+    "a small periodic cell: the threshold of one realisation scatters by about +-0.2 in C "
+    "(the paper used 5,000-7,000 grains)"
+)
+_BRYANT = (
+    "50 % is the empirical drainage threshold of equal-sphere packs (Bryant et al. 1996), not an exact "
+    "lattice constant (bond percolation on a 4-coordinated, diamond-like network sets in at about 0.39, "
+    "diamond lattice 0.388); the paper says it is only approximately valid for wider sorting"
+)
+_RINGS_HIGH = (
+    "pendular-ring water grows as the endpoint curvature falls; the paper does not state its endpoint "
+    "curvature (poregas evaluates rings at the stated c_irreducible)"
+)
+_PORES_LOW = "pore water alone leaves out the pendular-ring water held at grain contacts"
+_TRAPPING = (
+    "trapped water depends on the trapping rule and on how much of the pore volume sits in the "
+    "largest (drained) pores; the paper gives no endpoint curvature"
+)
+
+#: The paper's published numbers (Prodanovic & Bryant, gas-hydrate grain-scale models), each with its source.
+PAPER_CLAIMS: tuple[PaperClaim, ...] = (
+    PaperClaim(
+        "threshold_well_sorted", "threshold curvature C = κR̄", "S0 < 1.1", (5.0, 6.0),
+        "Results, text after Table 1: 'extremely well sorted sediments (S0 < 1.1) drain at a dimensionless "
+        "capillary pressure between 5 and 6'",
+        _SCATTER, _SCATTER),
+    PaperClaim(
+        "threshold_sorted", "threshold curvature C = κR̄", "S0 > 1.2", (2.0, 3.0),
+        "Results, text after Table 1: 'moderately and well sorted sediments (S0 > 1.2) drain at a "
+        "dimensionless curvature ... between 2 and 3'",
+        _SMALL_THROATS, _SCATTER),
+    PaperClaim(
+        "open_fraction", "fraction of throats with C_crit <= C at the threshold", "every sediment", 0.50,
+        "Results, Effect of Sorting on Drainage Curve, and Fig. 8 caption: 'Percolation threshold for "
+        "drainage in packings of monodisperse spheres is known to be 50% (Bryant et al, 1996)'",
+        _BRYANT, _BRYANT),
+    PaperClaim(
+        "sw_irr_mono", "irreducible water saturation Sw_irr", "equal spheres", 0.1675,
+        "Results, Effect of Sorting on Irreducible Wetting Phase Saturation: '16.75% for monodisperse packing'",
+        _RINGS_HIGH, _PORES_LOW),
+    PaperClaim(
+        "sw_irr_sorted", "irreducible water saturation Sw_irr", "average over the sorted sediments", 0.19,
+        "Results, Effect of Sorting on Irreducible Wetting Phase Saturation: 'The average value is 19%'",
+        _RINGS_HIGH, _PORES_LOW),
+    PaperClaim(
+        "pack4_median_throat", "median throat radius r/R̄ (50 % mark of Fig. 8)",
+        "pack 4 (not in Table 1: its sorting is not given, so no study sediment is compared with it)", 0.28,
+        "Results, Effect of Sorting on Drainage Curve: 'In pack 4, the 50% mark ... occurs at "
+        "r_throat/R_avg = 0.28. The dimensionless critical curvature to invade this throat is 5.6'",
+        "", ""),
+    PaperClaim(
+        "pack57_median_throat", "median throat radius r/R̄ (50 % mark of Fig. 8)", "pack 57", 0.51,
+        "Results, Effect of Sorting on Drainage Curve: 'Pack 57 ... the threshold throat size is "
+        "r_throat/R_avg = 0.51'",
+        "poregas's pack is denser or its throats larger than assumed", _SMALL_THROATS),
+    PaperClaim(
+        "pack57_median_c", "Eq. 1 curvature of the median throat, 2/(r/R̄) − 1.6", "pack 57", 2.3,
+        "Results, Effect of Sorting on Drainage Curve: 'The corresponding dimensionless critical curvature "
+        "is 2.3'",
+        "follows from poregas's smaller median throat through Eq. 1 (see the median throat radius)",
+        "follows from poregas's larger median throat through Eq. 1 (see the median throat radius)"),
+    PaperClaim(
+        "pack57_threshold", "threshold curvature C = κR̄", "pack 57", 2.3,
+        "Results, Effect of Sorting on Drainage Curve: pack 57's threshold 2.3, 'consistent with the "
+        "drainage curve in Figure 7'",
+        _SMALL_THROATS, _SCATTER),
+)
+
+_TABLE1_REASON = {
+    "porosity": (
+        "a jammed pack is the densest this generator makes; a target porosity below it cannot be reached "
+        "and the jammed pack is used instead",
+        "the generator loosened the pack further than asked",
+    ),
+    "trask_sorting": (
+        "the truncated normal with the row's mean and std has quartiles slightly wider than published "
+        "(+0.2 to +2.6 %), and a finite sample scatters about them",
+        "a finite sample scatters about the distribution's quartiles",
+    ),
+}
+
+
+def paper_claim(key: str) -> PaperClaim:
+    """The entry of :data:`PAPER_CLAIMS` named ``key`` (KeyError if there is none)."""
+    for claim in PAPER_CLAIMS:
+        if claim.key == key:
+            return claim
+    raise KeyError(f"no paper claim {key!r}; known: {', '.join(c.key for c in PAPER_CLAIMS)}")
 
 
 @dataclass(frozen=True)
 class Sediment:
-    """One model sediment of a study: a name, a grain-size distribution and a size."""
+    """One model sediment of a study.
+
+    Attributes
+    ----------
+    name : str
+        Label in tables, legends and file names.
+    n : int
+        Number of grains in the periodic cell.
+    distribution : str
+        ``"mono"`` or ``"normal"`` (truncated normal, as in Table 1).
+    mean_radius, std : float
+        Mean and standard deviation of the grain radius.
+    porosity : float, optional
+        Target porosity (``generate_packing(porosity=...)``); None = jammed.
+    paper_pack : int, optional
+        The Table 1 packing number this sediment models (its published porosity
+        and S0 are then compared with the pack's).
+    """
 
     name: str
     n: int
     distribution: str
     mean_radius: float
     std: float
+    porosity: float | None = None
+    paper_pack: int | None = None
+
+
+def _table1_row(packing: int):
+    for row in TABLE1:
+        if row.packing == packing:
+            return row
+    raise KeyError(f"Table 1 has no packing {packing}")
 
 
 def default_sediments(full: bool = False) -> list[Sediment]:
     """The sediments of the default study.
 
-    The quick set (``full=False``) uses 2,000 grains a pack so the whole study runs
-    in a few minutes on two cores; ``full=True`` uses the paper's 5,000-7,000 grains
-    and its Table 1 distributions (truncated normal, mean radius and standard deviation
-    as published).
+    The quick set (``full=False``, 2,000 grains a pack, about a minute on two
+    cores) spans S0 1.0-1.65: equal spheres, four truncated normals of mean 1
+    and std/mean 0.032, 0.15, 0.33, 0.49, and the distribution of the paper's
+    packs 56/57 (mean 1.71, std 1.05, S0 1.65) jammed ("56") and at pack 57's
+    porosity 0.35 ("57"). ``full=True`` is the paper's Table 1: equal spheres
+    plus its twelve rows by mean radius and std (truncated normal) at each
+    row's porosity, 5,000 grains for S0 < 1.1, 6,000 up to 1.45, 7,000 beyond.
+    A row whose porosity is below the jammed porosity of its distribution
+    cannot be packed at that porosity (jammed is the densest pack the
+    generator makes); :func:`study_sediment` then packs it jammed.
     """
     if full:
-        rows = [("mono", 5000, 2.0, 0.0), ("39", 5000, 2.19, 0.07), ("48", 6000, 2.01, 0.66),
-                ("52", 6000, 1.85, 0.91), ("61", 7000, 1.77, 1.00)]
-    else:
-        rows = [("mono", 2000, 1.0, 0.0), ("S0~1.02", 2000, 1.0, 0.032), ("S0~1.11", 2000, 1.0, 0.15),
-                ("S0~1.25", 2000, 1.0, 0.33), ("S0~1.45", 2000, 1.0, 0.49)]
-    return [Sediment(name, n, "mono" if s == 0 else "normal", m, s) for name, n, m, s in rows]
+        out = [Sediment("mono", 5000, "mono", 2.0, 0.0)]
+        for row in TABLE1:
+            n = 5000 if row.sorting < 1.1 else 6000 if row.sorting < 1.5 else 7000
+            out.append(Sediment(str(row.packing), n, "normal", row.mean_radius, row.std, row.porosity, row.packing))
+        return out
+    rows = [("mono", 1.0, 0.0), ("S0~1.02", 1.0, 0.032), ("S0~1.11", 1.0, 0.15),
+            ("S0~1.25", 1.0, 0.33), ("S0~1.45", 1.0, 0.49)]
+    out = [Sediment(name, 2000, "mono" if s == 0 else "normal", m, s) for name, m, s in rows]
+    p57 = _table1_row(57)
+    out.append(Sediment("56", 2000, "normal", p57.mean_radius, p57.std, None, 56))
+    out.append(Sediment("57", 2000, "normal", p57.mean_radius, p57.std, p57.porosity, 57))
+    return out
 
 
 @dataclass
@@ -63,20 +270,167 @@ class StudyResult:
         Throat radii / R_avg per sediment (Fig. 8).
     finite_curve, finite_summary : dict
         Drainage of a finite sub-box network of the first sediment (boundary effect).
+    periodic_summary_first : dict
+        ``DrainageResult.summary()`` of the first sediment's periodic drainage.
+    comparisons : list of dict
+        :func:`compare_with_paper` of ``table``.
+    porosity_effect : list of dict
+        :func:`porosity_effect` of ``table``.
     """
 
     table: dict[str, list] = field(default_factory=dict)
     curves: dict[str, dict] = field(default_factory=dict)
     curves_no_rings: dict[str, dict] = field(default_factory=dict)
     throat_radii: dict[str, np.ndarray] = field(default_factory=dict)
-    regimes: dict[str, np.ndarray] = field(default_factory=dict)
     finite_curve: dict = field(default_factory=dict)
     finite_summary: dict = field(default_factory=dict)
     periodic_summary_first: dict = field(default_factory=dict)
+    comparisons: list[dict] = field(default_factory=list)
+    porosity_effect: list[dict] = field(default_factory=list)
 
     def add_row(self, row: dict) -> None:
+        """Append one sediment's row to :attr:`table`."""
         for k, v in row.items():
             self.table.setdefault(k, []).append(v)
+
+
+def _sig(x, digits: int = 6):
+    """A float ``x`` rounded to ``digits`` significant digits (anything else, NaN and inf unchanged)."""
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if not isinstance(x, (float, np.floating)):
+        return x
+    x = float(x)
+    if not np.isfinite(x) or x == 0:
+        return x
+    return float(f"{x:.{digits}g}")
+
+
+def _seed_child(seed: int | np.random.SeedSequence, k: int) -> np.random.SeedSequence:
+    """The ``k``-th child of ``seed`` without mutating it (``spawn`` would count calls)."""
+    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+    return np.random.SeedSequence(ss.entropy, spawn_key=tuple(ss.spawn_key) + (k,))
+
+
+def _pack(sed: Sediment, seed: np.random.SeedSequence):
+    """Pack ``sed`` at its target porosity, or jammed (no target, or one denser than jamming).
+
+    Returns
+    -------
+    pack : Packing
+    jammed : bool
+        Whether the pack is jammed (its porosity is then what these grains jam at).
+    """
+    dist = make_distribution(sed.distribution, mean_radius=sed.mean_radius, std=sed.std if sed.std else None)
+    if sed.porosity is not None:
+        try:
+            return generate_packing(sed.n, distribution=dist, seed=np.random.default_rng(seed),
+                                    porosity=sed.porosity), False
+        except JammingLimitError:
+            pass  # denser than these grains jam at: the jammed pack of the same grains is the closest
+    return generate_packing(sed.n, distribution=dist, seed=np.random.default_rng(seed)), True
+
+
+def _sw_columns(res, dry) -> dict:
+    """Irreducible water saturations of a drainage, named for what they hold."""
+    out = {}
+    if hasattr(res, "sw_irreducible_pores"):
+        out["sw_irreducible_pores"] = res.sw_irreducible_pores
+        out["sw_irreducible_with_rings"] = res.sw_irreducible_with_rings
+        out["c_irreducible"] = res.c_irreducible
+    else:
+        out["sw_irreducible"] = res.sw_irreducible
+    out["sw_irreducible_no_rings"] = dry.sw_irreducible
+    return out
+
+
+def study_sediment(
+    sediment: Sediment,
+    seed: int | np.random.SeedSequence,
+    *,
+    sources: int = 5,
+    dc: float = 0.05,
+    finite: bool = False,
+) -> dict:
+    """Pack, network and drain one sediment (a pure function of its arguments).
+
+    Parameters
+    ----------
+    sediment : Sediment
+    seed : int or numpy.random.SeedSequence
+        Its first child seeds the pack (radii and positions), its second the
+        drainage sources (the same sources with and without rings).
+    sources : int
+        Gas source pores per drainage.
+    dc : float
+        Dimensionless curvature step of the drainage schedule.
+    finite : bool
+        Also drain a finite sub-box network (the central 70 % of the cell along
+        each axis, inlet x-, outlet x+) to show the boundary effect.
+
+    Returns
+    -------
+    dict
+        ``row`` (the Table 1 row: the sediment's targets, the pack's statistics,
+        the drainage summary; floats to 6 significant digits), ``curve`` and
+        ``curve_no_rings`` (drainage curves), ``throat_radii`` (r / R_avg),
+        ``summary`` (``DrainageResult.summary()``) and, with ``finite``,
+        ``finite_curve`` and ``finite_summary``.
+
+    Notes
+    -----
+    Cost: one :func:`~poregas.packing.generate_packing`, one network and two
+    (three with ``finite``) drainages; about 5-10 s for 2,000 grains on one core.
+    """
+    drain_ss = _seed_child(seed, 1)
+    pack, jammed = _pack(sediment, _seed_child(seed, 0))
+    net = extract_network(pack)
+    res = drain(net, sources=sources, seed=np.random.default_rng(drain_ss), dc=dc)
+    dry = drain(net, sources=sources, seed=np.random.default_rng(drain_ss), dc=dc, rings=False)
+    stats = pack.stats()
+    median_throat = float(np.median(net.throat_r_inscribed / net.r_avg))
+    paper = _table1_row(sediment.paper_pack) if sediment.paper_pack is not None else None
+    row = {
+        "sediment": sediment.name,
+        "paper_pack": "" if paper is None else str(paper.packing),
+        "n": stats["n"],
+        "mean_radius": stats["mean_radius"],
+        "std_radius": stats["std_radius"],
+        "porosity_target": np.nan if sediment.porosity is None else sediment.porosity,
+        "porosity": stats["porosity"],
+        "jammed": jammed,
+        "paper_porosity": np.nan if paper is None else paper.porosity,
+        "trask_sorting": stats["trask_sorting"],
+        "paper_sorting": np.nan if paper is None else paper.sorting,
+        "max_overlap": stats["max_overlap"],
+        "n_pores": net.n_pores,
+        "negative_pores": int(np.count_nonzero(net.pore_volume < 0)),
+        "median_throat_radius": median_throat,
+        "median_throat_c_crit": float(np.median(net.throat_c_crit)),
+        "threshold_curvature": res.threshold_curvature,
+        "wrap_curvature": res.wrap_curvature,
+        "throats_open_at_threshold": res.throats_open_at_threshold,
+        "throats_invaded_at_threshold": res.throats_invaded_at_threshold,
+        **_sw_columns(res, dry),
+    }
+    out = {
+        "row": {k: _sig(v) for k, v in row.items()},
+        "curve": res.curve,
+        "curve_no_rings": dry.curve,
+        "throat_radii": net.throat_r_inscribed / net.r_avg,
+        "summary": res.summary(),
+    }
+    if finite:
+        half = pack.box.lengths / 2
+        quarter = pack.box.lengths * 0.35
+        bounds = np.column_stack([half - quarter, half + quarter]).reshape(-1)
+        fin = extract_network(pack, sub_box=tuple(bounds))
+        fres = drain(fin, inlet="x-", outlet="x+", dc=dc)
+        out["finite_curve"] = fres.curve
+        out["finite_summary"] = fres.summary()
+    return out
 
 
 def run_study(
@@ -94,58 +448,247 @@ def run_study(
     sediments : list of Sediment, optional
         Default: :func:`default_sediments`.
     seed : int
-        Seeds every pack (``seed + i``) and the drainage sources.
+        Root of ``numpy.random.SeedSequence(seed).spawn(len(sediments))``: one
+        independent seed per sediment; the ``i``-th sediment's seed depends only
+        on ``seed`` and ``i``, not on the other sediments.
     sources : int
         Gas source pores per drainage.
     dc : float
         Dimensionless curvature step of the drainage schedule.
     progress : bool
         Show a progress bar over the sediments.
+
+    Returns
+    -------
+    StudyResult
+        The first sediment is also drained as a finite sub-box network.
     """
-    sediments = default_sediments() if sediments is None else sediments
+    sediments = default_sediments() if sediments is None else list(sediments)
+    seeds = np.random.SeedSequence(seed).spawn(len(sediments))
     out = StudyResult()
     bar = tqdm(sediments, desc="study", unit="sediment", disable=not progress)
-    for i, sed in enumerate(bar):
-        bar.set_postfix_str(f"{sed.name}: pack")
-        dist = make_distribution(sed.distribution, mean_radius=sed.mean_radius, std=sed.std if sed.std else None)
-        rng = np.random.default_rng(seed + i)
-        pack = generate_packing(sed.n, radii=dist.sample(sed.n, rng), seed=seed + i)
-        bar.set_postfix_str(f"{sed.name}: network")
-        net = extract_network(pack)
-        bar.set_postfix_str(f"{sed.name}: drain")
-        res = drain(net, sources=sources, seed=seed, dc=dc)
-        dry = drain(net, sources=sources, seed=seed, dc=dc, rings=False)
-        stats = pack.stats()
-        out.add_row(
-            {
-                "sediment": sed.name,
-                "n": stats["n"],
-                "mean_radius": stats["mean_radius"],
-                "std_radius": stats["std_radius"],
-                "porosity": stats["porosity"],
-                "trask_sorting": stats["trask_sorting"],
-                "max_overlap": stats["max_overlap"],
-                "n_pores": net.n_pores,
-                "negative_pores": int(np.count_nonzero(net.pore_volume < 0)),
-                "threshold_curvature": res.threshold_curvature,
-                "wrap_curvature": res.wrap_curvature,
-                "median_throat_c_crit": float(np.median(net.throat_c_crit)),
-                "throats_open_at_threshold": res.throats_open_at_threshold,
-                "throats_invaded_at_threshold": res.throats_invaded_at_threshold,
-                "sw_irreducible": res.sw_irreducible,
-                "sw_irreducible_no_rings": dry.sw_irreducible,
-            }
-        )
-        out.curves[sed.name] = res.curve
-        out.curves_no_rings[sed.name] = dry.curve
-        out.throat_radii[sed.name] = net.throat_r_inscribed / net.r_avg
+    for i, (sed, ss) in enumerate(zip(bar, seeds)):
+        bar.set_postfix_str(sed.name)
+        one = study_sediment(sed, ss, sources=sources, dc=dc, finite=i == 0)
+        out.add_row(one["row"])
+        out.curves[sed.name] = one["curve"]
+        out.curves_no_rings[sed.name] = one["curve_no_rings"]
+        out.throat_radii[sed.name] = one["throat_radii"]
         if i == 0:
-            out.periodic_summary_first = res.summary()
-            half = pack.box.lengths / 2
-            quarter = pack.box.lengths * 0.35
-            bounds = np.column_stack([half - quarter, half + quarter]).reshape(-1)
-            fin = extract_network(pack, sub_box=tuple(bounds))
-            fres = drain(fin, inlet="x-", outlet="x+", dc=dc)
-            out.finite_curve = fres.curve
-            out.finite_summary = fres.summary()
+            out.periodic_summary_first = one["summary"]
+            out.finite_curve = one["finite_curve"]
+            out.finite_summary = one["finite_summary"]
+    out.comparisons = compare_with_paper(out.table)
+    out.porosity_effect = porosity_effect(out.table)
+    return out
+
+
+# -- comparison with the paper ------------------------------------------------------------------
+
+
+def compare_value(poregas: float, paper: float | tuple[float, float]) -> tuple[float, float]:
+    """Difference and relative difference of ``poregas`` from a published value or band.
+
+    For a band ``(low, high)`` the difference is measured from the nearer edge
+    (zero inside the band) and made relative to that edge.
+
+    Returns
+    -------
+    difference, relative_difference : float
+        ``poregas - paper`` and that over ``paper`` (NaN if ``poregas`` is NaN).
+
+    Examples
+    --------
+    >>> compare_value(2.4, 2.0)
+    (0.4, 0.2)
+    >>> compare_value(3.6, (2.0, 3.0))
+    (0.6, 0.2)
+    >>> compare_value(2.5, (2.0, 3.0))
+    (0.0, 0.0)
+    """
+    x = float(poregas)
+    if isinstance(paper, tuple):
+        low, high = paper
+        ref = low if x < low else high if x > high else x
+    else:
+        ref = float(paper)
+    diff = x - ref
+    rel = diff / ref if ref != 0 else (0.0 if diff == 0 else np.inf)
+    return _sig(diff, 4), _sig(rel, 3)
+
+
+def _comparison(claim: PaperClaim, sediment: str, poregas: float, quantity: str | None = None,
+                paper=None, source: str | None = None, reasons: tuple[str, str] | None = None) -> dict:
+    """One comparison row (the keys of :func:`compare_with_paper`)."""
+    paper = claim.value if paper is None else paper
+    diff, rel = compare_value(poregas, paper)
+    flagged = bool(np.isfinite(rel) and abs(rel) > FLAG_RELATIVE) or not np.isfinite(poregas)
+    high, low = reasons if reasons is not None else (claim.reason_high, claim.reason_low)
+    reason = ""
+    if not np.isfinite(poregas):
+        reason = "poregas did not reach it (no threshold in the schedule)"
+    elif flagged:
+        reason = high if diff > 0 else low
+    return {
+        "quantity": quantity or claim.quantity,
+        "sediment": sediment,
+        "paper": list(paper) if isinstance(paper, tuple) else paper,
+        "poregas": _sig(poregas, 4),
+        "difference": diff,
+        "relative_difference": rel,
+        "flagged": flagged,
+        "likely_reason": reason,
+        "source": source or claim.source,
+    }
+
+
+def _label(table: dict, i: int) -> str:
+    return f"{table['sediment'][i]} (S0 {float(table['trask_sorting'][i]):.2f})"
+
+
+_SW_LABELS = {
+    "sw_irreducible_pores": "pore water only",
+    "sw_irreducible_with_rings": "with pendular rings",
+    "sw_irreducible": "with pendular rings at the last drainage step",
+}
+
+
+def _sw_comparisons(table: dict, rows: range) -> list[dict]:
+    """Sw_irr of the equal-sphere pack against 16.75 % and of the sorted ones (mean) against 19 %."""
+    out = []
+    std = np.asarray(table["std_radius"], float)
+    mono = [i for i in rows if std[i] == 0]
+    sorted_ = [i for i in rows if std[i] > 0]
+    for col, label in _SW_LABELS.items():
+        if col not in table:
+            continue
+        sw = np.asarray(table[col], float)
+        at = ""
+        if col == "sw_irreducible_with_rings" and "c_irreducible" in table:
+            at = f" at C = {float(table['c_irreducible'][0]):g}"
+        quantity = f"irreducible water saturation Sw_irr, {label}{at}"
+        for i in mono:
+            out.append(_comparison(paper_claim("sw_irr_mono"), _label(table, i), sw[i], quantity))
+        if sorted_:
+            names = ", ".join(table["sediment"][i] for i in sorted_)
+            out.append(_comparison(paper_claim("sw_irr_sorted"), f"mean of {names}",
+                                   float(np.mean(sw[sorted_])), quantity))
+    return out
+
+
+def _table1_comparisons(table: dict, i: int) -> list[dict]:
+    """A Table 1 row's published porosity and S0 against the pack's."""
+    out = []
+    pack = table["paper_pack"][i]
+    for col, paper_col, quantity in (("porosity", "paper_porosity", "porosity"),
+                                     ("trask_sorting", "paper_sorting", "Trask sorting S0 = sqrt(d75/d25)")):
+        claim = PaperClaim(col, quantity, f"pack {pack}", float(table[paper_col][i]), "Table 1",
+                           *_TABLE1_REASON[col])
+        out.append(_comparison(claim, _label(table, i), float(table[col][i])))
+    return out
+
+
+def _pack57_comparisons(table: dict, i: int) -> list[dict]:
+    med = float(table["median_throat_radius"][i])
+    return [
+        _comparison(paper_claim("pack57_median_throat"), _label(table, i), med),
+        _comparison(paper_claim("pack57_median_c"), _label(table, i), 2.0 / med - 1.6),
+        _comparison(paper_claim("pack57_threshold"), _label(table, i), float(table["threshold_curvature"][i])),
+    ]
+
+
+def compare_with_paper(table: dict) -> list[dict]:
+    """Each number the paper publishes against the study's, with the difference.
+
+    A pure function of the study table (:attr:`StudyResult.table`, one list per
+    column): for every sediment, its threshold curvature against the paper's
+    band for its sorting class (S0 < 1.1: 5-6; S0 > 1.2: 2-3; none between) and
+    its fraction of throats open at the threshold against 50 %; the equal-sphere
+    pack's irreducible water saturation against 16.75 % and the mean of the
+    sorted ones against 19 % (each Sw column present); for a sediment that
+    models a Table 1 pack, its porosity and S0 against the published ones; for
+    pack 57, its median throat radius (0.51), that throat's Eq. 1 curvature
+    (2.3) and its threshold curvature (2.3).
+
+    Parameters
+    ----------
+    table : dict of str -> sequence
+        Columns ``sediment``, ``trask_sorting``, ``std_radius``,
+        ``threshold_curvature``, ``throats_open_at_threshold``, one or more Sw
+        columns (``sw_irreducible_pores``, ``sw_irreducible_with_rings``,
+        ``sw_irreducible``) and, optionally, ``paper_pack`` with
+        ``paper_porosity``, ``paper_sorting`` and ``median_throat_radius``.
+
+    Returns
+    -------
+    list of dict
+        Keys ``quantity``, ``sediment``, ``paper`` (a number, or ``[low, high]``
+        for a band), ``poregas``, ``difference`` (poregas - paper, from the
+        nearer edge of a band, 0 inside it), ``relative_difference``,
+        ``flagged`` (``|relative_difference| >`` :data:`FLAG_RELATIVE`, or
+        poregas has no value), ``likely_reason`` (empty unless flagged) and
+        ``source`` (where the paper says it).
+    """
+    rows = range(len(table["sediment"]))
+    s0 = np.asarray(table["trask_sorting"], float)
+    ct = np.asarray(table["threshold_curvature"], float)
+    out = []
+    for i in rows:
+        if s0[i] < 1.1:
+            out.append(_comparison(paper_claim("threshold_well_sorted"), _label(table, i), ct[i]))
+        elif s0[i] > 1.2:
+            out.append(_comparison(paper_claim("threshold_sorted"), _label(table, i), ct[i]))
+    for i in rows:
+        out.append(_comparison(paper_claim("open_fraction"), _label(table, i),
+                               float(table["throats_open_at_threshold"][i])))
+    out += _sw_comparisons(table, rows)
+    packs = [str(p) for p in table.get("paper_pack", [""] * len(rows))]
+    for i in rows:
+        if packs[i]:
+            out += _table1_comparisons(table, i)
+    for i in rows:
+        if packs[i] == "57":
+            out += _pack57_comparisons(table, i)
+    return out
+
+
+def porosity_effect(table: dict) -> list[dict]:
+    """Sediments of one grain-size distribution packed at different porosities, side by side.
+
+    Rows of ``table`` are grouped by (mean radius, std) of the sediment's
+    distribution as asked (``paper_pack``'s Table 1 row, else the reached
+    values rounded to 2 digits); every group with more than one porosity gives
+    its rows, sorted by porosity.
+
+    Returns
+    -------
+    list of dict
+        Keys ``group`` (the distribution), ``sediment``, ``porosity_target``
+        (NaN: jammed), ``porosity``, ``threshold_curvature`` and every Sw column
+        of the table.
+    """
+    n = len(table["sediment"])
+    packs = [str(p) for p in table.get("paper_pack", [""] * n)]
+    groups: dict[tuple, list[int]] = {}
+    for i in range(n):
+        if packs[i]:
+            row = _table1_row(int(packs[i]))
+            key = (row.mean_radius, row.std)
+        else:
+            key = (round(float(table["mean_radius"][i]), 2), round(float(table["std_radius"][i]), 2))
+        groups.setdefault(key, []).append(i)
+    sw_cols = [c for c in (*_SW_LABELS, "c_irreducible", "sw_irreducible_no_rings") if c in table]
+    out = []
+    for (mean, std), idx in groups.items():
+        if len({round(float(table["porosity"][i]), 3) for i in idx}) < 2:
+            continue
+        for i in sorted(idx, key=lambda k: float(table["porosity"][k])):
+            out.append({
+                "group": f"truncated normal, mean {mean:g}, std {std:g}",
+                "sediment": table["sediment"][i],
+                "porosity_target": table["porosity_target"][i],
+                "porosity": table["porosity"][i],
+                "threshold_curvature": table["threshold_curvature"][i],
+                **{c: table[c][i] for c in sw_cols},
+            })
     return out

@@ -6,11 +6,13 @@ import pytest
 from poregas.cli.main import main
 from poregas.io import read_csv
 
+N = 300  # grains per sediment: the whole quick set (seven sediments) in about 15 s
+
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
+def report(tmp_path_factory, seed_shift):
     out = tmp_path_factory.mktemp("study")
-    assert main(["study", "--n", "400", "--out", str(out), "--quiet"]) == 0
+    assert main(["study", "--n", str(N), "--seed", str(seed_shift), "--out", str(out), "--quiet"]) == 0
     return out
 
 
@@ -19,21 +21,82 @@ def test_study_writes_table_figures_and_report(report):
                  "fig8_throat_cdf.png", "fig9_connected_interface.png", "fig10_regimes.png", "boundary_effect.png"):
         assert (report / name).stat().st_size > 0, name
     table = read_csv(report / "table1.csv")
-    assert list(table["n"]) == [400] * 5
+    assert list(table["n"]) == [N] * 7
     assert "Table 1" in (report / "report.html").read_text()
 
 
 def test_study_threshold_falls_with_sorting(report):
     table = read_csv(report / "table1.csv")
     ct, s0 = table["threshold_curvature"], table["trask_sorting"]
-    # the widest sorting (S0 ~ 1.45) drains at clearly lower curvature than the monodisperse pack
-    assert s0[-1] > 1.35 and ct[-1] < ct[0] - 1.0
+    # the widest sorting (S0 ~ 1.65, pack 57's distribution at porosity 0.35) drains at clearly lower curvature
+    # than the monodisperse pack (measured ~2.0-2.4 against ~6; the margin of 1.0 is several times the scatter)
+    assert s0[-1] > 1.5 and ct[-1] < ct[0] - 1.0
+
+
+def test_study_quick_set_reaches_pack_57_at_its_porosity(report):
+    table = read_csv(report / "table1.csv")
+    row = [str(p) for p in table["paper_pack"]].index("57")
+    assert table["porosity"][row] == pytest.approx(0.35, abs=0.005)
+    assert table["paper_sorting"][row] == 1.62 and table["jammed"][row] == "False"
+    assert max(table["trask_sorting"]) > 1.5  # the distribution's S0 is 1.65; a 300-grain sample scatters ~0.05
 
 
 def test_study_summary_holds_the_numbers_of_the_table(report):
     summary = json.loads((report / "summary.json").read_text())
     table = read_csv(report / "table1.csv")
-    assert np.allclose(summary["table"]["sw_irreducible"], table["sw_irreducible"])
+    for col in ("threshold_curvature", "porosity", "trask_sorting"):
+        assert np.allclose(summary["table"][col], table[col]), col
+
+
+def test_study_json_numbers_of_the_table_carry_no_float_noise(report):
+    summary = json.loads((report / "summary.json").read_text())
+    floats = [v for col in summary["table"].values() for v in col if isinstance(v, float)]
+    floats += [r[k] for r in summary["comparisons"] for k in ("poregas", "difference", "relative_difference")
+               if isinstance(r[k], float)]
+    assert floats and all(v == float(f"{v:.6g}") for v in floats)
+
+
+def test_study_report_states_each_comparison_as_paper_poregas_difference(report):
+    summary = json.loads((report / "summary.json").read_text())
+    rows = summary["comparisons"]
+    keys = {"quantity", "sediment", "paper", "poregas", "difference", "relative_difference", "flagged",
+            "likely_reason"}
+    assert rows and all(keys <= set(r) for r in rows)
+    quantities = {r["quantity"].split(",")[0] for r in rows}
+    assert {"threshold curvature C = κR̄", "fraction of throats with C_crit <= C at the threshold",
+            "irreducible water saturation Sw_irr", "median throat radius r/R̄ (50 % mark of Fig. 8)"} <= quantities
+    assert all(r["likely_reason"] for r in rows if r["flagged"])
+    text = (report / "summary.txt").read_text()
+    assert "Paper / poregas / difference" in text
+    for r in rows:
+        assert f"{r['quantity']}, {r['sediment']}: paper " in text
+    flagged_lines = [ln for ln in text.splitlines() if ln.startswith("! ")]
+    assert len(flagged_lines) == sum(r["flagged"] for r in rows)
+    page = (report / "report.html").read_text()
+    assert page.count("<tr class='flag'>") == len(flagged_lines)
+    assert page.count("<tr class='ok'>") == len(rows) - len(flagged_lines)
+
+
+def test_study_report_shows_the_porosity_effect(report):
+    summary = json.loads((report / "summary.json").read_text())
+    names = [r["sediment"] for r in summary["porosity_effect"]]
+    assert names == ["56", "57"]  # jammed (~0.31-0.32) first, then porosity 0.35
+    assert "Porosity effect" in (report / "summary.txt").read_text()
+    assert "<h2>Porosity effect</h2>" in (report / "report.html").read_text()
+
+
+def test_study_report_headers_are_words_with_symbols(report):
+    page = (report / "report.html").read_text()
+    for header in ("Porosity φ", "Trask S0", "Threshold C = κR̄", "Mean radius R̄"):
+        assert f"<th>{header}</th>" in page
+    assert "<th>threshold_curvature</th>" not in page and "<th>trask_sorting</th>" not in page
+    assert "overflow-x:auto" in page  # wide tables scroll inside the page
+
+
+def test_study_summary_calls_50_percent_the_empirical_threshold_not_bond_percolation(report):
+    text = (report / "summary.txt").read_text()
+    assert "bond percolation on the 4-connected network: about 0.5" not in text
+    assert "Bryant et al. 1996" in text and "0.39" in text
 
 
 def test_study_refuses_tiny_packs(tmp_path, capsys):

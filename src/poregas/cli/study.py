@@ -1,4 +1,9 @@
-"""``poregas study``: the default main job — sorting versus drainage, with a report folder."""
+"""``poregas study``: the default main job — sorting versus drainage, with a report folder.
+
+The report states every number the paper publishes beside poregas's as
+paper / poregas / difference (:func:`poregas.study.compare_with_paper`) and
+flags those more than 10 % apart with the likely reason.
+"""
 
 from __future__ import annotations
 
@@ -13,95 +18,312 @@ import numpy as np
 from ..io.files import atomic_write, write_csv, write_json
 from . import _common
 
+#: Table 1 of the report: the sediments and their packs (study-table columns, in order)
+SEDIMENT_COLUMNS = ("sediment", "paper_pack", "n", "mean_radius", "std_radius", "porosity_target", "porosity",
+                    "jammed", "paper_porosity", "trask_sorting", "paper_sorting", "max_overlap", "n_pores",
+                    "negative_pores")
+#: Table 2 of the report: drainage of the periodic networks
+DRAINAGE_COLUMNS = ("sediment", "trask_sorting", "median_throat_radius", "median_throat_c_crit",
+                    "threshold_curvature", "wrap_curvature", "throats_open_at_threshold",
+                    "throats_invaded_at_threshold", "sw_irreducible_pores", "sw_irreducible_with_rings",
+                    "c_irreducible", "sw_irreducible", "sw_irreducible_no_rings")
+_DIGITS = {"mean_radius": 3, "std_radius": 3, "porosity_target": 3, "porosity": 3, "paper_porosity": 2,
+           "trask_sorting": 3, "paper_sorting": 2, "max_overlap": 2, "median_throat_radius": 3,
+           "median_throat_c_crit": 2, "threshold_curvature": 2, "wrap_curvature": 2, "c_irreducible": 2}
+
 
 def register(sub) -> None:
     """Add the ``study`` sub-command."""
     p = sub.add_parser(
         "study",
         help="the main job: pack sediments of different sorting, drain their periodic networks, write a report",
-        description="Pack a set of model sediments of increasing sorting (like the paper's Table 1), extract "
-        "their infinite-acting networks, drain them with and without pendular-ring connectivity, and write a "
-        "report folder: Table 1, Fig. 7-10 analogues, the numbers behind them and a short summary.",
+        description="Pack a set of model sediments of increasing sorting (S0 1.0-1.65 by default; with --full "
+        "the paper's Table 1), extract their infinite-acting networks, drain them with and without "
+        "pendular-ring connectivity, and write a report folder: Table 1, Fig. 7-10 analogues, the numbers "
+        "behind them, and every number the paper publishes beside poregas's (paper / poregas / difference).",
     )
-    p.add_argument("--full", action="store_true", help="the paper's sizes (5,000-7,000 grains a pack)")
+    p.add_argument("--full", action="store_true",
+                   help="the paper's Table 1: its twelve packs (5,000-7,000 grains) plus equal spheres")
     p.add_argument("--n", type=int, default=None, help="grains per sediment, overriding the default sizes")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=_common.seed, default=0, help="random seed (default 0)")
     p.add_argument("--sources", type=int, default=5, help="gas source pores per drainage (default 5)")
     p.add_argument("--dc", type=float, default=0.05, help="dimensionless curvature step (default 0.05)")
     _common.add_common(p, "poregas-study")
     p.set_defaults(func=run)
 
 
-def _fmt(v) -> str:
+# -- formatting -----------------------------------------------------------------------------------
+
+
+def _fmt(v, col: str = "") -> str:
+    """One table cell: floats to the column's decimals (4 significant digits otherwise), NaN blank."""
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
     if isinstance(v, (float, np.floating)):
-        return "nan" if not np.isfinite(v) else f"{v:.4g}"
-    return str(v)
+        if not np.isfinite(v):
+            return "–" if np.isnan(v) else str(v)
+        return f"{v:.{_DIGITS[col]}f}" if col in _DIGITS else f"{v:.3g}" if abs(v) < 1 else f"{v:.4g}"
+    return str(v) if v != "" else "–"
 
 
-def _summary_text(table: dict, finite: dict, first: dict) -> str:
-    rows = len(table["sediment"])
-    s0 = np.asarray(table["trask_sorting"])
-    ct = np.asarray(table["threshold_curvature"], float)
-    lines = ["poregas study: drainage of infinite-acting networks of model sediments", ""]
-    for i in range(rows):
+def _num(v: float, sign: str = "", like: float | None = None) -> str:
+    """A compared number: 2 decimals for values from 1 up (curvatures, S0), 3 below (fractions, porosities);
+    ``like`` picks the decimals from another value (a difference is written like the value it is of)."""
+    if not np.isfinite(v):
+        return "–"
+    ref = v if like is None else like
+    return f"{v:{sign}.2f}" if abs(ref) >= 1 else f"{v:{sign}.3f}"
+
+
+def _fmt_paper(v) -> str:
+    if isinstance(v, (list, tuple)):
+        return f"{v[0]:g}–{v[1]:g}"
+    return f"{v:g}"
+
+
+def _fmt_diff(row: dict) -> str:
+    d, r = row["difference"], row["relative_difference"]
+    if not np.isfinite(row["poregas"]):
+        return "–"
+    return f"{_num(d, '+', like=row['poregas'])} ({100 * r:+.0f} %)"
+
+
+def _columns(table: dict, names) -> list[str]:
+    return [c for c in names if c in table]
+
+
+def _reasons(comparisons: list[dict]) -> list[str]:
+    """The distinct likely reasons of the flagged comparisons, in order of appearance (footnotes)."""
+    out: list[str] = []
+    for row in comparisons:
+        if row["flagged"] and row["likely_reason"] and row["likely_reason"] not in out:
+            out.append(row["likely_reason"])
+    return out
+
+
+_SW_TEXT = {"sw_irreducible_pores": "pore water", "sw_irreducible_with_rings": "with rings",
+            "sw_irreducible": "with rings", "sw_irreducible_no_rings": "rings not connecting"}
+
+
+# -- summary.txt ----------------------------------------------------------------------------------
+
+
+def _sediment_lines(table: dict) -> list[str]:
+    lines = []
+    for i, name in enumerate(table["sediment"]):
+        packed = "jammed" if table["jammed"][i] else "at its target porosity"
+        sw = [f"{table[c][i]:.3f} {label}" for c, label in _SW_TEXT.items() if c in table]
         lines.append(
-            f"- {table['sediment'][i]}: N = {table['n'][i]}, porosity {table['porosity'][i]:.3f}, S0 = {s0[i]:.3f}: "
-            f"threshold C = {ct[i]:.2f} (wrap at {table['wrap_curvature'][i]:.2f}), throats open at threshold "
-            f"{table['throats_open_at_threshold'][i]:.2f}, invaded {table['throats_invaded_at_threshold'][i]:.3f}, "
-            f"Sw_irr = {table['sw_irreducible'][i]:.3f} with rings, {table['sw_irreducible_no_rings'][i]:.3f} throats only"
+            f"- {name}: N {table['n'][i]}, porosity {table['porosity'][i]:.3f} ({packed}), "
+            f"S0 {table['trask_sorting'][i]:.3f}. Threshold C {table['threshold_curvature'][i]:.2f} "
+            f"(gas wraps the cell at {table['wrap_curvature'][i]:.2f}); at the threshold "
+            f"{100 * table['throats_open_at_threshold'][i]:.0f} % of throats have C_crit <= C and "
+            f"{100 * table['throats_invaded_at_threshold'][i]:.0f} % hold gas. Sw_irr " + ", ".join(sw) + "."
         )
+    return lines
+
+
+def _trend_line(table: dict) -> str:
+    s0 = np.asarray(table["trask_sorting"], float)
+    ct = np.asarray(table["threshold_curvature"], float)
     order = np.argsort(s0)
     falls = bool(np.all(np.diff(ct[order]) <= 0.05))
-    lines += [
-        "",
-        f"Threshold curvature {'falls' if falls else 'does not fall monotonically'} as sorting widens "
-        f"(from {ct[order][0]:.2f} at S0 = {s0[order][0]:.2f} to {ct[order][-1]:.2f} at S0 = {s0[order][-1]:.2f}); "
-        "the paper: 5-6 for S0 < 1.1, 2-3 for S0 > 1.2.",
-        f"Irreducible Sw with rings: mean {np.mean(table['sw_irreducible']):.3f} (paper: 0.19, 0.1675 for equal spheres); "
-        f"throats only: mean {np.mean(table['sw_irreducible_no_rings']):.3f}.",
-        f"Fraction of throats with C_crit below C at the threshold: mean {np.mean(table['throats_open_at_threshold']):.2f} "
-        "(bond percolation on the 4-connected network: about 0.5).",
-    ]
-    if finite:
+    return (f"Threshold curvature {'falls' if falls else 'does not fall monotonically'} as sorting widens, "
+            f"from {ct[order][0]:.2f} at S0 {s0[order][0]:.2f} to {ct[order][-1]:.2f} at S0 {s0[order][-1]:.2f}.")
+
+
+def _comparison_lines(comparisons: list[dict]) -> list[str]:
+    reasons = _reasons(comparisons)
+    flagged = sum(r["flagged"] for r in comparisons)
+    lines = [f"Paper / poregas / difference ({flagged} of {len(comparisons)} more than 10 % apart, marked !):"]
+    for row in comparisons:
+        note = f" [{reasons.index(row['likely_reason']) + 1}]" if row["flagged"] and row["likely_reason"] else ""
         lines.append(
-            f"Boundary effect ({table['sediment'][0]}): finite sub-box network (inlet x-, outlet x+) drains at "
-            f"C = {finite.get('threshold_curvature', float('nan')):.2f} with Sw_irr = "
-            f"{finite.get('sw_irreducible', float('nan')):.3f}; periodic: C = {first.get('threshold_curvature', float('nan')):.2f}, "
-            f"Sw_irr = {first.get('sw_irreducible', float('nan')):.3f}. In the finite network gas enters over a whole "
-            "face and water escapes wherever it still touches the outlet face, so water beside the outlet is never "
-            "trapped and the threshold is set by a path across a small box; the periodic network has no boundary, "
-            "and escape requires a wetting cluster that wraps the cell."
+            f"{'!' if row['flagged'] else ' '} {row['quantity']}, {row['sediment']}: paper {_fmt_paper(row['paper'])}"
+            f" / poregas {_num(row['poregas'])} / {_fmt_diff(row)}{note}"
         )
-    return "\n".join(lines) + "\n"
+    if reasons:
+        lines += ["", "Likely reasons:"] + [f"[{k + 1}] {r}." for k, r in enumerate(reasons)]
+    return lines
 
 
-def _html(table: dict, text: str, figures: list[tuple[str, str]]) -> str:
-    cols = list(table)
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
+def _porosity_lines(rows: list[dict]) -> list[str]:
+    if not rows:
+        return []
+    lines = ["Porosity effect (one grain-size distribution, jammed against looser packs):"]
+    for r in rows:
+        target = "jammed" if not np.isfinite(r["porosity_target"]) else f"target {r['porosity_target']:.3f}"
+        sw = ", ".join(f"{_SW_TEXT[k]} {r[k]:.3f}" for k in _SW_TEXT if k in r)
+        lines.append(f"- {r['group']}: {r['sediment']} ({target}), porosity {r['porosity']:.3f}: "
+                     f"threshold C {r['threshold_curvature']:.2f}, {sw}")
+    return lines
+
+
+def _boundary_lines(table: dict, finite: dict, first: dict) -> list[str]:
+    if not finite:
+        return []
+    return [
+        f"Boundary effect ({table['sediment'][0]}): the finite sub-box network (inlet x-, outlet x+) drains at "
+        f"C = {finite.get('threshold_curvature', float('nan')):.2f} with Sw_irr "
+        f"{finite.get('sw_irreducible', float('nan')):.3f}; the periodic one at "
+        f"C = {first.get('threshold_curvature', float('nan')):.2f} with Sw_irr "
+        f"{first.get('sw_irreducible', float('nan')):.3f}.",
+        "In the finite network gas enters over a whole face and water escapes wherever it still touches the "
+        "outlet face, so water beside the outlet is never trapped and the threshold is set by a path across a "
+        "small box; the periodic network has no boundary, and escape requires a wetting cluster that wraps "
+        "the cell.",
+    ]
+
+
+def _summary_text(table: dict, comparisons: list[dict], porosity_rows: list[dict], finite: dict,
+                  first: dict) -> str:
+    """summary.txt: short paragraphs and lists (sediments, trend, comparisons, porosity, boundary)."""
+    paragraphs = [
+        ["poregas study: drainage of infinite-acting (periodic) networks of model sediments.",
+         "C = κR̄ is the dimensionless curvature: interface curvature times the mean grain radius."],
+        ["Sediments:"] + _sediment_lines(table),
+        [_trend_line(table),
+         "The paper's 50 % of throats at the threshold is the empirical drainage threshold of equal-sphere "
+         "packs (Bryant et al. 1996), not a lattice constant: bond percolation on a 4-coordinated "
+         "(diamond-like) network sets in at about 0.39 (diamond lattice 0.388)."],
+        _comparison_lines(comparisons),
+        _porosity_lines(porosity_rows),
+        _boundary_lines(table, finite, first),
+    ]
+    return "\n\n".join("\n".join(p) for p in paragraphs if p) + "\n"
+
+
+# -- report.html ----------------------------------------------------------------------------------
+
+
+def _html_table(table: dict, cols: list[str], caption: str) -> str:
+    from ..study import TABLE_COLUMNS
+
+    head = "".join(f"<th>{html.escape(TABLE_COLUMNS.get(c, c))}</th>" for c in cols)
     body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(_fmt(table[c][i]))}</td>" for c in cols) + "</tr>"
+        "<tr>" + "".join(f"<td>{html.escape(_fmt(table[c][i], c))}</td>" for c in cols) + "</tr>"
         for i in range(len(table["sediment"]))
     )
+    return (f"<div class='scroll'><table><caption>{html.escape(caption)}</caption>"
+            f"<tr>{head}</tr>{body}</table></div>")
+
+
+def _html_comparisons(comparisons: list[dict]) -> str:
+    reasons = _reasons(comparisons)
+    head = "".join(f"<th>{h}</th>" for h in ("Quantity", "Sediment", "Paper", "poregas", "Difference",
+                                             "Likely reason", "Where the paper says it"))
+    rows = []
+    for r in comparisons:
+        note = f"[{reasons.index(r['likely_reason']) + 1}]" if r["flagged"] and r["likely_reason"] else ""
+        cells = (r["quantity"], r["sediment"], _fmt_paper(r["paper"]), _num(r["poregas"]), _fmt_diff(r), note)
+        tds = "".join(f"<td>{html.escape(str(c))}</td>" for c in cells)
+        rows.append(f"<tr class='{'flag' if r['flagged'] else 'ok'}'>{tds}"
+                    f"<td class='src'>{html.escape(r['source'])}</td></tr>")
+    notes = "".join(f"<li>{html.escape(r)}.</li>" for r in reasons)
+    flagged = sum(r["flagged"] for r in comparisons)
+    return (f"<p>{flagged} of {len(comparisons)} comparisons differ from the paper by more than 10 % "
+            "(shaded).</p>"
+            f"<div class='scroll'><table><tr>{head}</tr>{''.join(rows)}</table></div>"
+            + (f"<p>Likely reasons:</p><ol>{notes}</ol>" if notes else ""))
+
+
+def _html_porosity(rows: list[dict]) -> str:
+    from ..study import TABLE_COLUMNS
+
+    if not rows:
+        return ""
+    cols = [c for c in rows[0] if c != "group"]
+    head = "<th>Distribution</th>" + "".join(f"<th>{html.escape(TABLE_COLUMNS.get(c, c))}</th>" for c in cols)
+    body = "".join(
+        f"<tr><td>{html.escape(r['group'])}</td>"
+        + "".join(f"<td>{html.escape(_fmt(r[c], c))}</td>" for c in cols) + "</tr>" for r in rows
+    )
+    return ("<h2>Porosity effect</h2><p>The same grain-size distribution packed jammed and at a looser "
+            "porosity (a looser pack is not jammed: grains need not touch; contacts and rings are the "
+            "network's near-contacts).</p>"
+            f"<div class='scroll'><table><tr>{head}</tr>{body}</table></div>")
+
+
+def _html_paragraph(text: str) -> str:
+    """A summary paragraph as HTML: lines starting with "- " become a list, the others paragraphs."""
+    out, items = [], []
+    for line in text.splitlines():
+        if line.startswith("- "):
+            items.append(f"<li>{html.escape(line[2:])}</li>")
+            continue
+        if items:
+            out.append("<ul>" + "".join(items) + "</ul>")
+            items = []
+        out.append(f"<p>{html.escape(line)}</p>")
+    if items:
+        out.append("<ul>" + "".join(items) + "</ul>")
+    return "".join(out)
+
+
+def _html(table: dict, text: str, comparisons: list[dict], porosity_rows: list[dict],
+          figures: list[tuple[str, str]]) -> str:
+    paragraphs = "".join(_html_paragraph(p) for p in text.strip().split("\n\n")
+                         if not p.startswith("Paper / poregas"))
     figs = "".join(
-        f'<figure><img src="{html.escape(f)}" width="520"><figcaption>{html.escape(cap)}</figcaption></figure>'
+        f'<figure><img src="{html.escape(f)}" alt="{html.escape(cap)}"><figcaption>{html.escape(cap)}'
+        "</figcaption></figure>"
         for f, cap in figures
     )
+    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;line-height:1.4}"
+             "div.scroll{overflow-x:auto;margin-bottom:1em}table{border-collapse:collapse;font-size:12px}"
+             "caption{text-align:left;font-weight:bold;padding:4px 0}"
+             "td,th{border:1px solid #ccc;padding:3px 6px;vertical-align:top}th{background:#f4f4f4}"
+             "tr.flag{background:#fde8e8}td.src{font-size:11px;color:#555;max-width:28em}"
+             "figure{display:inline-block;margin:8px;vertical-align:top}figure img{width:520px;max-width:100%}"
+             "figcaption{font-size:12px;max-width:520px}")
     return (
         "<!doctype html><html><head><meta charset='utf-8'><title>poregas study</title>"
-        "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse;"
-        "font-size:12px}td,th{border:1px solid #ccc;padding:3px 6px}figure{display:inline-block;margin:8px}"
-        "figcaption{font-size:12px;max-width:520px}</style></head><body>"
-        f"<h1>poregas study</h1><h2>Table 1: model sediments and their drainage</h2><table><tr>{head}</tr>{body}</table>"
-        f"<h2>Summary</h2><pre>{html.escape(text)}</pre><h2>Figures</h2>{figs}</body></html>"
+        f"<style>{style}</style></head><body><h1>poregas study</h1>"
+        + _html_table(table, _columns(table, SEDIMENT_COLUMNS), "Table 1: model sediments and their packs")
+        + _html_table(table, _columns(table, DRAINAGE_COLUMNS), "Table 2: drainage of the periodic networks")
+        + "<h2>Summary</h2>" + paragraphs
+        + "<h2>Paper / poregas / difference</h2>" + _html_comparisons(comparisons)
+        + _html_porosity(porosity_rows)
+        + f"<h2>Figures</h2>{figs}</body></html>"
     )
+
+
+# -- run --------------------------------------------------------------------------------------------
+
+
+def _write_figures(out: Path, res) -> list[tuple[str, str]]:
+    """Draw the report's figures into ``out``; returns (file, caption) pairs."""
+    from ..analysis import hydrate_regimes
+    from ..plots import save_figure
+    from ..plots import study as figs
+
+    table = res.table
+    last = table["sediment"][-1]
+    lc = res.curves[last]
+    regimes = hydrate_regimes(lc["curvature"], lc["interface_area_connected_fraction"],
+                              table["threshold_curvature"][-1])
+    figures = [
+        ("fig7_drainage_curves.png", "Fig. 7 analogue: C against Sw; wider sorting drains at lower C. Grey bands: "
+         "the paper's threshold ranges."),
+        ("fig8_throat_cdf.png", "Fig. 8 analogue: throat-size CDF; large markers: the Eq. 1 throat at each "
+         "threshold; stars: the paper's 50 % marks."),
+        ("fig9_connected_interface.png", "Fig. 9 analogue: fraction of interface area on connected water."),
+        ("fig10_regimes.png", f"Fig. 10 analogue ({last}): hydrate-growth limiting regimes along drainage."),
+    ]
+    save_figure(figs.drainage_curves_figure(table, res.curves, res.curves_no_rings), out / figures[0][0])
+    save_figure(figs.throat_cdf_figure(table, res.throat_radii), out / figures[1][0])
+    save_figure(figs.connected_interface_figure(table, res.curves), out / figures[2][0])
+    save_figure(figs.regimes_figure(res.curves[last], regimes, title=last), out / figures[3][0])
+    if res.finite_curve:
+        first = table["sediment"][0]
+        figures.append(("boundary_effect.png", "Periodic against finite network of the same pack."))
+        save_figure(figs.boundary_effect_figure(res.curves[first], res.finite_curve, first), out / figures[4][0])
+    return figures
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the study and write the report folder."""
-    from ..analysis import hydrate_regimes
-    from ..plots import save_figure
-    from ..plots import study as figs
-    from ..study import default_sediments, run_study
+    from ..study import PAPER_CLAIMS, TABLE_COLUMNS, default_sediments, run_study
 
     if args.sources < 1:
         raise _common.UserError(f"--sources must be >= 1, got {args.sources}")
@@ -114,8 +336,7 @@ def run(args: argparse.Namespace) -> int:
     sediments = default_sediments(args.full)
     if args.n is not None:
         sediments = [dataclasses.replace(s, n=args.n) for s in sediments]
-    res = run_study(sediments, seed=args.seed, sources=args.sources, dc=args.dc,
-                    progress=not args.quiet)
+    res = run_study(sediments, seed=args.seed, sources=args.sources, dc=args.dc, progress=not args.quiet)
     table = res.table
     write_csv(out / "table1.csv", {k: np.asarray(v) for k, v in table.items()})
     curves_dir = Path(out) / "curves"
@@ -125,31 +346,18 @@ def run(args: argparse.Namespace) -> int:
         write_csv(curves_dir / f"drainage_{safe}_no_rings.csv", res.curves_no_rings[name])
     if res.finite_curve:
         write_csv(curves_dir / "drainage_finite_subbox.csv", res.finite_curve)
-    last = table["sediment"][-1]
-    lc = res.curves[last]
-    regimes = hydrate_regimes(lc["curvature"], lc["interface_area_connected_fraction"],
-                              table["threshold_curvature"][-1])
-    figures = [
-        ("fig7_drainage_curves.png", "Fig. 7 analogue: C against Sw; wider sorting drains at lower C."),
-        ("fig8_throat_cdf.png", "Fig. 8 analogue: throat-size CDF; dotted lines mark the Eq. 1 radius at threshold."),
-        ("fig9_connected_interface.png", "Fig. 9 analogue: fraction of interface area on connected water."),
-        ("fig10_regimes.png", f"Fig. 10 analogue ({last}): hydrate-growth limiting regimes along drainage."),
-        ("boundary_effect.png", "Periodic against finite network of the same pack."),
-    ]
-    save_figure(figs.drainage_curves_figure(table, res.curves, res.curves_no_rings), out / figures[0][0])
-    save_figure(figs.throat_cdf_figure(table, res.throat_radii), out / figures[1][0])
-    save_figure(figs.connected_interface_figure(table, res.curves), out / figures[2][0])
-    save_figure(figs.regimes_figure(res.curves[last], regimes, title=last), out / figures[3][0])
-    if res.finite_curve:
-        first = table["sediment"][0]
-        save_figure(figs.boundary_effect_figure(res.curves[first], res.finite_curve, first), out / figures[4][0])
-    else:
-        figures.pop()
-    text = _summary_text(table, res.finite_summary, res.periodic_summary_first)
+    figures = _write_figures(out, res)
+    text = _summary_text(table, res.comparisons, res.porosity_effect, res.finite_summary,
+                         res.periodic_summary_first)
     text += f"\nWall time {time.perf_counter() - t0:.1f} s.\n"
     atomic_write(out / "summary.txt", text)
-    write_json(out / "summary.json", {"table": table, "finite_subbox": res.finite_summary,
-                                      "full": args.full, "seed": args.seed})
-    atomic_write(out / "report.html", _html(table, text, figures))
+    write_json(out / "summary.json", {
+        "table": table, "columns": {k: TABLE_COLUMNS[k] for k in table if k in TABLE_COLUMNS},
+        "comparisons": res.comparisons, "porosity_effect": res.porosity_effect,
+        "paper_claims": [dataclasses.asdict(c) for c in PAPER_CLAIMS],
+        "finite_subbox": res.finite_summary, "sediments": [dataclasses.asdict(s) for s in sediments],
+        "full": args.full, "seed": args.seed,
+    })
+    atomic_write(out / "report.html", _html(table, text, res.comparisons, res.porosity_effect, figures))
     _common.say(args, text + f"Report: {out}/report.html")
     return 0
