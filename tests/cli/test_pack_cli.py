@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from poregas.cli.main import main
-from poregas.packing import read_packing
+from poregas.packing import make_distribution, read_packing, trask_sorting
 
 
-def test_pack_writes_packing_stats_and_plots(tmp_path):
+def test_pack_writes_packing_stats_and_plots(tmp_path, seed):
     out = tmp_path / "p"
-    assert main(["pack", "--n", "200", "--seed", "3", "--out", str(out), "--quiet"]) == 0
+    assert main(["pack", "--n", "200", "--seed", str(seed(3)), "--out", str(out), "--quiet"]) == 0
     stats = json.loads((out / "stats.json").read_text())
     pack = read_packing(out / "packing.xyzr")
     assert pack.periodic and pack.n == 200
@@ -18,22 +18,28 @@ def test_pack_writes_packing_stats_and_plots(tmp_path):
     assert (out / "grain_sizes.png").stat().st_size > 1000 and (out / "packing.png").exists()
 
 
-def test_same_seed_gives_the_same_file(tmp_path):
+def test_same_seed_gives_the_same_file(tmp_path, seed):
     for k in (1, 2):
-        main(["pack", "--n", "100", "--seed", "5", "--out", str(tmp_path / str(k)), "--quiet"])
+        main(["pack", "--n", "100", "--seed", str(seed(5)), "--out", str(tmp_path / str(k)), "--quiet"])
     assert (tmp_path / "1/packing.xyzr").read_text() == (tmp_path / "2/packing.xyzr").read_text()
 
 
-def test_sorting_target_reaches_the_pack(tmp_path):
+def test_sorting_target_reaches_the_pack(tmp_path, seed):
     out = tmp_path / "s"
-    main(["pack", "--n", "400", "--distribution", "lognormal", "--sorting", "1.3", "--out", str(out), "--quiet"])
-    # sample quartiles of 400 draws: S0 within ~0.03 of the target
-    assert json.loads((out / "stats.json").read_text())["trask_sorting"] == pytest.approx(1.3, abs=0.04)
+    # (truncated normal: 1.6 % of 400-grain lognormal samples hold grains too large for the periodic cell)
+    assert main(["pack", "--n", "400", "--distribution", "normal", "--sorting", "1.3", "--seed", str(seed(0)),
+                 "--out", str(out), "--quiet"]) == 0
+    got = json.loads((out / "stats.json").read_text())["trask_sorting"]
+    # the pack holds exactly the sample of the distribution whose S0 is 1.3 (any seed) ...
+    sample = make_distribution("normal", mean_radius=1.0, sorting=1.3).sample(400, np.random.default_rng(seed(0)))
+    assert got == pytest.approx(trask_sorting(sample), rel=1e-9)
+    # ... and the quartiles of 400 draws scatter: S0 1.2993 +- 0.0217 (mean +- sd, 4000 seeds), 0.1 = 4.6 sd
+    assert got == pytest.approx(1.3, abs=0.1)
 
 
-def test_config_file_gives_options_and_flags_override_it(tmp_path):
+def test_config_file_gives_options_and_flags_override_it(tmp_path, seed):
     cfg = tmp_path / "c.toml"
-    cfg.write_text('n = 150\ndistribution = "normal"\nstd = 0.1\nseed = 2\nquiet = true\n')
+    cfg.write_text(f'n = 150\ndistribution = "normal"\nstd = 0.1\nseed = {seed(2)}\nquiet = true\n')
     out = tmp_path / "c"
     assert main(["pack", "--config", str(cfg), "--n", "120", "--out", str(out)]) == 0
     pack = read_packing(out / "packing.xyzr")
