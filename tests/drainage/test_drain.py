@@ -53,7 +53,8 @@ def _compare(net, res, schedule, sources, rings, outlet=None):
 
 @pytest.mark.parametrize("rings", [True, False])
 @pytest.mark.parametrize("seed", range(6))
-def test_periodic_random_graphs_match_literal_reference_at_every_step(seed, rings):
+def test_periodic_random_graphs_match_literal_reference_at_every_step(seed, rings, seed_shift):
+    seed += seed_shift
     net = random_network(seed, n=36)
     schedule = np.arange(0.5, 8.6, 0.7)
     res = drain(net, sources=2, seed=seed, schedule=schedule, rings=rings)
@@ -62,7 +63,8 @@ def test_periodic_random_graphs_match_literal_reference_at_every_step(seed, ring
 
 @pytest.mark.parametrize("rings", [True, False])
 @pytest.mark.parametrize("seed", range(3))
-def test_cubic_torus_matches_literal_reference_at_every_step(seed, rings):
+def test_cubic_torus_matches_literal_reference_at_every_step(seed, rings, seed_shift):
+    seed += seed_shift
     net = cubic_lattice(4, seed=seed)
     schedule = np.linspace(1.0, 10.0, 13)
     res = drain(net, sources=3, seed=seed, schedule=schedule, rings=rings)
@@ -70,16 +72,16 @@ def test_cubic_torus_matches_literal_reference_at_every_step(seed, rings):
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_finite_network_matches_literal_reference_with_outlet_escape(seed):
-    net = random_network(seed, n=36, periodic=False)
+def test_finite_network_matches_literal_reference_with_outlet_escape(seed, seed_shift):
+    net = random_network(seed + seed_shift, n=36, periodic=False)
     schedule = np.arange(0.5, 8.6, 0.9)
     res = drain(net, schedule=schedule, inlet="x-", outlet="x+", rings=bool(seed % 2))
     outlet = net.pore_faces["x+"] & ~np.isin(np.arange(net.n_pores), res.sources)
     _compare(net, res, schedule, res.sources, bool(seed % 2), outlet=outlet)
 
 
-def test_infinitesimal_steps_equal_reference_at_every_throat_curvature():
-    net = random_network(11, n=30)
+def test_infinitesimal_steps_equal_reference_at_every_throat_curvature(seed):
+    net = random_network(seed(11), n=30)
     res = drain(net, sources=[0], dc=0)
     fine = np.unique(net.throat_c_crit)
     ref_d, _ = reference_drain(net, [0], fine, rings=True)
@@ -147,14 +149,20 @@ def test_bad_input_gives_clear_errors():
         drain(cubic_lattice(3, seed=0, periodic=False), outlet="w+")
 
 
-def test_sc_lattice_drains_at_the_bond_percolation_threshold():
-    # uniform C_crit on [1, 10]: half-open at p_c = 0.2488 -> C = 1 + 9 * 0.2488 = 3.24
-    net = cubic_lattice(24, seed=3, rings=False)
-    res = drain(net, sources=5, seed=1, dc=0.05, rings=False)
-    assert abs(res.threshold_curvature - 3.24) < 0.15
-    assert abs(res.throats_open_at_threshold - 0.2488) < 0.02
+def test_sc_lattice_drains_at_the_bond_percolation_threshold(seed):
+    # uniform C_crit on [1, 10]: bond percolation of the simple-cubic lattice, p_c = 0.2488 -> C = 1 + 9 p_c = 3.24.
+    # One 24^3 torus (60 runs: 20 lattices x 3 source sets, dc = 0.05) gives threshold 3.290 +- 0.077
+    # (mean +- sd), open fraction 0.2544 +- 0.0084, wrap 3.289 +- 0.073: the curvature read on the
+    # schedule's grid and the finite cell put it 0.05 above p_c. The mean of 8 lattices has standard
+    # errors 0.027, 0.0030 and 0.026; each tolerance is that offset + 4 standard errors.
+    runs = [drain(cubic_lattice(24, seed=seed(3 + k), rings=False), sources=5, seed=seed(1 + k), dc=0.05, rings=False)
+            for k in range(8)]
+    mean = {key: np.mean([getattr(r, key) for r in runs])
+            for key in ("threshold_curvature", "throats_open_at_threshold", "wrap_curvature")}
+    assert abs(mean["threshold_curvature"] - 3.24) < 0.16
+    assert abs(mean["throats_open_at_threshold"] - 0.2488) < 0.02
     # gas first wraps the torus at the threshold too
-    assert abs(res.wrap_curvature - 3.24) < 0.2
+    assert abs(mean["wrap_curvature"] - 3.24) < 0.16
 
 
 def test_result_round_trips_through_save_and_load(tmp_path):
@@ -169,7 +177,8 @@ def test_result_round_trips_through_save_and_load(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(40))
-def test_many_random_graphs_match_literal_reference(seed):
+def test_many_random_graphs_match_literal_reference(seed, seed_shift):
+    seed += seed_shift
     periodic = seed % 3 != 0
     net = random_network(100 + seed, n=48, periodic=periodic)
     schedule = np.sort(np.random.default_rng(seed).uniform(0.5, 8.5, 9))
@@ -183,11 +192,11 @@ def test_many_random_graphs_match_literal_reference(seed):
         _compare(net, res, schedule, res.sources, rings, outlet=outlet)
 
 
-def test_result_does_not_depend_on_pore_numbering():
+def test_result_does_not_depend_on_pore_numbering(seed):
     import dataclasses
 
-    net = cubic_lattice(7, seed=5)
-    perm = np.random.default_rng(0).permutation(net.n_pores)
+    net = cubic_lattice(7, seed=seed(5))
+    perm = np.random.default_rng(seed(0)).permutation(net.n_pores)
     inv = np.empty_like(perm)
     inv[perm] = np.arange(perm.size)
     kw = {f.name: getattr(net, f.name) for f in dataclasses.fields(net)}
