@@ -29,7 +29,9 @@ pore's water); a fully formed ring (all pores drained) is disconnected.
 The ``rings`` switch of ``drain`` only changes which pores are connected (partial rings joining the
 wet pores around a contact into one cluster, or not).
 
-``Sw`` = (volume of wet pores + ring water in drained pores) / total pore volume.
+``Sw`` = (volume of wet pores + ring water in drained pores) / total pore volume,
+in [0, 1]; it never rises from step to step (pore water only leaves, a
+drained pore holds at most its volume of ring water, rings only shrink).
 ``menisci_connected`` counts the throat menisci whose wet pore is connected
 (rings are not counted as menisci; their area is in ``interface_area``).
 """
@@ -104,6 +106,16 @@ def _share_factors(net: PoreNetwork, ptr: np.ndarray, pores: np.ndarray, vmax: n
     with np.errstate(divide="ignore", invalid="ignore"):
         f = np.where(full > vp, np.maximum(vp, 0.0) / full, 1.0)
     return np.ascontiguousarray(f[pores])
+
+
+def _still_sum(until: np.ndarray, weight: np.ndarray, n_steps: int) -> np.ndarray:
+    """Sum of ``weight`` over the items with ``s < until[i]`` at each step ``s``.
+
+    A suffix sum of non-negative per-step totals: it never rises from step to
+    step and is exactly 0 once no item is left (no round-off residue).
+    """
+    per = np.bincount(np.clip(until, 0, n_steps), weight, minlength=n_steps + 1)
+    return np.cumsum(per[::-1])[::-1][1:]
 
 
 def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, connected_until: np.ndarray,
@@ -202,8 +214,8 @@ def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarr
     vp = np.asarray(net.pore_volume, float)
     total = vp.sum()
     # wet pore volume: pore wet at s iff ds > s  (ds in -1..n)
-    wet_vol = _interval_sum(np.zeros_like(ds), ds, vp, n)
-    conn_vol = _interval_sum(np.zeros_like(until), until, vp, n)
+    wet_vol = _still_sum(ds, vp, n)
+    conn_vol = _still_sum(until, vp, n)
     # throat menisci
     conns = np.asarray(net.throat_conns, np.int64)
     da, db = ds[conns[:, 0]], ds[conns[:, 1]]
@@ -231,8 +243,8 @@ def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarr
         frac_c = np.where(area > 0, area_c / np.where(area > 0, area, 1.0), np.nan)
     return {
         "curvature": curvature,
-        "sw": (wet_vol + ring["volume"]) / total,
-        "sw_connected": (conn_vol + ring["volume_connected"]) / total,
+        "sw": np.clip((wet_vol + ring["volume"]) / total, 0.0, 1.0),
+        "sw_connected": np.clip((conn_vol + ring["volume_connected"]) / total, 0.0, 1.0),
         "throats_invaded_fraction": invaded,
         "interface_area": area,
         "interface_area_connected_fraction": frac_c,

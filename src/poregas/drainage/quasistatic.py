@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import numbers
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
 
-from ..analysis.observables import drainage_curve, step_index
+from ..analysis.observables import drainage_curve, ring_water, step_index
 from ..analysis.regimes import hydrate_regimes
 from ..network.network import PoreNetwork
 from . import _kernels as K
@@ -14,6 +16,50 @@ from .result import DrainageResult
 
 _FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 _THRESHOLD_DC = 0.05  # grid on which the steepest fall is found in the infinitesimal-step limit
+_MIN_STEPS = 4  # a default schedule needs at least this many steps of dc across the drainage range
+_DIGITS = 12  # schedule curvatures are k * dc rounded to this many significant digits
+#: default curvature (R_avg / length) of the irreducible saturation with rings: past the last drainage
+#: event of every pack measured (periodic jammed packs end at C 3.9-7.3, finite sub-boxes at 10.8-11.3)
+C_IRREDUCIBLE = 12.0
+
+
+def _type_name(x: object) -> str:
+    return type(x).__name__
+
+
+def _check_arguments(net, sources, seed, schedule, dc, rings, inlet, outlet, progress, c_irreducible) -> None:
+    """Types and ranges of drain's arguments, checked before any work (one-line TypeError / ValueError)."""
+    if not isinstance(net, PoreNetwork):
+        hint = "; call extract_network(packing) first" if _type_name(net) == "Packing" else ""
+        raise TypeError(f"drain: expected a PoreNetwork (from extract_network), got {_type_name(net)}{hint}")
+    if sources is not None and not isinstance(sources, (numbers.Integral, Sequence, np.ndarray)) \
+            or isinstance(sources, (bool, np.bool_, str, bytes)):
+        raise TypeError(f"drain: sources must be a number of pores or a list of pore indices, got {_type_name(sources)}")
+    if isinstance(sources, (Sequence, np.ndarray)):
+        arr = np.asarray(sources)
+        if arr.size and not np.issubdtype(arr.dtype, np.integer):
+            raise TypeError(f"drain: sources must be integer pore indices, got dtype {arr.dtype}")
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (numbers.Integral, np.random.Generator)):
+        raise TypeError(f"drain: seed must be an int or a numpy.random.Generator, got {_type_name(seed)}")
+    if isinstance(seed, numbers.Integral) and seed < 0:
+        raise ValueError(f"drain: seed must be >= 0, got {seed}")
+    if schedule is not None:
+        if isinstance(schedule, (str, bytes)) or not isinstance(schedule, (Sequence, np.ndarray)):
+            raise TypeError(f"drain: schedule must be an array of curvatures, got {_type_name(schedule)}")
+        arr = np.asarray(schedule)
+        if arr.size and not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+            raise TypeError(f"drain: schedule must hold numbers, got dtype {arr.dtype}")
+    for name, value in (("dc", dc), ("c_irreducible", c_irreducible)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+            raise TypeError(f"drain: {name} must be a number, got {_type_name(value)}")
+    if not (np.isfinite(c_irreducible) and c_irreducible > 0):
+        raise ValueError(f"drain: c_irreducible must be finite and > 0, got {c_irreducible}")
+    for name, value in (("rings", rings), ("progress", progress)):
+        if not isinstance(value, (bool, np.bool_)):
+            raise TypeError(f"drain: {name} must be True or False, got {_type_name(value)}")
+    for name, value in (("inlet", inlet), ("outlet", outlet)):
+        if value is not None and not isinstance(value, str):
+            raise TypeError(f"drain: {name} must be a face name such as 'x-', got {_type_name(value)}")
 
 
 def _check_network(net: PoreNetwork) -> None:
@@ -93,6 +139,13 @@ def _sources(net: PoreNetwork, sources: int | Sequence[int] | np.ndarray, rng: n
 
 
 def _schedule(schedule, dc: float, c_drain: np.ndarray) -> np.ndarray:
+    """The applied curvatures: the user's schedule, or multiples of ``dc`` across the drainage range.
+
+    The default runs from one step below the first drainage curvature (never
+    below 0: pores that drain at a curvature <= 0 drain at the first step,
+    C = 0) to the first multiple of ``dc`` at or above the last; each value is
+    ``k * dc`` rounded to 12 significant digits (6.05, not 6.050000000000001).
+    """
     if schedule is not None:
         c = np.asarray(schedule, dtype=float).reshape(-1)
         if c.size == 0 or not np.all(np.isfinite(c)):
@@ -100,17 +153,24 @@ def _schedule(schedule, dc: float, c_drain: np.ndarray) -> np.ndarray:
         if np.any(np.diff(c) <= 0):
             i = int(np.flatnonzero(np.diff(c) <= 0)[0])
             raise ValueError(f"drain: schedule must be strictly increasing (step {i + 1}: {c[i + 1]} after {c[i]})")
+        if c[0] < 0:
+            raise ValueError(f"drain: schedule starts at a negative curvature ({c[0]}); drainage curvatures are >= 0")
         return c
     if not (np.isfinite(dc) and dc >= 0):
         raise ValueError(f"drain: dc must be >= 0 (0 = infinitesimal steps), got {dc}")
     fin = c_drain[np.isfinite(c_drain)]
     if fin.size == 0:
         raise ValueError("drain: no pore can drain (every candidate is trapped)")
+    first, last = max(float(fin.min()), 0.0), max(float(fin.max()), 0.0)
     if dc == 0:
-        return np.unique(fin)
-    lo = dc * (np.floor(fin.min() / dc) - 1)
-    hi = dc * np.ceil(fin.max() / dc)
-    return lo + dc * np.arange(int(round((hi - lo) / dc)) + 1)
+        return np.unique(np.maximum(fin, 0.0))
+    if last > first and dc > (last - first) / _MIN_STEPS:
+        raise ValueError(
+            f"drain: dc = {dc:g} is coarser than the drainage curve: pores drain between C = {first:.4g} and "
+            f"{last:.4g}, fewer than {_MIN_STEPS} steps; use dc <= {(last - first) / _MIN_STEPS:.3g} (0 = one step per "
+            "drainage curvature)")
+    k = np.arange(max(np.floor(first / dc) - 1, 0), np.ceil(last / dc) + 1)
+    return np.array([float(f"{v:.{_DIGITS}g}") for v in k * dc])
 
 
 def _threshold(c: np.ndarray, sw: np.ndarray, infinitesimal: bool) -> tuple[float, int]:
@@ -127,9 +187,25 @@ def _threshold(c: np.ndarray, sw: np.ndarray, infinitesimal: bool) -> tuple[floa
     return float(c[k + 1]), k + 1
 
 
-def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, seed: int | np.random.Generator = 0,
-          schedule: np.ndarray | Sequence[float] | None = None, dc: float = 0.05, rings: bool = True,
-          inlet: str | None = None, outlet: str | None = None, progress: bool = False) -> DrainageResult:
+def _irreducible(net: PoreNetwork, step: np.ndarray, n_steps: int, c_irr: float) -> tuple[float, float]:
+    """Water left in undrained pores, and that plus the ring water of every drained pore at ``c_irr``.
+
+    Both as fractions of the pore volume, for the final drained set; the ring
+    water is the same model as the curve's (:func:`poregas.analysis.ring_water`).
+    """
+    vp = np.asarray(net.pore_volume, float)
+    total = vp.sum()
+    wet = step >= n_steps
+    pores = float(np.clip(vp[wet].sum() / total, 0.0, 1.0))
+    final = np.where(wet, 1, 0).astype(np.int64)  # a one-step curve: drained pores at step 0
+    ring = ring_water(net, np.array([float(c_irr)]), final, np.zeros_like(final))["volume"][0]
+    return pores, float(np.clip(pores + ring / total, 0.0, 1.0))
+
+
+def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None = None,
+          seed: int | np.random.Generator = 0, schedule: np.ndarray | Sequence[float] | None = None,
+          dc: float = 0.05, rings: bool = True, inlet: str | None = None, outlet: str | None = None,
+          c_irreducible: float = C_IRREDUCIBLE, progress: bool = False) -> DrainageResult:
     """Quasi-static drainage with trapping of the wetting phase.
 
     The pore space starts full of water; the ``sources`` hold gas. The applied
@@ -162,21 +238,37 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
     Parameters
     ----------
     net : PoreNetwork
-        Periodic (infinite-acting) or finite network.
-    sources : int or sequence of int
-        Number of random source pores (seeded), or the pores themselves.
-        Ignored when ``inlet`` is given (the inlet-face pores are the sources).
+        Periodic (infinite-acting) or finite network (from
+        :func:`poregas.network.extract_network`).
+    sources : int or sequence of int, optional
+        Periodic networks: number of random source pores (seeded), or the
+        pores themselves; default 5. Finite networks: the pores themselves,
+        instead of an inlet face (giving both ``sources`` and ``inlet`` is an
+        error); default: the inlet face.
     seed : int or numpy.random.Generator
         Seed for the random sources.
     schedule : array_like, optional
-        Strictly increasing applied curvatures. Default: steps of ``dc`` from
-        just below the first drainage to the last pore drained.
+        Strictly increasing applied curvatures, >= 0. Default: multiples of
+        ``dc`` from one step below the first drainage (never below 0; pores
+        that drain at C <= 0 drain at the first step, C = 0) to the first
+        multiple at or above the last pore drained, rounded to 12 significant
+        digits.
     dc : float
-        Curvature step of the default schedule; 0 = infinitesimal steps.
+        Curvature step of the default schedule; 0 = one step per distinct
+        drainage curvature (infinitesimal steps). A step coarser than a
+        quarter of the drainage range (fewer than 4 steps) is refused.
     rings : bool
         Connect wet pores through partial pendular rings at grain contacts.
     inlet, outlet : str, optional
         Finite networks only: faces ``"x-"``, ``"x+"``, ... (default ``x-``, ``x+``).
+    c_irreducible : float
+        Curvature (units of 1 / R_avg) at which ``sw_irreducible_with_rings``
+        evaluates the ring water of the final drained pores. The default, 12,
+        lies past the last drainage event of every pack measured (periodic
+        jammed packs of S0 1 to 1.45 end at C = 3.9 to 7.3, finite sub-boxes at
+        10.8 to 11.3), so it is the end of drainage for any of them; the rings
+        then hold about 0.012 (mono) to 0.013 of the pore volume. A warning
+        says when pores drain past it.
     progress : bool
         Show a progress bar over the stages.
 
@@ -186,10 +278,15 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
 
     Raises
     ------
+    TypeError
+        ``net`` is not a PoreNetwork (a Packing: call ``extract_network``
+        first), or another argument has the wrong type.
     ValueError
         NaN throat radii or curvatures, no sources, a schedule that is not
-        increasing, a network with no wrapping (outlet-connected) wet cluster,
-        faces given for a periodic network.
+        increasing or starts below 0, a ``dc`` too coarse for the drainage
+        range, a network with no wrapping (outlet-connected) wet cluster,
+        faces given for a periodic network, both ``sources`` and ``inlet``
+        for a finite one.
 
     Notes
     -----
@@ -202,11 +299,12 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
     --------
     >>> from poregas.drainage.testing import cubic_lattice
     >>> res = drain(cubic_lattice(6, seed=1), sources=2, seed=0, dc=0.5)
-    >>> 0 < res.sw_irreducible < 1
+    >>> 0 < res.sw_irreducible_pores <= res.sw_irreducible_with_rings < 1
     True
     """
     from tqdm.auto import tqdm
 
+    _check_arguments(net, sources, seed, schedule, dc, rings, inlet, outlet, progress, c_irreducible)
     _check_network(net)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     n = net.n_pores
@@ -215,9 +313,14 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
     if net.periodic:
         if inlet is not None or outlet is not None:
             raise ValueError("drain: inlet/outlet faces apply to finite networks; this network is periodic")
-        src = _sources(net, sources, rng)
+        src = _sources(net, 5 if sources is None else sources, rng)
     else:
-        inlet = "x-" if inlet is None and outlet is None else inlet
+        if sources is not None and inlet is not None:
+            raise ValueError("drain: a finite network drains from its inlet face; give sources or inlet, not both")
+        if sources is not None and np.isscalar(sources):
+            raise ValueError(f"drain: sources={sources!r}: a finite network drains from its inlet face "
+                             "(inlet='x-' by default); give the source pores as a list to start elsewhere")
+        inlet = "x-" if sources is None and inlet is None else inlet
         outlet = "x+" if outlet is None else outlet
         outlet_mask = _face(net, outlet, "outlet")
         if inlet is not None:
@@ -274,11 +377,20 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
     bar.close()
     c_inv_out = np.where(np.isfinite(c_drain), c_drain, np.inf)
     c_inv_out[is_source] = -np.inf
+    last = float(np.max(c_drain[np.isfinite(c_drain)], initial=0.0))
+    if last > c_irreducible:
+        warnings.warn(f"drain: pores drain up to C = {last:.4g}, past c_irreducible = {c_irreducible:g}; "
+                      "sw_irreducible_with_rings takes the rings of the final drained pores at c_irreducible",
+                      stacklevel=2)
+    sw_pores, sw_rings = _irreducible(net, step, n_steps, c_irreducible)
     return DrainageResult(
         curve=curve,
         threshold_curvature=thr,
         wrap_curvature=float(sched[max(ws, 0)]) if ws >= 0 else float("nan"),
-        sw_irreducible=float(curve["sw"][-1]),
+        sw_irreducible=sw_rings,
+        sw_irreducible_pores=sw_pores,
+        sw_irreducible_with_rings=sw_rings,
+        c_irreducible=float(c_irreducible),
         throats_open_at_threshold=float(np.mean(c_crit <= thr)) if np.isfinite(thr) else float("nan"),
         throats_invaded_at_threshold=float(curve["throats_invaded_fraction"][row]),
         periodic=bool(net.periodic),
@@ -294,6 +406,7 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray = 5, se
             "n_sources": int(src.size),
             "n_steps": int(n_steps),
             "n_trapped_candidates": int(trapped.sum()),
-            "sw_pores_irreducible": float(curve["sw"][-1] - curve["sw_rings"][-1]),
+            "c_last_drainage": last,
+            "sw_end_of_schedule": float(curve["sw"][-1]),
         },
     )

@@ -16,6 +16,9 @@ SUMMARY_KEYS = (
     "threshold_curvature",
     "wrap_curvature",
     "sw_irreducible",
+    "sw_irreducible_pores",
+    "sw_irreducible_with_rings",
+    "c_irreducible",
     "throats_open_at_threshold",
     "throats_invaded_at_threshold",
     "periodic",
@@ -42,7 +45,15 @@ class DrainageResult:
         First curvature at which the gas wraps the periodic cell (a gas loop
         with non-zero net shift) or reaches an outlet pore; NaN if never.
     sw_irreducible : float
-        Sw at the last step (the drainage endpoint for the default schedule).
+        Alias of ``sw_irreducible_with_rings`` (the name of the public contract).
+    sw_irreducible_pores : float
+        Water left in the pores that never drain (trapped or unreachable), as a
+        fraction of the pore volume; no ring water.
+    sw_irreducible_with_rings : float
+        ``sw_irreducible_pores`` plus the pendular-ring water of every drained
+        pore at curvature ``c_irreducible`` (whatever the schedule's last step).
+    c_irreducible : float
+        Curvature (units of 1 / R_avg) of ``sw_irreducible_with_rings``.
     throats_open_at_threshold : float
         Fraction of all throats with ``C_crit <= threshold_curvature``.
     throats_invaded_at_threshold : float
@@ -78,6 +89,9 @@ class DrainageResult:
     connected_until: np.ndarray
     invasion_curvature: np.ndarray
     trapped: np.ndarray
+    sw_irreducible_pores: float = float("nan")
+    sw_irreducible_with_rings: float = float("nan")
+    c_irreducible: float = float("nan")
     info: dict = field(default_factory=dict)
 
     @property
