@@ -9,7 +9,9 @@ import pytest
 
 from poregas.cli.main import main
 from poregas.io.files import read_csv
-from poregas.packing import finney_pack, generate_packing, write_packing
+from poregas.drainage import drain
+from poregas.network import extract_network
+from poregas.packing import finney_pack, generate_packing, read_packing, write_packing
 
 COLUMNS = ["curvature", "sw", "sw_connected", "throats_invaded_fraction", "interface_area",
            "interface_area_connected_fraction", "menisci_connected"]
@@ -18,33 +20,47 @@ KEYS = ["threshold_curvature", "wrap_curvature", "sw_irreducible", "throats_open
 
 
 @pytest.fixture(scope="module")
-def periodic_pack(tmp_path_factory):
+def periodic_pack(tmp_path_factory, seed):
     path = tmp_path_factory.mktemp("pack") / "pack.xyzr"
-    write_packing(path, generate_packing(n=250, distribution="mono", seed=3))
+    write_packing(path, generate_packing(n=250, distribution="mono", seed=seed(3)))
     return path
 
 
-def test_drain_writes_the_contract_columns_keys_and_plots(periodic_pack, tmp_path):
+def _api(path, **kw):
+    """What ``drain`` gives for the network of the packing file (the CLI must write the same)."""
+    return drain(extract_network(read_packing(path)), **kw)
+
+
+def test_drain_writes_the_contract_columns_keys_and_plots(periodic_pack, tmp_path, seed):
     out = tmp_path / "out"
-    assert main(["drain", str(periodic_pack), "--out", str(out), "--quiet", "--sources", "3", "--dc", "0.1"]) == 0
+    assert main(["drain", str(periodic_pack), "--out", str(out), "--quiet", "--sources", "3", "--dc", "0.1",
+                 "--seed", str(seed(0))]) == 0
     cols = read_csv(out / "drainage.csv")
     assert list(cols)[: len(COLUMNS)] == COLUMNS
     summary = json.loads((out / "summary.json").read_text())
     assert all(k in summary for k in KEYS)
     assert summary["periodic"] is True and summary["rings"] is True
-    assert 4.5 < summary["threshold_curvature"] < 7.0  # equal spheres (paper: 5-6)
+    api = _api(periodic_pack, sources=3, seed=seed(0), dc=0.1)
+    assert summary["threshold_curvature"] == pytest.approx(api.threshold_curvature, rel=1e-11)
+    # equal spheres (paper: 5-6); one 250-grain pack: 6.00 +- 0.31 (mean +- sd, 20 packs x 3 source sets), +- 1.5 = 4.8 sd
+    assert 4.5 < summary["threshold_curvature"] < 7.5
     assert np.all(np.diff(cols["curvature"]) > 0)
     for name in ("drainage_curve.png", "throat_cdf.png", "interfaces.png"):
         assert (out / name).stat().st_size > 1000
 
 
-def test_no_rings_raises_residual_saturation(periodic_pack, tmp_path):
+def test_no_rings_drains_with_throat_connectivity_only(periodic_pack, tmp_path):
     main(["drain", str(periodic_pack), "--out", str(tmp_path / "a"), "--quiet", "--no-plots"])
     main(["drain", str(periodic_pack), "--out", str(tmp_path / "b"), "--quiet", "--no-plots", "--no-rings"])
     a = json.loads((tmp_path / "a" / "summary.json").read_text())
     b = json.loads((tmp_path / "b" / "summary.json").read_text())
-    assert b["rings"] is False
-    assert b["sw_irreducible"] > a["sw_irreducible"] + 0.03
+    assert a["rings"] is True and b["rings"] is False
+    # exactly the API's two runs, for any pack; that throats-only drainage keeps more water is a
+    # statistical property, tested over several packs in test_reproduce.py (one 250-grain pack:
+    # +0.084 +- 0.028, mean +- sd over 20 packs, too wide for a bound at 4 sd)
+    assert a["sw_irreducible"] == pytest.approx(_api(periodic_pack).sw_irreducible, rel=1e-11)
+    assert b["sw_irreducible"] == pytest.approx(_api(periodic_pack, rings=False).sw_irreducible, rel=1e-11)
+    assert b["sw_irreducible"] != a["sw_irreducible"]
 
 
 def test_finite_sub_box_drains_from_inlet_to_outlet(tmp_path):
