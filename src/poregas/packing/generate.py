@@ -72,6 +72,42 @@ stays the bottleneck, most of all in the first stage, where the largest
 displacement among more grains crosses the skin sooner (measured 0.25 us per
 grain-step at 20,000 against 0.6 at 100,000 in that stage, under load).
 
+Packs at a prescribed porosity
+------------------------------
+``porosity=P`` (packing fraction ``phi = 1 - P`` below jamming): the grains are
+placed at random in the box that gives ``phi`` exactly, FIRE minimises the same
+overlap energy (first as in stage 1, which tells a jam from a zero-energy
+state), then polishes with radii inflated by 1e-9 until no overlap is left. The
+box never changes, so the porosity is exact to round-off and no pair overlaps.
+If the grains jam at ``phi`` (a target within ~0.005 of the jammed fraction),
+the pack is jammed as above and expanded uniformly to ``phi``; a ``phi`` above
+the jammed fraction is refused with the jammed porosity.
+
+Why not stop the compression schedule at the target? It walks down to jamming
+from above; below jamming it could only expand the jammed pack uniformly, which
+leaves every pair apart: a jammed pack expanded to porosity 0.38 or looser
+has no pair within 0.01 R, so the network would see no contacts and drainage no
+pendular rings. The relaxation stops as soon as the overlaps vanish and leaves
+grains touching. Measured for 2,000 grains, seeds 1 and 2 (CPU s, pairs per
+grain within 1e-6 R / within 0.01 R, the network's default contact gap;
+max overlap 0 and |porosity - P| < 1e-15 in every case)::
+
+    equal spheres   jammed (0.3552, 0.3551)  1.1-1.3 s   0 / 6.4 (gaps ~1e-4 R from the final scaling)
+                    P = 0.36 (jams, expanded) 2.1-2.2 s   0 / 6.2
+                    P = 0.38                  0.3-0.4 s   5.1-5.2 / 6.0-6.1
+                    P = 0.40                  0.2 s       4.3-4.4 / 5.5
+                    P = 0.45                  0.1 s       0.5-1.4 / 4.3-4.4
+    normal std/mean 0.5  jammed (0.3274, 0.3247) 1.3-2.4 s   0 / 4.8
+                    P = 0.36                  0.3 s       2.9-3.0 / 4.3-4.4
+                    P = 0.38                  0.2-0.3 s   1.7-1.9 / 3.8-3.9
+                    P = 0.40                  0.2 s       0.6-0.7 / 3.2
+    (a jammed pack expanded uniformly to any of these P >= 0.38: 0 / 0)
+
+(``generate_packing(2000, seed=s, porosity=P, ...)``, counts from
+``pack.pairs_within(gap * pack.mean_radius)``, one numba thread.) Such packs
+are not jammed and not mechanically stable; a physical route to loose stable
+packs is frictional DEM compaction.
+
 Two-dimensional packs
 ---------------------
 Equal disks crystallise into hexagonal patches, so in 2D the default
@@ -105,8 +141,11 @@ _SKIN = 0.3  # Verlet skin, in mean radii (0.1-0.5 all cost about the same near 
 _SKIN_EARLY = 0.6  # Verlet skin of the stages far above jamming, where grains move far between steps
 _DT0 = 0.05  # initial FIRE step (unit mass, unit stiffness, lengths in mean radii)
 _U_TOL = 1e-14  # energy per grain below which a minimisation counts as overlap-free
-_U_ZERO = float(np.finfo(float).tiny)  # energy per grain of "no overlap at all" (the polish at a porosity target)
-_POLISH_INFLATE = 1e-12  # relative radius margin of the polish: the true radii keep a gap of >= 1e-12 (r_i + r_j)
+# The polish at a porosity target minimises with radii inflated by 1 + _POLISH_INFLATE until no overlap of the
+# inflated grains exceeds _POLISH_RESIDUAL of the margin 2 _POLISH_INFLATE r_min: the true radii are then
+# overlap-free, far above round-off (positions are resolved to ~1e-15 of the box, margins are ~1e-10).
+_POLISH_INFLATE = 1e-9
+_POLISH_RESIDUAL = 0.2
 _MAX_STAGES = 400
 _CHUNK = 1000  # FIRE steps per kernel call (progress-bar granularity)
 _EARLY_FTOL_FACTOR = 0.5  # force_tol factor of the stages far above jamming
@@ -458,9 +497,9 @@ def _relax_at_fraction(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: 
 
     The first minimisation is the default path's first stage (it tells a jam from
     a zero-energy state); the second starts from its end with radii inflated by
-    ``1e-12`` and runs until the overlap energy is exactly zero, so the true radii
-    keep a gap of at least ``1e-12 (r_i + r_j)`` and the box stays the one that
-    gives the target exactly.
+    ``1e-9`` and runs until no inflated overlap exceeds ``0.4e-9 r_min``, so the
+    true radii keep a gap of at least ``1.6e-9 r_min`` and the box stays the one
+    that gives the target exactly.
     """
     skin = _SKIN_EARLY if g.edge > 2.0 * (g.two_largest + _SKIN_EARLY) else _SKIN
     status, mean_ov = fire.minimise(g.x, g.r, g.inv_mass, g.box, max_steps, force_tol * _EARLY_FTOL_FACTOR,
@@ -470,8 +509,10 @@ def _relax_at_fraction(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: 
     if status != K.RELAXED:
         g.last_overlap = mean_ov
         return False
+    residual = _POLISH_RESIDUAL * 2.0 * _POLISH_INFLATE * float(g.r.min())  # largest overlap left, inflated radii
+    u_tol = 0.5 * residual**2 / g.r.size  # total energy below 0.5 residual^2: no single overlap above residual
     fire.minimise(g.x, g.r * (1.0 + _POLISH_INFLATE), g.inv_mass, g.box, max_steps, 0.0, bar.on_steps, _SKIN,
-                  u_tol=_U_ZERO)
+                  u_tol=u_tol)
     q = fire.min_contact_ratio(g.x, g.r, g.box)
     if q < 1.0:  # the polish ran out of steps: remove the last overlaps (the target is then missed by ~3 (1 - q))
         g.s *= q * (1.0 - 1e-12)
@@ -583,9 +624,9 @@ def generate_packing(
     **Packs at a porosity.** With ``porosity`` the grains are placed at random
     at exactly that packing fraction (the box size fixes it) and FIRE removes
     their overlaps: below jamming a state of zero overlap energy exists, and the
-    minimisation runs until the overlap energy is exactly zero (radii inflated
-    by 1e-12 during it). The box is never changed, so the porosity is the target
-    to round-off (~1e-15), with no overlap. Such a pack is **not jammed**: it is
+    minimisation runs until no overlap is left (radii inflated by 1e-9 during
+    it, so touching grains keep gaps of ~1e-9 R). The box is never changed, so
+    the porosity is the target to round-off (~1e-15), with no overlap. Such a pack is **not jammed**: it is
     not mechanically stable, grains need not touch, and the rearrangement stops
     as soon as overlaps vanish, so most grains are left touching or nearly
     touching the neighbours they were pushed away from (2,000 equal spheres at
