@@ -49,15 +49,15 @@ def relaxed_pack(n: int, *, std: float = 0.0, phi: float = 0.58, seed: int = 0, 
 
 
 @pytest.fixture(scope="session")
-def mono_pack() -> Packing:
+def mono_pack(seed) -> Packing:
     """A dense periodic pack of 400 equal spheres from the project's generator (porosity ~0.355)."""
-    return generate_packing(400, distribution="mono", seed=1)
+    return generate_packing(400, distribution="mono", seed=seed(1))
 
 
 @pytest.fixture(scope="session")
-def poly_pack() -> Packing:
+def poly_pack(seed) -> Packing:
     """400 spheres, truncated normal radii with std/mean 0.5 (the paper's wider packs), porosity ~0.32."""
-    return generate_packing(400, distribution="normal", std=0.5, seed=2)
+    return generate_packing(400, distribution="normal", std=0.5, seed=seed(2))
 
 
 @pytest.fixture(scope="session")

@@ -78,9 +78,22 @@ def test_contact_gap_tolerance_selects_among_all_edges(mono_pack):
     assert np.all(none.contact_gap <= 0.0)
 
 
-def test_regular_tessellation_avoids_the_negative_pores_of_plain_delaunay(nets):
-    assert nets[("poly", "delaunay")].n_negative_pores > 0
+@pytest.fixture(scope="module")
+def more_poly_packs(seed):
+    """Two more packs like ``poly_pack``, for a count too small to test on one pack."""
+    from poregas.packing.generate import generate_packing
+
+    return [generate_packing(400, distribution="normal", std=0.5, seed=seed(2 + 100 * k)) for k in (1, 2)]
+
+
+def test_regular_tessellation_avoids_the_negative_pores_of_plain_delaunay(nets, more_poly_packs):
+    # 400 grains, std/mean 0.5, plain Delaunay: 15.6 +- 5.8 negative pores a pack (mean +- sd, 20 packs;
+    # min 4), so three packs hold 47 +- 10 and none at all is 4.6 sd away. Regular tessellation and
+    # equal spheres: none in any of those 20 packs (about 2,300-2,500 pores each)
+    extra = [extract_network(p, tessellation=t) for p in more_poly_packs for t in ("delaunay", "regular")]
+    assert nets[("poly", "delaunay")].n_negative_pores + sum(n.n_negative_pores for n in extra[::2]) > 0
     assert nets[("poly", "regular")].n_negative_pores == 0
+    assert all(n.n_negative_pores == 0 for n in extra[1::2])
     assert nets[("mono", "delaunay")].n_negative_pores == 0
 
 
@@ -89,7 +102,8 @@ def test_off_centre_throats_are_rarer_in_monodisperse_packs(nets):
     poly = 1 - nets[("poly", "delaunay")].throat_centered.mean()
     assert mono < poly
     # issue 2 (independent implementation): about 5 % of faces in a dense monodisperse
-    # pack, a third in a polydisperse one
+    # pack, a third in a polydisperse one. One 400-grain pack (20 packs, mean +- sd): mono
+    # 0.0416 +- 0.0043, poly 0.355 +- 0.014, so each bound is at least 5 sd from the mean
     assert 0.02 < mono < 0.08
     assert 0.25 < poly < 0.45
 

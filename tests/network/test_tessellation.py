@@ -21,8 +21,8 @@ def _all_images(pack):
 
 
 @pytest.fixture(scope="module")
-def small_poly(make_pack):
-    return make_pack(80, std=0.5, seed=5)
+def small_poly(make_pack, seed):
+    return make_pack(80, std=0.5, seed=seed(5))
 
 
 def test_periodic_delaunay_cells_have_empty_circumspheres(small_poly):
@@ -57,8 +57,8 @@ def test_periodic_cells_tile_the_box_once(small_poly, regular):
     np.testing.assert_allclose(cells.positions, small_poly.centers[cells.grains] + cells.shifts * L, atol=1e-9)
 
 
-def test_regular_equals_delaunay_for_equal_radii(make_pack):
-    pack = make_pack(60, seed=9)
+def test_regular_equals_delaunay_for_equal_radii(make_pack, seed):
+    pack = make_pack(60, seed=seed(9))
     a = periodic_cells(pack.centers, pack.radii, pack.box.lengths)
     b = periodic_cells(pack.centers, pack.radii, pack.box.lengths, regular=True)
     ka, _, _ = _canonical(a.grains, a.shifts)
