@@ -230,3 +230,128 @@ def test_fracture_imbibition_refills_pores_by_melrose_events_without_losing_wate
     c_haines = np.asarray(res.curve["curvature"])[~imb][["haines" in e for e in ev[~imb]]]
     c_melrose = np.asarray(res.curve["curvature"])[imb][["melrose" in e for e in ev[imb]]]
     assert c_melrose.max() < c_haines.min()  # hysteresis
+
+
+def _wedge(cells=8, length=1.0):
+    """A channel narrowing along x (walls y < 0 and y > 0.5 - 0.2 x): not symmetric under x -> -x."""
+    dx = 0.5 / cells
+    grid = Grid(shape=(int(round(length / dx)), cells + 4), dx=dx, origin=(0.0, -2 * dx))
+    x, y = grid.coords()
+    return np.maximum(-y, y - (0.5 - 0.2 * x)), grid
+
+
+def test_checkpoint_of_the_mirrored_image_is_refused_naming_checkpoint_dir(tmp_path):
+    psi, grid = _wedge()
+    mirrored = psi[::-1].copy()
+    # the old fingerprint (rounded sum of psi) could not tell them apart
+    assert np.round(mirrored.sum(), 6) == np.round(psi.sum(), 6) and not np.array_equal(mirrored, psi)
+    kw = dict(curvature_start=3.0, dkappa=0.5, checkpoint_dir=tmp_path)
+    PQSSimulation(psi, grid, **kw).prepare().step()
+    with pytest.raises(ValueError, match="belongs to another run") as err:
+        PQSSimulation(mirrored, grid, **kw).run()
+    assert f"use another checkpoint_dir or delete {tmp_path}" in str(err.value)
+    assert PQSSimulation(psi, grid, **kw).resumes()
+
+
+def test_checkpoint_size_does_not_grow_with_the_snapshots_taken(tmp_path):
+    import json
+
+    psi, grid = slit2d(cells=8, length=2.0)
+    sim = PQSSimulation(psi, grid, curvature_start=3.0, dkappa=0.25, snapshot_every=1, checkpoint_dir=tmp_path)
+    sim.prepare()
+    ckpt = tmp_path / "checkpoint.npz"
+    sizes, headers = [], []
+    for _ in range(3):
+        sim.step()
+        sizes.append(ckpt.stat().st_size)
+        with np.load(ckpt) as z:
+            assert sorted(z.files) == ["__checkpoint__", "phi", "trap_kappa"]   # no snapshot inside
+            headers.append(z["__checkpoint__"].nbytes)
+    # everything but the JSON header (rows, snapshot names) stays the same size; a snapshot is 4 bytes a cell
+    rest = np.array(sizes) - np.array(headers)
+    assert np.ptp(rest) <= 64 < 4 * psi.size
+    snaps = sorted(p.name for p in (tmp_path / "snapshots").iterdir())
+    assert snaps == ["phi_0000.npz", "phi_0001.npz", "phi_0002.npz"]
+    first = (tmp_path / "snapshots" / "phi_0000.npz").stat().st_mtime_ns
+    sim.step()
+    assert (tmp_path / "snapshots" / "phi_0000.npz").stat().st_mtime_ns == first   # written once
+    with np.load(ckpt) as z:
+        assert json.loads(str(z["__checkpoint__"]))["snapshots"][-1] == "phi_0003"
+
+
+def test_a_run_interrupted_at_step_k_resumes_to_the_uninterrupted_curve_and_snapshots(tmp_path, monkeypatch):
+    psi, grid = slit2d(cells=10, length=0.8)
+    kw = dict(curvature_start=3.0, dkappa=0.25, snapshot_every=1)
+    whole = run_pqs(psi, grid, **kw)
+    relax = PQSSimulation._relax
+    calls = []
+
+    def interrupted(self, *a, **k):
+        calls.append(1)
+        if len(calls) == 3:                     # Ctrl-C during the third step
+            raise KeyboardInterrupt
+        return relax(self, *a, **k)
+
+    monkeypatch.setattr(PQSSimulation, "_relax", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw).run()
+    monkeypatch.setattr(PQSSimulation, "_relax", relax)
+    sim = PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw)
+    assert sim.resumes()
+    resumed = sim.run().result
+    for k in CURVE_COLUMNS:
+        assert np.array_equal(resumed.curve[k], whole.curve[k]), k
+    assert np.array_equal(resumed.phi, whole.phi)
+    assert sorted(resumed.snapshots) == sorted(whole.snapshots)
+    for s in whole.snapshots:
+        assert np.array_equal(resumed.snapshots[s], whole.snapshots[s]), s
+
+
+def test_a_grid_too_large_for_the_machine_is_refused_before_allocating():
+    from poregas.levelset.geometries import tube3d
+    from poregas.levelset.memory import GridTooLarge, machine_memory
+
+    with pytest.raises(GridTooLarge, match=r"needs about .* GiB .* this machine's .* GiB; use a larger dx"):
+        tube3d(dx=1e-5)                             # 6.4e16 cells; nothing is allocated
+    huge = Grid(shape=(100_000, 100_000, 100_000), dx=1.0)
+    with pytest.raises(ValueError, match="use a larger dx"):
+        PQSSimulation(np.zeros(1), huge)            # refused before psi is even looked at
+    assert machine_memory() > 2**27
+
+
+def test_a_grid_shorter_than_the_stencil_along_the_flow_is_refused():
+    grid = Grid(shape=(6, 8), dx=0.1)
+    psi = np.full(grid.shape, -1.0)
+    with pytest.raises(ValueError, match="6 cells along x .* at least 8"):
+        PQSSimulation(psi, grid, curvature_start=1.0)
+    PQSSimulation(np.full((8, 2), -1.0), Grid(shape=(8, 2), dx=0.1), curvature_start=1.0)   # 8 is enough
+
+
+def test_kappa_max_below_curvature_start_is_refused_naming_both():
+    psi, grid = slit2d(cells=8, length=1.0)
+    with pytest.raises(ValueError, match=r"kappa_max \(2\) is below curvature_start \(3\)"):
+        PQSSimulation(psi, grid, curvature_start=3.0, kappa_max=2.0)
+
+
+@pytest.mark.parametrize("kw, steps", [
+    (dict(curvature_start=3.0, dkappa=0.5, kappa_max=4.5), 4),                          # 3, 3.5, 4, 4.5
+    (dict(curvature_start=3.0, dkappa=0.1, kappa_max=3.3), 4),                          # float steps: 3.3 kept
+    (dict(curvature_start=3.0, dkappa=0.5, kappa_max=4.0, cycle="both", kappa_min=2.0), 7),
+    (dict(curvature_start=3.0, dkappa=0.5, kappa_max=40.0, max_steps=5), 5),
+    (dict(curvature_start=3.0, dkappa=0.5), None),                                      # ends at breakthrough
+    (dict(dkappa=0.5, kappa_max=4.0), None),                                            # Eq. 3 start
+])
+def test_ladder_steps_counts_the_curvature_ladder_or_none_when_it_ends_at_an_event(kw, steps):
+    psi, grid = slit2d(cells=8, length=1.0)
+    assert PQSSimulation(psi, grid, **kw).ladder_steps() == steps
+
+
+def test_progress_bar_counts_the_ladder_and_says_when_kernels_compile(capsys, monkeypatch):
+    import poregas.levelset.compile as comp
+
+    psi, grid = slit2d(cells=8, length=1.0)
+    monkeypatch.setattr(comp, "kernels_need_compiling", lambda: True)
+    res = PQSSimulation(psi, grid, curvature_start=3.0, dkappa=0.5, kappa_max=4.5, progress=True).run().result
+    err = capsys.readouterr().err
+    assert res.n_steps == 4 and "4/4" in err and "/400" not in err and "/1000" not in err
+    assert "compiling numba kernels (first run only)" in err

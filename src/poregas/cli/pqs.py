@@ -7,12 +7,17 @@ snapshots) and snapshots of phi (``snapshots/phi_NNNN.npz`` and ``.vti``, with
 curvature of sampled network throats instead and writes ``throats.csv``.
 
 The run checkpoints after every curvature step in ``<out>/checkpoint``; rerunning
-the same command with the same ``--out`` resumes from the last finished step.
+the same command with the same ``--out`` resumes from the last finished step
+(after Ctrl-C too). A checkpoint of another run (other input, options or poregas
+version) is refused; a run that starts afresh first removes the files an earlier
+pqs run left in ``--out`` and says so.
 """
 
 from __future__ import annotations
 
 import argparse
+import re
+import sys
 import time
 from pathlib import Path
 
@@ -24,6 +29,30 @@ from . import _common
 GEOMETRIES = ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d", "finney75")
 #: Mayer-Stowe-Princen critical curvature of three touching equal spheres (C = kappa R).
 MSP_TOUCHING = 11.32
+
+
+#: Geometry options and the inputs that use them (any other input ignores them: refused).
+OPTION_USERS = {
+    "gap": ("gap2d", "throat3"), "radius": ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d"),
+    "width": ("slit2d",), "gaps": ("fracture2d",), "sub_box": ("--packing",), "shape": ("--image",),
+    "dtype": ("--image",), "grain_value": ("--image",), "length_scale": ("--image",), "sample": ("--throats",),
+    "seed": ("--throats",),
+}
+#: Files a ``pqs`` run writes in ``--out`` (besides ``snapshots/phi_NNNN.{npz,vti}`` and ``checkpoint/``).
+OUTPUT_FILES = ("pqs.csv", "summary.json", "result.npz", "psi.vti", "pqs_curve.png", "interfaces_drainage.png",
+                "interfaces_imbibition.png", "slice_final.png", "nw_surface_breakthrough.png", "w_surface_final.png",
+                "throats.csv", "throats.png", "checkpoint/pqs_checkpoint.npz")
+
+
+def _finite_float(text: str) -> float:
+    """argparse type: a finite number."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not np.isfinite(v):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
+    return v
 
 
 def register(sub) -> None:
@@ -39,19 +68,26 @@ def register(sub) -> None:
     src = p.add_mutually_exclusive_group()  # one is required; checked in run() so --config can supply it
     src.add_argument("--geometry", choices=GEOMETRIES, help="a built-in geometry")
     src.add_argument("--packing", metavar="FILE", help="a packing file (use with --sub-box)")
-    src.add_argument("--image", metavar="FILE", help="a segmented image: .npy, .tif/.tiff stack, or raw (--shape, --dtype)")
+    src.add_argument("--image", metavar="FILE",
+                     help="a segmented two-valued image: .npy, .tif/.tiff stack, or raw (--shape, --dtype); the LARGER "
+                          "value is grain unless --grain-value says otherwise (PoreSpy's True = pore is the opposite: "
+                          "use --grain-value 0)")
     src.add_argument("--throats", metavar="PACKING", help="PQS entry curvature of --sample throats of this pack's network")
     g = p.add_argument_group("geometry options")
     g.add_argument("--gap", type=_common.nonneg_float, help="gap2d: disk gap (default 0.5); throat3: sphere gap G (default 0)")
-    g.add_argument("--radius", type=_common.positive_float, default=1.0, help="grain / tube radius R (default 1)")
-    g.add_argument("--width", type=_common.positive_float, default=0.5, help="slit2d: slit width W (default 0.5)")
+    g.add_argument("--radius", type=_common.positive_float,
+                   help="gap2d, slit2d, tube3d, throat3, fracture2d: grain / tube radius R (default 1)")
+    g.add_argument("--width", type=_common.positive_float, help="slit2d: slit width W (default 0.5)")
     g.add_argument("--gaps", type=_common.positive_float, nargs="+", help="fracture2d: throat apertures in flow order (default 0.6 0.45 0.3)")
     g.add_argument("--sub-box", type=float, nargs="+", metavar="V", help="--packing: XMIN XMAX YMIN YMAX [ZMIN ZMAX]")
     g.add_argument("--shape", type=_common.positive_int, nargs="+", help="--image raw files: size per axis, x fastest")
-    g.add_argument("--dtype", default="uint8", help="--image raw files: numpy dtype (default uint8)")
+    g.add_argument("--dtype", help="--image raw files: voxel type, native byte order: uint8 (default), int8, uint16, "
+                                   "int16, uint32, int32, float32 or float64")
+    g.add_argument("--grain-value", type=_finite_float, metavar="V",
+                   help="--image: the voxel value that is grain (default: the larger of the two values)")
     g.add_argument("--length-scale", type=_common.positive_float, help="R of C = kappa R for --image (default: dx)")
-    g.add_argument("--sample", type=_common.positive_int, default=10, help="--throats: number of throats (default 10)")
-    g.add_argument("--seed", type=int, default=0, help="--throats: seed of the throat sample (default 0)")
+    g.add_argument("--sample", type=_common.positive_int, help="--throats: number of throats (default 10)")
+    g.add_argument("--seed", type=_common.seed, help="--throats: seed of the throat sample (default 0)")
     n = p.add_argument_group("PQS options")
     n.add_argument("--dx", type=_common.positive_float, help="grid spacing (default: per geometry; voxel size for --image)")
     n.add_argument("--cycle", choices=("drainage", "imbibition", "both"), default="drainage")
@@ -70,7 +106,7 @@ def register(sub) -> None:
     n.add_argument("--snapshot-every", type=_common.positive_int, help="keep phi every N steps (default 1 in 2D, 5 in 3D)")
     n.add_argument("--no-vtk", action="store_true", help="do not write .vti snapshots")
     _common.add_common(p, "poregas-pqs")
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, resumable=True)
 
 
 # ---------------------------------------------------------------------------
@@ -80,27 +116,28 @@ def _build_geometry(args: argparse.Namespace):
 
     kw = {} if args.dx is None else {"dx": args.dx}
     name = args.geometry
+    radius = 1.0 if args.radius is None else args.radius
     if name == "gap2d":
-        geo = G.gap2d(0.5 if args.gap is None else args.gap, args.radius, **kw)
+        geo = G.gap2d(0.5 if args.gap is None else args.gap, radius, **kw)
         k = geo.exact_entry_curvature
         ladder = (0.9 * k, 0.005 * k, None, 0.4 * k)
     elif name == "slit2d":
-        geo = G.slit2d(args.width, args.radius, **kw)
+        geo = G.slit2d(0.5 if args.width is None else args.width, radius, **kw)
         k = geo.exact_entry_curvature
         ladder = (0.9 * k, 0.005 * k, None, 0.3 * k)
     elif name == "tube3d":
-        geo = G.tube3d(args.radius, **kw)
+        geo = G.tube3d(radius, **kw)
         k = geo.exact_entry_curvature
         ladder = (0.9 * k, 0.01 * k, None, 0.5 * k)
     elif name == "throat3":
-        geo = G.throat3(0.0 if args.gap is None else args.gap, args.radius, **kw)
-        k = geo.params["c_inscribed"] / args.radius
+        geo = G.throat3(0.0 if args.gap is None else args.gap, radius, **kw)
+        k = geo.params["c_inscribed"] / radius
         ladder = (0.6 * k, 0.01 * k, None, 0.3 * k)
     elif name == "fracture2d":
         gaps = tuple(args.gaps) if args.gaps else (0.6, 0.45, 0.3)
-        geo = G.fracture2d(gaps, args.radius, **kw)
+        geo = G.fracture2d(gaps, radius, **kw)
         ks = [2.0 / g for g in gaps]
-        ladder = (0.8 * min(ks), 0.04 * max(ks), 1.3 * max(ks), 0.3 / args.radius)
+        ladder = (0.8 * min(ks), 0.04 * max(ks), 1.3 * max(ks), 0.3 / radius)
     else:  # finney75
         geo = G.finney75(**kw) if kw else G.finney75()
         R = geo.length_scale
@@ -128,12 +165,76 @@ def _geometry_from_packing(args):
 
 def _geometry_from_image(args):
     from ..levelset.geometries import image_geometry
-    from ..levelset.images import read_binary_image
+    from ..levelset.images import RAW_DTYPES, pore_face_warning, read_binary_image
+    from ..levelset.pqs import min_cells_along_flow
 
-    mask = read_binary_image(args.image, shape=args.shape, dtype=args.dtype)
+    if args.dtype is not None and args.dtype not in RAW_DTYPES:
+        raise _common.UserError(f"--dtype {args.dtype}: not a raw image type; use one of {', '.join(RAW_DTYPES)}")
+
+    try:
+        mask = read_binary_image(args.image, shape=args.shape, dtype=args.dtype, grain_value=args.grain_value)
+    except ValueError as exc:
+        raise _common.UserError(f"--image: {exc}") from None
+    need = min_cells_along_flow()
+    inlet = args.inlet or "x-"
+    ax = "xyz".index(inlet[0]) if inlet[0] in "xyz" else 0
+    if ax < mask.ndim and mask.shape[ax] < need:
+        raise _common.UserError(f"--image {args.image}: {mask.shape[ax]} voxels along {inlet[0]} (shape "
+                                f"{list(mask.shape)}); PQS needs at least {need} from inlet to outlet (reservoir "
+                                "layers, the interface 3 voxels in, the breakthrough layer 3 voxels before the outlet)")
     geo = image_geometry(mask, dx=args.dx or 1.0, length_scale=args.length_scale)
+    outlet = None if args.open_faces else (args.outlet or geo.outlet)
+    warning = pore_face_warning(mask, inlet, outlet)
+    if warning:
+        print(f"poregas pqs: warning: --image {args.image}: {warning}", file=sys.stderr)
     h = geo.grid.dx
     return geo, (None, 0.02 / h, None, 0.0)
+
+
+def _source_name(args: argparse.Namespace) -> str:
+    if args.geometry:
+        return args.geometry
+    return next(f"--{k}" for k in ("packing", "image", "throats") if getattr(args, k))
+
+
+def _check_options(args: argparse.Namespace) -> None:
+    """Refuse geometry options the chosen input ignores, and a curvature ladder that ends before it starts."""
+    src = _source_name(args)
+    for name, users in OPTION_USERS.items():
+        if getattr(args, name, None) is not None and src not in users:
+            flag = "--" + name.replace("_", "-")
+            raise _common.UserError(f"{flag} is not used by {'--geometry ' * bool(args.geometry)}{src} "
+                                    f"(only by {', '.join(users)}); drop {flag}")
+    if args.image and args.dtype is not None and not args.shape:
+        raise _common.UserError("--dtype is used only with --shape (raw --image files); drop --dtype")
+
+
+def _check_ladder(args: argparse.Namespace, k_start, k_max, k_min) -> None:
+    """Refuse --kappa-max below the first curvature and --kappa-min above it (one line naming both options)."""
+    def named(opt, value):
+        given = getattr(args, opt.lstrip("-").replace("-", "_")) is not None
+        return f"{opt} {value:g}" + ("" if given else " (the default here)")
+
+    if args.cycle != "imbibition" and k_start is not None and k_max is not None and k_max < k_start:
+        raise _common.UserError(f"{named('--kappa-max', k_max)} is below {named('--curvature-start', k_start)}: "
+                                "drainage would stop after its first step; raise --kappa-max or lower --curvature-start")
+    top = k_max if args.cycle != "imbibition" or k_start is None else k_start
+    if args.cycle != "drainage" and top is not None and k_min is not None and k_min >= top:
+        opt = "--kappa-max" if top is k_max else "--curvature-start"
+        raise _common.UserError(f"{named('--kappa-min', k_min)} is not below {named(opt, top)}: imbibition "
+                                f"would have no step; lower --kappa-min")
+
+
+def _clear_outputs(out: Path) -> list[str]:
+    """Remove what an earlier ``pqs`` run wrote in ``out`` (only poregas pqs's own file names); returns them."""
+    gone = [name for name in OUTPUT_FILES if (out / name).is_file()]
+    snaps = out / "snapshots"
+    if snaps.is_dir():
+        gone += [f"snapshots/{f.name}" for f in sorted(snaps.iterdir())
+                 if f.is_file() and re.fullmatch(r"phi_\d{4,}\.(npz|vti)", f.name)]
+    for name in gone:
+        (out / name).unlink()
+    return gone
 
 
 def _write_snapshots(out: Path, geo, res, write_vtk: bool) -> list[str]:
@@ -251,13 +352,23 @@ def _run_throats(args, out: Path) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Build the geometry, run PQS (resuming a checkpoint in ``--out``), write tables, plots, snapshots."""
+    """Build the geometry, run PQS (resuming a checkpoint in ``--out``), write tables, plots, snapshots.
+
+    A run that does not resume first removes the files an earlier pqs run left in
+    ``--out`` (:data:`OUTPUT_FILES` and ``snapshots/phi_NNNN.*``), and says so. A
+    KeyboardInterrupt propagates with the last finished step checkpointed.
+    """
+    from ..io.checkpoint import CheckpointMismatch
+    from ..levelset.memory import GridTooLarge
     from ..levelset.pqs import PQSSimulation
 
     if not (args.geometry or args.packing or args.image or args.throats):
         raise _common.UserError("give one of --geometry, --packing, --image or --throats")
+    _check_options(args)
     out = _common.out_dir(args)
     if args.throats:
+        args.sample = 10 if args.sample is None else args.sample
+        args.seed = 0 if args.seed is None else args.seed
         return _run_throats(args, out)
     try:
         if args.geometry:
@@ -266,6 +377,8 @@ def run(args: argparse.Namespace) -> int:
             geo, ladder = _geometry_from_packing(args)
         else:
             geo, ladder = _geometry_from_image(args)
+    except GridTooLarge as exc:
+        raise _common.UserError(exc.message("--dx")) from None
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
     k_start, dk, k_max, k_min = ladder
@@ -282,6 +395,7 @@ def run(args: argparse.Namespace) -> int:
         bounds.update(outlet=None, open_faces=True)
     if args.cycle == "imbibition" and k_start is None and k_max is None:
         raise _common.UserError("--cycle imbibition needs --curvature-start or --kappa-max")
+    _check_ladder(args, k_start, k_max, k_min)
     snap = args.snapshot_every or (1 if geo.dim == 2 else 5)
     t0 = time.perf_counter()
     try:
@@ -289,7 +403,18 @@ def run(args: argparse.Namespace) -> int:
                             kappa_max=k_max, kappa_min=k_min, max_steps=args.max_steps,
                             checkpoint_dir=out / "checkpoint", progress=not args.quiet, snapshot_every=snap,
                             sw_tol=args.sw_tol, window=args.window, **bounds)
+        if sim.resumes():
+            _common.say(args, f"resuming the run checkpointed in {out / 'checkpoint'}")
+        else:
+            gone = _clear_outputs(out)
+            if gone:
+                _common.say(args, f"a fresh run: removed {len(gone)} files of an earlier pqs run in {out} "
+                                  f"({', '.join(gone[:3])}{', ...' if len(gone) > 3 else ''})")
         res = sim.run().result
+    except CheckpointMismatch as exc:
+        raise _common.UserError(exc.message("--out")) from None
+    except GridTooLarge as exc:
+        raise _common.UserError(exc.message("--dx")) from None
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
     seconds = time.perf_counter() - t0

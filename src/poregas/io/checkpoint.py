@@ -153,7 +153,7 @@ class Checkpointer:
     >>> ck.load() is None
     True
     >>> ck.add_snapshot("step_0001", {"x": np.zeros(2)})
-    >>> ck.save({"step": 1}, {"x": np.ones(2)})
+    >>> path = ck.save({"step": 1}, {"x": np.ones(2)})
     >>> state, arrays = ck.load()
     >>> state, arrays["x"].tolist(), ck.snapshot_names
     ({'step': 1}, [1.0, 1.0], ['step_0001'])

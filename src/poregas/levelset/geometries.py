@@ -31,6 +31,7 @@ import numpy as np
 from ..packing.box import Box
 from ..packing.packing import Packing
 from .grid import Grid
+from .memory import check_grid_memory
 from .solid import grain_levelset, image_levelset
 
 __all__ = [
@@ -111,6 +112,12 @@ def grid_for_bounds(lo, hi, dx: float) -> Grid:
 
     The number of cells per axis is ``round((hi - lo) / dx)`` (at least 1) and
     the grid is centred on the box, so it covers it to within dx/2 per side.
+
+    Raises
+    ------
+    GridTooLarge
+        If a PQS run on that grid would not fit in the machine's memory
+        (:func:`~poregas.levelset.memory.check_grid_memory`), before anything is allocated.
     """
     lo = np.asarray(lo, float)
     hi = np.asarray(hi, float)
@@ -118,7 +125,9 @@ def grid_for_bounds(lo, hi, dx: float) -> Grid:
         raise ValueError(f"dx must be a finite number > 0, got {dx}")
     if np.any(hi <= lo):
         raise ValueError(f"empty box: lo = {lo.tolist()}, hi = {hi.tolist()}")
-    shape = np.maximum(np.round((hi - lo) / dx).astype(int), 1)
+    shape = np.maximum(np.round((hi - lo) / dx), 1.0)
+    check_grid_memory(shape)
+    shape = shape.astype(int)
     origin = 0.5 * (lo + hi) - 0.5 * shape * dx
     return Grid(shape=tuple(int(n) for n in shape), dx=float(dx), origin=tuple(float(o) for o in origin))
 
@@ -440,7 +449,11 @@ def packing_geometry(
     open_faces: bool = False,
     params: dict | None = None,
 ) -> Geometry:
-    """The grain level set of ``packing`` on ``grid`` (grains cut by the grid edge stay cut)."""
+    """The grain level set of ``packing`` on ``grid`` (grains cut by the grid edge stay cut).
+
+    Refuses (:class:`~poregas.levelset.memory.GridTooLarge`) a grid whose PQS run would not fit in memory.
+    """
+    check_grid_memory(grid.shape)
     psi = grain_levelset(packing, grid)
     if not np.any(psi < 0):
         raise ValueError("packing_geometry: the grid holds no pore space")

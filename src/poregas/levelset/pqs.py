@@ -36,6 +36,7 @@ from poregas.io.checkpoint import Checkpointer, run_identity
 
 from . import _kernels
 from .grid import Grid, as3d
+from .memory import check_grid_memory
 from .measures import (
     connected_to,
     label_phase,
@@ -48,6 +49,24 @@ from .reinit import BandScratch, reinit_with_band
 from .result import CURVE_COLUMNS, PQSResult
 
 _FACES = {"x-": (0, 0), "x+": (0, 1), "y-": (1, 0), "y+": (1, 1), "z-": (2, 0), "z+": (2, 1)}
+
+
+def min_cells_along_flow(inlet_depth: float = 3.0) -> int:
+    """Fewest cells from inlet to outlet a run needs: the two reservoir layers, the initial interface
+    ``inlet_depth`` cells in, one free cell and the breakthrough layer ``inlet_depth`` cells before the outlet."""
+    return 2 * int(np.ceil(inlet_depth)) + 2
+
+
+def _check_flow_length(grid: Grid, p: PQSParams) -> None:
+    """Refuse a grid too short along the inlet's axis for the interface, the stencil and the reservoirs."""
+    if p.inlet is None:
+        return
+    ax = _FACES[p.inlet][0]
+    need = min_cells_along_flow(p.inlet_depth)
+    if grid.shape[ax] < need:
+        raise ValueError(f"PQS: the grid has {grid.shape[ax]} cells along {'xyz'[ax]} (inlet {p.inlet}); at least "
+                         f"{need} are needed (reservoir layers, the interface {p.inlet_depth:g} cells in and the "
+                         f"breakthrough layer {p.inlet_depth:g} cells before the far face)")
 
 
 @dataclass(frozen=True)
@@ -136,8 +155,12 @@ class PQSSimulation:
     ``reinit_every`` iterations the band is rebuilt in place from the previous
     band (the two signs at once, one per core). Per step there is one
     full-grid pass (reinitialisation and ``scipy.ndimage.label`` of both
-    phases, repeated every few windows for trapping). Memory: about 50 bytes
-    per grid cell (phi, psi, trapping curvatures, scratch) and 100 per band cell.
+    phases, repeated every few windows for trapping). Memory: about 100 bytes
+    per grid cell at the peak (:data:`~poregas.levelset.memory.PQS_BYTES_PER_CELL`,
+    measured 87-95), 100 per band cell and 4 per cell for each snapshot kept; a
+    grid that would not fit in the machine's memory is refused before anything
+    grid-sized is allocated. The progress bar counts the steps of the curvature
+    ladder when it is finite (:meth:`ladder_steps`).
     """
 
     def __init__(self, psi: np.ndarray, grid: Grid, *, cycle: str = "drainage", inlet: str | None = "x-",
@@ -145,6 +168,7 @@ class PQSSimulation:
                  dkappa: float | None = None, kappa_max: float | None = None, kappa_min: float = 0.0,
                  max_steps: int = 1000, checkpoint_dir: str | Path | None = None, progress: bool = False,
                  nw_seed_mask: np.ndarray | None = None, snapshot_every: int | None = None, **options) -> None:
+        check_grid_memory(grid.shape)
         psi = np.asarray(psi, dtype=float)
         if tuple(psi.shape) != tuple(grid.shape):
             raise ValueError(f"PQS: psi has shape {psi.shape} but the grid is {grid.shape}")
@@ -181,6 +205,11 @@ class PQSSimulation:
             raise ValueError(f"PQS: max_steps must be >= 1, got {max_steps}")
         if p.b <= 0:
             raise ValueError(f"PQS: b must be > 0, got {p.b}")
+        if (cycle != "imbibition" and curvature_start is not None and kappa_max is not None
+                and kappa_max < curvature_start):
+            raise ValueError(f"PQS: kappa_max ({kappa_max:g}) is below curvature_start ({curvature_start:g}); "
+                             "drainage would stop after its first step")
+        _check_flow_length(grid, p)
         self.grid = grid
         self.dx = grid.dx
         self.psi = psi
@@ -354,22 +383,64 @@ class PQSSimulation:
                                 phi=self.phi.copy(), snapshots=dict(self.snapshots))
         return self.result
 
+    def ladder_steps(self) -> int | None:
+        """Number of steps of the curvature ladder, or None when it ends at an event (breakthrough).
+
+        Known when the ladder is finite: drainage from ``curvature_start`` to
+        ``kappa_max`` (then, for ``cycle="both"``, down to ``kappa_min``) in steps of
+        ``dkappa``, counted as :meth:`step` adds them; capped at ``max_steps``.
+        Imbibition may end earlier, when the non-wetting phase has left the sample.
+        """
+        p = self.params
+        start = p.curvature_start
+        if start is None and p.cycle == "imbibition":
+            start = p.kappa_max
+        if start is None or (p.cycle != "imbibition" and p.kappa_max is None):
+            return None
+        k, n = float(start), 1
+        if p.cycle != "imbibition":
+            while n < p.max_steps and not k + self.dkappa > p.kappa_max + 1e-12:
+                k, n = k + self.dkappa, n + 1
+        if p.cycle != "drainage":
+            while n < p.max_steps and not k - self.dkappa < p.kappa_min - 1e-12:
+                k, n = k - self.dkappa, n + 1
+        return min(n, p.max_steps)
+
     def run(self) -> PQSSimulation:
-        """prepare, step until the schedule ends, conclude; returns self (see ``.result``)."""
-        self.prepare()
+        """prepare, step until the schedule ends, conclude; returns self (see ``.result``).
+
+        With ``progress``, a tqdm bar over the steps (total: :meth:`ladder_steps`);
+        while the numba kernels compile (the first run on a machine, 60-110 s)
+        the bar reads "compiling numba kernels (first run only)". An interrupt
+        (KeyboardInterrupt) propagates; the checkpoint of the last finished step
+        is kept, so running again with the same ``checkpoint_dir`` resumes.
+        """
+        from .compile import compile_kernels, kernels_need_compiling
+
         bar = None
         if self.progress:
             from tqdm import tqdm
-            bar = tqdm(total=self.params.max_steps, initial=len(self.rows), desc="PQS steps", unit="step")
-        while True:
-            row = self.step()
-            if row is None:
-                break
+            bar = tqdm(total=self.ladder_steps(), desc="PQS steps", unit="step")
+        try:
+            if kernels_need_compiling():
+                if bar is not None:
+                    bar.set_description_str("PQS: compiling numba kernels (first run only)")
+                compile_kernels(self.grid.dim)
+                if bar is not None:
+                    bar.set_description_str("PQS steps")
+            self.prepare()
+            if bar is not None and self.rows:
+                bar.update(len(self.rows))
+            while True:
+                row = self.step()
+                if row is None:
+                    break
+                if bar is not None:
+                    bar.update(1)
+                    bar.set_postfix(kappa=f"{row['curvature']:.3f}", sw=f"{row['sw']:.3f}")
+        finally:
             if bar is not None:
-                bar.update(1)
-                bar.set_postfix(kappa=f"{row['curvature']:.3f}", sw=f"{row['sw']:.3f}")
-        if bar is not None:
-            bar.close()
+                bar.close()
         self.conclude()
         return self
 
