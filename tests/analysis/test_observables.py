@@ -64,11 +64,11 @@ def test_ring_water_is_exact_for_unequal_grains_with_a_gap():
 
 
 @pytest.mark.parametrize("rings", [True, False])
-def test_curve_is_monotone_in_saturation_for_a_lattice(rings):
+def test_curve_is_monotone_in_saturation_for_a_lattice(rings, seed):
     from poregas.drainage import drain
     from poregas.drainage.testing import cubic_lattice
 
-    res = drain(cubic_lattice(8, seed=4), sources=2, dc=0.2, rings=rings)
+    res = drain(cubic_lattice(8, seed=seed(4)), sources=2, seed=seed(0), dc=0.2, rings=rings)
     c = res.curve
     assert np.all(np.diff(c["sw"] - c["sw_rings"]) <= 1e-12)  # pore water only leaves
     assert np.all(c["sw_connected"] <= c["sw"] + 1e-12)
