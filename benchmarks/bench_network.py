@@ -100,7 +100,7 @@ def child(pack_file: str, tessellation: str, k: str = "1") -> None:
 
     rng = np.random.default_rng(0)
     warm = Packing(rng.uniform(0, 8, (40, 3)), np.full(40, 0.5), Box([8.0, 8.0, 8.0]))
-    extract_network(warm, tessellation=tessellation)  # compile / load the numba kernels
+    extract_network(warm, tessellation=tessellation, max_overlap=np.inf)  # compile / load the numba kernels (random, overlapping grains)
     pack = tile(read_packing(pack_file), int(k))
     base = _vm_hwm_mb()
     w0, c0 = time.perf_counter(), time.process_time()

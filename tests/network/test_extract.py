@@ -172,7 +172,7 @@ def test_sub_box_outside_a_finite_pack_is_refused(finney):
 
 def test_sub_box_of_a_periodic_pack_wholly_in_another_image_is_refused(mono_pack):
     L = mono_pack.box.lengths[0]
-    with pytest.raises(ValueError, match=r"lies outside the periodic cell .* e\.g\. \(1, 6, 1, 6, 1, 6\)"):
+    with pytest.raises(ValueError, match=r"lies outside the periodic cell .* e\.g\. sub_box=\(1, 6, 1, 6, 1, 6\)"):
         extract_network(mono_pack, sub_box=(1 + 3 * L, 6 + 3 * L, 1 - L, 6 - L, 1, 6))
 
 

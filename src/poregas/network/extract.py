@@ -132,7 +132,10 @@ def extract_network(
     run, peak = VmHWM) on a shared 2-core machine (load 5-10, so wall time is
     1.5-4x the CPU time): 100,000 spheres (std/mean 0.3) 17-19 s CPU, 0.82-0.87
     GB peak; 10^6 spheres (a 15,625-grain pack tiled 4 x 4 x 4) 185 s CPU, 277 s
-    wall at load 5, 6.5 GB peak, of which Qhull ~94 s CPU.
+    wall at load 5, 6.5 GB peak, of which Qhull ~94 s CPU. The input checks
+    (overlapping pairs by KD-tree, cached on the Packing, done once by
+    ``read_packing``) cost about 6 s for 10^6 equal spheres and 24 s for 10^6
+    lognormal ones (S0 1.4), 1-2.5 s at 1.3 x 10^5.
 
     Examples
     --------
