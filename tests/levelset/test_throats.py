@@ -35,10 +35,10 @@ def test_inscribed_radius_of_three_touching_equal_spheres_is_2_over_sqrt3_minus_
     assert _inscribed_radius_2d(tri, np.ones(3)) == pytest.approx(2 / S3 - 1, abs=1e-9)
 
 
-def test_inscribed_radius_matches_the_network_apollonius_solution_for_unequal_grains():
+def test_inscribed_radius_matches_the_network_apollonius_solution_for_unequal_grains(seed):
     from poregas.network import throat_inscribed_circle
 
-    rng = np.random.default_rng(4)
+    rng = np.random.default_rng(seed(4))
     for _ in range(5):
         p2 = rng.uniform(-1, 1, size=(3, 2)) * 0.4 + np.array([[0, 0], [2.1, 0], [1, 1.9]])
         r = rng.uniform(0.8, 1.2, size=3)
@@ -116,6 +116,7 @@ def test_network_throat_table_of_a_bipyramid_has_the_pqs_entry_beside_eq1(tmp_pa
         throat_conns=np.array([[1, 0]]),
         pore_grains=np.array([[0, 1, 2, 3], [0, 1, 2, 4]]),
     )
+    # (one throat: the sample is that throat whatever the seed)
     table = throat_entry_curvatures(net, pack, sample=1, seed=0, dx=(2 / S3 - 1) / 4, fine=0.01, max_iter=20000)
     c = table.columns
     assert c["c_eq1"][0] == pytest.approx(11.33, abs=0.005)
