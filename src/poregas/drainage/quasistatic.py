@@ -266,9 +266,10 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
         evaluates the ring water of the final drained pores. The default, 12,
         lies past the last drainage event of every pack measured (periodic
         jammed packs of S0 1 to 1.45 end at C = 3.9 to 7.3, finite sub-boxes at
-        10.8 to 11.3), so it is the end of drainage for any of them; the rings
-        then hold about 0.012 (mono) to 0.013 of the pore volume. A warning
-        says when pores drain past it.
+        10.8 to 11.3), so it is the end of drainage for any of them, and one
+        curvature for all packs; there the rings hold 0.016 of the pore volume
+        in equal-sphere packs and 0.007 at S0 = 1.45 (N = 2000, 3 packs x 3
+        source sets). A warning says when pores drain past it.
     progress : bool
         Show a progress bar over the stages.
 
