@@ -121,8 +121,9 @@ def extract_network(
     grains (:func:`poregas.network.geometry.throat_inscribed_circle`; exact), the
     critical curvature of Eq. 1 (``+inf`` for a closed face, whose radius is
     stored as 0) and the open area. Per pore: volume (tetrahedron minus grain
-    sectors; periodic totals equal box minus grain volume to round-off, overlaps
-    counted as in ``Packing.porosity``), and the inscribed sphere.
+    sectors; periodic totals equal box minus the summed grain volumes to
+    round-off, so the lens of an overlapping pair is subtracted twice, while
+    ``porosity_grains`` counts it once), and the inscribed sphere.
 
     Cost: a periodic network of N grains has about 6.1-6.4 N pores and twice as
     many throats. Qhull on the grains plus their images in a shell of width

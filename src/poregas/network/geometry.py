@@ -194,10 +194,11 @@ def pore_volume(points: np.ndarray, radii: np.ndarray) -> np.ndarray:
     ``V = V_tet - sum_i Omega_i r_i^3 / 3`` with ``Omega_i`` the solid angle at vertex i.
     Because the solid angles around every grain of a space-filling tessellation sum
     to 4 pi, the volumes of all cells sum to ``V_box - sum(4/3 pi r^3)`` to
-    round-off: overlaps between grains are counted twice, exactly as in
-    ``Packing.porosity``. A sector of a large grain can exceed its cell (its cap
-    pokes through the opposite face), which makes that cell's volume negative
-    while the total stays exact.
+    round-off: the lens of an overlapping pair is subtracted twice
+    (``Packing.porosity`` counts it once; within the 5 % overlap tolerance of
+    the readers a lens is below 0.2 % of the smaller grain's volume). A sector
+    of a large grain can exceed its cell (its cap pokes through the opposite
+    face), which makes that cell's volume negative while the total stays exact.
     """
     return tetra_volume(points) - (solid_angles(points) * radii**3).sum(axis=1) / 3.0
 

@@ -81,7 +81,8 @@ class PoreNetwork:
         Volume tessellated: the box (periodic) or the sum of the cells (finite).
     porosity_grains : float
         Porosity from the grains alone (periodic: ``Packing.porosity``; finite:
-        grains with centres in the sub-box over the sub-box volume).
+        grains or periodic images with centres in the sub-box over the sub-box
+        volume). Each overlap is counted once (half its lens to each grain).
     pore_cell_volume : ndarray (Np,)
         Volume of each tetrahedron.
     pore_grain_shift : ndarray of int (Np, 4, 3)
