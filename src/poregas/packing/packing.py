@@ -189,8 +189,9 @@ class Packing:
 
         The grain volumes minus the lens of each overlapping pair; exact while no
         point lies in three grains, which overlaps within :data:`OVERLAP_TOLERANCE`
-        exclude (three equal spheres need 13 % of R). Cost: one KD-tree search
-        (cached), O(N log N).
+        exclude (three equal spheres share a point only past 27 % of R; a small
+        grain in the crevice of two large ones stays 4 times its radius from
+        their lens). Cost: one KD-tree search (cached), O(N log N).
         """
         total = self.grain_volumes().sum()
         pairs, _ = self.overlapping_pairs()
