@@ -5,7 +5,11 @@ line ``# box: Lx Ly Lz`` (``# box: Lx Ly`` in 2D) makes the pack periodic with t
 origin at 0, and centres outside ``[0, L)`` are wrapped in. Without it the pack is
 finite. The binary form is ``.npz`` with arrays ``centers``, ``radii`` and ``box``
 (an empty ``box`` array for a finite pack). Bad files are refused with a
-:class:`PackingFileError` that names the file, the line and the problem.
+:class:`PackingFileError` that names the file, the line and the problem:
+binary data, text in a number (shown escaped, clipped to 40 characters), NaN,
+r <= 0, a grain wider than the periodic box, and grain pairs overlapping by
+more than 5 % of the smaller radius (both lines named). A UTF-8 byte-order
+mark is ignored.
 """
 
 from __future__ import annotations
