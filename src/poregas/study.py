@@ -57,8 +57,7 @@ TABLE_COLUMNS: dict[str, str] = {
     "sw_irreducible_pores": "Sw,irr pore water",
     "sw_irreducible_with_rings": "Sw,irr with rings",
     "c_irreducible": "C of Sw,irr",
-    "sw_irreducible": "Sw,irr with rings (last step)",
-    "sw_irreducible_no_rings": "Sw,irr, rings not connecting",
+    "sw_irreducible_no_rings": "Sw,irr with rings, drained with rings not connecting water",
 }
 
 
@@ -99,8 +98,9 @@ _SMALL_THROATS = (
     "not a bug; looser packs drain at lower C (see the porosity table)"
 )
 _SCATTER = (
-    "a small periodic cell: the threshold of one realisation scatters by about +-0.2 in C "
-    "(the paper used 5,000-7,000 grains)"
+    "realisation scatter of a small periodic cell: the threshold of one 2,000-grain pack has a standard "
+    "deviation of 0.10-0.13 in C over seeds (measured over 6 seeds each for equal spheres, S0 1.02, 1.45 "
+    "and pack 57); the paper used 5,000-7,000 grains"
 )
 _BRYANT = (
     "50 % is the empirical drainage threshold of equal-sphere packs (Bryant et al. 1996), not an exact "
@@ -113,8 +113,9 @@ _RINGS_HIGH = (
 )
 _PORES_LOW = "pore water alone leaves out the pendular-ring water held at grain contacts"
 _TRAPPING = (
-    "trapped water depends on the trapping rule and on how much of the pore volume sits in the "
-    "largest (drained) pores; the paper gives no endpoint curvature"
+    "trapped pore water depends on the trapping rule (here: a wet cluster escapes only if it wraps the "
+    "periodic cell) and on how the pore volume is shared between small and large pores; the paper states "
+    "neither its trapping rule nor its endpoint curvature"
 )
 
 #: The paper's published numbers (Prodanovic & Bryant, gas-hydrate grain-scale models), each with its source.
@@ -335,15 +336,12 @@ def _pack(sed: Sediment, seed: np.random.SeedSequence):
 
 def _sw_columns(res, dry) -> dict:
     """Irreducible water saturations of a drainage, named for what they hold."""
-    out = {}
-    if hasattr(res, "sw_irreducible_pores"):
-        out["sw_irreducible_pores"] = res.sw_irreducible_pores
-        out["sw_irreducible_with_rings"] = res.sw_irreducible_with_rings
-        out["c_irreducible"] = res.c_irreducible
-    else:
-        out["sw_irreducible"] = res.sw_irreducible
-    out["sw_irreducible_no_rings"] = dry.sw_irreducible
-    return out
+    return {
+        "sw_irreducible_pores": res.sw_irreducible_pores,
+        "sw_irreducible_with_rings": res.sw_irreducible_with_rings,
+        "c_irreducible": res.c_irreducible,
+        "sw_irreducible_no_rings": dry.sw_irreducible_with_rings,
+    }
 
 
 def study_sediment(
@@ -549,7 +547,11 @@ def _label(table: dict, i: int) -> str:
 _SW_LABELS = {
     "sw_irreducible_pores": "pore water only",
     "sw_irreducible_with_rings": "with pendular rings",
-    "sw_irreducible": "with pendular rings at the last drainage step",
+}
+#: likely reasons (poregas above, below the paper) per Sw column
+_SW_REASONS = {
+    "sw_irreducible_pores": (_TRAPPING, _PORES_LOW),
+    "sw_irreducible_with_rings": (_RINGS_HIGH, _TRAPPING),
 }
 
 
@@ -568,11 +570,12 @@ def _sw_comparisons(table: dict, rows: range) -> list[dict]:
             at = f" at C = {float(table['c_irreducible'][0]):g}"
         quantity = f"irreducible water saturation Sw_irr, {label}{at}"
         for i in mono:
-            out.append(_comparison(paper_claim("sw_irr_mono"), _label(table, i), sw[i], quantity))
+            out.append(_comparison(paper_claim("sw_irr_mono"), _label(table, i), sw[i], quantity,
+                                   reasons=_SW_REASONS[col]))
         if sorted_:
             names = ", ".join(table["sediment"][i] for i in sorted_)
             out.append(_comparison(paper_claim("sw_irr_sorted"), f"mean of {names}",
-                                   float(np.mean(sw[sorted_])), quantity))
+                                   float(np.mean(sw[sorted_])), quantity, reasons=_SW_REASONS[col]))
     return out
 
 
@@ -614,9 +617,9 @@ def compare_with_paper(table: dict) -> list[dict]:
     ----------
     table : dict of str -> sequence
         Columns ``sediment``, ``trask_sorting``, ``std_radius``,
-        ``threshold_curvature``, ``throats_open_at_threshold``, one or more Sw
-        columns (``sw_irreducible_pores``, ``sw_irreducible_with_rings``,
-        ``sw_irreducible``) and, optionally, ``paper_pack`` with
+        ``threshold_curvature``, ``throats_open_at_threshold``, one or both Sw
+        columns (``sw_irreducible_pores``, ``sw_irreducible_with_rings`` with
+        ``c_irreducible``) and, optionally, ``paper_pack`` with
         ``paper_porosity``, ``paper_sorting`` and ``median_throat_radius``.
 
     Returns

@@ -77,6 +77,17 @@ def test_study_report_states_each_comparison_as_paper_poregas_difference(report)
     assert page.count("<tr class='ok'>") == len(rows) - len(flagged_lines)
 
 
+def test_study_compares_both_named_irreducible_saturations_with_the_paper(report):
+    rows = json.loads((report / "summary.json").read_text())["comparisons"]
+    sw = {(r["quantity"], r["paper"]) for r in rows if r["quantity"].startswith("irreducible")}
+    pores = "irreducible water saturation Sw_irr, pore water only"
+    rings = "irreducible water saturation Sw_irr, with pendular rings at C = 12"
+    assert sw == {(pores, 0.1675), (pores, 0.19), (rings, 0.1675), (rings, 0.19)}
+    table = read_csv(report / "table1.csv")
+    assert np.all(table["sw_irreducible_pores"] <= table["sw_irreducible_with_rings"])
+    assert np.all(table["c_irreducible"] == 12)
+
+
 def test_study_report_shows_the_porosity_effect(report):
     summary = json.loads((report / "summary.json").read_text())
     names = [r["sediment"] for r in summary["porosity_effect"]]

@@ -26,7 +26,7 @@ SEDIMENT_COLUMNS = ("sediment", "paper_pack", "n", "mean_radius", "std_radius", 
 DRAINAGE_COLUMNS = ("sediment", "trask_sorting", "median_throat_radius", "median_throat_c_crit",
                     "threshold_curvature", "wrap_curvature", "throats_open_at_threshold",
                     "throats_invaded_at_threshold", "sw_irreducible_pores", "sw_irreducible_with_rings",
-                    "c_irreducible", "sw_irreducible", "sw_irreducible_no_rings")
+                    "c_irreducible", "sw_irreducible_no_rings")
 _DIGITS = {"mean_radius": 3, "std_radius": 3, "porosity_target": 3, "porosity": 3, "paper_porosity": 2,
            "trask_sorting": 3, "paper_sorting": 2, "max_overlap": 2, "median_throat_radius": 3,
            "median_throat_c_crit": 2, "threshold_curvature": 2, "wrap_curvature": 2, "c_irreducible": 2}
@@ -72,7 +72,8 @@ def _num(v: float, sign: str = "", like: float | None = None) -> str:
     if not np.isfinite(v):
         return "–"
     ref = v if like is None else like
-    return f"{v:{sign}.2f}" if abs(ref) >= 1 else f"{v:{sign}.3f}"
+    digits = 2 if abs(ref) >= 1 else 3
+    return f"{v + 0.0 if round(v, digits) else 0.0:{sign}.{digits}f}"  # no "-0.00"
 
 
 def _fmt_paper(v) -> str:
@@ -102,7 +103,7 @@ def _reasons(comparisons: list[dict]) -> list[str]:
 
 
 _SW_TEXT = {"sw_irreducible_pores": "pore water", "sw_irreducible_with_rings": "with rings",
-            "sw_irreducible": "with rings", "sw_irreducible_no_rings": "rings not connecting"}
+            "sw_irreducible_no_rings": "with rings when rings do not connect water"}
 
 
 # -- summary.txt ----------------------------------------------------------------------------------
@@ -123,13 +124,23 @@ def _sediment_lines(table: dict) -> list[str]:
     return lines
 
 
+_SCATTER_RISE = 0.4  # ~2 standard deviations of the difference of two 2,000-grain thresholds (0.13 * sqrt 2)
+
+
 def _trend_line(table: dict) -> str:
+    """How the threshold curvature goes with sorting, naming every rise between neighbours in S0."""
     s0 = np.asarray(table["trask_sorting"], float)
     ct = np.asarray(table["threshold_curvature"], float)
-    order = np.argsort(s0)
-    falls = bool(np.all(np.diff(ct[order]) <= 0.05))
-    return (f"Threshold curvature {'falls' if falls else 'does not fall monotonically'} as sorting widens, "
-            f"from {ct[order][0]:.2f} at S0 {s0[order][0]:.2f} to {ct[order][-1]:.2f} at S0 {s0[order][-1]:.2f}.")
+    order = np.argsort(s0, kind="stable")
+    s, c = s0[order], ct[order]
+    rises = [f"{c[k]:.2f} at S0 {s[k]:.2f} to {c[k + 1]:.2f} at S0 {s[k + 1]:.2f}"
+             for k in range(len(c) - 1) if c[k + 1] > c[k]]
+    big = any(c[k + 1] - c[k] > _SCATTER_RISE for k in range(len(c) - 1))
+    how = ("monotonically" if not rises else
+           "but not monotonically (it rises from " + "; from ".join(rises)
+           + (")" if big else ", within the scatter of two realisations: the threshold of one 2,000-grain pack "
+              "has a standard deviation of 0.10-0.13 over seeds)"))
+    return f"Threshold curvature falls from {c[0]:.2f} at S0 {s[0]:.2f} to {c[-1]:.2f} at S0 {s[-1]:.2f}, {how}."
 
 
 def _comparison_lines(comparisons: list[dict]) -> list[str]:
@@ -153,7 +164,7 @@ def _porosity_lines(rows: list[dict]) -> list[str]:
     lines = ["Porosity effect (one grain-size distribution, jammed against looser packs):"]
     for r in rows:
         target = "jammed" if not np.isfinite(r["porosity_target"]) else f"target {r['porosity_target']:.3f}"
-        sw = ", ".join(f"{_SW_TEXT[k]} {r[k]:.3f}" for k in _SW_TEXT if k in r)
+        sw = ", ".join(f"Sw_irr {_SW_TEXT[k]} {r[k]:.3f}" for k in _SW_TEXT if k in r)
         lines.append(f"- {r['group']}: {r['sediment']} ({target}), porosity {r['porosity']:.3f}: "
                      f"threshold C {r['threshold_curvature']:.2f}, {sw}")
     return lines
@@ -164,10 +175,10 @@ def _boundary_lines(table: dict, finite: dict, first: dict) -> list[str]:
         return []
     return [
         f"Boundary effect ({table['sediment'][0]}): the finite sub-box network (inlet x-, outlet x+) drains at "
-        f"C = {finite.get('threshold_curvature', float('nan')):.2f} with Sw_irr "
-        f"{finite.get('sw_irreducible', float('nan')):.3f}; the periodic one at "
-        f"C = {first.get('threshold_curvature', float('nan')):.2f} with Sw_irr "
-        f"{first.get('sw_irreducible', float('nan')):.3f}.",
+        f"C = {finite['threshold_curvature']:.2f} with Sw_irr {finite['sw_irreducible_pores']:.3f} in pores, "
+        f"{finite['sw_irreducible_with_rings']:.3f} with rings; the periodic one at "
+        f"C = {first['threshold_curvature']:.2f} with Sw_irr {first['sw_irreducible_pores']:.3f} in pores, "
+        f"{first['sw_irreducible_with_rings']:.3f} with rings (rings at C = {first['c_irreducible']:g}).",
         "In the finite network gas enters over a whole face and water escapes wherever it still touches the "
         "outlet face, so water beside the outlet is never trapped and the threshold is set by a path across a "
         "small box; the periodic network has no boundary, and escape requires a wetting cluster that wraps "
