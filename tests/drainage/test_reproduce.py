@@ -1,10 +1,19 @@
 """What the issue asks drainage to reproduce, on packs made by ``generate_packing``.
 
-Fast cases use 800-grain periodic packs (about 5,000 pores; sources averaged
-over three seeds). The paper's sizes (3,000-7,000 grains) are ``slow``.
-Tolerances are the spread of the paper's own statements (monodisperse packs
-drain at C between 5 and 6; "about half" the throats open at the threshold;
-S_w,irr 16-19 %) widened by the scatter of a small periodic cell.
+One small periodic cell scatters too much to carry a statistical claim: over 24
+packs of 800 grains (about 4,900 pores), the mean of three source sets has a
+pack-to-pack sd of 0.17 in the threshold and 0.010-0.018 in S_w,irr. So the fast
+cases average ``PACKS`` = 6 packs per sorting (three source sets each), and each
+bound below is the measured mean of 24 packs (seeds 0-23, the ``seed`` fixture's
+shift 0) plus or minus at least 4 standard errors of a 6-pack mean (sd / sqrt(6)),
+as stated beside it; the paper's sizes (3,000 grains) are ``slow``. The wider
+sorting is the truncated normal of the paper's Table 1 (a lognormal of S0 1.4
+holds, in 4 % of 800-grain samples, two grains too large for the periodic cell,
+which the generator refuses).
+
+"About half" the throats open at the threshold is the empirical drainage
+threshold of equal-sphere packs that the paper cites (Bryant et al. 1996), not a
+bond-percolation threshold (about 0.39 on a 4-coordinated lattice).
 """
 
 from __future__ import annotations
@@ -17,48 +26,73 @@ from poregas.network import extract_network
 from poregas.packing import generate_packing
 
 
-def _runs(net, **kw):
-    return [drain(net, sources=5, seed=s, **kw) for s in range(3)]
+PACKS = 6  # packs per sorting in the fast cases
+
+
+def _runs(net, seed, **kw):
+    """Drain ``net`` from three sets of five random source pores."""
+    return [drain(net, sources=5, seed=seed(s), **kw) for s in range(3)]
 
 
 def _mean(runs, key):
+    """Mean of ``key`` over runs (every pack has the same number of runs: the mean of the pack means)."""
     return float(np.mean([getattr(r, key) for r in runs]))
 
 
-@pytest.fixture(scope="module")
-def mono():
-    net = extract_network(generate_packing(n=800, distribution="mono", seed=11))
-    return _runs(net), _runs(net, rings=False)
+def _packs(seed, first, **kw):
+    """``PACKS`` periodic 800-grain packs, seeds ``first, first + 2, ...`` (shifted)."""
+    return [generate_packing(n=800, seed=seed(first + 2 * k), **kw) for k in range(PACKS)]
 
 
 @pytest.fixture(scope="module")
-def sorted14():
-    pack = generate_packing(n=800, distribution="lognormal", sorting=1.4, seed=12)
-    return pack, _runs(extract_network(pack))
+def mono(seed):
+    nets = [extract_network(p) for p in _packs(seed, 11, distribution="mono")]
+    return [r for n in nets for r in _runs(n, seed)], [r for n in nets for r in _runs(n, seed, rings=False)]
+
+
+@pytest.fixture(scope="module")
+def sorted14(seed):
+    packs = _packs(seed, 12, distribution="normal", sorting=1.4)
+    return packs, [r for p in packs for r in _runs(extract_network(p), seed)]
 
 
 def test_equal_spheres_drain_near_c_5_to_6_with_about_half_the_throats_open(mono):
     rings, _ = mono
+    # 24 packs: threshold 6.02 +- 0.17 (mean +- sd; a 6-pack mean: se 0.068, 7 se below 6.5),
+    # open fraction 0.526 +- 0.016 (se 0.0066: both bounds 11 se away)
     assert 5.0 <= _mean(rings, "threshold_curvature") <= 6.5
     assert 0.45 <= _mean(rings, "throats_open_at_threshold") <= 0.60
-    # far fewer throats actually hold gas at that point
+    # far fewer throats actually hold gas at that point: open - invaded 0.251 +- 0.045 (se 0.018, 8 se above 0.1)
     assert _mean(rings, "throats_invaded_at_threshold") < _mean(rings, "throats_open_at_threshold") - 0.1
     assert all(np.isfinite(r.wrap_curvature) for r in rings)
 
 
 def test_ring_connectivity_gives_paper_residual_saturation_and_throats_only_keeps_more(mono):
     rings, throats_only = mono
-    assert 0.15 <= _mean(rings, "sw_irreducible") <= 0.21
-    assert _mean(throats_only, "sw_irreducible") >= _mean(rings, "sw_irreducible") + 0.04
+    # the paper: 16.75 % for equal spheres. 24 packs: pore water 0.160 +- 0.010, with the rings'
+    # water at C = 12 0.175 +- 0.010 (mean +- sd; a 6-pack mean: se 0.0042, each bound >= 4.8 se away)
+    assert 0.14 <= _mean(rings, "sw_irreducible_pores") <= 0.19
+    assert 0.15 <= _mean(rings, "sw_irreducible_with_rings") <= 0.21
+    assert all(r.sw_irreducible_with_rings > r.sw_irreducible_pores for r in rings)  # ring water > 0, any pack
+    # throats only traps more pore water: +0.0785 +- 0.016 (se 0.0065, 5.9 se above 0.04)
+    assert _mean(throats_only, "sw_irreducible_pores") >= _mean(rings, "sw_irreducible_pores") + 0.04
 
 
 def test_wider_sorting_drains_at_lower_curvature_with_similar_residual_water(mono, sorted14):
     rings, _ = mono
-    pack, wide = sorted14
-    assert 1.3 < pack.trask_sorting < 1.5
-    assert 2.0 <= _mean(wide, "threshold_curvature") <= 4.5
+    packs, wide = sorted14
+    # S0 of an 800-grain sample: 1.398 +- 0.019 (sd), so each bound is 5 sd away
+    assert all(1.3 < p.trask_sorting < 1.5 for p in packs)
+    # 24 packs: 4.17 +- 0.17 (se 0.07 for 6). The paper's 2-3 for S0 > 1.2 is not reproduced (the study
+    # reports that comparison); the bounds only guard against regressions, both > 11 se away
+    assert 3.0 <= _mean(wide, "threshold_curvature") <= 5.0
+    # mono - wide: 1.85 +- 0.24 (sd of a pair of packs; se 0.097 for 6 pairs, 8.7 se above 1.0)
     assert _mean(wide, "threshold_curvature") < _mean(rings, "threshold_curvature") - 1.0
-    assert abs(_mean(wide, "sw_irreducible") - _mean(rings, "sw_irreducible")) < 0.04
+    # "similar" residual water: mono - wide is +0.0145 +- 0.0041 (se over 24 pairs; +0.0097 +- 0.0042 for
+    # the pore water alone): equal spheres hold slightly more. A 6-pair mean scatters 0.0083 (sd 0.0203 /
+    # sqrt(6)), so |difference| < 0.05 is that mean + 4.3 se: similar means within 5 % saturation
+    diff = _mean(rings, "sw_irreducible_with_rings") - _mean(wide, "sw_irreducible_with_rings")
+    assert abs(diff) < 0.05
 
 
 def _sw_where_connected_area_falls_below(res, level):
