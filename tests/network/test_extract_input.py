@@ -7,7 +7,7 @@ import pytest
 
 from poregas.network import TessellationError, extract_network
 from poregas.network.tessellation import _triangulate
-from poregas.packing import Box, Packing
+from poregas.packing import Packing
 from poregas.packing.packing import lens_volume
 
 
