@@ -299,7 +299,7 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     Examples
     --------
     >>> from poregas.drainage.testing import cubic_lattice
-    >>> res = drain(cubic_lattice(6, seed=1), sources=2, seed=0, dc=0.5)
+    >>> res = drain(cubic_lattice(6, seed=1), sources=2, seed=0, dc=0.1)
     >>> 0 < res.sw_irreducible_pores <= res.sw_irreducible_with_rings < 1
     True
     """
