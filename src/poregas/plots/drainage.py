@@ -37,7 +37,8 @@ def plot_drainage_curve(results, path: str | os.PathLike | None = None):
         ax.plot(c["sw_connected"], c["curvature"], ls=":", color=line.get_color(),
                 label=f"{label} connected" if label else "Sw connected")
         if np.isfinite(res.threshold_curvature):
-            ax.axhline(res.threshold_curvature, color=line.get_color(), lw=0.6, ls="--")
+            ax.axhline(res.threshold_curvature, color=line.get_color(), lw=0.6, ls="--",
+                       label=f"{label + ': ' if label else ''}threshold C = {res.threshold_curvature:.2f}")
     ax.set_xlabel("wetting saturation $S_w$")
     ax.set_ylabel(r"dimensionless curvature $C = \kappa R_{avg}$")
     ax.set_xlim(0, 1)
@@ -78,7 +79,7 @@ def plot_throat_cdf(networks, thresholds: Mapping[str, float] | float | None = N
             ax.plot([rt], [frac], "o", color=line.get_color())
             ax.annotate(f"C={thresholds[label]:.2f}\n{100 * frac:.0f}% open", (rt, frac), fontsize=7,
                         xytext=(4, 4), textcoords="offset points")
-    ax.axhline(0.5, color="0.6", lw=0.6, ls="--")
+    ax.axhline(0.5, color="0.6", lw=0.6, ls="--", label="50 %: the drainage threshold of equal spheres (Bryant et al. 1996)")
     ax.set_xlabel(r"throat radius $r_{throat}/R_{avg}$")
     ax.set_ylabel("fraction of throats with a larger radius")
     ax.set_ylim(0, 1)
@@ -112,7 +113,7 @@ def plot_interfaces(results, path: str | os.PathLike | None = None):
         axes[0].plot(c["sw"], m / max(m.max(), 1.0), color=col, ls="--", label="connected menisci" if i == 0 else None)
         axes[1].plot(c["sw"], c["interface_area_connected_fraction"], color=col, label=label or None)
     axes[0].set_xlabel("wetting saturation $S_w$")
-    axes[0].set_ylabel("normalised")
+    axes[0].set_ylabel("fraction (area and menisci / their maximum)")
     axes[0].invert_xaxis()
     axes[0].legend(fontsize=7)
     axes[1].set_xlabel("wetting saturation $S_w$")
