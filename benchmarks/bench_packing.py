@@ -10,6 +10,8 @@ Run::
     python benchmarks/bench_packing.py --big        # also 100,000 equal spheres (poregas only)
     python benchmarks/bench_packing.py --no-spheropack --big
     python benchmarks/bench_packing.py --only 1000000 [--std 0.3]   # one large pack: wall, CPU, peak RSS
+    python benchmarks/bench_packing.py --memory 10000 [--std 0.5]    # peak memory per grain (the refusal's basis)
+    python benchmarks/bench_packing.py --porosity                    # packs at prescribed porosities, 2,000 grains
 
 Wall-clock and CPU (process) time are both printed: on a shared machine the CPU
 time is the fairer figure. numba compilation (cached afterwards) is excluded by a
@@ -76,6 +78,40 @@ def run_only(n: int, std: float, seed: int) -> None:
           f"max overlap {pack.max_overlap:.1e}, peak RSS {peak_rss_gb():.2f} GB", flush=True)
 
 
+def run_memory(n: int, std: float, seed: int) -> None:
+    """Peak memory per grain above the warmed-up interpreter (run one size per process)."""
+    kw = {"distribution": "normal", "std": std} if std > 0 else {}
+    generate_packing(300, seed=0, **kw)  # numba warm-up
+    base = peak_rss_gb()
+    pack = generate_packing(n, seed=seed, **kw)
+    per_grain = (peak_rss_gb() - base) * 1e9 / n
+    print(f"N = {pack.n} ({'normal std/mean ' + str(std) if std > 0 else 'equal spheres'}): peak RSS "
+          f"{per_grain:.0f} B per grain above the interpreter ({base:.2f} GB)", flush=True)
+
+
+def _pairs_per_grain(pack: Packing, gap: float) -> float:
+    pairs, _ = pack.pairs_within(gap * pack.mean_radius)
+    return 2.0 * len(pairs) / pack.n
+
+
+def run_porosity(n: int, seeds: tuple[int, ...]) -> None:
+    """Time, porosity reached, largest overlap and contacts per grain at prescribed porosities."""
+    generate_packing(300, seed=0)
+    generate_packing(300, seed=0, porosity=0.4)  # numba warm-up
+    print(f"{'case':22s} {'seed':>4s} {'target':>7s} {'cpu s':>6s} {'porosity - target':>18s} {'overlap/R':>9s} "
+          f"{'z(1e-6 R)':>9s} {'z(0.01 R)':>9s}")
+    for case, kw in (("equal spheres", {}), ("normal std/mean 0.5", {"distribution": "normal", "std": 0.5})):
+        for seed in seeds:
+            for target in (None, 0.36, 0.38, 0.40, 0.45):
+                c = time.process_time()
+                pack = generate_packing(n, seed=seed, porosity=target, **kw)
+                cpu = time.process_time() - c
+                err = float("nan") if target is None else pack.porosity - target
+                print(f"{case:22s} {seed:4d} {'jammed' if target is None else target:>7} {cpu:6.2f} {err:18.1e} "
+                      f"{pack.max_overlap:9.1e} {_pairs_per_grain(pack, 1e-6):9.2f} {_pairs_per_grain(pack, 0.01):9.2f}",
+                      flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--big", action="store_true", help="also pack 100,000 equal spheres (poregas)")
@@ -86,8 +122,17 @@ def main() -> None:
                     help="spheropack time limit of each polydisperse run, s")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--only", type=int, default=0, help="pack only this many grains (poregas), print peak memory")
-    ap.add_argument("--std", type=float, default=0.0, help="with --only: lognormal std/mean (0 = equal spheres)")
+    ap.add_argument("--std", type=float, default=0.0,
+                    help="with --only: lognormal std/mean; with --memory: normal std/mean (0 = equal spheres)")
+    ap.add_argument("--memory", type=int, default=0, help="measure the peak memory per grain of one pack of this size")
+    ap.add_argument("--porosity", action="store_true", help="packs of 2,000 grains at prescribed porosities")
     args = ap.parse_args()
+    if args.memory:
+        run_memory(args.memory, args.std, args.seed)
+        return
+    if args.porosity:
+        run_porosity(2000, (1, 2))
+        return
     if args.only:
         run_only(args.only, args.std, args.seed)
         return

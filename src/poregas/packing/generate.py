@@ -436,6 +436,7 @@ class _Progress:
                         bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}{postfix}]")
         self.span = math.log(_START_OVERLAP / overlap_tol)
         self.steps = 0
+        self.info = "stage 0"
         self.compiling = not K.fire_minimize.signatures
         if self.compiling:
             self.bar.set_description_str("packing: loading/compiling numba kernels (slow on the first run only)")
@@ -445,15 +446,15 @@ class _Progress:
         if self.compiling:
             self.compiling = False
             self.bar.set_description_str("packing")
-        self.bar.set_postfix_str(f"{self.steps} FIRE steps", refresh=False)
-        self.bar.refresh()
+        self.bar.set_postfix_str(f"{self.info}, {self.steps} FIRE steps")
 
     def stage(self, stage: int, phi: float, mean_overlap: float) -> None:
         """Report a finished stage."""
         done = 0.0 if not np.isfinite(mean_overlap) else math.log(_START_OVERLAP / max(mean_overlap, 1e-300))
         pct = int(min(100, max(0, round(100 * done / self.span))))
         self.bar.update(max(0, pct - self.bar.n))
-        self.bar.set_postfix_str(f"stage {stage}, phi {phi:.4f}, overlap {mean_overlap:.1e} R, {self.steps} FIRE steps")
+        self.info = f"stage {stage + 1}, phi {phi:.4f}, overlap {mean_overlap:.1e} R"
+        self.bar.set_postfix_str(f"{self.info}, {self.steps} FIRE steps")
 
     def finish(self) -> None:
         self.bar.update(100 - self.bar.n)
