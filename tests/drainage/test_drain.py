@@ -219,17 +219,18 @@ def test_irreducible_saturation_is_reported_in_pores_and_with_rings_at_a_stated_
     res = drain(net, sources=2, seed=0, dc=0.1)
     wet = res.drain_step >= res.n_steps
     assert res.sw_irreducible_pores == pytest.approx(net.pore_volume[wet].sum() / net.pore_volume.sum(), rel=1e-14)
-    assert res.c_irreducible == 12.0  # the default, past the end of drainage (here C < 10)
-    ring = ring_water(net, np.array([12.0]), np.where(wet, 1, 0), np.zeros(net.n_pores, np.int64))["volume"][0]
+    assert res.c_irreducible == 15.0  # the default, past the end of drainage (here C < 10)
+    ring = ring_water(net, np.array([15.0]), np.where(wet, 1, 0), np.zeros(net.n_pores, np.int64))["volume"][0]
     assert res.sw_irreducible_with_rings == pytest.approx(res.sw_irreducible_pores + ring / net.pore_volume.sum(),
                                                           rel=1e-14)
     assert res.sw_irreducible == res.sw_irreducible_with_rings  # the contract's name is the alias
     # independent of where the schedule ends; equal to the curve when the schedule ends at c_irreducible
-    longer = drain(net, sources=2, seed=0, schedule=np.append(res.curve["curvature"], 12.0))
+    longer = drain(net, sources=2, seed=0, schedule=np.append(res.curve["curvature"], 15.0))
     assert longer.sw_irreducible_with_rings == res.sw_irreducible_with_rings
-    assert longer.curve["sw"][-1] == pytest.approx(res.sw_irreducible_with_rings, abs=1e-6)
+    ring_sw = res.sw_irreducible_with_rings - res.sw_irreducible_pores  # the curve interpolates the rings:
+    assert longer.curve["sw"][-1] == pytest.approx(res.sw_irreducible_with_rings, abs=2e-4 * ring_sw)  # 2e-4
     # rings shrink as the stated curvature rises, towards the pore water alone
-    at = [drain(net, sources=2, seed=0, dc=0.1, c_irreducible=c).sw_irreducible_with_rings for c in (10, 12, 20, 1e4)]
+    at = [drain(net, sources=2, seed=0, dc=0.1, c_irreducible=c).sw_irreducible_with_rings for c in (10, 15, 20, 1e4)]
     assert at[0] > at[1] > at[2] > at[3] > res.sw_irreducible_pores
     assert at[3] == pytest.approx(res.sw_irreducible_pores, abs=1e-5)
     summary = res.summary()

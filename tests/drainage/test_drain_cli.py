@@ -84,16 +84,16 @@ def test_bad_input_is_one_clear_line(periodic_pack, tmp_path, capsys):
 
 def test_drain_prints_and_writes_both_irreducible_saturations(periodic_pack, tmp_path, capsys):
     out = tmp_path / "irr"
-    assert main(["drain", str(periodic_pack), "--out", str(out), "--no-plots", "--c-irreducible", "15"]) == 0
+    assert main(["drain", str(periodic_pack), "--out", str(out), "--no-plots", "--c-irreducible", "20"]) == 0
     printed = capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
-    api = _api(periodic_pack, c_irreducible=15.0)
+    api = _api(periodic_pack, c_irreducible=20.0)
     for key in ("sw_irreducible_pores", "sw_irreducible_with_rings"):
         assert summary[key] == pytest.approx(getattr(api, key), rel=1e-11)
-    assert summary["c_irreducible"] == 15.0
+    assert summary["c_irreducible"] == 20.0
     assert summary["sw_irreducible"] == summary["sw_irreducible_with_rings"]
     assert (f"Sw_irr = {api.sw_irreducible_pores:.3f} in pores, {api.sw_irreducible_with_rings:.3f} with ring water "
-            "at C = 15") in printed
+            "at C = 20") in printed
 
 
 def test_a_step_coarser_than_the_curve_is_refused_naming_dc(periodic_pack, tmp_path, capsys):

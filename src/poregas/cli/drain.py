@@ -30,7 +30,7 @@ def register(sub) -> None:
     p.add_argument("--no-rings", action="store_true", help="connect water through throats only (no pendular rings)")
     p.add_argument("--c-irreducible", type=_common.positive_float, default=None, metavar="C",
                    help="curvature (1/R_avg) at which the irreducible Sw with rings takes the ring water "
-                   "(default 12, past the end of drainage of any pack measured)")
+                   "(default 15, past the end of drainage of any pack measured)")
     p.add_argument("--sub-box", type=float, nargs=6, metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
                    help="finite network of this sub-box (inlet/outlet faces apply)")
     p.add_argument("--inlet", choices=_FACES, help="finite networks: gas enters through this face (default x-)")

@@ -19,8 +19,8 @@ _THRESHOLD_DC = 0.05  # grid on which the steepest fall is found in the infinite
 _MIN_STEPS = 4  # a default schedule needs at least this many steps of dc across the drainage range
 _DIGITS = 12  # schedule curvatures are k * dc rounded to this many significant digits
 #: default curvature (R_avg / length) of the irreducible saturation with rings: past the last drainage
-#: event of every pack measured (periodic jammed packs end at C 3.9-7.3, finite sub-boxes at 10.8-11.3)
-C_IRREDUCIBLE = 12.0
+#: event of every pack measured (periodic jammed packs end at C 3.9-7.3, finite sub-boxes at 9.9-14.5)
+C_IRREDUCIBLE = 15.0
 
 
 def _type_name(x: object) -> str:
@@ -263,13 +263,14 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
         Finite networks only: faces ``"x-"``, ``"x+"``, ... (default ``x-``, ``x+``).
     c_irreducible : float
         Curvature (units of 1 / R_avg) at which ``sw_irreducible_with_rings``
-        evaluates the ring water of the final drained pores. The default, 12,
-        lies past the last drainage event of every pack measured (periodic
-        jammed packs of S0 1 to 1.45 end at C = 3.9 to 7.3, finite sub-boxes at
-        10.8 to 11.3), so it is the end of drainage for any of them, and one
-        curvature for all packs; there the rings hold 0.016 of the pore volume
-        in equal-sphere packs and 0.007 at S0 = 1.45 (N = 2000, 3 packs x 3
-        source sets). A warning says when pores drain past it.
+        evaluates the ring water of the final drained pores. The default, 15,
+        lies past the last drainage event of every pack measured (N = 2000,
+        3 packs each of S0 = 1 and 1.45: periodic networks end at C = 3.9 to
+        7.3, whole-box and half-edge finite sub-boxes, whose face pores drain
+        late, at 9.9 to 14.5), so it is the end of drainage for any of them
+        and one curvature for all packs. A warning says when pores drain past
+        it (a finite network's face pores can, up to their largest throat
+        curvature).
     progress : bool
         Show a progress bar over the stages.
 
