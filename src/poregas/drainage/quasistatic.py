@@ -310,105 +310,104 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     _check_network(net)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     n = net.n_pores
-    bar = tqdm(total=5, desc="drain", disable=not progress, leave=False)
-    outlet_mask = np.zeros(n, bool)
-    if net.periodic:
-        if inlet is not None or outlet is not None:
-            raise ValueError("drain: inlet/outlet faces apply to finite networks; this network is periodic")
-        src = _sources(net, 5 if sources is None else sources, rng)
-    else:
-        if sources is not None and inlet is not None:
-            raise ValueError("drain: a finite network drains from its inlet face; give sources or inlet, not both")
-        if sources is not None and np.isscalar(sources):
-            raise ValueError(f"drain: sources={sources!r}: a finite network drains from its inlet face "
-                             "(inlet='x-' by default); give the source pores as a list to start elsewhere")
-        inlet = "x-" if sources is None and inlet is None else inlet
-        outlet = "x+" if outlet is None else outlet
-        outlet_mask = _face(net, outlet, "outlet")
-        if inlet is not None:
-            if inlet == outlet:
-                raise ValueError(f"drain: inlet and outlet are the same face {inlet!r}")
-            src = np.flatnonzero(_face(net, inlet, "inlet")).astype(np.int64)
+    with tqdm(total=5, desc="drain", disable=not progress, leave=False) as bar:  # closed on errors too
+        outlet_mask = np.zeros(n, bool)
+        if net.periodic:
+            if inlet is not None or outlet is not None:
+                raise ValueError("drain: inlet/outlet faces apply to finite networks; this network is periodic")
+            src = _sources(net, 5 if sources is None else sources, rng)
         else:
-            src = _sources(net, sources, rng)
-        outlet_mask &= ~np.isin(np.arange(n), src)
-        if not outlet_mask.any():
-            raise ValueError("drain: every outlet pore is a source; no water can escape")
-    is_source = np.zeros(n, bool)
-    is_source[src] = True
-    g = _graph(net)
-    c_crit = np.ascontiguousarray(net.throat_c_crit, dtype=float)
-    bar.update()
-    order, c_inv = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c_crit, is_source)
-    bar.update()
-    ring_args = (bool(rings), g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
-                 g["contact_shift"], net.n_contacts)
-    escapes, initial = K.trapping_pass(order, is_source, outlet_mask, g["ptr"], g["adj_pore"], g["adj_shift"],
-                                       *ring_args)
-    if not initial:
-        what = "wraps around the periodic cell" if net.periodic else f"reaches the outlet face {outlet!r}"
-        raise ValueError(f"drain: no wetting cluster {what}: water can never escape, nothing can drain")
-    bar.update()
-    c_drain = np.full(n, np.inf)
-    c_drain[order[escapes]] = c_inv[order[escapes]]
-    trapped = np.zeros(n, bool)
-    trapped[order[~escapes]] = True
-    sched = _schedule(schedule, dc, c_drain)
-    n_steps = sched.size
-    step = step_index(sched, c_drain)
-    step[~np.isfinite(c_drain)] = n_steps
-    step[is_source] = -1
-    until = K.connection_pass(step, n_steps, outlet_mask, g["ptr"], g["adj_pore"], g["adj_shift"], *ring_args)
-    bar.update()
-    curve = drainage_curve(net, sched, step, until)
-    infinitesimal = schedule is None and dc == 0
-    thr, row = _threshold(sched, curve["sw"], infinitesimal)
-    curve["regime"] = hydrate_regimes(sched, curve["interface_area_connected_fraction"], thr)
-    # first gas wrap / outlet breakthrough
-    if net.periodic:
-        conns = np.asarray(net.throat_conns, np.int64)
-        sa, sb = step[conns[:, 0]], step[conns[:, 1]]
-        inv = np.maximum(np.maximum(np.maximum(sa, sb), 0), step_index(sched, c_crit))
-        ok = np.flatnonzero(inv < n_steps)
-        order_t = ok[np.argsort(inv[ok], kind="stable")]
-        ws = K.gas_wrap_step(conns, np.asarray(net.throat_shift, np.int64), inv, order_t, n)
-    else:
-        hit = step[outlet_mask]
-        ws = int(hit.min()) if hit.size and hit.min() < n_steps else -1
-    bar.update()
-    bar.close()
-    c_inv_out = np.where(np.isfinite(c_drain), c_drain, np.inf)
-    c_inv_out[is_source] = -np.inf
-    last = float(np.max(c_drain[np.isfinite(c_drain)], initial=0.0))
-    if last > c_irreducible:
-        warnings.warn(f"drain: pores drain up to C = {last:.4g}, past c_irreducible = {c_irreducible:g}; "
-                      "sw_irreducible_with_rings takes the rings of the final drained pores at c_irreducible",
-                      stacklevel=2)
-    sw_pores, sw_rings = _irreducible(net, step, n_steps, c_irreducible)
-    return DrainageResult(
-        curve=curve,
-        threshold_curvature=thr,
-        wrap_curvature=float(sched[max(ws, 0)]) if ws >= 0 else float("nan"),
-        sw_irreducible=sw_rings,
-        sw_irreducible_pores=sw_pores,
-        sw_irreducible_with_rings=sw_rings,
-        c_irreducible=float(c_irreducible),
-        throats_open_at_threshold=float(np.mean(c_crit <= thr)) if np.isfinite(thr) else float("nan"),
-        throats_invaded_at_threshold=float(curve["throats_invaded_fraction"][row]),
-        periodic=bool(net.periodic),
-        rings=bool(rings),
-        sources=src,
-        drain_step=step,
-        connected_until=until,
-        invasion_curvature=c_inv_out,
-        trapped=trapped,
-        info={
-            "n_pores": n,
-            "n_throats": net.n_throats,
-            "n_sources": int(src.size),
-            "n_steps": int(n_steps),
-            "n_trapped_candidates": int(trapped.sum()),
-            "c_last_drainage": last,
-            "sw_end_of_schedule": float(curve["sw"][-1]),
-        },
-    )
+            if sources is not None and inlet is not None:
+                raise ValueError("drain: a finite network drains from its inlet face; give sources or inlet, not both")
+            if sources is not None and np.isscalar(sources):
+                raise ValueError(f"drain: sources={sources!r}: a finite network drains from its inlet face "
+                                 "(inlet='x-' by default); give the source pores as a list to start elsewhere")
+            inlet = "x-" if sources is None and inlet is None else inlet
+            outlet = "x+" if outlet is None else outlet
+            outlet_mask = _face(net, outlet, "outlet")
+            if inlet is not None:
+                if inlet == outlet:
+                    raise ValueError(f"drain: inlet and outlet are the same face {inlet!r}")
+                src = np.flatnonzero(_face(net, inlet, "inlet")).astype(np.int64)
+            else:
+                src = _sources(net, sources, rng)
+            outlet_mask &= ~np.isin(np.arange(n), src)
+            if not outlet_mask.any():
+                raise ValueError("drain: every outlet pore is a source; no water can escape")
+        is_source = np.zeros(n, bool)
+        is_source[src] = True
+        g = _graph(net)
+        c_crit = np.ascontiguousarray(net.throat_c_crit, dtype=float)
+        bar.update()
+        order, c_inv = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c_crit, is_source)
+        bar.update()
+        ring_args = (bool(rings), g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
+                     g["contact_shift"], net.n_contacts)
+        escapes, initial = K.trapping_pass(order, is_source, outlet_mask, g["ptr"], g["adj_pore"], g["adj_shift"],
+                                           *ring_args)
+        if not initial:
+            what = "wraps around the periodic cell" if net.periodic else f"reaches the outlet face {outlet!r}"
+            raise ValueError(f"drain: no wetting cluster {what}: water can never escape, nothing can drain")
+        bar.update()
+        c_drain = np.full(n, np.inf)
+        c_drain[order[escapes]] = c_inv[order[escapes]]
+        trapped = np.zeros(n, bool)
+        trapped[order[~escapes]] = True
+        sched = _schedule(schedule, dc, c_drain)
+        n_steps = sched.size
+        step = step_index(sched, c_drain)
+        step[~np.isfinite(c_drain)] = n_steps
+        step[is_source] = -1
+        until = K.connection_pass(step, n_steps, outlet_mask, g["ptr"], g["adj_pore"], g["adj_shift"], *ring_args)
+        bar.update()
+        curve = drainage_curve(net, sched, step, until)
+        infinitesimal = schedule is None and dc == 0
+        thr, row = _threshold(sched, curve["sw"], infinitesimal)
+        curve["regime"] = hydrate_regimes(sched, curve["interface_area_connected_fraction"], thr)
+        # first gas wrap / outlet breakthrough
+        if net.periodic:
+            conns = np.asarray(net.throat_conns, np.int64)
+            sa, sb = step[conns[:, 0]], step[conns[:, 1]]
+            inv = np.maximum(np.maximum(np.maximum(sa, sb), 0), step_index(sched, c_crit))
+            ok = np.flatnonzero(inv < n_steps)
+            order_t = ok[np.argsort(inv[ok], kind="stable")]
+            ws = K.gas_wrap_step(conns, np.asarray(net.throat_shift, np.int64), inv, order_t, n)
+        else:
+            hit = step[outlet_mask]
+            ws = int(hit.min()) if hit.size and hit.min() < n_steps else -1
+        bar.update()
+        c_inv_out = np.where(np.isfinite(c_drain), c_drain, np.inf)
+        c_inv_out[is_source] = -np.inf
+        last = float(np.max(c_drain[np.isfinite(c_drain)], initial=0.0))
+        if last > c_irreducible:
+            warnings.warn(f"drain: pores drain up to C = {last:.4g}, past c_irreducible = {c_irreducible:g}; "
+                          "sw_irreducible_with_rings takes the rings of the final drained pores at c_irreducible",
+                          stacklevel=2)
+        sw_pores, sw_rings = _irreducible(net, step, n_steps, c_irreducible)
+        return DrainageResult(
+            curve=curve,
+            threshold_curvature=thr,
+            wrap_curvature=float(sched[max(ws, 0)]) if ws >= 0 else float("nan"),
+            sw_irreducible=sw_rings,
+            sw_irreducible_pores=sw_pores,
+            sw_irreducible_with_rings=sw_rings,
+            c_irreducible=float(c_irreducible),
+            throats_open_at_threshold=float(np.mean(c_crit <= thr)) if np.isfinite(thr) else float("nan"),
+            throats_invaded_at_threshold=float(curve["throats_invaded_fraction"][row]),
+            periodic=bool(net.periodic),
+            rings=bool(rings),
+            sources=src,
+            drain_step=step,
+            connected_until=until,
+            invasion_curvature=c_inv_out,
+            trapped=trapped,
+            info={
+                "n_pores": n,
+                "n_throats": net.n_throats,
+                "n_sources": int(src.size),
+                "n_steps": int(n_steps),
+                "n_trapped_candidates": int(trapped.sum()),
+                "c_last_drainage": last,
+                "sw_end_of_schedule": float(curve["sw"][-1]),
+            },
+        )
