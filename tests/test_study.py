@@ -122,7 +122,8 @@ def test_comparison_sets_sw_irr_of_equal_spheres_against_16_75_and_of_sorted_one
 def test_comparison_of_pack_57_gives_its_median_throat_its_eq1_curvature_and_threshold():
     t = _table(paper_pack=["", "", "57"], paper_porosity=[np.nan, np.nan, 0.35],
                paper_sorting=[np.nan, np.nan, 1.62], median_throat_radius=[0.3, 0.3, 0.40],
-               threshold_curvature=[5.5, 5.5, 3.4], porosity=[0.355, 0.354, 0.35], trask_sorting=[1.0, 1.05, 1.65])
+               threshold_curvature=[5.5, 5.5, 3.4], porosity=[0.355, 0.354, 0.35],
+               trask_sorting=[1.0, 1.05, 1.65])
     rows = compare_with_paper(t)
     med = _find(rows, "median throat radius", "wide")
     assert med["paper"] == 0.51 and med["poregas"] == 0.4 and med["flagged"]
@@ -139,11 +140,26 @@ def test_comparison_flags_a_missing_threshold():
 
 def test_porosity_effect_sets_jammed_and_looser_packs_of_one_distribution_side_by_side():
     t = _table(sediment=["mono", "56", "57"], paper_pack=["", "56", "57"], porosity=[0.355, 0.318, 0.35],
-               porosity_target=[np.nan, np.nan, 0.35], threshold_curvature=[5.9, 2.9, 2.4])
+               porosity_target=[np.nan, np.nan, 0.35], threshold_curvature=[5.9, 2.9, 2.4],
+               mean_radius_target=[1.0, 1.71, 1.71], std_target=[0.0, 1.05, 1.05], jammed=[True, True, False])
     rows = porosity_effect(t)
     assert [r["sediment"] for r in rows] == ["56", "57"]
+    assert [r["jammed"] for r in rows] == [True, False]
     assert rows[0]["threshold_curvature"] > rows[1]["threshold_curvature"]
-    assert "mean 1.71, std 1.05" in rows[0]["group"]
+    assert rows[0]["group"] == "truncated normal, mean 1.71, std 1.05 (Table 1 packs 56, 57)"
+
+
+def test_porosity_effect_groups_table1_pairs_that_differ_by_a_few_percent():
+    # packs 52/53 (1.85/0.91 and 1.86/0.89) and 61/62 (1.77/1.00 and 1.76/1.00) are pairs; 48 and 52 are not
+    t = _table(sediment=["48", "52", "53", "61", "62"], paper_pack=["48", "52", "53", "61", "62"],
+               porosity=[0.33, 0.34, 0.35, 0.31, 0.35], porosity_target=[0.33, 0.34, 0.35, 0.31, 0.35],
+               threshold_curvature=[5.1, 3.5, 3.4, 3.1, 2.6], jammed=[False] * 5,
+               mean_radius_target=[2.01, 1.85, 1.86, 1.77, 1.76], std_target=[0.66, 0.91, 0.89, 1.0, 1.0],
+               sw_irreducible_pores=[0.15] * 5, sw_irreducible_with_rings=[0.16] * 5, c_irreducible=[12.0] * 5)
+    groups = {}
+    for r in porosity_effect(t):
+        groups.setdefault(r["group"], []).append(r["sediment"])
+    assert sorted(groups.values()) == [["52", "53"], ["61", "62"]]
 
 
 def test_quick_study_spans_sorting_to_at_least_1_6():

@@ -37,6 +37,8 @@ TABLE_COLUMNS: dict[str, str] = {
     "sediment": "Sediment",
     "paper_pack": "Table 1 pack",
     "n": "Grains N",
+    "mean_radius_target": "Distribution mean radius",
+    "std_target": "Distribution std. dev.",
     "mean_radius": "Mean radius R̄",
     "std_radius": "Std. dev. σ_R",
     "porosity_target": "Target porosity",
@@ -379,8 +381,10 @@ def study_sediment(
 
     Notes
     -----
-    Cost: one :func:`~poregas.packing.generate_packing`, one network and two
-    (three with ``finite``) drainages; about 5-10 s for 2,000 grains on one core.
+    Cost: one :func:`~poregas.packing.generate_packing` (two when a target
+    porosity is denser than jamming: the refused attempt jams first), one
+    network and two (three with ``finite``) drainages; about 5-10 s CPU for
+    2,000 grains on one core.
     """
     drain_ss = _seed_child(seed, 1)
     pack, jammed = _pack(sediment, _seed_child(seed, 0))
@@ -394,6 +398,8 @@ def study_sediment(
         "sediment": sediment.name,
         "paper_pack": "" if paper is None else str(paper.packing),
         "n": stats["n"],
+        "mean_radius_target": sediment.mean_radius,
+        "std_target": sediment.std,
         "mean_radius": stats["mean_radius"],
         "std_radius": stats["std_radius"],
         "porosity_target": np.nan if sediment.porosity is None else sediment.porosity,
@@ -583,7 +589,10 @@ def _table1_comparisons(table: dict, i: int) -> list[dict]:
     """A Table 1 row's published porosity and S0 against the pack's."""
     out = []
     pack = table["paper_pack"][i]
-    for col, paper_col, quantity in (("porosity", "paper_porosity", "porosity"),
+    jammed_target = bool(table.get("jammed", [False] * (i + 1))[i]) and np.isfinite(
+        float(table.get("porosity_target", [np.nan] * (i + 1))[i]))
+    porosity = "porosity (jammed: the target is denser than these grains jam)" if jammed_target else "porosity"
+    for col, paper_col, quantity in (("porosity", "paper_porosity", porosity),
                                      ("trask_sorting", "paper_sorting", "Trask sorting S0 = sqrt(d75/d25)")):
         claim = PaperClaim(col, quantity, f"pack {pack}", float(table[paper_col][i]), "Table 1",
                            *_TABLE1_REASON[col])
@@ -655,41 +664,64 @@ def compare_with_paper(table: dict) -> list[dict]:
     return out
 
 
+_SAME_DISTRIBUTION = 0.03  # relative tolerance on mean and std: Table 1's pairs (e.g. 52/53: std 0.91, 0.89)
+
+
+def _distribution_groups(mean: np.ndarray, std: np.ndarray) -> list[list[int]]:
+    """Rows whose distribution mean and std agree within :data:`_SAME_DISTRIBUTION` (first row of a group
+    is its reference), in order of first appearance."""
+    groups: list[list[int]] = []
+    for i in range(mean.size):
+        for g in groups:
+            m0, s0 = mean[g[0]], std[g[0]]
+            if abs(mean[i] - m0) <= _SAME_DISTRIBUTION * m0 and abs(std[i] - s0) <= _SAME_DISTRIBUTION * max(s0, 1e-12):
+                g.append(i)
+                break
+        else:
+            groups.append([i])
+    return groups
+
+
+def _span(values) -> str:
+    lo, hi = float(min(values)), float(max(values))
+    return f"{lo:g}" if lo == hi else f"{lo:g}-{hi:g}"
+
+
 def porosity_effect(table: dict) -> list[dict]:
     """Sediments of one grain-size distribution packed at different porosities, side by side.
 
-    Rows of ``table`` are grouped by (mean radius, std) of the sediment's
-    distribution as asked (``paper_pack``'s Table 1 row, else the reached
-    values rounded to 2 digits); every group with more than one porosity gives
-    its rows, sorted by porosity.
+    Rows of ``table`` are grouped by the mean and std of the distribution they
+    were drawn from (``mean_radius_target``, ``std_target``; the pack's own
+    ``mean_radius``, ``std_radius`` when those are absent), equal within 3 %
+    (Table 1's pairs such as 52/53 differ by that much); every group with more
+    than one porosity gives its rows, sorted by porosity.
 
     Returns
     -------
     list of dict
-        Keys ``group`` (the distribution), ``sediment``, ``porosity_target``
-        (NaN: jammed), ``porosity``, ``threshold_curvature`` and every Sw column
-        of the table.
+        Keys ``group`` (the distribution and its Table 1 packs), ``sediment``,
+        ``porosity_target`` (NaN: none), ``jammed``, ``porosity``,
+        ``threshold_curvature`` and every Sw column of the table.
     """
     n = len(table["sediment"])
+    mean = np.asarray(table.get("mean_radius_target", table["mean_radius"]), float)
+    std = np.asarray(table.get("std_target", table["std_radius"]), float)
     packs = [str(p) for p in table.get("paper_pack", [""] * n)]
-    groups: dict[tuple, list[int]] = {}
-    for i in range(n):
-        if packs[i]:
-            row = _table1_row(int(packs[i]))
-            key = (row.mean_radius, row.std)
-        else:
-            key = (round(float(table["mean_radius"][i]), 2), round(float(table["std_radius"][i]), 2))
-        groups.setdefault(key, []).append(i)
+    jammed = table.get("jammed", [not np.isfinite(float(t)) for t in table["porosity_target"]])
     sw_cols = [c for c in (*_SW_LABELS, "c_irreducible", "sw_irreducible_no_rings") if c in table]
     out = []
-    for (mean, std), idx in groups.items():
+    for idx in _distribution_groups(mean, std):
         if len({round(float(table["porosity"][i]), 3) for i in idx}) < 2:
             continue
+        names = [packs[i] for i in idx if packs[i]]
+        group = (f"truncated normal, mean {_span(mean[idx])}, std {_span(std[idx])}"
+                 + (f" (Table 1 packs {', '.join(names)})" if names else ""))
         for i in sorted(idx, key=lambda k: float(table["porosity"][k])):
             out.append({
-                "group": f"truncated normal, mean {mean:g}, std {std:g}",
+                "group": group,
                 "sediment": table["sediment"][i],
                 "porosity_target": table["porosity_target"][i],
+                "jammed": bool(jammed[i]),
                 "porosity": table["porosity"][i],
                 "threshold_curvature": table["threshold_curvature"][i],
                 **{c: table[c][i] for c in sw_cols},

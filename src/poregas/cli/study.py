@@ -28,7 +28,7 @@ DRAINAGE_COLUMNS = ("sediment", "trask_sorting", "median_throat_radius", "median
                     "throats_invaded_at_threshold", "sw_irreducible_pores", "sw_irreducible_with_rings",
                     "c_irreducible", "sw_irreducible_no_rings")
 _DIGITS = {"mean_radius": 3, "std_radius": 3, "porosity_target": 3, "porosity": 3, "paper_porosity": 2,
-           "trask_sorting": 3, "paper_sorting": 2, "max_overlap": 2, "median_throat_radius": 3,
+           "trask_sorting": 3, "paper_sorting": 2, "median_throat_radius": 3,
            "median_throat_c_crit": 2, "threshold_curvature": 2, "wrap_curvature": 2, "c_irreducible": 2}
 
 
@@ -124,9 +124,6 @@ def _sediment_lines(table: dict) -> list[str]:
     return lines
 
 
-_SCATTER_RISE = 0.4  # ~2 standard deviations of the difference of two 2,000-grain thresholds (0.13 * sqrt 2)
-
-
 def _trend_line(table: dict) -> str:
     """How the threshold curvature goes with sorting, naming every rise between neighbours in S0."""
     s0 = np.asarray(table["trask_sorting"], float)
@@ -135,12 +132,11 @@ def _trend_line(table: dict) -> str:
     s, c = s0[order], ct[order]
     rises = [f"{c[k]:.2f} at S0 {s[k]:.2f} to {c[k + 1]:.2f} at S0 {s[k + 1]:.2f}"
              for k in range(len(c) - 1) if c[k + 1] > c[k]]
-    big = any(c[k + 1] - c[k] > _SCATTER_RISE for k in range(len(c) - 1))
-    how = ("monotonically" if not rises else
-           "but not monotonically (it rises from " + "; from ".join(rises)
-           + (")" if big else ", within the scatter of two realisations: the threshold of one 2,000-grain pack "
-              "has a standard deviation of 0.10-0.13 over seeds)"))
-    return f"Threshold curvature falls from {c[0]:.2f} at S0 {s[0]:.2f} to {c[-1]:.2f} at S0 {s[-1]:.2f}, {how}."
+    how = ("monotonically." if not rises else
+           "but not monotonically: it rises from " + "; from ".join(rises) + ". For scale: the threshold of one "
+           "2,000-grain pack has a standard deviation of 0.10-0.13 over seeds, and looser packs of one "
+           "distribution drain at lower C (see the porosity effect).")
+    return f"Threshold curvature falls from {c[0]:.2f} at S0 {s[0]:.2f} to {c[-1]:.2f} at S0 {s[-1]:.2f}, {how}"
 
 
 def _comparison_lines(comparisons: list[dict]) -> list[str]:
@@ -164,6 +160,8 @@ def _porosity_lines(rows: list[dict]) -> list[str]:
     lines = ["Porosity effect (one grain-size distribution, jammed against looser packs):"]
     for r in rows:
         target = "jammed" if not np.isfinite(r["porosity_target"]) else f"target {r['porosity_target']:.3f}"
+        if r["jammed"] and np.isfinite(r["porosity_target"]):
+            target += ", below what these grains jam at: jammed"
         sw = ", ".join(f"Sw_irr {_SW_TEXT[k]} {r[k]:.3f}" for k in _SW_TEXT if k in r)
         lines.append(f"- {r['group']}: {r['sediment']} ({target}), porosity {r['porosity']:.3f}: "
                      f"threshold C {r['threshold_curvature']:.2f}, {sw}")

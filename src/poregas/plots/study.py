@@ -15,7 +15,7 @@ from ..study import paper_claim
 from .figure import new_figure
 
 _LINESTYLES = ("-", "--", "-.", (0, (6, 1.5, 1, 1.5, 1, 1.5)))  # no ":" (it marks rings off)
-_MARKERS = ("o", "s", "^", "v", "D", "P", "X", "*", "<", ">", "h", "p", "d")
+_MARKERS = ("o", "s", "^", "v", "D", "P", "X", "<", ">", "h", "p", "d", "8")  # no "*": the paper's marks
 _C_LABEL = r"dimensionless curvature $C = \kappa \bar R$"
 _SW_LABEL = r"wetting-phase saturation $S_w$"
 
