@@ -78,6 +78,9 @@ def test_parallel_pair_build_gives_the_serial_pairs_in_the_same_order(dim, seed)
         pi = np.empty(100 * r.size, np.int64)
         pj, qi, qj = np.empty_like(pi), np.empty_like(pi), np.empty_like(pi)
         m = _kernels.build_pairs(x, r, 0.3, box, pi, pj)
+        if m > pi.size:  # a dense random box: retry with the size the kernel reports, as its callers do
+            pi, pj, qi, qj = (np.empty(m, np.int64) for _ in range(4))
+            assert _kernels.build_pairs(x, r, 0.3, box, pi, pj) == m
         assert _kernels.build_pairs_parallel(x, r, 0.3, box, qi, qj) == m > 0
         assert np.array_equal(pi[:m], qi[:m]) and np.array_equal(pj[:m], qj[:m])
         # too-small arrays: the needed size is reported and nothing is written past them
