@@ -79,7 +79,8 @@ def plot_throat_cdf(networks, thresholds: Mapping[str, float] | float | None = N
             ax.plot([rt], [frac], "o", color=line.get_color())
             ax.annotate(f"C={thresholds[label]:.2f}\n{100 * frac:.0f}% open", (rt, frac), fontsize=7,
                         xytext=(4, 4), textcoords="offset points")
-    ax.axhline(0.5, color="0.6", lw=0.6, ls="--", label="50 %: the drainage threshold of equal spheres (Bryant et al. 1996)")
+    ax.axhline(0.5, color="0.6", lw=0.6, ls="--",
+               label="50 %: the drainage threshold of equal spheres (Bryant et al. 1996)")
     ax.set_xlabel(r"throat radius $r_{throat}/R_{avg}$")
     ax.set_ylabel("fraction of throats with a larger radius")
     ax.set_ylim(0, 1)
