@@ -91,11 +91,11 @@ def throat_cdf_figure(table: dict, throat_radii: dict):
             ax.plot([rt], [np.searchsorted(r, rt) / r.size], marker=st["marker"], color=st["color"], ms=8,
                     ls="none", mec="k", mew=0.6, zorder=5 - 0.01 * i)  # the first sediment's on top
     ax.axhline(0.5, color="0.5", lw=0.8)
-    for key, text, offset in (("pack4_median_throat", "paper, pack 4", (-20, -40)),
-                              ("pack57_median_throat", "paper, pack 57", (25, -30))):
+    for key, text, where in (("pack4_median_throat", "paper, pack 4", (0.02, 0.66)),
+                             ("pack57_median_throat", "paper, pack 57", (0.62, 0.36))):
         r50 = paper_claim(key).value
         ax.plot([r50], [0.5], marker="*", color="k", ms=11, ls="none", zorder=6)
-        ax.annotate(f"{text}: 50 % at {r50:.2f}", (r50, 0.5), xytext=offset, textcoords="offset points", fontsize=7,
+        ax.annotate(f"{text}:\n50 % at {r50:.2f}", (r50, 0.5), xytext=where, textcoords="data", fontsize=7,
                     arrowprops={"arrowstyle": "-", "color": "0.3", "lw": 0.6})
     ax.set_xlabel(r"throat radius $r_{throat}/\bar R$")
     ax.set_ylabel("cumulative fraction of throats")
