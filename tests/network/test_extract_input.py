@@ -56,7 +56,9 @@ def test_sub_box_partly_outside_the_periodic_cell_counts_the_images_grains(mono_
     straddling = extract_network(mono_pack, sub_box=(-2, 3, 1, 6, 1, 6))
     inside = extract_network(mono_pack.translated([3.0, 0, 0]), sub_box=(1, 6, 1, 6, 1, 6))
     assert straddling.porosity_grains == pytest.approx(inside.porosity_grains, abs=1e-12)
-    assert straddling.porosity_grains == pytest.approx(straddling.porosity, abs=0.05)
+    # the two estimates of a 5^3 sub-box (about 19 grain centres) differ by 0.000 +- 0.047 (mean +- sd,
+    # 25 packs: the seed shifts 0-23 and 1000): 0.2 is 4 sd
+    assert straddling.porosity_grains == pytest.approx(straddling.porosity, abs=0.2)
 
 
 def test_coplanar_centres_give_one_line_naming_qhull_s_first_line():
