@@ -162,3 +162,132 @@ def test_packing_file_with_a_sub_box_is_the_two_disk_gap(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["geometry"] == "sub-box" and s["params"]["n_grains"] == 2
     assert 4.0 <= s["entry_curvature"] <= 2 / (0.5 - 1.5 * 0.0625) + 0.2
+
+
+def _slit_image(tmp_path, name="slit.npy", bump=True):
+    """A 12-voxel channel between grain walls; with ``bump``, a grain step near x- (not mirror-symmetric in x)."""
+    img = np.ones((24, 16), dtype=np.uint8)
+    img[:, 2:14] = 0
+    if bump:
+        img[3:7, 2:5] = 1
+    np.save(tmp_path / name, img)
+    return img
+
+
+IMAGE_LADDER = ["--curvature-start", "0.12", "--dkappa", "0.01", "--no-vtk"]
+
+
+def test_the_mirrored_image_into_the_same_out_is_refused_naming_out(tmp_path, capsys):
+    img = _slit_image(tmp_path)
+    np.save(tmp_path / "mirrored.npy", img[::-1])
+    out = tmp_path / "run"
+    base = IMAGE_LADDER + ["--kappa-max", "0.12", "--out", str(out), "--quiet"]
+    assert main(["pqs", "--image", str(tmp_path / "slit.npy"), *base]) == 0
+    before = (out / "pqs.csv").read_text()
+    assert main(["pqs", "--image", str(tmp_path / "mirrored.npy"), *base]) == 2
+    err = capsys.readouterr().err
+    assert "belongs to another run" in err and f"use another --out or delete {out / 'checkpoint'}" in err
+    assert len(err.strip().splitlines()) == 1
+    assert (out / "pqs.csv").read_text() == before                 # the first run's outputs are untouched
+
+
+def test_a_fresh_run_removes_what_an_earlier_pqs_run_left_and_a_resumed_one_keeps_it(tmp_path, capsys):
+    import shutil
+
+    _slit_image(tmp_path)
+    out = tmp_path / "run"
+    cmd = ["pqs", "--image", str(tmp_path / "slit.npy"), *IMAGE_LADDER, "--snapshot-every", "1", "--out", str(out)]
+    assert main(cmd + ["--kappa-max", "0.16", "--quiet"]) == 0         # 5 steps
+    assert (out / "snapshots" / "phi_0004.npz").is_file()
+    shutil.rmtree(out / "checkpoint")                                  # as the refusal message suggests
+    (out / "notes.txt").write_text("mine")
+    (out / "snapshots" / "mine.npz").write_bytes(b"mine")
+    capsys.readouterr()
+    assert main(cmd + ["--kappa-max", "0.13"]) == 0                    # 2 steps, afresh
+    said = capsys.readouterr().out
+    assert "a fresh run: removed" in said and "earlier pqs run" in said
+    snaps = sorted(p.name for p in (out / "snapshots").iterdir())
+    assert snaps == ["mine.npz", "phi_0000.npz", "phi_0001.npz"]      # no stale phi_0002..4
+    assert (out / "notes.txt").read_text() == "mine"
+    assert len(read_csv(out / "pqs.csv")["step"]) == 2
+    assert main(cmd + ["--kappa-max", "0.13"]) == 0                    # the same run again: resumes
+    said = capsys.readouterr().out
+    assert "resuming" in said and "removed" not in said
+    assert sorted(p.name for p in (out / "snapshots").iterdir()) == snaps
+
+
+def test_ctrl_c_exits_130_saying_rerun_and_the_rerun_ends_with_the_uninterrupted_table(tmp_path, capsys, monkeypatch):
+    from poregas.levelset.pqs import PQSSimulation
+
+    _slit_image(tmp_path)
+    cmd = ["pqs", "--image", str(tmp_path / "slit.npy"), *IMAGE_LADDER, "--kappa-max", "0.15", "--quiet"]
+    ref = tmp_path / "ref"
+    assert main(cmd + ["--out", str(ref)]) == 0
+    relax = PQSSimulation._relax
+    calls = []
+
+    def interrupted(self, *a, **k):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return relax(self, *a, **k)
+
+    out = tmp_path / "run"
+    monkeypatch.setattr(PQSSimulation, "_relax", interrupted)
+    capsys.readouterr()
+    assert main(cmd + ["--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert err.strip().splitlines() == ["poregas pqs: interrupted; rerun the same command to resume"]
+    assert _checkpoint_steps(out / "checkpoint" / "checkpoint.npz") == 2
+    monkeypatch.setattr(PQSSimulation, "_relax", relax)
+    assert main(cmd + ["--out", str(out)]) == 0
+    assert (out / "pqs.csv").read_text() == (ref / "pqs.csv").read_text()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--geometry", "tube3d", "--dx", "1e-5"], ["--dx", "GiB", "this machine's"]),
+    (["--geometry", "tube3d", "--gap", "0.2"], ["--gap", "tube3d", "gap2d, throat3"]),
+    (["--geometry", "finney75", "--radius", "2"], ["--radius", "finney75"]),
+    (["--geometry", "gap2d", "--width", "0.3"], ["--width", "slit2d"]),
+    (["--geometry", "gap2d", "--curvature-start", "3", "--kappa-max", "2"], ["--kappa-max 2", "--curvature-start 3"]),
+    (["--geometry", "gap2d", "--kappa-max", "2"], ["--kappa-max 2", "--curvature-start 3.6 (the default here)"]),
+    (["--geometry", "fracture2d", "--cycle", "both", "--kappa-min", "9"], ["--kappa-min 9", "--kappa-max"]),
+])
+def test_huge_ignored_or_contradictory_options_are_refused_in_one_line(tmp_path, capsys, argv, words):
+    assert main(["pqs", *argv, "--out", str(tmp_path / "x"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    for w in words:
+        assert w in err, (w, err)
+
+
+def test_raw_image_dtype_and_tiny_images_are_refused_in_one_line(tmp_path, capsys):
+    np.zeros(64, np.uint8).tofile(tmp_path / "a.raw")
+    assert main(["pqs", "--image", str(tmp_path / "a.raw"), "--shape", "8", "8", "--dtype", "foo",
+                 "--out", str(tmp_path / "x"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "--dtype foo" in err and "uint8, int8, uint16, int16, uint32, int32, float32, float64" in err
+    np.save(tmp_path / "tiny.npy", np.array([[0, 1], [0, 1]], np.uint8))
+    assert main(["pqs", "--image", str(tmp_path / "tiny.npy"), "--out", str(tmp_path / "x"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "2 voxels along x" in err and "at least 8" in err and len(err.strip().splitlines()) == 1
+
+
+def test_an_inverted_image_is_warned_about_and_grain_value_reads_it_right(tmp_path, capsys):
+    img = np.ones((24, 16), dtype=np.uint8)             # PoreSpy's convention: 1 = pore, 0 = grain
+    img[4:20, 3:13] = 0                                 # one grain inside; pore all along the faces
+    np.save(tmp_path / "inv.npy", img)
+    stop = ["--curvature-start", "0.2", "--kappa-max", "0.1"]   # refused after the geometry: no PQS run
+    base = ["pqs", "--image", str(tmp_path / "inv.npy"), *stop, "--out", str(tmp_path / "x"), "--quiet"]
+    assert main(base) == 2
+    err = capsys.readouterr().err
+    assert "warning" in err and "touches no voxel of the x- and x+ faces" in err and "--grain-value" in err
+    assert main(base + ["--grain-value", "0"]) == 2
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_help_says_which_image_value_is_grain(capsys):
+    with pytest.raises(SystemExit):
+        main(["pqs", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "the LARGER value is grain unless --grain-value" in text and "PoreSpy" in text

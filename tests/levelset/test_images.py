@@ -29,3 +29,35 @@ def test_read_binary_image_refuses_grey_levels_and_uniform_images(tmp_path):
     np.zeros(5, np.uint8).tofile(tmp_path / "x.raw")
     with pytest.raises(ValueError, match="do not fill"):
         read_binary_image(tmp_path / "x.raw", shape=(2, 2))
+
+
+def test_grain_value_picks_which_voxel_value_is_grain(tmp_path):
+    img = np.zeros((8, 4), np.uint8)
+    img[:, 0] = 1
+    np.save(tmp_path / "a.npy", img)
+    assert np.array_equal(read_binary_image(tmp_path / "a.npy"), img == 1)                   # larger = grain
+    assert np.array_equal(read_binary_image(tmp_path / "a.npy", grain_value=0), img == 0)    # PoreSpy: True = pore
+    with pytest.raises(ValueError, match="grain value 7 is not in the image"):
+        read_binary_image(tmp_path / "a.npy", grain_value=7)
+
+
+def test_raw_dtype_outside_the_list_is_refused_naming_the_allowed_ones(tmp_path):
+    np.zeros(4, np.uint8).tofile(tmp_path / "x.raw")
+    with pytest.raises(ValueError, match="'foo' is not one of uint8, int8, uint16"):
+        read_binary_image(tmp_path / "x.raw", shape=(2, 2), dtype="foo")
+
+
+def test_pore_face_warning_flags_an_image_whose_pores_miss_the_inlet_or_outlet():
+    from poregas.levelset.images import pore_face_warning
+
+    grain = np.zeros((10, 6), bool)
+    grain[:, [0, -1]] = True                  # a channel open at both ends
+    assert pore_face_warning(grain, "x-", "x+") is None
+    inverted = ~grain                         # pore only along the side walls: fine too (it touches both)
+    assert pore_face_warning(inverted, "x-", "x+") is None
+    closed = grain.copy()
+    closed[0] = closed[-1] = True             # capped at both ends, as an inverted rimmed image would be
+    msg = pore_face_warning(closed, "x-", "x+")
+    assert "x- and x+ faces" in msg and "--grain-value" in msg
+    assert "x+ face" in pore_face_warning(np.vstack([grain, np.ones((1, 6), bool)]), "x-", "x+")
+    assert pore_face_warning(closed, "x-", None) is not None

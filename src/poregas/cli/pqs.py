@@ -367,6 +367,7 @@ def run(args: argparse.Namespace) -> int:
     _check_options(args)
     out = _common.out_dir(args)
     if args.throats:
+        args.resumable = False  # no checkpoint: Ctrl-C must not promise a resume
         args.sample = 10 if args.sample is None else args.sample
         args.seed = 0 if args.seed is None else args.seed
         return _run_throats(args, out)

@@ -526,10 +526,18 @@ def finney75(*, n: int = 75, dx: float = 0.08, cells: int = 100, open_faces: boo
     centres lie in that cube (76 for the defaults), the ``n`` nearest the centre;
     ``"nearest"`` keeps the ``n`` spheres nearest the centre wherever they are,
     which leaves the cube's edges and corners empty (porosity 0.51 instead of
-    0.45) and lets the non-wetting phase percolate along them at C ~ 1.6
-    instead of C ~ 3.8 (largest sphere that passes from x- to x+: 1.24 vs 0.52).
+    0.45), so the non-wetting phase percolates along them far earlier (the
+    largest sphere that passes from x- to x+ has radius 1.24 instead of 0.52).
     Drainage enters at ``x-`` and, as in the paper's Fig. 14, every face is open
     to flow by default.
+
+    Percolation curvature: drainage of this sample on the default 100^3 grid
+    (dx = 0.08) breaks through at C = 2.90, entry curvature C = 2.75 (the first
+    step of the unconverged chain that reached the far face), as measured by
+    ``benchmarks/bench_levelset.py --only finney`` (the 76 spheres with centres
+    in the cube, x- to x+, steps of 0.05 from C = 1.4); the full run of
+    ``examples/pqs_finney75.py`` (open faces, steps of 0.1) percolates at the
+    same C = 2.9.
     """
     from ..packing.known import central_spheres, finney_pack
 

@@ -126,8 +126,12 @@ class PQSSimulation:
     max_steps : int
         Cap on the number of curvature steps.
     checkpoint_dir : path, optional
-        Folder for a checkpoint written after each step; an existing checkpoint
-        of the same run is resumed.
+        Folder for a checkpoint written after each step
+        (:class:`~poregas.io.checkpoint.Checkpointer`; snapshots go to their own
+        files there, once). A checkpoint of the same run (same parameters,
+        ``psi``, seed mask and poregas version) is resumed; one of another run
+        is refused with :class:`~poregas.io.checkpoint.CheckpointMismatch` (a
+        ValueError).
     progress : bool
         tqdm progress bar over steps.
     nw_seed_mask : ndarray of bool, optional
