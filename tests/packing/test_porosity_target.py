@@ -2,7 +2,8 @@
 
 Measured spread behind the bounds (``NUMBA_NUM_THREADS=1``, 300 equal spheres at
 porosity 0.40, seeds 0-9): 4.34 +- 0.22 grain pairs per grain within 1e-6 R
-(min 3.85); the jammed porosity of 200 equal spheres is 0.355-0.359 (seeds 0-3).
+(min 3.85); the jammed porosity of 200 equal spheres is 0.3572 +- 0.0017 (30 seeds,
+0.3526-0.3612), of 300 0.3562 +- 0.0019 (max 0.3611).
 """
 
 from __future__ import annotations
@@ -47,17 +48,19 @@ def test_porosity_and_target_fraction_are_the_same_target(seed):
     assert np.array_equal(a.centers, b.centers) and np.array_equal(a.box.lengths, b.box.lengths)
 
 
-def test_a_target_next_to_jamming_is_jammed_then_expanded_to_it(seed):
-    # 300 equal spheres jam near porosity 0.355-0.36: at 0.362 they usually jam first and are expanded
-    pack = generate_packing(300, seed=seed(4), porosity=0.362)
-    assert pack.porosity == pytest.approx(0.362, abs=1e-12)
-    assert pack.max_overlap == 0.0
+def test_a_target_next_to_jamming_is_met_whether_the_grains_relax_or_jam_first(seed):
+    # 300 equal spheres jam at porosity 0.3562 +- 0.0019 (30 seeds, max 0.3611): at 0.366 the grains
+    # placed at random jam first in 9 of 12 seeds (then they are jammed and expanded to it), else relax
+    for k in (4, 5):
+        pack = generate_packing(300, seed=seed(k), porosity=0.366)
+        assert pack.porosity == pytest.approx(0.366, abs=1e-12)
+        assert pack.max_overlap == 0.0
 
 
 def test_porosity_below_the_jammed_one_is_refused_with_the_jammed_porosity(seed):
     with pytest.raises(JammingLimitError, match=r"porosity 0.3 is below what this pack jams at \(~0\.3") as info:
         generate_packing(200, seed=seed(0), porosity=0.30)
-    # equal spheres jam at porosity 0.355-0.36 (200 grains, 4 seeds); any realisation: 0.34-0.38
+    # 200 equal spheres jam at porosity 0.3572 +- 0.0017 (30 seeds): 0.34-0.38 is 10 sd either side
     assert 0.34 < info.value.jammed_porosity < 0.38
     assert isinstance(info.value, ValueError)
 
