@@ -14,9 +14,10 @@ _FRACTION_SUM_TOL = 1e-6  # --fractions must sum to 1 within this
 _POROSITY_HELP = (
     "make a looser pack of exactly this porosity (0-1) instead of a jammed one. Such a pack is NOT jammed: "
     "grains need not touch and it is not mechanically stable (FIRE only removes the overlaps of grains placed "
-    "at random at that porosity, leaving most grains touching or nearly touching). Contacts and pendular rings "
-    "are then the network's: grain pairs whose gap is at most --contact-gap R_avg (default 0.01) are contacts "
-    "or near-contacts. A porosity below the jammed one of these grains is refused with the jammed value. "
+    "at random at that porosity, leaving grains touching or nearly touching, fewer the looser the target). "
+    "Contacts and pendular rings are then those of 'poregas network' and 'drain': grain pairs joined by a "
+    "Delaunay edge whose surface gap is at most --contact-gap x R_avg (default 0.01) are contacts or "
+    "near-contacts. A porosity below the jammed one of these grains is refused with the jammed value. "
     "Default: jam"
 )
 

@@ -629,9 +629,10 @@ def generate_packing(
     it, so touching grains keep gaps of ~1e-9 R). The box is never changed, so
     the porosity is the target to round-off (~1e-15), with no overlap. Such a pack is **not jammed**: it is
     not mechanically stable, grains need not touch, and the rearrangement stops
-    as soon as overlaps vanish, so most grains are left touching or nearly
-    touching the neighbours they were pushed away from (2,000 equal spheres at
-    porosity 0.40: ~4 pairs per grain within 1e-6 R, against 6 jammed). Grain
+    as soon as overlaps vanish, so grains are left touching or nearly touching
+    the neighbours they were pushed away from, fewer the looser the target
+    (2,000 equal spheres at porosity 0.40: 4.3-4.4 pairs per grain within
+    1e-6 R and 5.5 within 0.01 R, against 6.4 within 0.01 R jammed). Grain
     contacts, and the pendular rings that the drainage places at them, are then
     those of the network: Delaunay edges whose surface gap is at most
     ``contact_gap * R_avg`` (:func:`poregas.network.extract_network`, default
