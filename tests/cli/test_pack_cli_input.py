@@ -41,7 +41,8 @@ def test_porosity_below_jamming_is_refused_naming_the_option_and_the_jammed_poro
     assert len(err.splitlines()) == 1
 
 
-def test_help_says_a_porosity_pack_is_not_jammed_and_how_contacts_are_defined(capsys):
+def test_help_says_a_porosity_pack_is_not_jammed_and_how_contacts_are_defined(capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "1000")  # one line per option: no hyphen-broken words
     assert _run(["--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())
     assert "NOT jammed" in text and "--contact-gap" in text
