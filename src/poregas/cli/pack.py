@@ -183,7 +183,7 @@ def run(args: argparse.Namespace) -> int:
     from ..packing.generate import check_memory
 
     try:
-        check_memory(args.n, args.dim, name="--n")
+        check_memory(args.n, name="--n")
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
     dist = make_distribution_from_args(args)

@@ -153,8 +153,8 @@ _EARLY_OVERLAP = 1e-2  # mean overlap (mean radii) above which a stage counts as
 _SHRINK = 0.8  # fraction of the mean overlap removed per stage (0.5: 24 % more FIRE steps, same density)
 _BIDISPERSE_RATIO = 1.4
 _START_OVERLAP = 1.0  # mean overlap (mean radii) the progress bar counts from: random grains overlap by ~R
-#: Peak memory per grain above the interpreter, with a margin: measured 1.06 kB (equal spheres) and
-#: 0.79 kB (normal std/mean 0.5) at 10^4 grains, see ``benchmarks/bench_packing.py --memory``.
+#: Peak memory per grain above the interpreter, with a margin: measured 1.06 kB (equal spheres) and 0.80 kB
+#: (normal std/mean 0.5) at 10^4 grains, 1.10 kB and 0.81 kB at 10^5 (``benchmarks/bench_packing.py --memory N``).
 _BYTES_PER_GRAIN = 2048
 _BYTES_FIXED = 256 * 2**20  # the interpreter, numpy, scipy and the compiled kernels
 
@@ -188,18 +188,19 @@ def _machine_memory() -> int | None:
         return None
 
 
-def memory_estimate(n: int, dim: int = 3) -> int:
+def memory_estimate(n: int) -> int:
     """Peak memory in bytes that :func:`generate_packing` needs for ``n`` grains (with a margin).
 
-    About 2 kB per grain (twice the 1.06 kB measured for 10^4 equal spheres) plus
-    256 MB for the interpreter and the kernels; a 2D pack needs less. Costs nothing.
+    2 kB per grain (1.8 times the 1.10 kB measured for 10^5 equal spheres, the
+    largest of the measured cases) plus 256 MB for the interpreter and the
+    kernels; a 2D pack needs less. Costs nothing.
     """
     return _BYTES_FIXED + _BYTES_PER_GRAIN * int(n)
 
 
-def check_memory(n: int, dim: int = 3, *, name: str = "n") -> None:
+def check_memory(n: int, *, name: str = "n") -> None:
     """Refuse (``ValueError`` naming ``name``) a pack whose memory estimate exceeds the machine's memory."""
-    need, have = memory_estimate(n, dim), _machine_memory()
+    need, have = memory_estimate(n), _machine_memory()
     if have is not None and need > have:
         raise ValueError(
             f"{name} = {n}: a pack of {n:,} grains needs about {need / 2**30:.1f} GiB, more than this machine's "
@@ -643,10 +644,10 @@ def generate_packing(
     fraction costs a full jamming run before it is refused. Physically stable
     loose packs need friction (DEM), which this generator does not model.
 
-    Memory: about 1 kB per grain (measured peak 1.06 kB for 10^4 equal spheres,
-    0.79 kB at std/mean 0.5); larger requests than the machine holds are
-    refused before anything is allocated (:func:`memory_estimate` adds a
-    margin). Time: O(n) per FIRE step, about 10-20 stages of a few hundred
+    Memory: about 1 kB per grain (measured peak 1.06 kB for 10^4 equal
+    spheres, 1.10 kB for 10^5; 0.80 kB at std/mean 0.5); requests larger than
+    the machine holds are refused before anything is allocated
+    (:func:`memory_estimate` adds a margin). Time: O(n) per FIRE step, about 10-20 stages of a few hundred
     steps each; measured on a shared 2-core machine (CPU seconds): 4.2 s for
     5,000 equal spheres, 6.3 s for 5,000 lognormal (std/mean 0.3), 12 s for
     7,000 normal (std/mean 0.5), 126 s wall / 138 s CPU for 100,000 equal
@@ -667,11 +668,11 @@ def generate_packing(
     target = _check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fraction, force_tol,
                               overlap_tol, max_steps, distribution_options, progress)
     if n is not None:
-        check_memory(int(n), dim)
+        check_memory(int(n))
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     radii_out = _draw_radii(n, distribution, mean_radius, std, sorting, radii, dim, distribution_options, rng)
     if n is None:
-        check_memory(radii_out.size, dim)
+        check_memory(radii_out.size)
 
     # internal units: mean radius 1; box fixed, radii scaled by g.s
     rbar = float(radii_out.mean())
