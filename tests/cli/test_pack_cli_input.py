@@ -37,7 +37,7 @@ def test_default_pack_stats_say_jammed_without_target(tmp_path):
 def test_porosity_below_jamming_is_refused_naming_the_option_and_the_jammed_porosity(tmp_path, capsys):
     assert _run(["--n", "200", "--porosity", "0.3", "--out", str(tmp_path / "x"), "--quiet"]) == 2
     err = capsys.readouterr().err.strip()
-    assert "--porosity 0.3 is below what this pack jams at (~0.3" in err
+    assert "--porosity 0.3 is below what this pack jams at (0.3" in err
     assert len(err.splitlines()) == 1
 
 

@@ -2,8 +2,8 @@
 
 Measured spread behind the bounds (``NUMBA_NUM_THREADS=1``, 300 equal spheres at
 porosity 0.40, seeds 0-9): 4.34 +- 0.22 grain pairs per grain within 1e-6 R
-(min 3.85); the jammed porosity of 200 equal spheres is 0.3572 +- 0.0017 (30 seeds,
-0.3526-0.3612), of 300 0.3562 +- 0.0019 (max 0.3611).
+(min 3.85); the jammed porosity of 300 equal spheres is 0.3562 +- 0.0019 (30 seeds,
+max 0.3611).
 """
 
 from __future__ import annotations
@@ -58,11 +58,14 @@ def test_a_target_next_to_jamming_is_met_whether_the_grains_relax_or_jam_first(s
 
 
 def test_porosity_below_the_jammed_one_is_refused_with_the_jammed_porosity(seed):
-    with pytest.raises(JammingLimitError, match=r"porosity 0.3 is below what this pack jams at \(~0\.3") as info:
+    with pytest.raises(JammingLimitError, match=r"porosity 0.3 is below what this pack jams at \(0\.3") as info:
         generate_packing(200, seed=seed(0), porosity=0.30)
-    # 200 equal spheres jam at porosity 0.3572 +- 0.0017 (30 seeds): 0.34-0.38 is 10 sd either side
-    assert 0.34 < info.value.jammed_porosity < 0.38
     assert isinstance(info.value, ValueError)
+    # the porosity named is that of the default (jammed) pack of the same seed, and it can be asked for
+    jammed = generate_packing(200, seed=seed(0))
+    assert info.value.jammed_porosity == pytest.approx(jammed.porosity, abs=1e-12)
+    pack = generate_packing(200, seed=seed(0), porosity=info.value.jammed_porosity)
+    assert pack.porosity == pytest.approx(jammed.porosity, abs=1e-12) and pack.max_overlap == 0.0
 
 
 def test_table1_pack57_radii_can_be_packed_at_its_porosity(seed):

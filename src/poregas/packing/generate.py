@@ -79,9 +79,11 @@ placed at random in the box that gives ``phi`` exactly, FIRE minimises the same
 overlap energy (first as in stage 1, which tells a jam from a zero-energy
 state), then polishes with radii inflated by 1e-9 until no overlap is left. The
 box never changes, so the porosity is exact to round-off and no pair overlaps.
-If the grains jam at ``phi`` (a target within ~0.005 of the jammed fraction),
-the pack is jammed as above and expanded uniformly to ``phi``; a ``phi`` above
-the jammed fraction is refused with the jammed porosity.
+If the grains jam at ``phi`` (a target within ~0.005-0.01 of the jammed
+fraction), the default jammed pack of the same seed is made and expanded
+uniformly to ``phi``; a ``phi`` above its fraction is refused with its porosity
+(so the refusal names exactly what ``porosity=None`` gives, and asking for that
+porosity or more always succeeds).
 
 Why not stop the compression schedule at the target? It walks down to jamming
 from above; below jamming it could only expand the jammed pack uniformly, which
@@ -167,7 +169,8 @@ class JammingLimitError(ValueError):
     porosity : float
         The porosity asked for.
     jammed_porosity : float
-        The porosity at which these grains jammed (what ``porosity=None`` gives, to ~1e-3).
+        The porosity of the jammed pack of the same grains and seed (what ``porosity=None``
+        gives); asking for it or more succeeds.
     """
 
     def __init__(self, message: str, porosity: float, jammed_porosity: float) -> None:
@@ -380,7 +383,6 @@ class _Grains:
     two_largest: float
     dim: int
     s: float = 1.0
-    last_overlap: float = np.inf
 
     @property
     def edge(self) -> float:
@@ -407,8 +409,9 @@ class _Grains:
         )
 
 
-def _place_grains(r: np.ndarray, dim: int, phi0: float, rng: np.random.Generator, rbar: float) -> _Grains:
-    """Grains of radii ``r`` (mean 1) at random in a periodic cube at packing fraction ``phi0``."""
+def _place_grains(r: np.ndarray, dim: int, phi0: float, u: np.ndarray, rbar: float) -> _Grains:
+    """Grains of radii ``r`` (mean 1) at ``u * edge`` (``u`` uniform in [0, 1)^dim) in the periodic cube
+    that holds them at packing fraction ``phi0``."""
     n = r.size
     edge = (_grain_volume(r, dim) / phi0) ** (1.0 / dim)
     two_largest = float(np.sort(r)[-2:].sum()) if n > 1 else 2.0 * float(r[0])
@@ -419,7 +422,7 @@ def _place_grains(r: np.ndarray, dim: int, phi0: float, rng: np.random.Generator
             "use more grains"
         )
     box = np.full(dim, edge)
-    x = rng.random((n, dim)) * edge
+    x = u * edge
     # grains are kept in cell order for memory locality
     order = _cell_order(x, box)
     x, r = np.ascontiguousarray(x[order]), r[order]
@@ -465,11 +468,12 @@ class _Progress:
 
 
 def _walk_to_jamming(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: float, overlap_tol: float,
-                     max_steps: int, first_stage: int = 0, last_ov: float = np.inf) -> None:
+                     max_steps: int) -> None:
     """Minimise, shrink by a fraction of the mean overlap, repeat until the mean overlap is below
     ``overlap_tol``; then remove every overlap by one uniform scaling of the radii (``g.s``)."""
     jammed_once = False
-    for stage in range(first_stage, _MAX_STAGES):
+    last_ov = np.inf
+    for stage in range(_MAX_STAGES):
         early = last_ov > _EARLY_OVERLAP
         tol = force_tol * (_EARLY_FTOL_FACTOR if early else 1.0)
         skin = _SKIN_EARLY if early and g.edge > 2.0 * (g.two_largest * g.s + _SKIN_EARLY) else _SKIN
@@ -509,7 +513,6 @@ def _relax_at_fraction(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: 
     g.resort()
     bar.stage(0, g.phi(), mean_ov)
     if status != K.RELAXED:
-        g.last_overlap = mean_ov
         return False
     residual = _POLISH_RESIDUAL * 2.0 * _POLISH_INFLATE * float(g.r.min())  # largest overlap left, inflated radii
     u_tol = 0.5 * residual**2 / g.r.size  # total energy below 0.5 residual^2: no single overlap above residual
@@ -521,25 +524,29 @@ def _relax_at_fraction(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: 
     return True
 
 
-def _jam_then_expand(g: _Grains, fire: _Minimiser, bar: _Progress, target: float, asked: str, force_tol: float,
-                     overlap_tol: float, max_steps: int) -> None:
-    """Grains that jam at the target: compress, walk down to jamming, expand uniformly to the target.
+def _jam_then_expand(r: np.ndarray, u: np.ndarray, rbar: float, fire: _Minimiser, bar: _Progress, target: float,
+                     asked: str, force_tol: float, overlap_tol: float, max_steps: int) -> _Grains:
+    """Grains that jam at the target: the default jammed pack of the same grains and start, expanded to it.
 
-    Raises :class:`JammingLimitError` when the jammed pack is denser than the target allows;
-    its message starts with ``asked`` (the target as the caller gave it).
+    The grains are placed as the default path places them (fraction 0.80, the
+    same uniform draws ``u``) and jammed, so the pack is the default one for this
+    seed, expanded uniformly. Raises :class:`JammingLimitError` when that pack is
+    denser than the target; its message starts with ``asked`` (the target as the
+    caller gave it) and gives the jammed porosity, which a new call may ask for.
     """
-    g.grow(max(1.0, (_PHI0[g.dim] / g.phi()) ** (1.0 / g.dim)))
-    _walk_to_jamming(g, fire, bar, force_tol, overlap_tol, max_steps, first_stage=1, last_ov=g.last_overlap)
+    g = _place_grains(r, u.shape[1], _PHI0[u.shape[1]], u, rbar)
+    _walk_to_jamming(g, fire, bar, force_tol, overlap_tol, max_steps)
     reached = g.phi()
     if target > reached:
         jammed = 1.0 - reached
         raise JammingLimitError(
-            f"{asked} is below what this pack jams at (~{jammed:.4f} for these "
-            f"{g.r.size} grains and seed; a jammed pack is the densest the generator makes): ask for a porosity "
-            f"of at least {math.ceil(jammed * 1e4) / 1e4:.4f}, or none for the jammed pack",
+            f"{asked} is below what this pack jams at ({jammed:.4f} for these {r.size} grains and seed, "
+            "the porosity of the jammed pack made without a target, the densest the generator makes): ask for "
+            f"a porosity of at least {math.ceil(jammed * 1e4) / 1e4:.4f}, or none for the jammed pack",
             1.0 - target, jammed,
         )
     g.s *= (target / reached) ** (1.0 / g.dim)
+    return g
 
 
 def generate_packing(
@@ -638,10 +645,11 @@ def generate_packing(
     those of the network: Delaunay edges whose surface gap is at most
     ``contact_gap * R_avg`` (:func:`poregas.network.extract_network`, default
     0.01 R_avg), i.e. contacts and near-contacts. If the grains jam at the
-    target instead (a target within ~0.005 of the jammed fraction), the pack is
-    jammed as usual and then expanded uniformly to the target: its grains keep
-    gaps of ``((phi_J / phi)^(1/d) - 1)(r_i + r_j)``. A target above the jammed
-    fraction costs a full jamming run before it is refused. Physically stable
+    target instead (a target near the jammed fraction), the jammed pack that
+    ``porosity=None`` gives for this seed is expanded uniformly to the target:
+    its grains keep gaps of ``((phi_J / phi)^(1/d) - 1)(r_i + r_j)``. A target
+    below that pack's porosity is refused with its porosity, after the cost of
+    the jamming run. Physically stable
     loose packs need friction (DEM), which this generator does not model.
 
     Memory: about 1 kB per grain (measured peak 1.06 kB for 10^4 equal
@@ -676,7 +684,8 @@ def generate_packing(
 
     # internal units: mean radius 1; box fixed, radii scaled by g.s
     rbar = float(radii_out.mean())
-    g = _place_grains(radii_out / rbar, dim, _PHI0[dim] if target is None else target, rng, rbar)
+    u = rng.random((radii_out.size, dim))  # the start: uniform positions, scaled to the box
+    g = _place_grains(radii_out / rbar, dim, _PHI0[dim] if target is None else target, u, rbar)
     fire = _Minimiser(radii_out.size, dim)
     bar = _Progress(progress, overlap_tol)
     try:
@@ -685,7 +694,8 @@ def generate_packing(
         elif not _relax_at_fraction(g, fire, bar, force_tol, int(max_steps)):
             asked = f"porosity {porosity:g}" if porosity is not None else \
                 f"target_fraction {target_fraction:g}, i.e. porosity {1.0 - target:.4g},"
-            _jam_then_expand(g, fire, bar, target, asked, force_tol, overlap_tol, int(max_steps))
+            g = _jam_then_expand(radii_out / rbar, u, rbar, fire, bar, target, asked, force_tol, overlap_tol,
+                                 int(max_steps))
         bar.finish()
     finally:
         bar.close()
