@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from poregas.cli.main import main
+from poregas.drainage.quasistatic import C_IRREDUCIBLE
 from poregas.io import read_csv
 
 N = 300  # grains per sediment: the whole quick set (seven sediments) in about 15 s
@@ -79,13 +80,14 @@ def test_study_report_states_each_comparison_as_paper_poregas_difference(report)
 
 def test_study_compares_both_named_irreducible_saturations_with_the_paper(report):
     rows = json.loads((report / "summary.json").read_text())["comparisons"]
+    table = read_csv(report / "table1.csv")
+    c_irr = table["c_irreducible"][0]
+    assert np.all(table["c_irreducible"] == c_irr) and c_irr == C_IRREDUCIBLE  # drain's stated default
     sw = {(r["quantity"], r["paper"]) for r in rows if r["quantity"].startswith("irreducible")}
     pores = "irreducible water saturation Sw_irr, pore water only"
-    rings = "irreducible water saturation Sw_irr, with pendular rings at C = 12"
+    rings = f"irreducible water saturation Sw_irr, with pendular rings at C = {c_irr:g}"
     assert sw == {(pores, 0.1675), (pores, 0.19), (rings, 0.1675), (rings, 0.19)}
-    table = read_csv(report / "table1.csv")
     assert np.all(table["sw_irreducible_pores"] <= table["sw_irreducible_with_rings"])
-    assert np.all(table["c_irreducible"] == 12)
 
 
 def test_study_report_shows_the_porosity_effect(report):
