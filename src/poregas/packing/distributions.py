@@ -19,6 +19,7 @@ to -10.7 % (pack 56, 1.464 against 1.64; -6.6 to -10.7 % for S0 >= 1.53, -3.0 to
 from __future__ import annotations
 
 from dataclasses import dataclass
+from numbers import Real
 
 import numpy as np
 from scipy import optimize, stats
@@ -181,7 +182,10 @@ class Lognormal:
 
 @dataclass(frozen=True)
 class Mixture:
-    """A discrete mixture of radii with number fractions (e.g. a bidisperse pack)."""
+    """A discrete mixture of radii with number fractions (e.g. a bidisperse pack).
+
+    The fractions are weights: they are normalised to sum 1 (``(1, 3)`` is ``(0.25, 0.75)``).
+    """
 
     radii: tuple[float, ...]
     fractions: tuple[float, ...]
@@ -335,6 +339,11 @@ def make_distribution(
     >>> round(d.mean, 6), round(d.std, 6)
     (1.0, 0.3)
     """
+    if not isinstance(kind, str):
+        raise TypeError(f"distribution kind must be a name (str), got {type(kind).__name__} {kind!r}")
+    for name, value in (("mean_radius", mean_radius), ("std", std), ("sorting", sorting)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, Real)):
+            raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
     if not np.isfinite(mean_radius) or mean_radius <= 0:
         raise ValueError(f"mean_radius must be > 0, got {mean_radius}")
     if kind == "mono":

@@ -92,10 +92,11 @@ has no pair within 0.01 R, so the network would see no contacts and drainage no
 pendular rings. The relaxation stops as soon as the overlaps vanish and leaves
 grains touching. Measured for 2,000 grains, seeds 1 and 2 (CPU s, pairs per
 grain within 1e-6 R / within 0.01 R, the network's default contact gap;
-max overlap 0 and |porosity - P| < 1e-15 in every case)::
+max overlap 0 and |porosity - P| < 1e-15 in every case;
+``python benchmarks/bench_packing.py --porosity``)::
 
     equal spheres   jammed (0.3552, 0.3551)  1.1-1.3 s   0 / 6.4 (gaps ~1e-4 R from the final scaling)
-                    P = 0.36 (jams, expanded) 2.1-2.2 s   0 / 6.2
+                    P = 0.36 (jams, expanded) 1.9-2.3 s   0 / 6.2
                     P = 0.38                  0.3-0.4 s   5.1-5.2 / 6.0-6.1
                     P = 0.40                  0.2 s       4.3-4.4 / 5.5
                     P = 0.45                  0.1 s       0.5-1.4 / 4.3-4.4
@@ -105,8 +106,8 @@ max overlap 0 and |porosity - P| < 1e-15 in every case)::
                     P = 0.40                  0.2 s       0.6-0.7 / 3.2
     (a jammed pack expanded uniformly to any of these P >= 0.38: 0 / 0)
 
-(``generate_packing(2000, seed=s, porosity=P, ...)``, counts from
-``pack.pairs_within(gap * pack.mean_radius)``, one numba thread.) Such packs
+(One numba thread; the expanded-pack row from scaling the jammed packs by
+hand.) Such packs
 are not jammed and not mechanically stable; a physical route to loose stable
 packs is frictional DEM compaction.
 
