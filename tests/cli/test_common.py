@@ -55,7 +55,7 @@ def test_config_that_is_not_utf8_names_the_file_and_line(tmp_path, capsys):
 def test_negative_seed_names_the_option(tmp_path, capsys):
     with pytest.raises(SystemExit):
         _pack(tmp_path / "o", "--seed", "-1")
-    assert "argument --seed: a seed must be an integer >= 0" in capsys.readouterr().err
+    assert "argument --seed: must be >= 0 (seeds are non-negative integers), got -1" in capsys.readouterr().err
 
 
 def test_ctrl_c_is_one_line_and_exit_code_130(tmp_path, capsys, monkeypatch):

@@ -156,7 +156,7 @@ def seed(text: str) -> int:
     """argparse type: a random seed, an integer >= 0 (numpy's seeds are non-negative)."""
     v = _number(text, int)
     if v < 0:
-        raise argparse.ArgumentTypeError(f"a seed must be an integer >= 0, got {v}")
+        raise argparse.ArgumentTypeError(f"must be >= 0 (seeds are non-negative integers), got {v}")
     return v
 
 

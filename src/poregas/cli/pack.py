@@ -30,17 +30,6 @@ def _porosity(text: str) -> float:
     return v
 
 
-def _seed(text: str) -> int:
-    """argparse type: an integer >= 0."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
-    return v
-
-
 def register(sub) -> None:
     """Add the ``pack`` sub-command."""
     p = sub.add_parser(
@@ -71,7 +60,7 @@ def register(sub) -> None:
     p.add_argument("--basis", choices=("number", "mass"), default=None,
                    help="table: basis of the fractions (default number)")
     p.add_argument("--porosity", type=_porosity, default=None, help=_POROSITY_HELP)
-    p.add_argument("--seed", type=_seed, default=0, help="random seed, >= 0 (default 0)")
+    p.add_argument("--seed", type=_common.seed, default=0, help="random seed, >= 0 (default 0)")
     _common.add_common(p, "poregas-pack")
     p.set_defaults(func=run)
 
