@@ -1,4 +1,13 @@
-"""Quasi-static drainage with wetting-phase trapping in infinite-acting (periodic) and finite networks."""
+"""Quasi-static drainage with wetting-phase trapping in infinite-acting (periodic) and finite networks, 3D or 2D.
+
+The same ``drain`` serves 3D and 2D :class:`~poregas.network.PoreNetwork`
+objects (one network type generalised to d-simplices, ``net.dim``): it reads
+only connections, d-component image shifts, critical curvatures and per-pore
+volumes. The union-find kernels carry shifts as 3-vectors; a 2D shift
+``(sx, sy)`` enters them as ``(sx, sy, 0)``, so a loop wraps the 2-torus
+exactly when its net 2D shift is non-zero. Finite 2D networks drain between
+the faces ``x-``, ``x+``, ``y-``, ``y+``.
+"""
 
 from __future__ import annotations
 
@@ -10,11 +19,10 @@ import numpy as np
 
 from ..analysis.observables import drainage_curve, ring_water, step_index
 from ..analysis.regimes import hydrate_regimes
-from ..network.network import PoreNetwork
+from ..network.network import PoreNetwork, face_names
 from . import _kernels as K
 from .result import DrainageResult
 
-_FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 _THRESHOLD_DC = 0.05  # grid on which the steepest fall is found in the infinitesimal-step limit
 _MIN_STEPS = 4  # a default schedule needs at least this many steps of dc across the drainage range
 _DIGITS = 12  # schedule curvatures are k * dc rounded to this many significant digits
@@ -69,8 +77,10 @@ def _check_network(net: PoreNetwork) -> None:
         raise ValueError(f"drain: network throat_conns must have shape (Nt, 2), got {conns.shape}")
     if nt and (conns.min() < 0 or conns.max() >= net.n_pores):
         raise ValueError(f"drain: throat_conns refer to pores outside 0..{net.n_pores - 1}")
-    if np.asarray(net.throat_shift).shape != (nt, 3):
-        raise ValueError(f"drain: throat_shift must have shape ({nt}, 3), got {np.asarray(net.throat_shift).shape}")
+    dim = net.dim
+    if np.asarray(net.throat_shift).shape != (nt, dim):
+        raise ValueError(f"drain: throat_shift must have shape ({nt}, {dim}) for a {dim}D network, "
+                         f"got {np.asarray(net.throat_shift).shape}")
     for name in ("throat_r_inscribed", "throat_c_crit", "throat_area"):
         a = np.asarray(getattr(net, name), float)
         if a.shape != (nt,):
@@ -97,13 +107,21 @@ def _check_network(net: PoreNetwork) -> None:
         raise ValueError("drain: contact_pore_ptr must have n_contacts + 1 entries ending at len(contact_pores)")
 
 
+def _shift3(shift: np.ndarray, dim: int, dtype) -> np.ndarray:
+    """Image shifts (n, dim) as contiguous (n, 3) arrays for the kernels: 2D shifts get a zero z component."""
+    a = np.asarray(shift, dtype=dtype).reshape(-1, dim)
+    if dim < 3:
+        a = np.concatenate([a, np.zeros((a.shape[0], 3 - dim), dtype)], axis=1)
+    return np.ascontiguousarray(a)
+
+
 def _graph(net: PoreNetwork) -> dict[str, np.ndarray]:
     """CSR adjacency (with shifts) and pore -> contact-occurrence lists."""
     conns = np.ascontiguousarray(net.throat_conns, dtype=np.int64)
-    shift = np.ascontiguousarray(net.throat_shift, dtype=np.int64)
+    shift = _shift3(net.throat_shift, net.dim, np.int64)
     cptr = np.ascontiguousarray(net.contact_pore_ptr, dtype=np.int64)
     cpores = np.ascontiguousarray(net.contact_pores, dtype=np.int32)
-    cshift = np.ascontiguousarray(np.asarray(net.contact_pore_shift, dtype=np.int8).reshape(-1, 3))
+    cshift = _shift3(net.contact_pore_shift, net.dim, np.int8)
     ptr, adj_pore, adj_throat, adj_shift, occ_ptr, occ_pos, contact_of_pos = K.build_graph(
         net.n_pores, conns, shift, cptr, cpores)
     return {
@@ -113,8 +131,9 @@ def _graph(net: PoreNetwork) -> dict[str, np.ndarray]:
 
 
 def _face(net: PoreNetwork, name: str, what: str) -> np.ndarray:
-    if name not in _FACES:
-        raise ValueError(f"drain: {what} must be one of {', '.join(_FACES)}, got {name!r}")
+    faces = face_names(net.dim)
+    if name not in faces:
+        raise ValueError(f"drain: {what} must be one of {', '.join(faces)} for a {net.dim}D network, got {name!r}")
     mask = net.pore_faces.get(name)
     if mask is None or not np.any(mask):
         raise ValueError(f"drain: the network has no pores on face {name!r} ({what})")
@@ -211,7 +230,7 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     The pore space starts full of water; the ``sources`` hold gas. The applied
     dimensionless curvature ``C`` rises through ``schedule``. At each step a
     pore is a *candidate* if a neighbour holds gas and the throat between them
-    has ``C_crit <= C`` (Eq. 1); a candidate drains only if its water can
+    has ``C_crit <= C`` (Eq. 1 in 3D, ``2 R_avg / g`` in 2D); a candidate drains only if its water can
     *escape*: its wet cluster wraps around the periodic cell (a loop of wet
     connections with non-zero net periodic shift) or, in a finite network,
     holds an outlet pore. Wet pores are connected through wet throats and,
@@ -238,7 +257,7 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     Parameters
     ----------
     net : PoreNetwork
-        Periodic (infinite-acting) or finite network (from
+        Periodic (infinite-acting) or finite network, 3D or 2D (from
         :func:`poregas.network.extract_network`).
     sources : int or sequence of int, optional
         Periodic networks: number of random source pores (seeded), or the
@@ -260,7 +279,8 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     rings : bool
         Connect wet pores through partial pendular rings at grain contacts.
     inlet, outlet : str, optional
-        Finite networks only: faces ``"x-"``, ``"x+"``, ... (default ``x-``, ``x+``).
+        Finite networks only: faces ``"x-"``, ``"x+"``, ... (``z-``/``z+`` in 3D
+        only; default ``x-``, ``x+``).
     c_irreducible : float
         Curvature (units of 1 / R_avg) at which ``sw_irreducible_with_rings``
         evaluates the ring water of the final drained pores. The default, 15,
@@ -371,7 +391,7 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
             inv = np.maximum(np.maximum(np.maximum(sa, sb), 0), step_index(sched, c_crit))
             ok = np.flatnonzero(inv < n_steps)
             order_t = ok[np.argsort(inv[ok], kind="stable")]
-            ws = K.gas_wrap_step(conns, np.asarray(net.throat_shift, np.int64), inv, order_t, n)
+            ws = K.gas_wrap_step(conns, _shift3(net.throat_shift, net.dim, np.int64), inv, order_t, n)
         else:
             hit = step[outlet_mask]
             ws = int(hit.min()) if hit.size and hit.min() < n_steps else -1

@@ -1,11 +1,14 @@
-"""Pore networks of sphere packings: periodic (infinite-acting) and finite Delaunay networks.
+"""Pore networks of sphere and disk packings: periodic (infinite-acting) and finite Delaunay networks.
 
-Pores are the tetrahedra of the Delaunay (or regular) tessellation of the grain
-centres, throats their faces, grain contacts their edges.
+Pores are the tetrahedra (3D) or triangles (2D) of the Delaunay (or regular)
+tessellation of the grain centres, throats their faces (triangles in 3D, edges
+in 2D), grain contacts their edges. One :class:`PoreNetwork` and one
+``extract_network`` serve both dimensions (d-simplices, ``net.dim``); the
+2D geometry is exact (gap throats entered at ``C = 2 R_avg / g``, not Eq. 1).
 
 Conventions
 -----------
-- Periodic networks: every pore has exactly four throats; ``throat_shift[t]``
+- Periodic networks: every pore has exactly d + 1 throats; ``throat_shift[t]``
   is the integer image of ``throat_conns[t, 1]`` seen from ``throat_conns[t, 0]``
   (``pore_coords[b] + shift * L`` is next to ``pore_coords[a]``); no pore is
   duplicated; each pore's coordinates lie in the box.
@@ -22,13 +25,16 @@ Conventions
 from .extract import DEFAULT_CONTACT_GAP, TESSELLATIONS, extract_network
 from .geometry import (
     critical_curvature,
+    gap_critical_curvature,
+    pore_area,
+    pore_inscribed_circle,
     face_open_area,
     pore_inscribed_sphere,
     pore_volume,
     solid_angles,
     throat_inscribed_circle,
 )
-from .network import FACE_NAMES, PoreNetwork
+from .network import FACE_NAMES, PoreNetwork, face_names
 from .tessellation import TessellationError
 
 __all__ = [
@@ -39,7 +45,11 @@ __all__ = [
     "TessellationError",
     "critical_curvature",
     "extract_network",
+    "face_names",
     "face_open_area",
+    "gap_critical_curvature",
+    "pore_area",
+    "pore_inscribed_circle",
     "pore_inscribed_sphere",
     "pore_volume",
     "solid_angles",

@@ -1,4 +1,10 @@
-"""``extract_network``: the pore network of a packing, periodic (infinite-acting) or finite."""
+"""``extract_network``: the pore network of a packing, periodic (infinite-acting) or finite, 3D or 2D.
+
+One function and one :class:`PoreNetwork` for both dimensions (d-simplices):
+tetrahedra of sphere centres in 3D, triangles of disk centres in 2D. The 3D
+path is unchanged by the 2D one; 2D geometry is exact (module
+:mod:`poregas.network.geometry`).
+"""
 
 from __future__ import annotations
 
@@ -8,8 +14,8 @@ from tqdm.auto import tqdm
 from ..packing.packing import OVERLAP_TOLERANCE, Packing
 from . import geometry
 from .network import FACE_NAMES, PoreNetwork
-from .tessellation import FACE_VERTICES, Cells, _images, finite_cells, periodic_cells
-from .topology import cell_edges, finite_faces, periodic_faces
+from .tessellation import Cells, _images, face_vertices, finite_cells, periodic_cells
+from .topology import Edges, Faces, cell_edges, finite_faces, periodic_faces, planar_edges
 
 #: Default gap tolerance for grain contacts / near-contacts, as a fraction of R_avg.
 DEFAULT_CONTACT_GAP = 0.01
@@ -17,7 +23,7 @@ TESSELLATIONS = ("delaunay", "regular")
 
 
 def _bounds(pack: Packing, sub_box) -> np.ndarray:
-    """Bounds (3, 2) of the network: ``sub_box`` checked by the shared rule, or the periodic cell.
+    """Bounds (d, 2) of the network: ``sub_box`` checked by the shared rule, or the periodic cell.
 
     :meth:`Packing.check_sub_box`: a finite pack needs a sub-box inside the hull
     of its centres; a periodic pack's sub-box must intersect the cell.
@@ -48,9 +54,9 @@ def _finite_points(pack: Packing, bounds: np.ndarray):
     """Points to triangulate for a finite network: the grains, or a periodic pack's images around ``bounds``."""
     if not pack.periodic:
         n = pack.n
-        return pack.centers, pack.radii, np.arange(n), np.zeros((n, 3), dtype=np.int64)
+        return pack.centers, pack.radii, np.arange(n), np.zeros((n, pack.dim), dtype=np.int64)
     L = pack.box.lengths
-    spacing = (pack.box.volume / pack.n) ** (1.0 / 3.0)
+    spacing = (pack.box.volume / pack.n) ** (1.0 / pack.dim)
     pad = 3.0 * spacing + 4.0 * float(pack.radii.max())
     # a periodic pack fills all space: move the sub-box next to the primary cell first
     origin = pack.box.origin
@@ -66,10 +72,39 @@ def _face_labels(cells: Cells, boundary: np.ndarray, bounds: np.ndarray) -> np.n
     """Index into FACE_NAMES of the box face each boundary face opens to (largest excess)."""
     x = cells.exterior[boundary[:, 0], boundary[:, 1]]
     lo, hi = bounds[:, 0], bounds[:, 1]
-    excess = np.empty((len(x), 6))
+    excess = np.empty((len(x), 2 * len(bounds)))
     excess[:, 0::2] = lo - x
     excess[:, 1::2] = x - hi
     return np.argmax(excess, axis=1).astype(np.int64)
+
+
+def _planar_geometry(pack: Packing, cells: Cells, faces: Faces) -> dict[str, np.ndarray]:
+    """2D pores and throats, exact: triangle minus disk sectors, gap throats entered at ``C = 2 R_avg / g``."""
+    r_avg = pack.mean_radius
+    rg = pack.radii[cells.grains]
+    gap = geometry.disk_gaps(faces.positions, pack.radii[faces.grains])
+    pore_r, _, _ = geometry.pore_inscribed_circle(cells.positions, rg)
+    return dict(
+        pore_cell_volume=geometry.simplex_volume(cells.positions),
+        pore_volume=geometry.pore_area(cells.positions, rg),
+        pore_r_inscribed=np.maximum(pore_r, 0.0),
+        throat_r_inscribed=np.maximum(0.5 * gap, 0.0),
+        throat_c_crit=geometry.gap_critical_curvature(gap, r_avg),
+        throat_area=np.maximum(gap, 0.0),
+        throat_centered=np.ones(len(gap), dtype=bool),
+    )
+
+
+def _planar_boundary(pack: Packing, cells: Cells, bnd: np.ndarray) -> dict[str, np.ndarray]:
+    """2D finite networks: gap geometry of the boundary edges ``bnd`` (pore, local edge)."""
+    local = face_vertices(2)[bnd[:, 1]]
+    bpos = cells.positions[bnd[:, 0][:, None], local]
+    gap = geometry.disk_gaps(bpos, pack.radii[cells.grains[bnd[:, 0][:, None], local]])
+    return dict(
+        boundary_r_inscribed=np.maximum(0.5 * gap, 0.0),
+        boundary_c_crit=geometry.gap_critical_curvature(gap, pack.mean_radius),
+        boundary_area=np.maximum(gap, 0.0),
+    )
 
 
 def extract_network(
@@ -81,16 +116,16 @@ def extract_network(
     max_overlap: float = OVERLAP_TOLERANCE,
     progress: bool = False,
 ) -> PoreNetwork:
-    """Pore network of a sphere packing: Delaunay cells are pores, their faces throats.
+    """Pore network of a sphere (or disk) packing: Delaunay cells are pores, their faces throats.
 
     Parameters
     ----------
     pack : Packing
-        A 3D packing. Periodic packs give an infinite-acting network on the
-        3-torus (every pore has exactly four neighbours; throats crossing the box
+        A 3D or 2D packing. Periodic packs give an infinite-acting network on the
+        d-torus (every pore has exactly d + 1 neighbours; throats crossing the box
         carry an integer image shift) unless ``sub_box`` is given.
-    sub_box : sequence of 6 floats, optional
-        ``(xmin, xmax, ymin, ymax, zmin, zmax)``: a finite network of the cells
+    sub_box : sequence of 2d floats, optional
+        ``(xmin, xmax, ymin, ymax, zmin, zmax)`` (no z pair in 2D): a finite network of the cells
         whose centroids lie in this box, with ``pore_faces`` masks of the pores
         open to each box face. Required for a finite pack, and must lie inside
         the convex hull of its centres (:meth:`Packing.check_sub_box`; the
@@ -117,7 +152,20 @@ def extract_network(
 
     Notes
     -----
-    Per throat: the largest circle centred in the face that clears its three
+    2D (disks), exact: pores are the Delaunay triangles of the disk centres
+    (with periodic images), their area the triangle minus the three disk
+    sectors (sector angles = triangle angles; periodic areas sum to the box
+    minus the disks to round-off), ``pore_r_inscribed`` the largest circle
+    in the triangle clearing its disks. A throat is a triangle edge between
+    two disks: width the gap ``g = d - r1 - r2``, ``throat_r_inscribed = g/2``,
+    ``throat_area`` the open length ``g``, and the exact critical curvature
+    ``C_crit = 2 R_avg / g`` (a meniscus arc tangent to both disks is smallest
+    when centred on the gap; Eq. 1 is a 3D fit and is not used); closed gaps
+    (g <= 0) have ``r = 0``, ``C = +inf``. Contacts are the edges with
+    ``g <= contact_gap * R_avg``; the pores around one are the two triangles
+    of its edge (one at a finite boundary).
+
+    3D, per throat: the largest circle centred in the face that clears its three
     grains (:func:`poregas.network.geometry.throat_inscribed_circle`; exact), the
     critical curvature of Eq. 1 (``+inf`` for a closed face, whose radius is
     stored as 0) and the open area. Per pore: volume (tetrahedron minus grain
@@ -148,8 +196,6 @@ def extract_network(
     if not isinstance(pack, Packing):
         hint = " (read a file with poregas.packing.read_packing)" if isinstance(pack, (str, bytes)) else ""
         raise TypeError(f"extract_network: pack must be a Packing, got {type(pack).__name__}{hint}")
-    if pack.dim != 3:
-        raise ValueError(f"extract_network: 3D packs only, got a {pack.dim}D pack")
     if tessellation not in TESSELLATIONS:
         raise ValueError(f"extract_network: tessellation must be one of {TESSELLATIONS}, got {tessellation!r}")
     contact_gap = float(contact_gap)
@@ -185,6 +231,10 @@ def extract_network(
     bar.set_postfix_str("throats")
     faces = periodic_faces(cells) if periodic else finite_faces(cells)
     bar.update()
+
+    if pack.dim == 2:
+        return _planar_network(pack, cells, faces, bounds, periodic, tessellation, contact_gap, bar,
+                               None if periodic else (pts, grain))
 
     bar.set_postfix_str("geometry")
     rg = pack.radii[cells.grains]
@@ -231,7 +281,7 @@ def extract_network(
             mask = np.zeros(len(cells.grains), dtype=bool)
             mask[bnd[label == k, 0]] = True
             pore_faces[name] = mask
-        local = FACE_VERTICES[bnd[:, 1]]
+        local = face_vertices(3)[bnd[:, 1]]
         bpos = cells.positions[bnd[:, 0][:, None], local]
         brad = pack.radii[cells.grains[bnd[:, 0][:, None], local]]
         br, _, _ = geometry.throat_inscribed_circle(bpos, brad)
@@ -279,6 +329,69 @@ def extract_network(
         throat_centered=interior,
         contact_shift=edges.shift[is_contact],
         n_edges=int(len(edges.grains)),
+        **boundary,
+    )
+    bar.update()
+    bar.close()
+    return net
+
+
+def _planar_network(pack: Packing, cells: Cells, faces: Faces, bounds: np.ndarray, periodic: bool,
+                    tessellation: str, contact_gap: float, bar, finite_points) -> PoreNetwork:
+    """Geometry, contacts and assembly of a 2D network (the 2D branch of :func:`extract_network`)."""
+    bar.set_postfix_str("geometry")
+    geo = _planar_geometry(pack, cells, faces)
+    bar.update()
+    bar.set_postfix_str("contacts")
+    edges: Edges = planar_edges(cells, faces)
+    gap = np.linalg.norm(edges.vector, axis=1) - pack.radii[edges.grains].sum(axis=1)
+    is_contact = gap <= contact_gap * pack.mean_radius
+    sizes = np.diff(edges.ring_ptr)
+    take = np.repeat(is_contact, sizes)
+    cptr = np.concatenate([[0], np.cumsum(sizes[is_contact])]).astype(np.int64)
+    coords = cells.positions.mean(axis=1)
+    bar.update()
+    bar.set_postfix_str("assemble")
+    pore_faces: dict[str, np.ndarray] = {}
+    boundary: dict[str, np.ndarray] = {}
+    if periodic:
+        coords = np.clip(coords, bounds[:, 0], np.nextafter(bounds[:, 1], bounds[:, 0]))
+        bulk, porosity_grains = pack.box.volume, pack.porosity
+    else:
+        bnd = faces.boundary
+        label = _face_labels(cells, bnd, bounds)
+        for k, name in enumerate(FACE_NAMES[:4]):
+            mask = np.zeros(len(cells.grains), dtype=bool)
+            mask[bnd[label == k, 0]] = True
+            pore_faces[name] = mask
+        boundary = dict(boundary_pores=bnd[:, 0].copy(), boundary_face=label, **_planar_boundary(pack, cells, bnd))
+        bulk = float(geo["pore_cell_volume"].sum())
+        porosity_grains = _grain_porosity(pack, finite_points[0], finite_points[1], bounds)
+    net = PoreNetwork(
+        box=pack.box,
+        periodic=periodic,
+        r_avg=pack.mean_radius,
+        grain_radii=pack.radii.copy(),
+        pore_coords=coords,
+        pore_grains=cells.grains,
+        throat_conns=faces.conns,
+        throat_shift=faces.shift,
+        throat_grains=faces.grains,
+        contact_grains=edges.grains[is_contact],
+        contact_gap=gap[is_contact],
+        contact_pore_ptr=cptr,
+        contact_pores=edges.ring_pores[take],
+        contact_pore_shift=edges.ring_shift[take].astype(np.int64),
+        pore_faces=pore_faces,
+        tessellation=tessellation,
+        contact_tolerance=contact_gap,
+        bulk_volume=bulk,
+        porosity_grains=porosity_grains,
+        pore_grain_shift=cells.shifts,
+        pore_throats=faces.pore_throats,
+        contact_shift=edges.shift[is_contact],
+        n_edges=int(len(edges.grains)),
+        **geo,
         **boundary,
     )
     bar.update()

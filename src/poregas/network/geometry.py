@@ -1,8 +1,20 @@
-"""Geometry of Delaunay pores and throats: inscribed circles and spheres, volumes, areas.
+"""Geometry of Delaunay pores and throats: inscribed circles and spheres, volumes, areas (3D and 2D).
 
 All functions take the vertex positions of the cells (or faces) directly, already
 unwrapped into one periodic image, so they work the same for periodic and finite
 networks.
+
+2D (disks; exact)
+-----------------
+A pore is a Delaunay triangle of disk centres, its area the triangle minus the
+three disk sectors (the sector angles are the triangle's angles:
+:func:`pore_area`); a throat is a triangle edge between two disks at centre
+distance ``d``: its width is the gap ``g = d - r1 - r2`` (the constriction),
+its inscribed radius ``g / 2``. A meniscus arc tangent to both disks (contact
+angle 0) is smallest when it is centred on the gap, so the exact 2D entry
+curvature is ``kappa = 2 / g`` and the critical curvature
+``C_crit = 2 R_avg / g`` (:func:`gap_critical_curvature`), not Eq. 1, which
+is a fit for 3D throats.
 """
 
 from __future__ import annotations
@@ -139,6 +151,31 @@ def pore_inscribed_sphere(
     return _kernels.cell_max_clearance(points, radii, face_bound)
 
 
+def pore_inscribed_circle(points: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """2D pores: largest circle centred in each triangle that clears its three disks (exact).
+
+    The same maximisation as :func:`throat_inscribed_circle` (the circle
+    tangent to the three disks when its centre is inside the triangle, else
+    the best circle centred on an edge), with the triangle in the plane z = 0.
+
+    Parameters
+    ----------
+    points : ndarray (n, 3, 2)
+    radii : ndarray (n, 3)
+
+    Returns
+    -------
+    r : ndarray (n,)
+        Inscribed radius (<= 0 if the disks cover the triangle).
+    center : ndarray (n, 2)
+    interior : ndarray of bool (n,)
+    """
+    points = np.asarray(points, dtype=np.float64)
+    padded = np.concatenate([points, np.zeros(points.shape[:2] + (1,))], axis=2)
+    r, center, interior = throat_inscribed_circle(padded, radii)
+    return r, center[:, :2], interior
+
+
 def critical_curvature(r_inscribed: np.ndarray, r_avg: float) -> np.ndarray:
     """Dimensionless critical curvature of a throat, Eq. 1: ``C = 2 R_avg / r - 1.6``.
 
@@ -152,6 +189,77 @@ def critical_curvature(r_inscribed: np.ndarray, r_avg: float) -> np.ndarray:
     ok = r > 0
     out[ok] = 2.0 * r_avg / r[ok] - EQ1_CORRECTION
     return out
+
+
+def gap_critical_curvature(gap: np.ndarray, r_avg: float) -> np.ndarray:
+    """Exact 2D critical curvature of a gap between two disks: ``C = kappa R_avg = 2 R_avg / g``.
+
+    A meniscus arc tangent to both disks (contact angle 0) is smallest, radius
+    ``g / 2``, when centred on the gap, so gas enters at ``kappa = 2 / g``.
+    Closed gaps (``g <= 0``: touching or overlapping disks) get ``+inf``.
+
+    >>> float(gap_critical_curvature(np.array([0.18]), 1.0)[0])  # doctest: +ELLIPSIS
+    11.11...
+    """
+    g = np.asarray(gap, dtype=float)
+    out = np.full(g.shape, np.inf)
+    ok = g > 0
+    out[ok] = 2.0 * r_avg / g[ok]
+    return out
+
+
+def disk_gaps(points: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Surface gap ``|X_1 - X_0| - r_0 - r_1`` of each disk pair, points (n, 2, 2), radii (n, 2); < 0 overlapping."""
+    return np.linalg.norm(points[:, 1] - points[:, 0], axis=1) - radii.sum(axis=1)
+
+
+def simplex_volume(points: np.ndarray) -> np.ndarray:
+    """Unsigned volume of d-simplices ``points`` (n, d + 1, d): tetrahedra (d = 3) or triangle areas (d = 2)."""
+    if points.shape[-1] == 3:
+        return tetra_volume(points)
+    a = points[:, 1] - points[:, 0]
+    b = points[:, 2] - points[:, 0]
+    return 0.5 * np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+
+
+def _triangle_minus_sectors(points: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Triangle area minus the three grain sectors (angle = the triangle's angle at the vertex), points (n, 3, 2|3)."""
+    a = points[:, 1] - points[:, 0]
+    b = points[:, 2] - points[:, 0]
+    if points.shape[-1] == 3:
+        area = 0.5 * np.linalg.norm(np.cross(a, b), axis=1)
+    else:
+        area = 0.5 * np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+    sectors = np.zeros(points.shape[0])
+    for k in range(3):
+        u = points[:, (k + 1) % 3] - points[:, k]
+        v = points[:, (k + 2) % 3] - points[:, k]
+        cosang = np.einsum("ij,ij->i", u, v) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
+        theta = np.arccos(np.clip(cosang, -1.0, 1.0))
+        sectors += 0.5 * theta * radii[:, k] ** 2
+    return area - sectors
+
+
+def pore_area(points: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """2D pore area of each Delaunay triangle: triangle minus the three disk sectors (not clipped).
+
+    ``A = A_tri - sum_i theta_i r_i^2 / 2`` with ``theta_i`` the triangle's
+    angle at disk i. The angles around every disk of a space-filling
+    triangulation sum to ``2 pi``, so the areas of all triangles sum to
+    ``A_box - sum(pi r^2)`` to round-off (an overlap lens subtracted twice).
+
+    Parameters
+    ----------
+    points : ndarray (n, 3, 2)
+        Disk centres at the triangle's vertices.
+    radii : ndarray (n, 3)
+
+    Returns
+    -------
+    ndarray (n,)
+        Pore areas; negative where a large disk's sector pokes past the opposite edge.
+    """
+    return _triangle_minus_sectors(points, radii)
 
 
 def tetra_volume(points: np.ndarray) -> np.ndarray:
@@ -213,14 +321,4 @@ def face_open_area(points: np.ndarray, radii: np.ndarray) -> np.ndarray:
     edge subtracts area outside the face, so there the value is an underestimate;
     it is clipped at 0.
     """
-    a = points[:, 1] - points[:, 0]
-    b = points[:, 2] - points[:, 0]
-    area = 0.5 * np.linalg.norm(np.cross(a, b), axis=1)
-    sectors = np.zeros(points.shape[0])
-    for k in range(3):
-        u = points[:, (k + 1) % 3] - points[:, k]
-        v = points[:, (k + 2) % 3] - points[:, k]
-        cosang = np.einsum("ij,ij->i", u, v) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
-        theta = np.arccos(np.clip(cosang, -1.0, 1.0))
-        sectors += 0.5 * theta * radii[:, k] ** 2
-    return np.maximum(area - sectors, 0.0)
+    return np.maximum(_triangle_minus_sectors(points, radii), 0.0)

@@ -1,7 +1,17 @@
-"""The ``PoreNetwork``: pores (Delaunay cells), throats (faces) and grain contacts (edges).
+"""The ``PoreNetwork``: pores (Delaunay cells), throats (faces) and grain contacts (edges), in 3D or 2D.
 
 This dataclass is the contract between network extraction and every consumer
 (drainage, analysis, OpenPNM export). Array names follow DESIGN.md.
+
+One class for both dimensions, generalised to d-simplices (``dim = box.dim``):
+pores are tetrahedra (d = 3) or triangles (d = 2), ``pore_grains`` is
+(Np, d + 1), ``throat_grains`` (Nt, d), every shift and coordinate has d
+components. A separate 2D class behind a protocol was not chosen: drainage
+and analysis only read counts, connections, d-vector shifts and per-pore /
+per-throat scalars, which mean the same in both dimensions, so one type keeps
+one save/load, one ``summary`` and one set of checks; the few dimensional
+differences (critical curvature, ring water) are decided by ``dim``. In 2D a
+"volume" is an area and a throat "area" the open gap length.
 """
 
 from __future__ import annotations
@@ -16,8 +26,13 @@ import numpy as np
 from ..io.files import atomic_write
 from ..packing.box import Box
 
-#: Box faces of a finite network, in the order used by ``boundary_face``.
+#: Box faces of a finite network, in the order used by ``boundary_face`` (2D: the first four).
 FACE_NAMES = ("x-", "x+", "y-", "y+", "z-", "z+")
+
+
+def face_names(dim: int) -> tuple[str, ...]:
+    """Box faces of a d-dimensional finite network: ``x-, x+, y-, y+`` (and ``z-, z+`` in 3D)."""
+    return FACE_NAMES[: 2 * dim]
 
 
 def _empty(*shape: int, dtype=float):
@@ -26,7 +41,13 @@ def _empty(*shape: int, dtype=float):
 
 @dataclass
 class PoreNetwork:
-    """A pore network of a packing, periodic (infinite-acting) or finite.
+    """A pore network of a packing, periodic (infinite-acting) or finite, 3D or 2D.
+
+    Shapes below are for 3D; in 2D (``dim == 2``) every 3 (coordinates,
+    shifts, face grains) is 2 and every 4 (cell vertices) is 3: pores are
+    triangles, throats their edges (gap width ``g``, ``r_inscribed = g / 2``,
+    ``c_crit = 2 r_avg / g`` exactly, ``area`` = open length ``g``), volumes
+    are areas, and a contact's pores are the two triangles of its edge.
 
     Attributes
     ----------
@@ -56,7 +77,8 @@ class PoreNetwork:
     throat_r_inscribed : ndarray (Nt,)
         Throat radius (largest circle in the face plane clearing its grains).
     throat_c_crit : ndarray (Nt,)
-        Dimensionless critical curvature, Eq. 1: ``2 r_avg / r - 1.6``.
+        Dimensionless critical curvature, 3D Eq. 1: ``2 r_avg / r - 1.6``; 2D
+        exact: ``2 r_avg / g = r_avg / r``.
     throat_area : ndarray (Nt,)
         Open (pore-space) area of the face.
     contact_grains : ndarray of int (Nc, 2)
@@ -150,6 +172,11 @@ class PoreNetwork:
         )
 
     @property
+    def dim(self) -> int:
+        """Spatial dimension, 2 or 3 (that of the box)."""
+        return self.box.dim
+
+    @property
     def n_pores(self) -> int:
         """Number of pores."""
         return int(self.pore_volume.size)
@@ -175,7 +202,7 @@ class PoreNetwork:
         return float(self.pore_volume.sum() / self.bulk_volume)
 
     def coordination(self) -> np.ndarray:
-        """Number of throats of each pore (4 everywhere in a periodic network)."""
+        """Number of throats of each pore (d + 1 everywhere in a periodic network)."""
         return np.bincount(self.throat_conns.ravel(), minlength=self.n_pores)
 
     def contact_ring(self, k: int) -> tuple[np.ndarray, np.ndarray]:

@@ -1,6 +1,10 @@
-"""Delaunay and regular (power) tessellations of sphere centres, periodic and finite.
+"""Delaunay and regular (power) tessellations of grain centres, periodic and finite, in 2D and 3D.
 
-Periodic (3-torus) construction
+The cells are d-simplices: tetrahedra of sphere centres in 3D, triangles of
+disk centres in 2D. Every function here works in either dimension; arrays
+that hold ``d + 1`` vertices or ``d`` coordinates take d from the input.
+
+Periodic (d-torus) construction
 -------------------------------
 Qhull triangulates the centres together with their periodic images in a shell of
 width ``margin`` around the box. Every periodic cell has translates in that set;
@@ -21,7 +25,7 @@ box ("pore frame"); vertex image shifts are integers relative to that frame.
 Regular tessellation
 --------------------
 The weighted Delaunay (regular) triangulation with weights ``r^2`` is the lower
-convex hull of the centres lifted to 4D with height ``|x|^2 - r^2``; it is dual
+convex hull of the centres lifted to d + 1 dimensions with height ``|x|^2 - r^2``; it is dual
 to the power (Laguerre) diagram, whose cell walls are the radical planes of
 neighbouring grains, so a face never cuts through a large grain the way a plain
 Delaunay face can. With equal radii it is the plain Delaunay triangulation.
@@ -35,12 +39,21 @@ import numpy as np
 from scipy.spatial import ConvexHull, Delaunay, QhullError
 
 from ..packing.packing import degenerate_message
-from .geometry import tetra_volume
+from .geometry import simplex_volume
 
-#: Local vertex indices of the face opposite vertex j (scipy's neighbour convention).
+#: Local vertex indices of the face opposite vertex j of a tetrahedron (scipy's neighbour convention).
 FACE_VERTICES = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]], dtype=np.int64)
+#: Local vertex indices of the edge opposite vertex j of a triangle (the 2D faces).
+FACE_VERTICES_2D = np.array([[1, 2], [0, 2], [0, 1]], dtype=np.int64)
 #: Local vertex pairs of the six edges of a tetrahedron.
 EDGE_VERTICES = np.array([[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]], dtype=np.int64)
+
+
+def face_vertices(dim: int) -> np.ndarray:
+    """Local vertex indices (d + 1, d) of the face opposite each vertex of a d-simplex (d = 2 or 3)."""
+    if dim not in (2, 3):
+        raise ValueError(f"tessellations are 2D or 3D, got dim {dim}")
+    return FACE_VERTICES if dim == 3 else FACE_VERTICES_2D
 
 
 class TessellationError(ValueError):
@@ -49,19 +62,19 @@ class TessellationError(ValueError):
 
 @dataclass
 class Cells:
-    """Tetrahedral cells of a tessellation.
+    """Simplicial cells of a tessellation (tetrahedra in 3D, triangles in 2D; d the dimension).
 
     Attributes
     ----------
-    grains : ndarray of int (T, 4)
+    grains : ndarray of int (T, d + 1)
         Grain index of each vertex.
-    shifts : ndarray of int (T, 4, 3)
+    shifts : ndarray of int (T, d + 1, d)
         Periodic image of each vertex in the cell's own frame (zeros when finite).
-    positions : ndarray (T, 4, 3)
+    positions : ndarray (T, d + 1, d)
         Vertex positions ``centers[grains] + shifts * L``.
-    neighbors : ndarray of int (T, 4)
+    neighbors : ndarray of int (T, d + 1)
         Finite only: the kept cell across face j, -1 if none (boundary). Empty for periodic.
-    exterior : ndarray (T, 4, 3)
+    exterior : ndarray (T, d + 1, d)
         Finite only: a point just beyond each boundary face (the neighbouring
         cell's centroid, or a point past a hull face). NaN for interior faces.
     margin : float
@@ -83,7 +96,7 @@ class Cells:
 def _triangulate(
     points: np.ndarray, radii: np.ndarray, regular: bool, neighbors: bool = True
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """Simplices (T, 4) and neighbours (T, 4; -1 = none; None unless ``neighbors``) of a 3D point set."""
+    """Simplices (T, d + 1) and neighbours (T, d + 1; -1 = none; None unless ``neighbors``) of a point set (N, d)."""
     centred = points - points.mean(axis=0)
     try:
         if not regular:
@@ -98,7 +111,7 @@ def _triangulate(
     except QhullError as exc:
         raise TessellationError(degenerate_message(exc)) from None
     del lifted, centred
-    lower = hull.equations[:, 3] < -1e-12
+    lower = hull.equations[:, points.shape[1]] < -1e-12
     simplices = hull.simplices[lower].astype(np.int64)
     if not neighbors:
         return simplices, None
@@ -110,15 +123,15 @@ def _triangulate(
 
 
 def _sphere_centres(pos: np.ndarray, radii: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-    """Circumcentres (orthocentres if ``radii``) and squared radii of tetrahedra (T, 4, 3)."""
-    a = pos[:, 1:] - pos[:, :1]  # (T, 3, 3)
+    """Circumcentres (orthocentres if ``radii``) and squared radii of d-simplices (T, d + 1, d)."""
+    a = pos[:, 1:] - pos[:, :1]  # (T, d, d)
     rhs = np.einsum("tij,tij->ti", a, a)
     if radii is not None:
         rhs = rhs - (radii[:, 1:] ** 2 - radii[:, :1] ** 2)
     # singular (flat) cells give no finite centre: mark them as failing the check
     det = np.linalg.det(a)
     ok = np.abs(det) > 1e-300
-    x = np.full((pos.shape[0], 3), np.nan)
+    x = np.full((pos.shape[0], pos.shape[2]), np.nan)
     if ok.any():
         x[ok] = np.linalg.solve(2.0 * a[ok], rhs[ok][..., None])[..., 0]
     centre = pos[:, 0] + x
@@ -129,17 +142,23 @@ def _sphere_centres(pos: np.ndarray, radii: np.ndarray | None) -> tuple[np.ndarr
 
 
 def _codes(grains: np.ndarray, shifts: np.ndarray, k: int) -> np.ndarray:
-    """Integer code of (grain, image) pairs, lexicographic in (grain, sx, sy, sz); |s| <= k."""
+    """Integer code of (grain, image) pairs, lexicographic in (grain, s_1, ..., s_d); |s| <= k.
+
+    ``shifts`` has the d image components on its last axis (d = 2 or 3).
+    """
     base = 2 * k + 1
-    g = grains.astype(np.int64)
-    return ((g * base + (shifts[..., 0] + k)) * base + (shifts[..., 1] + k)) * base + (shifts[..., 2] + k)
+    code = grains.astype(np.int64)
+    for j in range(shifts.shape[-1]):
+        code = code * base + (shifts[..., j] + k)
+    return code
 
 
 def _images(centers: np.ndarray, lengths: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Centres plus all periodic images within ``margin`` of the box: points, grain, shift."""
+    """Centres (N, d) plus all periodic images within ``margin`` of the box: points, grain, shift (M, d)."""
+    d = centers.shape[1]
     k = int(np.ceil(margin / lengths.min()))
     rng = np.arange(-k, k + 1)
-    shifts = np.stack(np.meshgrid(rng, rng, rng, indexing="ij"), axis=-1).reshape(-1, 3)
+    shifts = np.stack(np.meshgrid(*([rng] * d), indexing="ij"), axis=-1).reshape(-1, d)
     shifts = shifts[np.argsort(np.abs(shifts).sum(axis=1), kind="stable")]  # primary image first
     pts, grain, shift = [], [], []
     idx = np.arange(len(centers))
@@ -148,7 +167,7 @@ def _images(centers: np.ndarray, lengths: np.ndarray, margin: float) -> tuple[np
         inside = np.all((p >= -margin) & (p < lengths + margin), axis=1)
         pts.append(p[inside])
         grain.append(idx[inside])
-        shift.append(np.broadcast_to(s, (int(inside.sum()), 3)))
+        shift.append(np.broadcast_to(s, (int(inside.sum()), d)))
     return np.concatenate(pts), np.concatenate(grain), np.concatenate(shift).astype(np.int64)
 
 
@@ -161,14 +180,14 @@ def periodic_cells(
     margin: float | None = None,
     max_tries: int = 8,
 ) -> Cells:
-    """Cells of the periodic (3-torus) Delaunay or regular tessellation, each exactly once.
+    """Cells of the periodic (d-torus) Delaunay or regular tessellation, each exactly once.
 
     Parameters
     ----------
-    centers : ndarray (N, 3)
-        Centres wrapped into ``[0, L)``.
+    centers : ndarray (N, d)
+        Centres wrapped into ``[0, L)``; d = 3 (spheres: tetrahedra) or 2 (disks: triangles).
     radii : ndarray (N,)
-    lengths : ndarray (3,)
+    lengths : ndarray (d,)
         Box lengths L.
     regular : bool
         Regular (weighted, power) tessellation instead of plain Delaunay.
@@ -191,10 +210,10 @@ def periodic_cells(
     resident for 10^6 grains); Qhull's object is released before the per-cell
     arrays are built.
     """
-    n = len(centers)
-    if n < 4:
-        raise TessellationError(f"a periodic tessellation needs at least 4 grains, got {n}")
-    spacing = (np.prod(lengths) / n) ** (1.0 / 3.0)
+    n, dim = centers.shape
+    if n < dim + 1:
+        raise TessellationError(f"a periodic tessellation needs at least {dim + 1} grains, got {n}")
+    spacing = (np.prod(lengths) / n) ** (1.0 / dim)
     # a kept cell's vertex is in the box and its circumsphere (radius ~ spacing in dense
     # packs, up to ~ the largest radius next to big grains) must fit in the shell
     width = 2.0 * np.hypot(spacing, float(radii.max())) if margin is None else float(margin)
@@ -213,7 +232,7 @@ def periodic_cells(
         simp = simp[keep]
         g, s = grain[simp], shift[simp]
         pos = pts[simp]
-        vol = tetra_volume(pos)
+        vol = simplex_volume(pos)
         if np.any(vol <= 1e-12 * vol.mean()):
             raise TessellationError(
                 "flat (zero-volume) cells: the centres are degenerate (co-spherical or "
@@ -249,8 +268,8 @@ def periodic_cells(
         grains=g,
         shifts=s,
         positions=pos,
-        neighbors=np.zeros((0, 4), dtype=np.int64),
-        exterior=np.zeros((0, 4, 3)),
+        neighbors=np.zeros((0, dim + 1), dtype=np.int64),
+        exterior=np.zeros((0, dim + 1, dim)),
         margin=width,
         n_hidden=int(n - used.sum()),
     )
@@ -269,16 +288,16 @@ def finite_cells(
 
     Parameters
     ----------
-    points : ndarray (M, 3)
-        Centres (for a periodic pack, the centres and their images).
+    points : ndarray (M, d)
+        Centres (for a periodic pack, the centres and their images); d = 2 or 3.
     radii : ndarray (M,)
     grain : ndarray of int (M,)
         Grain index of each point (identity for a finite pack).
-    shift : ndarray of int (M, 3)
+    shift : ndarray of int (M, d)
         Periodic image of each point (zeros for a finite pack); ``(grain, shift)``
         identifies a point.
-    bounds : ndarray (3, 2)
-        ``[[xmin, xmax], [ymin, ymax], [zmin, zmax]]``.
+    bounds : ndarray (d, 2)
+        ``[[xmin, xmax], [ymin, ymax], [zmin, zmax]]`` (no z row in 2D).
     regular : bool
         Regular tessellation instead of plain Delaunay.
 
@@ -288,8 +307,9 @@ def finite_cells(
         With ``neighbors`` (kept-cell indices, -1 at the boundary) and
         ``exterior`` points for boundary faces.
     """
-    if len(points) < 4:
-        raise TessellationError(f"a tessellation needs at least 4 grains, got {len(points)}")
+    dim = points.shape[1]
+    if len(points) < dim + 1:
+        raise TessellationError(f"a tessellation needs at least {dim + 1} grains, got {len(points)}")
     simp, nbr = _triangulate(points, radii, regular)
     pos = points[simp]
     centroid = pos.mean(axis=1)
@@ -310,9 +330,13 @@ def finite_cells(
     hull_face = boundary & (nb_all < 0)
     if hull_face.any():
         t, j = np.nonzero(hull_face)
-        face = pos_k[t[:, None], FACE_VERTICES[j]]  # (m, 3, 3)
+        face = pos_k[t[:, None], face_vertices(dim)[j]]  # (m, d, d)
         fc = face.mean(axis=1)
-        normal = np.cross(face[:, 1] - face[:, 0], face[:, 2] - face[:, 0])
+        if dim == 3:
+            normal = np.cross(face[:, 1] - face[:, 0], face[:, 2] - face[:, 0])
+        else:  # the edge direction turned by 90 degrees
+            edge = face[:, 1] - face[:, 0]
+            normal = np.column_stack([-edge[:, 1], edge[:, 0]])
         away = fc - pos_k[t, j]
         normal *= np.sign(np.einsum("ij,ij->i", normal, away))[:, None]
         normal /= np.linalg.norm(normal, axis=1)[:, None]

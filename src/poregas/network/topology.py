@@ -5,6 +5,14 @@ its vertices' ``(grain, image)`` codes relative to its canonical vertex (smalles
 code), so two cells that share a face in any pair of images produce the same key.
 A face key must occur exactly twice; anything else means the triangulation of
 the translates disagreed (degenerate, e.g. co-spherical, input) and is refused.
+
+Faces work for d-simplices of either dimension (triangles of tetrahedra in 3D,
+edges of triangles in 2D). In 2D a grain edge *is* a face, so the edges and
+the pores ringing them come from the faces (:func:`planar_edges`: two
+triangles per edge, one at a finite boundary); in 3D :func:`cell_edges`
+matches the six edges of every tetrahedron and orders the ring about each.
+The key kernel takes 3-component image shifts; 2D shifts enter it with a zero
+third component, which leaves every code's order (and so every key) the same.
 """
 
 from __future__ import annotations
@@ -14,12 +22,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernels
-from .tessellation import EDGE_VERTICES, FACE_VERTICES, Cells, TessellationError, _codes
+from .tessellation import EDGE_VERTICES, FACE_VERTICES_2D, Cells, TessellationError, _codes, face_vertices
 
 
 @dataclass
 class Faces:
-    """Throats: faces shared by two cells.
+    """Throats: faces shared by two cells (triangles in 3D, edges in 2D).
 
     ``conns[:, 1]`` is seen from ``conns[:, 0]`` in image ``shift``; ``positions``
     are the face vertices in the frame of ``conns[:, 0]``. ``pore_throats[p, j]``
@@ -90,23 +98,30 @@ def _stable_order(key: np.ndarray) -> np.ndarray:
 
 
 def _keys(cells: Cells, local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """int8 shifts and, per (cell, sub-simplex ``local``): sorted relative codes, canonical vertex, its shift."""
+    """int8 shifts and, per (cell, sub-simplex ``local``): sorted relative codes, canonical vertex, its shift.
+
+    2D shifts (T, 3, 2) are padded with a zero z component for the kernel; the
+    canonical shifts returned have the cells' d components.
+    """
     shifts = _small(cells.shifts)
+    dim = shifts.shape[-1]
     k = int(np.abs(shifts).max()) if shifts.size else 0
     grains = np.ascontiguousarray(cells.grains, dtype=np.int64)
-    key, c, sc = _kernels.simplex_keys(grains, np.ascontiguousarray(shifts), local, k)
-    return shifts, key, c, sc
+    padded = shifts if dim == 3 else np.concatenate([shifts, np.zeros(shifts.shape[:2] + (3 - dim,), np.int8)], axis=2)
+    key, c, sc = _kernels.simplex_keys(grains, np.ascontiguousarray(padded), local, k)
+    return shifts, key, c, (sc if dim == 3 else np.ascontiguousarray(sc[:, :dim]))
 
 
 def periodic_faces(cells: Cells) -> Faces:
-    """Match the four faces of every periodic cell with the cell on the other side.
+    """Match the d + 1 faces of every periodic cell with the cell on the other side.
 
     Keys are built by a numba kernel (no (T, 4, 3, 3) temporaries) and ordered as
     ``np.lexsort`` of the key rows, so the throat order is that of the plain
     NumPy formulation.
     """
-    T = len(cells.grains)
-    shifts, key, _, sc = _keys(cells, FACE_VERTICES)
+    T, m = cells.grains.shape
+    dim = cells.shifts.shape[-1]
+    shifts, key, _, sc = _keys(cells, face_vertices(dim))
     order = _stable_order(key)
     if not _kernels.faces_pair_up(key, order):
         raise TessellationError(
@@ -115,15 +130,15 @@ def periodic_faces(cells: Cells) -> Faces:
         )
     del key
     ia, ib = order[0::2], order[1::2]
-    pa, ja = ia // 4, ia % 4
-    pb, jb = ib // 4, ib % 4
+    pa, ja = ia // m, ia % m
+    pb, jb = ib // m, ib % m
     del order, ia, ib
-    sc = sc.reshape(T, 4, 3)
+    sc = sc.reshape(T, m, dim)
     nt = len(pa)
-    pore_throats = np.empty((T, 4), dtype=np.int64)
+    pore_throats = np.empty((T, m), dtype=np.int64)
     pore_throats[pa, ja] = np.arange(nt)
     pore_throats[pb, jb] = np.arange(nt)
-    local = FACE_VERTICES[ja]
+    local = face_vertices(dim)[ja]
     return Faces(
         conns=np.column_stack([pa, pb]).astype(np.int64),
         shift=(sc[pa, ja].astype(np.int64) - sc[pb, jb]),
@@ -136,21 +151,23 @@ def periodic_faces(cells: Cells) -> Faces:
 
 def finite_faces(cells: Cells) -> Faces:
     """Throats between kept cells of a finite tessellation, and its boundary faces."""
-    T = len(cells.grains)
+    T, m = cells.grains.shape
+    dim = cells.positions.shape[-1]
+    local = face_vertices(dim)
     nb = cells.neighbors
     t, j = np.nonzero((nb >= 0) & (nb > np.arange(T)[:, None]))
     u = nb[t, j]
     ju = np.argmax(nb[u] == t[:, None], axis=1)
     nt = len(t)
-    pore_throats = np.full((T, 4), -1, dtype=np.int64)
+    pore_throats = np.full((T, m), -1, dtype=np.int64)
     pore_throats[t, j] = np.arange(nt)
     pore_throats[u, ju] = np.arange(nt)
     bt, bj = np.nonzero(nb < 0)
     return Faces(
         conns=np.column_stack([t, u]).astype(np.int64),
-        shift=np.zeros((nt, 3), dtype=np.int64),
-        grains=cells.grains[t[:, None], FACE_VERTICES[j]],
-        positions=cells.positions[t[:, None], FACE_VERTICES[j]],
+        shift=np.zeros((nt, dim), dtype=np.int64),
+        grains=cells.grains[t[:, None], local[j]],
+        positions=cells.positions[t[:, None], local[j]],
         pore_throats=pore_throats,
         boundary=np.column_stack([bt, bj]).astype(np.int64),
     )
@@ -209,4 +226,47 @@ def cell_edges(cells: Cells) -> Edges:
         ring_ptr=ptr,
         ring_pores=occ_sorted // 6,
         ring_shift=ring_shift,
+    )
+
+
+def planar_edges(cells: Cells, faces: Faces) -> Edges:
+    """2D: the grain edges of a triangulation and the triangles on either side of each.
+
+    In 2D every grain edge is a face: a throat (two triangles) or, in a finite
+    network, a boundary edge (one kept triangle). Edge ``t < Nt`` is throat
+    ``t``; the boundary edges follow in the order of ``faces.boundary``. Each
+    ring lists the incidences (triangle, local edge) in triangle order, with
+    image shifts relative to the first, found from the canonical vertex of
+    each incidence as in :func:`cell_edges`. O(T) memory and time.
+    """
+    T = len(cells.grains)
+    nt = len(faces.conns)
+    pt = faces.pore_throats.ravel()
+    inc_p, inc_j = np.divmod(np.arange(3 * T, dtype=np.int64), 3)
+    edge = np.where(pt >= 0, pt, nt + np.cumsum(pt < 0) - 1)
+    order = np.argsort(edge, kind="stable")
+    count = np.bincount(edge, minlength=nt + len(faces.boundary))
+    ptr = np.concatenate([[0], np.cumsum(count)]).astype(np.int64)
+    p, j = inc_p[order], inc_j[order]
+    local = FACE_VERTICES_2D[j]  # (M, 2)
+    g = cells.grains[p[:, None], local]
+    s = cells.shifts[p[:, None], local].astype(np.int64)  # (M, 2, 2)
+    k = int(np.abs(s).max()) if s.size else 0
+    c = np.argmin(_codes(g, s, k), axis=1)
+    rows = np.arange(len(p))
+    sc = s[rows, c]
+    first = ptr[:-1]
+    edge_of = np.repeat(np.arange(len(first)), count)
+    ring_shift = sc[first][edge_of] - sc
+    f = first
+    pf, lf, cf = p[f], local[f], c[f]
+    va, vb = lf[np.arange(len(f)), cf], lf[np.arange(len(f)), 1 - cf]
+    vector = cells.positions[pf, vb] - cells.positions[pf, va]
+    return Edges(
+        grains=np.column_stack([cells.grains[pf, va], cells.grains[pf, vb]]).astype(np.int64),
+        shift=(cells.shifts[pf, vb] - cells.shifts[pf, va]).astype(np.int64),
+        vector=vector,
+        ring_ptr=ptr,
+        ring_pores=p.astype(np.int64),
+        ring_shift=ring_shift.astype(np.int8),
     )
