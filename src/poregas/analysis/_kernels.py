@@ -267,3 +267,71 @@ def first_at_least(sched, x):
             g = lo
         out[i] = g
     return out
+
+
+@nb.njit(cache=True)
+def _half_bridge(rho, r1, r2, d, lens_half):
+    """Half-bridge area and meniscus length of two disks at meniscus radius ``rho`` (rings2d); ok = not snapped."""
+    s1 = r1 + rho
+    s2 = r2 + rho
+    c1 = min(max((d * d + s1 * s1 - s2 * s2) / (2.0 * d * s1), -1.0), 1.0)
+    c2 = min(max((d * d + s2 * s2 - s1 * s1) / (2.0 * d * s2), -1.0), 1.0)
+    a1 = np.arccos(c1)
+    a2 = np.arccos(c2)
+    b = np.pi - a1 - a2
+    h = s1 * np.sin(a1)
+    if h < rho:
+        return 0.0, 0.0, False
+    area = 0.5 * d * h - 0.5 * (a1 * r1 * r1 + a2 * r2 * r2 + b * rho * rho) + lens_half
+    return area, b * rho, True
+
+
+@nb.njit(cache=True)
+def bridge_sums(rho_step, ev_ptr, ev_k, ev_w, ev_wc, ev_wv, ev_wvc, r1, r2, d, rho_cap, lens_half):
+    """2D bridge water and meniscus length per step from the ring events (exact closed form per contact).
+
+    Contacts enter the active set at their first event and leave it once
+    their bridge has snapped (the meniscus radius only shrinks along the
+    schedule). O(steps x active contacts + events).
+    """
+    n_steps = rho_step.size
+    nc = r1.size
+    nw = np.zeros(nc)
+    nwc = np.zeros(nc)
+    nv = np.zeros(nc)
+    nvc = np.zeros(nc)
+    active = np.empty(nc, np.int64)
+    listed = np.zeros(nc, np.bool_)
+    dead = np.zeros(nc, np.bool_)
+    n_act = 0
+    vol = np.zeros(n_steps)
+    area = np.zeros(n_steps)
+    volc = np.zeros(n_steps)
+    areac = np.zeros(n_steps)
+    for s in range(n_steps):
+        for e in range(ev_ptr[s], ev_ptr[s + 1]):
+            k = ev_k[e]
+            nw[k] += ev_w[e]
+            nwc[k] += ev_wc[e]
+            nv[k] += ev_wv[e]
+            nvc[k] += ev_wvc[e]
+            if not listed[k] and not dead[k]:
+                listed[k] = True
+                active[n_act] = k
+                n_act += 1
+        j = 0
+        while j < n_act:
+            k = active[j]
+            rho = min(rho_step[s], rho_cap[k])
+            a, length, ok = _half_bridge(rho, r1[k], r2[k], d[k], lens_half[k])
+            if not ok:
+                dead[k] = True
+                n_act -= 1
+                active[j] = active[n_act]
+                continue
+            vol[s] += nv[k] * a
+            volc[s] += nvc[k] * a
+            area[s] += nw[k] * length
+            areac[s] += nwc[k] * length
+            j += 1
+    return vol, area, volc, areac

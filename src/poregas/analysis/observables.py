@@ -26,6 +26,10 @@ toroidal volume and meniscus area of :mod:`poregas.analysis.rings` at the
 current curvature. A contact's ring water and area are on connected water
 while any of its pores is wet and connected (the partial ring is part of that
 pore's water); a fully formed ring (all pores drained) is disconnected.
+In 2D networks the rings are the exact liquid bridges between two disks
+(:mod:`poregas.analysis.rings2d`): each drained triangle holds the half of
+the bridge on its side of the contact's edge; "volumes" are areas and
+"areas" meniscus lengths.
 The ``rings`` switch of ``drain`` only changes which pores are connected (partial rings joining the
 wet pores around a contact into one cluster, or not).
 
@@ -143,7 +147,14 @@ def ring_water(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray, 
     -------
     dict with ``volume, area, volume_connected, area_connected`` (each (S,)).
     Memory: O(contact-pore incidences + table), no (contacts x steps) array.
+    A 2D network (``net.dim == 2``) takes the exact disk bridges of
+    :func:`poregas.analysis.rings2d.bridge_water` instead (areas and meniscus
+    lengths).
     """
+    if net.dim == 2:
+        from .rings2d import bridge_water
+
+        return bridge_water(net, np.asarray(curvature, float), drain_step, connected_until, beta_max=beta_max)
     n_steps = curvature.size
     nc = net.n_contacts
     zero = np.zeros(n_steps)

@@ -31,9 +31,11 @@ def register(sub) -> None:
     p.add_argument("--c-irreducible", type=_common.positive_float, default=None, metavar="C",
                    help="curvature (1/R_avg) at which the irreducible Sw with rings takes the ring water "
                    "(default 15, past the end of drainage of any pack measured)")
-    p.add_argument("--sub-box", type=float, nargs=6, metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
-                   help="finite network of this sub-box (inlet/outlet faces apply)")
-    p.add_argument("--inlet", choices=_FACES, help="finite networks: gas enters through this face (default x-)")
+    p.add_argument("--sub-box", type=float, nargs="+", metavar="V",
+                   help="XMIN XMAX YMIN YMAX [ZMIN ZMAX] (4 numbers for a 2D packing, 6 for 3D): finite network of "
+                   "this sub-box (inlet/outlet faces apply)")
+    p.add_argument("--inlet", choices=_FACES, help="finite networks: gas enters through this face (default x-; "
+                   "z-/z+ in 3D only)")
     p.add_argument("--outlet", choices=_FACES, help="finite networks: water leaves through this face (default x+)")
     p.add_argument("--tessellation", choices=("delaunay", "regular"), default="delaunay",
                    help="plain Delaunay (the paper) or regular (weighted) tessellation (default delaunay)")
@@ -56,6 +58,9 @@ def run(args: argparse.Namespace) -> int:
     finite = args.sub_box is not None or not pack.periodic
     if not finite and (args.inlet or args.outlet):
         raise _common.UserError("--inlet/--outlet need a finite network: give --sub-box (or a finite packing)")
+    for option, face in (("--inlet", args.inlet), ("--outlet", args.outlet)):
+        if face is not None and face[0] == "z" and pack.dim == 2:
+            raise _common.UserError(f"{args.packing}: {option} {face}: a 2D packing has faces x-, x+, y-, y+ only")
     kw = {} if args.contact_gap is None else {"contact_gap": args.contact_gap}
     dkw = {} if args.c_irreducible is None else {"c_irreducible": args.c_irreducible}
     progress = not args.quiet

@@ -1,4 +1,11 @@
-"""``poregas network PACKING``: the pore network of a packing, written as JSON/CSV and plots."""
+"""``poregas network PACKING``: the pore network of a packing (3D spheres or 2D disks), written as JSON/CSV and plots.
+
+Column names of the CSV files follow the packing's dimension: ``x, y[, z]``,
+``shift_x, shift_y[, shift_z]`` (no ``shift_z`` or ``z`` in 2D), ``grain_0 ..
+grain_d`` per pore and ``grain_0 .. grain_{d-1}`` per throat, ``open_xmin ..
+open_ymax[, open_zmin, open_zmax]``. In 2D ``volume``/``cell_volume`` are
+areas and a throat's ``area`` is its open gap length.
+"""
 
 from __future__ import annotations
 
@@ -20,12 +27,15 @@ def register(sub) -> None:
         help="extract the (periodic or finite) Delaunay pore network of a packing",
         description="Extract the pore network of PACKING: Delaunay (or regular) cells are pores, faces are "
         "throats (inscribed radius, Eq. 1 critical curvature, open area), edges with a small grain gap are "
-        "contacts. A periodic packing gives an infinite-acting network unless --sub-box is given. Writes "
-        "network.json, pores.csv, throats.csv, contacts.csv and throat-size plots.",
+        "contacts. A 2D (disk) packing gives triangles as pores and gaps between disks as throats, entered "
+        "exactly at C = 2 R_avg / gap. A periodic packing gives an infinite-acting network unless --sub-box is "
+        "given. Writes network.json, pores.csv, throats.csv, contacts.csv (2D: x, y and shift_x, shift_y "
+        "columns only) and throat-size plots.",
     )
     p.add_argument("packing", help="packing file (.xyzr text or .npz), read with poregas.packing.read_packing")
-    p.add_argument("--sub-box", type=float, nargs=6, metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
-                   help="finite network of the cells whose centroids lie in this box (pores open to each face are marked)")
+    p.add_argument("--sub-box", type=float, nargs="+", metavar="V",
+                   help="XMIN XMAX YMIN YMAX [ZMIN ZMAX] (4 numbers for a 2D packing, 6 for 3D): finite network of the "
+                   "cells whose centroids lie in this box (pores open to each face are marked)")
     p.add_argument("--tessellation", choices=("delaunay", "regular"), default="delaunay",
                    help="plain Delaunay of the centres (the paper) or the regular (power) tessellation (default delaunay)")
     p.add_argument("--contact-gap", type=_common.nonneg_float, default=DEFAULT_CONTACT_GAP,
@@ -56,11 +66,9 @@ def check_sub_box(path: str, pack, sub_box) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``poregas network``: write ``network.json``, ``pores.csv``, ``throats.csv``, ``contacts.csv``, plots."""
-    from ..network import FACE_NAMES, TessellationError, extract_network
+    from ..network import TessellationError, extract_network, face_names
 
     pack = _common.load_packing(args.packing)
-    if pack.dim != 3:
-        raise _common.UserError(f"{args.packing}: a {pack.dim}D packing; pore networks need a 3D packing")
     check_sub_box(args.packing, pack, args.sub_box)
     out = _common.out_dir(args)
     t0 = time.perf_counter()
@@ -79,27 +87,28 @@ def run(args: argparse.Namespace) -> int:
         "seconds": seconds,
     }
     write_json(out / "network.json", summary)
+    axes = "xyz"[: net.dim]
     pores = {
-        "x": net.pore_coords[:, 0], "y": net.pore_coords[:, 1], "z": net.pore_coords[:, 2],
+        **{a: net.pore_coords[:, k] for k, a in enumerate(axes)},
         "volume": net.pore_volume, "r_inscribed": net.pore_r_inscribed, "cell_volume": net.pore_cell_volume,
-        **{f"grain_{k}": net.pore_grains[:, k] for k in range(4)},
+        **{f"grain_{k}": net.pore_grains[:, k] for k in range(net.dim + 1)},
     }
     if not net.periodic:
         names = {"x-": "xmin", "x+": "xmax", "y-": "ymin", "y+": "ymax", "z-": "zmin", "z+": "zmax"}
-        for face in FACE_NAMES:
+        for face in face_names(net.dim):
             pores[f"open_{names[face]}"] = net.pore_faces[face].astype(np.int64)
     write_csv(out / "pores.csv", pores)
     write_csv(out / "throats.csv", {
         "pore_a": net.throat_conns[:, 0], "pore_b": net.throat_conns[:, 1],
-        "shift_x": net.throat_shift[:, 0], "shift_y": net.throat_shift[:, 1], "shift_z": net.throat_shift[:, 2],
+        **{f"shift_{a}": net.throat_shift[:, k] for k, a in enumerate(axes)},
         "r_inscribed": net.throat_r_inscribed, "c_crit": net.throat_c_crit, "area": net.throat_area,
         "centered": net.throat_centered.astype(np.int64),
-        **{f"grain_{k}": net.throat_grains[:, k] for k in range(3)},
+        **{f"grain_{k}": net.throat_grains[:, k] for k in range(net.dim)},
     })
     sizes = np.diff(net.contact_pore_ptr)
     write_csv(out / "contacts.csv", {
         "grain_a": net.contact_grains[:, 0], "grain_b": net.contact_grains[:, 1],
-        "shift_x": net.contact_shift[:, 0], "shift_y": net.contact_shift[:, 1], "shift_z": net.contact_shift[:, 2],
+        **{f"shift_{a}": net.contact_shift[:, k] for k, a in enumerate(axes)},
         "gap": net.contact_gap, "n_pores": sizes,
     })
     if args.npz:
