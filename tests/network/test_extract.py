@@ -184,10 +184,12 @@ def test_sub_box_reaching_beyond_the_periodic_cell_is_filled_by_images(mono_pack
     assert c.porosity_grains == pytest.approx(d.porosity_grains, abs=1e-12)
 
 
-def test_two_dimensional_packs_are_refused():
-    pack = Packing(np.random.default_rng(0).uniform(0, 10, (20, 2)), np.full(20, 0.3), Box([10.0, 10.0]))
-    with pytest.raises(ValueError, match="3D packs only"):
-        extract_network(pack)
+def test_two_dimensional_packs_give_triangle_networks():
+    # 2D networks are tested in test_network2d.py; here: a 2D pack is no longer refused
+    grid = np.stack(np.meshgrid(np.arange(5), np.arange(5), indexing="ij"), axis=-1).reshape(-1, 2) * 2.0 + 1.0
+    centers = grid + np.random.default_rng(0).uniform(-0.2, 0.2, grid.shape)
+    net = extract_network(Packing(centers, np.full(25, 0.3), Box([10.0, 10.0])))
+    assert net.dim == 2 and net.pore_grains.shape[1] == 3 and np.all(net.coordination() == 3)
 
 
 def test_periodic_box_with_an_origin_gives_the_same_network(mono_pack, nets):

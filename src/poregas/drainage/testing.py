@@ -4,14 +4,26 @@ A simple-cubic lattice of pores on a torus has known wrapping (every row of
 ``n`` throats along an axis is a loop of net shift one cell) and a known
 bond-percolation threshold (``p_c = 0.2488``); its elementary squares stand in
 for the rings of pores around grain contacts.
+
+In 2D, the Delaunay network of a triangular lattice of disks is the
+honeycomb lattice (pores = triangles, throats = their edges), whose exact
+bond-percolation threshold is ``1 - 2 sin(pi / 18) = 0.65270...`` (Sykes and
+Essam 1964); :func:`honeycomb_network` gives it i.i.d. random throat sizes.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
+from ..network.extract import extract_network
 from ..network.network import PoreNetwork
 from ..packing.box import Box
+from ..packing.packing import Packing
+
+#: Exact bond-percolation threshold of the honeycomb lattice, ``1 - 2 sin(pi/18)``.
+HONEYCOMB_BOND_THRESHOLD = 1.0 - 2.0 * float(np.sin(np.pi / 18.0))
 
 
 def lattice_network(conns: np.ndarray, shift: np.ndarray, c_crit: np.ndarray, *, n_pores: int,
@@ -147,3 +159,41 @@ def cubic_lattice(n: int, *, seed: int = 0, periodic: bool = True, rings: bool =
             faces[f"{name}+"] = hi.reshape(-1)
     return lattice_network(conns, shifts, c, n_pores=n**3, periodic=periodic, contact_pores=cps,
                            contact_shifts=css, pore_faces=faces, length=float(n))
+
+
+def periodic_triangular_disks(nx: int, ny: int, *, gap: float = 0.1, radius: float = 1.0) -> Packing:
+    """A periodic triangular lattice of ``nx x ny`` equal disks with surface gap ``gap * radius``.
+
+    Rows are ``a sqrt(3) / 2`` apart (``a = (2 + gap) radius``), odd rows offset
+    by ``a / 2``; ``ny`` must be even for the lattice to tile the periodic
+    cell ``nx a x ny a sqrt(3) / 2``. No four centres are co-circular, so the
+    Delaunay triangulation is unique: ``2 nx ny`` equilateral pores and
+    ``3 nx ny`` throats, each a gap of width ``gap * radius``.
+    """
+    if nx < 2 or ny < 2 or ny % 2:
+        raise ValueError(f"periodic_triangular_disks: need nx >= 2 and an even ny >= 2, got nx={nx}, ny={ny}")
+    a = (2.0 + gap) * radius
+    j, i = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
+    centers = np.column_stack([((i + 0.5 * (j % 2)) * a).ravel(), (j * a * np.sqrt(3) / 2).ravel()])
+    lengths = np.array([nx * a, ny * a * np.sqrt(3) / 2])
+    return Packing(centers + 0.25 * a, np.full(nx * ny, float(radius)), Box(lengths, periodic=True))
+
+
+def honeycomb_network(n: int, *, seed: int = 0, finite: bool = True, gap: float = 0.1,
+                      c_range: tuple[float, float] = (1.0, 2.0)) -> PoreNetwork:
+    """The honeycomb network of a near-square triangular disk lattice with i.i.d. random throat sizes.
+
+    The lattice has ``n`` disks per row and the even number of rows closest
+    to ``n / sin(60 deg)`` (:func:`periodic_triangular_disks`); ``finite``
+    takes the network of the whole periodic cell as a finite sub-box (faces
+    ``x-`` ... ``y+``; images fill it), otherwise the periodic network. Each
+    throat gets an independent uniform critical curvature in ``c_range`` and
+    the matching exact 2D radius ``r = R_avg / C`` (gap ``2 r``); so the
+    fraction of throats with ``C_crit <= C`` is a uniform bond occupation.
+    """
+    pack = periodic_triangular_disks(n, max(2, 2 * int(round(n / np.sqrt(3)))), gap=gap)
+    sub = tuple(np.ravel(np.column_stack([pack.box.origin, pack.box.upper]))) if finite else None
+    net = extract_network(pack, sub_box=sub)
+    c = np.random.default_rng(seed).uniform(*c_range, size=net.n_throats)
+    r = net.r_avg / c
+    return dataclasses.replace(net, throat_c_crit=c, throat_r_inscribed=r, throat_area=2.0 * r)
