@@ -7,6 +7,17 @@ volumes. The union-find kernels carry shifts as 3-vectors; a 2D shift
 ``(sx, sy)`` enters them as ``(sx, sy, 0)``, so a loop wraps the 2-torus
 exactly when its net 2D shift is non-zero. Finite 2D networks drain between
 the faces ``x-``, ``x+``, ``y-``, ``y+``.
+
+In 2D, breakthrough is a finite-network observable. On the 2-torus a gas
+loop and a water loop of crossing directions cannot coexist, and water,
+connected only through wet pores, is cut by drained pores even where the
+throats between those pores are still closed; so the water usually loses its
+wrap, and drainage ends, before the gas wraps (measured on honeycomb networks
+with uniform random throats, :func:`poregas.drainage.testing.honeycomb_network`:
+gas wrapped in 0 of 50 realisations at 20 x 22 disks and in 1 of 50 at 40 x 46
+and at 80 x 92). Between an inlet and an outlet face the water ahead of the
+front stays connected to the outlet, and the open-throat fraction at gas
+breakthrough tends to the bond-percolation threshold (tests/drainage/test_drain2d.py).
 """
 
 from __future__ import annotations
