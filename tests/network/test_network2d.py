@@ -175,3 +175,10 @@ def test_cli_network_refuses_a_six_number_sub_box_for_a_disk_file(tmp_path, caps
                  "--quiet"])
     err = capsys.readouterr().err
     assert code == 2 and "--sub-box must be 4 finite numbers" in err and "disks.xyr" in err
+
+
+def test_openpnm_export_of_a_two_dimensional_network_puts_pores_in_the_plane_z_0():
+    net = extract_network(periodic_triangular_disks(6, 4))
+    d = net.to_openpnm()
+    assert d["pore.coords"].shape == (net.n_pores, 3) and np.all(d["pore.coords"][:, 2] == 0)
+    np.testing.assert_array_equal(d["pore.coords"][:, :2], net.pore_coords)

@@ -292,7 +292,8 @@ class PoreNetwork:
 
         Periodic throats carry ``throat.periodic_shift``
         (OpenPNM has no notion of images: its coordinates of a wrapped throat's
-        far pore are the wrapped ones).
+        far pore are the wrapped ones). OpenPNM coordinates have three
+        columns: a 2D network's pores get z = 0 (its shifts keep two).
 
         Parameters
         ----------
@@ -309,8 +310,11 @@ class PoreNetwork:
             ``throat.periodic_shift``, ``pore.all``, ``throat.all``, face labels
             ``pore.xmin`` ... ``pore.zmax`` and ``pore.inlet``/``pore.outlet``.
         """
+        coords = self.pore_coords.copy()
+        if self.dim == 2:
+            coords = np.column_stack([coords, np.zeros(len(coords))])
         d = {
-            "pore.coords": self.pore_coords.copy(),
+            "pore.coords": coords,
             "pore.volume": self.pore_volume.copy(),
             "pore.diameter": 2.0 * self.pore_r_inscribed,
             "pore.all": np.ones(self.n_pores, dtype=bool),
