@@ -1,6 +1,6 @@
 """Model sediments: grain-size distributions, dense random packings, known packs, packing files."""
 
-from .box import Box
+from .box import Box, KernelBox
 from .distributions import (
     TABLE1,
     Lognormal,
@@ -15,6 +15,7 @@ from .distributions import (
 from .generate import JammingLimitError, generate_packing
 from .io import PackingFileError, read_packing, write_packing
 from .known import central_spheres, cross_section, cubic_sub_box, finney_pack, triangular_disks
+from .neighbours import NeighbourList
 from .packing import Packing
 from .stats import quantile_diameter, trask_sorting
 
@@ -22,9 +23,11 @@ __all__ = [
     "TABLE1",
     "Box",
     "JammingLimitError",
+    "KernelBox",
     "Lognormal",
     "Mixture",
     "Monodisperse",
+    "NeighbourList",
     "Packing",
     "PackingFileError",
     "Table1Row",

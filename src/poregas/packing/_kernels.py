@@ -1,13 +1,18 @@
-"""Numba kernels of the packing generator: cell lists, Verlet pair lists, harmonic
-soft-sphere forces and FIRE energy minimisation in a periodic box.
+"""Numba kernels of the packing package: the minimum image of a box, the cell-list
+Verlet neighbour list, harmonic soft-sphere forces and FIRE energy minimisation.
 
-Private: called only by :mod:`poregas.packing.generate`, which validates inputs
-and documents the algorithm. Every kernel works in 2D and 3D (``x`` has shape
-``(n, d)``) and costs O(n) per sweep. The Verlet-list build (about half the
-time of a FIRE minimisation: ~0.85 us per grain against ~0.06 us for a force
-sweep) runs on all numba threads and gives the same pairs in the same order as
-the serial :func:`build_pairs`; everything else is single-threaded, so results
-are bit-for-bit the same for any number of threads.
+Private: :mod:`poregas.packing.neighbours` (the neighbour list) and
+:mod:`poregas.packing.generate` (the packing generator) validate inputs and
+document the algorithms. Every kernel works in 2D and 3D (``x`` has shape
+``(n, d)``) and takes the box in its kernel form (:meth:`Box.kernel_form`):
+``lengths`` float64[d], ``periodic`` bool[d] and, where cells are needed,
+``origin`` float64[d]. Every separation goes through :func:`minimum_image`.
+
+The Verlet-list build (about half the time of a FIRE minimisation: ~0.85 us per
+grain against ~0.06 us for a force sweep) runs on all numba threads and writes
+its pairs in grain order, so they are the same pairs in the same order for any
+number of threads; everything else is single-threaded, so results are
+bit-for-bit the same for any number of threads.
 
 Energy (lengths in units of the mean radius)::
 
@@ -32,170 +37,162 @@ _F_ALPHA = 0.99
 RELAXED = 0  # energy reached ~0: no overlap left (unjammed)
 JAMMED = 1  # forces balanced with overlaps left (jammed)
 MAX_STEPS = 2  # step budget exhausted
+OUTSIDE = 3  # a grain left the box along a wall axis (walls exert no force in this kernel)
+
+#: Most cells a neighbour list uses per grain (dilute systems get larger cells instead of empty ones).
+_MAX_CELLS_PER_GRAIN = 8
 
 
 @njit(cache=True)
-def _axis_range(xw, cut, hc, nc):
+def minimum_image(t, length, periodic):
+    """Shortest periodic image of the separation ``t`` along one axis of edge ``length``.
+
+    ``t`` itself on a wall axis (``periodic`` False) and whenever
+    ``|t| <= length / 2`` (then no division is done); else
+    ``t - length * rint(t / length)``, the formula of :meth:`Box.minimum_image`,
+    so both give the same bits. O(1); inlined by LLVM into the calling kernel.
+    """
+    if periodic and (t > 0.5 * length or t < -0.5 * length):
+        return t - length * np.rint(t / length)
+    return t
+
+
+@njit(cache=True)
+def max_displacement2(x, x_ref, lengths, periodic):
+    """Largest squared minimum-image displacement ``|x_i - x_ref_i|^2`` over the grains. O(n d)."""
+    n, d = x.shape
+    best = 0.0
+    for i in range(n):
+        s = 0.0
+        for k in range(d):
+            t = minimum_image(x[i, k] - x_ref[i, k], lengths[k], periodic[k])
+            s += t * t
+        if s > best:
+            best = s
+    return best
+
+
+@njit(cache=True)
+def needs_rebuild(x, x_ref, skin, lengths, periodic):
+    """True when some grain moved more than ``skin / 2`` (minimum image) since ``x_ref``. O(n d)."""
+    return max_displacement2(x, x_ref, lengths, periodic) > 0.25 * skin * skin
+
+
+@njit(cache=True)
+def _axis_range(xw, cut, hc, nc, periodic):
     """Cells that the interval ``[xw - cut, xw + cut]`` touches along one axis.
 
-    Returns ``(first, last, wrap)``; every cell once: all of them (no wrap) when
-    the interval spans the axis, else ``first..last`` taken modulo ``nc``.
+    Returns ``(first, last, wrap)``; every cell once. Periodic axis: all cells
+    (no wrap) when the interval spans the axis, else ``first..last`` taken
+    modulo ``nc``. Wall axis: ``first..last`` clamped to the cells.
     """
     lo = int(np.floor((xw - cut) / hc))
     hi = int(np.floor((xw + cut) / hc))
+    if not periodic:
+        return max(lo, 0), min(hi, nc - 1), False
     if hi - lo + 1 >= nc:
         return 0, nc - 1, False
     return lo, hi, True
 
 
 @njit(cache=True)
-def _cell_grid(x, r, skin, box):
+def _cell_edge(r, skin, lengths, n, d):
+    """Cell edge ``2 mean(r) + skin``, enlarged where it would make more than
+    ``_MAX_CELLS_PER_GRAIN`` cells per grain (dilute systems, zero radii)."""
+    h = 2.0 * r.mean() + skin
+    vol = 1.0
+    for k in range(d):
+        vol *= lengths[k]
+    floor_h = (vol / (_MAX_CELLS_PER_GRAIN * max(n, 1))) ** (1.0 / d)
+    return max(h, floor_h)
+
+
+@njit(cache=True)
+def _cell_grid(x, r, skin, lengths, periodic, origin):
     """Cell list (CSR by cell) with cells of edge >= 2 mean(r) + skin.
 
-    Returns ``(nc, hc, count, order, xw)``: cells per axis, cell edges, cell
-    offsets into ``order`` (grains sorted by cell) and the wrapped positions.
+    Returns ``(bad, nc, hc, count, order, xw)``: ``bad = -1`` or the first
+    grain with a non-finite coordinate or outside ``[origin, origin + L]`` along
+    a wall axis (then the rest is not filled); cells per axis, cell edges, cell
+    offsets into ``order`` (grains sorted by cell) and the positions relative to
+    ``origin``, wrapped along periodic axes. On a wall axis cells clamp at the
+    walls (a grain on the upper wall is in the last cell). O(n + cells).
     """
     n, d = x.shape
-    h = 2.0 * r.mean() + skin
+    h = _cell_edge(r, skin, lengths, n, d)
     nc = np.ones(3, np.int64)
     hc = np.ones(3)
     for k in range(d):
-        nc[k] = max(1, int(np.floor(box[k] / h)))
-        hc[k] = box[k] / nc[k]
+        nc[k] = max(1, int(np.floor(lengths[k] / h)))
+        hc[k] = lengths[k] / nc[k]
     ncell = nc[0] * nc[1] * nc[2]
-    inv = 1.0 / box
+    inv = 1.0 / lengths
     # counting sort of the grains by cell (CSR layout)
     cid = np.zeros((n, 3), np.int64)
     xw = np.zeros((n, 3))
     count = np.zeros(ncell + 1, np.int64)
+    order = np.empty(n, np.int64)
     for i in range(n):
         for k in range(d):
-            u = x[i, k] * inv[k]
-            u -= np.floor(u)
+            t = x[i, k] - origin[k]
+            if not np.isfinite(t) or (not periodic[k] and (t < 0.0 or t > lengths[k])):
+                return i, nc, hc, count, order, xw
+            u = t * inv[k]
+            if periodic[k]:
+                u -= np.floor(u)
             ck = int(u * nc[k])
             if ck >= nc[k]:
                 ck = nc[k] - 1
             cid[i, k] = ck
-            xw[i, k] = u * box[k]
+            xw[i, k] = u * lengths[k]
         c = (cid[i, 0] * nc[1] + cid[i, 1]) * nc[2] + cid[i, 2]
         count[c + 1] += 1
     for c in range(ncell):
         count[c + 1] += count[c]
     fill = count[:-1].copy()
-    order = np.empty(n, np.int64)
     for i in range(n):
         c = (cid[i, 0] * nc[1] + cid[i, 1]) * nc[2] + cid[i, 2]
         order[fill[c]] = i
         fill[c] += 1
-    return nc, hc, count, order, xw
+    return -1, nc, hc, count, order, xw
 
 
 @njit(cache=True)
-def build_pairs(x, r, skin, box, pi, pj):
-    """Fill ``pi, pj`` with the pairs closer than ``r_i + r_j + skin`` (minimum image).
+def _wrap_cell(a, n, wrap):
+    if wrap:
+        if a < 0:
+            return a + n
+        if a >= n:
+            return a - n
+    return a
 
-    Cell list with cells of edge >= 2 mean(r) + skin. Each pair is found from
-    its larger grain, which scans the cells that the cube of half-edge
-    ``2 r_i + skin`` around it touches; so a wide
-    size distribution costs O(sum r_i^d) rather than O(n r_max^d). Returns the
-    number of pairs; when it exceeds ``len(pi)`` the arrays hold only the first
-    ones and the caller must retry with larger arrays. Needs
-    ``2 max(r) + skin < min(box) / 2`` (checked by the caller).
+
+@njit(cache=True)
+def _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, out, o0, bound_only):
+    """Half-list neighbours of grain ``i`` written to ``out[o0:]``; returns their number.
+
+    A pair is found from its larger grain (ties: the smaller index), which scans
+    the cells that the cube of half-edge ``2 r_i + skin`` around it touches, so a
+    wide size distribution costs O(sum r_i^d) rather than O(n r_max^d). With
+    ``bound_only`` nothing is written and the return value is the population of
+    the scanned cells (an upper bound).
     """
-    n, d = x.shape
-    nc, hc, count, order, xw = _cell_grid(x, r, skin, box)
-    inv = 1.0 / box
-    cap = pi.shape[0]
-    m = 0
-    for i in range(n):
-        ri = r[i]
-        cut_i = 2.0 * ri + skin
-        a0, a1, wa = _axis_range(xw[i, 0], cut_i, hc[0], nc[0])
-        b0, b1, wb = _axis_range(xw[i, 1], cut_i, hc[1], nc[1])
-        if d == 3:
-            c0, c1, wc = _axis_range(xw[i, 2], cut_i, hc[2], nc[2])
-        else:
-            c0, c1, wc = 0, 0, False
-        for a in range(a0, a1 + 1):
-            aa = a
-            if wa:
-                if aa < 0:
-                    aa += nc[0]
-                elif aa >= nc[0]:
-                    aa -= nc[0]
-            for b in range(b0, b1 + 1):
-                bb = b
-                if wb:
-                    if bb < 0:
-                        bb += nc[1]
-                    elif bb >= nc[1]:
-                        bb -= nc[1]
-                base = (aa * nc[1] + bb) * nc[2]
-                for c in range(c0, c1 + 1):
-                    cc = c
-                    if wc:
-                        if cc < 0:
-                            cc += nc[2]
-                        elif cc >= nc[2]:
-                            cc -= nc[2]
-                    q = base + cc
-                    for t in range(count[q], count[q + 1]):
-                        j = order[t]
-                        rj = r[j]
-                        if rj > ri or (rj == ri and j <= i):
-                            continue
-                        s = 0.0
-                        for k in range(d):
-                            dx = x[j, k] - x[i, k]
-                            dx -= box[k] * np.floor(dx * inv[k] + 0.5)
-                            s += dx * dx
-                        cut = ri + rj + skin
-                        if s < cut * cut:
-                            if m < cap:
-                                pi[m] = i
-                                pj[m] = j
-                            m += 1
-    return m
-
-
-@njit(cache=True)
-def _scan(i, x, r, xw, skin, box, inv, nc, hc, count, order, out, o0, bound_only):
-    """Half-list neighbours of grain ``i`` (the rule of :func:`build_pairs`) written
-    to ``out[o0:]``; returns their number. With ``bound_only`` nothing is written and
-    the return value is the population of the scanned cells (an upper bound)."""
     d = x.shape[1]
     ri = r[i]
     cut_i = 2.0 * ri + skin
-    a0, a1, wa = _axis_range(xw[i, 0], cut_i, hc[0], nc[0])
-    b0, b1, wb = _axis_range(xw[i, 1], cut_i, hc[1], nc[1])
+    a0, a1, wa = _axis_range(xw[i, 0], cut_i, hc[0], nc[0], periodic[0])
+    b0, b1, wb = _axis_range(xw[i, 1], cut_i, hc[1], nc[1], periodic[1])
     if d == 3:
-        c0, c1, wc = _axis_range(xw[i, 2], cut_i, hc[2], nc[2])
+        c0, c1, wc = _axis_range(xw[i, 2], cut_i, hc[2], nc[2], periodic[2])
     else:
         c0, c1, wc = 0, 0, False
     m = 0
     for a in range(a0, a1 + 1):
-        aa = a
-        if wa:
-            if aa < 0:
-                aa += nc[0]
-            elif aa >= nc[0]:
-                aa -= nc[0]
+        aa = _wrap_cell(a, nc[0], wa)
         for b in range(b0, b1 + 1):
-            bb = b
-            if wb:
-                if bb < 0:
-                    bb += nc[1]
-                elif bb >= nc[1]:
-                    bb -= nc[1]
-            base = (aa * nc[1] + bb) * nc[2]
+            base = (aa * nc[1] + _wrap_cell(b, nc[1], wb)) * nc[2]
             for c in range(c0, c1 + 1):
-                cc = c
-                if wc:
-                    if cc < 0:
-                        cc += nc[2]
-                    elif cc >= nc[2]:
-                        cc -= nc[2]
-                q = base + cc
+                q = base + _wrap_cell(c, nc[2], wc)
                 if bound_only:
                     m += count[q + 1] - count[q]
                     continue
@@ -206,8 +203,7 @@ def _scan(i, x, r, xw, skin, box, inv, nc, hc, count, order, out, o0, bound_only
                         continue
                     s = 0.0
                     for k in range(d):
-                        dx = x[j, k] - x[i, k]
-                        dx -= box[k] * np.floor(dx * inv[k] + 0.5)
+                        dx = minimum_image(x[j, k] - x[i, k], lengths[k], periodic[k])
                         s += dx * dx
                     cut = ri + rj + skin
                     if s < cut * cut:
@@ -217,28 +213,38 @@ def _scan(i, x, r, xw, skin, box, inv, nc, hc, count, order, out, o0, bound_only
 
 
 @njit(parallel=True, cache=True)
-def build_pairs_parallel(x, r, skin, box, pi, pj):
-    """:func:`build_pairs` on all threads: the same pairs in the same order.
+def build_pairs(x, r, skin, lengths, periodic, origin, pi, pj):
+    """Fill ``pi, pj`` with the pairs closer than ``r_i + r_j + skin`` (minimum image).
 
-    Each grain's pairs are found in parallel (an upper-bound pass sizes the
-    per-grain slots, a second pass fills them) and then packed in grain order,
-    so ``pi, pj`` are identical to the serial result for any number of threads.
+    The one neighbour-list build (see :mod:`poregas.packing.neighbours`): a
+    cell list with cells of edge >= 2 mean(r) + skin, periodic or clamped at
+    the walls per axis; each grain's pairs are found in parallel (an
+    upper-bound pass sizes the per-grain slots, a second pass fills them) and
+    then packed in grain order, ``pi`` ascending, so ``pi, pj`` do not depend on
+    the number of threads. Returns the number of pairs ``m``; when it exceeds
+    ``len(pi)`` nothing is written and the caller must retry with larger
+    arrays. Returns ``-1 - i`` when grain ``i`` has a non-finite coordinate or
+    lies outside ``[origin, origin + L]`` along a wall axis. Needs
+    ``r_1 + r_2 + skin < L / 2`` on every periodic axis (``r_1, r_2`` the two
+    largest radii; checked by the callers). O(n) time and memory for a dense
+    pack; ~0.85 us per grain on one thread.
     """
     n, d = x.shape
-    nc, hc, count, order, xw = _cell_grid(x, r, skin, box)
-    inv = 1.0 / box
+    bad, nc, hc, count, order, xw = _cell_grid(x, r, skin, lengths, periodic, origin)
+    if bad >= 0:
+        return -1 - bad
     dummy = np.empty(0, np.int64)
     bound = np.empty(n + 1, np.int64)
     bound[0] = 0
     for i in prange(n):
-        bound[i + 1] = _scan(i, x, r, xw, skin, box, inv, nc, hc, count, order, dummy, 0, True)
+        bound[i + 1] = _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, dummy, 0, True)
     for i in range(n):
         bound[i + 1] += bound[i]
     slots = np.empty(bound[n], np.int64)
     off = np.empty(n + 1, np.int64)
     off[0] = 0
     for i in prange(n):
-        off[i + 1] = _scan(i, x, r, xw, skin, box, inv, nc, hc, count, order, slots, bound[i], False)
+        off[i + 1] = _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, slots, bound[i], False)
     for i in range(n):
         off[i + 1] += off[i]
     m = off[n]
@@ -253,21 +259,18 @@ def build_pairs_parallel(x, r, skin, box, pi, pj):
 
 
 @njit(cache=True)
-def _forces3(x, r, box, pi, pj, m, f):
-    bx, by, bz = box[0], box[1], box[2]
-    ix, iy, iz = 1.0 / bx, 1.0 / by, 1.0 / bz
+def _forces3(x, r, lengths, periodic, pi, pj, m, f):
+    lx, ly, lz = lengths[0], lengths[1], lengths[2]
+    px, py, pz = periodic[0], periodic[1], periodic[2]
     u = 0.0
     nco = 0
     sov = 0.0
     for p in range(m):
         i = pi[p]
         j = pj[p]
-        dx = x[j, 0] - x[i, 0]
-        dx -= bx * np.floor(dx * ix + 0.5)
-        dy = x[j, 1] - x[i, 1]
-        dy -= by * np.floor(dy * iy + 0.5)
-        dz = x[j, 2] - x[i, 2]
-        dz -= bz * np.floor(dz * iz + 0.5)
+        dx = minimum_image(x[j, 0] - x[i, 0], lx, px)
+        dy = minimum_image(x[j, 1] - x[i, 1], ly, py)
+        dz = minimum_image(x[j, 2] - x[i, 2], lz, pz)
         s = dx * dx + dy * dy + dz * dz
         sig = r[i] + r[j]
         if s < sig * sig and s > 0.0:
@@ -287,19 +290,17 @@ def _forces3(x, r, box, pi, pj, m, f):
 
 
 @njit(cache=True)
-def _forces2(x, r, box, pi, pj, m, f):
-    bx, by = box[0], box[1]
-    ix, iy = 1.0 / bx, 1.0 / by
+def _forces2(x, r, lengths, periodic, pi, pj, m, f):
+    lx, ly = lengths[0], lengths[1]
+    px, py = periodic[0], periodic[1]
     u = 0.0
     nco = 0
     sov = 0.0
     for p in range(m):
         i = pi[p]
         j = pj[p]
-        dx = x[j, 0] - x[i, 0]
-        dx -= bx * np.floor(dx * ix + 0.5)
-        dy = x[j, 1] - x[i, 1]
-        dy -= by * np.floor(dy * iy + 0.5)
+        dx = minimum_image(x[j, 0] - x[i, 0], lx, px)
+        dy = minimum_image(x[j, 1] - x[i, 1], ly, py)
         s = dx * dx + dy * dy
         sig = r[i] + r[j]
         if s < sig * sig and s > 0.0:
@@ -317,8 +318,9 @@ def _forces2(x, r, box, pi, pj, m, f):
 
 
 @njit(cache=True)
-def forces(x, r, box, pi, pj, m, f):
-    """Harmonic overlap forces into ``f``; returns (energy, number of contacts, sum of overlaps).
+def forces(x, r, lengths, periodic, pi, pj, m, f):
+    """Harmonic overlap forces of the first ``m`` listed pairs into ``f``; returns
+    (energy, number of contacts, sum of overlaps). O(n + m).
 
     Two grains at the same point exert no force on each other (no direction).
     """
@@ -327,21 +329,27 @@ def forces(x, r, box, pi, pj, m, f):
         for k in range(d):
             f[i, k] = 0.0
     if d == 3:
-        return _forces3(x, r, box, pi, pj, m, f)
-    return _forces2(x, r, box, pi, pj, m, f)
+        return _forces3(x, r, lengths, periodic, pi, pj, m, f)
+    return _forces2(x, r, lengths, periodic, pi, pj, m, f)
 
 
 @njit(cache=True)
-def _wrap(x, box):
+def wrap(x, lengths, periodic, origin):
+    """Wrap positions ``x`` (in place) into ``[origin, origin + L)`` along periodic axes. O(n d).
+
+    Positions already inside are not touched (not even by ``- origin + origin``).
+    """
     n, d = x.shape
     for i in range(n):
         for k in range(d):
-            t = x[i, k]
-            if t < 0.0 or t >= box[k]:
-                t -= box[k] * np.floor(t / box[k])
-                if t >= box[k]:
+            if not periodic[k]:
+                continue
+            t = x[i, k] - origin[k]
+            if t < 0.0 or t >= lengths[k]:
+                t -= lengths[k] * np.floor(t / lengths[k])
+                if t >= lengths[k]:
                     t = 0.0
-                x[i, k] = t
+                x[i, k] = t + origin[k]
 
 
 def new_pair_arrays(n: int, d: int) -> tuple[np.ndarray, np.ndarray]:
@@ -351,7 +359,7 @@ def new_pair_arrays(n: int, d: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def fire_minimize(x, v, state, r, inv_mass, box, skin, max_steps, u_tol, f_tol, pi, pj):
+def fire_minimize(x, v, state, r, inv_mass, lengths, periodic, origin, skin, max_steps, u_tol, f_tol, pi, pj):
     """Minimise the overlap energy of grains ``x`` (modified in place) with FIRE.
 
     Stops when the energy per grain falls below ``u_tol`` (RELAXED), when the
@@ -368,21 +376,27 @@ def fire_minimize(x, v, state, r, inv_mass, box, skin, max_steps, u_tol, f_tol, 
     (start a new one with ``v = 0`` and ``state = [dt0, 0.1, 0, 10 dt0]``).
     Each call starts with a fresh pair list and ends with the grains wrapped
     into the box, so the chunk length is part of the (deterministic) result.
+    The box is in kernel form (``lengths, periodic, origin``); walls exert no
+    force here, so a grain that leaves the box along a wall axis stops the
+    call with status OUTSIDE (the generator's boxes are periodic).
 
     Returns
     -------
     status, steps, energy, n_contacts, mean_overlap, n_pairs_needed
         ``n_pairs_needed > len(pi)`` means the pair arrays were too small: the
         call stopped early with its state saved, and the caller continues it
-        with larger arrays.
+        with larger arrays. With status OUTSIDE, ``n_pairs_needed`` is
+        ``-1 - i`` for the grain ``i`` that left.
     """
     n, d = x.shape
     f = np.zeros((n, d))
     x0 = x.copy()
-    m = build_pairs_parallel(x, r, skin, box, pi, pj)
+    m = build_pairs(x, r, skin, lengths, periodic, origin, pi, pj)
+    if m < 0:
+        return OUTSIDE, 0, 0.0, 0, 0.0, m
     if m > pi.shape[0]:
         return MAX_STEPS, 0, 0.0, 0, 0.0, m
-    u, nco, sov = forces(x, r, box, pi, pj, m, f)
+    u, nco, sov = forces(x, r, lengths, periodic, pi, pj, m, f)
     dt = state[0]
     alpha = state[1]
     npos = int(state[2])
@@ -428,25 +442,25 @@ def fire_minimize(x, v, state, r, inv_mass, box, skin, max_steps, u_tol, f_tol, 
                 vk = a1 * v[i, k] + c * f[i, k] + w * f[i, k]
                 v[i, k] = vk
                 x[i, k] += dt * vk
-                t = x[i, k] - x0[i, k]
+                t = minimum_image(x[i, k] - x0[i, k], lengths[k], periodic[k])
                 s += t * t
             if s > moved:
                 moved = s
-        if moved > half2:
-            _wrap(x, box)
-            m = build_pairs_parallel(x, r, skin, box, pi, pj)
-            if m > pi.shape[0]:
+        if moved > half2:  # the rule of needs_rebuild, fused into the step
+            wrap(x, lengths, periodic, origin)
+            m = build_pairs(x, r, skin, lengths, periodic, origin, pi, pj)
+            if m < 0 or m > pi.shape[0]:
                 step += 1
                 state[0] = dt
                 state[1] = alpha
                 state[2] = npos
-                return MAX_STEPS, step, u, nco, 0.0, m
+                return (OUTSIDE if m < 0 else MAX_STEPS), step, u, nco, 0.0, m
             for i in range(n):
                 for k in range(d):
                     x0[i, k] = x[i, k]
-        u, nco, sov = forces(x, r, box, pi, pj, m, f)
+        u, nco, sov = forces(x, r, lengths, periodic, pi, pj, m, f)
         step += 1
-    _wrap(x, box)
+    wrap(x, lengths, periodic, origin)
     state[0] = dt
     state[1] = alpha
     state[2] = npos
@@ -455,8 +469,8 @@ def fire_minimize(x, v, state, r, inv_mass, box, skin, max_steps, u_tol, f_tol, 
 
 
 @njit(cache=True)
-def contact_ratio_min(x, r, box, pi, pj, m):
-    """Smallest ``|x_i - x_j| / (r_i + r_j)`` over the listed pairs (1e300 if none)."""
+def contact_ratio_min(x, r, lengths, periodic, pi, pj, m):
+    """Smallest ``|x_i - x_j| / (r_i + r_j)`` over the first ``m`` listed pairs (1e300 if none). O(m)."""
     n, d = x.shape
     best = 1e300
     for p in range(m):
@@ -464,8 +478,7 @@ def contact_ratio_min(x, r, box, pi, pj, m):
         j = pj[p]
         s = 0.0
         for k in range(d):
-            t = x[j, k] - x[i, k]
-            t -= box[k] * np.rint(t / box[k])
+            t = minimum_image(x[j, k] - x[i, k], lengths[k], periodic[k])
             s += t * t
         q = np.sqrt(s) / (r[i] + r[j])
         if q < best:

@@ -7,8 +7,17 @@ minimum-image and wrapping logic lives in exactly one place.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
+
+
+class KernelBox(NamedTuple):
+    """A :class:`Box` in the form numba kernels take (see :meth:`Box.kernel_form`)."""
+
+    lengths: np.ndarray  #: float64[d], edge lengths
+    periodic: np.ndarray  #: bool[d], True on periodic axes, False on wall axes
+    origin: np.ndarray  #: float64[d], lower corner
 
 
 @dataclass(frozen=True)
@@ -91,6 +100,29 @@ class Box:
         """Shortest periodic image of separation vectors ``d`` (shape (..., d))."""
         d = np.asarray(d, dtype=float)
         return np.where(self.periodic, d - np.round(d / self.lengths) * self.lengths, d)
+
+    # --- the kernel form: what numba kernels take ---------------------------------------
+
+    def kernel_form(self) -> KernelBox:
+        """The box as numba kernels take it: ``(lengths, periodic, origin)``.
+
+        Three fresh, writable, C-contiguous arrays (one numba signature for every
+        box): ``lengths`` float64[d], ``periodic`` bool[d] (per-axis flags; False
+        is a wall axis) and ``origin`` float64[d]. Kernels measure separations
+        with :func:`poregas.packing._kernels.minimum_image` (``lengths`` and
+        ``periodic``; the same bits as :meth:`minimum_image`), and cell lists
+        also need ``origin``. Costs O(d).
+
+        Returns
+        -------
+        KernelBox
+            A named tuple; ``kernel(x, *box.kernel_form())`` passes all three.
+        """
+        return KernelBox(
+            np.array(self.lengths, dtype=np.float64),
+            np.array(self.periodic, dtype=np.bool_),
+            np.array(self.origin, dtype=np.float64),
+        )
 
     def check_sub_box(self, bounds, name: str = "sub_box") -> np.ndarray:
         """Validate a sub-box ``(xmin, xmax, ymin, ymax[, zmin, zmax])`` of this cell.

@@ -50,9 +50,9 @@ per grain per build against 0.06 us per force sweep); far above jamming the grai
 move far and the list is rebuilt every other step. Changes, each measured on
 runs of ``generate_packing(20_000, seed=1)`` (``benchmarks/bench_packing.py --only N``):
 
-* threaded Verlet-list build (``_kernels.build_pairs_parallel``: same pairs in
-  the same order as the serial build, so packs are bit-identical for any thread
-  count): build of 100,000 grains 73-92 ms wall with 2 threads against 106-116 ms
+* threaded Verlet-list build (the neighbour list of
+  :mod:`poregas.packing.neighbours`, ``_kernels.build_pairs``: the same pairs in
+  the same order for any thread count, so packs are bit-identical): build of 100,000 grains 73-92 ms wall with 2 threads against 106-116 ms
   serial;
 * shrink factor 0.8 of the mean overlap per stage instead of 0.5: 6,540 FIRE
   steps instead of 8,563 (20,000 equal spheres, fraction 0.6454 vs 0.6455) and
@@ -337,17 +337,20 @@ class _Minimiser:
         self.pi, self.pj = np.empty(cap, np.int64), np.empty(cap, np.int64)
 
     def minimise(self, x, r, inv_mass, box, max_steps, f_tol, on_steps, skin=_SKIN, u_tol=_U_TOL) -> tuple[int, float]:
-        """One minimisation from rest; returns (status, mean overlap)."""
+        """One minimisation from rest in the periodic box of lengths ``box``; returns (status, mean overlap)."""
+        lengths, periodic, origin = Box(box, periodic=True).kernel_form()
         v = np.zeros_like(x)
         state = np.array([_DT0, K.ALPHA0, 0.0, 10.0 * _DT0])
         done = 0
         while True:
             chunk = min(_CHUNK, max_steps - done)
             status, steps, _u, _nco, mean_ov, m = K.fire_minimize(
-                x, v, state, r, inv_mass, box, skin, chunk, u_tol, f_tol, self.pi, self.pj
+                x, v, state, r, inv_mass, lengths, periodic, origin, skin, chunk, u_tol, f_tol, self.pi, self.pj
             )
             done += steps
             on_steps(steps)
+            if status == K.OUTSIDE:  # a periodic box has no outside: only a non-finite position gets here
+                raise RuntimeError(f"packing: grain {-1 - m} reached a non-finite position during FIRE")
             if m > self.pi.shape[0]:
                 self._grow(m)
                 continue
@@ -355,10 +358,14 @@ class _Minimiser:
                 return status, mean_ov
 
     def min_contact_ratio(self, x, r, box) -> float:
+        """Smallest ``d_ij / (r_i + r_j)`` over the pairs within the skin, periodic box of lengths ``box``."""
+        lengths, periodic, origin = Box(box, periodic=True).kernel_form()
         while True:
-            m = K.build_pairs(x, r, _SKIN, box, self.pi, self.pj)
+            m = K.build_pairs(x, r, _SKIN, lengths, periodic, origin, self.pi, self.pj)
+            if m < 0:
+                raise RuntimeError(f"packing: grain {-1 - m} has a non-finite position")
             if m <= self.pi.shape[0]:
-                return float(K.contact_ratio_min(x, r, box, self.pi, self.pj, m))
+                return float(K.contact_ratio_min(x, r, lengths, periodic, self.pi, self.pj, m))
             self._grow(m)
 
 
