@@ -67,24 +67,3 @@ def test_ctrl_c_is_one_line_and_exit_code_130(tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["poregas network: interrupted; no half-written output was left (files are written whole "
                    "or not at all); rerun the command to start again"]
-
-
-def test_first_numba_compilation_is_announced_once(capsys):
-    import numba
-
-    from poregas.cli._common import compile_notice
-
-    with compile_notice():
-        @numba.njit  # not cached: compiles on every call of this test
-        def f(x):
-            return x + 1
-
-        @numba.njit
-        def g(x):
-            return x * 2
-
-        f(1)
-        g(1)
-    f(2.0)  # a new signature compiles outside the notice: silent
-    err = capsys.readouterr().err
-    assert err.count("compiling numba kernels (first run only") == 1

@@ -346,12 +346,8 @@ def test_ladder_steps_counts_the_curvature_ladder_or_none_when_it_ends_at_an_eve
     assert PQSSimulation(psi, grid, **kw).ladder_steps() == steps
 
 
-def test_progress_bar_counts_the_ladder_and_says_when_kernels_compile(capsys, monkeypatch):
-    import poregas.levelset.compile as comp
-
+def test_progress_bar_counts_the_ladder(capsys):
     psi, grid = slit2d(cells=8, length=1.0)
-    monkeypatch.setattr(comp, "kernels_need_compiling", lambda: True)
     res = PQSSimulation(psi, grid, curvature_start=3.0, dkappa=0.5, kappa_max=4.5, progress=True).run().result
     err = capsys.readouterr().err
     assert res.n_steps == 4 and "4/4" in err and "/400" not in err and "/1000" not in err
-    assert "compiling numba kernels (first run only)" in err

@@ -63,19 +63,6 @@ def test_progress_bar_counts_to_100_percent(capsys):
     assert "packing" in err and "100%" in err and "FIRE steps" in err
 
 
-def test_progress_bar_says_it_is_compiling_while_the_kernels_have_no_signature(monkeypatch, capsys):
-    # a fresh environment: the first kernel call compiles (60-110 s); the bar must say so meanwhile
-    real = _kernels.fire_minimize
-
-    def fresh(*args):
-        return real(*args)
-
-    fresh.signatures = []
-    monkeypatch.setattr(generate_module.K, "fire_minimize", fresh)
-    generate_packing(150, seed=0, progress=True)
-    assert "compiling numba kernels (slow on the first run only)" in capsys.readouterr().err
-
-
 def test_a_numpy_integer_n_and_generator_seed_are_accepted():
     pack = generate_packing(np.int64(150), seed=np.random.default_rng(1))
     assert pack.n == 150

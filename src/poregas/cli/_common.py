@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 import sys
 import tempfile
 import tomllib
 from pathlib import Path
 
 import numpy as np
-from numba.core import event as numba_event
-from tqdm.auto import tqdm
 
 
 class UserError(Exception):
@@ -196,34 +193,3 @@ def load_packing(path: str):
         raise UserError(str(exc)) from None
 
 
-
-class _CompileNotice(numba_event.Listener):
-    """numba event listener: says once, on the first kernel compilation, that the wait is one-off."""
-
-    def __init__(self) -> None:
-        self.told = False
-
-    def on_start(self, event: numba_event.Event) -> None:
-        if not self.told:
-            self.told = True
-            tqdm.write("compiling numba kernels (first run only; cached for later runs) ...", file=sys.stderr)
-
-    def on_end(self, event: numba_event.Event) -> None:
-        pass
-
-
-@contextlib.contextmanager
-def compile_notice(enabled: bool = True):
-    """While active, the first numba compilation prints one line saying it happens on the first run only.
-
-    Kernels are cached on disk (``cache=True``): a cache hit compiles nothing and
-    prints nothing.
-    """
-    listener = _CompileNotice()
-    if enabled:
-        numba_event.register("numba:compile", listener)
-    try:
-        yield
-    finally:
-        if enabled:
-            numba_event.unregister("numba:compile", listener)

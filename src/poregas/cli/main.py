@@ -41,8 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if getattr(args, "out", None) is not None:
             _common.check_out(args.out)
-        with _common.compile_notice(enabled=not getattr(args, "quiet", False)):
-            return int(args.func(args) or 0)
+        return int(args.func(args) or 0)
     except _common.UserError as exc:
         print(f"poregas {args.command}: error: {exc}", file=sys.stderr)
         return 2

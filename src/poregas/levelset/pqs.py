@@ -33,6 +33,7 @@ import numpy as np
 from scipy import ndimage
 
 from poregas.io.checkpoint import Checkpointer, run_identity
+from poregas.progress import compile_notice
 
 from . import _kernels
 from .grid import Grid, as3d
@@ -415,33 +416,26 @@ class PQSSimulation:
 
         With ``progress``, a tqdm bar over the steps (total: :meth:`ladder_steps`);
         while the numba kernels compile (the first run on a machine, 60-110 s)
-        the bar reads "compiling numba kernels (first run only)". An interrupt
+        the bar says so (:func:`poregas.progress.compile_notice`). An interrupt
         (KeyboardInterrupt) propagates; the checkpoint of the last finished step
         is kept, so running again with the same ``checkpoint_dir`` resumes.
         """
-        from .compile import compile_kernels, kernels_need_compiling
-
         bar = None
         if self.progress:
             from tqdm import tqdm
             bar = tqdm(total=self.ladder_steps(), desc="PQS steps", unit="step")
         try:
-            if kernels_need_compiling():
-                if bar is not None:
-                    bar.set_description_str("PQS: compiling numba kernels (first run only)")
-                compile_kernels(self.grid.dim)
-                if bar is not None:
-                    bar.set_description_str("PQS steps")
-            self.prepare()
-            if bar is not None and self.rows:
-                bar.update(len(self.rows))
-            while True:
-                row = self.step()
-                if row is None:
-                    break
-                if bar is not None:
-                    bar.update(1)
-                    bar.set_postfix(kappa=f"{row['curvature']:.3f}", sw=f"{row['sw']:.3f}")
+            with compile_notice(bar, enabled=bar is not None):
+                self.prepare()
+                if bar is not None and self.rows:
+                    bar.update(len(self.rows))
+                while True:
+                    row = self.step()
+                    if row is None:
+                        break
+                    if bar is not None:
+                        bar.update(1)
+                        bar.set_postfix(kappa=f"{row['curvature']:.3f}", sw=f"{row['sw']:.3f}")
         finally:
             if bar is not None:
                 bar.close()

@@ -132,6 +132,7 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
+from ..progress import compile_notice
 from . import _kernels as K
 from .box import Box
 from .distributions import make_distribution
@@ -449,15 +450,9 @@ class _Progress:
         self.span = math.log(_START_OVERLAP / overlap_tol)
         self.steps = 0
         self.info = "stage 0"
-        self.compiling = not K.fire_minimize.signatures
-        if self.compiling:
-            self.bar.set_description_str("packing: loading/compiling numba kernels (slow on the first run only)")
 
     def on_steps(self, steps: int) -> None:
         self.steps += steps
-        if self.compiling:
-            self.compiling = False
-            self.bar.set_description_str("packing")
         self.bar.set_postfix_str(f"{self.info}, {self.steps} FIRE steps")
 
     def stage(self, stage: int, phi: float, mean_overlap: float) -> None:
@@ -697,13 +692,14 @@ def generate_packing(
     fire = _Minimiser(radii_out.size, dim)
     bar = _Progress(progress, overlap_tol)
     try:
-        if target is None:
-            _walk_to_jamming(g, fire, bar, force_tol, overlap_tol, int(max_steps))
-        elif not _relax_at_fraction(g, fire, bar, force_tol, int(max_steps)):
-            asked = f"porosity {porosity:g}" if porosity is not None else \
-                f"target_fraction {target_fraction:g}, i.e. porosity {1.0 - target:.4g},"
-            g = _jam_then_expand(radii_out / rbar, u, rbar, fire, bar, target, asked, force_tol, overlap_tol,
-                                 int(max_steps))
+        with compile_notice(bar.bar, enabled=bool(progress)):
+            if target is None:
+                _walk_to_jamming(g, fire, bar, force_tol, overlap_tol, int(max_steps))
+            elif not _relax_at_fraction(g, fire, bar, force_tol, int(max_steps)):
+                asked = f"porosity {porosity:g}" if porosity is not None else \
+                    f"target_fraction {target_fraction:g}, i.e. porosity {1.0 - target:.4g},"
+                g = _jam_then_expand(radii_out / rbar, u, rbar, fire, bar, target, asked, force_tol, overlap_tol,
+                                     int(max_steps))
         bar.finish()
     finally:
         bar.close()
