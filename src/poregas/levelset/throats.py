@@ -41,6 +41,7 @@ import numpy as np
 
 from ..io.files import write_csv
 from ..packing.packing import Packing
+from ..progress import compile_notice
 from .geometries import Geometry, cell_centres, grid_for_bounds, polygon_signed_distance, throat3
 from .solid import grain_levelset
 
@@ -387,25 +388,26 @@ def throat_entry_curvatures(
         from tqdm import tqdm
 
         iterator = tqdm(throats, desc="throats", unit="throat")
-    for t in iterator:
-        grains = tuple(int(v) for v in network.throat_grains[t])
-        pa, pb = (int(v) for v in network.throat_conns[t])
-        apex = [int(v) for v in network.pore_grains[pb] if int(v) not in grains]
-        r_in = float(r_t[t])
-        h = r_in / 6 if dx is None else float(dx)
-        prob = local_throat_problem(packing, grains, apex[0] if len(apex) == 1 else None, dx=h, r_inscribed=r_in)
-        res = _entry_curvature(prob.geometry.psi, prob.geometry.grid, r_in, prob.x_pass, coarse=coarse, fine=fine, **pqs)
-        rows["throat"].append(int(t))
-        rows["pore_a"].append(pa)
-        rows["pore_b"].append(pb)
-        rows["r_inscribed"].append(r_in)
-        rows["c_inscribed"].append(2 * r_avg / r_in)
-        rows["c_eq1"].append(2 * r_avg / r_in - 1.6)
-        rows["c_pqs"].append(res["kappa"] * r_avg)
-        rows["c_pqs_below"].append(res["kappa_below"] * r_avg)
-        rows["steps"].append(int(res["steps"]))
-        rows["seconds"].append(float(res["seconds"]))
-        rows["dx"].append(h)
+    with compile_notice(iterator if progress else None, enabled=progress):
+        for t in iterator:
+            grains = tuple(int(v) for v in network.throat_grains[t])
+            pa, pb = (int(v) for v in network.throat_conns[t])
+            apex = [int(v) for v in network.pore_grains[pb] if int(v) not in grains]
+            r_in = float(r_t[t])
+            h = r_in / 6 if dx is None else float(dx)
+            prob = local_throat_problem(packing, grains, apex[0] if len(apex) == 1 else None, dx=h, r_inscribed=r_in)
+            res = _entry_curvature(prob.geometry.psi, prob.geometry.grid, r_in, prob.x_pass, coarse=coarse, fine=fine, **pqs)
+            rows["throat"].append(int(t))
+            rows["pore_a"].append(pa)
+            rows["pore_b"].append(pb)
+            rows["r_inscribed"].append(r_in)
+            rows["c_inscribed"].append(2 * r_avg / r_in)
+            rows["c_eq1"].append(2 * r_avg / r_in - 1.6)
+            rows["c_pqs"].append(res["kappa"] * r_avg)
+            rows["c_pqs_below"].append(res["kappa_below"] * r_avg)
+            rows["steps"].append(int(res["steps"]))
+            rows["seconds"].append(float(res["seconds"]))
+            rows["dx"].append(h)
     cols = {k: np.asarray(v) for k, v in rows.items()}
     a, rms = fit_eq1_constant(cols["c_inscribed"], cols["c_pqs"])
     return ThroatTable(cols, a, rms, float(np.median(cols["dx"])) if cols["dx"].size else np.nan)
