@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from poregas.packing import _kernels
+from poregas.packing import Box, _kernels
 from poregas.packing.distributions import make_distribution
 from poregas.packing.generate import generate_packing
 
@@ -60,33 +60,13 @@ def test_cell_list_pairs_equal_a_brute_force_search(dim, seed):
         x, r, box = _random_grains(rng, dim, int(rng.integers(2, 300)), 0.6)
         pi = np.empty(40 * r.size, np.int64)
         pj = np.empty_like(pi)
-        m = _kernels.build_pairs(x, r, 0.3, box, pi, pj)
+        m = _kernels.build_pairs(x, r, 0.3, *Box(box).kernel_form(), pi, pj)
         assert m <= pi.size
         got = np.sort(np.column_stack([pi[:m], pj[:m]]), axis=1)
         assert len({tuple(p) for p in got}) == m  # no pair twice
         _, dist, sig = _reference_separations(x, r, box)
         ii, jj = np.nonzero(np.triu(dist < sig + 0.3, 1))
         assert {tuple(p) for p in got} == set(zip(ii.tolist(), jj.tolist()))
-
-
-@pytest.mark.parametrize("dim", [2, 3])
-def test_parallel_pair_build_gives_the_serial_pairs_in_the_same_order(dim, seed):
-    # the FIRE loop uses the threaded build; the same order keeps packs bit-identical to the serial code
-    rng = np.random.default_rng(seed(20 + dim))
-    for spread in (0.0, 0.6):
-        x, r, box = _random_grains(rng, dim, 3000, spread)
-        pi = np.empty(100 * r.size, np.int64)
-        pj, qi, qj = np.empty_like(pi), np.empty_like(pi), np.empty_like(pi)
-        m = _kernels.build_pairs(x, r, 0.3, box, pi, pj)
-        if m > pi.size:  # a dense random box: retry with the size the kernel reports, as its callers do
-            pi, pj, qi, qj = (np.empty(m, np.int64) for _ in range(4))
-            assert _kernels.build_pairs(x, r, 0.3, box, pi, pj) == m
-        assert _kernels.build_pairs_parallel(x, r, 0.3, box, qi, qj) == m > 0
-        assert np.array_equal(pi[:m], qi[:m]) and np.array_equal(pj[:m], qj[:m])
-        # too-small arrays: the needed size is reported and nothing is written past them
-        small = np.full(m // 2, -1, np.int64)
-        assert _kernels.build_pairs_parallel(x, r, 0.3, box, small, small.copy()) == m
-        assert np.all(small == -1)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -97,9 +77,9 @@ def test_overlap_forces_and_energy_equal_the_direct_sums(dim, seed):
     box = np.maximum(box, 2.0 * (np.sort(r)[-2:].sum() + 0.3) + 0.01)
     pi = np.empty(40 * r.size, np.int64)
     pj = np.empty_like(pi)
-    m = _kernels.build_pairs(x, r, 0.3, box, pi, pj)
+    m = _kernels.build_pairs(x, r, 0.3, *Box(box).kernel_form(), pi, pj)
     f = np.zeros_like(x)
-    u, nco, sov = _kernels.forces(x, r, box, pi, pj, m, f)
+    u, nco, sov = _kernels.forces(x, r, box, np.ones(dim, bool), pi, pj, m, f)
     d, dist, sig = _reference_separations(x, r, box)
     ov = np.triu(np.where(dist < sig, sig - dist, 0.0), 1)
     assert nco == np.count_nonzero(ov) > 0

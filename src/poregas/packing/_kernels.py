@@ -134,10 +134,10 @@ def _cell_grid(x, r, skin, lengths, periodic, origin):
     order = np.empty(n, np.int64)
     for i in range(n):
         for k in range(d):
-            t = x[i, k] - origin[k]
-            if not np.isfinite(t) or (not periodic[k] and (t < 0.0 or t > lengths[k])):
+            xi = x[i, k]
+            if not np.isfinite(xi) or (not periodic[k] and (xi < origin[k] or xi > origin[k] + lengths[k])):
                 return i, nc, hc, count, order, xw
-            u = t * inv[k]
+            u = (xi - origin[k]) * inv[k]
             if periodic[k]:
                 u -= np.floor(u)
             ck = int(u * nc[k])

@@ -166,8 +166,7 @@ class NeighbourList:
         lo, hi = self.box.origin, self.box.upper
         if not np.all(np.isfinite(x[i])):
             return f"neighbour list: grain {i} has a non-finite position {x[i].tolist()}"
-        t = x[i] - lo  # the kernel's test
-        k = int(np.argmax(~self.box.periodic & ((t < 0.0) | (t > self.box.lengths))))
+        k = int(np.argmax(~self.box.periodic & ((x[i] < lo) | (x[i] > hi))))  # the kernel's test
         return (
             f"neighbour list: grain {i} lies outside the box along the wall axis {'xyz'[k]}: "
             f"{'xyz'[k]} = {x[i, k]:.6g} not in [{lo[k]:.6g}, {hi[k]:.6g}]"
