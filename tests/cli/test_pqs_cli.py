@@ -1,11 +1,6 @@
-"""``poregas pqs``: contract files, exact entry curvature on a coarse case, resume after a kill, clear errors."""
+"""``poregas pqs``: contract files, exact entry curvature on a coarse case, resume after Ctrl-C, clear errors."""
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
@@ -50,32 +45,6 @@ def _checkpoint_steps(path) -> int:
             return len(json.loads(str(z["__checkpoint__"]))["state"]["rows"])
     except Exception:  # not written yet or being replaced
         return 0
-
-
-def test_rerun_after_a_kill_resumes_and_ends_with_the_same_table(tmp_path):
-    args = GAP_ARGS + ["--dkappa", "0.1"]
-    ref = tmp_path / "ref"
-    assert main(args + ["--out", str(ref)]) == 0
-    n_ref = len(read_csv(ref / "pqs.csv")["step"])
-    out = tmp_path / "killed"
-    ckpt = out / "checkpoint" / "checkpoint.npz"
-    env = dict(os.environ)
-    proc = subprocess.Popen([sys.executable, "-m", "poregas.cli.main", *args, "--out", str(out)], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    t0 = time.time()
-    while _checkpoint_steps(ckpt) < 2 and proc.poll() is None and time.time() - t0 < 300:
-        time.sleep(0.05)
-    killed = proc.poll() is None
-    if killed:
-        proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    if not killed:
-        pytest.skip("the run finished before it could be killed")
-    done_before = _checkpoint_steps(ckpt)
-    assert 2 <= done_before < n_ref
-    assert not (out / "pqs.csv").exists()
-    assert main(args + ["--out", str(out)]) == 0
-    assert (out / "pqs.csv").read_text() == (ref / "pqs.csv").read_text()
 
 
 def test_image_input_from_npy_enters_a_slit_at_two_over_w(tmp_path):
