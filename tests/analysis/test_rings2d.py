@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from poregas.analysis.rings import BETA_MAX
-from poregas.analysis.rings2d import bridge_at_curvature, bridge_geometry, cap_radius, lens_area
+from poregas.analysis.rings2d import bridge_at_curvature, bridge_geometry, cap_radius
 from poregas.drainage import drain
 from poregas.drainage.testing import periodic_triangular_disks
 from poregas.network import extract_network
@@ -82,12 +82,6 @@ def test_meniscus_length_is_the_arc_between_the_tangent_points():
     mx, my = _meniscus_centre(rho, r1, r2, d)
     angle = np.arccos(np.dot([-mx, -my], [d - mx, -my]) / ((r1 + rho) * (r2 + rho)))
     assert length == pytest.approx(angle * rho, rel=1e-12)
-
-
-def test_lens_area_of_two_equal_disks():
-    # two unit disks at distance 1: lens = 2 pi / 3 - sqrt(3) / 2
-    assert lens_area(1.0, 1.0, 1.0) == pytest.approx(2 * np.pi / 3 - np.sqrt(3) / 2, rel=1e-14)
-    assert lens_area(1.0, 1.0, 2.5) == 0.0
 
 
 def test_bridge_across_a_gap_snaps_where_the_meniscus_reaches_the_line_of_centres():

@@ -16,7 +16,8 @@ the meniscus-disk sector of angle ``b``::
     A_half = d h / 2 - (a1 r1^2 + a2 r2^2 + b rho^2) / 2 + lens / 2
     L_half = b rho                       (meniscus length on that side)
 
-``lens`` is the overlap of the two disks (0 unless ``d < r1 + r2``; exact
+``lens`` is the overlap of the two disks (:func:`poregas.packing.packing.lens_volume`;
+0 unless ``d < r1 + r2``; exact
 while ``d^2 > r1^2 + r2^2``, far beyond the 5 % overlap the readers accept).
 The whole bridge is ``2 A_half`` with meniscus length ``2 L_half``. The
 formula needs the meniscus disk to stay clear of the line of centres,
@@ -37,24 +38,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..packing.packing import lens_volume
 from ._kernels import bridge_sums, ring_events
 from .rings import BETA_MAX
-
-
-def lens_area(r1: np.ndarray, r2: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """Area of the overlap of two disks of radii ``r1, r2`` at centre distance ``d`` (0 when apart)."""
-    r1, r2, d = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (r1, r2, d)))
-    out = np.zeros(r1.shape)
-    small = np.minimum(r1, r2)
-    inside = d <= np.abs(r1 - r2)
-    out[inside] = np.pi * small[inside] ** 2
-    cut = (d < r1 + r2) & ~inside
-    a, b, c = r1[cut], r2[cut], d[cut]
-    t1 = np.arccos(np.clip((c**2 + a**2 - b**2) / (2 * c * a), -1, 1))
-    t2 = np.arccos(np.clip((c**2 + b**2 - a**2) / (2 * c * b), -1, 1))
-    k = np.sqrt(np.maximum((-c + a + b) * (c + a - b) * (c - a + b) * (c + a + b), 0.0))
-    out[cut] = a**2 * t1 + b**2 * t2 - 0.5 * k
-    return out
 
 
 def bridge_geometry(rho: np.ndarray, r1: np.ndarray, r2: np.ndarray, d: np.ndarray
@@ -85,7 +71,7 @@ def bridge_geometry(rho: np.ndarray, r1: np.ndarray, r2: np.ndarray, d: np.ndarr
     b = np.pi - a1 - a2
     h = s1 * np.sin(a1)
     exists = h >= rho
-    area = 0.5 * d * h - 0.5 * (a1 * r1**2 + a2 * r2**2 + b * rho**2) + 0.5 * lens_area(r1, r2, d)
+    area = 0.5 * d * h - 0.5 * (a1 * r1**2 + a2 * r2**2 + b * rho**2) + 0.5 * lens_volume(r1, r2, d, dim=2)
     return np.where(exists, area, 0.0), np.where(exists, b * rho, 0.0), exists
 
 
@@ -179,7 +165,7 @@ def bridge_water(net, curvature: np.ndarray, drain_step: np.ndarray, connected_u
     # a cap that is never reached (size ratio beyond ~14): the largest bridge is bounded by the pore (share)
     rho_cap = np.where(np.isfinite(rho_cap), rho_cap, 1e3 * float(r.max()))
     half_cap, _, _ = bridge_geometry(rho_cap, r1, r2, d)
-    lens_half = 0.5 * lens_area(r1, r2, d)
+    lens_half = 0.5 * lens_volume(r1, r2, d, dim=2)
     share = _share_factors(net.n_pores, pores, np.repeat(half_cap, np.diff(ptr)), np.asarray(net.pore_volume, float))
     ev_ptr, ev_k, ev_w, ev_wc, ev_wv, ev_wvc = ring_events(
         ptr, pores, np.ascontiguousarray(drain_step, dtype=np.int64),

@@ -13,7 +13,7 @@ from tqdm.auto import tqdm
 
 from ..packing.packing import OVERLAP_TOLERANCE, Packing
 from . import geometry
-from .network import FACE_NAMES, PoreNetwork
+from .network import PoreNetwork, face_names
 from .tessellation import Cells, _images, face_vertices, finite_cells, periodic_cells
 from .topology import Edges, Faces, cell_edges, finite_faces, periodic_faces, planar_edges
 
@@ -76,6 +76,58 @@ def _face_labels(cells: Cells, boundary: np.ndarray, bounds: np.ndarray) -> np.n
     excess[:, 0::2] = lo - x
     excess[:, 1::2] = x - hi
     return np.argmax(excess, axis=1).astype(np.int64)
+
+
+def _contacts(edges: Edges, radii: np.ndarray, tolerance: float) -> dict:
+    """Contact fields of a network: the edges whose grain gap is at most ``tolerance`` (a length), with their rings."""
+    gap = np.linalg.norm(edges.vector, axis=1) - radii[edges.grains].sum(axis=1)
+    is_contact = gap <= tolerance
+    sizes = np.diff(edges.ring_ptr)
+    take = np.repeat(is_contact, sizes)
+    return dict(
+        contact_grains=edges.grains[is_contact],
+        contact_gap=gap[is_contact],
+        contact_pore_ptr=np.concatenate([[0], np.cumsum(sizes[is_contact])]).astype(np.int64),
+        contact_pores=edges.ring_pores[take],
+        contact_pore_shift=edges.ring_shift[take].astype(np.int64),
+        contact_shift=edges.shift[is_contact],
+        n_edges=int(len(edges.grains)),
+    )
+
+
+def _face_masks(cells: Cells, bnd: np.ndarray, bounds: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Finite networks: pores open to each box face, and the face (index into FACE_NAMES) of each boundary face."""
+    label = _face_labels(cells, bnd, bounds)
+    masks: dict[str, np.ndarray] = {}
+    for k, name in enumerate(face_names(len(bounds))):
+        mask = np.zeros(len(cells.grains), dtype=bool)
+        mask[bnd[label == k, 0]] = True
+        masks[name] = mask
+    return masks, label
+
+
+def _assemble(pack: Packing, cells: Cells, faces: Faces, coords: np.ndarray, periodic: bool, tessellation: str,
+              tolerance: float, **fields) -> PoreNetwork:
+    """The PoreNetwork from the tessellation's topology plus the per-dimension ``fields`` (geometry, contacts, faces).
+
+    ``tolerance`` is the contact gap tolerance as a fraction of R_avg (``contact_tolerance``).
+    """
+    return PoreNetwork(
+        box=pack.box,
+        periodic=periodic,
+        r_avg=pack.mean_radius,
+        grain_radii=pack.radii.copy(),
+        pore_coords=coords,
+        pore_grains=cells.grains,
+        throat_conns=faces.conns,
+        throat_shift=faces.shift,
+        throat_grains=faces.grains,
+        tessellation=tessellation,
+        contact_tolerance=tolerance,
+        pore_grain_shift=cells.shifts,
+        pore_throats=faces.pore_throats,
+        **fields,
+    )
 
 
 def _planar_geometry(pack: Packing, cells: Cells, faces: Faces) -> dict[str, np.ndarray]:
@@ -260,11 +312,8 @@ def extract_network(
     coords = cells.positions.mean(axis=1)
     if periodic:
         cells.positions = np.zeros((0, 4, 3))  # periodic assembly needs no vertex positions
-    gap = np.linalg.norm(edges.vector, axis=1) - pack.radii[edges.grains].sum(axis=1)
-    is_contact = gap <= contact_gap * r_avg
-    sizes = np.diff(edges.ring_ptr)
-    take = np.repeat(is_contact, sizes)
-    cptr = np.concatenate([[0], np.cumsum(sizes[is_contact])]).astype(np.int64)
+    contacts = _contacts(edges, pack.radii, contact_gap * r_avg)
+    del edges
     bar.update()
 
     bar.set_postfix_str("assemble")
@@ -280,11 +329,7 @@ def extract_network(
     )
     if not periodic:
         bnd = faces.boundary
-        label = _face_labels(cells, bnd, bounds)
-        for k, name in enumerate(FACE_NAMES):
-            mask = np.zeros(len(cells.grains), dtype=bool)
-            mask[bnd[label == k, 0]] = True
-            pore_faces[name] = mask
+        pore_faces, label = _face_masks(cells, bnd, bounds)
         local = face_vertices(3)[bnd[:, 1]]
         bpos = cells.positions[bnd[:, 0][:, None], local]
         brad = pack.radii[cells.grains[bnd[:, 0][:, None], local]]
@@ -302,37 +347,19 @@ def extract_network(
     else:
         bulk = float(cell_volume.sum())
         porosity_grains = _grain_porosity(pack, pts, grain, bounds)
-    net = PoreNetwork(
-        box=pack.box,
-        periodic=periodic,
-        r_avg=r_avg,
-        grain_radii=pack.radii.copy(),
-        pore_coords=coords,
-        pore_grains=cells.grains,
+    net = _assemble(
+        pack, cells, faces, coords, periodic, tessellation, contact_gap,
         pore_volume=pore_volume,
         pore_r_inscribed=np.maximum(pore_r, 0.0),
-        throat_conns=faces.conns,
-        throat_shift=faces.shift,
-        throat_grains=faces.grains,
         throat_r_inscribed=np.maximum(throat_r, 0.0),
         throat_c_crit=geometry.critical_curvature(throat_r, r_avg),
         throat_area=throat_area,
-        contact_grains=edges.grains[is_contact],
-        contact_gap=gap[is_contact],
-        contact_pore_ptr=cptr,
-        contact_pores=edges.ring_pores[take],
-        contact_pore_shift=edges.ring_shift[take].astype(np.int64),
         pore_faces=pore_faces,
-        tessellation=tessellation,
-        contact_tolerance=contact_gap,
         bulk_volume=bulk,
         porosity_grains=porosity_grains,
         pore_cell_volume=cell_volume,
-        pore_grain_shift=cells.shifts,
-        pore_throats=faces.pore_throats,
         throat_centered=interior,
-        contact_shift=edges.shift[is_contact],
-        n_edges=int(len(edges.grains)),
+        **contacts,
         **boundary,
     )
     bar.update()
@@ -347,12 +374,7 @@ def _planar_network(pack: Packing, cells: Cells, faces: Faces, bounds: np.ndarra
     geo = _planar_geometry(pack, cells, faces)
     bar.update()
     bar.set_postfix_str("contacts")
-    edges: Edges = planar_edges(cells, faces)
-    gap = np.linalg.norm(edges.vector, axis=1) - pack.radii[edges.grains].sum(axis=1)
-    is_contact = gap <= contact_gap * pack.mean_radius
-    sizes = np.diff(edges.ring_ptr)
-    take = np.repeat(is_contact, sizes)
-    cptr = np.concatenate([[0], np.cumsum(sizes[is_contact])]).astype(np.int64)
+    contacts = _contacts(planar_edges(cells, faces), pack.radii, contact_gap * pack.mean_radius)
     coords = cells.positions.mean(axis=1)
     bar.update()
     bar.set_postfix_str("assemble")
@@ -363,41 +385,12 @@ def _planar_network(pack: Packing, cells: Cells, faces: Faces, bounds: np.ndarra
         bulk, porosity_grains = pack.box.volume, pack.porosity
     else:
         bnd = faces.boundary
-        label = _face_labels(cells, bnd, bounds)
-        for k, name in enumerate(FACE_NAMES[:4]):
-            mask = np.zeros(len(cells.grains), dtype=bool)
-            mask[bnd[label == k, 0]] = True
-            pore_faces[name] = mask
+        pore_faces, label = _face_masks(cells, bnd, bounds)
         boundary = dict(boundary_pores=bnd[:, 0].copy(), boundary_face=label, **_planar_boundary(pack, cells, bnd))
         bulk = float(geo["pore_cell_volume"].sum())
         porosity_grains = _grain_porosity(pack, finite_points[0], finite_points[1], bounds)
-    net = PoreNetwork(
-        box=pack.box,
-        periodic=periodic,
-        r_avg=pack.mean_radius,
-        grain_radii=pack.radii.copy(),
-        pore_coords=coords,
-        pore_grains=cells.grains,
-        throat_conns=faces.conns,
-        throat_shift=faces.shift,
-        throat_grains=faces.grains,
-        contact_grains=edges.grains[is_contact],
-        contact_gap=gap[is_contact],
-        contact_pore_ptr=cptr,
-        contact_pores=edges.ring_pores[take],
-        contact_pore_shift=edges.ring_shift[take].astype(np.int64),
-        pore_faces=pore_faces,
-        tessellation=tessellation,
-        contact_tolerance=contact_gap,
-        bulk_volume=bulk,
-        porosity_grains=porosity_grains,
-        pore_grain_shift=cells.shifts,
-        pore_throats=faces.pore_throats,
-        contact_shift=edges.shift[is_contact],
-        n_edges=int(len(edges.grains)),
-        **geo,
-        **boundary,
-    )
+    net = _assemble(pack, cells, faces, coords, periodic, tessellation, contact_gap, pore_faces=pore_faces,
+                    bulk_volume=bulk, porosity_grains=porosity_grains, **geo, **contacts, **boundary)
     bar.update()
     bar.close()
     return net
