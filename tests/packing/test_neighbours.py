@@ -223,3 +223,12 @@ def test_the_build_kernel_reports_the_size_it_needs_and_writes_nothing_into_too_
     assert np.all(small == -1)
     x[7, 2] = 9.5  # outside along the wall axis z: -1 - 7
     assert K.build_pairs(x, r, 0.3, *box.kernel_form(), small, small.copy()) == -8
+
+
+def test_a_dilute_system_gets_larger_cells_instead_of_an_enormous_empty_grid():
+    # 2 grains of radius 0.01 in a box of edge 1000: cells of edge 2 mean(r) would be 1.25e14 of them
+    box = Box([1000.0, 1000.0, 1000.0], periodic=[True, True, False])
+    x = np.array([[0.005, 1.0, 1.0], [999.99, 1.0, 1.0], [500.0, 500.0, 500.0]])
+    i, j = NeighbourList(box, 0.0).build(x, np.full(3, 0.01))
+    assert list(zip(i.tolist(), j.tolist())) == [(0, 1)]  # 0.015 apart through the x face
+    assert NeighbourList(box, 0.0).build(x, np.zeros(3))[0].size == 0  # zero radii, zero skin: nothing touches
