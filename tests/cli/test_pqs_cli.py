@@ -186,29 +186,29 @@ def test_a_fresh_run_removes_what_an_earlier_pqs_run_left_and_a_resumed_one_keep
 
 
 def test_ctrl_c_exits_130_saying_rerun_and_the_rerun_ends_with_the_uninterrupted_table(tmp_path, capsys, monkeypatch):
-    from poregas.levelset.pqs import PQSSimulation
+    from poregas.levelset import pqs as pqs_module
 
     _slit_image(tmp_path)
     cmd = ["pqs", "--image", str(tmp_path / "slit.npy"), *IMAGE_LADDER, "--kappa-max", "0.15", "--quiet"]
     ref = tmp_path / "ref"
     assert main(cmd + ["--out", str(ref)]) == 0
-    relax = PQSSimulation._relax
+    relax = pqs_module.relax
     calls = []
 
-    def interrupted(self, *a, **k):
+    def interrupted(*a, **k):
         calls.append(1)
         if len(calls) == 3:
             raise KeyboardInterrupt
-        return relax(self, *a, **k)
+        return relax(*a, **k)
 
     out = tmp_path / "run"
-    monkeypatch.setattr(PQSSimulation, "_relax", interrupted)
+    monkeypatch.setattr(pqs_module, "relax", interrupted)
     capsys.readouterr()
     assert main(cmd + ["--out", str(out)]) == 130
     err = capsys.readouterr().err
     assert err.strip().splitlines() == ["poregas pqs: interrupted; rerun the same command to resume"]
     assert _checkpoint_steps(out / "checkpoint" / "checkpoint.npz") == 2
-    monkeypatch.setattr(PQSSimulation, "_relax", relax)
+    monkeypatch.setattr(pqs_module, "relax", relax)
     assert main(cmd + ["--out", str(out)]) == 0
     assert (out / "pqs.csv").read_text() == (ref / "pqs.csv").read_text()
 

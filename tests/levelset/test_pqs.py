@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from poregas.levelset import CURVE_COLUMNS, Grid, PQSResult, PQSSimulation, run_pqs
+from poregas.levelset import pqs as pqs_module
 
 
 def slit2d(w=0.5, cells=16, length=1.0):
@@ -172,9 +173,9 @@ def test_resuming_from_a_checkpoint_repeats_the_uninterrupted_curve(tmp_path):
     psi, grid = slit2d(cells=10, length=0.8)
     kw = dict(curvature_start=3.0, dkappa=0.25)
     whole = run_pqs(psi, grid, **kw)
-    first = PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw).prepare()
+    first = PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw).iterate()
     for _ in range(3):
-        first.step()                                   # ... and the process is killed here
+        next(first)                                    # ... and the process is killed here
     resumed = PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw).run().result
     for k in CURVE_COLUMNS:
         assert np.array_equal(resumed.curve[k], whole.curve[k]), k
@@ -246,7 +247,7 @@ def test_checkpoint_of_the_mirrored_image_is_refused_naming_checkpoint_dir(tmp_p
     # the old fingerprint (rounded sum of psi) could not tell them apart
     assert np.round(mirrored.sum(), 6) == np.round(psi.sum(), 6) and not np.array_equal(mirrored, psi)
     kw = dict(curvature_start=3.0, dkappa=0.5, checkpoint_dir=tmp_path)
-    PQSSimulation(psi, grid, **kw).prepare().step()
+    next(PQSSimulation(psi, grid, **kw).iterate())
     with pytest.raises(ValueError, match="belongs to another run") as err:
         PQSSimulation(mirrored, grid, **kw).run()
     assert f"use another checkpoint_dir or delete {tmp_path}" in str(err.value)
@@ -258,11 +259,11 @@ def test_checkpoint_size_does_not_grow_with_the_snapshots_taken(tmp_path):
 
     psi, grid = slit2d(cells=8, length=2.0)
     sim = PQSSimulation(psi, grid, curvature_start=3.0, dkappa=0.25, snapshot_every=1, checkpoint_dir=tmp_path)
-    sim.prepare()
+    rows = sim.iterate()
     ckpt = tmp_path / "checkpoint.npz"
     sizes, headers = [], []
     for _ in range(3):
-        sim.step()
+        next(rows)
         sizes.append(ckpt.stat().st_size)
         with np.load(ckpt) as z:
             assert sorted(z.files) == ["__checkpoint__", "phi", "trap_kappa"]   # no snapshot inside
@@ -273,7 +274,7 @@ def test_checkpoint_size_does_not_grow_with_the_snapshots_taken(tmp_path):
     snaps = sorted(p.name for p in (tmp_path / "snapshots").iterdir())
     assert snaps == ["phi_0000.npz", "phi_0001.npz", "phi_0002.npz"]
     first = (tmp_path / "snapshots" / "phi_0000.npz").stat().st_mtime_ns
-    sim.step()
+    next(rows)
     assert (tmp_path / "snapshots" / "phi_0000.npz").stat().st_mtime_ns == first   # written once
     with np.load(ckpt) as z:
         assert json.loads(str(z["__checkpoint__"]))["snapshots"][-1] == "phi_0003"
@@ -283,19 +284,19 @@ def test_a_run_interrupted_at_step_k_resumes_to_the_uninterrupted_curve_and_snap
     psi, grid = slit2d(cells=10, length=0.8)
     kw = dict(curvature_start=3.0, dkappa=0.25, snapshot_every=1)
     whole = run_pqs(psi, grid, **kw)
-    relax = PQSSimulation._relax
+    relax = pqs_module.relax
     calls = []
 
-    def interrupted(self, *a, **k):
+    def interrupted(*a, **k):
         calls.append(1)
         if len(calls) == 3:                     # Ctrl-C during the third step
             raise KeyboardInterrupt
-        return relax(self, *a, **k)
+        return relax(*a, **k)
 
-    monkeypatch.setattr(PQSSimulation, "_relax", interrupted)
+    monkeypatch.setattr(pqs_module, "relax", interrupted)
     with pytest.raises(KeyboardInterrupt):
         PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw).run()
-    monkeypatch.setattr(PQSSimulation, "_relax", relax)
+    monkeypatch.setattr(pqs_module, "relax", relax)
     sim = PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw)
     assert sim.resumes()
     resumed = sim.run().result

@@ -226,12 +226,12 @@ def _ladder(psi, grid, k0, k1, dk, *, x_pass, progress=False, **pqs) -> tuple[fl
     n = int(np.floor((k1 - k0) / dk + 1e-9)) + 1
     sim = PQSSimulation(psi, grid, cycle="drainage", inlet="x-", outlet="x+", curvature_start=k0, dkappa=dk,
                         kappa_max=k0 + (n - 1) * dk + 1e-9 * dk, progress=False, **pqs)
-    sim.prepare()
+    rows = sim.iterate()
     beyond = (cell_centres(grid)[0] >= x_pass).reshape((-1,) + (1,) * (grid.dim - 1))
     beyond = np.broadcast_to(beyond, psi.shape)
     below, steps = np.nan, 0
     while True:
-        row = sim.step()
+        row = next(rows, None)
         if row is None:
             return below, np.nan, steps
         steps += 1

@@ -1,0 +1,224 @@
+"""Relaxation of one PQS step: Eq. 2 (or Eq. 3) evolved in a narrow band until steady, with trapping.
+
+Plain functions over a :class:`~poregas.levelset.state.PQSState` (phi, trap
+curvatures, phase), a :class:`~poregas.levelset.domain.Solid` (psi, faces) and
+a :class:`Workspace` of the arrays derived from them (the band, the frozen
+cells), which is rebuilt from the state and never saved.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from . import _kernels
+from .domain import Solid
+from .grid import as3d
+from .measures import connected_to, label_phase, region_volume
+from .reinit import BandScratch, reinit_with_band
+from .state import PQSParams, PQSState
+
+
+@dataclass
+class Workspace:
+    """Arrays derived from the state and the solid: the band, its scratch and the frozen cells.
+
+    Memory: about 17 bytes a grid cell (scratch, marks, frozen mask) plus the band lists.
+    """
+
+    scratch: BandScratch
+    mark: np.ndarray
+    fixed_idx: np.ndarray
+    fixed_val: np.ndarray | None = None
+    band_all: np.ndarray | None = None
+    band: np.ndarray | None = None
+    coords: np.ndarray | None = None
+    active3: np.ndarray | None = None
+    frozen: np.ndarray | None = None
+    grow_only: tuple[np.ndarray, np.ndarray] | None = None
+    counts: tuple[int, int] = (0, 0)
+    kappa_now: float = 0.0
+    last_a: float = field(default=float("nan"))
+
+
+def start_workspace(state: PQSState, solid: Solid, params: PQSParams, *, fresh: bool) -> Workspace:
+    """The workspace of ``state``: trapping labelled, band built (the whole grid reinitialised when ``fresh``).
+
+    The reservoir cells are a Dirichlet condition: their values are recorded here
+    and never change again.
+    """
+    ws = Workspace(scratch=BandScratch.for_grid(state.phi.size), mark=np.zeros(state.phi.size, np.uint8),
+                   fixed_idx=np.flatnonzero(solid.fixed.ravel()))
+    ws.kappa_now = 0.0 if state.kappa is None else state.kappa
+    update_trapping(ws, state, solid)
+    if fresh:
+        rebuild_band(ws, state, solid, params, full=True, keep=False)
+    ws.fixed_val = state.phi.ravel()[ws.fixed_idx].copy()
+    return ws
+
+
+def rebuild_band(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, *, full: bool = False,
+                 keep: bool = True) -> None:
+    """Rebuild the band in place (whole grid when ``full``), then the list of cells to evolve.
+
+    ``keep``: the cells next to the interface keep their values, so the zero
+    level set does not move.
+    """
+    dx = solid.grid.dx
+    scan = None if full or ws.band_all is None else ws.band_all
+    _, ws.band_all = reinit_with_band(state.phi, dx, params.band * dx, (False,) * 3, keep,
+                                      out=state.phi, scratch=ws.scratch, scan=scan, floor=solid.psi)
+    if ws.fixed_val is not None:
+        state.phi.ravel()[ws.fixed_idx] = ws.fixed_val
+    # evolve where the stencil (two cells) stays inside the rebuilt band; cells more
+    # than 1.5 cells deep in a grain only feed stencils and keep their distances
+    ws.band, ws.coords = _kernels.build_band(as3d(state.phi), solid.psi3, ws.band_all, ws.active3,
+                                             (params.band - 2.5) * dx, 1.5 * dx, ws.mark)
+
+
+def update_trapping(ws: Workspace, state: PQSState, solid: Solid) -> bool:
+    """Label both phases, freeze trapped components; True if the frozen set changed.
+
+    In drainage each wetting cell cut off from the outlet records the current
+    curvature in ``state.trap_kappa``. Cost: two ``scipy.ndimage.label`` passes.
+    """
+    phi, psi = state.phi, solid.psi
+    nw = phi < 0
+    w = (phi >= 0) & (psi < 0)
+    lab_n, n_n = label_phase(nw, full_connectivity=False)
+    lab_w, n_w = label_phase(w, full_connectivity=True)
+    ok_n = connected_to(lab_n, n_n, solid.nw_source)
+    ok_w = connected_to(lab_w, n_w, solid.w_source)
+    trapped_w = w & ~ok_w[lab_w]
+    ws.grow_only = None
+    if state.phase == "drainage":
+        # remember the curvature at which each wetting cell was cut off from the outlet
+        new = trapped_w & np.isinf(state.trap_kappa)
+        state.trap_kappa[new] = ws.kappa_now
+    else:
+        # imbibition: a trapped wetting component keeps its volume while the applied
+        # curvature is above the one it was trapped at; below it, zero-contact-angle
+        # films feed it, so pendular rings swell and merge (Melrose events)
+        comp_kappa = np.asarray(ndimage.minimum(state.trap_kappa, lab_w, index=np.arange(n_w + 1)))
+        comp_kappa[0] = np.inf
+        swelling = trapped_w & ~(ws.kappa_now > comp_kappa[lab_w])
+        trapped_w &= ~swelling
+        if swelling.any():  # its water can grow but not drain: phi may only rise there
+            ws.grow_only = (np.flatnonzero(swelling), phi.ravel()[swelling.ravel()].copy())
+    trapped = (nw & ~ok_n[lab_n]) | trapped_w
+    if trapped.any():
+        trapped = ndimage.binary_dilation(trapped, iterations=2)
+    frozen = trapped | solid.fixed
+    ws.counts = (int(n_w), int(n_n))
+    changed = ws.frozen is None or not np.array_equal(frozen, ws.frozen)
+    ws.frozen = frozen
+    ws.active3 = np.ascontiguousarray(as3d(~frozen)).astype(np.uint8)
+    return changed
+
+
+def time_step(a: float, solid: Solid, params: PQSParams) -> float:
+    """``cfl`` times the CFL + curvature limit ``1 / (|a| d / dx + 2 d b / dx^2)``."""
+    d, dx, b = solid.grid.dim, solid.grid.dx, params.b
+    return params.cfl / (abs(a) * d / dx + 2.0 * d * b / dx**2)
+
+
+def curvature_cap(solid: Solid) -> float:
+    """Largest curvature the kernel lets a cell feel: (dimensions that have extent - 1) / dx."""
+    return max(1, sum(n > 1 for n in solid.grid.shape) - 1) / solid.grid.dx
+
+
+def compressible_model(state: PQSState, solid: Solid, params: PQSParams) -> tuple[float, float, float]:
+    """``(a0, K, Vm)`` of Eq. 3 for the first drainage step from the initial interface.
+
+    ``Vm = V0 (1 + volume_gain)``; ``a0`` defaults to the curvature of a meniscus
+    twice the mean depth of the pore cells.
+    """
+    v0 = region_volume(state.phi, solid.grid.dx)
+    vm = v0 * (1.0 + params.volume_gain) if v0 > 0 else solid.pore_volume * 0.05
+    if params.a0 is not None:
+        a0 = params.a0
+    else:  # a pore-scale pressure: the curvature of a meniscus twice the mean pore-cell depth
+        depth = float(np.mean(-solid.psi[solid.psi < 0]))
+        a0 = params.b * 0.5 / depth
+    return a0, params.bulk_modulus, vm
+
+
+def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: float,
+          compressible: tuple[float, float, float] | None = None) -> tuple[int, bool, float]:
+    """Evolve Eq. 2 at pressure ``a`` (or Eq. 3 with ``compressible = (a0, K, Vm)``) until steady.
+
+    Steady: for two windows of ``params.window`` iterations in a row the change of
+    the non-wetting volume over the window plus the change still to come (the
+    geometric series of the shrinking changes) is below ``sw_tol`` of the pore
+    volume, and the trapped set has not changed. Updates ``state.phi`` (and
+    ``state.trap_kappa``) in place.
+
+    Returns
+    -------
+    iterations : int
+    converged : bool
+        False when ``max_iter`` iterations ran out first.
+    a : float
+        The final pressure (for Eq. 3, ``a_I``; the step's curvature is ``a / b``).
+
+    Notes
+    -----
+    Cost: per iteration, the band cells (numba, all cores); per ``reinit_every``
+    iterations a band rebuild; per window one volume sum over the grid; a full
+    reinitialisation and a labelling of both phases at the start.
+    """
+    p, dx = params, solid.grid.dx
+    ws.kappa_now = a / p.b
+    update_trapping(ws, state, solid)
+    rebuild_band(ws, state, solid, p, full=True)  # a step depends on phi alone: resumed runs repeat it exactly
+    chunk = p.reinit_every if compressible is None else max(1, p.reinit_every // 4)
+    ref_vol = region_volume(state.phi, dx)
+    last_settled = False
+    last_dv = np.nan
+    since_check = iters = windows = 0
+    work = np.empty(0)
+    kcap = curvature_cap(solid)
+    while iters < p.max_iter:
+        if compressible is not None:
+            a0, K, vm = compressible
+            vol = region_volume(state.phi, dx)
+            a = a0 * np.exp(min(K * (1.0 - vol / vm), 50.0))
+            ws.kappa_now = a / p.b
+        dt = time_step(a, solid, p)
+        if work.size < ws.band.size:
+            work = np.empty(2 * ws.band.size)
+        _kernels.evolve(as3d(state.phi), solid.psi3, ws.band, ws.coords, a, p.b, dx, dt, chunk, kcap, work)
+        if ws.grow_only is not None:
+            idx, floor = ws.grow_only
+            flat = state.phi.ravel()
+            flat[idx] = np.maximum(flat[idx], floor)
+        iters += chunk
+        since_check += chunk
+        rebuild_band(ws, state, solid, p)
+        if since_check < p.window:
+            continue
+        windows += 1
+        # steady: the Sw change over the window plus what is still to come (geometric series of the
+        # shrinking changes) is below sw_tol, twice in a row (grid-pinned contact lines creep in bursts)
+        vol = region_volume(state.phi, dx)
+        dv = (vol - ref_vol) / dx**solid.grid.dim  # cells, as pore_volume
+        ratio = dv / last_dv if last_dv != 0.0 else 0.0
+        to_come = 0.0 if ratio <= 0.0 else (abs(dv) * ratio / (1.0 - ratio) if ratio < 1.0 else np.inf)
+        settled = dv == 0.0 or abs(dv) + to_come < p.sw_tol * solid.pore_volume
+        steady = settled and last_settled
+        last_settled = settled
+        last_dv = dv
+        ref_vol = vol
+        if steady or windows % 5 == 0:
+            if update_trapping(ws, state, solid):
+                rebuild_band(ws, state, solid, p)
+                steady = False
+            if steady:
+                ws.last_a = a
+                return iters, True, a
+        since_check = 0
+    update_trapping(ws, state, solid)
+    ws.last_a = a
+    return iters, False, a
