@@ -6,7 +6,10 @@ gas in along a whole face and lets water out along the opposite one, so gas
 breaks through along the easiest face-to-face path and the curve depends on
 the box faces.
 
-    python examples/drainage_boundary.py [--n 2000] [--out drainage-boundary]
+    python examples/drainage_boundary.py [--n 2000] [--out drainage-boundary] [--quick]
+
+``--quick`` packs 300 grains instead (a few seconds once the kernels are
+compiled); an explicit ``--n`` still wins.
 """
 
 from __future__ import annotations
@@ -22,13 +25,15 @@ from poregas.plots.drainage import plot_drainage_curve
 
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=2000)
+    ap.add_argument("--n", type=int, default=None, help="grains per pack (default 2000, 300 with --quick)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--quick", action="store_true", help="300 grains per pack: a smoke run")
     ap.add_argument("--out", default="drainage-boundary")
     args = ap.parse_args(argv)
+    n = args.n if args.n is not None else (300 if args.quick else 2000)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    pack = generate_packing(n=args.n, distribution="mono", seed=args.seed)
+    pack = generate_packing(n=n, distribution="mono", seed=args.seed)
     L = pack.box.lengths
     periodic = drain(extract_network(pack), sources=5, seed=args.seed)
     finite = drain(extract_network(pack, sub_box=(0, L[0], 0, L[1], 0, L[2])), inlet="x-", outlet="x+")

@@ -4,7 +4,11 @@ Packs a monodisperse and two lognormal sediments, drains their infinite-acting
 networks, and plots the C-Sw curves, the throat-size distributions with the
 threshold throat marked, and the fraction of gas/water area on connected water.
 
-    python examples/drainage_sorting.py [--n 1500] [--out drainage-sorting]
+    python examples/drainage_sorting.py [--n 1500] [--out drainage-sorting] [--quick]
+
+``--quick`` packs 600 grains instead (the fewest for which the largest grains
+of the wide lognormal fit the periodic cell; a few seconds once the kernels are
+compiled); an explicit ``--n`` still wins.
 """
 
 from __future__ import annotations
@@ -23,15 +27,17 @@ SEDIMENTS = {"mono": {"distribution": "mono"}, "S0=1.2": {"distribution": "logno
 
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=1500, help="grains per pack (default 1500)")
+    ap.add_argument("--n", type=int, default=None, help="grains per pack (default 1500, 600 with --quick)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--quick", action="store_true", help="600 grains per pack: a smoke run")
     ap.add_argument("--out", default="drainage-sorting")
     args = ap.parse_args(argv)
+    n = args.n if args.n is not None else (600 if args.quick else 1500)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results, nets = {}, {}
     for name, kw in SEDIMENTS.items():
-        pack = generate_packing(n=args.n, mean_radius=1.0, seed=args.seed, **kw)
+        pack = generate_packing(n=n, mean_radius=1.0, seed=args.seed, **kw)
         net = extract_network(pack)
         res = drain(net, sources=5, seed=args.seed)
         label = f"{name} (S0={pack.trask_sorting:.2f})"

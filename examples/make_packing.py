@@ -7,7 +7,10 @@ deviation, porosity, Trask S0) go to ``stats.json`` and the packs to text files.
 
 Run::
 
-    python examples/make_packing.py [--out DIR] [--n2d 400] [--n3d 1000] [--seed 0]
+    python examples/make_packing.py [--out DIR] [--n2d 400] [--n3d 1000] [--seed 0] [--quick]
+
+``--quick`` makes 150 disks and 200 spheres instead (about a second once the
+kernels are compiled); ``--n2d`` / ``--n3d`` given explicitly still win.
 """
 
 from __future__ import annotations
@@ -50,15 +53,18 @@ def draw_disks(ax, pack) -> None:
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description="Make a 2D and a 3D dense random pack and plot them.")
     ap.add_argument("--out", default="packing_example", help="output folder")
-    ap.add_argument("--n2d", type=int, default=400)
-    ap.add_argument("--n3d", type=int, default=1000)
+    ap.add_argument("--n2d", type=int, default=None, help="disks in the 2D pack (default 400, 150 with --quick)")
+    ap.add_argument("--n3d", type=int, default=None, help="spheres in the 3D pack (default 1000, 200 with --quick)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--quick", action="store_true", help="small packs (150 disks, 200 spheres): a smoke run")
     args = ap.parse_args(argv)
+    n2d = args.n2d if args.n2d is not None else (150 if args.quick else 400)
+    n3d = args.n3d if args.n3d is not None else (200 if args.quick else 1000)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
-    disks = generate_packing(args.n2d, dim=2, seed=args.seed)
-    spheres = generate_packing(args.n3d, distribution="lognormal", std=0.3, seed=args.seed)
+    disks = generate_packing(n2d, dim=2, seed=args.seed)
+    spheres = generate_packing(n3d, distribution="lognormal", std=0.3, seed=args.seed)
     write_packing(out / "disks.xyr", disks)
     write_packing(out / "spheres.xyzr", spheres)
     stats = {"disks_2d": disks.stats(), "spheres_3d": spheres.stats()}

@@ -8,7 +8,9 @@ from the right withdraws the non-wetting phase pore by pore (Melrose events).
     python examples/pqs_fracture2d.py [--out DIR] [--dx DX] [--quick]
 
 Writes ``fig11_drainage.png``, ``fig11_imbibition.png``, ``fig12_curve.png`` and
-``pqs.csv`` into ``--out`` (default ``pqs_fracture2d_out``).
+``pqs.csv`` into ``--out`` (default ``pqs_fracture2d_out``). ``--quick`` is a smoke
+run: dx = 0.05 (``--dx`` is then ignored) and curvature steps of 0.5 instead of 0.1,
+29 steps in a few seconds, still one Haines jump per throat.
 """
 
 from __future__ import annotations

@@ -7,9 +7,13 @@ several resolutions; each value is the first curvature of a fine ladder at
 which the non-wetting phase passes the throat, with the last one that did not
 beside it.
 
-    python examples/pqs_throat3.py [--cells 4 5 6] [--gap G] [--out DIR]
+    python examples/pqs_throat3.py [--cells 4 5 6] [--gap G] [--out DIR] [--quick]
 
-``--cells`` are grid cells per inscribed radius (dx = r_inscribed / cells).
+``--cells`` are grid cells per inscribed radius (dx = r_inscribed / cells;
+default 4 and 6). ``--quick`` runs the coarsest resolution that lets the phase
+through, 4 cells, with a fine ladder of 2 % of the inscribed-circle curvature
+instead of 1 % (about 8 s of CPU); an explicit ``--cells`` still wins (at 2 or 3
+cells the level set closes the throat and no entry is found).
 Writes ``throat3_convergence.csv`` and ``throat3_convergence.png``.
 """
 
@@ -29,15 +33,19 @@ MSP = 11.32
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cells", type=float, nargs="+", default=[4.0, 6.0])
+    ap.add_argument("--cells", type=float, nargs="+", default=None,
+                    help="cells per inscribed radius (default 4 6; 4 with --quick)")
     ap.add_argument("--gap", type=float, default=0.0)
     ap.add_argument("--out", default="pqs_throat3_out")
+    ap.add_argument("--quick", action="store_true", help="4 cells per inscribed radius, fine steps of 2 %%")
     args = ap.parse_args(argv)
     out = Path(args.out)
+    cells_list = args.cells if args.cells is not None else ([4.0] if args.quick else [4.0, 6.0])
+    fine = 0.02 if args.quick else 0.01
     rows = []
-    for cells in args.cells:
+    for cells in cells_list:
         r_in = (2.0 + args.gap) / np.sqrt(3.0) - 1.0
-        res = throat3_entry_curvature(args.gap, dx=r_in / cells, coarse=0.04, fine=0.01, start=0.8,
+        res = throat3_entry_curvature(args.gap, dx=r_in / cells, coarse=0.04, fine=fine, start=0.8,
                                       sw_tol=1e-4, max_iter=20000)
         rows.append(res | {"cells": cells})
         print(f"r_in/dx = {cells:g}: C in ({res['c_below']:.3f}, {res['c_pqs']:.3f}]  (Eq. 1 {res['c_eq1']:.2f}, "

@@ -236,20 +236,6 @@ def test_seven_thousand_spheres_like_paper_pack_56_reach_its_porosity(seed):
     assert pack.porosity <= 0.34
 
 
-def test_example_script_makes_its_packs_and_figure(tmp_path):
-    import importlib.util
-    from pathlib import Path
-
-    script = Path(__file__).resolve().parents[2] / "examples" / "make_packing.py"
-    spec = importlib.util.spec_from_file_location("make_packing_example", script)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    stats = module.main(["--out", str(tmp_path), "--n2d", "150", "--n3d", "200"])
-    assert (tmp_path / "packing.png").stat().st_size > 10_000
-    assert (tmp_path / "disks.xyr").exists() and (tmp_path / "spheres.xyzr").exists()
-    assert stats["spheres_3d"]["n"] == 200 and stats["spheres_3d"]["max_overlap"] < 1e-3
-
-
 def test_target_fraction_below_jamming_of_a_wide_pack_is_reached(seed):
     # a loose target relaxes force-free; removing its residual overlaps loses < 0.1 % of the fraction
     pack = generate_packing(3000, distribution="lognormal", sorting=1.4, seed=seed(1), target_fraction=0.65)
