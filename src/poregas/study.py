@@ -18,13 +18,19 @@ tables; :mod:`poregas.plots.study` draws the figures.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields, replace
+from numbers import Integral, Real
+from typing import Any
 
 import numpy as np
 from tqdm.auto import tqdm
 
 from .drainage import drain
 from .network import extract_network
+from .network.geometry import critical_curvature
 from .packing import generate_packing, make_distribution
 from .packing.distributions import TABLE1
 from .packing.generate import JammingLimitError
@@ -279,6 +285,14 @@ class StudyResult:
         :func:`compare_with_paper` of ``table``.
     porosity_effect : list of dict
         :func:`porosity_effect` of ``table``.
+    sediments : list of Sediment
+        The sediments, in table order.
+    seed : int
+        The study's root seed.
+    full : bool
+        Whether the sediments are the paper's full Table 1 (``--full``).
+    seconds : float
+        Wall time of the study (:func:`study_job`; NaN from :func:`run_study`).
     """
 
     table: dict[str, list] = field(default_factory=dict)
@@ -290,11 +304,31 @@ class StudyResult:
     periodic_summary_first: dict = field(default_factory=dict)
     comparisons: list[dict] = field(default_factory=list)
     porosity_effect: list[dict] = field(default_factory=list)
+    sediments: list[Sediment] = field(default_factory=list)
+    seed: int = 0
+    full: bool = False
+    seconds: float = float("nan")
 
     def add_row(self, row: dict) -> None:
         """Append one sediment's row to :attr:`table`."""
         for k, v in row.items():
             self.table.setdefault(k, []).append(v)
+
+    def summary(self) -> dict:
+        """The study as plain data: the keys and values of ``summary.json``.
+
+        Keys ``table``, ``columns`` (human headers of the table's columns),
+        ``comparisons``, ``porosity_effect``, ``paper_claims``,
+        ``finite_subbox`` (the finite network's drainage summary),
+        ``sediments`` (as dicts), ``full`` and ``seed``.
+        """
+        return {
+            "table": self.table, "columns": {k: TABLE_COLUMNS[k] for k in self.table if k in TABLE_COLUMNS},
+            "comparisons": self.comparisons, "porosity_effect": self.porosity_effect,
+            "paper_claims": [asdict(c) for c in PAPER_CLAIMS],
+            "finite_subbox": self.finite_summary, "sediments": [asdict(s) for s in self.sediments],
+            "full": self.full, "seed": self.seed,
+        }
 
 
 def _sig(x, digits: int = 6):
@@ -466,14 +500,25 @@ def run_study(
     -------
     StudyResult
         The first sediment is also drained as a finite sub-box network.
+
+    Raises
+    ------
+    ValueError
+        A sediment that cannot be packed, networked or drained with these
+        settings (e.g. too few grains for the largest grains of a wide
+        distribution: a periodic cell must be wider than twice its two largest
+        radii); the one-line message starts with the sediment's name and size.
     """
     sediments = default_sediments() if sediments is None else list(sediments)
     seeds = np.random.SeedSequence(seed).spawn(len(sediments))
-    out = StudyResult()
+    out = StudyResult(sediments=sediments, seed=seed)
     bar = tqdm(sediments, desc="study", unit="sediment", disable=not progress)
     for i, (sed, ss) in enumerate(zip(bar, seeds)):
         bar.set_postfix_str(sed.name)
-        one = study_sediment(sed, ss, sources=sources, dc=dc, finite=i == 0)
+        try:
+            one = study_sediment(sed, ss, sources=sources, dc=dc, finite=i == 0)
+        except ValueError as exc:  # e.g. too few grains for a wide distribution's largest ones
+            raise ValueError(f"sediment {sed.name} ({sed.n} grains): {exc}") from exc
         out.add_row(one["row"])
         out.curves[sed.name] = one["curve"]
         out.curves_no_rings[sed.name] = one["curve_no_rings"]
@@ -484,6 +529,119 @@ def run_study(
             out.finite_summary = one["finite_summary"]
     out.comparisons = compare_with_paper(out.table)
     out.porosity_effect = porosity_effect(out.table)
+    return out
+
+
+# -- the command as a job -------------------------------------------------------------------------
+
+#: fewest grains per sediment of a study (a smaller periodic cell has too few pores for a network)
+MIN_GRAINS = 100
+
+
+def _study_int(name: str, value: Any, low: int, why: str = "") -> int:
+    if not isinstance(value, Integral) or isinstance(value, bool):
+        raise TypeError(f"--{name} must be an integer, got {type(value).__name__} {value!r}")
+    if value < low:
+        raise ValueError(f"--{name} must be >= {low}{why}, got {value}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """The options of ``poregas study``, validated as the command validates them.
+
+    Attributes
+    ----------
+    full : bool
+        The paper's Table 1 (:func:`default_sediments` with ``full=True``)
+        instead of the quick set.
+    n : int, optional
+        Grains per sediment, >= :data:`MIN_GRAINS`, overriding the default sizes.
+    seed : int
+        Root seed, >= 0 (see :func:`run_study`).
+    sources : int
+        Gas source pores per drainage, >= 1.
+    dc : float
+        Dimensionless curvature step, finite and > 0.
+
+    Raises
+    ------
+    TypeError, ValueError
+        On construction, for anything ``poregas study`` refuses; the one-line
+        message names the command-line option (e.g. ``--n must be >= 100 for
+        a meaningful network, got 10``).
+
+    Examples
+    --------
+    >>> [s.n for s in StudyConfig(n=300).sediments()][:2]
+    [300, 300]
+    """
+
+    full: bool = False
+    n: int | None = None
+    seed: int = 0
+    sources: int = 5
+    dc: float = 0.05
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.full, (bool, np.bool_)):
+            raise TypeError(f"--full must be true or false, got {type(self.full).__name__} {self.full!r}")
+        object.__setattr__(self, "full", bool(self.full))
+        object.__setattr__(self, "seed", _study_int("seed", self.seed, 0, " (seeds are non-negative integers)"))
+        object.__setattr__(self, "sources", _study_int("sources", self.sources, 1))
+        if self.n is not None:
+            object.__setattr__(self, "n", _study_int("n", self.n, MIN_GRAINS, " for a meaningful network"))
+        if not isinstance(self.dc, Real) or isinstance(self.dc, bool):
+            raise TypeError(f"--dc must be a number, got {type(self.dc).__name__} {self.dc!r}")
+        if not (math.isfinite(self.dc) and self.dc > 0):
+            raise ValueError(f"--dc must be > 0 and finite, got {self.dc}")
+        object.__setattr__(self, "dc", float(self.dc))
+
+    @classmethod
+    def from_mapping(cls, options: Mapping[str, Any]) -> StudyConfig:
+        """A configuration from a mapping of option names to values; unknown names are refused."""
+        known = {f.name for f in fields(cls)}
+        unknown = [k for k in options if str(k).replace("-", "_") not in known]
+        if unknown:
+            raise ValueError(f"study: unknown option {unknown[0]!r} (known: {', '.join(sorted(known))})")
+        return cls(**{str(k).replace("-", "_"): v for k, v in options.items()})
+
+    def sediments(self) -> list[Sediment]:
+        """The study's sediments: :func:`default_sediments` of ``full``, each of ``n`` grains if set."""
+        out = default_sediments(self.full)
+        return out if self.n is None else [replace(s, n=self.n) for s in out]
+
+
+def study_job(config: StudyConfig | Mapping[str, Any], *, progress: bool = False) -> StudyResult:
+    """Run the study that ``poregas study`` would run for these options.
+
+    A pure function of ``config`` apart from :attr:`StudyResult.seconds` (the
+    same configuration gives the same tables and curves in any process and for
+    any numba thread count); it writes no file and prints nothing, so
+    ``functools.partial(study_job, config)`` can be sent to a worker process.
+
+    Parameters
+    ----------
+    config : StudyConfig or mapping
+        The options; a mapping is validated by :meth:`StudyConfig.from_mapping`.
+    progress : bool
+        Show a progress bar over the sediments.
+
+    Returns
+    -------
+    StudyResult
+
+    Notes
+    -----
+    Cost: :func:`run_study` of :meth:`StudyConfig.sediments`, about 5-10 s CPU
+    per 2,000-grain sediment (about a minute for the quick set on two cores).
+    """
+    if not isinstance(config, StudyConfig):
+        config = StudyConfig.from_mapping(config)
+    t0 = time.perf_counter()
+    out = run_study(config.sediments(), seed=config.seed, sources=config.sources, dc=config.dc, progress=progress)
+    out.full = config.full
+    out.seconds = time.perf_counter() - t0
     return out
 
 
@@ -604,7 +762,7 @@ def _pack57_comparisons(table: dict, i: int) -> list[dict]:
     med = float(table["median_throat_radius"][i])
     return [
         _comparison(paper_claim("pack57_median_throat"), _label(table, i), med),
-        _comparison(paper_claim("pack57_median_c"), _label(table, i), 2.0 / med - 1.6),
+        _comparison(paper_claim("pack57_median_c"), _label(table, i), float(critical_curvature(med, 1.0))),
         _comparison(paper_claim("pack57_threshold"), _label(table, i), float(table["threshold_curvature"][i])),
     ]
 

@@ -35,15 +35,23 @@ def test_inscribed_radius_of_three_touching_equal_spheres_is_2_over_sqrt3_minus_
     assert _inscribed_radius_2d(tri, np.ones(3)) == pytest.approx(2 / S3 - 1, abs=1e-9)
 
 
-def test_inscribed_radius_matches_the_network_apollonius_solution_for_unequal_grains(seed):
-    from poregas.network import throat_inscribed_circle
-
+def test_inscribed_radius_of_unequal_grains_is_bracketed_by_a_dense_search(seed):
+    # clearance(P) = min_i |P - X_i| - r_i is 1-Lipschitz, so its maximum over the triangle lies between the best
+    # point of a barycentric grid and that value plus the largest distance from a triangle point to the grid
     rng = np.random.default_rng(seed(4))
-    for _ in range(5):
+    u = np.linspace(0.0, 1.0, 301)
+    l1, l2 = np.meshgrid(u, u, indexing="ij")
+    ok = l1 + l2 <= 1.0 + 1e-12
+    lam = np.column_stack([l1[ok], l2[ok], 1.0 - l1[ok] - l2[ok]])
+    for _ in range(20):
         p2 = rng.uniform(-1, 1, size=(3, 2)) * 0.4 + np.array([[0, 0], [2.1, 0], [1, 1.9]])
         r = rng.uniform(0.8, 1.2, size=3)
-        ref, _, _ = throat_inscribed_circle(np.column_stack([p2, np.zeros(3)])[None], r[None])
-        assert _inscribed_radius_2d(p2, r) == pytest.approx(ref[0], abs=1e-7)
+        pts = lam @ p2
+        best = np.max(np.min(np.hypot(pts[:, 0, None] - p2[:, 0], pts[:, 1, None] - p2[:, 1]) - r, axis=1))
+        edges = np.linalg.norm(p2 - np.roll(p2, 1, axis=0), axis=1)
+        h = edges.max() / 300  # a grid cell's diameter bounds the distance to the nearest grid point
+        got = _inscribed_radius_2d(p2, r)
+        assert best - 1e-12 <= got <= best + h
 
 
 def test_local_problem_opens_only_the_throat_and_keeps_the_downstream_pore():

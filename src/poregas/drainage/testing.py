@@ -18,6 +18,7 @@ import dataclasses
 import numpy as np
 
 from ..network.extract import extract_network
+from ..network.geometry import eq1_throat_radius
 from ..network.network import PoreNetwork
 from ..packing.box import Box
 from ..packing.packing import Packing
@@ -54,7 +55,7 @@ def lattice_network(conns: np.ndarray, shift: np.ndarray, c_crit: np.ndarray, *,
     conns = np.asarray(conns, np.int64).reshape(-1, 2)
     shift = np.asarray(shift, np.int64).reshape(-1, 3)
     c_crit = np.asarray(c_crit, float)
-    r = 2.0 / (c_crit + 1.6)
+    r = eq1_throat_radius(c_crit)
     if contact_pores is None:
         contact_pores = []
     if contact_shifts is None:

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..packing.box import Box
+from ..network.geometry import critical_curvature
 from ..packing.packing import Packing
 from .grid import Grid
 from .memory import check_grid_memory
@@ -354,7 +355,7 @@ def throat3(gap: float = 0.0, radius: float = 1.0, *, dx: float | None = None, h
         "throat3", psi, grid, r_avg, packing=pack,
         params={
             "gap": G, "radius": R, "dx": dx, "half_length": hl, "r_inscribed": r_in,
-            "c_inscribed": 2 * R / r_in, "c_eq1": 2 * R / r_in - 1.6,
+            "c_inscribed": 2 * R / r_in, "c_eq1": float(critical_curvature(r_in, R)),
         },
     )
 

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..io.files import write_csv
+from ..network.geometry import critical_curvature, throat_inscribed_circle
 from ..packing.packing import Packing
 from ..progress import compile_notice
 from .geometries import Geometry, cell_centres, grid_for_bounds, polygon_signed_distance, throat3
@@ -85,33 +86,16 @@ class ThroatProblem:
 
 
 def _inscribed_radius_2d(tri: np.ndarray, radii: np.ndarray) -> float:
-    """Largest circle centred in the triangle that clears the three grain circles.
+    """Largest circle centred in the triangle ``tri`` (3, 2) that clears the three grain circles (exact).
 
-    ``max over P in the triangle of min_i (|P - X_i| - r_i)``: a barycentric grid
-    search, refined by Nelder-Mead with the triangle as a hard constraint.
+    ``max over P in the triangle of min_i (|P - X_i| - r_i)``, by the network's own
+    kernel (:func:`poregas.network.geometry.throat_inscribed_circle`) with the
+    triangle in the plane z = 0, so network throats and their PQS problems agree.
     """
-    from scipy.optimize import minimize
-
-    tri = np.asarray(tri, float)
-    radii = np.asarray(radii, float)
-
-    def clearance(p):
-        return np.min(np.hypot(p[..., 0, None] - tri[:, 0], p[..., 1, None] - tri[:, 1]) - radii, axis=-1)
-
-    u = np.linspace(0.0, 1.0, 121)
-    l1, l2 = np.meshgrid(u, u, indexing="ij")
-    ok = l1 + l2 <= 1.0
-    lam = np.column_stack([l1[ok], l2[ok], 1.0 - l1[ok] - l2[ok]])
-    pts = lam @ tri
-    c = clearance(pts)
-    p0 = pts[int(np.argmax(c))]
-
-    def objective(p):
-        out = polygon_signed_distance(p[None], tri)[0]
-        return -clearance(p[None])[0] + (1e3 * out if out > 0 else 0.0)
-
-    res = minimize(objective, p0, method="Nelder-Mead", options={"xatol": 1e-11, "fatol": 1e-13, "maxiter": 4000})
-    return float(max(-res.fun, c.max()))
+    pts = np.zeros((1, 3, 3))
+    pts[0, :, :2] = np.asarray(tri, float)
+    r, _, _ = throat_inscribed_circle(pts, np.asarray(radii, float).reshape(1, 3))
+    return float(r[0])
 
 
 def local_throat_problem(
@@ -402,7 +386,7 @@ def throat_entry_curvatures(
             rows["pore_b"].append(pb)
             rows["r_inscribed"].append(r_in)
             rows["c_inscribed"].append(2 * r_avg / r_in)
-            rows["c_eq1"].append(2 * r_avg / r_in - 1.6)
+            rows["c_eq1"].append(float(critical_curvature(r_in, r_avg)))
             rows["c_pqs"].append(res["kappa"] * r_avg)
             rows["c_pqs_below"].append(res["kappa_below"] * r_avg)
             rows["steps"].append(int(res["steps"]))

@@ -25,6 +25,7 @@ Conventions
 from .extract import DEFAULT_CONTACT_GAP, TESSELLATIONS, extract_network
 from .geometry import (
     critical_curvature,
+    eq1_throat_radius,
     gap_critical_curvature,
     pore_area,
     pore_inscribed_circle,
@@ -44,6 +45,7 @@ __all__ = [
     "TESSELLATIONS",
     "TessellationError",
     "critical_curvature",
+    "eq1_throat_radius",
     "extract_network",
     "face_names",
     "face_open_area",

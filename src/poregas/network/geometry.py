@@ -176,9 +176,11 @@ def pore_inscribed_circle(points: np.ndarray, radii: np.ndarray) -> tuple[np.nda
     return r, center[:, :2], interior
 
 
-def critical_curvature(r_inscribed: np.ndarray, r_avg: float) -> np.ndarray:
-    """Dimensionless critical curvature of a throat, Eq. 1: ``C = 2 R_avg / r - 1.6``.
+def critical_curvature(r_inscribed: np.ndarray, r_avg: float, constant: float = EQ1_CORRECTION) -> np.ndarray:
+    """Dimensionless critical curvature of a throat, Eq. 1: ``C = 2 R_avg / r - constant`` (the paper's 1.6).
 
+    Every use of Eq. 1 in poregas goes through this function (and its inverse
+    :func:`eq1_throat_radius`); the throat-PQS feature fits ``constant``.
     Closed throats (``r <= 0``) get ``C = +inf``: no finite capillary pressure opens them.
 
     >>> float(critical_curvature(np.array([2 / np.sqrt(3) - 1]), 1.0)[0])  # doctest: +ELLIPSIS
@@ -187,8 +189,17 @@ def critical_curvature(r_inscribed: np.ndarray, r_avg: float) -> np.ndarray:
     r = np.asarray(r_inscribed, dtype=float)
     out = np.full(r.shape, np.inf)
     ok = r > 0
-    out[ok] = 2.0 * r_avg / r[ok] - EQ1_CORRECTION
+    out[ok] = 2.0 * r_avg / r[ok] - constant
     return out
+
+
+def eq1_throat_radius(c: np.ndarray | float, r_avg: float = 1.0, constant: float = EQ1_CORRECTION) -> np.ndarray:
+    """Eq. 1 inverted: the throat radius ``r = 2 R_avg / (C + constant)`` that opens at dimensionless curvature ``C``.
+
+    >>> float(eq1_throat_radius(11.328, 1.0))  # doctest: +ELLIPSIS
+    0.1547...
+    """
+    return 2.0 * r_avg / (np.asarray(c, dtype=float) + constant)
 
 
 def gap_critical_curvature(gap: np.ndarray, r_avg: float) -> np.ndarray:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..network.geometry import eq1_throat_radius
 from .figure import new_figure, save_figure
 
 
@@ -74,7 +75,7 @@ def plot_throat_cdf(networks, thresholds: Mapping[str, float] | float | None = N
         # fraction of throats LARGER than r: invaded first
         line, = ax.plot(r, 1 - cdf, label=label or "throats")
         if thresholds and label in thresholds and np.isfinite(thresholds[label]):
-            rt = 2.0 / (thresholds[label] + 1.6)
+            rt = float(eq1_throat_radius(thresholds[label]))
             frac = float(np.mean(r >= rt))
             ax.plot([rt], [frac], "o", color=line.get_color())
             ax.annotate(f"C={thresholds[label]:.2f}\n{100 * frac:.0f}% open", (rt, frac), fontsize=7,

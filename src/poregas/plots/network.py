@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..network.geometry import critical_curvature
 from ..network.network import PoreNetwork
 from .figure import new_figure
 
@@ -32,7 +33,7 @@ def throat_size_figure(net: PoreNetwork, title: str | None = None):
     rs = np.sort(r)
     cx.plot(rs, np.arange(1, rs.size + 1) / rs.size, color="k")
     med = float(np.median(r))
-    c_med = 2.0 / med - 1.6 if med > 0 else np.inf
+    c_med = float(critical_curvature(med, 1.0))
     cx.axhline(0.5, color="0.7", lw=0.8)
     cx.axvline(med, color="tab:red", lw=0.8)
     cx.set_title(f"median r/R_avg = {med:.3f}  ->  C_crit (Eq. 1) = {c_med:.2f}", fontsize=9)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..network.geometry import eq1_throat_radius
 from ..study import paper_claim
 from .figure import new_figure
 
@@ -87,7 +88,7 @@ def throat_cdf_figure(table: dict, throat_radii: dict):
         ax.plot(r, cdf, label=_label(table, i), markevery=_MARKEVERY, mfc="none", **st)
         c = float(table["threshold_curvature"][i])
         if np.isfinite(c):
-            rt = 2.0 / (c + 1.6)
+            rt = float(eq1_throat_radius(c))
             ax.plot([rt], [np.searchsorted(r, rt) / r.size], marker=st["marker"], color=st["color"], ms=8,
                     ls="none", mec="k", mew=0.6, zorder=5 - 0.01 * i)  # the first sediment's on top
     ax.axhline(0.5, color="0.5", lw=0.8)
