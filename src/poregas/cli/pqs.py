@@ -27,8 +27,6 @@ from ..io.files import write_csv, write_json
 from . import _common
 
 GEOMETRIES = ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d", "finney75")
-#: Mayer-Stowe-Princen critical curvature of three touching equal spheres (C = kappa R).
-MSP_TOUCHING = 11.32
 
 
 #: Geometry options and the inputs that use them (any other input ignores them: refused).
@@ -110,87 +108,6 @@ def register(sub) -> None:
 
 
 # ---------------------------------------------------------------------------
-def _build_geometry(args: argparse.Namespace):
-    """The Geometry and the default curvature ladder (kappa_start, dkappa, kappa_max, kappa_min)."""
-    from ..levelset import geometries as G
-
-    kw = {} if args.dx is None else {"dx": args.dx}
-    name = args.geometry
-    radius = 1.0 if args.radius is None else args.radius
-    if name == "gap2d":
-        geo = G.gap2d(0.5 if args.gap is None else args.gap, radius, **kw)
-        k = geo.exact_entry_curvature
-        ladder = (0.9 * k, 0.005 * k, None, 0.4 * k)
-    elif name == "slit2d":
-        geo = G.slit2d(0.5 if args.width is None else args.width, radius, **kw)
-        k = geo.exact_entry_curvature
-        ladder = (0.9 * k, 0.005 * k, None, 0.3 * k)
-    elif name == "tube3d":
-        geo = G.tube3d(radius, **kw)
-        k = geo.exact_entry_curvature
-        ladder = (0.9 * k, 0.01 * k, None, 0.5 * k)
-    elif name == "throat3":
-        geo = G.throat3(0.0 if args.gap is None else args.gap, radius, **kw)
-        k = geo.params["c_inscribed"] / radius
-        ladder = (0.6 * k, 0.01 * k, None, 0.3 * k)
-    elif name == "fracture2d":
-        gaps = tuple(args.gaps) if args.gaps else (0.6, 0.45, 0.3)
-        geo = G.fracture2d(gaps, radius, **kw)
-        ks = [2.0 / g for g in gaps]
-        ladder = (0.8 * min(ks), 0.04 * max(ks), 1.3 * max(ks), 0.3 / radius)
-    else:  # finney75
-        geo = G.finney75(**kw) if kw else G.finney75()
-        R = geo.length_scale
-        ladder = (1.5 / R, 0.1 / R, None, 1.0 / R)
-    return geo, ladder
-
-
-def _geometry_from_packing(args):
-    from ..levelset.geometries import packing_geometry, packing_subbox
-    from ..levelset.grid import Grid
-    from ..packing.io import read_packing
-
-    try:
-        pack = read_packing(args.packing)
-    except (OSError, ValueError) as exc:
-        raise _common.UserError(f"--packing: {exc}") from None
-    if args.sub_box:
-        geo = packing_subbox(pack, args.sub_box, dx=args.dx)
-    else:
-        dx = args.dx or pack.mean_radius / 12.5
-        geo = packing_geometry(pack, Grid.covering(pack.box, dx), name="packing", params={"dx": dx})
-    R = pack.mean_radius
-    return geo, (None, 0.1 / R, None, 1.0 / R)
-
-
-def _geometry_from_image(args):
-    from ..levelset.geometries import image_geometry
-    from ..levelset.images import RAW_DTYPES, pore_face_warning, read_binary_image
-    from ..levelset.pqs import min_cells_along_flow
-
-    if args.dtype is not None and args.dtype not in RAW_DTYPES:
-        raise _common.UserError(f"--dtype {args.dtype}: not a raw image type; use one of {', '.join(RAW_DTYPES)}")
-
-    try:
-        mask = read_binary_image(args.image, shape=args.shape, dtype=args.dtype, grain_value=args.grain_value)
-    except ValueError as exc:
-        raise _common.UserError(f"--image: {exc}") from None
-    need = min_cells_along_flow()
-    inlet = args.inlet or "x-"
-    ax = "xyz".index(inlet[0]) if inlet[0] in "xyz" else 0
-    if ax < mask.ndim and mask.shape[ax] < need:
-        raise _common.UserError(f"--image {args.image}: {mask.shape[ax]} voxels along {inlet[0]} (shape "
-                                f"{list(mask.shape)}); PQS needs at least {need} from inlet to outlet (reservoir "
-                                "layers, the interface 3 voxels in, the breakthrough layer 3 voxels before the outlet)")
-    geo = image_geometry(mask, dx=args.dx or 1.0, length_scale=args.length_scale)
-    outlet = None if args.open_faces else (args.outlet or geo.outlet)
-    warning = pore_face_warning(mask, inlet, outlet)
-    if warning:
-        print(f"poregas pqs: warning: --image {args.image}: {warning}", file=sys.stderr)
-    h = geo.grid.dx
-    return geo, (None, 0.02 / h, None, 0.0)
-
-
 def _source_name(args: argparse.Namespace) -> str:
     if args.geometry:
         return args.geometry
@@ -207,22 +124,6 @@ def _check_options(args: argparse.Namespace) -> None:
                                     f"(only by {', '.join(users)}); drop {flag}")
     if args.image and args.dtype is not None and not args.shape:
         raise _common.UserError("--dtype is used only with --shape (raw --image files); drop --dtype")
-
-
-def _check_ladder(args: argparse.Namespace, k_start, k_max, k_min) -> None:
-    """Refuse --kappa-max below the first curvature and --kappa-min above it (one line naming both options)."""
-    def named(opt, value):
-        given = getattr(args, opt.lstrip("-").replace("-", "_")) is not None
-        return f"{opt} {value:g}" + ("" if given else " (the default here)")
-
-    if args.cycle != "imbibition" and k_start is not None and k_max is not None and k_max < k_start:
-        raise _common.UserError(f"{named('--kappa-max', k_max)} is below {named('--curvature-start', k_start)}: "
-                                "drainage would stop after its first step; raise --kappa-max or lower --curvature-start")
-    top = k_max if args.cycle != "imbibition" or k_start is None else k_start
-    if args.cycle != "drainage" and top is not None and k_min is not None and k_min >= top:
-        opt = "--kappa-max" if top is k_max else "--curvature-start"
-        raise _common.UserError(f"{named('--kappa-min', k_min)} is not below {named(opt, top)}: imbibition "
-                                f"would have no step; lower --kappa-min")
 
 
 def _clear_outputs(out: Path) -> list[str]:
@@ -261,12 +162,8 @@ def _write_snapshots(out: Path, geo, res, write_vtk: bool) -> list[str]:
     return written
 
 
-def _event_steps(curve) -> list[int]:
-    ev = [str(e) for e in curve["event"]]
-    return [i for i, e in enumerate(ev) if any(k in e for k in ("haines", "melrose", "snap-off", "breakthrough"))]
-
-
 def _plots(out: Path, geo, res) -> list[str]:
+    from ..levelset.policy import interface_snapshot_steps
     from ..plots import save_figure
     from ..plots.levelset import interface_render_figure, interfaces_2d_figure, pqs_curve_figure, slice_figure
 
@@ -277,18 +174,10 @@ def _plots(out: Path, geo, res) -> list[str]:
     save_figure(fig, out / "pqs_curve.png")
     made.append("pqs_curve.png")
     steps = list(np.asarray(res.curve["step"]).astype(int))
-    cyc = [str(c) for c in res.curve.get("cycle", ["drainage"] * len(steps))]
     if geo.dim == 2:
         # Fig. 11: the start and the states either side of each event, per cycle
         for kind in ("drainage", "imbibition"):
-            rows = [i for i in range(len(steps)) if cyc[i] == kind]
-            if not rows:
-                continue
-            ev = [i for i in _event_steps(res.curve) if i in rows]
-            pick = [rows[0]]
-            for i in ev:
-                pick += [j for j in (i - 1, i) if j in rows]
-            pick = [steps[i] for i in sorted(set(pick)) if steps[i] in res.snapshots]
+            pick = interface_snapshot_steps(res.curve, res.snapshots, kind)
             if not pick:
                 continue
             phis = [np.asarray(res.snapshots[s]).reshape(geo.psi.shape) for s in pick]
@@ -351,16 +240,49 @@ def _run_throats(args, out: Path) -> int:
     return 0
 
 
-def run(args: argparse.Namespace) -> int:
-    """Build the geometry, run PQS (resuming a checkpoint in ``--out``), write tables, plots, snapshots.
+def write(job, out: Path, *, write_vtk: bool = True) -> dict:
+    """Write a finished PQS job into ``out``: pqs.csv, result.npz, snapshots, plots, summary.json; returns the summary."""
+    res, geo = job.result, job.geometry
+    curve = {k: (np.asarray(v).astype(int) if np.asarray(v).dtype == bool else np.asarray(v))
+             for k, v in res.curve.items()}
+    write_csv(out / "pqs.csv", curve)
+    res.save(out / "result.npz")
+    snaps = _write_snapshots(out, geo, res, write_vtk)
+    plots = _plots(out, geo, res)
+    summary = job.summary()
+    summary |= {"snapshots": snaps, "plots": plots, "seconds_this_run": job.seconds}
+    write_json(out / "summary.json", summary)
+    return summary
 
-    A run that does not resume first removes the files an earlier pqs run left in
-    ``--out`` (:data:`OUTPUT_FILES` and ``snapshots/phi_NNNN.*``), and says so. A
+
+def _report(args: argparse.Namespace, job, summary: dict, out: Path) -> None:
+    res, geo = job.result, job.geometry
+    R = geo.length_scale
+    exact = geo.exact_entry_curvature
+    msg = f"{geo.name}: {res.n_steps} steps, "
+    if np.isfinite(res.entry_curvature):
+        msg += f"entry kappa = {res.entry_curvature:.4g} (C = {res.entry_curvature * R:.4g})"
+        if exact:
+            msg += f", exact {exact:.4g} ({100 * summary['entry_relative_error']:+.2f} %)"
+    else:
+        drained = res.curve["curvature"][res.curve["cycle"] == "drainage"] if res.n_steps else []
+        msg += f"no breakthrough up to kappa = {max(drained, default=float('nan')):.4g}"
+        if exact:
+            msg += f" (the narrowest throat opens at {exact:.4g})"
+    _common.say(args, msg + f" -> {out}/pqs.csv")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Parse -> :func:`~poregas.levelset.job.plan_pqs` / :func:`~poregas.levelset.job.run_plan` -> :func:`write`.
+
+    The run resumes a checkpoint in ``--out/checkpoint``. A run that does not
+    resume first removes the files an earlier pqs run left in ``--out``
+    (:data:`OUTPUT_FILES` and ``snapshots/phi_NNNN.*``), and says so. A
     KeyboardInterrupt propagates with the last finished step checkpointed.
     """
     from ..io.checkpoint import CheckpointMismatch
+    from ..levelset.job import PQSConfig, plan_pqs, run_plan
     from ..levelset.memory import GridTooLarge
-    from ..levelset.pqs import PQSSimulation
 
     if not (args.geometry or args.packing or args.image or args.throats):
         raise _common.UserError("give one of --geometry, --packing, --image or --throats")
@@ -371,39 +293,12 @@ def run(args: argparse.Namespace) -> int:
         args.sample = 10 if args.sample is None else args.sample
         args.seed = 0 if args.seed is None else args.seed
         return _run_throats(args, out)
+    config = PQSConfig.from_options(args)
+    config = PQSConfig.from_options({**config.__dict__, "checkpoint_dir": str(out / "checkpoint"),
+                                     "progress": not args.quiet})
     try:
-        if args.geometry:
-            geo, ladder = _build_geometry(args)
-        elif args.packing:
-            geo, ladder = _geometry_from_packing(args)
-        else:
-            geo, ladder = _geometry_from_image(args)
-    except GridTooLarge as exc:
-        raise _common.UserError(exc.message("--dx")) from None
-    except ValueError as exc:
-        raise _common.UserError(str(exc)) from None
-    k_start, dk, k_max, k_min = ladder
-    k_start = args.curvature_start if args.curvature_start is not None else k_start
-    dk = args.dkappa or dk
-    k_max = args.kappa_max if args.kappa_max is not None else k_max
-    k_min = args.kappa_min if args.kappa_min is not None else k_min
-    bounds = geo.pqs_kwargs()
-    if args.inlet:
-        bounds["inlet"] = args.inlet
-    if args.outlet:
-        bounds["outlet"] = args.outlet
-    if args.open_faces:
-        bounds.update(outlet=None, open_faces=True)
-    if args.cycle == "imbibition" and k_start is None and k_max is None:
-        raise _common.UserError("--cycle imbibition needs --curvature-start or --kappa-max")
-    _check_ladder(args, k_start, k_max, k_min)
-    snap = args.snapshot_every or (1 if geo.dim == 2 else 5)
-    t0 = time.perf_counter()
-    try:
-        sim = PQSSimulation(geo.psi, geo.grid, cycle=args.cycle, curvature_start=k_start, dkappa=dk,
-                            kappa_max=k_max, kappa_min=k_min, max_steps=args.max_steps,
-                            checkpoint_dir=out / "checkpoint", progress=not args.quiet, snapshot_every=snap,
-                            sw_tol=args.sw_tol, window=args.window, **bounds)
+        plan = plan_pqs(config, on_warning=lambda text: print(f"poregas pqs: warning: {text}", file=sys.stderr))
+        sim = plan.simulation()
         if sim.resumes():
             _common.say(args, f"resuming the run checkpointed in {out / 'checkpoint'}")
         else:
@@ -411,61 +306,13 @@ def run(args: argparse.Namespace) -> int:
             if gone:
                 _common.say(args, f"a fresh run: removed {len(gone)} files of an earlier pqs run in {out} "
                                   f"({', '.join(gone[:3])}{', ...' if len(gone) > 3 else ''})")
-        res = sim.run().result
+        job = run_plan(plan, sim)
     except CheckpointMismatch as exc:
         raise _common.UserError(exc.message("--out")) from None
     except GridTooLarge as exc:
         raise _common.UserError(exc.message("--dx")) from None
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
-    seconds = time.perf_counter() - t0
-    curve = {k: (np.asarray(v).astype(int) if np.asarray(v).dtype == bool else np.asarray(v))
-             for k, v in res.curve.items()}
-    write_csv(out / "pqs.csv", curve)
-    res.save(out / "result.npz")
-    snaps = _write_snapshots(out, geo, res, not args.no_vtk)
-    plots = _plots(out, geo, res)
-    R = geo.length_scale
-    exact = geo.exact_entry_curvature
-    ev = [str(e) for e in res.curve["event"]]
-    entered = bool(np.isfinite(res.entry_curvature))
-    summary = {
-        "entry_curvature": res.entry_curvature,
-        "entry_c": res.entry_curvature * R,
-        "dx": geo.grid.dx,
-        "length_scale": R,
-        "geometry": geo.name,
-        "params": geo.params,
-        "grid_shape": list(geo.grid.shape),
-        "porosity_grid": geo.porosity,
-        "cycle": args.cycle,
-        "inlet": bounds.get("inlet"), "outlet": bounds.get("outlet"), "open_faces": bool(bounds.get("open_faces", False)),
-        "dkappa": sim.dkappa, "curvature_start": k_start, "kappa_max": k_max, "kappa_min": k_min,
-        "n_steps": res.n_steps,
-        "sw_final": float(res.curve["sw"][-1]) if res.n_steps else None,
-        "sw_min": float(np.min(res.curve["sw"])) if res.n_steps else None,
-        "haines_jumps": sum("haines" in e for e in ev),
-        "melrose_events": sum("melrose" in e for e in ev),
-        "snap_off_events": sum("snap-off" in e for e in ev),
-        "unconverged_steps": sum("unconverged" in e for e in ev),
-        "exact_entry_curvature": exact,
-        "entry_relative_error": (res.entry_curvature / exact - 1.0) if exact and entered else None,
-        "snapshots": snaps, "plots": plots,
-        "seconds_this_run": seconds,
-    }
-    if geo.name == "throat3":
-        summary |= {"c_eq1": geo.params["c_eq1"], "c_inscribed": geo.params["c_inscribed"],
-                    "c_msp": MSP_TOUCHING if geo.params["gap"] == 0 else None}
-    write_json(out / "summary.json", summary)
-    msg = f"{geo.name}: {res.n_steps} steps, "
-    if entered:
-        msg += f"entry kappa = {res.entry_curvature:.4g} (C = {res.entry_curvature * R:.4g})"
-        if exact:
-            msg += f", exact {exact:.4g} ({100 * summary['entry_relative_error']:+.2f} %)"
-    else:
-        drained = res.curve["curvature"][res.curve["cycle"] == "drainage"] if res.n_steps else []
-        msg += f"no breakthrough up to kappa = {max(drained, default=float('nan')):.4g}"
-        if exact:
-            msg += f" (the narrowest throat opens at {exact:.4g})"
-    _common.say(args, msg + f" -> {out}/pqs.csv")
+    summary = write(job, out, write_vtk=not args.no_vtk)
+    _report(args, job, summary, out)
     return 0

@@ -1,0 +1,287 @@
+"""The ``pqs`` command as a job: a plain config in, a picklable result out (for the CLI and for sweeps).
+
+``pqs_job(config)`` builds the input (a built-in geometry, a packing or a
+segmented image), resolves the curvature ladder (the per-input default of
+:func:`~poregas.levelset.policy.default_ladder`, overridden by the config),
+runs :class:`~poregas.levelset.PQSSimulation` and returns a
+:class:`PQSJobResult`. The config's field names are the CLI's option names
+(``--kappa-max`` is ``kappa_max``), and errors name the options the same way.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from .geometries import Geometry
+from .policy import MSP_TOUCHING, default_ladder
+from .pqs import PQSSimulation, min_cells_along_flow
+from .result import PQSResult
+
+__all__ = ["PQSConfig", "PQSJobResult", "PQSPlan", "pqs_job", "plan_pqs", "run_plan"]
+
+GEOMETRIES = ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d", "finney75")
+
+
+@dataclass(frozen=True)
+class PQSConfig:
+    """The options of one PQS run, named as the ``poregas pqs`` options (None: the input's default).
+
+    Exactly one of ``geometry`` (a name of :data:`GEOMETRIES`), ``packing`` (a
+    packing file) or ``image`` (a segmented image file) is the input.
+    ``checkpoint_dir`` resumes and checkpoints the run; ``progress`` shows a bar.
+    """
+
+    geometry: str | None = None
+    packing: str | None = None
+    image: str | None = None
+    gap: float | None = None
+    radius: float | None = None
+    width: float | None = None
+    gaps: tuple[float, ...] | None = None
+    sub_box: tuple[float, ...] | None = None
+    shape: tuple[int, ...] | None = None
+    dtype: str | None = None
+    grain_value: float | None = None
+    length_scale: float | None = None
+    dx: float | None = None
+    cycle: str = "drainage"
+    dkappa: float | None = None
+    curvature_start: float | None = None
+    kappa_max: float | None = None
+    kappa_min: float | None = None
+    max_steps: int = 400
+    inlet: str | None = None
+    outlet: str | None = None
+    open_faces: bool = False
+    sw_tol: float = 1e-4
+    window: int = 60
+    snapshot_every: int | None = None
+    checkpoint_dir: str | None = None
+    progress: bool = False
+
+    @classmethod
+    def from_options(cls, options) -> PQSConfig:
+        """The config from any object (e.g. an argparse namespace) or mapping carrying these names."""
+        get = options.get if isinstance(options, dict) else (lambda k, d: getattr(options, k, d))
+        values = {}
+        for f in fields(cls):
+            v = get(f.name, f.default)
+            values[f.name] = tuple(v) if isinstance(v, list) else v
+        return cls(**values)
+
+
+@dataclass
+class PQSPlan:
+    """A resolved run: the geometry, the ladder, the faces and the snapshot choice (cheap to build, no stepping)."""
+
+    config: PQSConfig
+    geometry: Geometry
+    ladder: tuple[float | None, float, float | None, float]
+    bounds: dict
+    snapshot_every: int
+    warnings: list[str] = field(default_factory=list)
+
+    def simulation(self) -> PQSSimulation:
+        """The :class:`PQSSimulation` of the plan (checks its arguments; allocates nothing grid-sized but psi)."""
+        c, geo = self.config, self.geometry
+        k_start, dk, k_max, k_min = self.ladder
+        return PQSSimulation(geo.psi, geo.grid, cycle=c.cycle, curvature_start=k_start, dkappa=dk, kappa_max=k_max,
+                             kappa_min=k_min, max_steps=c.max_steps, checkpoint_dir=c.checkpoint_dir,
+                             progress=c.progress, snapshot_every=self.snapshot_every, sw_tol=c.sw_tol,
+                             window=c.window, **self.bounds)
+
+
+@dataclass
+class PQSJobResult:
+    """What a PQS job returns: its plan, the :class:`PQSResult`, the curvature step and the stepping time."""
+
+    plan: PQSPlan
+    result: PQSResult
+    dkappa: float
+    seconds: float
+
+    @property
+    def geometry(self) -> Geometry:
+        """The input geometry."""
+        return self.plan.geometry
+
+    def summary(self) -> dict:
+        """The run's scalars (``summary.json`` of the command, without its file lists)."""
+        res, geo, c = self.result, self.plan.geometry, self.plan.config
+        k_start, _, k_max, k_min = self.plan.ladder
+        R = geo.length_scale
+        exact = geo.exact_entry_curvature
+        ev = [str(e) for e in res.curve["event"]]
+        entered = bool(np.isfinite(res.entry_curvature))
+        out = {
+            "entry_curvature": res.entry_curvature, "entry_c": res.entry_curvature * R, "dx": geo.grid.dx,
+            "length_scale": R, "geometry": geo.name, "params": geo.params, "grid_shape": list(geo.grid.shape),
+            "porosity_grid": geo.porosity, "cycle": c.cycle,
+            "inlet": self.plan.bounds.get("inlet"), "outlet": self.plan.bounds.get("outlet"),
+            "open_faces": bool(self.plan.bounds.get("open_faces", False)),
+            "dkappa": self.dkappa, "curvature_start": k_start, "kappa_max": k_max, "kappa_min": k_min,
+            "n_steps": res.n_steps,
+            "sw_final": float(res.curve["sw"][-1]) if res.n_steps else None,
+            "sw_min": float(np.min(res.curve["sw"])) if res.n_steps else None,
+            "haines_jumps": sum("haines" in e for e in ev),
+            "melrose_events": sum("melrose" in e for e in ev),
+            "snap_off_events": sum("snap-off" in e for e in ev),
+            "unconverged_steps": sum("unconverged" in e for e in ev),
+            "exact_entry_curvature": exact,
+            "entry_relative_error": (res.entry_curvature / exact - 1.0) if exact and entered else None,
+        }
+        if geo.name == "throat3":
+            out |= {"c_eq1": geo.params["c_eq1"], "c_inscribed": geo.params["c_inscribed"],
+                    "c_msp": MSP_TOUCHING if geo.params["gap"] == 0 else None}
+        return out
+
+
+def _geometry(c: PQSConfig) -> Geometry:
+    from . import geometries as G
+
+    kw = {} if c.dx is None else {"dx": c.dx}
+    name = c.geometry
+    radius = 1.0 if c.radius is None else c.radius
+    if name == "gap2d":
+        return G.gap2d(0.5 if c.gap is None else c.gap, radius, **kw)
+    if name == "slit2d":
+        return G.slit2d(0.5 if c.width is None else c.width, radius, **kw)
+    if name == "tube3d":
+        return G.tube3d(radius, **kw)
+    if name == "throat3":
+        return G.throat3(0.0 if c.gap is None else c.gap, radius, **kw)
+    if name == "fracture2d":
+        return G.fracture2d(tuple(c.gaps) if c.gaps else (0.6, 0.45, 0.3), radius, **kw)
+    if name == "finney75":
+        return G.finney75(**kw) if kw else G.finney75()
+    raise ValueError(f"--geometry {name!r}: not a built-in geometry; use one of {', '.join(GEOMETRIES)}")
+
+
+def _from_packing(c: PQSConfig) -> tuple[Geometry, float]:
+    from ..packing.io import read_packing
+    from .geometries import packing_geometry, packing_subbox
+    from .grid import Grid
+
+    try:
+        pack = read_packing(c.packing)
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"--packing: {exc}") from None
+    if c.sub_box:
+        geo = packing_subbox(pack, list(c.sub_box), dx=c.dx)
+    else:
+        dx = c.dx or pack.mean_radius / 12.5
+        geo = packing_geometry(pack, Grid.covering(pack.box, dx), name="packing", params={"dx": dx})
+    return geo, pack.mean_radius
+
+
+def _from_image(c: PQSConfig, warn) -> Geometry:
+    from .geometries import image_geometry
+    from .images import RAW_DTYPES, pore_face_warning, read_binary_image
+
+    if c.dtype is not None and c.dtype not in RAW_DTYPES:
+        raise ValueError(f"--dtype {c.dtype}: not a raw image type; use one of {', '.join(RAW_DTYPES)}")
+    try:
+        mask = read_binary_image(c.image, shape=None if c.shape is None else list(c.shape), dtype=c.dtype,
+                                 grain_value=c.grain_value)
+    except ValueError as exc:
+        raise ValueError(f"--image: {exc}") from None
+    need = min_cells_along_flow()
+    inlet = c.inlet or "x-"
+    ax = "xyz".index(inlet[0]) if inlet[0] in "xyz" else 0
+    if ax < mask.ndim and mask.shape[ax] < need:
+        raise ValueError(f"--image {c.image}: {mask.shape[ax]} voxels along {inlet[0]} (shape "
+                         f"{list(mask.shape)}); PQS needs at least {need} from inlet to outlet (reservoir "
+                         "layers, the interface 3 voxels in, the breakthrough layer 3 voxels before the outlet)")
+    geo = image_geometry(mask, dx=c.dx or 1.0, length_scale=c.length_scale)
+    outlet = None if c.open_faces else (c.outlet or geo.outlet)
+    warning = pore_face_warning(mask, inlet, outlet)
+    if warning:
+        warn(f"--image {c.image}: {warning}")
+    return geo
+
+
+def _check_ladder(c: PQSConfig, k_start, k_max, k_min) -> None:
+    """Refuse --kappa-max below the first curvature and --kappa-min above it (one line naming both options)."""
+    def named(opt, value):
+        given = getattr(c, opt.lstrip("-").replace("-", "_")) is not None
+        return f"{opt} {value:g}" + ("" if given else " (the default here)")
+
+    if c.cycle == "imbibition" and k_start is None and k_max is None:
+        raise ValueError("--cycle imbibition needs --curvature-start or --kappa-max")
+    if c.cycle != "imbibition" and k_start is not None and k_max is not None and k_max < k_start:
+        raise ValueError(f"{named('--kappa-max', k_max)} is below {named('--curvature-start', k_start)}: "
+                         "drainage would stop after its first step; raise --kappa-max or lower --curvature-start")
+    top = k_max if c.cycle != "imbibition" or k_start is None else k_start
+    if c.cycle != "drainage" and top is not None and k_min is not None and k_min >= top:
+        opt = "--kappa-max" if top is k_max else "--curvature-start"
+        raise ValueError(f"{named('--kappa-min', k_min)} is not below {named(opt, top)}: imbibition "
+                         f"would have no step; lower --kappa-min")
+
+
+def plan_pqs(config: PQSConfig | dict, *, on_warning=None) -> PQSPlan:
+    """Build the input and resolve the run: geometry, curvature ladder, faces, snapshot interval.
+
+    Warnings about the input (e.g. an image whose inlet and outlet faces hold no
+    pore) are kept in ``PQSPlan.warnings`` and, as soon as found, passed to
+    ``on_warning(text)`` if given (so they are seen even when a later check refuses the run).
+
+    Raises
+    ------
+    ValueError
+        With a one-line message naming the option (``--image``, ``--kappa-max``, ...).
+    poregas.levelset.memory.GridTooLarge
+        If the grid would not fit in memory.
+    """
+    c = config if isinstance(config, PQSConfig) else PQSConfig.from_options(config)
+    sources = [k for k in ("geometry", "packing", "image") if getattr(c, k)]
+    if len(sources) != 1:
+        raise ValueError("give one of --geometry, --packing or --image")
+    warnings: list[str] = []
+
+    def warn(text: str) -> None:
+        warnings.append(text)
+        if on_warning is not None:
+            on_warning(text)
+
+    if c.geometry:
+        geo = _geometry(c)
+        ladder = default_ladder(geo)
+    elif c.packing:
+        geo, mean_radius = _from_packing(c)
+        ladder = default_ladder(geo, mean_radius=mean_radius)
+    else:
+        geo = _from_image(c, warn)
+        ladder = default_ladder(geo)
+    k_start, dk, k_max, k_min = ladder
+    k_start = c.curvature_start if c.curvature_start is not None else k_start
+    dk = c.dkappa or dk
+    k_max = c.kappa_max if c.kappa_max is not None else k_max
+    k_min = c.kappa_min if c.kappa_min is not None else k_min
+    bounds = geo.pqs_kwargs()
+    if c.inlet:
+        bounds["inlet"] = c.inlet
+    if c.outlet:
+        bounds["outlet"] = c.outlet
+    if c.open_faces:
+        bounds.update(outlet=None, open_faces=True)
+    _check_ladder(c, k_start, k_max, k_min)
+    snap = c.snapshot_every or (1 if geo.dim == 2 else 5)
+    return PQSPlan(c, geo, (k_start, dk, k_max, k_min), bounds, snap, warnings)
+
+
+def run_plan(plan: PQSPlan, simulation: PQSSimulation | None = None) -> PQSJobResult:
+    """Run a plan (or its already built ``simulation``); ``seconds`` counts construction and stepping."""
+    t0 = time.perf_counter()
+    sim = plan.simulation() if simulation is None else simulation
+    res = sim.run().result
+    return PQSJobResult(plan, res, sim.dkappa, time.perf_counter() - t0)
+
+
+def pqs_job(config: PQSConfig | dict) -> PQSJobResult:
+    """One PQS run from a plain config: :func:`plan_pqs` then :func:`run_plan`; picklable in and out.
+    """
+    return run_plan(plan_pqs(config))
+
