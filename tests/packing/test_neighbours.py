@@ -213,16 +213,17 @@ def test_wall_axes_do_not_limit_the_box_size():
     _check_against_brute_force(x, np.ones(3), box, 0.2)
 
 
-def test_the_build_kernel_reports_the_size_it_needs_and_writes_nothing_into_too_small_arrays(seed):
+def test_the_build_kernel_reports_the_size_it_needs_and_fills_too_small_arrays_with_the_first_pairs(seed):
     rng = np.random.default_rng(seed(61))
     box = Box([9.0, 9.0, 9.0], periodic=[True, True, False])
     x, r = rng.random((300, 3)) * 9.0, np.full(300, 1.0)
-    m = NeighbourList(box, 0.3).build(x, r)[0].size
-    small = np.full(m // 2, -1, np.int64)
-    assert K.build_pairs(x, r, 0.3, *box.kernel_form(), small, small.copy()) == m > 0
-    assert np.all(small == -1)
+    i, j = NeighbourList(box, 0.3).build(x, r)
+    m = i.size
+    si, sj = np.full(m // 2 + 1, -1, np.int64), np.full(m // 2, -1, np.int64)
+    assert K.build_pairs(x, r, 0.3, *box.kernel_form(), si[:-1], sj) == m > 0
+    assert np.array_equal(si[:-1], i[: m // 2]) and np.array_equal(sj, j[: m // 2]) and si[-1] == -1
     x[7, 2] = 9.5  # outside along the wall axis z: -1 - 7
-    assert K.build_pairs(x, r, 0.3, *box.kernel_form(), small, small.copy()) == -8
+    assert K.build_pairs(x, r, 0.3, *box.kernel_form(), si, np.empty_like(si)) == -8
 
 
 def test_a_dilute_system_gets_larger_cells_instead_of_an_enormous_empty_grid():

@@ -8,11 +8,12 @@ document the algorithms. Every kernel works in 2D and 3D (``x`` has shape
 ``lengths`` float64[d], ``periodic`` bool[d] and, where cells are needed,
 ``origin`` float64[d]. Every separation goes through :func:`minimum_image`.
 
-The Verlet-list build (about half the time of a FIRE minimisation: ~0.85 us per
-grain against ~0.06 us for a force sweep) runs on all numba threads and writes
-its pairs in grain order, so they are the same pairs in the same order for any
-number of threads; everything else is single-threaded, so results are
-bit-for-bit the same for any number of threads.
+Every kernel is serial, so results are bit-for-bit the same for any number of
+numba threads. The Verlet-list build is serial too: on this shared 2-core
+machine (load average ~9) one build of 100,000 random grains at fraction 0.64
+took 228-248 ms serial against 314-441 ms for the former two-pass threaded
+build on 1-2 threads, and ``generate_packing(20_000, seed=1)`` 17.1-17.8 s CPU /
+32-40 s wall against 24.8-26.6 s / 48-67 s with it.
 
 Energy (lengths in units of the mean radius)::
 
@@ -24,7 +25,7 @@ so the force on a grain is the sum of its overlaps along the contact normals.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 # FIRE parameters: the values recommended by Bitzek et al. 2006, PRL 97, 170201.
 _N_MIN = 5
@@ -168,14 +169,13 @@ def _wrap_cell(a, n, wrap):
 
 
 @njit(cache=True)
-def _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, out, o0, bound_only):
+def _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, out, o0, cap):
     """Half-list neighbours of grain ``i`` written to ``out[o0:]``; returns their number.
 
     A pair is found from its larger grain (ties: the smaller index), which scans
     the cells that the cube of half-edge ``2 r_i + skin`` around it touches, so a
-    wide size distribution costs O(sum r_i^d) rather than O(n r_max^d). With
-    ``bound_only`` nothing is written and the return value is the population of
-    the scanned cells (an upper bound).
+    wide size distribution costs O(sum r_i^d) rather than O(n r_max^d). Slots
+    at or past ``cap`` are counted, not written.
     """
     d = x.shape[1]
     ri = r[i]
@@ -193,9 +193,6 @@ def _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, out, o0, b
             base = (aa * nc[1] + _wrap_cell(b, nc[1], wb)) * nc[2]
             for c in range(c0, c1 + 1):
                 q = base + _wrap_cell(c, nc[2], wc)
-                if bound_only:
-                    m += count[q + 1] - count[q]
-                    continue
                 for t in range(count[q], count[q + 1]):
                     j = order[t]
                     rj = r[j]
@@ -207,54 +204,40 @@ def _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, out, o0, b
                         s += dx * dx
                     cut = ri + rj + skin
                     if s < cut * cut:
-                        out[o0 + m] = j
+                        if o0 + m < cap:
+                            out[o0 + m] = j
                         m += 1
     return m
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def build_pairs(x, r, skin, lengths, periodic, origin, pi, pj):
     """Fill ``pi, pj`` with the pairs closer than ``r_i + r_j + skin`` (minimum image).
 
     The one neighbour-list build (see :mod:`poregas.packing.neighbours`): a
     cell list with cells of edge >= 2 mean(r) + skin, periodic or clamped at
-    the walls per axis; each grain's pairs are found in parallel (an
-    upper-bound pass sizes the per-grain slots, a second pass fills them) and
-    then packed in grain order, ``pi`` ascending, so ``pi, pj`` do not depend on
-    the number of threads. Returns the number of pairs ``m``; when it exceeds
-    ``len(pi)`` nothing is written and the caller must retry with larger
-    arrays. Returns ``-1 - i`` when grain ``i`` has a non-finite coordinate or
-    lies outside ``[origin, origin + L]`` along a wall axis. Needs
-    ``r_1 + r_2 + skin < L / 2`` on every periodic axis (``r_1, r_2`` the two
-    largest radii; checked by the callers). O(n) time and memory for a dense
-    pack; ~0.85 us per grain on one thread.
+    the walls per axis; grains are scanned in index order, so ``pi`` ascends
+    and the result is the same for any number of threads (the build is
+    serial: measured faster than a two-pass threaded build on this shared
+    2-core machine). Returns the number of pairs ``m``; when it exceeds
+    ``len(pi)`` the arrays hold only the first ones and the caller must retry
+    with larger arrays. Returns ``-1 - i`` when grain ``i`` has a non-finite
+    coordinate or lies outside ``[origin, origin + L]`` along a wall axis.
+    Needs ``r_1 + r_2 + skin < L / 2`` on every periodic axis (``r_1, r_2`` the
+    two largest radii; checked by the callers). O(n) time and memory for a
+    dense pack.
     """
-    n, d = x.shape
+    n = x.shape[0]
     bad, nc, hc, count, order, xw = _cell_grid(x, r, skin, lengths, periodic, origin)
     if bad >= 0:
         return -1 - bad
-    dummy = np.empty(0, np.int64)
-    bound = np.empty(n + 1, np.int64)
-    bound[0] = 0
-    for i in prange(n):
-        bound[i + 1] = _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, dummy, 0, True)
+    cap = pi.shape[0]
+    m = 0
     for i in range(n):
-        bound[i + 1] += bound[i]
-    slots = np.empty(bound[n], np.int64)
-    off = np.empty(n + 1, np.int64)
-    off[0] = 0
-    for i in prange(n):
-        off[i + 1] = _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, slots, bound[i], False)
-    for i in range(n):
-        off[i + 1] += off[i]
-    m = off[n]
-    if m > pi.shape[0]:
-        return m
-    for i in prange(n):
-        o = off[i]
-        for t in range(off[i + 1] - o):
-            pi[o + t] = i
-            pj[o + t] = slots[bound[i] + t]
+        k = _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, pj, m, cap)
+        for t in range(m, min(m + k, cap)):
+            pi[t] = i
+        m += k
     return m
 
 

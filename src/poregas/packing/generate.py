@@ -50,9 +50,13 @@ per grain per build against 0.06 us per force sweep); far above jamming the grai
 move far and the list is rebuilt every other step. Changes, each measured on
 runs of ``generate_packing(20_000, seed=1)`` (``benchmarks/bench_packing.py --only N``):
 
-* threaded Verlet-list build (the neighbour list of
-  :mod:`poregas.packing.neighbours`, ``_kernels.build_pairs``: the same pairs in
-  the same order for any thread count, so packs are bit-identical): build of 100,000 grains 73-92 ms wall with 2 threads against 106-116 ms
+* Verlet-list build (the neighbour list of :mod:`poregas.packing.neighbours`,
+  ``_kernels.build_pairs``; packs bit-identical for any thread count): a
+  two-pass threaded build took 73-92 ms wall for 100,000 grains with 2
+  threads against 106-116 ms serial on a quiet machine, but under a load
+  average of ~9 the serial build won (228-248 ms against 314-441 ms; 20,000
+  grains 17.1-17.8 s CPU / 32-40 s wall against 24.8-26.6 s / 48-67 s), and
+  the serial build is the one kept: build of 100,000 grains 73-92 ms wall with 2 threads against 106-116 ms
   serial;
 * shrink factor 0.8 of the mean overlap per stage instead of 0.5: 6,540 FIRE
   steps instead of 8,563 (20,000 equal spheres, fraction 0.6454 vs 0.6455) and
@@ -662,9 +666,9 @@ def generate_packing(
     steps each; measured on a shared 2-core machine (CPU seconds): 4.2 s for
     5,000 equal spheres, 6.3 s for 5,000 lognormal (std/mean 0.3), 12 s for
     7,000 normal (std/mean 0.5), 126 s wall / 138 s CPU for 100,000 equal
-    spheres on 2 threads (``benchmarks/bench_packing.py --only 100000``). The
-    Verlet-list build uses all numba threads; the result does not depend on
-    their number. The algorithm and the measured speed-ups are described in the
+    spheres on 2 threads (``benchmarks/bench_packing.py --only 100000``). All
+    kernels are serial; the result does not depend on the number of numba
+    threads. The algorithm and the measured speed-ups are described in the
     module docstring.
 
     Examples

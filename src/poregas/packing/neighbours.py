@@ -21,12 +21,14 @@ periodic face has not "moved" by a box length).
   :func:`~poregas.packing._kernels.build_pairs` instead).
 * Periodic axes need ``r_1 + r_2 + skin < L / 2`` (``r_1, r_2`` the two largest
   radii), so that a pair has one image within reach; refused otherwise.
-* The build runs on all numba threads and packs the pairs in grain order: the
-  same pairs in the same order for any number of threads.
-* Cost: O(n) time and memory for dense packs (cells of edge ``2 mean(r) + skin``;
-  each grain scans the cells within ``2 r_i + skin``, so a wide size
-  distribution costs O(sum r_i^d)); measured ~0.85 us per grain per build on
-  one thread, ~12 pairs per grain in a dense 3D pack at skin 0.3 mean radii.
+* The build is serial (measured faster here than a threaded two-pass build, see
+  :mod:`poregas.packing._kernels`): the same pairs in the same order for any
+  number of threads.
+* Cost: O(n) time and memory for dense packs (cells of edge ``2 mean(r) + skin``,
+  enlarged in dilute systems to at most 8 cells per grain; each grain scans the
+  cells within ``2 r_i + skin``, so a wide size distribution costs
+  O(sum r_i^d)); measured 2.3-2.5 us per grain per build for 100,000 random
+  grains at fraction 0.64 on this loaded machine.
 
 Numba callers (the FIRE loop of :mod:`~poregas.packing.generate`, the DEM step)
 call the kernels directly: ``_kernels.build_pairs(x, r, skin, *box.kernel_form(),
