@@ -31,6 +31,7 @@ import numpy as np
 from ..analysis.observables import drainage_curve, ring_water, step_index
 from ..analysis.regimes import hydrate_regimes
 from ..network.network import PoreNetwork, face_names
+from ..progress import compile_notice
 from . import _kernels as K
 from .result import DrainageResult
 
@@ -341,7 +342,8 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     _check_network(net)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     n = net.n_pores
-    with tqdm(total=5, desc="drain", disable=not progress, leave=False) as bar:  # closed on errors too
+    with tqdm(total=5, desc="drain", disable=not progress, leave=False) as bar, \
+            compile_notice(bar, enabled=bool(progress)):  # the bar is closed on errors too
         outlet_mask = np.zeros(n, bool)
         if net.periodic:
             if inlet is not None or outlet is not None:

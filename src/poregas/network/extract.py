@@ -11,7 +11,9 @@ from __future__ import annotations
 import numpy as np
 from tqdm.auto import tqdm
 
+
 from ..packing.packing import OVERLAP_TOLERANCE, Packing
+from ..progress import compile_notice
 from . import geometry
 from .network import PoreNetwork, face_names
 from .tessellation import Cells, _images, face_vertices, finite_cells, periodic_cells
@@ -266,105 +268,105 @@ def extract_network(
     periodic = pack.periodic and sub_box is None
     r_avg = pack.mean_radius
     L = pack.box.lengths
-    bar = tqdm(total=5, desc="network", disable=not progress, leave=False)
+    with tqdm(total=5, desc="network", disable=not progress, leave=False) as bar, \
+            compile_notice(bar, enabled=bool(progress)):  # the bar is closed on errors too
 
-    bar.set_postfix_str("tessellation")
-    if periodic:
-        origin = pack.box.origin
-        cells = periodic_cells(pack.centers - origin, pack.radii, L, regular=regular)
-        cells.positions += origin
-        bounds = np.column_stack([origin, origin + L])
-    else:
-        pts, rad, grain, shift = _finite_points(pack, bounds)
-        cells = finite_cells(pts, rad, grain, shift, bounds, regular=regular)
-    if cells.n_hidden:
-        raise ValueError(
-            f"extract_network: {cells.n_hidden} grain(s) are no vertex of the {tessellation} tessellation "
-            "(duplicated centres, or grains buried inside their neighbours)"
-        )
-    bar.update()
+        bar.set_postfix_str("tessellation")
+        if periodic:
+            origin = pack.box.origin
+            cells = periodic_cells(pack.centers - origin, pack.radii, L, regular=regular)
+            cells.positions += origin
+            bounds = np.column_stack([origin, origin + L])
+        else:
+            pts, rad, grain, shift = _finite_points(pack, bounds)
+            cells = finite_cells(pts, rad, grain, shift, bounds, regular=regular)
+        if cells.n_hidden:
+            raise ValueError(
+                f"extract_network: {cells.n_hidden} grain(s) are no vertex of the {tessellation} tessellation "
+                "(duplicated centres, or grains buried inside their neighbours)"
+            )
+        bar.update()
 
-    bar.set_postfix_str("throats")
-    faces = periodic_faces(cells) if periodic else finite_faces(cells)
-    bar.update()
+        bar.set_postfix_str("throats")
+        faces = periodic_faces(cells) if periodic else finite_faces(cells)
+        bar.update()
 
-    if pack.dim == 2:
-        return _planar_network(pack, cells, faces, bounds, periodic, tessellation, contact_gap, bar,
-                               None if periodic else (pts, grain))
+        if pack.dim == 2:
+            return _planar_network(pack, cells, faces, bounds, periodic, tessellation, contact_gap, bar,
+                                   None if periodic else (pts, grain))
 
-    bar.set_postfix_str("geometry")
-    rg = pack.radii[cells.grains]
-    cell_volume = geometry.tetra_volume(cells.positions)
-    pore_volume = geometry.pore_volume(cells.positions, rg)
-    tr = pack.radii[faces.grains]
-    throat_r, _, interior = geometry.throat_inscribed_circle(faces.positions, tr)
-    # throat radii bound the clearance over each face: the pore kernel skips hopeless faces
-    bound = np.where(faces.pore_throats >= 0, throat_r[np.maximum(faces.pore_throats, 0)], np.inf)
-    pore_r, _, _ = geometry.pore_inscribed_sphere(cells.positions, rg, bound)
-    del bound
-    throat_area = geometry.face_open_area(faces.positions, tr)
-    del tr, rg
-    faces.positions = np.zeros((0, 3, 3))  # no longer needed: release (F, 3, 3) floats
-    bar.update()
+        bar.set_postfix_str("geometry")
+        rg = pack.radii[cells.grains]
+        cell_volume = geometry.tetra_volume(cells.positions)
+        pore_volume = geometry.pore_volume(cells.positions, rg)
+        tr = pack.radii[faces.grains]
+        throat_r, _, interior = geometry.throat_inscribed_circle(faces.positions, tr)
+        # throat radii bound the clearance over each face: the pore kernel skips hopeless faces
+        bound = np.where(faces.pore_throats >= 0, throat_r[np.maximum(faces.pore_throats, 0)], np.inf)
+        pore_r, _, _ = geometry.pore_inscribed_sphere(cells.positions, rg, bound)
+        del bound
+        throat_area = geometry.face_open_area(faces.positions, tr)
+        del tr, rg
+        faces.positions = np.zeros((0, 3, 3))  # no longer needed: release (F, 3, 3) floats
+        bar.update()
 
-    bar.set_postfix_str("contacts")
-    edges = cell_edges(cells)
-    coords = cells.positions.mean(axis=1)
-    if periodic:
-        cells.positions = np.zeros((0, 4, 3))  # periodic assembly needs no vertex positions
-    contacts = _contacts(edges, pack.radii, contact_gap * r_avg)
-    del edges
-    bar.update()
+        bar.set_postfix_str("contacts")
+        edges = cell_edges(cells)
+        coords = cells.positions.mean(axis=1)
+        if periodic:
+            cells.positions = np.zeros((0, 4, 3))  # periodic assembly needs no vertex positions
+        contacts = _contacts(edges, pack.radii, contact_gap * r_avg)
+        del edges
+        bar.update()
 
-    bar.set_postfix_str("assemble")
-    if periodic:
-        coords = np.clip(coords, bounds[:, 0], np.nextafter(bounds[:, 1], bounds[:, 0]))
-    pore_faces: dict[str, np.ndarray] = {}
-    boundary = dict(
-        boundary_pores=np.zeros(0, dtype=np.int64),
-        boundary_face=np.zeros(0, dtype=np.int64),
-        boundary_r_inscribed=np.zeros(0),
-        boundary_c_crit=np.zeros(0),
-        boundary_area=np.zeros(0),
-    )
-    if not periodic:
-        bnd = faces.boundary
-        pore_faces, label = _face_masks(cells, bnd, bounds)
-        local = face_vertices(3)[bnd[:, 1]]
-        bpos = cells.positions[bnd[:, 0][:, None], local]
-        brad = pack.radii[cells.grains[bnd[:, 0][:, None], local]]
-        br, _, _ = geometry.throat_inscribed_circle(bpos, brad)
+        bar.set_postfix_str("assemble")
+        if periodic:
+            coords = np.clip(coords, bounds[:, 0], np.nextafter(bounds[:, 1], bounds[:, 0]))
+        pore_faces: dict[str, np.ndarray] = {}
         boundary = dict(
-            boundary_pores=bnd[:, 0].copy(),
-            boundary_face=label,
-            boundary_r_inscribed=np.maximum(br, 0.0),
-            boundary_c_crit=geometry.critical_curvature(br, r_avg),
-            boundary_area=geometry.face_open_area(bpos, brad),
+            boundary_pores=np.zeros(0, dtype=np.int64),
+            boundary_face=np.zeros(0, dtype=np.int64),
+            boundary_r_inscribed=np.zeros(0),
+            boundary_c_crit=np.zeros(0),
+            boundary_area=np.zeros(0),
         )
-    if periodic:
-        bulk = pack.box.volume
-        porosity_grains = pack.porosity
-    else:
-        bulk = float(cell_volume.sum())
-        porosity_grains = _grain_porosity(pack, pts, grain, bounds)
-    net = _assemble(
-        pack, cells, faces, coords, periodic, tessellation, contact_gap,
-        pore_volume=pore_volume,
-        pore_r_inscribed=np.maximum(pore_r, 0.0),
-        throat_r_inscribed=np.maximum(throat_r, 0.0),
-        throat_c_crit=geometry.critical_curvature(throat_r, r_avg),
-        throat_area=throat_area,
-        pore_faces=pore_faces,
-        bulk_volume=bulk,
-        porosity_grains=porosity_grains,
-        pore_cell_volume=cell_volume,
-        throat_centered=interior,
-        **contacts,
-        **boundary,
-    )
-    bar.update()
-    bar.close()
-    return net
+        if not periodic:
+            bnd = faces.boundary
+            pore_faces, label = _face_masks(cells, bnd, bounds)
+            local = face_vertices(3)[bnd[:, 1]]
+            bpos = cells.positions[bnd[:, 0][:, None], local]
+            brad = pack.radii[cells.grains[bnd[:, 0][:, None], local]]
+            br, _, _ = geometry.throat_inscribed_circle(bpos, brad)
+            boundary = dict(
+                boundary_pores=bnd[:, 0].copy(),
+                boundary_face=label,
+                boundary_r_inscribed=np.maximum(br, 0.0),
+                boundary_c_crit=geometry.critical_curvature(br, r_avg),
+                boundary_area=geometry.face_open_area(bpos, brad),
+            )
+        if periodic:
+            bulk = pack.box.volume
+            porosity_grains = pack.porosity
+        else:
+            bulk = float(cell_volume.sum())
+            porosity_grains = _grain_porosity(pack, pts, grain, bounds)
+        net = _assemble(
+            pack, cells, faces, coords, periodic, tessellation, contact_gap,
+            pore_volume=pore_volume,
+            pore_r_inscribed=np.maximum(pore_r, 0.0),
+            throat_r_inscribed=np.maximum(throat_r, 0.0),
+            throat_c_crit=geometry.critical_curvature(throat_r, r_avg),
+            throat_area=throat_area,
+            pore_faces=pore_faces,
+            bulk_volume=bulk,
+            porosity_grains=porosity_grains,
+            pore_cell_volume=cell_volume,
+            throat_centered=interior,
+            **contacts,
+            **boundary,
+        )
+        bar.update()
+        return net
 
 
 def _planar_network(pack: Packing, cells: Cells, faces: Faces, bounds: np.ndarray, periodic: bool,
@@ -392,5 +394,4 @@ def _planar_network(pack: Packing, cells: Cells, faces: Faces, bounds: np.ndarra
     net = _assemble(pack, cells, faces, coords, periodic, tessellation, contact_gap, pore_faces=pore_faces,
                     bulk_volume=bulk, porosity_grains=porosity_grains, **geo, **contacts, **boundary)
     bar.update()
-    bar.close()
     return net
