@@ -56,8 +56,7 @@ runs of ``generate_packing(20_000, seed=1)`` (``benchmarks/bench_packing.py --on
   threads against 106-116 ms serial on a quiet machine, but under a load
   average of ~9 the serial build won (228-248 ms against 314-441 ms; 20,000
   grains 17.1-17.8 s CPU / 32-40 s wall against 24.8-26.6 s / 48-67 s), and
-  the serial build is the one kept: build of 100,000 grains 73-92 ms wall with 2 threads against 106-116 ms
-  serial;
+  the serial build is the one kept;
 * shrink factor 0.8 of the mean overlap per stage instead of 0.5: 6,540 FIRE
   steps instead of 8,563 (20,000 equal spheres, fraction 0.6454 vs 0.6455) and
   8,018 instead of 10,962 (10,000 lognormal std/mean 0.3, 0.6685 vs 0.6687);
