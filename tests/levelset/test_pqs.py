@@ -352,3 +352,45 @@ def test_progress_bar_counts_the_ladder(capsys):
     res = PQSSimulation(psi, grid, curvature_start=3.0, dkappa=0.5, kappa_max=4.5, progress=True).run().result
     err = capsys.readouterr().err
     assert res.n_steps == 4 and "4/4" in err and "/400" not in err and "/1000" not in err
+
+
+def test_result_raises_until_the_run_has_concluded():
+    from poregas.driver import NotConcluded
+
+    psi, grid = slit2d(cells=8, length=1.0)
+    sim = PQSSimulation(psi, grid, curvature_start=3.0, dkappa=0.5, kappa_max=4.5)
+    with pytest.raises(NotConcluded, match="has not concluded; call run"):
+        sim.result
+    next(sim.iterate())
+    with pytest.raises(NotConcluded):
+        sim.result
+    assert sim.run().result.n_steps == 4
+
+
+def test_the_step_cap_is_an_argument_of_run_and_a_capped_checkpoint_continues_past_it(tmp_path):
+    psi, grid = slit2d(cells=10, length=0.8)
+    kw = dict(curvature_start=3.0, dkappa=0.25)
+    whole = run_pqs(psi, grid, **kw)
+    capped = PQSSimulation(psi, grid, **kw).run(max_steps=2, checkpoint=tmp_path).result
+    assert capped.n_steps == 2 and np.array_equal(capped.curve["sw"], whole.curve["sw"][:2])
+    # the cap is not part of the run's identity (it was, so this checkpoint used to be refused)
+    resumed = PQSSimulation(psi, grid, checkpoint_dir=tmp_path, **kw).run().result
+    for k in CURVE_COLUMNS:
+        assert np.array_equal(resumed.curve[k], whole.curve[k]), k
+    assert np.array_equal(resumed.phi, whole.phi)
+
+
+def test_replacing_psi_updates_everything_derived_from_it():
+    from poregas.levelset.domain import Solid
+    from poregas.levelset.state import PQSParams
+
+    psi, grid = slit2d(w=0.5, cells=8, length=1.0)
+    wider, _ = slit2d(w=0.5, cells=8, length=1.0)
+    wider = wider - 0.5 * grid.dx                          # walls moved back half a cell each
+    solid = Solid(psi, grid, PQSParams())
+    solid.replace_psi(wider)
+    fresh = Solid(wider, grid, PQSParams())
+    assert solid.pore_volume == fresh.pore_volume > Solid(psi, grid, PQSParams()).pore_volume
+    assert np.array_equal(solid.psi3, fresh.psi3)
+    with pytest.raises(ValueError, match=r"psi has shape \(3, 3\) but the grid is"):
+        solid.replace_psi(np.zeros((3, 3)))
