@@ -3,22 +3,32 @@
 ``psi > 0`` inside grains; ``phi < 0`` in the non-wetting phase (see ``pqs.py``).
 """
 
+from .domain import Solid
 from .grid import Grid
+from .job import PQSConfig, PQSJobResult, pqs_job
+from .ladder import CurvatureLadder
 from .measures import phase_areas, region_volume, surface_area
 from .pqs import PQSParams, PQSSimulation, run_pqs
 from .reinit import reinitialize
 from .result import CURVE_COLUMNS, PQSResult
 from .solid import grain_levelset, image_levelset
+from .state import PQSState
 
 __all__ = [
     "CURVE_COLUMNS",
+    "CurvatureLadder",
     "Grid",
+    "PQSConfig",
+    "PQSJobResult",
     "PQSParams",
     "PQSResult",
     "PQSSimulation",
+    "PQSState",
+    "Solid",
     "grain_levelset",
     "image_levelset",
     "phase_areas",
+    "pqs_job",
     "region_volume",
     "reinitialize",
     "run_pqs",
