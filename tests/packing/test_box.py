@@ -41,3 +41,14 @@ def test_dict_round_trip():
     back = Box.from_dict(box.to_dict())
     assert np.array_equal(back.lengths, box.lengths) and np.array_equal(back.periodic, box.periodic)
     assert np.array_equal(back.origin, box.origin)
+
+
+def test_faces_are_defined_once_and_shared_by_network_drain_and_pqs():
+    from poregas.cli import drain as drain_cli
+    from poregas.levelset import domain
+    from poregas.network import network
+    from poregas.packing.box import FACES, face_names
+
+    assert face_names(2) == ("x-", "x+", "y-", "y+") and Box([1, 1, 1]).face_names == tuple(FACES)
+    assert all(FACES[f] == (k // 2, k % 2) for k, f in enumerate(FACES))
+    assert domain.FACES is FACES and network.FACE_NAMES == tuple(FACES) and drain_cli._FACES == tuple(FACES)

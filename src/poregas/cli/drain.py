@@ -7,9 +7,10 @@ import sys
 import warnings
 
 from ..io.files import write_csv, write_json
+from ..packing.box import FACES
 from . import _common
 
-_FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
+_FACES = tuple(FACES)
 
 
 def register(sub) -> None:

@@ -9,12 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..packing.box import FACES
 from .grid import Grid, as3d
 from .measures import volume_fraction
 from .state import PQSParams
 
-#: face name -> (axis, side) with side 0 the low face
-FACES = {"x-": (0, 0), "x+": (0, 1), "y-": (1, 0), "y+": (1, 1), "z-": (2, 0), "z+": (2, 1)}
 
 
 def min_cells_along_flow(inlet_depth: float = 3.0) -> int:

@@ -24,15 +24,10 @@ from pathlib import Path
 import numpy as np
 
 from ..io.files import atomic_write
-from ..packing.box import Box
+from ..packing.box import FACES, Box, face_names
 
-#: Box faces of a finite network, in the order used by ``boundary_face`` (2D: the first four).
-FACE_NAMES = ("x-", "x+", "y-", "y+", "z-", "z+")
-
-
-def face_names(dim: int) -> tuple[str, ...]:
-    """Box faces of a d-dimensional finite network: ``x-, x+, y-, y+`` (and ``z-, z+`` in 3D)."""
-    return FACE_NAMES[: 2 * dim]
+#: Box faces of a finite network, in the order used by ``boundary_face`` (2D: the first four): the Box's faces.
+FACE_NAMES = tuple(FACES)
 
 
 def _empty(*shape: int, dtype=float):

@@ -1,6 +1,6 @@
 """Model sediments: grain-size distributions, dense random packings, known packs, packing files."""
 
-from .box import Box, KernelBox
+from .box import FACES, Box, KernelBox, face_names
 from .distributions import (
     TABLE1,
     Lognormal,
@@ -20,6 +20,7 @@ from .packing import Packing
 from .stats import quantile_diameter, trask_sorting
 
 __all__ = [
+    "FACES",
     "TABLE1",
     "Box",
     "JammingLimitError",
@@ -35,6 +36,7 @@ __all__ = [
     "TruncatedNormal",
     "central_spheres",
     "cross_section",
+    "face_names",
     "cubic_sub_box",
     "finney_pack",
     "generate_packing",

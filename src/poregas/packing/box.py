@@ -20,6 +20,17 @@ class KernelBox(NamedTuple):
     origin: np.ndarray  #: float64[d], lower corner
 
 
+#: The faces of a box: name -> (axis, side), side 0 the lower face and 1 the upper one.
+FACES: dict[str, tuple[int, int]] = {"x-": (0, 0), "x+": (0, 1), "y-": (1, 0), "y+": (1, 1), "z-": (2, 0), "z+": (2, 1)}
+
+
+def face_names(dim: int) -> tuple[str, ...]:
+    """Faces of a d-dimensional box: ``x-, x+, y-, y+`` (and ``z-, z+`` in 3D)."""
+    if dim not in (2, 3):
+        raise ValueError(f"box: faces exist for 2 or 3 dimensions, got {dim}")
+    return tuple(FACES)[: 2 * dim]
+
+
 @dataclass(frozen=True)
 class Box:
     """An axis-aligned cell ``[origin, origin + lengths)``.
@@ -61,6 +72,11 @@ class Box:
     def volume(self) -> float:
         """Volume (area in 2D) of the cell."""
         return float(np.prod(self.lengths))
+
+    @property
+    def face_names(self) -> tuple[str, ...]:
+        """This box's faces, ``x-, x+, y-, y+`` (and ``z-, z+`` in 3D); see :data:`FACES`."""
+        return face_names(self.dim)
 
     @property
     def is_periodic(self) -> bool:
