@@ -6,3 +6,7 @@ Subpackages follow the flow of data (see DESIGN.md):
 """
 
 __version__ = "0.1.0"
+
+from .threads import set_num_threads
+
+__all__ = ["__version__", "set_num_threads"]

@@ -8,9 +8,7 @@ flags those more than 10 % apart with the likely reason.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import html
-import time
 from pathlib import Path
 
 import numpy as np
@@ -330,25 +328,36 @@ def _write_figures(out: Path, res) -> list[tuple[str, str]]:
     return figures
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run the study and write the report folder."""
-    from ..study import PAPER_CLAIMS, TABLE_COLUMNS, default_sediments, run_study
+def config_from_args(args: argparse.Namespace):
+    """The :class:`~poregas.study.StudyConfig` of the parsed options (its refusals as UserError)."""
+    from ..study import StudyConfig
 
-    if args.sources < 1:
-        raise _common.UserError(f"--sources must be >= 1, got {args.sources}")
-    if not args.dc > 0:
-        raise _common.UserError(f"--dc must be > 0, got {args.dc}")
-    if args.n is not None and args.n < 100:
-        raise _common.UserError(f"--n must be >= 100 for a meaningful network, got {args.n}")
-    out = _common.out_dir(args)
-    t0 = time.perf_counter()
-    sediments = default_sediments(args.full)
-    if args.n is not None:
-        sediments = [dataclasses.replace(s, n=args.n) for s in sediments]
-    res = run_study(sediments, seed=args.seed, sources=args.sources, dc=args.dc, progress=not args.quiet)
+    try:
+        return StudyConfig(full=args.full, n=args.n, seed=args.seed, sources=args.sources, dc=args.dc)
+    except (TypeError, ValueError) as exc:
+        raise _common.UserError(str(exc)) from None
+
+
+def summary_text(res) -> str:
+    """``summary.txt`` of a :class:`~poregas.study.StudyResult`, ending with the study's wall time."""
+    text = _summary_text(res.table, res.comparisons, res.porosity_effect, res.finite_summary,
+                         res.periodic_summary_first)
+    return text + f"\nWall time {res.seconds:.1f} s.\n"
+
+
+def write(res, out: str | Path) -> None:
+    """Write the report folder of ``poregas study`` for a :class:`~poregas.study.StudyResult` into ``out``.
+
+    ``table1.csv``, ``curves/drainage_<sediment>[_no_rings].csv`` (and
+    ``drainage_finite_subbox.csv``), the figures (Fig. 7-10 analogues and the
+    boundary effect), ``summary.txt`` (:func:`summary_text`), ``summary.json``
+    (:meth:`StudyResult.summary`) and ``report.html``. The folder must exist.
+    Cost: a few seconds, mostly the figures.
+    """
+    out = Path(out)
     table = res.table
     write_csv(out / "table1.csv", {k: np.asarray(v) for k, v in table.items()})
-    curves_dir = Path(out) / "curves"
+    curves_dir = out / "curves"
     for name, curve in res.curves.items():
         safe = name.replace("~", "").replace("/", "_")
         write_csv(curves_dir / f"drainage_{safe}.csv", curve)
@@ -356,17 +365,22 @@ def run(args: argparse.Namespace) -> int:
     if res.finite_curve:
         write_csv(curves_dir / "drainage_finite_subbox.csv", res.finite_curve)
     figures = _write_figures(out, res)
-    text = _summary_text(table, res.comparisons, res.porosity_effect, res.finite_summary,
-                         res.periodic_summary_first)
-    text += f"\nWall time {time.perf_counter() - t0:.1f} s.\n"
+    text = summary_text(res)
     atomic_write(out / "summary.txt", text)
-    write_json(out / "summary.json", {
-        "table": table, "columns": {k: TABLE_COLUMNS[k] for k in table if k in TABLE_COLUMNS},
-        "comparisons": res.comparisons, "porosity_effect": res.porosity_effect,
-        "paper_claims": [dataclasses.asdict(c) for c in PAPER_CLAIMS],
-        "finite_subbox": res.finite_summary, "sediments": [dataclasses.asdict(s) for s in sediments],
-        "full": args.full, "seed": args.seed,
-    })
+    write_json(out / "summary.json", res.summary())
     atomic_write(out / "report.html", _html(table, text, res.comparisons, res.porosity_effect, figures))
-    _common.say(args, text + f"Report: {out}/report.html")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Parse -> config -> :func:`~poregas.study.study_job` -> :func:`write` -> print the summary."""
+    from ..study import study_job
+
+    config = config_from_args(args)
+    out = _common.out_dir(args)
+    try:
+        res = study_job(config, progress=not args.quiet)
+    except ValueError as exc:  # a sediment these options cannot make (e.g. too few grains for its largest)
+        raise _common.UserError(str(exc)) from None
+    write(res, out)
+    _common.say(args, summary_text(res) + f"Report: {out}/report.html")
     return 0

@@ -14,6 +14,7 @@ from .distributions import (
 )
 from .generate import JammingLimitError, generate_packing
 from .io import PackingFileError, read_packing, write_packing
+from .job import PackConfig, PackJobResult, pack_job
 from .known import central_spheres, cross_section, cubic_sub_box, finney_pack, triangular_disks
 from .neighbours import NeighbourList
 from .packing import Packing
@@ -29,6 +30,8 @@ __all__ = [
     "Mixture",
     "Monodisperse",
     "NeighbourList",
+    "PackConfig",
+    "PackJobResult",
     "Packing",
     "PackingFileError",
     "Table1Row",
@@ -41,6 +44,7 @@ __all__ = [
     "finney_pack",
     "generate_packing",
     "make_distribution",
+    "pack_job",
     "quantile_diameter",
     "read_packing",
     "sorting_of",
