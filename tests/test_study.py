@@ -205,3 +205,9 @@ def test_study_table_floats_are_rounded_to_six_significant_digits(seed):
     row = study_sediment(dataclasses.replace(default_sediments()[3], n=300), seed(1))["row"]
     floats = [v for v in row.values() if isinstance(v, float) and np.isfinite(v)]
     assert floats and all(v == float(f"{v:.6g}") for v in floats)
+
+
+def test_run_study_names_the_sediment_it_cannot_pack():
+    # two equal spheres never fit a periodic cube (its edge must exceed twice the two largest radii)
+    with pytest.raises(ValueError, match=r"^sediment two \(2 grains\): n = 2 grains are too few for a periodic cube"):
+        run_study([Sediment("two", 2, "mono", 1.0, 0.0)])

@@ -72,3 +72,15 @@ def test_bad_options_give_a_clear_error(tmp_path, capsys, argv, msg):
         code = e.code
     assert code == 2
     assert msg in capsys.readouterr().err
+
+
+def test_pack_command_writes_what_pack_job_and_write_give(tmp_path, seed):
+    from poregas.cli.pack import write
+    from poregas.packing.job import PackConfig, pack_job
+
+    argv = ["--n", "150", "--distribution", "normal", "--std", "0.2", "--porosity", "0.42", "--seed", str(seed(6))]
+    assert main(["pack", *argv, "--out", str(tmp_path / "cli"), "--quiet"]) == 0
+    (tmp_path / "job").mkdir()
+    write(pack_job(PackConfig(n=150, distribution="normal", std=0.2, porosity=0.42, seed=seed(6))), tmp_path / "job")
+    for name in ("packing.xyzr", "stats.json", "grain_sizes.png", "packing.png"):
+        assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "job" / name).read_bytes(), name

@@ -78,6 +78,7 @@ def test_more_grains_than_memory_are_refused_before_allocating(tmp_path, capsys)
         (["--distribution", "normal", "--std", "0.2", "--table", "x.csv"], "--table does not apply"),
         (["--radii", "1", "2"], "--radii given without --distribution"),
         (["--seed", "-1"], "--seed: must be >= 0"),
+        (["--distribution", "normal", "--sorting", "nan"], "--sorting: must be finite, got nan"),
     ],
 )
 def test_contradictory_or_ignored_options_are_refused_naming_them(tmp_path, capsys, argv, message):
@@ -86,3 +87,14 @@ def test_contradictory_or_ignored_options_are_refused_naming_them(tmp_path, caps
     err = capsys.readouterr().err
     assert message in err
     assert not out.exists()
+
+
+def test_a_table_that_is_a_folder_or_not_text_is_refused_in_one_line_naming_the_option(tmp_path, capsys):
+    binary = tmp_path / "sieve.csv"
+    binary.write_bytes(b"radius,cdf\n1,0\n\xff\xfe,1\n")
+    for table, says in ((tmp_path, "cannot read it: Is a directory"), (binary, "not a text file (not UTF-8)")):
+        out = tmp_path / "o"
+        assert _run(["--n", "100", "--distribution", "table", "--table", str(table), "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err == f"poregas pack: error: --table {table}: {says}"
+        assert not out.exists()

@@ -117,3 +117,39 @@ def test_study_summary_calls_50_percent_the_empirical_threshold_not_bond_percola
 def test_study_refuses_tiny_packs(tmp_path, capsys):
     assert main(["study", "--n", "10", "--out", str(tmp_path)]) == 2
     assert "--n must be >= 100" in capsys.readouterr().err
+
+
+def test_study_command_writes_what_study_job_and_write_give(report, tmp_path, seed_shift):
+    from poregas.cli.study import write
+    from poregas.study import StudyConfig, study_job
+
+    write(study_job(StudyConfig(n=N, seed=seed_shift)), tmp_path)
+    names = sorted(p.relative_to(report) for p in report.rglob("*") if p.is_file())
+    assert names == sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
+
+    def strip_time(data: bytes) -> bytes:  # the study's wall time is the one thing that may differ
+        return b"".join(line for line in data.splitlines(keepends=True) if b"Wall time" not in line)
+
+    for name in names:
+        a, b = (report / name).read_bytes(), (tmp_path / name).read_bytes()
+        assert (strip_time(a) == strip_time(b)) if name.suffix in (".txt", ".html") else a == b, name
+
+
+@pytest.mark.parametrize("dc", ["inf", "nan", "0"])
+def test_study_refuses_a_curvature_step_that_is_not_finite_and_positive_before_any_work(tmp_path, capsys, dc):
+    out = tmp_path / "s"
+    assert main(["study", "--dc", dc, "--out", str(out)]) == 2
+    assert capsys.readouterr().err == f"poregas study: error: --dc must be > 0 and finite, got {float(dc)}\n"
+    assert not out.exists()
+
+
+def test_study_names_a_sediment_it_cannot_pack_in_one_line(tmp_path, capsys, monkeypatch):
+    import poregas.study
+    from poregas.study import Sediment
+
+    # two equal spheres never fit a periodic cube: its edge must exceed twice the two largest radii
+    monkeypatch.setattr(poregas.study, "default_sediments", lambda full=False: [Sediment("two", 2, "mono", 1.0, 0.0)])
+    assert main(["study", "--out", str(tmp_path), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("poregas study: error: sediment two (2 grains): n = 2 grains are too few for a periodic cube")
+    assert err.count("\n") == 1 and err.rstrip().endswith("use more grains")
