@@ -89,7 +89,7 @@ def test_config_file_gives_the_same_options(tmp_path):
     assert s["params"]["gap"] == 0.5 and s["dkappa"] == pytest.approx(0.4)
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # the same runs as tests/test_examples.py, which runs by default
 @pytest.mark.parametrize("script, outputs", [
     ("pqs_fracture2d.py", ["fig11_drainage.png", "fig12_curve.png", "pqs.csv"]),
     ("pqs_finney75.py", ["fig13a.png", "fig13c.png", "fig14_curve.png", "psi.vti", "summary.json"]),
@@ -105,7 +105,6 @@ def test_examples_run_and_make_their_figures(tmp_path, script, outputs):
         assert (tmp_path / name).stat().st_size > 0
 
 
-@pytest.mark.slow
 def test_fracture2d_drainage_shows_one_haines_jump_per_throat_near_two_over_g(tmp_path):
     out = tmp_path / "frac"
     assert main(["pqs", "--geometry", "fracture2d", "--dx", "0.025", "--dkappa", "0.1", "--curvature-start", "3.0",

@@ -175,8 +175,7 @@ def test_result_round_trips_through_save_and_load(tmp_path):
     np.testing.assert_array_equal(back.drain_step, res.drain_step)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", range(40))
+@pytest.mark.parametrize("seed", range(40))  # 4 s for all 40: the reference drainage runs by default
 def test_many_random_graphs_match_literal_reference(seed, seed_shift):
     seed += seed_shift
     periodic = seed % 3 != 0

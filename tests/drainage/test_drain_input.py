@@ -117,8 +117,7 @@ def test_saturation_is_exactly_zero_when_no_water_is_left_and_stays_in_zero_one(
     assert res.sw_irreducible_pores == 0.0
 
 
-@pytest.mark.parametrize("sorting, n, packs", [(None, 400, 2), pytest.param(None, 400, 6, marks=pytest.mark.slow),
-                                               pytest.param(1.4, 800, 4, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("sorting, n, packs", [(None, 400, 2), (None, 400, 6), (1.4, 800, 4)])
 def test_sw_never_rises_between_drainage_steps_in_packs(seed, sorting, n, packs):
     from poregas.network import extract_network
 

@@ -97,7 +97,7 @@ def test_wider_sorting_drains_at_lower_curvature_with_similar_residual_water(mon
     assert abs(diff) < 0.05
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # paper-size statistics: eight 3,000-grain packs
 def test_threshold_falls_as_sorting_widens_at_paper_sizes(seed):
     # two 3,000-grain packs per sorting (truncated normal, as the paper's Table 1). Per pack, over 8
     # packs (seeds 0-7): thresholds 6.08 / 5.53 / 4.15 / 3.08 for S0 1.0 / 1.2 / 1.4 / 1.6, sd <= 0.14;
@@ -121,7 +121,7 @@ def test_threshold_falls_as_sorting_widens_at_paper_sizes(seed):
     # of a few packs could resolve.
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # paper-size statistics: three 3,000-grain packs, 18 drainages
 def test_finite_network_of_the_same_pack_shows_the_boundary_effect(seed):
     # three 3,000-grain equal-sphere packs; per pack (8 packs, seeds 0-7) periodic - finite pore water
     # is 0.0459 +- 0.0070 (mean +- sd; 3-pack se 0.0040, 0.025 is 5.2 se below) and finite - periodic

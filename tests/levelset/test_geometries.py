@@ -214,7 +214,6 @@ def _pqs_entry(geo, start=0.9, step=0.01):
     return res.entry_curvature / k - 1.0
 
 
-@pytest.mark.slow
 def test_gap2d_entry_curvature_converges_to_two_over_g_as_dx_shrinks():
     # 8 and 32 cells across the gap: the level set narrows the gap by about a cell, so the
     # error is positive, about dx/g, and falls with dx (first order); measured +8 % and +6 %
@@ -225,8 +224,8 @@ def test_gap2d_entry_curvature_converges_to_two_over_g_as_dx_shrinks():
     assert fine <= 1.5 / 32 + 0.02
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("builder, size, cells", [(gap2d, 0.5, 64), (slit2d, 0.5, 20)])
+@pytest.mark.parametrize("builder, size, cells", [pytest.param(gap2d, 0.5, 64, marks=pytest.mark.slow),  # minutes
+                                                   (slit2d, 0.5, 20)])
 def test_2d_entry_curvature_is_within_3_percent_at_stated_cells_across(builder, size, cells):
     # measured: slit2d at w/dx = 20 enters at +1.5 %; the walled two-disk gap2d, whose wetting
     # film on the curved grains lags by about a cell, at +3.5 % at g/dx = 40 and +2.5 % at 64
@@ -234,7 +233,7 @@ def test_2d_entry_curvature_is_within_3_percent_at_stated_cells_across(builder, 
     assert abs(err) <= 0.03
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # 35 s; 2/r within 3 % runs by default on a coarser tube in test_pqs.py
 def test_tube3d_entry_curvature_two_over_r_within_3_percent_at_10_cells_per_radius():
     # measured: kappa = 2.02 (+1.0 %, steps of 0.5 %) on the 40^3 grid
     err = _pqs_entry(tube3d(1.0, dx=1.0 / 10), start=0.97, step=0.005)

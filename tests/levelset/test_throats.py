@@ -101,7 +101,6 @@ def test_fit_of_the_eq1_constant_recovers_a_known_shift():
     assert a == pytest.approx(1.25) and rms == pytest.approx(np.sqrt((0.25**2 * 2) / 3))
 
 
-@pytest.mark.slow
 def test_three_touching_spheres_enter_near_the_mayer_stowe_princen_value():
     # MS-P (prism of three touching cylinders): C = 11.32; Eq. 1: 11.33; inscribed circle: 12.93.
     # PQS in the real sphere geometry at 4 cells per inscribed radius (measured: C in (11.12, 11.25];
@@ -114,7 +113,6 @@ def test_three_touching_spheres_enter_near_the_mayer_stowe_princen_value():
     assert out["c_pqs"] == pytest.approx(11.32, rel=0.05)
 
 
-@pytest.mark.slow
 def test_network_throat_table_of_a_bipyramid_has_the_pqs_entry_beside_eq1(tmp_path):
     pack = bipyramid()
     net = SimpleNamespace(

@@ -204,7 +204,6 @@ def test_periodic_box_with_an_origin_gives_the_same_network(mono_pack, nets):
     assert fin.n_pores == ref.n_pores
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("tessellation", ["delaunay", "regular"])
 def test_invariants_hold_on_a_large_lognormal_pack(tessellation, seed):
     from poregas.packing.generate import generate_packing

@@ -78,7 +78,7 @@ def test_throat_circle_of_unequal_touching_circles_solves_descartes():
     assert r[0] == pytest.approx(1 / k, rel=1e-12)
 
 
-@pytest.mark.parametrize("n", [40, pytest.param(400, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("n", [120])  # brute force: 0.13 s a face
 def test_throat_circle_matches_brute_force_on_random_faces(n):
     rng = np.random.default_rng(7)
     X = rng.uniform(-1, 1, (n, 3, 3)) * 2.5
@@ -136,7 +136,7 @@ def test_regular_tetrahedron_of_touching_spheres_has_the_known_hole():
     assert r[0] == pytest.approx(R * (np.sqrt(1.5) - 1), rel=1e-12)
 
 
-@pytest.mark.parametrize("n", [15, pytest.param(300, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("n", [60])  # brute force: 0.14 s a cell
 def test_pore_sphere_matches_brute_force_on_random_cells(n):
     rng = np.random.default_rng(11)
     X = rng.uniform(-1, 1, (n, 4, 3)) * 2.5

@@ -221,7 +221,7 @@ def test_bad_arguments_are_refused_with_a_message_naming_them(kwargs, message):
         generate_packing(**kwargs)
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # paper-size pack: 5,000 spheres
 def test_five_thousand_equal_spheres_reach_064(seed):
     # 0.6450 +- 0.0013 at N = 1000; the spread narrows with N (about 0.0006 at 5000): 8 sd margin
     pack = generate_packing(5000, seed=seed(0))
@@ -229,7 +229,7 @@ def test_five_thousand_equal_spheres_reach_064(seed):
     assert pack.max_overlap < 1e-3
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # paper-size pack: 7,000 spheres of Table 1's pack 56
 def test_seven_thousand_spheres_like_paper_pack_56_reach_its_porosity(seed):
     # Table 1, pack 56: mean 1.71, std 1.05, porosity 0.31
     pack = generate_packing(7000, distribution="normal", mean_radius=1.71, std=1.05, seed=seed(0))
