@@ -68,7 +68,7 @@ def test_gap_between_two_disks_is_entered_near_two_over_the_gap():
     assert 0.0 <= err < 0.1
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # a convergence study: 64 cells across the gap alone takes minutes
 def test_gap_entry_error_shrinks_with_the_cell_size():
     errs = []
     for cells in (16, 32, 64):
@@ -78,7 +78,6 @@ def test_gap_entry_error_shrinks_with_the_cell_size():
     assert errs[2] < 0.03                          # within 3 % at 64 cells across the gap
 
 
-@pytest.mark.slow
 def test_slit_and_tube_stay_within_three_percent_when_refined():
     psi, grid = slit2d(cells=32)
     assert abs(_entry(psi, grid, 4.0, start=0.95)[1]) < 0.03
