@@ -87,8 +87,8 @@ def test_slit_and_tube_stay_within_three_percent_when_refined():
 
 def test_compressible_first_step_is_a_steady_state_of_the_prescribed_curvature_model():
     psi, grid = slit2d(cells=12)
-    sim = PQSSimulation(psi, grid, dkappa=0.01, max_steps=2)
-    sim.run()
+    sim = PQSSimulation(psi, grid, dkappa=0.01)
+    sim.run(max_steps=2)
     c = sim.result.curve
     assert c["converged"].all()
     assert 0 < c["curvature"][0] < 4.0                 # meniscus still pinned at the inlet
@@ -343,7 +343,8 @@ def test_kappa_max_below_curvature_start_is_refused_naming_both():
 ])
 def test_ladder_steps_counts_the_curvature_ladder_or_none_when_it_ends_at_an_event(kw, steps):
     psi, grid = slit2d(cells=8, length=1.0)
-    assert PQSSimulation(psi, grid, **kw).ladder_steps() == steps
+    cap = kw.pop("max_steps", None)
+    assert PQSSimulation(psi, grid, **kw).ladder_steps(cap) == steps
 
 
 def test_progress_bar_counts_the_ladder(capsys):
@@ -393,3 +394,10 @@ def test_replacing_psi_updates_everything_derived_from_it():
     assert np.array_equal(solid.psi3, fresh.psi3)
     with pytest.raises(ValueError, match=r"psi has shape \(3, 3\) but the grid is"):
         solid.replace_psi(np.zeros((3, 3)))
+
+
+def test_max_steps_in_the_constructor_still_caps_the_run_but_warns():
+    psi, grid = slit2d(cells=8, length=1.0)
+    with pytest.warns(DeprecationWarning, match=r"the step cap is an argument of run\(\)"):
+        sim = PQSSimulation(psi, grid, curvature_start=3.0, dkappa=0.5, kappa_max=40.0, max_steps=3)
+    assert sim.run().result.n_steps == 3 and sim.ladder_steps() == 3

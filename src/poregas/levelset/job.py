@@ -85,11 +85,14 @@ class PQSPlan:
     warnings: list[str] = field(default_factory=list)
 
     def simulation(self) -> PQSSimulation:
-        """The :class:`PQSSimulation` of the plan (checks its arguments; allocates nothing grid-sized but psi)."""
+        """The :class:`PQSSimulation` of the plan (checks its arguments; allocates nothing grid-sized but psi).
+
+        The step cap, ``config.max_steps``, is given to its ``run`` by :func:`run_plan`.
+        """
         c, geo = self.config, self.geometry
         k_start, dk, k_max, k_min = self.ladder
         return PQSSimulation(geo.psi, geo.grid, cycle=c.cycle, curvature_start=k_start, dkappa=dk, kappa_max=k_max,
-                             kappa_min=k_min, max_steps=c.max_steps, checkpoint_dir=c.checkpoint_dir,
+                             kappa_min=k_min, checkpoint_dir=c.checkpoint_dir,
                              progress=c.progress, snapshot_every=self.snapshot_every, sw_tol=c.sw_tol,
                              window=c.window, **self.bounds)
 
@@ -276,7 +279,7 @@ def run_plan(plan: PQSPlan, simulation: PQSSimulation | None = None) -> PQSJobRe
     """Run a plan (or its already built ``simulation``); ``seconds`` counts construction and stepping."""
     t0 = time.perf_counter()
     sim = plan.simulation() if simulation is None else simulation
-    res = sim.run().result
+    res = sim.run(max_steps=plan.config.max_steps).result
     return PQSJobResult(plan, res, sim.dkappa, time.perf_counter() - t0)
 
 

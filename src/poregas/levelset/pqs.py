@@ -26,6 +26,7 @@ stop moving until it reconnects.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import asdict
 from pathlib import Path
 
@@ -186,8 +187,11 @@ class PQSSimulation(SteppingModel):
             raise ValueError("PQS: cycle='imbibition' needs curvature_start (or kappa_max)")
         if dkappa is not None and not dkappa > 0:
             raise ValueError(f"PQS: dkappa must be > 0, got {dkappa}")
-        if max_steps is not None and max_steps < 1:
-            raise ValueError(f"PQS: max_steps must be >= 1, got {max_steps}")
+        if max_steps is not None:
+            warnings.warn("PQSSimulation(max_steps=...) is deprecated: the step cap is an argument of run() "
+                          "(PQSSimulation(...).run(max_steps=...))", DeprecationWarning, stacklevel=2)
+            if max_steps < 1:
+                raise ValueError(f"PQS: max_steps must be >= 1, got {max_steps}")
         if p.b <= 0:
             raise ValueError(f"PQS: b must be > 0, got {p.b}")
         if (cycle != "imbibition" and curvature_start is not None and kappa_max is not None
@@ -299,14 +303,14 @@ class PQSSimulation(SteppingModel):
                          phi=self.state.phi.copy(), snapshots=dict(self.kept))
 
     # ------------------------------------------------------------------ running
-    def ladder_steps(self) -> int | None:
+    def ladder_steps(self, max_steps: int | None = None) -> int | None:
         """Number of steps of the curvature ladder, or None when it ends at an event (breakthrough).
 
         Known when the ladder is finite (:meth:`CurvatureLadder.total`), capped at
-        ``max_steps``. Imbibition may end earlier, when the non-wetting phase has
-        left the sample.
+        ``max_steps`` (default as in :meth:`run`). Imbibition may end earlier, when
+        the non-wetting phase has left the sample.
         """
-        return self.ladder.total(cap=self.max_steps or DEFAULT_MAX_STEPS)
+        return self.ladder.total(cap=max_steps or self.max_steps or DEFAULT_MAX_STEPS)
 
     def run(self, schedule=None, *, max_steps: int | None = None, progress: bool | None = None,
             checkpoint: str | Path | None = None) -> PQSSimulation:
@@ -401,8 +405,10 @@ class PQSSimulation(SteppingModel):
                 "iterations": int(iters), "converged": bool(converged)}
 
 
-def run_pqs(psi: np.ndarray, grid: Grid, **kwargs) -> PQSResult:
+def run_pqs(psi: np.ndarray, grid: Grid, *, max_steps: int | None = None, **kwargs) -> PQSResult:
     """Run a PQS drainage / imbibition schedule in one call; see :class:`PQSSimulation`.
+
+    ``max_steps`` caps the number of steps (default 1000); the other keywords go to the constructor.
 
     Returns
     -------
@@ -419,4 +425,4 @@ def run_pqs(psi: np.ndarray, grid: Grid, **kwargs) -> PQSResult:
     >>> 3.9 < res.entry_curvature < 4.2
     True
     """
-    return PQSSimulation(psi, grid, **kwargs).run().result
+    return PQSSimulation(psi, grid, **kwargs).run(max_steps=max_steps).result
