@@ -259,3 +259,20 @@ def test_help_says_which_image_value_is_grain(capsys):
         main(["pqs", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "the LARGER value is grain unless --grain-value" in text and "PoreSpy" in text
+
+
+def test_the_command_writes_what_its_job_and_write_give(tmp_path):
+    from poregas.cli.pqs import write
+    from poregas.levelset.job import pqs_job
+
+    argv = ["--geometry", "gap2d", "--gap", "0.5", "--dx", "0.0625", "--curvature-start", "3.4", "--dkappa", "0.1"]
+    assert main(["pqs", *argv, "--no-vtk", "--quiet", "--out", str(tmp_path / "cli")]) == 0
+    job = pqs_job({"geometry": "gap2d", "gap": 0.5, "dx": 0.0625, "curvature_start": 3.4, "dkappa": 0.1})
+    (tmp_path / "job").mkdir()
+    summary = write(job, tmp_path / "job", write_vtk=False)
+    assert (tmp_path / "cli" / "pqs.csv").read_bytes() == (tmp_path / "job" / "pqs.csv").read_bytes()
+    cli, mine = (json.loads((tmp_path / d / "summary.json").read_text()) for d in ("cli", "job"))
+    assert cli.pop("seconds_this_run") >= 0 and mine.pop("seconds_this_run") == pytest.approx(summary["seconds_this_run"])
+    assert cli == mine and mine["n_steps"] == summary["n_steps"]
+    snaps = sorted(p.name for p in (tmp_path / "cli" / "snapshots").iterdir())
+    assert snaps == sorted(p.name for p in (tmp_path / "job" / "snapshots").iterdir()) and len(snaps) == job.result.n_steps

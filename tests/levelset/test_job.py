@@ -80,3 +80,19 @@ def test_fig11_snapshots_are_each_cycles_start_and_the_states_either_side_of_its
     assert interface_snapshot_steps(curve, {0: None, 2: None}, "drainage") == [0, 2]   # only steps kept
     drained = {k: v[:4] for k, v in curve.items()}
     assert interface_snapshot_steps(drained, snaps, "imbibition") == []                # no such cycle
+
+
+def test_job_in_a_spawned_worker_gives_the_in_process_run():
+    import functools
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    config = PQSConfig.from_options(COARSE_GAP)
+    # "spawn": a fresh interpreter, as a Dask worker is (no state inherited by fork)
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        remote = pool.submit(functools.partial(pqs_job, config)).result(timeout=300)
+    local = pqs_job(config)
+    assert remote.summary() == local.summary()
+    for k in CURVE_COLUMNS:
+        assert np.array_equal(remote.result.curve[k], local.result.curve[k]), k
+    assert np.array_equal(remote.result.phi, local.result.phi)
