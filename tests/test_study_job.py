@@ -83,11 +83,11 @@ def test_study_config_gives_the_default_sizes_without_n():
     assert [s.n for s in StudyConfig(full=True).sediments()] == [s.n for s in default_sediments(True)]
 
 
-def test_study_config_from_mapping_takes_toml_spellings_and_refuses_unknown_keys():
-    assert StudyConfig.from_mapping({"n": 300, "dc": 0.1, "seed": 4}) == StudyConfig(n=300, dc=0.1, seed=4)
-    assert StudyConfig.from_mapping({"dc": 1}).dc == 1.0
+def test_study_config_from_options_takes_toml_spellings_and_refuses_unknown_keys():
+    assert StudyConfig.from_options({"n": 300, "dc": 0.1, "seed": 4}) == StudyConfig(n=300, dc=0.1, seed=4)
+    assert StudyConfig.from_options({"dc": 1}).dc == 1.0
     with pytest.raises(ValueError, match=r"^study: unknown option 'grains' \(known: dc, full, n, seed, sources\)$"):
-        StudyConfig.from_mapping({"grains": 300})
+        StudyConfig.from_options({"grains": 300})
 
 
 @pytest.mark.parametrize(

@@ -6,7 +6,10 @@ pendular-ring connectivity and, for the first sediment, also drains a finite
 sub-box network so the boundary effect shows. :func:`study_sediment` does one
 sediment (a pure function of the sediment and its seed); :func:`run_study`
 maps it over the sediments with independent seeds from
-``numpy.random.SeedSequence(seed).spawn(n)``.
+``numpy.random.SeedSequence(seed).spawn(n)``. :func:`study_job` is the
+command as a job: a :class:`StudyConfig` (the command's options, validated
+as the command validates them) in, a :class:`StudyResult` out, no files and
+no printing, picklable for a worker process.
 
 The paper's published numbers that a study can be checked against live in one
 place, :data:`PAPER_CLAIMS` (Table 1 itself is
@@ -598,13 +601,14 @@ class StudyConfig:
         object.__setattr__(self, "dc", float(self.dc))
 
     @classmethod
-    def from_mapping(cls, options: Mapping[str, Any]) -> StudyConfig:
-        """A configuration from a mapping of option names to values; unknown names are refused."""
-        known = {f.name for f in fields(cls)}
-        unknown = [k for k in options if str(k).replace("-", "_") not in known]
-        if unknown:
-            raise ValueError(f"study: unknown option {unknown[0]!r} (known: {', '.join(sorted(known))})")
-        return cls(**{str(k).replace("-", "_"): v for k, v in options.items()})
+    def from_options(cls, options: Mapping[str, Any] | object) -> StudyConfig:
+        """A configuration from a mapping of option names (unknown ones refused), or an object's attributes.
+
+        See :meth:`poregas.packing.job.PackConfig.from_options`.
+        """
+        from .packing.job import option_fields
+
+        return cls(**option_fields(cls, options, "study"))
 
     def sediments(self) -> list[Sediment]:
         """The study's sediments: :func:`default_sediments` of ``full``, each of ``n`` grains if set."""
@@ -623,7 +627,7 @@ def study_job(config: StudyConfig | Mapping[str, Any], *, progress: bool = False
     Parameters
     ----------
     config : StudyConfig or mapping
-        The options; a mapping is validated by :meth:`StudyConfig.from_mapping`.
+        The options; a mapping is validated by :meth:`StudyConfig.from_options`.
     progress : bool
         Show a progress bar over the sediments.
 
@@ -637,7 +641,7 @@ def study_job(config: StudyConfig | Mapping[str, Any], *, progress: bool = False
     per 2,000-grain sediment (about a minute for the quick set on two cores).
     """
     if not isinstance(config, StudyConfig):
-        config = StudyConfig.from_mapping(config)
+        config = StudyConfig.from_options(config)
     t0 = time.perf_counter()
     out = run_study(config.sediments(), seed=config.seed, sources=config.sources, dc=config.dc, progress=progress)
     out.full = config.full

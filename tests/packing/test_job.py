@@ -62,16 +62,23 @@ def test_pack_summary_names_the_2d_default_distribution(seed):
     assert pack_job(PackConfig(n=40, dim=2, seed=seed(0))).summary()["distribution"] == "bidisperse 1:1.4"
 
 
-def test_pack_config_from_mapping_takes_toml_spellings_and_lists():
-    a = PackConfig.from_mapping({"n": 50, "distribution": "mixture", "radii": [1, 2], "fractions": [0.5, 0.5]})
-    b = PackConfig.from_mapping({"n": 50, "distribution": "mixture", "radii": (1.0, 2.0), "fractions": (0.5, 0.5)})
+def test_pack_config_from_options_takes_toml_spellings_and_lists():
+    a = PackConfig.from_options({"n": 50, "distribution": "mixture", "radii": [1, 2], "fractions": [0.5, 0.5]})
+    b = PackConfig.from_options({"n": 50, "distribution": "mixture", "radii": (1.0, 2.0), "fractions": (0.5, 0.5)})
     assert a == b and a.radii == (1.0, 2.0) and hash(a) == hash(b)
-    assert PackConfig.from_mapping({"mean-radius": 2}).mean_radius == 2.0
+    assert PackConfig.from_options({"mean-radius": 2}).mean_radius == 2.0
 
 
-def test_pack_config_from_mapping_refuses_an_unknown_option_naming_the_known_ones():
+def test_pack_config_from_options_takes_a_namespace_s_fields_and_ignores_its_other_attributes():
+    import argparse
+
+    ns = argparse.Namespace(n=70, dim=2, seed=3, out="x", quiet=True, func=print)
+    assert PackConfig.from_options(ns) == PackConfig(n=70, dim=2, seed=3)
+
+
+def test_pack_config_from_options_refuses_an_unknown_option_naming_the_known_ones():
     with pytest.raises(ValueError, match=r"pack: unknown option 'grains' \(known: basis, dim, distribution"):
-        PackConfig.from_mapping({"grains": 10})
+        PackConfig.from_options({"grains": 10})
 
 
 def test_pack_job_takes_a_mapping(seed):

@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..io.files import write_json
 from . import _common
+
+if TYPE_CHECKING:
+    from ..packing.job import PackConfig, PackJobResult
 
 _POROSITY_HELP = (
     "make a looser pack of exactly this porosity (0-1) instead of a jammed one. Such a pack is NOT jammed: "
@@ -62,26 +66,22 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def config_from_args(args: argparse.Namespace):
+def config_from_args(args: argparse.Namespace) -> PackConfig:
     """The :class:`~poregas.packing.job.PackConfig` of the parsed options (its refusals as UserError)."""
     from ..packing.job import PackConfig
 
     try:
-        return PackConfig(
-            n=args.n, dim=args.dim, distribution=args.distribution, mean_radius=args.mean_radius, std=args.std,
-            sorting=args.sorting, radii=args.radii, fractions=args.fractions, table=args.table, basis=args.basis,
-            porosity=args.porosity, seed=args.seed,
-        )
+        return PackConfig.from_options(args)
     except (TypeError, ValueError) as exc:
         raise _common.UserError(str(exc)) from None
 
 
-def _state(result) -> str:
+def _state(result: PackJobResult) -> str:
     """The pack's state in words: jammed, or not jammed at its porosity target."""
     return "jammed" if result.jammed else f"NOT jammed, porosity target {result.config.porosity:g}"
 
 
-def write(result, out: str | Path) -> None:
+def write(result: PackJobResult, out: str | Path) -> None:
     """Write the files of ``poregas pack`` for a :class:`~poregas.packing.job.PackJobResult` into ``out``.
 
     ``packing.xyzr`` (with a header line naming the distribution, seed and

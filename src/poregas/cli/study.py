@@ -10,11 +10,15 @@ from __future__ import annotations
 import argparse
 import html
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..io.files import atomic_write, write_csv, write_json
 from . import _common
+
+if TYPE_CHECKING:
+    from ..study import StudyConfig, StudyResult
 
 #: Table 1 of the report: the sediments and their packs (study-table columns, in order)
 SEDIMENT_COLUMNS = ("sediment", "paper_pack", "n", "mean_radius", "std_radius", "porosity_target", "porosity",
@@ -328,24 +332,24 @@ def _write_figures(out: Path, res) -> list[tuple[str, str]]:
     return figures
 
 
-def config_from_args(args: argparse.Namespace):
+def config_from_args(args: argparse.Namespace) -> StudyConfig:
     """The :class:`~poregas.study.StudyConfig` of the parsed options (its refusals as UserError)."""
     from ..study import StudyConfig
 
     try:
-        return StudyConfig(full=args.full, n=args.n, seed=args.seed, sources=args.sources, dc=args.dc)
+        return StudyConfig.from_options(args)
     except (TypeError, ValueError) as exc:
         raise _common.UserError(str(exc)) from None
 
 
-def summary_text(res) -> str:
+def summary_text(res: StudyResult) -> str:
     """``summary.txt`` of a :class:`~poregas.study.StudyResult`, ending with the study's wall time."""
     text = _summary_text(res.table, res.comparisons, res.porosity_effect, res.finite_summary,
                          res.periodic_summary_first)
     return text + f"\nWall time {res.seconds:.1f} s.\n"
 
 
-def write(res, out: str | Path) -> None:
+def write(res: StudyResult, out: str | Path) -> None:
     """Write the report folder of ``poregas study`` for a :class:`~poregas.study.StudyResult` into ``out``.
 
     ``table1.csv``, ``curves/drainage_<sediment>[_no_rings].csv`` (and

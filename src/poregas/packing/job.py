@@ -247,7 +247,9 @@ class PackConfig:
             if getattr(self, name) is None:
                 continue
             if kind is None and name != "mean_radius":
-                raise ValueError(f"{option(name)} given without --distribution: need --distribution {' or '.join(kinds)}")
+                raise ValueError(
+                    f"{option(name)} given without --distribution: need --distribution {' or '.join(kinds)}"
+                )
             if kind is not None and kind not in kinds:
                 raise ValueError(
                     f"{option(name)} does not apply to --distribution {kind} (only to {', '.join(kinds)}); remove it"
@@ -267,20 +269,16 @@ class PackConfig:
             raise ValueError("--distribution table needs --table CSV")
 
     @classmethod
-    def from_mapping(cls, options: Mapping[str, Any]) -> PackConfig:
-        """A configuration from a mapping of option names (``mean_radius`` or ``mean-radius``) to values.
+    def from_options(cls, options: Mapping[str, Any] | object) -> PackConfig:
+        """A configuration from a mapping of option names, or from any object carrying them as attributes.
 
-        Unknown names are refused, naming the known ones (a sweep's TOML table
-        goes through here).
+        A mapping (a sweep's TOML table) may spell names either way
+        (``mean_radius`` or ``mean-radius``); an unknown name is refused,
+        naming the known ones. Another object (the command's argparse
+        namespace) gives the attributes named as the fields, the field's
+        default where it has none.
         """
-        known = {f.name for f in dataclasses.fields(cls)}
-        kw = {}
-        for key, value in options.items():
-            name = str(key).replace("-", "_")
-            if name not in known:
-                raise ValueError(f"pack: unknown option {key!r} (known: {', '.join(sorted(known))})")
-            kw[name] = value
-        return cls(**kw)
+        return cls(**option_fields(cls, options, "pack"))
 
     @property
     def mean_radius_or_default(self) -> float:
@@ -316,6 +314,20 @@ class PackConfig:
             r, c = read_table(self.table)
             kw |= {"radii": r, "cdf": c, "basis": self.basis or "number"}
         return make_distribution(self.distribution, **kw)
+
+
+def option_fields(cls, options: Mapping[str, Any] | object, command: str) -> dict[str, Any]:
+    """The keyword arguments of ``cls`` (a config dataclass) from a mapping (strict) or an object's attributes."""
+    known = [f.name for f in dataclasses.fields(cls)]
+    if not isinstance(options, Mapping):
+        return {name: getattr(options, name) for name in known if hasattr(options, name)}
+    kw = {}
+    for key, value in options.items():
+        name = str(key).replace("-", "_")
+        if name not in known:
+            raise ValueError(f"{command}: unknown option {key!r} (known: {', '.join(sorted(known))})")
+        kw[name] = value
+    return kw
 
 
 def _path(name: str, value: Any) -> str:
@@ -378,7 +390,7 @@ def pack_job(config: PackConfig | Mapping[str, Any], *, progress: bool = False) 
     Parameters
     ----------
     config : PackConfig or mapping
-        The options; a mapping is validated by :meth:`PackConfig.from_mapping`.
+        The options; a mapping is validated by :meth:`PackConfig.from_options`.
     progress : bool
         Show the generator's progress bar.
 
@@ -400,7 +412,7 @@ def pack_job(config: PackConfig | Mapping[str, Any], *, progress: bool = False) 
     time figures; about 1 kB per grain).
     """
     if not isinstance(config, PackConfig):
-        config = PackConfig.from_mapping(config)
+        config = PackConfig.from_options(config)
     try:
         pack = generate_packing(
             config.n, distribution=config.make_distribution(), mean_radius=config.mean_radius_or_default,
