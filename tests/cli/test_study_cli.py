@@ -7,7 +7,10 @@ from poregas.cli.main import main
 from poregas.drainage.quasistatic import C_IRREDUCIBLE
 from poregas.io import read_csv
 
-N = 300  # grains per sediment: the whole quick set (seven sediments) in about 15 s
+# grains per sediment: the whole quick set (seven sediments) in 2-4 s. At 300 grains 0.16 % of samples of pack
+# 57's distribution (jammed, "56") hold two grains too large for the periodic cell and the study is refused;
+# at 400, 5 in 100,000 (20,000 samples each; threshold and S0 checks below hold for seeds 0-11 at 400)
+N = 400
 
 
 @pytest.fixture(scope="module")
@@ -31,8 +34,8 @@ def test_study_threshold_falls_with_sorting(report):
     ct, s0 = table["threshold_curvature"], table["trask_sorting"]
     # the widest sorting (S0 ~ 1.65, pack 57's distribution at porosity 0.35) drains at clearly lower curvature
     # than the monodisperse pack (measured ~2.0-2.4 against ~6; the margin of 1.0 is several times the scatter)
-    # (pack 57's distribution gives S0 1.644 +- 0.062 at 300 grains: the larger of the two rows that share it is
-    # above 1.5 in every one of 2,000 samples)
+    # (pack 57's distribution gives S0 1.644 +- 0.062 at 300 grains, less spread at 400: the larger of the two
+    # rows that share it is above 1.5 in every one of 2,000 samples at 300)
     assert max(s0[-2:]) > 1.5 and ct[-1] < ct[0] - 1.0
 
 
@@ -41,7 +44,7 @@ def test_study_quick_set_reaches_pack_57_at_its_porosity(report):
     row = [str(p) for p in table["paper_pack"]].index("57")
     assert table["porosity"][row] == pytest.approx(0.35, abs=0.005)
     assert table["paper_sorting"][row] == 1.62 and table["jammed"][row] == "False"
-    assert max(table["trask_sorting"]) > 1.5  # the distribution's S0 is 1.65; a 300-grain sample scatters ~0.05
+    assert max(table["trask_sorting"]) > 1.5  # the distribution's S0 is 1.65; a 400-grain sample scatters < 0.06
 
 
 def test_study_summary_holds_the_numbers_of_the_table(report):
