@@ -96,3 +96,10 @@ def test_job_in_a_spawned_worker_gives_the_in_process_run():
     for k in CURVE_COLUMNS:
         assert np.array_equal(remote.result.curve[k], local.result.curve[k]), k
     assert np.array_equal(remote.result.phi, local.result.phi)
+
+
+def test_the_cli_offers_exactly_the_geometries_the_job_builds():
+    from poregas.cli.pqs import GEOMETRIES as CLI_GEOMETRIES
+    from poregas.levelset.job import GEOMETRIES
+
+    assert CLI_GEOMETRIES == GEOMETRIES        # the CLI keeps its own copy so that it starts without numba
