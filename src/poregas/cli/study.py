@@ -46,7 +46,7 @@ def register(sub) -> None:
     )
     p.add_argument("--full", action="store_true",
                    help="the paper's Table 1: its twelve packs (5,000-7,000 grains) plus equal spheres")
-    p.add_argument("--n", type=int, default=None, help="grains per sediment, overriding the default sizes")
+    p.add_argument("--n", type=int, default=None, help="grains per sediment, overriding the default sizes (at least 100; below about 400 the widest sediments' largest grains often do not fit the periodic cell, and the study stops naming the sediment)")
     p.add_argument("--seed", type=_common.seed, default=0, help="random seed (default 0)")
     p.add_argument("--sources", type=int, default=5, help="gas source pores per drainage (default 5)")
     p.add_argument("--dc", type=float, default=0.05, help="dimensionless curvature step (default 0.05)")
