@@ -73,7 +73,7 @@ def test_numba_topology_reproduces_the_numpy_formulation_exactly(name, regular, 
     from poregas.network.tessellation import periodic_cells
     from poregas.network.topology import cell_edges, periodic_faces
 
-    from _network_reference import reference_cell_edges, reference_periodic_faces
+    from ._network_reference import reference_cell_edges, reference_periodic_faces
 
     pack = mono_pack if name == "mono" else poly_pack
     cells = periodic_cells(pack.centers - pack.box.origin, pack.radii, pack.box.lengths, regular=regular)
@@ -91,7 +91,7 @@ def test_numba_rings_of_a_finite_network_match_the_numpy_formulation(finney):
     from poregas.network.tessellation import finite_cells
     from poregas.network.topology import cell_edges
 
-    from _network_reference import reference_cell_edges
+    from ._network_reference import reference_cell_edges
 
     bounds = _bounds(finney, (-8, 8, -8, 8, -8, 8))
     cells = finite_cells(*_finite_points(finney, bounds), bounds)
