@@ -99,13 +99,13 @@ def bench_finney(dkappa: float, start: float, max_steps: int) -> None:
     sub = cubic_sub_box(finney_pack(), 8.0)
     grid = Grid.covering(sub.box, 0.08)
     psi = grain_levelset(sub, grid)
-    sim = PQSSimulation(psi, grid, curvature_start=start, dkappa=dkappa, max_iter=8000, max_steps=max_steps)
+    sim = PQSSimulation(psi, grid, curvature_start=start, dkappa=dkappa, max_iter=8000)
     t0 = time.perf_counter()
-    sim.prepare()
+    rows = sim.iterate(max_steps=max_steps)
     times, areas, iters = [], [], []
     while True:
         t = time.perf_counter()
-        row = sim.step()
+        row = next(rows, None)
         if row is None:
             break
         times.append(time.perf_counter() - t)
@@ -117,7 +117,7 @@ def bench_finney(dkappa: float, start: float, max_steps: int) -> None:
     t, a, it = np.array(times), np.array(areas), np.array(iters)
     per_it = t / np.maximum(it, 1)
     slope, icpt = np.polyfit(a, per_it * 1e3, 1)
-    print(f"  Finney {sub.n} spheres 100^3: {len(t)} steps to percolation (entry C = {sim.entry_curvature:.2f}) "
+    print(f"  Finney {sub.n} spheres 100^3: {len(t)} steps to percolation (entry C = {sim.state.entry_curvature:.2f}) "
           f"in {total:.0f} s; {t.mean():.1f} s per step; time per iteration = {icpt:.2f} ms + "
           f"{slope:.3f} ms per unit of non-wetting boundary area (R^2) [{per_it.min()*1e3:.2f}..{per_it.max()*1e3:.2f} ms]")
 

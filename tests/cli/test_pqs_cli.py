@@ -276,3 +276,13 @@ def test_the_command_writes_what_its_job_and_write_give(tmp_path):
     assert cli == mine and mine["n_steps"] == summary["n_steps"]
     snaps = sorted(p.name for p in (tmp_path / "cli" / "snapshots").iterdir())
     assert snaps == sorted(p.name for p in (tmp_path / "job" / "snapshots").iterdir()) and len(snaps) == job.result.n_steps
+
+
+def test_throats_of_a_finite_pack_without_a_sub_box_is_one_line_naming_sub_box(tmp_path, capsys):
+    from poregas.packing import finney_pack, write_packing
+
+    path = tmp_path / "finney.xyzr"
+    write_packing(path, finney_pack())
+    assert main(["pqs", "--throats", str(path), "--sample", "1", "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--sub-box" in err[0] and "Traceback" not in err[0]

@@ -31,7 +31,7 @@ def test_job_repeats_the_library_run_of_its_geometry_and_pickles():
 
 
 def test_config_reads_the_cli_option_names_from_a_mapping():
-    c = PQSConfig.from_options({"geometry": "fracture2d", "gaps": [0.6, 0.3], "kappa_max": 9.0, "ignored": 1})
+    c = PQSConfig.from_options({"geometry": "fracture2d", "gaps": [0.6, 0.3], "kappa_max": 9.0})
     assert c.gaps == (0.6, 0.3) and c.kappa_max == 9.0 and c.cycle == "drainage" and c.max_steps == 400
     pickle.loads(pickle.dumps(c))
 
@@ -103,3 +103,9 @@ def test_the_cli_offers_exactly_the_geometries_the_job_builds():
     from poregas.levelset.job import GEOMETRIES
 
     assert CLI_GEOMETRIES == GEOMETRIES        # the CLI keeps its own copy so that it starts without numba
+
+
+def test_a_config_mapping_with_an_unknown_option_is_refused_naming_it():
+    # a sweep's misspelt key must not be dropped silently
+    with pytest.raises(ValueError, match="pqs: unknown option 'gapp'"):
+        PQSConfig.from_options({"geometry": "gap2d", "gapp": 0.5})

@@ -32,7 +32,7 @@ GEOMETRIES = ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d", "finney75")
 #: Geometry options and the inputs that use them (any other input ignores them: refused).
 OPTION_USERS = {
     "gap": ("gap2d", "throat3"), "radius": ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d"),
-    "width": ("slit2d",), "gaps": ("fracture2d",), "sub_box": ("--packing",), "shape": ("--image",),
+    "width": ("slit2d",), "gaps": ("fracture2d",), "sub_box": ("--packing", "--throats"), "shape": ("--image",),
     "dtype": ("--image",), "grain_value": ("--image",), "length_scale": ("--image",), "sample": ("--throats",),
     "seed": ("--throats",),
 }
@@ -77,7 +77,8 @@ def register(sub) -> None:
                    help="gap2d, slit2d, tube3d, throat3, fracture2d: grain / tube radius R (default 1)")
     g.add_argument("--width", type=_common.positive_float, help="slit2d: slit width W (default 0.5)")
     g.add_argument("--gaps", type=_common.positive_float, nargs="+", help="fracture2d: throat apertures in flow order (default 0.6 0.45 0.3)")
-    g.add_argument("--sub-box", type=float, nargs="+", metavar="V", help="--packing: XMIN XMAX YMIN YMAX [ZMIN ZMAX]")
+    g.add_argument("--sub-box", type=float, nargs="+", metavar="V",
+                   help="--packing: XMIN XMAX YMIN YMAX [ZMIN ZMAX]; --throats: the network's sub-box (needed for a finite pack)")
     g.add_argument("--shape", type=_common.positive_int, nargs="+", help="--image raw files: size per axis, x fastest")
     g.add_argument("--dtype", help="--image raw files: voxel type, native byte order: uint8 (default), int8, uint16, "
                                    "int16, uint32, int32, float32 or float64")
@@ -217,7 +218,10 @@ def _run_throats(args, out: Path) -> int:
     if pack.dim != 3:
         raise _common.UserError("--throats: needs a 3D sphere pack")
     t0 = time.perf_counter()
-    net = extract_network(pack, progress=not args.quiet)
+    try:
+        net = extract_network(pack, sub_box=args.sub_box, progress=not args.quiet)
+    except ValueError as exc:
+        raise _common.UserError(f"--throats {args.throats}: {str(exc).replace('sub_box=', '--sub-box ')}") from None
     table = throat_entry_curvatures(net, pack, sample=args.sample, seed=args.seed, dx=args.dx,
                                     progress=not args.quiet, sw_tol=args.sw_tol, window=args.window)
     table.save(out / "throats.csv")

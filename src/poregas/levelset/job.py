@@ -11,10 +11,11 @@ runs :class:`~poregas.levelset.PQSSimulation` and returns a
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..packing.job import option_fields
 from .geometries import Geometry
 from .policy import MSP_TOUCHING, default_ladder
 from .pqs import PQSSimulation, min_cells_along_flow
@@ -64,13 +65,9 @@ class PQSConfig:
 
     @classmethod
     def from_options(cls, options) -> PQSConfig:
-        """The config from any object (e.g. an argparse namespace) or mapping carrying these names."""
-        get = options.get if isinstance(options, dict) else (lambda k, d: getattr(options, k, d))
-        values = {}
-        for f in fields(cls):
-            v = get(f.name, f.default)
-            values[f.name] = tuple(v) if isinstance(v, list) else v
-        return cls(**values)
+        """The config from a mapping of option names (strict: an unknown name is refused) or any object carrying them."""
+        values = option_fields(cls, options, "pqs")
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
 
 
 @dataclass
