@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
+
+from ..machine import machine_memory
 
 #: Peak bytes per grid cell of a PQS run (geometry, phi, psi and the trapping curvatures at 8 bytes
 #: each, the band-rebuild scratch at about 17, masks and labels of the trapping pass, the measures'
@@ -37,14 +37,6 @@ class GridTooLarge(ValueError):
 
 def _gib(n: float) -> str:
     return f"{n / 2**30:.3g} GiB"
-
-
-def machine_memory() -> int | None:
-    """Physical memory in bytes (``SC_PAGE_SIZE * SC_PHYS_PAGES``), or None where the OS does not say."""
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
-    except (AttributeError, OSError, ValueError):
-        return None
 
 
 def pqs_memory_bytes(cells: float) -> float:

@@ -127,7 +127,6 @@ crystalline pack, packing fraction 0.84–0.88).
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from numbers import Integral, Real
 from typing import Any
@@ -135,6 +134,7 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
+from ..machine import machine_memory
 from ..progress import compile_notice
 from . import _kernels as K
 from .box import Box
@@ -188,14 +188,6 @@ def _grain_volume(r: np.ndarray, dim: int) -> float:
     return float((4.0 / 3.0 * np.pi * r**3).sum() if dim == 3 else (np.pi * r**2).sum())
 
 
-def _machine_memory() -> int | None:
-    """Physical memory of this machine in bytes (None where the OS does not say)."""
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
-    except (AttributeError, ValueError, OSError):
-        return None
-
-
 def memory_estimate(n: int) -> int:
     """Peak memory in bytes that :func:`generate_packing` needs for ``n`` grains (with a margin).
 
@@ -208,7 +200,7 @@ def memory_estimate(n: int) -> int:
 
 def check_memory(n: int, *, name: str = "n") -> None:
     """Refuse (``ValueError`` naming ``name``) a pack whose memory estimate exceeds the machine's memory."""
-    need, have = memory_estimate(n), _machine_memory()
+    need, have = memory_estimate(n), machine_memory()
     if have is not None and need > have:
         raise ValueError(
             f"{name} = {n}: a pack of {n:,} grains needs about {need / 2**30:.1f} GiB, more than this machine's "
