@@ -238,3 +238,18 @@ def test_tube3d_entry_curvature_two_over_r_within_3_percent_at_10_cells_per_radi
     # measured: kappa = 2.02 (+1.0 %, steps of 0.5 %) on the 40^3 grid
     err = _pqs_entry(tube3d(1.0, dx=1.0 / 10), start=0.97, step=0.005)
     assert abs(err) <= 0.03
+
+
+def test_a_periodic_sub_box_wholly_outside_the_cell_is_refused_as_network_and_drain_refuse_it():
+    from poregas.levelset.geometries import packing_subbox
+    from poregas.network import extract_network
+    from poregas.packing import generate_packing
+
+    pack = generate_packing(60, seed=1)
+    L = pack.box.lengths
+    far = (L[0] + 1, L[0] + 3, 1, 3, 1, 3)  # wholly in the next image along x
+    with pytest.raises(ValueError, match="lies outside the periodic cell") as pqs_err:
+        packing_subbox(pack, far, dx=0.2)
+    with pytest.raises(ValueError, match="lies outside the periodic cell"):
+        extract_network(pack, sub_box=far)
+    assert "a sub-box must intersect the cell" in str(pqs_err.value)

@@ -503,6 +503,9 @@ def packing_subbox(
     dx : float, optional
         Default ``mean_radius / 12.5`` (the paper's 0.08 R).
     """
+    if packing.periodic:
+        # the rule network and drain apply: a periodic sub-box must meet the cell (it may reach beyond it)
+        packing.box.check_sub_box(bounds, "sub-box")
     b = np.asarray(bounds, float).reshape(-1)
     if b.size != 2 * packing.dim:
         raise ValueError(f"sub-box: need {2 * packing.dim} numbers (min max per axis), got {b.size}")
