@@ -118,12 +118,25 @@ def test_saturation_is_exactly_zero_when_no_water_is_left_and_stays_in_zero_one(
 
 
 @pytest.mark.parametrize("sorting, n, packs", [(None, 400, 2), (None, 400, 6), (1.4, 800, 4)])
-def test_sw_never_rises_between_drainage_steps_in_packs(seed, sorting, n, packs):
+def test_sw_rises_between_drainage_steps_only_where_a_negative_delaunay_pore_drains(seed, sorting, n, packs):
     from poregas.network import extract_network
 
+    # Plain Delaunay cells of polydisperse packs include some negative pore volumes (the total stays exact), and
+    # draining one of those raises Sw by its |volume| / pore volume: that is the only rise allowed. The regular
+    # tessellation has no negative pores, so there Sw must never rise at all.
     kw = {"distribution": "mono"} if sorting is None else {"distribution": "lognormal", "sorting": sorting}
     for k in range(packs):
-        net = extract_network(generate_packing(n=n, seed=seed(40 + k), **kw))
-        res = drain(net, sources=5, seed=seed(k), dc=0.02)
-        rise = np.diff(res.curve["sw"])
-        assert np.all(rise <= 0), f"pack {k}: Sw rises by {rise.max():.3g} at step {int(np.argmax(rise)) + 1}"
+        pack = generate_packing(n=n, seed=seed(40 + k), **kw)
+        for tessellation in ("delaunay", "regular") if sorting else ("delaunay",):
+            net = extract_network(pack, tessellation=tessellation)
+            res = drain(net, sources=5, seed=seed(k), dc=0.02)
+            rise = np.diff(res.curve["sw"])
+            vp = net.pore_volume
+            steps = np.arange(1, res.n_steps)
+            negative = np.array([-vp[(res.drain_step == s) & (vp < 0)].sum() for s in steps]) / vp.sum()
+            allowed = negative + 1e-12
+            bad = rise > allowed
+            assert not bad.any(), (f"pack {k} ({tessellation}): Sw rises by {rise[bad].max():.3g} at step "
+                                   f"{int(steps[bad][0])}, more than its drained negative pores allow")
+            if tessellation == "regular":
+                assert np.all(vp > 0) and np.all(rise <= 0)
