@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..network.geometry import eq1_throat_radius
-from ..study import paper_claim
+from ..paper import paper_claim
 from .figure import new_figure
 
 _LINESTYLES = ("-", "--", "-.", (0, (6, 1.5, 1, 1.5, 1, 1.5)))  # no ":" (it marks rings off)
