@@ -128,15 +128,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from numbers import Integral, Real
 from typing import Any
 
 import numpy as np
 from tqdm.auto import tqdm
 
-from ..machine import machine_memory
 from ..progress import compile_notice
 from . import _kernels as K
+from .checks import as_radii, check_arguments, check_memory, memory_estimate
 from .box import Box
 from .distributions import make_distribution
 from .packing import Packing
@@ -160,12 +159,6 @@ _EARLY_OVERLAP = 1e-2  # mean overlap (mean radii) above which a stage counts as
 _SHRINK = 0.8  # fraction of the mean overlap removed per stage (0.5: 24 % more FIRE steps, same density)
 _BIDISPERSE_RATIO = 1.4
 _START_OVERLAP = 1.0  # mean overlap (mean radii) the progress bar counts from: random grains overlap by ~R
-#: Peak memory per grain above the interpreter, with a margin: measured 1.06 kB (equal spheres) and 0.80 kB
-#: (normal std/mean 0.5) at 10^4 grains, 1.10 kB and 0.81 kB at 10^5 (``benchmarks/bench_packing.py --memory N``).
-_BYTES_PER_GRAIN = 2048
-_BYTES_FIXED = 256 * 2**20  # the interpreter, numpy, scipy and the compiled kernels
-
-
 class JammingLimitError(ValueError):
     """A porosity target denser than the jammed pack of the same grains.
 
@@ -188,98 +181,6 @@ def _grain_volume(r: np.ndarray, dim: int) -> float:
     return float((4.0 / 3.0 * np.pi * r**3).sum() if dim == 3 else (np.pi * r**2).sum())
 
 
-def memory_estimate(n: int) -> int:
-    """Peak memory in bytes that :func:`generate_packing` needs for ``n`` grains (with a margin).
-
-    2 kB per grain (1.8 times the 1.10 kB measured for 10^5 equal spheres, the
-    largest of the measured cases) plus 256 MB for the interpreter and the
-    kernels; a 2D pack needs less. Costs nothing.
-    """
-    return _BYTES_FIXED + _BYTES_PER_GRAIN * int(n)
-
-
-def check_memory(n: int, *, name: str = "n") -> None:
-    """Refuse (``ValueError`` naming ``name``) a pack whose memory estimate exceeds the machine's memory."""
-    need, have = memory_estimate(n), machine_memory()
-    if have is not None and need > have:
-        raise ValueError(
-            f"{name} = {n}: a pack of {n:,} grains needs about {need / 2**30:.1f} GiB, more than this machine's "
-            f"{have / 2**30:.1f} GiB of memory; use at most about {(have - _BYTES_FIXED) // _BYTES_PER_GRAIN:,} grains"
-        )
-
-
-def _is_real(value: Any) -> bool:
-    return isinstance(value, Real) and not isinstance(value, bool)
-
-
-def _check_real(name: str, value: Any, *, low: float, inclusive: bool, high: float | None = None,
-                optional: bool = False) -> None:
-    """A finite real number in ``(low, high)`` (``[low, high)`` if ``inclusive``), else TypeError/ValueError."""
-    if value is None and optional:
-        return
-    if not _is_real(value):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
-    v = float(value)
-    ok = math.isfinite(v) and (v >= low if inclusive else v > low) and (high is None or v < high)
-    if not ok:
-        what = f"{'>=' if inclusive else '>'} {low:g}" + ("" if high is None else f" and < {high:g}")
-        raise ValueError(f"{name} must be finite and {what}, got {value!r}")
-
-
-def _check_int(name: str, value: Any, *, low: int, optional: bool = False) -> None:
-    if value is None and optional:
-        return
-    if isinstance(value, bool) or not _is_real(value):
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
-    if not isinstance(value, Integral):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if value < low:
-        raise ValueError(f"{name} must be >= {low}, got {value}")
-
-
-def _check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fraction, force_tol, overlap_tol,
-                     max_steps, distribution_options, progress) -> float | None:
-    """Type and range of every scalar argument of :func:`generate_packing`; returns the target fraction."""
-    _check_int("n", n, low=1, optional=True)
-    if dim not in (2, 3) or isinstance(dim, bool) or not isinstance(dim, Integral):
-        raise ValueError(f"dim must be 2 or 3, got {dim!r}")
-    _check_real("mean_radius", mean_radius, low=0.0, inclusive=False)
-    _check_real("std", std, low=0.0, inclusive=True, optional=True)
-    _check_real("sorting", sorting, low=1.0, inclusive=True, optional=True)
-    if seed is not None and not isinstance(seed, np.random.Generator):
-        if isinstance(seed, bool) or not isinstance(seed, Integral):
-            raise TypeError(f"seed must be an integer >= 0, a numpy Generator or None, got {type(seed).__name__} {seed!r}")
-        if seed < 0:
-            raise ValueError(f"seed must be >= 0, got {seed}")
-    _check_real("porosity", porosity, low=0.0, inclusive=False, high=1.0, optional=True)
-    _check_real("target_fraction", target_fraction, low=0.0, inclusive=False, high=1.0, optional=True)
-    if porosity is not None and target_fraction is not None:
-        raise ValueError("give porosity or target_fraction (= 1 - porosity), not both")
-    _check_real("force_tol", force_tol, low=0.0, inclusive=False)
-    _check_real("overlap_tol", overlap_tol, low=0.0, inclusive=False)
-    _check_int("max_steps", max_steps, low=1)
-    if distribution_options is not None and not isinstance(distribution_options, dict):
-        raise TypeError(f"distribution_options must be a dict, got {type(distribution_options).__name__}")
-    if not isinstance(progress, (bool, np.bool_)):
-        raise TypeError(f"progress must be True or False, got {progress!r}")
-    if porosity is not None:
-        return 1.0 - float(porosity)
-    return None if target_fraction is None else float(target_fraction)
-
-
-def _as_radii(radii: Any) -> np.ndarray:
-    try:
-        r = np.asarray(radii, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise TypeError(f"radii must be an array of numbers, got {type(radii).__name__}") from None
-    if r.size < 1:
-        raise ValueError("radii: need at least one radius")
-    if not np.all(np.isfinite(r)) or np.any(r <= 0):
-        bad = int(np.flatnonzero(~np.isfinite(r) | (r <= 0))[0])
-        raise ValueError(f"radii must be finite and > 0 (radii[{bad}] = {r[bad]})")
-    return r
-
-
 def _draw_radii(
     n: int | None,
     distribution: Any,
@@ -292,7 +193,7 @@ def _draw_radii(
     rng: np.random.Generator,
 ) -> np.ndarray:
     if radii is not None:
-        r = _as_radii(radii)
+        r = as_radii(radii)
         if n is not None and int(n) != r.size:
             raise ValueError(f"n = {n} but {r.size} radii were given; give one or make them agree")
         return r
@@ -671,7 +572,7 @@ def generate_packing(
     >>> round(loose.porosity, 12), loose.max_overlap
     (0.4, 0.0)
     """
-    target = _check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fraction, force_tol,
+    target = check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fraction, force_tol,
                               overlap_tol, max_steps, distribution_options, progress)
     if n is not None:
         check_memory(int(n))
