@@ -31,6 +31,7 @@ step. An interrupt propagates with the last finished step saved.
 
 from __future__ import annotations
 
+import abc
 import dataclasses
 import os
 from collections.abc import Iterator, Mapping
@@ -112,7 +113,7 @@ def join_state(cls: type, scalars: Mapping, arrays: Mapping[str, np.ndarray]) ->
     return cls(**values)
 
 
-class SteppingModel:
+class SteppingModel(abc.ABC):
     """Base of the models driven by :func:`run`; subclasses fill in the hooks below.
 
     Attributes
@@ -126,24 +127,24 @@ class SteppingModel:
     name: str = "model"
     state_class: type | None = None
 
+    @abc.abstractmethod
     def identity(self) -> tuple[dict, dict[str, np.ndarray | None]]:
         """(JSON-able parameters, input arrays) that determine the run."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def prepare(self) -> None:
         """Fresh start: build :attr:`state`."""
-        raise NotImplementedError
 
     def restore(self) -> None:
         """Rebuild what is derived from :attr:`state` after the driver loaded it from a checkpoint."""
 
+    @abc.abstractmethod
     def step(self, value: Any) -> dict:
         """One step at schedule value ``value``; returns its row (a dict of scalars)."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def conclude(self) -> Any:
         """The result of the run, from :attr:`state`."""
-        raise NotImplementedError
 
     def snapshots(self, row: dict) -> dict[str, dict[str, np.ndarray]]:
         """Arrays to keep after the step that returned ``row``, by snapshot name (default none)."""
