@@ -177,3 +177,29 @@ def test_iterate_yields_rows_after_their_checkpoint(tmp_path):
     model = Sums()
     run(model, Steps(4), checkpoint=tmp_path)
     assert model.calls["step"] == 2
+
+
+@pytest.mark.parametrize("every, stop_at, saved", [(3, 5, 3), (3, 6, 6), (4, 2, 0), (10, 6, 0)])
+def test_checkpoint_every_k_steps_resumes_from_the_last_save_to_the_same_result(tmp_path, every, stop_at, saved):
+    whole = run(Sums(snapshot_every=2), Steps(7))
+    with pytest.raises(KeyboardInterrupt):
+        run(Sums(snapshot_every=2, stop_at=stop_at), Steps(7), checkpoint=tmp_path, checkpoint_every=every)
+    again = Sums(snapshot_every=2)
+    res = run(again, Steps(7), checkpoint=tmp_path, checkpoint_every=every)
+    assert res["squares"] == whole["squares"] and np.array_equal(res["x"], whole["x"])
+    assert res["rows"] == whole["rows"] and sorted(res["kept"]) == sorted(whole["kept"])
+    assert again.calls["step"] == 7 - saved                     # the steps after the last save are repeated
+    assert run(Sums(snapshot_every=2), Steps(7), checkpoint=tmp_path)["squares"] == whole["squares"]
+
+
+def test_the_last_step_is_always_saved_whatever_checkpoint_every(tmp_path):
+    run(Sums(), Steps(5), checkpoint=tmp_path, checkpoint_every=3)
+    model = Sums()
+    run(model, Steps(5), checkpoint=tmp_path, checkpoint_every=3)
+    assert model.calls["step"] == 0
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True])
+def test_checkpoint_every_must_be_a_positive_integer(bad):
+    with pytest.raises(ValueError, match="checkpoint_every must be an integer >= 1"):
+        run(Sums(), Steps(2), checkpoint_every=bad)

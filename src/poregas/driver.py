@@ -26,7 +26,9 @@ The driver, :func:`run`, owns the loop extent (``max_steps``), the tqdm bar
 :class:`~poregas.io.checkpoint.Checkpointer`: it resumes a checkpoint of the
 same run, refuses one of another run
 (:class:`~poregas.io.checkpoint.CheckpointMismatch`), and saves after every
-step. An interrupt propagates with the last finished step saved.
+``checkpoint_every``-th step and after the last one. An interrupt propagates with
+the last saved step on disk; a resumed run repeats the steps after it, so (the
+models being deterministic) it ends with the same bytes as an uninterrupted one.
 """
 
 from __future__ import annotations
@@ -164,15 +166,19 @@ class SteppingModel(abc.ABC):
         return Checkpointer(folder, run_identity({"run": self.name, **params}, arrays), option=option)
 
     def run(self, schedule: Schedule, *, max_steps: int | None = None, progress: bool = False,
-            checkpoint: str | os.PathLike | Checkpointer | None = None) -> SteppingModel:
+            checkpoint: str | os.PathLike | Checkpointer | None = None,
+            checkpoint_every: int = 1) -> SteppingModel:
         """Drive this model over ``schedule`` (see :func:`run`); returns self, the outcome in :attr:`result`."""
-        run(self, schedule, max_steps=max_steps, progress=progress, checkpoint=checkpoint)
+        run(self, schedule, max_steps=max_steps, progress=progress, checkpoint=checkpoint,
+            checkpoint_every=checkpoint_every)
         return self
 
     def iterate(self, schedule: Schedule, *, max_steps: int | None = None,
-                checkpoint: str | os.PathLike | Checkpointer | None = None) -> Iterator[dict]:
+                checkpoint: str | os.PathLike | Checkpointer | None = None,
+                checkpoint_every: int = 1) -> Iterator[dict]:
         """The rows of the run one by one (see :func:`iterate`); no result is concluded."""
-        return iterate(self, schedule, max_steps=max_steps, checkpoint=checkpoint)
+        return iterate(self, schedule, max_steps=max_steps, checkpoint=checkpoint,
+                       checkpoint_every=checkpoint_every)
 
     @property
     def result(self) -> Any:
@@ -203,17 +209,26 @@ def _restore(model: SteppingModel, ckpt: Checkpointer) -> int | None:
     return done
 
 
-def _save(model: SteppingModel, ckpt: Checkpointer, done: int, row: dict) -> None:
-    for name, arrays in model.snapshots(row).items():
-        ckpt.add_snapshot(name, arrays)
+def _save(model: SteppingModel, ckpt: Checkpointer, done: int) -> None:
     scalars, arrays = split_state(model.state)
     ckpt.save({**scalars, _DRIVER_KEY: done}, arrays)
+
+
+def _keep_snapshots(model: SteppingModel, ckpt: Checkpointer, row: dict) -> None:
+    for name, arrays in model.snapshots(row).items():
+        ckpt.add_snapshot(name, arrays)
 
 
 def _checkpointer(model: SteppingModel, checkpoint) -> Checkpointer | None:
     if checkpoint is None or isinstance(checkpoint, Checkpointer):
         return checkpoint
     return model.checkpointer(checkpoint)
+
+
+def _check_every(every) -> int:
+    if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+        raise ValueError(f"checkpoint_every must be an integer >= 1, got {every!r}")
+    return int(every)
 
 
 def _check_max_steps(max_steps) -> None:
@@ -233,34 +248,44 @@ def _start(model: SteppingModel, ckpt: Checkpointer | None) -> int:
 
 
 def _steps(model: SteppingModel, schedule: Schedule, ckpt: Checkpointer | None, done: int,
-           max_steps: int | None) -> Iterator[dict]:
+           max_steps: int | None, every: int = 1) -> Iterator[dict]:
+    """Step, keeping each step's snapshots and saving the state every ``every`` steps and at the end."""
+    saved = done
     while max_steps is None or done < max_steps:
         value = schedule.next(model, done)
         if value is None:
-            return
+            break
         row = model.step(value)
         done += 1
         if ckpt is not None:
-            _save(model, ckpt, done, row)
+            _keep_snapshots(model, ckpt, row)
+            if done - saved >= every:
+                _save(model, ckpt, done)
+                saved = done
         yield row
+    if ckpt is not None and done > saved:
+        _save(model, ckpt, done)
 
 
 def iterate(model: SteppingModel, schedule: Schedule, *, max_steps: int | None = None,
-            checkpoint: str | os.PathLike | Checkpointer | None = None) -> Iterator[dict]:
+            checkpoint: str | os.PathLike | Checkpointer | None = None,
+            checkpoint_every: int = 1) -> Iterator[dict]:
     """The loop of :func:`run` as a generator of rows, without progress bar or conclusion.
 
     For callers that watch each step and may stop early (e.g. at the first
-    throat passed). Each row is yielded after its checkpoint is saved, so an
-    abandoned loop resumes from its last row. Prepares (or resumes) on the first ``next``.
+    throat passed). Each row is yielded after its checkpoint (when due) is
+    saved, so with ``checkpoint_every=1`` an abandoned loop resumes from its
+    last row. Prepares (or resumes) on the first ``next``.
     """
     _check_max_steps(max_steps)
+    every = _check_every(checkpoint_every)
     ckpt = _checkpointer(model, checkpoint)
     done = _start(model, ckpt)
-    yield from _steps(model, schedule, ckpt, done, max_steps)
+    yield from _steps(model, schedule, ckpt, done, max_steps, every)
 
 
 def run(model: SteppingModel, schedule: Schedule, *, max_steps: int | None = None, progress: bool = False,
-        checkpoint: str | os.PathLike | Checkpointer | None = None) -> Any:
+        checkpoint: str | os.PathLike | Checkpointer | None = None, checkpoint_every: int = 1) -> Any:
     """prepare (or resume), step until the schedule ends or ``max_steps`` steps are done, conclude.
 
     Parameters
@@ -276,8 +301,13 @@ def run(model: SteppingModel, schedule: Schedule, *, max_steps: int | None = Non
     checkpoint : path-like or Checkpointer, optional
         Folder (or checkpointer) of the run: a checkpoint of the same run is
         resumed, one of another run refused
-        (:class:`~poregas.io.checkpoint.CheckpointMismatch`); the state is saved
-        after every step (cost: writing the state's arrays once per step).
+        (:class:`~poregas.io.checkpoint.CheckpointMismatch`); each step's
+        snapshots are written when taken.
+    checkpoint_every : int
+        Save the state after every ``checkpoint_every``-th step and after the
+        last one (cost: writing the state's arrays once per save). An interrupt
+        loses at most ``checkpoint_every - 1`` steps, which a resumed run repeats
+        to the same bytes (the models are deterministic).
 
     Returns
     -------
@@ -301,6 +331,7 @@ def run(model: SteppingModel, schedule: Schedule, *, max_steps: int | None = Non
     10
     """
     _check_max_steps(max_steps)
+    every = _check_every(checkpoint_every)
     ckpt = _checkpointer(model, checkpoint)
     total = schedule.total()
     if total is not None and max_steps is not None:
@@ -314,7 +345,7 @@ def run(model: SteppingModel, schedule: Schedule, *, max_steps: int | None = Non
             done = _start(model, ckpt)
             if bar is not None and done:
                 bar.update(done)
-            for row in _steps(model, schedule, ckpt, done, max_steps):
+            for row in _steps(model, schedule, ckpt, done, max_steps, every):
                 if bar is not None:
                     bar.update(1)
                     post = model.progress_postfix(row)
