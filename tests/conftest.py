@@ -23,6 +23,19 @@ import pytest
 
 SEED_SHIFT_VARIABLE = "POREGAS_TEST_SEED_SHIFT"
 
+#: numba's threading layers in the order the suite prefers them. numba's own
+#: order puts TBB first whenever a TBB runtime is installed (e.g. by
+#: ``apt-get install yade``), and TBB runs every poregas prange kernel many
+#: times slower; the suite's run time must not depend on what else is installed.
+#: A layer the caller chose (``NUMBA_THREADING_LAYER[_PRIORITY]``) is kept.
+#: Set here in the environment so CLI subprocesses of the tests inherit it.
+THREADING_LAYER_PRIORITY = "omp tbb workqueue"
+if "NUMBA_THREADING_LAYER" not in os.environ and "NUMBA_THREADING_LAYER_PRIORITY" not in os.environ:
+    os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = THREADING_LAYER_PRIORITY
+    import numba
+
+    numba.config.THREADING_LAYER_PRIORITY = THREADING_LAYER_PRIORITY.split()
+
 
 def read_seed_shift(environ: Mapping[str, str] = os.environ) -> int:
     """The seed shift named by ``POREGAS_TEST_SEED_SHIFT`` (0 when unset or empty).
@@ -55,8 +68,11 @@ def read_seed_shift(environ: Mapping[str, str] = os.environ) -> int:
 
 
 def pytest_report_header(config: pytest.Config) -> str:
-    """Print the seed shift in pytest's header, so a failing run can be repeated."""
-    return f"{SEED_SHIFT_VARIABLE}={read_seed_shift()}"
+    """Print the seed shift and numba's threading-layer order in pytest's header, so a failing run can be repeated."""
+    import numba
+
+    layers = " ".join(numba.config.THREADING_LAYER_PRIORITY)
+    return f"{SEED_SHIFT_VARIABLE}={read_seed_shift()}; numba threading layer {numba.config.THREADING_LAYER} ({layers})"
 
 
 @pytest.fixture(scope="session")
