@@ -63,6 +63,10 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
 
 
 def _jsonable(obj, digits: int | None):
+    from .table import Table  # table.py imports this module
+
+    if isinstance(obj, Table):
+        obj = obj.to_dict()
     if isinstance(obj, Mapping):
         return {str(k): _jsonable(v, digits) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -82,7 +86,8 @@ def _jsonable(obj, digits: int | None):
 def write_json(path: str | os.PathLike, obj: Mapping, digits: int | None = 12) -> Path:
     """Write a mapping as indented JSON, atomically.
 
-    Numpy values become plain Python and NaN/inf become null. Floats are rounded to
+    Numpy values become plain Python (a :class:`~poregas.io.table.Table` a mapping
+    of column lists) and NaN/inf become null. Floats are rounded to
     ``digits`` significant digits (default 12), so that round-off such as
     ``6.050000000000001`` reads ``6.05``; pass ``digits=None`` to keep every bit
     (state that must round-trip exactly).
@@ -96,7 +101,7 @@ def write_csv(path: str | os.PathLike, columns: Mapping[str, np.ndarray], float_
     Parameters
     ----------
     path : path-like
-    columns : mapping of name -> 1-D array
+    columns : mapping of name -> 1-D array, or a :class:`~poregas.io.table.Table`
         Written in mapping order.
     float_format : str
         printf-style format for floating-point values.
@@ -118,21 +123,8 @@ def write_csv(path: str | os.PathLike, columns: Mapping[str, np.ndarray], float_
     return atomic_write(path, buf.getvalue())
 
 
-def read_csv(path: str | os.PathLike) -> dict[str, np.ndarray]:
-    """Read a CSV written by :func:`write_csv` into columns (numeric where possible)."""
-    with open(path, newline="") as fh:
-        rows = list(csv.reader(fh))
-    if not rows:
-        raise ValueError(f"{path}: empty CSV file")
-    header, body = rows[0], rows[1:]
-    out: dict[str, np.ndarray] = {}
-    for j, name in enumerate(header):
-        vals = [r[j] for r in body]
-        try:
-            arr = np.array([float(v) for v in vals])
-            if np.all(np.mod(arr, 1) == 0) and all("." not in v and "e" not in v.lower() for v in vals):
-                arr = arr.astype(np.int64)
-            out[name] = arr
-        except ValueError:
-            out[name] = np.array(vals, dtype=object)
-    return out
+def read_csv(path: str | os.PathLike, types: Mapping | None = None):
+    """Read a CSV file into a :class:`poregas.io.table.Table` of typed columns (:func:`poregas.io.table.read_csv`)."""
+    from .table import read_csv as typed_read_csv
+
+    return typed_read_csv(path, types)
