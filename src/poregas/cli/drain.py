@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..io.files import write_csv, write_json
 from ..packing.box import FACES
 from . import _common
+
+if TYPE_CHECKING:
+    from ..drainage.job import DrainConfig, DrainJobResult
 
 _FACES = tuple(FACES)
 
@@ -47,53 +51,53 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``poregas drain``."""
-    from ..drainage import drain
-    from ..network import extract_network
+def config_from_args(args: argparse.Namespace) -> DrainConfig:
+    """The :class:`~poregas.drainage.job.DrainConfig` of the parsed options (its refusals as UserError)."""
+    from ..drainage.job import DrainConfig
 
-    pack = _common.load_packing(args.packing)
-    from .network import check_sub_box
-
-    check_sub_box(args.packing, pack, args.sub_box)
-    finite = args.sub_box is not None or not pack.periodic
-    if not finite and (args.inlet or args.outlet):
-        raise _common.UserError("--inlet/--outlet need a finite network: give --sub-box (or a finite packing)")
-    for option, face in (("--inlet", args.inlet), ("--outlet", args.outlet)):
-        if face is not None and face[0] == "z" and pack.dim == 2:
-            raise _common.UserError(f"{args.packing}: {option} {face}: a 2D packing has faces x-, x+, y-, y+ only")
-    kw = {} if args.contact_gap is None else {"contact_gap": args.contact_gap}
-    dkw = {} if args.c_irreducible is None else {"c_irreducible": args.c_irreducible}
-    progress = not args.quiet
     try:
-        net = extract_network(pack, sub_box=args.sub_box, tessellation=args.tessellation, progress=progress, **kw)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            if finite:
-                res = drain(net, inlet=args.inlet or "x-", outlet=args.outlet or "x+", dc=args.dc,
-                            rings=not args.no_rings, progress=progress, **dkw)
-            else:
-                res = drain(net, sources=args.sources, seed=args.seed, dc=args.dc, rings=not args.no_rings,
-                            progress=progress, **dkw)
-        for w in caught:
-            print(f"warning: {str(w.message).replace('c_irreducible = ', '--c-irreducible ')}", file=sys.stderr)
-    except ValueError as exc:
-        # name the command-line option where drain names its parameter
-        msg = str(exc).replace("drain: dc = ", "drain: --dc ", 1).replace("use dc <=", "use --dc <=")
-        raise _common.UserError(msg.replace("c_irreducible = ", "--c-irreducible ")) from None
-    out = _common.out_dir(args)
-    write_csv(out / "drainage.csv", res.curve)
-    summary = res.summary()
-    summary.update(trask_sorting=pack.trask_sorting, mean_radius=pack.mean_radius, porosity=pack.porosity,
-                   tessellation=args.tessellation, sources=args.sources if not finite else int(res.sources.size),
-                   seed=args.seed, dc=args.dc)
+        return DrainConfig.from_options(args)
+    except (TypeError, ValueError) as exc:
+        raise _common.UserError(str(exc)) from None
+
+
+def write(result: DrainJobResult, out: str | Path, *, plots: bool = True) -> dict:
+    """Write the files of ``poregas drain`` for a :class:`~poregas.drainage.job.DrainJobResult` into ``out``.
+
+    ``drainage.csv`` (the curve), ``summary.json`` (:meth:`DrainJobResult.summary`)
+    and, if ``plots``, ``drainage_curve.png``, ``throat_cdf.png``,
+    ``interfaces.png``. The folder must exist. Returns the summary. Cost: the
+    curve's rows, about a second for the figures.
+    """
+    out = Path(out)
+    write_csv(out / "drainage.csv", result.drainage.curve)
+    summary = result.summary()
     write_json(out / "summary.json", summary)
-    if not args.no_plots:
+    if plots:
         from ..plots.drainage import plot_all
 
-        plot_all(res, net, out)
+        plot_all(result.drainage, result.network, out)
+    return summary
+
+
+def run(args: argparse.Namespace) -> int:
+    """Parse -> config -> :func:`~poregas.drainage.job.drain_job` -> :func:`write` -> print the summary."""
+    from ..drainage.job import drain_job
+    from .network import load_packing
+
+    config = config_from_args(args)
+    pack = load_packing(config)
+    out = _common.out_dir(args)
+    try:
+        result = drain_job(config, packing=pack, progress=not args.quiet)
+    except ValueError as exc:
+        raise _common.UserError(str(exc)) from None
+    for text in result.warnings:
+        print(f"warning: {text}", file=sys.stderr)
+    write(result, out, plots=not args.no_plots)
+    res, net = result.drainage, result.network
     _common.say(args, (
-        f"drained {'finite' if finite else 'periodic'} network: {net.n_pores} pores, {net.n_throats} throats; "
+        f"drained {'finite' if result.finite else 'periodic'} network: {net.n_pores} pores, {net.n_throats} throats; "
         f"threshold C = {res.threshold_curvature:.3g}, gas wraps/breaks through at C = {res.wrap_curvature:.3g}, "
         f"Sw_irr = {res.sw_irreducible_pores:.3f} in pores, {res.sw_irreducible_with_rings:.3f} with ring water at "
         f"C = {res.c_irreducible:g} ({'ring' if res.rings else 'throat'} connectivity); "

@@ -10,12 +10,17 @@ areas and a throat's ``area`` is its open gap length.
 from __future__ import annotations
 
 import argparse
-import time
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..io.files import write_csv, write_json
 from . import _common
+
+if TYPE_CHECKING:
+    from ..network.job import NetworkConfig, NetworkJobResult
+    from ..packing import Packing
 
 
 def register(sub) -> None:
@@ -46,46 +51,37 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def check_sub_box(path: str, pack, sub_box) -> None:
-    """Apply the shared sub-box rule (:meth:`Packing.check_sub_box`) to ``--sub-box``.
+def config_from_args(args: argparse.Namespace) -> NetworkConfig:
+    """The :class:`~poregas.network.job.NetworkConfig` of the parsed options (its refusals as UserError)."""
+    from ..network.job import NetworkConfig
 
-    A finite packing needs ``--sub-box`` inside the hull of its centres (the
-    message suggests one); a periodic packing's must intersect its cell.
-    ``network``, ``drain`` (and ``pqs --packing``) call it before any work.
-
-    Raises
-    ------
-    UserError
-        One line naming the file and ``--sub-box``.
-    """
     try:
-        pack.check_sub_box(sub_box, "--sub-box")
-    except ValueError as exc:
-        raise _common.UserError(f"{path}: {exc}") from None
+        return NetworkConfig.from_options(args)
+    except (TypeError, ValueError) as exc:
+        raise _common.UserError(str(exc)) from None
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``poregas network``: write ``network.json``, ``pores.csv``, ``throats.csv``, ``contacts.csv``, plots."""
-    from ..network import TessellationError, extract_network, face_names
-
-    pack = _common.load_packing(args.packing)
-    check_sub_box(args.packing, pack, args.sub_box)
-    out = _common.out_dir(args)
-    t0 = time.perf_counter()
+def load_packing(config) -> Packing:
+    """The pack of a network or drain configuration, its sub-box checked, before any work (refusals as UserError)."""
     try:
-        net = extract_network(pack, sub_box=args.sub_box, tessellation=args.tessellation,
-                              contact_gap=args.contact_gap, progress=not args.quiet)
-    except TessellationError as exc:
-        raise _common.UserError(f"{args.packing}: {exc}") from None
+        return config.load_packing()
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
-    seconds = time.perf_counter() - t0
 
-    summary = net.summary() | {
-        "packing": str(args.packing),
-        "sub_box": args.sub_box,
-        "seconds": seconds,
-    }
+
+def write(result: NetworkJobResult, out: str | Path, *, npz: bool = False, plots: bool = True) -> dict:
+    """Write the files of ``poregas network`` for a :class:`~poregas.network.job.NetworkJobResult` into ``out``.
+
+    ``network.json`` (:meth:`NetworkJobResult.summary`), ``pores.csv``,
+    ``throats.csv``, ``contacts.csv``; ``network.npz`` if ``npz``; the throat-
+    and pore-size figures if ``plots``. The folder must exist. Returns the
+    summary. Cost: O(pores) for the files, about a second for the figures.
+    """
+    from ..network import face_names
+
+    out = Path(out)
+    net = result.network
+    summary = result.summary()
     write_json(out / "network.json", summary)
     axes = "xyz"[: net.dim]
     pores = {
@@ -111,18 +107,34 @@ def run(args: argparse.Namespace) -> int:
         **{f"shift_{a}": net.contact_shift[:, k] for k, a in enumerate(axes)},
         "gap": net.contact_gap, "n_pores": sizes,
     })
-    if args.npz:
+    if npz:
         net.save(out / "network.npz")
-    if not args.no_plots:
+    if plots:
         from ..plots import save_figure
         from ..plots.network import pore_size_figure, throat_size_figure
 
         save_figure(throat_size_figure(net), out / "throat_sizes.png")
         save_figure(pore_size_figure(net), out / "pore_sizes.png")
+    return summary
+
+
+def run(args: argparse.Namespace) -> int:
+    """Parse -> config -> :func:`~poregas.network.job.network_job` -> :func:`write` -> print the summary."""
+    from ..network.job import network_job
+
+    config = config_from_args(args)
+    pack = load_packing(config)
+    out = _common.out_dir(args)
+    try:
+        result = network_job(config, packing=pack, progress=not args.quiet)
+    except ValueError as exc:
+        raise _common.UserError(str(exc)) from None
+    summary = write(result, out, npz=args.npz, plots=not args.no_plots)
+    net = result.network
     kind = "periodic" if net.periodic else "finite"
     _common.say(
         args,
-        f"{kind} {net.tessellation} network of {pack.n} grains in {seconds:.2f} s: {net.n_pores} pores, "
+        f"{kind} {net.tessellation} network of {pack.n} grains in {result.seconds:.2f} s: {net.n_pores} pores, "
         f"{net.n_throats} throats, {net.n_contacts} contacts; neighbours {summary['neighbours_min']}-"
         f"{summary['neighbours_max']}; porosity {summary['porosity_from_pores']:.4f} (pores) / "
         f"{summary['porosity_from_grains']:.4f} (grains); {net.n_negative_pores} negative pores; "

@@ -18,24 +18,21 @@ from __future__ import annotations
 import argparse
 import re
 import sys
-import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..io.files import write_csv, write_json
+from ..levelset.job import GEOMETRIES, OPTION_USERS, check_option_users
 from . import _common
 
-GEOMETRIES = ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d", "finney75")
+if TYPE_CHECKING:
+    from ..levelset.job import PQSJobResult
+    from ..levelset.throats_job import ThroatsConfig, ThroatsJobResult
 
+__all__ = ["GEOMETRIES", "OPTION_USERS", "OUTPUT_FILES", "register", "run", "write", "write_throats"]
 
-#: Geometry options and the inputs that use them (any other input ignores them: refused).
-OPTION_USERS = {
-    "gap": ("gap2d", "throat3"), "radius": ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d"),
-    "width": ("slit2d",), "gaps": ("fracture2d",), "sub_box": ("--packing", "--throats"), "shape": ("--image",),
-    "dtype": ("--image",), "grain_value": ("--image",), "length_scale": ("--image",), "sample": ("--throats",),
-    "seed": ("--throats",),
-}
 #: Files a ``pqs`` run writes in ``--out`` (besides ``snapshots/phi_NNNN.{npz,vti}`` and ``checkpoint/``).
 OUTPUT_FILES = ("pqs.csv", "summary.json", "result.npz", "psi.vti", "pqs_curve.png", "interfaces_drainage.png",
                 "interfaces_imbibition.png", "slice_final.png", "nw_surface_breakthrough.png", "w_surface_final.png",
@@ -109,22 +106,12 @@ def register(sub) -> None:
 
 
 # ---------------------------------------------------------------------------
-def _source_name(args: argparse.Namespace) -> str:
-    if args.geometry:
-        return args.geometry
-    return next(f"--{k}" for k in ("packing", "image", "throats") if getattr(args, k))
-
-
 def _check_options(args: argparse.Namespace) -> None:
-    """Refuse geometry options the chosen input ignores, and a curvature ladder that ends before it starts."""
-    src = _source_name(args)
-    for name, users in OPTION_USERS.items():
-        if getattr(args, name, None) is not None and src not in users:
-            flag = "--" + name.replace("_", "-")
-            raise _common.UserError(f"{flag} is not used by {'--geometry ' * bool(args.geometry)}{src} "
-                                    f"(only by {', '.join(users)}); drop {flag}")
-    if args.image and args.dtype is not None and not args.shape:
-        raise _common.UserError("--dtype is used only with --shape (raw --image files); drop --dtype")
+    """Refuse input options the chosen input ignores (:func:`~poregas.levelset.job.check_option_users`)."""
+    try:
+        check_option_users(vars(args))
+    except ValueError as exc:
+        raise _common.UserError(str(exc)) from None
 
 
 def _clear_outputs(out: Path) -> list[str]:
@@ -164,7 +151,7 @@ def _write_snapshots(out: Path, geo, res, write_vtk: bool) -> list[str]:
 
 
 def _plots(out: Path, geo, res) -> list[str]:
-    from ..levelset.policy import interface_snapshot_steps
+    from ..levelset.policy import breakthrough_snapshot_step, interface_snapshot_steps
     from ..plots import save_figure
     from ..plots.levelset import interface_render_figure, interfaces_2d_figure, pqs_curve_figure, slice_figure
 
@@ -192,9 +179,9 @@ def _plots(out: Path, geo, res) -> list[str]:
         phi = np.asarray(res.phi).reshape(geo.psi.shape)
         save_figure(slice_figure(geo.psi, phi, geo.grid, axis=2), out / "slice_final.png")
         made.append("slice_final.png")
-        bt = [i for i, e in enumerate(res.curve["event"]) if "breakthrough" in str(e)]
-        if bt and steps[bt[0]] in res.snapshots:
-            phib = np.asarray(res.snapshots[steps[bt[0]]]).reshape(geo.psi.shape)
+        bt = breakthrough_snapshot_step(res.curve, res.snapshots)
+        if bt is not None:
+            phib = np.asarray(res.snapshots[bt]).reshape(geo.psi.shape)
             save_figure(interface_render_figure(geo.psi, phib, geo.grid, phase="nw",
                                                 title="non-wetting surface at breakthrough (red: fluid-fluid, grey: fluid-solid)"),
                         out / "nw_surface_breakthrough.png")
@@ -204,47 +191,55 @@ def _plots(out: Path, geo, res) -> list[str]:
     return made
 
 
-def _run_throats(args, out: Path) -> int:
-    from ..levelset.throats import throat_entry_curvatures
-    from ..network import extract_network
-    from ..packing.io import read_packing
+def throats_config_from_args(args: argparse.Namespace) -> ThroatsConfig:
+    """The :class:`~poregas.levelset.throats_job.ThroatsConfig` of the parsed options (refusals as UserError)."""
+    from ..levelset.throats_job import ThroatsConfig
+
+    try:
+        return ThroatsConfig.from_options(args)
+    except (TypeError, ValueError) as exc:
+        raise _common.UserError(str(exc)) from None
+
+
+def write_throats(result: ThroatsJobResult, out: str | Path) -> dict:
+    """Write the files of ``pqs --throats`` into ``out``: ``throats.csv``, ``throats.png``, ``summary.json``.
+
+    Returns the summary (:meth:`ThroatsJobResult.summary`). The folder must
+    exist. Cost: one small figure.
+    """
     from ..plots import save_figure
     from ..plots.levelset import throat_scatter_figure
 
-    try:
-        pack = read_packing(args.throats)
-    except (OSError, ValueError) as exc:
-        raise _common.UserError(f"--throats: {exc}") from None
-    if pack.dim != 3:
-        raise _common.UserError("--throats: needs a 3D sphere pack")
-    t0 = time.perf_counter()
-    try:
-        net = extract_network(pack, sub_box=args.sub_box, progress=not args.quiet)
-    except ValueError as exc:
-        raise _common.UserError(f"--throats {args.throats}: {str(exc).replace('sub_box=', '--sub-box ')}") from None
-    table = throat_entry_curvatures(net, pack, sample=args.sample, seed=args.seed, dx=args.dx,
-                                    progress=not args.quiet, sw_tol=args.sw_tol, window=args.window)
+    out = Path(out)
+    table = result.table
     table.save(out / "throats.csv")
     c = table.columns
     save_figure(throat_scatter_figure(c["c_eq1"], c["c_pqs"], c_inscribed=c["c_inscribed"],
                                       fitted_constant=table.fitted_constant,
-                                      title=f"{c['throat'].size} throats of {Path(args.throats).name}"),
+                                      title=f"{c['throat'].size} throats of {Path(result.config.throats).name}"),
                 out / "throats.png")
-    ok = np.isfinite(c["c_pqs"])
-    summary = {
-        "n_throats": int(c["throat"].size), "n_entered": int(ok.sum()),
-        "fitted_constant": table.fitted_constant, "fit_rms": table.fit_rms, "eq1_constant": 1.6,
-        "mean_c_pqs": float(np.mean(c["c_pqs"][ok])) if ok.any() else None,
-        "mean_c_eq1": float(np.mean(c["c_eq1"])), "dx": table.dx, "seed": args.seed, "sample": args.sample,
-        "r_avg": float(net.r_avg), "seconds": time.perf_counter() - t0,
-    }
+    summary = result.summary()
     write_json(out / "summary.json", summary)
+    return summary
+
+
+def _run_throats(args: argparse.Namespace, out: Path) -> int:
+    """Parse -> :func:`~poregas.levelset.throats_job.throats_job` -> :func:`write_throats` -> print the summary."""
+    from ..levelset.throats_job import throats_job
+
+    config = throats_config_from_args(args)
+    try:
+        result = throats_job(config, progress=not args.quiet)
+    except ValueError as exc:
+        raise _common.UserError(str(exc)) from None
+    summary = write_throats(result, out)
     _common.say(args, f"{summary['n_entered']}/{summary['n_throats']} throats entered; fitted constant "
-                      f"{table.fitted_constant:.3f} (Eq. 1: 1.6), rms {table.fit_rms:.3f} -> {out}/throats.csv")
+                      f"{result.table.fitted_constant:.3f} (Eq. 1: 1.6), rms {result.table.fit_rms:.3f} "
+                      f"-> {out}/throats.csv")
     return 0
 
 
-def write(job, out: Path, *, write_vtk: bool = True) -> dict:
+def write(job: PQSJobResult, out: Path, *, write_vtk: bool = True) -> dict:
     """Write a finished PQS job into ``out``: pqs.csv, result.npz, snapshots, plots, summary.json; returns the summary."""
     res, geo = job.result, job.geometry
     curve = {k: (np.asarray(v).astype(int) if np.asarray(v).dtype == bool else np.asarray(v))
@@ -294,8 +289,6 @@ def run(args: argparse.Namespace) -> int:
     out = _common.out_dir(args)
     if args.throats:
         args.resumable = False  # no checkpoint: Ctrl-C must not promise a resume
-        args.sample = 10 if args.sample is None else args.sample
-        args.seed = 0 if args.seed is None else args.seed
         return _run_throats(args, out)
     config = PQSConfig.from_options(args)
     config = PQSConfig.from_options({**config.__dict__, "checkpoint_dir": str(out / "checkpoint"),

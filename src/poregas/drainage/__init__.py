@@ -1,6 +1,7 @@
 """Quasi-static drainage with wetting-phase trapping in infinite-acting and finite pore networks."""
 
+from .job import DrainConfig, DrainJobResult, drain_job
 from .quasistatic import drain
 from .result import SUMMARY_KEYS, DrainageResult
 
-__all__ = ["SUMMARY_KEYS", "DrainageResult", "drain"]
+__all__ = ["SUMMARY_KEYS", "DrainConfig", "DrainJobResult", "DrainageResult", "drain", "drain_job"]

@@ -13,6 +13,7 @@ from .reinit import reinitialize
 from .result import CURVE_COLUMNS, PQSResult
 from .solid import grain_levelset, image_levelset
 from .state import PQSState
+from .throats_job import ThroatsConfig, ThroatsJobResult, throats_job
 
 __all__ = [
     "CURVE_COLUMNS",
@@ -25,6 +26,8 @@ __all__ = [
     "PQSSimulation",
     "PQSState",
     "Solid",
+    "ThroatsConfig",
+    "ThroatsJobResult",
     "grain_levelset",
     "image_levelset",
     "phase_areas",
@@ -33,4 +36,5 @@ __all__ = [
     "reinitialize",
     "run_pqs",
     "surface_area",
+    "throats_job",
 ]

@@ -11,19 +11,61 @@ runs :class:`~poregas.levelset.PQSSimulation` and returns a
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from ..packing.job import option_fields
 from .geometries import Geometry
-from .policy import MSP_TOUCHING, default_ladder
+from .policy import MSP_TOUCHING, default_ladder, default_snapshot_every
 from .pqs import PQSSimulation, min_cells_along_flow
 from .result import PQSResult
 
-__all__ = ["PQSConfig", "PQSJobResult", "PQSPlan", "pqs_job", "plan_pqs", "run_plan"]
+__all__ = ["GEOMETRIES", "OPTION_USERS", "PQSConfig", "PQSJobResult", "PQSPlan", "check_option_users", "pqs_job",
+           "plan_pqs", "run_plan"]
 
+#: The built-in geometries of ``--geometry`` (the command offers exactly these).
 GEOMETRIES = ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d", "finney75")
+
+#: Input options and the inputs that use them (a geometry name, ``--packing``, ``--image`` or
+#: ``--throats``); any other input would ignore them, so they are refused there.
+OPTION_USERS = {
+    "gap": ("gap2d", "throat3"), "radius": ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d"),
+    "width": ("slit2d",), "gaps": ("fracture2d",), "sub_box": ("--packing", "--throats"), "shape": ("--image",),
+    "dtype": ("--image",), "grain_value": ("--image",), "length_scale": ("--image",), "sample": ("--throats",),
+    "seed": ("--throats",),
+}
+
+
+def check_option_users(options: Mapping[str, Any]) -> None:
+    """Refuse input options that the chosen input ignores (:data:`OPTION_USERS`), in one line.
+
+    Parameters
+    ----------
+    options : mapping
+        Option names (fields) to values, None for an option not given; the
+        input is the first of ``geometry`` (its name), ``packing``, ``image``,
+        ``throats`` that is set. Without any input nothing is checked.
+
+    Raises
+    ------
+    ValueError
+        ``--gap is not used by --geometry tube3d (only by gap2d, throat3); drop --gap``;
+        ``--dtype`` without ``--shape`` for an image.
+    """
+    geometry = options.get("geometry")
+    src = geometry or next((f"--{k}" for k in ("packing", "image", "throats") if options.get(k)), None)
+    if src is None:
+        return
+    for name, users in OPTION_USERS.items():
+        if options.get(name) is not None and src not in users:
+            flag = "--" + name.replace("_", "-")
+            raise ValueError(f"{flag} is not used by {'--geometry ' * bool(geometry)}{src} "
+                             f"(only by {', '.join(users)}); drop {flag}")
+    if src == "--image" and options.get("dtype") is not None and not options.get("shape"):
+        raise ValueError("--dtype is used only with --shape (raw --image files); drop --dtype")
 
 
 @dataclass(frozen=True)
@@ -239,6 +281,7 @@ def plan_pqs(config: PQSConfig | dict, *, on_warning=None) -> PQSPlan:
     sources = [k for k in ("geometry", "packing", "image") if getattr(c, k)]
     if len(sources) != 1:
         raise ValueError("give one of --geometry, --packing or --image")
+    check_option_users(c.__dict__)
     warnings: list[str] = []
 
     def warn(text: str) -> None:
@@ -268,7 +311,7 @@ def plan_pqs(config: PQSConfig | dict, *, on_warning=None) -> PQSPlan:
     if c.open_faces:
         bounds.update(outlet=None, open_faces=True)
     _check_ladder(c, k_start, k_max, k_min)
-    snap = c.snapshot_every or (1 if geo.dim == 2 else 5)
+    snap = c.snapshot_every or default_snapshot_every(geo)
     return PQSPlan(c, geo, (k_start, dk, k_max, k_min), bounds, snap, warnings)
 
 

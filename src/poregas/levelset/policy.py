@@ -1,4 +1,4 @@
-"""Domain choices of a PQS study: default curvature ladders per input, the events, the Fig. 11 snapshots."""
+"""Domain choices of a PQS study: default curvature ladders per input, the events, the snapshots kept and drawn."""
 
 from __future__ import annotations
 
@@ -53,6 +53,19 @@ def default_ladder(geo: Geometry, *, mean_radius: float | None = None) -> tuple[
     if mean_radius is not None:
         return None, 0.1 / mean_radius, None, 1.0 / mean_radius
     return None, 0.02 / geo.grid.dx, None, 0.0
+
+
+def default_snapshot_every(geo: Geometry) -> int:
+    """Keep phi every this many steps by default: every step in 2D (Fig. 11 draws the states around each
+    event), every 5th in 3D (a 3D phi is large)."""
+    return 1 if geo.dim == 2 else 5
+
+
+def breakthrough_snapshot_step(curve: Mapping[str, Sequence], snapshots: Mapping[int, np.ndarray]) -> int | None:
+    """The step of the first breakthrough event if its phi was kept (the 3D surface drawn at breakthrough), else None."""
+    steps = list(np.asarray(curve["step"]).astype(int))
+    bt = [i for i, e in enumerate(curve["event"]) if "breakthrough" in str(e)]
+    return steps[bt[0]] if bt and steps[bt[0]] in snapshots else None
 
 
 def event_steps(curve: Mapping[str, Sequence]) -> list[int]:

@@ -36,11 +36,14 @@ from .geometry import (
     throat_inscribed_circle,
 )
 from .network import FACE_NAMES, PoreNetwork, face_names
+from .job import NetworkConfig, NetworkJobResult, network_job
 from .tessellation import TessellationError
 
 __all__ = [
     "DEFAULT_CONTACT_GAP",
     "FACE_NAMES",
+    "NetworkConfig",
+    "NetworkJobResult",
     "PoreNetwork",
     "TESSELLATIONS",
     "TessellationError",
@@ -50,6 +53,7 @@ __all__ = [
     "face_names",
     "face_open_area",
     "gap_critical_curvature",
+    "network_job",
     "pore_area",
     "pore_inscribed_circle",
     "pore_inscribed_sphere",
