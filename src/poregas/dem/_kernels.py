@@ -1,0 +1,742 @@
+"""Numba kernels of the DEM: one record interval of time steps (forces, walls, cell, bonds, integration).
+
+Private: :mod:`poregas.dem.simulation` validates every input and documents the
+model; this module only implements it. Layout shared with the wrapper:
+
+* grains: ``x (n, d)`` positions, ``v (n, d)`` velocities (on periodic axes the
+  fluctuation about the cell's affine field), ``w (n, 3)`` angular velocities
+  (2D: only ``w[:, 2]``), ``f (n, d)`` / ``t (n, 3)`` the force and torque of the
+  current time (velocity Verlet keeps them), ``r``, ``inv_m``, ``inv_i``,
+  ``held`` (fixed or driven: velocity kept), ``ext (n, d)`` an external force.
+* pairs (sorted by ``(i, j)``, ``i < j``): ``pint (m, 3)`` = ``i, j, bond``
+  (bond index or -1) and ``pflt (m, NPF)`` = shear force on ``j`` (0:3),
+  unit normal ``i -> j`` (3:6), rolling moment on ``j`` (6:9), normal force
+  (9, compression positive, negative only in a bond in tension) and overlap
+  (10, negative = gap).
+* walls, per axis ``k`` and side ``s`` (0 lower, 1 upper), face ``2 k + s``:
+  ``wmode`` 0 fixed / 1 prescribed inward velocity / 2 servo to ``wtarget``;
+  ``wpos`` plane positions, ``wvel`` inward velocities, ``wforce`` summed
+  normal force, ``wstiff`` summed normal stiffness; per grain and face the
+  shear force on the wall ``wfs (n, 2d, 3)``, normal force ``wfn`` and
+  overlap ``wov``.
+* cell, per periodic axis: ``cmode`` 0 fixed / 1 strain rate / 2 servo to
+  ``ctarget`` (compressive true strain rate ``crate``, so ``dL/dt = -crate L``).
+
+The pair and grain passes exist in a serial form (scatter in pair order) and a
+parallel form (per-pair rows, then a gather per grain over a grain -> pairs CSR
+in pair order); both add the same numbers in the same order, so the bytes do
+not depend on the form or the number of threads.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ..packing._kernels import build_pairs, minimum_image, wrap
+
+#: columns of ``pflt``
+NPF = 11
+#: status codes of :func:`run_steps`
+OK = 0
+NONFINITE = 1
+OVERLAP = 2
+OUTSIDE = 3
+#: bond break modes
+TENSILE = 1
+SHEAR = 2
+#: ``mp`` (material parameters) slots
+E_, RATIO_, MU_, ALPHA_, ZETA_, ROLL_, TENS_, SHEAR_ = range(8)
+
+
+@njit(cache=True, inline="always")
+def _cross(ax, ay, az, bx, by, bz):
+    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+
+
+@njit(cache=True, inline="always")
+def _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bstate, bfloat, step, time):
+    """Contact law of pair ``p``: updates its history row, returns (force on j, torque on i, torque on j, bad).
+
+    ``bstate (nb, 3)`` int64 = intact, break step, mode; ``bfloat (nb, 5)`` =
+    break time, contact point (3), force at break.
+    """
+    d = x.shape[1]
+    i = pint[p, 0]
+    j = pint[p, 1]
+    b = pint[p, 2]
+    bonded = b >= 0 and bstate[b, 0] == 1
+    dx = minimum_image(x[j, 0] - x[i, 0], lengths[0], periodic[0])
+    dy = minimum_image(x[j, 1] - x[i, 1], lengths[1], periodic[1])
+    dz = 0.0
+    if d == 3:
+        dz = minimum_image(x[j, 2] - x[i, 2], lengths[2], periodic[2])
+    ri = r[i]
+    rj = r[j]
+    cut = ri + rj
+    s2 = dx * dx + dy * dy + dz * dz
+    dist = np.sqrt(s2)
+    if dist > 0.0:
+        nx = dx / dist
+        ny = dy / dist
+        nz = dz / dist
+    else:
+        nx = 1.0
+        ny = 0.0
+        nz = 0.0
+    ov = cut - dist
+    pflt[p, 10] = ov
+    if ov <= 0.0 and not bonded:
+        for c in range(10):
+            pflt[p, c] = 0.0
+        pflt[p, 3] = nx
+        pflt[p, 4] = ny
+        pflt[p, 5] = nz
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
+    bad = 1 if ov > min(ri, rj) else 0
+    E = mp[E_]
+    kn = 2.0 * E * ri * rj / cut
+    ks = mp[RATIO_] * kn
+    ai = ri - 0.5 * ov
+    aj = rj - 0.5 * ov
+    # relative velocity of j's contact point with respect to i's (affine part on periodic axes)
+    vix = v[i, 0]
+    viy = v[i, 1]
+    vjx = v[j, 0]
+    vjy = v[j, 1]
+    viz = 0.0
+    vjz = 0.0
+    if d == 3:
+        viz = v[i, 2]
+        vjz = v[j, 2]
+    wx = aj * w[j, 0] + ai * w[i, 0]
+    wy = aj * w[j, 1] + ai * w[i, 1]
+    wz = aj * w[j, 2] + ai * w[i, 2]
+    cx, cy, cz = _cross(wx, wy, wz, nx, ny, nz)
+    ux = vjx - vix + drate[0] * dx - cx
+    uy = vjy - viy + drate[1] * dy - cy
+    uz = vjz - viz - cz
+    if d == 3:
+        uz += drate[2] * dz
+    un = ux * nx + uy * ny + uz * nz
+    tx = ux - un * nx
+    ty = uy - un * ny
+    tz = uz - un * nz
+    # the shear force of the last step, turned with the contact frame (YADE ScGeom::rotate)
+    fx = pflt[p, 0]
+    fy = pflt[p, 1]
+    fz = pflt[p, 2]
+    ox, oy, oz = _cross(pflt[p, 3], pflt[p, 4], pflt[p, 5], nx, ny, nz)
+    qx, qy, qz = _cross(fx, fy, fz, ox, oy, oz)
+    fx -= qx
+    fy -= qy
+    fz -= qz
+    tw = 0.5 * dt * ((w[i, 0] + w[j, 0]) * nx + (w[i, 1] + w[j, 1]) * ny + (w[i, 2] + w[j, 2]) * nz)
+    qx, qy, qz = _cross(fx, fy, fz, tw * nx, tw * ny, tw * nz)
+    fx -= qx + ks * tx * dt
+    fy -= qy + ks * ty * dt
+    fz -= qz + ks * tz * dt
+    fel = kn * ov
+    fnv = fel
+    zeta = mp[ZETA_]
+    if zeta > 0.0:
+        meff = mass[i] * mass[j] / (mass[i] + mass[j])
+        fnv -= 2.0 * zeta * np.sqrt(meff * kn) * un
+    tens = mp[TENS_]
+    shear_s = mp[SHEAR_]
+    if bonded:
+        fs2 = fx * fx + fy * fy + fz * fz
+        mode = 0
+        if tens >= 0.0 and -fel >= tens:
+            mode = TENSILE
+        elif shear_s >= 0.0 and fs2 >= shear_s * shear_s:
+            mode = SHEAR
+        if mode != 0:
+            bstate[b, 0] = 0
+            bstate[b, 1] = step
+            bstate[b, 2] = mode
+            bfloat[b, 0] = time
+            bfloat[b, 1] = x[i, 0] + ai * nx
+            bfloat[b, 2] = x[i, 1] + ai * ny
+            bfloat[b, 3] = (x[i, 2] + ai * nz) if d == 3 else 0.0
+            bfloat[b, 4] = -fel if mode == TENSILE else np.sqrt(fs2)
+            bonded = False
+            if ov <= 0.0:
+                for c in range(10):
+                    pflt[p, c] = 0.0
+                pflt[p, 3] = nx
+                pflt[p, 4] = ny
+                pflt[p, 5] = nz
+                return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, bad
+    if bonded:
+        if tens < 0.0:  # no tensile strength: the bond carries no tension
+            if fel < 0.0:
+                fel = 0.0
+            if fnv < 0.0:
+                fnv = 0.0
+        cap = -1.0 if shear_s >= 0.0 else mp[MU_] * max(fel, 0.0)
+    else:
+        cap = mp[MU_] * fel
+    if cap >= 0.0:
+        fs2 = fx * fx + fy * fy + fz * fz
+        if fs2 > cap * cap:
+            sc = cap / np.sqrt(fs2)
+            fx *= sc
+            fy *= sc
+            fz *= sc
+    pflt[p, 0] = fx
+    pflt[p, 1] = fy
+    pflt[p, 2] = fz
+    pflt[p, 3] = nx
+    pflt[p, 4] = ny
+    pflt[p, 5] = nz
+    pflt[p, 9] = fnv
+    # torques of the shear force: -a (n x fs) on both grains
+    qx, qy, qz = _cross(nx, ny, nz, fx, fy, fz)
+    tix = -ai * qx
+    tiy = -ai * qy
+    tiz = -ai * qz
+    tjx = -aj * qx
+    tjy = -aj * qy
+    tjz = -aj * qz
+    roll = mp[ROLL_]
+    if roll > 0.0:
+        reff = ri * rj / cut
+        kr = ks * reff * reff
+        # rolling: relative angular velocity less its twist part; the moment turned with the frame
+        mx = pflt[p, 6]
+        my = pflt[p, 7]
+        mz = pflt[p, 8]
+        qx, qy, qz = _cross(mx, my, mz, ox, oy, oz)
+        mx -= qx
+        my -= qy
+        mz -= qz
+        gx = w[j, 0] - w[i, 0]
+        gy = w[j, 1] - w[i, 1]
+        gz = w[j, 2] - w[i, 2]
+        gn = gx * nx + gy * ny + gz * nz
+        mx -= kr * (gx - gn * nx) * dt
+        my -= kr * (gy - gn * ny) * dt
+        mz -= kr * (gz - gn * nz) * dt
+        mcap = roll * reff * max(fel, 0.0)
+        m2 = mx * mx + my * my + mz * mz
+        if m2 > mcap * mcap:
+            sc = mcap / np.sqrt(m2) if m2 > 0.0 else 0.0
+            mx *= sc
+            my *= sc
+            mz *= sc
+        pflt[p, 6] = mx
+        pflt[p, 7] = my
+        pflt[p, 8] = mz
+        tix -= mx
+        tiy -= my
+        tiz -= mz
+        tjx += mx
+        tjy += my
+        tjz += mz
+    return (fnv * nx + fx, fnv * ny + fy, fnv * nz + fz, tix, tiy, tiz, tjx, tjy, tjz, bad)
+
+
+@njit(cache=True)
+def _pairs_serial(x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bstate, bfloat, step, time,
+                  f, t):
+    """All pairs, scattered into ``f``, ``t`` (zeroed here) in pair order; returns the number of bad overlaps."""
+    n, d = x.shape
+    for g in range(n):
+        for k in range(d):
+            f[g, k] = 0.0
+        t[g, 0] = 0.0
+        t[g, 1] = 0.0
+        t[g, 2] = 0.0
+    nbad = 0
+    for p in range(pint.shape[0]):
+        fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, bad = _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic,
+                                                              drate, mp, dt, bstate, bfloat, step, time)
+        nbad += bad
+        i = pint[p, 0]
+        j = pint[p, 1]
+        f[i, 0] = f[i, 0] - fx
+        f[i, 1] = f[i, 1] - fy
+        f[j, 0] = f[j, 0] + fx
+        f[j, 1] = f[j, 1] + fy
+        if d == 3:
+            f[i, 2] = f[i, 2] - fz
+            f[j, 2] = f[j, 2] + fz
+        t[i, 0] = t[i, 0] + tix
+        t[i, 1] = t[i, 1] + tiy
+        t[i, 2] = t[i, 2] + tiz
+        t[j, 0] = t[j, 0] + tjx
+        t[j, 1] = t[j, 1] + tjy
+        t[j, 2] = t[j, 2] + tjz
+    return nbad
+
+
+@njit(cache=True, parallel=True)
+def _pairs_parallel(x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bstate, bfloat, step, time,
+                    rows, off, ent, f, t):
+    """All pairs into per-pair ``rows`` (prange), then per grain the sum over its pairs in pair order."""
+    n, d = x.shape
+    m = pint.shape[0]
+    nbad = 0
+    for p in prange(m):
+        fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, bad = _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic,
+                                                              drate, mp, dt, bstate, bfloat, step, time)
+        nbad += bad
+        rows[p, 0] = fx
+        rows[p, 1] = fy
+        rows[p, 2] = fz
+        rows[p, 3] = tix
+        rows[p, 4] = tiy
+        rows[p, 5] = tiz
+        rows[p, 6] = tjx
+        rows[p, 7] = tjy
+        rows[p, 8] = tjz
+    for g in prange(n):
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        for e in range(off[g], off[g + 1]):
+            q = ent[e]
+            p = q >> 1
+            if q & 1:
+                sx = sx + rows[p, 0]
+                sy = sy + rows[p, 1]
+                sz = sz + rows[p, 2]
+                ax = ax + rows[p, 6]
+                ay = ay + rows[p, 7]
+                az = az + rows[p, 8]
+            else:
+                sx = sx - rows[p, 0]
+                sy = sy - rows[p, 1]
+                sz = sz - rows[p, 2]
+                ax = ax + rows[p, 3]
+                ay = ay + rows[p, 4]
+                az = az + rows[p, 5]
+        f[g, 0] = sx
+        f[g, 1] = sy
+        if d == 3:
+            f[g, 2] = sz
+        t[g, 0] = ax
+        t[g, 1] = ay
+        t[g, 2] = az
+    return nbad
+
+
+@njit(cache=True, inline="always")
+def _wall(g, k, s, face, x, v, w, r, mass, mp, dt, wpos, wvel, wfs, wfn, wov, f, t):
+    """Contact of grain ``g`` with the wall on axis ``k``, side ``s``: adds its force and torque to the grain."""
+    d = x.shape[1]
+    ov = r[g] - (x[g, k] - wpos[k, 0] if s == 0 else wpos[k, 1] - x[g, k])
+    wov[g, face] = ov
+    if ov <= 0.0:
+        wfs[g, face, 0] = 0.0
+        wfs[g, face, 1] = 0.0
+        wfs[g, face, 2] = 0.0
+        wfn[g, face] = 0.0
+        return 0
+    sign = -1.0 if s == 0 else 1.0  # the normal from the grain to the wall is sign * e_k
+    nx = sign if k == 0 else 0.0
+    ny = sign if k == 1 else 0.0
+    nz = sign if k == 2 else 0.0
+    kn = mp[E_] * r[g]
+    ks = mp[RATIO_] * kn
+    a = r[g] - 0.5 * ov
+    # velocity of the wall's contact point relative to the grain's: wall (inward speed) - grain - w x (a n)
+    uw = -sign * wvel[k, s]
+    cx, cy, cz = _cross(w[g, 0], w[g, 1], w[g, 2], a * nx, a * ny, a * nz)
+    ux = uw * abs(nx) - v[g, 0] - cx
+    uy = uw * abs(ny) - v[g, 1] - cy
+    uz = uw * abs(nz) - cz
+    if d == 3:
+        uz -= v[g, 2]
+    un = ux * nx + uy * ny + uz * nz
+    tx = ux - un * nx
+    ty = uy - un * ny
+    tz = uz - un * nz
+    fx = wfs[g, face, 0]
+    fy = wfs[g, face, 1]
+    fz = wfs[g, face, 2]
+    tw = 0.5 * dt * (w[g, 0] * nx + w[g, 1] * ny + w[g, 2] * nz)
+    qx, qy, qz = _cross(fx, fy, fz, tw * nx, tw * ny, tw * nz)
+    fx -= qx + ks * tx * dt
+    fy -= qy + ks * ty * dt
+    fz -= qz + ks * tz * dt
+    fel = kn * ov
+    fnv = fel
+    if mp[ZETA_] > 0.0:
+        fnv -= 2.0 * mp[ZETA_] * np.sqrt(mass[g] * kn) * un
+    cap = mp[MU_] * fel
+    fs2 = fx * fx + fy * fy + fz * fz
+    if fs2 > cap * cap:
+        sc = cap / np.sqrt(fs2)
+        fx *= sc
+        fy *= sc
+        fz *= sc
+    wfs[g, face, 0] = fx
+    wfs[g, face, 1] = fy
+    wfs[g, face, 2] = fz
+    wfn[g, face] = fnv
+    # force on the grain: -(fn n + fs), at lever a n
+    gx = -(fnv * nx + fx)
+    gy = -(fnv * ny + fy)
+    gz = -(fnv * nz + fz)
+    f[g, 0] = f[g, 0] + gx
+    f[g, 1] = f[g, 1] + gy
+    if d == 3:
+        f[g, 2] = f[g, 2] + gz
+    qx, qy, qz = _cross(a * nx, a * ny, a * nz, gx, gy, gz)
+    t[g, 0] = t[g, 0] + qx
+    t[g, 1] = t[g, 1] + qy
+    t[g, 2] = t[g, 2] + qz
+    return 1 if ov > r[g] else 0
+
+
+@njit(cache=True, inline="always")
+def _finish_grain(g, x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel, wfs,
+                  wfn, wov, f, t, has_walls):
+    """Walls, gravity, external force, local damping and the closing half kick of grain ``g``; returns bad."""
+    d = x.shape[1]
+    bad = 0
+    if has_walls:
+        for k in range(d):
+            if not periodic[k]:
+                bad += _wall(g, k, 0, 2 * k, x, v, w, r, mass, mp, dt, wpos, wvel, wfs, wfn, wov, f, t)
+                bad += _wall(g, k, 1, 2 * k + 1, x, v, w, r, mass, mp, dt, wpos, wvel, wfs, wfn, wov, f, t)
+    for k in range(d):
+        f[g, k] = f[g, k] + mass[g] * grav[k] + ext[g, k]
+    alpha = mp[ALPHA_]
+    if alpha > 0.0:
+        for k in range(d):
+            fk = f[g, k]
+            vk = v[g, k] + half * fk * inv_m[g]
+            if fk * vk > 0.0:
+                f[g, k] = fk - alpha * abs(fk)
+            elif fk * vk < 0.0:
+                f[g, k] = fk + alpha * abs(fk)
+        for k in range(3):
+            tk = t[g, k]
+            wk = w[g, k] + half * tk * inv_i[g]
+            if tk * wk > 0.0:
+                t[g, k] = tk - alpha * abs(tk)
+            elif tk * wk < 0.0:
+                t[g, k] = tk + alpha * abs(tk)
+    if not held[g]:
+        for k in range(d):
+            v[g, k] += half * f[g, k] * inv_m[g]
+        for k in range(3):
+            w[g, k] += half * t[g, k] * inv_i[g]
+    for k in range(d):
+        if not np.isfinite(x[g, k]) or not np.isfinite(v[g, k]):
+            bad += 1_000_000
+    return bad
+
+
+@njit(cache=True)
+def _grains_serial(x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel, wfs, wfn,
+                   wov, f, t, has_walls):
+    nbad = 0
+    for g in range(x.shape[0]):
+        nbad += _finish_grain(g, x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel,
+                              wfs, wfn, wov, f, t, has_walls)
+    return nbad
+
+
+@njit(cache=True, parallel=True)
+def _grains_parallel(x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel, wfs, wfn,
+                     wov, f, t, has_walls):
+    nbad = 0
+    for g in prange(x.shape[0]):
+        nbad += _finish_grain(g, x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel,
+                              wfs, wfn, wov, f, t, has_walls)
+    return nbad
+
+
+@njit(cache=True)
+def _drift(x, v, w, f, t, inv_m, inv_i, held, dt, lengths, periodic, origin, scale, xref, half2):
+    """Opening half kick and drift (and the affine map of the cell by ``scale``); returns True if a rebuild is due."""
+    n, d = x.shape
+    half = 0.5 * dt
+    moved = False
+    for g in range(n):
+        if not held[g]:
+            for k in range(d):
+                v[g, k] += half * f[g, k] * inv_m[g]
+            for k in range(3):
+                w[g, k] += half * t[g, k] * inv_i[g]
+        s = 0.0
+        for k in range(d):
+            xk = x[g, k] + dt * v[g, k]
+            if periodic[k] and scale[k] != 1.0:
+                xk = origin[k] + (xk - origin[k]) * scale[k]
+            x[g, k] = xk
+            e = minimum_image(xk - xref[g, k], lengths[k], periodic[k])
+            s += e * e
+        if s > half2:
+            moved = True
+    return moved
+
+
+@njit(cache=True)
+def grain_csr(pint, n):
+    """Grain -> pairs CSR: ``off (n + 1)`` and ``ent`` (``2 p`` for side i, ``2 p + 1`` for side j), pair order."""
+    m = pint.shape[0]
+    off = np.zeros(n + 1, np.int64)
+    for p in range(m):
+        off[pint[p, 0] + 1] += 1
+        off[pint[p, 1] + 1] += 1
+    for g in range(n):
+        off[g + 1] += off[g]
+    fill = off[:-1].copy()
+    ent = np.empty(2 * m, np.int64)
+    for p in range(m):
+        i = pint[p, 0]
+        j = pint[p, 1]
+        ent[fill[i]] = 2 * p
+        fill[i] += 1
+        ent[fill[j]] = 2 * p + 1
+        fill[j] += 1
+    return off, ent
+
+
+@njit(cache=True)
+def rebuild(x, r, skin, lengths, periodic, origin, pint, pflt, bij, bstate, cap):
+    """New pair list: the neighbour-list pairs plus the intact bonds, sorted by ``(i, j)``, history carried over.
+
+    Returns ``(status, pint, pflt, cap)``; status ``-1 - g`` when grain ``g``
+    lies outside the walls or is not finite (then the old arrays come back).
+    Positions are wrapped into the cell first. O(n + m log m).
+    """
+    n = x.shape[0]
+    wrap(x, lengths, periodic, origin)
+    while True:
+        ci = np.empty(cap, np.int64)
+        cj = np.empty(cap, np.int64)
+        mc = build_pairs(x, r, skin, lengths, periodic, origin, ci, cj)
+        if mc < 0:
+            return mc, pint, pflt, cap
+        if mc <= cap:
+            break
+        cap = int(mc * 1.25) + 64
+    nb = bij.shape[0]
+    keys = np.empty(mc + nb, np.int64)
+    for q in range(mc):
+        a = ci[q]
+        b = cj[q]
+        keys[q] = a * n + b if a < b else b * n + a
+    nk = mc
+    for q in range(nb):
+        if bstate[q, 0] == 1:
+            keys[nk] = bij[q, 0] * n + bij[q, 1]
+            nk += 1
+    keys = np.sort(keys[:nk])
+    mu = 0
+    for q in range(nk):
+        if q == 0 or keys[q] != keys[q - 1]:
+            keys[mu] = keys[q]
+            mu += 1
+    npi = np.empty((mu, 3), np.int64)
+    npf = np.zeros((mu, pflt.shape[1]))
+    old = 0
+    mo = pint.shape[0]
+    bq = 0
+    for q in range(mu):
+        key = keys[q]
+        i = key // n
+        j = key - i * n
+        npi[q, 0] = i
+        npi[q, 1] = j
+        while bq < nb and bij[bq, 0] * n + bij[bq, 1] < key:
+            bq += 1
+        npi[q, 2] = bq if (bq < nb and bij[bq, 0] * n + bij[bq, 1] == key) else -1
+        while old < mo and pint[old, 0] * n + pint[old, 1] < key:
+            old += 1
+        if old < mo and pint[old, 0] * n + pint[old, 1] == key:
+            for c in range(pflt.shape[1]):
+                npf[q, c] = pflt[old, c]
+        else:
+            npf[q, 10] = -1.0
+    return 0, npi, npf, cap
+
+
+@njit(cache=True)
+def _cell_servo(pint, pflt, r, mp, vol, d, periodic, cmode, ctarget, crate, sp, dt, rmean):
+    """Next compressive strain rate of each stress-controlled periodic axis from the contact stress (serial)."""
+    alpha = sp[0]
+    rate_max = sp[2]
+    for k in range(d):
+        if not periodic[k] or cmode[k] != 2:
+            continue
+        sig = 0.0
+        mod = 0.0
+        for p in range(pint.shape[0]):
+            ov = pflt[p, 10]
+            if ov <= 0.0 and pflt[p, 9] == 0.0:
+                continue
+            i = pint[p, 0]
+            j = pint[p, 1]
+            dist = r[i] + r[j] - ov
+            nk = pflt[p, 3 + k]
+            fk = pflt[p, 9] * nk + pflt[p, k]
+            sig += fk * nk * dist
+            kn = 2.0 * mp[E_] * r[i] * r[j] / (r[i] + r[j])
+            mod += kn * dist * dist * nk * nk * nk * nk
+        sig /= vol
+        mod = max(mod / vol, mp[E_] * rmean * 4.0 * rmean * rmean / vol)
+        rate = alpha * (ctarget[k] - sig) / (mod * dt)
+        crate[k] = min(max(rate, -rate_max), rate_max)
+
+
+@njit(cache=True)
+def _wall_servo(wfn, r, mp, d, periodic, wmode, wtarget, wpos, wvel, wforce, wstiff, lengths, sp, dt, rmean):
+    """Wall force sums (grain order) and the next inward velocity of each servo wall (PFC servo)."""
+    n = wfn.shape[0]
+    for k in range(d):
+        if periodic[k]:
+            continue
+        area = 1.0
+        for c in range(d):
+            if c != k:
+                area *= lengths[c]
+        for s in range(2):
+            face = 2 * k + s
+            ftot = 0.0
+            ktot = 0.0
+            for g in range(n):
+                fn = wfn[g, face]
+                if fn != 0.0:
+                    ftot += fn
+                    ktot += mp[E_] * r[g]
+            wforce[k, s] = ftot
+            wstiff[k, s] = ktot
+            if wmode[k, s] == 2:
+                kk = max(ktot, mp[E_] * rmean)
+                u = sp[0] * area * (wtarget[k, s] - ftot / area) / (kk * dt)
+                wvel[k, s] = min(max(u, -sp[1]), sp[1])
+
+
+@njit(cache=True)
+def run_steps(x, v, w, f, t, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, n_steps, step0, time0,
+              lengths, periodic, origin, wmode, wtarget, wpos, wvel, wforce, wstiff, wfs, wfn, wov,
+              cmode, ctarget, crate, sp, pint, pflt, xref, skin, bij, bstate, bfloat, parallel, init, cap):
+    """``n_steps`` velocity-Verlet time steps (or, with ``init``, only the forces of the current state).
+
+    Every array is updated in place except the pair arrays, which a rebuild
+    replaces: returns ``(status, info, done, pint, pflt, cap)``, ``status`` OK
+    or the failure (NONFINITE, OVERLAP: a grain passed into another or a wall
+    by more than its radius, OUTSIDE: ``info`` is the grain), ``done`` the steps
+    completed before it.
+    """
+    n, d = x.shape
+    rmean = r.mean()
+    has_walls = False
+    for k in range(d):
+        if not periodic[k]:
+            has_walls = True
+            lengths[k] = wpos[k, 1] - wpos[k, 0]
+            origin[k] = wpos[k, 0]
+    half2 = 0.25 * skin * skin
+    scale = np.ones(d)
+    drate = np.zeros(3)
+    off, ent = grain_csr(pint, n)
+    rows = np.empty((pint.shape[0], 9)) if parallel else np.empty((0, 9))
+    total = 1 if init else n_steps
+    for s in range(total):
+        step = step0 + s + 1
+        time = step * dt
+        h = dt
+        if init:
+            step = step0
+            time = time0
+            h = 0.0
+        rebuild_due = init
+        if not init:
+            for k in range(d):
+                drate[k] = 0.0
+                scale[k] = 1.0
+                if periodic[k] and cmode[k] != 0:
+                    drate[k] = -crate[k]
+                    scale[k] = 1.0 + drate[k] * dt
+            rebuild_due = _drift(x, v, w, f, t, inv_m, inv_i, held, dt, lengths, periodic, origin, scale, xref,
+                                 half2)
+            for k in range(d):
+                if periodic[k]:
+                    lengths[k] *= scale[k]
+                else:
+                    wpos[k, 0] += dt * wvel[k, 0]
+                    wpos[k, 1] -= dt * wvel[k, 1]
+                    lengths[k] = wpos[k, 1] - wpos[k, 0]
+                    origin[k] = wpos[k, 0]
+        if rebuild_due:
+            st, pint, pflt, cap = rebuild(x, r, skin, lengths, periodic, origin, pint, pflt, bij, bstate, cap)
+            if st < 0:
+                return OUTSIDE, -1 - st, s, pint, pflt, cap
+            for g in range(n):
+                for k in range(d):
+                    xref[g, k] = x[g, k]
+            off, ent = grain_csr(pint, n)
+            if parallel:
+                rows = np.empty((pint.shape[0], 9))
+        if parallel:
+            nbad = _pairs_parallel(x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, h, bstate, bfloat,
+                                   step, time, rows, off, ent, f, t)
+            nbad += _grains_parallel(x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, h, 0.5 * h, periodic,
+                                     wpos, wvel, wfs, wfn, wov, f, t, has_walls)
+        else:
+            nbad = _pairs_serial(x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, h, bstate, bfloat,
+                                 step, time, f, t)
+            nbad += _grains_serial(x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, h, 0.5 * h, periodic,
+                                   wpos, wvel, wfs, wfn, wov, f, t, has_walls)
+        if nbad >= 1_000_000:
+            return NONFINITE, 0, s, pint, pflt, cap
+        if nbad > 0:
+            return OVERLAP, 0, s, pint, pflt, cap
+        if has_walls:
+            _wall_servo(wfn, r, mp, d, periodic, wmode, wtarget, wpos, wvel, wforce, wstiff, lengths, sp, dt, rmean)
+        vol = 1.0
+        for k in range(d):
+            vol *= lengths[k]
+        _cell_servo(pint, pflt, r, mp, vol, d, periodic, cmode, ctarget, crate, sp, dt, rmean)
+    return OK, 0, 0 if init else n_steps, pint, pflt, cap
+
+
+@njit(cache=True)
+def energies(v, w, mass, inertia, r, pint, pflt, wfn, wfs, wov, mp, periodic):
+    """(kinetic translational, kinetic rotational, elastic) energy; serial sums in grain and pair order."""
+    n, d = v.shape
+    ekt = 0.0
+    ekr = 0.0
+    for g in range(n):
+        s = 0.0
+        for k in range(d):
+            s += v[g, k] * v[g, k]
+        ekt += 0.5 * mass[g] * s
+        s = 0.0
+        for k in range(3):
+            s += w[g, k] * w[g, k]
+        ekr += 0.5 * inertia[g] * s
+    el = 0.0
+    E = mp[E_]
+    ratio = mp[RATIO_]
+    for p in range(pint.shape[0]):
+        ov = pflt[p, 10]
+        i = pint[p, 0]
+        j = pint[p, 1]
+        kn = 2.0 * E * r[i] * r[j] / (r[i] + r[j])
+        if ov > 0.0 or pint[p, 2] >= 0:
+            el += 0.5 * kn * ov * ov
+            if ratio > 0.0:
+                fs2 = pflt[p, 0] ** 2 + pflt[p, 1] ** 2 + pflt[p, 2] ** 2
+                el += 0.5 * fs2 / (ratio * kn)
+    for g in range(n):
+        for face in range(wov.shape[1]):
+            ov = wov[g, face]
+            if ov > 0.0:
+                kn = E * r[g]
+                el += 0.5 * kn * ov * ov
+                if ratio > 0.0:
+                    fs2 = wfs[g, face, 0] ** 2 + wfs[g, face, 1] ** 2 + wfs[g, face, 2] ** 2
+                    el += 0.5 * fs2 / (ratio * kn)
+    return ekt, ekr, el

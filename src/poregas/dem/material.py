@@ -1,0 +1,171 @@
+"""The grain material of the DEM: contact stiffness, friction, damping, bond strength; masses and the time step.
+
+Contact law (YADE's ``FrictMat`` + ``Ip2_FrictMat_FrictMat_FrictPhys`` +
+``Law2_ScGeom_FrictPhys_CundallStrack``, so a side-by-side run compares like
+with like):
+
+* normal stiffness of a grain pair ``kn = 2 E r1 r2 / (r1 + r2)``; of a grain and
+  a wall ``kn = E r`` (YADE gives a wall the sphere's radius as its own, so the
+  pair formula with ``r1 = r2 = r``); shear stiffness ``ks = stiffness_ratio kn``
+  (YADE's ``poisson``);
+* normal force ``kn * overlap``, no tension unless bonded; incremental shear force
+  from the relative velocity of the contact points, turned with the contact
+  normal each step, capped at ``friction * normal force`` (Coulomb);
+* optional viscous normal damping ``c = 2 zeta sqrt(m_eff kn)`` (``m_eff`` the
+  reduced mass; a wall has infinite mass), local (Cundall) damping
+  ``F_i -= alpha |F_i| sign(v_i)`` per component of force and torque, optional
+  rolling resistance (elastic-plastic moment of stiffness ``ks r_eff^2`` capped at
+  ``rolling_friction r_eff fn``, ``r_eff = r1 r2 / (r1 + r2)``).
+
+Grains: 3D spheres (mass ``rho 4/3 pi r^3``, inertia ``2/5 m r^2``); 2D disks of
+unit thickness (mass ``rho pi r^2``, inertia ``m r^2 / 2``, forces per unit
+thickness).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+__all__ = ["Material", "critical_time_step", "grain_inertia", "grain_mass"]
+
+
+def _number(name: str, value, low: float, high: float = math.inf, *, low_open: bool = False,
+            high_open: bool = True) -> float:
+    """``value`` as a float in the stated range, else a one-line ValueError/TypeError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"Material: {name} must be a number, got {type(value).__name__} {value!r:.40}")
+    x = float(value)
+    lo = "(" if low_open else "["
+    hi = ")" if high_open else "]"
+    rng = f"{lo}{low:g}, {high:g}{hi}"
+    bad = (not math.isfinite(x) or (x <= low if low_open else x < low) or (x >= high if high_open else x > high))
+    if bad:
+        raise ValueError(f"Material: {name} must be in {rng}, got {value!r}")
+    return x
+
+
+@dataclass(frozen=True)
+class Material:
+    """The grain material (SI units), checked on construction.
+
+    Parameters
+    ----------
+    density : float
+        Grain density, kg/m^3, > 0 (2D: per unit thickness, mass ``rho pi r^2``).
+    young : float
+        Young's-modulus-like contact modulus ``E``, Pa, > 0 (``kn = 2 E r1 r2 / (r1 + r2)``).
+    stiffness_ratio : float
+        ``ks / kn``, in [0, 1e3].
+    friction : float
+        Coulomb coefficient ``mu`` (grain-grain and grain-wall), >= 0.
+    local_damping : float
+        Cundall's local damping ``alpha`` in [0, 1).
+    viscous_damping : float
+        Normal damping ratio ``zeta`` in [0, 1).
+    rolling_friction : float
+        Rolling-resistance coefficient ``eta`` >= 0 (0: off).
+    bond_tensile, bond_shear : float or None
+        Contact-bond strengths (forces, N, >= 0) for simulations made with
+        ``bonds=True``; None: the bond carries no tension (resp. no shear beyond
+        Coulomb) and never breaks that way.
+
+    Examples
+    --------
+    >>> Material(young=1e8).friction
+    0.5
+    >>> Material(friction=-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: Material: friction must be in [0, inf), got -1
+    """
+
+    density: float = 2650.0
+    young: float = 1e8
+    stiffness_ratio: float = 0.25
+    friction: float = 0.5
+    local_damping: float = 0.0
+    viscous_damping: float = 0.0
+    rolling_friction: float = 0.0
+    bond_tensile: float | None = None
+    bond_shear: float | None = None
+
+    def __post_init__(self) -> None:
+        _number("density", self.density, 0.0, low_open=True)
+        _number("young", self.young, 0.0, low_open=True)
+        _number("stiffness_ratio", self.stiffness_ratio, 0.0, 1e3, high_open=False)
+        _number("friction", self.friction, 0.0)
+        _number("local_damping", self.local_damping, 0.0, 1.0)
+        _number("viscous_damping", self.viscous_damping, 0.0, 1.0)
+        _number("rolling_friction", self.rolling_friction, 0.0)
+        for name in ("bond_tensile", "bond_shear"):
+            value = getattr(self, name)
+            if value is not None:
+                _number(name, value, 0.0)
+
+    def to_dict(self) -> dict:
+        """Plain-Python form (JSON)."""
+        return asdict(self)
+
+    def kernel_form(self) -> np.ndarray:
+        """``[E, ks/kn, mu, alpha, zeta, eta, tensile or -1, shear or -1]`` as the kernels take it."""
+        return np.array([self.young, self.stiffness_ratio, self.friction, self.local_damping,
+                         self.viscous_damping, self.rolling_friction,
+                         -1.0 if self.bond_tensile is None else self.bond_tensile,
+                         -1.0 if self.bond_shear is None else self.bond_shear], dtype=np.float64)
+
+
+def grain_mass(radii: np.ndarray, density: float, dim: int) -> np.ndarray:
+    """Masses: ``rho 4/3 pi r^3`` (3D spheres) or ``rho pi r^2`` (2D disks of unit thickness). O(n)."""
+    r = np.asarray(radii, dtype=np.float64)
+    return density * (4.0 / 3.0 * np.pi * r**3 if dim == 3 else np.pi * r**2)
+
+
+def grain_inertia(radii: np.ndarray, mass: np.ndarray, dim: int) -> np.ndarray:
+    """Moments of inertia: ``2/5 m r^2`` (spheres) or ``m r^2 / 2`` (disks). O(n)."""
+    r = np.asarray(radii, dtype=np.float64)
+    return (0.4 if dim == 3 else 0.5) * mass * r**2
+
+
+def critical_time_step(radii: np.ndarray, material: Material, dim: int) -> float:
+    """The stability limit of the explicit integration: ``min_i sqrt(m_i / k_i)`` over grains and rotations.
+
+    The rule (PFC's, one contact per grain; ``dt_safety`` covers the number of
+    contacts): ``k_n,i = 2 E r_i r_max / (r_i + r_max)`` is the stiffest normal
+    spring grain ``i`` can have (its largest partner ``r_max``; a wall gives
+    ``E r_i``, never more), translation is limited by ``sqrt(m_i / (k_n,i + k_s,i))``
+    and rotation by ``sqrt(I_i / (k_s,i r_i^2))`` (and ``sqrt(I_i / (k_r,i))`` with
+    rolling resistance, ``k_r <= k_s r_i^2``, so the same bound). O(n).
+
+    Parameters
+    ----------
+    radii : ndarray, shape (n,)
+    material : Material
+    dim : int
+        2 (disks) or 3 (spheres).
+
+    Returns
+    -------
+    float
+        Seconds.
+
+    Examples
+    --------
+    >>> dt = critical_time_step(np.array([1e-3]), Material(density=2650.0, young=1e8), 3)
+    >>> round(dt * 1e6, 3)
+    2.974
+    """
+    r = np.asarray(radii, dtype=np.float64).reshape(-1)
+    if r.size == 0 or not np.all(r > 0) or not np.all(np.isfinite(r)):
+        raise ValueError("critical_time_step: radii must be finite and > 0")
+    m = grain_mass(r, material.density, dim)
+    inertia = grain_inertia(r, m, dim)
+    rmax = float(r.max())
+    kn = 2.0 * material.young * r * rmax / (r + rmax)
+    ks = material.stiffness_ratio * kn
+    dt = float(np.min(np.sqrt(m / (kn + ks))))
+    if material.stiffness_ratio > 0:
+        dt = min(dt, float(np.min(np.sqrt(inertia / (ks * r**2)))))
+    return dt

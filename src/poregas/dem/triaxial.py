@@ -1,0 +1,374 @@
+"""The triaxial (3D) / biaxial (2D) compression test: isotropic consolidation, then axial loading at constant s3.
+
+The test (compression positive throughout; the axial axis is the last one, z
+in 3D and y in 2D):
+
+1. **Consolidation.** Every boundary is servo-controlled to the confining
+   stress ``s3``: the six (four) rigid walls of a wall sample, or every axis of
+   a stress-controlled periodic cell. It ends at the first record where every
+   boundary stress is within ``stress_tol`` (1 %) of ``s3`` and the unbalanced
+   force ratio (mean net force / mean contact force) is below
+   ``unbalanced_tol`` (0.01, YADE's usual threshold).
+2. **Axial loading.** The two axial walls move inward at the constant speed
+   ``rate L0 / 2`` each (``L0`` the axial length at the end of consolidation,
+   so the engineering axial strain grows at ``rate``), while the lateral walls
+   stay servo-controlled to ``s3``; a periodic cell is shortened at the
+   compressive true strain rate ``rate`` on the axial axis with the lateral axes
+   stress-controlled to ``s3``. The default rate keeps the inertial number
+   ``I = rate d_mean sqrt(density / s3)`` at 1e-3 (quasi-static: below ~1e-3
+   the stress-strain curve of a dense pack no longer depends on the rate, GDR
+   MiDi 2004, da Cruz et al. 2005). It ends at the axial strain ``axial_strain``.
+
+The schedule (:class:`TriaxialSchedule`) is a pure function of the run's rows,
+so a resumed run replays it. Measured quantities: ``s1`` and ``s3`` are the
+mean normal stresses of the axial and the lateral walls (the boundary stresses
+a laboratory measures), or the diagonal of the Love–Weber stress in a
+periodic cell; the deviator is ``q = s1 - s3``; the mobilised friction angle
+(Mohr–Coulomb, cohesionless) is ``sin(phi) = (s1 - s3) / (s1 + s3)``; strains
+are measured from the end of consolidation. The peak friction angle is that of
+the largest ``q``; the residual one is the mean over the last fifth of the
+loading (records with axial strain at least 80 % of the final one).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..io.checkpoint import Checkpointer, run_identity
+from ..packing.box import Box, face_names
+from ..packing.packing import Packing
+from .control import Control
+from .material import Material
+from .simulation import DEMResult, DEMSimulation
+
+__all__ = ["CURVE_COLUMNS", "RESIDUAL_FRACTION", "TriaxialResult", "TriaxialSchedule", "friction_angle_deg",
+           "boundary_sample", "peak_and_residual", "run_triaxial", "sample_packing", "wall_sample"]
+
+#: The leading columns of ``triaxial.csv``, in order (more follow them).
+CURVE_COLUMNS = ("axial_strain", "deviator_stress", "volumetric_strain", "confining_stress", "coordination")
+#: The residual friction angle is the mean over the records with axial strain >= (1 - this) x the final one.
+RESIDUAL_FRACTION = 0.2
+_AX = "xyz"
+
+
+def friction_angle_deg(s1, s3) -> np.ndarray:
+    """Mobilised Mohr–Coulomb friction angle ``asin((s1 - s3) / (s1 + s3))`` in degrees (compression positive).
+
+    Examples
+    --------
+    >>> float(np.round(friction_angle_deg(3.0, 1.0), 6))   # s1/s3 = 3: sin(phi) = 1/2
+    30.0
+    """
+    s1, s3 = np.asarray(s1, float), np.asarray(s3, float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(s1 + s3 > 0, (s1 - s3) / (s1 + s3), np.nan)
+    return np.degrees(np.arcsin(np.clip(ratio, -1.0, 1.0)))
+
+
+def wall_sample(pack: Packing) -> Packing:
+    """The grains of ``pack`` inside rigid walls: a finite box just enclosing every grain (no wall overlap).
+
+    A periodic pack loses its periodic neighbours across the faces, so the
+    layers at the walls are looser until consolidation closes them. O(n).
+    """
+    lo = (pack.centers - pack.radii[:, None]).min(axis=0)
+    hi = (pack.centers + pack.radii[:, None]).max(axis=0)
+    return Packing(pack.centers.copy(), pack.radii.copy(), Box(hi - lo, periodic=False, origin=lo))
+
+
+def sample_packing(config) -> Packing:
+    """The test's starting grains: the configuration's packing file, or a jammed pack of ``n`` grains.
+
+    A generated pack is :func:`~poregas.packing.generate_packing`'s jammed
+    frictionless pack (dense: porosity 0.355 for equal spheres) of mean radius
+    ``config.mean_radius``. Raises ValueError naming ``--packing`` for a file
+    that cannot be read.
+    """
+    from ..packing import generate_packing, read_packing
+
+    if config.packing is not None:
+        try:
+            pack = read_packing(config.packing)
+        except FileNotFoundError:
+            raise ValueError(f"--packing: file not found: {config.packing}") from None
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"--packing: {exc}") from None
+        low = 16 if pack.dim == 2 else 64
+        if pack.n < low:
+            raise ValueError(f"--packing {config.packing}: {pack.n} grains; a sample needs at least {low}")
+        return pack
+    return generate_packing(config.n, dim=config.dim, mean_radius=config.mean_radius, seed=config.seed)
+
+
+class TriaxialSchedule:
+    """Consolidation to ``confining`` on every boundary, then axial loading at ``rate`` to ``axial_strain``.
+
+    ``next(model, done)`` reads only the model's rows (``model.state.rows``):
+    the loading starts after the first row that meets the consolidation
+    criterion, so a resumed run makes the same choices. Cost: O(1) per call
+    (the start row is found once and remembered, as derived data).
+
+    Parameters
+    ----------
+    confining : float
+        s3 (Pa, > 0).
+    axis : int
+        The axial axis.
+    rate : float
+        Axial strain rate (1/s, > 0).
+    axial_strain : float
+        Final axial strain.
+    periodic : bool
+        A stress-controlled periodic cell instead of walls.
+    dim : int
+    steps_per_record : int
+        Time steps of a record.
+    wall_speed_cap : float
+        Largest servo-wall speed (m/s).
+    stress_tol, unbalanced_tol : float
+        Consolidation criterion (relative stress error, unbalanced force ratio).
+    max_consolidation_records : int
+        Records after which a consolidation that has not converged is an error.
+    """
+
+    def __init__(self, confining: float, axis: int, rate: float, axial_strain: float, *, periodic: bool, dim: int,
+                 steps_per_record: int, wall_speed_cap: float | None = None, stress_tol: float = 0.01,
+                 unbalanced_tol: float = 0.01, max_consolidation_records: int = 2000) -> None:
+        self.confining, self.axis, self.rate, self.axial_strain = float(confining), int(axis), float(rate), \
+            float(axial_strain)
+        self.periodic, self.dim, self.steps_per_record = bool(periodic), int(dim), int(steps_per_record)
+        self.wall_speed_cap = wall_speed_cap
+        self.stress_tol, self.unbalanced_tol = float(stress_tol), float(unbalanced_tol)
+        self.max_consolidation_records = int(max_consolidation_records)
+        self._start: int | None = None
+
+    def params(self) -> dict:
+        """The schedule's parameters (part of the run's checkpoint identity)."""
+        return {"confining": self.confining, "axis": self.axis, "rate": self.rate, "axial_strain": self.axial_strain,
+                "periodic": self.periodic, "steps_per_record": self.steps_per_record,
+                "wall_speed_cap": self.wall_speed_cap, "stress_tol": self.stress_tol,
+                "unbalanced_tol": self.unbalanced_tol, "max_consolidation_records": self.max_consolidation_records}
+
+    def total(self) -> None:
+        """Unknown in advance (consolidation ends when converged)."""
+        return None
+
+    # ------------------------------------------------------------ the boundaries
+    def boundary_stresses(self, row: dict) -> dict[str, float]:
+        """The normal stress on each boundary of ``row``: walls by face, or periodic axes (Love–Weber)."""
+        if self.periodic:
+            return {a: row[f"stress_{a}{a}"] for a in _AX[: self.dim]}
+        return {f: row[f"wall_stress_{f}"] for f in face_names(self.dim)}
+
+    def consolidated(self, row: dict) -> bool:
+        """Every boundary stress within ``stress_tol`` of s3 and the unbalanced force below ``unbalanced_tol``."""
+        s = self.boundary_stresses(row)
+        ok = all(abs(v - self.confining) <= self.stress_tol * self.confining for v in s.values())
+        return ok and row["unbalanced_force"] <= self.unbalanced_tol
+
+    def start_row(self, rows: list) -> int | None:
+        """Index of the row that ends consolidation (the loading's reference), or None while consolidating."""
+        if self._start is not None and self._start < len(rows) and self.consolidated(rows[self._start]):
+            return self._start
+        self._start = next((k for k, row in enumerate(rows) if self.consolidated(row)), None)
+        return self._start
+
+    def _consolidation(self) -> Control:
+        if self.periodic:
+            return Control(n_steps=self.steps_per_record, cell_stress={a: self.confining for a in _AX[: self.dim]})
+        return Control(n_steps=self.steps_per_record, wall_stress={f: self.confining for f in face_names(self.dim)},
+                       max_wall_velocity=self.wall_speed_cap)
+
+    def _loading(self, length0: float) -> Control:
+        a = _AX[self.axis]
+        if self.periodic:
+            lateral = {b: self.confining for b in _AX[: self.dim] if b != a}
+            return Control(n_steps=self.steps_per_record, strain_rate={a: self.rate}, cell_stress=lateral)
+        speed = 0.5 * self.rate * length0
+        lateral = {f: self.confining for f in face_names(self.dim) if f[0] != a}
+        return Control(n_steps=self.steps_per_record, wall_velocity={f"{a}-": speed, f"{a}+": speed},
+                       wall_stress=lateral, max_wall_velocity=self.wall_speed_cap)
+
+    def next(self, model: DEMSimulation, done: int) -> Control | None:
+        """The Control of the next record, or None once the axial strain is reached.
+
+        Raises
+        ------
+        ValueError
+            If consolidation has not converged within ``max_consolidation_records`` records.
+        """
+        rows = model.state.rows
+        k = self.start_row(rows)
+        if k is None:
+            if len(rows) >= self.max_consolidation_records:
+                last = rows[-1]
+                s = self.boundary_stresses(last)
+                worst = max(s, key=lambda f: abs(s[f] - self.confining))
+                raise ValueError(
+                    f"consolidation to --confining {self.confining:g} Pa did not converge in {len(rows)} records "
+                    f"(boundary {worst}: {s[worst]:.4g} Pa, unbalanced force {last['unbalanced_force']:.3g}); "
+                    "lower --damping's complement or raise the stiffness (--young)")
+            return self._consolidation()
+        length0 = rows[k][f"length_{_AX[self.axis]}"]
+        if 1.0 - rows[-1][f"length_{_AX[self.axis]}"] / length0 >= self.axial_strain:
+            return None
+        return self._loading(length0)
+
+
+@dataclass
+class TriaxialResult:
+    """The outcome of a triaxial / biaxial test.
+
+    Attributes
+    ----------
+    curve : dict of str -> ndarray
+        The loading curve, one entry per record from the end of consolidation:
+        :data:`CURVE_COLUMNS` then ``axial_stress, mean_stress, friction_angle_deg,
+        porosity, unbalanced_force, kinetic_energy, step, time``.
+    consolidation : dict of str -> ndarray
+        The DEM rows of the consolidation phase.
+    summary_values : dict
+        ``summary.json``'s keys (see :meth:`summary`).
+    dem : DEMResult
+        The simulation's own result (final grains, contacts, the full table).
+    """
+
+    curve: dict[str, np.ndarray]
+    consolidation: dict[str, np.ndarray]
+    summary_values: dict
+    dem: DEMResult = field(repr=False)
+
+    def summary(self) -> dict:
+        """``peak_friction_angle_deg, residual_friction_angle_deg, peak_deviator_stress,
+        axial_strain_at_peak, volumetric_strain_at_peak, n_grains, steps, seconds`` (stepping alone), ``dt``,
+        ``inertial_number`` and the parameters."""
+        return dict(self.summary_values)
+
+
+def _curve(rows: list, start: int, schedule: TriaxialSchedule) -> dict[str, np.ndarray]:
+    """The loading curve from the rows (the start row is its first point, at zero strain)."""
+    a = _AX[schedule.axis]
+    ref = rows[start]
+    load = rows[start:]
+    length0 = ref[f"length_{a}"]
+    vol0 = float(np.prod([ref[f"length_{b}"] for b in _AX[: schedule.dim]]))
+
+    def col(name):
+        return np.array([r[name] for r in load], dtype=float)
+
+    if schedule.periodic:
+        s1 = col(f"stress_{a}{a}")
+        lateral = [col(f"stress_{b}{b}") for b in _AX[: schedule.dim] if b != a]
+    else:
+        s1 = 0.5 * (col(f"wall_stress_{a}-") + col(f"wall_stress_{a}+"))
+        lateral = [col(f"wall_stress_{f}") for f in face_names(schedule.dim) if f[0] != a]
+    s3 = np.mean(lateral, axis=0)
+    vol = np.prod([col(f"length_{b}") for b in _AX[: schedule.dim]], axis=0)
+    mean = (s1 + (schedule.dim - 1) * s3) / schedule.dim
+    return {
+        "axial_strain": 1.0 - col(f"length_{a}") / length0,
+        "deviator_stress": s1 - s3,
+        "volumetric_strain": (vol0 - vol) / vol0,
+        "confining_stress": s3,
+        "coordination": col("coordination"),
+        "axial_stress": s1,
+        "mean_stress": mean,
+        "friction_angle_deg": friction_angle_deg(s1, s3),
+        "porosity": col("porosity"),
+        "unbalanced_force": col("unbalanced_force"),
+        "kinetic_energy": col("kinetic_energy"),
+        "step": np.array([r["step"] for r in load], dtype=np.int64),
+        "time": col("time"),
+    }
+
+
+def peak_and_residual(curve: dict[str, np.ndarray]) -> dict:
+    """Peak deviator and its friction angle, strains at the peak, and the residual angle of the last fifth."""
+    q, phi, ea = curve["deviator_stress"], curve["friction_angle_deg"], curve["axial_strain"]
+    k = int(np.argmax(q))
+    tail = ea >= (1.0 - RESIDUAL_FRACTION) * ea[-1]
+    return {"peak_deviator_stress": float(q[k]), "peak_friction_angle_deg": float(phi[k]),
+            "axial_strain_at_peak": float(ea[k]), "volumetric_strain_at_peak": float(curve["volumetric_strain"][k]),
+            "residual_friction_angle_deg": float(np.mean(phi[tail])),
+            "residual_from_axial_strain": float((1.0 - RESIDUAL_FRACTION) * ea[-1]),
+            "max_confining_error": float(np.max(np.abs(curve["confining_stress"] / curve["confining_stress"][0] - 1.0)))}
+
+
+def boundary_sample(pack: Packing, periodic: bool) -> Packing:
+    """The grains in the test's boundaries: as given for a periodic cell, inside :func:`wall_sample`'s walls else."""
+    if periodic:
+        if not pack.periodic or not np.all(pack.box.periodic):
+            raise ValueError("--cell periodic needs a periodic packing (a '# box:' line); use --cell walls")
+        return pack
+    return wall_sample(pack)
+
+
+def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) -> TriaxialResult:
+    """Run the test of ``config`` (a :class:`~poregas.dem.job.TriaxialConfig`) on the grains of ``pack``.
+
+    Parameters
+    ----------
+    pack : Packing
+        The grains (radii in metres); walls enclose them (``cell="walls"``) or
+        its periodic box becomes the stress-controlled cell.
+    config : TriaxialConfig
+    steps_per_record : int, optional
+        Time steps per record (default: the number that strains the sample by
+        1e-3 / 4 per record during loading, at least 50, so the curve has about
+        4000 points per unit strain).
+
+    Returns
+    -------
+    TriaxialResult
+
+    Notes
+    -----
+    Cost: O(n) per time step; the loading takes about
+    ``axial_strain / (rate dt)`` time steps (``dt = 0.2`` times the critical
+    step), ``0.2 I sqrt(s3 / E)`` strain per step for equal spheres at inertial
+    number I: with the defaults (I = 1e-3, s3 / E = 1e-3) about 16,000 steps to
+    10 % axial strain, plus consolidation.
+    """
+    periodic = config.cell == "periodic"
+    sample = boundary_sample(pack, periodic)
+    material = Material(density=config.density, young=config.young, stiffness_ratio=config.stiffness_ratio,
+                        friction=config.friction, local_damping=config.damping)
+    dim = sample.dim
+    rate = config.rate_for(2.0 * sample.mean_radius)
+    probe = DEMSimulation(sample, material, steps_per_record=1)
+    if steps_per_record is None:
+        steps_per_record = max(50, int(round(2.5e-4 / (rate * probe.dt))))
+    sim = DEMSimulation(sample, material, steps_per_record=steps_per_record)
+    axis = dim - 1
+    length = float(sample.box.lengths[axis])
+    cap = max(10.0 * 0.5 * rate * length, 1e-3 * sample.mean_radius / sim.dt)
+    schedule = TriaxialSchedule(config.confining, axis, rate, config.axial_strain, periodic=periodic, dim=dim,
+                                steps_per_record=steps_per_record, wall_speed_cap=None if periodic else cap)
+    ckpt = None
+    if config.checkpoint_dir is not None:
+        params, arrays = sim.identity()
+        ident = run_identity({"run": "dem triaxial", **params, "schedule": schedule.params()}, arrays)
+        ckpt = Checkpointer(config.checkpoint_dir, ident, option="--out")
+    sim.run(schedule, progress=config.progress, checkpoint=ckpt, checkpoint_every=50)
+    rows = sim.state.rows
+    start = schedule.start_row(rows)
+    curve = _curve(rows, start, schedule)
+    dem = sim.result
+    table = dem.table
+    consolidation = {k: v[:start + 1] for k, v in table.items()}
+    values = peak_and_residual(curve) | {
+        "n_grains": sim.n, "dim": dim, "steps": int(sim.state.step), "consolidation_steps": int(rows[start]["step"]),
+        "seconds": float(sim.seconds), "dt": sim.dt, "dt_critical": sim.dt_critical,
+        "strain_rate": rate, "inertial_number": rate * 2.0 * sample.mean_radius
+        * math.sqrt(config.density / config.confining),
+        "steps_per_record": steps_per_record, "porosity_start": float(curve["porosity"][0]),
+        "cell": config.cell, "confining": config.confining, "friction": config.friction,
+        "axial_strain_end": config.axial_strain, "young": config.young, "density": config.density,
+        "stiffness_ratio": config.stiffness_ratio, "damping": config.damping, "seed": config.seed,
+        "packing": config.packing, "mean_radius": float(sample.mean_radius),
+        "residual_fraction": RESIDUAL_FRACTION,
+    }
+    return TriaxialResult(curve, consolidation, values, dem)
