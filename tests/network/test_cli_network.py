@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from poregas.cli.main import main
-from poregas.io.files import read_csv
+from poregas.io import read_csv
 from poregas.network import PoreNetwork, extract_network
 from poregas.packing import write_packing
 from poregas.packing.known import finney_pack
@@ -54,7 +54,7 @@ def test_network_of_a_finite_sub_box_marks_face_pores(tmp_path):
     assert info["periodic"] is False and info["tessellation"] == "regular"
     assert info["contact_gap_tolerance"] == 0.02
     pores = read_csv(out / "pores.csv")
-    assert pores["open_xmin"].sum() == info["pores_open_to_face"]["x-"] > 0
+    assert pores["open_xmin"].sum() == info["pores_open_to_face_x-"] > 0
 
 
 def test_network_refuses_missing_files_and_bad_options(tmp_path, pack_file, capsys):

@@ -9,7 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.files import atomic_write
+from ..io.results import load_result, register_result, save_result
+from ..io.table import Table
+
+#: The per-pore arrays of a result, as stored.
+PORE_ARRAYS = ("sources", "drain_step", "connected_until", "invasion_curvature", "trapped")
 
 #: keys of ``summary.json`` (DESIGN.md)
 SUMMARY_KEYS = (
@@ -26,6 +30,7 @@ SUMMARY_KEYS = (
 )
 
 
+@register_result(kind="drainage", version=1)
 @dataclass
 class DrainageResult:
     """Outcome of :func:`poregas.drainage.drain`.
@@ -37,7 +42,9 @@ class DrainageResult:
         (:data:`poregas.analysis.CURVE_COLUMNS`), extra diagnostics
         (``sw_rings``, ``interface_area_throats``, ``interface_area_rings``,
         ``menisci``, ``throats_open_fraction``) and ``regime`` (hydrate-growth
-        limiting regime, :func:`poregas.analysis.hydrate_regimes`).
+        limiting regime, :func:`poregas.analysis.hydrate_regimes`). Typed
+        columns (float64, int64, bool or str; never objects); :attr:`table`
+        is the same columns as a :class:`~poregas.io.table.Table`.
     threshold_curvature : float
         Curvature at which Sw falls most steeply (largest ``-dSw/dC`` between
         consecutive steps; the upper curvature of that step).
@@ -94,6 +101,14 @@ class DrainageResult:
     c_irreducible: float = float("nan")
     info: dict = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        self.curve = Table(self.curve).to_dict()  # typed columns: one check of lengths and types
+
+    @property
+    def table(self) -> Table:
+        """The curve as a :class:`~poregas.io.table.Table` (its arrays, not copies)."""
+        return Table(self.curve)
+
     @property
     def n_steps(self) -> int:
         """Number of curvature steps (rows of the curve)."""
@@ -115,40 +130,49 @@ class DrainageResult:
         return self.drain_step <= s
 
     def summary(self) -> dict:
-        """The ``summary.json`` keys (DESIGN.md) plus a few counts."""
+        """The ``summary.json`` keys (DESIGN.md) plus a few counts: a flat dict of JSON scalars."""
         out = {k: getattr(self, k) for k in SUMMARY_KEYS}
         out.update({k: self.info[k] for k in sorted(self.info)})
         return out
 
     def to_dict(self) -> dict:
-        """Plain dictionary of every field (arrays stay numpy arrays)."""
+        """Plain dictionary of every field (arrays stay numpy)."""
         d = {k: getattr(self, k) for k in SUMMARY_KEYS}
         d.update(curve=dict(self.curve), sources=self.sources, drain_step=self.drain_step,
                  connected_until=self.connected_until, invasion_curvature=self.invasion_curvature,
                  trapped=self.trapped, info=dict(self.info))
         return d
 
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write the result to one ``.npz`` file (atomically)."""
-        import io
-
-        arrays = {f"curve.{k}": np.asarray(v) for k, v in self.curve.items()}
-        for k in ("sources", "drain_step", "connected_until", "invasion_curvature", "trapped"):
-            arrays[k] = getattr(self, k)
+    def to_record(self) -> tuple[dict, dict]:
+        """The result as a record (:func:`poregas.io.save_result`): summary scalars, ``info``, curve, per-pore arrays."""
         meta = {k: getattr(self, k) for k in SUMMARY_KEYS}
-        meta["info"] = self.info
-        arrays["meta"] = np.array(json.dumps(meta, default=float))
-        buf = io.BytesIO()
-        np.savez_compressed(buf, **arrays)
-        return atomic_write(path, buf.getvalue())
+        meta["info"] = dict(self.info)
+        arrays = {"curve": self.table, **{k: getattr(self, k) for k in PORE_ARRAYS}}
+        return meta, arrays
+
+    @classmethod
+    def from_record(cls, meta: dict, arrays: dict, version: int = 1) -> DrainageResult:
+        """Inverse of :meth:`to_record`."""
+        meta = dict(meta)
+        info = meta.pop("info", {})
+        return cls(curve=arrays["curve"].to_dict(), info=info, **meta, **{k: arrays[k] for k in PORE_ARRAYS})
+
+    @classmethod
+    def from_legacy(cls, z) -> DrainageResult | None:
+        """A result saved before result files (``meta`` JSON, ``curve.<column>`` arrays); None otherwise."""
+        if "meta" not in z.files or "drain_step" not in z.files:
+            return None
+        meta = json.loads(str(z["meta"]))
+        info = meta.pop("info", {})
+        meta = {k: (np.nan if v is None else v) for k, v in meta.items()}
+        curve = {k[6:]: z[k] for k in z.files if k.startswith("curve.")}
+        return cls(curve=curve, info=info, **meta, **{k: z[k] for k in PORE_ARRAYS})
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the result as a result file (:func:`poregas.io.save_result`, atomic)."""
+        return save_result(self, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> DrainageResult:
-        """Read a result written by :meth:`save`."""
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(str(z["meta"]))
-            curve = {k[6:]: z[k] for k in z.files if k.startswith("curve.")}
-            arrays = {k: z[k] for k in ("sources", "drain_step", "connected_until", "invasion_curvature", "trapped")}
-        info = meta.pop("info", {})
-        meta = {k: (np.nan if v is None else v) for k, v in meta.items()}
-        return cls(curve=curve, info=info, **meta, **arrays)
+        """Read a drainage result file (:func:`poregas.io.load_result`; files of earlier poregas too)."""
+        return load_result(path, cls)

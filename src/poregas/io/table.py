@@ -222,7 +222,8 @@ class Table:
             for name, value in row.items():
                 kind = _kind_of_values([value])
                 if kind is None:
-                    raise TypeError(f"column {name!r}: {value!r} ({type(value).__name__}) is not float, int, bool or str")
+                    raise TypeError(f"column {name!r}: {value!r} ({type(value).__name__}) "
+                                    "is not float, int, bool or str")
                 self._types[str(name)] = kind
                 self._data[str(name)] = np.zeros(0, COLUMN_TYPES[kind] if kind != "str" else "U1")
         missing = [k for k in self._types if k not in row]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import json
 import os
 from dataclasses import dataclass, field
@@ -10,7 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from poregas.io.files import atomic_write
+from ..io.results import load_result, register_result, save_result
+from ..io.table import Table
 
 #: Columns of ``PQSResult.curve`` (and of ``pqs.csv``), in order; the first eight are the contract.
 CURVE_COLUMNS = (
@@ -27,7 +27,18 @@ CURVE_COLUMNS = (
     "converged",
 )
 
+#: Declared type of each column of :data:`CURVE_COLUMNS`.
+CURVE_TYPES = {
+    "step": "int64", "curvature": "float64", "sw": "float64", "area_fluid_fluid": "float64",
+    "area_fluid_solid": "float64", "components_w": "int64", "components_nw": "int64", "event": "str",
+    "cycle": "str", "iterations": "int64", "converged": "bool",
+}
 
+#: Event names counted by :meth:`PQSResult.summary` (``event`` joins them with "+").
+EVENTS = ("haines", "melrose", "snap-off", "breakthrough", "unconverged")
+
+
+@register_result(kind="pqs", version=1)
 @dataclass
 class PQSResult:
     """Outcome of a PQS drainage / imbibition run.
@@ -43,7 +54,9 @@ class PQSResult:
         ``components_w``, ``components_nw`` (connected components of each
         phase, trapped ones included), ``event`` ("", "haines", "melrose",
         "snap-off", "breakthrough", "unconverged", joined by "+"), ``cycle``
-        ("drainage"/"imbibition"), ``iterations`` of Eq. 2 and ``converged``.
+        ("drainage"/"imbibition"), ``iterations`` of Eq. 2 and ``converged``;
+        typed columns (:data:`CURVE_TYPES`; ``event`` and ``cycle`` are str
+        arrays, never objects), also as a :class:`~poregas.io.table.Table`: :attr:`table`.
     entry_curvature : float
         First curvature at which the non-wetting phase reached the outlet
         (NaN if it never did).
@@ -61,10 +74,41 @@ class PQSResult:
     phi: np.ndarray
     snapshots: dict[int, np.ndarray] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        self.curve = self.table.to_dict()  # typed columns: one check of lengths and types
+
+    @property
+    def table(self) -> Table:
+        """The curve as a :class:`~poregas.io.table.Table` of :data:`CURVE_TYPES` (its arrays, not copies)."""
+        return Table(self.curve, {k: t for k, t in CURVE_TYPES.items() if k in self.curve})
+
     @property
     def n_steps(self) -> int:
         """Number of rows of the curve."""
         return int(len(self.curve["step"]))
+
+    def summary(self) -> dict:
+        """The run's scalars, a flat dict of JSON scalars (what a sweep collects per run).
+
+        ``entry_curvature`` (NaN if never entered), ``dx``, ``dim``, ``n_cells``,
+        ``n_steps``, the last row's ``curvature_final`` and ``sw_final``, ``sw_min``
+        (NaN for an empty curve), ``n_<event>`` for each of :data:`EVENTS`
+        (``n_snap_off`` for snap-off) and ``n_snapshots``.
+        """
+        ev = [str(e) for e in self.curve.get("event", [])]
+        sw = np.asarray(self.curve.get("sw", []), float)
+        k = np.asarray(self.curve.get("curvature", []), float)
+        out = {
+            "entry_curvature": float(self.entry_curvature), "dx": float(self.dx), "dim": int(self.phi.ndim),
+            "n_cells": int(self.phi.size), "n_steps": self.n_steps,
+            "curvature_final": float(k[-1]) if k.size else float("nan"),
+            "sw_final": float(sw[-1]) if sw.size else float("nan"),
+            "sw_min": float(sw.min()) if sw.size else float("nan"),
+        }
+        for name in EVENTS:
+            out[f"n_{name.replace('-', '_')}"] = sum(name in e.split("+") for e in ev)
+        out["n_snapshots"] = len(self.snapshots)
+        return out
 
     def to_dict(self) -> dict:
         """JSON-ready summary: the curve as lists plus the scalars (no level-set arrays)."""
@@ -76,28 +120,37 @@ class PQSResult:
             "snapshot_steps": sorted(int(s) for s in self.snapshots),
         }
 
+    def to_record(self) -> tuple[dict, dict]:
+        """The result as a record (:func:`poregas.io.save_result`): scalars; phi, the curve and ``snap/<step>``."""
+        meta = {"entry_curvature": float(self.entry_curvature), "dx": float(self.dx),
+                "snapshot_steps": sorted(int(s) for s in self.snapshots)}
+        arrays = {"phi": self.phi, "curve": self.table}
+        arrays.update({f"snap/{int(s)}": a for s, a in self.snapshots.items()})
+        return meta, arrays
+
+    @classmethod
+    def from_record(cls, meta: dict, arrays: dict, version: int = 1) -> PQSResult:
+        """Inverse of :meth:`to_record`."""
+        snaps = {int(s): arrays[f"snap/{int(s)}"] for s in meta["snapshot_steps"]}
+        return cls(curve=arrays["curve"].to_dict(), entry_curvature=meta["entry_curvature"], dx=meta["dx"],
+                   phi=arrays["phi"], snapshots=snaps)
+
+    @classmethod
+    def from_legacy(cls, z) -> PQSResult | None:
+        """A result saved before result files (``meta`` JSON, ``phi``, ``curve_<column>``, ``snap_<step>``)."""
+        if "meta" not in z.files or "phi" not in z.files:
+            return None
+        meta = json.loads(str(z["meta"]))
+        curve = {k: z[f"curve_{k}"] for k in meta["columns"]}
+        snaps = {int(n[5:]): z[n] for n in z.files if n.startswith("snap_")}
+        return cls(curve=curve, entry_curvature=meta["entry_curvature"], dx=meta["dx"], phi=z["phi"],
+                   snapshots=snaps)
+
     def save(self, path: str | os.PathLike) -> Path:
-        """Write everything to one ``.npz`` file (atomically)."""
-        arrays = {"phi": self.phi, "meta": np.array(json.dumps({
-            "entry_curvature": float(self.entry_curvature), "dx": float(self.dx),
-            "columns": list(self.curve)}))}
-        for k, v in self.curve.items():
-            arrays[f"curve_{k}"] = np.asarray(v).astype(str) if np.asarray(v).dtype == object else np.asarray(v)
-        for s, a in self.snapshots.items():
-            arrays[f"snap_{int(s)}"] = a
-        buf = io.BytesIO()
-        np.savez_compressed(buf, **arrays)
-        return atomic_write(path, buf.getvalue())
+        """Write everything as a result file (:func:`poregas.io.save_result`, atomic)."""
+        return save_result(self, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> PQSResult:
-        """Inverse of :meth:`save`."""
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(str(z["meta"]))
-            curve = {}
-            for k in meta["columns"]:
-                v = z[f"curve_{k}"]
-                curve[k] = v.astype(object) if v.dtype.kind == "U" else v
-            snaps = {int(n[5:]): z[n] for n in z.files if n.startswith("snap_")}
-            return cls(curve=curve, entry_curvature=meta["entry_curvature"], dx=meta["dx"],
-                       phi=z["phi"], snapshots=snaps)
+        """Read a PQS result file (:func:`poregas.io.load_result`; files of earlier poregas too)."""
+        return load_result(path, cls)

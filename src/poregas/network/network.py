@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.files import atomic_write
+from ..io.results import load_result, register_result, save_result
 from ..packing.box import FACES, Box, face_names
 
 #: Box faces of a finite network, in the order used by ``boundary_face`` (2D: the first four): the Box's faces.
@@ -34,6 +34,7 @@ def _empty(*shape: int, dtype=float):
     return field(default_factory=lambda: np.zeros(shape, dtype=dtype))
 
 
+@register_result(kind="network", version=1)
 @dataclass
 class PoreNetwork:
     """A pore network of a packing, periodic (infinite-acting) or finite, 3D or 2D.
@@ -119,6 +120,10 @@ class PoreNetwork:
         boundary face, i.e. each throat leading out of the network.
     boundary_r_inscribed, boundary_c_crit, boundary_area : ndarray (Nb,)
         Geometry of those boundary throats (as for ``throat_*``).
+    domain : Box or None
+        The region the network covers: the periodic cell (``box``) for a periodic
+        network, the sub-box it was cut from (walls on every axis) for a finite
+        one; None where not recorded (networks built by hand, earlier files).
     """
 
     box: Box
@@ -156,6 +161,7 @@ class PoreNetwork:
     boundary_r_inscribed: np.ndarray = _empty(0)
     boundary_c_crit: np.ndarray = _empty(0)
     boundary_area: np.ndarray = _empty(0)
+    domain: Box | None = None
 
     def __repr__(self) -> str:
         """Counts and scales only (the arrays of a network run to megabytes)."""
@@ -206,7 +212,10 @@ class PoreNetwork:
         return self.contact_pores[a:b], self.contact_pore_shift[a:b]
 
     def summary(self) -> dict:
-        """Scalar description: the keys of ``network.json``."""
+        """Scalar description, a flat dict of JSON scalars: the keys of ``network.json``.
+
+        Finite networks add ``pores_open_to_face_<face>`` (``x-``, ...) and ``n_boundary_throats``.
+        """
         coord = self.coordination()
         r = self.throat_r_inscribed / self.r_avg
         finite_c = self.throat_c_crit[np.isfinite(self.throat_c_crit)]
@@ -235,7 +244,7 @@ class PoreNetwork:
             "pore_r_mean": float(self.pore_r_inscribed.mean() / self.r_avg) if self.n_pores else float("nan"),
         }
         if not self.periodic:
-            out["pores_open_to_face"] = {k: int(v.sum()) for k, v in self.pore_faces.items()}
+            out.update({f"pores_open_to_face_{k}": int(v.sum()) for k, v in self.pore_faces.items()})
             out["n_boundary_throats"] = int(self.boundary_pores.size)
         return out
 
@@ -247,32 +256,59 @@ class PoreNetwork:
         """Plain-Python metadata plus every array (arrays stay numpy)."""
         d: dict = {f.name: getattr(self, f.name) for f in fields(self)}
         d["box"] = self.box.to_dict()
+        d["domain"] = None if self.domain is None else self.domain.to_dict()
         d["pore_faces"] = dict(self.pore_faces)
         return d
 
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write the network to ``path`` (``.npz``, atomically); read back with :meth:`load`."""
-        import io
+    def to_record(self) -> tuple[dict, dict[str, np.ndarray]]:
+        """The network as a result record (:func:`poregas.io.save_result`): scalars and boxes as JSON, the arrays.
 
-        arrays = self.array_fields()
-        for name, mask in self.pore_faces.items():
-            arrays[f"pore_faces/{name}"] = mask
-        meta = {f.name: getattr(self, f.name) for f in fields(self) if not isinstance(getattr(self, f.name), (np.ndarray, dict, Box))}
-        meta["box"] = self.box.to_dict()
-        meta["pore_faces"] = list(self.pore_faces)
-        buf = io.BytesIO()
-        np.savez_compressed(buf, __meta__=np.array(json.dumps(meta)), **arrays)
-        return atomic_write(path, buf.getvalue())
+        Every field is kept: arrays by name, ``pore_faces`` as ``pore_faces/<face>``,
+        a :class:`Box` field as its ``to_dict`` (named in ``meta["boxes"]``), the rest as JSON.
+        """
+        meta: dict = {"boxes": []}
+        arrays: dict[str, np.ndarray] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray):
+                arrays[f.name] = value
+            elif isinstance(value, Box):
+                meta[f.name] = value.to_dict()
+                meta["boxes"].append(f.name)
+            elif f.name == "pore_faces":
+                meta["pore_faces"] = list(value)
+                arrays.update({f"pore_faces/{k}": v for k, v in value.items()})
+            else:
+                meta[f.name] = value
+        return meta, arrays
+
+    @classmethod
+    def from_record(cls, meta: dict, arrays: dict, version: int = 1) -> PoreNetwork:
+        """Inverse of :meth:`to_record`."""
+        meta = dict(meta)
+        for name in meta.pop("boxes", ["box"]):
+            if meta.get(name) is not None:
+                meta[name] = Box.from_dict(meta[name])
+        faces = {k: arrays[f"pore_faces/{k}"] for k in meta.pop("pore_faces", [])}
+        kw = {k: v for k, v in arrays.items() if not k.startswith("pore_faces/")}
+        return cls(pore_faces=faces, **meta, **kw)
+
+    @classmethod
+    def from_legacy(cls, z) -> PoreNetwork | None:
+        """A network file of the layout before result files (``__meta__`` JSON beside the arrays); None otherwise."""
+        if "__meta__" not in z.files:
+            return None
+        meta = json.loads(str(z["__meta__"]))
+        return cls.from_record(meta, {k: z[k] for k in z.files if k != "__meta__"})
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the network to ``path`` as a result file (:func:`poregas.io.save_result`); read with :meth:`load`."""
+        return save_result(self, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> PoreNetwork:
-        """Read a network written by :meth:`save`."""
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(str(z["__meta__"]))
-            kw = {k: z[k] for k in z.files if k != "__meta__" and not k.startswith("pore_faces/")}
-            faces = {name: z[f"pore_faces/{name}"] for name in meta.pop("pore_faces")}
-        box = Box.from_dict(meta.pop("box"))
-        return cls(box=box, pore_faces=faces, **meta, **kw)
+        """Read a network result file (:func:`poregas.io.load_result`; files of earlier poregas too)."""
+        return load_result(path, cls)
 
     def to_openpnm(self, inlet: str | None = None, outlet: str | None = None) -> dict[str, np.ndarray]:
         """The network as a plain dict of OpenPNM-named arrays (no OpenPNM import needed).

@@ -483,6 +483,11 @@ class Packing:
             "max_overlap": self.max_overlap,
         }
 
+    def summary(self) -> dict:
+        """The pack's scalars, a flat dict of JSON scalars: :meth:`stats`, ``periodic``, ``box_x``, ``box_y`` (, ``box_z``)."""
+        lengths = {f"box_{a}": float(v) for a, v in zip("xyz", self.box.lengths)}
+        return self.stats() | {"periodic": bool(self.periodic)} | lengths
+
 
 def degenerate_message(exc: Exception, n: int | None = None) -> str:
     """One line for a Qhull failure: the centres are degenerate, plus the first line Qhull wrote."""
