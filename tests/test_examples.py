@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from poregas.io.files import read_csv
+from poregas.io import read_csv
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -70,16 +70,14 @@ def test_pqs_fracture2d_quick_has_one_haines_jump_per_throat_past_two_over_g(tmp
     assert _run("pqs_fracture2d", tmp_path) == 0
     _figures_written(tmp_path, ["fig11_drainage.png", "fig11_imbibition.png", "fig12_curve.png"])
     curve = read_csv(tmp_path / "pqs.csv")
-    drainage = np.asarray(curve["cycle"]).astype(str) == "drainage"
-    events = np.asarray(curve["event"]).astype(str)
-    jumps = np.asarray(curve["curvature"], float)[drainage & (np.char.find(events, "haines") >= 0)]
+    drainage = curve["cycle"] == "drainage"
+    jumps = curve["curvature"][drainage & (np.char.find(curve["event"], "haines") >= 0)]
     assert len(jumps) == 3
     # --quick: dx = 0.05, steps of 0.5; each jump at the first step past the throat's exact entry 2R/g,
     # late by at most the level set's one-cell narrowing (1.5 dx / g) and one step
     for c, g in zip(jumps, (0.6, 0.45, 0.3), strict=True):
         assert 2 / g <= c <= 2 / (g - 1.5 * 0.05) + 0.5
-    sw = np.asarray(curve["sw"], float)
-    assert np.all((sw >= 0) & (sw <= 1))
+    assert np.all((curve["sw"] >= 0) & (curve["sw"] <= 1))
 
 
 def test_pqs_finney75_quick_percolates_and_writes_figures_and_vtk(tmp_path):
@@ -101,7 +99,7 @@ def test_pqs_throat3_quick_brackets_the_entry_of_three_touching_spheres_near_may
     # MS-P (a prism of three touching cylinders) 11.32, inscribed circle 2R/r = 12.93. At 4 cells per
     # inscribed radius (measured bracket (11.12, 11.38] with fine steps of 2 %) the entry is within 5 % of
     # MS-P and below the inscribed-circle bound, as tests/levelset/test_throats.py asserts at 1 % steps
-    c_below, c_pqs, c_ins = float(row["c_below"][0]), float(row["c_pqs"][0]), float(row["c_inscribed"][0])
+    c_below, c_pqs, c_ins = row["c_below"][0], row["c_pqs"][0], row["c_inscribed"][0]
     assert c_ins == pytest.approx(2 / (2 / np.sqrt(3) - 1), rel=1e-9)  # the CSV keeps 10 digits
     assert c_below < c_pqs < c_ins
     assert c_pqs == pytest.approx(11.32, rel=0.05)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from poregas.cli.main import main
-from poregas.io.files import read_csv
+from poregas.io import read_csv
 from poregas.io.vtk import read_vti
 
 CONTRACT_COLUMNS = ["step", "curvature", "sw", "area_fluid_fluid", "area_fluid_solid", "components_w",
@@ -29,7 +29,7 @@ def test_gap2d_writes_the_contract_files_and_enters_near_two_over_g(tmp_path):
     assert summary["exact_entry_curvature"] == pytest.approx(4.0)
     # saturation falls through the Haines jump into the far pore, flagged as an event
     assert curve["sw"][-1] < 0.2 < curve["sw"][0]
-    assert "haines" in str(curve["event"][-1]) and "breakthrough" in str(curve["event"][-1])
+    assert "haines" in curve["event"][-1] and "breakthrough" in curve["event"][-1]
     for name in ("pqs_curve.png", "interfaces_drainage.png", "psi.vti", "result.npz"):
         assert (out / name).stat().st_size > 0
     last = int(curve["step"][-1])
@@ -110,7 +110,7 @@ def test_fracture2d_drainage_shows_one_haines_jump_per_throat_near_two_over_g(tm
     assert main(["pqs", "--geometry", "fracture2d", "--dx", "0.025", "--dkappa", "0.1", "--curvature-start", "3.0",
                  "--kappa-max", "8.0", "--out", str(out), "--quiet", "--no-vtk"]) == 0
     curve = read_csv(out / "pqs.csv")
-    jumps = [k for k, e in zip(curve["curvature"], curve["event"]) if "haines" in str(e)]
+    jumps = [k for k, e in zip(curve["curvature"], curve["event"]) if "haines" in e]
     exact = [2 / 0.6, 2 / 0.45, 2 / 0.3]
     assert len(jumps) == 3
     # each jump at the first step past the throat's entry curvature, with the level set's

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from poregas.cli.main import main
-from poregas.io.files import read_csv
+from poregas.io import read_csv
 
 # a coarse two-disk gap: g = 0.5, 8 cells across it, curvature steps of 0.1 (9 steps to the Haines jump)
 ARGS = ["pqs", "--geometry", "gap2d", "--gap", "0.5", "--dx", "0.0625", "--curvature-start", "3.4",

@@ -41,9 +41,9 @@ def test_study_threshold_falls_with_sorting(report):
 
 def test_study_quick_set_reaches_pack_57_at_its_porosity(report):
     table = read_csv(report / "table1.csv")
-    row = [str(p) for p in table["paper_pack"]].index("57")
+    row = table["paper_pack"].tolist().index("57")
     assert table["porosity"][row] == pytest.approx(0.35, abs=0.005)
-    assert table["paper_sorting"][row] == 1.62 and table["jammed"][row] == "False"
+    assert table["paper_sorting"][row] == 1.62 and not table["jammed"][row]
     assert max(table["trask_sorting"]) > 1.5  # the distribution's S0 is 1.65; a 400-grain sample scatters < 0.06
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from poregas.cli.main import main
-from poregas.io.files import read_csv
+from poregas.io import read_csv
 from poregas.drainage import drain
 from poregas.network import extract_network
 from poregas.packing import finney_pack, generate_packing, read_packing, write_packing

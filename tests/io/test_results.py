@@ -86,6 +86,9 @@ def test_every_registered_result_type_has_a_flat_json_summary(examples):
             assert isinstance(k, str) and (v is None or type(v) in (bool, int, float, str)), (name, k, type(v))
         json.dumps(s)  # plain JSON types only (NaN allowed: write_json writes it as null)
     assert {"packing", "network", "drainage", "pqs"} <= set(kinds)
+    walled = examples["packing_walled"].summary()
+    assert walled["n"] == 3 and walled["dim"] == 2 and walled["periodic"] is False
+    assert walled["box_x"] == 6.0 and walled["box_y"] == 7.0 and "box_z" not in walled
 
 
 def test_each_class_save_and_load_are_the_shared_format(examples, tmp_path):

@@ -58,3 +58,11 @@ def test_summary_reports_counts_and_both_porosities(periodic_net, mono_pack):
     assert s["porosity_from_pores"] == pytest.approx(mono_pack.porosity, rel=1e-12)
     assert s["porosity_from_grains"] == mono_pack.porosity
     assert s["n_negative_pores"] == 0
+
+
+def test_summary_of_a_finite_network_is_flat_with_the_pores_open_to_each_face(finite_net):
+    s = finite_net.summary()
+    for face, mask in finite_net.pore_faces.items():
+        assert s[f"pores_open_to_face_{face}"] == int(mask.sum()) > 0
+    assert s["n_boundary_throats"] == finite_net.boundary_pores.size
+    assert all(v is None or type(v) in (bool, int, float, str) for v in s.values())
