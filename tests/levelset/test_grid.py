@@ -36,3 +36,23 @@ def test_round_trips_through_a_dict():
 def test_bad_parameters_are_named_in_the_error(kwargs, word):
     with pytest.raises(ValueError, match=word):
         Grid(**kwargs)
+
+
+def test_covering_carries_the_periodic_axes_its_cells_tile_exactly():
+    g = Grid.covering(Box([8.0, 4.0, 3.0], periodic=[True, False, True]), 0.08)   # 3.0 / 0.08 = 37.5
+    assert g.shape == (100, 50, 38) and g.periodic == (True, False, False)
+    assert g.box == Box(g.lengths, periodic=[True, False, False])
+    assert Grid.covering(Box([8.0, 4.0]), 0.08).periodic == (True, True)
+
+
+def test_periodic_flags_round_trip_and_a_wall_grid_keeps_its_dict():
+    g = Grid(shape=(5, 6), dx=0.1, origin=(1.0, 2.0), periodic=(False, True))
+    assert Grid.from_dict(g.to_dict()) == g and g.to_dict()["periodic"] == [False, True]
+    assert Grid(shape=(5, 6), dx=0.1, periodic=True).periodic == (True, True)
+    assert "periodic" not in Grid(shape=(5, 6), dx=0.1).to_dict()  # so PQS run identities stay the same
+
+
+@pytest.mark.parametrize("periodic", [[[True, False]], (True, False, True), "yes", 1])
+def test_periodic_flags_must_be_one_bool_per_axis(periodic):
+    with pytest.raises(ValueError, match="Grid: periodic must be a bool or 2 bools"):
+        Grid(shape=(3, 3), dx=1.0, periodic=periodic)

@@ -43,6 +43,27 @@ def test_periodic_images_reach_across_the_faces():
     assert psi[-1, 10, 10] > 0          # cell at x = 3.9 lies inside the image of the grain at x = 0.1
 
 
+def _brute_min_image(pack, pts):
+    """max_i (r_i - |x - c_i|) with the minimum image on the box's periodic axes only."""
+    d = np.linalg.norm(pack.box.minimum_image(pts[:, None, :] - pack.centers[None, :, :]), axis=2)
+    return (pack.radii[None, :] - d).max(axis=1)
+
+
+@pytest.mark.parametrize("periodic, origin", [([True, False, True], (-1.0, -1.5, 0.5)), ([False, True], (-2.0, 4.0)),
+                                              ([True, True, True], (30.0, -41.0, 12.5))])
+def test_a_mixed_box_contributes_copies_along_its_periodic_axes_only(periodic, origin, seed):
+    """Grids straddling the cell or far from it (30 periods away): every cell gets the nearest copy of each grain."""
+    rng = np.random.default_rng(seed(7))
+    d = len(periodic)
+    box = Box([4.0, 3.0, 5.0][:d], periodic=periodic)
+    n = 10
+    pack = Packing(rng.uniform(0, 1, (n, d)) * box.lengths, rng.uniform(0.2, 0.5, n), box)
+    grid = Grid(shape=(24, 20, 18)[:d], dx=0.3, origin=origin)
+    psi = grain_levelset(pack, grid)
+    pts = np.stack([c.ravel() for c in grid.coords()], axis=1)
+    np.testing.assert_allclose(psi.ravel(), _brute_min_image(pack, pts), rtol=0, atol=1e-12)
+
+
 def test_touching_grains_have_exact_depth_inside():
     pack = Packing.finite([[1.0, 1.0], [2.0, 1.0]], [0.5, 0.5])
     grid = Grid(shape=(60, 40), dx=0.05)

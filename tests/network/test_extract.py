@@ -221,3 +221,48 @@ def test_invariants_hold_on_a_large_lognormal_pack(tessellation, seed):
         assert 0.002 < frac < 0.03
     else:
         assert frac == 0
+
+
+def test_a_network_records_its_domain_the_periodic_cell_or_its_sub_box(mono_pack, nets, tmp_path):
+    assert nets[("mono", "delaunay")].domain == mono_pack.box
+    fin = extract_network(mono_pack, sub_box=(-2, 3, 1, 6, 1.5, 6))
+    dom = fin.domain
+    assert dom.lengths.tolist() == [5.0, 5.0, 4.5] and dom.origin.tolist() == [-2.0, 1.0, 1.5]
+    assert not dom.periodic.any()
+    # the cells kept are those whose centroids lie in the domain
+    assert np.all((fin.pore_coords >= dom.origin) & (fin.pore_coords <= dom.upper))
+    back = type(fin).load(fin.save(tmp_path / "net.npz"))
+    assert back.domain == dom
+
+
+def _mixed(pack, periodic):
+    return Packing(pack.centers, pack.radii, Box(pack.box.lengths, periodic=periodic))
+
+
+def test_a_box_periodic_on_some_axes_only_needs_a_sub_box_inside_its_walls(mono_pack):
+    mixed = _mixed(mono_pack, [True, True, False])
+    with pytest.raises(ValueError, match=r"extract_network: a pack periodic along x, y only \(walls along z\) "
+                                         r"needs sub_box.*e\.g\. sub_box="):
+        extract_network(mixed)
+    L = mono_pack.box.lengths
+    with pytest.raises(ValueError, match=r"outside the grain centres' extent along the wall axes z"):
+        extract_network(mixed, sub_box=(1, 5, 1, 5, -1.0, 5))
+    with pytest.raises(ValueError, match="lies outside the periodic cell"):
+        extract_network(mixed, sub_box=(L[0] + 1, L[0] + 5, 1, 5, 3, 6))
+
+
+def test_a_mixed_box_network_equals_that_of_the_pack_tiled_by_hand_along_its_periodic_axes(mono_pack):
+    """Periodic in x and y, walls in z: the copies come from Box.images; the reference tiles 3 x 3 copies
+    of the grains as a finite pack, so no image code is involved."""
+    L = mono_pack.box.lengths
+    mixed = _mixed(mono_pack, [True, True, False])
+    shifts = np.array([(i, j, 0) for i in (-1, 0, 1) for j in (-1, 0, 1)], float) * L
+    tiled = Packing.finite((mono_pack.centers[None] + shifts[:, None]).reshape(-1, 3), np.tile(mono_pack.radii, 9))
+    sub = (-2.0, 4.0, L[1] - 3.0, L[1] + 2.0, 3.0, L[2] - 3.0)  # straddles x = 0 and y = L
+    a = extract_network(mixed, sub_box=sub)
+    b = extract_network(tiled, sub_box=sub)
+    assert a.n_pores == b.n_pores > 100 and a.n_throats == b.n_throats
+    np.testing.assert_allclose(np.sort(a.pore_volume), np.sort(b.pore_volume), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(np.sort(a.throat_r_inscribed), np.sort(b.throat_r_inscribed), rtol=0, atol=1e-9)
+    assert a.porosity_grains == pytest.approx(b.porosity_grains, abs=1e-12)
+    assert {f: int(m.sum()) for f, m in a.pore_faces.items()} == {f: int(m.sum()) for f, m in b.pore_faces.items()}

@@ -63,3 +63,40 @@ def test_stats_hold_the_columns_of_table_1():
     s = _cubic_lattice().stats()
     assert set(s) >= {"n", "mean_radius", "std_radius", "porosity", "trask_sorting", "max_overlap"}
     assert s["trask_sorting"] == 1.0 and s["std_radius"] == 0.0
+
+
+def _brute_pairs(pack, gap):
+    """Every pair i < j whose minimum-image surface separation is at most ``gap``, by a double loop."""
+    d = pack.box.minimum_image(pack.centers[None, :, :] - pack.centers[:, None, :])
+    sep = np.linalg.norm(d, axis=2) - pack.radii[:, None] - pack.radii[None, :]
+    i, j = np.nonzero(np.triu(sep <= gap, k=1))
+    return {(int(a), int(b)): float(sep[a, b]) for a, b in zip(i, j)}
+
+
+@pytest.mark.parametrize("dim, periodic", [(3, [True, False, True]), (3, [False, True, False]), (2, [False, True]),
+                                           (3, [True, True, True]), (2, [False, False])])
+def test_pairs_and_overlaps_of_a_mixed_box_equal_a_brute_force_search(dim, periodic, seed):
+    rng = np.random.default_rng(seed(31))
+    box = Box([6.0, 5.0, 7.0][:dim], periodic=periodic, origin=[-1.0, 2.0, 0.5][:dim])
+    n = 150 if dim == 3 else 60
+    centers = box.origin + rng.uniform(0.0, 1.0, (n, dim)) * box.lengths
+    pack = Packing(centers, rng.uniform(0.3, 0.8, n), box)
+    for gap in (0.0, 0.4):
+        pairs, sep = pack.pairs_within(gap)
+        got = {tuple(p): s for p, s in zip(np.sort(pairs, axis=1).tolist(), sep)}
+        want = _brute_pairs(pack, gap)
+        assert set(got) == set(want) and len(got) == len(pairs)
+        assert all(abs(got[k] - want[k]) <= 1e-12 for k in want)
+    pairs, overlap = pack.overlapping_pairs()
+    want = {k: -v for k, v in _brute_pairs(pack, 0.0).items() if v < 0}
+    assert [tuple(p) for p in pairs.tolist()] == sorted(want)
+    assert np.allclose(overlap, [want[k] for k in sorted(want)], rtol=0, atol=1e-12)
+
+
+def test_a_pair_across_a_periodic_face_of_a_mixed_box_counts_and_one_across_a_wall_does_not():
+    box = Box([4.0, 4.0, 4.0], periodic=[True, False, True])
+    # grains 0-1 touch through the periodic x face; grains 2-3 would touch through y if it wrapped
+    pack = Packing([[0.1, 1.0, 1.0], [3.9, 1.0, 1.0], [2.0, 0.1, 3.0], [2.0, 3.9, 3.0]], [0.15] * 4, box)
+    pairs, overlap = pack.overlapping_pairs()
+    assert pairs.tolist() == [[0, 1]] and overlap == pytest.approx([0.1], abs=1e-12)
+    assert pack.pairs_within(0.0)[0].tolist() == [[0, 1]]

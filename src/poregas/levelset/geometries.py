@@ -464,20 +464,10 @@ def packing_geometry(
 
 def _grains_touching(packing: Packing, lo: np.ndarray, hi: np.ndarray) -> Packing:
     """Every grain (and periodic image) that intersects the box [lo, hi], as a finite pack."""
-    c, r = packing.centers, packing.radii
-    shifts = [np.zeros(packing.dim)]
-    if packing.box.periodic.any():
-        L = packing.box.lengths
-        rng = [(-1, 0, 1) if p else (0,) for p in packing.box.periodic]
-        shifts = [np.array(s, float) * L for s in np.stack(np.meshgrid(*rng, indexing="ij"), -1).reshape(-1, packing.dim)]
-    cs, rs = [], []
-    for s in shifts:
-        cc = c + s
-        nearest = np.clip(cc, lo, hi)
-        hit = np.linalg.norm(cc - nearest, axis=1) < r
-        cs.append(cc[hit])
-        rs.append(r[hit])
-    cs, rs = np.concatenate(cs), np.concatenate(rs)
+    cc, index, _ = packing.box.images(packing.centers, float(packing.radii.max()), lower=lo, upper=hi)
+    r = packing.radii[index]
+    hit = np.linalg.norm(cc - np.clip(cc, lo, hi), axis=1) < r
+    cs, rs = cc[hit], r[hit]
     if cs.shape[0] == 0:
         raise ValueError(f"no grain intersects the box {np.column_stack([lo, hi]).ravel().tolist()}")
     return Packing(cs, rs, Box(hi - lo, periodic=False, origin=lo))

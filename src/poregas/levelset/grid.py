@@ -24,17 +24,24 @@ class Grid:
         Cell size (> 0), in the length unit of the packing.
     origin : sequence of float, optional
         Lower corner; zeros by default.
+    periodic : bool or sequence of bool, optional
+        Periodic flag per axis (a scalar applies to all axes); walls (False) by
+        default. A periodic axis wraps cell ``n - 1`` onto cell 0: the grid's
+        period is ``shape * dx``.
 
     Examples
     --------
     >>> g = Grid(shape=(4, 2), dx=0.5)
     >>> g.dim, g.lengths.tolist(), g.axes()[0].tolist()
     (2, [2.0, 1.0], [0.25, 0.75, 1.25, 1.75])
+    >>> g.box.periodic.tolist()
+    [False, False]
     """
 
     shape: tuple[int, ...]
     dx: float
     origin: tuple[float, ...] | None = None
+    periodic: tuple[bool, ...] | bool = False
 
     def __post_init__(self) -> None:
         shape = tuple(int(s) for s in np.atleast_1d(self.shape))
@@ -50,15 +57,34 @@ class Grid:
             raise ValueError(f"Grid: origin has {len(origin)} entries but shape has {len(shape)}")
         if not all(np.isfinite(origin)):
             raise ValueError(f"Grid: origin must be finite, got {origin}")
+        flags = np.asarray(self.periodic)
+        if flags.dtype != bool or flags.ndim > 1 or flags.size not in (1, len(shape)):
+            raise ValueError(f"Grid: periodic must be a bool or {len(shape)} bools, got {self.periodic!r}")
+        periodic = tuple(bool(p) for p in np.broadcast_to(flags, (len(shape),)))
         object.__setattr__(self, "shape", shape)
         object.__setattr__(self, "dx", dx)
         object.__setattr__(self, "origin", origin)
+        object.__setattr__(self, "periodic", periodic)
 
     @classmethod
     def covering(cls, box: Box, dx: float) -> Grid:
-        """The grid of cell size ``dx`` whose cells tile ``box`` (rounded to whole cells)."""
-        n = np.maximum(1, np.round(np.asarray(box.lengths) / dx)).astype(int)
-        return cls(shape=tuple(n.tolist()), dx=dx, origin=tuple(np.asarray(box.origin).tolist()))
+        """The grid of cell size ``dx`` whose cells tile ``box`` (rounded to whole cells), with its periodicity.
+
+        An axis is periodic when it is in ``box`` and the cells tile it exactly
+        (``n dx = L`` to 1e-9 of ``L``); a periodic axis that ``dx`` does not
+        divide is a wall axis of the grid, since its period would be off by up
+        to ``dx / 2``. O(d).
+        """
+        lengths = np.asarray(box.lengths)
+        n = np.maximum(1, np.round(lengths / dx)).astype(int)
+        tiles = np.abs(n * float(dx) - lengths) <= 1e-9 * lengths
+        periodic = tuple(bool(p) for p in (np.asarray(box.periodic) & tiles))
+        return cls(shape=tuple(n.tolist()), dx=dx, origin=tuple(np.asarray(box.origin).tolist()), periodic=periodic)
+
+    @property
+    def box(self) -> Box:
+        """The grid as a :class:`~poregas.packing.box.Box`: ``[origin, origin + shape dx)`` with its periodic flags."""
+        return Box(self.lengths, periodic=np.array(self.periodic), origin=np.asarray(self.origin))
 
     @property
     def dim(self) -> int:
@@ -89,13 +115,18 @@ class Grid:
         return tuple(np.meshgrid(*self.axes(), indexing="ij"))
 
     def to_dict(self) -> dict:
-        """Plain-Python form for JSON."""
-        return {"shape": list(self.shape), "dx": self.dx, "origin": list(self.origin)}
+        """Plain-Python form for JSON; ``periodic`` only when an axis is (a wall grid's dict, and so a
+        PQS run identity, is that of a grid without flags)."""
+        d = {"shape": list(self.shape), "dx": self.dx, "origin": list(self.origin)}
+        if any(self.periodic):
+            d["periodic"] = list(self.periodic)
+        return d
 
     @classmethod
     def from_dict(cls, d: dict) -> Grid:
         """Inverse of :meth:`to_dict`."""
-        return cls(shape=tuple(d["shape"]), dx=d["dx"], origin=tuple(d["origin"]))
+        return cls(shape=tuple(d["shape"]), dx=d["dx"], origin=tuple(d["origin"]),
+                   periodic=tuple(d.get("periodic", (False,) * len(d["shape"]))))
 
 
 def as3d(a: np.ndarray) -> np.ndarray:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 from scipy import ndimage
 
@@ -21,7 +19,8 @@ def grain_levelset(packing: Packing, grid: Grid) -> np.ndarray:
     depth below that grain's own surface, which is exact for grains that do not
     overlap (touching included); inside the lens of two overlapping grains it is
     a lower bound of the true depth. The zero level set is exact in all cases.
-    Periodic axes of ``packing.box`` contribute the grains' periodic images.
+    Periodic axes of ``packing.box`` contribute the grains' periodic copies
+    (:meth:`~poregas.packing.box.Box.images`); wall axes contribute none.
 
     Parameters
     ----------
@@ -38,7 +37,8 @@ def grain_levelset(packing: Packing, grid: Grid) -> np.ndarray:
     -----
     Cost: each grain visits the cells of its bounding box grown by ``2 * max
     radius``; cells farther than that from every grain surface are finished by
-    a scan over all grains. Memory: the output (float64 of the grid's size).
+    a scan over all grains (on periodic axes, their copies within a period of
+    the grid). Memory: the output (float64 of the grid's size).
 
     Examples
     --------
@@ -53,34 +53,45 @@ def grain_levelset(packing: Packing, grid: Grid) -> np.ndarray:
     centers = np.asarray(packing.centers, float)
     radii = np.asarray(packing.radii, float)
     box = packing.box
-    # periodic images that can reach the grid
-    lo = np.asarray(grid.origin) - 2.0 * radii.max()
-    hi = np.asarray(grid.origin) + grid.lengths + 2.0 * radii.max()
-    shifts = [(-1, 0, 1) if p else (0,) for p in box.periodic]
-    all_c, all_r = [], []
-    for s in itertools.product(*shifts):
-        c = centers + np.asarray(s, float) * box.lengths
-        keep = np.all((c + radii[:, None] >= lo) & (c - radii[:, None] <= hi), axis=1)
-        all_c.append(c[keep])
-        all_r.append(radii[keep])
-    c = np.concatenate(all_c)
-    r = np.concatenate(all_r)
+    r_max = float(radii.max())
+    # grains (and periodic copies, Box.images) whose bounding box reaches within 2 r_max of the grid
+    lo = np.asarray(grid.origin) - 2.0 * r_max
+    hi = np.asarray(grid.origin) + grid.lengths + 2.0 * r_max
+    c, index, _ = box.images(centers, 2.0 * r_max, lower=lo, upper=hi)
+    r = radii[index]
+    keep = np.all((c + r[:, None] >= lo) & (c - r[:, None] <= hi), axis=1)
+    c, r = c[keep], r[keep]
     shape3 = tuple(grid.shape) + (1,) * (3 - grid.dim)
     out = np.full(shape3, -np.inf)
-    if r.size == 0:
-        # no grain near the grid: exact values from every grain
-        c = np.concatenate([centers + np.asarray(s, float) * box.lengths for s in itertools.product(*shifts)])
-        r = np.tile(radii, len(list(itertools.product(*shifts))))
-    c3 = np.zeros((c.shape[0], 3))
-    c3[:, : grid.dim] = c
     origin3 = np.zeros(3)
     origin3[: grid.dim] = grid.origin
+    if r.size == 0:  # no grain near the grid: exact values from every grain
+        c3, r = _every_grain(packing, grid)
+    else:
+        c3 = np.zeros((c.shape[0], 3))
+        c3[:, : grid.dim] = c
     reach = 2.0 * float(r.max())
     _kernels.spheres_sdf(out, origin3, grid.dx, c3, r, reach)
-    rest = np.flatnonzero(out.ravel() < -reach)  # a nearer grain may lie beyond the local pass
+    rest = np.flatnonzero(out.ravel() < -reach)  # the nearest grain may be one that was not passed
     if rest.size:
+        c3, r = _every_grain(packing, grid)
         _kernels.spheres_sdf_brute(out, rest.astype(np.int64), origin3, grid.dx, c3, r)
     return out.reshape(grid.shape)
+
+
+def _every_grain(packing: Packing, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
+    """Centres (m, 3; z = 0 in 2-D) and radii of every grain's copies within one period of the grid.
+
+    Among them is the copy of each grain nearest to each grid cell (on a periodic
+    axis it lies within half a period), so a scan over them is exact. O(n).
+    """
+    box = packing.box
+    lo = np.asarray(grid.origin, dtype=float)
+    c, index, _ = box.images(packing.centers, float(np.max(np.where(box.periodic, box.lengths, 0.0))),
+                             lower=lo, upper=lo + grid.lengths)
+    c3 = np.zeros((c.shape[0], 3))
+    c3[:, : grid.dim] = c
+    return c3, np.asarray(packing.radii, float)[index]
 
 
 def image_levelset(mask: np.ndarray, dx: float = 1.0) -> np.ndarray:

@@ -12,11 +12,12 @@ import numpy as np
 from tqdm.auto import tqdm
 
 
+from ..packing.box import Box
 from ..packing.packing import OVERLAP_TOLERANCE, Packing
 from ..progress import compile_notice
 from . import geometry
 from .network import PoreNetwork, face_names
-from .tessellation import Cells, _images, face_vertices, finite_cells, periodic_cells
+from .tessellation import Cells, face_vertices, finite_cells, periodic_cells
 from .topology import Edges, Faces, cell_edges, finite_faces, periodic_faces, planar_edges
 
 #: Default gap tolerance for grain contacts / near-contacts, as a fraction of R_avg.
@@ -53,21 +54,27 @@ def _grain_porosity(pack: Packing, points: np.ndarray, grain: np.ndarray, bounds
 
 
 def _finite_points(pack: Packing, bounds: np.ndarray):
-    """Points to triangulate for a finite network: the grains, or a periodic pack's images around ``bounds``."""
-    if not pack.periodic:
+    """Points to triangulate for a finite network: the grains, or their periodic copies around ``bounds``.
+
+    On periodic axes (:meth:`Box.images`) the sub-box is first moved next to the
+    primary cell and only copies within a pad of it are kept; wall axes keep
+    every grain, as a finite pack does.
+    """
+    box = pack.box
+    if not box.periodic.any():
         n = pack.n
         return pack.centers, pack.radii, np.arange(n), np.zeros((n, pack.dim), dtype=np.int64)
-    L = pack.box.lengths
-    spacing = (pack.box.volume / pack.n) ** (1.0 / pack.dim)
+    L, per = box.lengths, box.periodic
+    spacing = (box.volume / pack.n) ** (1.0 / pack.dim)
     pad = 3.0 * spacing + 4.0 * float(pack.radii.max())
-    # a periodic pack fills all space: move the sub-box next to the primary cell first
-    origin = pack.box.origin
-    cell = np.floor((bounds[:, 0] - origin) / L).astype(np.int64)
-    local = bounds - (origin + cell * L)[:, None]
-    reach = max(0.0, float(np.max(local[:, 1] - L))) + pad
-    pts, grain, shift = _images(pack.centers - origin, L, reach)
-    near = np.all((pts >= local[:, 0] - pad) & (pts <= local[:, 1] + pad), axis=1)
-    return pts[near] + origin + cell * L, pack.radii[grain[near]], grain[near], shift[near] + cell
+    # a periodic axis fills all space: move the sub-box next to the primary cell first
+    cell = np.where(per, np.floor((bounds[:, 0] - box.origin) / L), 0).astype(np.int64)
+    local = bounds - (box.origin + cell * L)[:, None]
+    reach = max(0.0, float(np.max(np.where(per, local[:, 1] - L, 0.0)))) + pad
+    pts, grain, shift = box.images(pack.centers, reach)
+    rel = pts - box.origin
+    near = np.all(((rel >= local[:, 0] - pad) & (rel <= local[:, 1] + pad)) | ~per, axis=1)
+    return pts[near] + cell * L, pack.radii[grain[near]], grain[near], shift[near] + cell
 
 
 def _face_labels(cells: Cells, boundary: np.ndarray, bounds: np.ndarray) -> np.ndarray:
@@ -109,13 +116,15 @@ def _face_masks(cells: Cells, bnd: np.ndarray, bounds: np.ndarray) -> tuple[dict
 
 
 def _assemble(pack: Packing, cells: Cells, faces: Faces, coords: np.ndarray, periodic: bool, tessellation: str,
-              tolerance: float, **fields) -> PoreNetwork:
+              tolerance: float, bounds: np.ndarray, **fields) -> PoreNetwork:
     """The PoreNetwork from the tessellation's topology plus the per-dimension ``fields`` (geometry, contacts, faces).
 
-    ``tolerance`` is the contact gap tolerance as a fraction of R_avg (``contact_tolerance``).
+    ``tolerance`` is the contact gap tolerance as a fraction of R_avg (``contact_tolerance``); ``bounds``
+    (d, 2) the sub-box of a finite network, recorded as its ``domain``.
     """
     return PoreNetwork(
         box=pack.box,
+        domain=pack.box if periodic else Box(bounds[:, 1] - bounds[:, 0], periodic=False, origin=bounds[:, 0]),
         periodic=periodic,
         r_avg=pack.mean_radius,
         grain_radii=pack.radii.copy(),
@@ -351,7 +360,7 @@ def extract_network(
             bulk = float(cell_volume.sum())
             porosity_grains = _grain_porosity(pack, pts, grain, bounds)
         net = _assemble(
-            pack, cells, faces, coords, periodic, tessellation, contact_gap,
+            pack, cells, faces, coords, periodic, tessellation, contact_gap, bounds,
             pore_volume=pore_volume,
             pore_r_inscribed=np.maximum(pore_r, 0.0),
             throat_r_inscribed=np.maximum(throat_r, 0.0),
@@ -391,7 +400,7 @@ def _planar_network(pack: Packing, cells: Cells, faces: Faces, bounds: np.ndarra
         boundary = dict(boundary_pores=bnd[:, 0].copy(), boundary_face=label, **_planar_boundary(pack, cells, bnd))
         bulk = float(geo["pore_cell_volume"].sum())
         porosity_grains = _grain_porosity(pack, finite_points[0], finite_points[1], bounds)
-    net = _assemble(pack, cells, faces, coords, periodic, tessellation, contact_gap, pore_faces=pore_faces,
+    net = _assemble(pack, cells, faces, coords, periodic, tessellation, contact_gap, bounds, pore_faces=pore_faces,
                     bulk_volume=bulk, porosity_grains=porosity_grains, **geo, **contacts, **boundary)
     bar.update()
     return net

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, Delaunay, QhullError
 
+from ..packing.box import Box
 from ..packing.packing import degenerate_message
 from .geometry import simplex_volume
 
@@ -153,24 +154,6 @@ def _codes(grains: np.ndarray, shifts: np.ndarray, k: int) -> np.ndarray:
     return code
 
 
-def _images(centers: np.ndarray, lengths: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Centres (N, d) plus all periodic images within ``margin`` of the box: points, grain, shift (M, d)."""
-    d = centers.shape[1]
-    k = int(np.ceil(margin / lengths.min()))
-    rng = np.arange(-k, k + 1)
-    shifts = np.stack(np.meshgrid(*([rng] * d), indexing="ij"), axis=-1).reshape(-1, d)
-    shifts = shifts[np.argsort(np.abs(shifts).sum(axis=1), kind="stable")]  # primary image first
-    pts, grain, shift = [], [], []
-    idx = np.arange(len(centers))
-    for s in shifts:
-        p = centers + s * lengths
-        inside = np.all((p >= -margin) & (p < lengths + margin), axis=1)
-        pts.append(p[inside])
-        grain.append(idx[inside])
-        shift.append(np.broadcast_to(s, (int(inside.sum()), d)))
-    return np.concatenate(pts), np.concatenate(grain), np.concatenate(shift).astype(np.int64)
-
-
 def periodic_cells(
     centers: np.ndarray,
     radii: np.ndarray,
@@ -220,8 +203,9 @@ def periodic_cells(
     box_volume = float(np.prod(lengths))
     r_max = float(radii.max())
     max_points = max(20 * n, 20_000)
+    box = Box(lengths, periodic=True)
     for _ in range(max_tries):
-        pts, grain, shift = _images(centers, lengths, width)
+        pts, grain, shift = box.images(centers, width)
         simp, _ = _triangulate(pts, radii[grain], regular, neighbors=False)
         k = int(np.abs(shift).max())
         # codes per point, gathered per cell (same values as coding each cell's vertices)

@@ -31,7 +31,7 @@ def face_names(dim: int) -> tuple[str, ...]:
     return tuple(FACES)[: 2 * dim]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Box:
     """An axis-aligned cell ``[origin, origin + lengths)``.
 
@@ -62,6 +62,15 @@ class Box:
         for name, value in (("lengths", lengths), ("periodic", periodic), ("origin", origin)):
             value.setflags(write=False)
             object.__setattr__(self, name, value)
+
+    def __eq__(self, other: object) -> bool:
+        """Same lengths, periodic flags and origin (exact comparison)."""
+        if not isinstance(other, Box):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, k), getattr(other, k)) for k in ("lengths", "periodic", "origin"))
+
+    def __hash__(self) -> int:
+        return hash((tuple(self.lengths.tolist()), tuple(self.periodic.tolist()), tuple(self.origin.tolist())))
 
     @property
     def dim(self) -> int:
@@ -113,9 +122,105 @@ class Box:
         return np.where(self.periodic, np.floor(rel / self.lengths), 0).astype(np.int64)
 
     def minimum_image(self, d: np.ndarray) -> np.ndarray:
-        """Shortest periodic image of separation vectors ``d`` (shape (..., d))."""
+        """Shortest periodic image of separation vectors ``d`` (shape (..., d)); wall axes unchanged.
+
+        ``d - L * round(d / L)`` on periodic axes (a separation of exactly ``L/2``
+        keeps its sign, round half to even), the bits of
+        :func:`poregas.packing._kernels.minimum_image`. O(size of ``d``).
+        """
         d = np.asarray(d, dtype=float)
         return np.where(self.periodic, d - np.round(d / self.lengths) * self.lengths, d)
+
+    def images(
+        self, points: np.ndarray, reach: float = 0.0, *, lower=None, upper=None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The periodic copies of ``points`` within ``reach`` of a box: the one place images are enumerated.
+
+        A copy ``points[i] + shift * lengths`` (integer ``shift``, zero on wall
+        axes) is kept when on every periodic axis ``lower - reach <= x < upper
+        + reach``; wall axes are neither shifted nor tested. The primary image
+        (zero shift) comes first, then the shifts by increasing ``|shift|_1``
+        (ties in lexicographic order); within a shift, points keep their
+        order. The order is part of the contract: a Delaunay tessellation of
+        the copies depends on it.
+
+        Parameters
+        ----------
+        points : array_like, shape (n, d)
+            Points of this box's dimension (any position; centres are usually
+            wrapped into the cell).
+        reach : float
+            Width (>= 0) of the shell around ``[lower, upper)`` to fill.
+        lower, upper : array_like, shape (d,), optional
+            The box to fill; the cell ``[origin, origin + lengths)`` by default.
+
+        Returns
+        -------
+        copies : ndarray (m, d)
+        index : ndarray of int64 (m,)
+            Which point each copy is of.
+        shift : ndarray of int64 (m, d)
+            Its image shift: ``copies = points[index] + shift * lengths``.
+
+        Notes
+        -----
+        Cost: O(n) per candidate shift, and ``prod(2 (upper - lower + 2 reach) / L
+        + 3)`` candidates over the periodic axes (27 for a shell narrower than
+        the cell in 3D); memory O(m).
+
+        Examples
+        --------
+        >>> box = Box([2.0, 2.0], periodic=[True, False])
+        >>> c, i, s = box.images([[0.5, 0.5], [1.75, 3.0]], 0.6)
+        >>> c.tolist(), i.tolist(), s[:, 0].tolist()
+        ([[0.5, 0.5], [1.75, 3.0], [-0.25, 3.0], [2.5, 0.5]], [0, 1, 1, 0], [0, 0, -1, 1])
+        """
+        d = self.dim
+        x = np.asarray(points, dtype=float)
+        if x.ndim != 2 or x.shape[1] != d:
+            raise ValueError(f"box.images: points must have shape (n, {d}), got {x.shape}")
+        reach = float(reach)
+        if not (np.isfinite(reach) and reach >= 0):
+            raise ValueError(f"box.images: reach must be finite and >= 0, got {reach}")
+        lo = self.origin if lower is None else np.asarray(lower, dtype=float).reshape(-1)
+        hi = self.upper if upper is None else np.asarray(upper, dtype=float).reshape(-1)
+        if lo.shape != (d,) or hi.shape != (d,) or not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise ValueError(f"box.images: lower and upper must be {d} finite numbers each")
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"box.images: point {int(np.nonzero(~np.isfinite(x).all(axis=1))[0][0])} is not finite")
+        shifts = self.image_shifts(x, reach, lower=lo, upper=hi)
+        lo_r, hi_r = lo - reach, hi + reach
+        index = np.arange(len(x), dtype=np.int64)
+        out_x, out_i, out_s = [], [], []
+        for s in shifts:
+            p = x + s * self.lengths
+            inside = np.all(((p >= lo_r) & (p < hi_r)) | ~self.periodic, axis=1)
+            out_x.append(p[inside])
+            out_i.append(index[inside])
+            out_s.append(np.broadcast_to(s, (int(inside.sum()), d)))
+        return np.concatenate(out_x), np.concatenate(out_i), np.concatenate(out_s).astype(np.int64)
+
+    def image_shifts(self, points: np.ndarray, reach: float = 0.0, *, lower=None, upper=None) -> np.ndarray:
+        """Candidate image shifts (k, d) for :meth:`images`, in its order; zero on wall axes.
+
+        Every shift that can bring a point of ``points`` within ``reach`` of
+        ``[lower, upper)`` (default the cell) along the periodic axes, plus one
+        more on each side (round-off); the zero shift first, then by
+        increasing ``|shift|_1``, ties lexicographic. O(k d).
+        """
+        x = np.asarray(points, dtype=float).reshape(-1, self.dim)
+        lo = self.origin if lower is None else np.asarray(lower, dtype=float)
+        hi = self.upper if upper is None else np.asarray(upper, dtype=float)
+        ranges = []
+        for k in range(self.dim):
+            if not self.periodic[k] or x.shape[0] == 0:
+                ranges.append(np.zeros(1, dtype=np.int64))
+                continue
+            first = int(np.floor((lo[k] - reach - x[:, k].max()) / self.lengths[k])) - 1
+            last = int(np.ceil((hi[k] + reach - x[:, k].min()) / self.lengths[k])) + 1
+            ranges.append(np.arange(first, last + 1, dtype=np.int64))
+        grid = np.stack(np.meshgrid(*ranges, indexing="ij"), axis=-1).reshape(-1, self.dim)
+        return grid[np.argsort(np.abs(grid).sum(axis=1), kind="stable")]
 
     # --- the kernel form: what numba kernels take ---------------------------------------
 

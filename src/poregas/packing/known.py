@@ -117,9 +117,9 @@ def cross_section(packing: Packing, axis: int = 2, position: float | None = None
         raise ValueError(f"cross_section: axis must be 0, 1 or 2, got {axis}")
     box = packing.box
     z0 = box.origin[axis] + box.lengths[axis] / 2 if position is None else float(position)
-    d = packing.centers[:, axis] - z0
-    if box.periodic[axis]:
-        d = d - np.round(d / box.lengths[axis]) * box.lengths[axis]
+    plane = np.zeros(3)
+    plane[axis] = z0
+    d = box.minimum_image(packing.centers - plane)[:, axis]  # signed distance to the plane
     cut = np.abs(d) < packing.radii
     if not cut.any():
         raise ValueError(f"cross_section: no grain is cut by the plane {'xyz'[axis]} = {z0}")

@@ -206,10 +206,38 @@ class Packing:
         return lens_volume(ri, rj, ri + rj - overlap, self.dim)
 
     # -- neighbours --------------------------------------------------------
-    def _tree(self) -> cKDTree:
+    def _kd_frame(self, points: np.ndarray, cut: float) -> tuple[np.ndarray, np.ndarray | None]:
+        """``points`` (rows of ``centers``) and the ``boxsize`` for a cKDTree that finds pairs up to ``cut`` apart.
+
+        Periodic: relative to the origin, folded into ``[0, L)``, ``boxsize = L``.
+        Finite: relative to the origin, no ``boxsize``. A mixed box (cKDTree has
+        no per-axis periodicity): on each wall axis the points are moved to
+        start at 0 and the axis given a period longer than their extent plus
+        ``2 cut``, so no pair closer than ``cut`` wraps there. O(n d).
+        """
+        if self.periodic:
+            L = self.box.lengths
+            rel = points - self.box.origin
+            return np.where(rel >= L, rel - L, np.maximum(rel, 0.0)), L
+        if not self.box.periodic.any():
+            return points - self.box.origin, None
+        per = self.box.periodic
+        rel = points - self.box.origin
+        L = self.box.lengths
+        lo, hi = rel.min(axis=0), rel.max(axis=0)
+        folded = np.where(rel >= L, rel - L, np.maximum(rel, 0.0))
+        pts = np.where(per, folded, rel - lo)
+        size = np.where(per, L, (hi - lo) + 2.0 * cut + 1.0)
+        return pts, size
+
+    def _tree(self, cut: float) -> cKDTree:
+        """KD-tree of the centres that finds every pair up to ``cut`` apart (minimum image on periodic axes)."""
         if self.periodic:
             return cKDTree(self.centers - self.box.origin, boxsize=self.box.lengths)
-        return cKDTree(self.centers)
+        if not self.box.periodic.any():
+            return cKDTree(self.centers)
+        pts, size = self._kd_frame(self.centers, cut)
+        return cKDTree(pts, boxsize=size)
 
     def pairs_within(self, gap: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Grain pairs whose surface separation is at most ``gap``.
@@ -222,7 +250,7 @@ class Packing:
             minimum image in a periodic box.
         """
         reach = 2.0 * self.radii.max() + max(gap, 0.0)
-        pairs = self._tree().query_pairs(reach, output_type="ndarray")
+        pairs = self._tree(reach).query_pairs(reach, output_type="ndarray")
         if pairs.size == 0:
             return np.zeros((0, 2), dtype=np.int64), np.zeros(0)
         d = self.box.minimum_image(self.centers[pairs[:, 1]] - self.centers[pairs[:, 0]])
@@ -252,13 +280,8 @@ class Packing:
 
     @cached_property
     def _overlaps(self) -> tuple[np.ndarray, np.ndarray]:
-        pts = self.centers - self.box.origin
-        boxsize = None
-        if self.periodic:
-            L = self.box.lengths
-            pts = np.where(pts >= L, pts - L, np.maximum(pts, 0.0))
-            boxsize = L
         r_max = float(self.radii.max())
+        pts, boxsize = self._kd_frame(self.centers, 2.0 * r_max)
         level = np.minimum(np.floor(np.log2(r_max / self.radii)), 30).astype(np.int64)
         groups = [np.nonzero(level == k)[0] for k in np.unique(level)]
         trees = [cKDTree(pts[g], boxsize=boxsize) for g in groups]
@@ -375,6 +398,25 @@ class Packing:
         except (QhullError, ValueError) as exc:
             raise ValueError(degenerate_message(exc, self.n)) from None
 
+    @cached_property
+    def _wall_hull(self) -> np.ndarray:
+        """Facet equations of the hull of the centres projected on the wall axes (the hull itself when finite).
+
+        Periodic copies fill the periodic axes, so the hull of a mixed box's
+        grains and copies is this projection times the periodic axes. One wall
+        axis: the interval of the centres, as two facets.
+        """
+        walls = ~self.box.periodic
+        if walls.all():
+            return self._hull
+        x = self.centers[:, walls]
+        if x.shape[1] == 1:
+            return np.array([[1.0, -float(x.max())], [-1.0, float(x.min())]])
+        try:
+            return ConvexHull(x).equations
+        except (QhullError, ValueError) as exc:
+            raise ValueError(degenerate_message(exc, self.n)) from None
+
     def interior_box(self, margin: float | None = None) -> np.ndarray:
         """A sub-box well inside a finite pack, to suggest or use for bulk properties.
 
@@ -438,27 +480,35 @@ class Packing:
         ValueError
             One line naming ``name``, with a sub-box that would do (:meth:`interior_box`).
         """
-        finite = not self.box.periodic.any()
-        if bounds is None and not finite:
+        walls = ~self.box.periodic
+        if bounds is None and not walls.any():
             return None
-        if bounds is None:
+        if bounds is None and walls.all():
             raise ValueError(
                 f"a finite pack (no periodic box) needs {name} inside it: the whole pack's network has thin "
                 f"cells on its hull and a loose outer layer (negative pores and curvatures); "
                 f"{self._suggest(name)}"
             )
+        if bounds is None:
+            raise ValueError(
+                f"a pack periodic along {_axes(~walls)} only (walls along {_axes(walls)}) needs {name}: a network "
+                f"is periodic on every axis or on none, and its wall faces need a sub-box inside the grains; "
+                f"{self._suggest(name)}"
+            )
         b = self.box.check_sub_box(bounds, name)
-        if not finite:
+        if not walls.any():
             return b
         corners = np.stack(np.meshgrid(*b, indexing="ij"), axis=-1).reshape(-1, self.dim)
-        eq = self._hull
-        excess = corners @ eq[:, :-1].T + eq[:, -1]
+        eq = self._wall_hull
+        excess = corners[:, walls] @ eq[:, :-1].T + eq[:, -1]
         if np.any(excess > 0):
             k = int(np.argmax(excess.max(axis=1)))
             where = ", ".join(f"{v:.6g}" for v in corners[k])
+            hull = "the convex hull of the grain centres" if walls.all() else (
+                f"the grain centres' extent along the wall axes {_axes(walls)}")
             raise ValueError(
                 f"{name} {format_bounds(b, name)} reaches outside the pack: its corner ({where}) lies "
-                f"{excess[k].max():.3g} outside the convex hull of the grain centres, where cells are thin "
+                f"{excess[k].max():.3g} outside {hull}, where cells are thin "
                 f"hull slivers; {self._suggest(name)}"
             )
         return b
@@ -487,6 +537,11 @@ class Packing:
         """The pack's scalars, a flat dict of JSON scalars: :meth:`stats`, ``periodic``, ``box_x``, ``box_y`` (, ``box_z``)."""
         lengths = {f"box_{a}": float(v) for a, v in zip("xyz", self.box.lengths)}
         return self.stats() | {"periodic": bool(self.periodic)} | lengths
+
+
+def _axes(mask: np.ndarray) -> str:
+    """Axis names of a boolean mask, ``"x, z"``."""
+    return ", ".join("xyz"[k] for k in np.flatnonzero(mask))
 
 
 def degenerate_message(exc: Exception, n: int | None = None) -> str:

@@ -59,12 +59,11 @@ def packing_view_figure(packing: Packing):
         sec = cross_section(packing, axis=2)
         c, r = sec.centers, sec.radii
     lo, hi = packing.box.origin[:2], packing.box.upper[:2]
-    if packing.periodic:  # draw the periodic images that reach into the cell
-        L = hi - lo
-        shifts = np.array([(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)]) * L
-        c = (c[None, :, :] + shifts[:, None, :]).reshape(-1, 2)
-        r = np.tile(r, len(shifts))
-        near = np.all((c + r[:, None] > lo) & (c - r[:, None] < hi), axis=1)
+    box = packing.box if packing.dim == 2 else sec.box  # a section keeps the periodic flags of x and y
+    if box.periodic.any():  # draw the periodic copies that reach into the cell (periodic axes only)
+        c, index, _ = box.images(c, float(r.max()))
+        r = r[index]
+        near = np.all(((c + r[:, None] > lo) & (c - r[:, None] < hi)) | ~box.periodic, axis=1)
         c, r = c[near], r[near]
     ax.add_collection(PatchCollection([Circle(xy, rr) for xy, rr in zip(c, r)], facecolor="0.35", edgecolor="k", lw=0.3))
     ax.set_xlim(lo[0], hi[0])

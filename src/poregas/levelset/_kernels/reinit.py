@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ...packing._kernels import minimum_image
 from .stencil import _differs, _minmod, _nb
 
 
@@ -167,9 +168,7 @@ def _plane_distance(i, j, k, cp, s, d2, dims, per, slack):
     dp = 0.0
     pos = (i, j, k)
     for ax in range(3):
-        dd = pos[ax] - cp[s, ax]
-        if per[ax]:
-            dd -= dims[ax] * np.floor(dd / dims[ax] + 0.5)
+        dd = minimum_image(pos[ax] - cp[s, ax], float(dims[ax]), per[ax])
         dp += dd * cp[s, 3 + ax]
     dp = abs(dp)
     lat2 = d * d - dp * dp - slack
@@ -502,9 +501,6 @@ def _cpdist(i, j, k, cp, s, dims, per):
     d2 = 0.0
     pos = (i, j, k)
     for ax in range(3):
-        dd = pos[ax] - cp[s, ax]
-        if per[ax]:
-            L = dims[ax]
-            dd -= L * np.floor(dd / L + 0.5)
+        dd = minimum_image(pos[ax] - cp[s, ax], float(dims[ax]), per[ax])
         d2 += dd * dd
     return d2
