@@ -8,7 +8,8 @@ in 3D and y in 2D):
    a stress-controlled periodic cell. It ends at the first record where every
    boundary stress is within ``stress_tol`` (1 %) of ``s3`` and the unbalanced
    force ratio (mean net force / mean contact force) is below
-   ``unbalanced_tol`` (0.01, YADE's usual threshold).
+   ``unbalanced_tol`` (:data:`UNBALANCED_TOL`: 0.01 between walls, YADE's usual
+   threshold; 0.05 in a periodic cell, whose servo keeps a floor near 0.035).
 2. **Axial loading.** The two axial walls move inward at the constant speed
    ``rate L0 / 2`` each (``L0`` the axial length at the end of consolidation,
    so the engineering axial strain grows at ``rate``), while the lateral walls
@@ -44,7 +45,7 @@ from .control import Control
 from .material import Material
 from .simulation import DEMResult, DEMSimulation
 
-__all__ = ["CURVE_COLUMNS", "RESIDUAL_FRACTION", "TriaxialResult", "TriaxialSchedule", "friction_angle_deg",
+__all__ = ["CURVE_COLUMNS", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "TriaxialResult", "TriaxialSchedule", "friction_angle_deg",
            "boundary_sample", "peak_and_residual", "run_triaxial", "sample_packing", "wall_sample"]
 
 #: The leading columns of ``triaxial.csv``, in order (more follow them).
@@ -52,6 +53,10 @@ CURVE_COLUMNS = ("axial_strain", "deviator_stress", "volumetric_strain", "confin
 #: The residual friction angle is the mean over the records with axial strain >= (1 - this) x the final one.
 RESIDUAL_FRACTION = 0.2
 _AX = "xyz"
+#: Unbalanced-force ratio that ends consolidation: YADE's usual 0.01 between walls; 0.05 in a stress-controlled
+#: periodic cell, whose servo keeps a floor of 0.03-0.04 there (measured: 150 equal spheres, mu = 0.5, s3 / E = 1e-3,
+#: the cell stress within 0.05 % of its target and the kinetic energy ~1e-8 J for 30,000 steps).
+UNBALANCED_TOL = {"walls": 0.01, "periodic": 0.05}
 
 
 def friction_angle_deg(s1, s3) -> np.ndarray:
@@ -129,18 +134,21 @@ class TriaxialSchedule:
     wall_speed_cap : float
         Largest servo-wall speed (m/s).
     stress_tol, unbalanced_tol : float
-        Consolidation criterion (relative stress error, unbalanced force ratio).
+        Consolidation criterion (relative stress error, unbalanced force ratio;
+        default :data:`UNBALANCED_TOL`).
     max_consolidation_records : int
         Records after which a consolidation that has not converged is an error.
     """
 
     def __init__(self, confining: float, axis: int, rate: float, axial_strain: float, *, periodic: bool, dim: int,
                  steps_per_record: int, wall_speed_cap: float | None = None, stress_tol: float = 0.01,
-                 unbalanced_tol: float = 0.01, max_consolidation_records: int = 2000) -> None:
+                 unbalanced_tol: float | None = None, max_consolidation_records: int = 2000) -> None:
         self.confining, self.axis, self.rate, self.axial_strain = float(confining), int(axis), float(rate), \
             float(axial_strain)
         self.periodic, self.dim, self.steps_per_record = bool(periodic), int(dim), int(steps_per_record)
         self.wall_speed_cap = wall_speed_cap
+        if unbalanced_tol is None:
+            unbalanced_tol = UNBALANCED_TOL["periodic" if periodic else "walls"]
         self.stress_tol, self.unbalanced_tol = float(stress_tol), float(unbalanced_tol)
         self.max_consolidation_records = int(max_consolidation_records)
         self._start: int | None = None
@@ -186,7 +194,8 @@ class TriaxialSchedule:
         a = _AX[self.axis]
         if self.periodic:
             lateral = {b: self.confining for b in _AX[: self.dim] if b != a}
-            return Control(n_steps=self.steps_per_record, strain_rate={a: self.rate}, cell_stress=lateral)
+            return Control(n_steps=self.steps_per_record, strain_rate={a: self.rate}, cell_stress=lateral,
+                           max_strain_rate=10.0 * self.rate)
         speed = 0.5 * self.rate * length0
         lateral = {f: self.confining for f in face_names(self.dim) if f[0] != a}
         return Control(n_steps=self.steps_per_record, wall_velocity={f"{a}-": speed, f"{a}+": speed},
@@ -210,7 +219,7 @@ class TriaxialSchedule:
                 raise ValueError(
                     f"consolidation to --confining {self.confining:g} Pa did not converge in {len(rows)} records "
                     f"(boundary {worst}: {s[worst]:.4g} Pa, unbalanced force {last['unbalanced_force']:.3g}); "
-                    "lower --damping's complement or raise the stiffness (--young)")
+                    "raise --damping (local damping) or use more grains")
             return self._consolidation()
         length0 = rows[k][f"length_{_AX[self.axis]}"]
         if 1.0 - rows[-1][f"length_{_AX[self.axis]}"] / length0 >= self.axial_strain:
