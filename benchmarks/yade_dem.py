@@ -136,7 +136,7 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
                   young: float = 1e8, stiffness_ratio: float = 0.25, friction: float = 0.5, density: float = 2650.0,
                   local_damping: float = 0.7, wall_friction: float = 0.0, walls=None, axial_axis: int = 2,
                   dt_safety: float = 0.5, dt: float | None = None, stress_tol: float = 0.01,
-                  unbalanced_tol: float = 0.01, record_every: int = 200, rattler_below: int = 1,
+                  unbalanced_tol: float = 0.01, record_every: int = 200, rattler_below: int = 3,
                   out_dir: str | os.PathLike | None = None, timeout: float | None = None) -> YadeTriaxial:
     """The triaxial test of ``yade_triaxial.py`` on a packing file, one thread (see that script for the model).
 

@@ -36,9 +36,11 @@ The model is the one poregas's DEM implements (its brief and YADE's manual):
 - six rigid box walls (``utils.aabbWalls``) driven by YADE's own
   ``TriaxialStressController``: its servo moves each stress-controlled wall per step
   by ``(F_wall - sigma_goal A) / k_wall`` (``k_wall`` = sum of its contacts' kn), capped
-  at ``max_vel dt`` and smoothed (``stressDamping``); the strain-controlled axis moves
-  at ``strain_rate`` times its current length, reached through YADE's smoothing
-  ``strainDamping`` (set here to 0.99: the full rate after about 100 steps).
+  at ``max_vel dt`` and smoothed (``stressDamping``); the two axial walls move at the
+  constant speed ``strain_rate * L0 / 2`` each (engineering strain rate, as poregas:
+  the controller's true-rate goal is reset to ``strain_rate * L0 / L`` after every
+  record), reached through YADE's smoothing ``strainDamping`` (set here to 0.99:
+  the full speed after about 100 steps).
 
 Phases: isotropic consolidation (all walls servo'd to ``confining``) until every wall
 stress is within ``stress_tol`` and the unbalanced force is below ``unbalanced_tol``,
@@ -47,8 +49,9 @@ servo'd to ``confining``. Strains are engineering strains from the start of load
 (compression positive): ``axial = (L0 - L) / L0``, ``volumetric = (V0 - V) / V0``
 (dilation negative), from the inner wall faces. Stresses are wall forces over the
 current face areas; ``deviator = sigma_axial - mean(lateral)``; ``confining`` the mean
-lateral wall stress. Coordination: contacts with a positive normal force (grain-grain
-and grain-wall) per grain, over grains with at least ``rattler_below`` of them.
+lateral wall stress. Coordination (poregas's rule): contacts with a positive normal
+force (grain-grain and grain-wall) per grain, over grains with at least
+``rattler_below`` (default 3) of them.
 
 Writes ``out_csv`` (``axial_strain, deviator_stress, volumetric_strain,
 confining_stress, coordination, step, time, unbalanced_force``) and ``out_json``
@@ -79,7 +82,7 @@ def read_config(path):
         "stress_tol": 0.01,
         "unbalanced_tol": 0.01,
         "record_every": 200,
-        "rattler_below": 1,
+        "rattler_below": 3,
         "max_steps": 50_000_000,
         "check_every": 100,
     }
@@ -230,6 +233,10 @@ while rows["axial_strain"][-1] < cfg["axial_strain_end"]:
     stepping += time.perf_counter() - t
     load_steps += cfg["record_every"]
     record()
+    # constant wall speed rate * L0 / 2 (engineering strain rate, as poregas): the
+    # controller moves the walls at goal * current length / 2
+    _, L = wall_stresses()
+    setattr(triax, f"goal{ax + 1}", -cfg["strain_rate"] * L0[ax] / L[ax])
     if iso_steps + load_steps > cfg["max_steps"]:
         raise SystemExit(f"yade_triaxial: loading did not reach axial strain {cfg['axial_strain_end']} in {load_steps} steps")
 

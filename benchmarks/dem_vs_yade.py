@@ -1,0 +1,196 @@
+"""Side by side: the triaxial test of poregas (``poregas.dem.triaxial_job``) and of YADE 2023.02 on the same packing.
+
+One jammed periodic pack of equal spheres is made with ``generate_packing`` and
+written once (17 digits); both codes read that file, put the grains in six rigid,
+frictionless walls at the grains' bounding box (``poregas.dem.triaxial.wall_sample``;
+YADE ``utils.aabbWalls``), consolidate isotropically to the confining stress by
+servo walls until every wall stress is within 1 % and the unbalanced force ratio
+is below 0.01, then shorten the z axis at a constant wall speed (engineering
+strain rate) with the lateral walls servo'd to the confining stress. The same
+material and contact law in both (``FrictMat`` + ``Law2_ScGeom_FrictPhys_CundallStrack``:
+``kn = 2 E r1 r2 / (r1 + r2)``, ``kn = E r`` on a wall, ``ks = stiffness_ratio kn``,
+Coulomb friction, Cundall local damping, rotation on, no gravity). What differs:
+the servo (poregas's PFC servo of ``poregas.dem.control`` against YADE's
+``TriaxialStressController``) and the time step (each code's own rule:
+poregas ``0.2 sqrt(m/k)``, YADE ``dt_safety * PWaveTimeStep()``; ``--same-dt``
+runs YADE at poregas's dt).
+
+Prints both summaries side by side with the relative differences of the peak
+deviator stress and of the volumetric strain at the peak (the issue's target:
+within 10 %), and writes to ``--out``: ``comparison.json``, both curves
+(``poregas_triaxial.csv``, ``yade_triaxial.csv``), the pack (``pack.xyzr``) and
+``dem_vs_yade.png`` (deviator and volumetric strain against axial strain, both
+codes). Run::
+
+    apt-get install -y yade            # once (Debian 2023.02)
+    NUMBA_THREADING_LAYER=omp NUMBA_NUM_THREADS=1 python benchmarks/dem_vs_yade.py --n 1000 --seed 1 --out /tmp/dem_vs_yade
+
+About 1,000 grains take a minute or two per code on one thread. ``--seeds 1 2 3``
+runs several packs and prints the mean relative differences too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from yade_dem import write_yade_packing, yade_triaxial, yade_version  # noqa: E402
+
+TARGET = 0.10  # the issue's tolerance on both compared quantities
+COMPARED = ("peak_deviator_stress", "volumetric_strain_at_peak")
+SHOWN = ("n_grains", "dt", "consolidation_steps", "steps", "seconds", "porosity_start", "coordination_start",
+         "peak_deviator_stress", "axial_strain_at_peak", "volumetric_strain_at_peak", "peak_friction_angle_deg",
+         "residual_friction_angle_deg", "final_volumetric_strain", "max_confining_error")
+
+
+def residual_angle(curve: dict, fraction: float) -> float:
+    """Mean mobilised friction angle over the records with axial strain >= (1 - fraction) x the final one."""
+    ea, q, s3 = (np.asarray(curve[k], float) for k in ("axial_strain", "deviator_stress", "confining_stress"))
+    tail = ea >= (1.0 - fraction) * ea[-1]
+    return float(np.degrees(np.arcsin(q[tail] / (q[tail] + 2.0 * s3[tail]))).mean())
+
+
+def poregas_side(pack_file: Path, args) -> tuple[dict, dict]:
+    """poregas's triaxial job on the pack file: (curve, summary)."""
+    from poregas.dem.job import TriaxialConfig, triaxial_job
+
+    config = TriaxialConfig(dim=3, packing=str(pack_file), confining=args.confining, friction=args.friction,
+                            axial_strain=args.axial_strain, strain_rate=args.strain_rate, young=args.young,
+                            density=args.density, stiffness_ratio=args.stiffness_ratio, damping=args.damping,
+                            cell="walls")
+    t = time.perf_counter()
+    res = triaxial_job(config)
+    wall = time.perf_counter() - t
+    curve = {k: np.asarray(v) for k, v in res.curve.items()}
+    s = res.summary()
+    s["wall_seconds"] = wall
+    s["coordination_start"] = float(curve["coordination"][0])
+    s["final_volumetric_strain"] = float(curve["volumetric_strain"][-1])
+    return curve, s
+
+
+def yade_side(pack_file: Path, args, rate: float, dt: float | None, out: Path) -> tuple[dict, dict]:
+    """YADE's triaxial on the pack file: (curve, summary), with the poregas summary's derived keys."""
+    t = time.perf_counter()
+    res = yade_triaxial(pack_file, confining=args.confining, strain_rate=rate, axial_strain_end=args.axial_strain,
+                        young=args.young, stiffness_ratio=args.stiffness_ratio, friction=args.friction,
+                        density=args.density, local_damping=args.damping, wall_friction=0.0, dt=dt,
+                        dt_safety=args.yade_dt_safety, record_every=args.yade_record_every, rattler_below=3,
+                        out_dir=out, timeout=args.timeout)
+    s = dict(res.summary)
+    s["wall_seconds"] = time.perf_counter() - t
+    c = {k: np.asarray(v) for k, v in res.curve.items()}
+    s["porosity_start"] = s["consolidation"]["porosity"]
+    s["coordination_start"] = float(c["coordination"][0])
+    s["final_volumetric_strain"] = float(c["volumetric_strain"][-1])
+    s["residual_friction_angle_deg"] = residual_angle(c, 0.2)
+    s["max_confining_error"] = float(np.max(np.abs(c["confining_stress"] / args.confining - 1.0)))
+    return c, s
+
+
+def rel_diff(ours: float, ref: float) -> float:
+    """``(ours - ref) / |ref|`` (inf when the reference is 0)."""
+    return (ours - ref) / abs(ref) if ref != 0 else math.inf
+
+
+def plot(curves: list[tuple[str, dict, str]], path: Path, title: str) -> None:
+    """Deviator and volumetric strain against axial strain, every curve in one PNG."""
+    from poregas.plots.figure import new_figure, save_figure
+
+    fig, axes = new_figure(2)
+    for label, c, style in curves:
+        ea = 100.0 * np.asarray(c["axial_strain"], float)
+        axes[0].plot(ea, np.asarray(c["deviator_stress"], float) / 1e3, style, lw=1.0, label=label)
+        axes[1].plot(ea, 100.0 * np.asarray(c["volumetric_strain"], float), style, lw=1.0, label=label)
+    axes[0].set_ylabel("deviator stress s1 - s3 (kPa)")
+    axes[1].set_ylabel("volumetric strain (%, contraction > 0)")
+    for ax in axes:
+        ax.set_xlabel("axial strain (%)")
+        ax.legend(fontsize=7)
+    fig.suptitle(title, fontsize=9)
+    save_figure(fig, path)
+
+
+def compare_one(seed: int, args, out: Path) -> dict:
+    from poregas.dem.job import TriaxialConfig
+    from poregas.io import write_csv
+    from poregas.packing import generate_packing
+
+    folder = out / f"seed{seed}"
+    folder.mkdir(parents=True, exist_ok=True)
+    pack = generate_packing(args.n, dim=3, mean_radius=args.mean_radius, seed=seed)
+    pack_file = write_yade_packing(folder / "pack.xyzr", pack)
+    rate = TriaxialConfig(confining=args.confining, density=args.density, strain_rate=args.strain_rate).rate_for(
+        2.0 * float(pack.mean_radius))
+    pc, ps = poregas_side(pack_file, args)
+    write_csv(folder / "poregas_triaxial.csv", pc)
+    yc, ys = yade_side(pack_file, args, rate, ps["dt"] if args.same_dt else None, folder)
+    diffs = {k: rel_diff(ps[k], ys[k]) for k in COMPARED}
+    print(f"\nseed {seed}: {pack.n} spheres, confining {args.confining:g} Pa, friction {args.friction}, "
+          f"strain rate {rate:.4g} 1/s, damping {args.damping}")
+    print(f"{'':30s} {'poregas':>14s} {'YADE':>14s} {'rel. diff':>10s}")
+    for k in SHOWN:
+        a, b = ps.get(k), ys.get(k)
+        if a is None or b is None:
+            continue
+        d = rel_diff(float(a), float(b)) if k in COMPARED or k.startswith("peak") else None
+        print(f"{k:30s} {float(a):14.6g} {float(b):14.6g} {'' if d is None else f'{100 * d:+9.2f}%'}")
+    for k in COMPARED:
+        ok = abs(diffs[k]) <= TARGET
+        print(f"  {k}: poregas vs YADE {100 * diffs[k]:+.2f} % ({'within' if ok else 'OUTSIDE'} the {100 * TARGET:.0f} % target)")
+    plot([("poregas", pc, "k-"), ("YADE 2023.02", yc, "r--")], folder / "dem_vs_yade.png",
+         f"triaxial, {pack.n} spheres, mu = {args.friction}, s3 = {args.confining:g} Pa, seed {seed}")
+    return {"seed": seed, "poregas": ps, "yade": ys, "relative_difference": diffs,
+            "within_target": {k: bool(abs(v) <= TARGET) for k, v in diffs.items()}, "strain_rate": rate,
+            "files": {"pack": str(pack_file), "poregas_csv": str(folder / "poregas_triaxial.csv"),
+                      "yade_csv": str(folder / "yade_triaxial.csv"), "png": str(folder / "dem_vs_yade.png")}}
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=1000, help="spheres of the jammed pack (default 1000)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1], help="pack seeds (default 1)")
+    ap.add_argument("--mean-radius", type=float, default=5e-4, help="grain radius, m (default 5e-4)")
+    ap.add_argument("--confining", type=float, default=1e5, help="Pa (default 1e5)")
+    ap.add_argument("--friction", type=float, default=0.5)
+    ap.add_argument("--axial-strain", type=float, default=0.1)
+    ap.add_argument("--strain-rate", type=float, default=None, help="1/s (default: inertial number 1e-3)")
+    ap.add_argument("--young", type=float, default=1e8)
+    ap.add_argument("--density", type=float, default=2650.0)
+    ap.add_argument("--stiffness-ratio", type=float, default=0.25)
+    ap.add_argument("--damping", type=float, default=0.2, help="Cundall local damping (default 0.2, poregas's)")
+    ap.add_argument("--yade-dt-safety", type=float, default=0.5, help="YADE O.dt = this x PWaveTimeStep() (0.5)")
+    ap.add_argument("--same-dt", action="store_true", help="run YADE at poregas's dt instead")
+    ap.add_argument("--yade-record-every", type=int, default=100, help="YADE steps between curve rows (100)")
+    ap.add_argument("--timeout", type=float, default=3600.0, help="seconds allowed for one YADE run")
+    ap.add_argument("--out", default="dem_vs_yade", help="output folder")
+    args = ap.parse_args(argv)
+
+    from poregas.io import write_json
+
+    out = Path(args.out)
+    print(f"YADE {yade_version()}; poregas on one thread (NUMBA_NUM_THREADS) against YADE -j1")
+    runs = [compare_one(seed, args, out) for seed in args.seeds]
+    result = {"runs": runs, "target": TARGET, "parameters": vars(args)}
+    if len(runs) > 1:
+        mean = {k: float(np.mean([r["relative_difference"][k] for r in runs])) for k in COMPARED}
+        for k in ("peak_deviator_stress", "volumetric_strain_at_peak"):
+            a = np.mean([r["poregas"][k] for r in runs])
+            b = np.mean([r["yade"][k] for r in runs])
+            mean[f"{k}_of_means"] = rel_diff(float(a), float(b))
+        result["mean_relative_difference"] = mean
+        print("\nover seeds " + " ".join(map(str, args.seeds)) + ": "
+              + ", ".join(f"{k} {100 * v:+.2f} %" for k, v in mean.items()))
+    write_json(out / "comparison.json", result)
+    print(f"\nwrote {out / 'comparison.json'} and per-seed curves and PNGs under {out}")
+
+
+if __name__ == "__main__":
+    main()
