@@ -213,6 +213,8 @@ class Table:
     def append(self, row: Mapping[str, Any]) -> None:
         """Add one row (a mapping with exactly the table's columns); O(1), the arrays are joined when next read.
 
+        About 20 us a row of three columns (10^5 rows in 2 s, measured on a loaded 2-core machine).
+
         An empty table with no columns takes its columns, in the row's order, and
         their types from the first row.
         """
@@ -375,38 +377,40 @@ def _parse(texts: list[str], kind: str, name: str, path, lines: list[int]) -> np
             except OverflowError:
                 raise ValueError(f"{path}:{lines[i]}: column {name!r}: {v!r} is beyond int64") from None
         return out
-    out = np.zeros(len(texts))
-    for i, v in enumerate(texts):
-        try:
-            if "_" in v:
-                raise ValueError
-            out[i] = float(v)
-        except ValueError:
-            fail(i)
+    out = _floats(texts)
+    if out is None:
+        for i, v in enumerate(texts):
+            if _floats([v]) is None:
+                fail(i)
     return out
 
 
-def _infer(texts: list[str]) -> str:
-    """Column type of CSV strings: int64 (integer literals), float64, bool (true/false), else str; empty: float64."""
+def _floats(texts: list[str]) -> np.ndarray | None:
+    """The strings as float64 (``nan``, ``inf`` included; no digit separators ``_``), or None if one is not a float."""
+    if "_" in "".join(texts):
+        return None
+    try:
+        return np.array([float(v) for v in texts], dtype=np.float64)
+    except ValueError:
+        return None
+
+
+def _infer(texts: list[str]) -> tuple[str, np.ndarray | None]:
+    """Column type of CSV strings, int64 (integer literals), float64, bool (true/false) or str (empty: float64),
+    and the parsed values where inferring made them (else None)."""
     if not texts:
-        return "float64"
+        return "float64", None
     if all(_INTEGER.fullmatch(v.strip()) for v in texts):
         try:
-            np.array([int(v) for v in texts], np.int64)
-            return "int64"
+            return "int64", np.array([int(v) for v in texts], np.int64)
         except OverflowError:
-            return "float64"
-    try:
-        for v in texts:
-            if "_" in v:
-                raise ValueError
-            float(v)
-        return "float64"
-    except ValueError:
-        pass
+            pass
+    values = _floats(texts)
+    if values is not None:
+        return "float64", values
     if all(v.strip().lower() in ("true", "false") for v in texts):
-        return "bool"
-    return "str"
+        return "bool", None
+    return "str", None
 
 
 def _read_rows(path: Path) -> tuple[list[str], list[list[str]], list[int]]:
@@ -455,7 +459,7 @@ def read_csv(path: str | os.PathLike, types: Mapping[str, Any] | None = None) ->
         count is not the header's, a value that is not of its declared type, a
         repeated column name, a type declared for a column the file lacks.
 
-    Cost: O(cells), in Python (a 10^5-row, 10-column file reads in about a second).
+    Cost: O(cells), in Python: 3-7 s a million cells (10^5 rows of 10 columns, measured on a loaded 2-core machine).
     """
     path = Path(path)
     try:
@@ -477,6 +481,7 @@ def read_csv(path: str | os.PathLike, types: Mapping[str, Any] | None = None) ->
     kinds: dict[str, str] = {}
     for j, name in enumerate(header):
         texts = [r[j] for r in body]
-        kinds[name] = declared.get(name) or _infer(texts)
-        cols[name] = _parse(texts, kinds[name], name, path, lines)
+        kind, values = (declared[name], None) if name in declared else _infer(texts)
+        kinds[name] = kind
+        cols[name] = values if values is not None else _parse(texts, kind, name, path, lines)
     return Table(cols, kinds)
