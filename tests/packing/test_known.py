@@ -38,3 +38,15 @@ def test_triangular_pack_has_the_lattice_gap_and_one_offset_disk():
 def test_cross_section_disks_are_no_larger_than_spheres():
     sec = cross_section(finney_pack(), axis=2, position=0.0)
     assert sec.dim == 2 and np.all(sec.radii <= 1.0) and sec.n > 100
+
+
+def test_cross_section_of_a_periodic_axis_cuts_the_spheres_across_the_face():
+    from poregas.packing import Box, Packing
+
+    box = Box([4.0, 4.0, 4.0], periodic=[True, True, True])
+    pack = Packing([[1.0, 1.0, 3.9], [3.0, 3.0, 0.3], [2.0, 2.0, 2.0]], [0.5, 0.5, 0.5], box)
+    sec = cross_section(pack, axis=2, position=0.05)  # the first sphere lies 0.15 below the plane, through z = 0
+    assert sec.n == 2 and sec.box.is_periodic
+    np.testing.assert_allclose(sec.radii, np.sqrt(0.25 - np.array([0.15, 0.25]) ** 2), rtol=0, atol=1e-15)
+    walls = Packing(pack.centers, pack.radii, Box([4.0, 4.0, 4.0], periodic=[True, True, False]))
+    assert cross_section(walls, axis=2, position=0.05).n == 1  # no wrap along the wall axis z
