@@ -122,6 +122,8 @@ class DEMSimulation(SteppingModel):
         Grains moved at a constant prescribed velocity (their rotation held).
     velocities, angular_velocities : arrays (n, d) and (n, 3), optional
         Initial values (2D: angular velocity about z in column 2).
+    fixed_rotation : bool or bool array (n,), optional
+        Grains that translate but never rotate (True: all).
     bonds : bool
         Bond every pair that touches or whose gap is below ``bond_tolerance`` mean radii.
     bond_tolerance : float
@@ -139,7 +141,7 @@ class DEMSimulation(SteppingModel):
 
     def __init__(self, grains, material: Material, *, dt: float | None = None, dt_safety: float = 0.2,
                  gravity=None, skin: float | None = None, fixed=None, driven=None, velocities=None,
-                 angular_velocities=None, bonds: bool = False, bond_tolerance: float = 0.01,
+                 angular_velocities=None, fixed_rotation=None, bonds: bool = False, bond_tolerance: float = 0.01,
                  steps_per_record: int = 100, max_overlap: float = MAX_OVERLAP, parallel: bool | None = None):
         if not isinstance(material, Material):
             raise TypeError(f"DEMSimulation: material must be a Material, got {type(material).__name__}")
@@ -187,6 +189,14 @@ class DEMSimulation(SteppingModel):
             self.held[idx] = True
             self.v0[idx] = vel
             self.w0[idx] = 0.0
+        self.no_rotation = np.zeros(n, bool)
+        if fixed_rotation is not None:
+            fr = np.broadcast_to(np.asarray(fixed_rotation), (n,)) if np.ndim(fixed_rotation) == 0 else \
+                np.asarray(fixed_rotation)
+            if fr.dtype != bool or fr.shape != (n,):
+                raise ValueError(f"DEMSimulation: fixed_rotation must be True/False or a bool mask of shape ({n},)")
+            self.no_rotation = fr.copy()
+            self.w0[fr] = 0.0
         self.bonds = bool(bonds)
         if isinstance(bond_tolerance, bool) or not isinstance(bond_tolerance, (int, float)) or \
                 not math.isfinite(bond_tolerance) or bond_tolerance < 0:
@@ -199,7 +209,7 @@ class DEMSimulation(SteppingModel):
         self.parallel = parallel
         self.mp = material.kernel_form()
         self.inv_m = np.where(self.held, 0.0, 1.0 / self.mass)
-        self.inv_i = np.where(self.held, 0.0, 1.0 / self.inertia)
+        self.inv_i = np.where(self.held | self.no_rotation, 0.0, 1.0 / self.inertia)
         self.seconds = 0.0
         self.grain_volume = float(self.mass.sum() / material.density)
         self.lengths0 = self.box.lengths.copy()
@@ -232,7 +242,8 @@ class DEMSimulation(SteppingModel):
         params = {"material": self.material.to_dict(), "dt": self.dt, "gravity": self.gravity.tolist(),
                   "skin": self.skin, "steps_per_record": self.steps_per_record, "bonds": self.bonds,
                   "bond_tolerance": self.bond_tolerance, "box": self.box.to_dict()}
-        return params, {"x": self.grains.x, "r": self.r, "v0": self.v0, "w0": self.w0, "held": self.held}
+        return params, {"x": self.grains.x, "r": self.r, "v0": self.v0, "w0": self.w0, "held": self.held,
+                        "no_rotation": self.no_rotation}
 
     def prepare(self) -> None:
         """Fresh state: the starting grains, their bonds, the pair list and the forces at time 0."""

@@ -1,0 +1,175 @@
+"""Packing by DEM: frictional compaction of a dilute random set under a small isotropic stress, then rest.
+
+Real sediments are frictional: compaction with friction gives mechanically
+stable packs anywhere from random close packing (mu = 0, porosity ~0.36 for
+equal spheres) to random loose packing (large mu, ~0.45; Silbert 2010, Soft
+Matter 6, 2918; Song, Wang & Makse 2008, Nature 453, 629). The protocol
+(:func:`dem_compaction`), in units of the mean radius ``R``, grain density 1 and
+contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
+
+1. the start is a dilute random set of the requested radii at packing fraction
+   :data:`START_FRACTION` (0.40 in 3D, 0.60 in 2D), made without overlap by
+   ``generate_packing(porosity=...)``'s own route (grains placed uniformly at
+   random, overlaps removed by FIRE);
+2. **compaction**: a stress-controlled periodic cell (servo on each axis to the
+   Love–Weber stress ``p = pressure E``, default ``pressure`` 1e-4, so contact
+   overlaps are ~1e-4 R; strain rate capped at 1e-5 per time step, inertial number
+   ~5e-3 once the grains touch) with Coulomb friction ``mu`` between grains and
+   local damping 0.5, until every axis's stress is within 2 % of ``p`` and the
+   unbalanced force ratio is below 0.05 (the floor the cell servo keeps);
+3. **rest**: the cell held fixed, the grains relax until the unbalanced force
+   ratio is below :data:`REST_UNBALANCED` (0.01) and the kinetic energy below
+   :data:`REST_KINETIC` (1e-6) times the elastic energy stored in the contacts.
+
+The pack keeps the small contact overlaps of its stress (~``pressure`` R, far
+below the 5 % a packing file allows); its porosity counts each overlap lens once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..packing.box import Box
+from ..packing.packing import Packing
+from .control import Control
+from .grains import pair_overlaps
+from .material import Material
+from .simulation import DEMSimulation
+
+__all__ = ["REST_KINETIC", "REST_UNBALANCED", "START_FRACTION", "CompactionResult", "coordination_number",
+           "dem_compaction"]
+
+#: Packing fraction of the dilute random start, per dimension (below random loose packing: 0.55 / 0.77).
+START_FRACTION = {3: 0.40, 2: 0.60}
+#: Rest: the unbalanced force ratio (mean |net force| / mean contact normal force) below this ...
+REST_UNBALANCED = 0.01
+#: ... and the kinetic energy below this fraction of the elastic energy of the contacts.
+REST_KINETIC = 1e-6
+_STRESS_TOL = 0.02
+_SERVO_UNBALANCED = 0.05
+_DAMPING = 0.5
+_RECORD = 500  # time steps per record
+
+
+@dataclass
+class CompactionResult:
+    """A DEM-compacted pack and how it was reached.
+
+    Attributes
+    ----------
+    packing : Packing
+        The pack at rest, in the caller's units (periodic, origin 0).
+    coordination : float
+        Mean contacts per non-rattler grain (:func:`coordination_number`).
+    pressure : float
+        Mean normal stress at rest, in units of E.
+    steps, compaction_steps : int
+        Time steps in all and of the compaction phase.
+    unbalanced_force, kinetic_ratio : float
+        The rest criterion's values at the end.
+    seconds : float
+        Stepping time alone.
+    """
+
+    packing: Packing
+    coordination: float
+    pressure: float
+    steps: int
+    compaction_steps: int
+    unbalanced_force: float
+    kinetic_ratio: float
+    seconds: float
+
+
+def coordination_number(packing: Packing) -> float:
+    """Mean number of touching neighbours (``d_ij < r_i + r_j``) per non-rattler grain.
+
+    A rattler has fewer than ``d`` contacts (2 in 2D, 3 in 3D), the rule of
+    the DEM's ``coordination`` row, applied once. O(n) by the shared neighbour
+    list. 0 when every grain is a rattler (e.g. an overlap-free FIRE pack, whose
+    grains are left gaps of ~1e-4 R).
+    """
+    a, b, ov = pair_overlaps(packing.centers, packing.radii, packing.box)
+    touch = ov > 0
+    count = np.bincount(a[touch], minlength=packing.n) + np.bincount(b[touch], minlength=packing.n)
+    live = count >= packing.dim
+    return float(count[live].mean()) if live.any() else 0.0
+
+
+def _stresses(row: dict, dim: int) -> np.ndarray:
+    return np.array([row[f"stress_{a}{a}"] for a in "xyz"[:dim]])
+
+
+def dem_compaction(start: Packing, friction: float, *, pressure: float = 1e-4, max_records: int = 400,
+                   progress: bool = False) -> CompactionResult:
+    """Compact the dilute periodic pack ``start`` with friction ``friction`` under ``pressure`` E; rest; return it.
+
+    Parameters
+    ----------
+    start : Packing
+        Periodic, without overlaps beyond 5 % (e.g. ``generate_packing(..., porosity=0.6)``).
+    friction : float
+        Coulomb coefficient mu >= 0 between grains.
+    pressure : float
+        Target isotropic stress in units of the contact modulus, in (0, 1e-2].
+    max_records : int
+        Records of 500 time steps allowed per phase.
+    progress : bool
+        Unused (the phases have no known length); kept for the generator's signature.
+
+    Returns
+    -------
+    CompactionResult
+
+    Raises
+    ------
+    ValueError
+        Bad arguments (naming them), or a phase that did not converge within ``max_records``.
+
+    Notes
+    -----
+    Cost: O(n) per time step; measured about 20,000-40,000 time steps for the
+    compaction and a few thousand for the rest at 200-2,000 grains (see
+    ``benchmarks/dem_packing_table.py``).
+    """
+    if not isinstance(start, Packing) or not start.periodic or not np.all(start.box.periodic):
+        raise ValueError("dem_compaction: start must be a periodic Packing")
+    if isinstance(friction, bool) or not np.isfinite(friction) or friction < 0:
+        raise ValueError(f"friction must be a finite number >= 0, got {friction!r}")
+    if isinstance(pressure, bool) or not np.isfinite(pressure) or not 0 < pressure <= 1e-2:
+        raise ValueError(f"pressure must be in (0, 1e-2] (units of the contact modulus), got {pressure!r}")
+    dim = start.dim
+    scale = start.mean_radius
+    grains = (start.centers / scale, start.radii / scale, Box(start.box.lengths / scale, periodic=True))
+    material = Material(density=1.0, young=1.0, stiffness_ratio=0.25, friction=float(friction),
+                        local_damping=_DAMPING)
+    sim = DEMSimulation(grains, material, steps_per_record=_RECORD)
+    sim.prepare()
+    servo = Control(n_steps=_RECORD, cell_stress={a: pressure for a in "xyz"[:dim]})
+    for _ in range(max_records):
+        row = sim.advance(_RECORD, servo)
+        s = _stresses(row, dim)
+        if np.all(np.abs(s / pressure - 1.0) <= _STRESS_TOL) and row["unbalanced_force"] <= _SERVO_UNBALANCED:
+            break
+    else:
+        raise ValueError(f"DEM packing: the compaction did not reach the stress {pressure:g} E within "
+                         f"{max_records * _RECORD} time steps (stresses {s.tolist()})")
+    compaction_steps = int(sim.state.step)
+    rest = Control(n_steps=_RECORD)
+    for _ in range(max_records):
+        row = sim.advance(_RECORD, rest)
+        kinetic = row["kinetic_energy"] / max(row["elastic_energy"], 1e-300)
+        if row["unbalanced_force"] <= REST_UNBALANCED and kinetic <= REST_KINETIC:
+            break
+    else:
+        raise ValueError(f"DEM packing: the pack did not come to rest within {max_records * _RECORD} time steps "
+                         f"(unbalanced force {row['unbalanced_force']:.3g}, kinetic / elastic energy {kinetic:.3g})")
+    s = sim.state
+    box = Box(s.lengths * scale, periodic=True)
+    pack = Packing(box.wrap(s.x * scale), start.radii.copy(), box)
+    return CompactionResult(packing=pack, coordination=coordination_number(pack),
+                            pressure=float(_stresses(row, dim).mean()), steps=int(s.step),
+                            compaction_steps=compaction_steps, unbalanced_force=float(row["unbalanced_force"]),
+                            kinetic_ratio=float(kinetic), seconds=float(sim.seconds))

@@ -1,0 +1,60 @@
+"""Material: the contact-law parameters are checked by name; the stability limit of the time step."""
+
+import numpy as np
+import pytest
+
+from poregas.dem import Material, critical_time_step, grain_inertia, grain_mass
+
+
+@pytest.mark.parametrize(("name", "value", "allowed"), [
+    ("young", -1e8, r"young must be in \(0, inf\)"),
+    ("young", 0.0, r"young must be in \(0, inf\)"),
+    ("density", 0.0, r"density must be in \(0, inf\)"),
+    ("density", -2650.0, r"density must be in \(0, inf\)"),
+    ("friction", -0.1, r"friction must be in \[0, inf\)"),
+    ("stiffness_ratio", -0.25, r"stiffness_ratio must be in \[0, 1000\]"),
+    ("local_damping", 1.0, r"local_damping must be in \[0, 1\)"),
+    ("viscous_damping", -0.5, r"viscous_damping must be in \[0, 1\)"),
+    ("rolling_friction", -1.0, r"rolling_friction must be in \[0, inf\)"),
+    ("bond_tensile", -5.0, r"bond_tensile must be in \[0, inf\)"),
+    ("young", float("nan"), r"young must be in"),
+])
+def test_non_physical_parameter_is_refused_naming_it(name, value, allowed):
+    with pytest.raises(ValueError, match=allowed) as err:
+        Material(**{name: value})
+    assert "\n" not in str(err.value) and str(value) in str(err.value)
+
+
+def test_non_number_parameter_is_a_type_error():
+    with pytest.raises(TypeError, match="friction must be a number"):
+        Material(friction="0.5")
+
+
+def test_masses_and_inertia_are_those_of_spheres_and_unit_thickness_disks():
+    r = np.array([1e-3, 2e-3])
+    m3 = grain_mass(r, 2000.0, 3)
+    m2 = grain_mass(r, 2000.0, 2)
+    np.testing.assert_allclose(m3, 2000.0 * 4 / 3 * np.pi * r**3, rtol=1e-15)
+    np.testing.assert_allclose(m2, 2000.0 * np.pi * r**2, rtol=1e-15)
+    np.testing.assert_allclose(grain_inertia(r, m3, 3), 0.4 * m3 * r**2, rtol=1e-15)
+    np.testing.assert_allclose(grain_inertia(r, m2, 2), 0.5 * m2 * r**2, rtol=1e-15)
+
+
+def test_critical_time_step_is_the_stiffest_spring_of_the_lightest_grain():
+    # equal spheres: kn = E r, ks = 0.25 kn -> translation sqrt(m / (1.25 E r)); rotation
+    # sqrt(0.4 m r^2 / (0.25 E r * r^2)) = sqrt(1.6 m / (E r)) is looser
+    mat = Material(density=2650.0, young=1e8, stiffness_ratio=0.25)
+    r = 1e-3
+    m = 2650.0 * 4 / 3 * np.pi * r**3
+    assert critical_time_step(np.full(3, r), mat, 3) == pytest.approx(np.sqrt(m / (1.25 * 1e8 * r)), rel=1e-14)
+    # a small grain beside a large one: kn of the small one is 2 E r_s r_l / (r_s + r_l)
+    rs, rl = 0.5e-3, 2e-3
+    ms = 2650.0 * 4 / 3 * np.pi * rs**3
+    kn = 2 * 1e8 * rs * rl / (rs + rl)
+    assert critical_time_step(np.array([rs, rl]), mat, 3) == pytest.approx(np.sqrt(ms / (1.25 * kn)), rel=1e-14)
+    # a large shear ratio makes rotation the limit: disk I = m r^2 / 2, ks = 4 kn
+    stiff = Material(stiffness_ratio=4.0)
+    m2 = 2650.0 * np.pi * r**2
+    rot = np.sqrt(0.5 * m2 * r**2 / (4.0 * 1e8 * r * r**2))
+    trans = np.sqrt(m2 / (5.0 * 1e8 * r))
+    assert critical_time_step(np.full(2, r), stiff, 2) == pytest.approx(min(rot, trans), rel=1e-14)
