@@ -99,10 +99,153 @@ def test_job_in_a_spawned_worker_gives_the_in_process_run():
 
 
 def test_the_cli_offers_exactly_the_geometries_the_job_builds():
-    from poregas.cli.pqs import GEOMETRIES as CLI_GEOMETRIES
+    import argparse
+
+    from poregas.cli.pqs import register
     from poregas.levelset.job import GEOMETRIES
 
-    assert CLI_GEOMETRIES == GEOMETRIES        # the CLI keeps its own copy so that it starts without numba
+    sub = argparse.ArgumentParser().add_subparsers()
+    register(sub)
+    action = next(a for a in sub.choices["pqs"]._actions if "--geometry" in a.option_strings)
+    assert tuple(action.choices) == GEOMETRIES
+    with pytest.raises(ValueError, match=r"--geometry 'hexagon': not a built-in geometry; use one of gap2d, slit2d"):
+        plan_pqs({"geometry": "hexagon"})
+
+
+def test_pqs_config_round_trips_through_pickle_and_a_plain_dict():
+    import dataclasses
+
+    config = PQSConfig.from_options({**COARSE_GAP, "cycle": "both", "kappa_min": 1.0, "snapshot_every": 2})
+    assert pickle.loads(pickle.dumps(config)) == config
+    row = {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(config).items()}  # as TOML gives
+    assert PQSConfig.from_options(row) == config
+    frac = PQSConfig.from_options({"geometry": "fracture2d", "gaps": [0.6, 0.3]})
+    assert PQSConfig.from_options(dataclasses.asdict(frac)) == frac
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"geometry": "tube3d", "gap": 0.2}, "--gap is not used by --geometry tube3d (only by gap2d, throat3); drop --gap"),
+    ({"geometry": "finney75", "radius": 2.0}, "--radius is not used by --geometry finney75 (only by gap2d, slit2d"),
+    ({"geometry": "gap2d", "sub_box": (0, 1, 0, 1)}, "--sub-box is not used by --geometry gap2d (only by --packing"),
+    ({"packing": "p.xyzr", "shape": (4, 4)}, "--shape is not used by --packing (only by --image); drop --shape"),
+    ({"image": "a.npy", "dtype": "uint8"}, "--dtype is used only with --shape (raw --image files); drop --dtype"),
+    ({"throats": "p.xyzr", "width": 0.3}, "--width is not used by --throats (only by slit2d); drop --width"),
+])
+def test_options_the_chosen_input_ignores_are_refused_naming_them(options, message):
+    from poregas.levelset.job import check_option_users
+
+    with pytest.raises(ValueError) as info:
+        check_option_users(options)
+    assert str(info.value).startswith(message)
+    if "throats" not in options:                      # a sweep's config is refused the same way
+        with pytest.raises(ValueError, match=message.split(" (")[0]):
+            plan_pqs(options)
+
+
+def test_snapshots_are_kept_every_step_in_2d_and_every_fifth_in_3d():
+    from poregas.levelset.geometries import tube3d
+    from poregas.levelset.policy import default_snapshot_every
+
+    assert default_snapshot_every(gap2d(0.5, 1.0, dx=0.125)) == 1
+    assert default_snapshot_every(tube3d(1.0, dx=0.25)) == 5
+    assert plan_pqs(COARSE_GAP).snapshot_every == 1 and plan_pqs({**COARSE_GAP, "snapshot_every": 3}).snapshot_every == 3
+
+
+def test_the_3d_surface_is_drawn_at_the_first_breakthrough_only_if_its_phi_was_kept():
+    from poregas.levelset.policy import breakthrough_snapshot_step
+
+    curve = {"step": np.array([0, 1, 2, 3]), "event": np.array(["", "haines", "breakthrough", "breakthrough"])}
+    assert breakthrough_snapshot_step(curve, {0: None, 2: None}) == 2
+    assert breakthrough_snapshot_step(curve, {0: None, 3: None}) is None     # the first breakthrough was not kept
+    assert breakthrough_snapshot_step({"step": np.arange(2), "event": np.array(["", ""])}, {0: None}) is None
+
+
+# -- pqs --throats as a job ------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def throat_pack(tmp_path_factory):
+    """A 150-sphere periodic pack in a file, and a finite copy of it (no box line)."""
+    from poregas.packing import generate_packing, write_packing
+
+    folder = tmp_path_factory.mktemp("throats")
+    write_packing(folder / "pack.xyzr", generate_packing(150, seed=5))
+    text = (folder / "pack.xyzr").read_text()
+    (folder / "finite.xyzr").write_text("".join(ln for ln in text.splitlines(True) if not ln.startswith("# box")))
+    return str(folder / "pack.xyzr"), str(folder / "finite.xyzr")
+
+
+def test_throats_config_round_trips_through_pickle_and_a_plain_dict(throat_pack):
+    import dataclasses
+
+    from poregas.levelset.throats_job import ThroatsConfig
+
+    config = ThroatsConfig(throat_pack[0], sample=3, seed=2, dx=0.05, sub_box=[1, 5, 1, 5, 1, 5], sw_tol=1e-3, window=30)
+    assert pickle.loads(pickle.dumps(config)) == config
+    row = {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(config).items()}  # as TOML gives
+    assert ThroatsConfig.from_options(row) == config
+    assert ThroatsConfig.from_options({"throats": throat_pack[0], "sw-tol": 1e-3}).sw_tol == 1e-3
+    assert ThroatsConfig.from_options({"throats": "p", "sample": None}).sample == 10     # an option not given
+
+
+@pytest.mark.parametrize("options, error, message", [
+    ({"sample": 0}, ValueError, "--sample: must be >= 1, got 0"),
+    ({"seed": -1}, ValueError, "--seed: must be >= 0 (seeds are non-negative integers), got -1"),
+    ({"dx": 0}, ValueError, "--dx: must be a positive number, got 0"),
+    ({"sw_tol": -1e-4}, ValueError, "--sw-tol: must be a positive number"),
+    ({"window": 0.5}, TypeError, "--window: must be an integer, got float 0.5"),
+    ({"sub_box": [0, "a"]}, TypeError, "--sub-box: must be a number, got str 'a'"),
+])
+def test_throats_config_refuses_what_the_command_refuses_in_one_line(options, error, message):
+    from poregas.levelset.throats_job import ThroatsConfig
+
+    with pytest.raises(error) as info:
+        ThroatsConfig("pack.xyzr", **options)
+    assert message in str(info.value) and "\n" not in str(info.value)
+    with pytest.raises(ValueError, match="pqs --throats: unknown option 'samples'"):
+        ThroatsConfig.from_options({"throats": "p", "samples": 3})
+
+
+def test_throats_job_refuses_a_2d_pack_and_a_finite_pack_without_a_sub_box(tmp_path, throat_pack):
+    from poregas.levelset.throats_job import throats_job
+    from poregas.packing import generate_packing, write_packing
+
+    write_packing(tmp_path / "disks.xyzr", generate_packing(40, dim=2, seed=1))
+    with pytest.raises(ValueError, match=r"^--throats: needs a 3D sphere pack$"):
+        throats_job({"throats": str(tmp_path / "disks.xyzr")})
+    with pytest.raises(ValueError, match=r"^--throats .*finite.xyzr: a finite pack .* needs --sub-box inside it"):
+        throats_job({"throats": throat_pack[1]})
+    with pytest.raises(ValueError, match=r"^--throats: .*nope.xyzr: no such file$"):
+        throats_job({"throats": str(tmp_path / "nope.xyzr")})
+
+
+def test_throats_job_in_a_spawned_worker_gives_the_library_s_table(throat_pack, seed):
+    import functools
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from poregas.levelset.throats import throat_entry_curvatures
+    from poregas.levelset.throats_job import ThroatsConfig, throats_job
+    from poregas.network import extract_network
+    from poregas.packing import read_packing
+
+    # one throat on a coarse grid with a loose steady state: about 5 s a run
+    config = ThroatsConfig(throat_pack[0], sample=1, seed=seed(1), dx=0.1, sw_tol=1e-3, window=30)
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        remote = pool.submit(functools.partial(throats_job, config)).result(timeout=600)
+    pack = read_packing(throat_pack[0])
+    want = throat_entry_curvatures(extract_network(pack), pack, sample=1, seed=seed(1), dx=0.1, sw_tol=1e-3, window=30)
+    cols = remote.table.columns
+    assert list(cols) == list(want.columns)
+    for k in cols:
+        if k != "seconds":
+            assert np.array_equal(cols[k], want.columns[k]), k
+    assert remote.table.fitted_constant == want.fitted_constant and remote.table.dx == 0.1
+    s = remote.summary()
+    assert (s["n_throats"], s["n_entered"], s["sample"], s["seed"], s["r_avg"]) == (1, 1, 1, seed(1), 1.0)
+    # the two-ladder search brackets the entry within one coarse step (4 % of 2 R / r_inscribed)
+    gap = cols["c_pqs"][0] - cols["c_pqs_below"][0]
+    assert 0 < gap <= 0.04 * cols["c_inscribed"][0] + 1e-12
+    assert s["fitted_constant"] == pytest.approx(cols["c_inscribed"][0] - cols["c_pqs"][0], rel=1e-12)
 
 
 def test_a_config_mapping_with_an_unknown_option_is_refused_naming_it():

@@ -209,6 +209,10 @@ def throats_job(config: ThroatsConfig | Mapping[str, Any], *, progress: bool = F
     t0 = time.perf_counter()
     sub_box = None if config.sub_box is None else list(config.sub_box)
     try:
+        pack.check_sub_box(sub_box, "--sub-box")     # the one sub-box rule, named as the option, before any work
+    except ValueError as exc:
+        raise ValueError(f"--throats {config.throats}: {exc}") from None
+    try:
         net = extract_network(pack, sub_box=sub_box, progress=progress)
     except ValueError as exc:
         raise ValueError(f"--throats {config.throats}: {str(exc).replace('sub_box=', '--sub-box ')}") from None

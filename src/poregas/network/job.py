@@ -67,8 +67,8 @@ def read_sub_box_packing(path: str, sub_box: tuple[float, ...] | None) -> Packin
     Raises
     ------
     ValueError
-        A missing file (``packing file not found: PATH``), a bad file (its
-        line named) or a sub-box the rule refuses (``PATH: --sub-box ...``).
+        A missing file (``PATH: no such file``), a bad file (its line named)
+        or a sub-box the rule refuses (``PATH: --sub-box ...``).
     OSError
         A file that exists but cannot be read.
     """
