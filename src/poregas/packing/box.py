@@ -189,12 +189,14 @@ class Box:
         if not np.all(np.isfinite(x)):
             raise ValueError(f"box.images: point {int(np.nonzero(~np.isfinite(x).all(axis=1))[0][0])} is not finite")
         shifts = self.image_shifts(x, reach, lower=lo, upper=hi)
-        lo_r, hi_r = lo - reach, hi + reach
+        per = self.periodic
+        lo_r, hi_r = (lo - reach)[per], (hi + reach)[per]
         index = np.arange(len(x), dtype=np.int64)
-        out_x, out_i, out_s = [], [], []
+        out_x, out_i, out_s = [np.zeros((0, d))], [np.zeros(0, np.int64)], [np.zeros((0, d), np.int64)]
         for s in shifts:
             p = x + s * self.lengths
-            inside = np.all(((p >= lo_r) & (p < hi_r)) | ~self.periodic, axis=1)
+            q = p if per.all() else p[:, per]
+            inside = np.all((q >= lo_r) & (q < hi_r), axis=1)
             out_x.append(p[inside])
             out_i.append(index[inside])
             out_s.append(np.broadcast_to(s, (int(inside.sum()), d)))
@@ -204,9 +206,9 @@ class Box:
         """Candidate image shifts (k, d) for :meth:`images`, in its order; zero on wall axes.
 
         Every shift that can bring a point of ``points`` within ``reach`` of
-        ``[lower, upper)`` (default the cell) along the periodic axes, plus one
-        more on each side (round-off); the zero shift first, then by
-        increasing ``|shift|_1``, ties lexicographic. O(k d).
+        ``[lower, upper)`` (default the cell) along the periodic axes (one more
+        where round-off could decide); the zero shift first, then by increasing
+        ``|shift|_1``, ties lexicographic. O(n d + k d).
         """
         x = np.asarray(points, dtype=float).reshape(-1, self.dim)
         lo = self.origin if lower is None else np.asarray(lower, dtype=float)
@@ -216,8 +218,9 @@ class Box:
             if not self.periodic[k] or x.shape[0] == 0:
                 ranges.append(np.zeros(1, dtype=np.int64))
                 continue
-            first = int(np.floor((lo[k] - reach - x[:, k].max()) / self.lengths[k])) - 1
-            last = int(np.ceil((hi[k] + reach - x[:, k].min()) / self.lengths[k])) + 1
+            # copies of [min, max] + s L that meet [lo - reach, hi + reach]; 1e-9 of a period for round-off
+            first = int(np.ceil((lo[k] - reach - x[:, k].max()) / self.lengths[k] - 1e-9))
+            last = int(np.floor((hi[k] + reach - x[:, k].min()) / self.lengths[k] + 1e-9))
             ranges.append(np.arange(first, last + 1, dtype=np.int64))
         grid = np.stack(np.meshgrid(*ranges, indexing="ij"), axis=-1).reshape(-1, self.dim)
         return grid[np.argsort(np.abs(grid).sum(axis=1), kind="stable")]
