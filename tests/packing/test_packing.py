@@ -100,3 +100,20 @@ def test_a_pair_across_a_periodic_face_of_a_mixed_box_counts_and_one_across_a_wa
     pairs, overlap = pack.overlapping_pairs()
     assert pairs.tolist() == [[0, 1]] and overlap == pytest.approx([0.1], abs=1e-12)
     assert pack.pairs_within(0.0)[0].tolist() == [[0, 1]]
+
+
+def test_a_sub_box_of_a_mixed_box_must_lie_inside_the_centres_along_its_wall_axes():
+    """Periodic along x, walls along y and z: the hull that matters is that of the centres' (y, z)."""
+    rng = np.random.default_rng(3)
+    box = Box([4.0, 10.0, 10.0], periodic=[True, False, False])
+    yz = rng.uniform(0, 1, (400, 2))
+    disk = yz[np.hypot(yz[:, 0] - 0.5, yz[:, 1] - 0.5) < 0.5] * 10.0  # centres in a disk of radius 5 about (5, 5)
+    x = rng.uniform(0, 4, len(disk))
+    pack = Packing(np.column_stack([x, disk]), np.full(len(disk), 0.1), box)
+    ok = pack.check_sub_box((-3, 9, 3, 7, 3, 7), "sub_box")  # x may reach beyond the cell: copies fill it
+    assert ok.tolist() == [[-3, 9], [3, 7], [3, 7]]
+    with pytest.raises(ValueError, match=r"corner \(-3, 1, 1\) lies .* outside the grain centres' extent along the "
+                                         r"wall axes y, z"):
+        pack.check_sub_box((-3, 9, 1, 9, 1, 9), "sub_box")  # inside the bounding box, outside the disk
+    with pytest.raises(ValueError, match=r"periodic along x only \(walls along y, z\) needs --sub-box"):
+        pack.check_sub_box(None, "--sub-box")

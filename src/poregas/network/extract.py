@@ -193,7 +193,11 @@ def extract_network(
         open to each box face. Required for a finite pack, and must lie inside
         the convex hull of its centres (:meth:`Packing.check_sub_box`; the
         refusal suggests :meth:`Packing.interior_box`). For a periodic pack it
-        must intersect the cell and may reach beyond it (images fill it).
+        must intersect the cell and may reach beyond it (images fill it). A
+        pack periodic on some axes only (walls on the others) needs one too: it
+        is filled by copies along the periodic axes (:meth:`Box.images`) and
+        must lie within the centres' extent along the wall axes. The sub-box is
+        recorded as the network's ``domain``.
     tessellation : {"delaunay", "regular"}
         Plain Delaunay of the centres (the paper), or the regular (weighted,
         power) tessellation, whose faces do not cut through large grains.

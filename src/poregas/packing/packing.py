@@ -459,7 +459,10 @@ class Packing:
         Periodic packs: :meth:`Box.check_sub_box` (the sub-box must intersect the
         cell; ``None`` means the whole, infinite-acting cell). Finite packs: a
         sub-box is required and must lie inside the convex hull of the grain
-        centres. Beyond it the tessellation has only thin hull cells and the
+        centres. A box periodic on some axes only: a sub-box is required (a
+        network is periodic on every axis or on none), must intersect the cell
+        on the periodic axes and lie inside the hull of the centres projected
+        on the wall axes (the copies fill the periodic ones). Beyond it the tessellation has only thin hull cells and the
         pack's loose outer layer: a whole-Finney network has pore porosity 0.35
         against 0.70 from the grains, 2.4 % negative pores and negative critical
         curvatures, none of which occur in sub-boxes inside the hull.
