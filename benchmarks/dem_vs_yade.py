@@ -1,9 +1,10 @@
 """Side by side: the triaxial test of poregas (``poregas.dem.triaxial_job``) and of YADE 2023.02 on the same packing.
 
 One jammed periodic pack of equal spheres is made with ``generate_packing`` and
-written once (17 digits); both codes read that file, put the grains in six rigid,
-frictionless walls at the grains' bounding box (``poregas.dem.triaxial.wall_sample``;
-YADE ``utils.aabbWalls``), consolidate isotropically to the confining stress by
+written once (17 digits); both codes read that file, put the grains in six rigid
+walls at the grains' bounding box (``poregas.dem.triaxial.wall_sample``;
+YADE ``utils.aabbWalls``; the grain-wall friction is the grains' ``--friction``, as in
+poregas's engine, unless ``--wall-friction`` says otherwise), consolidate isotropically to the confining stress by
 servo walls until every wall stress is within 1 % and the unbalanced force ratio
 is below 0.01, then shorten the z axis at a constant wall speed (engineering
 strain rate) with the lateral walls servo'd to the confining stress. The same
@@ -50,6 +51,48 @@ SHOWN = ("n_grains", "dt", "consolidation_steps", "steps", "seconds", "porosity_
          "residual_friction_angle_deg", "final_volumetric_strain", "max_confining_error")
 
 
+class _Consolidation:
+    """A triaxial schedule cut at the end of its consolidation (the driver's schedule protocol)."""
+
+    def __init__(self, schedule) -> None:
+        self.schedule = schedule
+
+    def next(self, model, done: int):
+        if self.schedule.start_row(model.state.rows) is not None:
+            return None
+        return self.schedule.next(model, done)
+
+    def total(self) -> None:
+        return None
+
+
+def dense_sample(pack, args):
+    """``pack`` in its walls consolidated without friction to the confining stress: a dense, finite pack.
+
+    The usual way to a dense sample (YADE's triaxial tutorial, PFC's): friction
+    off while the walls close, so the grains rearrange to a dense state; the test
+    then runs with friction from this pack. The walls of the new pack are its
+    grains' bounding box again (both codes put them there). poregas's engine does
+    the consolidation (the same for both codes afterwards).
+    """
+    from poregas.dem import DEMSimulation, Material
+    from poregas.dem.triaxial import TriaxialSchedule, wall_sample
+    from poregas.packing import Box, Packing
+
+    sample = wall_sample(pack)
+    mat = Material(density=args.density, young=args.young, stiffness_ratio=args.stiffness_ratio, friction=0.0,
+                   local_damping=args.damping)
+    sim = DEMSimulation(sample, mat, steps_per_record=100)
+    sched = TriaxialSchedule(args.confining, 2, 1.0, args.axial_strain, periodic=False, dim=3, steps_per_record=100,
+                             wall_speed_cap=1e-3 * float(sample.mean_radius) / sim.dt)
+    sim.run(_Consolidation(sched))
+    x = np.array(sim.state.x, dtype=float)
+    r = sample.radii
+    lo = (x - r[:, None]).min(axis=0)
+    hi = (x + r[:, None]).max(axis=0)
+    return Packing(x, r.copy(), Box(hi - lo, periodic=False, origin=lo))
+
+
 def residual_angle(curve: dict, fraction: float) -> float:
     """Mean mobilised friction angle over the records with axial strain >= (1 - fraction) x the final one."""
     ea, q, s3 = (np.asarray(curve[k], float) for k in ("axial_strain", "deviator_stress", "confining_stress"))
@@ -81,7 +124,7 @@ def yade_side(pack_file: Path, args, rate: float, dt: float | None, out: Path) -
     t = time.perf_counter()
     res = yade_triaxial(pack_file, confining=args.confining, strain_rate=rate, axial_strain_end=args.axial_strain,
                         young=args.young, stiffness_ratio=args.stiffness_ratio, friction=args.friction,
-                        density=args.density, local_damping=args.damping, wall_friction=0.0, dt=dt,
+                        density=args.density, local_damping=args.damping, wall_friction=args.wall_friction, dt=dt,
                         dt_safety=args.yade_dt_safety, record_every=args.yade_record_every, rattler_below=3,
                         out_dir=out, timeout=args.timeout)
     s = dict(res.summary)
@@ -126,6 +169,8 @@ def compare_one(seed: int, args, out: Path) -> dict:
     folder = out / f"seed{seed}"
     folder.mkdir(parents=True, exist_ok=True)
     pack = generate_packing(args.n, dim=3, mean_radius=args.mean_radius, seed=seed)
+    if args.sample == "dense":
+        pack = dense_sample(pack, args)
     pack_file = write_yade_packing(folder / "pack.xyzr", pack)
     rate = TriaxialConfig(confining=args.confining, density=args.density, strain_rate=args.strain_rate).rate_for(
         2.0 * float(pack.mean_radius))
@@ -133,7 +178,7 @@ def compare_one(seed: int, args, out: Path) -> dict:
     write_csv(folder / "poregas_triaxial.csv", pc)
     yc, ys = yade_side(pack_file, args, rate, ps["dt"] if args.same_dt else None, folder)
     diffs = {k: rel_diff(ps[k], ys[k]) for k in COMPARED}
-    print(f"\nseed {seed}: {pack.n} spheres, confining {args.confining:g} Pa, friction {args.friction}, "
+    print(f"\nseed {seed}: {pack.n} spheres ({args.sample} sample), confining {args.confining:g} Pa, friction {args.friction}, "
           f"strain rate {rate:.4g} 1/s, damping {args.damping}")
     print(f"{'':30s} {'poregas':>14s} {'YADE':>14s} {'rel. diff':>10s}")
     for k in SHOWN:
@@ -156,6 +201,9 @@ def compare_one(seed: int, args, out: Path) -> dict:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000, help="spheres of the jammed pack (default 1000)")
+    ap.add_argument("--sample", choices=("jammed", "dense"), default="dense",
+                    help="jammed: generate_packing's periodic pack as it is (poregas's default triaxial sample); "
+                         "dense (default): that pack consolidated in its walls without friction first")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1], help="pack seeds (default 1)")
     ap.add_argument("--mean-radius", type=float, default=5e-4, help="grain radius, m (default 5e-4)")
     ap.add_argument("--confining", type=float, default=1e5, help="Pa (default 1e5)")
@@ -166,12 +214,16 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--density", type=float, default=2650.0)
     ap.add_argument("--stiffness-ratio", type=float, default=0.25)
     ap.add_argument("--damping", type=float, default=0.2, help="Cundall local damping (default 0.2, poregas's)")
+    ap.add_argument("--wall-friction", type=float, default=None,
+                    help="YADE's grain-wall friction coefficient (default: --friction, as poregas's walls have)")
     ap.add_argument("--yade-dt-safety", type=float, default=0.5, help="YADE O.dt = this x PWaveTimeStep() (0.5)")
     ap.add_argument("--same-dt", action="store_true", help="run YADE at poregas's dt instead")
     ap.add_argument("--yade-record-every", type=int, default=100, help="YADE steps between curve rows (100)")
     ap.add_argument("--timeout", type=float, default=3600.0, help="seconds allowed for one YADE run")
     ap.add_argument("--out", default="dem_vs_yade", help="output folder")
     args = ap.parse_args(argv)
+    if args.wall_friction is None:
+        args.wall_friction = args.friction
 
     from poregas.io import write_json
 

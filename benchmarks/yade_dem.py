@@ -229,3 +229,37 @@ def yade_speed(packing_file: str | os.PathLike, n_steps: int, **options) -> floa
         ``n_grains * n_steps / seconds`` of ``O.run(n_steps)`` alone.
     """
     return float(yade_speed_result(packing_file, n_steps, **options)["particle_steps_per_second"])
+
+
+COLLISION_SCRIPT = HERE / "yade_collision.py"
+
+
+def yade_collision(spheres: np.ndarray, *, dt: float, n_steps: int, young: float = 1e8, stiffness_ratio: float = 0.25,
+                   friction: float = 0.5, density: float = 2650.0, timeout: float | None = None) -> dict:
+    """Free spheres colliding in YADE (``yade_collision.py``): final ``x, v, w`` arrays and the largest normal force.
+
+    Parameters
+    ----------
+    spheres : ndarray, shape (n, 10)
+        Rows ``x y z r vx vy vz wx wy wz`` (SI).
+    dt : float
+        YADE's ``O.dt`` (give poregas's, so both integrate the same steps).
+    n_steps : int
+    young, stiffness_ratio, friction, density : float
+
+    Returns
+    -------
+    dict
+        ``x, v, w`` as ``(n, 3)`` arrays, ``max_normal_force``, ``contact_steps``, ``dt``.
+    """
+    rows = np.asarray(spheres, float)
+    if rows.ndim != 2 or rows.shape[1] != 10:
+        raise ValueError(f"yade_collision: spheres must have shape (n, 10), got {rows.shape}")
+    with tempfile.TemporaryDirectory(prefix="yade_collision_") as tmp:
+        config = {"spheres": rows.tolist(), "dt": float(dt), "n_steps": int(n_steps), "young": young,
+                  "stiffness_ratio": stiffness_ratio, "friction": friction, "density": density,
+                  "out_json": str(Path(tmp) / "collision.json")}
+        out = run_yade(COLLISION_SCRIPT, config, threads=1, timeout=timeout)
+    for k in ("x", "v", "w"):
+        out[k] = np.asarray(out[k], float)
+    return out
