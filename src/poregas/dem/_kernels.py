@@ -412,16 +412,16 @@ def _finish_grain(g, x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, ha
         for k in range(d):
             fk = f[g, k]
             vk = v[g, k] + half * fk * inv_m[g]
-            if fk * vk > 0.0:
+            if vk > 0.0:  # F - alpha |F| sign(v)
                 f[g, k] = fk - alpha * abs(fk)
-            elif fk * vk < 0.0:
+            elif vk < 0.0:
                 f[g, k] = fk + alpha * abs(fk)
         for k in range(3):
             tk = t[g, k]
             wk = w[g, k] + half * tk * inv_i[g]
-            if tk * wk > 0.0:
+            if wk > 0.0:
                 t[g, k] = tk - alpha * abs(tk)
-            elif tk * wk < 0.0:
+            elif wk < 0.0:
                 t[g, k] = tk + alpha * abs(tk)
     if not held[g]:
         for k in range(d):

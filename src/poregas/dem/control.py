@@ -81,9 +81,9 @@ class Control:
     gain : float
         Servo relaxation factor in (0, 1].
     max_wall_velocity : float, optional
-        Cap on a servo wall's speed (m/s); default: 1e-4 mean radii per time step.
+        Cap on a servo wall's speed (m/s); default: 1e-3 mean radii per time step.
     max_strain_rate : float, optional
-        Cap on a servo axis's strain rate (1/s); default: 1e-5 per time step.
+        Cap on a servo axis's strain rate (1/s); default: 1e-4 per time step.
 
     Examples
     --------

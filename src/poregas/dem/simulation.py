@@ -334,8 +334,8 @@ class DEMSimulation(SteppingModel):
         s.wall_vel[:] = np.where(wmode == 1, wvel_set, np.where(wmode == 2, s.wall_vel, 0.0))
         s.cell_rate[:] = np.where(cmode == 1, crate_set, np.where(cmode == 2, s.cell_rate, 0.0))
         rmean = float(self.r.mean())
-        vmax = control.max_wall_velocity or 1e-4 * rmean / self.dt
-        ratemax = control.max_strain_rate or 1e-5 / self.dt
+        vmax = control.max_wall_velocity or 1e-3 * rmean / self.dt
+        ratemax = control.max_strain_rate or 1e-4 / self.dt
         sp = np.array([control.gain, vmax, ratemax])
         parallel = self.parallel if self.parallel is not None else numba.get_num_threads() > 1
         ext = np.zeros((self.n, d)) if ext is None else ext
