@@ -13,13 +13,19 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    random, overlaps removed by FIRE);
 2. **compaction**: a stress-controlled periodic cell (servo on each axis to the
    Love–Weber stress ``p = pressure E``, default ``pressure`` 1e-4, so contact
-   overlaps are ~1e-4 R; strain rate capped at 1e-5 per time step, inertial number
-   ~5e-3 once the grains touch) with Coulomb friction ``mu`` between grains and
-   local damping 0.5, until every axis's stress is within 2 % of ``p`` and the
-   unbalanced force ratio is below 0.05 (the floor the cell servo keeps);
-3. **rest**: the cell held fixed, the grains relax until the unbalanced force
-   ratio is below :data:`REST_UNBALANCED` (0.01) and the kinetic energy below
-   :data:`REST_KINETIC` (1e-6) times the elastic energy stored in the contacts.
+   overlaps are ~1e-4 R; strain capped at :data:`MAX_STRAIN_PER_STEP` = 1e-5 per
+   time step) with Coulomb friction ``mu`` between grains and local damping 0.5,
+   until the mean stress has stayed within 2 % of ``p``, with the unbalanced force
+   ratio below 0.1 (the cell servo keeps a floor of a few hundredths there), for
+   five records of 500 steps;
+3. **rest**: the servo goes on with its strain capped at
+   :data:`REST_STRAIN_PER_STEP` (1e-7 per step, so its jitter no longer shakes the
+   grains and a pack that had jammed only transiently is still brought back to
+   ``p``) until the mean stress is within 5 % of ``p``, the unbalanced force
+   ratio below :data:`REST_UNBALANCED` (0.01) and the kinetic energy of the
+   non-rattlers below :data:`REST_KINETIC` (1e-4) times the elastic energy stored
+   in the contacts (rattlers, which carry no load, are left out: local damping
+   acts on the net force and cannot slow a grain flying free in its cage).
 
 The pack keeps the small contact overlaps of its stress (~``pressure`` R, far
 below the 5 % a packing file allows); its porosity counts each overlap lens once.
@@ -39,18 +45,27 @@ from .material import Material
 from .simulation import DEMSimulation
 
 __all__ = ["REST_KINETIC", "REST_UNBALANCED", "START_FRACTION", "CompactionResult", "coordination_number",
-           "dem_compaction"]
+           "MAX_STRAIN_PER_STEP", "REST_STRAIN_PER_STEP", "REST_STRESS_TOL", "dem_compaction"]
 
 #: Packing fraction of the dilute random start, per dimension (below random loose packing: 0.55 / 0.77).
 START_FRACTION = {3: 0.40, 2: 0.60}
 #: Rest: the unbalanced force ratio (mean |net force| / mean contact normal force) below this ...
 REST_UNBALANCED = 0.01
-#: ... and the kinetic energy below this fraction of the elastic energy of the contacts.
-REST_KINETIC = 1e-6
+#: ... and the kinetic energy of the non-rattlers below this fraction of the elastic energy of the contacts.
+REST_KINETIC = 1e-4
 _STRESS_TOL = 0.02
-_SERVO_UNBALANCED = 0.05
+_SERVO_UNBALANCED = 0.1
 _DAMPING = 0.5
 _RECORD = 500  # time steps per record
+_SETTLED = 5  # records the stress must stay at its target before the rest phase
+#: ... with the mean stress within this fraction of the target ...
+REST_STRESS_TOL = 0.05
+#: Cap on the cell's strain per time step while the pack comes to rest: the servo still holds the stress, but its
+#: jitter (which keeps the unbalanced force ratio near 0.035 at the compaction cap) is 100 times smaller.
+REST_STRAIN_PER_STEP = 1e-7
+#: Cap on the cell's compressive strain per time step during compaction: from the dilute start to jamming in
+#: about 15,000 steps (the engine's default cap, 1e-4, compresses so fast that transient contacts reach the target).
+MAX_STRAIN_PER_STEP = 1e-5
 
 
 @dataclass
@@ -98,8 +113,52 @@ def coordination_number(packing: Packing) -> float:
     return float(count[live].mean()) if live.any() else 0.0
 
 
+def _loaded_kinetic_energy(sim: DEMSimulation) -> float:
+    """Translational + rotational kinetic energy of the non-rattlers (grains with at least d contacts).
+
+    Rattlers are left out: they carry no load, and local damping, which acts on
+    the net force, cannot slow a grain flying free in its cage. O(n + m).
+    """
+    c = sim.contacts()
+    count = np.bincount(c.i, minlength=sim.n) + np.bincount(c.j, minlength=sim.n)
+    live = count >= sim.dim
+    s = sim.state
+    w = s.w if sim.dim == 3 else s.w[:, 2:3]
+    return float(0.5 * np.sum(sim.mass[live] * np.einsum("ij,ij->i", s.v[live], s.v[live]))
+                 + 0.5 * np.sum(sim.inertia[live] * np.einsum("ij,ij->i", w[live], w[live])))
+
+
 def _stresses(row: dict, dim: int) -> np.ndarray:
     return np.array([row[f"stress_{a}{a}"] for a in "xyz"[:dim]])
+
+
+def _servo_to(sim: DEMSimulation, servo: Control, pressure: float, max_records: int) -> None:
+    """Servo the cell until the mean stress has stayed within 2 % of ``pressure`` for :data:`_SETTLED` records."""
+    settled = 0
+    for _ in range(max_records):
+        row = sim.advance(_RECORD, servo)
+        s = _stresses(row, sim.dim)
+        ok = abs(s.mean() / pressure - 1.0) <= _STRESS_TOL and row["unbalanced_force"] <= _SERVO_UNBALANCED
+        settled = settled + 1 if ok else 0
+        if settled >= _SETTLED:
+            return
+    raise ValueError(f"DEM packing: the compaction did not reach the stress {pressure:g} E within "
+                     f"{max_records * _RECORD} time steps (stresses {s.tolist()})")
+
+
+def _rest(sim: DEMSimulation, rest: Control, pressure: float, max_records: int) -> tuple[dict, float]:
+    """Relax under the slow servo until at rest (:data:`REST_UNBALANCED`, :data:`REST_KINETIC`, the mean stress
+    within :data:`REST_STRESS_TOL` of ``pressure``); the last row and its kinetic ratio."""
+    kinetic = np.inf
+    for _ in range(max_records):
+        row = sim.advance(_RECORD, rest)
+        elastic = row["elastic_energy"]
+        kinetic = _loaded_kinetic_energy(sim) / elastic if elastic > 0 else np.inf
+        near = abs(_stresses(row, sim.dim).mean() / pressure - 1.0) <= REST_STRESS_TOL
+        if near and row["unbalanced_force"] <= REST_UNBALANCED and kinetic <= REST_KINETIC:
+            return row, kinetic
+    raise ValueError(f"DEM packing: the pack did not come to rest within {max_records * _RECORD} time steps "
+                     f"(unbalanced force {row['unbalanced_force']:.3g}, kinetic / elastic energy {kinetic:.3g})")
 
 
 def dem_compaction(start: Packing, friction: float, *, pressure: float = 1e-4, max_records: int = 400,
@@ -147,25 +206,13 @@ def dem_compaction(start: Packing, friction: float, *, pressure: float = 1e-4, m
                         local_damping=_DAMPING)
     sim = DEMSimulation(grains, material, steps_per_record=_RECORD)
     sim.prepare()
-    servo = Control(n_steps=_RECORD, cell_stress={a: pressure for a in "xyz"[:dim]})
-    for _ in range(max_records):
-        row = sim.advance(_RECORD, servo)
-        s = _stresses(row, dim)
-        if np.all(np.abs(s / pressure - 1.0) <= _STRESS_TOL) and row["unbalanced_force"] <= _SERVO_UNBALANCED:
-            break
-    else:
-        raise ValueError(f"DEM packing: the compaction did not reach the stress {pressure:g} E within "
-                         f"{max_records * _RECORD} time steps (stresses {s.tolist()})")
+    servo = Control(n_steps=_RECORD, cell_stress={a: pressure for a in "xyz"[:dim]},
+                    max_strain_rate=MAX_STRAIN_PER_STEP / sim.dt)
+    rest = Control(n_steps=_RECORD, cell_stress={a: pressure for a in "xyz"[:dim]},
+                   max_strain_rate=REST_STRAIN_PER_STEP / sim.dt)
+    _servo_to(sim, servo, pressure, max_records)
     compaction_steps = int(sim.state.step)
-    rest = Control(n_steps=_RECORD)
-    for _ in range(max_records):
-        row = sim.advance(_RECORD, rest)
-        kinetic = row["kinetic_energy"] / max(row["elastic_energy"], 1e-300)
-        if row["unbalanced_force"] <= REST_UNBALANCED and kinetic <= REST_KINETIC:
-            break
-    else:
-        raise ValueError(f"DEM packing: the pack did not come to rest within {max_records * _RECORD} time steps "
-                         f"(unbalanced force {row['unbalanced_force']:.3g}, kinetic / elastic energy {kinetic:.3g})")
+    row, kinetic = _rest(sim, rest, pressure, max_records)
     s = sim.state
     box = Box(s.lengths * scale, periodic=True)
     pack = Packing(box.wrap(s.x * scale), start.radii.copy(), box)

@@ -133,6 +133,8 @@ class TriaxialSchedule:
         Time steps of a record.
     wall_speed_cap : float
         Largest servo-wall speed (m/s).
+    cell_rate_cap : float
+        Largest strain rate (1/s) of a servo-controlled cell axis during consolidation.
     stress_tol, unbalanced_tol : float
         Consolidation criterion (relative stress error, unbalanced force ratio;
         default :data:`UNBALANCED_TOL`).
@@ -141,12 +143,13 @@ class TriaxialSchedule:
     """
 
     def __init__(self, confining: float, axis: int, rate: float, axial_strain: float, *, periodic: bool, dim: int,
-                 steps_per_record: int, wall_speed_cap: float | None = None, stress_tol: float = 0.01,
+                 steps_per_record: int, wall_speed_cap: float | None = None, cell_rate_cap: float | None = None,
+                 stress_tol: float = 0.01,
                  unbalanced_tol: float | None = None, max_consolidation_records: int = 2000) -> None:
         self.confining, self.axis, self.rate, self.axial_strain = float(confining), int(axis), float(rate), \
             float(axial_strain)
         self.periodic, self.dim, self.steps_per_record = bool(periodic), int(dim), int(steps_per_record)
-        self.wall_speed_cap = wall_speed_cap
+        self.wall_speed_cap, self.cell_rate_cap = wall_speed_cap, cell_rate_cap
         if unbalanced_tol is None:
             unbalanced_tol = UNBALANCED_TOL["periodic" if periodic else "walls"]
         self.stress_tol, self.unbalanced_tol = float(stress_tol), float(unbalanced_tol)
@@ -157,7 +160,8 @@ class TriaxialSchedule:
         """The schedule's parameters (part of the run's checkpoint identity)."""
         return {"confining": self.confining, "axis": self.axis, "rate": self.rate, "axial_strain": self.axial_strain,
                 "periodic": self.periodic, "steps_per_record": self.steps_per_record,
-                "wall_speed_cap": self.wall_speed_cap, "stress_tol": self.stress_tol,
+                "wall_speed_cap": self.wall_speed_cap, "cell_rate_cap": self.cell_rate_cap,
+                "stress_tol": self.stress_tol,
                 "unbalanced_tol": self.unbalanced_tol, "max_consolidation_records": self.max_consolidation_records}
 
     def total(self) -> None:
@@ -186,7 +190,8 @@ class TriaxialSchedule:
 
     def _consolidation(self) -> Control:
         if self.periodic:
-            return Control(n_steps=self.steps_per_record, cell_stress={a: self.confining for a in _AX[: self.dim]})
+            return Control(n_steps=self.steps_per_record, cell_stress={a: self.confining for a in _AX[: self.dim]},
+                           max_strain_rate=self.cell_rate_cap)
         return Control(n_steps=self.steps_per_record, wall_stress={f: self.confining for f in face_names(self.dim)},
                        max_wall_velocity=self.wall_speed_cap)
 
@@ -355,7 +360,8 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
     length = float(sample.box.lengths[axis])
     cap = max(10.0 * 0.5 * rate * length, 1e-3 * sample.mean_radius / sim.dt)
     schedule = TriaxialSchedule(config.confining, axis, rate, config.axial_strain, periodic=periodic, dim=dim,
-                                steps_per_record=steps_per_record, wall_speed_cap=None if periodic else cap)
+                                steps_per_record=steps_per_record, wall_speed_cap=None if periodic else cap,
+                                cell_rate_cap=1e-5 / sim.dt if periodic else None)
     ckpt = None
     if config.checkpoint_dir is not None:
         params, arrays = sim.identity()
