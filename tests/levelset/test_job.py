@@ -112,6 +112,24 @@ def test_the_cli_offers_exactly_the_geometries_the_job_builds():
         plan_pqs({"geometry": "hexagon"})
 
 
+@pytest.mark.parametrize("options, error, message", [
+    ({"geometry": "gap2d", "dx": -0.1}, ValueError, "--dx: must be a positive number, got -0.1"),
+    ({"geometry": "gap2d", "gap": "0.5"}, TypeError, "--gap: must be a number, got str '0.5'"),
+    ({"geometry": "fracture2d", "gaps": [0.6, 0]}, ValueError, "--gaps: must be a positive number, got 0"),
+    ({"geometry": "gap2d", "cycle": "up"}, ValueError, "--cycle: must be one of drainage, imbibition, both, got 'up'"),
+    ({"geometry": "gap2d", "max_steps": 0}, ValueError, "--max-steps: must be >= 1, got 0"),
+    ({"geometry": "gap2d", "inlet": "w-"}, ValueError, "--inlet: must be one of x-, x+, y-, y+, z-, z+, got 'w-'"),
+    ({"image": "a.raw", "shape": [4, 0]}, ValueError, "--shape: must be >= 1, got 0"),
+    ({"image": "a.raw", "dtype": "int64"}, ValueError, "--dtype int64: not a raw image type; use one of uint8, int8"),
+    ({"geometry": "gap2d", "open_faces": "no"}, TypeError, "--open-faces: must be true or false, got str 'no'"),
+    ({"geometry": "gap2d", "kappa_min": float("nan")}, ValueError, "--kappa-min: must be finite, got nan"),
+])
+def test_pqs_config_refuses_a_bad_value_on_construction_naming_the_option(options, error, message):
+    with pytest.raises(error) as info:
+        PQSConfig.from_options(options)
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
 def test_pqs_config_round_trips_through_pickle_and_a_plain_dict():
     import dataclasses
 

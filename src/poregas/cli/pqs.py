@@ -16,6 +16,7 @@ pqs run left in ``--out`` and says so.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import re
 import sys
 from pathlib import Path
@@ -223,11 +224,10 @@ def write_throats(result: ThroatsJobResult, out: str | Path) -> dict:
     return summary
 
 
-def _run_throats(args: argparse.Namespace, out: Path) -> int:
-    """Parse -> :func:`~poregas.levelset.throats_job.throats_job` -> :func:`write_throats` -> print the summary."""
+def _run_throats(args: argparse.Namespace, config: ThroatsConfig, out: Path) -> int:
+    """:func:`~poregas.levelset.throats_job.throats_job` -> :func:`write_throats` -> print the summary."""
     from ..levelset.throats_job import throats_job
 
-    config = throats_config_from_args(args)
     try:
         result = throats_job(config, progress=not args.quiet)
     except ValueError as exc:
@@ -286,13 +286,16 @@ def run(args: argparse.Namespace) -> int:
     if not (args.geometry or args.packing or args.image or args.throats):
         raise _common.UserError("give one of --geometry, --packing, --image or --throats")
     _check_options(args)
-    out = _common.out_dir(args)
     if args.throats:
         args.resumable = False  # no checkpoint: Ctrl-C must not promise a resume
-        return _run_throats(args, out)
-    config = PQSConfig.from_options(args)
-    config = PQSConfig.from_options({**config.__dict__, "checkpoint_dir": str(out / "checkpoint"),
-                                     "progress": not args.quiet})
+        config = throats_config_from_args(args)
+        return _run_throats(args, config, _common.out_dir(args))
+    try:
+        config = PQSConfig.from_options(args)
+    except (TypeError, ValueError) as exc:
+        raise _common.UserError(str(exc)) from None
+    out = _common.out_dir(args)
+    config = dataclasses.replace(config, checkpoint_dir=str(out / "checkpoint"), progress=not args.quiet)
     try:
         plan = plan_pqs(config, on_warning=lambda text: print(f"poregas pqs: warning: {text}", file=sys.stderr))
         sim = plan.simulation()

@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from ..packing.job import option_fields
+from ..packing.job import (_choice, _finite, _int_at_least, _nonneg, _numbers, _path, _positive, option,
+                           option_fields)
 from .geometries import Geometry
 from .policy import MSP_TOUCHING, default_ladder, default_snapshot_every
 from .pqs import PQSSimulation, min_cells_along_flow
@@ -105,11 +106,70 @@ class PQSConfig:
     checkpoint_dir: str | None = None
     progress: bool = False
 
+    def __post_init__(self) -> None:
+        for name, value in _checked_fields(self).items():
+            object.__setattr__(self, name, value)
+
     @classmethod
     def from_options(cls, options) -> PQSConfig:
         """The config from a mapping of option names (strict: an unknown name is refused) or any object carrying them."""
         values = option_fields(cls, options, "pqs")
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+
+
+#: ``--cycle`` of a PQS run.
+CYCLES = ("drainage", "imbibition", "both")
+
+
+def _flag(name: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{option(name)}: must be true or false, got {type(value).__name__} {value!r}")
+    return bool(value)
+
+
+def _checked_fields(c: PQSConfig) -> dict[str, Any]:
+    """Each field of ``c`` checked on its own (type and range, messages naming the option) and normalised.
+
+    Combinations (one input, options the input ignores, a ladder that ends
+    before it starts) and the files are checked by :func:`plan_pqs`.
+    """
+    from ..packing.box import FACES
+    from .images import RAW_DTYPES
+
+    def raw_dtype(name, v):
+        if v not in RAW_DTYPES or not isinstance(v, str):
+            raise ValueError(f"--dtype {v}: not a raw image type; use one of {', '.join(RAW_DTYPES)}")
+        return v
+
+    def face(name, v):
+        return _choice(name, v, tuple(FACES))
+
+    def numbers(check):
+        return lambda name, v: _numbers(name, v, check)
+
+    def ints(low):
+        return lambda name, v: tuple(_int_at_least(name, x, low) for x in _numbers(name, v, lambda n, x: x))
+
+    checks = {
+        "geometry": lambda n, v: _choice(n, v, GEOMETRIES) if v in GEOMETRIES else _unknown_geometry(v),
+        "packing": _path, "image": _path, "checkpoint_dir": _path,
+        "gap": _nonneg, "radius": _positive, "width": _positive, "gaps": numbers(_positive),
+        "sub_box": numbers(_finite), "shape": ints(1), "dtype": raw_dtype,
+        "grain_value": _finite, "length_scale": _positive, "dx": _positive, "dkappa": _positive,
+        "curvature_start": _positive, "kappa_max": _positive, "kappa_min": _nonneg,
+        "inlet": face, "outlet": face, "snapshot_every": lambda n, v: _int_at_least(n, v, 1),
+    }
+    out = {name: None if getattr(c, name) is None else check(name, getattr(c, name)) for name, check in checks.items()}
+    out |= {
+        "cycle": _choice("cycle", c.cycle, CYCLES), "max_steps": _int_at_least("max_steps", c.max_steps, 1),
+        "open_faces": _flag("open_faces", c.open_faces), "progress": _flag("progress", c.progress),
+        "sw_tol": _positive("sw_tol", c.sw_tol), "window": _int_at_least("window", c.window, 1),
+    }
+    return out
+
+
+def _unknown_geometry(name: Any):
+    raise ValueError(f"--geometry {name!r}: not a built-in geometry; use one of {', '.join(GEOMETRIES)}")
 
 
 @dataclass
@@ -221,10 +281,8 @@ def _from_packing(c: PQSConfig) -> tuple[Geometry, float]:
 
 def _from_image(c: PQSConfig, warn) -> Geometry:
     from .geometries import image_geometry
-    from .images import RAW_DTYPES, pore_face_warning, read_binary_image
+    from .images import pore_face_warning, read_binary_image
 
-    if c.dtype is not None and c.dtype not in RAW_DTYPES:
-        raise ValueError(f"--dtype {c.dtype}: not a raw image type; use one of {', '.join(RAW_DTYPES)}")
     try:
         mask = read_binary_image(c.image, shape=None if c.shape is None else list(c.shape), dtype=c.dtype,
                                  grain_value=c.grain_value)
