@@ -18,7 +18,9 @@ runs YADE at poregas's dt).
 
 Prints both summaries side by side with the relative differences of the peak
 deviator stress and of the volumetric strain at the peak (the issue's target:
-within 10 %), and writes to ``--out``: ``comparison.json``, both curves
+within 10 %), poregas's volumetric strain at YADE's peak axial strain (the same
+comparison with the peak's position, which the noise of a flat peak moves, taken
+from the reference) and the rms gap between the curves, and writes to ``--out``: ``comparison.json``, both curves
 (``poregas_triaxial.csv``, ``yade_triaxial.csv``), the pack (``pack.xyzr``) and
 ``dem_vs_yade.png`` (deviator and volumetric strain against axial strain, both
 codes). Run::
@@ -138,6 +140,31 @@ def yade_side(pack_file: Path, args, rate: float, dt: float | None, out: Path) -
     return c, s
 
 
+def curve_differences(pc: dict, yc: dict, peak_strain: float) -> dict:
+    """The two curves on a common axial-strain grid (linear interpolation, 400 points).
+
+    ``volumetric_strain_at_reference_peak``: poregas's volumetric strain at YADE's
+    peak axial strain (the volumetric strain at the peak with the peak's position
+    taken from the reference, which the noise of a flat peak moves by a few 0.1 %
+    of axial strain); ``rms_deviator`` over YADE's peak deviator and
+    ``rms_volumetric`` over YADE's largest |volumetric strain|: the root-mean-square
+    gap between the curves.
+    """
+    ep, ey = np.asarray(pc["axial_strain"], float), np.asarray(yc["axial_strain"], float)
+    grid = np.linspace(0.0, min(ep[-1], ey[-1]), 400)
+
+    def on_grid(c, e, k):
+        return np.interp(grid, e, np.asarray(c[k], float))
+
+    qp, qy = on_grid(pc, ep, "deviator_stress"), on_grid(yc, ey, "deviator_stress")
+    vp, vy = on_grid(pc, ep, "volumetric_strain"), on_grid(yc, ey, "volumetric_strain")
+    return {
+        "volumetric_strain_at_reference_peak": float(np.interp(peak_strain, ep, np.asarray(pc["volumetric_strain"]))),
+        "rms_deviator": float(np.sqrt(np.mean((qp - qy) ** 2)) / np.max(qy)),
+        "rms_volumetric": float(np.sqrt(np.mean((vp - vy) ** 2)) / np.max(np.abs(vy))),
+    }
+
+
 def rel_diff(ours: float, ref: float) -> float:
     """``(ours - ref) / |ref|`` (inf when the reference is 0)."""
     return (ours - ref) / abs(ref) if ref != 0 else math.inf
@@ -178,6 +205,9 @@ def compare_one(seed: int, args, out: Path) -> dict:
     write_csv(folder / "poregas_triaxial.csv", pc)
     yc, ys = yade_side(pack_file, args, rate, ps["dt"] if args.same_dt else None, folder)
     diffs = {k: rel_diff(ps[k], ys[k]) for k in COMPARED}
+    curves = curve_differences(pc, yc, ys["axial_strain_at_peak"])
+    diffs["volumetric_strain_at_yade_peak_strain"] = rel_diff(curves["volumetric_strain_at_reference_peak"],
+                                                              ys["volumetric_strain_at_peak"])
     print(f"\nseed {seed}: {pack.n} spheres ({args.sample} sample), confining {args.confining:g} Pa, friction {args.friction}, "
           f"strain rate {rate:.4g} 1/s, damping {args.damping}")
     print(f"{'':30s} {'poregas':>14s} {'YADE':>14s} {'rel. diff':>10s}")
@@ -190,9 +220,13 @@ def compare_one(seed: int, args, out: Path) -> dict:
     for k in COMPARED:
         ok = abs(diffs[k]) <= TARGET
         print(f"  {k}: poregas vs YADE {100 * diffs[k]:+.2f} % ({'within' if ok else 'OUTSIDE'} the {100 * TARGET:.0f} % target)")
+    print(f"  volumetric strain of poregas at YADE's peak axial strain: {curves['volumetric_strain_at_reference_peak']:.6g} "
+          f"({100 * diffs['volumetric_strain_at_yade_peak_strain']:+.2f} %)")
+    print(f"  curves' rms gap: deviator {100 * curves['rms_deviator']:.2f} % of YADE's peak, volumetric "
+          f"{100 * curves['rms_volumetric']:.2f} % of YADE's largest |volumetric strain|")
     plot([("poregas", pc, "k-"), ("YADE 2023.02", yc, "r--")], folder / "dem_vs_yade.png",
          f"triaxial, {pack.n} spheres, mu = {args.friction}, s3 = {args.confining:g} Pa, seed {seed}")
-    return {"seed": seed, "poregas": ps, "yade": ys, "relative_difference": diffs,
+    return {"seed": seed, "poregas": ps, "yade": ys, "relative_difference": diffs, "curves": curves,
             "within_target": {k: bool(abs(v) <= TARGET) for k, v in diffs.items()}, "strain_rate": rate,
             "files": {"pack": str(pack_file), "poregas_csv": str(folder / "poregas_triaxial.csv"),
                       "yade_csv": str(folder / "yade_triaxial.csv"), "png": str(folder / "dem_vs_yade.png")}}
@@ -232,7 +266,8 @@ def main(argv: list[str] | None = None) -> None:
     runs = [compare_one(seed, args, out) for seed in args.seeds]
     result = {"runs": runs, "target": TARGET, "parameters": vars(args)}
     if len(runs) > 1:
-        mean = {k: float(np.mean([r["relative_difference"][k] for r in runs])) for k in COMPARED}
+        mean = {k: float(np.mean([r["relative_difference"][k] for r in runs]))
+                for k in (*COMPARED, "volumetric_strain_at_yade_peak_strain")}
         for k in ("peak_deviator_stress", "volumetric_strain_at_peak"):
             a = np.mean([r["poregas"][k] for r in runs])
             b = np.mean([r["yade"][k] for r in runs])

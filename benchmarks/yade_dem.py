@@ -189,7 +189,7 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
     }
     try:
         summary = run_yade(TRIAXIAL_SCRIPT, config, threads=1, timeout=timeout)
-        curve = read_csv(config["out_csv"])
+        curve = {k: np.asarray(v) for k, v in read_csv(config["out_csv"]).items()}
     finally:
         if tmp is not None:
             tmp.cleanup()
