@@ -166,7 +166,8 @@ def test_snapshots_are_kept_every_step_in_2d_and_every_fifth_in_3d():
 
     assert default_snapshot_every(gap2d(0.5, 1.0, dx=0.125)) == 1
     assert default_snapshot_every(tube3d(1.0, dx=0.25)) == 5
-    assert plan_pqs(COARSE_GAP).snapshot_every == 1 and plan_pqs({**COARSE_GAP, "snapshot_every": 3}).snapshot_every == 3
+    assert plan_pqs(COARSE_GAP).snapshot_every == 1
+    assert plan_pqs({**COARSE_GAP, "snapshot_every": 3}).snapshot_every == 3
 
 
 def test_the_3d_surface_is_drawn_at_the_first_breakthrough_only_if_its_phi_was_kept():
@@ -197,7 +198,8 @@ def test_throats_config_round_trips_through_pickle_and_a_plain_dict(throat_pack)
 
     from poregas.levelset.throats_job import ThroatsConfig
 
-    config = ThroatsConfig(throat_pack[0], sample=3, seed=2, dx=0.05, sub_box=[1, 5, 1, 5, 1, 5], sw_tol=1e-3, window=30)
+    config = ThroatsConfig(throat_pack[0], sample=3, seed=2, dx=0.05, sub_box=[1, 5, 1, 5, 1, 5], sw_tol=1e-3,
+                           window=30)
     assert pickle.loads(pickle.dumps(config)) == config
     row = {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(config).items()}  # as TOML gives
     assert ThroatsConfig.from_options(row) == config

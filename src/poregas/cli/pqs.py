@@ -29,10 +29,11 @@ from ..levelset.job import GEOMETRIES, OPTION_USERS, check_option_users
 from . import _common
 
 if TYPE_CHECKING:
-    from ..levelset.job import PQSJobResult
+    from ..levelset.job import PQSConfig, PQSJobResult
     from ..levelset.throats_job import ThroatsConfig, ThroatsJobResult
 
-__all__ = ["GEOMETRIES", "OPTION_USERS", "OUTPUT_FILES", "register", "run", "write", "write_throats"]
+__all__ = ["GEOMETRIES", "OPTION_USERS", "OUTPUT_FILES", "config_from_args", "register", "run", "throats_config_from_args",
+           "write", "write_throats"]
 
 #: Files a ``pqs`` run writes in ``--out`` (besides ``snapshots/phi_NNNN.{npz,vti}`` and ``checkpoint/``).
 OUTPUT_FILES = ("pqs.csv", "summary.json", "result.npz", "psi.vti", "pqs_curve.png", "interfaces_drainage.png",
@@ -192,6 +193,16 @@ def _plots(out: Path, geo, res) -> list[str]:
     return made
 
 
+def config_from_args(args: argparse.Namespace) -> PQSConfig:
+    """The :class:`~poregas.levelset.job.PQSConfig` of the parsed options (its refusals as UserError)."""
+    from ..levelset.job import PQSConfig
+
+    try:
+        return PQSConfig.from_options(args)
+    except (TypeError, ValueError) as exc:
+        raise _common.UserError(str(exc)) from None
+
+
 def throats_config_from_args(args: argparse.Namespace) -> ThroatsConfig:
     """The :class:`~poregas.levelset.throats_job.ThroatsConfig` of the parsed options (refusals as UserError)."""
     from ..levelset.throats_job import ThroatsConfig
@@ -280,7 +291,7 @@ def run(args: argparse.Namespace) -> int:
     KeyboardInterrupt propagates with the last finished step checkpointed.
     """
     from ..io.checkpoint import CheckpointMismatch
-    from ..levelset.job import PQSConfig, plan_pqs, run_plan
+    from ..levelset.job import plan_pqs, run_plan
     from ..levelset.memory import GridTooLarge
 
     if not (args.geometry or args.packing or args.image or args.throats):
@@ -290,10 +301,7 @@ def run(args: argparse.Namespace) -> int:
         args.resumable = False  # no checkpoint: Ctrl-C must not promise a resume
         config = throats_config_from_args(args)
         return _run_throats(args, config, _common.out_dir(args))
-    try:
-        config = PQSConfig.from_options(args)
-    except (TypeError, ValueError) as exc:
-        raise _common.UserError(str(exc)) from None
+    config = config_from_args(args)
     out = _common.out_dir(args)
     config = dataclasses.replace(config, checkpoint_dir=str(out / "checkpoint"), progress=not args.quiet)
     try:

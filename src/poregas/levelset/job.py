@@ -76,6 +76,13 @@ class PQSConfig:
     Exactly one of ``geometry`` (a name of :data:`GEOMETRIES`), ``packing`` (a
     packing file) or ``image`` (a segmented image file) is the input.
     ``checkpoint_dir`` resumes and checkpoints the run; ``progress`` shows a bar.
+
+    Raises
+    ------
+    TypeError, ValueError
+        On construction, for a value the command refuses (a type or range),
+        in one line naming the option (``--dx: must be a positive number, got
+        -1``); combinations and files are checked by :func:`plan_pqs`.
     """
 
     geometry: str | None = None
@@ -112,7 +119,7 @@ class PQSConfig:
 
     @classmethod
     def from_options(cls, options) -> PQSConfig:
-        """The config from a mapping of option names (strict: an unknown name is refused) or any object carrying them."""
+        """The config from a mapping of option names (strict: an unknown name is refused) or an object's attributes."""
         values = option_fields(cls, options, "pqs")
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
 
@@ -136,6 +143,11 @@ def _checked_fields(c: PQSConfig) -> dict[str, Any]:
     from ..packing.box import FACES
     from .images import RAW_DTYPES
 
+    def geometry(name, v):
+        if v not in GEOMETRIES or not isinstance(v, str):
+            raise ValueError(f"--geometry {v!r}: not a built-in geometry; use one of {', '.join(GEOMETRIES)}")
+        return v
+
     def raw_dtype(name, v):
         if v not in RAW_DTYPES or not isinstance(v, str):
             raise ValueError(f"--dtype {v}: not a raw image type; use one of {', '.join(RAW_DTYPES)}")
@@ -151,7 +163,7 @@ def _checked_fields(c: PQSConfig) -> dict[str, Any]:
         return lambda name, v: tuple(_int_at_least(name, x, low) for x in _numbers(name, v, lambda n, x: x))
 
     checks = {
-        "geometry": lambda n, v: _choice(n, v, GEOMETRIES) if v in GEOMETRIES else _unknown_geometry(v),
+        "geometry": geometry,
         "packing": _path, "image": _path, "checkpoint_dir": _path,
         "gap": _nonneg, "radius": _positive, "width": _positive, "gaps": numbers(_positive),
         "sub_box": numbers(_finite), "shape": ints(1), "dtype": raw_dtype,
@@ -166,10 +178,6 @@ def _checked_fields(c: PQSConfig) -> dict[str, Any]:
         "sw_tol": _positive("sw_tol", c.sw_tol), "window": _int_at_least("window", c.window, 1),
     }
     return out
-
-
-def _unknown_geometry(name: Any):
-    raise ValueError(f"--geometry {name!r}: not a built-in geometry; use one of {', '.join(GEOMETRIES)}")
 
 
 @dataclass

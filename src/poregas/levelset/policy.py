@@ -62,7 +62,7 @@ def default_snapshot_every(geo: Geometry) -> int:
 
 
 def breakthrough_snapshot_step(curve: Mapping[str, Sequence], snapshots: Mapping[int, np.ndarray]) -> int | None:
-    """The step of the first breakthrough event if its phi was kept (the 3D surface drawn at breakthrough), else None."""
+    """The step of the first breakthrough if its phi was kept (the 3D surface is drawn there), else None."""
     steps = list(np.asarray(curve["step"]).astype(int))
     bt = [i for i, e in enumerate(curve["event"]) if "breakthrough" in str(e)]
     return steps[bt[0]] if bt and steps[bt[0]] in snapshots else None

@@ -160,7 +160,7 @@ class NetworkJobResult:
     seconds: float
 
     def summary(self) -> dict:
-        """The keys and values of ``network.json``: :meth:`PoreNetwork.summary` plus ``packing``, ``sub_box``, ``seconds``."""
+        """The keys and values of ``network.json``: :meth:`PoreNetwork.summary`, ``packing``, ``sub_box``, ``seconds``."""
         sub_box = None if self.config.sub_box is None else list(self.config.sub_box)
         return self.network.summary() | {"packing": self.config.packing, "sub_box": sub_box, "seconds": self.seconds}
 
