@@ -268,6 +268,22 @@ def load_result(path: str | os.PathLike, kind: str | type | None = None) -> Any:
     ResultFileError
         One line naming the file: missing, not a poregas result, of another
         kind than ``kind``, or of a newer format version than this poregas reads.
+
+    Examples
+    --------
+    >>> import tempfile, numpy as np
+    >>> from poregas.packing import Packing
+    >>> pack = Packing(np.array([[1.0, 1.0], [3.0, 1.5]]), np.array([0.9, 0.8]), box=(5.0, 4.0))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = save_result(pack, f"{tmp}/pack.npz")
+    ...     back = load_result(path, "packing")
+    ...     try:
+    ...         load_result(path, "network")
+    ...     except ResultFileError as exc:
+    ...         print(str(exc).split(": ", 1)[1])
+    a poregas 'packing' result, not 'network'
+    >>> np.array_equal(back.centers, pack.centers), back.summary()["box_x"]
+    (True, 5.0)
     """
     from .. import __version__
 
