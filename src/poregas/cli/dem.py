@@ -4,7 +4,8 @@
 consolidates the sample isotropically to S by servo walls (or a stress-controlled
 periodic cell, ``--cell periodic``), then loads it axially at a constant strain
 rate with the lateral stress held at S, and writes ``triaxial.csv``,
-``summary.json``, ``deviator.png`` and ``volumetric.png``. The run checkpoints in
+``summary.json``, ``deviator.png``, ``volumetric.png`` and with ``--vtk`` a
+``vtk/grains.pvd`` series. The run checkpoints in
 ``OUT/checkpoint`` every 50 records: rerunning the same command resumes it
 (after Ctrl-C too); a checkpoint of other options is refused, naming ``--out``.
 """
@@ -72,6 +73,10 @@ def register(sub) -> None:
     p.add_argument("--damping", type=_number, default=0.2, help="local (Cundall) damping in [0, 1) (default 0.2)")
     p.add_argument("--cell", choices=("walls", "periodic"), default="walls",
                    help="servo-controlled rigid walls on every axis (default) or a stress-controlled periodic cell")
+    p.add_argument("--vtk", action="store_true",
+                   help="write VTK frames (vtk/grains.pvd + grains_NNNNN.vtp: grains with radius, velocity, force; "
+                        "contacts as lines with normal force) every 20 records and at the end, for ParaView; a "
+                        "resumed run's series starts where it resumed")
     _common.add_common(p, "poregas-dem")
     p.set_defaults(func=run, resumable=True)
 
@@ -91,7 +96,8 @@ def config_from_args(args: argparse.Namespace, out: Path | None = None):
 
 
 def write(result: TriaxialResult, out: str | Path) -> dict:
-    """Write ``triaxial.csv``, ``consolidation.csv``, ``summary.json`` and the two plots into ``out``; the summary.
+    """Write ``triaxial.csv``, ``consolidation.csv``, ``summary.json``, the two plots and the VTK frames (if
+    any) into ``out``; returns the summary.
 
     Cost: the two figures (about a second) and O(records) for the files.
     """
@@ -110,6 +116,13 @@ def write(result: TriaxialResult, out: str | Path) -> dict:
                                 title=title + f", peak phi = {summary['peak_friction_angle_deg']:.1f} deg"),
                 out / "deviator.png")
     save_figure(volumetric_figure(result.curve, title=title), out / "volumetric.png")
+    if result.frames:
+        from ..io.vtk import VTKSeries
+
+        series = VTKSeries(out / "vtk", "grains")
+        for fr in result.frames:
+            series.write(fr.time, fr.x, radius=fr.r, point_data={"velocity": fr.v, "force": fr.f},
+                         lines=fr.lines, cell_data={"normal_force": fr.normal_force})
     return summary
 
 

@@ -19,7 +19,7 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    ratio below 0.1 (the cell servo keeps a floor of a few hundredths there), for
    five records of 500 steps;
 3. **rest**: the servo goes on with its strain capped at
-   :data:`REST_STRAIN_PER_STEP` (1e-7 per step, so its jitter no longer shakes the
+   :data:`REST_STRAIN_PER_STEP` (1e-6 per step, so its jitter no longer shakes the
    grains and a pack that had jammed only transiently is still brought back to
    ``p``) until the mean stress is within 5 % of ``p``, the unbalanced force
    ratio below :data:`REST_UNBALANCED` (0.01) and the kinetic energy of the
@@ -61,8 +61,8 @@ _SETTLED = 5  # records the stress must stay at its target before the rest phase
 #: ... with the mean stress within this fraction of the target ...
 REST_STRESS_TOL = 0.05
 #: Cap on the cell's strain per time step while the pack comes to rest: the servo still holds the stress, but its
-#: jitter (which keeps the unbalanced force ratio near 0.035 at the compaction cap) is 100 times smaller.
-REST_STRAIN_PER_STEP = 1e-7
+#: jitter (which keeps the unbalanced force ratio near 0.035 at the compaction cap) is 10 times smaller.
+REST_STRAIN_PER_STEP = 1e-6
 #: Cap on the cell's compressive strain per time step during compaction: from the dilute start to jamming in
 #: about 15,000 steps (the engine's default cap, 1e-4, compresses so fast that transient contacts reach the target).
 MAX_STRAIN_PER_STEP = 1e-5

@@ -45,7 +45,7 @@ from .control import Control
 from .material import Material
 from .simulation import DEMResult, DEMSimulation
 
-__all__ = ["CURVE_COLUMNS", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "TriaxialResult", "TriaxialSchedule", "friction_angle_deg",
+__all__ = ["CURVE_COLUMNS", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "VTK_EVERY", "Frame", "frame_of", "TriaxialResult", "TriaxialSchedule", "friction_angle_deg",
            "boundary_sample", "peak_and_residual", "run_triaxial", "sample_packing", "wall_sample"]
 
 #: The leading columns of ``triaxial.csv``, in order (more follow them).
@@ -57,6 +57,8 @@ _AX = "xyz"
 #: periodic cell, whose servo keeps a floor of 0.03-0.04 there (measured: 150 equal spheres, mu = 0.5, s3 / E = 1e-3,
 #: the cell stress within 0.05 % of its target and the kinetic energy ~1e-8 J for 30,000 steps).
 UNBALANCED_TOL = {"walls": 0.01, "periodic": 0.05}
+#: Records between two VTK frames.
+VTK_EVERY = 20
 
 
 def friction_angle_deg(s1, s3) -> np.ndarray:
@@ -233,6 +235,48 @@ class TriaxialSchedule:
 
 
 @dataclass
+class Frame:
+    """One VTK frame of the grains: time, centres, radii, velocities, net forces, and the contacts as lines.
+
+    ``lines`` holds the grain pairs in contact whose branch does not cross a
+    periodic face (those would draw across the cell), with their ``normal_force``.
+    """
+
+    time: float
+    x: np.ndarray
+    r: np.ndarray
+    v: np.ndarray
+    f: np.ndarray
+    lines: np.ndarray
+    normal_force: np.ndarray
+
+
+def frame_of(sim: DEMSimulation) -> Frame:
+    """The current state of ``sim`` as a :class:`Frame`. O(n + contacts)."""
+    s = sim.state
+    c = sim.contacts()
+    inside = np.all(np.abs(s.x[c.j] - s.x[c.i] - c.branch) <= 1e-9 * np.max(s.lengths), axis=1)
+    return Frame(float(s.time), s.x.copy(), sim.r.copy(), s.v.copy(), s.f.copy(),
+                 np.stack([c.i[inside], c.j[inside]], axis=1).astype(np.int64), c.normal_force[inside].copy())
+
+
+class _Recorder:
+    """A schedule that keeps a :class:`Frame` every ``every`` records (and the last) and defers to ``schedule``."""
+
+    def __init__(self, schedule: TriaxialSchedule, every: int | None) -> None:
+        self.schedule, self.every, self.frames = schedule, every, []
+
+    def total(self) -> None:
+        return self.schedule.total()
+
+    def next(self, model: DEMSimulation, done: int):
+        value = self.schedule.next(model, done)
+        if self.every is not None and (value is None or done % self.every == 0):
+            self.frames.append(frame_of(model))
+        return value
+
+
+@dataclass
 class TriaxialResult:
     """The outcome of a triaxial / biaxial test.
 
@@ -248,12 +292,15 @@ class TriaxialResult:
         ``summary.json``'s keys (see :meth:`summary`).
     dem : DEMResult
         The simulation's own result (final grains, contacts, the full table).
+    frames : list of Frame
+        VTK frames (``config.vtk``): every :data:`VTK_EVERY` records of this process's run and the last.
     """
 
     curve: dict[str, np.ndarray]
     consolidation: dict[str, np.ndarray]
     summary_values: dict
     dem: DEMResult = field(repr=False)
+    frames: list = field(default_factory=list, repr=False)
 
     def summary(self) -> dict:
         """``peak_friction_angle_deg, residual_friction_angle_deg, peak_deviator_stress,
@@ -367,7 +414,8 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
         params, arrays = sim.identity()
         ident = run_identity({"run": "dem triaxial", **params, "schedule": schedule.params()}, arrays)
         ckpt = Checkpointer(config.checkpoint_dir, ident, option="--out")
-    sim.run(schedule, progress=config.progress, checkpoint=ckpt, checkpoint_every=50)
+    recorder = _Recorder(schedule, VTK_EVERY if config.vtk else None)
+    sim.run(recorder, progress=config.progress, checkpoint=ckpt, checkpoint_every=50)
     rows = sim.state.rows
     start = schedule.start_row(rows)
     curve = _curve(rows, start, schedule)
@@ -386,4 +434,4 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
         "packing": config.packing, "mean_radius": float(sample.mean_radius),
         "residual_fraction": RESIDUAL_FRACTION,
     }
-    return TriaxialResult(curve, consolidation, values, dem)
+    return TriaxialResult(curve, consolidation, values, dem, recorder.frames)
