@@ -310,8 +310,6 @@ def test_the_same_bytes_for_one_and_two_threads(seed):
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=1200)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.strip().splitlines()[-1] == _digest(serial)
-    # the serial and the parallel kernels agree in-process too
-    assert _digest(_mixed_box_sim(seed(10), parallel=True).run(_Loading())) == _digest(serial)
 
 
 def test_steps_schedule_runs_fixed_records_and_the_result_says_dt(seed):

@@ -22,10 +22,14 @@ model; this module only implements it. Layout shared with the wrapper:
 * cell, per periodic axis: ``cmode`` 0 fixed / 1 strain rate / 2 servo to
   ``ctarget`` (compressive true strain rate ``crate``, so ``dL/dt = -crate L``).
 
-The pair and grain passes exist in a serial form (scatter in pair order) and a
-parallel form (per-pair rows, then a gather per grain over a grain -> pairs CSR
-in pair order); both add the same numbers in the same order, so the bytes do
-not depend on the form or the number of threads.
+The pair pass writes per-pair rows (prange over pairs), then each grain sums
+its rows in pair order over a grain -> pairs CSR built at each rebuild (prange
+over grains): Jacobi-style, so the bytes do not depend on the number of
+threads. Each pass is compiled twice, with prange and as a plain loop (no
+threading layer; the form for one thread); both give the same bytes. (A serial
+scatter of the pair forces into the grains was measured 2.5x slower on one
+thread than rows + gather: 0.7 against 1.6-1.9 M particle-steps/s CPU at 10,000
+spheres.)
 """
 
 from __future__ import annotations
@@ -85,14 +89,13 @@ def _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bst
         ny = 0.0
         nz = 0.0
     ov = cut - dist
-    pflt[p, 10] = ov
     if ov <= 0.0 and not bonded:
-        for c in range(10):
-            pflt[p, c] = 0.0
-        pflt[p, 3] = nx
-        pflt[p, 4] = ny
-        pflt[p, 5] = nz
+        if pflt[p, 10] > 0.0 or b >= 0:  # the contact just ended: forget its history (a new one starts at zero)
+            for c in range(10):
+                pflt[p, c] = 0.0
+        pflt[p, 10] = ov
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
+    pflt[p, 10] = ov
     bad = 1 if ov > min(ri, rj) else 0
     E = mp[E_]
     kn = 2.0 * E * ri * rj / cut
@@ -237,43 +240,8 @@ def _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bst
     return (fnv * nx + fx, fnv * ny + fy, fnv * nz + fz, tix, tiy, tiz, tjx, tjy, tjz, bad)
 
 
-@njit(cache=True)
-def _pairs_serial(x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bstate, bfloat, step, time,
-                  f, t):
-    """All pairs, scattered into ``f``, ``t`` (zeroed here) in pair order; returns the number of bad overlaps."""
-    n, d = x.shape
-    for g in range(n):
-        for k in range(d):
-            f[g, k] = 0.0
-        t[g, 0] = 0.0
-        t[g, 1] = 0.0
-        t[g, 2] = 0.0
-    nbad = 0
-    for p in range(pint.shape[0]):
-        fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, bad = _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic,
-                                                              drate, mp, dt, bstate, bfloat, step, time)
-        nbad += bad
-        i = pint[p, 0]
-        j = pint[p, 1]
-        f[i, 0] = f[i, 0] - fx
-        f[i, 1] = f[i, 1] - fy
-        f[j, 0] = f[j, 0] + fx
-        f[j, 1] = f[j, 1] + fy
-        if d == 3:
-            f[i, 2] = f[i, 2] - fz
-            f[j, 2] = f[j, 2] + fz
-        t[i, 0] = t[i, 0] + tix
-        t[i, 1] = t[i, 1] + tiy
-        t[i, 2] = t[i, 2] + tiz
-        t[j, 0] = t[j, 0] + tjx
-        t[j, 1] = t[j, 1] + tjy
-        t[j, 2] = t[j, 2] + tjz
-    return nbad
-
-
-@njit(cache=True, parallel=True)
-def _pairs_parallel(x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bstate, bfloat, step, time,
-                    rows, off, ent, f, t):
+def _pairs_py(x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bstate, bfloat, step, time,
+              rows, off, ent, f, t):
     """All pairs into per-pair ``rows`` (prange), then per grain the sum over its pairs in pair order."""
     n, d = x.shape
     m = pint.shape[0]
@@ -434,24 +402,22 @@ def _finish_grain(g, x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, ha
     return bad
 
 
-@njit(cache=True)
-def _grains_serial(x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel, wfs, wfn,
-                   wov, f, t, has_walls):
-    nbad = 0
-    for g in range(x.shape[0]):
-        nbad += _finish_grain(g, x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel,
-                              wfs, wfn, wov, f, t, has_walls)
-    return nbad
-
-
-@njit(cache=True, parallel=True)
-def _grains_parallel(x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel, wfs, wfn,
-                     wov, f, t, has_walls):
+def _grains_py(x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel, wfs, wfn, wov,
+               f, t, has_walls):
+    """Walls, body forces, damping and the closing half kick of every grain (prange); returns the bad count."""
     nbad = 0
     for g in prange(x.shape[0]):
         nbad += _finish_grain(g, x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, half, periodic, wpos, wvel,
                               wfs, wfn, wov, f, t, has_walls)
     return nbad
+
+
+# One body, two compilations: with threads (prange) and without (a plain loop, no threading layer). The rows and
+# the per-grain sums in pair order are the same arithmetic in both, so the bytes are the same.
+_pairs_parallel = njit(cache=True, parallel=True)(_pairs_py)
+_pairs_serial = njit(cache=True)(_pairs_py)
+_grains_parallel = njit(cache=True, parallel=True)(_grains_py)
+_grains_serial = njit(cache=True)(_grains_py)
 
 
 @njit(cache=True)
@@ -641,7 +607,7 @@ def run_steps(x, v, w, f, t, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, n_s
     scale = np.ones(d)
     drate = np.zeros(3)
     off, ent = grain_csr(pint, n)
-    rows = np.empty((pint.shape[0], 9)) if parallel else np.empty((0, 9))
+    rows = np.empty((pint.shape[0], 9))
     total = 1 if init else n_steps
     for s in range(total):
         step = step0 + s + 1
@@ -677,8 +643,7 @@ def run_steps(x, v, w, f, t, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, n_s
                 for k in range(d):
                     xref[g, k] = x[g, k]
             off, ent = grain_csr(pint, n)
-            if parallel:
-                rows = np.empty((pint.shape[0], 9))
+            rows = np.empty((pint.shape[0], 9))
         if parallel:
             nbad = _pairs_parallel(x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, h, bstate, bfloat,
                                    step, time, rows, off, ent, f, t)
@@ -686,7 +651,7 @@ def run_steps(x, v, w, f, t, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, n_s
                                      wpos, wvel, wfs, wfn, wov, f, t, has_walls)
         else:
             nbad = _pairs_serial(x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, h, bstate, bfloat,
-                                 step, time, f, t)
+                                 step, time, rows, off, ent, f, t)
             nbad += _grains_serial(x, v, w, r, mass, inv_m, inv_i, held, ext, grav, mp, h, 0.5 * h, periodic,
                                    wpos, wvel, wfs, wfn, wov, f, t, has_walls)
         if nbad >= 1_000_000:

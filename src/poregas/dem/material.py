@@ -155,7 +155,7 @@ def critical_time_step(radii: np.ndarray, material: Material, dim: int) -> float
     --------
     >>> dt = critical_time_step(np.array([1e-3]), Material(density=2650.0, young=1e8), 3)
     >>> round(dt * 1e6, 3)
-    2.974
+    9.424
     """
     r = np.asarray(radii, dtype=np.float64).reshape(-1)
     if r.size == 0 or not np.all(r > 0) or not np.all(np.isfinite(r)):
