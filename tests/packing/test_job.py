@@ -54,7 +54,7 @@ def test_pack_summary_holds_the_stats_and_the_job_s_parameters(seed):
     s = res.summary()
     assert s == res.packing.stats() | {"distribution": "mono", "seed": seed(2),
                                         "box": list(res.packing.box.lengths), "jammed": False,
-                                        "porosity_target": 0.5}
+                                        "porosity_target": 0.5, "method": "jam", "coordination": None}
     assert s["porosity"] == pytest.approx(0.5, abs=1e-12)  # a porosity target is met to round-off
 
 

@@ -62,6 +62,12 @@ def register(sub) -> None:
                    help="table: basis of the fractions (default number)")
     p.add_argument("--porosity", type=_porosity, default=None, help=_POROSITY_HELP)
     p.add_argument("--seed", type=_common.seed, default=0, help="random seed, >= 0 (default 0)")
+    p.add_argument("--method", choices=("jam", "dem"), default="jam",
+                   help="jam: frictionless jamming by FIRE (default); dem: a mechanically stable frictional pack, "
+                        "compacted by DEM from a dilute random set under a small isotropic stress and relaxed to "
+                        "rest (looser the larger --friction); stats.json then gives its coordination")
+    p.add_argument("--friction", type=_common.nonneg_float, default=None,
+                   help="--method dem: grain friction coefficient mu >= 0 (e.g. 0.5)")
     _common.add_common(p, "poregas-pack")
     p.set_defaults(func=run)
 
@@ -78,6 +84,8 @@ def config_from_args(args: argparse.Namespace) -> PackConfig:
 
 def _state(result: PackJobResult) -> str:
     """The pack's state in words: jammed, or not jammed at its porosity target."""
+    if result.config.method == "dem":
+        return f"DEM-compacted at rest, friction {result.config.friction:g}"
     return "jammed" if result.jammed else f"NOT jammed, porosity target {result.config.porosity:g}"
 
 

@@ -99,6 +99,25 @@ def check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fr
     return None if target_fraction is None else float(target_fraction)
 
 
+#: The generator's methods: frictionless jamming (FIRE) or frictional DEM compaction.
+METHODS = ("jam", "dem")
+
+
+def check_method(method: Any, friction: Any, target: float | None) -> None:
+    """``method`` one of :data:`METHODS`; ``friction`` (a number >= 0) given with ``"dem"`` only, not with a target."""
+    if not isinstance(method, str) or method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    if method != "dem":
+        if friction is not None:
+            raise ValueError("friction applies to method='dem' only (the jammed pack is frictionless); remove it")
+        return
+    if friction is None:
+        raise ValueError("method='dem' needs friction (the grain friction coefficient, >= 0)")
+    _check_real("friction", friction, low=0.0, inclusive=True)
+    if target is not None:
+        raise ValueError("method='dem' makes its own porosity (set by friction); do not give porosity/target_fraction")
+
+
 def as_radii(radii: Any) -> np.ndarray:
     try:
         r = np.asarray(radii, dtype=float).reshape(-1)

@@ -135,7 +135,7 @@ from tqdm.auto import tqdm
 
 from ..progress import compile_notice
 from . import _kernels as K
-from .checks import as_radii, check_arguments, check_memory, memory_estimate
+from .checks import as_radii, check_arguments, check_memory, check_method, memory_estimate
 from .box import Box
 from .distributions import make_distribution
 from .packing import Packing
@@ -465,6 +465,8 @@ def generate_packing(
     max_steps: int = 50_000,
     distribution_options: dict | None = None,
     progress: bool = False,
+    method: str = "jam",
+    friction: float | None = None,
 ) -> Packing:
     """Generate a dense random packing in a periodic cube (square in 2D): jammed, or at a given porosity.
 
@@ -514,6 +516,15 @@ def generate_packing(
         Show a tqdm progress bar: percent of the walk of the mean overlap from
         ~R down to ``overlap_tol`` (log scale), with the FIRE steps so far; the
         first call in a fresh environment says that it is compiling the kernels.
+    method : {"jam", "dem"}
+        ``"jam"`` (default): frictionless jamming by FIRE, as described here.
+        ``"dem"``: a mechanically stable frictional pack, compacted by DEM from a
+        dilute random set of the same radii under a small isotropic stress and
+        relaxed to rest (:func:`poregas.dem.compaction.dem_compaction`); looser
+        the larger ``friction`` (equal spheres: porosity ~0.36 at mu = 0, ~0.41 at
+        mu = 0.5). Not with ``porosity``/``target_fraction``.
+    friction : float, optional
+        Grain friction coefficient mu >= 0 of ``method="dem"`` (needed there, refused otherwise).
 
     Returns
     -------
@@ -574,6 +585,11 @@ def generate_packing(
     """
     target = check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fraction, force_tol,
                               overlap_tol, max_steps, distribution_options, progress)
+    check_method(method, friction, target)
+    if method == "dem":
+        from ..dem.compaction import START_FRACTION
+
+        target = START_FRACTION[dim]  # the dilute random start, compacted by DEM below
     if n is not None:
         check_memory(int(n))
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
@@ -603,4 +619,9 @@ def generate_packing(
     scale = rbar / g.s
     centers = np.empty_like(g.x)
     centers[g.order] = g.x
-    return Packing(centers * scale, radii_out, Box(g.box * scale, periodic=True))
+    pack = Packing(centers * scale, radii_out, Box(g.box * scale, periodic=True))
+    if method == "dem":
+        from ..dem.compaction import dem_compaction
+
+        pack = dem_compaction(pack, float(friction)).packing
+    return pack

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .checks import METHODS
 from .generate import JammingLimitError, check_memory, generate_packing
 from .packing import Packing
 
@@ -176,6 +177,10 @@ class PackConfig:
         Target porosity in (0, 1) of a looser, not jammed, pack; None: jam.
     seed : int
         Random seed, >= 0.
+    method : {"jam", "dem"}
+        Frictionless jamming (default) or frictional DEM compaction.
+    friction : float, optional
+        Grain friction coefficient of ``method="dem"`` (>= 0; needed there, refused otherwise).
 
     Raises
     ------
@@ -205,6 +210,8 @@ class PackConfig:
     basis: str | None = None
     porosity: float | None = None
     seed: int = 0
+    method: str = "jam"
+    friction: float | None = None
 
     def __post_init__(self) -> None:
         for name, value in self._checked_values().items():
@@ -222,6 +229,7 @@ class PackConfig:
         if not _is_int(self.dim) or self.dim not in (2, 3):
             raise ValueError(f"--dim: must be 2 or 3, got {self.dim!r}")
         out["dim"] = int(self.dim)
+        out["method"] = _choice("method", self.method, METHODS)
         optional = {
             "distribution": lambda n, v: _choice(n, v, DISTRIBUTIONS),
             "mean_radius": _positive,
@@ -232,6 +240,7 @@ class PackConfig:
             "table": _path,
             "basis": lambda n, v: _choice(n, v, BASES),
             "porosity": _porosity,
+            "friction": _nonneg,
         }
         for name, check in optional.items():
             value = getattr(self, name)
@@ -267,6 +276,13 @@ class PackConfig:
                 raise ValueError(f"--fractions must sum to 1 (number fractions of --radii), they sum to {total:g}")
         if kind == "table" and not self.table:
             raise ValueError("--distribution table needs --table CSV")
+        if self.method == "dem":
+            if self.friction is None:
+                raise ValueError("--method dem needs --friction MU (the grain friction coefficient, >= 0)")
+            if self.porosity is not None:
+                raise ValueError("--porosity does not apply to --method dem (friction sets the porosity); remove it")
+        elif self.friction is not None:
+            raise ValueError("--friction applies to --method dem only (the jammed pack is frictionless); remove it")
 
     @classmethod
     def from_options(cls, options: Mapping[str, Any] | object) -> PackConfig:
@@ -369,14 +385,24 @@ class PackJobResult:
         Keys: those of :meth:`Packing.stats` (``n``, ``dim``, ``mean_radius``,
         ``std_radius``, ``porosity``, ``trask_sorting``, ``max_overlap``) plus
         ``distribution`` (in words), ``seed``, ``box`` (side lengths),
-        ``jammed`` and ``porosity_target`` (None when jammed).
+        ``jammed`` and ``porosity_target`` (None when jammed), ``method`` (``jam`` or ``dem``), and for
+        ``dem`` ``friction`` and ``coordination`` (mean contacts per non-rattler,
+        :func:`poregas.dem.compaction.coordination_number`; None for the other methods, whose grains are
+        left apart by the final overlap removal).
         """
         pack = self.packing
-        return pack.stats() | {
+        out = pack.stats() | {
             "distribution": self.config.distribution_name, "seed": self.config.seed,
             "box": [float(x) for x in pack.box.lengths], "jammed": self.jammed,
-            "porosity_target": self.config.porosity,
+            "porosity_target": self.config.porosity, "method": self.config.method,
         }
+        if self.config.method == "dem":
+            from ..dem.compaction import coordination_number
+
+            out |= {"friction": self.config.friction, "coordination": coordination_number(pack)}
+        else:
+            out["coordination"] = None
+        return out
 
 
 def pack_job(config: PackConfig | Mapping[str, Any], *, progress: bool = False) -> PackJobResult:
@@ -417,6 +443,7 @@ def pack_job(config: PackConfig | Mapping[str, Any], *, progress: bool = False) 
         pack = generate_packing(
             config.n, distribution=config.make_distribution(), mean_radius=config.mean_radius_or_default,
             dim=config.dim, seed=config.seed, porosity=config.porosity, progress=progress,
+            method=config.method, friction=config.friction,
         )
     except JammingLimitError as exc:
         raise JammingLimitError(f"--{exc}", exc.porosity, exc.jammed_porosity) from None
