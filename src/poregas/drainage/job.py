@@ -21,7 +21,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from ..packing.job import _choice, _int_at_least, _nonneg, _positive, option_fie
 from ..packing.packing import Packing
 from .quasistatic import drain
 from .result import DrainageResult
+
+if TYPE_CHECKING:
+    from ..network import PoreNetwork
 
 __all__ = ["DrainConfig", "DrainJobResult", "drain_job"]
 
@@ -176,7 +179,7 @@ class DrainJobResult:
 
     config: DrainConfig
     packing: Packing
-    network: Any
+    network: PoreNetwork
     drainage: DrainageResult
     warnings: list[str] = field(default_factory=list)
 
