@@ -1,0 +1,216 @@
+"""Fluid domains of a grain assembly: the periodic Delaunay cells of the grain centres and the throats between them.
+
+A fluid domain is a Delaunay cell (triangle of disk centres in 2D, tetrahedron
+of sphere centres in 3D) of the periodic tessellation of
+:func:`poregas.network.tessellation.periodic_cells`; two domains sharing a
+face (an edge in 2D) are joined by a throat
+(:func:`poregas.network.topology.periodic_faces`). The mesh keeps only the
+topology (grain indices and integer image shifts of each cell's vertices and
+of each throat's face), so the geometry follows the grains as they move:
+:meth:`FluidMesh.positions` rebuilds the vertex positions from the current
+centres and box lengths, unwrapping grains that crossed a periodic face since
+the build.
+
+A periodic axis may be *sealed* for the fluid (``sealed_axis``): the throats
+crossing the cell's face on that axis are removed, so the fluid sample has
+two faces (``"y-"`` and ``"y+"`` for axis 1) while the grains stay periodic.
+The domains that lost such a throat touch the face: those below the top face
+(``"<axis>+"``) and those above the bottom face (``"<axis>-"``). A face's
+domains can then be held at a prescribed pressure; a face without one is
+impermeable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..network import geometry
+from ..network.tessellation import periodic_cells, face_vertices
+from ..network.topology import periodic_faces
+from ..packing.box import Box
+
+__all__ = ["FluidMesh", "build_fluid_mesh", "pore_volumes", "signed_volumes", "throat_gaps"]
+
+AXES = "xyz"
+
+
+@dataclass
+class FluidMesh:
+    """Topology of the fluid domains (plain arrays; geometry from :meth:`positions`).
+
+    Attributes
+    ----------
+    cell_grains : ndarray of int64 (T, d + 1)
+        Grain of each domain vertex.
+    cell_shifts : ndarray of int64 (T, d + 1, d)
+        Image of each vertex in the domain's frame.
+    throat_conns : ndarray of int64 (M, 2)
+        Domains joined by each throat; the second seen from the first in image ``throat_shift``.
+    throat_shift : ndarray of int64 (M, d)
+    throat_local : ndarray of int64 (M,)
+        Local index j of the face of ``throat_conns[:, 0]`` the throat is (the face opposite vertex j).
+    x_build : ndarray (N, d)
+        Grain centres at the build, for unwrapping later positions.
+    orientation : ndarray (T,)
+        Sign of each domain's signed volume at the build (an inverted domain changes it).
+    face_domains : dict str -> ndarray of int64
+        Domains touching each sealed face (``"y-"``, ``"y+"``); empty when nothing is sealed.
+    sealed_axis : int
+        The sealed axis, or -1.
+    """
+
+    cell_grains: np.ndarray
+    cell_shifts: np.ndarray
+    throat_conns: np.ndarray
+    throat_shift: np.ndarray
+    throat_local: np.ndarray
+    x_build: np.ndarray
+    orientation: np.ndarray
+    face_domains: dict
+    sealed_axis: int = -1
+
+    @property
+    def dim(self) -> int:
+        """Dimension d (2 or 3)."""
+        return int(self.cell_shifts.shape[2])
+
+    @property
+    def n_domains(self) -> int:
+        """Number of fluid domains T."""
+        return int(len(self.cell_grains))
+
+    @property
+    def n_throats(self) -> int:
+        """Number of throats M (sealed ones removed)."""
+        return int(len(self.throat_conns))
+
+    def positions(self, x: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+        """Vertex positions (T, d + 1, d) of every domain for grain centres ``x`` in a cell of ``lengths``.
+
+        Grains that crossed a periodic face since the build (by less than half
+        a cell) are unwrapped. O(T d^2).
+        """
+        wrap = np.rint((self.x_build - x) / lengths).astype(np.int64)
+        return x[self.cell_grains] + (self.cell_shifts + wrap[self.cell_grains]) * lengths
+
+    def face_points(self, pos: np.ndarray) -> np.ndarray:
+        """Vertex positions (M, d, d) of each throat's face, in the frame of ``throat_conns[:, 0]``."""
+        local = face_vertices(self.dim)[self.throat_local]
+        return pos[self.throat_conns[:, 0][:, None], local]
+
+    def face_grains(self) -> np.ndarray:
+        """Grains (M, d) of each throat's face."""
+        local = face_vertices(self.dim)[self.throat_local]
+        return self.cell_grains[self.throat_conns[:, 0][:, None], local]
+
+    def domain_grains_count(self, n_grains: int) -> np.ndarray:
+        """Number of domains each grain is a vertex of (n_grains,)."""
+        return np.bincount(self.cell_grains.ravel(), minlength=n_grains)
+
+
+def signed_volumes(pos: np.ndarray) -> np.ndarray:
+    """Signed volume (area in 2D) of d-simplices ``pos`` (T, d + 1, d): ``det(edges) / d!``."""
+    e = pos[:, 1:] - pos[:, :1]
+    return np.linalg.det(e) / (2.0 if pos.shape[2] == 2 else 6.0)
+
+
+def _throat_local(pore_throats: np.ndarray, conns: np.ndarray) -> np.ndarray:
+    """Local face index of each throat in its first domain (the first j with ``pore_throats[a, j] == t``)."""
+    m = len(conns)
+    local = np.full(m, -1, np.int64)
+    rows = pore_throats[conns[:, 0]]  # (M, d + 1)
+    hit = rows == np.arange(m)[:, None]
+    local[:] = np.argmax(hit, axis=1)
+    if not hit.any(axis=1).all():
+        raise ValueError("build_fluid_mesh: a throat is missing from its domain's face list (degenerate tessellation)")
+    return local
+
+
+def build_fluid_mesh(x: np.ndarray, r: np.ndarray, box: Box, *, sealed_axis: int | None = None) -> FluidMesh:
+    """The fluid domains and throats of grains ``x`` (N, d), radii ``r`` in a periodic ``box``.
+
+    Parameters
+    ----------
+    x : ndarray (N, d)
+        Grain centres (wrapped into the cell or not).
+    r : ndarray (N,)
+    box : Box
+        Periodic on every axis (the fluid of a walled box is not built here).
+    sealed_axis : int, optional
+        Axis whose periodic face the fluid may not cross (the sample's two faces for boundary conditions).
+
+    Returns
+    -------
+    FluidMesh
+
+    Notes
+    -----
+    Cost: one periodic Delaunay tessellation (Qhull on the centres and an image
+    shell) plus the face matching of :mod:`poregas.network.topology`: about
+    2 N domains and 3 N throats in 2D, 6.3 N and 12.6 N in 3D; for 1,000
+    spheres about 0.1 s.
+    """
+    if not isinstance(box, Box):
+        raise TypeError(f"build_fluid_mesh: box must be a Box, got {type(box).__name__}")
+    if not box.periodic.all():
+        raise ValueError("build_fluid_mesh: the fluid network needs a periodic box on every axis (seal an axis "
+                         "with sealed_axis= for two faces); walled boxes are not supported")
+    x = np.asarray(x, dtype=float)
+    r = np.asarray(r, dtype=float)
+    d = box.dim
+    if x.ndim != 2 or x.shape[1] != d or r.shape != (len(x),):
+        raise ValueError(f"build_fluid_mesh: x must be (N, {d}) and r (N,), got {x.shape} and {r.shape}")
+    if sealed_axis is not None and not (isinstance(sealed_axis, (int, np.integer)) and 0 <= sealed_axis < d):
+        raise ValueError(f"build_fluid_mesh: sealed_axis must be an axis in [0, {d}), got {sealed_axis!r}")
+    L = box.lengths
+    xw = box.origin + np.mod(x - box.origin, L)
+    cells = periodic_cells(xw - box.origin, r, L)
+    faces = periodic_faces(cells)
+    shifts = cells.shifts.astype(np.int64)
+    # shifts relative to the (possibly unwrapped) input x, not the wrapped centres
+    wrap = np.rint((xw - x) / L).astype(np.int64)
+    shifts = shifts + wrap[cells.grains]
+    conns = faces.conns.astype(np.int64)
+    tshift = faces.shift.astype(np.int64)
+    local = _throat_local(faces.pore_throats, conns)
+    face_domains: dict[str, np.ndarray] = {}
+    ax = -1
+    if sealed_axis is not None:
+        ax = int(sealed_axis)
+        s = tshift[:, ax]
+        up = s > 0  # second domain lies across the top face: the first touches it from below
+        down = s < 0
+        top = np.unique(np.concatenate([conns[up, 0], conns[down, 1]]))
+        bottom = np.unique(np.concatenate([conns[up, 1], conns[down, 0]]))
+        face_domains = {f"{AXES[ax]}-": bottom, f"{AXES[ax]}+": top}
+        keep = s == 0
+        conns, tshift, local = conns[keep], tshift[keep], local[keep]
+    pos = x[cells.grains] + shifts * L
+    orient = np.sign(signed_volumes(pos))
+    return FluidMesh(cell_grains=cells.grains.astype(np.int64), cell_shifts=shifts, throat_conns=conns,
+                     throat_shift=tshift, throat_local=local, x_build=x.copy(), orientation=orient,
+                     face_domains=face_domains, sealed_axis=ax)
+
+
+def pore_volumes(pos: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Pore volume (area in 2D) of each domain: simplex minus the grain sectors (network geometry), (T,)."""
+    if pos.shape[2] == 2:
+        return geometry.pore_area(pos, radii)
+    return geometry.pore_volume(pos, radii)
+
+
+def throat_gaps(face_pos: np.ndarray, face_r: np.ndarray) -> np.ndarray:
+    """The gap ``d`` of Eq. 9 for each throat (M,).
+
+    2D: the surface gap of the edge's two disks (``|X1 - X0| - r0 - r1``).
+    3D: the diameter of the face's inscribed circle (the largest circle in the
+    face plane clearing its three spheres, :func:`poregas.network.geometry.throat_inscribed_circle`),
+    which is the 2D gap when the face degenerates to a pair: the width of the
+    narrowest passage the fluid crosses.
+    """
+    if face_pos.shape[2] == 2:
+        return geometry.disk_gaps(face_pos, face_r)
+    rins, _, _ = geometry.throat_inscribed_circle(np.ascontiguousarray(face_pos), np.ascontiguousarray(face_r))
+    return 2.0 * rins

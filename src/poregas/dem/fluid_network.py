@@ -1,0 +1,319 @@
+"""The single-fluid network: domain geometry from the grains, the pressure update of Eq. 8, steady flow, remeshing.
+
+The state of the fluid is the MASS of each domain; its pressure follows from
+the equation of state, ``p = K_f ln(m / (rho0 Vp))``
+(:class:`poregas.dem.fluid.Fluid`). A change of pore volume at fixed mass
+therefore changes the pressure by ``-K_f dVp / Vp`` (the ``-dVp`` term of
+Eq. 8), and flow moves mass between domains: ``rho q dt`` leaves one and
+enters the other, with ``rho`` at the throat's mean pressure, so the network
+conserves mass to round-off whatever the time step. Domains of a face with a
+prescribed pressure (``boundary`` pressures of the sealed faces, see
+:mod:`poregas.dem.fluid_mesh`) are reservoirs: their mass is reset to
+``rho(p_b) Vp`` and what flows out of them is the inflow of the balance.
+
+Pressure update (Eq. 8, with mass as the state):
+
+* ``explicit``: forward Euler of the fluxes, stable for
+  ``dt <= min_i Vp_i / (K_f sum_j C_ij)`` (:func:`stable_time_step`); a step
+  longer than that is split into equal sub-steps below the limit (at most
+  ``max_substeps``, else refused naming the implicit scheme). Cost per sub-step
+  O(T + M).
+* ``implicit``: backward Euler of the linearised Eq. 8 for the interior
+  pressures, ``(Vp/K_f + dt L) p = Vp/K_f p* + dt (reservoir terms)`` with
+  ``p*`` the pressure after the volume change at fixed mass and L the
+  conductance Laplacian; one sparse LU (SuperLU) per distinct matrix, reused
+  while the pore volumes and conductances do not change (fixed grains); the
+  fluxes of the solved pressures then move the mass. Unconditionally stable.
+
+A domain whose pore volume is below ``volume_floor`` times the mean (a large
+grain's sector poking through a face makes it negative) stores fluid as if it
+had that floor volume; how many were floored is reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from .fluid import Fluid, apertures, conductances
+from .fluid_mesh import FluidMesh, pore_volumes, throat_gaps
+
+__all__ = ["FluidGeometry", "FluidLinearSolver", "PRESSURE_UPDATES", "explicit_update", "fluid_geometry",
+           "implicit_update", "mass_transfer", "permeability", "stable_time_step", "steady_pressure",
+           "domain_centroids", "grain_mean_pressure"]
+
+PRESSURE_UPDATES = ("explicit", "implicit")
+#: smallest storage volume of a domain, as a fraction of the mean pore volume
+VOLUME_FLOOR = 1e-3
+
+
+@dataclass
+class FluidGeometry:
+    """Geometry of the domains and throats at one configuration of the grains.
+
+    ``pos`` (T, d + 1, d) vertex positions, ``radii`` (T, d + 1) grain radii at them
+    (Eq. 7 applied), ``pore_volume`` (T,) as computed, ``volume`` (T,) the storage
+    volume (floored), ``centroid`` (T, d), ``gap``, ``aperture``, ``length``,
+    ``conductance`` (M,), ``n_floored``.
+    """
+
+    pos: np.ndarray
+    radii: np.ndarray
+    pore_volume: np.ndarray
+    volume: np.ndarray
+    centroid: np.ndarray
+    gap: np.ndarray
+    aperture: np.ndarray
+    length: np.ndarray
+    conductance: np.ndarray
+    n_floored: int
+
+
+def domain_centroids(pos: np.ndarray) -> np.ndarray:
+    """Centroid (T, d) of each domain's vertices."""
+    return pos.mean(axis=1)
+
+
+def grain_mean_pressure(mesh: FluidMesh, pressure: np.ndarray, n_grains: int) -> np.ndarray:
+    """Mean pressure of the domains around each grain (Eq. 7's p), (n_grains,); 0 for a grain in no domain."""
+    k = mesh.cell_grains.shape[1]
+    total = np.bincount(mesh.cell_grains.ravel(), weights=np.repeat(pressure, k), minlength=n_grains)
+    count = mesh.domain_grains_count(n_grains)
+    return np.where(count > 0, total / np.maximum(count, 1), 0.0)
+
+
+def fluid_geometry(mesh: FluidMesh, x: np.ndarray, lengths: np.ndarray, r: np.ndarray, fluid: Fluid, *,
+                   volume_floor: float = VOLUME_FLOOR, reference_volume: float | None = None) -> FluidGeometry:
+    """Pore volumes, apertures (Eq. 9) and conductances (Eq. 6) for grains ``x``, radii ``r`` in a cell ``lengths``.
+
+    ``reference_volume`` (default: the mean pore volume now) sets the floor. O(T d^3 + M).
+    """
+    d = mesh.dim
+    pos = mesh.positions(x, lengths)
+    rad = r[mesh.cell_grains]
+    vp = pore_volumes(pos, rad)
+    ref = float(np.mean(np.abs(vp))) if reference_volume is None else float(reference_volume)
+    floor = volume_floor * ref
+    vol = np.maximum(vp, floor)
+    cen = domain_centroids(pos)
+    a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
+    length = np.linalg.norm(cen[b] + mesh.throat_shift * lengths - cen[a], axis=1)
+    gap = throat_gaps(mesh.face_points(pos), r[mesh.face_grains()])
+    ap = apertures(gap, fluid)
+    c = conductances(ap, length, fluid, d)
+    return FluidGeometry(pos=pos, radii=rad, pore_volume=vp, volume=vol, centroid=cen, gap=gap, aperture=ap,
+                         length=length, conductance=c, n_floored=int(np.count_nonzero(vp < floor)))
+
+
+def stable_time_step(mesh: FluidMesh, geo: FluidGeometry, fluid: Fluid, fixed: np.ndarray | None = None) -> float:
+    """Explicit stability limit ``min_i Vp_i / (K_f sum_j C_ij)`` over the domains not held at a pressure."""
+    t = mesh.n_domains
+    a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
+    csum = np.bincount(a, weights=geo.conductance, minlength=t) + np.bincount(b, weights=geo.conductance,
+                                                                             minlength=t)
+    free = np.ones(t, bool) if fixed is None else ~fixed
+    ok = free & (csum > 0)
+    if not ok.any():
+        return math.inf
+    return float(np.min(geo.volume[ok] / (fluid.bulk_modulus * csum[ok])))
+
+
+def _throat_mass_flux(mesh: FluidMesh, geo: FluidGeometry, p: np.ndarray, fluid: Fluid, dt: float) -> np.ndarray:
+    """Mass moved from ``conns[:, 0]`` to ``conns[:, 1]`` in dt: ``dt rho(p_mean) C (p_a - p_b)``."""
+    a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
+    return dt * fluid.rho(0.5 * (p[a] + p[b])) * geo.conductance * (p[a] - p[b])
+
+
+def _apply_flux(mesh: FluidMesh, mass: np.ndarray, flux: np.ndarray, fixed: np.ndarray) -> float:
+    """Move ``flux`` between domains (reservoir domains untouched); returns the net mass into the free domains."""
+    t = len(mass)
+    a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
+    delta = np.bincount(b, weights=flux, minlength=t) - np.bincount(a, weights=flux, minlength=t)
+    mass += np.where(fixed, 0.0, delta)
+    # inflow = what the reservoirs gave: sum over throats of flux from a fixed to a free domain
+    into = np.where(fixed[a] & ~fixed[b], flux, 0.0) - np.where(fixed[b] & ~fixed[a], flux, 0.0)
+    return float(into.sum())
+
+
+def explicit_update(mesh: FluidMesh, geo: FluidGeometry, mass: np.ndarray, fluid: Fluid, dt: float,
+                    fixed: np.ndarray, fixed_pressure: np.ndarray, *, safety: float = 0.9,
+                    max_substeps: int = 10_000) -> tuple[int, float]:
+    """Advance ``mass`` (in place) by dt with forward-Euler fluxes, sub-stepping below the stability limit.
+
+    ``fixed`` (T,) marks reservoir domains held at ``fixed_pressure`` (T,). Returns
+    (sub-steps taken, net mass into the free domains).
+
+    Raises
+    ------
+    ValueError
+        More than ``max_substeps`` sub-steps would be needed (use the implicit update).
+    """
+    limit = stable_time_step(mesh, geo, fluid, fixed)
+    n = 1 if dt <= safety * limit else int(math.ceil(dt / (safety * limit)))
+    if n > max_substeps:
+        raise ValueError(f"explicit pressure update: dt = {dt:.3g} s needs {n} sub-steps below the stability limit "
+                         f"{limit:.3g} s (Vp / (K_f sum C)); more than max_substeps = {max_substeps}: use "
+                         "pressure_update='implicit'")
+    h = dt / n
+    inflow = 0.0
+    mass[fixed] = fluid.rho(fixed_pressure[fixed]) * geo.volume[fixed]
+    for _ in range(n):
+        p = fluid.pressure(mass, geo.volume)
+        p[fixed] = fixed_pressure[fixed]
+        inflow += _apply_flux(mesh, mass, _throat_mass_flux(mesh, geo, p, fluid, h), fixed)
+    return n, inflow
+
+
+class FluidLinearSolver:
+    """Backward-Euler matrices of the interior pressures and their LU factors, reused while unchanged.
+
+    Holds the last matrix's inputs (storage volumes, conductances, dt, reservoir
+    mask); a call with the same values reuses the factorisation. ``factorisations``
+    counts the LU factorisations done.
+    """
+
+    def __init__(self) -> None:
+        self._key = None
+        self._lu = None
+        self.factorisations = 0
+
+    def solve(self, mesh: FluidMesh, geo: FluidGeometry, fluid: Fluid, dt: float, fixed: np.ndarray,
+              rhs_storage: np.ndarray, fixed_pressure: np.ndarray) -> np.ndarray:
+        """Pressures (T,) solving ``(V/K_f + dt L) p = V/K_f p* + reservoir terms``; fixed domains keep theirs."""
+        t = mesh.n_domains
+        free = ~fixed
+        idx = np.full(t, -1, np.int64)
+        idx[free] = np.arange(int(free.sum()))
+        a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
+        c = geo.conductance * dt
+        store = geo.volume / fluid.bulk_modulus
+        key = (dt, fixed.tobytes(), geo.volume.tobytes(), geo.conductance.tobytes())
+        nf = int(free.sum())
+        if key != self._key:
+            diag = store.copy()
+            np.add.at(diag, a, c)
+            np.add.at(diag, b, c)
+            both = free[a] & free[b]
+            rows = np.concatenate([idx[free], idx[a[both]], idx[b[both]]])
+            cols = np.concatenate([idx[free], idx[b[both]], idx[a[both]]])
+            vals = np.concatenate([diag[free], -c[both], -c[both]])
+            mat = sp.csc_matrix((vals, (rows, cols)), shape=(nf, nf))
+            self._lu = splu(mat)
+            self._key = key
+            self.factorisations += 1
+        rhs = store * rhs_storage
+        # reservoir neighbours move to the right-hand side
+        ra = free[a] & fixed[b]
+        rb = free[b] & fixed[a]
+        rhs_full = rhs.copy()
+        np.add.at(rhs_full, a[ra], c[ra] * fixed_pressure[b[ra]])
+        np.add.at(rhs_full, b[rb], c[rb] * fixed_pressure[a[rb]])
+        p = fixed_pressure.copy()
+        if nf:
+            p[free] = self._lu.solve(rhs_full[free])
+        return p
+
+
+def implicit_update(mesh: FluidMesh, geo: FluidGeometry, mass: np.ndarray, fluid: Fluid, dt: float,
+                    fixed: np.ndarray, fixed_pressure: np.ndarray, solver: FluidLinearSolver) -> float:
+    """Advance ``mass`` (in place) by dt with the backward-Euler pressures; returns the net mass into free domains.
+
+    One sparse solve (a factorisation only when the matrix changed). O(T + M) plus the solve.
+    """
+    mass[fixed] = fluid.rho(fixed_pressure[fixed]) * geo.volume[fixed]
+    pstar = fluid.pressure(mass, geo.volume)
+    p = solver.solve(mesh, geo, fluid, dt, fixed, pstar, fixed_pressure)
+    return _apply_flux(mesh, mass, _throat_mass_flux(mesh, geo, p, fluid, dt), fixed)
+
+
+def steady_pressure(mesh: FluidMesh, geo: FluidGeometry, fixed: np.ndarray, fixed_pressure: np.ndarray
+                    ) -> np.ndarray:
+    """Steady (incompressible) pressures: ``L p = 0`` in the free domains, p given in the fixed ones. One sparse solve.
+
+    Free domains not connected to any fixed one are left at 0.
+    """
+    t = mesh.n_domains
+    free = ~fixed
+    idx = np.full(t, -1, np.int64)
+    idx[free] = np.arange(int(free.sum()))
+    a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
+    c = geo.conductance
+    diag = np.bincount(a, weights=c, minlength=t) + np.bincount(b, weights=c, minlength=t)
+    both = free[a] & free[b]
+    nf = int(free.sum())
+    eps = 1e-300
+    rows = np.concatenate([idx[free], idx[a[both]], idx[b[both]]])
+    cols = np.concatenate([idx[free], idx[b[both]], idx[a[both]]])
+    vals = np.concatenate([diag[free] + eps, -c[both], -c[both]])
+    mat = sp.csc_matrix((vals, (rows, cols)), shape=(nf, nf))
+    rhs = np.zeros(t)
+    ra = free[a] & fixed[b]
+    rb = free[b] & fixed[a]
+    np.add.at(rhs, a[ra], c[ra] * fixed_pressure[b[ra]])
+    np.add.at(rhs, b[rb], c[rb] * fixed_pressure[a[rb]])
+    p = fixed_pressure.copy()
+    p[free] = splu(mat).solve(rhs[free])
+    return p
+
+
+def permeability(mesh: FluidMesh, geo: FluidGeometry, lengths: np.ndarray, fluid: Fluid, *,
+                 pressure_drop: float = 1.0) -> dict:
+    """Darcy permeability of the sample between the two sealed faces, from one steady solve.
+
+    The ``+`` face's domains are held at ``pressure_drop``, the ``-`` face's at 0;
+    ``k = mu Q H / (A dp)`` with Q the volume flow out of the ``+`` reservoir,
+    A the cross-section (2D: width x unit thickness) and H the distance between
+    the mean centroids of the two reservoir layers along the sealed axis.
+
+    Returns
+    -------
+    dict
+        ``permeability, flow, length, area, pressure_drop``.
+    """
+    ax = mesh.sealed_axis
+    if ax < 0:
+        raise ValueError("permeability: the mesh has no sealed axis (build it with sealed_axis=)")
+    name = "xyz"[ax]
+    top, bottom = mesh.face_domains[f"{name}+"], mesh.face_domains[f"{name}-"]
+    t = mesh.n_domains
+    fixed = np.zeros(t, bool)
+    fixed[top] = fixed[bottom] = True
+    fp = np.zeros(t)
+    fp[top] = pressure_drop
+    p = steady_pressure(mesh, geo, fixed, fp)
+    a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
+    q = geo.conductance * (p[a] - p[b])
+    is_top = np.zeros(t, bool)
+    is_top[top] = True
+    flow = float(np.sum(np.where(is_top[a] & ~is_top[b], q, 0.0)) - np.sum(np.where(is_top[b] & ~is_top[a], q, 0.0)))
+    cy = np.mod(geo.centroid[:, ax], lengths[ax])
+    h = float(cy[top].mean() - cy[bottom].mean())
+    area = float(np.prod(np.delete(lengths, ax)))
+    return {"permeability": fluid.viscosity * flow * h / (area * pressure_drop), "flow": flow, "length": h,
+            "area": area, "pressure_drop": float(pressure_drop), "pressure": p}
+
+
+def mass_transfer(old: FluidMesh, old_mass: np.ndarray, new: FluidMesh, new_volume: np.ndarray,
+                  n_grains: int) -> np.ndarray:
+    """Carry fluid mass from the domains of ``old`` to those of ``new`` through the grains; conserves the total.
+
+    Rule: each old domain gives its mass to its d + 1 grains in equal shares;
+    each grain gives what it holds to the new domains it is a vertex of, in
+    proportion to their storage volumes. Every share sums to one, so the total
+    mass is kept to round-off; a uniform density stays uniform where a grain's
+    star of domains keeps its volume. O(T). A grain in no new domain (cannot
+    happen in a periodic Delaunay tessellation) would lose its mass: refused.
+    """
+    k = old.cell_grains.shape[1]
+    held = np.bincount(old.cell_grains.ravel(), weights=np.repeat(old_mass / k, k), minlength=n_grains)
+    share = np.repeat(new_volume, k)
+    star = np.bincount(new.cell_grains.ravel(), weights=share, minlength=n_grains)
+    if np.any((held != 0) & (star <= 0)):
+        raise ValueError("mass_transfer: a grain holding fluid is no vertex of the new mesh")
+    per = held / np.where(star > 0, star, 1.0)
+    w = per[new.cell_grains] * new_volume[:, None]
+    return w.sum(axis=1)
