@@ -28,7 +28,8 @@ from .extract import DEFAULT_CONTACT_GAP, TESSELLATIONS, extract_network
 from .network import PoreNetwork
 from .tessellation import TessellationError
 
-__all__ = ["NetworkConfig", "NetworkJobResult", "network_job", "packing_path", "read_sub_box_packing", "sub_box_option"]
+__all__ = ["NetworkConfig", "NetworkJobResult", "network_job", "packing_path", "read_sub_box_packing",
+           "sub_box_option"]
 
 
 def sub_box_option(value: Any) -> tuple[float, ...] | None:
