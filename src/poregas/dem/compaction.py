@@ -13,8 +13,8 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    random, overlaps removed by FIRE);
 2. **compaction**: a stress-controlled periodic cell (servo on each axis to the
    Love–Weber stress ``p = pressure E``, default ``pressure`` 1e-4, so contact
-   overlaps are ~1e-4 R; strain capped at :data:`MAX_STRAIN_PER_STEP` = 1e-5 per
-   time step) with Coulomb friction ``mu`` between grains and local damping 0.5,
+   overlaps are ~1e-4 R; strain capped at :data:`MAX_STRAIN_PER_STEP` = 3e-5 per
+   time step) with Coulomb friction ``mu`` between grains and local damping 0.1,
    until the mean stress has stayed within 2 % of ``p``, with the unbalanced force
    ratio below 0.1 (the cell servo keeps a floor of a few hundredths there), for
    five records of 500 steps;
@@ -55,7 +55,7 @@ REST_UNBALANCED = 0.01
 REST_KINETIC = 1e-4
 _STRESS_TOL = 0.02
 _SERVO_UNBALANCED = 0.1
-_DAMPING = 0.5
+_DAMPING = 0.1  # local damping: 0.5 leaves frictionless packs looser (porosity 0.371-0.379 at 200 spheres)
 _RECORD = 500  # time steps per record
 _SETTLED = 5  # records the stress must stay at its target before the rest phase
 #: ... with the mean stress within this fraction of the target ...
@@ -63,9 +63,10 @@ REST_STRESS_TOL = 0.05
 #: Cap on the cell's strain per time step while the pack comes to rest: the servo still holds the stress, but its
 #: jitter (which keeps the unbalanced force ratio near 0.035 at the compaction cap) is 10 times smaller.
 REST_STRAIN_PER_STEP = 1e-6
-#: Cap on the cell's compressive strain per time step during compaction: from the dilute start to jamming in
-#: about 15,000 steps (the engine's default cap, 1e-4, compresses so fast that transient contacts reach the target).
-MAX_STRAIN_PER_STEP = 1e-5
+#: Cap on the cell's compressive strain per time step during compaction. Measured for 150-200 equal spheres at
+#: mu = 0 (porosity): 0.366, 0.361, 0.369 (3 seeds) at 3e-5 with local damping 0.1; 0.371-0.381 at 1e-6-3e-5 with
+#: damping 0.5 (slower is not denser); mu = 0.5 gives 0.433-0.441 at all of these.
+MAX_STRAIN_PER_STEP = 3e-5
 
 
 @dataclass

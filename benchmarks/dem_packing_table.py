@@ -1,0 +1,83 @@
+"""Porosity, coordination and drainage threshold of DEM-compacted packs against friction.
+
+For equal spheres at several friction coefficients, and for one row of each of
+Table 1's five distributions (poregas.packing.TABLE1: S0 1.02, 1.25, 1.42, 1.64,
+1.53) at mu = 0 and 0.5, beside the frictionless FIRE jammed pack of the same
+grains and seed: ``generate_packing(method="dem", friction=mu)``, then the
+periodic network and quasi-static drainage (``drain(net, sources=3)``) for the
+threshold curvature C = kappa R_avg. One numba thread by default.
+
+    NUMBA_NUM_THREADS=1 NUMBA_THREADING_LAYER=omp python benchmarks/dem_packing_table.py [--n 500] [--seeds 1 2]
+
+Prints a Markdown table (one row per pack and seed, then the means).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from poregas.dem.compaction import coordination_number
+from poregas.drainage import drain
+from poregas.network import extract_network
+from poregas.packing import TABLE1, generate_packing
+
+EQUAL_MU = (0.0, 0.2, 0.5, 1.0)
+TABLE_MU = (0.0, 0.5)
+
+
+def _cases():
+    yield "equal spheres", None, None, EQUAL_MU
+    seen = set()
+    for row in TABLE1:
+        s0 = round(row.sorting, 1)
+        if s0 in seen:
+            continue
+        seen.add(s0)
+        yield f"Table 1 pack {row.packing} (S0 {row.sorting})", row.distribution(), row.mean_radius, TABLE_MU
+
+
+def _measure(n, dist, mean_radius, seed, method, mu):
+    kw = {"distribution": dist} if dist is not None else {}
+    if mean_radius is not None:
+        kw["mean_radius"] = mean_radius
+    t0 = time.perf_counter()
+    if method == "dem":
+        pack = generate_packing(n, seed=seed, method="dem", friction=mu, **kw)
+    else:
+        pack = generate_packing(n, seed=seed, **kw)
+    seconds = time.perf_counter() - t0
+    res = drain(extract_network(pack), sources=3, seed=seed)
+    z = coordination_number(pack) if method == "dem" else float("nan")
+    return pack.porosity, z, res.threshold_curvature, seconds
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=500)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
+    args = ap.parse_args()
+    print(f"n = {args.n}, seeds {args.seeds}")
+    print("| pack | method | mu | porosity | coordination | drainage threshold C | seconds (packing) |")
+    print("|---|---|---|---|---|---|---|")
+    for name, dist, mean_radius, mus in _cases():
+        for method, mu in [("jam", None)] + [("dem", m) for m in mus]:
+            vals = []
+            for seed in args.seeds:
+                try:
+                    vals.append(_measure(args.n, dist, mean_radius, seed, method, mu))
+                except ValueError as exc:
+                    print(f"| {name} | {method} | {mu} | failed: {exc} |||")
+                    continue
+            if not vals:
+                continue
+            a = np.array(vals)
+            mean, spread = a.mean(axis=0), a.std(axis=0)
+            print(f"| {name} | {method} | {'-' if mu is None else mu} | {mean[0]:.4f} ± {spread[0]:.4f} | "
+                  f"{mean[1]:.2f} | {mean[2]:.2f} ± {spread[2]:.2f} | {mean[3]:.0f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
