@@ -29,7 +29,7 @@ import numpy as np
 
 from ..network.tessellation import face_vertices
 
-__all__ = ["fluid_forces", "sector_face_weights"]
+__all__ = ["fluid_forces", "fluid_stiffness", "sector_face_weights"]
 
 
 def _outward_normals(pos: np.ndarray) -> np.ndarray:
@@ -103,3 +103,19 @@ def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressur
     out = np.zeros((n_grains, d))
     np.add.at(out, grains.ravel(), w.reshape(-1, d))
     return out
+
+
+def fluid_stiffness(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, volume: np.ndarray,
+                    bulk_modulus: float, n_grains: int) -> np.ndarray:
+    """Undrained fluid spring on each grain (n_grains,): ``K_f sum_t |W_ti|^2 / V_t`` (N/m; 2D per unit thickness).
+
+    Moving grain i by dx changes domain t's pore volume by about ``W_ti . dx`` (the sector
+    weights of :func:`sector_face_weights`; the change of the sector angles is left out,
+    a few per cent of the finite-difference stiffness of a disk lattice), so at fixed mass its
+    pressure by ``-K_f W_ti . dx / V_t`` and the force on i by that times ``W_ti``:
+    the fluid stiffens the grains by about ``K_f A^2 / V``. It bounds the DEM time
+    step of a coupled run. O(T d^3).
+    """
+    w = sector_face_weights(pos, radii)
+    k = bulk_modulus * np.einsum("tij,tij->ti", w, w) / volume[:, None]
+    return np.bincount(grains.ravel(), weights=k.ravel(), minlength=n_grains)

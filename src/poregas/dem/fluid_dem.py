@@ -1,0 +1,389 @@
+"""Grains and pore fluid advanced together on the shared stepping driver: :class:`FluidDEM`.
+
+One coupled step: the DEM advances ``grain_steps`` time steps with the
+current fluid forces as external forces
+(:meth:`poregas.dem.DEMSimulation.advance`); the domains' geometry is
+re-evaluated at the new grain positions (so a fast compaction raises the
+pressure through the ``-dVp`` term of Eq. 8: the mass of each domain is kept
+and its pressure follows from the smaller volume); then the fluid flows for
+the same time (explicit or implicit, :mod:`poregas.dem.fluid_network`) and the
+new pressures give the next fluid forces (:mod:`poregas.dem.fluid_forces`).
+One driver step (one row) is ``steps_per_record`` coupled steps.
+
+Remeshing: when a domain inverts (its signed volume changes sign) or every
+``remesh_every`` coupled steps, the grains are re-tessellated and the fluid
+MASS is carried over (:func:`poregas.dem.fluid_network.mass_transfer`), so
+remeshing conserves mass to round-off.
+
+Mass balance of a run: ``mass_balance_error = (M_in - dM_stored) / max(|M_in|
+throughput, M_stored)`` with ``M_in`` the net mass given by the reservoir
+domains (prescribed-pressure faces) and ``M_stored`` the mass of the other
+domains.
+
+The state (:class:`FluidDEMState`) is the DEM's state (fields prefixed
+``dem_``) plus the mesh and the domain masses, so checkpoint and resume give
+the same bytes as an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time as _time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..driver import SteppingModel
+from ..packing.box import Box
+from .control import Control
+from .fluid import Fluid
+from .fluid_forces import fluid_forces, fluid_stiffness
+from .fluid_mesh import AXES, FluidMesh, build_fluid_mesh, signed_volumes
+from .fluid_network import (PRESSURE_UPDATES, VOLUME_FLOOR, FluidGeometry, FluidLinearSolver, explicit_update,
+                            fluid_geometry, grain_mean_pressure, implicit_update, mass_transfer)
+from .simulation import DEMResult, DEMSimulation, DEMState
+
+__all__ = ["FluidDEM", "FluidDEMResult", "FluidDEMState"]
+
+_DEM_FIELDS = [f.name for f in dataclasses.fields(DEMState)]
+
+
+def _state_fields() -> list:
+    out = []
+    for f in dataclasses.fields(DEMState):
+        if f.default is not dataclasses.MISSING:
+            out.append((f"dem_{f.name}", f.type, field(default=f.default)))
+        elif f.default_factory is not dataclasses.MISSING:
+            out.append((f"dem_{f.name}", f.type, field(default_factory=f.default_factory)))
+        else:
+            out.append((f"dem_{f.name}", f.type, field(default=None)))
+    fluid = [("cell_grains", np.ndarray), ("cell_shifts", np.ndarray), ("throat_conns", np.ndarray),
+             ("throat_shift", np.ndarray), ("throat_local", np.ndarray), ("x_build", np.ndarray),
+             ("orientation", np.ndarray), ("face_minus", np.ndarray), ("face_plus", np.ndarray),
+             ("mass", np.ndarray), ("pressure", np.ndarray), ("force", np.ndarray)]
+    out += [(n, t, field(default=None)) for n, t in fluid]
+    out += [("mass0", float, field(default=0.0)), ("inflow", float, field(default=0.0)),
+            ("throughput", float, field(default=0.0)), ("remeshes", int, field(default=0)),
+            ("coupled_steps", int, field(default=0)), ("substeps", int, field(default=0)),
+            ("rows", list, field(default_factory=list))]
+    return out
+
+
+#: The coupled state: the DEM state's fields as ``dem_<name>``, the mesh arrays, domain masses and pressures,
+#: the fluid force on each grain, and the mass-balance counters.
+FluidDEMState = dataclasses.make_dataclass("FluidDEMState", _state_fields())
+FluidDEMState.__module__ = __name__
+FluidDEMState.__doc__ = ("Everything a resumed coupled run needs: ``dem_*`` (the DEM state), the fluid mesh, "
+                         "domain masses and pressures, fluid forces and the mass-balance counters.")
+
+
+@dataclass
+class FluidDEMResult:
+    """Outcome of a coupled run: per-record table, final domain fields, the DEM result and the summary info."""
+
+    table: dict[str, np.ndarray]
+    pressure: np.ndarray
+    centroid: np.ndarray
+    volume: np.ndarray
+    mesh: FluidMesh
+    dem: DEMResult
+    info: dict
+
+    def summary(self) -> dict:
+        """``mass_balance_error, n_grains, n_domains, steps, seconds, pressure_update`` and the cost split."""
+        return dict(self.info)
+
+
+class FluidDEM(SteppingModel):
+    """A DEM assembly in a periodic cell with a single pore fluid in its Delaunay domains.
+
+    Parameters
+    ----------
+    dem : DEMSimulation
+        The grains (periodic box on every axis), not yet run.
+    fluid : Fluid
+    sealed_axis : int, optional
+        Axis the fluid may not cross (the sample's two faces ``<axis>-`` / ``<axis>+``).
+    boundary_pressure : mapping face -> float, optional
+        Prescribed pressure (Pa) of the domains touching a sealed face; faces not named are impermeable.
+    initial_pressure : float
+        Uniform starting pressure of the free domains (Pa).
+    pressure_update : {"implicit", "explicit"}
+    grain_steps : int
+        DEM time steps per fluid step (>= 1); the fluid step is ``grain_steps * dem.dt``.
+    steps_per_record : int
+        Coupled steps per driver step (row).
+    remesh_every : int
+        Re-tessellate every this many coupled steps (0: only when a domain inverts).
+    """
+
+    name = "fluid_dem"
+    state_class = FluidDEMState
+
+    def __init__(self, dem: DEMSimulation, fluid: Fluid, *, sealed_axis: int | None = None,
+                 boundary_pressure: Mapping[str, float] | None = None, initial_pressure: float = 0.0,
+                 pressure_update: str = "implicit", grain_steps: int = 1, steps_per_record: int = 10,
+                 remesh_every: int = 0, volume_floor: float = VOLUME_FLOOR):
+        if not isinstance(dem, DEMSimulation):
+            raise TypeError(f"FluidDEM: dem must be a DEMSimulation, got {type(dem).__name__}")
+        if not isinstance(fluid, Fluid):
+            raise TypeError(f"FluidDEM: fluid must be a Fluid, got {type(fluid).__name__}")
+        if not dem.box.periodic.all():
+            raise ValueError("FluidDEM: the grains' box must be periodic on every axis (seal an axis with "
+                             "sealed_axis= for faces); walled boxes are not supported yet")
+        if pressure_update not in PRESSURE_UPDATES:
+            raise ValueError(f"FluidDEM: pressure_update must be one of {PRESSURE_UPDATES}, got {pressure_update!r}")
+        for name, v, low in (("grain_steps", grain_steps, 1), ("steps_per_record", steps_per_record, 1),
+                             ("remesh_every", remesh_every, 0)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
+                raise ValueError(f"FluidDEM: {name} must be an integer >= {low}, got {v!r}")
+        d = dem.dim
+        if sealed_axis is not None and not (isinstance(sealed_axis, (int, np.integer)) and 0 <= sealed_axis < d):
+            raise ValueError(f"FluidDEM: sealed_axis must be an axis in [0, {d}), got {sealed_axis!r}")
+        bp = dict(boundary_pressure or {})
+        faces = () if sealed_axis is None else (f"{AXES[sealed_axis]}-", f"{AXES[sealed_axis]}+")
+        for face, p in bp.items():
+            if face not in faces:
+                raise ValueError(f"FluidDEM: boundary_pressure face {face!r} is not a sealed face; allowed: {faces} "
+                                 "(give sealed_axis=)")
+            if isinstance(p, bool) or not isinstance(p, (int, float)) or not math.isfinite(p):
+                raise ValueError(f"FluidDEM: boundary_pressure[{face!r}] must be a finite number, got {p!r}")
+        if not math.isfinite(initial_pressure):
+            raise ValueError(f"FluidDEM: initial_pressure must be finite, got {initial_pressure!r}")
+        self.dem, self.fluid, self.dim = dem, fluid, d
+        self.sealed_axis = sealed_axis
+        self.boundary_pressure = {k: float(v) for k, v in bp.items()}
+        self.initial_pressure = float(initial_pressure)
+        self.pressure_update = pressure_update
+        self.grain_steps, self.steps_per_record, self.remesh_every = int(grain_steps), int(steps_per_record), \
+            int(remesh_every)
+        self.volume_floor = float(volume_floor)
+        self.dt = self.dem.dt * self.grain_steps
+        self.solver = FluidLinearSolver()
+        self.seconds = {"grains": 0.0, "fluid": 0.0, "remesh": 0.0}
+        self.state = None
+        self._mesh = None
+        self._ref_volume = None
+
+    # ------------------------------------------------------------ driver hooks
+    def identity(self) -> tuple[dict, dict]:
+        """The DEM's identity plus the fluid, boundary conditions and coupling options."""
+        params, arrays = self.dem.identity()
+        params = {"dem": params, "fluid": self.fluid.to_dict(), "sealed_axis": self.sealed_axis,
+                  "boundary_pressure": self.boundary_pressure, "initial_pressure": self.initial_pressure,
+                  "pressure_update": self.pressure_update, "grain_steps": self.grain_steps,
+                  "steps_per_record": self.steps_per_record, "remesh_every": self.remesh_every,
+                  "volume_floor": self.volume_floor}
+        return params, arrays
+
+    def prepare(self) -> None:
+        """Fresh state: the DEM's, the mesh of the starting grains, masses at the initial and boundary pressures."""
+        self.dem.prepare()
+        ds = self.dem.state
+        mesh = self._build(ds.x, ds.lengths, ds.origin)
+        geo = self._geometry(mesh, ds.x, ds.lengths, np.full(mesh.n_domains, self.initial_pressure))
+        fixed, fp = self._reservoirs(mesh)
+        p = np.where(fixed, fp, self.initial_pressure)
+        mass = self.fluid.rho(p) * geo.volume
+        st = FluidDEMState(**{f"dem_{k}": getattr(ds, k) for k in _DEM_FIELDS})
+        self.state = st
+        self._store_mesh(mesh)
+        st.mass, st.pressure = mass, p
+        st.force = fluid_forces(geo.pos, geo.radii, mesh.cell_grains, p, self.dem.n)
+        st.mass0 = float(mass[~fixed].sum())
+        self._mesh = mesh
+        self.dt_fluid_limit = self.fluid_time_step(mesh, geo)
+        if self.dem.dt > self.dt_fluid_limit:
+            raise ValueError(
+                f"FluidDEM: the DEM time step {self.dem.dt:.3g} s is above the limit {self.dt_fluid_limit:.3g} s of "
+                f"the fluid's stiffening of the grains (0.5 sqrt(m / (K_f A^2 / V))); give DEMSimulation(dt <= "
+                f"{self.dt_fluid_limit:.3g}) or a smaller Fluid.bulk_modulus")
+
+    def fluid_time_step(self, mesh: FluidMesh, geo: FluidGeometry) -> float:
+        """``0.5 min_i sqrt(m_i / k_f,i)``: the DEM time step the undrained fluid springs allow
+        (:func:`~poregas.dem.fluid_forces.fluid_stiffness`; stable for ``omega dt < 2``, halved for the one-step
+        lag of the fluid forces and the contact springs beside them)."""
+        k = fluid_stiffness(geo.pos, geo.radii, mesh.cell_grains, geo.volume, self.fluid.bulk_modulus, self.dem.n)
+        free = (~self.dem.held) & (k > 0)
+        if not free.any():
+            return math.inf
+        return float(0.5 * np.min(np.sqrt(self.dem.mass[free] / k[free])))
+
+    def restore(self) -> None:
+        """Rebuild the DEM state object and the mesh from the loaded flat state."""
+        st = self.state
+        self.dem.state = DEMState(**{k: getattr(st, f"dem_{k}") for k in _DEM_FIELDS})
+        self._mesh = self._load_mesh()
+        self.solver = FluidLinearSolver()
+
+    def step(self, value) -> dict:
+        """``steps_per_record`` coupled steps under ``value`` (a Control; an integer means ``Control()``)."""
+        if self.state is None:
+            self.prepare()
+        control = value if isinstance(value, Control) else Control()
+        for _ in range(self.steps_per_record):
+            self._coupled_step(control)
+        row = self.row()
+        self.state.rows.append(row)
+        return row
+
+    def conclude(self) -> FluidDEMResult:
+        """The :class:`FluidDEMResult` of the state."""
+        st = self.state
+        names = list(st.rows[0]) if st.rows else []
+        table = {k: np.array([row[k] for row in st.rows]) for k in names}
+        ds = self.dem.state
+        mesh = self._mesh
+        geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
+        seconds = sum(self.seconds.values())
+        info = {"mass_balance_error": self.mass_balance_error(), "n_grains": self.dem.n,
+                "n_domains": mesh.n_domains, "n_throats": mesh.n_throats, "steps": int(ds.step),
+                "coupled_steps": int(st.coupled_steps), "seconds": seconds,
+                "seconds_grains": self.seconds["grains"], "seconds_fluid": self.seconds["fluid"],
+                "seconds_remesh": self.seconds["remesh"], "pressure_update": self.pressure_update,
+                "dt": self.dem.dt, "dt_fluid": self.dt, "remeshes": int(st.remeshes),
+                "fluid_substeps": int(st.substeps), "factorisations": self.solver.factorisations,
+                "particle_steps_per_second": (self.dem.n * st.coupled_steps * self.grain_steps / seconds)
+                if seconds > 0 else None}
+        return FluidDEMResult(table=table, pressure=st.pressure.copy(), centroid=geo.centroid, volume=geo.volume,
+                              mesh=mesh, dem=self.dem.conclude(), info=info)
+
+    def progress_postfix(self, row: dict) -> dict[str, str]:
+        """Time, mean pressure and mass balance."""
+        return {"t": f"{row['time']:.3g}", "p": f"{row['mean_pressure']:.3g}",
+                "mb": f"{row['mass_balance_error']:.1e}"}
+
+    # ------------------------------------------------------------ mesh
+    def _build(self, x: np.ndarray, lengths: np.ndarray, origin: np.ndarray) -> FluidMesh:
+        t0 = _time.perf_counter()
+        box = Box(lengths.copy(), periodic=True, origin=origin.copy())
+        mesh = build_fluid_mesh(x, self.dem.r, box, sealed_axis=self.sealed_axis)
+        self.seconds["remesh"] += _time.perf_counter() - t0
+        return mesh
+
+    def _store_mesh(self, mesh: FluidMesh) -> None:
+        st = self.state
+        st.cell_grains, st.cell_shifts = mesh.cell_grains, mesh.cell_shifts
+        st.throat_conns, st.throat_shift, st.throat_local = mesh.throat_conns, mesh.throat_shift, mesh.throat_local
+        st.x_build, st.orientation = mesh.x_build, mesh.orientation
+        empty = np.zeros(0, np.int64)
+        if mesh.sealed_axis >= 0:
+            a = AXES[mesh.sealed_axis]
+            st.face_minus, st.face_plus = mesh.face_domains[f"{a}-"], mesh.face_domains[f"{a}+"]
+        else:
+            st.face_minus, st.face_plus = empty, empty
+
+    def _load_mesh(self) -> FluidMesh:
+        st = self.state
+        ax = -1 if self.sealed_axis is None else int(self.sealed_axis)
+        faces = {} if ax < 0 else {f"{AXES[ax]}-": st.face_minus, f"{AXES[ax]}+": st.face_plus}
+        return FluidMesh(cell_grains=st.cell_grains, cell_shifts=st.cell_shifts, throat_conns=st.throat_conns,
+                         throat_shift=st.throat_shift, throat_local=st.throat_local, x_build=st.x_build,
+                         orientation=st.orientation, face_domains=faces, sealed_axis=ax)
+
+    def _reservoirs(self, mesh: FluidMesh) -> tuple[np.ndarray, np.ndarray]:
+        fixed = np.zeros(mesh.n_domains, bool)
+        fp = np.zeros(mesh.n_domains)
+        for face, p in self.boundary_pressure.items():
+            idx = mesh.face_domains[face]
+            fixed[idx] = True
+            fp[idx] = p
+        return fixed, fp
+
+    def _geometry(self, mesh: FluidMesh, x: np.ndarray, lengths: np.ndarray, pressure: np.ndarray) -> FluidGeometry:
+        r = self.fluid.compressed_radii(self.dem.r, grain_mean_pressure(mesh, pressure, self.dem.n))
+        return fluid_geometry(mesh, x, lengths, r, self.fluid, volume_floor=self.volume_floor)
+
+    # ------------------------------------------------------------ stepping
+    def _coupled_step(self, control: Control) -> None:
+        st = self.state
+        t0 = _time.perf_counter()
+        self.dem.advance(self.grain_steps, control, external_force=st.force)
+        t1 = _time.perf_counter()
+        self.seconds["grains"] += t1 - t0
+        ds = self.dem.state
+        mesh = self._mesh
+        st.coupled_steps += 1
+        pos = mesh.positions(ds.x, ds.lengths)
+        inverted = np.any(np.sign(signed_volumes(pos)) != mesh.orientation)
+        due = self.remesh_every > 0 and st.coupled_steps % self.remesh_every == 0
+        if inverted or due:
+            mesh = self._remesh(ds)
+        t2 = _time.perf_counter()
+        geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
+        fixed, fp = self._reservoirs(mesh)
+        before = float(st.mass[~fixed].sum())
+        if self.pressure_update == "implicit":
+            inflow = implicit_update(mesh, geo, st.mass, self.fluid, self.dt, fixed, fp, self.solver)
+            st.substeps += 1
+        else:
+            n, inflow = explicit_update(mesh, geo, st.mass, self.fluid, self.dt, fixed, fp)
+            st.substeps += n
+        st.inflow += inflow
+        st.throughput += abs(inflow)
+        del before
+        p = self.fluid.pressure(st.mass, geo.volume)
+        p[fixed] = fp[fixed]
+        st.pressure = p
+        st.force = fluid_forces(geo.pos, geo.radii, mesh.cell_grains, p, self.dem.n)
+        self.seconds["fluid"] += _time.perf_counter() - t2
+        self._sync_dem()
+
+    def _remesh(self, ds: DEMState) -> FluidMesh:
+        """Re-tessellate at the current grains and carry the masses over; reservoir exchange counts as inflow."""
+        st = self.state
+        old = self._mesh
+        fixed_old, _ = self._reservoirs(old)
+        free_before = float(st.mass[~fixed_old].sum())
+        new = self._build(ds.x, ds.lengths, ds.origin)
+        t0 = _time.perf_counter()
+        geo = self._geometry(new, ds.x, ds.lengths, np.zeros(new.n_domains))
+        mass = mass_transfer(old, st.mass, new, geo.volume, self.dem.n)
+        fixed, fp = self._reservoirs(new)
+        mass[fixed] = self.fluid.rho(fp[fixed]) * geo.volume[fixed]
+        exchange = float(mass[~fixed].sum()) - free_before
+        st.inflow += exchange
+        st.throughput += abs(exchange)
+        st.mass = mass
+        p = self.fluid.pressure(mass, geo.volume)
+        p[fixed] = fp[fixed]
+        st.pressure = p
+        self._mesh = new
+        self._store_mesh(new)
+        st.remeshes += 1
+        self.solver = FluidLinearSolver()
+        self.seconds["remesh"] += _time.perf_counter() - t0
+        return new
+
+    def _sync_dem(self) -> None:
+        st, ds = self.state, self.dem.state
+        for k in _DEM_FIELDS:
+            setattr(st, f"dem_{k}", getattr(ds, k))
+
+    # ------------------------------------------------------------ measures
+    def stored_mass(self) -> float:
+        """Fluid mass in the domains not held at a prescribed pressure."""
+        fixed, _ = self._reservoirs(self._mesh)
+        return float(self.state.mass[~fixed].sum())
+
+    def mass_balance_error(self) -> float:
+        """``(M_in - dM_stored) / max(throughput, M_stored)`` (see the module docstring)."""
+        st = self.state
+        stored = self.stored_mass()
+        return float((st.inflow - (stored - st.mass0)) / max(st.throughput, stored, 1e-300))
+
+    def row(self) -> dict:
+        """The DEM row plus ``mean_pressure`` (volume-weighted over all domains), ``fluid_mass``,
+        ``mass_balance_error``, ``net_inflow`` (cumulative, kg; per unit thickness in 2D), ``n_domains``, ``remeshes``."""
+        st, ds = self.state, self.dem.state
+        row = self.dem.row()
+        geo_v = self._geometry(self._mesh, ds.x, ds.lengths, st.pressure).volume
+        row["mean_pressure"] = float(np.sum(st.pressure * geo_v) / np.sum(geo_v))
+        row["fluid_mass"] = self.stored_mass()
+        row["net_inflow"] = float(st.inflow)
+        row["mass_balance_error"] = self.mass_balance_error()
+        row["n_domains"] = self._mesh.n_domains
+        row["remeshes"] = int(st.remeshes)
+        return row

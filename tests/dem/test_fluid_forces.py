@@ -1,0 +1,100 @@
+"""Fluid forces on grains: pressure integrated over the part of each grain surface a domain bounds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from poregas.dem.fluid_forces import fluid_forces, fluid_stiffness, sector_face_weights
+from poregas.dem.fluid_mesh import build_fluid_mesh
+from poregas.dem.fluid import Fluid
+from poregas.dem.fluid_network import fluid_geometry
+from poregas.network.geometry import disk_gaps, face_open_area
+from poregas.network.tessellation import face_vertices
+
+from ._fluid_samples import disks, spheres
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_uniform_pressure_exerts_no_net_force_on_any_grain(dim, seed):
+    x, r, box = disks(6, 8, seed(5)) if dim == 2 else spheres(4, seed(5))
+    mesh = build_fluid_mesh(x, r, box)
+    pos = mesh.positions(x, box.lengths)
+    p = 1e5
+    f = fluid_forces(pos, r[mesh.cell_grains], mesh.cell_grains, np.full(mesh.n_domains, p), len(x))
+    scale = p * r.max() ** (dim - 1)  # the force on one sector
+    assert np.abs(f).max() < 1e-12 * scale
+
+
+def test_2d_force_on_a_disk_is_pressure_times_chord_towards_its_centre():
+    # equilateral triangle of side 3, disks of radius 1: each arc spans 60 degrees, chord = 2 sin(30) = 1
+    s = 3.0
+    pos = np.array([[[0.0, 0.0], [s, 0.0], [s / 2, s * np.sqrt(3) / 2]]])
+    f = fluid_forces(pos, np.ones((1, 3)), np.array([[0, 1, 2]]), np.array([2.0]), 3)
+    centroid = pos[0].mean(axis=0)
+    for i in range(3):
+        away = (pos[0, i] - centroid) / np.linalg.norm(pos[0, i] - centroid)
+        assert np.allclose(f[i], 2.0 * 1.0 * away, rtol=0, atol=1e-14)
+
+
+def test_3d_force_matches_a_quadrature_of_pressure_over_the_spherical_cap():
+    rng = np.random.default_rng(0)
+    pos = np.array([[[0.0, 0.0, 0.0], [3.0, 0.2, 0.1], [0.8, 2.9, -0.3], [0.5, 0.7, 3.1]]])
+    r = np.array([[1.0, 0.9, 1.1, 0.8]])
+    w = sector_face_weights(pos, r)[0]
+    # independent: -int n dA over the part of sphere 0 inside the tetrahedron (Monte Carlo, 2e6 points)
+    n = rng.normal(size=(2_000_000, 3))
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    pts = pos[0, 0] + r[0, 0] * n
+    a = pos[0, 1:] - pos[0, 0]
+    lam = np.linalg.solve(a.T, (pts - pos[0, 0]).T).T  # barycentric coordinates of vertices 1..3
+    inside = np.all(lam >= 0, axis=1) & (lam.sum(axis=1) <= 1)
+    area = 4 * np.pi * r[0, 0] ** 2
+    quad = -(n * inside[:, None]).sum(axis=0) * area / len(n)
+    assert np.allclose(w[0], quad, rtol=0, atol=3e-3 * np.linalg.norm(quad) + 2e-3)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_net_force_of_a_domain_is_minus_pressure_times_its_open_face_areas(dim, seed):
+    x, r, box = disks(5, 6, seed(6)) if dim == 2 else spheres(3, seed(6))
+    mesh = build_fluid_mesh(x, r, box)
+    pos = mesh.positions(x, box.lengths)
+    rad = r[mesh.cell_grains]
+    w = sector_face_weights(pos, rad).sum(axis=1)  # (T, d): force of a unit pressure on the domain's grains
+    fv = face_vertices(dim)
+    expected = np.zeros_like(w)
+    centroid = pos.mean(axis=1)
+    for j in range(dim + 1):
+        face = pos[:, fv[j]]
+        if dim == 2:
+            e = face[:, 1] - face[:, 0]
+            normal = np.column_stack([-e[:, 1], e[:, 0]]) / np.linalg.norm(e, axis=1)[:, None]
+            open_area = disk_gaps(face, rad[:, fv[j]])
+        else:
+            normal = np.cross(face[:, 1] - face[:, 0], face[:, 2] - face[:, 0])
+            normal /= np.linalg.norm(normal, axis=1)[:, None]
+            open_area = face_open_area(face, rad[:, fv[j]])
+        normal *= np.sign(np.einsum("ij,ij->i", normal, face[:, 0] - centroid))[:, None]
+        expected -= open_area[:, None] * normal
+    assert np.allclose(w, expected, rtol=0, atol=1e-12 * r.max() ** (dim - 1))
+
+
+def test_fluid_stiffness_matches_the_finite_difference_of_the_undrained_force(seed):
+    x, r, box = disks(6, 8, seed(7), gap=0.05)
+    mesh = build_fluid_mesh(x, r, box)
+    fl = Fluid(bulk_modulus=1e6, a0=1e-5)
+    g0 = fluid_geometry(mesh, x, box.lengths, r, fl)
+    mass = fl.rho(0.0) * g0.volume
+    k = fluid_stiffness(g0.pos, g0.radii, mesh.cell_grains, g0.volume, fl.bulk_modulus, len(x))
+    h = 1e-9
+    grain = 7
+    fd = 0.0
+    for axis in range(2):
+        x1 = x.copy()
+        x1[grain, axis] += h
+        g1 = fluid_geometry(mesh, x1, box.lengths, r, fl)
+        f = fluid_forces(g1.pos, g1.radii, mesh.cell_grains, fl.pressure(mass, g1.volume), len(x))
+        fd += -f[grain, axis] / h
+    # trace of the stiffness: sum_t K_f |W|^2 / V takes dVp = W . dx, leaving out the change of the sector
+    # angles as the grain moves (3 % here); an estimate for the time-step bound, which halves it anyway
+    assert fd == pytest.approx(k[grain], rel=0.06)
