@@ -4,7 +4,9 @@ Dense 3D packs of spheres and 2D packs of disks from ``generate_packing``
 (jammed, then squeezed by 0.2 % so every grain has contacts), friction 0.5,
 rotation on, local damping 0.2, random velocities. Each measurement runs in a
 fresh process with ``NUMBA_NUM_THREADS`` set, after a warm-up record (compile
-and first neighbour list excluded); the figure is grains * steps / stepping time.
+and first neighbour list excluded); the figure is grains * steps / stepping time,
+of wall time and of the process's CPU time (on a loaded shared machine the CPU
+figure is the code's speed; with 2 threads CPU time adds both threads').
 
     python benchmarks/dem_speed.py                 # 10,000 spheres and disks, 1 and 2 threads
     python benchmarks/dem_speed.py --n 100000 --dims 3 --threads 1 --forms serial --steps 200
@@ -44,16 +46,17 @@ sim = DEMSimulation((x, pack.radii * R, box), mat, velocities=rng.normal(size=x.
                     parallel=(form == "parallel"))
 sim.prepare()
 sim.advance(20)  # warm-up: compile / load the kernels, first rebuilds
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 row = sim.advance(steps)
-sec = time.perf_counter() - t0
+sec, cpu = time.perf_counter() - t0, time.process_time() - c0
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 try:
     layer = numba.threading_layer()
 except ValueError:
     layer = None
 print(json.dumps({"n": sim.n, "dim": sim.dim, "steps": steps, "seconds": sec, "threads": numba.get_num_threads(),
-                  "form": form, "particle_steps_per_second": sim.n * steps / sec, "pairs": int(len(sim.state.pint)),
+                  "form": form, "particle_steps_per_second": sim.n * steps / sec, "cpu_seconds": cpu,
+                  "per_cpu_second": sim.n * steps / cpu, "pairs": int(len(sim.state.pint)),
                   "contacts": row["n_contacts"], "coordination": row["coordination"], "max_rss_mb": rss,
                   "threading_layer": layer}))
 """
@@ -87,7 +90,9 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     folder = Path(args.folder or tempfile.mkdtemp(prefix="dem_speed_"))
     folder.mkdir(parents=True, exist_ok=True)
-    print(f"{'dim':>3} {'n':>7} {'form':>8} {'thr':>3} {'layer':>6} {'Mps/s':>7} {'pairs':>8} {'Z':>5} {'RSS MB':>7}")
+    print("M particle-steps per second of wall time (and per CPU second: the machine is shared)")
+    print(f"{'dim':>3} {'n':>7} {'form':>8} {'thr':>3} {'layer':>6} {'wall':>7} {'cpu':>7} {'pairs':>8} {'Z':>5} "
+          f"{'RSS MB':>7}")
     for dim in args.dims:
         path = _packing_file(args.n, dim, folder)
         for form in args.forms:
@@ -96,7 +101,8 @@ def main(argv=None) -> None:
                     continue  # the serial form does not use threads
                 m = _measure(path, args.steps, threads, form)
                 print(f"{dim:>3} {m['n']:>7} {form:>8} {threads:>3} {str(m['threading_layer']):>6} "
-                      f"{m['particle_steps_per_second'] / 1e6:7.3f} {m['pairs']:>8} {m['coordination']:5.2f} "
+                      f"{m['particle_steps_per_second'] / 1e6:7.3f} {m['per_cpu_second'] / 1e6:7.3f} {m['pairs']:>8} "
+                      f"{m['coordination']:5.2f} "
                       f"{m['max_rss_mb']:7.0f}", flush=True)
         if args.yade and dim == 3:
             sys.path.insert(0, str(Path(__file__).parent))

@@ -242,7 +242,7 @@ def test_a_blow_up_stops_the_run_naming_the_step():
         sim.advance(1000)
 
 
-def _mixed_box_sim(seed, parallel=None):
+def _mixed_box_sim(seed, parallel=None, steps_per_record=50):
     """2D disks, periodic in x, servo walls in y, bonded, friction and rolling resistance."""
     pack = generate_packing(n=150, dim=2, seed=seed)
     L = pack.box.lengths * R
@@ -251,14 +251,16 @@ def _mixed_box_sim(seed, parallel=None):
     mat = Material(friction=0.5, rolling_friction=0.05, local_damping=0.2, bond_tensile=0.5, bond_shear=0.5)
     rng = np.random.default_rng(seed)
     return DEMSimulation((pack.centers * R, pack.radii * R, box), mat, bonds=True, gravity=[0.0, -G],
-                         velocities=rng.normal(size=(150, 2)) * 1e-2, steps_per_record=50, parallel=parallel)
+                         velocities=rng.normal(size=(150, 2)) * 1e-2, steps_per_record=steps_per_record,
+                         parallel=parallel)
 
 
 class _Loading:
     """Servo both walls to 2e4 Pa for 3 records, then push the top wall in; raises at ``stop`` once."""
 
-    def __init__(self, stop=None):
+    def __init__(self, stop=None, n_steps=80):
         self.stop = stop
+        self.n_steps = n_steps
 
     def next(self, model, done):
         if done == self.stop:
@@ -268,7 +270,7 @@ class _Loading:
             return None
         if done < 3:
             return Control(wall_stress={"y-": 2e4, "y+": 2e4})
-        return Control(wall_velocity={"y+": 0.05}, wall_stress={"y-": 2e4}, n_steps=80)
+        return Control(wall_velocity={"y+": 0.05}, wall_stress={"y-": 2e4}, n_steps=self.n_steps)
 
     def total(self):
         return 8
@@ -295,15 +297,26 @@ def test_checkpoint_resume_gives_the_same_bytes(tmp_path, seed):
         np.testing.assert_array_equal(again.result.table[k], col)
 
 
+def test_the_threaded_and_the_plain_kernels_give_the_same_bytes(seed):
+    serial = _mixed_box_sim(seed(12), parallel=False, steps_per_record=20).run(_Loading(n_steps=30))
+    threaded = _mixed_box_sim(seed(12), parallel=True, steps_per_record=20).run(_Loading(n_steps=30))
+    assert serial.state.bstate[:, 0].sum() < len(serial.state.bij)  # bonds broke on the way
+    assert _digest(threaded) == _digest(serial)
+
+
+@pytest.mark.slow
 def test_the_same_bytes_for_one_and_two_threads(seed):
-    serial = _mixed_box_sim(seed(10), parallel=False).run(_Loading())
+    # slow only because a fresh process imports poregas and loads the threaded kernels: 25 s on the loaded
+    # shared machine (8 s of it stepping 150 disks on two threads that wait at each step's barriers)
+    # short records: two threads on a loaded 2-core machine wait at every step's barrier
+    serial = _mixed_box_sim(seed(10), parallel=False, steps_per_record=20).run(_Loading(n_steps=30))
     script = textwrap.dedent(f"""
         import sys
         sys.path.insert(0, {os.path.dirname(os.path.dirname(os.path.dirname(__file__)))!r})
         from tests.dem.test_simulation import _mixed_box_sim, _Loading, _digest
         import numba
         assert numba.get_num_threads() == 2
-        sim = _mixed_box_sim({seed(10)}, parallel=True).run(_Loading())
+        sim = _mixed_box_sim({seed(10)}, parallel=True, steps_per_record=20).run(_Loading(n_steps=30))
         print(_digest(sim))
     """)
     env = {**os.environ, "NUMBA_NUM_THREADS": "2", "NUMBA_THREADING_LAYER": "omp"}

@@ -93,10 +93,11 @@ class DEMResult:
     info: dict
 
     def summary(self) -> dict:
-        """``n_grains, dim, steps, time, dt, dt_critical, seconds`` (stepping alone), ``particle_steps_per_second``,
-        ``n_contacts, n_bonds, broken_bonds`` and the last row."""
-        last = {k: (v[-1].item() if len(v) else None) for k, v in self.table.items()}
-        return {**self.info, "n_contacts": self.contacts.n, "broken_bonds": self.broken.n, "last": last}
+        """A flat dict of JSON scalars: ``n_grains, dim, steps, time, dt, dt_critical, seconds`` (stepping alone),
+        ``particle_steps_per_second, n_bonds, threading_layer, n_contacts, broken_bonds`` and the last row's
+        columns as ``final_<column>``."""
+        last = {f"final_{k}": (v[-1].item() if len(v) else None) for k, v in self.table.items()}
+        return {**self.info, "n_contacts": self.contacts.n, "broken_bonds": self.broken.n, **last}
 
 
 class DEMSimulation(SteppingModel):
