@@ -55,7 +55,9 @@ class TriaxialConfig:
     inertial_number : float
         ``I = rate d_mean sqrt(density / confining)`` of the default rate (default 1e-3: quasi-static).
     young, density, stiffness_ratio, damping : float
-        Contact modulus E (Pa; ``kn = 2 E r1 r2 / (r1 + r2)``), grain density
+        Contact modulus E (Pa; ``kn = 2 E r1 r2 / (r1 + r2)`` in 3D; in 2D, disks of
+        unit thickness t = 1 m, ``E t / R_mean`` is given to the engine, see
+        :func:`poregas.dem.triaxial.contact_modulus`), grain density
         (kg/m^3), ``ks / kn`` and the local (Cundall) damping coefficient in [0, 1).
     cell : {"walls", "periodic"}
         Servo-controlled rigid walls on every axis, or a stress-controlled periodic cell.
