@@ -196,15 +196,25 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
     return YadeTriaxial(curve=curve, summary=summary)
 
 
-def yade_speed_result(packing_file: str | os.PathLike, n_steps: int, *, threads: int = 1, compress: float = 0.0,
-                      warmup: int = 100, young: float = 1e8, stiffness_ratio: float = 0.25, friction: float = 0.5,
+def yade_speed_result(packing_file: str | os.PathLike, n_steps: int, *, threads: int = 1, scale: float = 1.0,
+                      compress: float = 0.0, velocity_std: float = 0.0, seed: int = 0, warmup: int = 100, young: float = 1e8, stiffness_ratio: float = 0.25, friction: float = 0.5,
                       density: float = 2650.0, local_damping: float = 0.0, dt_safety: float = 0.5,
                       timeout: float | None = None) -> dict:
-    """YADE's speed run (``yade_speed.py``) on a packing file: the whole result dict (rate, seconds, dt, contacts)."""
+    """YADE's speed run (``yade_speed.py``) on a packing file: the whole result dict (rate, seconds, dt, contacts).
+
+    ``scale`` multiplies every length of the file, ``compress`` then shrinks the cell
+    and the grain positions affinely by that fraction (contacts under stress),
+    ``velocity_std`` and ``seed`` give the grains the random velocities
+    ``numpy.random.default_rng(seed).normal(size=(n, 3)) * velocity_std``. The
+    assembly of ``dem_speed.py``'s poregas run (radius-1 pack scaled to 1 mm,
+    squeezed 0.2 %, velocities 1e-3 m/s from seed 0, local damping 0.2) is
+    ``scale=1e-3, compress=0.002, velocity_std=1e-3, seed=0, local_damping=0.2``.
+    """
     with tempfile.TemporaryDirectory(prefix="yade_speed_") as tmp:
         config = {
             "packing": str(Path(packing_file).resolve()), "out_json": str(Path(tmp) / "speed.json"),
-            "n_steps": int(n_steps), "warmup": int(warmup), "compress": float(compress), "young": young,
+            "n_steps": int(n_steps), "warmup": int(warmup), "compress": float(compress), "scale": float(scale),
+            "velocity_std": float(velocity_std), "seed": int(seed), "young": young,
             "stiffness_ratio": stiffness_ratio, "friction": friction, "density": density,
             "local_damping": local_damping, "dt_safety": dt_safety,
         }

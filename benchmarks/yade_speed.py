@@ -12,8 +12,12 @@ Run by YADE, not by Python (``benchmarks/yade_dem.py``'s ``yade_speed`` does it)
     out_json        where to write the result
     n_steps         timed steps
     warmup          untimed steps first (collider's first sort, allocation); default 100
+    scale           multiply every length of the file (positions, radii, box) by this
+                    (default 1)
     compress        isotropic affine compression of the cell and grains before the run
                     (a fraction of the lengths; default 0: the assembly as given)
+    velocity_std    initial velocities numpy.random.default_rng(seed).normal(size=(n, 3))
+    seed            times velocity_std (m/s; default 0: at rest), as dem_speed.py's poregas run
     young, stiffness_ratio, friction, density, local_damping, dt_safety   the model
 
 The model is the one of ``yade_triaxial.py`` (``FrictMat``,
@@ -36,8 +40,9 @@ import time
 
 with open(sys.argv[1]) as fh:
     cfg = json.load(fh)
-for k, v in {"warmup": 100, "compress": 0.0, "young": 1e8, "stiffness_ratio": 0.25, "friction": 0.5,
-             "density": 2650.0, "local_damping": 0.0, "dt_safety": 0.5}.items():
+DEFAULTS = {"warmup": 100, "compress": 0.0, "scale": 1.0, "velocity_std": 0.0, "seed": 0, "young": 1e8,
+            "stiffness_ratio": 0.25, "friction": 0.5, "density": 2650.0, "local_damping": 0.0, "dt_safety": 0.5}
+for k, v in DEFAULTS.items():
     cfg.setdefault(k, v)
 if not (isinstance(cfg.get("n_steps"), int) and cfg["n_steps"] >= 1):
     raise SystemExit(f"yade_speed: n_steps must be an integer >= 1, got {cfg.get('n_steps')!r}")
@@ -61,13 +66,20 @@ with open(cfg["packing"]) as fh:
 if not spheres:
     raise SystemExit(f"{cfg['packing']}: no spheres")
 
-scale = 1.0 - cfg["compress"]
+scale = cfg["scale"] * (1.0 - cfg["compress"])
 mat = O.materials.append(FrictMat(young=cfg["young"], poisson=cfg["stiffness_ratio"],
                                   frictionAngle=math.atan(cfg["friction"]), density=cfg["density"]))
 if box is not None:
     O.periodic = True
     O.cell.setBox(*[scale * v for v in box])
-O.bodies.append([sphere((scale * x, scale * y, scale * z), r, material=mat) for x, y, z, r in spheres])
+ids = O.bodies.append([sphere((scale * x, scale * y, scale * z), cfg["scale"] * r, material=mat)
+                       for x, y, z, r in spheres])
+if cfg["velocity_std"] > 0:
+    import numpy as np
+
+    vel = np.random.default_rng(cfg["seed"]).normal(size=(len(ids), 3)) * cfg["velocity_std"]
+    for b, u in zip(ids, vel):
+        O.bodies[b].state.vel = Vector3(*map(float, u))
 O.engines = [
     ForceResetter(),
     InsertionSortCollider([Bo1_Sphere_Aabb()]),
