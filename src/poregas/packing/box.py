@@ -138,9 +138,9 @@ class Box:
 
         A copy ``points[i] + shift * lengths`` (integer ``shift``, zero on wall
         axes) is kept when on every periodic axis ``lower - reach <= x < upper
-        + reach``; wall axes are neither shifted nor tested. The primary image
-        (zero shift) comes first, then the shifts by increasing ``|shift|_1``
-        (ties in lexicographic order); within a shift, points keep their
+        + reach``; wall axes are neither shifted nor tested. Copies come by
+        increasing ``|shift|_1`` (the primary image, zero shift, first), ties
+        in lexicographic order of the shift; within a shift, points keep their
         order. The order is part of the contract: a Delaunay tessellation of
         the copies depends on it.
 
@@ -164,9 +164,10 @@ class Box:
 
         Notes
         -----
-        Cost: O(n) per candidate shift, and ``prod(2 (upper - lower + 2 reach) / L
-        + 3)`` candidates over the periodic axes (27 for a shell narrower than
-        the cell in 3D); memory O(m).
+        Cost: O(n d) per candidate shift (:meth:`image_shifts`: per periodic
+        axis, the shifts whose copy of the points' extent meets the shell; 3 for
+        points in the cell and a shell narrower than it, so 27 in 3D); memory
+        O(m).
 
         Examples
         --------
@@ -207,8 +208,8 @@ class Box:
 
         Every shift that can bring a point of ``points`` within ``reach`` of
         ``[lower, upper)`` (default the cell) along the periodic axes (one more
-        where round-off could decide); the zero shift first, then by increasing
-        ``|shift|_1``, ties lexicographic. O(n d + k d).
+        where round-off could decide), by increasing ``|shift|_1`` (zero first
+        when it is a candidate), ties lexicographic. O(n d + k d).
         """
         x = np.asarray(points, dtype=float).reshape(-1, self.dim)
         lo = self.origin if lower is None else np.asarray(lower, dtype=float)
