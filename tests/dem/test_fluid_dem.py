@@ -1,0 +1,109 @@
+"""Grains and fluid coupled (FluidDEM): compaction pressurises the fluid, remeshing keeps mass, resume is exact."""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+import pytest
+
+from poregas.dem import Control, DEMSimulation, Material
+from poregas.dem.fluid import Fluid
+from poregas.dem.fluid_dem import FluidDEM
+from poregas.driver import Steps
+
+from ._fluid_samples import disks
+
+K_F = 1e6  # a soft fluid keeps the coupled DEM time step reasonable (water: 2.2e9, see fluid_time_step)
+
+
+def _model(seed, *, dt=4e-6, velocities=0.0, **kw):
+    x, r, box = disks(6, 8, seed, gap=0.02, jitter=0.005)
+    rng = np.random.default_rng(seed)
+    v = velocities * rng.normal(size=x.shape)
+    sim = DEMSimulation((x, r, box), Material(young=1e8, local_damping=0.2), dt=dt, velocities=v)
+    fl = Fluid(bulk_modulus=K_F, a0=2e-5, conductance="lubrication")
+    return FluidDEM(sim, fl, **kw)
+
+
+def test_fast_undrained_compaction_pressurises_the_fluid(seed):
+    m = _model(seed(21), steps_per_record=20)
+    ctrl = Control(strain_rate={"x": 2.0, "y": 2.0})
+    m.prepare()
+    vp0 = m.dem.volume - np.pi * (m.dem.r**2).sum()
+    for _ in range(10):
+        row = m.step(ctrl)
+    vp = m.dem.volume - np.pi * (m.dem.r**2).sum()
+    assert row["volumetric_strain"] > 3e-3
+    # closed periodic sample, mass kept: the pressure of Eq. 8's -dVp term, K_f ln(Vp0 / Vp) (30 kPa here)
+    expected = K_F * np.log(vp0 / vp)
+    assert row["mean_pressure"] == pytest.approx(expected, rel=0.01)
+    assert abs(row["mass_balance_error"]) < 1e-12
+
+
+def test_remeshing_carries_the_mass_and_keeps_the_balance(seed):
+    m = _model(seed(22), velocities=0.05, remesh_every=5, steps_per_record=10)
+    total0 = None
+    for _ in range(6):
+        m.step(0)
+        if total0 is None:
+            total0 = m.state.mass0
+    assert m.state.remeshes >= 10
+    assert m.state.mass.sum() == pytest.approx(total0, rel=1e-13)
+    assert abs(m.mass_balance_error()) < 1e-12
+
+
+def test_drained_sample_balances_mass_with_the_reservoir(seed):
+    m = _model(seed(23), velocities=0.05, remesh_every=7, sealed_axis=1, boundary_pressure={"y+": 2e4},
+               steps_per_record=10)
+    for _ in range(5):
+        row = m.step(0)
+    assert row["net_inflow"] > 0  # the reservoir fed the sample
+    assert abs(row["mass_balance_error"]) < 1e-8
+
+
+def test_a_dem_time_step_above_the_fluid_limit_is_refused(seed):
+    m = _model(seed(24), dt=5e-5)
+    with pytest.raises(ValueError, match=r"FluidDEM: the DEM time step .* give DEMSimulation\(dt <="):
+        m.step(0)
+
+
+def _digest(model) -> str:
+    h = hashlib.sha256()
+    for name in ("dem_x", "dem_v", "mass", "pressure", "force", "cell_grains"):
+        h.update(np.ascontiguousarray(getattr(model.state, name)).tobytes())
+    for row in model.state.rows:
+        h.update(repr(sorted(row.items())).encode())
+    return h.hexdigest()
+
+
+class _Interrupt:
+    def __init__(self, stop):
+        self.stop = stop
+
+    def next(self, model, done):
+        if done == self.stop:
+            raise KeyboardInterrupt
+        return None if done >= 6 else Control(strain_rate={"x": 1.0})
+
+    def total(self):
+        return 6
+
+
+def test_checkpoint_resume_gives_the_same_bytes(tmp_path, seed):
+    kw = dict(velocities=0.05, remesh_every=4, steps_per_record=5)
+    whole = _model(seed(25), **kw).run(_Interrupt(None))
+    with pytest.raises(KeyboardInterrupt):
+        _model(seed(25), **kw).run(_Interrupt(3), checkpoint=tmp_path, checkpoint_every=2)
+    again = _model(seed(25), **kw).run(_Interrupt(None), checkpoint=tmp_path, checkpoint_every=2)
+    assert _digest(again) == _digest(whole)
+    assert again.result.summary()["mass_balance_error"] == whole.result.summary()["mass_balance_error"]
+
+
+def test_bad_options_are_refused_by_name(seed):
+    with pytest.raises(ValueError, match="pressure_update must be one of"):
+        _model(seed(26), pressure_update="crank")
+    with pytest.raises(ValueError, match="boundary_pressure face 'x\\+' is not a sealed face"):
+        _model(seed(26), sealed_axis=1, boundary_pressure={"x+": 1.0})
+    with pytest.raises(ValueError, match="grain_steps must be an integer >= 1"):
+        _model(seed(26), grain_steps=0)
