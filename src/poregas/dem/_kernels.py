@@ -668,8 +668,11 @@ def run_steps(x, v, w, f, t, r, mass, inv_m, inv_i, held, ext, grav, mp, dt, n_s
 
 
 @njit(cache=True)
-def energies(v, w, mass, inertia, r, pint, pflt, wfn, wfs, wov, mp, periodic):
-    """(kinetic translational, kinetic rotational, elastic) energy; serial sums in grain and pair order."""
+def energies(v, w, mass, inertia, r, pint, pflt, bstate, wfs, wov, mp):
+    """(kinetic translational, kinetic rotational, elastic) energy; serial sums in grain and pair order.
+
+    Elastic: ``kn overlap^2 / 2 + |fs|^2 / (2 ks)`` per touching or bonded pair and grain-wall contact. O(n + m).
+    """
     n, d = v.shape
     ekt = 0.0
     ekr = 0.0
@@ -689,8 +692,9 @@ def energies(v, w, mass, inertia, r, pint, pflt, wfn, wfs, wov, mp, periodic):
         ov = pflt[p, 10]
         i = pint[p, 0]
         j = pint[p, 1]
-        kn = 2.0 * E * r[i] * r[j] / (r[i] + r[j])
-        if ov > 0.0 or pint[p, 2] >= 0:
+        b = pint[p, 2]
+        if ov > 0.0 or (b >= 0 and bstate[b, 0] == 1):
+            kn = 2.0 * E * r[i] * r[j] / (r[i] + r[j])
             el += 0.5 * kn * ov * ov
             if ratio > 0.0:
                 fs2 = pflt[p, 0] ** 2 + pflt[p, 1] ** 2 + pflt[p, 2] ** 2

@@ -108,7 +108,7 @@ class BrokenBonds:
         return int(self.i.size)
 
 
-def contacts_of(x, r, pint, pflt, bstate, wfs, wfn, wov, wpos, periodic, dim) -> Contacts:
+def contacts_of(x, r, pint, pflt, bstate, wfs, wfn, wov, dim) -> Contacts:
     """The :class:`Contacts` of a state's arrays (see :mod:`poregas.dem._kernels` for their layout). O(n + m)."""
     d = dim
     bond = pint[:, 2]

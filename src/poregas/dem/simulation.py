@@ -308,7 +308,8 @@ class DEMSimulation(SteppingModel):
         Raises
         ------
         DEMInstability
-            Non-finite values, or a grain passed into another or a wall by more than its radius (names the step).
+            Non-finite values, or a grain passed into another or a wall by more than its radius (names the
+            step; the state is left at that step, not to be continued).
         """
         if self.state is None:
             self.prepare()
@@ -360,8 +361,7 @@ class DEMSimulation(SteppingModel):
     def contacts(self) -> Contacts:
         """The current contacts (grain pairs touching or bonded, grain-wall contacts) as plain arrays."""
         s = self.state
-        return contacts_of(s.x, self.r, s.pint, s.pflt, s.bstate, s.wfs, s.wfn, s.wov, s.wall_pos,
-                           self.box.periodic, self.dim)
+        return contacts_of(s.x, self.r, s.pint, s.pflt, s.bstate, s.wfs, s.wfn, s.wov, self.dim)
 
     def broken_bonds(self) -> BrokenBonds:
         """The bonds broken so far (pair, step, time, point, mode, force)."""
@@ -403,8 +403,8 @@ class DEMSimulation(SteppingModel):
         live = count >= d
         row["coordination"] = float(count[live].mean()) if live.any() else 0.0
         row["n_contacts"] = int(c.n + c.wall_grain.size)
-        ekt, ekr, el = K.energies(s.v, s.w, self.mass, self.inertia, self.r, s.pint, s.pflt, s.wfn, s.wfs, s.wov,
-                                  self.mp, self.box.periodic)
+        ekt, ekr, el = K.energies(s.v, s.w, self.mass, self.inertia, self.r, s.pint, s.pflt, s.bstate, s.wfs,
+                                  s.wov, self.mp)
         row["kinetic_energy"] = float(ekt + ekr)
         row["elastic_energy"] = float(el)
         fn = np.concatenate([np.abs(c.normal_force), np.abs(c.wall_normal_force)])
