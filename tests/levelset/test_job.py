@@ -148,6 +148,8 @@ def test_pqs_config_round_trips_through_pickle_and_a_plain_dict():
     ({"packing": "p.xyzr", "shape": (4, 4)}, "--shape is not used by --packing (only by --image); drop --shape"),
     ({"image": "a.npy", "dtype": "uint8"}, "--dtype is used only with --shape (raw --image files); drop --dtype"),
     ({"throats": "p.xyzr", "width": 0.3}, "--width is not used by --throats (only by slit2d); drop --width"),
+    ({"throats": "p.xyzr", "kappa_max": 9.0}, "--kappa-max is not used by --throats (each throat's ladder is its own"),
+    ({"throats": "p.xyzr", "open_faces": True}, "--open-faces is not used by --throats"),
 ])
 def test_options_the_chosen_input_ignores_are_refused_naming_them(options, message):
     from poregas.levelset.job import check_option_users

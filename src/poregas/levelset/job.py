@@ -24,7 +24,7 @@ from .policy import MSP_TOUCHING, default_ladder, default_snapshot_every
 from .pqs import PQSSimulation, min_cells_along_flow
 from .result import PQSResult
 
-__all__ = ["GEOMETRIES", "OPTION_USERS", "PQSConfig", "PQSJobResult", "PQSPlan", "check_option_users", "pqs_job",
+__all__ = ["GEOMETRIES", "OPTION_USERS", "RUN_OPTIONS", "PQSConfig", "PQSJobResult", "PQSPlan", "check_option_users", "pqs_job",
            "plan_pqs", "run_plan"]
 
 #: The built-in geometries of ``--geometry`` (the command offers exactly these).
@@ -38,6 +38,10 @@ OPTION_USERS = {
     "dtype": ("--image",), "grain_value": ("--image",), "length_scale": ("--image",), "sample": ("--throats",),
     "seed": ("--throats",),
 }
+
+#: Options of a PQS run (ladder, faces, snapshots) that ``--throats`` does not use (its ladders are per throat).
+RUN_OPTIONS = ("dkappa", "curvature_start", "kappa_max", "kappa_min", "inlet", "outlet", "open_faces",
+               "snapshot_every")
 
 
 def check_option_users(options: Mapping[str, Any]) -> None:
@@ -54,6 +58,7 @@ def check_option_users(options: Mapping[str, Any]) -> None:
     ------
     ValueError
         ``--gap is not used by --geometry tube3d (only by gap2d, throat3); drop --gap``;
+        a ladder, face or snapshot option (:data:`RUN_OPTIONS`) with ``--throats``;
         ``--dtype`` without ``--shape`` for an image.
     """
     geometry = options.get("geometry")
@@ -65,6 +70,12 @@ def check_option_users(options: Mapping[str, Any]) -> None:
             flag = "--" + name.replace("_", "-")
             raise ValueError(f"{flag} is not used by {'--geometry ' * bool(geometry)}{src} "
                              f"(only by {', '.join(users)}); drop {flag}")
+    if src == "--throats":
+        for name in RUN_OPTIONS:
+            if options.get(name):
+                flag = "--" + name.replace("_", "-")
+                raise ValueError(f"{flag} is not used by --throats (each throat's ladder is its own; only by a PQS "
+                                 f"run of --geometry, --packing or --image); drop {flag}")
     if src == "--image" and options.get("dtype") is not None and not options.get("shape"):
         raise ValueError("--dtype is used only with --shape (raw --image files); drop --dtype")
 
