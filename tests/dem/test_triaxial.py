@@ -8,6 +8,9 @@ at each test). A realistic size runs in the ``slow`` test.
 
 from __future__ import annotations
 
+import functools
+import pickle
+
 import numpy as np
 import pytest
 
@@ -118,6 +121,14 @@ def test_curve_and_summary_follow_the_command_contract(wall_run):
     assert s["n_grains"] == _FAST["n"] and s["inertial_number"] == pytest.approx(_FAST["inertial_number"])
     assert s["peak_deviator_stress"] == pytest.approx(wall_run.curve["deviator_stress"].max())
     assert 0 < s["seconds"] and s["steps"] > s["consolidation_steps"] > 0
+
+
+def test_job_config_and_result_pickle_for_worker_processes(wall_run):
+    config = TriaxialConfig(**_FAST)
+    assert pickle.loads(pickle.dumps(functools.partial(triaxial_job, config))).args == (config,)
+    back = pickle.loads(pickle.dumps(wall_run))
+    assert back.summary() == wall_run.summary()
+    assert all(np.array_equal(back.curve[k], wall_run.curve[k]) for k in wall_run.curve)
 
 
 def test_biaxial_test_of_disks_runs_and_mobilises_friction(seed):

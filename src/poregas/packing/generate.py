@@ -560,7 +560,7 @@ def generate_packing(
     its grains keep gaps of ``((phi_J / phi)^(1/d) - 1)(r_i + r_j)``. A target
     below that pack's porosity is refused with its porosity, after the cost of
     the jamming run. Physically stable
-    loose packs need friction (DEM), which this generator does not model.
+    loose packs need friction: ``method="dem"``.
 
     Memory: about 1 kB per grain (measured peak 1.06 kB for 10^4 equal
     spheres, 1.10 kB for 10^5; 0.80 kB at std/mean 0.5); requests larger than
