@@ -24,8 +24,8 @@ from .policy import MSP_TOUCHING, default_ladder, default_snapshot_every
 from .pqs import PQSSimulation, min_cells_along_flow
 from .result import PQSResult
 
-__all__ = ["GEOMETRIES", "OPTION_USERS", "RUN_OPTIONS", "PQSConfig", "PQSJobResult", "PQSPlan", "check_option_users", "pqs_job",
-           "plan_pqs", "run_plan"]
+__all__ = ["GEOMETRIES", "OPTION_USERS", "RUN_OPTIONS", "PQSConfig", "PQSJobResult", "PQSPlan", "check_option_users",
+           "pqs_job", "plan_pqs", "run_plan"]
 
 #: The built-in geometries of ``--geometry`` (the command offers exactly these).
 GEOMETRIES = ("gap2d", "slit2d", "tube3d", "throat3", "fracture2d", "finney75")
