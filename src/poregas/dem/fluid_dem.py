@@ -117,6 +117,12 @@ class FluidDEM(SteppingModel):
         Coupled steps per driver step (row).
     remesh_every : int
         Re-tessellate every this many coupled steps (0: only when a domain inverts).
+    volume_floor : float
+        Smallest storage volume of a domain, a fraction of the mean pore volume.
+    profile_bins : int
+        With a sealed axis, add to each row the width-averaged pressure profile: ``profile`` (volume-weighted
+        mean pressure of the domains in each of this many equal slabs, by distance of their centroid from the
+        ``+`` face) and ``profile_position`` (the slabs' volume-weighted mean distance); 0: none.
     """
 
     name = "fluid_dem"
@@ -125,7 +131,7 @@ class FluidDEM(SteppingModel):
     def __init__(self, dem: DEMSimulation, fluid: Fluid, *, sealed_axis: int | None = None,
                  boundary_pressure: Mapping[str, float] | None = None, initial_pressure: float = 0.0,
                  pressure_update: str = "implicit", grain_steps: int = 1, steps_per_record: int = 10,
-                 remesh_every: int = 0, volume_floor: float = VOLUME_FLOOR):
+                 remesh_every: int = 0, volume_floor: float = VOLUME_FLOOR, profile_bins: int = 0):
         if not isinstance(dem, DEMSimulation):
             raise TypeError(f"FluidDEM: dem must be a DEMSimulation, got {type(dem).__name__}")
         if not isinstance(fluid, Fluid):
@@ -136,10 +142,12 @@ class FluidDEM(SteppingModel):
         if pressure_update not in PRESSURE_UPDATES:
             raise ValueError(f"FluidDEM: pressure_update must be one of {PRESSURE_UPDATES}, got {pressure_update!r}")
         for name, v, low in (("grain_steps", grain_steps, 1), ("steps_per_record", steps_per_record, 1),
-                             ("remesh_every", remesh_every, 0)):
+                             ("remesh_every", remesh_every, 0), ("profile_bins", profile_bins, 0)):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
                 raise ValueError(f"FluidDEM: {name} must be an integer >= {low}, got {v!r}")
         d = dem.dim
+        if profile_bins and sealed_axis is None:
+            raise ValueError("FluidDEM: profile_bins needs a sealed_axis (the profile runs along it)")
         if sealed_axis is not None and not (isinstance(sealed_axis, (int, np.integer)) and 0 <= sealed_axis < d):
             raise ValueError(f"FluidDEM: sealed_axis must be an axis in [0, {d}), got {sealed_axis!r}")
         bp = dict(boundary_pressure or {})
@@ -160,6 +168,7 @@ class FluidDEM(SteppingModel):
         self.grain_steps, self.steps_per_record, self.remesh_every = int(grain_steps), int(steps_per_record), \
             int(remesh_every)
         self.volume_floor = float(volume_floor)
+        self.profile_bins = int(profile_bins)
         self.dt = self.dem.dt * self.grain_steps
         self.solver = FluidLinearSolver()
         self.seconds = {"grains": 0.0, "fluid": 0.0, "remesh": 0.0}
@@ -175,7 +184,7 @@ class FluidDEM(SteppingModel):
                   "boundary_pressure": self.boundary_pressure, "initial_pressure": self.initial_pressure,
                   "pressure_update": self.pressure_update, "grain_steps": self.grain_steps,
                   "steps_per_record": self.steps_per_record, "remesh_every": self.remesh_every,
-                  "volume_floor": self.volume_floor}
+                  "volume_floor": self.volume_floor, "profile_bins": self.profile_bins}
         return params, arrays
 
     def prepare(self) -> None:
@@ -293,8 +302,15 @@ class FluidDEM(SteppingModel):
         return fixed, fp
 
     def _geometry(self, mesh: FluidMesh, x: np.ndarray, lengths: np.ndarray, pressure: np.ndarray) -> FluidGeometry:
+        """The domains' geometry; reused while the mesh, grains, box and radii are the same (fixed grains)."""
         r = self.fluid.compressed_radii(self.dem.r, grain_mean_pressure(mesh, pressure, self.dem.n))
-        return fluid_geometry(mesh, x, lengths, r, self.fluid, volume_floor=self.volume_floor)
+        c = self.__dict__.get("_geo_cache")
+        if c is not None and c[0] is mesh and np.array_equal(c[1], x) and np.array_equal(c[2], lengths) \
+                and np.array_equal(c[3], r):
+            return c[4]
+        geo = fluid_geometry(mesh, x, lengths, r, self.fluid, volume_floor=self.volume_floor)
+        self._geo_cache = (mesh, x.copy(), lengths.copy(), np.array(r, copy=True), geo)
+        return geo
 
     # ------------------------------------------------------------ stepping
     def _coupled_step(self, control: Control) -> None:
@@ -363,6 +379,25 @@ class FluidDEM(SteppingModel):
             setattr(st, f"dem_{k}", getattr(ds, k))
 
     # ------------------------------------------------------------ measures
+    def profile(self, geo: FluidGeometry) -> tuple[list, list]:
+        """Width-averaged pressures and mean distances from the ``+`` face of ``profile_bins`` equal slabs.
+
+        A slab without a domain gives None. O(T).
+        """
+        ax = int(self.sealed_axis)
+        length = float(self.dem.state.lengths[ax])
+        dist = length - np.mod(geo.centroid[:, ax], length)
+        k = np.minimum((dist / length * self.profile_bins).astype(np.int64), self.profile_bins - 1)
+        v = geo.volume
+        vol = np.bincount(k, weights=v, minlength=self.profile_bins)
+        pv = np.bincount(k, weights=v * self.state.pressure, minlength=self.profile_bins)
+        zv = np.bincount(k, weights=v * dist, minlength=self.profile_bins)
+        empty = vol <= 0
+        vol = np.where(empty, 1.0, vol)
+        pressure = [None if e else float(q) for e, q in zip(empty, pv / vol)]
+        position = [None if e else float(q) for e, q in zip(empty, zv / vol)]
+        return pressure, position
+
     def stored_mass(self) -> float:
         """Fluid mass in the domains not held at a prescribed pressure."""
         fixed, _ = self._reservoirs(self._mesh)
@@ -379,8 +414,11 @@ class FluidDEM(SteppingModel):
         ``mass_balance_error``, ``net_inflow`` (cumulative, kg; per unit thickness in 2D), ``n_domains``, ``remeshes``."""
         st, ds = self.state, self.dem.state
         row = self.dem.row()
-        geo_v = self._geometry(self._mesh, ds.x, ds.lengths, st.pressure).volume
+        geo = self._geometry(self._mesh, ds.x, ds.lengths, st.pressure)
+        geo_v = geo.volume
         row["mean_pressure"] = float(np.sum(st.pressure * geo_v) / np.sum(geo_v))
+        if self.profile_bins:
+            row["profile"], row["profile_position"] = self.profile(geo)
         row["fluid_mass"] = self.stored_mass()
         row["net_inflow"] = float(st.inflow)
         row["mass_balance_error"] = self.mass_balance_error()

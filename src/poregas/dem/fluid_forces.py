@@ -27,51 +27,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..network.tessellation import face_vertices
+from . import _kernels_fluid
 
 __all__ = ["fluid_forces", "fluid_stiffness", "sector_face_weights"]
-
-
-def _outward_normals(pos: np.ndarray) -> np.ndarray:
-    """Outward unit normal (T, d + 1, d) of the face opposite each vertex of d-simplices ``pos`` (T, d + 1, d)."""
-    t, k, d = pos.shape
-    fv = face_vertices(d)
-    out = np.empty((t, k, d))
-    for j in range(k):
-        f = pos[:, fv[j]]
-        if d == 2:
-            e = f[:, 1] - f[:, 0]
-            n = np.column_stack([-e[:, 1], e[:, 0]])
-        else:
-            n = np.cross(f[:, 1] - f[:, 0], f[:, 2] - f[:, 0])
-        away = f[:, 0] - pos[:, j]
-        n *= np.sign(np.einsum("ij,ij->i", n, away))[:, None]
-        out[:, j] = n / np.linalg.norm(n, axis=1)[:, None]
-    return out
 
 
 def sector_face_weights(pos: np.ndarray, radii: np.ndarray) -> np.ndarray:
     """``W[t, i] = sum_{f through i} A_{i,f} m_f``: the force (T, d + 1, d) of a unit pressure in domain t on grain i.
 
-    ``pos`` (T, d + 1, d) vertex positions, ``radii`` (T, d + 1) the grain radii at them. O(T d^3).
+    ``pos`` (T, d + 1, d) vertex positions, ``radii`` (T, d + 1) the grain radii at them. A numba
+    kernel (:mod:`poregas.dem._kernels_fluid`), O(T d^3): about 1 microsecond a tetrahedron.
     """
-    t, k, d = pos.shape
-    m = _outward_normals(pos)
-    w = np.zeros((t, k, d))
-    for i in range(k):
-        for j in range(k):
-            if j == i:
-                continue  # face opposite j contains i
-            if d == 2:
-                area = radii[:, i]
-            else:
-                others = [q for q in range(k) if q not in (i, j)]
-                u = pos[:, others[0]] - pos[:, i]
-                v = pos[:, others[1]] - pos[:, i]
-                c = np.einsum("ij,ij->i", u, v) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
-                area = 0.5 * np.arccos(np.clip(c, -1.0, 1.0)) * radii[:, i] ** 2
-            w[:, i] += area[:, None] * m[:, j]
-    return w
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    radii = np.ascontiguousarray(radii, dtype=np.float64)
+    if pos.ndim != 3 or pos.shape[2] not in (2, 3) or pos.shape[1] != pos.shape[2] + 1:
+        raise ValueError(f"sector_face_weights: pos must be (T, d + 1, d) with d = 2 or 3, got {pos.shape}")
+    if radii.shape != pos.shape[:2]:
+        raise ValueError(f"sector_face_weights: radii must be {pos.shape[:2]}, got {radii.shape}")
+    return _kernels_fluid.sector_weights(pos, radii)
 
 
 def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressure: np.ndarray,
@@ -93,16 +66,15 @@ def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressur
     Returns
     -------
     ndarray (n_grains, d)
-        Summed in a fixed order (``np.add.at`` over domains in index order). O(T d^3).
+        Summed serially over domains in index order (the same bytes for any thread count). O(T d^3).
     """
     pos = np.asarray(pos, dtype=float)
     t, k, d = pos.shape
     if radii.shape != (t, k) or grains.shape != (t, k) or np.shape(pressure) != (t,):
         raise ValueError(f"fluid_forces: radii and grains must be ({t}, {k}) and pressure ({t},)")
-    w = sector_face_weights(pos, radii) * np.asarray(pressure, dtype=float)[:, None, None]
-    out = np.zeros((n_grains, d))
-    np.add.at(out, grains.ravel(), w.reshape(-1, d))
-    return out
+    w = sector_face_weights(pos, radii)
+    return _kernels_fluid.accumulate_forces(w, np.ascontiguousarray(grains, dtype=np.int64),
+                                            np.ascontiguousarray(pressure, dtype=np.float64), int(n_grains))
 
 
 def fluid_stiffness(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, volume: np.ndarray,

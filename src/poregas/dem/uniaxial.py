@@ -1,0 +1,241 @@
+"""Uniaxial pressurization (the paper's Fig. 18): a sudden pressure at one face, the far face impermeable.
+
+The sample is a periodic grain pack whose fluid is sealed along the last axis
+(y in 2D, z in 3D; :mod:`poregas.dem.fluid_mesh`): the domains touching the
+``+`` face are held at ``boundary_pressure`` from time 0, the ``-`` face is
+impermeable, the fluid starts at 0. The grains are held fixed (rigid
+skeleton), so the coupled model (:class:`poregas.dem.fluid_dem.FluidDEM`,
+grains fixed) solves Eq. 8 with ``dVp = 0``, and the continuum answer is 1D
+diffusion with
+
+    D = k K_f / (mu phi)
+
+(storage ``phi / K_f`` of a rigid skeleton; the drained stiffness of fixed
+grains is infinite), k the permeability MEASURED on the same network by one
+steady-flow solve between the two faces (:func:`poregas.dem.fluid_network.permeability`),
+independently of the transient. With z the distance from the pressurised
+domains and H the distance from them to the impermeable face (the sealed plane):
+
+    p(z, t) / p_b = 1 - sum_n 2/M_n sin(M_n z / H) exp(-M_n^2 D t / H^2),  M_n = (2n + 1) pi / 2
+
+(Carslaw and Jaeger). The recorded width-averaged profiles are compared with it
+(``rms_error``, relative to p_b, at the predicted D) and a diffusivity is fitted
+to them (``diffusivity_fitted``, least squares in log D).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from ..driver import Steps
+from ..packing.job import _choice, _int_at_least, _is_int, _nonneg, _positive, option_fields
+from .fluid import CONDUCTANCES, Fluid
+from .fluid_dem import FluidDEM
+from .fluid_mesh import AXES, build_fluid_mesh
+from .fluid_network import PRESSURE_UPDATES, fluid_geometry, permeability
+from .material import Material, critical_time_step
+from .simulation import DEMSimulation
+
+__all__ = ["UniaxialConfig", "UniaxialResult", "diffusion_profile", "fit_diffusivity", "uniaxial_job"]
+
+
+@dataclass(frozen=True)
+class UniaxialConfig:
+    """The options of ``poregas dem uniaxial`` (SI units), validated on construction naming the option.
+
+    Attributes
+    ----------
+    dim : {2, 3}
+    n : int
+        Grains of the generated periodic pack (>= 16 in 2D, 64 in 3D); ignored with ``packing``.
+    packing : str, optional
+        A periodic packing file instead (radii in metres).
+    mean_radius : float
+        Mean grain radius (m) of the generated pack.
+    seed : int
+    bulk_modulus, viscosity : float
+        Fluid K_f (Pa) and mu (Pa s); default water.
+    a0 : float
+        Eq. 9 aperture at zero gap, as a fraction of the mean radius (default 0.02).
+    aperture_multiplier : float
+        Eq. 9's f (default 1).
+    conductance : {"lubrication", "paper"}
+    kappa : float
+        Eq. 6's constant for ``conductance="paper"``.
+    boundary_pressure : float
+        Pressure (Pa) applied at the ``+`` face at time 0 (> 0).
+    duration : float
+        Run length in units of ``H^2 / D`` (predicted D), > 0.
+    steps : int
+        Fluid time steps over the run (>= records).
+    records : int
+        Profiles recorded (>= 2).
+    bins : int
+        Slabs of the width-averaged profile (>= 2).
+    pressure_update : {"implicit", "explicit"}
+    young, density : float
+        Grain material (the grains are fixed; they set the DEM time step).
+    checkpoint_dir : str, optional
+    progress : bool
+    """
+
+    dim: int = 2
+    n: int = 400
+    packing: str | None = None
+    mean_radius: float = 5e-4
+    seed: int = 0
+    bulk_modulus: float = 2.2e9
+    viscosity: float = 1e-3
+    a0: float = 0.02
+    aperture_multiplier: float = 1.0
+    conductance: str = "lubrication"
+    kappa: float = 1.0
+    boundary_pressure: float = 1e5
+    duration: float = 0.5
+    steps: int = 400
+    records: int = 20
+    bins: int = 20
+    pressure_update: str = "implicit"
+    young: float = 1e8
+    density: float = 2650.0
+    checkpoint_dir: str | None = None
+    progress: bool = False
+
+    def __post_init__(self) -> None:
+        if not _is_int(self.dim) or self.dim not in (2, 3):
+            raise ValueError(f"--dim: must be 2 or 3, got {self.dim!r}")
+        object.__setattr__(self, "n", _int_at_least("n", self.n, 16 if self.dim == 2 else 64))
+        object.__setattr__(self, "seed", _int_at_least("seed", self.seed, 0, " (seeds are non-negative integers)"))
+        for name in ("mean_radius", "bulk_modulus", "viscosity", "kappa", "boundary_pressure", "duration",
+                     "young", "density"):
+            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        for name in ("a0", "aperture_multiplier"):
+            object.__setattr__(self, name, _nonneg(name, getattr(self, name)))
+        if self.a0 == 0 and self.aperture_multiplier == 0:
+            raise ValueError("--a0, --aperture-multiplier: both 0 close every throat; give --a0 > 0")
+        object.__setattr__(self, "records", _int_at_least("records", self.records, 2))
+        object.__setattr__(self, "steps", _int_at_least("steps", self.steps, self.records,
+                                                        " (at least one fluid step per record)"))
+        object.__setattr__(self, "bins", _int_at_least("bins", self.bins, 2))
+        _choice("conductance", self.conductance, CONDUCTANCES)
+        _choice("pressure_update", self.pressure_update, PRESSURE_UPDATES)
+        if self.packing is not None and (not isinstance(self.packing, str) or not self.packing):
+            raise TypeError(f"--packing: must be a file name, got {self.packing!r}")
+        if not isinstance(self.progress, bool):
+            raise TypeError(f"--progress: must be true or false, got {self.progress!r}")
+
+    @classmethod
+    def from_options(cls, options: Mapping[str, Any] | object) -> UniaxialConfig:
+        """A configuration from a mapping of option names (strict; ``-`` or ``_``) or an object's attributes."""
+        return cls(**option_fields(cls, options, "dem uniaxial"))
+
+    def fluid(self, mean_radius: float) -> Fluid:
+        """The :class:`Fluid` of these options for grains of this mean radius."""
+        return Fluid(bulk_modulus=self.bulk_modulus, viscosity=self.viscosity, kappa=self.kappa,
+                     a0=self.a0 * mean_radius, f=self.aperture_multiplier, conductance=self.conductance)
+
+
+@dataclass
+class UniaxialResult:
+    """``profiles``: the columns of ``uniaxial.csv`` (``time, position, pressure``); ``info``: the summary."""
+
+    profiles: dict[str, np.ndarray]
+    info: dict
+
+    def summary(self) -> dict:
+        """``mass_balance_error, n_grains, n_domains, steps, seconds, pressure_update, diffusivity_predicted,
+        diffusivity_fitted, boundary_pressure, length, rms_error, permeability, porosity`` ..."""
+        return dict(self.info)
+
+
+def diffusion_profile(z: np.ndarray, t: float, length: float, diffusivity: float, pressure: float,
+                      terms: int = 400) -> np.ndarray:
+    """The 1D solution above: pressure at distances z from the pressurised face at time t (series of ``terms``)."""
+    z = np.asarray(z, dtype=float)
+    m = (2 * np.arange(terms) + 1) * math.pi / 2
+    decay = np.exp(-m * m * diffusivity * t / length**2)
+    keep = decay > 1e-18  # later terms are below round-off
+    s = (2.0 / m[keep] * decay[keep]) @ np.sin(np.outer(m[keep], z) / length)
+    return pressure * (1.0 - s)
+
+
+def fit_diffusivity(times: np.ndarray, z: np.ndarray, p: np.ndarray, length: float, pressure: float,
+                    guess: float) -> float:
+    """Least-squares diffusivity of profiles ``p`` at (times, z) against :func:`diffusion_profile`, within
+    a factor 100 of ``guess`` (bounded search in log D)."""
+    def cost(logd: float) -> float:
+        d = math.exp(logd)
+        return float(sum(np.sum((diffusion_profile(z, t, length, d, pressure) - q) ** 2)
+                         for t, q in zip(times, p)))
+
+    lo, hi = math.log(guess / 100), math.log(guess * 100)
+    res = minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6})
+    return float(math.exp(res.x))
+
+
+def uniaxial_job(config: UniaxialConfig | Mapping[str, Any]) -> UniaxialResult:
+    """Run the uniaxial pressurization test of these options (pure: writes no file, prints nothing).
+
+    Cost: the pack (generation), one tessellation, one steady solve, and
+    ``steps`` fluid steps of O(T + M) each plus the DEM's step of the fixed
+    grains; with the implicit update one LU factorisation for the whole run
+    (fixed grains).
+    """
+    from .triaxial import sample_packing
+
+    if not isinstance(config, UniaxialConfig):
+        config = UniaxialConfig.from_options(config)
+    pack = sample_packing(config)
+    if not pack.box.periodic.all():
+        raise ValueError("--packing: the uniaxial test needs a periodic packing (a '# box:' line)")
+    d = pack.dim
+    ax = d - 1
+    rmean = float(pack.radii.mean())
+    fluid = config.fluid(rmean)
+    L = pack.box.lengths
+    # independent prediction: steady-flow permeability of the same network, rigid-skeleton storage phi / K_f
+    mesh = build_fluid_mesh(pack.centers, pack.radii, pack.box, sealed_axis=ax)
+    geo = fluid_geometry(mesh, pack.centers, L, pack.radii, fluid)
+    perm = permeability(mesh, geo, L, fluid)
+    k = perm["permeability"]
+    phi = float(geo.volume.sum() / pack.box.volume)
+    diff = k * fluid.bulk_modulus / (fluid.viscosity * phi)
+    top = mesh.face_domains[f"{AXES[ax]}+"]
+    h = float(np.mod(geo.centroid[top, ax], L[ax]).mean())  # pressurised layer to the impermeable plane
+    t_end = config.duration * h**2 / diff
+    dt_fluid = t_end / config.steps
+    material = Material(density=config.density, young=config.young)
+    dt_dem = 0.2 * critical_time_step(pack.radii, material, d)
+    grain_steps = max(1, math.ceil(dt_fluid / dt_dem))
+    steps = config.steps - config.steps % config.records
+    sim = DEMSimulation(pack, material, dt=dt_fluid / grain_steps, fixed=np.ones(pack.n, bool))
+    model = FluidDEM(sim, fluid, sealed_axis=ax, boundary_pressure={f"{AXES[ax]}+": config.boundary_pressure},
+                     pressure_update=config.pressure_update, grain_steps=grain_steps,
+                     steps_per_record=steps // config.records, profile_bins=config.bins)
+    model.run(Steps(config.records), progress=config.progress, checkpoint=config.checkpoint_dir)
+    res = model.result
+    times = res.table["time"].astype(float)
+    offset = L[ax] - h  # distance of the pressurised layer from the + plane
+    prof = np.array(res.table["profile"], dtype=float)
+    pos = np.array(res.table["profile_position"], dtype=float) - offset
+    keep = np.all(np.isfinite(prof), axis=0) & np.all(np.isfinite(pos), axis=0) & (pos[0] > 0) & (pos[0] <= h)
+    prof, pos = prof[:, keep], pos[:, keep]
+    exact = np.array([diffusion_profile(pos[i], t, h, diff, config.boundary_pressure) for i, t in enumerate(times)])
+    rms = float(np.sqrt(np.mean((prof - exact) ** 2)) / config.boundary_pressure)
+    fitted = fit_diffusivity(times, pos[0], prof, h, config.boundary_pressure, diff)
+    s = res.summary()
+    info = {"mass_balance_error": s["mass_balance_error"], "n_grains": pack.n, "n_domains": s["n_domains"],
+            "steps": int(steps), "seconds": s["seconds"], "pressure_update": config.pressure_update, "dim": d,
+            "diffusivity_predicted": diff, "diffusivity_fitted": fitted, "boundary_pressure": config.boundary_pressure,
+            "length": h, "rms_error": rms, "permeability": k, "porosity": phi, "duration": t_end,
+            "dt_fluid": dt_fluid, "factorisations": s["factorisations"], "fluid_substeps": s["fluid_substeps"],
+            "config": {k2: v for k2, v in asdict(config).items() if k2 not in ("checkpoint_dir", "progress")}}
+    n_rec, n_bin = prof.shape
+    profiles = {"time": np.repeat(times, n_bin), "position": pos.ravel(), "pressure": prof.ravel()}
+    return UniaxialResult(profiles=profiles, info=info)
