@@ -15,9 +15,10 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    Love–Weber stress ``p = pressure E``, default ``pressure`` 1e-4, so contact
    overlaps are ~1e-4 R; strain capped at :data:`MAX_STRAIN_PER_STEP` = 3e-5 per
    time step) with Coulomb friction ``mu`` between grains and local damping 0.1,
-   until the mean stress has stayed within 2 % of ``p``, with the unbalanced force
-   ratio below 0.1 (the cell servo keeps a floor of a few hundredths there), for
-   five records of 500 steps;
+   until the mean stress has stayed within 2 % of ``p`` for five records of 500
+   steps with the unbalanced force ratio below 0.1 at the last (the cell servo
+   keeps a floor of a few hundredths there), or for twenty records whatever that
+   ratio (wide frictionless distributions stay above 0.1 under the servo);
 3. **rest**: the servo goes on with its strain capped at
    :data:`REST_STRAIN_PER_STEP` (1e-6 per step, so its jitter no longer shakes the
    grains and a pack that had jammed only transiently is still brought back to
@@ -58,6 +59,7 @@ _SERVO_UNBALANCED = 0.1
 _DAMPING = 0.1  # local damping: 0.5 leaves frictionless packs looser (porosity 0.371-0.379 at 200 spheres)
 _RECORD = 500  # time steps per record
 _SETTLED = 5  # records the stress must stay at its target before the rest phase
+_SETTLED_LONG = 20
 #: ... with the mean stress within this fraction of the target ...
 REST_STRESS_TOL = 0.05
 #: Cap on the cell's strain per time step while the pack comes to rest: the servo still holds the stress, but its
@@ -134,14 +136,15 @@ def _stresses(row: dict, dim: int) -> np.ndarray:
 
 
 def _servo_to(sim: DEMSimulation, servo: Control, pressure: float, max_records: int) -> None:
-    """Servo the cell until the mean stress has stayed within 2 % of ``pressure`` for :data:`_SETTLED` records."""
+    """Servo the cell until the mean stress has stayed within 2 % of ``pressure`` for :data:`_SETTLED` records
+    with the unbalanced force ratio below 0.1 at the last, or for :data:`_SETTLED_LONG` records whatever it is
+    (wide frictionless distributions keep it above 0.1 under the servo; the rest phase checks equilibrium)."""
     settled = 0
     for _ in range(max_records):
         row = sim.advance(_RECORD, servo)
         s = _stresses(row, sim.dim)
-        ok = abs(s.mean() / pressure - 1.0) <= _STRESS_TOL and row["unbalanced_force"] <= _SERVO_UNBALANCED
-        settled = settled + 1 if ok else 0
-        if settled >= _SETTLED:
+        settled = settled + 1 if abs(s.mean() / pressure - 1.0) <= _STRESS_TOL else 0
+        if (settled >= _SETTLED and row["unbalanced_force"] <= _SERVO_UNBALANCED) or settled >= _SETTLED_LONG:
             return
     raise ValueError(f"DEM packing: the compaction did not reach the stress {pressure:g} E within "
                      f"{max_records * _RECORD} time steps (stresses {s.tolist()})")
