@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..io.files import write_csv, write_json
-from . import _common
+from . import _common, dem_fluid
 
 if TYPE_CHECKING:
     from ..dem.triaxial import TriaxialResult
@@ -49,7 +49,7 @@ def register(sub) -> None:
         "(peak_friction_angle_deg, residual_friction_angle_deg, peak_deviator_stress, n_grains, steps, seconds, dt, "
         "...) and plots. SI units; stresses and strains compression positive.",
     )
-    p.add_argument("test", choices=TESTS, nargs="?", help="the lab test (triaxial)")
+    p.add_argument("test", choices=TESTS + dem_fluid.TESTS, nargs="?", help="the lab test (triaxial, uniaxial)")
     p.add_argument("--dim", type=_integer, default=3, help="3 = spheres (triaxial), 2 = disks (biaxial); default 3")
     p.add_argument("--n", type=_integer, default=500,
                    help="grains of the generated sample (a jammed pack, poregas pack's; default 500; at least 64 "
@@ -77,6 +77,7 @@ def register(sub) -> None:
                    help="write VTK frames (vtk/grains.pvd + grains_NNNNN.vtp: grains with radius, velocity, force; "
                         "contacts as lines with normal force) every 20 records and at the end, for ParaView; a "
                         "resumed run's series starts where it resumed")
+    dem_fluid.add_options(p)
     _common.add_common(p, "poregas-dem")
     p.set_defaults(func=run, resumable=True)
 
@@ -132,7 +133,9 @@ def run(args: argparse.Namespace) -> int:
     from ..io.checkpoint import CheckpointMismatch
 
     if args.test is None:
-        raise _common.UserError(f"name the test: poregas dem {{{', '.join(TESTS)}}} ...")
+        raise _common.UserError(f"name the test: poregas dem {{{', '.join(TESTS + dem_fluid.TESTS)}}} ...")
+    if args.test in dem_fluid.TESTS:
+        return dem_fluid.run(args)
     config_from_args(args)  # refuse bad options before anything is created
     out = _common.out_dir(args)
     config = config_from_args(args, out)
