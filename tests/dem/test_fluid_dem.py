@@ -26,8 +26,9 @@ def _model(seed, *, dt=4e-6, velocities=0.0, **kw):
     return FluidDEM(sim, fl, **kw)
 
 
-def test_fast_undrained_compaction_pressurises_the_fluid(seed):
-    m = _model(seed(21), steps_per_record=20)
+@pytest.mark.parametrize("update", ["implicit", "explicit"])
+def test_fast_undrained_compaction_pressurises_the_fluid(update, seed):
+    m = _model(seed(21), steps_per_record=20, pressure_update=update)
     ctrl = Control(strain_rate={"x": 2.0, "y": 2.0})
     m.prepare()
     vp0 = m.dem.volume - np.pi * (m.dem.r**2).sum()
@@ -107,3 +108,15 @@ def test_bad_options_are_refused_by_name(seed):
         _model(seed(26), sealed_axis=1, boundary_pressure={"x+": 1.0})
     with pytest.raises(ValueError, match="grain_steps must be an integer >= 1"):
         _model(seed(26), grain_steps=0)
+
+
+def test_grain_compressibility_shrinks_the_grains_by_eq7(seed):
+    ks = 1e7
+    m = _model(seed(27), initial_pressure=3e5)
+    m.fluid = Fluid(bulk_modulus=K_F, a0=2e-5, conductance="lubrication", grain_bulk_modulus=ks)
+    m.prepare()
+    st, ds = m.state, m.dem.state
+    geo = m._geometry(m._mesh, ds.x, ds.lengths, st.pressure)
+    # uniform p around every grain: r = r0 (1 - p / (3 K_s)) and the pore space grows by what the grains lose
+    r = m.dem.r * (1 - 3e5 / (3 * ks))
+    assert geo.pore_volume.sum() == pytest.approx(m.dem.volume - np.pi * (r**2).sum(), rel=1e-12)

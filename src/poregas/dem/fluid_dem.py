@@ -15,10 +15,11 @@ Remeshing: when a domain inverts (its signed volume changes sign) or every
 MASS is carried over (:func:`poregas.dem.fluid_network.mass_transfer`), so
 remeshing conserves mass to round-off.
 
-Mass balance of a run: ``mass_balance_error = (M_in - dM_stored) / max(|M_in|
-throughput, M_stored)`` with ``M_in`` the net mass given by the reservoir
-domains (prescribed-pressure faces) and ``M_stored`` the mass of the other
-domains.
+Mass balance of a run: ``mass_balance_error = (M_in - dM_stored) / throughput``
+with ``M_in`` the net mass given by the reservoir domains (prescribed-pressure
+faces), ``throughput`` the sum of its magnitudes step by step, and
+``M_stored`` the mass of the other domains (the scale of a closed sample,
+which has no throughput).
 
 The state (:class:`FluidDEMState`) is the DEM's state (fields prefixed
 ``dem_``) plus the mesh and the domain masses, so checkpoint and resume give
@@ -359,7 +360,8 @@ class FluidDEM(SteppingModel):
         mass = mass_transfer(old, st.mass, new, geo.volume, self.dem.n)
         fixed, fp = self._reservoirs(new)
         mass[fixed] = self.fluid.rho(fp[fixed]) * geo.volume[fixed]
-        exchange = float(mass[~fixed].sum()) - free_before
+        # with reservoirs, what the remesh moves between them and the free domains is an exchange with them
+        exchange = float(mass[~fixed].sum()) - free_before if (fixed.any() or fixed_old.any()) else 0.0
         st.inflow += exchange
         st.throughput += abs(exchange)
         st.mass = mass
@@ -404,10 +406,11 @@ class FluidDEM(SteppingModel):
         return float(self.state.mass[~fixed].sum())
 
     def mass_balance_error(self) -> float:
-        """``(M_in - dM_stored) / max(throughput, M_stored)`` (see the module docstring)."""
+        """``(M_in - dM_stored) / throughput`` (the stored mass when nothing flowed in or out)."""
         st = self.state
         stored = self.stored_mass()
-        return float((st.inflow - (stored - st.mass0)) / max(st.throughput, stored, 1e-300))
+        scale = st.throughput if st.throughput > 0 else max(stored, 1e-300)
+        return float((st.inflow - (stored - st.mass0)) / scale)
 
     def row(self) -> dict:
         """The DEM row plus ``mean_pressure`` (volume-weighted over all domains), ``fluid_mass``,
