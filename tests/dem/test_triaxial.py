@@ -148,7 +148,8 @@ def test_schedule_loads_only_after_consolidation_converged():
 
 @pytest.mark.slow
 def test_realistic_sample_peak_and_residual_angles(seed):
-    # 1,000 spheres at I = 1e-3 to 10 % axial strain (about 5 minutes on one thread of the shared machine)
+    # 1,000 spheres at I = 1e-3 to 10 % axial strain (about a minute on one thread: 500 spheres took 25 s of
+    # stepping, benchmarks/dem_triaxial_table.py, with peak 31.1 deg and residual 26.6 deg at mu = 0.5)
     res = triaxial_job(TriaxialConfig(n=1000, friction=0.5, seed=seed(1), cell="periodic"))
     s = res.summary()
     assert 20.0 < s["peak_friction_angle_deg"] < 40.0
