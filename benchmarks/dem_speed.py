@@ -31,14 +31,17 @@ _WORKER = r"""
 import json, resource, sys, time
 import numba
 import numpy as np
-from poregas.dem import Control, DEMSimulation, Material
+from poregas.dem import DEMSimulation, Material, spatial_order
 from poregas.packing import Box, read_packing
 
-path, steps, form = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+path, steps, form, order = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
 pack = read_packing(path)
 R = 1e-3
 squeeze = 0.998
 x = pack.centers * R * squeeze
+if order == "cells":  # grains numbered cell by cell: neighbours close in memory
+    perm = spatial_order(pack.centers, pack.radii, pack.box)
+    x, pack = x[perm], type(pack)(pack.centers[perm], pack.radii[perm], pack.box)
 box = Box(pack.box.lengths * R * squeeze, True)
 rng = np.random.default_rng(0)
 mat = Material(friction=0.5, local_damping=0.2)
@@ -71,9 +74,9 @@ def _packing_file(n: int, dim: int, folder: Path) -> Path:
     return path
 
 
-def _measure(path: Path, steps: int, threads: int, form: str) -> dict:
+def _measure(path: Path, steps: int, threads: int, form: str, order: str) -> dict:
     env = {**os.environ, "NUMBA_NUM_THREADS": str(threads), "NUMBA_THREADING_LAYER": "omp"}
-    out = subprocess.run([sys.executable, "-c", _WORKER, str(path), str(steps), form], env=env,
+    out = subprocess.run([sys.executable, "-c", _WORKER, str(path), str(steps), form, order], env=env,
                          capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -85,6 +88,8 @@ def main(argv=None) -> None:
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--forms", nargs="+", default=["serial", "parallel"], choices=["serial", "parallel"])
     ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--order", default="file", choices=["file", "cells"],
+                    help="grain numbering: as generated (random in space) or cell by cell")
     ap.add_argument("--folder", default=None, help="where the packing files are kept (default: a temp folder)")
     ap.add_argument("--yade", action="store_true", help="also time YADE on the same packing (benchmarks/yade_dem.py)")
     args = ap.parse_args(argv)
@@ -99,7 +104,7 @@ def main(argv=None) -> None:
             for threads in args.threads:
                 if form == "serial" and threads > 1 and 1 in args.threads:
                     continue  # the serial form does not use threads
-                m = _measure(path, args.steps, threads, form)
+                m = _measure(path, args.steps, threads, form, args.order)
                 print(f"{dim:>3} {m['n']:>7} {form:>8} {threads:>3} {str(m['threading_layer']):>6} "
                       f"{m['particle_steps_per_second'] / 1e6:7.3f} {m['per_cpu_second'] / 1e6:7.3f} {m['pairs']:>8} "
                       f"{m['coordination']:5.2f} "

@@ -333,3 +333,21 @@ def test_steps_schedule_runs_fixed_records_and_the_result_says_dt(seed):
     s = res.summary()
     assert s["dt"] == pytest.approx(0.2 * critical_time_step(grains[1], mat, 3), rel=1e-15)
     assert s["steps"] == 30 and s["n_grains"] == 100 and s["seconds"] > 0
+
+
+def test_spatial_order_numbers_grains_cell_by_cell_and_keeps_the_physics(seed):
+    from poregas.dem import spatial_order
+
+    grains, mat = _dense(3, 100, seed(13), friction=0.5)
+    x, r, box = grains
+    perm = spatial_order(x, r, box)
+    assert sorted(perm.tolist()) == list(range(100))
+    cell = np.floor(x[perm] / (4 * r.mean())).astype(int)
+    assert all(tuple(a) <= tuple(b) for a, b in zip(cell[:-1], cell[1:]))
+    a = DEMSimulation(grains, mat)
+    b = DEMSimulation((x[perm], r[perm], box), mat)
+    ra, rb = a.advance(200), b.advance(200)
+    # the same assembly, numbered otherwise: the same contacts and energies up to the order of the sums
+    assert ra["n_contacts"] == rb["n_contacts"]
+    assert rb["elastic_energy"] == pytest.approx(ra["elastic_energy"], rel=1e-9)
+    np.testing.assert_allclose(b.state.x, a.state.x[perm], rtol=0, atol=1e-12 * R)

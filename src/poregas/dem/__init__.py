@@ -5,7 +5,7 @@
 
 from .contacts import BrokenBonds, Contacts
 from .control import Control
-from .grains import MAX_OVERLAP, Grains, as_grains
+from .grains import MAX_OVERLAP, Grains, as_grains, spatial_order
 from .material import Material, critical_time_step, grain_inertia, grain_mass
 from .simulation import DEMInstability, DEMResult, DEMSimulation, DEMState
 from .stress import love_weber_stress
@@ -26,4 +26,5 @@ __all__ = [
     "grain_inertia",
     "grain_mass",
     "love_weber_stress",
+    "spatial_order",
 ]
