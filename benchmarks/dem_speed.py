@@ -113,7 +113,7 @@ def main(argv=None) -> None:
             sys.path.insert(0, str(Path(__file__).parent))
             from yade_dem import yade_speed  # owned by the YADE comparison
 
-            print(f"YADE {dim}D {args.n}: {yade_speed(str(path), args.steps) / 1e6:.3f} M particle-steps/s (1 thread)")
+            print(f"YADE {dim}D {args.n}: {yade_speed(str(path), args.steps, scale=1e-3, compress=0.002, velocity_std=1e-3, seed=0, local_damping=0.2) / 1e6:.3f} M particle-steps/s (1 thread)")
 
 
 if __name__ == "__main__":
