@@ -296,7 +296,8 @@ class DEMSimulation(SteppingModel):
 
     def progress_postfix(self, row: dict) -> dict[str, str]:
         """Time, kinetic energy and unbalanced force."""
-        return {"t": f"{row['time']:.3g}", "Ek": f"{row['kinetic_energy']:.3g}", "unbal": f"{row['unbalanced_force']:.2g}"}
+        return {"t": f"{row['time']:.3g}", "Ek": f"{row['kinetic_energy']:.3g}",
+                "unbal": f"{row['unbalanced_force']:.2g}"}
 
     # ------------------------------------------------------------ stepping
     _stepped = 0
