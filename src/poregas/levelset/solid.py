@@ -50,17 +50,7 @@ def grain_levelset(packing: Packing, grid: Grid) -> np.ndarray:
     """
     if packing.dim != grid.dim:
         raise ValueError(f"grain_levelset: packing is {packing.dim}-D but grid is {grid.dim}-D")
-    centers = np.asarray(packing.centers, float)
-    radii = np.asarray(packing.radii, float)
-    box = packing.box
-    r_max = float(radii.max())
-    # grains (and periodic copies, Box.images) whose bounding box reaches within 2 r_max of the grid
-    lo = np.asarray(grid.origin) - 2.0 * r_max
-    hi = np.asarray(grid.origin) + grid.lengths + 2.0 * r_max
-    c, index, _ = box.images(centers, 2.0 * r_max, lower=lo, upper=hi)
-    r = radii[index]
-    keep = np.all((c + r[:, None] >= lo) & (c - r[:, None] <= hi), axis=1)
-    c, r = c[keep], r[keep]
+    c, r, _ = _near_copies(packing, grid)
     shape3 = tuple(grid.shape) + (1,) * (3 - grid.dim)
     out = np.full(shape3, -np.inf)
     origin3 = np.zeros(3)
@@ -76,6 +66,90 @@ def grain_levelset(packing: Packing, grid: Grid) -> np.ndarray:
     if rest.size:
         c3, r = _every_grain(packing, grid)
         _kernels.spheres_sdf_brute(out, rest.astype(np.int64), origin3, grid.dx, c3, r)
+    return out.reshape(grid.shape)
+
+
+def _near_copies(packing: Packing, grid: Grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Centres (m, d), radii and grain indices of the grains and periodic copies
+    (:meth:`~poregas.packing.box.Box.images`) whose bounding box reaches within ``2 r_max`` of the grid."""
+    centers = np.asarray(packing.centers, float)
+    radii = np.asarray(packing.radii, float)
+    r_max = float(radii.max())
+    lo = np.asarray(grid.origin) - 2.0 * r_max
+    hi = np.asarray(grid.origin) + grid.lengths + 2.0 * r_max
+    c, index, _ = packing.box.images(centers, 2.0 * r_max, lower=lo, upper=hi)
+    r = radii[index]
+    keep = np.all((c + r[:, None] >= lo) & (c - r[:, None] <= hi), axis=1)
+    return c[keep], r[keep], index[keep]
+
+
+def grain_levelset_update(psi: np.ndarray, old: Packing, new: Packing, moved: np.ndarray,
+                          grid: Grid) -> np.ndarray:
+    """The grain level set of ``new`` from that of ``old`` when only the grains ``moved`` differ.
+
+    Equal, bit for bit, to ``grain_levelset(new, grid)`` when ``psi`` is
+    ``grain_levelset(old, grid)`` (same radii and box; only the centres of the
+    grains flagged in ``moved`` changed).
+
+    Parameters
+    ----------
+    psi : ndarray
+        The level set of ``old`` on ``grid`` (not modified).
+    old, new : Packing
+        The grains before and after the move.
+    moved : ndarray of bool, shape (n,)
+        The grains whose centres changed.
+    grid : Grid
+
+    Returns
+    -------
+    ndarray of float64, shape ``grid.shape``
+
+    Notes
+    -----
+    Cost: the cells within ``r + 2 r_max`` of the old and new positions of the
+    moved grains (and their periodic copies) are recomputed from the grains that
+    reach them, plus one vectorised comparison over the grid for the cells far
+    from every grain (recomputed by the exact scan, as in :func:`grain_levelset`).
+    Falls back to the full build when the set of grains near the grid changes
+    its largest radius.
+    """
+    moved = np.asarray(moved, bool)
+    if new.n != old.n or moved.shape != (new.n,):
+        raise ValueError(f"grain_levelset_update: moved must have shape ({new.n},), got {moved.shape}")
+    if not moved.any():
+        return np.array(psi, dtype=float, copy=True)
+    c, r, index = _near_copies(new, grid)
+    c_old, r_old, index_old = _near_copies(old, grid)
+    if r.size == 0 or r_old.size == 0 or float(r.max()) != float(r_old.max()):
+        return grain_levelset(new, grid)
+    reach = 2.0 * float(r.max())
+    dim = grid.dim
+    origin3 = np.zeros(3)
+    origin3[:dim] = grid.origin
+    shape3 = tuple(grid.shape) + (1,) * (3 - dim)
+    sel, sel_old = moved[index], moved[index_old]
+    mc = np.concatenate([c[sel], c_old[sel_old]])
+    mr = np.concatenate([r[sel], r_old[sel_old]])
+    blocks = np.zeros((mc.shape[0], 6), np.int64)
+    for ax in range(dim):
+        n = grid.shape[ax]
+        lo = np.floor((mc[:, ax] - mr - reach - origin3[ax]) / grid.dx - 0.5)
+        hi = np.ceil((mc[:, ax] + mr + reach - origin3[ax]) / grid.dx - 0.5)
+        blocks[:, 2 * ax] = np.clip(lo, 0, n - 1)
+        blocks[:, 2 * ax + 1] = np.clip(hi, -1, n - 1)
+        blocks[lo > n - 1, 2 * ax + 1] = -1  # wholly beyond the grid: an empty block
+    blocks = blocks[np.all(blocks[:, 1::2] >= blocks[:, 0::2], axis=1)]
+    out = np.array(psi, dtype=float).reshape(shape3)
+    out = np.ascontiguousarray(out)
+    c3 = np.zeros((c.shape[0], 3))
+    c3[:, :dim] = c
+    if blocks.shape[0]:
+        _kernels.spheres_sdf_blocks(out, blocks, origin3, grid.dx, c3, r, reach)
+    rest = np.flatnonzero(out.ravel() < -reach)
+    if rest.size:
+        ce, re = _every_grain(new, grid)
+        _kernels.spheres_sdf_brute(out, rest.astype(np.int64), origin3, grid.dx, ce, re)
     return out.reshape(grid.shape)
 
 
