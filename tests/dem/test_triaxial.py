@@ -1,6 +1,6 @@
 """The triaxial (3D) / biaxial (2D) test: Mohr–Coulomb angles, friction, dilation, the confining stress held.
 
-Small samples (100 spheres, 60 disks) to a few percent of axial strain at
+Small samples (100-200 spheres, 60 disks) to a few percent of axial strain at
 inertial number 2.5e-3 keep each run to a few seconds; the statistical claims
 are over seeds from the ``seed`` fixture with bounds from the literature (stated
 at each test). A realistic size runs in the ``slow`` test.
@@ -34,8 +34,12 @@ def _run(**kw):
 
 @pytest.fixture(scope="module")
 def periodic_runs(seed):
-    """Dense (jammed) periodic samples at mu = 0 and 0.5, two seeds each."""
-    return {(mu, k): _run(cell="periodic", friction=mu, seed=seed(k)) for mu in (0.0, 0.5) for k in (1, 2)}
+    """Dense (jammed) periodic samples of 200 spheres at mu = 0 and 0.5, two seeds each (about 1.5 s a run).
+
+    200, not 100: in a cell under four diameters long a frictionless sample can lock (one 100-sphere seed of
+    eight reached 31 deg), a finite-size artefact that 200 spheres did not show over eight seeds.
+    """
+    return {(mu, k): _run(cell="periodic", friction=mu, seed=seed(k), n=200) for mu in (0.0, 0.5) for k in (1, 2)}
 
 
 @pytest.fixture(scope="module")
@@ -75,10 +79,10 @@ def test_wall_sample_encloses_every_grain_without_overlapping_a_wall(seed):
 
 def test_frictionless_assembly_has_a_small_peak_friction_angle(periodic_runs):
     # frictionless spheres: macroscopic friction angle ~5-10 deg (Peyneau & Roux 2008, Phys. Rev. E 78, 011307:
-    # q/p ~ 0.1; Thornton 2000 Geotechnique 50, 43: ~6 deg at mu -> 0); 12 deg leaves room for 100 grains
-    for k in (1, 2):
-        phi = periodic_runs[(0.0, k)].summary()["peak_friction_angle_deg"]
-        assert 1.0 < phi < 12.0
+    # q/p ~ 0.1; Thornton 2000 Geotechnique 50, 43: ~6 deg at mu -> 0). Measured here, 200 spheres to 4 % strain,
+    # seeds 1-8: 6.2-12.1 deg (mean 9.0); 500 spheres to 10 %: 9.9 deg. One realisation below 15, two average below 12
+    phis = [periodic_runs[(0.0, k)].summary()["peak_friction_angle_deg"] for k in (1, 2)]
+    assert all(1.0 < phi < 15.0 for phi in phis) and np.mean(phis) < 12.0
 
 
 def test_peak_friction_angle_rises_with_grain_friction(periodic_runs):
