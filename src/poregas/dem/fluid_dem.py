@@ -40,7 +40,8 @@ from ..driver import SteppingModel
 from ..packing.box import Box
 from .control import Control
 from .fluid import Fluid
-from .fluid_forces import fluid_forces, fluid_stiffness
+from ._kernels_fluid import accumulate_forces
+from .fluid_forces import fluid_forces, fluid_stiffness, sector_face_weights
 from .fluid_mesh import AXES, FluidMesh, build_fluid_mesh, signed_volumes
 from .fluid_network import (PRESSURE_UPDATES, VOLUME_FLOOR, FluidGeometry, FluidLinearSolver, explicit_update,
                             fluid_geometry, grain_mean_pressure, implicit_update, mass_transfer)
@@ -323,8 +324,10 @@ class FluidDEM(SteppingModel):
         ds = self.dem.state
         mesh = self._mesh
         st.coupled_steps += 1
-        pos = mesh.positions(ds.x, ds.lengths)
-        inverted = np.any(np.sign(signed_volumes(pos)) != mesh.orientation)
+        c = self.__dict__.get("_geo_cache")
+        still = c is not None and c[0] is mesh and np.array_equal(c[1], ds.x) and np.array_equal(c[2], ds.lengths)
+        inverted = False if still else bool(np.any(np.sign(signed_volumes(mesh.positions(ds.x, ds.lengths)))
+                                                   != mesh.orientation))
         due = self.remesh_every > 0 and st.coupled_steps % self.remesh_every == 0
         if inverted or due:
             mesh = self._remesh(ds)
@@ -344,9 +347,17 @@ class FluidDEM(SteppingModel):
         p = self.fluid.pressure(st.mass, geo.volume)
         p[fixed] = fp[fixed]
         st.pressure = p
-        st.force = fluid_forces(geo.pos, geo.radii, mesh.cell_grains, p, self.dem.n)
+        st.force = self._forces(mesh, geo, p)
         self.seconds["fluid"] += _time.perf_counter() - t2
         self._sync_dem()
+
+    def _forces(self, mesh: FluidMesh, geo: FluidGeometry, p: np.ndarray) -> np.ndarray:
+        """Fluid forces on the grains; the sector weights are reused while the geometry is (fixed grains)."""
+        c = self.__dict__.get("_w_cache")
+        if c is None or c[0] is not geo:
+            c = (geo, sector_face_weights(geo.pos, geo.radii))
+            self._w_cache = c
+        return accumulate_forces(c[1], mesh.cell_grains, p, self.dem.n)
 
     def _remesh(self, ds: DEMState) -> FluidMesh:
         """Re-tessellate at the current grains and carry the masses over; reservoir exchange counts as inflow."""
