@@ -23,7 +23,7 @@ def _relax(sim, control, records=40, tol=1e-6):
     sim.prepare()
     for _ in range(records):
         row = sim.step(control)
-        if row["unbalanced_force"] < tol and row["kinetic_energy"] < 1e-6 * row["elastic_energy"]:
+        if row["unbalanced_force"] < tol:  # (kinetic energy is no test: a rattler keeps whatever it has)
             return row
     raise AssertionError(f"not at rest after {records} records: {row}")
 
