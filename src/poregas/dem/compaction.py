@@ -26,7 +26,9 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    ratio below :data:`REST_UNBALANCED` (0.01) and the kinetic energy of the
    non-rattlers below :data:`REST_KINETIC` (1e-4) times the elastic energy stored
    in the contacts (rattlers, which carry no load, are left out: local damping
-   acts on the net force and cannot slow a grain flying free in its cage).
+   acts on the net force and cannot slow a grain flying free in its cage). If
+   that has not happened within 50,000 steps (wide frictionless distributions),
+   the rest goes on from the same state with local damping :data:`REST_DAMPING` (0.7).
 
 The pack keeps the small contact overlaps of its stress (~``pressure`` R, far
 below the 5 % a packing file allows); its porosity counts each overlap lens once.
@@ -45,7 +47,7 @@ from .grains import pair_overlaps
 from .material import Material
 from .simulation import DEMSimulation
 
-__all__ = ["REST_KINETIC", "REST_UNBALANCED", "START_FRACTION", "CompactionResult", "coordination_number",
+__all__ = ["REST_DAMPING", "REST_KINETIC", "REST_UNBALANCED", "START_FRACTION", "CompactionResult", "coordination_number",
            "MAX_STRAIN_PER_STEP", "REST_STRAIN_PER_STEP", "REST_STRESS_TOL", "dem_compaction"]
 
 #: Packing fraction of the dilute random start, per dimension (below random loose packing: 0.55 / 0.77).
@@ -60,6 +62,10 @@ _DAMPING = 0.1  # local damping: 0.5 leaves frictionless packs looser (porosity 
 _RECORD = 500  # time steps per record
 _SETTLED = 5  # records the stress must stay at its target before the rest phase
 _SETTLED_LONG = 20
+_REST_FIRST = 100  # records of rest at the compaction's damping before the strongly damped rest
+#: Local damping of the rest phase when the compaction's (0.1) has not brought the pack to rest in 50,000 steps
+#: (measured: frictionless S0 1.25 packs of 500 grains kept an unbalanced force ratio of 0.15).
+REST_DAMPING = 0.7
 #: ... with the mean stress within this fraction of the target ...
 REST_STRESS_TOL = 0.05
 #: Cap on the cell's strain per time step while the pack comes to rest: the servo still holds the stress, but its
@@ -133,6 +139,17 @@ def _loaded_kinetic_energy(sim: DEMSimulation) -> float:
 
 def _stresses(row: dict, dim: int) -> np.ndarray:
     return np.array([row[f"stress_{a}{a}"] for a in "xyz"[:dim]])
+
+
+def _damped(sim: DEMSimulation, grains, material: Material) -> DEMSimulation:
+    """The same run (its whole state: positions, velocities, contacts with their shear springs, cell) with local
+    damping :data:`REST_DAMPING` instead of the compaction's."""
+    strong = DEMSimulation(grains, Material(**(material.to_dict() | {"local_damping": REST_DAMPING})),
+                           steps_per_record=_RECORD)
+    strong.state = sim.state
+    strong.seconds = sim.seconds
+    strong.restore()
+    return strong
 
 
 def _servo_to(sim: DEMSimulation, servo: Control, pressure: float, max_records: int) -> None:
@@ -216,7 +233,11 @@ def dem_compaction(start: Packing, friction: float, *, pressure: float = 1e-4, m
                    max_strain_rate=REST_STRAIN_PER_STEP / sim.dt)
     _servo_to(sim, servo, pressure, max_records)
     compaction_steps = int(sim.state.step)
-    row, kinetic = _rest(sim, rest, pressure, max_records)
+    try:
+        row, kinetic = _rest(sim, rest, pressure, _REST_FIRST)
+    except ValueError:  # not at rest yet (wide frictionless distributions): go on with strong damping
+        sim = _damped(sim, grains, material)
+        row, kinetic = _rest(sim, rest, pressure, max_records)
     s = sim.state
     box = Box(s.lengths * scale, periodic=True)
     pack = Packing(box.wrap(s.x * scale), start.radii.copy(), box)
