@@ -1,0 +1,109 @@
+"""The result of a coupled PQS run: the PQS curve and interface, and the grain positions after every step."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..levelset.result import PQSResult
+from ..packing.box import Box
+from ..packing.neighbours import NeighbourList
+
+__all__ = ["CoupledResult", "throat_gaps"]
+
+
+def throat_gaps(centers: np.ndarray, radii: np.ndarray, box: Box, pairs: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Surface gaps ``|x_i - x_j| - r_i - r_j`` (minimum image) of the grain pairs ``(i, j)``."""
+    i, j = pairs
+    d = np.linalg.norm(box.minimum_image(centers[i] - centers[j]), axis=1)
+    return d - radii[i] - radii[j]
+
+
+@dataclass
+class CoupledResult:
+    """A coupled (or stationary, ``c_move = 0``) PQS drainage run.
+
+    Attributes
+    ----------
+    pqs : PQSResult
+        Curve (the columns of ``pqs.csv``), entry curvature, final phi, phi snapshots.
+    positions : ndarray, shape (n_steps + 1, n, d)
+        ``positions[s]``: grain centres while step s relaxed; the last entry after the last move.
+    moved : ndarray of bool, shape (n_steps, n)
+        Grains moved after step s.
+    wetted_fraction : ndarray, shape (n_steps, n)
+        r of each grain at the converged interface of step s.
+    radii : ndarray, shape (n,)
+    box : Box
+        The pack's box (minimum image on its periodic axes).
+    c_move : float
+        C of s = 4 r (1 - r) C f (a length).
+    length_scale : float
+        R for the dimensionless curvature C = kappa R (the mean grain radius).
+    """
+
+    pqs: PQSResult
+    positions: np.ndarray
+    moved: np.ndarray
+    wetted_fraction: np.ndarray
+    radii: np.ndarray
+    box: Box
+    c_move: float
+    length_scale: float = 1.0
+
+    @property
+    def curve(self) -> dict:
+        """The PQS curve plus ``grains_moved`` and ``max_displacement`` per step."""
+        out = dict(self.pqs.curve)
+        n = len(out["step"])
+        steps = np.diff(self.positions, axis=0)[:n] if n else np.zeros((0,) + self.positions.shape[1:])
+        out["grains_moved"] = self.moved[:n].sum(axis=1).astype(np.int64)
+        out["max_displacement"] = np.linalg.norm(steps, axis=2).max(axis=1) if n else np.zeros(0)
+        return out
+
+    def throat_change(self, skin: float | None = None) -> dict:
+        """Gap change of neighbouring grain pairs, initial to final positions.
+
+        Pairs: closer than ``r_i + r_j + skin`` at the start (the one neighbour
+        list; default skin half the mean radius). ``front`` pairs are those
+        whose two grains both touched the gas at some step (the invaded region and
+        its front). Returns counts, mean gaps and the fraction of pairs narrowed
+        (gap shrunk by more than 1e-9 R) and widened.
+        """
+        skin = 0.5 * self.length_scale if skin is None else skin
+        x0, x1 = self.positions[0], self.positions[-1]
+        pairs = NeighbourList(self.box, skin).build(x0, self.radii)
+        g0 = throat_gaps(x0, self.radii, self.box, pairs)
+        g1 = throat_gaps(x1, self.radii, self.box, pairs)
+        touched = (self.wetted_fraction > 0).any(axis=0) if self.wetted_fraction.size else np.zeros(len(self.radii), bool)
+        front = touched[pairs[0]] & touched[pairs[1]]
+        tol = 1e-9 * self.length_scale
+        out = {}
+        for name, sel in (("all", np.ones(g0.size, bool)), ("front", front)):
+            k = int(sel.sum())
+            out[f"pairs_{name}"] = k
+            out[f"gap_initial_{name}"] = float(g0[sel].mean()) if k else None
+            out[f"gap_final_{name}"] = float(g1[sel].mean()) if k else None
+            out[f"narrowed_{name}"] = float(np.mean(g1[sel] < g0[sel] - tol)) if k else None
+            out[f"widened_{name}"] = float(np.mean(g1[sel] > g0[sel] + tol)) if k else None
+        return out
+
+    def summary(self) -> dict:
+        """Flat scalars: entry curvature (kappa and C = kappa R), Sw irreducible, grains moved, displacements, gaps."""
+        curve = self.pqs.curve
+        n = len(curve["step"])
+        drain = np.asarray(curve["cycle"]) == "drainage" if n else np.zeros(0, bool)
+        disp = np.linalg.norm(self.positions[-1] - self.positions[0], axis=1)
+        entry = float(self.pqs.entry_curvature)
+        out = {
+            "entry_curvature": entry, "entry_c": entry * self.length_scale,
+            "sw_irreducible": float(np.asarray(curve["sw"])[drain][-1]) if drain.any() else None,
+            "curvature_final": float(curve["curvature"][-1]) if n else None,
+            "grains_moved": int(self.moved.any(axis=0).sum()) if self.moved.size else 0,
+            "mean_displacement": float(disp.mean()), "max_displacement": float(disp.max()),
+            "c_move": float(self.c_move), "n_grains": int(self.radii.size), "n_steps": int(n),
+            "length_scale": float(self.length_scale),
+        }
+        out |= self.throat_change()
+        return out
