@@ -47,8 +47,8 @@ from .grains import pair_overlaps
 from .material import Material
 from .simulation import DEMSimulation
 
-__all__ = ["REST_DAMPING", "REST_KINETIC", "REST_UNBALANCED", "START_FRACTION", "CompactionResult", "coordination_number",
-           "MAX_STRAIN_PER_STEP", "REST_STRAIN_PER_STEP", "REST_STRESS_TOL", "dem_compaction"]
+__all__ = ["MAX_STRAIN_PER_STEP", "REST_DAMPING", "REST_KINETIC", "REST_STRAIN_PER_STEP", "REST_STRESS_TOL",
+           "REST_UNBALANCED", "START_FRACTION", "CompactionResult", "coordination_number", "dem_compaction"]
 
 #: Packing fraction of the dilute random start, per dimension (below random loose packing: 0.55 / 0.77).
 START_FRACTION = {3: 0.40, 2: 0.60}

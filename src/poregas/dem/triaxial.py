@@ -45,8 +45,9 @@ from .control import Control
 from .material import Material
 from .simulation import DEMResult, DEMSimulation
 
-__all__ = ["CURVE_COLUMNS", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "VTK_EVERY", "Frame", "frame_of", "TriaxialResult", "TriaxialSchedule", "friction_angle_deg",
-           "boundary_sample", "contact_modulus", "peak_and_residual", "run_triaxial", "sample_packing", "wall_sample"]
+__all__ = ["CURVE_COLUMNS", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "VTK_EVERY", "Frame", "TriaxialResult",
+           "TriaxialSchedule", "boundary_sample", "contact_modulus", "frame_of", "friction_angle_deg",
+           "peak_and_residual", "run_triaxial", "sample_packing", "wall_sample"]
 
 #: The leading columns of ``triaxial.csv``, in order (more follow them).
 CURVE_COLUMNS = ("axial_strain", "deviator_stress", "volumetric_strain", "confining_stress", "coordination")
@@ -346,16 +347,18 @@ def _curve(rows: list, start: int, schedule: TriaxialSchedule) -> dict[str, np.n
     }
 
 
-def peak_and_residual(curve: dict[str, np.ndarray]) -> dict:
-    """Peak deviator and its friction angle, strains at the peak, and the residual angle of the last fifth."""
+def peak_and_residual(curve: dict[str, np.ndarray], confining: float | None = None) -> dict:
+    """Peak deviator and its friction angle, strains at the peak, the residual angle of the last fifth, and the
+    largest relative departure of s3 from ``confining`` (default: its first value)."""
     q, phi, ea = curve["deviator_stress"], curve["friction_angle_deg"], curve["axial_strain"]
     k = int(np.argmax(q))
     tail = ea >= (1.0 - RESIDUAL_FRACTION) * ea[-1]
+    ref = curve["confining_stress"][0] if confining is None else confining
     return {"peak_deviator_stress": float(q[k]), "peak_friction_angle_deg": float(phi[k]),
             "axial_strain_at_peak": float(ea[k]), "volumetric_strain_at_peak": float(curve["volumetric_strain"][k]),
             "residual_friction_angle_deg": float(np.mean(phi[tail])),
             "residual_from_axial_strain": float((1.0 - RESIDUAL_FRACTION) * ea[-1]),
-            "max_confining_error": float(np.max(np.abs(curve["confining_stress"] / curve["confining_stress"][0] - 1.0)))}
+            "max_confining_error": float(np.max(np.abs(curve["confining_stress"] / ref - 1.0)))}
 
 
 def contact_modulus(young: float, sample: Packing) -> float:
@@ -436,7 +439,7 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
     dem = sim.result
     table = dem.table
     consolidation = {k: v[:start + 1] for k, v in table.items()}
-    values = peak_and_residual(curve) | {
+    values = peak_and_residual(curve, config.confining) | {
         "n_grains": sim.n, "dim": dim, "steps": int(sim.state.step), "consolidation_steps": int(rows[start]["step"]),
         "seconds": float(sim.seconds), "dt": sim.dt, "dt_critical": sim.dt_critical,
         "strain_rate": rate, "inertial_number": rate * 2.0 * sample.mean_radius
