@@ -137,3 +137,23 @@ def test_mass_transfer_to_a_new_mesh_conserves_the_total_mass(seed):
     out = mass_transfer(old, mass, new, v, len(x))
     assert out.sum() == pytest.approx(mass.sum(), rel=1e-14)
     assert np.all(out > 0)
+
+
+def test_preconditioned_solve_after_grain_motion_matches_a_fresh_factorisation(seed):
+    x, r, box = disks(6, 16, seed(17))
+    fl = Fluid(a0=2e-5, bulk_modulus=2.2e9, **LUB)
+    mesh = build_fluid_mesh(x, r, box, sealed_axis=1)
+    fixed = np.zeros(mesh.n_domains, bool)
+    fixed[mesh.face_domains["y+"]] = True
+    fp = np.where(fixed, 1e5, 0.0)
+    rng = np.random.default_rng(seed(17))
+    solver = FluidLinearSolver()
+    g0 = fluid_geometry(mesh, x, box.lengths, r, fl)
+    pstar = rng.uniform(0, 1e5, mesh.n_domains)
+    solver.solve(mesh, g0, fl, 1e-6, fixed, pstar, fp)
+    moved = x + rng.uniform(-1e-6, 1e-6, x.shape)  # one DEM step's worth of motion
+    g1 = fluid_geometry(mesh, moved, box.lengths, r, fl)
+    p_cg = solver.solve(mesh, g1, fl, 1e-6, fixed, pstar, fp)
+    assert solver.factorisations == 1 and solver.iterations > 0  # the old LU preconditioned the new matrix
+    p_lu = FluidLinearSolver().solve(mesh, g1, fl, 1e-6, fixed, pstar, fp)
+    assert np.allclose(p_cg, p_lu, rtol=0, atol=1e-6 * 1e5)

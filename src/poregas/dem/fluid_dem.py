@@ -64,7 +64,8 @@ def _state_fields() -> list:
     fluid = [("cell_grains", np.ndarray), ("cell_shifts", np.ndarray), ("throat_conns", np.ndarray),
              ("throat_shift", np.ndarray), ("throat_local", np.ndarray), ("x_build", np.ndarray),
              ("orientation", np.ndarray), ("face_minus", np.ndarray), ("face_plus", np.ndarray),
-             ("mass", np.ndarray), ("pressure", np.ndarray), ("force", np.ndarray)]
+             ("mass", np.ndarray), ("pressure", np.ndarray), ("force", np.ndarray),
+             ("factor_volume", np.ndarray), ("factor_conductance", np.ndarray)]
     out += [(n, t, field(default=None)) for n, t in fluid]
     out += [("mass0", float, field(default=0.0)), ("inflow", float, field(default=0.0)),
             ("throughput", float, field(default=0.0)), ("remeshes", int, field(default=0)),
@@ -228,6 +229,10 @@ class FluidDEM(SteppingModel):
         self.dem.state = DEMState(**{k: getattr(st, f"dem_{k}") for k in _DEM_FIELDS})
         self._mesh = self._load_mesh()
         self.solver = FluidLinearSolver()
+        if st.factor_volume is not None and len(st.factor_volume) == self._mesh.n_domains:
+            # the LU the interrupted run was using (its preconditioner), rebuilt from the same inputs
+            fixed, _ = self._reservoirs(self._mesh)
+            self.solver.prime(self._mesh, st.factor_volume, st.factor_conductance, self.fluid, self.dt, fixed)
 
     def step(self, value) -> dict:
         """``steps_per_record`` coupled steps under ``value`` (a Control; an integer means ``Control()``)."""
@@ -337,6 +342,7 @@ class FluidDEM(SteppingModel):
         before = float(st.mass[~fixed].sum())
         if self.pressure_update == "implicit":
             inflow = implicit_update(mesh, geo, st.mass, self.fluid, self.dt, fixed, fp, self.solver)
+            st.factor_volume, st.factor_conductance = self.solver.factor_volume, self.solver.factor_conductance
             st.substeps += 1
         else:
             n, inflow = explicit_update(mesh, geo, st.mass, self.fluid, self.dt, fixed, fp)

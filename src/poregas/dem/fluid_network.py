@@ -21,9 +21,11 @@ Pressure update (Eq. 8, with mass as the state):
 * ``implicit``: backward Euler of the linearised Eq. 8 for the interior
   pressures, ``(Vp/K_f + dt L) p = Vp/K_f p* + dt (reservoir terms)`` with
   ``p*`` the pressure after the volume change at fixed mass and L the
-  conductance Laplacian; one sparse LU (SuperLU) per distinct matrix, reused
-  while the pore volumes and conductances do not change (fixed grains); the
-  fluxes of the solved pressures then move the mass. Unconditionally stable.
+  conductance Laplacian; one sparse LU (SuperLU), reused while the pore
+  volumes and conductances do not change (fixed grains) and as the
+  preconditioner of conjugate gradients while the grains move
+  (:class:`FluidLinearSolver`); the fluxes of the solved pressures then move
+  the mass. Unconditionally stable.
 
 A domain whose pore volume is below ``volume_floor`` times the mean (a large
 grain's sector poking through a face makes it negative) stores fluid as if it
@@ -169,21 +171,72 @@ def explicit_update(mesh: FluidMesh, geo: FluidGeometry, mass: np.ndarray, fluid
 
 
 class FluidLinearSolver:
-    """Backward-Euler matrices of the interior pressures and their LU factors, reused while unchanged.
+    """Backward-Euler matrices of the interior pressures, solved by a sparse LU reused while it serves.
 
-    Holds the last matrix's inputs (storage volumes, conductances, dt, reservoir
-    mask); a call with the same values reuses the factorisation. ``factorisations``
-    counts the LU factorisations done.
+    A call with the same matrix inputs (storage volumes, conductances, dt, reservoir
+    mask) reuses the LU factors (fixed grains: one factorisation a run). When the
+    grains moved, the matrix changed a little: it is solved by conjugate gradients
+    preconditioned with the last LU (a few iterations), and refactorised only when
+    that takes more than ``max_iterations`` or the mesh changed. The tolerance
+    (``rtol``, relative residual) sets the pressures' accuracy only: the mass moved
+    by the fluxes of any pressures is conserved exactly. ``factorisations`` and
+    ``iterations`` count the work done.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, *, rtol: float = 1e-10, max_iterations: int = 25) -> None:
         self._key = None
+        self._pattern = None
         self._lu = None
+        self.rtol = float(rtol)
+        self.max_iterations = int(max_iterations)
         self.factorisations = 0
+        self.iterations = 0
+        self.factor_volume = self.factor_conductance = None
+
+    @staticmethod
+    def _matrix(mesh: FluidMesh, store: np.ndarray, c: np.ndarray, fixed: np.ndarray, idx: np.ndarray, nf: int):
+        a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
+        free = ~fixed
+        diag = store.copy()
+        np.add.at(diag, a, c)
+        np.add.at(diag, b, c)
+        both = free[a] & free[b]
+        rows = np.concatenate([idx[free], idx[a[both]], idx[b[both]]])
+        cols = np.concatenate([idx[free], idx[b[both]], idx[a[both]]])
+        vals = np.concatenate([diag[free], -c[both], -c[both]])
+        return sp.csc_matrix((vals, (rows, cols)), shape=(nf, nf))
+
+    def _pcg(self, mat, rhs: np.ndarray, x0: np.ndarray) -> np.ndarray | None:
+        """Conjugate gradients on ``mat`` preconditioned by the stored LU; None if not converged in time."""
+        x = x0.copy()
+        r = rhs - mat @ x
+        norm = float(np.linalg.norm(rhs)) or 1.0
+        if np.linalg.norm(r) <= self.rtol * norm:
+            return x
+        z = self._lu.solve(r)
+        d = z.copy()
+        rz = float(r @ z)
+        for k in range(1, self.max_iterations + 1):
+            q = mat @ d
+            alpha = rz / float(d @ q)
+            x += alpha * d
+            r -= alpha * q
+            if np.linalg.norm(r) <= self.rtol * norm:
+                self.iterations += k
+                return x
+            z = self._lu.solve(r)
+            rz_new = float(r @ z)
+            d = z + (rz_new / rz) * d
+            rz = rz_new
+        self.iterations += self.max_iterations
+        return None
 
     def solve(self, mesh: FluidMesh, geo: FluidGeometry, fluid: Fluid, dt: float, fixed: np.ndarray,
               rhs_storage: np.ndarray, fixed_pressure: np.ndarray) -> np.ndarray:
-        """Pressures (T,) solving ``(V/K_f + dt L) p = V/K_f p* + reservoir terms``; fixed domains keep theirs."""
+        """Pressures (T,) solving ``(V/K_f + dt L) p = V/K_f p* + reservoir terms``; fixed domains keep theirs.
+
+        ``rhs_storage`` (p*) is also the starting guess of the iterations.
+        """
         t = mesh.n_domains
         free = ~fixed
         idx = np.full(t, -1, np.int64)
@@ -192,19 +245,8 @@ class FluidLinearSolver:
         c = geo.conductance * dt
         store = geo.volume / fluid.bulk_modulus
         key = (dt, fixed.tobytes(), geo.volume.tobytes(), geo.conductance.tobytes())
+        pattern = (id(mesh), mesh.n_domains, mesh.n_throats, fixed.tobytes())
         nf = int(free.sum())
-        if key != self._key:
-            diag = store.copy()
-            np.add.at(diag, a, c)
-            np.add.at(diag, b, c)
-            both = free[a] & free[b]
-            rows = np.concatenate([idx[free], idx[a[both]], idx[b[both]]])
-            cols = np.concatenate([idx[free], idx[b[both]], idx[a[both]]])
-            vals = np.concatenate([diag[free], -c[both], -c[both]])
-            mat = sp.csc_matrix((vals, (rows, cols)), shape=(nf, nf))
-            self._lu = splu(mat)
-            self._key = key
-            self.factorisations += 1
         rhs = store * rhs_storage
         # reservoir neighbours move to the right-hand side
         ra = free[a] & fixed[b]
@@ -213,9 +255,39 @@ class FluidLinearSolver:
         np.add.at(rhs_full, a[ra], c[ra] * fixed_pressure[b[ra]])
         np.add.at(rhs_full, b[rb], c[rb] * fixed_pressure[a[rb]])
         p = fixed_pressure.copy()
-        if nf:
+        if not nf:
+            return p
+        if key == self._key:
             p[free] = self._lu.solve(rhs_full[free])
+            return p
+        mat = self._matrix(mesh, store, c, fixed, idx, nf)
+        sol = None
+        if pattern == self._pattern and self._lu is not None:
+            sol = self._pcg(mat, rhs_full[free], rhs_storage[free])
+        if sol is None:
+            self._factor(mat, key, pattern, geo.volume, geo.conductance)
+            sol = self._lu.solve(rhs_full[free])
+        p[free] = sol
         return p
+
+    def _factor(self, mat, key, pattern, volume: np.ndarray, conductance: np.ndarray) -> None:
+        self._lu = splu(mat)
+        self._key, self._pattern = key, pattern
+        self.factor_volume, self.factor_conductance = volume.copy(), conductance.copy()
+        self.factorisations += 1
+
+    def prime(self, mesh: FluidMesh, volume: np.ndarray, conductance: np.ndarray, fluid: Fluid, dt: float,
+              fixed: np.ndarray) -> None:
+        """Factorise the matrix of these storage volumes and conductances (as a resumed run's solver had)."""
+        free = ~fixed
+        idx = np.full(mesh.n_domains, -1, np.int64)
+        idx[free] = np.arange(int(free.sum()))
+        nf = int(free.sum())
+        if not nf:
+            return
+        mat = self._matrix(mesh, volume / fluid.bulk_modulus, conductance * dt, fixed, idx, nf)
+        key = (dt, fixed.tobytes(), volume.tobytes(), conductance.tobytes())
+        self._factor(mat, key, (id(mesh), mesh.n_domains, mesh.n_throats, fixed.tobytes()), volume, conductance)
 
 
 def implicit_update(mesh: FluidMesh, geo: FluidGeometry, mass: np.ndarray, fluid: Fluid, dt: float,
