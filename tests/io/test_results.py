@@ -1,5 +1,6 @@
 """One result file for every result type: save_result / load_result, the registry, older files, flat summaries."""
 
+import dataclasses
 import io
 import json
 import zipfile
@@ -9,7 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from poregas.dem import DEMSimulation, Material
 from poregas.drainage import DrainageResult, drain
+from poregas.driver import Steps
 from poregas.io import ResultFileError, Table, load_result, register_result, registered_kinds, save_result
 from poregas.io import results as results_module
 from poregas.levelset import PQSResult, run_pqs
@@ -32,8 +35,13 @@ def examples(seed):
                   max_steps=400, **geo.pqs_kwargs())
     walled = Packing(np.array([[1.0, 1.5], [3.2, 2.0], [5.0, 4.0]]), np.array([1.0, 0.9, 0.8]),
                      Box([6.0, 7.0], periodic=[True, False], origin=[0.0, -0.5]))
+    dem = DEMSimulation(Packing(np.array([[1.0, 1.0], [2.99, 1.0], [2.0, 2.7]]) * 1e-3, np.full(3, 1e-3),
+                                Box([8e-3, 6e-3], periodic=[True, False], origin=[-2e-3, -1e-3])),
+                        Material(bond_tensile=1e-3), bonds=True, steps_per_record=5,
+                        velocities=np.array([[-1e-3, 0.0], [1e-3, 0.0], [0.0, 0.0]]))
+    dem.run(Steps(2))
     return {"packing": pack, "packing_walled": walled, "network": net, "network_finite": fin,
-            "drainage": drain(net, sources=2, seed=seed(0), dc=0.1), "pqs": pqs}
+            "drainage": drain(net, sources=2, seed=seed(0), dc=0.1), "pqs": pqs, "dem": dem.result}
 
 
 def _same(a, b, where=""):
@@ -47,6 +55,9 @@ def _same(a, b, where=""):
             _same(a[k], b[k], f"{where}.{k}")
     elif isinstance(a, Box):
         _same(a.to_dict(), b.to_dict(), where)
+    elif dataclasses.is_dataclass(a):
+        assert type(a) is type(b), where
+        _same(vars(a), vars(b), where)
     elif isinstance(a, float) and np.isnan(a):
         assert isinstance(b, float) and np.isnan(b), where
     else:
@@ -59,7 +70,8 @@ def _fields(obj):
     return {k: v for k, v in vars(obj).items()}
 
 
-@pytest.mark.parametrize("name", ["packing", "packing_walled", "network", "network_finite", "drainage", "pqs"])
+@pytest.mark.parametrize("name", ["packing", "packing_walled", "network", "network_finite", "drainage", "pqs",
+                                  "dem"])
 def test_every_result_type_round_trips_bit_for_bit(examples, tmp_path, name):
     obj = examples[name]
     path = save_result(obj, tmp_path / "r.npz")

@@ -26,12 +26,15 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from pathlib import Path
 
 import numba
 import numpy as np
 
 from ..driver import SteppingModel
+from ..io.results import load_result, register_result, save_result
+from ..io.table import Table
 from ..packing.box import Box, face_names
 from . import _kernels as K
 from .contacts import BrokenBonds, Contacts, broken_bonds, contacts_of
@@ -78,6 +81,7 @@ class DEMState:
     rows: list = field(default_factory=list)
 
 
+@register_result(kind="dem", version=1)
 @dataclass
 class DEMResult:
     """The outcome of a DEM run: the per-record table, final grains, contacts and broken bonds."""
@@ -98,6 +102,31 @@ class DEMResult:
         columns as ``final_<column>``."""
         last = {f"final_{k}": (v[-1].item() if len(v) else None) for k, v in self.table.items()}
         return {**self.info, "n_contacts": self.contacts.n, "broken_bonds": self.broken.n, **last}
+
+    def to_record(self) -> tuple[dict, dict]:
+        """The result as a record of :func:`poregas.io.save_result`: the table, grains, contacts, broken bonds."""
+        arrays: dict = {"table": Table(self.table), "x": self.x, "v": self.v, "w": self.w, "r": self.r}
+        for prefix, obj in (("contacts", self.contacts), ("broken", self.broken)):
+            arrays.update({f"{prefix}/{f.name}": getattr(obj, f.name) for f in fields(obj)})
+        return {"box": self.box.to_dict(), "info": self.info}, arrays
+
+    @classmethod
+    def from_record(cls, meta: dict, arrays: dict, version: int = 1) -> DEMResult:
+        """Inverse of :meth:`to_record`."""
+        parts = {prefix: {f.name: arrays[f"{prefix}/{f.name}"] for f in fields(kind)}
+                 for prefix, kind in (("contacts", Contacts), ("broken", BrokenBonds))}
+        return cls(table=arrays["table"].to_dict(), x=arrays["x"], v=arrays["v"], w=arrays["w"], r=arrays["r"],
+                   box=Box.from_dict(meta["box"]), contacts=Contacts(**parts["contacts"]),
+                   broken=BrokenBonds(**parts["broken"]), info=dict(meta["info"]))
+
+    def save(self, path) -> Path:
+        """Write the result to one file (:func:`poregas.io.save_result`)."""
+        return save_result(self, path)
+
+    @classmethod
+    def load(cls, path) -> DEMResult:
+        """Read a file written by :meth:`save` (:func:`poregas.io.load_result`)."""
+        return load_result(path, cls)
 
 
 class DEMSimulation(SteppingModel):

@@ -64,6 +64,7 @@ RESULT_MODULES = (
     "poregas.drainage.result",
     "poregas.levelset.result",
     "poregas.io.packing_result",
+    "poregas.dem.simulation",
 )
 
 ToRecord = Callable[[Any], tuple[Mapping[str, Any], Mapping[str, Any]]]
