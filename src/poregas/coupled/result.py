@@ -20,6 +20,14 @@ def throat_gaps(centers: np.ndarray, radii: np.ndarray, box: Box, pairs: tuple[n
     return d - radii[i] - radii[j]
 
 
+def _covering_box(box: Box, x: np.ndarray, margin: float) -> Box:
+    """``box`` with its wall axes widened to hold every centre of ``x`` (a sub-box pack has grains cut by its faces)."""
+    lo = np.where(box.periodic, box.origin, np.minimum(box.origin, x.min(axis=0) - margin))
+    hi = np.where(box.periodic, box.origin + box.lengths,
+                  np.maximum(box.origin + box.lengths, x.max(axis=0) + margin))
+    return Box(hi - lo, periodic=box.periodic, origin=lo)
+
+
 @dataclass
 class CoupledResult:
     """A coupled (or stationary, ``c_move = 0``) PQS drainage run.
@@ -73,7 +81,7 @@ class CoupledResult:
         """
         skin = 0.5 * self.length_scale if skin is None else skin
         x0, x1 = self.positions[0], self.positions[-1]
-        pairs = NeighbourList(self.box, skin).build(x0, self.radii)
+        pairs = NeighbourList(_covering_box(self.box, x0, float(self.radii.max()) + skin), skin).build(x0, self.radii)
         g0 = throat_gaps(x0, self.radii, self.box, pairs)
         g1 = throat_gaps(x1, self.radii, self.box, pairs)
         touched = (self.wetted_fraction > 0).any(axis=0) if self.wetted_fraction.size else np.zeros(len(self.radii), bool)
