@@ -120,3 +120,25 @@ def test_grain_compressibility_shrinks_the_grains_by_eq7(seed):
     # uniform p around every grain: r = r0 (1 - p / (3 K_s)) and the pore space grows by what the grains lose
     r = m.dem.r * (1 - 3e5 / (3 * ks))
     assert geo.pore_volume.sum() == pytest.approx(m.dem.volume - np.pi * (r**2).sum(), rel=1e-12)
+
+
+def test_an_inverted_domain_triggers_a_remesh_that_keeps_the_mass(seed):
+    from poregas.dem.fluid_mesh import signed_volumes
+
+    x, r, box = disks(6, 8, seed(28), gap=3.0, jitter=0.05)  # gaps of 3 radii: a grain fits through an edge
+    sim = DEMSimulation((x, r, box), Material(young=1e8), dt=4e-6)
+    m = FluidDEM(sim, Fluid(bulk_modulus=1e5, a0=2e-5, conductance="lubrication"), steps_per_record=1,
+                 initial_pressure=1e3)
+    m.prepare()
+    mesh = m._mesh
+    # move a vertex of domain 0 across its opposite edge: domain 0 turns inside out
+    g, j, k = mesh.cell_grains[0]
+    pos = mesh.positions(m.dem.state.x, m.dem.state.lengths)[0]
+    mid = 0.5 * (pos[1] + pos[2])
+    m.dem.state.x[g] += 1.3 * (mid - pos[0])  # 0.3 heights past the edge: clear of every grain
+    m.step(0)
+    assert m.state.remeshes == 1  # remesh_every=0: only an inversion remeshes
+    pos = m._mesh.positions(m.dem.state.x, m.dem.state.lengths)
+    assert np.all(np.sign(signed_volumes(pos)) == m._mesh.orientation)
+    assert m.state.mass.sum() == pytest.approx(m.state.mass0, rel=1e-13)
+    assert abs(m.mass_balance_error()) < 1e-12
