@@ -126,6 +126,18 @@ class FluidDEM(SteppingModel):
         With a sealed axis, add to each row the width-averaged pressure profile: ``profile`` (volume-weighted
         mean pressure of the domains in each of this many equal slabs, by distance of their centroid from the
         ``+`` face) and ``profile_position`` (the slabs' volume-weighted mean distance); 0: none.
+
+    Notes
+    -----
+    The fluid stiffens the grains by about ``K_f A^2 / V``: :meth:`prepare` refuses a
+    DEM time step above :meth:`fluid_time_step` (with water and 0.5 mm sand about 9x
+    below the dry limit in 3D). The fluid forces of a coupled step are those of the
+    previous fluid update (a one-step lag), held over its ``grain_steps`` DEM steps.
+    Cost per coupled step: the DEM's, the domain geometry O(T), the sector weights
+    O(T) and one implicit solve (LU reused with fixed grains; with moving grains a few
+    conjugate-gradient iterations preconditioned by the last LU). Measured with
+    ``benchmarks/fluid_dem_speed.py``: 1,000 spheres (6,100 domains) in water 12,000
+    coupled particle-steps/s moving, 51,000 fixed; 1,000 disks 78,000 and 450,000.
     """
 
     name = "fluid_dem"
