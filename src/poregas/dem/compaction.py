@@ -22,9 +22,9 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
 3. **rest**: the servo goes on with its strain capped at
    :data:`REST_STRAIN_PER_STEP` (1e-6 per step, so its jitter no longer shakes the
    grains and a pack that had jammed only transiently is still brought back to
-   ``p``) until the mean stress is within 5 % of ``p``, the unbalanced force
-   ratio below :data:`REST_UNBALANCED` (0.01) and the kinetic energy of the
-   non-rattlers below :data:`REST_KINETIC` (1e-4) times the elastic energy stored
+   ``p``) until the mean stress is within 5 % of ``p`` and, over the non-rattlers
+   (grains with at least d contacts), the unbalanced force ratio is below
+   :data:`REST_UNBALANCED` (0.01) and the kinetic energy below :data:`REST_KINETIC` (1e-4) times the elastic energy stored
    in the contacts (rattlers, which carry no load, are left out: local damping
    acts on the net force and cannot slow a grain flying free in its cage). If
    that has not happened within 50,000 steps (wide frictionless distributions),
@@ -52,7 +52,7 @@ __all__ = ["MAX_STRAIN_PER_STEP", "REST_DAMPING", "REST_KINETIC", "REST_STRAIN_P
 
 #: Packing fraction of the dilute random start, per dimension (below random loose packing: 0.55 / 0.77).
 START_FRACTION = {3: 0.40, 2: 0.60}
-#: Rest: the unbalanced force ratio (mean |net force| / mean contact normal force) below this ...
+#: Rest: the unbalanced force ratio of the non-rattlers (mean |net force| / mean contact normal force) below this ...
 REST_UNBALANCED = 0.01
 #: ... and the kinetic energy of the non-rattlers below this fraction of the elastic energy of the contacts.
 REST_KINETIC = 1e-4
@@ -92,7 +92,7 @@ class CompactionResult:
     steps, compaction_steps : int
         Time steps in all and of the compaction phase.
     unbalanced_force, kinetic_ratio : float
-        The rest criterion's values at the end.
+        The rest criterion's values at the end (of the non-rattlers).
     seconds : float
         Stepping time alone.
     """
@@ -122,19 +122,26 @@ def coordination_number(packing: Packing) -> float:
     return float(count[live].mean()) if live.any() else 0.0
 
 
-def _loaded_kinetic_energy(sim: DEMSimulation) -> float:
-    """Translational + rotational kinetic energy of the non-rattlers (grains with at least d contacts).
+def _loaded_balance(sim: DEMSimulation) -> tuple[float, float]:
+    """(kinetic energy, unbalanced force ratio) of the non-rattlers (grains with at least d contacts).
 
-    Rattlers are left out: they carry no load, and local damping, which acts on
-    the net force, cannot slow a grain flying free in its cage. O(n + m).
+    The kinetic energy is translational + rotational; the ratio is the mean |net
+    force| over the non-rattlers / the mean contact normal force. Rattlers are left
+    out: they carry no load, local damping (which acts on the net force) cannot
+    slow a grain flying free in its cage, and a small grain of a wide distribution
+    touching one or two neighbours is pushed by them until it leaves. O(n + m).
     """
     c = sim.contacts()
     count = np.bincount(c.i, minlength=sim.n) + np.bincount(c.j, minlength=sim.n)
     live = count >= sim.dim
     s = sim.state
     w = s.w if sim.dim == 3 else s.w[:, 2:3]
-    return float(0.5 * np.sum(sim.mass[live] * np.einsum("ij,ij->i", s.v[live], s.v[live]))
-                 + 0.5 * np.sum(sim.inertia[live] * np.einsum("ij,ij->i", w[live], w[live])))
+    kinetic = float(0.5 * np.sum(sim.mass[live] * np.einsum("ij,ij->i", s.v[live], s.v[live]))
+                    + 0.5 * np.sum(sim.inertia[live] * np.einsum("ij,ij->i", w[live], w[live])))
+    fn = np.abs(c.normal_force)
+    net = np.sqrt(np.einsum("ij,ij->i", s.f[live], s.f[live]))
+    ratio = float(net.mean() / fn.mean()) if live.any() and fn.size and fn.mean() > 0 else np.inf
+    return kinetic, ratio
 
 
 def _stresses(row: dict, dim: int) -> np.ndarray:
@@ -174,12 +181,14 @@ def _rest(sim: DEMSimulation, rest: Control, pressure: float, max_records: int) 
     for _ in range(max_records):
         row = sim.advance(_RECORD, rest)
         elastic = row["elastic_energy"]
-        kinetic = _loaded_kinetic_energy(sim) / elastic if elastic > 0 else np.inf
+        kinetic, unbalanced = _loaded_balance(sim)
+        kinetic = kinetic / elastic if elastic > 0 else np.inf
+        row["unbalanced_force_loaded"] = unbalanced
         near = abs(_stresses(row, sim.dim).mean() / pressure - 1.0) <= REST_STRESS_TOL
-        if near and row["unbalanced_force"] <= REST_UNBALANCED and kinetic <= REST_KINETIC:
+        if near and unbalanced <= REST_UNBALANCED and kinetic <= REST_KINETIC:
             return row, kinetic
     raise ValueError(f"DEM packing: the pack did not come to rest within {max_records * _RECORD} time steps "
-                     f"(unbalanced force {row['unbalanced_force']:.3g}, kinetic / elastic energy {kinetic:.3g})")
+                     f"(unbalanced force of the non-rattlers {unbalanced:.3g}, kinetic / elastic energy {kinetic:.3g})")
 
 
 def dem_compaction(start: Packing, friction: float, *, pressure: float = 1e-4, max_records: int = 400,
@@ -243,5 +252,5 @@ def dem_compaction(start: Packing, friction: float, *, pressure: float = 1e-4, m
     pack = Packing(box.wrap(s.x * scale), start.radii.copy(), box)
     return CompactionResult(packing=pack, coordination=coordination_number(pack),
                             pressure=float(_stresses(row, dim).mean()), steps=int(s.step),
-                            compaction_steps=compaction_steps, unbalanced_force=float(row["unbalanced_force"]),
+                            compaction_steps=compaction_steps, unbalanced_force=float(row["unbalanced_force_loaded"]),
                             kinetic_ratio=float(kinetic), seconds=float(sim.seconds))
