@@ -10,7 +10,7 @@ the inlet face are removed, a preferred region for the onset of grain displaceme
 Writes ``stationary/``, ``coupled/`` (``poregas couple``'s files), ``fig24_snapshots.png``
 (the coupled run near C = 2.48, 3.68, 6.08 and at its breakthrough),
 ``fig25_curves.png`` and ``comparison.json`` into ``--out`` (default
-``couple_finney_out``). ``--quick``: dx = 0.16 and steps of 0.5 (seconds).
+``couple_finney_out``). ``--quick``: dx = 0.16, steps of 1 up to C = 5.5 (seconds).
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dkappa", type=float, default=0.1, help="curvature step (default 0.1)")
     ap.add_argument("--quick", action="store_true", help="coarse grid and steps (a smoke run)")
     args = ap.parse_args(argv)
-    options = {"geometry": "finney-section", "curvature_start": 1.5, "kappa_max": 10.0,
-               "dx": 0.16 if args.quick else 0.08, "dkappa": 0.5 if args.quick else args.dkappa}
+    options = {"geometry": "finney-section", "curvature_start": 1.5, "kappa_max": 5.5 if args.quick else 10.0,
+               "dx": 0.16 if args.quick else 0.08, "dkappa": 1.0 if args.quick else args.dkappa}
     table = _compare()(Path(args.out), options, args.c_move, PAPER_STEPS,
                        "Fig. 25: Finney cross-section, three disks removed", ("fig24", "fig25"))
     print(json.dumps(table, indent=1))

@@ -11,10 +11,10 @@ saturation larger.
     python examples/couple_triangular.py [--out DIR] [--c-move C] [--dkappa DK] [--quick]
 
 Writes ``stationary/`` and ``coupled/`` (the files of ``poregas couple``: couple.csv,
-grains.csv, summary.json, couple.gif), ``fig22_snapshots.png`` (the coupled run at the
+grains.csv, summary.json; the coupled run's plots and couple.gif), ``fig22_snapshots.png`` (the coupled run at the
 steps nearest C = 2.36, 6.36, 8.56 and at its breakthrough), ``fig23_curves.png`` and
 ``comparison.json`` into ``--out`` (default ``couple_triangular_out``). ``--quick``: a
-4 x 5 pack at dx = 0.06 with steps of 0.5 (seconds).
+4 x 5 pack at dx = 0.06 with steps of 1 (seconds).
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ def compare(out: Path, options: dict, c_move: float, paper_steps, title: str, pr
     runs, summaries = {}, {}
     for name, extra in (("stationary", {"stationary": True}), ("coupled", {"c_move": c_move})):
         job = couple_job({**options, **extra})
-        summaries[name] = write(job, out / name, plots=True, write_vtk=False)
+        summaries[name] = write(job, out / name, plots=name == "coupled", write_vtk=False)
         runs["stationary" if name == "stationary" else f"coupled, C_move = {c_move:g} R"] = job.result
         if name == "coupled":
             res, grid = job.result, job.geometry.grid
@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     if args.quick:
         options = {"geometry": "triangular-offset", "nx": 4, "ny": 5, "dx": 0.06, "curvature_start": 2.0,
-                   "dkappa": 0.5, "kappa_max": 14.0}
+                   "dkappa": 1.0, "kappa_max": 14.0}
     else:
         options = {"geometry": "triangular-offset", "curvature_start": 2.0, "dkappa": args.dkappa, "kappa_max": 14.0}
     table = compare(out, options, args.c_move, PAPER_STEPS, "Fig. 23: triangular pack, one disk offset",

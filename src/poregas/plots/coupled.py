@@ -7,6 +7,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from matplotlib.colors import ListedColormap
 from matplotlib.patches import Circle
 
 from ..io.files import atomic_write
@@ -35,7 +36,7 @@ def _draw(ax, phi, psi, grid, centres, radii, title):
     x0, y0 = grid.origin[0], grid.origin[1]
     ext = [x0, x0 + grid.shape[0] * grid.dx, y0, y0 + grid.shape[1] * grid.dx]
     gas = ((phi < 0) & (psi < 0)).astype(float)
-    ax.imshow(np.ma.masked_equal(gas.T, 0), origin="lower", extent=ext, cmap="autumn", vmin=0, vmax=1)
+    ax.imshow(np.ma.masked_equal(gas.T, 0), origin="lower", extent=ext, cmap=ListedColormap(["red"]), vmin=0, vmax=1)
     for c, r in zip(centres, radii):
         ax.add_patch(Circle(c, r, fill=False, lw=0.8, color="k"))
     ax.set_xlim(ext[0], ext[1])
@@ -63,8 +64,11 @@ def grains_snapshot_figure(result, grid, steps: list[int], *, initial=None):
     return fig
 
 
-def write_animation(result, grid, path: str | os.PathLike, *, fps: int = 4) -> Path:
-    """A GIF of the run (gas and grains at every snapshot step) with matplotlib's Pillow writer; written atomically."""
+def write_animation(result, grid, path: str | os.PathLike, *, fps: int = 4, dpi: int = 72) -> Path:
+    """A GIF of the run (gas and grains at every snapshot step) with matplotlib's Pillow writer; written atomically.
+
+    Cost: one grain level set and one drawing per frame (about 0.3-1 s a frame at 72 dpi on a loaded core).
+    """
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     from ..levelset.solid import grain_levelset
@@ -72,6 +76,7 @@ def write_animation(result, grid, path: str | os.PathLike, *, fps: int = 4) -> P
 
     steps = sorted(result.pqs.snapshots)
     fig, ax = new_figure(size=(5.0, 4.0))
+    fig.set_layout_engine("none")  # a fixed layout: constrained layout per frame would double the cost
     cv = result.pqs.curve
 
     def frame(k):
@@ -88,5 +93,5 @@ def write_animation(result, grid, path: str | os.PathLike, *, fps: int = 4) -> P
     path = Path(path)
     with tempfile.TemporaryDirectory() as tmp:
         tmp_file = Path(tmp) / path.name
-        anim.save(tmp_file, writer=PillowWriter(fps=fps))
+        anim.save(tmp_file, writer=PillowWriter(fps=fps), dpi=dpi)
         return atomic_write(path, tmp_file.read_bytes())
