@@ -34,7 +34,7 @@ def _figures_written(out: Path, names: list[str]) -> None:
 
 def test_every_example_script_has_a_test_here():
     tested = {"make_packing", "drainage_sorting", "drainage_boundary", "drainage_rings", "pqs_fracture2d",
-              "pqs_finney75", "pqs_throat3"}
+              "pqs_finney75", "pqs_throat3", "couple_triangular", "couple_finney"}
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -103,3 +103,23 @@ def test_pqs_throat3_quick_brackets_the_entry_of_three_touching_spheres_near_may
     assert c_ins == pytest.approx(2 / (2 / np.sqrt(3) - 1), rel=1e-9)  # the CSV keeps 10 digits
     assert c_below < c_pqs < c_ins
     assert c_pqs == pytest.approx(11.32, rel=0.05)
+
+
+@pytest.mark.parametrize("name, figures", [("couple_triangular", ["fig22_snapshots.png", "fig23_curves.png"]),
+                                           ("couple_finney", ["fig24_snapshots.png", "fig25_curves.png"])])
+def test_couple_example_quick_writes_both_runs_and_only_the_coupled_grains_move(name, figures, tmp_path):
+    assert _run(name, tmp_path) == 0
+    _figures_written(tmp_path, figures + ["coupled/couple.gif", "coupled/couple_curve.png"])
+    table = json.loads((tmp_path / "comparison.json").read_text())
+    assert table["stationary"]["grains_moved"] == 0 and table["stationary"]["max_displacement"] == 0
+    assert table["coupled"]["grains_moved"] > 0
+    for run in ("stationary", "coupled"):
+        curve = read_csv(tmp_path / run / "couple.csv")
+        assert np.all((curve["sw"] >= 0) & (curve["sw"] <= 1))
+        # no grain moves more than C_move = 0.1 R per step (4 r (1 - r) <= 1)
+        assert np.all(curve["max_displacement"] <= 0.1 + 1e-12)
+    if name == "couple_triangular":
+        # stationary lattice throats (g = 0.18 R) are entered no earlier than the exact 2R/g and, at dx = 0.06,
+        # no later than the level set's one-cell narrowing allows (2R/(g - 1.5 dx)) plus one step
+        c = json.loads((tmp_path / "stationary" / "summary.json").read_text())["entry_c"]
+        assert 2 / 0.18 <= c <= 2 / (0.18 - 1.5 * 0.06) + 1.0
