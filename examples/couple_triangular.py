@@ -14,7 +14,8 @@ Writes ``stationary/`` and ``coupled/`` (the files of ``poregas couple``: couple
 grains.csv, summary.json; the coupled run's plots and couple.gif), ``fig22_snapshots.png`` (the coupled run at the
 steps nearest C = 2.36, 6.36, 8.56 and at its breakthrough), ``fig23_curves.png`` and
 ``comparison.json`` into ``--out`` (default ``couple_triangular_out``). ``--quick``: a
-4 x 5 pack at dx = 0.06 with steps of 1 (seconds).
+4 x 5 pack at dx = 0.06, C = 2 to 24 in steps of 1.5 (seconds;
+the 3-cell gaps enter late, by up to the level set's one-cell narrowing).
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     if args.quick:
         options = {"geometry": "triangular-offset", "nx": 4, "ny": 5, "dx": 0.06, "curvature_start": 2.0,
-                   "dkappa": 1.0, "kappa_max": 14.0}
+                   "dkappa": 1.5, "kappa_max": 24.0}
     else:
         options = {"geometry": "triangular-offset", "curvature_start": 2.0, "dkappa": args.dkappa, "kappa_max": 14.0}
     table = compare(out, options, args.c_move, PAPER_STEPS, "Fig. 23: triangular pack, one disk offset",

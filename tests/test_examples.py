@@ -120,6 +120,6 @@ def test_couple_example_quick_writes_both_runs_and_only_the_coupled_grains_move(
         assert np.all(curve["max_displacement"] <= 0.1 + 1e-12)
     if name == "couple_triangular":
         # stationary lattice throats (g = 0.18 R) are entered no earlier than the exact 2R/g and, at dx = 0.06,
-        # no later than the level set's one-cell narrowing allows (2R/(g - 1.5 dx)) plus one step
+        # no later than the level set's one-cell narrowing allows (2R/(g - 1.5 dx)) plus one step of 1.5
         c = json.loads((tmp_path / "stationary" / "summary.json").read_text())["entry_c"]
-        assert 2 / 0.18 <= c <= 2 / (0.18 - 1.5 * 0.06) + 1.0
+        assert c is not None and 2 / 0.18 <= c <= 2 / (0.18 - 1.5 * 0.06) + 1.5
