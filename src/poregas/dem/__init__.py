@@ -1,30 +1,65 @@
 """Discrete element grain mechanics: 2D disks and 3D spheres, contacts, bonds, walls, periodic cell, stress.
 
+The engine (material, grains, contacts, control, simulation, stress), the lab
+tests built on it (triaxial / biaxial compression, packing by DEM compaction)
+and the pore-fluid coupling (fluid mesh and network, fluid forces, the coupled
+model, the uniaxial test).
+
 >>> from poregas.dem import Material, DEMSimulation, Control
 """
 
+from .compaction import CompactionResult, coordination_number, dem_compaction
 from .contacts import BrokenBonds, Contacts
 from .control import Control
+from .fluid import Fluid
+from .fluid_dem import FluidDEM, FluidDEMResult, FluidDEMState
+from .fluid_forces import fluid_forces
+from .fluid_mesh import FluidMesh, build_fluid_mesh
+from .fluid_network import fluid_geometry, permeability
 from .grains import MAX_OVERLAP, Grains, as_grains, spatial_order
+from .job import TriaxialConfig, triaxial_job
 from .material import Material, critical_time_step, grain_inertia, grain_mass
 from .simulation import DEMInstability, DEMResult, DEMSimulation, DEMState
 from .stress import love_weber_stress
+from .triaxial import TriaxialResult, TriaxialSchedule, friction_angle_deg, run_triaxial
+from .uniaxial import UniaxialConfig, UniaxialResult, uniaxial_job
 
 __all__ = [
     "MAX_OVERLAP",
     "BrokenBonds",
+    "CompactionResult",
     "Contacts",
     "Control",
     "DEMInstability",
     "DEMResult",
     "DEMSimulation",
     "DEMState",
+    "Fluid",
+    "FluidDEM",
+    "FluidDEMResult",
+    "FluidDEMState",
+    "FluidMesh",
     "Grains",
     "Material",
+    "TriaxialConfig",
+    "TriaxialResult",
+    "TriaxialSchedule",
+    "UniaxialConfig",
+    "UniaxialResult",
     "as_grains",
+    "build_fluid_mesh",
+    "coordination_number",
     "critical_time_step",
+    "dem_compaction",
+    "fluid_forces",
+    "fluid_geometry",
+    "friction_angle_deg",
     "grain_inertia",
     "grain_mass",
     "love_weber_stress",
+    "permeability",
+    "run_triaxial",
     "spatial_order",
+    "triaxial_job",
+    "uniaxial_job",
 ]
