@@ -57,3 +57,18 @@ def test_incremental_psi_rebuild_equals_the_full_rebuild(periodic, dim, k, seed)
     y[moved] += rng.normal(0, 0.3, (3, dim))  # moves may cross a periodic face: Packing wraps them
     new = Packing(y, r, box)
     assert np.array_equal(grain_levelset_update(psi, old, new, moved, grid), grain_levelset(new, grid))
+
+
+def test_a_3d_run_pushes_spheres_touched_by_gas_and_records_their_positions():
+    from poregas.levelset.geometries import packing_subbox
+
+    # four unit spheres 0.15 apart at (1.3, +-1.075, +-1.075), gas entering from x- touches their x- sides
+    c = np.array([[1.3, 1.075 * j, 1.075 * k] for j in (-1, 1) for k in (-1, 1)])
+    pack = Packing(c, np.ones(4), Box([3.0, 4.0, 4.0], periodic=False, origin=[0.0, -2.0, -2.0]))
+    geo = packing_subbox(pack, [0.0, 3.0, -1.1, 1.1, -1.1, 1.1], dx=0.1)
+    res = CoupledPQS(geo.packing, geo.grid, c_move=0.05, curvature_start=1.0, dkappa=1.0, kappa_max=3.0,
+                     **geo.pqs_kwargs()).run().result
+    assert res.positions.shape == (res.pqs.n_steps + 1, geo.packing.n, 3)
+    assert res.moved.any()
+    step = np.linalg.norm(np.diff(res.positions, axis=0), axis=2)
+    assert step.max() <= 0.05 + 1e-12  # 4 r (1 - r) <= 1
