@@ -64,7 +64,7 @@ def compare(out: Path, options: dict, c_move: float, paper_steps, title: str, pr
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="couple_triangular_out")
-    ap.add_argument("--c-move", type=float, default=0.1, help="C of the move per step, in units of R (default 0.1)")
+    ap.add_argument("--c-move", type=float, default=0.2, help="C of the move per step, in units of R (default 0.2)")
     ap.add_argument("--dkappa", type=float, default=0.25, help="curvature step (default 0.25)")
     ap.add_argument("--quick", action="store_true", help="a small pack, coarse grid and steps (a smoke run)")
     args = ap.parse_args(argv)

@@ -116,8 +116,9 @@ def test_couple_example_quick_writes_both_runs_and_only_the_coupled_grains_move(
     for run in ("stationary", "coupled"):
         curve = read_csv(tmp_path / run / "couple.csv")
         assert np.all((curve["sw"] >= 0) & (curve["sw"] <= 1))
-        # no grain moves more than C_move = 0.1 R per step (4 r (1 - r) <= 1)
-        assert np.all(curve["max_displacement"] <= 0.1 + 1e-12)
+        # no grain moves more than C_move R per step (4 r (1 - r) <= 1; R = 1)
+        c_move = 0.2 if name == "couple_triangular" else 0.1
+        assert np.all(curve["max_displacement"] <= c_move + 1e-12)
     if name == "couple_triangular":
         # stationary lattice throats (g = 0.18 R) are entered no earlier than the exact 2R/g and, at dx = 0.06,
         # no later than the level set's one-cell narrowing allows (2R/(g - 1.5 dx)) plus one step of 1.5
