@@ -2,8 +2,8 @@
 
 Unit disks on a triangular lattice with surface gap 0.18 R (every lattice throat is
 entered at the exact 2-D curvature C = 2R/g = 11.1); the disk in the first column of
-the middle row is offset by 0.1 R towards the row above, which widens its throat to
-the row below to g = 0.270 R (C = 7.41) and narrows the one above to 0.087 R. The
+the middle row is offset by 0.1 R towards the row above, which widens its two throats
+to the row below to g = 0.267 R (C = 2R/g = 7.49) and narrows the two above to 0.094 R. The
 stationary pack drains in one jump near C = 11-12; with grain displacement (C_move
 per step, s = 4 r (1 - r) C_move f) the curve is smoother and the irreducible
 saturation larger.
