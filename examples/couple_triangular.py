@@ -55,7 +55,8 @@ def compare(out: Path, options: dict, c_move: float, paper_steps, title: str, pr
     steps = nearest_steps(res.pqs.curve, paper_steps) + ([int(bt[0])] if bt.size else [])
     save_figure(grains_snapshot_figure(res, grid, sorted(set(steps))), out / f"{prefix[0]}_snapshots.png")
     keys = ("entry_c", "sw_irreducible", "grains_moved", "mean_displacement", "max_displacement",
-            "gap_initial_front", "gap_final_front", "narrowed_front", "widened_front", "seconds")
+            "gap_initial_front", "gap_final_front", "narrowed_front", "widened_front", "pairs_edge",
+            "gap_initial_edge", "gap_final_edge", "narrowed_edge", "widened_edge", "seconds")
     table = {name: {k: s[k] for k in keys} for name, s in summaries.items()}
     write_json(out / "comparison.json", table)
     return table

@@ -76,7 +76,8 @@ class CoupledResult:
         Pairs: closer than ``r_i + r_j + skin`` at the start (the one neighbour
         list; default skin half the mean radius). ``front`` pairs are those
         whose two grains both touched the gas at some step (the invaded region and
-        its front). Returns counts, mean gaps and the fraction of pairs narrowed
+        its front), ``edge`` pairs those with one grain that did and one that never
+        did (gas-pushed grains against the undrained pack behind the leading edge). Returns counts, mean gaps and the fraction of pairs narrowed
         (gap shrunk by more than 1e-9 R) and widened.
         """
         skin = 0.5 * self.length_scale if skin is None else skin
@@ -86,9 +87,10 @@ class CoupledResult:
         g1 = throat_gaps(x1, self.radii, self.box, pairs)
         touched = (self.wetted_fraction > 0).any(axis=0) if self.wetted_fraction.size else np.zeros(len(self.radii), bool)
         front = touched[pairs[0]] & touched[pairs[1]]
+        edge = touched[pairs[0]] != touched[pairs[1]]
         tol = 1e-9 * self.length_scale
         out = {}
-        for name, sel in (("all", np.ones(g0.size, bool)), ("front", front)):
+        for name, sel in (("all", np.ones(g0.size, bool)), ("front", front), ("edge", edge)):
             k = int(sel.sum())
             out[f"pairs_{name}"] = k
             out[f"gap_initial_{name}"] = float(g0[sel].mean()) if k else None
