@@ -30,7 +30,7 @@ def register(sub) -> None:
     src.add_argument("--packing", metavar="FILE", help="any 2D/3D packing file (with --sub-box for a window)")
     p.add_argument("--sub-box", type=float, nargs="+", metavar="V", help="XMIN XMAX YMIN YMAX [ZMIN ZMAX] of --packing")
     p.add_argument("--c-move", type=_common.nonneg_float, default=0.02, metavar="C",
-                   help="C of s = 4 r (1 - r) C f, in units of the mean grain radius (default 0.02)")
+                   help="C of s = 4 r (1 - r) C f, in units of R (the mean grain radius; 1 for the paper packs) (default 0.02)")
     p.add_argument("--stationary", action="store_true", help="grains do not move (C = 0; the plain PQS run)")
     p.add_argument("--dx", type=_common.positive_float, help="grid spacing (default 0.04 R triangular, 0.08 R otherwise)")
     p.add_argument("--nx", type=_common.positive_int, default=8, help="triangular-offset: disks per row (default 8)")

@@ -63,7 +63,11 @@ def triangular_offset(nx: int = 8, ny: int = 7, *, gap: float = 0.18, offset: fl
 
 def finney_section(width: float = 16.0, height: float = 12.0, *, remove: int = 3, dx: float = 0.08) -> Geometry:
     """The Fig. 24 pack: the mid-plane cross-section of the Finney pack, a ``width`` x ``height`` window
-    around its centre, with the ``remove`` disks nearest the middle of the inlet face (x-) taken out."""
+    around its centre, with the ``remove`` disks nearest the middle of the inlet face (x-) taken out.
+
+    Its length scale is the sphere radius R = 1 (the disks are smaller: mean radius about 0.79),
+    so C = kappa R = kappa as in the paper's Fig. 24-25.
+    """
     section = cross_section(finney_pack(), axis=2, position=0.0)
     c = section.centers
     mid = np.median(c, axis=0)
@@ -88,7 +92,7 @@ class CoupleConfig:
 
     One of ``geometry`` (:data:`COUPLE_GEOMETRIES`) or ``packing`` (a file, with
     ``sub_box``) is the input. ``c_move`` is C of s = 4 r (1 - r) C f in units of the
-    mean grain radius; ``stationary`` forces C = 0. Curvatures are 1/length
+    input's length scale R (the mean grain radius; the sphere radius 1 for ``finney-section``); ``stationary`` forces C = 0. Curvatures are 1/length
     (C = kappa R for the unit disks of the built-in packs).
     """
 
@@ -189,7 +193,7 @@ def plan_couple(config: CoupleConfig | dict) -> tuple[Geometry, CoupledPQS, tupl
     if c.geometry and c.sub_box:
         raise ValueError(f"--sub-box is used only with --packing, not --geometry {c.geometry}; drop --sub-box")
     geo = _input(c)
-    R = geo.packing.mean_radius
+    R = geo.length_scale
     k_max = c.kappa_max if c.kappa_max is not None else (14.0 / R if geo.name == "triangular-offset" else 10.0 / R)
     dk = c.dkappa or 0.1 / R
     if c.curvature_start is not None and c.curvature_start > k_max:
@@ -208,4 +212,5 @@ def couple_job(config: CoupleConfig | dict) -> CoupleJobResult:
     t0 = time.perf_counter()
     geo, model, ladder = plan_couple(c)
     res = model.run(max_steps=c.max_steps).result
+    res.length_scale = geo.length_scale
     return CoupleJobResult(c, geo, res, ladder, time.perf_counter() - t0)
