@@ -87,7 +87,30 @@ def main(argv=None) -> int:
     print(f"  workspace (trapping)      {1e3 * t_ws:8.2f} ms")
     over = t_forces + t_moves + t_inc + t_replace + t_ws
     print(f"  overhead per coupled step {1e3 * over:8.2f} ms = {100 * over / ts.mean():.1f} % of a stationary step")
+    large_pack_psi(args.dx)
     return 0
+
+
+def large_pack_psi(dx: float) -> None:
+    """Incremental against full psi on a 30 x 25 triangular pack (750 disks) for 1, 5, 20 moved grains."""
+    from poregas.levelset.geometries import packing_subbox
+    from poregas.packing.known import triangular_disks
+
+    p = triangular_disks(30, 25)
+    h = 2.18 * np.sqrt(3) / 2
+    geo = packing_subbox(p, [p.box.origin[0], p.box.origin[0] + p.box.lengths[0], 0.0, 24 * h], dx=dx)
+    pack, grid = geo.packing, geo.grid
+    psi = geo.psi
+    print(f"psi on {grid.shape} ({np.prod(grid.shape)} cells), {pack.n} grains: moved, full ms, incremental ms")
+    for k in (1, 5, 20):
+        moved = np.zeros(pack.n, bool)
+        moved[np.random.default_rng(0).choice(pack.n, k, replace=False)] = True
+        c = pack.centers.copy()
+        c[moved] += 0.05
+        new = Packing(c, pack.radii, pack.box)
+        t_full = best_of(lambda: grain_levelset(new, grid), 3)
+        t_inc = best_of(lambda: grain_levelset_update(psi, pack, new, moved, grid), 3)
+        print(f"  {k:3d} {1e3 * t_full:8.1f} {1e3 * t_inc:8.1f}")
 
 
 if __name__ == "__main__":

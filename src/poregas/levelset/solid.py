@@ -108,11 +108,16 @@ def grain_levelset_update(psi: np.ndarray, old: Packing, new: Packing, moved: np
     Notes
     -----
     Cost: the cells within ``r + 2 r_max`` of the old and new positions of the
-    moved grains (and their periodic copies) are recomputed from the grains that
-    reach them, plus one vectorised comparison over the grid for the cells far
-    from every grain (recomputed by the exact scan, as in :func:`grain_levelset`).
-    Falls back to the full build when the set of grains near the grid changes
-    its largest radius.
+    moved grains (and their periodic copies) are marked and recomputed, once each,
+    from the grains that reach them (each grain's box is scanned for marks), plus
+    vectorised passes over the grid (the copy, the marks, the cells far from every
+    grain, recomputed by the exact scan as in :func:`grain_levelset`).
+    Falls back to the full build (the same values) when the set of grains near
+    the grid changes its largest radius, or when the blocks add up to more than
+    a quarter of the grid (then the full build is cheaper). Each block spans
+    ``2 r + 4 r_max``: on a 1.9-million-cell grid of 750 unit disks (dx = R/25)
+    the full build takes 70 ms, the update 8.6 ms for one moved grain and 38 ms
+    for five (``benchmarks/couple_speed.py``).
     """
     moved = np.asarray(moved, bool)
     if new.n != old.n or moved.shape != (new.n,):
@@ -140,12 +145,23 @@ def grain_levelset_update(psi: np.ndarray, old: Packing, new: Packing, moved: np
         blocks[:, 2 * ax + 1] = np.clip(hi, -1, n - 1)
         blocks[lo > n - 1, 2 * ax + 1] = -1  # wholly beyond the grid: an empty block
     blocks = blocks[np.all(blocks[:, 1::2] >= blocks[:, 0::2], axis=1)]
+    if np.prod(blocks[:, 1::2] - blocks[:, 0::2] + 1, axis=1).sum() > 0.25 * np.prod(shape3):
+        return grain_levelset(new, grid)  # the blocks cover most of the grid: the full build is cheaper
     out = np.array(psi, dtype=float).reshape(shape3)
     out = np.ascontiguousarray(out)
-    c3 = np.zeros((c.shape[0], 3))
-    c3[:, :dim] = c
     if blocks.shape[0]:
-        _kernels.spheres_sdf_blocks(out, blocks, origin3, grid.dx, c3, r, reach)
+        mark = np.zeros(shape3, np.uint8)
+        for b in blocks:
+            mark[b[0]:b[1] + 1, b[2]:b[3] + 1, b[4]:b[5] + 1] = 1
+        out[mark.view(bool)] = -np.inf
+        near = np.ones(c.shape[0], bool)  # the grains whose grown box meets a block
+        for ax in range(dim):
+            lo = np.floor((c[:, ax] - r - reach - origin3[ax]) / grid.dx - 0.5)
+            hi = np.ceil((c[:, ax] + r + reach - origin3[ax]) / grid.dx - 0.5)
+            near &= ((lo[:, None] <= blocks[None, :, 2 * ax + 1]) & (hi[:, None] >= blocks[None, :, 2 * ax])).any(axis=1)
+        c3 = np.zeros((int(near.sum()), 3))
+        c3[:, :dim] = c[near]
+        _kernels.spheres_sdf_masked(out, mark, origin3, grid.dx, c3, r[near], reach)
     rest = np.flatnonzero(out.ravel() < -reach)
     if rest.size:
         ce, re = _every_grain(new, grid)

@@ -16,9 +16,9 @@ Sign convention (see ``pqs.py``): ``phi < 0`` in the non-wetting phase,
 
 from .flow import build_band, evolve
 from .reinit import band_rebuild
-from .sdf import spheres_sdf, spheres_sdf_blocks, spheres_sdf_brute
+from .sdf import spheres_sdf, spheres_sdf_masked, spheres_sdf_brute
 from .transform import reinit_transform
 from .volume import region_cells
 
 __all__ = ["band_rebuild", "build_band", "evolve", "region_cells", "reinit_transform", "spheres_sdf",
-           "spheres_sdf_blocks", "spheres_sdf_brute"]
+           "spheres_sdf_masked", "spheres_sdf_brute"]

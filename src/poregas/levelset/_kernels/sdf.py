@@ -71,49 +71,41 @@ def spheres_sdf_brute(out, cells, origin, dx, centers, radii):
 
 
 @njit(cache=True)
-def spheres_sdf_blocks(out, blocks, origin, dx, centers, radii, reach):
-    """:func:`spheres_sdf` restricted to index blocks: the same values, bit for bit, inside each block.
+def spheres_sdf_masked(out, mark, origin, dx, centers, radii, reach):
+    """:func:`spheres_sdf` on the marked cells only: the same values there, bit for bit.
 
-    ``blocks`` is (m, 6) int64 of inclusive index ranges ``(i0, i1, j0, j1, k0, k1)``.
-    Each block is reset to ``-inf`` and every ball whose grown bounding box meets it
-    updates the cells it shares with it, so blocks may overlap. Cost: the block cells
-    times the balls reaching them, plus a bounds test per ball and block.
+    ``out`` must hold ``-inf`` on the marked cells (``mark``: uint8, same shape); each
+    ball updates the marked cells of its bounding box grown by ``reach``. Cost: the
+    cells of each ball's box (a test of ``mark`` each) plus the marked ones it updates.
     """
     nx, ny, nz = out.shape
     dims = (nx, ny, nz)
-    for b in range(blocks.shape[0]):
-        b0 = (blocks[b, 0], blocks[b, 2], blocks[b, 4])
-        b1 = (blocks[b, 1], blocks[b, 3], blocks[b, 5])
-        for i in range(b0[0], b1[0] + 1):
-            for j in range(b0[1], b1[1] + 1):
-                for k in range(b0[2], b1[2] + 1):
-                    out[i, j, k] = -np.inf
-        for g in range(radii.size):
-            r = radii[g]
-            c0, c1, c2 = centers[g, 0], centers[g, 1], centers[g, 2]
-            cc = (c0, c1, c2)
-            lo = np.empty(3, np.int64)
-            hi = np.empty(3, np.int64)
-            skip = False
-            for ax in range(3):
-                if dims[ax] == 1:
-                    lo[ax] = 0
-                    hi[ax] = 0
-                    continue
-                lo[ax] = max(0, int(np.floor((cc[ax] - r - reach - origin[ax]) / dx - 0.5)))
-                hi[ax] = min(dims[ax] - 1, int(np.ceil((cc[ax] + r + reach - origin[ax]) / dx - 0.5)))
-                lo[ax] = max(lo[ax], b0[ax])
-                hi[ax] = min(hi[ax], b1[ax])
-                if hi[ax] < lo[ax]:
-                    skip = True
-            if skip:
+    for g in range(radii.size):
+        r = radii[g]
+        c0, c1, c2 = centers[g, 0], centers[g, 1], centers[g, 2]
+        cc = (c0, c1, c2)
+        lo = np.empty(3, np.int64)
+        hi = np.empty(3, np.int64)
+        skip = False
+        for ax in range(3):
+            if dims[ax] == 1:
+                lo[ax] = 0
+                hi[ax] = 0
                 continue
-            for i in range(lo[0], hi[0] + 1):
-                x = origin[0] + (i + 0.5) * dx - c0
-                for j in range(lo[1], hi[1] + 1):
-                    y = origin[1] + (j + 0.5) * dx - c1
-                    for k in range(lo[2], hi[2] + 1):
-                        z = (origin[2] + (k + 0.5) * dx - c2) if nz > 1 else 0.0
-                        v = r - np.sqrt(x * x + y * y + z * z)
-                        if v > out[i, j, k]:
-                            out[i, j, k] = v
+            lo[ax] = max(0, int(np.floor((cc[ax] - r - reach - origin[ax]) / dx - 0.5)))
+            hi[ax] = min(dims[ax] - 1, int(np.ceil((cc[ax] + r + reach - origin[ax]) / dx - 0.5)))
+            if hi[ax] < lo[ax]:
+                skip = True
+        if skip:
+            continue
+        for i in range(lo[0], hi[0] + 1):
+            x = origin[0] + (i + 0.5) * dx - c0
+            for j in range(lo[1], hi[1] + 1):
+                y = origin[1] + (j + 0.5) * dx - c1
+                for k in range(lo[2], hi[2] + 1):
+                    if mark[i, j, k] == 0:
+                        continue
+                    z = (origin[2] + (k + 0.5) * dx - c2) if nz > 1 else 0.0
+                    v = r - np.sqrt(x * x + y * y + z * z)
+                    if v > out[i, j, k]:
+                        out[i, j, k] = v
