@@ -9,6 +9,11 @@ from poregas.packing import Box
 R = 1e-3
 
 
+def _pair_kn(material, dim):
+    """Normal stiffness of two equal grains: 3D ``2 E r r / (2 r) = E r``, 2D disks 1 m thick ``E t``."""
+    return material.young * R if dim == 3 else material.young * 1.0
+
+
 def _bonded_pair(dim, velocity, **strengths):
     """Two touching grains, bonded; grain 0 fixed, grain 1 driven at ``velocity``."""
     x = np.full((2, dim), 10 * R)
@@ -21,11 +26,12 @@ def _bonded_pair(dim, velocity, **strengths):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_a_bonded_pair_pulled_apart_breaks_exactly_when_the_tension_reaches_the_strength(dim):
-    strength = 0.02  # N
+    # breaks at a stretch of 2e-4 R (kn E r = 1e5 N/m in 3D, E t = 1e8 N/m per metre of disk in 2D)
+    strength = 0.02 if dim == 3 else 20.0  # N (2D: N per metre of thickness)
     v = np.array([1e-3, 0.0, 0.0])
     sim = _bonded_pair(dim, v, bond_tensile=strength)
     sim.prepare()
-    kn = sim.material.young * R  # 2 E r r / (2 r)
+    kn = _pair_kn(sim.material, dim)
     assert sim.state.bij.tolist() == [[0, 1]]
     for _ in range(10_000):
         sim.advance(1)
@@ -51,11 +57,11 @@ def test_a_bonded_pair_pulled_apart_breaks_exactly_when_the_tension_reaches_the_
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_a_bonded_pair_sheared_breaks_when_the_shear_force_reaches_the_strength(dim):
-    strength = 0.05
+    strength = 0.05 if dim == 3 else 50.0  # a shear stretch of 2e-3 R at break, as in 3D
     v = np.array([0.0, 1e-3, 0.0])
     sim = _bonded_pair(dim, v, bond_shear=strength, friction=0.0)
     sim.prepare()
-    ks = sim.material.stiffness_ratio * sim.material.young * R
+    ks = sim.material.stiffness_ratio * _pair_kn(sim.material, dim)
     last = 0.0
     for _ in range(10_000):
         sim.advance(1)

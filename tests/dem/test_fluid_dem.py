@@ -64,7 +64,11 @@ def test_drained_sample_balances_mass_with_the_reservoir(seed):
 
 
 def test_a_dem_time_step_above_the_fluid_limit_is_refused(seed):
-    m = _model(seed(24), dt=5e-5)
+    # a fluid 100 x stiffer than K_F: its limit 0.5 sqrt(m / (K_f A^2 / V)) (8.2e-6 s at K_F) falls 10 x, to
+    # 5 x below a DEM step of 4e-6 s that the grains allow (their limit: 8.2e-6 s, disks of kn = E t)
+    x, r, box = disks(6, 8, seed(24), gap=0.02, jitter=0.005)
+    sim = DEMSimulation((x, r, box), Material(young=1e8, local_damping=0.2), dt=4e-6)
+    m = FluidDEM(sim, Fluid(bulk_modulus=100 * K_F, a0=2e-5, conductance="lubrication"))
     with pytest.raises(ValueError, match=r"FluidDEM: the DEM time step .* give DEMSimulation\(dt <="):
         m.step(0)
 

@@ -17,6 +17,7 @@ from poregas.dem import Material, critical_time_step, grain_inertia, grain_mass
     ("viscous_damping", -0.5, r"viscous_damping must be in \[0, 1\)"),
     ("rolling_friction", -1.0, r"rolling_friction must be in \[0, inf\)"),
     ("bond_tensile", -5.0, r"bond_tensile must be in \[0, inf\)"),
+    ("wall_friction", -0.2, r"wall_friction must be in \[0, inf\)"),
     ("young", float("nan"), r"young must be in"),
 ])
 def test_non_physical_parameter_is_refused_naming_it(name, value, allowed):
@@ -28,6 +29,12 @@ def test_non_physical_parameter_is_refused_naming_it(name, value, allowed):
 def test_non_number_parameter_is_a_type_error():
     with pytest.raises(TypeError, match="friction must be a number"):
         Material(friction="0.5")
+
+
+def test_wall_friction_defaults_to_the_grain_friction_in_the_kernel_form():
+    assert Material(friction=0.4).kernel_form()[-1] == 0.4
+    assert Material(friction=0.4, wall_friction=0.0).kernel_form()[-1] == 0.0
+    assert Material(friction=0.4, wall_friction=0.1).kernel_form()[2] == 0.4  # the grain friction kept
 
 
 def test_masses_and_inertia_are_those_of_spheres_and_unit_thickness_disks():
@@ -52,9 +59,22 @@ def test_critical_time_step_is_the_stiffest_spring_of_the_lightest_grain():
     ms = 2650.0 * 4 / 3 * np.pi * rs**3
     kn = 2 * 1e8 * rs * rl / (rs + rl)
     assert critical_time_step(np.array([rs, rl]), mat, 3) == pytest.approx(np.sqrt(ms / (1.25 * kn)), rel=1e-14)
-    # a large shear ratio makes rotation the limit: disk I = m r^2 / 2, ks = 4 kn
+    # a large shear ratio makes rotation the limit: disk I = m r^2 / 2, kn = E t (t = 1 m), ks = 4 kn
     stiff = Material(stiffness_ratio=4.0)
     m2 = 2650.0 * np.pi * r**2
-    rot = np.sqrt(0.5 * m2 * r**2 / (4.0 * 1e8 * r * r**2))
-    trans = np.sqrt(m2 / (5.0 * 1e8 * r))
-    assert critical_time_step(np.full(2, r), stiff, 2) == pytest.approx(min(rot, trans), rel=1e-14)
+    rot = np.sqrt(0.5 * m2 * r**2 / (4.0 * 1e8 * r**2))
+    trans = np.sqrt(m2 / (5.0 * 1e8))
+    assert rot < trans
+    assert critical_time_step(np.full(2, r), stiff, 2) == pytest.approx(rot, rel=1e-14)
+
+
+def test_critical_time_step_of_disks_takes_the_stiffness_of_a_disk_of_modulus_e():
+    # 2D: kn = 2 E t min(r1, r2) / (r1 + r2) is at most E t (equal partners, or a wall), for any size:
+    # the lightest disk sets the step, sqrt(m_s / (1.25 E t))
+    mat = Material(density=2650.0, young=1e8, stiffness_ratio=0.25)
+    rs, rl = 0.5e-3, 2e-3
+    ms = 2650.0 * np.pi * rs**2
+    assert critical_time_step(np.array([rs, rl]), mat, 2) == pytest.approx(np.sqrt(ms / (1.25 * 1e8)), rel=1e-14)
+    # the step scales as r (m ~ r^2, k independent of r), not as r^(1/2) as with kn = E r
+    ratio = critical_time_step(np.full(2, 1e-2), mat, 2) / critical_time_step(np.full(2, 1e-3), mat, 2)
+    assert ratio == pytest.approx(10.0, rel=1e-12)

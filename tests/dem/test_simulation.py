@@ -58,12 +58,47 @@ def test_head_on_collision_lasts_pi_sqrt_meff_over_k_and_restitutes_as_the_dampe
     sim, mat = _two_grains(dim, v0, zeta)
     duration, v_after = _collide(sim)
     m_eff = 0.5 * sim.mass[0]
-    k = 2 * mat.young * R * R / (2 * R)  # kn = 2 E r1 r2 / (r1 + r2)
+    k = mat.young * R if dim == 3 else mat.young * 1.0  # equal grains: 3D E r, 2D disks 1 m thick E t
     omega0 = np.sqrt(k / m_eff)
     # linear spring-dashpot without a tension cut-off: the contact lasts half a damped period
     assert duration == pytest.approx(np.pi / (omega0 * np.sqrt(1 - zeta**2)), rel=0.01)
     e = v_after / (2 * v0)
     assert e == pytest.approx(np.exp(-np.pi * zeta / np.sqrt(1 - zeta**2)), rel=0.01)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_collision_of_unequal_grains_lasts_pi_sqrt_meff_over_the_pair_stiffness(dim):
+    # radii R and 2R: 3D kn = 2 E r1 r2 / (r1 + r2) = 4/3 E R (YADE), 2D kn = 2 E t min(r1, r2) / (r1 + r2)
+    # = 2/3 E t (PFC2D's A E / L, A = 2 min(r1, r2) t, L = r1 + r2); undamped, so e = 1
+    mat = Material(friction=0.5)
+    radii = np.array([R, 2 * R])
+    dt = critical_time_step(radii, mat, dim) / 200
+    v0 = 0.05
+    L = 40 * R
+    x = np.full((2, dim), L / 2)
+    x[0, 0] -= R + 50 * v0 * dt
+    x[1, 0] += 2 * R + 50 * v0 * dt
+    v = np.zeros((2, dim))
+    v[0, 0], v[1, 0] = v0, -v0
+    sim = DEMSimulation((x, radii, Box(np.full(dim, L), True)), mat, dt=dt, velocities=v)
+    m = sim.mass
+    m_eff = m[0] * m[1] / (m[0] + m[1])
+    k = 4 / 3 * mat.young * R if dim == 3 else 2 / 3 * mat.young * 1.0
+    sim.prepare()
+    ov_prev, t_in = -1.0, None
+    for _ in range(100_000):
+        sim.advance(1)
+        ov = 3 * R - abs(sim.state.x[1, 0] - sim.state.x[0, 0])
+        if t_in is None and ov > 0:
+            t_in = sim.state.time - dt * ov / (ov - ov_prev)
+        elif t_in is not None and ov <= 0:
+            duration = sim.state.time - dt * ov / (ov - ov_prev) - t_in
+            break
+        ov_prev = ov
+    else:
+        raise AssertionError("the grains never separated")
+    assert duration == pytest.approx(np.pi * np.sqrt(m_eff / k), rel=0.01)
+    assert sim.state.v[0, 0] - sim.state.v[1, 0] == pytest.approx(-2 * v0, rel=0.01)
 
 
 def _dense(dim: int, n: int, seed: int, squeeze: float = 0.995, **mat):
@@ -151,32 +186,37 @@ def test_angular_momentum_of_a_free_cluster_is_conserved(dim, seed):
     assert np.abs(a1 - a0).max() < 1e-12 * scale
 
 
-def _incline(dim, theta, mu, fixed_rotation=False):
+def _wall_kn(mat, dim):
+    """Grain-wall normal stiffness of the contact law: ``E r`` for a sphere, ``E t`` (t = 1 m) for a disk."""
+    return mat.young * R if dim == 3 else mat.young * 1.0
+
+
+def _incline(dim, theta, mu, fixed_rotation=False, wall_friction=None, velocity=0.0):
     """One grain resting on the lower y wall at its static overlap, gravity tilted by theta along +x."""
-    mat = Material(friction=mu, viscous_damping=0.5)
+    mat = Material(friction=mu, viscous_damping=0.5, wall_friction=wall_friction)
     mass = mat.density * (4 / 3 * np.pi * R**3 if dim == 3 else np.pi * R**2)
     lengths = np.full(dim, 40 * R)
     periodic = np.ones(dim, bool)
     periodic[1] = False
     x = np.full((1, dim), 20 * R)
-    x[0, 1] = R - mass * G * np.cos(theta) / (mat.young * R)  # wall contact: kn = E r
+    x[0, 1] = R - mass * G * np.cos(theta) / _wall_kn(mat, dim)
     g = np.zeros(dim)
     g[0], g[1] = G * np.sin(theta), -G * np.cos(theta)
-    return DEMSimulation((x, np.array([R]), Box(lengths, periodic)), mat, gravity=g,
+    v = np.zeros((1, dim))
+    v[0, 0] = velocity
+    return DEMSimulation((x, np.array([R]), Box(lengths, periodic)), mat, gravity=g, velocities=v,
                          fixed_rotation=fixed_rotation), mat
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-@pytest.mark.parametrize("factor", [0.9, 1.1])
-def test_a_grain_that_cannot_roll_slides_on_an_incline_iff_tan_theta_exceeds_mu(dim, factor):
+def _assert_slides_iff_tan_theta_exceeds(dim, factor, mu, grain_mu, wall_mu):
+    """The ramped-pull incline of a grain that cannot roll, against the threshold ``tan(theta) = mu``."""
     # the downslope pull m g sin(theta) comes as an external force ramped over ~30 tangential periods
     # (a sudden load would overshoot the undamped shear spring to twice its static force), then held
-    mu = 0.3
     theta = np.arctan(factor * mu)
-    sim, mat = _incline(dim, theta, mu, fixed_rotation=True)
+    sim, mat = _incline(dim, theta, grain_mu, fixed_rotation=True, wall_friction=wall_mu)
     sim.gravity[0] = 0.0
     pull = sim.mass[0] * G * np.sin(theta)
-    ks = mat.stiffness_ratio * mat.young * R
+    ks = mat.stiffness_ratio * _wall_kn(mat, dim)
     period = 2 * np.pi * np.sqrt(sim.mass[0] / ks)
     ramp = int(30 * period / sim.dt) // 100
     ext = np.zeros((1, dim))
@@ -193,6 +233,35 @@ def test_a_grain_that_cannot_roll_slides_on_an_incline_iff_tan_theta_exceeds_mu(
         assert abs(sim.state.x[0, 0] - 20 * R) <= 1.05 * pull / ks
         assert abs(sim.state.x[0, 0] - x1) <= 0.05 * pull / ks
         assert abs(sim.state.v[0, 0]) < 1e-3 * G * np.sin(theta) * dt
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("factor", [0.9, 1.1])
+def test_a_grain_that_cannot_roll_slides_on_an_incline_iff_tan_theta_exceeds_mu(dim, factor):
+    _assert_slides_iff_tan_theta_exceeds(dim, factor, 0.3, 0.3, None)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("factor", [0.9, 1.1])
+def test_a_grain_slides_on_an_incline_iff_tan_theta_exceeds_the_wall_friction(dim, factor):
+    # grain friction 0.9 (which would hold the grain at both angles), wall friction 0.3 decides
+    _assert_slides_iff_tan_theta_exceeds(dim, factor, 0.3, 0.9, 0.3)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_grain_sliding_on_a_frictionless_wall_keeps_its_tangential_velocity(dim):
+    # gravity normal to the wall, grain friction 0.5, wall friction 0: no tangential force at all
+    v0 = 0.1
+    sim, _ = _incline(dim, 0.0, 0.5, wall_friction=0.0, velocity=v0)
+    sim.advance(20_000)
+    assert sim.state.v[0, 0] == v0
+    assert np.all(sim.state.w == 0.0)
+    # the same grain on a wall of the grain friction slows down (sliding, then rolling at 5/7 or 2/3 of v0)
+    sim, _ = _incline(dim, 0.0, 0.5, velocity=v0)
+    row = sim.advance(20_000)
+    j = 0.4 if dim == 3 else 0.5
+    assert row["time"] > 3 * v0 * j / ((1 + j) * 0.5 * G)  # slipping ends at v0 j / ((1 + j) mu g)
+    assert sim.state.v[0, 0] == pytest.approx(v0 / (1 + j), rel=1e-3)
 
 
 @pytest.mark.parametrize("dim", [2, 3])

@@ -30,8 +30,8 @@ def _relax(sim, control, records=40, tol=1e-6):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_isotropic_cell_compression_reaches_the_target_love_weber_stress(dim, seed):
-    # 2D disks are of unit thickness with kn = E r, so a 2D stress of E R / 1 m overlaps them by about R
-    target = 1e5 if dim == 3 else 1e2
+    # overlaps ~ target / E of the radius in both dimensions (2D: disks 1 m thick, kn = E t)
+    target = 1e5
     pack = generate_packing(n=300, dim=dim, seed=seed(21))
     box = Box(pack.box.lengths * R * 1.01, True)
     sim = DEMSimulation((pack.centers * R * 1.01, pack.radii * R, box), Material(friction=0.3, local_damping=0.7),

@@ -125,6 +125,7 @@ def test_curve_and_summary_follow_the_command_contract(wall_run):
     assert s["n_grains"] == _FAST["n"] and s["inertial_number"] == pytest.approx(_FAST["inertial_number"])
     assert s["peak_deviator_stress"] == pytest.approx(wall_run.curve["deviator_stress"].max())
     assert 0 < s["seconds"] and s["steps"] > s["consolidation_steps"] > 0
+    assert s["wall_friction"] == s["friction"] == 0.5  # platens take the grain friction unless told
 
 
 def test_job_config_and_result_pickle_for_worker_processes(wall_run):

@@ -59,6 +59,9 @@ def register(sub) -> None:
                                                                      "(default 5e-4)")
     p.add_argument("--confining", type=_number, default=1e5, help="confining stress s3, Pa, > 0 (default 1e5)")
     p.add_argument("--friction", type=_number, default=0.5, help="friction coefficient mu >= 0 (default 0.5)")
+    p.add_argument("--wall-friction", type=_number, default=None,
+                   help="grain-wall (platen) friction coefficient >= 0; 0 = frictionless platens (default: "
+                        "--friction)")
     p.add_argument("--seed", type=_integer, default=0, help="seed of the generated sample, >= 0 (default 0)")
     p.add_argument("--axial-strain", type=_number, default=0.1, help="axial strain at which loading ends, in "
                                                                     "(0, 0.5] (default 0.1)")
@@ -66,7 +69,8 @@ def register(sub) -> None:
                    help="axial strain rate, 1/s (default: the rate at --inertial-number)")
     p.add_argument("--inertial-number", type=_number, default=1e-3,
                    help="I = rate d_mean sqrt(density / confining) of the default rate (default 1e-3, quasi-static)")
-    p.add_argument("--young", type=_number, default=1e8, help="contact modulus E, Pa (kn = 2 E r1 r2 / (r1 + r2); "
+    p.add_argument("--young", type=_number, default=1e8, help="contact modulus E, Pa (3D kn = 2 E r1 r2 / (r1 + r2); 2D "
+                                                              "disks 1 m thick: kn = 2 E min(r1, r2) / (r1 + r2); "
                                                               "default 1e8)")
     p.add_argument("--density", type=_number, default=2650.0, help="grain density, kg/m^3 (default 2650)")
     p.add_argument("--stiffness-ratio", type=_number, default=0.25, help="ks / kn (default 0.25)")

@@ -38,6 +38,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..packing._kernels import build_pairs, minimum_image, wrap
+from .material import DISK_THICKNESS as THICKNESS
 
 #: columns of ``pflt``
 NPF = 11
@@ -50,7 +51,30 @@ OUTSIDE = 3
 TENSILE = 1
 SHEAR = 2
 #: ``mp`` (material parameters) slots
-E_, RATIO_, MU_, ALPHA_, ZETA_, ROLL_, TENS_, SHEAR_ = range(8)
+E_, RATIO_, MU_, ALPHA_, ZETA_, ROLL_, TENS_, SHEAR_, WMU_ = range(9)
+
+
+@njit(cache=True, inline="always")
+def pair_stiffness(E, ri, rj, d):
+    """Normal stiffness of a grain pair: 3D ``2 E ri rj / (ri + rj)`` (YADE), 2D ``2 E t min(ri, rj) / (ri + rj)``.
+
+    The 2D rule is PFC2D's linear deformability ``kn = A E / L``, ``A = 2 min(ri, rj) t``,
+    ``L = ri + rj``, for disks of thickness ``t`` = :data:`poregas.dem.material.DISK_THICKNESS` (``E t`` for equal disks). O(1).
+    """
+    if d == 3:
+        return 2.0 * E * ri * rj / (ri + rj)
+    return 2.0 * E * THICKNESS * min(ri, rj) / (ri + rj)
+
+
+@njit(cache=True, inline="always")
+def wall_stiffness(E, r, d):
+    """Normal stiffness of a grain and a wall: the pair rule with the wall a grain of the same radius.
+
+    3D ``E r`` (YADE's wall rule), 2D ``E t``. O(1).
+    """
+    if d == 3:
+        return E * r
+    return E * THICKNESS
 
 
 @njit(cache=True, inline="always")
@@ -97,8 +121,7 @@ def _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bst
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
     pflt[p, 10] = ov
     bad = 1 if ov > min(ri, rj) else 0
-    E = mp[E_]
-    kn = 2.0 * E * ri * rj / cut
+    kn = pair_stiffness(mp[E_], ri, rj, d)
     ks = mp[RATIO_] * kn
     ai = ri - 0.5 * ov
     aj = rj - 0.5 * ov
@@ -309,7 +332,7 @@ def _wall(g, k, s, face, x, v, w, r, mass, mp, dt, wpos, wvel, wfs, wfn, wov, f,
     nx = sign if k == 0 else 0.0
     ny = sign if k == 1 else 0.0
     nz = sign if k == 2 else 0.0
-    kn = mp[E_] * r[g]
+    kn = wall_stiffness(mp[E_], r[g], d)
     ks = mp[RATIO_] * kn
     a = r[g] - 0.5 * ov
     # velocity of the wall's contact point relative to the grain's: wall (inward speed) - grain - w x (a n)
@@ -336,7 +359,7 @@ def _wall(g, k, s, face, x, v, w, r, mass, mp, dt, wpos, wvel, wfs, wfn, wov, f,
     fnv = fel
     if mp[ZETA_] > 0.0:
         fnv -= 2.0 * mp[ZETA_] * np.sqrt(mass[g] * kn) * un
-    cap = mp[MU_] * fel
+    cap = mp[WMU_] * fel
     fs2 = fx * fx + fy * fy + fz * fz
     if fs2 > cap * cap:
         sc = cap / np.sqrt(fs2)
@@ -547,10 +570,10 @@ def _cell_servo(pint, pflt, r, mp, vol, d, periodic, cmode, ctarget, crate, sp, 
             nk = pflt[p, 3 + k]
             fk = pflt[p, 9] * nk + pflt[p, k]
             sig += fk * nk * dist
-            kn = 2.0 * mp[E_] * r[i] * r[j] / (r[i] + r[j])
+            kn = pair_stiffness(mp[E_], r[i], r[j], d)
             mod += kn * dist * dist * nk * nk * nk * nk
         sig /= vol
-        mod = max(mod / vol, mp[E_] * rmean * 4.0 * rmean * rmean / vol)
+        mod = max(mod / vol, wall_stiffness(mp[E_], rmean, d) * 4.0 * rmean * rmean / vol)
         rate = alpha * (ctarget[k] - sig) / (mod * dt)
         crate[k] = min(max(rate, -rate_max), rate_max)
 
@@ -574,11 +597,11 @@ def _wall_servo(wfn, r, mp, d, periodic, wmode, wtarget, wpos, wvel, wforce, wst
                 fn = wfn[g, face]
                 if fn != 0.0:
                     ftot += fn
-                    ktot += mp[E_] * r[g]
+                    ktot += wall_stiffness(mp[E_], r[g], d)
             wforce[k, s] = ftot
             wstiff[k, s] = ktot
             if wmode[k, s] == 2:
-                kk = max(ktot, mp[E_] * rmean)
+                kk = max(ktot, wall_stiffness(mp[E_], rmean, d))
                 u = sp[0] * area * (wtarget[k, s] - ftot / area) / (kk * dt)
                 wvel[k, s] = min(max(u, -sp[1]), sp[1])
 
@@ -694,7 +717,7 @@ def energies(v, w, mass, inertia, r, pint, pflt, bstate, wfs, wov, mp):
         j = pint[p, 1]
         b = pint[p, 2]
         if ov > 0.0 or (b >= 0 and bstate[b, 0] == 1):
-            kn = 2.0 * E * r[i] * r[j] / (r[i] + r[j])
+            kn = pair_stiffness(E, r[i], r[j], d)
             el += 0.5 * kn * ov * ov
             if ratio > 0.0:
                 fs2 = pflt[p, 0] ** 2 + pflt[p, 1] ** 2 + pflt[p, 2] ** 2
@@ -703,7 +726,7 @@ def energies(v, w, mass, inertia, r, pint, pflt, bstate, wfs, wov, mp):
         for face in range(wov.shape[1]):
             ov = wov[g, face]
             if ov > 0.0:
-                kn = E * r[g]
+                kn = wall_stiffness(E, r[g], d)
                 el += 0.5 * kn * ov * ov
                 if ratio > 0.0:
                     fs2 = wfs[g, face, 0] ** 2 + wfs[g, face, 1] ** 2 + wfs[g, face, 2] ** 2

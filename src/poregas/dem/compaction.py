@@ -13,8 +13,11 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    random, overlaps removed by FIRE);
 2. **compaction**: a stress-controlled periodic cell (servo on each axis to the
    Love–Weber stress ``p = pressure E``, default ``pressure`` 1e-4, so contact
-   overlaps are ~1e-4 R; strain capped at :data:`MAX_STRAIN_PER_STEP` = 3e-5 per
-   time step) with Coulomb friction ``mu`` between grains and local damping 0.1,
+   overlaps are ~1e-4 R, in 2D as in 3D: disks of thickness ``t`` have
+   ``kn = 2 E t min(r1, r2) / (r1 + r2)`` ~ ``E t`` for any size, see
+   :mod:`poregas.dem.material`, so the pack does not depend on the unit of length;
+   strain capped at :data:`MAX_STRAIN_PER_STEP` = 3e-5 per time step) with
+   Coulomb friction ``mu`` between grains and local damping 0.1,
    until the mean stress has stayed within 2 % of ``p`` for five records of 500
    steps with the unbalanced force ratio below 0.1 at the last (the cell servo
    keeps a floor of a few hundredths there), or for twenty records whatever that

@@ -44,7 +44,10 @@ class TriaxialConfig:
     confining : float
         Confining stress s3 (Pa), > 0; the consolidation stress too.
     friction : float
-        Inter-grain friction coefficient mu >= 0 (grain-wall contacts are frictionless).
+        Inter-grain friction coefficient mu >= 0 (and grain-wall, unless ``wall_friction``).
+    wall_friction : float, optional
+        Grain-wall (platen) friction coefficient >= 0 (0: frictionless platens); None
+        (the default): ``friction``, as in ``benchmarks/dem_vs_yade.py``'s comparison.
     seed : int
         Seed of the generated sample, >= 0.
     axial_strain : float
@@ -55,9 +58,9 @@ class TriaxialConfig:
     inertial_number : float
         ``I = rate d_mean sqrt(density / confining)`` of the default rate (default 1e-3: quasi-static).
     young, density, stiffness_ratio, damping : float
-        Contact modulus E (Pa; ``kn = 2 E r1 r2 / (r1 + r2)`` in 3D; in 2D, disks of
-        unit thickness t = 1 m, ``E t / R_mean`` is given to the engine, see
-        :func:`poregas.dem.triaxial.contact_modulus`), grain density
+        Contact modulus E (Pa; ``kn = 2 E r1 r2 / (r1 + r2)`` in 3D, ``2 E t min(r1, r2) /
+        (r1 + r2)`` in 2D for disks of thickness t = 1 m, see :mod:`poregas.dem.material`;
+        overlaps ~ s3 / E of the radius in both), grain density
         (kg/m^3), ``ks / kn`` and the local (Cundall) damping coefficient in [0, 1).
     cell : {"walls", "periodic"}
         Servo-controlled rigid walls on every axis, or a stress-controlled periodic cell.
@@ -75,6 +78,7 @@ class TriaxialConfig:
     mean_radius: float = 5e-4
     confining: float = 1e5
     friction: float = 0.5
+    wall_friction: float | None = None
     seed: int = 0
     axial_strain: float = 0.1
     strain_rate: float | None = None
@@ -100,6 +104,8 @@ class TriaxialConfig:
         for name in ("mean_radius", "confining", "young", "density", "stiffness_ratio", "inertial_number"):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
         object.__setattr__(self, "friction", _nonneg("friction", self.friction))
+        if self.wall_friction is not None:
+            object.__setattr__(self, "wall_friction", _nonneg("wall_friction", self.wall_friction))
         eps = _positive("axial_strain", self.axial_strain)
         if eps > 0.5:
             raise ValueError(f"--axial-strain: must be in (0, 0.5], got {self.axial_strain}")

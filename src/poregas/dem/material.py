@@ -4,13 +4,22 @@ Contact law (YADE's ``FrictMat`` + ``Ip2_FrictMat_FrictMat_FrictPhys`` +
 ``Law2_ScGeom_FrictPhys_CundallStrack``, so a side-by-side run compares like
 with like):
 
-* normal stiffness of a grain pair ``kn = 2 E r1 r2 / (r1 + r2)``; of a grain and
-  a wall ``kn = E r`` (YADE gives a wall the sphere's radius as its own, so the
-  pair formula with ``r1 = r2 = r``); shear stiffness ``ks = stiffness_ratio kn``
-  (YADE's ``poisson``);
+* normal stiffness, 3D spheres: of a grain pair ``kn = 2 E r1 r2 / (r1 + r2)``; of
+  a grain and a wall ``kn = E r`` (YADE gives a wall the sphere's radius as its
+  own, so the pair formula with ``r1 = r2 = r``);
+* normal stiffness, 2D disks of thickness ``t = 1`` m: the stiffness of a disk of
+  modulus ``E``, PFC2D's linear deformability rule ``kn = A E / L`` with
+  ``A = 2 min(r1, r2) t`` and ``L = r1 + r2``, so a pair has
+  ``kn = 2 E t min(r1, r2) / (r1 + r2)`` (``E t`` for equal disks, whatever
+  their size) and a wall, as a grain of the same size (YADE's wall rule, not
+  PFC's ``L = r``, which would make it twice as stiff), ``kn = E t``; so
+  ``young`` means a modulus in 2D as in 3D (overlaps ~ ``s / E`` of the radius
+  under a stress ``s``, for any grain size);
+* shear stiffness ``ks = stiffness_ratio kn`` (YADE's ``poisson``);
 * normal force ``kn * overlap``, no tension unless bonded; incremental shear force
   from the relative velocity of the contact points, turned with the contact
-  normal each step, capped at ``friction * normal force`` (Coulomb);
+  normal each step, capped at ``friction * normal force`` (Coulomb; against a
+  wall ``wall_friction``, by default the grain friction);
 * optional viscous normal damping ``c = 2 zeta sqrt(m_eff kn)`` (``m_eff`` the
   reduced mass; a wall has infinite mass), local (Cundall) damping
   ``F_i -= alpha |F_i| sign(v_i)`` per component of force and torque, optional
@@ -29,7 +38,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["Material", "critical_time_step", "grain_inertia", "grain_mass"]
+__all__ = ["DISK_THICKNESS", "Material", "critical_time_step", "grain_inertia", "grain_mass"]
+
+#: thickness ``t`` of a 2D disk, m: 2D masses, forces and stiffnesses are per this thickness
+DISK_THICKNESS = 1.0
 
 
 def _number(name: str, value, low: float, high: float = math.inf, *, low_open: bool = False,
@@ -56,11 +68,13 @@ class Material:
     density : float
         Grain density, kg/m^3, > 0 (2D: per unit thickness, mass ``rho pi r^2``).
     young : float
-        Young's-modulus-like contact modulus ``E``, Pa, > 0 (``kn = 2 E r1 r2 / (r1 + r2)``).
+        Young's-modulus-like contact modulus ``E``, Pa, > 0 (3D ``kn = 2 E r1 r2 / (r1 + r2)``,
+        2D ``kn = 2 E t min(r1, r2) / (r1 + r2)`` with ``t = 1`` m; see the module doc).
     stiffness_ratio : float
         ``ks / kn``, in [0, 1e3].
     friction : float
-        Coulomb coefficient ``mu`` (grain-grain and grain-wall), >= 0.
+        Coulomb coefficient ``mu`` between grains (and grain-wall unless ``wall_friction``
+        is given), >= 0.
     local_damping : float
         Cundall's local damping ``alpha`` in [0, 1).
     viscous_damping : float
@@ -71,6 +85,9 @@ class Material:
         Contact-bond strengths (forces, N, >= 0) for simulations made with
         ``bonds=True``; None: the bond carries no tension (resp. no shear beyond
         Coulomb) and never breaks that way.
+    wall_friction : float or None
+        Coulomb coefficient between a grain and a wall, >= 0 (0: frictionless walls);
+        None: ``friction``.
 
     Examples
     --------
@@ -91,6 +108,7 @@ class Material:
     rolling_friction: float = 0.0
     bond_tensile: float | None = None
     bond_shear: float | None = None
+    wall_friction: float | None = None
 
     def __post_init__(self) -> None:
         _number("density", self.density, 0.0, low_open=True)
@@ -100,7 +118,7 @@ class Material:
         _number("local_damping", self.local_damping, 0.0, 1.0)
         _number("viscous_damping", self.viscous_damping, 0.0, 1.0)
         _number("rolling_friction", self.rolling_friction, 0.0)
-        for name in ("bond_tensile", "bond_shear"):
+        for name in ("bond_tensile", "bond_shear", "wall_friction"):
             value = getattr(self, name)
             if value is not None:
                 _number(name, value, 0.0)
@@ -110,11 +128,12 @@ class Material:
         return asdict(self)
 
     def kernel_form(self) -> np.ndarray:
-        """``[E, ks/kn, mu, alpha, zeta, eta, tensile or -1, shear or -1]`` as the kernels take it."""
+        """``[E, ks/kn, mu, alpha, zeta, eta, tensile or -1, shear or -1, wall mu]`` as the kernels take it."""
         return np.array([self.young, self.stiffness_ratio, self.friction, self.local_damping,
                          self.viscous_damping, self.rolling_friction,
                          -1.0 if self.bond_tensile is None else self.bond_tensile,
-                         -1.0 if self.bond_shear is None else self.bond_shear], dtype=np.float64)
+                         -1.0 if self.bond_shear is None else self.bond_shear,
+                         self.friction if self.wall_friction is None else self.wall_friction], dtype=np.float64)
 
 
 def grain_mass(radii: np.ndarray, density: float, dim: int) -> np.ndarray:
@@ -133,9 +152,11 @@ def critical_time_step(radii: np.ndarray, material: Material, dim: int) -> float
     """The stability limit of the explicit integration: ``min_i sqrt(m_i / k_i)`` over grains and rotations.
 
     The rule (PFC's, one contact per grain; ``dt_safety`` covers the number of
-    contacts): ``k_n,i = 2 E r_i r_max / (r_i + r_max)`` is the stiffest normal
-    spring grain ``i`` can have (its largest partner ``r_max``; a wall gives
-    ``E r_i``, never more), translation is limited by ``sqrt(m_i / (k_n,i + k_s,i))``
+    contacts): ``k_n,i`` is the stiffest normal spring grain ``i`` can have under
+    the contact law of the module doc: 3D ``2 E r_i r_max / (r_i + r_max)`` (its
+    largest partner ``r_max``; a wall gives ``E r_i``, never more), 2D ``E t``
+    (a partner of its own size or a wall; ``2 E t min(r_i, r_j) / (r_i + r_j)``
+    is largest at ``r_j = r_i``), ``t = 1`` m; translation is limited by ``sqrt(m_i / (k_n,i + k_s,i))``
     and rotation by ``sqrt(I_i / (k_s,i r_i^2))`` (and ``sqrt(I_i / (k_r,i))`` with
     rolling resistance, ``k_r <= k_s r_i^2``, so the same bound). O(n).
 
@@ -163,7 +184,10 @@ def critical_time_step(radii: np.ndarray, material: Material, dim: int) -> float
     m = grain_mass(r, material.density, dim)
     inertia = grain_inertia(r, m, dim)
     rmax = float(r.max())
-    kn = 2.0 * material.young * r * rmax / (r + rmax)
+    if dim == 3:
+        kn = 2.0 * material.young * r * rmax / (r + rmax)
+    else:
+        kn = np.full_like(r, material.young * DISK_THICKNESS)
     ks = material.stiffness_ratio * kn
     dt = float(np.min(np.sqrt(m / (kn + ks))))
     if material.stiffness_ratio > 0:

@@ -46,7 +46,7 @@ from .material import Material
 from .simulation import DEMResult, DEMSimulation
 
 __all__ = ["CURVE_COLUMNS", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "VTK_EVERY", "Frame", "TriaxialResult",
-           "TriaxialSchedule", "boundary_sample", "contact_modulus", "frame_of", "friction_angle_deg",
+           "TriaxialSchedule", "boundary_sample", "frame_of", "friction_angle_deg",
            "peak_and_residual", "run_triaxial", "sample_packing", "wall_sample"]
 
 #: The leading columns of ``triaxial.csv``, in order (more follow them).
@@ -361,20 +361,6 @@ def peak_and_residual(curve: dict[str, np.ndarray], confining: float | None = No
             "max_confining_error": float(np.max(np.abs(curve["confining_stress"] / ref - 1.0)))}
 
 
-def contact_modulus(young: float, sample: Packing) -> float:
-    """The :class:`~poregas.dem.Material` modulus that gives grains of ``sample`` the stiffness of modulus ``young``.
-
-    3D: ``young`` itself (``kn = E r`` for equal spheres, overlaps ~ s3 / E of the radius).
-    2D: the engine's disks are of unit thickness ``t = 1 m`` with the same formula,
-    ``kn = E r``, which for grains of ~1 mm makes them ~1000 times softer than a
-    disk of modulus E (``kn ~ E t``, PFC2D's linear deformability for a disk of
-    thickness t), so that overlaps exceed the radius at s3 = 1e5 Pa and E = 1e8 Pa.
-    The biaxial test passes ``E t / R_mean`` instead, so that ``kn = E t r / R_mean``
-    (``E t`` for grains of the mean size) and overlaps are again ~ s3 / E.
-    """
-    return float(young) if sample.dim == 3 else float(young) * 1.0 / sample.mean_radius
-
-
 def boundary_sample(pack: Packing, periodic: bool) -> Packing:
     """The grains in the test's boundaries: as given for a periodic cell, inside :func:`wall_sample`'s walls else."""
     if periodic:
@@ -413,8 +399,8 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
     periodic = config.cell == "periodic"
     sample = boundary_sample(pack, periodic)
     dim = sample.dim
-    material = Material(density=config.density, young=contact_modulus(config.young, sample),
-                        stiffness_ratio=config.stiffness_ratio, friction=config.friction, local_damping=config.damping)
+    material = Material(density=config.density, young=config.young, stiffness_ratio=config.stiffness_ratio,
+                        friction=config.friction, local_damping=config.damping, wall_friction=config.wall_friction)
     rate = config.rate_for(2.0 * sample.mean_radius)
     probe = DEMSimulation(sample, material, steps_per_record=1)
     if steps_per_record is None:
@@ -448,7 +434,7 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
         "cell": config.cell, "confining": config.confining, "friction": config.friction,
         "axial_strain_end": config.axial_strain, "young": config.young, "density": config.density,
         "stiffness_ratio": config.stiffness_ratio, "damping": config.damping, "seed": config.seed,
-        "contact_modulus": material.young,
+        "wall_friction": material.friction if config.wall_friction is None else config.wall_friction,
         "packing": config.packing, "mean_radius": float(sample.mean_radius),
         "residual_fraction": RESIDUAL_FRACTION,
     }
