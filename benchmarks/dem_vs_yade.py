@@ -109,7 +109,7 @@ def poregas_side(pack_file: Path, args) -> tuple[dict, dict]:
     config = TriaxialConfig(dim=3, packing=str(pack_file), confining=args.confining, friction=args.friction,
                             axial_strain=args.axial_strain, strain_rate=args.strain_rate, young=args.young,
                             density=args.density, stiffness_ratio=args.stiffness_ratio, damping=args.damping,
-                            cell="walls")
+                            wall_friction=args.wall_friction, cell="walls")
     t = time.perf_counter()
     res = triaxial_job(config)
     wall = time.perf_counter() - t
@@ -249,7 +249,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--stiffness-ratio", type=float, default=0.25)
     ap.add_argument("--damping", type=float, default=0.2, help="Cundall local damping (default 0.2, poregas's)")
     ap.add_argument("--wall-friction", type=float, default=None,
-                    help="YADE's grain-wall friction coefficient (default: --friction, as poregas's walls have)")
+                    help="grain-wall friction coefficient of both codes (default: --friction)")
     ap.add_argument("--yade-dt-safety", type=float, default=0.5, help="YADE O.dt = this x PWaveTimeStep() (0.5)")
     ap.add_argument("--same-dt", action="store_true", help="run YADE at poregas's dt instead")
     ap.add_argument("--yade-record-every", type=int, default=100, help="YADE steps between curve rows (100)")
