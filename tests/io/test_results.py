@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from poregas.coupled import CoupledPQS, triangular_offset
 from poregas.dem import DEMSimulation, Material
 from poregas.drainage import DrainageResult, drain
 from poregas.driver import Steps
@@ -40,8 +41,12 @@ def examples(seed):
                         Material(bond_tensile=1e-3), bonds=True, steps_per_record=5,
                         velocities=np.array([[-1e-3, 0.0], [1e-3, 0.0], [0.0, 0.0]]))
     dem.run(Steps(2))
+    tri = triangular_offset(3, 3, dx=0.08)
+    coupled = CoupledPQS(tri.packing, tri.grid, c_move=0.05, curvature_start=4.0, dkappa=1.5, kappa_max=10.0,
+                         **tri.pqs_kwargs()).run().result
     return {"packing": pack, "packing_walled": walled, "network": net, "network_finite": fin,
-            "drainage": drain(net, sources=2, seed=seed(0), dc=0.1), "pqs": pqs, "dem": dem.result}
+            "drainage": drain(net, sources=2, seed=seed(0), dc=0.1), "pqs": pqs, "dem": dem.result,
+            "coupled": coupled}
 
 
 def _same(a, b, where=""):
@@ -71,7 +76,7 @@ def _fields(obj):
 
 
 @pytest.mark.parametrize("name", ["packing", "packing_walled", "network", "network_finite", "drainage", "pqs",
-                                  "dem"])
+                                  "dem", "coupled"])
 def test_every_result_type_round_trips_bit_for_bit(examples, tmp_path, name):
     obj = examples[name]
     path = save_result(obj, tmp_path / "r.npz")

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from ..io.results import load_result, register_result, save_result
 from ..levelset.result import PQSResult
 from ..packing.box import Box
 from ..packing.neighbours import NeighbourList
@@ -28,6 +30,7 @@ def _covering_box(box: Box, x: np.ndarray, margin: float) -> Box:
     return Box(hi - lo, periodic=box.periodic, origin=lo)
 
 
+@register_result(kind="coupled", version=1)
 @dataclass
 class CoupledResult:
     """A coupled (or stationary, ``c_move = 0``) PQS drainage run.
@@ -98,6 +101,33 @@ class CoupledResult:
             out[f"narrowed_{name}"] = float(np.mean(g1[sel] < g0[sel] - tol)) if k else None
             out[f"widened_{name}"] = float(np.mean(g1[sel] > g0[sel] + tol)) if k else None
         return out
+
+    def to_record(self) -> tuple[dict, dict]:
+        """The result as a record of :func:`poregas.io.save_result`: the PQS record under ``pqs/``, the grain arrays."""
+        pmeta, parrays = self.pqs.to_record()
+        arrays = {f"pqs/{k}": v for k, v in parrays.items()}
+        arrays.update(positions=self.positions, moved=self.moved, wetted_fraction=self.wetted_fraction,
+                      radii=self.radii)
+        meta = {"pqs": pmeta, "box": self.box.to_dict(), "c_move": float(self.c_move),
+                "length_scale": float(self.length_scale)}
+        return meta, arrays
+
+    @classmethod
+    def from_record(cls, meta: dict, arrays: dict, version: int = 1) -> CoupledResult:
+        """Inverse of :meth:`to_record`."""
+        pqs = PQSResult.from_record(meta["pqs"], {k[4:]: v for k, v in arrays.items() if k.startswith("pqs/")})
+        return cls(pqs=pqs, positions=arrays["positions"], moved=arrays["moved"],
+                   wetted_fraction=arrays["wetted_fraction"], radii=arrays["radii"], box=Box.from_dict(meta["box"]),
+                   c_move=meta["c_move"], length_scale=meta["length_scale"])
+
+    def save(self, path) -> Path:
+        """Write the result to one file (:func:`poregas.io.save_result`)."""
+        return save_result(self, path)
+
+    @classmethod
+    def load(cls, path) -> CoupledResult:
+        """Read a file written by :meth:`save` (:func:`poregas.io.load_result`)."""
+        return load_result(path, cls)
 
     def summary(self) -> dict:
         """Flat scalars: entry curvature (kappa and C = kappa R), Sw irreducible, grains moved, displacements, gaps."""

@@ -65,6 +65,7 @@ RESULT_MODULES = (
     "poregas.levelset.result",
     "poregas.io.packing_result",
     "poregas.dem.simulation",
+    "poregas.coupled.result",
 )
 
 ToRecord = Callable[[Any], tuple[Mapping[str, Any], Mapping[str, Any]]]
