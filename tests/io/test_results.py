@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from poregas.coupled import CoupledPQS, triangular_offset
-from poregas.dem import DEMSimulation, Material
+from poregas.dem import DEMSimulation, Fluid, FluidDEM, Material
 from poregas.drainage import DrainageResult, drain
 from poregas.driver import Steps
 from poregas.io import ResultFileError, Table, load_result, register_result, registered_kinds, save_result
@@ -20,6 +20,8 @@ from poregas.levelset import PQSResult, run_pqs
 from poregas.levelset.geometries import gap2d
 from poregas.network import PoreNetwork, extract_network
 from poregas.packing import Box, Packing, generate_packing
+
+from ..dem._fluid_samples import disks
 
 DATA = Path(__file__).parent / "data"
 
@@ -41,12 +43,16 @@ def examples(seed):
                         Material(bond_tensile=1e-3), bonds=True, steps_per_record=5,
                         velocities=np.array([[-1e-3, 0.0], [1e-3, 0.0], [0.0, 0.0]]))
     dem.run(Steps(2))
+    fluid_dem = FluidDEM(DEMSimulation(disks(4, 4, seed(3), gap=0.02, jitter=0.005), Material(local_damping=0.2),
+                                       dt=4e-6), Fluid(bulk_modulus=1e6, a0=2e-5), sealed_axis=1,
+                         boundary_pressure={"y+": 2e4}, steps_per_record=5)
+    fluid_dem.run(Steps(2))
     tri = triangular_offset(3, 3, dx=0.08)
     coupled = CoupledPQS(tri.packing, tri.grid, c_move=0.05, curvature_start=4.0, dkappa=1.5, kappa_max=10.0,
                          **tri.pqs_kwargs()).run().result
     return {"packing": pack, "packing_walled": walled, "network": net, "network_finite": fin,
             "drainage": drain(net, sources=2, seed=seed(0), dc=0.1), "pqs": pqs, "dem": dem.result,
-            "coupled": coupled}
+            "coupled": coupled, "fluid_dem": fluid_dem.result}
 
 
 def _same(a, b, where=""):
@@ -76,7 +82,7 @@ def _fields(obj):
 
 
 @pytest.mark.parametrize("name", ["packing", "packing_walled", "network", "network_finite", "drainage", "pqs",
-                                  "dem", "coupled"])
+                                  "dem", "coupled", "fluid_dem"])
 def test_every_result_type_round_trips_bit_for_bit(examples, tmp_path, name):
     obj = examples[name]
     path = save_result(obj, tmp_path / "r.npz")

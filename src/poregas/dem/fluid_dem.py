@@ -33,10 +33,13 @@ import math
 import time as _time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from ..driver import SteppingModel
+from ..io.results import load_result, register_result, save_result
+from ..io.table import Table
 from ..packing.box import Box
 from .control import Control
 from .fluid import Fluid
@@ -82,6 +85,7 @@ FluidDEMState.__doc__ = ("Everything a resumed coupled run needs: ``dem_*`` (the
                          "domain masses and pressures, fluid forces and the mass-balance counters.")
 
 
+@register_result(kind="fluid_dem", version=1)
 @dataclass
 class FluidDEMResult:
     """Outcome of a coupled run: per-record table, final domain fields, the DEM result and the summary info."""
@@ -97,6 +101,39 @@ class FluidDEMResult:
     def summary(self) -> dict:
         """``mass_balance_error, n_grains, n_domains, steps, seconds, pressure_update`` and the cost split."""
         return dict(self.info)
+
+    def to_record(self) -> tuple[dict, dict]:
+        """The result as a record of :func:`poregas.io.save_result`: table, domain fields, mesh, the DEM record."""
+        dmeta, darrays = self.dem.to_record()
+        arrays: dict = {"table": Table(self.table), "pressure": self.pressure, "centroid": self.centroid,
+                        "volume": self.volume}
+        arrays.update({f"dem/{k}": v for k, v in darrays.items()})
+        faces = list(self.mesh.face_domains)
+        for f in dataclasses.fields(self.mesh):
+            if f.name not in ("face_domains", "sealed_axis"):
+                arrays[f"mesh/{f.name}"] = getattr(self.mesh, f.name)
+        arrays.update({f"mesh_face/{k}": self.mesh.face_domains[k] for k in faces})
+        meta = {"info": self.info, "dem": dmeta, "sealed_axis": int(self.mesh.sealed_axis), "faces": faces}
+        return meta, arrays
+
+    @classmethod
+    def from_record(cls, meta: dict, arrays: dict, version: int = 1) -> FluidDEMResult:
+        """Inverse of :meth:`to_record`."""
+        dem = DEMResult.from_record(meta["dem"], {k[4:]: v for k, v in arrays.items() if k.startswith("dem/")})
+        mesh = FluidMesh(**{k[5:]: v for k, v in arrays.items() if k.startswith("mesh/")},
+                         face_domains={k: arrays[f"mesh_face/{k}"] for k in meta["faces"]},
+                         sealed_axis=meta["sealed_axis"])
+        return cls(table=arrays["table"].to_dict(), pressure=arrays["pressure"], centroid=arrays["centroid"],
+                   volume=arrays["volume"], mesh=mesh, dem=dem, info=dict(meta["info"]))
+
+    def save(self, path) -> Path:
+        """Write the result to one file (:func:`poregas.io.save_result`)."""
+        return save_result(self, path)
+
+    @classmethod
+    def load(cls, path) -> FluidDEMResult:
+        """Read a file written by :meth:`save` (:func:`poregas.io.load_result`)."""
+        return load_result(path, cls)
 
 
 class FluidDEM(SteppingModel):

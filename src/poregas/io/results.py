@@ -66,6 +66,7 @@ RESULT_MODULES = (
     "poregas.io.packing_result",
     "poregas.dem.simulation",
     "poregas.coupled.result",
+    "poregas.dem.fluid_dem",
 )
 
 ToRecord = Callable[[Any], tuple[Mapping[str, Any], Mapping[str, Any]]]
