@@ -1,4 +1,5 @@
-"""``poregas dem TEST``: DEM lab tests on a grain sample; TEST is ``triaxial`` (3D; biaxial in 2D).
+"""``poregas dem TEST``: DEM lab tests on a grain sample; TEST is ``triaxial`` (3D; biaxial in 2D) or
+``uniaxial`` (pressure diffusion through the sample's fluid network, :mod:`poregas.cli.dem_fluid`).
 
 ``poregas dem triaxial --dim {2,3} --n N --confining S --friction MU --seed K --out DIR``
 consolidates the sample isotropically to S by servo walls (or a stress-controlled
@@ -41,7 +42,7 @@ def register(sub) -> None:
     """Add the ``dem`` sub-command."""
     p = sub.add_parser(
         "dem",
-        help="DEM lab tests of a grain sample (triaxial / biaxial compression)",
+        help="DEM lab tests of a grain sample (triaxial / biaxial compression; uniaxial pressurization)",
         description="Dry DEM lab tests. triaxial: isotropic consolidation to --confining by servo walls (or a "
         "stress-controlled periodic cell), then axial compression at a constant strain rate with the lateral "
         "stress held at --confining (3D: triaxial; 2D: biaxial). Writes triaxial.csv (axial_strain, "
