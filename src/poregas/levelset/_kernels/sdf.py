@@ -7,6 +7,25 @@ from numba import njit
 
 _BIG = 1.0e30
 
+@njit(cache=True, inline="always")
+def _ball_box(c0, c1, c2, r, reach, origin, dx, nx, ny, nz, lo, hi):
+    """Cell index range ``lo..hi`` (inclusive, per axis) of the cells whose centres lie within ``r + reach`` of
+    the point along every axis (a single-cell axis gives 0..0); False when the range is empty on some axis."""
+    cc = (c0, c1, c2)
+    dims = (nx, ny, nz)
+    ok = True
+    for ax in range(3):
+        if dims[ax] == 1:
+            lo[ax] = 0
+            hi[ax] = 0
+            continue
+        lo[ax] = max(0, int(np.floor((cc[ax] - r - reach - origin[ax]) / dx - 0.5)))
+        hi[ax] = min(dims[ax] - 1, int(np.ceil((cc[ax] + r + reach - origin[ax]) / dx - 0.5)))
+        if hi[ax] < lo[ax]:
+            ok = False
+    return ok
+
+
 @njit(cache=True)
 def spheres_sdf(out, origin, dx, centers, radii, reach):
     """Signed distance (positive inside) to a union of balls on a cell-centred grid.
@@ -16,24 +35,12 @@ def spheres_sdf(out, origin, dx, centers, radii, reach):
     include periodic image shifts; ``centers`` is (m, 3) with z = 0 in 2-D.
     """
     nx, ny, nz = out.shape
+    lo = np.empty(3, np.int64)
+    hi = np.empty(3, np.int64)
     for g in range(radii.size):
         r = radii[g]
         c0, c1, c2 = centers[g, 0], centers[g, 1], centers[g, 2]
-        lo = np.empty(3, np.int64)
-        hi = np.empty(3, np.int64)
-        cc = (c0, c1, c2)
-        dims = (nx, ny, nz)
-        skip = False
-        for ax in range(3):
-            if dims[ax] == 1:
-                lo[ax] = 0
-                hi[ax] = 0
-                continue
-            lo[ax] = max(0, int(np.floor((cc[ax] - r - reach - origin[ax]) / dx - 0.5)))
-            hi[ax] = min(dims[ax] - 1, int(np.ceil((cc[ax] + r + reach - origin[ax]) / dx - 0.5)))
-            if hi[ax] < lo[ax]:
-                skip = True
-        if skip:
+        if not _ball_box(c0, c1, c2, r, reach, origin, dx, nx, ny, nz, lo, hi):
             continue
         for i in range(lo[0], hi[0] + 1):
             x = origin[0] + (i + 0.5) * dx - c0
@@ -79,24 +86,12 @@ def spheres_sdf_masked(out, mark, origin, dx, centers, radii, reach):
     cells of each ball's box (a test of ``mark`` each) plus the marked ones it updates.
     """
     nx, ny, nz = out.shape
-    dims = (nx, ny, nz)
+    lo = np.empty(3, np.int64)
+    hi = np.empty(3, np.int64)
     for g in range(radii.size):
         r = radii[g]
         c0, c1, c2 = centers[g, 0], centers[g, 1], centers[g, 2]
-        cc = (c0, c1, c2)
-        lo = np.empty(3, np.int64)
-        hi = np.empty(3, np.int64)
-        skip = False
-        for ax in range(3):
-            if dims[ax] == 1:
-                lo[ax] = 0
-                hi[ax] = 0
-                continue
-            lo[ax] = max(0, int(np.floor((cc[ax] - r - reach - origin[ax]) / dx - 0.5)))
-            hi[ax] = min(dims[ax] - 1, int(np.ceil((cc[ax] + r + reach - origin[ax]) / dx - 0.5)))
-            if hi[ax] < lo[ax]:
-                skip = True
-        if skip:
+        if not _ball_box(c0, c1, c2, r, reach, origin, dx, nx, ny, nz, lo, hi):
             continue
         for i in range(lo[0], hi[0] + 1):
             x = origin[0] + (i + 0.5) * dx - c0
