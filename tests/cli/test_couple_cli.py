@@ -55,3 +55,21 @@ def test_couple_refuses_bad_options_in_one_line(extra, words, tmp_path, capsys):
         code = exc.code
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert code == 2 and err.startswith("poregas couple: error:") and words in err
+
+
+def test_a_fresh_couple_run_removes_what_an_earlier_run_left_and_nothing_else(tmp_path, capsys):
+    import shutil
+
+    out = tmp_path / "run"
+    base = ["couple", *SMALL[:-3], "--stationary", "--no-plots", "--out", str(out)]   # SMALL without --kappa-max
+    assert main([*base, "--kappa-max", "10", "--quiet"]) == 0                      # 5 steps, snapshots 0..4
+    assert (out / "snapshots" / "phi_0004.vti").is_file()
+    shutil.rmtree(out / "checkpoint")                                            # as the refusal message suggests
+    (out / "snapshots" / "mine.vti").write_bytes(b"mine")
+    capsys.readouterr()
+    assert main([*base, "--kappa-max", "7"]) == 0                                # 3 steps, afresh
+    said = capsys.readouterr().out
+    assert "a fresh run: removed" in said and "earlier couple run" in said
+    snaps = sorted(p.name for p in (out / "snapshots").iterdir())
+    assert snaps == ["mine.vti", "phi_0000.vti", "phi_0001.vti", "phi_0002.vti"]   # no stale phi_0003..4
+    assert len(read_csv(out / "couple.csv")["step"]) == 3

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import tempfile
 import tomllib
@@ -131,6 +132,31 @@ def out_dir(args: argparse.Namespace) -> Path:
     except OSError as exc:
         raise UserError(f"--out {path}: cannot write there ({exc.strerror or exc}); choose another --out") from None
     return path
+
+
+def clear_outputs(out: Path, names: tuple[str, ...], snapshot_pattern: str = r"phi_\d{4,}\.(npz|vti)") -> list[str]:
+    """Remove the files an earlier run of a command wrote in ``out``; return their names.
+
+    Only the command's own file names go: ``names`` (paths relative to ``out``)
+    and the files of ``out/snapshots`` whose names match ``snapshot_pattern``,
+    so a fresh run never mixes its outputs with an older run's. Nothing else
+    in ``out`` is touched. Cost: one directory listing.
+    """
+    gone = [name for name in names if (out / name).is_file()]
+    snaps = out / "snapshots"
+    if snaps.is_dir():
+        gone += [f"snapshots/{f.name}" for f in sorted(snaps.iterdir())
+                 if f.is_file() and re.fullmatch(snapshot_pattern, f.name)]
+    for name in gone:
+        (out / name).unlink()
+    return gone
+
+
+def say_cleared(args: argparse.Namespace, command: str, out: Path, gone: list[str]) -> None:
+    """Tell the user which files of an earlier run a fresh run removed (nothing when none)."""
+    if gone:
+        say(args, f"a fresh run: removed {len(gone)} files of an earlier {command} run in {out} "
+                  f"({', '.join(gone[:3])}{', ...' if len(gone) > 3 else ''})")
 
 
 def say(args: argparse.Namespace, text: str) -> None:

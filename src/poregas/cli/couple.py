@@ -61,6 +61,12 @@ def config_from_args(args: argparse.Namespace):
         raise _common.UserError(str(exc)) from None
 
 
+#: Files a ``couple`` run writes in ``--out`` (besides ``snapshots/phi_NNNN.vti`` and ``checkpoint/``);
+#: a fresh run removes them first, so its outputs never mix with an earlier run's.
+OUTPUT_FILES = ("couple.csv", "grains.csv", "summary.json", "psi.vti", "couple_curve.png", "snapshots.png",
+                "couple.gif")
+
+
 def grains_table(result) -> dict[str, np.ndarray]:
     """``grains.csv``: per step and grain, the centre while the step relaxed and whether it moved after it."""
     n_steps, n = result.moved.shape
@@ -119,12 +125,16 @@ def run(args: argparse.Namespace) -> int:
     import dataclasses
 
     from ..coupled.job import couple_job
+    from ..io.checkpoint import CheckpointMismatch
 
     config = config_from_args(args)
     out = _common.out_dir(args)
     config = dataclasses.replace(config, checkpoint_dir=str(out / "checkpoint"))
     try:
-        job = couple_job(config)
+        job = couple_job(config, on_fresh_run=lambda: _common.say_cleared(
+            args, "couple", out, _common.clear_outputs(out, OUTPUT_FILES)))
+    except CheckpointMismatch as exc:
+        raise _common.UserError(exc.message("--out")) from None
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
     s = write(job, out, plots=not args.no_plots, write_vtk=not args.no_vtk)

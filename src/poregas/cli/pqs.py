@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import re
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -114,18 +113,6 @@ def _check_options(args: argparse.Namespace) -> None:
         check_option_users(vars(args))
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
-
-
-def _clear_outputs(out: Path) -> list[str]:
-    """Remove what an earlier ``pqs`` run wrote in ``out`` (only poregas pqs's own file names); returns them."""
-    gone = [name for name in OUTPUT_FILES if (out / name).is_file()]
-    snaps = out / "snapshots"
-    if snaps.is_dir():
-        gone += [f"snapshots/{f.name}" for f in sorted(snaps.iterdir())
-                 if f.is_file() and re.fullmatch(r"phi_\d{4,}\.(npz|vti)", f.name)]
-    for name in gone:
-        (out / name).unlink()
-    return gone
 
 
 def _write_snapshots(out: Path, geo, res, write_vtk: bool) -> list[str]:
@@ -310,10 +297,7 @@ def run(args: argparse.Namespace) -> int:
         if sim.resumes():
             _common.say(args, f"resuming the run checkpointed in {out / 'checkpoint'}")
         else:
-            gone = _clear_outputs(out)
-            if gone:
-                _common.say(args, f"a fresh run: removed {len(gone)} files of an earlier pqs run in {out} "
-                                  f"({', '.join(gone[:3])}{', ...' if len(gone) > 3 else ''})")
+            _common.say_cleared(args, "pqs", out, _common.clear_outputs(out, OUTPUT_FILES))
         job = run_plan(plan, sim)
     except CheckpointMismatch as exc:
         raise _common.UserError(exc.message("--out")) from None

@@ -10,6 +10,7 @@ C = 0 (equal, bit for bit, to the plain PQS run).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -206,11 +207,18 @@ def plan_couple(config: CoupleConfig | dict) -> tuple[Geometry, CoupledPQS, tupl
     return geo, model, (c.curvature_start, dk, k_max)
 
 
-def couple_job(config: CoupleConfig | dict) -> CoupleJobResult:
-    """One coupled (or ``stationary``) PQS drainage run from a plain config; picklable in and out."""
+def couple_job(config: CoupleConfig | dict, *, on_fresh_run: Callable[[], None] | None = None) -> CoupleJobResult:
+    """One coupled (or ``stationary``) PQS drainage run from a plain config; picklable in and out.
+
+    ``on_fresh_run()``, if given, is called once before stepping when the run
+    does not resume a checkpoint of ``config.checkpoint_dir`` (the command
+    clears an earlier run's outputs there).
+    """
     c = config if isinstance(config, CoupleConfig) else CoupleConfig.from_options(config)
     t0 = time.perf_counter()
     geo, model, ladder = plan_couple(c)
+    if on_fresh_run is not None and not model.resumes():
+        on_fresh_run()
     res = model.run(max_steps=c.max_steps).result
     res.length_scale = geo.length_scale
     return CoupleJobResult(c, geo, res, ladder, time.perf_counter() - t0)
