@@ -1,4 +1,4 @@
-"""VTK XML files for ParaView, without a VTK dependency: level-set grids, grains and contacts, time series.
+"""VTK XML files for ParaView, without a VTK dependency: level-set grids, grains, networks, time series.
 
 ``.vti`` (ImageData, :func:`write_vti`)
     Fields on a uniform grid (the grain level set ψ, the fluid level set φ, phase
@@ -10,10 +10,18 @@
     force, ...). ParaView draws the grains with the *Point Gaussian*
     representation (scale array ``radius``) or a *Glyph* filter (sphere, scale
     array ``radius``, scale factor 2), the contacts with the *Surface* one.
+``.vtu`` (UnstructuredGrid, :func:`write_vtu`)
+    Points with per-point arrays and cells of fixed size (vertices, lines,
+    triangles, tetrahedra) with per-cell arrays: the packings, pore networks
+    and drainage frames of :mod:`poregas.io.paraview`. The same data as a
+    ``.vtp`` for points and lines; meshio (and so many tools besides VTK) reads
+    it, ParaView alike (its *Tube* filter wants PolyData: *Extract Surface*
+    first).
 ``.pvd`` (Collection, :class:`VTKSeries`)
-    A time series of ``.vtp`` frames that ParaView opens as one dataset with a
-    time axis. The collection is rewritten atomically after every frame, so a
-    run stopped mid-way leaves a valid series of the frames written so far.
+    A time series of ``.vtp``, ``.vtu`` or ``.vti`` frames that ParaView opens
+    as one dataset with a time axis. The collection is rewritten atomically
+    after every frame, so a run stopped mid-way leaves a valid series of the
+    frames written so far.
 
 Two binary encodings are supported:
 
@@ -26,8 +34,12 @@ Two binary encodings are supported:
     parser reads it.
 
 Both use ``header_type="UInt64"`` and the byte order of the machine.
-:func:`read_vti`, :func:`read_vtp` and :func:`read_pvd` read the files back
-(they are the reference used by the tests).
+Why a writer of our own and not meshio's or VTK's: VTK is a 140 MB wheel
+(770 MB installed) for what is a few hundred lines of XML and ``tobytes``;
+meshio writes neither ``.vtp``, ``.vti`` nor ``.pvd``. The files are checked
+against independent readers (meshio for ``.vtu``, VTK 9.7 where installed).
+:func:`read_vti`, :func:`read_vtp` and :func:`read_pvd`
+(:mod:`poregas.io.vtk_read`) read the files back.
 """
 
 from __future__ import annotations
@@ -35,51 +47,19 @@ from __future__ import annotations
 import base64
 import os
 import sys
-import xml.etree.ElementTree as ET
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from .files import atomic_write
+from .vtk_read import NUMPY_TYPES, ImageData, PolyData, read_pvd, read_vti, read_vtp
 
-_VTK_TYPES = {
-    np.dtype(np.float32): "Float32",
-    np.dtype(np.float64): "Float64",
-    np.dtype(np.int8): "Int8",
-    np.dtype(np.uint8): "UInt8",
-    np.dtype(np.int16): "Int16",
-    np.dtype(np.uint16): "UInt16",
-    np.dtype(np.int32): "Int32",
-    np.dtype(np.uint32): "UInt32",
-    np.dtype(np.int64): "Int64",
-    np.dtype(np.uint64): "UInt64",
-}
-_NUMPY_TYPES = {v: k for k, v in _VTK_TYPES.items()}
+__all__ = ["ImageData", "PolyData", "VTKSeries", "read_pvd", "read_vti", "read_vtp", "write_vti", "write_vtp",
+           "write_vtu"]
+
+_VTK_TYPES = {dtype: name for name, dtype in NUMPY_TYPES.items()}
 _BYTE_ORDER = "LittleEndian" if sys.byteorder == "little" else "BigEndian"
-
-
-@dataclass
-class ImageData:
-    """Fields read back from a ``.vti`` file.
-
-    Attributes
-    ----------
-    fields : dict of str -> ndarray
-        Point-data arrays, shape ``(nx, ny[, nz])`` (index order x, y, z), or
-        ``(nx, ny[, nz], ncomp)`` for vector fields.
-    spacing : ndarray, shape (3,)
-    origin : ndarray, shape (3,)
-        Position of point (0, 0, 0) (the first cell centre).
-    shape : tuple of int
-        Number of points per axis (a 2D file has ``nz = 1`` and is returned 2D).
-    """
-
-    fields: dict[str, np.ndarray]
-    spacing: np.ndarray
-    origin: np.ndarray
-    shape: tuple[int, ...]
 
 
 class _DataArrays:
@@ -225,115 +205,6 @@ def write_vti(
     return atomic_write(path, out.file_bytes(head))
 
 
-class _FileArrays:
-    """Decodes the ``DataArray`` elements of one parsed VTK XML file (raw, base64 or ascii)."""
-
-    def __init__(self, path: str | os.PathLike, kind: str) -> None:
-        raw = Path(path).read_bytes()
-        marker = b'<AppendedData encoding="raw">'
-        self.appended = b""
-        xml_text = raw
-        if marker in raw:
-            pos = raw.index(marker)
-            start = raw.index(b"_", pos + len(marker)) + 1
-            end = raw.rindex(b"</AppendedData>")
-            self.appended = raw[start:end]
-            xml_text = raw[:pos] + b"</VTKFile>"
-        self.path = path
-        try:
-            self.root = ET.fromstring(xml_text)
-        except ET.ParseError as exc:
-            raise ValueError(f"{path}: not a VTK XML file ({exc})") from None
-        if self.root.get("type") != kind:
-            raise ValueError(f"{path}: not a VTK {kind} file")
-        if self.root.get("compressor"):
-            raise ValueError(f"{path}: compressed VTK files are not supported")
-        self.order = "<" if self.root.get("byte_order", "LittleEndian") == "LittleEndian" else ">"
-        self.htype = np.dtype(_NUMPY_TYPES[self.root.get("header_type", "UInt32")]).newbyteorder(self.order)
-
-    def values(self, da: ET.Element, n: int) -> np.ndarray:
-        """The flat values of ``da``, checked to be ``n`` tuples, in native byte order."""
-        dtype = np.dtype(_NUMPY_TYPES[da.get("type")]).newbyteorder(self.order)
-        ncomp = int(da.get("NumberOfComponents", "1"))
-        fmt = da.get("format")
-        if fmt == "appended":
-            off = int(da.get("offset"))
-            nbytes = int(np.frombuffer(self.appended, self.htype, 1, off)[0])
-            data = np.frombuffer(self.appended, dtype, nbytes // dtype.itemsize, off + self.htype.itemsize)
-        elif fmt == "binary":
-            text = "".join((da.text or "").split())
-            hlen = 4 * ((self.htype.itemsize + 2) // 3)  # base64 length of the header alone
-            nbytes = int(np.frombuffer(base64.b64decode(text[:hlen]), self.htype)[0])
-            data = np.frombuffer(base64.b64decode(text[hlen:]), dtype)[: nbytes // dtype.itemsize]
-        elif fmt == "ascii":
-            data = np.array((da.text or "").split(), dtype=dtype)
-        else:
-            raise ValueError(f"{self.path}: DataArray {da.get('Name')!r} has unknown format {fmt!r}")
-        if data.size != n * ncomp:
-            raise ValueError(f"{self.path}: DataArray {da.get('Name')!r} has {data.size} values, expected {n * ncomp}")
-        return data.astype(dtype.newbyteorder("="))
-
-    def tuples(self, da: ET.Element, n: int) -> np.ndarray:
-        """``da`` as ``(n,)`` (one component) or ``(n, ncomp)``."""
-        data = self.values(da, n)
-        ncomp = int(da.get("NumberOfComponents", "1"))
-        return data if ncomp == 1 else data.reshape(n, ncomp)
-
-
-def read_vti(path: str | os.PathLike) -> ImageData:
-    """Read a ``.vti`` file written by :func:`write_vti` (uncompressed, raw or base64).
-
-    Parameters
-    ----------
-    path : path-like
-
-    Returns
-    -------
-    ImageData
-        The point-data fields reshaped to the grid, with spacing and origin.
-    """
-    f = _FileArrays(path, "ImageData")
-    image = f.root.find("ImageData")
-    ext = [int(v) for v in image.get("WholeExtent").split()]
-    n3 = [ext[2 * a + 1] - ext[2 * a] + 1 for a in range(3)]
-    shape = tuple(n3) if n3[2] > 1 else tuple(n3[:2])
-    spacing = np.array([float(v) for v in image.get("Spacing").split()])
-    origin = np.array([float(v) for v in image.get("Origin").split()])
-    out: dict[str, np.ndarray] = {}
-    for da in image.iter("DataArray"):
-        ncomp = int(da.get("NumberOfComponents", "1"))
-        data = f.values(da, int(np.prod(shape)))
-        if ncomp == 1:
-            arr = data.reshape(shape, order="F")
-        else:
-            arr = np.moveaxis(data.reshape((ncomp,) + shape, order="F"), 0, -1)
-        out[da.get("Name")] = arr
-    return ImageData(fields=out, spacing=spacing, origin=origin, shape=shape)
-
-
-@dataclass
-class PolyData:
-    """Grains and contacts read back from a ``.vtp`` file.
-
-    Attributes
-    ----------
-    points : ndarray, shape (n, 3)
-        Point coordinates (a 2D file has z = 0).
-    point_data : dict of str -> ndarray
-        Per-point arrays, shape ``(n,)`` or ``(n, ncomp)`` (``radius`` among them
-        when it was written).
-    lines : ndarray of int64, shape (m, 2)
-        Point indices of each line (contact).
-    cell_data : dict of str -> ndarray
-        Per-line arrays, shape ``(m,)`` or ``(m, ncomp)``.
-    """
-
-    points: np.ndarray
-    point_data: dict[str, np.ndarray]
-    lines: np.ndarray
-    cell_data: dict[str, np.ndarray]
-
-
 def _check_name(where: str, name: object) -> str:
     if not isinstance(name, str) or not name or any(c in name for c in "<>&\"'"):
         raise ValueError(f"{where}: bad array name {name!r} (a non-empty string without <>&\"')")
@@ -369,6 +240,17 @@ def _data_block(out: _DataArrays, tag: str, arrays: Mapping[str, np.ndarray]) ->
         ncomp = 1 if arr.ndim == 1 else arr.shape[1]
         lines += out.element("        ", _VTK_TYPES[arr.dtype], name, ncomp, arr.tobytes())
     return lines + [f"      </{tag}>"]
+
+
+def _points(where: str, points: np.ndarray) -> np.ndarray:
+    """``points`` as a contiguous float64 ``(n, 3)`` array (2D points get z = 0); ValueError naming ``where``."""
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3) or pts.shape[0] < 1:
+        raise ValueError(f"{where}: points must have shape (n, 2) or (n, 3) with n >= 1, got {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise ValueError(f"{where}: points must be finite (row {int(np.argwhere(~np.isfinite(pts))[0, 0])} is not)")
+    n = pts.shape[0]
+    return np.ascontiguousarray(np.column_stack([pts, np.zeros(n)]) if pts.shape[1] == 2 else pts)
 
 
 def write_vtp(
@@ -436,13 +318,8 @@ def write_vtp(
     where = "write_vtp"
     if encoding not in ("raw", "base64"):
         raise ValueError(f"{where}: encoding must be 'raw' or 'base64', got {encoding!r}")
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] not in (2, 3) or pts.shape[0] < 1:
-        raise ValueError(f"{where}: points must have shape (n, 2) or (n, 3) with n >= 1, got {pts.shape}")
-    if not np.all(np.isfinite(pts)):
-        raise ValueError(f"{where}: points must be finite (row {int(np.argwhere(~np.isfinite(pts))[0, 0])} is not)")
+    pts = _points(where, points)
     n = pts.shape[0]
-    pts = np.ascontiguousarray(np.column_stack([pts, np.zeros(n)]) if pts.shape[1] == 2 else pts)
     pdata: dict[str, np.ndarray] = {}
     if radius is not None:
         r = np.asarray(radius, dtype=float)
@@ -490,81 +367,131 @@ def write_vtp(
     return atomic_write(path, out.file_bytes(head))
 
 
-def read_vtp(path: str | os.PathLike) -> PolyData:
-    """Read a ``.vtp`` file written by :func:`write_vtp` (uncompressed, raw, base64 or ascii).
+#: Cell kinds of :func:`write_vtu`: name -> (VTK cell type, points per cell).
+CELL_TYPES = {"vertex": (1, 1), "line": (3, 2), "triangle": (5, 3), "tetra": (10, 4)}
+
+
+def _cell_blocks(where: str, cells: Mapping[str, np.ndarray], n: int) -> list[tuple[str, np.ndarray]]:
+    """The cell blocks of :func:`write_vtu`, checked: integer ``(m, k)`` point indices in ``0..n-1``."""
+    blocks = []
+    for kind, value in cells.items():
+        if kind not in CELL_TYPES:
+            raise ValueError(f"{where}: cell kind {kind!r} is not one of {', '.join(CELL_TYPES)}")
+        k = CELL_TYPES[kind][1]
+        conn = np.asarray(value)
+        if conn.size == 0:
+            conn = conn.reshape(0, k).astype(np.int64)
+        if conn.ndim != 2 or conn.shape[1] != k or not np.issubdtype(conn.dtype, np.integer):
+            raise ValueError(f"{where}: {kind} cells must be integer point indices of shape (m, {k}), "
+                             f"got {conn.dtype} {conn.shape}")
+        if conn.size and (conn.min() < 0 or conn.max() >= n):
+            raise ValueError(f"{where}: {kind} cells index points 0..{n - 1}, got {int(conn.min())}..{int(conn.max())}")
+        blocks.append((kind, np.ascontiguousarray(conn, dtype=np.int64)))
+    return blocks
+
+
+def write_vtu(
+    path: str | os.PathLike,
+    points: np.ndarray,
+    *,
+    point_data: Mapping[str, np.ndarray] | None = None,
+    cells: Mapping[str, np.ndarray] | None = None,
+    cell_data: Mapping[str, np.ndarray] | None = None,
+    encoding: str = "raw",
+) -> Path:
+    """Write points and cells (vertices, lines, triangles, tetrahedra) to a VTK UnstructuredGrid file.
 
     Parameters
     ----------
     path : path-like
+        Destination, conventionally ``*.vtu``; written atomically.
+    points : ndarray, shape (n, 2) or (n, 3)
+        Point coordinates, finite; 2D points get z = 0.
+    point_data : mapping of str -> ndarray, optional
+        Per-point arrays of shape ``(n,)`` or ``(n, k)``; the first is the
+        active scalar (ParaView's default colouring). Same dtype rules as
+        :func:`write_vtp` (bool stored as UInt8, 2-component vectors padded to 3).
+    cells : mapping of str -> ndarray, optional
+        Cell blocks in file order, each ``kind -> (m, k)`` integer point indices:
+        ``"vertex"`` (k = 1), ``"line"`` (2), ``"triangle"`` (3), ``"tetra"`` (4).
+        None or empty: no cells (ParaView still draws the points with the
+        *Point Gaussian* representation or a *Glyph* filter).
+    cell_data : mapping of str -> ndarray, optional
+        Per-cell arrays, one row per cell of all blocks in their order.
+    encoding : {"raw", "base64"}
+        Appended raw binary (default) or inline base64 binary.
 
     Returns
     -------
-    PolyData
-        Points, point arrays, lines (two points per line) and line arrays.
+    Path
+        The file written.
 
     Raises
     ------
     ValueError
-        For a file that is not PolyData, holds cells other than two-point lines,
-        or whose arrays do not match the point and line counts.
+        Naming the argument (and array or cell kind) with a wrong shape, dtype or value.
+
+    Notes
+    -----
+    Time and memory O(n + cells): the file is assembled in memory before the
+    atomic write; per line cell it holds 2 point indices, an offset and a type
+    byte (25 bytes), per point 24 bytes of coordinates.
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> x = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    >>> p = write_vtu(os.path.join(tempfile.mkdtemp(), "n.vtu"), x, point_data={"volume": np.ones(3)},
+    ...               cells={"line": [[0, 1], [1, 2]]}, cell_data={"c_crit": np.array([4.5, 6.0])})
+    >>> p.suffix
+    '.vtu'
     """
-    f = _FileArrays(path, "PolyData")
-    piece = f.root.find("PolyData/Piece")
-    n = int(piece.get("NumberOfPoints"))
-    m = int(piece.get("NumberOfLines", "0"))
-    for kind in ("Verts", "Strips", "Polys"):
-        if int(piece.get(f"NumberOf{kind}", "0")):
-            raise ValueError(f"{path}: holds {kind} cells; only points and two-point lines are read")
-    points = f.tuples(piece.find("Points/DataArray"), n).reshape(n, 3)
-    point_data = {da.get("Name"): f.tuples(da, n) for da in piece.findall("PointData/DataArray")}
-    cell_data = {da.get("Name"): f.tuples(da, m) for da in piece.findall("CellData/DataArray")}
-    lines = np.zeros((0, 2), dtype=np.int64)
-    block = piece.find("Lines")
-    if block is not None:
-        arrays = {da.get("Name"): da for da in block.findall("DataArray")}
-        offsets = f.values(arrays["offsets"], m).astype(np.int64)
-        if not np.array_equal(offsets, np.arange(2, 2 * m + 1, 2)):
-            raise ValueError(f"{path}: lines must have two points each")
-        lines = f.values(arrays["connectivity"], 2 * m).astype(np.int64).reshape(m, 2)
-    return PolyData(points=points, point_data=point_data, lines=lines, cell_data=cell_data)
+    where = "write_vtu"
+    if encoding not in ("raw", "base64"):
+        raise ValueError(f"{where}: encoding must be 'raw' or 'base64', got {encoding!r}")
+    pts = _points(where, points)
+    n = pts.shape[0]
+    pdata = _tuple_arrays(f"{where}: point_data", point_data, n, "point")
+    blocks = _cell_blocks(where, cells or {}, n)
+    m = sum(conn.shape[0] for _, conn in blocks)
+    if cell_data and not m:
+        raise ValueError(f"{where}: cell_data needs cells (one row per cell)")
+    cdata = _tuple_arrays(f"{where}: cell_data", cell_data, m, "cell")
+    connectivity = np.concatenate([conn.ravel() for _, conn in blocks] or [np.zeros(0, np.int64)])
+    sizes = np.concatenate([np.full(conn.shape[0], CELL_TYPES[kind][1], np.int64) for kind, conn in blocks]
+                           or [np.zeros(0, np.int64)])
+    types = np.concatenate([np.full(conn.shape[0], CELL_TYPES[kind][0], np.uint8) for kind, conn in blocks]
+                           or [np.zeros(0, np.uint8)])
+    out = _DataArrays(encoding)
+    head = [
+        '<?xml version="1.0"?>',
+        f'<VTKFile type="UnstructuredGrid" version="1.0" byte_order="{_BYTE_ORDER}" header_type="UInt64">',
+        "  <UnstructuredGrid>",
+        f'    <Piece NumberOfPoints="{n}" NumberOfCells="{m}">',
+    ]
+    head += _data_block(out, "PointData", pdata)
+    head += _data_block(out, "CellData", cdata)
+    head.append("      <Points>")
+    head += out.element("        ", "Float64", "Points", 3, pts.tobytes())
+    head.append("      </Points>")
+    head.append("      <Cells>")
+    head += out.element("        ", "Int64", "connectivity", 1, connectivity.tobytes())
+    head += out.element("        ", "Int64", "offsets", 1, np.cumsum(sizes).astype(np.int64).tobytes())
+    head += out.element("        ", "UInt8", "types", 1, types.tobytes())
+    head.append("      </Cells>")
+    head += ["    </Piece>", "  </UnstructuredGrid>"]
+    return atomic_write(path, out.file_bytes(head))
 
 
-def read_pvd(path: str | os.PathLike) -> list[tuple[float, Path]]:
-    """The frames of a ``.pvd`` collection: ``(time, file)`` in file order, files resolved beside it.
-
-    Parameters
-    ----------
-    path : path-like
-
-    Returns
-    -------
-    list of (float, Path)
-
-    Raises
-    ------
-    ValueError
-        For a file that is not a VTK Collection or a ``DataSet`` without a
-        ``timestep`` or ``file``.
-    """
-    path = Path(path)
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise ValueError(f"{path}: not a VTK XML file ({exc})") from None
-    if root.get("type") != "Collection":
-        raise ValueError(f"{path}: not a VTK Collection (.pvd) file")
-    frames = []
-    for ds in root.iter("DataSet"):
-        if ds.get("timestep") is None or ds.get("file") is None:
-            raise ValueError(f"{path}: a DataSet lacks timestep or file")
-        frames.append((float(ds.get("timestep")), path.parent / ds.get("file")))
-    return frames
+#: The writer of each frame kind of a :class:`VTKSeries`.
+_FRAME_WRITERS: dict[str, Callable[..., Path]] = {"vtp": write_vtp, "vtu": write_vtu, "vti": write_vti}
 
 
 class VTKSeries:
-    """A time series of ``.vtp`` frames with the ``.pvd`` collection ParaView opens.
+    """A time series of ``.vtp``, ``.vtu`` or ``.vti`` frames with the ``.pvd`` collection ParaView opens.
 
-    Frames are ``folder/name_00000.vtp``, ``name_00001.vtp``, ...; after each frame
+    Frames are ``folder/name_00000.vtp``, ``name_00001.vtp``, ... (the suffix is
+    the series' ``kind``); after each frame
     ``folder/name.pvd`` is rewritten atomically to list every frame with its time.
     A frame whose writing fails (bad input, a full disk) leaves the previous
     collection as it was, and the next frame takes its number.
@@ -577,6 +504,9 @@ class VTKSeries:
         Base name of the files: letters, digits, ``_``, ``-`` and ``.``.
     encoding : {"raw", "base64"}
         Encoding of the frames (see :func:`write_vtp`).
+    kind : {"vtp", "vtu", "vti"}
+        The frames' format, written by :func:`write_vtp` (default),
+        :func:`write_vtu` or :func:`write_vti`.
     resume : bool
         Continue the series an interrupted run left (``name.pvd`` is read if it
         exists): the first frame written drops the listed frames at or after its
@@ -587,7 +517,7 @@ class VTKSeries:
 
     Notes
     -----
-    Each frame costs what :func:`write_vtp` costs plus rewriting the collection,
+    Each frame costs what its writer costs plus rewriting the collection,
     O(number of frames) bytes.
 
     Examples
@@ -600,11 +530,15 @@ class VTKSeries:
     [(0.0, 'grains_00000.vtp'), (0.5, 'grains_00001.vtp')]
     """
 
-    def __init__(self, folder: str | os.PathLike, name: str, *, encoding: str = "raw", resume: bool = False) -> None:
+    def __init__(self, folder: str | os.PathLike, name: str, *, encoding: str = "raw", kind: str = "vtp",
+                 resume: bool = False) -> None:
         if not isinstance(name, str) or not name or not all(c.isalnum() or c in "_-." for c in name) or name[0] == ".":
             raise ValueError(f"VTKSeries: name must be letters, digits, '_', '-' or '.', not starting with '.', got {name!r}")
         if encoding not in ("raw", "base64"):
             raise ValueError(f"VTKSeries: encoding must be 'raw' or 'base64', got {encoding!r}")
+        if kind not in _FRAME_WRITERS:
+            raise ValueError(f"VTKSeries: kind must be one of {', '.join(map(repr, _FRAME_WRITERS))}, got {kind!r}")
+        self.kind = kind
         self.folder = Path(folder)
         self.name = name
         self.encoding = encoding
@@ -624,16 +558,22 @@ class VTKSeries:
         """``(time, file)`` of every frame listed in the collection."""
         return tuple((t, self.folder / f) for t, f in self._frames)
 
-    def write(self, time: float, points: np.ndarray, **frame: np.ndarray | Mapping[str, np.ndarray] | None) -> Path:
+    def write(self, time: float, data: np.ndarray | Mapping[str, np.ndarray],
+              **frame: np.ndarray | Mapping[str, np.ndarray] | float | Sequence[float] | None) -> Path:
         """Write the next frame at ``time`` and rewrite the collection.
 
         Parameters
         ----------
         time : float
             Simulation time of the frame, finite and after the previous frame's.
-        points : ndarray, shape (n, 2) or (n, 3)
+        data : ndarray or mapping
+            The writer's first argument: ``points`` (``vtp``, ``vtu``) or
+            ``fields`` (``vti``).
         **frame
-            ``radius``, ``point_data``, ``lines``, ``cell_data`` as in :func:`write_vtp`.
+            The writer's keywords: ``radius``, ``point_data``, ``lines``,
+            ``cell_data`` (:func:`write_vtp`); ``point_data``, ``cells``,
+            ``cell_data`` (:func:`write_vtu`); ``spacing``, ``origin``
+            (:func:`write_vti`).
 
         Returns
         -------
@@ -646,8 +586,8 @@ class VTKSeries:
         frames = [f for f in self._frames if f[0] < t] if self._truncate else list(self._frames)
         if frames and t <= frames[-1][0]:
             raise ValueError(f"VTKSeries.write: time {t!r} must be after the previous frame's, {frames[-1][0]!r}")
-        file = f"{self.name}_{len(frames):05d}.vtp"
-        written = write_vtp(self.folder / file, points, encoding=self.encoding, **frame)
+        file = f"{self.name}_{len(frames):05d}.{self.kind}"
+        written = _FRAME_WRITERS[self.kind](self.folder / file, data, encoding=self.encoding, **frame)
         frames.append((t, file))
         self._write_pvd(frames)
         self._frames = frames
