@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from poregas.dem.fluid_forces import fluid_forces, fluid_stiffness, sector_face_weights
+from poregas.dem.fluid_forces import fluid_forces, fluid_stiffness, sector_face_weights, throat_drag_weights
 from poregas.dem.fluid_mesh import build_fluid_mesh
 from poregas.dem.fluid import Fluid
-from poregas.dem.fluid_network import fluid_geometry
+from poregas.dem.fluid_network import fluid_geometry, permeability
 from poregas.network.geometry import disk_gaps, face_open_area
 from poregas.network.tessellation import face_vertices
 
@@ -21,9 +21,64 @@ def test_uniform_pressure_exerts_no_net_force_on_any_grain(dim, seed):
     mesh = build_fluid_mesh(x, r, box)
     pos = mesh.positions(x, box.lengths)
     p = 1e5
-    f = fluid_forces(pos, r[mesh.cell_grains], mesh.cell_grains, np.full(mesh.n_domains, p), len(x))
+    f = fluid_forces(pos, r[mesh.cell_grains], mesh.cell_grains, np.full(mesh.n_domains, p), len(x),
+                     throat_conns=mesh.throat_conns, throat_local=mesh.throat_local)
     scale = p * r.max() ** (dim - 1)  # the force on one sector
     assert np.abs(f).max() < 1e-12 * scale
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_fluid_forces_of_any_pressures_sum_to_zero_in_a_periodic_cell(dim, seed):
+    # momentum: with the throat drag each throat puts dp times its whole face on the skeleton, and every
+    # face is shared by two domains, so the forces of any pressure field cancel over a periodic cell
+    # (the sector pressures alone leave sum_f dp A_open m_f: 8 % of one sector's force per grain here)
+    x, r, box = disks(6, 8, seed(8)) if dim == 2 else spheres(4, seed(8))
+    mesh = build_fluid_mesh(x, r, box)
+    pos = mesh.positions(x, box.lengths)
+    p = np.random.default_rng(seed(8)).uniform(0.0, 1e5, mesh.n_domains)
+    f = fluid_forces(pos, r[mesh.cell_grains], mesh.cell_grains, p, len(x), throat_conns=mesh.throat_conns,
+                     throat_local=mesh.throat_local)
+    scale = 1e5 * r.max() ** (dim - 1)
+    assert np.abs(f.sum(axis=0)).max() < 1e-12 * scale * len(x)
+    sector_only = fluid_forces(pos, r[mesh.cell_grains], mesh.cell_grains, p, len(x))
+    assert np.abs(sector_only.sum(axis=0)).max() > 1e-3 * scale
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_steady_flow_loads_the_skeleton_with_the_pressure_drop_times_the_cross_section(dim, seed):
+    # Terzaghi's seepage force: a sample sealed on axis ax, its + face held at P and its - face at 0,
+    # in steady flow. The fluid pushes the grains with -P A (A the cross-section) plus, on the grains the
+    # sealing plane cuts, the jump P over their sectors on the sealed faces (computed here from the
+    # unsealed mesh's faces across the plane: whole face minus open face). Exact (round-off), where the
+    # sector pressures alone give 0.3 % (2D) / 7 % (3D) of P A.
+    x, r, box = disks(6, 8, seed(9)) if dim == 2 else spheres(4, seed(9))
+    ax = dim - 1
+    fl = Fluid(a0=1e-5, conductance="lubrication")
+    sealed = build_fluid_mesh(x, r, box, sealed_axis=ax)
+    geo = fluid_geometry(sealed, x, box.lengths, r, fl)
+    big_p = 1e5
+    p = permeability(sealed, geo, box.lengths, fl, pressure_drop=big_p)["pressure"]
+    f = fluid_forces(geo.pos, geo.radii, sealed.cell_grains, p, len(x), throat_conns=sealed.throat_conns,
+                     throat_local=sealed.throat_local).sum(axis=0)
+    whole = build_fluid_mesh(x, r, box)
+    assert np.array_equal(whole.cell_grains, sealed.cell_grains)
+    cross = whole.throat_shift[:, ax] != 0
+    conns, local = whole.throat_conns[cross], whole.throat_local[cross]
+    face = geo.pos[conns[:, 0][:, None], face_vertices(dim)[local]]
+    if dim == 2:
+        e = face[:, 1] - face[:, 0]
+        area = np.column_stack([-e[:, 1], e[:, 0]])
+    else:
+        area = 0.5 * np.cross(face[:, 1] - face[:, 0], face[:, 2] - face[:, 0])
+    area *= np.sign(np.einsum("ij,ij->i", area, face[:, 0] - geo.pos[conns[:, 0], local]))[:, None]
+    solid = area - throat_drag_weights(geo.pos, geo.radii, conns, local)
+    cut = ((p[conns[:, 0]] - p[conns[:, 1]])[:, None] * solid).sum(axis=0)
+    cross_section = float(np.prod(np.delete(box.lengths, ax)))
+    expected = cut.copy()
+    expected[ax] -= big_p * cross_section
+    assert np.allclose(f, expected, rtol=0, atol=1e-12 * big_p * cross_section)
+    old = fluid_forces(geo.pos, geo.radii, sealed.cell_grains, p, len(x)).sum(axis=0)
+    assert abs(old[ax] - expected[ax]) > 1e-3 * big_p * cross_section
 
 
 def test_2d_force_on_a_disk_is_pressure_times_chord_towards_its_centre():

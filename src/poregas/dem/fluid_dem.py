@@ -44,7 +44,7 @@ from ..packing.box import Box
 from .control import Control
 from .fluid import Fluid
 from ._kernels_fluid import accumulate_forces
-from .fluid_forces import fluid_forces, fluid_stiffness, sector_face_weights
+from .fluid_forces import drag_forces, fluid_stiffness, sector_face_weights, throat_drag_weights
 from .fluid_mesh import AXES, FluidMesh, build_fluid_mesh, signed_volumes
 from .fluid_network import (PRESSURE_UPDATES, VOLUME_FLOOR, FluidGeometry, FluidLinearSolver, explicit_update,
                             fluid_geometry, grain_mean_pressure, implicit_update, mass_transfer)
@@ -252,7 +252,7 @@ class FluidDEM(SteppingModel):
         self.state = st
         self._store_mesh(mesh)
         st.mass, st.pressure = mass, p
-        st.force = fluid_forces(geo.pos, geo.radii, mesh.cell_grains, p, self.dem.n)
+        st.force = self._forces(mesh, geo, p)
         st.mass0 = float(mass[~fixed].sum())
         self._mesh = mesh
         self.dt_fluid_limit = self.fluid_time_step(mesh, geo)
@@ -407,12 +407,17 @@ class FluidDEM(SteppingModel):
         self._sync_dem()
 
     def _forces(self, mesh: FluidMesh, geo: FluidGeometry, p: np.ndarray) -> np.ndarray:
-        """Fluid forces on the grains; the sector weights are reused while the geometry is (fixed grains)."""
+        """Fluid forces on the grains (sector pressures plus throat drag, :mod:`poregas.dem.fluid_forces`); the
+        weights are reused while the geometry is (fixed grains)."""
         c = self.__dict__.get("_w_cache")
-        if c is None or c[0] is not geo:
-            c = (geo, sector_face_weights(geo.pos, geo.radii))
+        if c is None or c[0] is not geo or c[4] is not mesh:
+            c = (geo, sector_face_weights(geo.pos, geo.radii),
+                 throat_drag_weights(geo.pos, geo.radii, mesh.throat_conns, mesh.throat_local), mesh.face_grains(),
+                 mesh)
             self._w_cache = c
-        return accumulate_forces(c[1], mesh.cell_grains, p, self.dem.n)
+        out = accumulate_forces(c[1], mesh.cell_grains, p, self.dem.n)
+        out += drag_forces(c[2], c[3], mesh.throat_conns, p, self.dem.n)
+        return out
 
     def _remesh(self, ds: DEMState) -> FluidMesh:
         """Re-tessellate at the current grains and carry the masses over; reservoir exchange counts as inflow."""

@@ -20,16 +20,34 @@ Two domains sharing a face contribute equal and opposite terms for the grains
 of that face, so a uniform pressure exerts no net force on a grain all of
 whose domains are at that pressure (to round-off); summed over a domain's
 grains, ``sum_i F_i = -p sum_f A_open,f m_f`` (the face areas not covered by
-grain sectors), which is how a pressure difference loads the skeleton.
+grain sectors).
+
+That alone leaves the pressure drop across a throat's OPEN area off the
+grains: in steady flow the fluid of a domain is in equilibrium between the
+pressures on its open faces and the viscous drag of the grains around it, so
+the drag is what carries that share to the skeleton. Each throat f between
+domains a and b therefore adds the drag
+
+    D_f = (p_a - p_b) A_open,f m_f        (m_f the outward normal of a)
+
+shared equally by the d grains of its face (``A_open,f`` the face area minus
+the grain sectors on it, not clipped, so sector and open parts add up to the
+whole face). A throat's sector and drag terms together put
+``(p_a - p_b) A_f m_f`` on the skeleton, the pressure drop times the WHOLE face;
+summed over the throats of a sample in steady flow that is the drop between
+its faces times the cross-section (Terzaghi's seepage force), and over a fully
+periodic cell it is zero for any pressures (momentum is conserved). A uniform
+pressure gives no drag, so the first property above is kept.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..network.tessellation import face_vertices
 from . import _kernels_fluid
 
-__all__ = ["fluid_forces", "fluid_stiffness", "sector_face_weights"]
+__all__ = ["drag_forces", "fluid_forces", "fluid_stiffness", "sector_face_weights", "throat_drag_weights"]
 
 
 def sector_face_weights(pos: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -47,8 +65,67 @@ def sector_face_weights(pos: np.ndarray, radii: np.ndarray) -> np.ndarray:
     return _kernels_fluid.sector_weights(pos, radii)
 
 
+def throat_drag_weights(pos: np.ndarray, radii: np.ndarray, throat_conns: np.ndarray,
+                        throat_local: np.ndarray) -> np.ndarray:
+    """``A_open,f m_f`` (M, d): the drag on a throat's face grains per unit pressure drop ``p_a - p_b``.
+
+    ``pos`` (T, d + 1, d) and ``radii`` (T, d + 1) of the domains, ``throat_conns`` (M, 2) and
+    ``throat_local`` (M,) as in :class:`~poregas.dem.fluid_mesh.FluidMesh` (the face opposite vertex
+    ``throat_local`` of domain ``throat_conns[:, 0]``, whose outward normal is ``m_f``). The open area is
+    the face's length (2D) or area (3D) minus the grain sectors on it, ``r`` in 2D and ``theta r^2 / 2``
+    in 3D as in :func:`sector_face_weights`, not clipped. Vectorised, O(M d^2).
+    """
+    d = pos.shape[2]
+    a = np.asarray(throat_conns)[:, 0]
+    local = np.asarray(throat_local, dtype=np.int64)
+    fv = face_vertices(d)[local]  # (M, d) local vertex indices of each face
+    face = pos[a[:, None], fv]  # (M, d, d)
+    rad = radii[a[:, None], fv]  # (M, d)
+    opposite = pos[a, local]  # (M, d)
+    if d == 2:
+        e = face[:, 1] - face[:, 0]
+        length = np.linalg.norm(e, axis=1)
+        normal = np.column_stack([-e[:, 1], e[:, 0]]) / length[:, None]
+        open_area = length - rad.sum(axis=1)
+    else:
+        u = face[:, 1] - face[:, 0]
+        v = face[:, 2] - face[:, 0]
+        cr = np.cross(u, v)
+        twice = np.linalg.norm(cr, axis=1)
+        normal = cr / twice[:, None]
+        sectors = np.zeros(len(face))
+        for k in range(3):
+            p = face[:, (k + 1) % 3] - face[:, k]
+            q = face[:, (k + 2) % 3] - face[:, k]
+            cosang = np.einsum("ij,ij->i", p, q) / (np.linalg.norm(p, axis=1) * np.linalg.norm(q, axis=1))
+            sectors += 0.5 * np.arccos(np.clip(cosang, -1.0, 1.0)) * rad[:, k] ** 2
+        open_area = 0.5 * twice - sectors
+    outward = np.einsum("ij,ij->i", normal, face[:, 0] - opposite)
+    normal *= np.where(outward < 0, -1.0, 1.0)[:, None]
+    return open_area[:, None] * normal
+
+
+def drag_forces(weights: np.ndarray, face_grains: np.ndarray, throat_conns: np.ndarray, pressure: np.ndarray,
+                n_grains: int) -> np.ndarray:
+    """Drag (n_grains, d) of the throats: ``(p_a - p_b) weights`` shared equally by each face's d grains.
+
+    ``weights`` from :func:`throat_drag_weights`, ``face_grains`` (M, d) the grains of each face. Summed
+    with ``numpy.bincount`` in throat order (the same bytes for any thread count). O(M d).
+    """
+    m, d = weights.shape
+    conns = np.asarray(throat_conns)
+    dp = pressure[conns[:, 0]] - pressure[conns[:, 1]]
+    share = (dp / d)[:, None] * weights  # (M, d) on each of the d face grains
+    g = np.asarray(face_grains).ravel()
+    out = np.empty((n_grains, d))
+    for c in range(d):
+        out[:, c] = np.bincount(g, weights=np.repeat(share[:, c], d), minlength=n_grains)
+    return out
+
+
 def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressure: np.ndarray,
-                 n_grains: int) -> np.ndarray:
+                 n_grains: int, *, throat_conns: np.ndarray | None = None,
+                 throat_local: np.ndarray | None = None) -> np.ndarray:
     """Net fluid force (n_grains, d) on each grain from the domain pressures.
 
     Parameters
@@ -62,19 +139,35 @@ def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressur
     pressure : ndarray (T,)
         Domain pressures (Pa; 2D forces are per unit thickness).
     n_grains : int
+    throat_conns, throat_local : ndarray, optional
+        The mesh's throats (:class:`~poregas.dem.fluid_mesh.FluidMesh`): when given, their drag
+        (:func:`drag_forces`) is added, so the skeleton carries each throat's pressure drop over its whole
+        face (the coupled model always passes them; without them only the sector pressures).
 
     Returns
     -------
     ndarray (n_grains, d)
-        Summed serially over domains in index order (the same bytes for any thread count). O(T d^3).
+        Summed serially over domains in index order (the same bytes for any thread count). O(T d^3 + M d^2).
     """
     pos = np.asarray(pos, dtype=float)
     t, k, d = pos.shape
     if radii.shape != (t, k) or grains.shape != (t, k) or np.shape(pressure) != (t,):
         raise ValueError(f"fluid_forces: radii and grains must be ({t}, {k}) and pressure ({t},)")
+    if (throat_conns is None) != (throat_local is None):
+        raise ValueError("fluid_forces: give throat_conns and throat_local together (or neither)")
     w = sector_face_weights(pos, radii)
-    return _kernels_fluid.accumulate_forces(w, np.ascontiguousarray(grains, dtype=np.int64),
-                                            np.ascontiguousarray(pressure, dtype=np.float64), int(n_grains))
+    pressure = np.ascontiguousarray(pressure, dtype=np.float64)
+    out = _kernels_fluid.accumulate_forces(w, np.ascontiguousarray(grains, dtype=np.int64), pressure,
+                                           int(n_grains))
+    if throat_conns is not None:
+        conns = np.asarray(throat_conns, dtype=np.int64)
+        local = np.asarray(throat_local, dtype=np.int64)
+        if conns.ndim != 2 or conns.shape[1] != 2 or local.shape != (len(conns),):
+            raise ValueError(f"fluid_forces: throat_conns must be (M, 2) and throat_local (M,), got {conns.shape} "
+                             f"and {local.shape}")
+        fg = np.asarray(grains)[conns[:, 0][:, None], face_vertices(d)[local]]
+        out += drag_forces(throat_drag_weights(pos, radii, conns, local), fg, conns, pressure, int(n_grains))
+    return out
 
 
 def fluid_stiffness(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, volume: np.ndarray,
