@@ -170,6 +170,10 @@ class StudyResult:
         The sediments, in table order.
     seed : int
         The study's root seed.
+    sources : int
+        Gas source pores per drainage.
+    dc : float
+        Dimensionless curvature step of the drainage schedule.
     full : bool
         Whether the sediments are the paper's full Table 1 (``--full``).
     seconds : float
@@ -187,6 +191,8 @@ class StudyResult:
     porosity_effect: list[dict] = field(default_factory=list)
     sediments: list[Sediment] = field(default_factory=list)
     seed: int = 0
+    sources: int = 5
+    dc: float = 0.05
     full: bool = False
     seconds: float = float("nan")
 
@@ -338,6 +344,19 @@ def study_sediment(
     return out
 
 
+def _study_one(task: tuple) -> dict:
+    """One sediment of a study as an engine task: ``(index, sediment, seed, sources, dc)`` -> its results.
+
+    A ValueError (a sediment these settings cannot make) is raised with the
+    sediment's name and size first, as :func:`run_study` states it.
+    """
+    i, sed, ss, sources, dc = task
+    try:
+        return study_sediment(sed, ss, sources=sources, dc=dc, finite=i == 0)
+    except ValueError as exc:  # e.g. too few grains for a wide distribution's largest ones
+        raise ValueError(f"sediment {sed.name} ({sed.n} grains): {exc}") from exc
+
+
 def run_study(
     sediments: list[Sediment] | None = None,
     *,
@@ -345,6 +364,7 @@ def run_study(
     sources: int = 5,
     dc: float = 0.05,
     progress: bool = False,
+    engine=None,
 ) -> StudyResult:
     """Pack, network and drain every sediment; return the report's tables.
 
@@ -362,6 +382,11 @@ def run_study(
         Dimensionless curvature step of the drainage schedule.
     progress : bool
         Show a progress bar over the sediments.
+    engine : poregas.sweep.Engine, optional
+        An entered engine (Dask: a local cluster or a scheduler) that runs the
+        sediments as parallel tasks; None: one after the other here. The
+        result is the same either way (each sediment is a pure function of
+        itself and its seed).
 
     Returns
     -------
@@ -374,18 +399,33 @@ def run_study(
         A sediment that cannot be packed, networked or drained with these
         settings (e.g. too few grains for the largest grains of a wide
         distribution: a periodic cell must be wider than twice its two largest
-        radii); the one-line message starts with the sediment's name and size.
+        radii); the one-line message starts with the sediment's name and size
+        (with an engine: the first such sediment in table order).
     """
     sediments = default_sediments() if sediments is None else list(sediments)
     seeds = np.random.SeedSequence(seed).spawn(len(sediments))
-    out = StudyResult(sediments=sediments, seed=seed)
-    bar = tqdm(sediments, desc="study", unit="sediment", disable=not progress)
-    for i, (sed, ss) in enumerate(zip(bar, seeds)):
-        bar.set_postfix_str(sed.name)
-        try:
-            one = study_sediment(sed, ss, sources=sources, dc=dc, finite=i == 0)
-        except ValueError as exc:  # e.g. too few grains for a wide distribution's largest ones
-            raise ValueError(f"sediment {sed.name} ({sed.n} grains): {exc}") from exc
+    tasks = [(i, sed, ss, sources, dc) for i, (sed, ss) in enumerate(zip(sediments, seeds))]
+    bar = tqdm(total=len(tasks), desc="study", unit="sediment", disable=not progress)
+    results: list = [None] * len(tasks)
+    if engine is None:
+        for task in tasks:
+            bar.set_postfix_str(task[1].name)
+            results[task[0]] = _study_one(task)
+            bar.update(1)
+    else:
+        errors: dict[int, BaseException] = {}
+        for i, value, error in engine.map(_study_one, tasks, name="poregas-study"):
+            if error is None:
+                results[i] = value
+            else:
+                errors[i] = error
+            bar.update(1)
+        if errors:
+            bar.close()
+            raise errors[min(errors)]
+    bar.close()
+    out = StudyResult(sediments=sediments, seed=seed, sources=sources, dc=dc)
+    for (i, sed, *_), one in zip(tasks, results):
         out.add_row(one["row"])
         out.curves[sed.name] = one["curve"]
         out.curves_no_rings[sed.name] = one["curve_no_rings"]
@@ -480,7 +520,7 @@ class StudyConfig:
         return out if self.n is None else [replace(s, n=self.n) for s in out]
 
 
-def study_job(config: StudyConfig | Mapping[str, Any], *, progress: bool = False) -> StudyResult:
+def study_job(config: StudyConfig | Mapping[str, Any], *, progress: bool = False, engine=None) -> StudyResult:
     """Run the study that ``poregas study`` would run for these options.
 
     A pure function of ``config`` apart from :attr:`StudyResult.seconds` (the
@@ -494,6 +534,9 @@ def study_job(config: StudyConfig | Mapping[str, Any], *, progress: bool = False
         The options; a mapping is validated by :meth:`StudyConfig.from_options`.
     progress : bool
         Show a progress bar over the sediments.
+    engine : poregas.sweep.Engine, optional
+        Run the sediments as parallel Dask tasks on this entered engine (the
+        same result; see :func:`run_study`).
 
     Returns
     -------
@@ -507,7 +550,8 @@ def study_job(config: StudyConfig | Mapping[str, Any], *, progress: bool = False
     if not isinstance(config, StudyConfig):
         config = StudyConfig.from_options(config)
     t0 = time.perf_counter()
-    out = run_study(config.sediments(), seed=config.seed, sources=config.sources, dc=config.dc, progress=progress)
+    out = run_study(config.sediments(), seed=config.seed, sources=config.sources, dc=config.dc, progress=progress,
+                    engine=engine)
     out.full = config.full
     out.seconds = time.perf_counter() - t0
     return out

@@ -8,7 +8,6 @@ flags those more than 10 % apart with the likely reason.
 from __future__ import annotations
 
 import argparse
-import html
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -50,6 +49,11 @@ def register(sub) -> None:
     p.add_argument("--seed", type=_common.seed, default=0, help="random seed (default 0)")
     p.add_argument("--sources", type=int, default=5, help="gas source pores per drainage (default 5)")
     p.add_argument("--dc", type=float, default=0.05, help="dimensionless curvature step (default 0.05)")
+    p.add_argument("--workers", type=_common.positive_int, default=None,
+                   help="run the sediments in parallel on an embedded Dask cluster of this many worker processes "
+                        "(--full does so by default, on every core); the results do not change")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="run the sediments on the workers of this running Dask scheduler (tcp://host:8786)")
     _common.add_common(p, "poregas-study")
     p.set_defaults(func=run)
 
@@ -207,96 +211,105 @@ def _summary_text(table: dict, comparisons: list[dict], porosity_rows: list[dict
 # -- report.html ----------------------------------------------------------------------------------
 
 
-def _html_table(table: dict, cols: list[str], caption: str) -> str:
+def _table_rows(table: dict, cols: list[str]) -> tuple[list[str], list[list[str]]]:
+    """Header (human names) and formatted rows of study-table columns."""
     from ..study import TABLE_COLUMNS
 
-    head = "".join(f"<th>{html.escape(TABLE_COLUMNS.get(c, c))}</th>" for c in cols)
-    body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(_fmt(table[c][i], c))}</td>" for c in cols) + "</tr>"
-        for i in range(len(table["sediment"]))
-    )
-    return (f"<div class='scroll'><table><caption>{html.escape(caption)}</caption>"
-            f"<tr>{head}</tr>{body}</table></div>")
+    header = [TABLE_COLUMNS.get(c, c) for c in cols]
+    return header, [[_fmt(table[c][i], c) for c in cols] for i in range(len(table["sediment"]))]
 
 
-def _html_comparisons(comparisons: list[dict]) -> str:
+def _report_comparisons(page, comparisons: list[dict]) -> None:
     reasons = _reasons(comparisons)
-    head = "".join(f"<th>{h}</th>" for h in ("Quantity", "Sediment", "Paper", "poregas", "Difference",
-                                             "Likely reason", "Where the paper says it"))
+    flagged = sum(r["flagged"] for r in comparisons)
+    page.section("Paper / poregas / difference")
+    page.paragraph(f"{flagged} of {len(comparisons)} comparisons differ from the paper by more than 10 % (shaded).")
     rows = []
     for r in comparisons:
         note = f"[{reasons.index(r['likely_reason']) + 1}]" if r["flagged"] and r["likely_reason"] else ""
-        cells = (r["quantity"], r["sediment"], _fmt_paper(r["paper"]), _num(r["poregas"]), _fmt_diff(r), note)
-        tds = "".join(f"<td>{html.escape(str(c))}</td>" for c in cells)
-        rows.append(f"<tr class='{'flag' if r['flagged'] else 'ok'}'>{tds}"
-                    f"<td class='src'>{html.escape(r['source'])}</td></tr>")
-    notes = "".join(f"<li>{html.escape(r)}.</li>" for r in reasons)
-    flagged = sum(r["flagged"] for r in comparisons)
-    return (f"<p>{flagged} of {len(comparisons)} comparisons differ from the paper by more than 10 % "
-            "(shaded).</p>"
-            f"<div class='scroll'><table><tr>{head}</tr>{''.join(rows)}</table></div>"
-            + (f"<p>Likely reasons:</p><ol>{notes}</ol>" if notes else ""))
+        rows.append([r["quantity"], r["sediment"], _fmt_paper(r["paper"]), _num(r["poregas"]), _fmt_diff(r), note,
+                     r["source"]])
+    page.table(["Quantity", "Sediment", "Paper", "poregas", "Difference", "Likely reason", "Where the paper says it"],
+               rows, row_classes=["flag" if r["flagged"] else "ok" for r in comparisons])
+    if reasons:
+        page.paragraph("Likely reasons:\n" + "\n".join(f"- [{k + 1}] {r}." for k, r in enumerate(reasons)))
 
 
-def _html_porosity(rows: list[dict]) -> str:
+def _report_porosity(page, rows: list[dict]) -> None:
     from ..study import TABLE_COLUMNS
 
     if not rows:
-        return ""
+        return
     cols = [c for c in rows[0] if c != "group"]
-    head = "<th>Distribution</th>" + "".join(f"<th>{html.escape(TABLE_COLUMNS.get(c, c))}</th>" for c in cols)
-    body = "".join(
-        f"<tr><td>{html.escape(r['group'])}</td>"
-        + "".join(f"<td>{html.escape(_fmt(r[c], c))}</td>" for c in cols) + "</tr>" for r in rows
-    )
-    return ("<h2>Porosity effect</h2><p>The same grain-size distribution packed jammed and at a looser "
-            "porosity (a looser pack is not jammed: grains need not touch; contacts and rings are the "
-            "network's near-contacts).</p>"
-            f"<div class='scroll'><table><tr>{head}</tr>{body}</table></div>")
+    page.section("Porosity effect")
+    page.paragraph("The same grain-size distribution packed jammed and at a looser porosity (a looser pack is not "
+                   "jammed: grains need not touch; contacts and rings are the network's near-contacts).")
+    page.table(["Distribution"] + [TABLE_COLUMNS.get(c, c) for c in cols],
+               [[r["group"]] + [_fmt(r[c], c) for c in cols] for r in rows])
 
 
-def _html_paragraph(text: str) -> str:
-    """A summary paragraph as HTML: lines starting with "- " become a list, the others paragraphs."""
-    out, items = [], []
-    for line in text.splitlines():
-        if line.startswith("- "):
-            items.append(f"<li>{html.escape(line[2:])}</li>")
-            continue
-        if items:
-            out.append("<ul>" + "".join(items) + "</ul>")
-            items = []
-        out.append(f"<p>{html.escape(line)}</p>")
-    if items:
-        out.append("<ul>" + "".join(items) + "</ul>")
-    return "".join(out)
+def _report_parameters(page, res: StudyResult) -> None:
+    """What made the study: its options, the drainage defaults and each sediment's distribution and size."""
+    from ..drainage.quasistatic import C_IRREDUCIBLE
+
+    page.section("Parameters")
+    page.parameters({"set": "the paper's Table 1 (--full)" if res.full else "quick set", "--seed": res.seed,
+                     "--sources": res.sources, "--dc": res.dc, "c_irreducible (drain's default)": C_IRREDUCIBLE,
+                     "finite sub-box of the first sediment": "central 70 % of the cell, inlet x-, outlet x+"},
+                    caption="Options of this study")
+    page.table(["Sediment", "Grains N", "Distribution", "Mean radius", "Std. dev.", "Target porosity",
+                "Table 1 pack"],
+               [[s.name, s.n, "truncated normal" if s.distribution == "normal" else s.distribution, s.mean_radius,
+                 s.std, "jammed" if s.porosity is None else s.porosity,
+                 "" if s.paper_pack is None else s.paper_pack] for s in res.sediments],
+               caption="Sediments (each packed with its own seed from SeedSequence(seed).spawn)")
 
 
-def _html(table: dict, text: str, comparisons: list[dict], porosity_rows: list[dict],
-          figures: list[tuple[str, str]]) -> str:
-    paragraphs = "".join(_html_paragraph(p) for p in text.strip().split("\n\n")
-                         if not p.startswith("Paper / poregas"))
-    figs = "".join(
-        f'<figure><img src="{html.escape(f)}" alt="{html.escape(cap)}"><figcaption>{html.escape(cap)}'
-        "</figcaption></figure>"
-        for f, cap in figures
-    )
-    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;line-height:1.4}"
-             "div.scroll{overflow-x:auto;margin-bottom:1em}table{border-collapse:collapse;font-size:12px}"
-             "caption{text-align:left;font-weight:bold;padding:4px 0}"
-             "td,th{border:1px solid #ccc;padding:3px 6px;vertical-align:top}th{background:#f4f4f4}"
-             "tr.flag{background:#fde8e8}td.src{font-size:11px;color:#555;max-width:28em}"
-             "figure{display:inline-block;margin:8px;vertical-align:top}figure img{width:520px;max-width:100%}"
-             "figcaption{font-size:12px;max-width:520px}")
-    return (
-        "<!doctype html><html><head><meta charset='utf-8'><title>poregas study</title>"
-        f"<style>{style}</style></head><body><h1>poregas study</h1>"
-        + _html_table(table, _columns(table, SEDIMENT_COLUMNS), "Table 1: model sediments and their packs")
-        + _html_table(table, _columns(table, DRAINAGE_COLUMNS), "Table 2: drainage of the periodic networks")
-        + "<h2>Summary</h2>" + paragraphs
-        + "<h2>Paper / poregas / difference</h2>" + _html_comparisons(comparisons)
-        + _html_porosity(porosity_rows)
-        + f"<h2>Figures</h2>{figs}</body></html>"
-    )
+def _report_finite(page, res: StudyResult) -> None:
+    keys = ("threshold_curvature", "wrap_curvature", "sw_irreducible_pores", "sw_irreducible_with_rings",
+            "throats_open_at_threshold", "throats_invaded_at_threshold")
+    first = res.table["sediment"][0]
+    page.table(["network"] + [k.replace("_", " ") for k in keys],
+               [[f"{first}: periodic"] + [_num(float(res.periodic_summary_first[k])) for k in keys],
+                [f"{first}: finite sub-box"] + [_num(float(res.finite_summary[k])) for k in keys]],
+               caption="Boundary effect: the same pack drained as a periodic and as a finite network")
+
+
+def report_page(res: StudyResult, text: str, out: Path, figures: list[tuple[str, str]]) -> str:
+    """``report.html`` of a study: one self-contained page (:class:`poregas.report.Report`).
+
+    Sections: the parameters, each model that ran (packing: Table 1; pore network
+    and drainage: Table 2 and Fig. 7-9; hydrate-growth regimes: Fig. 10; the
+    finite network: the boundary effect), the summary, the paper's numbers beside
+    poregas's, the porosity effect and the versions of the software. The
+    figures, read from ``out``, are embedded as base64 PNG.
+    """
+    from ..report import Report
+
+    table, fig = res.table, dict(figures)
+    page = Report("poregas study")
+    _report_parameters(page, res)
+    page.section("Packing")
+    page.table(*_table_rows(table, _columns(table, SEDIMENT_COLUMNS)), caption="Table 1: model sediments and their packs")
+    page.section("Pore networks and drainage")
+    page.table(*_table_rows(table, _columns(table, DRAINAGE_COLUMNS)),
+               caption="Table 2: drainage of the periodic networks")
+    for name in ("fig7_drainage_curves.png", "fig8_throat_cdf.png", "fig9_connected_interface.png"):
+        page.figure(out / name, fig[name])
+    page.section("Hydrate-growth regimes")
+    page.figure(out / "fig10_regimes.png", fig["fig10_regimes.png"])
+    if res.finite_curve:
+        page.section("Finite network: the boundary effect")
+        _report_finite(page, res)
+        page.figure(out / "boundary_effect.png", fig["boundary_effect.png"])
+    page.section("Summary")
+    for p in text.strip().split("\n\n"):
+        if not p.startswith("Paper / poregas"):
+            page.paragraph(p)
+    _report_comparisons(page, res.comparisons)
+    _report_porosity(page, res.porosity_effect)
+    page.versions()
+    return page.html()
 
 
 # -- run --------------------------------------------------------------------------------------------
@@ -372,17 +385,39 @@ def write(res: StudyResult, out: str | Path) -> None:
     text = summary_text(res)
     atomic_write(out / "summary.txt", text)
     write_json(out / "summary.json", res.summary())
-    atomic_write(out / "report.html", _html(table, text, res.comparisons, res.porosity_effect, figures))
+    atomic_write(out / "report.html", report_page(res, text, out, figures))
+
+
+def engine_from_args(args: argparse.Namespace, config: StudyConfig):
+    """The Dask engine of the study (:class:`poregas.sweep.Engine`), or None to run it here, sediment by sediment.
+
+    ``--full`` runs on an embedded local cluster of every core unless told
+    otherwise; the quick set runs here unless ``--workers`` or ``--scheduler``
+    is given.
+    """
+    from ..sweep.engine import Engine
+
+    workers, scheduler = getattr(args, "workers", None), getattr(args, "scheduler", None)
+    if not (config.full or workers or scheduler):
+        return None
+    try:
+        return Engine(scheduler, workers)
+    except (TypeError, ValueError) as exc:
+        raise _common.UserError(str(exc)) from None
 
 
 def run(args: argparse.Namespace) -> int:
-    """Parse -> config -> :func:`~poregas.study.study_job` -> :func:`write` -> print the summary."""
+    """Parse -> config -> :func:`~poregas.study.study_job` (on the engine, if any) -> :func:`write` -> print."""
+    import contextlib
+
     from ..study import study_job
 
     config = config_from_args(args)
+    engine = engine_from_args(args, config)
     out = _common.out_dir(args)
     try:
-        res = study_job(config, progress=not args.quiet)
+        with engine if engine is not None else contextlib.nullcontext():
+            res = study_job(config, progress=not args.quiet, engine=engine)
     except ValueError as exc:  # a sediment these options cannot make (e.g. too few grains for its largest)
         raise _common.UserError(str(exc)) from None
     write(res, out)
