@@ -73,6 +73,28 @@ def step_index(curvature: np.ndarray, values: np.ndarray) -> np.ndarray:
     return first_at_least(np.ascontiguousarray(curvature, dtype=float), np.ascontiguousarray(values, dtype=float))
 
 
+def throat_invasion_step(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray) -> np.ndarray:
+    """First step at which each throat holds gas: both its pores drained and ``C >= C_crit`` (S if never).
+
+    Parameters
+    ----------
+    net : PoreNetwork
+    curvature : ndarray (S,)
+        Applied curvature of each step, increasing.
+    drain_step : ndarray of int (Np,)
+        First step at which each pore holds gas (-1 sources, S never).
+
+    Returns
+    -------
+    ndarray of int64 (Nt,)
+        In ``0..S``; ``throats_invaded_fraction`` at step s counts the throats with a value <= s. O(Nt).
+    """
+    ds = np.asarray(drain_step, np.int64)
+    conns = np.asarray(net.throat_conns, np.int64)
+    hi = np.maximum(ds[conns[:, 0]], ds[conns[:, 1]])
+    return np.maximum(np.maximum(hi, 0), step_index(curvature, np.asarray(net.throat_c_crit, float)))
+
+
 def _interval_sum(lo: np.ndarray, hi: np.ndarray, weight: np.ndarray, n_steps: int) -> np.ndarray:
     """Sum of ``weight`` over the items active at each step, item i active for lo[i] <= s < hi[i]."""
     keep = hi > lo
@@ -241,9 +263,8 @@ def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarr
     men = _interval_sum(lo, hi, ones, n)
     men_c = _interval_sum(lo, hi_c, ones, n)
     # invaded throats: both pores hold gas and C >= C_crit
-    c_crit = np.asarray(net.throat_c_crit, float)
-    open_step = step_index(curvature, c_crit)
-    inv = np.maximum(np.maximum(hi, 0), open_step)
+    open_step = step_index(curvature, np.asarray(net.throat_c_crit, float))
+    inv = throat_invasion_step(net, curvature, ds)
     nt = max(conns.shape[0], 1)
     invaded = np.cumsum(np.bincount(inv[inv < n], minlength=n)[:n]) / nt
     open_frac = np.cumsum(np.bincount(open_step[open_step < n], minlength=n)[:n]) / nt

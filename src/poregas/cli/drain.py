@@ -46,6 +46,10 @@ def register(sub) -> None:
                    help="plain Delaunay (the paper) or regular (weighted) tessellation (default delaunay)")
     p.add_argument("--contact-gap", type=_common.nonneg_float, default=None,
                    help="grain gap (fraction of R_avg) up to which a pair holds a ring/bridge (network default)")
+    p.add_argument("--vtk", action="store_true",
+                   help="also write vtk/drainage.pvd for ParaView: the network at each curvature step (time = C) "
+                   "with pore and throat 'state' 0 gas, 1 connected water, 2 trapped water (a frame at each step where "
+                   "a state changes, about 80 bytes a pore: 1 MB for a 2000-grain pack)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     _common.add_common(p, "poregas-drain")
     p.set_defaults(func=run)
@@ -61,13 +65,15 @@ def config_from_args(args: argparse.Namespace) -> DrainConfig:
         raise _common.UserError(str(exc)) from None
 
 
-def write(result: DrainJobResult, out: str | Path, *, plots: bool = True) -> dict:
+def write(result: DrainJobResult, out: str | Path, *, plots: bool = True, vtk: bool = False) -> dict:
     """Write the files of ``poregas drain`` for a :class:`~poregas.drainage.job.DrainJobResult` into ``out``.
 
     ``drainage.csv`` (the curve), ``summary.json`` (:meth:`DrainJobResult.summary`)
     and, if ``plots``, ``drainage_curve.png``, ``throat_cdf.png``,
-    ``interfaces.png``. The folder must exist. Returns the summary. Cost: the
-    curve's rows, about a second for the figures.
+    ``interfaces.png``; if ``vtk``, ``vtk/drainage.pvd`` and its frames
+    ``vtk/drainage_NNNNN.vtu`` (:func:`poregas.io.write_drainage_vtk`). The
+    folder must exist. Returns the summary. Cost: the curve's rows, about a
+    second for the figures, O(frames x network) for the VTK frames.
     """
     out = Path(out)
     write_csv(out / "drainage.csv", result.drainage.curve)
@@ -77,6 +83,10 @@ def write(result: DrainJobResult, out: str | Path, *, plots: bool = True) -> dic
         from ..plots.drainage import plot_all
 
         plot_all(result.drainage, result.network, out)
+    if vtk:
+        from ..io.paraview import write_drainage_vtk
+
+        write_drainage_vtk(out / "vtk", result.network, result.drainage)
     return summary
 
 
@@ -94,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
         raise _common.UserError(str(exc)) from None
     for text in result.warnings:
         print(f"warning: {text}", file=sys.stderr)
-    write(result, out, plots=not args.no_plots)
+    write(result, out, plots=not args.no_plots, vtk=args.vtk)
     res, net = result.drainage, result.network
     _common.say(args, (
         f"drained {'finite' if result.finite else 'periodic'} network: {net.n_pores} pores, {net.n_throats} throats; "

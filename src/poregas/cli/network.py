@@ -46,6 +46,12 @@ def register(sub) -> None:
     p.add_argument("--contact-gap", type=_common.nonneg_float, default=DEFAULT_CONTACT_GAP,
                    help=f"grain pairs closer than this gap (fraction of R_avg) are contacts (default {DEFAULT_CONTACT_GAP})")
     p.add_argument("--npz", action="store_true", help="also save the whole network as network.npz (PoreNetwork.load)")
+    p.add_argument("--vtk", action="store_true",
+                   help="also write network.vtu for ParaView: pores as points (volume, r_inscribed), throats as lines "
+                   "(r_inscribed, c_crit); a throat across the periodic cell is drawn to the image of its far pore")
+    p.add_argument("--openpnm", action="store_true",
+                   help="also write openpnm.npz, the network as OpenPNM 3 arrays: d = numpy.load('openpnm.npz'); "
+                   "pn = openpnm.network.Network(conns=d['throat.conns'], coords=d['pore.coords']); pn.update(d)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     _common.add_common(p, "poregas-network")
     p.set_defaults(func=run)
@@ -69,15 +75,19 @@ def load_packing(config) -> Packing:
         raise _common.UserError(str(exc)) from None
 
 
-def write(result: NetworkJobResult, out: str | Path, *, npz: bool = False, plots: bool = True) -> dict:
+def write(result: NetworkJobResult, out: str | Path, *, npz: bool = False, plots: bool = True, vtk: bool = False,
+          openpnm: bool = False) -> dict:
     """Write the files of ``poregas network`` for a :class:`~poregas.network.job.NetworkJobResult` into ``out``.
 
     ``network.json`` (:meth:`NetworkJobResult.summary`), ``pores.csv``,
     ``throats.csv``, ``contacts.csv``; ``network.npz`` if ``npz``; the throat-
-    and pore-size figures if ``plots``. The folder must exist. Returns the
+    and pore-size figures if ``plots``; ``network.vtu`` if ``vtk``
+    (:func:`poregas.io.write_network_vtk`); ``openpnm.npz`` if ``openpnm``
+    (:func:`poregas.io.write_openpnm`). The folder must exist. Returns the
     summary. Cost: O(pores) for the files, about a second for the figures.
     """
     from ..network import face_names
+    from ..network.network import FACE_WORDS
 
     out = Path(out)
     net = result.network
@@ -90,9 +100,8 @@ def write(result: NetworkJobResult, out: str | Path, *, npz: bool = False, plots
         **{f"grain_{k}": net.pore_grains[:, k] for k in range(net.dim + 1)},
     }
     if not net.periodic:
-        names = {"x-": "xmin", "x+": "xmax", "y-": "ymin", "y+": "ymax", "z-": "zmin", "z+": "zmax"}
         for face in face_names(net.dim):
-            pores[f"open_{names[face]}"] = net.pore_faces[face].astype(np.int64)
+            pores[f"open_{FACE_WORDS[face]}"] = net.pore_faces[face].astype(np.int64)
     write_csv(out / "pores.csv", pores)
     write_csv(out / "throats.csv", {
         "pore_a": net.throat_conns[:, 0], "pore_b": net.throat_conns[:, 1],
@@ -109,6 +118,14 @@ def write(result: NetworkJobResult, out: str | Path, *, npz: bool = False, plots
     })
     if npz:
         net.save(out / "network.npz")
+    if vtk:
+        from ..io.paraview import write_network_vtk
+
+        write_network_vtk(out / "network.vtu", net)
+    if openpnm:
+        from ..io.openpnm import write_openpnm
+
+        write_openpnm(out / "openpnm.npz", net)
     if plots:
         from ..plots import save_figure
         from ..plots.network import pore_size_figure, throat_size_figure
@@ -129,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
         result = network_job(config, packing=pack, progress=not args.quiet)
     except ValueError as exc:
         raise _common.UserError(str(exc)) from None
-    summary = write(result, out, npz=args.npz, plots=not args.no_plots)
+    summary = write(result, out, npz=args.npz, plots=not args.no_plots, vtk=args.vtk, openpnm=args.openpnm)
     net = result.network
     kind = "periodic" if net.periodic else "finite"
     _common.say(

@@ -68,6 +68,9 @@ def register(sub) -> None:
                         "rest (looser the larger --friction); stats.json then gives its coordination")
     p.add_argument("--friction", type=_common.nonneg_float, default=None,
                    help="--method dem: grain friction coefficient mu >= 0 (e.g. 0.5)")
+    p.add_argument("--vtk", action="store_true",
+                   help="also write packing.vtu for ParaView: grains as points with a radius array (Glyph: Sphere, "
+                   "scale array radius, factor 2; or the Point Gaussian representation)")
     _common.add_common(p, "poregas-pack")
     p.set_defaults(func=run)
 
@@ -89,13 +92,14 @@ def _state(result: PackJobResult) -> str:
     return "jammed" if result.jammed else f"NOT jammed, porosity target {result.config.porosity:g}"
 
 
-def write(result: PackJobResult, out: str | Path) -> None:
+def write(result: PackJobResult, out: str | Path, *, vtk: bool = False) -> None:
     """Write the files of ``poregas pack`` for a :class:`~poregas.packing.job.PackJobResult` into ``out``.
 
     ``packing.xyzr`` (with a header line naming the distribution, seed and
     state), ``stats.json`` (:meth:`PackJobResult.summary`), ``grain_sizes.png``
-    and ``packing.png``. The folder must exist. Cost: the two figures (about a
-    second), the files O(n).
+    and ``packing.png``; with ``vtk`` also ``packing.vtu``
+    (:func:`poregas.io.write_packing_vtk`). The folder must exist. Cost: the
+    two figures (about a second), the files O(n).
     """
     from ..packing import write_packing
     from ..plots import save_figure
@@ -108,6 +112,10 @@ def write(result: PackJobResult, out: str | Path) -> None:
     write_json(out / "stats.json", result.summary())
     save_figure(grain_size_figure(pack), out / "grain_sizes.png")
     save_figure(packing_view_figure(pack), out / "packing.png")
+    if vtk:
+        from ..io.paraview import write_packing_vtk
+
+        write_packing_vtk(out / "packing.vtu", pack)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -120,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
         result = pack_job(config, progress=not args.quiet)
     except (TypeError, ValueError) as exc:
         raise _common.UserError(str(exc)) from None
-    write(result, out)
+    write(result, out, vtk=args.vtk)
     stats = result.summary()
     _common.say(
         args,

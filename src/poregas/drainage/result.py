@@ -15,6 +15,9 @@ from ..io.table import Table
 #: The per-pore arrays of a result, as stored.
 PORE_ARRAYS = ("sources", "drain_step", "connected_until", "invasion_curvature", "trapped")
 
+#: Pore states of :meth:`DrainageResult.pore_states`: gas, water on an escaping cluster, trapped water.
+GAS, CONNECTED_WATER, TRAPPED_WATER = 0, 1, 2
+
 #: keys of ``summary.json`` (DESIGN.md)
 SUMMARY_KEYS = (
     "threshold_curvature",
@@ -128,6 +131,19 @@ class DrainageResult:
         """Boolean mask of the pores holding gas at ``step`` (negative counts from the end)."""
         s = range(self.n_steps)[step]
         return self.drain_step <= s
+
+    def pore_states(self, step: int) -> np.ndarray:
+        """State of every pore at ``step`` (negative counts from the end): uint8 ``GAS`` (0), ``CONNECTED_WATER``
+        (1, wet and on a cluster that escapes: wraps the cell or holds an outlet pore) or ``TRAPPED_WATER`` (2).
+
+        From ``drain_step`` and ``connected_until`` alone, O(Np). The curve's row of the step agrees: the water
+        pores hold ``(sw - sw_rings)`` of the pore volume, and ``menisci_connected`` counts the throats between a
+        gas pore and a connected-water pore.
+        """
+        s = range(self.n_steps)[step]
+        out = np.where(s < self.connected_until, CONNECTED_WATER, TRAPPED_WATER).astype(np.uint8)
+        out[self.drain_step <= s] = GAS
+        return out
 
     def summary(self) -> dict:
         """The ``summary.json`` keys (DESIGN.md) plus a few counts: a flat dict of JSON scalars."""

@@ -3,7 +3,9 @@
 from .files import atomic_write, write_csv, write_json
 from .results import ResultFileError, load_result, register_result, registered_kinds, save_result
 from .table import Table, read_csv
-from .vtk import PolyData, VTKSeries, read_pvd, read_vti, read_vtp, write_vti, write_vtp
+from .openpnm import read_openpnm, write_openpnm
+from .paraview import write_drainage_vtk, write_network_vtk, write_packing_vtk
+from .vtk import PolyData, VTKSeries, read_pvd, read_vti, read_vtp, write_vti, write_vtp, write_vtu
 
 __all__ = [
     "PolyData",
@@ -13,6 +15,7 @@ __all__ = [
     "atomic_write",
     "load_result",
     "read_csv",
+    "read_openpnm",
     "read_pvd",
     "read_vti",
     "read_vtp",
@@ -20,7 +23,12 @@ __all__ = [
     "registered_kinds",
     "save_result",
     "write_csv",
+    "write_drainage_vtk",
     "write_json",
+    "write_network_vtk",
+    "write_openpnm",
+    "write_packing_vtk",
     "write_vti",
     "write_vtp",
+    "write_vtu",
 ]

@@ -29,6 +29,9 @@ from ..packing.box import FACES, Box, face_names
 #: Box faces of a finite network, in the order used by ``boundary_face`` (2D: the first four): the Box's faces.
 FACE_NAMES = tuple(FACES)
 
+#: Each face as a word (OpenPNM's labels ``pore.xmin`` ..., the ``open_xmin`` ... columns of ``pores.csv``).
+FACE_WORDS = {"x-": "xmin", "x+": "xmax", "y-": "ymin", "y+": "ymax", "z-": "zmin", "z+": "zmax"}
+
 
 def _empty(*shape: int, dtype=float):
     return field(default_factory=lambda: np.zeros(shape, dtype=dtype))
@@ -317,13 +320,15 @@ class PoreNetwork:
 
             d = net.to_openpnm(inlet="x-", outlet="x+")
             pn = openpnm.network.Network(conns=d["throat.conns"], coords=d["pore.coords"])
-            for key, value in d.items():
-                if key not in ("throat.conns", "pore.coords"):
-                    pn[key] = value
+            pn.update(d)
 
-        Periodic throats carry ``throat.periodic_shift``
-        (OpenPNM has no notion of images: its coordinates of a wrapped throat's
-        far pore are the wrapped ones). OpenPNM coordinates have three
+        :func:`poregas.io.write_openpnm` saves it as an ``.npz`` file OpenPNM
+        loads the same way. ``throat.conns`` is upper triangular (OpenPNM's
+        convention: first pore < second); a throat listed the other way round
+        here has its ends swapped and its shift negated. Periodic throats carry
+        ``throat.periodic_shift``, the image of the second pore seen from the
+        first (OpenPNM has no notion of images: its coordinates of a wrapped
+        throat's far pore are the wrapped ones). OpenPNM coordinates have three
         columns: a 2D network's pores get z = 0 (its shifts keep two).
 
         Parameters
@@ -344,21 +349,24 @@ class PoreNetwork:
         coords = self.pore_coords.copy()
         if self.dim == 2:
             coords = np.column_stack([coords, np.zeros(len(coords))])
+        conns, shift = self.throat_conns.copy(), self.throat_shift.copy()
+        flip = conns[:, 0] > conns[:, 1]
+        conns[flip] = conns[flip, ::-1]
+        shift[flip] = -shift[flip]
         d = {
             "pore.coords": coords,
             "pore.volume": self.pore_volume.copy(),
             "pore.diameter": 2.0 * self.pore_r_inscribed,
             "pore.all": np.ones(self.n_pores, dtype=bool),
-            "throat.conns": self.throat_conns.copy(),
+            "throat.conns": conns,
             "throat.diameter": 2.0 * self.throat_r_inscribed,
             "throat.cross_sectional_area": self.throat_area.copy(),
             "throat.critical_curvature": self.throat_c_crit.copy(),
-            "throat.periodic_shift": self.throat_shift.copy(),
+            "throat.periodic_shift": shift,
             "throat.all": np.ones(self.n_throats, dtype=bool),
         }
-        names = {"x-": "xmin", "x+": "xmax", "y-": "ymin", "y+": "ymax", "z-": "zmin", "z+": "zmax"}
         for face, mask in self.pore_faces.items():
-            d[f"pore.{names[face]}"] = mask.copy()
+            d[f"pore.{FACE_WORDS[face]}"] = mask.copy()
         for label, face in (("inlet", inlet), ("outlet", outlet)):
             if face is None:
                 continue
