@@ -22,3 +22,12 @@ def spheres(n: int, seed: int, *, spacing: float = 1e-3, radius: float = 0.3e-3,
     g = (np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), axis=-1).reshape(-1, 3) + 0.5) * spacing
     x = g + rng.uniform(-jitter * spacing, jitter * spacing, g.shape)
     return x, np.full(len(x), radius), Box(np.full(3, n * spacing), periodic=True)
+
+
+def walled_disks(nx: int, ny: int, seed: int, *, gap: float = 0.1, radius: float = 1e-3, jitter: float = 0.03):
+    """The jittered disks of :func:`disks` between walls on y (periodic in x), each wall ``gap r`` from its row."""
+    x, r, box = disks(nx, ny, seed, gap=gap, radius=radius, jitter=jitter)
+    lo = x[:, 1].min() - (1 + gap) * radius
+    hi = x[:, 1].max() + (1 + gap) * radius
+    x = x - np.array([0.0, lo])
+    return x, r, Box(np.array([box.lengths[0], hi - lo]), periodic=[True, False])

@@ -153,3 +153,28 @@ def test_fluid_stiffness_matches_the_finite_difference_of_the_undrained_force(se
     # trace of the stiffness: sum_t K_f |W|^2 / V takes dVp = W . dx, leaving out the change of the sector
     # angles as the grain moves (3 % here); an estimate for the time-step bound, which halves it anyway
     assert fd == pytest.approx(k[grain], rel=0.06)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_steady_flow_between_drained_walls_loads_grains_and_walls_with_the_pressure_drop(dim, seed):
+    # walls on the last axis, the + wall's domains at P, the - wall's at 0, steady flow: the fluid pushes
+    # the skeleton with exactly -P A (Terzaghi's seepage force, no sealing plane through the grains) and
+    # the walls with P A and 0 (the wall faces' whole area: no grain lies on a wall face)
+    from .test_fluid_mesh import _walled
+
+    x, r, box = _walled(dim, seed(12))
+    ax = dim - 1
+    mesh = build_fluid_mesh(x, r, box)
+    xa, ra = mesh.points(x, r, box.lengths, box.origin)
+    fl = Fluid(a0=1e-5, conductance="lubrication")
+    geo = fluid_geometry(mesh, xa, box.lengths, ra, fl)
+    big_p = 1e5
+    p = permeability(mesh, geo, box.lengths, fl, pressure_drop=big_p)["pressure"]
+    f = fluid_forces(geo.pos, geo.radii, mesh.cell_grains, p, len(xa), throat_conns=mesh.throat_conns,
+                     throat_local=mesh.throat_local, n_real=len(x))
+    area = float(np.prod(np.delete(box.lengths, ax)))
+    expected = np.zeros(dim)
+    expected[ax] = -big_p * area
+    assert np.allclose(f[:len(x)].sum(axis=0), expected, rtol=0, atol=1e-12 * big_p * area)
+    assert np.all(f[len(x):] == 0.0)
+    assert np.allclose(mesh.wall_force(geo.pos, p), [0.0, big_p * area], rtol=0, atol=1e-12 * big_p * area)

@@ -8,9 +8,10 @@ import pytest
 from poregas.dem.fluid import Fluid
 from poregas.dem.fluid_mesh import build_fluid_mesh, pore_volumes, throat_gaps
 from poregas.dem.fluid_network import fluid_geometry
+from poregas.network.tessellation import face_vertices
 from poregas.packing.box import Box
 
-from ._fluid_samples import disks, spheres
+from ._fluid_samples import disks, spheres, walled_disks
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -49,10 +50,44 @@ def test_sealed_axis_removes_the_throats_crossing_the_face(seed):
     assert cy[top].min() > box.lengths[1] - 2 * rows and cy[bottom].max() < 2 * rows
 
 
-def test_walled_box_is_refused():
+def _walled(dim, seed):
+    if dim == 2:
+        return walled_disks(6, 8, seed)
+    x, r, box = spheres(4, seed)
+    lo, hi = x[:, 2].min() - 1.1 * r[0], x[:, 2].max() + 1.1 * r[0]
+    return x - np.array([0.0, 0.0, lo]), r, Box(np.append(box.lengths[:2], hi - lo), periodic=[True, True, False])
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_walled_domains_fill_the_box_between_the_walls_and_close_on_them(dim, seed):
+    x, r, box = _walled(dim, seed(11))
+    mesh = build_fluid_mesh(x, r, box)
+    ax = dim - 1
+    assert mesh.walled and mesh.wall_axis == ax and mesh.sealed_axis == ax and mesh.n_grains == len(x)
+    xa, ra = mesh.points(x, r, box.lengths, box.origin)
+    pos = mesh.positions(xa, box.lengths)
+    # every domain lies between the walls, and the domains tile the box: pore volumes sum to the box
+    # volume minus the grains' (exact: the sectors around each grain close, the wall faces are planar)
+    assert pos[..., ax].min() >= -1e-12 * box.lengths[ax] and pos[..., ax].max() <= box.lengths[ax] * (1 + 1e-12)
+    grain_volume = np.pi * r**2 if dim == 2 else 4 / 3 * np.pi * r**3
+    vp = pore_volumes(pos, ra[mesh.cell_grains])
+    assert vp.sum() == pytest.approx(box.volume - grain_volume.sum(), rel=1e-12)
+    # the wall faces lie on the wall planes and cover each wall once
+    dom, loc, side = mesh.wall_faces.T
+    face = pos[dom[:, None], face_vertices(dim)[loc]]
+    assert np.allclose(face[..., ax], np.where(side == 0, 0.0, box.lengths[ax])[:, None], rtol=0,
+                       atol=1e-12 * box.lengths[ax])
+    lateral = float(np.prod(np.delete(box.lengths, ax)))
+    assert np.allclose(mesh.wall_force(pos, np.ones(mesh.n_domains)), lateral, rtol=1e-12)
+    # no throat crosses a wall, and the two walls' domains are apart
+    assert len(np.intersect1d(mesh.face_domains[f"{'xyz'[ax]}-"], mesh.face_domains[f"{'xyz'[ax]}+"])) == 0
+    assert not np.any((mesh.face_grains() >= len(x)).all(axis=1))
+
+
+def test_walls_on_two_axes_are_refused():
     x, r, _ = disks(4, 4, 0)
-    box = Box(np.array([1.0, 1.0]), periodic=np.array([True, False]))
-    with pytest.raises(ValueError, match="periodic box on every axis"):
+    box = Box(np.array([1.0, 1.0]), periodic=np.array([False, False]))
+    with pytest.raises(ValueError, match="walls on one axis"):
         build_fluid_mesh(x, r, box)
 
 

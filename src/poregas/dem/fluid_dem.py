@@ -50,7 +50,7 @@ from .fluid_network import (PRESSURE_UPDATES, VOLUME_FLOOR, FluidGeometry, Fluid
                             fluid_geometry, grain_mean_pressure, implicit_update, mass_transfer)
 from .simulation import DEMResult, DEMSimulation, DEMState
 
-__all__ = ["FluidDEM", "FluidDEMResult", "FluidDEMState"]
+__all__ = ["FluidDEM", "FluidDEMResult", "FluidDEMState", "FluidStep"]
 
 _DEM_FIELDS = [f.name for f in dataclasses.fields(DEMState)]
 
@@ -68,7 +68,8 @@ def _state_fields() -> list:
              ("throat_shift", np.ndarray), ("throat_local", np.ndarray), ("x_build", np.ndarray),
              ("orientation", np.ndarray), ("face_minus", np.ndarray), ("face_plus", np.ndarray),
              ("mass", np.ndarray), ("pressure", np.ndarray), ("force", np.ndarray),
-             ("factor_volume", np.ndarray), ("factor_conductance", np.ndarray)]
+             ("factor_volume", np.ndarray), ("factor_conductance", np.ndarray), ("ghost_frac", np.ndarray),
+             ("wall_faces", np.ndarray), ("wall_fluid_force", np.ndarray)]
     out += [(n, t, field(default=None)) for n, t in fluid]
     out += [("mass0", float, field(default=0.0)), ("inflow", float, field(default=0.0)),
             ("throughput", float, field(default=0.0)), ("remeshes", int, field(default=0)),
@@ -83,6 +84,32 @@ FluidDEMState = dataclasses.make_dataclass("FluidDEMState", _state_fields())
 FluidDEMState.__module__ = __name__
 FluidDEMState.__doc__ = ("Everything a resumed coupled run needs: ``dem_*`` (the DEM state), the fluid mesh, "
                          "domain masses and pressures, fluid forces and the mass-balance counters.")
+
+
+@dataclass(frozen=True)
+class FluidStep:
+    """A schedule value of :class:`FluidDEM`: the grains' :class:`~poregas.dem.control.Control` and the fluid's.
+
+    Parameters
+    ----------
+    control : Control
+        Walls and cell for the record. With ``FluidDEM(total_stress=True)`` its ``wall_stress`` targets are
+        TOTAL stresses (contacts plus fluid on the wall): the servo is given the target minus the fluid's
+        push on the wall at each coupled step.
+    pore_pressure : float, optional
+        Hold every domain at this pressure (Pa) during the record (a pump on every pore: the isochoric
+        test's stages); the mass each domain takes or gives counts as inflow. None: the fluid flows.
+    """
+
+    control: Control = field(default_factory=Control)
+    pore_pressure: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.control, Control):
+            raise TypeError(f"FluidStep: control must be a Control, got {type(self.control).__name__}")
+        p = self.pore_pressure
+        if p is not None and (isinstance(p, bool) or not isinstance(p, (int, float)) or not math.isfinite(p)):
+            raise ValueError(f"FluidStep: pore_pressure must be a finite number (Pa) or None, got {p!r}")
 
 
 @register_result(kind="fluid_dem", version=1)
@@ -110,10 +137,12 @@ class FluidDEMResult:
         arrays.update({f"dem/{k}": v for k, v in darrays.items()})
         faces = list(self.mesh.face_domains)
         for f in dataclasses.fields(self.mesh):
-            if f.name not in ("face_domains", "sealed_axis"):
+            if f.name not in ("face_domains", "sealed_axis", "n_grains", "wall_axis") and \
+                    getattr(self.mesh, f.name) is not None:
                 arrays[f"mesh/{f.name}"] = getattr(self.mesh, f.name)
         arrays.update({f"mesh_face/{k}": self.mesh.face_domains[k] for k in faces})
-        meta = {"info": self.info, "dem": dmeta, "sealed_axis": int(self.mesh.sealed_axis), "faces": faces}
+        meta = {"info": self.info, "dem": dmeta, "sealed_axis": int(self.mesh.sealed_axis), "faces": faces,
+                "n_grains": int(self.mesh.n_grains), "wall_axis": int(self.mesh.wall_axis)}
         return meta, arrays
 
     @classmethod
@@ -122,7 +151,8 @@ class FluidDEMResult:
         dem = DEMResult.from_record(meta["dem"], {k[4:]: v for k, v in arrays.items() if k.startswith("dem/")})
         mesh = FluidMesh(**{k[5:]: v for k, v in arrays.items() if k.startswith("mesh/")},
                          face_domains={k: arrays[f"mesh_face/{k}"] for k in meta["faces"]},
-                         sealed_axis=meta["sealed_axis"])
+                         sealed_axis=meta["sealed_axis"], n_grains=meta.get("n_grains", -1),
+                         wall_axis=meta.get("wall_axis", -1))
         return cls(table=arrays["table"].to_dict(), pressure=arrays["pressure"], centroid=arrays["centroid"],
                    volume=arrays["volume"], mesh=mesh, dem=dem, info=dict(meta["info"]))
 
@@ -142,7 +172,10 @@ class FluidDEM(SteppingModel):
     Parameters
     ----------
     dem : DEMSimulation
-        The grains (periodic box on every axis), not yet run.
+        The grains, not yet run: a periodic box on every axis, or walls on one axis (a walled sample:
+        the domains are closed against the walls, :mod:`poregas.dem.fluid_mesh`; its wall axis is the
+        sealed axis, each wall a face ``<axis>-`` / ``<axis>+``, drained when given a
+        ``boundary_pressure``, else impermeable).
     fluid : Fluid
     sealed_axis : int, optional
         Axis the fluid may not cross (the sample's two faces ``<axis>-`` / ``<axis>+``).
@@ -163,6 +196,13 @@ class FluidDEM(SteppingModel):
         With a sealed axis, add to each row the width-averaged pressure profile: ``profile`` (volume-weighted
         mean pressure of the domains in each of this many equal slabs, by distance of their centroid from the
         ``+`` face) and ``profile_position`` (the slabs' volume-weighted mean distance); 0: none.
+    total_stress : bool
+        Walled sample: the ``wall_stress`` targets of the schedule's controls are total stresses (see
+        :class:`FluidStep`).
+    compressible_grains : bool
+        Apply Eq. 7 to the DEM's contact radii as well as to the fluid geometry (with a finite
+        ``Fluid.grain_bulk_modulus``): grains shrink by ``p / (3 K_s)`` of their radius under the mean
+        pressure of their domains, so a pore pressure relaxes the contacts (the isochoric test).
 
     Notes
     -----
@@ -183,14 +223,27 @@ class FluidDEM(SteppingModel):
     def __init__(self, dem: DEMSimulation, fluid: Fluid, *, sealed_axis: int | None = None,
                  boundary_pressure: Mapping[str, float] | None = None, initial_pressure: float = 0.0,
                  pressure_update: str = "implicit", grain_steps: int = 1, steps_per_record: int = 10,
-                 remesh_every: int = 0, volume_floor: float = VOLUME_FLOOR, profile_bins: int = 0):
+                 remesh_every: int = 0, volume_floor: float = VOLUME_FLOOR, profile_bins: int = 0,
+                 total_stress: bool = False, compressible_grains: bool = False):
         if not isinstance(dem, DEMSimulation):
             raise TypeError(f"FluidDEM: dem must be a DEMSimulation, got {type(dem).__name__}")
         if not isinstance(fluid, Fluid):
             raise TypeError(f"FluidDEM: fluid must be a Fluid, got {type(fluid).__name__}")
-        if not dem.box.periodic.all():
-            raise ValueError("FluidDEM: the grains' box must be periodic on every axis (seal an axis with "
-                             "sealed_axis= for faces); walled boxes are not supported yet")
+        walls = np.flatnonzero(~dem.box.periodic)
+        if len(walls) > 1:
+            raise ValueError("FluidDEM: the grains' box must be periodic on every axis or have walls on one axis "
+                             f"(the loaded axis); it has walls on {len(walls)} axes")
+        if len(walls) == 1:
+            if sealed_axis is not None and sealed_axis != walls[0]:
+                raise ValueError(f"FluidDEM: sealed_axis {sealed_axis!r} is not the wall axis {int(walls[0])}")
+            sealed_axis = int(walls[0])
+        if (total_stress or compressible_grains) and not isinstance(total_stress, bool) or \
+                not isinstance(compressible_grains, bool):
+            raise TypeError("FluidDEM: total_stress and compressible_grains must be True or False")
+        if total_stress and not len(walls):
+            raise ValueError("FluidDEM: total_stress=True needs walls (a walled sample)")
+        if compressible_grains and math.isinf(fluid.grain_bulk_modulus):
+            raise ValueError("FluidDEM: compressible_grains=True needs a finite Fluid.grain_bulk_modulus")
         if pressure_update not in PRESSURE_UPDATES:
             raise ValueError(f"FluidDEM: pressure_update must be one of {PRESSURE_UPDATES}, got {pressure_update!r}")
         for name, v, low in (("grain_steps", grain_steps, 1), ("steps_per_record", steps_per_record, 1),
@@ -221,6 +274,9 @@ class FluidDEM(SteppingModel):
             int(remesh_every)
         self.volume_floor = float(volume_floor)
         self.profile_bins = int(profile_bins)
+        self.walled = len(walls) == 1
+        self.total_stress, self.compressible_grains = bool(total_stress), bool(compressible_grains)
+        self.r0 = np.array(self.dem.r, copy=True)
         self.dt = self.dem.dt * self.grain_steps
         self.solver = FluidLinearSolver()
         self.seconds = {"grains": 0.0, "fluid": 0.0, "remesh": 0.0}
@@ -236,7 +292,8 @@ class FluidDEM(SteppingModel):
                   "boundary_pressure": self.boundary_pressure, "initial_pressure": self.initial_pressure,
                   "pressure_update": self.pressure_update, "grain_steps": self.grain_steps,
                   "steps_per_record": self.steps_per_record, "remesh_every": self.remesh_every,
-                  "volume_floor": self.volume_floor, "profile_bins": self.profile_bins}
+                  "volume_floor": self.volume_floor, "profile_bins": self.profile_bins,
+                  "total_stress": self.total_stress, "compressible_grains": self.compressible_grains}
         return params, arrays
 
     def prepare(self) -> None:
@@ -254,6 +311,7 @@ class FluidDEM(SteppingModel):
         st.mass, st.pressure = mass, p
         st.force = self._forces(mesh, geo, p)
         st.mass0 = float(mass[~fixed].sum())
+        st.wall_fluid_force = mesh.wall_force(geo.pos, p)
         self._mesh = mesh
         self.dt_fluid_limit = self.fluid_time_step(mesh, geo)
         if self.dem.dt > self.dt_fluid_limit:
@@ -266,7 +324,8 @@ class FluidDEM(SteppingModel):
         """``0.5 min_i sqrt(m_i / k_f,i)``: the DEM time step the undrained fluid springs allow
         (:func:`~poregas.dem.fluid_forces.fluid_stiffness`; stable for ``omega dt < 2``, halved for the one-step
         lag of the fluid forces and the contact springs beside them)."""
-        k = fluid_stiffness(geo.pos, geo.radii, mesh.cell_grains, geo.volume, self.fluid.bulk_modulus, self.dem.n)
+        k = fluid_stiffness(geo.pos, geo.radii, mesh.cell_grains, geo.volume, self.fluid.bulk_modulus,
+                            self._n_vertices(mesh))[:self.dem.n]
         free = (~self.dem.held) & (k > 0)
         if not free.any():
             return math.inf
@@ -277,6 +336,8 @@ class FluidDEM(SteppingModel):
         st = self.state
         self.dem.state = DEMState(**{k: getattr(st, f"dem_{k}") for k in _DEM_FIELDS})
         self._mesh = self._load_mesh()
+        if self.compressible_grains:
+            self.dem.r = self._radii(self._mesh, st.pressure)
         self.solver = FluidLinearSolver()
         if st.factor_volume is not None and len(st.factor_volume) == self._mesh.n_domains:
             # the LU the interrupted run was using (its preconditioner), rebuilt from the same inputs
@@ -284,12 +345,16 @@ class FluidDEM(SteppingModel):
             self.solver.prime(self._mesh, st.factor_volume, st.factor_conductance, self.fluid, self.dt, fixed)
 
     def step(self, value) -> dict:
-        """``steps_per_record`` coupled steps under ``value`` (a Control; an integer means ``Control()``)."""
+        """``steps_per_record`` coupled steps under ``value`` (a :class:`FluidStep` or a Control; an integer
+        means ``Control()``)."""
         if self.state is None:
             self.prepare()
-        control = value if isinstance(value, Control) else Control()
+        if isinstance(value, FluidStep):
+            fstep = value
+        else:
+            fstep = FluidStep(control=value if isinstance(value, Control) else Control())
         for _ in range(self.steps_per_record):
-            self._coupled_step(control)
+            self._coupled_step(fstep.control, fstep.pore_pressure)
         row = self.row()
         self.state.rows.append(row)
         return row
@@ -323,7 +388,7 @@ class FluidDEM(SteppingModel):
     # ------------------------------------------------------------ mesh
     def _build(self, x: np.ndarray, lengths: np.ndarray, origin: np.ndarray) -> FluidMesh:
         t0 = _time.perf_counter()
-        box = Box(lengths.copy(), periodic=True, origin=origin.copy())
+        box = Box(lengths.copy(), periodic=self.dem.box.periodic.copy(), origin=origin.copy())
         mesh = build_fluid_mesh(x, self.dem.r, box, sealed_axis=self.sealed_axis)
         self.seconds["remesh"] += _time.perf_counter() - t0
         return mesh
@@ -333,6 +398,7 @@ class FluidDEM(SteppingModel):
         st.cell_grains, st.cell_shifts = mesh.cell_grains, mesh.cell_shifts
         st.throat_conns, st.throat_shift, st.throat_local = mesh.throat_conns, mesh.throat_shift, mesh.throat_local
         st.x_build, st.orientation = mesh.x_build, mesh.orientation
+        st.ghost_frac, st.wall_faces = mesh.ghost_frac, mesh.wall_faces
         empty = np.zeros(0, np.int64)
         if mesh.sealed_axis >= 0:
             a = AXES[mesh.sealed_axis]
@@ -346,7 +412,9 @@ class FluidDEM(SteppingModel):
         faces = {} if ax < 0 else {f"{AXES[ax]}-": st.face_minus, f"{AXES[ax]}+": st.face_plus}
         return FluidMesh(cell_grains=st.cell_grains, cell_shifts=st.cell_shifts, throat_conns=st.throat_conns,
                          throat_shift=st.throat_shift, throat_local=st.throat_local, x_build=st.x_build,
-                         orientation=st.orientation, face_domains=faces, sealed_axis=ax)
+                         orientation=st.orientation, face_domains=faces, sealed_axis=ax,
+                         n_grains=self.dem.n if self.walled else -1, wall_axis=ax if self.walled else -1,
+                         ghost_frac=st.ghost_frac, wall_faces=st.wall_faces)
 
     def _reservoirs(self, mesh: FluidMesh) -> tuple[np.ndarray, np.ndarray]:
         fixed = np.zeros(mesh.n_domains, bool)
@@ -357,9 +425,20 @@ class FluidDEM(SteppingModel):
             fp[idx] = p
         return fixed, fp
 
+    def _n_vertices(self, mesh: FluidMesh) -> int:
+        """Grains plus wall ghosts: the vertex count of the mesh's index space."""
+        return self.dem.n + (len(mesh.ghost_frac) if mesh.walled else 0)
+
+    def _radii(self, mesh: FluidMesh, pressure: np.ndarray) -> np.ndarray:
+        """Eq. 7 radii (n,) of the grains under the mean pressure of their domains."""
+        pm = grain_mean_pressure(mesh, pressure, self._n_vertices(mesh))[:self.dem.n]
+        return self.fluid.compressed_radii(self.r0, pm)
+
     def _geometry(self, mesh: FluidMesh, x: np.ndarray, lengths: np.ndarray, pressure: np.ndarray) -> FluidGeometry:
         """The domains' geometry; reused while the mesh, grains, box and radii are the same (fixed grains)."""
-        r = self.fluid.compressed_radii(self.dem.r, grain_mean_pressure(mesh, pressure, self.dem.n))
+        r = self._radii(mesh, pressure)
+        if mesh.walled:
+            x, r = mesh.points(x, r, lengths, self.dem.state.origin)
         c = self.__dict__.get("_geo_cache")
         if c is not None and c[0] is mesh and np.array_equal(c[1], x) and np.array_equal(c[2], lengths) \
                 and np.array_equal(c[3], r):
@@ -369,10 +448,22 @@ class FluidDEM(SteppingModel):
         return geo
 
     # ------------------------------------------------------------ stepping
-    def _coupled_step(self, control: Control) -> None:
+    def _dem_control(self, control: Control) -> Control:
+        """The control the DEM gets: total wall-stress targets less the fluid's push on each wall."""
+        if not (self.total_stress and control.wall_stress):
+            return control
+        ax = self._mesh.wall_axis
+        area = float(np.prod(np.delete(self.dem.state.lengths, ax)))
+        targets = {}
+        for face, target in control.wall_stress.items():
+            fluid = self.state.wall_fluid_force[0 if face[1] == "-" else 1] / area
+            targets[face] = max(target - fluid, 1e-9 * target)
+        return dataclasses.replace(control, wall_stress=targets)
+
+    def _coupled_step(self, control: Control, pore_pressure: float | None = None) -> None:
         st = self.state
         t0 = _time.perf_counter()
-        self.dem.advance(self.grain_steps, control, external_force=st.force)
+        self.dem.advance(self.grain_steps, self._dem_control(control), external_force=st.force)
         t1 = _time.perf_counter()
         self.seconds["grains"] += t1 - t0
         ds = self.dem.state
@@ -380,7 +471,8 @@ class FluidDEM(SteppingModel):
         st.coupled_steps += 1
         c = self.__dict__.get("_geo_cache")
         still = c is not None and c[0] is mesh and np.array_equal(c[1], ds.x) and np.array_equal(c[2], ds.lengths)
-        inverted = False if still else bool(np.any(np.sign(signed_volumes(mesh.positions(ds.x, ds.lengths)))
+        xv = mesh.points(ds.x, self.dem.r, ds.lengths, ds.origin)[0] if mesh.walled else ds.x
+        inverted = False if still else bool(np.any(np.sign(signed_volumes(mesh.positions(xv, ds.lengths)))
                                                    != mesh.orientation))
         due = self.remesh_every > 0 and st.coupled_steps % self.remesh_every == 0
         if inverted or due:
@@ -388,8 +480,12 @@ class FluidDEM(SteppingModel):
         t2 = _time.perf_counter()
         geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
         fixed, fp = self._reservoirs(mesh)
-        before = float(st.mass[~fixed].sum())
-        if self.pressure_update == "implicit":
+        if pore_pressure is not None:
+            # a pump on every pore: the mass each free domain takes to be at pore_pressure is inflow
+            target = self.fluid.rho(np.full(mesh.n_domains, float(pore_pressure))) * geo.volume
+            inflow = float(np.sum(np.where(fixed, 0.0, target - st.mass)))
+            st.mass = np.where(fixed, self.fluid.rho(fp) * geo.volume, target)
+        elif self.pressure_update == "implicit":
             inflow = implicit_update(mesh, geo, st.mass, self.fluid, self.dt, fixed, fp, self.solver)
             st.factor_volume, st.factor_conductance = self.solver.factor_volume, self.solver.factor_conductance
             st.substeps += 1
@@ -398,11 +494,13 @@ class FluidDEM(SteppingModel):
             st.substeps += n
         st.inflow += inflow
         st.throughput += abs(inflow)
-        del before
         p = self.fluid.pressure(st.mass, geo.volume)
         p[fixed] = fp[fixed]
         st.pressure = p
         st.force = self._forces(mesh, geo, p)
+        st.wall_fluid_force = mesh.wall_force(geo.pos, p)
+        if self.compressible_grains:
+            self.dem.r = self._radii(mesh, p)
         self.seconds["fluid"] += _time.perf_counter() - t2
         self._sync_dem()
 
@@ -415,9 +513,10 @@ class FluidDEM(SteppingModel):
                  throat_drag_weights(geo.pos, geo.radii, mesh.throat_conns, mesh.throat_local), mesh.face_grains(),
                  mesh)
             self._w_cache = c
-        out = accumulate_forces(c[1], mesh.cell_grains, p, self.dem.n)
-        out += drag_forces(c[2], c[3], mesh.throat_conns, p, self.dem.n)
-        return out
+        nv = self._n_vertices(mesh)
+        out = accumulate_forces(c[1], mesh.cell_grains, p, nv)
+        out += drag_forces(c[2], c[3], mesh.throat_conns, p, nv, self.dem.n if mesh.walled else None)
+        return out[:self.dem.n]
 
     def _remesh(self, ds: DEMState) -> FluidMesh:
         """Re-tessellate at the current grains and carry the masses over; reservoir exchange counts as inflow."""
@@ -428,7 +527,10 @@ class FluidDEM(SteppingModel):
         new = self._build(ds.x, ds.lengths, ds.origin)
         t0 = _time.perf_counter()
         geo = self._geometry(new, ds.x, ds.lengths, np.zeros(new.n_domains))
-        mass = mass_transfer(old, st.mass, new, geo.volume, self.dem.n)
+        if self._n_vertices(new) != self._n_vertices(old):
+            raise ValueError("FluidDEM: the wall ghosts changed in number at a remesh (the lateral box changed); "
+                             "a walled sample keeps its lateral lengths")
+        mass = mass_transfer(old, st.mass, new, geo.volume, self._n_vertices(new))
         fixed, fp = self._reservoirs(new)
         mass[fixed] = self.fluid.rho(fp[fixed]) * geo.volume[fixed]
         # with reservoirs, what the remesh moves between them and the free domains is an exchange with them
@@ -485,7 +587,10 @@ class FluidDEM(SteppingModel):
 
     def row(self) -> dict:
         """The DEM row plus ``mean_pressure`` (volume-weighted over all domains), ``fluid_mass``,
-        ``mass_balance_error``, ``net_inflow`` (cumulative, kg; per unit thickness in 2D), ``n_domains``, ``remeshes``."""
+        ``mass_balance_error``, ``net_inflow`` (cumulative, kg; per unit thickness in 2D), ``n_domains``, ``remeshes``;
+        walled: ``fluid_wall_stress_<face>`` (the fluid's push on the wall / its area) and ``total_wall_stress_<face>``
+        (contacts plus fluid); periodic: ``total_stress_<aa>`` (contact stress plus ``mean_pressure``: the total
+        stress of a uniform pore pressure)."""
         st, ds = self.state, self.dem.state
         row = self.dem.row()
         geo = self._geometry(self._mesh, ds.x, ds.lengths, st.pressure)
@@ -498,4 +603,15 @@ class FluidDEM(SteppingModel):
         row["mass_balance_error"] = self.mass_balance_error()
         row["n_domains"] = self._mesh.n_domains
         row["remeshes"] = int(st.remeshes)
+        if self.walled:
+            ax = self._mesh.wall_axis
+            area = float(np.prod(np.delete(ds.lengths, ax)))
+            for side, sign in ((0, "-"), (1, "+")):
+                face = f"{AXES[ax]}{sign}"
+                fluid = float(st.wall_fluid_force[side] / area)
+                row[f"fluid_wall_stress_{face}"] = fluid
+                row[f"total_wall_stress_{face}"] = row[f"wall_stress_{face}"] + fluid
+        else:
+            for a in range(self.dim):
+                row[f"total_stress_{AXES[a]}{AXES[a]}"] = row[f"stress_{AXES[a]}{AXES[a]}"] + row["mean_pressure"]
         return row

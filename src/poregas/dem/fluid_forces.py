@@ -106,26 +106,34 @@ def throat_drag_weights(pos: np.ndarray, radii: np.ndarray, throat_conns: np.nda
 
 
 def drag_forces(weights: np.ndarray, face_grains: np.ndarray, throat_conns: np.ndarray, pressure: np.ndarray,
-                n_grains: int) -> np.ndarray:
-    """Drag (n_grains, d) of the throats: ``(p_a - p_b) weights`` shared equally by each face's d grains.
+                n_grains: int, n_real: int | None = None) -> np.ndarray:
+    """Drag (n_grains, d) of the throats: ``(p_a - p_b) weights`` shared equally by each face's grains.
 
-    ``weights`` from :func:`throat_drag_weights`, ``face_grains`` (M, d) the grains of each face. Summed
-    with ``numpy.bincount`` in throat order (the same bytes for any thread count). O(M d).
+    ``weights`` from :func:`throat_drag_weights`, ``face_grains`` (M, d) the grains of each face. With
+    ``n_real`` (a walled mesh), vertices ``n_real`` and up are wall ghosts: the drag is shared by a face's
+    real grains only (every throat has one), so the skeleton takes it all. Summed with ``numpy.bincount``
+    in throat order (the same bytes for any thread count). O(M d).
     """
     m, d = weights.shape
     conns = np.asarray(throat_conns)
+    fg = np.asarray(face_grains)
     dp = pressure[conns[:, 0]] - pressure[conns[:, 1]]
-    share = (dp / d)[:, None] * weights  # (M, d) on each of the d face grains
-    g = np.asarray(face_grains).ravel()
+    real = np.ones(fg.shape, bool) if n_real is None else fg < n_real
+    count = real.sum(axis=1)
+    if np.any(count == 0):
+        raise ValueError("drag_forces: a throat's face has no real grain (a wall face left as a throat)")
+    share = (dp / count)[:, None] * weights  # (M, d): on each real grain of the face
+    g = fg.ravel()
+    on = real.ravel()
     out = np.empty((n_grains, d))
     for c in range(d):
-        out[:, c] = np.bincount(g, weights=np.repeat(share[:, c], d), minlength=n_grains)
+        out[:, c] = np.bincount(g, weights=np.where(on, np.repeat(share[:, c], d), 0.0), minlength=n_grains)
     return out
 
 
 def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressure: np.ndarray,
                  n_grains: int, *, throat_conns: np.ndarray | None = None,
-                 throat_local: np.ndarray | None = None) -> np.ndarray:
+                 throat_local: np.ndarray | None = None, n_real: int | None = None) -> np.ndarray:
     """Net fluid force (n_grains, d) on each grain from the domain pressures.
 
     Parameters
@@ -143,6 +151,8 @@ def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressur
         The mesh's throats (:class:`~poregas.dem.fluid_mesh.FluidMesh`): when given, their drag
         (:func:`drag_forces`) is added, so the skeleton carries each throat's pressure drop over its whole
         face (the coupled model always passes them; without them only the sector pressures).
+    n_real : int, optional
+        Walled mesh: vertices from ``n_real`` up are wall ghosts (radius 0: no sector), which take no drag.
 
     Returns
     -------
@@ -166,7 +176,7 @@ def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressur
             raise ValueError(f"fluid_forces: throat_conns must be (M, 2) and throat_local (M,), got {conns.shape} "
                              f"and {local.shape}")
         fg = np.asarray(grains)[conns[:, 0][:, None], face_vertices(d)[local]]
-        out += drag_forces(throat_drag_weights(pos, radii, conns, local), fg, conns, pressure, int(n_grains))
+        out += drag_forces(throat_drag_weights(pos, radii, conns, local), fg, conns, pressure, int(n_grains), n_real)
     return out
 
 

@@ -18,10 +18,28 @@ The domains that lost such a throat touch the face: those below the top face
 (``"<axis>+"``) and those above the bottom face (``"<axis>-"``). A face's
 domains can then be held at a prescribed pressure; a face without one is
 impermeable.
+
+Walled samples: a box with rigid walls on one axis k (the DEM's walls, the
+other axes periodic) gets its fluid domains closed against the walls. Ghost
+vertices of radius 0 are laid on the lower wall plane (a row in 2D, a
+triangular lattice in 3D, spacing at most the smallest grain radius), and the
+tessellation is taken periodic on axis k with period the wall distance, so
+the ghosts' images lie on the upper wall. Consecutive ghosts are then joined
+by Delaunay faces (a grain centre is at least about one radius from a wall,
+farther than half the spacing), which no other face can cross: the faces
+whose vertices are all ghosts are the wall, removed as throats, and the
+domains on them (``wall_faces``) are closed against it, their pore volume
+taken from the wall plane. Ghosts (indices ``n_grains`` and up) carry no
+grain surface (radius 0), so the sector and open areas of every face are
+right; the positions of the ghosts follow the walls
+(:meth:`FluidMesh.points`). The wall faces of each wall are that face's
+domains (``face_domains["y-"]``, ``["y+"]`` in 2D), held at a prescribed
+pressure for a drained wall, else the wall is impermeable.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,7 +49,7 @@ from ..network.tessellation import periodic_cells, face_vertices
 from ..network.topology import periodic_faces
 from ..packing.box import Box
 
-__all__ = ["FluidMesh", "build_fluid_mesh", "pore_volumes", "signed_volumes", "throat_gaps"]
+__all__ = ["FluidMesh", "build_fluid_mesh", "pore_volumes", "signed_volumes", "throat_gaps", "wall_ghosts"]
 
 AXES = "xyz"
 
@@ -58,7 +76,15 @@ class FluidMesh:
     face_domains : dict str -> ndarray of int64
         Domains touching each sealed face (``"y-"``, ``"y+"``); empty when nothing is sealed.
     sealed_axis : int
-        The sealed axis, or -1.
+        The sealed axis (the wall axis of a walled sample), or -1.
+    n_grains : int
+        Real grains N of a walled mesh (vertex indices N and up are wall ghosts); -1 when unwalled.
+    wall_axis : int
+        Axis of the walls, or -1.
+    ghost_frac : ndarray (G, d), optional
+        Ghost positions on the lower wall as fractions of the lateral lengths (0 on the wall axis).
+    wall_faces : ndarray of int64 (F, 3), optional
+        ``(domain, local face, side)`` of every domain face lying on a wall (side 0 lower, 1 upper).
     """
 
     cell_grains: np.ndarray
@@ -70,6 +96,45 @@ class FluidMesh:
     orientation: np.ndarray
     face_domains: dict
     sealed_axis: int = -1
+    n_grains: int = -1
+    wall_axis: int = -1
+    ghost_frac: np.ndarray | None = None
+    wall_faces: np.ndarray | None = None
+
+    @property
+    def walled(self) -> bool:
+        """True when the domains are closed against walls on ``wall_axis``."""
+        return self.wall_axis >= 0
+
+    def points(self, x: np.ndarray, r: np.ndarray, lengths: np.ndarray, origin: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """Grain centres and radii with the wall ghosts appended (at the lower wall ``origin[wall_axis]``).
+
+        What :meth:`positions` and the geometry take for a walled mesh; ``(x, r)`` unchanged when unwalled.
+        O(N + G).
+        """
+        if not self.walled:
+            return x, r
+        g = origin + self.ghost_frac * lengths
+        g[:, self.wall_axis] = origin[self.wall_axis]
+        return np.concatenate([x, g]), np.concatenate([r, np.zeros(len(g))])
+
+    def wall_force(self, pos: np.ndarray, pressure: np.ndarray) -> np.ndarray:
+        """Normal force (2,) of the fluid on the lower and upper wall, pushing each outward (positive).
+
+        ``sum p A`` over the domain faces on the wall (a face's whole area: ghosts have no grain on it);
+        2D per unit thickness. O(F).
+        """
+        out = np.zeros(2)
+        if not self.walled or not len(self.wall_faces):
+            return out
+        dom, loc, side = self.wall_faces.T
+        face = pos[dom[:, None], face_vertices(self.dim)[loc]]
+        if self.dim == 2:
+            area = np.linalg.norm(face[:, 1] - face[:, 0], axis=1)
+        else:
+            area = 0.5 * np.linalg.norm(np.cross(face[:, 1] - face[:, 0], face[:, 2] - face[:, 0]), axis=1)
+        return np.bincount(side, weights=pressure[dom] * area, minlength=2)
 
     @property
     def dim(self) -> int:
@@ -137,7 +202,8 @@ def build_fluid_mesh(x: np.ndarray, r: np.ndarray, box: Box, *, sealed_axis: int
         Grain centres (wrapped into the cell or not).
     r : ndarray (N,)
     box : Box
-        Periodic on every axis (the fluid of a walled box is not built here).
+        Periodic on every axis, or walls on one axis and periodic on the others (a walled sample, see the
+        module docstring; ``sealed_axis`` is then the wall axis).
     sealed_axis : int, optional
         Axis whose periodic face the fluid may not cross (the sample's two faces for boundary conditions).
 
@@ -155,8 +221,13 @@ def build_fluid_mesh(x: np.ndarray, r: np.ndarray, box: Box, *, sealed_axis: int
     if not isinstance(box, Box):
         raise TypeError(f"build_fluid_mesh: box must be a Box, got {type(box).__name__}")
     if not box.periodic.all():
-        raise ValueError("build_fluid_mesh: the fluid network needs a periodic box on every axis (seal an axis "
-                         "with sealed_axis= for two faces); walled boxes are not supported")
+        walls = np.flatnonzero(~box.periodic)
+        if len(walls) != 1:
+            raise ValueError("build_fluid_mesh: a walled fluid sample takes walls on one axis (the loaded axis), the "
+                             f"others periodic; this box has walls on {len(walls)} axes")
+        if sealed_axis is not None and sealed_axis != walls[0]:
+            raise ValueError(f"build_fluid_mesh: sealed_axis {sealed_axis} is not the wall axis {int(walls[0])}")
+        return _walled_mesh(x, r, box, int(walls[0]))
     x = np.asarray(x, dtype=float)
     r = np.asarray(r, dtype=float)
     d = box.dim
@@ -194,6 +265,74 @@ def build_fluid_mesh(x: np.ndarray, r: np.ndarray, box: Box, *, sealed_axis: int
                      face_domains=face_domains, sealed_axis=ax)
 
 
+def wall_ghosts(box: Box, axis: int, spacing: float) -> np.ndarray:
+    """Ghost positions as fractions (G, d) of the lateral lengths on a wall of axis ``axis``, spacing <= ``spacing``.
+
+    2D: an even row; 3D: a triangular lattice (rows offset by half a spacing, an even number of rows).
+    """
+    lat = [k for k in range(box.dim) if k != axis]
+    n = [max(3, int(math.ceil(box.lengths[k] / spacing))) for k in lat]
+    frac = np.zeros((0, box.dim))
+    if box.dim == 2:
+        frac = np.zeros((n[0], 2))
+        frac[:, lat[0]] = (np.arange(n[0]) + 0.5) / n[0]
+        return frac
+    rows = max(4, 2 * int(math.ceil(box.lengths[lat[1]] / (spacing * math.sqrt(3.0)))))
+    i, j = np.meshgrid(np.arange(n[0]), np.arange(rows), indexing="ij")
+    frac = np.zeros((i.size, 3))
+    frac[:, lat[0]] = ((i + 0.5 + 0.5 * (j % 2)) / n[0]).ravel()
+    frac[:, lat[1]] = ((j + 0.5) / rows).ravel()
+    return frac
+
+
+def _walled_mesh(x: np.ndarray, r: np.ndarray, box: Box, axis: int) -> FluidMesh:
+    """The mesh of a sample with walls on ``axis`` at ``box.origin``/``box.upper`` (module docstring)."""
+    x = np.asarray(x, dtype=float)
+    r = np.asarray(r, dtype=float)
+    d, n = box.dim, len(x)
+    if x.ndim != 2 or x.shape[1] != d or r.shape != (n,):
+        raise ValueError(f"build_fluid_mesh: x must be (N, {d}) and r (N,), got {x.shape} and {r.shape}")
+    L, o = box.lengths, box.origin
+    if np.any(x[:, axis] <= o[axis]) or np.any(x[:, axis] >= o[axis] + L[axis]):
+        raise ValueError(f"build_fluid_mesh: a grain centre is outside the walls on axis {AXES[axis]}")
+    frac = wall_ghosts(box, axis, float(r.min()))
+    g = o + frac * L
+    g[:, axis] = o[axis]
+    xa = np.concatenate([x, g])
+    ra = np.concatenate([r, np.zeros(len(g))])
+    xw = o + np.mod(xa - o, L)
+    cells = periodic_cells(xw - o, ra, L)
+    faces = periodic_faces(cells)
+    shifts = cells.shifts.astype(np.int64) + np.rint((xw - xa) / L).astype(np.int64)[cells.grains]
+    conns = faces.conns.astype(np.int64)
+    tshift = faces.shift.astype(np.int64)
+    local = _throat_local(faces.pore_throats, conns)
+    pos = xa[cells.grains] + shifts * L
+    if np.any((cells.grains >= n).all(axis=1)):
+        raise ValueError("build_fluid_mesh: a domain has only wall ghosts as vertices (degenerate wall mesh)")
+    wall = (faces.grains >= n).all(axis=1)
+    expected = len(g) if d == 2 else 2 * len(g)
+    if int(wall.sum()) != expected:
+        raise ValueError(f"build_fluid_mesh: the wall ghosts are not joined into a closed wall ({int(wall.sum())} "
+                         f"of {expected} wall faces; a grain centre is too close to a wall)")
+    fv = face_vertices(d)
+    rows = []
+    for t in np.flatnonzero(wall):
+        for dom in conns[t]:
+            j = int(np.argmax(faces.pore_throats[dom] == t))
+            ghost_y = pos[dom, fv[j], axis].mean()
+            side = 0 if pos[dom, j, axis] > ghost_y else 1
+            rows.append((int(dom), j, side))
+    wall_faces = np.array(rows, dtype=np.int64).reshape(-1, 3)
+    keep = ~wall
+    face_domains = {f"{AXES[axis]}-": np.unique(wall_faces[wall_faces[:, 2] == 0, 0]),
+                    f"{AXES[axis]}+": np.unique(wall_faces[wall_faces[:, 2] == 1, 0])}
+    return FluidMesh(cell_grains=cells.grains.astype(np.int64), cell_shifts=shifts, throat_conns=conns[keep],
+                     throat_shift=tshift[keep], throat_local=local[keep], x_build=xa.copy(),
+                     orientation=np.sign(signed_volumes(pos)), face_domains=face_domains, sealed_axis=axis,
+                     n_grains=n, wall_axis=axis, ghost_frac=frac, wall_faces=wall_faces)
+
+
 def pore_volumes(pos: np.ndarray, radii: np.ndarray) -> np.ndarray:
     """Pore volume (area in 2D) of each domain: simplex minus the grain sectors (network geometry), (T,)."""
     if pos.shape[2] == 2:
@@ -208,9 +347,11 @@ def throat_gaps(face_pos: np.ndarray, face_r: np.ndarray) -> np.ndarray:
     3D: the diameter of the face's inscribed circle (the largest circle in the
     face plane clearing its three spheres, :func:`poregas.network.geometry.throat_inscribed_circle`),
     which is the 2D gap when the face degenerates to a pair: the width of the
-    narrowest passage the fluid crosses.
+    narrowest passage the fluid crosses. A wall ghost (radius 0) counts as a point of the wall.
     """
     if face_pos.shape[2] == 2:
         return geometry.disk_gaps(face_pos, face_r)
+    # a wall ghost (radius 0) is a point: a radius of 1e-9 of the largest keeps the circle routine's check
+    face_r = np.maximum(face_r, 1e-9 * float(np.max(face_r)))
     rins, _, _ = geometry.throat_inscribed_circle(np.ascontiguousarray(face_pos), np.ascontiguousarray(face_r))
     return 2.0 * rins
