@@ -249,3 +249,23 @@ def test_vtk_library_reads_the_same_points_lines_and_arrays(tmp_path, encoding):
     np.testing.assert_array_equal(vtk_to_numpy(poly.GetCellData().GetArray("shear_force")), fs)
     cells = vtk_to_numpy(poly.GetLines().GetConnectivityArray())
     np.testing.assert_array_equal(cells, lines.ravel())
+
+
+def test_series_of_vtu_and_vti_frames_lists_them_with_their_suffix_and_meshio_reads_the_vtu(tmp_path):
+    meshio = pytest.importorskip("meshio")
+    from poregas.io.vtk import read_vti
+
+    vtu = VTKSeries(tmp_path, "net", kind="vtu")
+    for t in (1.5, 2.0):
+        vtu.write(t, np.array([[0.0, 0.0], [t, 1.0]]), point_data={"state": np.array([0, 2], np.uint8)},
+                  cells={"line": [[0, 1]]})
+    assert [(t, p.name) for t, p in read_pvd(tmp_path / "net.pvd")] == [(1.5, "net_00000.vtu"), (2.0, "net_00001.vtu")]
+    m = meshio.read(tmp_path / "net_00001.vtu")
+    np.testing.assert_array_equal(m.points, [[0, 0, 0], [2, 1, 0]])
+    np.testing.assert_array_equal(m.point_data["state"].ravel(), [0, 2])
+    vti = VTKSeries(tmp_path, "phi", kind="vti")
+    vti.write(0.25, {"phi": np.arange(6.0).reshape(3, 2)}, spacing=0.5)
+    assert read_pvd(vti.pvd_path) == [(0.25, tmp_path / "phi_00000.vti")]
+    np.testing.assert_array_equal(read_vti(tmp_path / "phi_00000.vti").fields["phi"], np.arange(6.0).reshape(3, 2))
+    with pytest.raises(ValueError, match="VTKSeries: kind must be one of 'vtp', 'vtu', 'vti', got 'vtk'"):
+        VTKSeries(tmp_path, "x", kind="vtk")
