@@ -45,7 +45,7 @@ from .control import Control
 from .fluid import Fluid
 from ._kernels_fluid import accumulate_forces
 from .fluid_forces import drag_forces, fluid_stiffness, sector_face_weights, throat_drag_weights
-from .fluid_mesh import AXES, FluidMesh, build_fluid_mesh, signed_volumes
+from .fluid_mesh import AXES, FluidMesh, build_fluid_mesh
 from .fluid_network import (PRESSURE_UPDATES, VOLUME_FLOOR, FluidGeometry, FluidLinearSolver, explicit_update,
                             fluid_geometry, grain_mean_pressure, implicit_update, mass_transfer)
 from .simulation import DEMResult, DEMSimulation, DEMState
@@ -203,6 +203,10 @@ class FluidDEM(SteppingModel):
         Apply Eq. 7 to the DEM's contact radii as well as to the fluid geometry (with a finite
         ``Fluid.grain_bulk_modulus``): grains shrink by ``p / (3 K_s)`` of their radius under the mean
         pressure of their domains, so a pore pressure relaxes the contacts (the isochoric test).
+    pumped : bool
+        Every record is a :class:`FluidStep` with a ``pore_pressure``: every pore is held at it, so the fluid
+        has no undrained stiffness and the DEM time step is not bounded by :meth:`fluid_time_step`; a
+        record without one is refused.
 
     Notes
     -----
@@ -224,7 +228,7 @@ class FluidDEM(SteppingModel):
                  boundary_pressure: Mapping[str, float] | None = None, initial_pressure: float = 0.0,
                  pressure_update: str = "implicit", grain_steps: int = 1, steps_per_record: int = 10,
                  remesh_every: int = 0, volume_floor: float = VOLUME_FLOOR, profile_bins: int = 0,
-                 total_stress: bool = False, compressible_grains: bool = False):
+                 total_stress: bool = False, compressible_grains: bool = False, pumped: bool = False):
         if not isinstance(dem, DEMSimulation):
             raise TypeError(f"FluidDEM: dem must be a DEMSimulation, got {type(dem).__name__}")
         if not isinstance(fluid, Fluid):
@@ -276,6 +280,7 @@ class FluidDEM(SteppingModel):
         self.profile_bins = int(profile_bins)
         self.walled = len(walls) == 1
         self.total_stress, self.compressible_grains = bool(total_stress), bool(compressible_grains)
+        self.pumped = bool(pumped)
         self.r0 = np.array(self.dem.r, copy=True)
         self.dt = self.dem.dt * self.grain_steps
         self.solver = FluidLinearSolver()
@@ -293,7 +298,8 @@ class FluidDEM(SteppingModel):
                   "pressure_update": self.pressure_update, "grain_steps": self.grain_steps,
                   "steps_per_record": self.steps_per_record, "remesh_every": self.remesh_every,
                   "volume_floor": self.volume_floor, "profile_bins": self.profile_bins,
-                  "total_stress": self.total_stress, "compressible_grains": self.compressible_grains}
+                  "total_stress": self.total_stress, "compressible_grains": self.compressible_grains,
+                  "pumped": self.pumped}
         return params, arrays
 
     def prepare(self) -> None:
@@ -314,7 +320,7 @@ class FluidDEM(SteppingModel):
         st.wall_fluid_force = mesh.wall_force(geo.pos, p)
         self._mesh = mesh
         self.dt_fluid_limit = self.fluid_time_step(mesh, geo)
-        if self.dem.dt > self.dt_fluid_limit:
+        if self.dem.dt > self.dt_fluid_limit and not self.pumped:
             raise ValueError(
                 f"FluidDEM: the DEM time step {self.dem.dt:.3g} s is above the limit {self.dt_fluid_limit:.3g} s of "
                 f"the fluid's stiffening of the grains (0.5 sqrt(m / (K_f A^2 / V))); give DEMSimulation(dt <= "
@@ -353,6 +359,8 @@ class FluidDEM(SteppingModel):
             fstep = value
         else:
             fstep = FluidStep(control=value if isinstance(value, Control) else Control())
+        if self.pumped and fstep.pore_pressure is None:
+            raise ValueError("FluidDEM(pumped=True): every record needs a FluidStep with a pore_pressure")
         for _ in range(self.steps_per_record):
             self._coupled_step(fstep.control, fstep.pore_pressure)
         row = self.row()
@@ -469,16 +477,15 @@ class FluidDEM(SteppingModel):
         ds = self.dem.state
         mesh = self._mesh
         st.coupled_steps += 1
-        c = self.__dict__.get("_geo_cache")
-        still = c is not None and c[0] is mesh and np.array_equal(c[1], ds.x) and np.array_equal(c[2], ds.lengths)
-        xv = mesh.points(ds.x, self.dem.r, ds.lengths, ds.origin)[0] if mesh.walled else ds.x
-        inverted = False if still else bool(np.any(np.sign(signed_volumes(mesh.positions(xv, ds.lengths)))
-                                                   != mesh.orientation))
-        due = self.remesh_every > 0 and st.coupled_steps % self.remesh_every == 0
-        if inverted or due:
-            mesh = self._remesh(ds)
         t2 = _time.perf_counter()
         geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
+        inverted = bool(np.any(np.sign(geo.signed_volume) != mesh.orientation))
+        due = self.remesh_every > 0 and st.coupled_steps % self.remesh_every == 0
+        if inverted or due:
+            before = self.seconds["remesh"]
+            mesh = self._remesh(ds)
+            t2 += self.seconds["remesh"] - before  # the remesh is counted as remeshing, not fluid
+            geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
         fixed, fp = self._reservoirs(mesh)
         if pore_pressure is not None:
             # a pump on every pore: the mass each free domain takes to be at pore_pressure is inflow
@@ -486,7 +493,8 @@ class FluidDEM(SteppingModel):
             inflow = float(np.sum(np.where(fixed, 0.0, target - st.mass)))
             st.mass = np.where(fixed, self.fluid.rho(fp) * geo.volume, target)
         elif self.pressure_update == "implicit":
-            inflow = implicit_update(mesh, geo, st.mass, self.fluid, self.dt, fixed, fp, self.solver)
+            inflow = implicit_update(mesh, geo, st.mass, self.fluid, self.dt, fixed, fp, self.solver,
+                                     guess=st.pressure)
             st.factor_volume, st.factor_conductance = self.solver.factor_volume, self.solver.factor_conductance
             st.substeps += 1
         else:
