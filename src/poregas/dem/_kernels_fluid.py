@@ -1,4 +1,8 @@
-"""Numba kernels of the fluid network: the sector weights of the fluid forces (called by dem.fluid_forces only)."""
+"""Numba kernels of the fluid network: domain and throat geometry, the backward-Euler matrix, throat fluxes
+(called by dem.fluid_network) and the sector weights of the fluid forces (called by dem.fluid_forces).
+
+Every kernel is serial and sums in index order, so its bytes do not depend on the thread count.
+"""
 
 from __future__ import annotations
 
@@ -100,3 +104,259 @@ def accumulate_forces(w, grains, pressure, n_grains):
             for c in range(d):
                 out[g, c] += p * w[t, i, c]
     return out
+
+
+@numba.njit(cache=True)
+def domain_geometry(x, lengths, wrap, grains, shifts, radii):
+    """Vertex positions (T, k, d), signed volume (T,), pore volume (T,) and centroid (T, d) of every domain.
+
+    ``pos[t, i] = x[g] + (shifts[t, i] + wrap[g]) * lengths`` with ``g = grains[t, i]``
+    (as ``FluidMesh.positions``); the pore volume is the simplex minus the grain
+    sectors: 2D ``A - sum theta_i r_i^2 / 2`` (theta the triangle's angle at i), 3D
+    ``V - sum Omega_i r_i^3 / 3`` (Omega the solid angle at i, Van Oosterom and
+    Strackee) as :mod:`poregas.network.geometry`. O(T).
+    """
+    nt, k = grains.shape
+    d = x.shape[1]
+    pos = np.empty((nt, k, d))
+    signed = np.empty(nt)
+    pore = np.empty(nt)
+    cen = np.empty((nt, d))
+    for t in range(nt):
+        for i in range(k):
+            g = grains[t, i]
+            for c in range(d):
+                pos[t, i, c] = x[g, c] + (shifts[t, i, c] + wrap[g, c]) * lengths[c]
+        for c in range(d):
+            s = 0.0
+            for i in range(k):
+                s += pos[t, i, c]
+            cen[t, c] = s / k
+        if d == 2:
+            ax = pos[t, 1, 0] - pos[t, 0, 0]
+            ay = pos[t, 1, 1] - pos[t, 0, 1]
+            bx = pos[t, 2, 0] - pos[t, 0, 0]
+            by = pos[t, 2, 1] - pos[t, 0, 1]
+            area = 0.5 * (ax * by - ay * bx)
+            signed[t] = area
+            sectors = 0.0
+            for i in range(3):
+                p = (i + 1) % 3
+                q = (i + 2) % 3
+                ux = pos[t, p, 0] - pos[t, i, 0]
+                uy = pos[t, p, 1] - pos[t, i, 1]
+                vx = pos[t, q, 0] - pos[t, i, 0]
+                vy = pos[t, q, 1] - pos[t, i, 1]
+                cosang = (ux * vx + uy * vy) / (math.sqrt(ux * ux + uy * uy) * math.sqrt(vx * vx + vy * vy))
+                cosang = min(1.0, max(-1.0, cosang))
+                sectors += 0.5 * math.acos(cosang) * radii[t, i] ** 2
+            pore[t] = abs(area) - sectors
+            continue
+        ax = pos[t, 1, 0] - pos[t, 0, 0]
+        ay = pos[t, 1, 1] - pos[t, 0, 1]
+        az = pos[t, 1, 2] - pos[t, 0, 2]
+        bx = pos[t, 2, 0] - pos[t, 0, 0]
+        by = pos[t, 2, 1] - pos[t, 0, 1]
+        bz = pos[t, 2, 2] - pos[t, 0, 2]
+        cx = pos[t, 3, 0] - pos[t, 0, 0]
+        cy = pos[t, 3, 1] - pos[t, 0, 1]
+        cz = pos[t, 3, 2] - pos[t, 0, 2]
+        det = ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)
+        signed[t] = det / 6.0
+        sectors = 0.0
+        for i in range(4):
+            p = (i + 1) % 4
+            q = (i + 2) % 4
+            o = (i + 3) % 4
+            ux = pos[t, p, 0] - pos[t, i, 0]
+            uy = pos[t, p, 1] - pos[t, i, 1]
+            uz = pos[t, p, 2] - pos[t, i, 2]
+            vx = pos[t, q, 0] - pos[t, i, 0]
+            vy = pos[t, q, 1] - pos[t, i, 1]
+            vz = pos[t, q, 2] - pos[t, i, 2]
+            wx = pos[t, o, 0] - pos[t, i, 0]
+            wy = pos[t, o, 1] - pos[t, i, 1]
+            wz = pos[t, o, 2] - pos[t, i, 2]
+            lu = math.sqrt(ux * ux + uy * uy + uz * uz)
+            lv = math.sqrt(vx * vx + vy * vy + vz * vz)
+            lw = math.sqrt(wx * wx + wy * wy + wz * wz)
+            num = abs(ux * (vy * wz - vz * wy) + uy * (vz * wx - vx * wz) + uz * (vx * wy - vy * wx))
+            den = (lu * lv * lw + (ux * vx + uy * vy + uz * vz) * lw + (ux * wx + uy * wy + uz * wz) * lv
+                   + (vx * wx + vy * wy + vz * wz) * lu)
+            sectors += 2.0 * math.atan2(num, den) * radii[t, i] ** 3
+        pore[t] = abs(det) / 6.0 - sectors / 3.0
+    return pos, signed, pore, cen
+
+
+@numba.njit(cache=True)
+def throat_geometry(pos, cen, radii, conns, tshift, lengths, local, face_vertices):
+    """Centroid distance L (M,), face vertex positions (M, d, d) and radii (M, d) of every throat.
+
+    The face is the one of ``conns[m, 0]`` opposite its local vertex ``local[m]``. O(M).
+    """
+    m = conns.shape[0]
+    d = pos.shape[2]
+    length = np.empty(m)
+    fpos = np.empty((m, d, d))
+    frad = np.empty((m, d))
+    for e in range(m):
+        a = conns[e, 0]
+        b = conns[e, 1]
+        s = 0.0
+        for c in range(d):
+            u = cen[b, c] + tshift[e, c] * lengths[c] - cen[a, c]
+            s += u * u
+        length[e] = math.sqrt(s)
+        j = local[e]
+        for v in range(d):
+            i = face_vertices[j, v]
+            frad[e, v] = radii[a, i]
+            for c in range(d):
+                fpos[e, v, c] = pos[a, i, c]
+    return length, fpos, frad
+
+
+@numba.njit(cache=True)
+def disk_gaps(fpos, frad):
+    """Surface gap ``|X1 - X0| - r0 - r1`` of each 2D throat's two disks (M,)."""
+    m = fpos.shape[0]
+    out = np.empty(m)
+    for e in range(m):
+        dx = fpos[e, 1, 0] - fpos[e, 0, 0]
+        dy = fpos[e, 1, 1] - fpos[e, 0, 1]
+        out[e] = math.sqrt(dx * dx + dy * dy) - (frad[e, 0] + frad[e, 1])
+    return out
+
+
+@numba.njit(cache=True)
+def system_pattern(conns, idx):
+    """CSR pattern of the free domains' matrix: ``ptr`` (nf + 1,), ``col`` and ``throat`` (nnz,) in column order.
+
+    ``idx`` maps a domain to its free row (-1 for a reservoir); throats between a free
+    and a reservoir domain add to the diagonal only (``diag_throats``: ``dptr``/``dthroat``).
+    """
+    m = conns.shape[0]
+    nf = 0
+    for i in range(idx.shape[0]):
+        if idx[i] >= 0:
+            nf += 1
+    cnt = np.zeros(nf + 1, np.int64)
+    dcnt = np.zeros(nf + 1, np.int64)
+    for e in range(m):
+        ia = idx[conns[e, 0]]
+        ib = idx[conns[e, 1]]
+        if ia >= 0:
+            dcnt[ia + 1] += 1
+        if ib >= 0:
+            dcnt[ib + 1] += 1
+        if ia >= 0 and ib >= 0 and ia != ib:
+            cnt[ia + 1] += 1
+            cnt[ib + 1] += 1
+    for i in range(nf):
+        cnt[i + 1] += cnt[i]
+        dcnt[i + 1] += dcnt[i]
+    col = np.empty(cnt[nf], np.int64)
+    thr = np.empty(cnt[nf], np.int64)
+    dthr = np.empty(dcnt[nf], np.int64)
+    fill = cnt[:nf].copy()
+    dfill = dcnt[:nf].copy()
+    for e in range(m):
+        ia = idx[conns[e, 0]]
+        ib = idx[conns[e, 1]]
+        if ia >= 0:
+            dthr[dfill[ia]] = e
+            dfill[ia] += 1
+        if ib >= 0:
+            dthr[dfill[ib]] = e
+            dfill[ib] += 1
+        if ia >= 0 and ib >= 0 and ia != ib:
+            col[fill[ia]] = ib
+            thr[fill[ia]] = e
+            fill[ia] += 1
+            col[fill[ib]] = ia
+            thr[fill[ib]] = e
+            fill[ib] += 1
+    # sort each row by column (insertion sort: rows are short)
+    for i in range(nf):
+        for k in range(cnt[i] + 1, cnt[i + 1]):
+            cv = col[k]
+            tv = thr[k]
+            q = k - 1
+            while q >= cnt[i] and col[q] > cv:
+                col[q + 1] = col[q]
+                thr[q + 1] = thr[q]
+                q -= 1
+            col[q + 1] = cv
+            thr[q + 1] = tv
+    return cnt, col, thr, dcnt, dthr
+
+
+@numba.njit(cache=True)
+def assemble(store, c, free_domain, ptr, thr, dptr, dthr, diag, off):
+    """Fill the matrix values of ``(V/K_f + dt L)`` into the pattern: ``diag`` (nf,) and ``off`` (nnz,).
+
+    ``store`` (T,) is ``V/K_f``, ``c`` (M,) ``dt C``, ``free_domain`` (nf,) the domain of each row. O(T + M).
+    """
+    nf = diag.shape[0]
+    for i in range(nf):
+        s = store[free_domain[i]]
+        for k in range(dptr[i], dptr[i + 1]):
+            s += c[dthr[k]]
+        diag[i] = s
+        for k in range(ptr[i], ptr[i + 1]):
+            off[k] = -c[thr[k]]
+
+
+@numba.njit(cache=True)
+def matvec(diag, off, ptr, col, x, y):
+    """``y = A x`` for the matrix of :func:`assemble`, rows in order."""
+    for i in range(diag.shape[0]):
+        s = diag[i] * x[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s += off[k] * x[col[k]]
+        y[i] = s
+
+
+@numba.njit(cache=True)
+def reservoir_rhs(store, pstar, c, conns, idx, fixed_pressure, free_domain):
+    """Right-hand side (nf,): ``V/K_f p*`` plus ``dt C p_b`` of every throat to a reservoir, throats in order."""
+    nf = free_domain.shape[0]
+    rhs = np.empty(nf)
+    for i in range(nf):
+        rhs[i] = store[free_domain[i]] * pstar[free_domain[i]]
+    for e in range(conns.shape[0]):
+        ia = idx[conns[e, 0]]
+        ib = idx[conns[e, 1]]
+        if ia >= 0 and ib < 0:
+            rhs[ia] += c[e] * fixed_pressure[conns[e, 1]]
+        elif ib >= 0 and ia < 0:
+            rhs[ib] += c[e] * fixed_pressure[conns[e, 0]]
+    return rhs
+
+
+@numba.njit(cache=True)
+def apply_fluxes(conns, conductance, p, fixed, mass, dt, density, bulk_modulus):
+    """Move ``dt rho(p_mean) C (p_a - p_b)`` from ``conns[:, 0]`` to ``conns[:, 1]`` (reservoirs untouched).
+
+    ``mass`` is updated in place: each free domain gains its inflows minus its
+    outflows, summed in throat order. Returns the net mass the reservoirs gave to
+    the free domains. O(M).
+    """
+    t = mass.shape[0]
+    gain = np.zeros(t)
+    loss = np.zeros(t)
+    into = 0.0
+    for e in range(conns.shape[0]):
+        a = conns[e, 0]
+        b = conns[e, 1]
+        f = dt * density * math.exp(0.5 * (p[a] + p[b]) / bulk_modulus) * conductance[e] * (p[a] - p[b])
+        gain[b] += f
+        loss[a] += f
+        if fixed[a] and not fixed[b]:
+            into += f
+        elif fixed[b] and not fixed[a]:
+            into -= f
+    for i in range(t):
+        if not fixed[i]:
+            mass[i] += gain[i] - loss[i]
+    return into
