@@ -94,8 +94,10 @@ def group_runs(config: SweepConfig, records) -> list[tuple[dict, list[dict]]]:
     return list(groups.values())
 
 
-def _label(values: dict) -> str:
-    return ", ".join(f"{k} = {v}" for k, v in values.items()) or "all runs"
+def _labels(groups: list[tuple[dict, list]]) -> list[str]:
+    """Each group's legend label: the grid values that differ between the groups (``all runs`` if none do)."""
+    varying = [k for k in (groups[0][0] if groups else {}) if len({repr(v[k]) for v, _ in groups}) > 1]
+    return [", ".join(f"{k} = {v[k]}" for k in varying) or "all runs" for v, _ in groups]
 
 
 def spread_table(config: SweepConfig, records) -> Table:
@@ -152,8 +154,8 @@ def drainage_band_figure(groups: list[tuple[dict, list[dict]]], out: Path):
     from ..plots.figure import new_figure
     from ..plots.study import sediment_styles
 
-    fig, ax = new_figure(1, size=(7.4, 4.8))
-    labels = [_label(v) for v, _ in groups]
+    fig, ax = new_figure(1, size=(6.4, 5.2))
+    labels = _labels(groups)
     styles = sediment_styles(labels)
     for (values, runs), label in zip(groups, labels):
         curves = [read_csv(out / "runs" / r["id"][:16] / "drainage.csv") for r in runs]
@@ -166,7 +168,7 @@ def drainage_band_figure(groups: list[tuple[dict, list[dict]]], out: Path):
     ax.set_ylabel(r"dimensionless curvature $C = \kappa \bar R$")
     ax.set_xlim(0, 1)
     ax.set_ylim(bottom=0)
-    fig.legend(*ax.get_legend_handles_labels(), loc="outside right upper", fontsize=7)
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", fontsize=7, ncols=2)
     ax.set_title("Drainage: mean over realisations, band +- 1 std of Sw", fontsize=9)
     return fig
 

@@ -80,7 +80,8 @@ class SweepConfig:
 
 
 def _fail(where: str, text: str):
-    raise SweepConfigError(f"{where}: {text}")
+    """Raise the one-line error: ``file: text``, or ``file: [table] text`` where ``where`` names a table."""
+    raise SweepConfigError(f"{where}{' ' if where.endswith(']') else ': '}{text}")
 
 
 def _read_toml(path: Path) -> dict:
@@ -197,13 +198,13 @@ def sweep_config(table: dict, *, source: str = "<sweep>", base: str | Path = "."
     sw = table["sweep"]
     unknown = sorted(set(sw) - {"command", "grid"})
     if unknown:
-        _fail(source, f"[sweep]: unknown key {unknown[0]!r} (known: command, grid)")
+        _fail(f"{source}: [sweep]", f"unknown key {unknown[0]!r} (known: command, grid)")
     command = sw.get("command")
     if command not in CHAINS:
-        _fail(source, f"[sweep] command = {command!r}: must be one of {', '.join(repr(c) for c in CHAINS)}")
+        _fail(f"{source}: [sweep]", f"command = {command!r}: must be one of {', '.join(repr(c) for c in CHAINS)}")
     grid = sw.get("grid", {})
     if not isinstance(grid, dict):
-        _fail(source, "[sweep.grid] must be a table of option = [values]")
+        _fail(f"{source}: [sweep.grid]", "must be a table of option = [values]")
     chain = chain_for(command, [k.replace("-", "_") for k in grid])
     axes: list[tuple[str, list[str], str, list]] = []  # (column, stages, option, values)
     for key, value in grid.items():
@@ -225,7 +226,7 @@ def sweep_config(table: dict, *, source: str = "<sweep>", base: str | Path = "."
         axes.append((key, users, name, _values(where, key, value, takes_list)))
     columns = [a[0] for a in axes]
     if len(set(columns)) != len(columns):
-        _fail(source, "[sweep.grid] names an option twice")
+        _fail(f"{source}: [sweep.grid]", "names an option twice")
     digests: dict[tuple[str, Any], tuple[Any, str | None]] = {}
     runs = []
     for index, combo in enumerate(itertools.product(*(a[3] for a in axes))):

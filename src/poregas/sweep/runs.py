@@ -164,9 +164,16 @@ def runs_table(config: SweepConfig, records: list) -> dict[str, list]:
     return cols
 
 
+def _column_cells(values: list) -> list[str]:
+    """A column's cells; a value missing from some runs is ``nan`` in a column of numbers, blank otherwise."""
+    present = [v for v in values if v is not None]
+    numbers = bool(present) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in present)
+    return ["nan" if v is None and numbers else _cell(v) for v in values]
+
+
 def _write_runs_csv(out: Path, config: SweepConfig, records: list) -> None:
     cols = runs_table(config, records)
-    write_csv(out / "runs.csv", {k: [_cell(v) for v in vs] for k, vs in cols.items()})
+    write_csv(out / "runs.csv", {k: _column_cells(vs) for k, vs in cols.items()})
 
 
 def run_sweep(config: SweepConfig, out: str | Path, *, engine: Engine | None = None, scheduler: str | None = None,
