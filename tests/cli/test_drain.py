@@ -18,7 +18,7 @@ def pack_file(tmp_path_factory):
 
 
 @pytest.mark.parametrize("argv, options", [
-    (["--sources", "2", "--seed", "3", "--dc", "0.1", "--no-rings"],
+    (["--sources", "2", "--seed", "3", "--dc", "0.1", "--no-rings", "--vtk"],
      {"sources": 2, "seed": 3, "dc": 0.1, "no_rings": True}),
     (["--sub-box", "0", "5", "0", "5", "0", "5", "--inlet", "z-", "--outlet", "z+", "--c-irreducible", "12"],
      {"sub_box": [0, 5, 0, 5, 0, 5], "inlet": "z-", "outlet": "z+", "c_irreducible": 12}),
@@ -30,11 +30,14 @@ def test_the_command_writes_what_its_job_and_write_give(tmp_path, pack_file, arg
     assert main(["drain", pack_file, *argv, "--no-plots", "--quiet", "--out", str(tmp_path / "cli")]) == 0
     res = drain_job({"packing": pack_file, **options})
     (tmp_path / "job").mkdir()
-    summary = write(res, tmp_path / "job", plots=False)
-    for name in ("drainage.csv", "summary.json"):
+    vtk = "--vtk" in argv
+    summary = write(res, tmp_path / "job", plots=False, vtk=vtk)
+    frames = sorted(p.name for p in (tmp_path / "job" / "vtk").iterdir()) if vtk else []
+    assert not vtk or len(frames) > 5 and frames[0] == "drainage.pvd"
+    for name in ("drainage.csv", "summary.json", *(f"vtk/{f}" for f in frames)):
         assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "job" / name).read_bytes(), name
     assert json.loads((tmp_path / "cli" / "summary.json").read_text())["dc"] == summary["dc"]
-    assert sorted(p.name for p in (tmp_path / "cli").iterdir()) == ["drainage.csv", "summary.json"]
+    assert sorted(p.name for p in (tmp_path / "cli").iterdir()) == ["drainage.csv", "summary.json"] + ["vtk"] * vtk
 
 
 def test_drainage_warnings_are_printed_naming_the_option(tmp_path, pack_file, capsys):

@@ -79,8 +79,20 @@ def test_pack_command_writes_what_pack_job_and_write_give(tmp_path, seed):
     from poregas.packing.job import PackConfig, pack_job
 
     argv = ["--n", "150", "--distribution", "normal", "--std", "0.2", "--porosity", "0.42", "--seed", str(seed(6))]
-    assert main(["pack", *argv, "--out", str(tmp_path / "cli"), "--quiet"]) == 0
+    assert main(["pack", *argv, "--vtk", "--out", str(tmp_path / "cli"), "--quiet"]) == 0
     (tmp_path / "job").mkdir()
-    write(pack_job(PackConfig(n=150, distribution="normal", std=0.2, porosity=0.42, seed=seed(6))), tmp_path / "job")
-    for name in ("packing.xyzr", "stats.json", "grain_sizes.png", "packing.png"):
+    write(pack_job(PackConfig(n=150, distribution="normal", std=0.2, porosity=0.42, seed=seed(6))), tmp_path / "job",
+          vtk=True)
+    for name in ("packing.xyzr", "stats.json", "grain_sizes.png", "packing.png", "packing.vtu"):
         assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "job" / name).read_bytes(), name
+
+
+def test_vtk_flag_writes_the_grains_for_paraview_and_only_with_it(tmp_path, seed):
+    meshio = pytest.importorskip("meshio")
+    assert main(["pack", "--n", "80", "--seed", str(seed(4)), "--vtk", "--out", str(tmp_path / "v"), "--quiet"]) == 0
+    pack = read_packing(tmp_path / "v" / "packing.xyzr")
+    m = meshio.read(tmp_path / "v" / "packing.vtu")
+    np.testing.assert_allclose(m.points, pack.centers, rtol=0, atol=1e-12)  # the .xyzr holds 17 digits
+    np.testing.assert_allclose(m.point_data["radius"].ravel(), pack.radii, rtol=1e-15)
+    assert main(["pack", "--n", "80", "--seed", str(seed(4)), "--out", str(tmp_path / "n"), "--quiet"]) == 0
+    assert not (tmp_path / "n" / "packing.vtu").exists()
