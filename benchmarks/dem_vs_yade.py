@@ -6,7 +6,8 @@ walls at the grains' bounding box (``poregas.dem.triaxial.wall_sample``;
 YADE ``utils.aabbWalls``; the grain-wall friction is the grains' ``--friction``, as in
 poregas's engine, unless ``--wall-friction`` says otherwise), consolidate isotropically to the confining stress by
 servo walls until every wall stress is within 1 % and the unbalanced force ratio
-is below 0.01, then shorten the z axis at a constant wall speed (engineering
+is below 0.01 (with the grain friction ``--consolidation-friction``, default 0:
+``poregas dem triaxial``'s default for wall samples), then switch to ``--friction`` and shorten the z axis at a constant wall speed (engineering
 strain rate) with the lateral walls servo'd to the confining stress. The same
 material and contact law in both (``FrictMat`` + ``Law2_ScGeom_FrictPhys_CundallStrack``:
 ``kn = 2 E r1 r2 / (r1 + r2)``, ``kn = E r`` on a wall, ``ks = stiffness_ratio kn``,
@@ -109,7 +110,8 @@ def poregas_side(pack_file: Path, args) -> tuple[dict, dict]:
     config = TriaxialConfig(dim=3, packing=str(pack_file), confining=args.confining, friction=args.friction,
                             axial_strain=args.axial_strain, strain_rate=args.strain_rate, young=args.young,
                             density=args.density, stiffness_ratio=args.stiffness_ratio, damping=args.damping,
-                            wall_friction=args.wall_friction, cell="walls")
+                            wall_friction=args.wall_friction, consolidation_friction=args.consolidation_friction,
+                            cell="walls")
     t = time.perf_counter()
     res = triaxial_job(config)
     wall = time.perf_counter() - t
@@ -128,6 +130,7 @@ def yade_side(pack_file: Path, args, rate: float, dt: float | None, out: Path) -
                         young=args.young, stiffness_ratio=args.stiffness_ratio, friction=args.friction,
                         density=args.density, local_damping=args.damping, wall_friction=args.wall_friction, dt=dt,
                         dt_safety=args.yade_dt_safety, record_every=args.yade_record_every, rattler_below=3,
+                        consolidation_friction=args.consolidation_friction,
                         out_dir=out, timeout=args.timeout)
     s = dict(res.summary)
     s["wall_seconds"] = time.perf_counter() - t
@@ -250,6 +253,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--damping", type=float, default=0.2, help="Cundall local damping (default 0.2, poregas's)")
     ap.add_argument("--wall-friction", type=float, default=None,
                     help="grain-wall friction coefficient of both codes (default: --friction)")
+    ap.add_argument("--consolidation-friction", type=float, default=0.0,
+                    help="grain friction of both codes during the consolidation (default 0, poregas's default for "
+                         "wall samples; the loading uses --friction)")
     ap.add_argument("--yade-dt-safety", type=float, default=0.5, help="YADE O.dt = this x PWaveTimeStep() (0.5)")
     ap.add_argument("--same-dt", action="store_true", help="run YADE at poregas's dt instead")
     ap.add_argument("--yade-record-every", type=int, default=100, help="YADE steps between curve rows (100)")

@@ -137,6 +137,7 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
                   local_damping: float = 0.7, wall_friction: float = 0.0, walls=None, axial_axis: int = 2,
                   dt_safety: float = 0.5, dt: float | None = None, stress_tol: float = 0.01,
                   unbalanced_tol: float = 0.01, record_every: int = 200, rattler_below: int = 3,
+                  consolidation_friction: float | None = None,
                   out_dir: str | os.PathLike | None = None, timeout: float | None = None) -> YadeTriaxial:
     """The triaxial test of ``yade_triaxial.py`` on a packing file, one thread (see that script for the model).
 
@@ -160,6 +161,10 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
         Steps between two rows of the curve.
     rattler_below : int
         Grains with fewer contacts are left out of the coordination.
+    consolidation_friction : float, optional
+        Grain friction during the consolidation (grain-wall: the lower of it and
+        ``wall_friction``); the loading switches every contact to ``friction``
+        (``wall_friction`` on walls). None: ``friction`` throughout.
     out_dir : path-like, optional
         Where ``yade_triaxial.csv`` and ``yade_summary.json`` go (default a
         temporary folder, removed).
@@ -182,6 +187,7 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
         "out_json": str(out / "yade_summary.json"),
         "young": young, "stiffness_ratio": stiffness_ratio, "friction": friction, "density": density,
         "local_damping": local_damping, "wall_friction": wall_friction, "confining": confining,
+        "consolidation_friction": consolidation_friction,
         "strain_rate": strain_rate, "axial_strain_end": axial_strain_end, "axial_axis": axial_axis,
         "walls": None if walls is None else [list(map(float, walls[0])), list(map(float, walls[1]))],
         "dt_safety": dt_safety, "dt": dt, "stress_tol": stress_tol, "unbalanced_tol": unbalanced_tol,

@@ -11,6 +11,8 @@ Run by YADE, not by Python (``benchmarks/yade_dem.py`` does it for you)::
     out_csv, out_json where to write the curve and the summary
     young, stiffness_ratio, friction, density, local_damping     the material
     wall_friction     friction coefficient of the grain-wall contacts
+    consolidation_friction   grain friction during consolidation (grain-wall: the
+                      lower of it and wall_friction); null: friction throughout
     confining         the confining stress (Pa, > 0)
     strain_rate       axial strain rate of the loading (1/s, > 0)
     axial_strain_end  the loading stops at this axial strain
@@ -85,6 +87,7 @@ def read_config(path):
         "rattler_below": 3,
         "max_steps": 50_000_000,
         "check_every": 100,
+        "consolidation_friction": None,
     }
     for k, v in defaults.items():
         cfg.setdefault(k, v)
@@ -120,10 +123,12 @@ ax = int(cfg["axial_axis"])
 lateral = [a for a in range(3) if a != ax]
 S0 = float(cfg["confining"])
 
+mu_c = cfg["friction"] if cfg["consolidation_friction"] is None else float(cfg["consolidation_friction"])
+wall_mu_c = min(mu_c, cfg["wall_friction"])
 grain_mat = O.materials.append(FrictMat(young=cfg["young"], poisson=cfg["stiffness_ratio"],
-                                        frictionAngle=math.atan(cfg["friction"]), density=cfg["density"], label="grains"))
+                                        frictionAngle=math.atan(mu_c), density=cfg["density"], label="grains"))
 wall_mat = O.materials.append(FrictMat(young=cfg["young"], poisson=cfg["stiffness_ratio"],
-                                       frictionAngle=math.atan(cfg["wall_friction"]), density=cfg["density"], label="walls"))
+                                       frictionAngle=math.atan(wall_mu_c), density=cfg["density"], label="walls"))
 if cfg["walls"] is None:
     lo = [min(c[a] - r for c, r in spheres) for a in range(3)]
     hi = [max(c[a] + r for c, r in spheres) for a in range(3)]
@@ -199,6 +204,15 @@ iso_seconds = time.perf_counter() - t0
 _, L0 = wall_stresses()
 V0 = L0[0] * L0[1] * L0[2]
 iso_state = {"porosity": 1 - sum(4 / 3 * math.pi * r**3 for _, r in spheres) / V0, "lengths": L0, "steps": iso_steps}
+
+# ---- the friction of the test (Ip2_FrictMat_FrictMat_FrictPhys takes the lower of the two materials' angles)
+O.materials[grain_mat].frictionAngle = math.atan(cfg["friction"])
+O.materials[wall_mat].frictionAngle = math.atan(cfg["wall_friction"])
+wall_set = set(wall_ids)
+for inter in O.interactions:
+    if inter.isReal:
+        on_wall = inter.id1 in wall_set or inter.id2 in wall_set
+        inter.phys.tangensOfFrictionAngle = min(cfg["friction"], cfg["wall_friction"]) if on_wall else cfg["friction"]
 
 # ---- axial loading at constant confining stress
 triax.stressMask = sum(1 << a for a in lateral)

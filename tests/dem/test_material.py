@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from poregas.dem import Material, critical_time_step, grain_inertia, grain_mass
+from poregas.dem.material import grain_time_steps, scaled_masses
 
 
 @pytest.mark.parametrize(("name", "value", "allowed"), [
@@ -78,3 +79,24 @@ def test_critical_time_step_of_disks_takes_the_stiffness_of_a_disk_of_modulus_e(
     # the step scales as r (m ~ r^2, k independent of r), not as r^(1/2) as with kn = E r
     ratio = critical_time_step(np.full(2, 1e-2), mat, 2) / critical_time_step(np.full(2, 1e-3), mat, 2)
     assert ratio == pytest.approx(10.0, rel=1e-12)
+
+
+def test_density_scaling_lifts_only_the_grains_below_the_floor_to_its_time_step():
+    mat = Material(density=2650.0, young=1e8)
+    r = np.array([0.05, 0.2, 0.5, 1.0, 2.0, 3.2]) * 1e-3  # a Table 1 S0 1.64 spread
+    m, inertia = scaled_masses(r, mat, 3, floor_radius=0.5e-3)
+    real_m = grain_mass(r, mat.density, 3)
+    tau = grain_time_steps(r, mat, 3, m, inertia)
+    floor = grain_time_steps(np.array([0.5e-3]), mat, 3, rmax=r.max())[0]
+    keep = r >= 0.5e-3
+    # grains at or above the floor keep their real mass and inertia bit for bit, ...
+    assert np.array_equal(m[keep], real_m[keep])
+    assert np.array_equal(inertia[keep], grain_inertia(r, real_m, 3)[keep])
+    # ... the lighter ones are brought exactly to the floor's time step, which the smallest grain's real mass
+    # would cut by sqrt((r / r_floor)^3 kn(r_floor) / kn(r)) (kn = 2 E r r_max / (r + r_max)): 10.7x here
+    np.testing.assert_allclose(tau[~keep], floor, rtol=1e-13)
+    kn = 2 * mat.young * r * r.max() / (r + r.max())
+    assert critical_time_step(r, mat, 3) == pytest.approx(floor * np.sqrt(0.1**3 * kn[2] / kn[0]), rel=1e-12)
+    assert float(tau.min()) == pytest.approx(floor, rel=1e-13)
+    with pytest.raises(ValueError, match="floor_radius must be a finite number > 0"):
+        scaled_masses(r, mat, 3, floor_radius=0.0)

@@ -63,6 +63,9 @@ def register(sub) -> None:
     p.add_argument("--wall-friction", type=_number, default=None,
                    help="grain-wall (platen) friction coefficient >= 0; 0 = frictionless platens (default: "
                         "--friction)")
+    p.add_argument("--consolidation-friction", type=_number, default=None,
+                   help="grain friction >= 0 during the isotropic consolidation (default: 0 between walls, the "
+                        "way to a dense sample; --friction in a periodic cell)")
     p.add_argument("--seed", type=_integer, default=0, help="seed of the generated sample, >= 0 (default 0)")
     p.add_argument("--axial-strain", type=_number, default=0.1, help="axial strain at which loading ends, in "
                                                                     "(0, 0.5] (default 0.1)")

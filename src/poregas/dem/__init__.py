@@ -18,7 +18,7 @@ from .fluid_mesh import FluidMesh, build_fluid_mesh
 from .fluid_network import fluid_geometry, permeability
 from .grains import MAX_OVERLAP, Grains, as_grains, spatial_order
 from .job import TriaxialConfig, triaxial_job
-from .material import Material, critical_time_step, grain_inertia, grain_mass
+from .material import Material, critical_time_step, grain_inertia, grain_mass, grain_time_steps, scaled_masses
 from .simulation import DEMInstability, DEMResult, DEMSimulation, DEMState
 from .stress import love_weber_stress
 from .triaxial import TriaxialResult, TriaxialSchedule, friction_angle_deg, run_triaxial
@@ -56,9 +56,11 @@ __all__ = [
     "friction_angle_deg",
     "grain_inertia",
     "grain_mass",
+    "grain_time_steps",
     "love_weber_stress",
     "permeability",
     "run_triaxial",
+    "scaled_masses",
     "spatial_order",
     "triaxial_job",
     "uniaxial_job",

@@ -40,7 +40,7 @@ from numba import njit, prange
 
 from ..packing._kernels import build_pairs, minimum_image, wrap
 from ._kernels_contact import ALPHA_, E_, RATIO_, _pair, _wall, pair_stiffness, wall_stiffness
-from ._kernels_contact import NPF  # noqa: F401  (the width of pflt, read by the wrapper as K.NPF)
+from ._kernels_contact import MU_, NPF, WMU_  # noqa: F401  (pflt's width, the friction slots of mp: the wrapper's)
 
 
 #: status codes of :func:`run_steps`
@@ -294,12 +294,18 @@ def _cell_servo(pint, pflt, r, mp, vol, d, periodic, cmode, ctarget, crate, sp, 
         sig /= vol
         mod = max(mod / vol, wall_stiffness(mp[E_], rmean, d) * 4.0 * rmean * rmean / vol)
         rate = alpha * (ctarget[k] - sig) / (mod * dt)
+        if sp[3] != 0.0:
+            rate += sp[3] * crate[k]
         crate[k] = min(max(rate, -rate_max), rate_max)
 
 
 @njit(cache=True)
 def _wall_servo(wfn, r, mp, d, periodic, wmode, wtarget, wpos, wvel, wforce, wstiff, lengths, sp, dt, rmean):
-    """Wall force sums (grain order) and the next inward velocity of each servo wall (PFC servo)."""
+    """Wall force sums (grain order) and the next inward velocity of each servo wall.
+
+    ``sp = (gain, speed cap, strain-rate cap, memory)``: PFC's servo plus ``memory`` times the last velocity
+    (YADE's TriaxialStressController with memory 0.8; :mod:`poregas.dem.control`).
+    """
     n = wfn.shape[0]
     for k in range(d):
         if periodic[k]:
@@ -322,6 +328,8 @@ def _wall_servo(wfn, r, mp, d, periodic, wmode, wtarget, wpos, wvel, wforce, wst
             if wmode[k, s] == 2:
                 kk = max(ktot, wall_stiffness(mp[E_], rmean, d))
                 u = sp[0] * area * (wtarget[k, s] - ftot / area) / (kk * dt)
+                if sp[3] != 0.0:
+                    u += sp[3] * wvel[k, s]
                 wvel[k, s] = min(max(u, -sp[1]), sp[1])
 
 

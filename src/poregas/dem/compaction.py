@@ -33,6 +33,18 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    that has not happened within 50,000 steps (wide frictionless distributions),
    the rest goes on from the same state with local damping :data:`REST_DAMPING` (0.7).
 
+Throughout, grains smaller than :data:`MASS_SCALING` (half) the mean radius are
+density-scaled (:func:`poregas.dem.material.scaled_masses`): their masses are
+raised until their stability time step is that of a grain of half the mean
+radius. Without it the smallest grains of Table 1's widest distributions
+(r_min = 0.05 R_mean, S0 1.42-1.64) set a time step ten times below the one the
+load-bearing grains need, so the skeleton of large grains (up to 3 R_mean)
+oscillates over thousands of steps and neither phase ended within its 200,000
+steps (measured, 500 grains, S0 1.64, mu = 0.5: porosity still falling from
+0.53 to 0.42 under the rest servo, kinetic / elastic energy 0.06-0.4). Only the
+path to rest depends on the masses, not the equilibrium; packs with no grain
+below half the mean radius (equal spheres, S0 1.02) are unchanged bit for bit.
+
 The pack keeps the small contact overlaps of its stress (~``pressure`` R, far
 below the 5 % a packing file allows); its porosity counts each overlap lens once.
 """
@@ -78,6 +90,9 @@ REST_STRAIN_PER_STEP = 1e-6
 #: mu = 0 (porosity): 0.366, 0.361, 0.369 (3 seeds) at 3e-5 with local damping 0.1; 0.371-0.381 at 1e-6-3e-5 with
 #: damping 0.5 (slower is not denser); mu = 0.5 gives 0.433-0.441 at all of these.
 MAX_STRAIN_PER_STEP = 3e-5
+#: Density scaling (:func:`poregas.dem.material.scaled_masses`): grains below this fraction of the mean radius get
+#: the mass that gives them the time step of a grain of that size, so dt follows the load-bearing grains.
+MASS_SCALING = 0.5
 
 
 @dataclass
@@ -155,7 +170,7 @@ def _damped(sim: DEMSimulation, grains, material: Material) -> DEMSimulation:
     """The same run (its whole state: positions, velocities, contacts with their shear springs, cell) with local
     damping :data:`REST_DAMPING` instead of the compaction's."""
     strong = DEMSimulation(grains, Material(**(material.to_dict() | {"local_damping": REST_DAMPING})),
-                           steps_per_record=_RECORD)
+                           steps_per_record=_RECORD, mass_scaling=MASS_SCALING)
     strong.state = sim.state
     strong.seconds = sim.seconds
     strong.restore()
@@ -237,7 +252,7 @@ def dem_compaction(start: Packing, friction: float, *, pressure: float = 1e-4, m
     grains = (start.centers / scale, start.radii / scale, Box(start.box.lengths / scale, periodic=True))
     material = Material(density=1.0, young=1.0, stiffness_ratio=0.25, friction=float(friction),
                         local_damping=_DAMPING)
-    sim = DEMSimulation(grains, material, steps_per_record=_RECORD)
+    sim = DEMSimulation(grains, material, steps_per_record=_RECORD, mass_scaling=MASS_SCALING)
     sim.prepare()
     servo = Control(n_steps=_RECORD, cell_stress={a: pressure for a in "xyz"[:dim]},
                     max_strain_rate=MAX_STRAIN_PER_STEP / sim.dt)

@@ -18,6 +18,18 @@ strains at ``rate = gain (sigma_target - sigma_kk) / (M_k dt)`` with
 ``M_k = (1/V) sum_c kn_c |l_c|^2 n_k^4`` the affine stiffness of the contacts
 (at least one contact's), capped at ``max_strain_rate``. With ``gain <= 1`` the
 stress approaches its target without overshoot in the quasi-static limit.
+
+``memory`` (default 0: the plain rule above) adds that fraction of the last
+step's servo velocity (rate) to the new one, ``u_k = gain A (sigma_target -
+sigma) / (K dt) + memory u_(k-1)``: YADE's ``TriaxialStressController`` (its
+``stressDamping`` 0.25 and fixed 0.8, i.e. ``gain = 0.75, memory = 0.8``). A wall
+that must keep moving at ``u`` (a lateral wall of a dilating sample) lags its
+target by a stress error ``(1 - memory) u K dt / (gain A)``: with YADE's values
+7.5 times smaller than the default rule's (gain 0.5, memory 0). In the
+quasi-static limit (the wall force follows ``K`` times the wall's displacement)
+the error obeys ``e_(k+1) = (1 + memory - gain) e_k - memory e_(k-1)``: stable
+for ``0 < gain < 2 (1 + memory)``, with complex roots of modulus ``sqrt(memory)``
+(0.89 a step) at YADE's values.
 """
 
 from __future__ import annotations
@@ -84,6 +96,14 @@ class Control:
         Cap on a servo wall's speed (m/s); default: 1e-3 mean radii per time step.
     max_strain_rate : float, optional
         Cap on a servo axis's strain rate (1/s); default: 1e-4 per time step.
+    memory : float
+        Fraction in [0, 1) of the last servo velocity (strain rate) kept in the next
+        (0: the plain PFC rule; YADE's TriaxialStressController: 0.8 with ``gain`` 0.75).
+    friction, wall_friction : float, optional
+        Coulomb coefficients used during this record instead of the material's
+        grain-grain and grain-wall ones (>= 0; None: the material's). A stage of a
+        lab test (consolidation without friction, then loading with it) is a
+        Control like any other, so a resumed run replays it.
 
     Examples
     --------
@@ -103,6 +123,9 @@ class Control:
     gain: float = 0.5
     max_wall_velocity: float | None = None
     max_strain_rate: float | None = None
+    memory: float = 0.0
+    friction: float | None = None
+    wall_friction: float | None = None
 
     def __post_init__(self) -> None:
         n = self.n_steps
@@ -125,10 +148,23 @@ class Control:
         if isinstance(self.gain, bool) or not isinstance(self.gain, (int, float, np.integer, np.floating)) or \
                 not (0 < self.gain <= 1):
             raise ValueError(f"Control: gain must be in (0, 1], got {self.gain!r}")
+        if isinstance(self.memory, bool) or not isinstance(self.memory, (int, float, np.integer, np.floating)) or \
+                not (0 <= self.memory < 1):
+            raise ValueError(f"Control: memory must be in [0, 1), got {self.memory!r}")
+        for name in ("friction", "wall_friction"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or \
+                    not math.isfinite(value) or value < 0:
+                raise ValueError(f"Control: {name} must be a finite number >= 0 (or None: the material's), "
+                                 f"got {value!r}")
+            object.__setattr__(self, name, float(value))
         for name, value in (("n_steps", None if n is None else int(n)), ("wall_velocity", wv), ("wall_stress", ws),
                             ("strain_rate", sr), ("cell_stress", cs), ("gain", float(self.gain)),
                             ("max_wall_velocity", _positive("max_wall_velocity", self.max_wall_velocity)),
-                            ("max_strain_rate", _positive("max_strain_rate", self.max_strain_rate))):
+                            ("max_strain_rate", _positive("max_strain_rate", self.max_strain_rate)),
+                            ("memory", float(self.memory))):
             object.__setattr__(self, name, value)
 
     def check_box(self, periodic: np.ndarray) -> None:

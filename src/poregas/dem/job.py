@@ -48,6 +48,11 @@ class TriaxialConfig:
     wall_friction : float, optional
         Grain-wall (platen) friction coefficient >= 0 (0: frictionless platens); None
         (the default): ``friction``, as in ``benchmarks/dem_vs_yade.py``'s comparison.
+    consolidation_friction : float, optional
+        Grain friction (>= 0) during the isotropic consolidation; the loading uses
+        ``friction``. None (the default): 0 for a wall sample (frictionless
+        consolidation, the way to a dense sample), ``friction`` in a periodic cell
+        (its jammed pack is dense already).
     seed : int
         Seed of the generated sample, >= 0.
     axial_strain : float
@@ -79,6 +84,7 @@ class TriaxialConfig:
     confining: float = 1e5
     friction: float = 0.5
     wall_friction: float | None = None
+    consolidation_friction: float | None = None
     seed: int = 0
     axial_strain: float = 0.1
     strain_rate: float | None = None
@@ -104,8 +110,9 @@ class TriaxialConfig:
         for name in ("mean_radius", "confining", "young", "density", "stiffness_ratio", "inertial_number"):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
         object.__setattr__(self, "friction", _nonneg("friction", self.friction))
-        if self.wall_friction is not None:
-            object.__setattr__(self, "wall_friction", _nonneg("wall_friction", self.wall_friction))
+        for name in ("wall_friction", "consolidation_friction"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _nonneg(name, getattr(self, name)))
         eps = _positive("axial_strain", self.axial_strain)
         if eps > 0.5:
             raise ValueError(f"--axial-strain: must be in (0, 0.5], got {self.axial_strain}")
@@ -127,6 +134,13 @@ class TriaxialConfig:
     def from_options(cls, options: Mapping[str, Any] | object) -> TriaxialConfig:
         """A configuration from a mapping of option names (strict; ``-`` or ``_``) or an object's attributes."""
         return cls(**option_fields(cls, options, "dem triaxial"))
+
+    def consolidation_for(self, periodic: bool) -> float | None:
+        """The consolidation's grain friction: ``consolidation_friction``, else 0 between walls and None (the
+        test's ``friction``, no switch) in a periodic cell."""
+        if self.consolidation_friction is not None:
+            return self.consolidation_friction
+        return None if periodic else 0.0
 
     def rate_for(self, mean_diameter: float) -> float:
         """The loading strain rate (1/s): ``strain_rate``, or the one at ``inertial_number`` for this grain size."""

@@ -38,7 +38,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["DISK_THICKNESS", "Material", "critical_time_step", "grain_inertia", "grain_mass"]
+__all__ = ["DISK_THICKNESS", "Material", "critical_time_step", "grain_inertia", "grain_mass", "grain_time_steps",
+           "scaled_masses"]
 
 #: thickness ``t`` of a 2D disk, m: 2D masses, forces and stiffnesses are per this thickness
 DISK_THICKNESS = 1.0
@@ -148,6 +149,74 @@ def grain_inertia(radii: np.ndarray, mass: np.ndarray, dim: int) -> np.ndarray:
     return (0.4 if dim == 3 else 0.5) * mass * r**2
 
 
+def _stiffest_springs(r: np.ndarray, material: Material, dim: int, rmax: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(kn, ks)`` of the stiffest contact each grain can have (the rule of :func:`critical_time_step`)."""
+    if dim == 3:
+        kn = 2.0 * material.young * r * rmax / (r + rmax)
+    else:
+        kn = np.full_like(r, material.young * DISK_THICKNESS)
+    return kn, material.stiffness_ratio * kn
+
+
+def grain_time_steps(radii: np.ndarray, material: Material, dim: int, mass: np.ndarray | None = None,
+                     inertia: np.ndarray | None = None, rmax: float | None = None) -> np.ndarray:
+    """Each grain's stability limit ``min(sqrt(m_i / (kn_i + ks_i)), sqrt(I_i / (ks_i r_i^2)))`` (s). O(n).
+
+    ``kn_i`` is the stiffest normal spring grain ``i`` can have (see
+    :func:`critical_time_step`, whose value is the minimum of these), with its
+    largest partner of radius ``rmax`` (default: the largest radius). ``mass``
+    and ``inertia`` default to :func:`grain_mass` and :func:`grain_inertia`.
+    """
+    r = np.asarray(radii, dtype=np.float64).reshape(-1)
+    if r.size == 0 or not np.all(r > 0) or not np.all(np.isfinite(r)):
+        raise ValueError("critical_time_step: radii must be finite and > 0")
+    m = grain_mass(r, material.density, dim) if mass is None else np.asarray(mass, dtype=np.float64)
+    inertia = grain_inertia(r, m, dim) if inertia is None else np.asarray(inertia, dtype=np.float64)
+    kn, ks = _stiffest_springs(r, material, dim, float(r.max()) if rmax is None else float(rmax))
+    tau = np.sqrt(m / (kn + ks))
+    if material.stiffness_ratio > 0:
+        tau = np.minimum(tau, np.sqrt(inertia / (ks * r**2)))
+    return tau
+
+
+def scaled_masses(radii: np.ndarray, material: Material, dim: int,
+                  floor_radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Masses and inertias with the light grains made heavier: no grain's time step below a grain's of ``floor_radius``.
+
+    Density scaling for quasi-static runs (compaction to rest, PFC's "density
+    scaling"): the stability limit of a sphere falls with its radius
+    (``sqrt(m/k) ~ r``), so in a wide distribution the smallest grains set a time
+    step tens of times below the one the load-bearing grains need. Every grain
+    whose :func:`grain_time_steps` value is below that of a grain of radius
+    ``floor_radius`` (with the same largest partner) gets its mass and inertia
+    multiplied by ``(tau_floor / tau_i)^2``, which brings it to ``tau_floor``; the
+    others keep their own. Static equilibria do not depend on masses; the path
+    to them does (the scaled grains react more slowly). O(n).
+
+    Returns
+    -------
+    mass, inertia : ndarray, shape (n,)
+        Grains at or above the floor keep :func:`grain_mass` / :func:`grain_inertia` bit for bit.
+    """
+    r = np.asarray(radii, dtype=np.float64).reshape(-1)
+    if isinstance(floor_radius, bool) or not isinstance(floor_radius, (int, float, np.integer, np.floating)) or \
+            not np.isfinite(floor_radius) or floor_radius <= 0:
+        raise ValueError(f"scaled_masses: floor_radius must be a finite number > 0, got {floor_radius!r}")
+    m = grain_mass(r, material.density, dim)
+    inertia = grain_inertia(r, m, dim)
+    rmax = float(r.max())
+    tau = grain_time_steps(r, material, dim, m, inertia, rmax)
+    floor = float(grain_time_steps(np.array([float(floor_radius)]), material, dim, rmax=max(rmax, floor_radius))[0])
+    low = tau < floor
+    if low.any():
+        factor = (floor / tau[low]) ** 2
+        m = m.copy()
+        inertia = inertia.copy()
+        m[low] *= factor
+        inertia[low] *= factor
+    return m, inertia
+
+
 def critical_time_step(radii: np.ndarray, material: Material, dim: int) -> float:
     """The stability limit of the explicit integration: ``min_i sqrt(m_i / k_i)`` over grains and rotations.
 
@@ -178,18 +247,4 @@ def critical_time_step(radii: np.ndarray, material: Material, dim: int) -> float
     >>> round(dt * 1e6, 3)
     9.424
     """
-    r = np.asarray(radii, dtype=np.float64).reshape(-1)
-    if r.size == 0 or not np.all(r > 0) or not np.all(np.isfinite(r)):
-        raise ValueError("critical_time_step: radii must be finite and > 0")
-    m = grain_mass(r, material.density, dim)
-    inertia = grain_inertia(r, m, dim)
-    rmax = float(r.max())
-    if dim == 3:
-        kn = 2.0 * material.young * r * rmax / (r + rmax)
-    else:
-        kn = np.full_like(r, material.young * DISK_THICKNESS)
-    ks = material.stiffness_ratio * kn
-    dt = float(np.min(np.sqrt(m / (kn + ks))))
-    if material.stiffness_ratio > 0:
-        dt = min(dt, float(np.min(np.sqrt(inertia / (ks * r**2)))))
-    return dt
+    return float(np.min(grain_time_steps(radii, material, dim)))

@@ -40,7 +40,7 @@ from . import _kernels as K
 from .contacts import BrokenBonds, Contacts, broken_bonds, contacts_of
 from .control import Control
 from .grains import MAX_OVERLAP, as_grains, pair_overlaps
-from .material import Material, critical_time_step, grain_inertia, grain_mass
+from .material import Material, critical_time_step, grain_inertia, grain_mass, grain_time_steps, scaled_masses
 from .stress import love_weber_stress
 
 __all__ = ["DEMInstability", "DEMResult", "DEMSimulation", "DEMState"]
@@ -164,6 +164,12 @@ class DEMSimulation(SteppingModel):
         Largest starting overlap (fraction of the smaller radius); default 0.05.
     parallel : bool, optional
         Kernel form (same bytes either way); default: parallel when numba has more than one thread.
+    mass_scaling : float, optional
+        Density scaling for quasi-static runs (:func:`~poregas.dem.material.scaled_masses`): grains whose
+        stability time step is below that of a grain of ``mass_scaling`` mean radii (in (0, 1]) get the mass
+        and inertia that bring them up to it, so ``dt`` follows the load-bearing grains rather than the
+        smallest ones; porosity and stresses use the real volumes, kinetic energies and damping the scaled
+        masses. None (default): real masses.
     """
 
     name = "dem"
@@ -172,7 +178,8 @@ class DEMSimulation(SteppingModel):
     def __init__(self, grains, material: Material, *, dt: float | None = None, dt_safety: float = 0.2,
                  gravity=None, skin: float | None = None, fixed=None, driven=None, velocities=None,
                  angular_velocities=None, fixed_rotation=None, bonds: bool = False, bond_tolerance: float = 0.01,
-                 steps_per_record: int = 100, max_overlap: float = MAX_OVERLAP, parallel: bool | None = None):
+                 steps_per_record: int = 100, max_overlap: float = MAX_OVERLAP, parallel: bool | None = None,
+                 mass_scaling: float | None = None):
         if not isinstance(material, Material):
             raise TypeError(f"DEMSimulation: material must be a Material, got {type(material).__name__}")
         g = as_grains(grains, max_overlap=max_overlap)
@@ -180,9 +187,14 @@ class DEMSimulation(SteppingModel):
         self.box, self.dim, self.n = g.box, g.dim, g.n
         d, n = self.dim, self.n
         self.r = g.r
-        self.mass = grain_mass(g.r, material.density, d)
-        self.inertia = grain_inertia(g.r, self.mass, d)
-        self.dt_critical = critical_time_step(g.r, material, d)
+        self.mass_scaling = self._mass_scaling(mass_scaling)
+        if self.mass_scaling is None:
+            self.mass = grain_mass(g.r, material.density, d)
+            self.inertia = grain_inertia(g.r, self.mass, d)
+            self.dt_critical = critical_time_step(g.r, material, d)
+        else:
+            self.mass, self.inertia = scaled_masses(g.r, material, d, self.mass_scaling * float(g.r.mean()))
+            self.dt_critical = float(np.min(grain_time_steps(g.r, material, d, self.mass, self.inertia)))
         if isinstance(dt_safety, bool) or not isinstance(dt_safety, (int, float)) or not 0 < dt_safety <= 1:
             raise ValueError(f"DEMSimulation: dt_safety must be in (0, 1], got {dt_safety!r}")
         if dt is None:
@@ -241,13 +253,23 @@ class DEMSimulation(SteppingModel):
         self.inv_m = np.where(self.held, 0.0, 1.0 / self.mass)
         self.inv_i = np.where(self.held | self.no_rotation, 0.0, 1.0 / self.inertia)
         self.seconds = 0.0
-        self.grain_volume = float(self.mass.sum() / material.density)
+        self.grain_volume = float(grain_mass(g.r, material.density, d).sum() / material.density)
         self.lengths0 = self.box.lengths.copy()
         self.volume0 = float(np.prod(self.lengths0))
         self._control = Control()
         self.state = None
 
     # ------------------------------------------------------------ inputs
+    @staticmethod
+    def _mass_scaling(value) -> float | None:
+        if value is None:
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or \
+                not math.isfinite(value) or not 0 < value <= 1:
+            raise ValueError(f"DEMSimulation: mass_scaling must be in (0, 1] (a fraction of the mean radius) "
+                             f"or None, got {value!r}")
+        return float(value)
+
     @staticmethod
     def _vector(name, value, d) -> np.ndarray:
         if value is None:
@@ -272,6 +294,8 @@ class DEMSimulation(SteppingModel):
         params = {"material": self.material.to_dict(), "dt": self.dt, "gravity": self.gravity.tolist(),
                   "skin": self.skin, "steps_per_record": self.steps_per_record, "bonds": self.bonds,
                   "bond_tolerance": self.bond_tolerance, "box": self.box.to_dict()}
+        if self.mass_scaling is not None:
+            params["mass_scaling"] = self.mass_scaling
         return params, {"x": self.grains.x, "r": self.r, "v0": self.v0, "w0": self.w0, "held": self.held,
                         "no_rotation": self.no_rotation}
 
@@ -368,12 +392,19 @@ class DEMSimulation(SteppingModel):
         rmean = float(self.r.mean())
         vmax = control.max_wall_velocity or 1e-3 * rmean / self.dt
         ratemax = control.max_strain_rate or 1e-4 / self.dt
-        sp = np.array([control.gain, vmax, ratemax])
+        sp = np.array([control.gain, vmax, ratemax, control.memory])
+        mp = self.mp
+        if control.friction is not None or control.wall_friction is not None:
+            mp = mp.copy()
+            if control.friction is not None:
+                mp[K.MU_] = control.friction
+            if control.wall_friction is not None:
+                mp[K.WMU_] = control.wall_friction
         parallel = self.parallel if self.parallel is not None else numba.get_num_threads() > 1
         ext = np.zeros((self.n, d)) if ext is None else ext
         status, info, done, s.pint, s.pflt, s.cap = K.run_steps(
             s.x, s.v, s.w, s.f, s.t, self.r, self.mass, self.inv_m, self.inv_i, self.held, ext, self.gravity,
-            self.mp, self.dt, n_steps, s.step, s.time, s.lengths, self.box.periodic.copy(), s.origin, wmode, wtarget,
+            mp, self.dt, n_steps, s.step, s.time, s.lengths, self.box.periodic.copy(), s.origin, wmode, wtarget,
             s.wall_pos, s.wall_vel, s.wall_force, s.wall_stiff, s.wfs, s.wfn, s.wov, cmode, ctarget, s.cell_rate,
             sp, s.pint, s.pflt, s.xref, self.skin, s.bij, s.bstate, s.bfloat, bool(parallel), bool(init),
             int(s.cap))

@@ -5,7 +5,14 @@ in 3D and y in 2D):
 
 1. **Consolidation.** Every boundary is servo-controlled to the confining
    stress ``s3``: the six (four) rigid walls of a wall sample, or every axis of
-   a stress-controlled periodic cell. It ends at the first record where every
+   a stress-controlled periodic cell. The grains may consolidate with a lower
+   friction than they are tested with (``consolidation_friction``; a wall
+   sample by default without friction, YADE's and PFC's way to a dense sample:
+   a pack cut out of a periodic one is loose at its walls, porosity 0.42-0.49 at
+   500 spheres when consolidated with mu = 0.5); grain-wall contacts take the
+   lower of that and the wall friction. The loading runs with the material's
+   friction: the switch is part of each record's :class:`Control`, so a resumed
+   run replays it. It ends at the first record where every
    boundary stress is within ``stress_tol`` (1 %) of ``s3`` and the unbalanced
    force ratio (mean net force / mean contact force) is below
    ``unbalanced_tol`` (:data:`UNBALANCED_TOL`: 0.01 between walls, YADE's usual
@@ -21,7 +28,11 @@ in 3D and y in 2D):
    MiDi 2004, da Cruz et al. 2005). It ends at the axial strain ``axial_strain``.
 
 The schedule (:class:`TriaxialSchedule`) is a pure function of the run's rows,
-so a resumed run replays it. Measured quantities: ``s1`` and ``s3`` are the
+so a resumed run replays it. Servo walls follow YADE's ``TriaxialStressController`` (:class:`Control` with
+``gain`` 0.75 and ``memory`` 0.8, :data:`WALL_SERVO`): the lateral walls of a
+dilating sample must keep moving, and the plain PFC rule (gain 0.5) let s3 drift
+1.7-1.9 % below its target during loading against YADE's 0.3 %. The periodic
+cell keeps the plain rule (gain 0.5). Measured quantities: ``s1`` and ``s3`` are the
 mean normal stresses of the axial and the lateral walls (the boundary stresses
 a laboratory measures), or the diagonal of the Love–Weber stress in a
 periodic cell; the deviator is ``q = s1 - s3``; the mobilised friction angle
@@ -45,7 +56,8 @@ from .control import Control
 from .material import Material
 from .simulation import DEMResult, DEMSimulation
 
-__all__ = ["CURVE_COLUMNS", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "VTK_EVERY", "Frame", "TriaxialResult",
+__all__ = ["CELL_SERVO", "CURVE_COLUMNS", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "VTK_EVERY", "WALL_SERVO", "Frame",
+           "TriaxialResult",
            "TriaxialSchedule", "boundary_sample", "frame_of", "friction_angle_deg",
            "peak_and_residual", "run_triaxial", "sample_packing", "wall_sample"]
 
@@ -60,6 +72,10 @@ _AX = "xyz"
 UNBALANCED_TOL = {"walls": 0.01, "periodic": 0.05}
 #: Records between two VTK frames.
 VTK_EVERY = 20
+#: Servo of the walls (``Control`` gain and memory): YADE's TriaxialStressController (stressDamping 0.25, 0.8).
+WALL_SERVO = {"gain": 0.75, "memory": 0.8}
+#: Servo of a stress-controlled periodic cell: the plain rule.
+CELL_SERVO = {"gain": 0.5, "memory": 0.0}
 
 
 def friction_angle_deg(s1, s3) -> np.ndarray:
@@ -143,12 +159,20 @@ class TriaxialSchedule:
         default :data:`UNBALANCED_TOL`).
     max_consolidation_records : int
         Records after which a consolidation that has not converged is an error.
+    consolidation_friction : float, optional
+        Grain friction during consolidation (grain-wall: the lower of this and the
+        material's wall friction); None: the material's, unchanged.
+    servo : dict, optional
+        ``gain`` and ``memory`` of the servo (default :data:`WALL_SERVO` between walls,
+        :data:`CELL_SERVO` in a periodic cell).
     """
 
     def __init__(self, confining: float, axis: int, rate: float, axial_strain: float, *, periodic: bool, dim: int,
                  steps_per_record: int, wall_speed_cap: float | None = None, cell_rate_cap: float | None = None,
                  stress_tol: float = 0.01,
-                 unbalanced_tol: float | None = None, max_consolidation_records: int = 2000) -> None:
+                 unbalanced_tol: float | None = None, max_consolidation_records: int = 2000,
+                 consolidation_friction: float | None = None, wall_friction: float | None = None,
+                 servo: dict | None = None) -> None:
         self.confining, self.axis, self.rate, self.axial_strain = float(confining), int(axis), float(rate), \
             float(axial_strain)
         self.periodic, self.dim, self.steps_per_record = bool(periodic), int(dim), int(steps_per_record)
@@ -157,6 +181,9 @@ class TriaxialSchedule:
             unbalanced_tol = UNBALANCED_TOL["periodic" if periodic else "walls"]
         self.stress_tol, self.unbalanced_tol = float(stress_tol), float(unbalanced_tol)
         self.max_consolidation_records = int(max_consolidation_records)
+        self.consolidation_friction = None if consolidation_friction is None else float(consolidation_friction)
+        self.wall_friction = None if wall_friction is None else float(wall_friction)
+        self.servo = dict(servo if servo is not None else (CELL_SERVO if periodic else WALL_SERVO))
         self._start: int | None = None
 
     def params(self) -> dict:
@@ -165,7 +192,10 @@ class TriaxialSchedule:
                 "periodic": self.periodic, "steps_per_record": self.steps_per_record,
                 "wall_speed_cap": self.wall_speed_cap, "cell_rate_cap": self.cell_rate_cap,
                 "stress_tol": self.stress_tol,
-                "unbalanced_tol": self.unbalanced_tol, "max_consolidation_records": self.max_consolidation_records}
+                "unbalanced_tol": self.unbalanced_tol, "max_consolidation_records": self.max_consolidation_records,
+                **({} if self.consolidation_friction is None else
+                   {"consolidation_friction": self.consolidation_friction, "wall_friction": self.wall_friction}),
+                **({} if self.servo == CELL_SERVO else {"servo": self.servo})}
 
     def total(self) -> None:
         """Unknown in advance (consolidation ends when converged)."""
@@ -191,23 +221,31 @@ class TriaxialSchedule:
         self._start = next((k for k, row in enumerate(rows) if self.consolidated(row)), None)
         return self._start
 
+    def _friction(self) -> dict:
+        """The Control's friction overrides of the consolidation (none without ``consolidation_friction``)."""
+        mu = self.consolidation_friction
+        if mu is None:
+            return {}
+        wall = mu if self.wall_friction is None else min(mu, self.wall_friction)
+        return {"friction": mu, "wall_friction": wall}
+
     def _consolidation(self) -> Control:
         if self.periodic:
             return Control(n_steps=self.steps_per_record, cell_stress={a: self.confining for a in _AX[: self.dim]},
-                           max_strain_rate=self.cell_rate_cap)
+                           max_strain_rate=self.cell_rate_cap, **self.servo, **self._friction())
         return Control(n_steps=self.steps_per_record, wall_stress={f: self.confining for f in face_names(self.dim)},
-                       max_wall_velocity=self.wall_speed_cap)
+                       max_wall_velocity=self.wall_speed_cap, **self.servo, **self._friction())
 
     def _loading(self, length0: float) -> Control:
         a = _AX[self.axis]
         if self.periodic:
             lateral = {b: self.confining for b in _AX[: self.dim] if b != a}
             return Control(n_steps=self.steps_per_record, strain_rate={a: self.rate}, cell_stress=lateral,
-                           max_strain_rate=10.0 * self.rate)
+                           max_strain_rate=10.0 * self.rate, **self.servo)
         speed = 0.5 * self.rate * length0
         lateral = {f: self.confining for f in face_names(self.dim) if f[0] != a}
         return Control(n_steps=self.steps_per_record, wall_velocity={f"{a}-": speed, f"{a}+": speed},
-                       wall_stress=lateral, max_wall_velocity=self.wall_speed_cap)
+                       wall_stress=lateral, max_wall_velocity=self.wall_speed_cap, **self.servo)
 
     def next(self, model: DEMSimulation, done: int) -> Control | None:
         """The Control of the next record, or None once the axial strain is reached.
@@ -411,7 +449,10 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
     cap = max(10.0 * 0.5 * rate * length, 1e-3 * sample.mean_radius / sim.dt)
     schedule = TriaxialSchedule(config.confining, axis, rate, config.axial_strain, periodic=periodic, dim=dim,
                                 steps_per_record=steps_per_record, wall_speed_cap=None if periodic else cap,
-                                cell_rate_cap=1e-5 / sim.dt if periodic else None)
+                                cell_rate_cap=1e-5 / sim.dt if periodic else None,
+                                consolidation_friction=config.consolidation_for(periodic),
+                                wall_friction=material.wall_friction if material.wall_friction is not None
+                                else material.friction)
     ckpt = None
     if config.checkpoint_dir is not None:
         params, arrays = sim.identity()
@@ -435,6 +476,9 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
         "axial_strain_end": config.axial_strain, "young": config.young, "density": config.density,
         "stiffness_ratio": config.stiffness_ratio, "damping": config.damping, "seed": config.seed,
         "wall_friction": material.friction if config.wall_friction is None else config.wall_friction,
+        "consolidation_friction": config.friction if schedule.consolidation_friction is None
+        else schedule.consolidation_friction, "servo_gain": schedule.servo["gain"],
+        "servo_memory": schedule.servo["memory"],
         "packing": config.packing, "mean_radius": float(sample.mean_radius),
         "residual_fraction": RESIDUAL_FRACTION,
     }
