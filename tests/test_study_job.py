@@ -108,3 +108,25 @@ def test_study_config_refuses_what_the_command_refuses_in_one_line(options, erro
     with pytest.raises(error) as info:
         StudyConfig(**options)
     assert str(info.value) == message
+
+
+def test_study_on_the_dask_engine_gives_the_study_run_one_sediment_after_another(runs):
+    # two worker threads of a LocalCluster (the engine of --full and of poregas sweep; processes=False spares the
+    # spawn, and the spawned-worker result is the test above): the sediments finish in any order, the result
+    # must be the serial one, number for number
+    from poregas.sweep import Engine
+
+    config, local, _ = runs
+    with Engine(workers=2, processes=False) as engine:
+        parallel = study_job(config, engine=engine)
+    assert _same_result(parallel, local)
+    assert (parallel.sources, parallel.dc) == (config.sources, config.dc)
+
+
+def test_study_on_the_engine_names_the_sediment_it_cannot_pack():
+    from poregas.study import Sediment, run_study
+    from poregas.sweep import Engine
+
+    seds = [Sediment("two", 2, "mono", 1.0, 0.0), Sediment("three", 3, "mono", 1.0, 0.0)]
+    with Engine(workers=1, processes=False) as engine, pytest.raises(ValueError, match=r"^sediment two \(2 grains\)"):
+        run_study(seds, engine=engine)

@@ -29,6 +29,33 @@ def test_study_writes_table_figures_and_report(report):
     assert "Table 1" in (report / "report.html").read_text()
 
 
+def test_study_report_is_one_page_with_every_figure_embedded_and_every_table_filled(report):
+    import base64
+
+    from tests.test_report import Page
+
+    page = Page((report / "report.html").read_text())
+    pngs = sorted(p.name for p in report.glob("*.png"))
+    embedded = [base64.b64decode(src.split(",", 1)[1]) for src in page.images]
+    assert all(src.startswith("data:image/png;base64,") for src in page.images)
+    assert sorted(embedded) == sorted((report / name).read_bytes() for name in pngs)  # each figure, once
+    assert len(page.tables) >= 8  # options, sediments, Table 1, Table 2, boundary, comparisons, porosity, versions
+    for table in page.tables:
+        header, *rows = table
+        assert rows and all(len(r) == len(header) and all(r) for r in rows), header
+
+
+def test_study_report_states_its_parameters_and_software_versions(report):
+    from tests.test_report import Page
+    from poregas.report import versions
+
+    tables = Page((report / "report.html").read_text()).tables
+    options = dict(map(tuple, tables[0][1:]))
+    assert options["--sources"] == "5" and options["--dc"] == "0.05" and options["set"] == "quick set"
+    assert [r[1] for r in tables[1][1:]] == [str(N)] * 7  # the sediments and their sizes
+    assert dict(map(tuple, tables[-1][1:])) == versions()
+
+
 def test_study_threshold_falls_with_sorting(report):
     table = read_csv(report / "table1.csv")
     ct, s0 = table["threshold_curvature"], table["trask_sorting"]
