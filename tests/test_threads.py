@@ -62,3 +62,157 @@ def test_a_pack_made_with_one_and_with_two_threads_is_identical(seed):
                          text=True, timeout=600)
     assert run.returncode == 0, run.stderr
     assert run.stdout.split() == ["same", "1000"]
+
+
+# --- the threading layer poregas chooses ---------------------------------------------------------------------
+
+from poregas import threads  # noqa: E402
+from poregas.cli import _common  # noqa: E402
+from poregas.cli.main import apply_threads, main  # noqa: E402
+
+_DEFAULT = threads.NUMBA_DEFAULT_LAYERS
+_OURS = threads.PREFERRED_LAYERS
+
+
+@pytest.mark.parametrize("environ, requested, current, started, changed, says", [
+    ({}, "default", _DEFAULT, False, True, "poregas set numba's threading-layer order to 'omp tbb workqueue'"),
+    ({}, "default", _OURS, True, True, "poregas set"),  # after the import: poregas's order, started or not
+    ({"NUMBA_THREADING_LAYER": "tbb"}, "tbb", _DEFAULT, False, False, "NUMBA_THREADING_LAYER=tbb set in the env"),
+    ({"NUMBA_THREADING_LAYER_PRIORITY": "workqueue omp tbb"}, "default", ("workqueue", "omp", "tbb"), False, False,
+     "NUMBA_THREADING_LAYER_PRIORITY='workqueue omp tbb' set in the environment"),
+    ({}, "threadsafe", _DEFAULT, False, False, "numba.config.THREADING_LAYER = 'threadsafe' set by the program"),
+    ({}, "default", ("workqueue", "tbb", "omp"), False, False,
+     "numba.config.THREADING_LAYER_PRIORITY = 'workqueue tbb omp' set by the program"),
+    ({}, "default", _DEFAULT, True, False, "numba's threading layer had started before poregas was imported"),
+    ({"NUMBA_THREADING_LAYER": " "}, "default", _DEFAULT, False, True, "poregas set"),  # blank counts as unset
+])
+def test_the_layer_order_is_poregas_s_only_where_nobody_chose_one(environ, requested, current, started, changed, says):
+    choice = threads._decide(environ, requested, current, started)
+    assert choice.changed is changed
+    assert choice.priority == (_OURS if changed else current)
+    assert choice.requested == requested
+    assert choice.reason.startswith(says)
+
+
+_LAYER_PROBE = textwrap.dedent("""
+    import json, numba
+    {before}
+    import poregas
+    numba.get_num_threads()  # starts numba's threading layer without compiling anything
+    print(json.dumps({{"priority": numba.config.THREADING_LAYER_PRIORITY, "layer": poregas.threading_layer(),
+                      "changed": poregas.threading_layer_choice().changed}}))
+""")
+
+
+def _probe(before: str = "", **env: str) -> dict:
+    import json
+
+    clean = {k: v for k, v in os.environ.items() if k not in ("NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY")}
+    run = subprocess.run([sys.executable, "-c", _LAYER_PROBE.format(before=before)], env=clean | env,
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout)
+
+
+def _first_loadable(order) -> str:
+    import importlib
+
+    for name in order:
+        try:
+            importlib.import_module(f"numba.np.ufunc.{'tbbpool' if name == 'tbb' else name + 'pool' if name == 'omp' else name}")
+            if name == "tbb":
+                from numba.np.ufunc.parallel import _check_tbb_version_compatible
+
+                _check_tbb_version_compatible()
+        except (ImportError, ValueError):
+            continue
+        return name
+    raise AssertionError("no threading layer loads")
+
+
+def test_import_poregas_makes_numba_start_the_first_loadable_layer_of_poregas_s_order():
+    got = _probe()
+    assert got["priority"] == list(_OURS)
+    assert got["changed"] is True
+    assert got["layer"] == _first_loadable(_OURS)  # omp wherever an OpenMP runtime loads
+
+
+def test_a_layer_the_user_or_the_program_chose_is_the_layer_numba_runs():
+    assert _probe(NUMBA_THREADING_LAYER="workqueue")["layer"] == "workqueue"
+    got = _probe("numba.config.THREADING_LAYER_PRIORITY = ['workqueue', 'omp', 'tbb']")
+    assert (got["layer"], got["changed"]) == ("workqueue", False)
+    started = _probe("numba.get_num_threads()")  # numba's own order, started before poregas came
+    assert (started["priority"], started["changed"]) == (list(_DEFAULT), False)
+    assert started["layer"] == _first_loadable(_DEFAULT)
+
+
+# --- the cores available and the default thread count ---------------------------------------------------------
+
+def _cgroup_tree(tmp_path, files: dict[str, str], self_cgroup: str):
+    for rel, text in files.items():
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text(text)
+    proc = tmp_path / "proc_self_cgroup"
+    proc.write_text(self_cgroup)
+    return tmp_path, proc
+
+
+@pytest.mark.parametrize("files, self_cgroup, limit", [
+    ({"cpu.max": "150000 100000\n"}, "0::/\n", 1.5),                                   # v2, container root
+    ({"job/cpu.max": "50000 100000\n", "cpu.max": "max 100000\n"}, "0::/job\n", 0.5),  # v2, own cgroup
+    ({"cpu.max": "max 100000\n"}, "0::/\n", None),                                     # v2, no quota
+    ({"cpu/cpu.cfs_quota_us": "250000\n", "cpu/cpu.cfs_period_us": "100000\n"}, "1:cpu:/\n", 2.5),  # v1
+    ({"cpu,cpuacct/a/cpu.cfs_quota_us": "100000\n", "cpu,cpuacct/a/cpu.cfs_period_us": "100000\n"},
+     "4:cpu,cpuacct:/a\n", 1.0),
+    ({"cpu/cpu.cfs_quota_us": "-1\n", "cpu/cpu.cfs_period_us": "100000\n"}, "1:cpu:/\n", None),  # v1, no quota
+    ({}, "", None),                                                                                # no cgroup
+])
+def test_the_cgroup_cpu_quota_is_read_as_quota_over_period(tmp_path, files, self_cgroup, limit):
+    root, proc = _cgroup_tree(tmp_path, files, self_cgroup)
+    assert threads._cgroup_cpu_limit(root, proc) == limit
+
+
+@pytest.mark.parametrize("affinity, limit, cores", [(8, None, 8), (8, 1.5, 2), (8, 0.5, 1), (8, 2.0, 2), (2, 16.0, 2)])
+def test_available_cores_is_the_affinity_capped_by_the_quota_rounded_up(monkeypatch, affinity, limit, cores):
+    monkeypatch.setattr(threads.os, "sched_getaffinity", lambda pid: set(range(affinity)))
+    monkeypatch.setattr(threads, "_cgroup_cpu_limit", lambda: limit)
+    assert threads.available_cores() == cores
+
+
+def test_the_default_thread_count_is_the_available_cores_within_numba_s_pool(monkeypatch):
+    pool = numba.config.NUMBA_NUM_THREADS
+    assert 1 <= poregas.default_num_threads() == min(pool, poregas.available_cores()) <= len(os.sched_getaffinity(0))
+    monkeypatch.setattr(threads, "available_cores", lambda: pool + 5)
+    assert threads.default_num_threads() == pool
+    monkeypatch.setattr(threads, "available_cores", lambda: 1)
+    assert threads.default_num_threads() == 1
+
+
+# --- poregas --threads ------------------------------------------------------------------------------------------
+
+def test_apply_threads_sets_the_count_given_or_the_default():
+    before = numba.get_num_threads()
+    try:
+        assert apply_threads(1) == 1 and numba.get_num_threads() == 1
+        assert apply_threads(None) == poregas.default_num_threads() == numba.get_num_threads()
+    finally:
+        numba.set_num_threads(before)
+
+
+def test_the_threads_option_above_numba_s_pool_is_refused_naming_the_option_and_range(capsys, tmp_path):
+    high = numba.config.NUMBA_NUM_THREADS
+    with pytest.raises(_common.UserError, match=rf"^--threads must be between 1 and {high} .*NUMBA_NUM_THREADS.*"
+                                                rf"got {high + 1}$"):
+        apply_threads(high + 1)
+    code = main(["--threads", str(high + 1), "pack", "--n", "20", "--out", str(tmp_path / "p"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith(f"poregas pack: error: --threads must be between 1 and {high}")
+    assert not (tmp_path / "p" / "packing.xyzr").exists()
+
+
+def test_the_version_line_names_the_layer_order_and_the_default_thread_count(capsys):
+    with pytest.raises(SystemExit):
+        main(["--version"])
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps the line
+    assert out.startswith(f"poregas {poregas.__version__} (numba {numba.__version__}; threading layer order ")
+    assert f"{poregas.default_num_threads()} threads by default" in out

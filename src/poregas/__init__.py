@@ -3,10 +3,30 @@
 Subpackages follow the flow of data (see DESIGN.md):
 ``packing`` -> ``network`` -> ``drainage`` -> ``analysis``, and ``packing`` ->
 ``levelset``; ``io``, ``plots`` and ``cli`` sit on top.
+
+Importing poregas puts OpenMP first in numba's threading-layer order unless
+the user or the program chose a layer already (see :mod:`poregas.threads`;
+:func:`threading_layer_choice` says what was decided and why).
 """
 
 __version__ = "0.1.0"
 
-from .threads import set_num_threads
+from .threads import (
+    available_cores,
+    choose_threading_layer,
+    default_num_threads,
+    set_num_threads,
+    threading_layer,
+    threading_layer_choice,
+)
 
-__all__ = ["__version__", "set_num_threads"]
+choose_threading_layer()
+
+__all__ = [
+    "__version__",
+    "available_cores",
+    "default_num_threads",
+    "set_num_threads",
+    "threading_layer",
+    "threading_layer_choice",
+]

@@ -1,8 +1,237 @@
-"""The number of numba threads poregas's kernels use, for workers that share a machine."""
+"""numba's threading layer and thread count for poregas's parallel kernels: chosen so that no environment is slow.
+
+numba runs every ``prange`` kernel on a *threading layer* it picks, at the first
+parallel call, from what happens to be installed: TBB first whenever a TBB
+runtime is present (``apt-get install yade`` brings libtbb12; ``pip install
+tbb`` and conda environments do the same), then OpenMP, then its own
+workqueue. TBB is the wrong pick for poregas: numba's TBB layer builds a new
+``tbb::task_arena`` (and a scheduler observer) for every parallel region, and
+poregas's level-set kernels run many short regions (two per Euler step of the
+band), so a PQS run is up to 17x slower on TBB than on OpenMP
+(``benchmarks/threading_layers.py`` measures it, per region and per job).
+
+So ``import poregas`` calls :func:`choose_threading_layer`, which puts OpenMP
+first in numba's order (``omp tbb workqueue``: TBB stays the fallback, being
+thread-safe where workqueue is not) but only where that cannot override a
+choice: not when the user set ``NUMBA_THREADING_LAYER`` or
+``NUMBA_THREADING_LAYER_PRIORITY`` in the environment, nor when a program set
+``numba.config.THREADING_LAYER`` / ``THREADING_LAYER_PRIORITY`` before
+importing poregas, nor once numba's layer has started (it cannot change
+then). It changes nothing else: not the environment (child processes that
+do not import poregas keep numba's default), not the layer's spin waiting,
+not the thread count. :func:`threading_layer_choice` says what was decided
+and why; :func:`threading_layer` names the layer in use.
+
+:func:`available_cores` counts the cores the process may actually run on (its
+CPU affinity and, on Linux, its cgroup's CPU quota);
+:func:`default_num_threads` is the thread count poregas's command line uses
+unless ``poregas --threads N`` says otherwise. Results never depend on the
+layer or the thread count: every parallel kernel writes each output row from
+its own inputs and adds partial sums in a fixed order.
+"""
 
 from __future__ import annotations
 
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
 from numbers import Integral
+from pathlib import Path
+
+#: numba's threading layers in the order poregas prefers them (OpenMP first; TBB, thread-safe, before workqueue)
+PREFERRED_LAYERS: tuple[str, ...] = ("omp", "tbb", "workqueue")
+
+#: numba's own default order (``NUMBA_THREADING_LAYER_PRIORITY`` unset)
+NUMBA_DEFAULT_LAYERS: tuple[str, ...] = ("tbb", "omp", "workqueue")
+
+_ENV_LAYER = "NUMBA_THREADING_LAYER"
+_ENV_PRIORITY = "NUMBA_THREADING_LAYER_PRIORITY"
+
+
+@dataclass(frozen=True)
+class LayerChoice:
+    """What :func:`choose_threading_layer` decided about numba's threading layer.
+
+    Attributes
+    ----------
+    changed : bool
+        True if poregas set numba's layer order (``PREFERRED_LAYERS``); False if it left numba's as it was.
+    priority : tuple of str
+        numba's layer order after the decision (``numba.config.THREADING_LAYER_PRIORITY``).
+    requested : str
+        ``numba.config.THREADING_LAYER`` (``"default"`` unless a layer or a safety class was named).
+    reason : str
+        One line saying what decided it (for logs and ``poregas --version``-style reports).
+    """
+
+    changed: bool
+    priority: tuple[str, ...]
+    requested: str
+    reason: str
+
+
+def _layer_started() -> bool:
+    """True once numba has loaded its threading layer (from then on it cannot change)."""
+    from numba.np.ufunc import parallel
+
+    return bool(parallel._is_initialized)
+
+
+def _decide(environ: Mapping[str, str], requested: str, current: tuple[str, ...], started: bool) -> LayerChoice:
+    """The decision for numba's layer order given the environment, numba's two settings and whether it started."""
+
+    def keep(reason: str) -> LayerChoice:
+        return LayerChoice(False, current, requested, reason)
+
+    if environ.get(_ENV_LAYER, "").strip():
+        return keep(f"{_ENV_LAYER}={environ[_ENV_LAYER].strip()} set in the environment; poregas keeps it")
+    if environ.get(_ENV_PRIORITY, "").strip():
+        return keep(f"{_ENV_PRIORITY}={environ[_ENV_PRIORITY].strip()!r} set in the environment; poregas keeps it")
+    if requested.lower() != "default":
+        return keep(f"numba.config.THREADING_LAYER = {requested!r} set by the program; poregas keeps it")
+    if current != PREFERRED_LAYERS and current != NUMBA_DEFAULT_LAYERS:
+        return keep(f"numba.config.THREADING_LAYER_PRIORITY = {' '.join(current)!r} set by the program; "
+                    "poregas keeps it")
+    if current == NUMBA_DEFAULT_LAYERS and started:
+        return keep("numba's threading layer had started before poregas was imported; poregas keeps it")
+    return LayerChoice(True, PREFERRED_LAYERS, requested,
+                       f"poregas set numba's threading-layer order to '{' '.join(PREFERRED_LAYERS)}' (numba's own "
+                       "puts tbb first, which runs poregas's short parallel regions many times slower); set "
+                       f"{_ENV_LAYER} to choose another")
+
+
+def choose_threading_layer(environ: Mapping[str, str] | None = None) -> LayerChoice:
+    """Put OpenMP first in numba's threading-layer order unless a choice was made already; return the decision.
+
+    Called by ``import poregas``. Leaves numba as it is when ``environ``
+    (default: the process environment) names ``NUMBA_THREADING_LAYER`` or
+    ``NUMBA_THREADING_LAYER_PRIORITY``, when ``numba.config.THREADING_LAYER``
+    or ``THREADING_LAYER_PRIORITY`` differ from numba's defaults (a program
+    set them), or when numba's layer has started; otherwise sets
+    ``numba.config.THREADING_LAYER_PRIORITY`` to :data:`PREFERRED_LAYERS`
+    (numba reads it at its first parallel call). Calling it again changes
+    nothing more. Cost: imports numba.
+
+    Parameters
+    ----------
+    environ : mapping, optional
+        Where to look for the two variables (the process environment by default).
+
+    Returns
+    -------
+    LayerChoice
+        What was decided and why (what :func:`threading_layer_choice` says afterwards).
+    """
+    import numba
+
+    config = numba.config
+    choice = _decide(os.environ if environ is None else environ, str(config.THREADING_LAYER),
+                     tuple(config.THREADING_LAYER_PRIORITY), _layer_started())
+    if choice.changed and tuple(config.THREADING_LAYER_PRIORITY) != PREFERRED_LAYERS:
+        config.THREADING_LAYER_PRIORITY = list(PREFERRED_LAYERS)
+    return choice
+
+
+def threading_layer_choice() -> LayerChoice:
+    """What decides numba's threading layer in this process: poregas's order or a choice it kept, and why.
+
+    Reads the process environment and numba's settings as they are now (an
+    order equal to :data:`PREFERRED_LAYERS` counts as poregas's). Cost:
+    negligible.
+    """
+    import numba
+
+    config = numba.config
+    return _decide(os.environ, str(config.THREADING_LAYER), tuple(config.THREADING_LAYER_PRIORITY), _layer_started())
+
+
+def threading_layer() -> str | None:
+    """The threading layer numba runs poregas's parallel kernels on (``"omp"``, ``"tbb"``, ``"workqueue"``).
+
+    None while no parallel kernel has run in this process (numba loads its
+    layer at the first parallel call; :func:`threading_layer_choice` says
+    which order it will try). Cost: negligible.
+    """
+    import numba
+
+    try:
+        return str(numba.threading_layer())
+    except ValueError:
+        return None
+
+
+def _cgroup_cpu_limit(root: Path = Path("/sys/fs/cgroup"),
+                      proc_cgroup: Path = Path("/proc/self/cgroup")) -> float | None:
+    """The CPU quota of this process's cgroup in cores (``quota / period``), or None if there is none or it is unreadable.
+
+    Reads cgroup v2 ``cpu.max`` and cgroup v1 ``cpu.cfs_quota_us`` /
+    ``cpu.cfs_period_us`` of the process's own cgroup (``/proc/self/cgroup``)
+    and of the mount root (inside a container the two coincide); the smallest
+    quota found wins.
+    """
+    try:
+        lines = proc_cgroup.read_text().splitlines()
+    except OSError:
+        lines = []
+    v2_dirs, v1_dirs = [root], [root / "cpu", root / "cpu,cpuacct"]
+    for line in lines:
+        parts = line.split(":", 2)
+        if len(parts) != 3:
+            continue
+        _, controllers, path = parts
+        rel = path.lstrip("/")
+        if controllers == "":
+            v2_dirs.insert(0, root / rel)
+        elif "cpu" in controllers.split(","):
+            v1_dirs[:0] = [root / controllers / rel, root / "cpu" / rel]
+    limits = []
+    for d in v2_dirs:
+        try:
+            quota, period = (d / "cpu.max").read_text().split()[:2]
+        except (OSError, ValueError):
+            continue
+        if quota != "max" and float(period) > 0:
+            limits.append(float(quota) / float(period))
+    for d in v1_dirs:
+        try:
+            quota = float((d / "cpu.cfs_quota_us").read_text())
+            period = float((d / "cpu.cfs_period_us").read_text())
+        except (OSError, ValueError):
+            continue
+        if quota > 0 and period > 0:
+            limits.append(quota / period)
+    return min(limits) if limits else None
+
+
+def available_cores() -> int:
+    """The number of cores this process may run on: its CPU affinity, capped by its cgroup's CPU quota.
+
+    ``len(os.sched_getaffinity(0))`` (``os.cpu_count()`` where affinity is
+    unknown), lowered to ``ceil(quota / period)`` of the process's cgroup when
+    that sets a CPU quota (a container given 1.5 CPUs on a 16-core host has
+    2). At least 1. Cost: reads a few small files.
+    """
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    limit = _cgroup_cpu_limit()
+    if limit is not None:
+        cores = min(cores, math.ceil(limit - 1e-9))
+    return max(1, cores)
+
+
+def default_num_threads() -> int:
+    """The thread count poregas's command line uses by default: :func:`available_cores`, within numba's pool.
+
+    numba's pool (``numba.config.NUMBA_NUM_THREADS``, set by the
+    ``NUMBA_NUM_THREADS`` environment variable, else the affinity's size)
+    bounds it: ``min(pool, available_cores())``.
+    """
+    import numba
+
+    return max(1, min(int(numba.config.NUMBA_NUM_THREADS), available_cores()))
 
 
 def set_num_threads(n: int) -> int:
@@ -10,15 +239,15 @@ def set_num_threads(n: int) -> int:
 
     A sweep that runs several workers on one machine gives each ``n = cores /
     workers`` so they do not oversubscribe the cores. Results do not depend on
-    it: poregas's parallel kernels (``prange``, in the level-set code) write
-    each cell from its own inputs and add partial sums in a fixed order, and
-    the packing, network and drainage kernels are serial, so a pack, a network,
-    a drainage or a PQS run is bit-for-bit the same for any thread count.
+    it: poregas's parallel kernels (``prange``) write each output row from its
+    own inputs and add partial sums in a fixed order, so a pack, a network, a
+    drainage, a PQS or a DEM run is bit-for-bit the same for any thread count.
 
     Numba keeps this setting per Python thread (``numba.set_num_threads``): it
     applies to the kernels called from the thread that calls this function, so
     a worker that runs tasks in several threads sets it in each task. Cost:
-    negligible (imports numba on first use).
+    negligible, but the first call starts numba's threading layer (the one
+    :func:`threading_layer_choice` describes), after which it cannot change.
 
     Parameters
     ----------

@@ -7,8 +7,45 @@ import importlib
 import pkgutil
 import sys
 
-from .. import __version__
+from .. import __version__, threads
 from . import _common
+
+
+def _version() -> str:
+    """``poregas --version``: the version, numba's threading-layer decision and the default thread count."""
+    import numba
+
+    choice = threads.threading_layer_choice()
+    return (f"poregas {__version__} (numba {numba.__version__}; threading layer order "
+            f"{' '.join(choice.priority)}: {choice.reason}; {threads.default_num_threads()} threads by default, "
+            f"{threads.available_cores()} cores available)")
+
+
+def apply_threads(n: int | None) -> int:
+    """Set numba's thread count for this command: ``--threads N`` or :func:`poregas.default_num_threads`.
+
+    This starts numba's threading layer; if that is TBB (kept because the user
+    chose it), one warning line on stderr says that poregas runs several times
+    slower on it and how to choose OpenMP. Returns the thread count.
+
+    Raises
+    ------
+    UserError
+        ``n`` is more than numba's pool (``NUMBA_NUM_THREADS``).
+    """
+    import numba
+
+    high = int(numba.config.NUMBA_NUM_THREADS)
+    if n is not None and not 1 <= n <= high:
+        raise _common.UserError(f"--threads must be between 1 and {high} (numba's thread pool, set by the "
+                                f"NUMBA_NUM_THREADS environment variable), got {n}")
+    n = threads.default_num_threads() if n is None else n
+    threads.set_num_threads(n)
+    if threads.threading_layer() == "tbb":
+        print(f"poregas: warning: numba runs on its TBB threading layer "
+              f"({threads.threading_layer_choice().reason}), on which poregas's parallel kernels run several "
+              "times slower; NUMBA_THREADING_LAYER=omp chooses OpenMP", file=sys.stderr)
+    return n
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -17,7 +54,10 @@ def build_parser() -> argparse.ArgumentParser:
         prog="poregas",
         description="Grain-scale models of gas invasion into water-saturated sediments.",
     )
-    parser.add_argument("--version", action="version", version=f"poregas {__version__}")
+    parser.add_argument("--version", action="version", version=_version())
+    parser.add_argument("--threads", type=_common.positive_int, default=None, metavar="N",
+                        help="numba threads for every command (default: the cores available to the process, "
+                             f"{threads.default_num_threads()} here); results do not depend on it")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     import poregas.cli as pkg
 
@@ -41,6 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if getattr(args, "out", None) is not None:
             _common.check_out(args.out)
+        apply_threads(args.threads)
         return int(args.func(args) or 0)
     except _common.UserError as exc:
         print(f"poregas {args.command}: error: {exc}", file=sys.stderr)
