@@ -1,50 +1,103 @@
 """Coupled DEM + single-fluid speed: particle-steps per second and the cost split (grains / fluid / remeshing).
 
-    NUMBA_NUM_THREADS=1 python benchmarks/fluid_dem_speed.py --dim 3 --n 1000 --steps 200
+    NUMBA_NUM_THREADS=1 NUMBA_THREADING_LAYER=omp python benchmarks/fluid_dem_speed.py --dim 3 --n 1000 --steps 100
+    ... --yade        # also YADE's PeriodicFlowEngine on the same assembly (benchmarks/yade_flow_speed.py)
 
 A jammed periodic pack (poregas's generator), water-saturated, compacted at a
 constant cell strain rate (so the grains move, the domains change volume and
-the implicit update refactorises every step), for each pressure update; also
-the fixed-grain case (one factorisation reused). Prints one line per case.
-YADE's FlowEngine on the same assembly is the issue's reference (0.44 M
-particle-steps/s coupled at 1,000 spheres on this machine); it is not run here.
+the implicit update iterates every step), for each pressure update; also the
+fixed-grain case (one factorisation reused). ``--warmup`` coupled steps run
+first and are not timed (compilation, the first factorisation; YADE's run
+likewise starts with untimed steps: its first triangulation and factorisation).
+Prints one line per case: wall and CPU rates (on a loaded shared machine the
+CPU figure is the code's speed), the split grains / fluid / remeshing of the
+timed steps, the load average and numba's threading layer. With ``--yade``
+the same packing file, dt, strain rate, fluid bulk modulus and viscosity go to
+YADE (one thread, CHOLMOD, the triangulation in the foreground).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import sys
+import tempfile
 import time
+from pathlib import Path
 
+import numba
 import numpy as np
 
 from poregas.dem import Control, DEMSimulation, Material
 from poregas.dem.fluid import Fluid
 from poregas.dem.fluid_dem import FluidDEM
-from poregas.packing import generate_packing
+from poregas.packing import generate_packing, write_packing
+
+HERE = Path(__file__).resolve().parent
 
 
-def case(pack, fluid, update: str, steps: int, moving: bool, remesh_every: int) -> dict:
+def _layer() -> str | None:
+    try:
+        return numba.threading_layer()
+    except ValueError:  # no parallel kernel has run yet
+        return None
+
+
+def time_step(pack, fluid, update: str) -> tuple[float, float]:
+    """The DEM dt of the benchmark (0.2 of the dry critical step, 0.9 of the fluid's limit) and that limit."""
     material = Material(young=1e8, local_damping=0.2)
     probe = FluidDEM(DEMSimulation(pack, material), fluid, pressure_update=update)
     probe.dem.prepare()
     ds = probe.dem.state
     mesh = probe._build(ds.x, ds.lengths, ds.origin)
     limit = probe.fluid_time_step(mesh, probe._geometry(mesh, ds.x, ds.lengths, np.zeros(mesh.n_domains)))
-    dt = min(0.2 * probe.dem.dt_critical, 0.9 * limit)
+    return min(0.2 * probe.dem.dt_critical, 0.9 * limit), limit
+
+
+def case(pack, fluid, update: str, steps: int, moving: bool, remesh_every: int, warmup: int, dt: float,
+         rate: float) -> dict:
+    """One poregas run: ``warmup`` untimed coupled steps, then ``steps`` timed ones."""
+    material = Material(young=1e8, local_damping=0.2)
     sim = DEMSimulation(pack, material, dt=dt, fixed=None if moving else np.ones(pack.n, bool))
-    model = FluidDEM(sim, fluid, pressure_update=update, steps_per_record=steps, remesh_every=remesh_every)
-    ctrl = Control(strain_rate={a: 0.05 / (steps * dt) * 0.01 for a in "xyz"[:pack.dim]}) if moving else Control()
+    model = FluidDEM(sim, fluid, pressure_update=update, steps_per_record=max(warmup, 1), remesh_every=remesh_every)
+    ctrl = Control(strain_rate={a: rate for a in "xyz"[:pack.dim]}) if moving else Control()
     model.prepare()
-    t0 = time.perf_counter()
+    model.step(ctrl)
+    before = dict(model.seconds)
+    f0, i0 = model.solver.factorisations, model.solver.iterations
+    model.steps_per_record = steps
+    t0, c0 = time.perf_counter(), time.process_time()
     row = model.step(ctrl)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     s = model.conclude().summary()
-    return {"update": update, "moving": moving, "n": pack.n, "domains": s["n_domains"], "dt": dt,
-            "dt_fluid_limit_dem": limit, "steps": steps, "wall_s": wall,
-            "particle_steps_per_s": pack.n * steps / wall, "grains_s": s["seconds_grains"],
-            "fluid_s": s["seconds_fluid"], "remesh_s": s["seconds_remesh"], "remeshes": s["remeshes"],
-            "substeps": s["fluid_substeps"], "factorisations": s["factorisations"],
-            "mean_pressure": row["mean_pressure"], "mass_balance_error": row["mass_balance_error"]}
+    split = {k: model.seconds[k] - before[k] for k in model.seconds}
+    return {"code": "poregas", "update": update, "moving": moving, "n": pack.n, "domains": s["n_domains"], "dt": dt,
+            "steps": steps, "wall_s": wall, "cpu_s": cpu, "particle_steps_per_s": pack.n * steps / wall,
+            "particle_steps_per_cpu_s": pack.n * steps / cpu, "grains_s": split["grains"],
+            "fluid_s": split["fluid"], "remesh_s": split["remesh"], "remeshes": s["remeshes"],
+            "substeps": s["fluid_substeps"], "factorisations": model.solver.factorisations - f0,
+            "cg_iterations": model.solver.iterations - i0, "mean_pressure": row["mean_pressure"],
+            "mass_balance_error": row["mass_balance_error"], "load": os.getloadavg()[0], "layer": _layer()}
+
+
+def yade_case(pack, fluid, steps: int, warmup: int, dt: float, rate: float, remesh_every: int) -> dict:
+    """YADE's PeriodicFlowEngine on the same packing, dt, strain rate and fluid (``yade_flow_speed.py``)."""
+    sys.path.insert(0, str(HERE))
+    from yade_dem import run_yade
+
+    with tempfile.TemporaryDirectory(prefix="yade_flow_") as tmp:
+        path = Path(tmp) / "pack.xyzr"
+        write_packing(path, pack)
+        cfg = {"packing": str(path), "out_json": str(Path(tmp) / "out.json"), "n_steps": steps,
+               "warmup": warmup, "dt": dt, "strain_rate": rate, "young": 1e8, "local_damping": 0.2,
+               "bulk_modulus": fluid.bulk_modulus, "viscosity": fluid.viscosity,
+               "mesh_update": remesh_every or 1000}
+        r = run_yade(HERE / "yade_flow_speed.py", cfg, threads=1)
+    return {"code": "yade", "n": r["n_grains"], "domains": r["n_cells"], "dt": r["dt"], "steps": steps,
+            "wall_s": r["seconds"], "cpu_s": r["cpu_seconds"], "particle_steps_per_s": r["particle_steps_per_second"],
+            "particle_steps_per_cpu_s": r["particle_steps_per_cpu_second"], "grains_s": r["seconds_grains"],
+            "fluid_s": r["seconds_fluid"], "mean_pressure": r["mean_pressure"], "load": r["load_average"][0]}
 
 
 def main() -> None:
@@ -55,16 +108,33 @@ def main() -> None:
     ap.add_argument("--bulk-modulus", type=float, default=2.2e9)
     ap.add_argument("--remesh-every", type=int, default=0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--warmup", type=int, default=10, help="untimed coupled steps first")
+    ap.add_argument("--yade", action="store_true", help="also YADE's PeriodicFlowEngine (3D only)")
+    ap.add_argument("--json", help="also write the results to this file")
     a = ap.parse_args()
     pack = generate_packing(a.n, dim=a.dim, mean_radius=5e-4, seed=a.seed)
     fluid = Fluid(bulk_modulus=a.bulk_modulus, a0=0.02 * 5e-4, conductance="lubrication")
+    dt, _ = time_step(pack, fluid, "implicit")
+    rate = 0.05 / (a.steps * dt) * 0.01  # 0.05 % strain over the timed steps
+    out = []
     for update, moving in (("implicit", False), ("implicit", True), ("explicit", True)):
         try:
-            r = case(pack, fluid, update, a.steps, moving, a.remesh_every)
+            r = case(pack, fluid, update, a.steps, moving, a.remesh_every, a.warmup, dt, rate)
         except ValueError as exc:  # the explicit update with water: far too many sub-steps
             print(f"update={update} moving={moving}: refused: {exc}", flush=True)
             continue
+        out.append(r)
         print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
+    if a.yade:
+        if a.dim != 3:
+            raise SystemExit("fluid_dem_speed: --yade needs --dim 3 (YADE's flow engine is 3D)")
+        r = yade_case(pack, fluid, a.steps, a.warmup, dt, rate, a.remesh_every)
+        out.append(r)
+        print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
+    if a.json:
+        from poregas.io.files import write_json
+
+        write_json(a.json, {"results": out, "threads": numba.get_num_threads(), "layer": _layer()})
 
 
 if __name__ == "__main__":
