@@ -53,6 +53,18 @@ def test_slit_is_entered_at_two_over_its_width():
     assert sw[-1] < 0.1 and "haines" in "".join(res.curve["event"])
 
 
+@pytest.mark.parametrize("times", [4.0, 10.0])
+def test_a_first_step_far_above_entry_drains_the_slit_at_once(times):
+    # at kappa dx ~ 0.5-1.25 the front moves 3-5 cells between band rebuilds, past the band's
+    # evolved cells: the cell it outran must still evolve, or it stays wet for good and walls off
+    # the gas beyond it (before the fix: Sw 0.87 at 4 x and 0.23 at 10 x the entry curvature)
+    psi, grid = slit2d(cells=16)
+    k = times * 4.0
+    res = run_pqs(psi, grid, curvature_start=k, dkappa=1.0, kappa_max=k)
+    assert res.n_steps == 1 and res.entry_curvature == k
+    assert res.curve["sw"][0] < 0.01                 # no wet sheet left behind the front (0.004, 0.001)
+
+
 def test_tube_is_entered_at_two_over_its_radius():
     psi, grid = tube3d(cells=10)                       # 10 cells per radius
     res, err = _entry(psi, grid, 4.0, start=0.95)

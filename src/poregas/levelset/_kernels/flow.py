@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .stencil import _clamp, _minmod_select
+from .stencil import _clamp, _differs, _minmod_select
 
 
 @njit(cache=True, inline="always")
@@ -131,24 +131,37 @@ def evolve(phi, psi, band, coords, a, b, dx, dt, n_iter, kcap, work):
 
 
 @njit(cache=True, parallel=True)
-def _mark_band(pf, sf, af, band_all, limit, grain_depth, mark):
+def _mark_band(pf, sf, af, band_all, limit, grain_depth, mark, nx, ny, nz):
+    sx = ny * nz
     for qq in prange(band_all.size):
         c = band_all[np.int64(qq)]
-        if af[c] and abs(pf[c]) < limit and sf[c] < grain_depth:
+        if not (af[c] and sf[c] < grain_depth):
+            continue
+        if abs(pf[c]) < limit:
+            mark[c] = 1
+            continue
+        neg = pf[c] < 0.0
+        if (_differs(pf, c, c // sx, nx, sx, False, neg) or _differs(pf, c, (c // nz) % ny, ny, nz, False, neg)
+                or _differs(pf, c, c % nz, nz, 1, False, neg)):
             mark[c] = 1
 
 
 @njit(cache=True)
 def build_band(phi, psi, band_all, active, limit, grain_depth, mark):
-    """Cells of ``band_all`` with ``|phi| < limit``, ``psi < grain_depth`` and the ``active`` flag.
+    """Cells of ``band_all`` with ``|phi| < limit`` or a face neighbour of the other sign, ``psi < grain_depth``
+    and the ``active`` flag.
+
+    An interface cell always evolves: one whose value the front outran (a cell at
+    the band's edge that the interface reached within one rebuild interval) would
+    otherwise keep its sign for good and wall the phase behind it off.
 
     Returns the flat indices in grid order (for memory locality) and their
     ``(i, j, k)`` as int32 rows. ``mark`` is an all-zero uint8 scratch of the
     grid's size, left so.
     """
-    _, ny, nz = phi.shape
+    nx, ny, nz = phi.shape
     mf = mark.ravel()
-    _mark_band(phi.ravel(), psi.ravel(), active.ravel(), band_all, limit, grain_depth, mf)
+    _mark_band(phi.ravel(), psi.ravel(), active.ravel(), band_all, limit, grain_depth, mf, nx, ny, nz)
     band = np.flatnonzero(mf)
     m = band.size
     coords = np.empty((m, 3), np.int32)
