@@ -6,8 +6,11 @@ yade`` brings libtbb12; ``pip install tbb`` and conda do the same), then
 OpenMP, then its own workqueue. This script measures, side by side in one run
 (so the machine's load is shared by every figure), each representative job
 in a fresh subprocess under ``NUMBA_THREADING_LAYER=omp``, ``workqueue`` and
-``tbb``, and with no layer named (what ``import poregas`` picks, see
-``poregas.threads``):
+``tbb``, with no layer named (``poregas``: what ``import poregas`` picks, see
+``poregas.threads``), and OpenMP with libgomp's own spin waiting
+(``omp-spin``, ``GOMP_SPINCOUNT=300000``; ``import poregas`` makes OpenMP
+threads sleep at a barrier instead, ``OMP_WAIT_POLICY=PASSIVE``, unless the
+user set either variable) or a short spin (``omp-spin10k``):
 
 - ``micro``: one prange kernel (a Jacobi smoothing sweep, the shape of the
   level-set Euler step) called ``n_iter`` times from a jitted loop, per
@@ -44,9 +47,10 @@ import subprocess
 import sys
 import time
 
-LAYERS = ("poregas", "omp", "workqueue", "tbb", "omp-passive")
-#: extra environment of a layer variant: OpenMP threads that sleep at once at a barrier instead of spinning
-_VARIANTS = {"omp-passive": ("omp", {"OMP_WAIT_POLICY": "PASSIVE"})}
+LAYERS = ("poregas", "omp", "workqueue", "tbb", "omp-spin", "omp-spin10k")
+#: layer variants: OpenMP with libgomp's own spin waiting (300,000 turns, what poregas replaces with passive
+#: waiting when the user sets neither OMP_WAIT_POLICY nor GOMP_SPINCOUNT) and with a short spin
+_VARIANTS = {"omp-spin": ("omp", {"GOMP_SPINCOUNT": "300000"}), "omp-spin10k": ("omp", {"GOMP_SPINCOUNT": "10000"})}
 JOBS = ("micro", "pqs", "packing", "network", "drainage", "dem")
 
 _PRELUDE = r"""
@@ -160,7 +164,8 @@ report(sec, cpu, sha=digest(*[np.asarray(getattr(s, k)) for k in ("x", "v") if h
 
 
 def _env(layer: str, threads: int) -> dict:
-    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY")}
+    unset = ("NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY", "OMP_WAIT_POLICY", "GOMP_SPINCOUNT")
+    env = {k: v for k, v in os.environ.items() if k not in unset}
     env["NUMBA_NUM_THREADS"] = str(threads)
     layer, extra = _VARIANTS.get(layer, (layer, {}))
     if layer != "poregas":

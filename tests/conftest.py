@@ -23,18 +23,12 @@ import pytest
 
 SEED_SHIFT_VARIABLE = "POREGAS_TEST_SEED_SHIFT"
 
-#: numba's threading layers in the order the suite prefers them. numba's own
-#: order puts TBB first whenever a TBB runtime is installed (e.g. by
-#: ``apt-get install yade``), and TBB runs every poregas prange kernel many
-#: times slower; the suite's run time must not depend on what else is installed.
-#: A layer the caller chose (``NUMBA_THREADING_LAYER[_PRIORITY]``) is kept.
-#: Set here in the environment so CLI subprocesses of the tests inherit it.
-THREADING_LAYER_PRIORITY = "omp tbb workqueue"
-if "NUMBA_THREADING_LAYER" not in os.environ and "NUMBA_THREADING_LAYER_PRIORITY" not in os.environ:
-    os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = THREADING_LAYER_PRIORITY
-    import numba
-
-    numba.config.THREADING_LAYER_PRIORITY = THREADING_LAYER_PRIORITY.split()
+# numba's threading layer: ``import poregas`` puts OpenMP first in numba's order unless
+# NUMBA_THREADING_LAYER[_PRIORITY] names another (numba's own order puts TBB first whenever a
+# TBB runtime is installed, e.g. by ``apt-get install yade``, and TBB runs poregas's prange
+# kernels many times slower; see poregas.threads). Importing it here makes that choice before
+# any test starts a kernel; CLI subprocesses of the tests import poregas and make the same one.
+import poregas  # noqa: E402,F401
 
 
 def read_seed_shift(environ: Mapping[str, str] = os.environ) -> int:

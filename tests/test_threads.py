@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import subprocess
 import sys
@@ -95,38 +96,45 @@ def test_the_layer_order_is_poregas_s_only_where_nobody_chose_one(environ, reque
 
 
 _LAYER_PROBE = textwrap.dedent("""
-    import json, numba
+    import json, os, numba
     {before}
     import poregas
     numba.get_num_threads()  # starts numba's threading layer without compiling anything
     print(json.dumps({{"priority": numba.config.THREADING_LAYER_PRIORITY, "layer": poregas.threading_layer(),
-                      "changed": poregas.threading_layer_choice().changed}}))
+                      "changed": poregas.threading_layer_choice().changed, "wait": poregas.choose_openmp_wait(),
+                      "env": sorted(k for k in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT") if k in os.environ)}}))
 """)
 
 
+_CHOSEN = ("NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY", "OMP_WAIT_POLICY", "GOMP_SPINCOUNT")
+
+
 def _probe(before: str = "", **env: str) -> dict:
+    """numba's order and layer, poregas's decision and libgomp's wait policy in a fresh interpreter."""
     import json
+    import re
 
-    clean = {k: v for k, v in os.environ.items() if k not in ("NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY")}
-    run = subprocess.run([sys.executable, "-c", _LAYER_PROBE.format(before=before)], env=clean | env,
-                         capture_output=True, text=True, timeout=120)
+    clean = {k: v for k, v in os.environ.items() if k not in _CHOSEN}
+    # OMP_DISPLAY_ENV: libgomp prints the settings it read when it loaded (OMP_WAIT_POLICY = 'PASSIVE')
+    run = subprocess.run([sys.executable, "-c", _LAYER_PROBE.format(before=before)],
+                         env=clean | {"OMP_DISPLAY_ENV": "TRUE"} | env, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
-    return json.loads(run.stdout)
+    got = json.loads(run.stdout.strip().splitlines()[-1])
+    policy = re.search(r"OMP_WAIT_POLICY = '(\w+)'", run.stderr)
+    got["wait_policy"] = policy.group(1) if policy else None
+    return got
 
 
-def _first_loadable(order) -> str:
-    import importlib
-
+@functools.lru_cache(maxsize=None)
+def _first_loadable(order: tuple[str, ...]) -> str:
+    """The first layer of ``order`` whose library loads here (numba's own test of each, in a fresh interpreter)."""
+    modules = {"tbb": "tbbpool", "omp": "omppool", "workqueue": "workqueue"}
     for name in order:
-        try:
-            importlib.import_module(f"numba.np.ufunc.{'tbbpool' if name == 'tbb' else name + 'pool' if name == 'omp' else name}")
-            if name == "tbb":
-                from numba.np.ufunc.parallel import _check_tbb_version_compatible
-
-                _check_tbb_version_compatible()
-        except (ImportError, ValueError):
-            continue
-        return name
+        check = "from numba.np.ufunc.parallel import _check_tbb_version_compatible as c; c(); " if name == "tbb" else ""
+        run = subprocess.run([sys.executable, "-c", f"{check}import numba.np.ufunc.{modules[name]}"],
+                             capture_output=True, timeout=120)
+        if run.returncode == 0:
+            return name
     raise AssertionError("no threading layer loads")
 
 
@@ -135,6 +143,16 @@ def test_import_poregas_makes_numba_start_the_first_loadable_layer_of_poregas_s_
     assert got["priority"] == list(_OURS)
     assert got["changed"] is True
     assert got["layer"] == _first_loadable(_OURS)  # omp wherever an OpenMP runtime loads
+    if got["layer"] == "omp":  # libgomp read the passive policy when poregas loaded it; the environment is as it was
+        assert got["wait_policy"] == "PASSIVE" and got["wait"].startswith("poregas loaded OpenMP with OMP_WAIT_POLICY")
+        assert got["env"] == []
+
+
+def test_the_user_s_openmp_wait_policy_is_kept():
+    got = _probe(OMP_WAIT_POLICY="ACTIVE")
+    assert got["wait"] == "OpenMP waiting as the environment sets it (OMP_WAIT_POLICY=ACTIVE)"
+    if got["layer"] == "omp":
+        assert got["wait_policy"] == "ACTIVE"
 
 
 def test_a_layer_the_user_or_the_program_chose_is_the_layer_numba_runs():

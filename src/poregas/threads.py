@@ -146,6 +146,82 @@ def threading_layer_choice() -> LayerChoice:
     return _decide(os.environ, str(config.THREADING_LAYER), tuple(config.THREADING_LAYER_PRIORITY), _layer_started())
 
 
+#: libgomp's waiting, set by poregas for numba's OpenMP layer where the user set none: a thread that reaches
+#: a barrier sleeps at once instead of spinning (``OMP_WAIT_POLICY=PASSIVE``). Spinning (libgomp's default,
+#: 300,000 turns) makes a thread that waits for a descheduled partner hold its core for whole time slices when
+#: the machine is shared, so every short parallel region then costs milliseconds.
+OPENMP_WAIT: dict[str, str] = {"OMP_WAIT_POLICY": "PASSIVE"}
+
+#: the variables by which a user sets libgomp's waiting (any one of them set: poregas sets none)
+OPENMP_WAIT_VARIABLES: tuple[str, ...] = ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT")
+
+_OPENMP_WAIT_DONE: list[str] = []  # the one-off record of what choose_openmp_wait did in this process
+
+
+def _gomp_loaded() -> bool:
+    """True if an OpenMP runtime (libgomp) is already mapped into this process (Linux; False where unknown)."""
+    try:
+        maps = Path("/proc/self/maps").read_text()
+    except OSError:
+        return False
+    return "libgomp" in maps
+
+
+def choose_openmp_wait(environ: Mapping[str, str] | None = None) -> str:
+    """Load numba's OpenMP layer with passive waiting (:data:`OPENMP_WAIT`) unless a choice was made; say what was done.
+
+    libgomp reads its waiting policy once, when it is loaded. Where the user
+    set none of :data:`OPENMP_WAIT_VARIABLES`, where numba's layer may be
+    OpenMP (not when ``NUMBA_THREADING_LAYER`` names tbb or workqueue) and
+    where no OpenMP runtime is loaded yet, this sets :data:`OPENMP_WAIT` in
+    the environment, imports numba's OpenMP layer (which loads libgomp; it does
+    not start numba's threads) and restores the environment at once: neither
+    child processes nor later code see the variable. Called by ``import
+    poregas``; a second call changes nothing. Cost: loading libgomp (a few ms).
+
+    Parameters
+    ----------
+    environ : mapping, optional
+        Where to look for the user's variables (the process environment by default).
+
+    Returns
+    -------
+    str
+        One line for logs: the waiting poregas set, or why it set none.
+    """
+    import numba
+
+    if _OPENMP_WAIT_DONE:
+        return _OPENMP_WAIT_DONE[0]
+    environ = os.environ if environ is None else environ
+    mine = [k for k in OPENMP_WAIT_VARIABLES if environ.get(k, "").strip()]
+    requested = str(numba.config.THREADING_LAYER).lower()
+    if mine:
+        said = f"OpenMP waiting as the environment sets it ({', '.join(f'{k}={environ[k]}' for k in mine)})"
+    elif requested in ("tbb", "workqueue", "safe", "forksafe"):
+        said = f"OpenMP waiting left alone (numba's threading layer is {requested!r})"
+    elif _gomp_loaded():
+        said = "OpenMP waiting left alone (an OpenMP runtime was loaded before poregas)"
+    else:
+        saved = {k: os.environ.get(k) for k in OPENMP_WAIT}
+        os.environ.update(OPENMP_WAIT)
+        try:
+            from numba.np.ufunc import omppool  # noqa: F401  (loads libgomp, which reads its variables now)
+        except ImportError:
+            said = "OpenMP waiting left alone (no OpenMP runtime loads)"
+        else:
+            said = ("poregas loaded OpenMP with " + " ".join(f"{k}={v}" for k, v in OPENMP_WAIT.items())
+                    + " (threads sleep at a barrier instead of spinning; set OMP_WAIT_POLICY to choose)")
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+    _OPENMP_WAIT_DONE[:] = [said]
+    return said
+
+
 def threading_layer() -> str | None:
     """The threading layer numba runs poregas's parallel kernels on (``"omp"``, ``"tbb"``, ``"workqueue"``).
 
