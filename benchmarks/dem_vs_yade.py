@@ -168,6 +168,46 @@ def curve_differences(pc: dict, yc: dict, peak_strain: float) -> dict:
     }
 
 
+PEAK_KEYS = ("peak_deviator_stress", "axial_strain_at_peak", "volumetric_strain_at_peak")
+
+
+def perturbed(pack, k: int, scale: float = 1e-12):
+    """``pack`` with every centre moved by a relative ``scale`` (round-off size; seed ``k``): the same test, another
+    realisation of its chaos."""
+    from poregas.packing import Box, Packing
+
+    rng = np.random.default_rng(1000 + k)
+    x = pack.centers * (1.0 + scale * rng.uniform(-1.0, 1.0, pack.centers.shape))
+    return Packing(x, pack.radii.copy(), Box(pack.box.lengths.copy(), periodic=pack.box.periodic.copy(),
+                                             origin=pack.box.origin.copy()))
+
+
+def round_off_spread(pack, args, rate: float, folder: Path, ps: dict, ys: dict) -> dict:
+    """Both codes again on ``args.perturbed`` copies of the pack moved by 1e-12 of their coordinates.
+
+    A DEM run is chaotic: a round-off change of the start gives another realisation with the same statistics.
+    The spread of each code's own peak over these realisations is how far the peak's position is defined; a
+    difference between the codes within it is no difference. Returns each code's values per realisation (the
+    unperturbed run first) and their range.
+    """
+    runs = {"poregas": [{k: ps[k] for k in PEAK_KEYS}], "yade": [{k: ys[k] for k in PEAK_KEYS}]}
+    for k in range(1, args.perturbed + 1):
+        sub = folder / f"perturbed{k}"
+        sub.mkdir(exist_ok=True)
+        f = write_yade_packing(sub / "pack.xyzr", perturbed(pack, k))
+        _, p = poregas_side(f, args)
+        _, y = yade_side(f, args, rate, p["dt"] if args.same_dt else None, sub)
+        runs["poregas"].append({key: p[key] for key in PEAK_KEYS})
+        runs["yade"].append({key: y[key] for key in PEAK_KEYS})
+    out = {"runs": runs}
+    for code, rows in runs.items():
+        for key in PEAK_KEYS:
+            v = np.array([r[key] for r in rows])
+            out[f"{code}_{key}_range"] = [float(v.min()), float(v.max())]
+            print(f"  round-off spread, {code:7s} {key:28s}: {', '.join(f'{x:.5g}' for x in v)}")
+    return out
+
+
 def rel_diff(ours: float, ref: float) -> float:
     """``(ours - ref) / |ref|`` (inf when the reference is 0)."""
     return (ours - ref) / abs(ref) if ref != 0 else math.inf
@@ -229,7 +269,9 @@ def compare_one(seed: int, args, out: Path) -> dict:
           f"{100 * curves['rms_volumetric']:.2f} % of YADE's largest |volumetric strain|")
     plot([("poregas", pc, "k-"), ("YADE 2023.02", yc, "r--")], folder / "dem_vs_yade.png",
          f"triaxial, {pack.n} spheres, mu = {args.friction}, s3 = {args.confining:g} Pa, seed {seed}")
+    spread = round_off_spread(pack, args, rate, folder, ps, ys) if args.perturbed else None
     return {"seed": seed, "poregas": ps, "yade": ys, "relative_difference": diffs, "curves": curves,
+            "round_off_spread": spread,
             "within_target": {k: bool(abs(v) <= TARGET) for k, v in diffs.items()}, "strain_rate": rate,
             "files": {"pack": str(pack_file), "poregas_csv": str(folder / "poregas_triaxial.csv"),
                       "yade_csv": str(folder / "yade_triaxial.csv"), "png": str(folder / "dem_vs_yade.png")}}
@@ -259,6 +301,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--yade-dt-safety", type=float, default=0.5, help="YADE O.dt = this x PWaveTimeStep() (0.5)")
     ap.add_argument("--same-dt", action="store_true", help="run YADE at poregas's dt instead")
     ap.add_argument("--yade-record-every", type=int, default=100, help="YADE steps between curve rows (100)")
+    ap.add_argument("--perturbed", type=int, default=0,
+                    help="also run both codes on this many copies of each pack moved by 1e-12 of its coordinates "
+                         "(round-off): the spread of each code's own peak (default 0)")
     ap.add_argument("--timeout", type=float, default=3600.0, help="seconds allowed for one YADE run")
     ap.add_argument("--out", default="dem_vs_yade", help="output folder")
     args = ap.parse_args(argv)

@@ -80,3 +80,19 @@ def test_generate_packing_dem_method_gives_the_same_pack_for_a_seed(seed):
 def test_generate_packing_refuses_bad_method_arguments(kw, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
         generate_packing(50, **kw)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mu", [0.0, 0.5])
+def test_the_widest_table1_distribution_comes_to_rest(mu, seed):
+    # S0 1.64 (Table 1 pack 56: radii 0.05-3 R_mean) did not come to rest before density scaling; 150 grains,
+    # about a minute each on one thread. Wide sorting fills the large grains' pores with small ones: porosity
+    # below the equal spheres' at the same friction (0.36 / 0.43 here; 0.394 measured at 500 grains, mu = 0.5)
+    from poregas.packing import TABLE1
+
+    row = next(r for r in TABLE1 if r.packing == 56)
+    start = generate_packing(_N, seed=seed(3), distribution=row.distribution(), mean_radius=row.mean_radius,
+                             porosity=0.6)
+    res = dem_compaction(start, mu)
+    assert res.unbalanced_force <= REST_UNBALANCED and res.pressure == pytest.approx(1e-4, rel=0.05)
+    assert 0.25 <= res.packing.porosity <= (0.36 if mu == 0.0 else 0.43)

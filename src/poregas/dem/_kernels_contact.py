@@ -55,6 +55,40 @@ def _cross(ax, ay, az, bx, by, bz):
 
 
 @njit(cache=True, inline="always")
+def _shear_step(fx, fy, fz, ux, uy, uz, nx, ny, nz, sx, sy, sz, ks, dt):
+    """The incremental shear spring of a contact, one step: returns the new shear force and the normal speed.
+
+    ``(fx, fy, fz)`` is last step's shear force, already in the current frame for
+    a pair (a wall's normal does not turn); ``u`` the relative velocity of the
+    contact points, ``n`` the unit normal, ``s`` the spin summed over the contact's
+    grains (its twist ``dt/2 s.n`` about the normal turns the force, YADE's
+    ScGeom::rotate); the tangential part of ``u`` adds ``-ks u_t dt``. O(1).
+    """
+    un = ux * nx + uy * ny + uz * nz
+    tx = ux - un * nx
+    ty = uy - un * ny
+    tz = uz - un * nz
+    tw = 0.5 * dt * (sx * nx + sy * ny + sz * nz)
+    qx, qy, qz = _cross(fx, fy, fz, tw * nx, tw * ny, tw * nz)
+    fx -= qx + ks * tx * dt
+    fy -= qy + ks * ty * dt
+    fz -= qz + ks * tz * dt
+    return fx, fy, fz, un
+
+
+@njit(cache=True, inline="always")
+def _coulomb(fx, fy, fz, cap):
+    """The shear force capped at ``cap`` (>= 0) in magnitude, direction kept. O(1)."""
+    fs2 = fx * fx + fy * fy + fz * fz
+    if fs2 > cap * cap:
+        sc = cap / np.sqrt(fs2)
+        fx *= sc
+        fy *= sc
+        fz *= sc
+    return fx, fy, fz
+
+
+@njit(cache=True, inline="always")
 def _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bstate, bfloat, step, time):
     """Contact law of pair ``p``: updates its history row, returns (force on j, torque on i, torque on j, bad).
 
@@ -116,24 +150,14 @@ def _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bst
     uz = vjz - viz - cz
     if d == 3:
         uz += drate[2] * dz
-    un = ux * nx + uy * ny + uz * nz
-    tx = ux - un * nx
-    ty = uy - un * ny
-    tz = uz - un * nz
-    # the shear force of the last step, turned with the contact frame (YADE ScGeom::rotate)
+    # the shear force of the last step, turned with the contact frame (YADE ScGeom::rotate), then the step
     fx = pflt[p, 0]
     fy = pflt[p, 1]
     fz = pflt[p, 2]
     ox, oy, oz = _cross(pflt[p, 3], pflt[p, 4], pflt[p, 5], nx, ny, nz)
     qx, qy, qz = _cross(fx, fy, fz, ox, oy, oz)
-    fx -= qx
-    fy -= qy
-    fz -= qz
-    tw = 0.5 * dt * ((w[i, 0] + w[j, 0]) * nx + (w[i, 1] + w[j, 1]) * ny + (w[i, 2] + w[j, 2]) * nz)
-    qx, qy, qz = _cross(fx, fy, fz, tw * nx, tw * ny, tw * nz)
-    fx -= qx + ks * tx * dt
-    fy -= qy + ks * ty * dt
-    fz -= qz + ks * tz * dt
+    fx, fy, fz, un = _shear_step(fx - qx, fy - qy, fz - qz, ux, uy, uz, nx, ny, nz, w[i, 0] + w[j, 0],
+                                 w[i, 1] + w[j, 1], w[i, 2] + w[j, 2], ks, dt)
     fel = kn * ov
     fnv = fel
     zeta = mp[ZETA_]
@@ -176,12 +200,7 @@ def _pair(p, x, v, w, r, mass, pint, pflt, lengths, periodic, drate, mp, dt, bst
     else:
         cap = mp[MU_] * fel
     if cap >= 0.0:
-        fs2 = fx * fx + fy * fy + fz * fz
-        if fs2 > cap * cap:
-            sc = cap / np.sqrt(fs2)
-            fx *= sc
-            fy *= sc
-            fz *= sc
+        fx, fy, fz = _coulomb(fx, fy, fz, cap)
     pflt[p, 0] = fx
     pflt[p, 1] = fy
     pflt[p, 2] = fz
@@ -263,29 +282,13 @@ def _wall(g, k, s, face, x, v, w, r, mass, mp, dt, wpos, wvel, wfs, wfn, wov, f,
     uz = uw * abs(nz) - cz
     if d == 3:
         uz -= v[g, 2]
-    un = ux * nx + uy * ny + uz * nz
-    tx = ux - un * nx
-    ty = uy - un * ny
-    tz = uz - un * nz
-    fx = wfs[g, face, 0]
-    fy = wfs[g, face, 1]
-    fz = wfs[g, face, 2]
-    tw = 0.5 * dt * (w[g, 0] * nx + w[g, 1] * ny + w[g, 2] * nz)
-    qx, qy, qz = _cross(fx, fy, fz, tw * nx, tw * ny, tw * nz)
-    fx -= qx + ks * tx * dt
-    fy -= qy + ks * ty * dt
-    fz -= qz + ks * tz * dt
+    fx, fy, fz, un = _shear_step(wfs[g, face, 0], wfs[g, face, 1], wfs[g, face, 2], ux, uy, uz, nx, ny, nz,
+                                 w[g, 0], w[g, 1], w[g, 2], ks, dt)
     fel = kn * ov
     fnv = fel
     if mp[ZETA_] > 0.0:
         fnv -= 2.0 * mp[ZETA_] * np.sqrt(mass[g] * kn) * un
-    cap = mp[WMU_] * fel
-    fs2 = fx * fx + fy * fy + fz * fz
-    if fs2 > cap * cap:
-        sc = cap / np.sqrt(fs2)
-        fx *= sc
-        fy *= sc
-        fz *= sc
+    fx, fy, fz = _coulomb(fx, fy, fz, mp[WMU_] * fel)
     wfs[g, face, 0] = fx
     wfs[g, face, 1] = fy
     wfs[g, face, 2] = fz
