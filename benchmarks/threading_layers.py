@@ -17,7 +17,8 @@ user set either variable) or a short spin (``omp-spin10k``):
   parallel region, for band sizes 10^3 .. 10^6: isolates the cost of one
   parallel region (the per-call price of the layer) from the work in it.
 - ``pqs``: ``pqs_job(geometry="fracture2d", cycle="drainage")``, the first
-  ``--pqs-steps`` curvature steps (the whole drainage is 23 steps).
+  ``--pqs-steps`` curvature steps (the whole drainage is 23 steps; ``--pqs-geometry``
+  names another built-in geometry).
 - ``packing``: ``generate_packing(n=3000, seed=1)``.
 - ``network``: ``extract_network`` of that pack (pack made before the clock).
 - ``drainage``: ``drain(net, sources=5, seed=0)`` five times.
@@ -112,7 +113,7 @@ report(time.perf_counter() - t_all, time.process_time() - c0, us_per_region=per_
     "pqs": r"""
 from poregas.levelset import PQSConfig, pqs_job
 t0, c0 = time.perf_counter(), time.process_time()
-res = pqs_job(PQSConfig(geometry="fracture2d", cycle="drainage", max_steps=arg["pqs_steps"])).result
+res = pqs_job(PQSConfig(geometry=arg["pqs_geometry"], cycle="drainage", max_steps=arg["pqs_steps"])).result
 sec, cpu = time.perf_counter() - t0, time.process_time() - c0
 report(sec, cpu, sha=digest(res.phi, *[res.curve[k] for k in sorted(res.curve)]), steps=len(res.curve["sw"]))
 """,
@@ -158,7 +159,7 @@ t0, c0 = time.perf_counter(), time.process_time()
 sim.advance(arg["dem_steps"])
 sec, cpu = time.perf_counter() - t0, time.process_time() - c0
 s = sim.state
-report(sec, cpu, sha=digest(*[np.asarray(getattr(s, k)) for k in ("x", "v") if hasattr(s, k)]))
+report(sec, cpu, sha=digest(*[np.asarray(getattr(s, k)) for k in ("x", "v", "w", "f") if hasattr(s, k)]))
 """,
 }
 
@@ -216,11 +217,12 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--n", type=int, default=3000, help="grains for packing, network, drainage, dem")
     ap.add_argument("--pqs-steps", type=int, default=4)
+    ap.add_argument("--pqs-geometry", default="fracture2d", help="a built-in PQS geometry (slit2d: a small one)")
     ap.add_argument("--dem-steps", type=int, default=2000)
     ap.add_argument("--timeout", type=float, default=1800.0)
     ap.add_argument("--hash", action="store_true", help="print the output sha256 of each run")
     args = ap.parse_args()
-    arg = {"n": args.n, "pqs_steps": args.pqs_steps, "dem_steps": args.dem_steps}
+    arg = {"n": args.n, "pqs_steps": args.pqs_steps, "dem_steps": args.dem_steps, "pqs_geometry": args.pqs_geometry}
 
     print(f"start: load average {' '.join(f'{v:.2f}' for v in os.getloadavg())} on {os.cpu_count()} cores "
           f"(affinity {len(os.sched_getaffinity(0))}); {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}",

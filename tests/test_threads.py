@@ -234,3 +234,52 @@ def test_the_version_line_names_the_layer_order_and_the_default_thread_count(cap
     out = " ".join(capsys.readouterr().out.split())  # argparse wraps the line
     assert out.startswith(f"poregas {poregas.__version__} (numba {numba.__version__}; threading layer order ")
     assert f"{poregas.default_num_threads()} threads by default" in out
+
+
+# --- the same bytes under every layer and thread count ----------------------------------------------------------
+
+_SAME_BYTES = textwrap.dedent("""
+    import hashlib, json
+    import numpy as np
+    import poregas, numba
+    from poregas.dem import DEMSimulation, Material
+    from poregas.levelset import PQSConfig, pqs_job
+    from poregas.packing import Box, generate_packing
+
+    def digest(*arrays):
+        h = hashlib.sha256()
+        for a in arrays:
+            h.update(np.ascontiguousarray(a).tobytes())
+        return h.hexdigest()
+
+    res = pqs_job(PQSConfig(geometry="slit2d", cycle="drainage", max_steps=3)).result
+    pqs = digest(res.phi, *[res.curve[k] for k in sorted(res.curve)])
+    pack = generate_packing(n=300, seed={seed})
+    box = Box(pack.box.lengths * 0.998e-3, True)
+    vel = np.random.default_rng({seed}).normal(size=pack.centers.shape) * 1e-3
+    sim = DEMSimulation((pack.centers * 0.998e-3, pack.radii * 1e-3, box), Material(friction=0.5, local_damping=0.2),
+                        velocities=vel)
+    sim.advance(300)
+    s = sim.state
+    print(json.dumps({{"layer": poregas.threading_layer(), "threads": numba.get_num_threads(), "pqs": pqs,
+                      "dem": digest(s.x, s.v, s.w, s.f)}}))
+""")
+
+
+@pytest.mark.slow  # 6 fresh interpreters, each a 3-step PQS and 300 DEM steps: about 2 minutes on 2 quiet cores
+def test_a_pqs_and_a_dem_run_are_byte_identical_under_every_layer_and_thread_count(seed):
+    import json
+
+    rows = []
+    for layer in ("omp", "tbb", "workqueue"):
+        if layer != _first_loadable((layer,) + tuple(x for x in _OURS if x != layer)):
+            continue  # that layer's library does not load here
+        for n in (1, 2):
+            env = {k: v for k, v in os.environ.items() if k not in _CHOSEN}
+            env |= {"NUMBA_THREADING_LAYER": layer, "NUMBA_NUM_THREADS": str(n)}
+            run = subprocess.run([sys.executable, "-c", _SAME_BYTES.format(seed=seed(5))], env=env,
+                                 capture_output=True, text=True, timeout=1800)
+            assert run.returncode == 0, run.stderr
+            rows.append(json.loads(run.stdout.strip().splitlines()[-1]))
+    assert {(r["layer"], r["threads"]) for r in rows} >= {("omp", 1), ("omp", 2), ("workqueue", 1), ("workqueue", 2)}
+    assert len({r["pqs"] for r in rows}) == 1 and len({r["dem"] for r in rows}) == 1, rows

@@ -17,10 +17,22 @@ choice: not when the user set ``NUMBA_THREADING_LAYER`` or
 ``NUMBA_THREADING_LAYER_PRIORITY`` in the environment, nor when a program set
 ``numba.config.THREADING_LAYER`` / ``THREADING_LAYER_PRIORITY`` before
 importing poregas, nor once numba's layer has started (it cannot change
-then). It changes nothing else: not the environment (child processes that
-do not import poregas keep numba's default), not the layer's spin waiting,
-not the thread count. :func:`threading_layer_choice` says what was decided
-and why; :func:`threading_layer` names the layer in use.
+then). It does not touch the environment (child processes that do not import
+poregas keep numba's default) nor the thread count.
+:func:`threading_layer_choice` says what was decided and why;
+:func:`threading_layer` names the layer in use.
+
+OpenMP's threads, by default, spin for a while at the end of each parallel
+region before they sleep. On a shared machine (more runnable threads than
+cores) a thread that spins while its partner waits for a core holds that
+core for whole time slices, and a short region then costs milliseconds
+instead of microseconds (measured: 30 ms against 30 us per region of 1,000
+cells, two threads, load average 19 on 2 cores). So ``import poregas`` also
+calls :func:`choose_openmp_wait`, which loads numba's OpenMP runtime with
+``OMP_WAIT_POLICY=PASSIVE`` (threads sleep at once) unless the user set
+``OMP_WAIT_POLICY`` or ``GOMP_SPINCOUNT``, numba's layer is named as tbb or
+workqueue, or an OpenMP runtime is loaded already; the variable is set only
+while the runtime loads, then the environment is restored.
 
 :func:`available_cores` counts the cores the process may actually run on (its
 CPU affinity and, on Linux, its cgroup's CPU quota);

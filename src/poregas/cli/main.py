@@ -12,12 +12,13 @@ from . import _common
 
 
 def _version() -> str:
-    """``poregas --version``: the version, numba's threading-layer decision and the default thread count."""
+    """``poregas --version``: the version, numba's threading layer and OpenMP waiting decisions, the default threads."""
     import numba
 
     choice = threads.threading_layer_choice()
     return (f"poregas {__version__} (numba {numba.__version__}; threading layer order "
-            f"{' '.join(choice.priority)}: {choice.reason}; {threads.default_num_threads()} threads by default, "
+            f"{' '.join(choice.priority)}: {choice.reason}; {threads.choose_openmp_wait()}; "
+            f"{threads.default_num_threads()} threads by default, "
             f"{threads.available_cores()} cores available)")
 
 
