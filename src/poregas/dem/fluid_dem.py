@@ -99,10 +99,14 @@ class FluidStep:
     pore_pressure : float, optional
         Hold every domain at this pressure (Pa) during the record (a pump on every pore: the isochoric
         test's stages); the mass each domain takes or gives counts as inflow. None: the fluid flows.
+    coupled_steps : int, optional
+        Coupled steps of this record (default: the model's ``steps_per_record``), e.g. records spaced
+        logarithmically in time.
     """
 
     control: Control = field(default_factory=Control)
     pore_pressure: float | None = None
+    coupled_steps: int | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.control, Control):
@@ -110,6 +114,9 @@ class FluidStep:
         p = self.pore_pressure
         if p is not None and (isinstance(p, bool) or not isinstance(p, (int, float)) or not math.isfinite(p)):
             raise ValueError(f"FluidStep: pore_pressure must be a finite number (Pa) or None, got {p!r}")
+        n = self.coupled_steps
+        if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1):
+            raise ValueError(f"FluidStep: coupled_steps must be an integer >= 1 or None, got {n!r}")
 
 
 @register_result(kind="fluid_dem", version=1)
@@ -361,7 +368,7 @@ class FluidDEM(SteppingModel):
             fstep = FluidStep(control=value if isinstance(value, Control) else Control())
         if self.pumped and fstep.pore_pressure is None:
             raise ValueError("FluidDEM(pumped=True): every record needs a FluidStep with a pore_pressure")
-        for _ in range(self.steps_per_record):
+        for _ in range(fstep.coupled_steps or self.steps_per_record):
             self._coupled_step(fstep.control, fstep.pore_pressure)
         row = self.row()
         self.state.rows.append(row)
@@ -471,7 +478,7 @@ class FluidDEM(SteppingModel):
     def _coupled_step(self, control: Control, pore_pressure: float | None = None) -> None:
         st = self.state
         t0 = _time.perf_counter()
-        self.dem.advance(self.grain_steps, self._dem_control(control), external_force=st.force)
+        self.dem.advance(self.grain_steps, self._dem_control(control), external_force=st.force, return_row=False)
         t1 = _time.perf_counter()
         self.seconds["grains"] += t1 - t0
         ds = self.dem.state

@@ -47,20 +47,30 @@ def walled_sample(pack: Packing, axis: int) -> Packing:
     return Packing(x, r, Box(lengths, periodic=periodic))
 
 
-def consolidate(sim: DEMSimulation, control: Control, targets: dict[str, float], *, tolerance: float = 0.01,
-                max_records: int = 400) -> dict:
+def consolidate(sim: DEMSimulation, control: Control, targets: dict[str, float], *, tolerance: float = 0.005,
+                force_tolerance: float = 1e-4, strain_tolerance: float = 1e-6, max_records: int = 400) -> dict:
     """Run ``sim`` under ``control`` until at rest at ``targets`` (row column -> stress, Pa); returns the last row.
 
     At rest: every target column within ``tolerance`` of its value and the unbalanced force (mean net force
-    over mean contact force) below ``tolerance``, on two records in a row. Raises ValueError after
-    ``max_records`` records (naming the worst column). Cost: the DEM's, ``control.n_steps`` a record.
+    over mean contact force) below ``force_tolerance`` and every box length changed by less than
+    ``strain_tolerance`` of itself over the record, on two records in a row (the force and stress criteria
+    alone stop a frictional pack while it still creeps: 30 % of a load step's settlement was missing at
+    200 disks). Raises ValueError after ``max_records`` records (naming the worst column). Cost: the DEM's,
+    ``control.n_steps`` a record.
     """
     calm = 0
     row = None
+    if sim.state is None:
+        sim.prepare()
+    before = sim.state.lengths.copy()
     for _ in range(max_records):
         row = sim.step(control)
         err = max((abs(row[k] / v - 1.0) for k, v in targets.items()), default=0.0)
-        calm = calm + 1 if err < tolerance and row["unbalanced_force"] < tolerance else 0
+        now = sim.state.lengths.copy()
+        creep = float(np.max(np.abs(now - before) / now))
+        before = now
+        calm = calm + 1 if err < tolerance and row["unbalanced_force"] < force_tolerance and \
+            creep < strain_tolerance else 0
         if calm >= 2:
             return row
     worst = max(targets, key=lambda k: abs(row[k] / targets[k] - 1.0))

@@ -1,0 +1,318 @@
+"""Drained consolidation (the paper's Fig. 19): a load step on a saturated sample drained at the top.
+
+The sample: a periodic pack walled on its last axis (y in 2D, z in 3D; the
+lateral axes stay periodic, :func:`poregas.dem.fluid_lab.walled_sample`),
+consolidated dry to ``confining`` (servo on the upper wall and the lateral
+cell), then held laterally (oedometric: the lateral length is fixed). The
+fluid domains are closed against the walls (:mod:`poregas.dem.fluid_mesh`);
+the upper wall is drained (its domains held at 0), the lower one
+impermeable. At time 0 the TOTAL stress on the upper wall steps from
+``confining`` to ``confining + load`` (a servo on contacts plus the fluid's
+push on the wall, :class:`poregas.dem.fluid_dem.FluidDEM` ``total_stress``)
+and is held; the excess pore pressure the step raises drains out through the
+top while the sample settles.
+
+Terzaghi's 1D theory with a compressible fluid and incompressible grains:
+the excess pressure obeys ``du/dt = c_v d2u/dz2`` with
+
+    c_v = k / (mu (1/M + n/K_f)),
+
+``k`` the permeability, ``M`` the drained constrained modulus and ``n`` the
+porosity; the undrained (instant) strain is ``load / (M + K_f/n)`` and the
+final one ``load / M``, so the degree of consolidation from the settlement s,
+
+    U = (s - s_0) / (s_inf - s_0),   s_0 = H load / (M + K_f / n),   s_inf = H load / M,
+
+follows ``U(T_v) = 1 - sum_m 2/M_m^2 exp(-M_m^2 T_v)``, ``M_m = (2m + 1) pi / 2``,
+``T_v = c_v t / H_dr^2`` (``T_v50 = 0.197``, ``T_v90 = 0.848``). Every input is
+measured INDEPENDENTLY of the transient on the same consolidated sample:
+``k`` by one steady-flow solve between the two walls (both drained,
+:func:`poregas.dem.fluid_network.permeability`), ``M`` by the same load step
+on the dry sample (``load / strain`` once at rest), ``n`` from the pore
+volumes, and ``H_dr`` is the distance from the drained layer (the domains on
+the upper wall) to the impermeable wall.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from ..packing.box import Box
+from ..packing.job import _int_at_least, _is_int, _nonneg, _positive, option_fields
+from .control import Control
+from .fluid import Fluid
+from .fluid_dem import FluidDEM, FluidStep
+from .fluid_lab import FluidFrames, ValueSchedule, consolidate, fluid_summary, walled_sample
+from .fluid_mesh import AXES, build_fluid_mesh
+from .fluid_network import PRESSURE_UPDATES, fluid_geometry, permeability
+from .material import Material, critical_time_step
+from .simulation import DEMSimulation
+
+__all__ = ["ConsolidationConfig", "ConsolidationResult", "consolidation_job", "terzaghi_degree"]
+
+
+def terzaghi_degree(tv: np.ndarray, terms: int = 200) -> np.ndarray:
+    """Terzaghi's average degree of consolidation ``U(T_v)`` (series of ``terms``; exact to 1e-12 for
+    ``T_v >= 1e-4``)."""
+    tv = np.atleast_1d(np.asarray(tv, dtype=float))
+    m = (2 * np.arange(terms) + 1) * math.pi / 2
+    return 1.0 - (2.0 / m**2 * np.exp(-np.outer(tv, m**2))).sum(axis=1)
+
+
+@dataclass(frozen=True)
+class ConsolidationConfig:
+    """The options of ``poregas dem consolidation`` (SI units), validated on construction naming the option.
+
+    Attributes
+    ----------
+    dim : {2, 3}
+    n : int
+        Grains of the generated periodic pack (>= 16 in 2D, 64 in 3D); ignored with ``packing``.
+    packing : str, optional
+        A periodic packing file instead (radii in metres).
+    mean_radius : float
+    seed : int
+    confining : float
+        Dry consolidation stress (Pa) before the load step.
+    load : float
+        Total-stress step on the upper wall (Pa).
+    bulk_modulus : float
+        Fluid K_f (Pa); default 2e7, a compressible pore fluid, so the fluid's undrained stiffening of the
+        grains leaves the DEM's time step about the dry one.
+    viscosity : float, optional
+        Fluid viscosity (Pa s); default: the one that makes ``T_v = duration`` in ``steps`` DEM steps.
+    a0 : float
+        Eq. 9 aperture at zero gap, in mean radii.
+    duration : float
+        Run length as ``T_v`` (> 0).
+    steps : int
+        DEM time steps to ``T_v = duration`` when ``viscosity`` is not given.
+    records : int
+        Records, spaced logarithmically in time from ``T_v = 1e-3`` (>= 4).
+    grain_steps : int
+        DEM steps per fluid step.
+    pressure_update : {"implicit", "explicit"}
+    young, density, friction, damping : float
+        Grain material (``damping`` Cundall's local damping).
+    vtk_dir, checkpoint_dir : str, optional
+    progress : bool
+    """
+
+    dim: int = 2
+    n: int = 200
+    packing: str | None = None
+    mean_radius: float = 5e-4
+    seed: int = 0
+    confining: float = 1e5
+    load: float = 1e5
+    bulk_modulus: float = 2e7
+    viscosity: float | None = None
+    a0: float = 0.02
+    duration: float = 1.5
+    steps: int = 40_000
+    records: int = 40
+    grain_steps: int = 4
+    pressure_update: str = "implicit"
+    young: float = 1e8
+    density: float = 2650.0
+    friction: float = 0.5
+    damping: float = 0.7
+    vtk_dir: str | None = None
+    checkpoint_dir: str | None = None
+    progress: bool = False
+
+    def __post_init__(self) -> None:
+        if not _is_int(self.dim) or self.dim not in (2, 3):
+            raise ValueError(f"--dim: must be 2 or 3, got {self.dim!r}")
+        object.__setattr__(self, "n", _int_at_least("n", self.n, 16 if self.dim == 2 else 64))
+        object.__setattr__(self, "seed", _int_at_least("seed", self.seed, 0, " (seeds are non-negative integers)"))
+        for name in ("mean_radius", "confining", "load", "bulk_modulus", "a0", "duration", "young", "density"):
+            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        if self.viscosity is not None:
+            object.__setattr__(self, "viscosity", _positive("viscosity", self.viscosity))
+        object.__setattr__(self, "friction", _nonneg("friction", self.friction))
+        object.__setattr__(self, "damping", _nonneg("damping", self.damping))
+        if self.damping >= 1:
+            raise ValueError(f"--damping: must be in [0, 1), got {self.damping}")
+        object.__setattr__(self, "records", _int_at_least("records", self.records, 4))
+        object.__setattr__(self, "grain_steps", _int_at_least("grain_steps", self.grain_steps, 1))
+        object.__setattr__(self, "steps", _int_at_least("steps", self.steps, self.records * self.grain_steps,
+                                                        " (a fluid step per record at least)"))
+        if self.pressure_update not in PRESSURE_UPDATES:
+            raise ValueError(f"--pressure-update: must be one of {', '.join(sorted(PRESSURE_UPDATES))}, "
+                             f"got {self.pressure_update!r}")
+        if self.packing is not None and (not isinstance(self.packing, str) or not self.packing):
+            raise TypeError(f"--packing: must be a file name, got {self.packing!r}")
+        if not isinstance(self.progress, bool):
+            raise TypeError(f"--progress: must be true or false, got {self.progress!r}")
+
+    @classmethod
+    def from_options(cls, options: Mapping[str, Any] | object) -> ConsolidationConfig:
+        """A configuration from a mapping of option names (strict; ``-`` or ``_``) or an object's attributes."""
+        return cls(**option_fields(cls, options, "dem consolidation"))
+
+
+@dataclass
+class ConsolidationResult:
+    """``table``: the columns of ``consolidation.csv`` (``time, degree_of_consolidation, settlement,
+    total_stress, effective_stress, mean_excess_pressure`` and ``strain, bottom_total_stress, time_factor,
+    terzaghi``); ``info``: the summary. ``effective_stress`` is the contacts' Love-Weber stress on the loaded
+    axis (the sample's mean), ``mean_excess_pressure`` the volume-weighted mean pore pressure, so that
+    ``effective_stress + mean_excess_pressure`` is the total stress of the sample (equilibrium)."""
+
+    table: dict[str, np.ndarray]
+    info: dict
+
+    def summary(self) -> dict:
+        """``mass_balance_error, n_grains, n_domains, steps, seconds, pressure_update, cv_predicted,
+        drainage_length, permeability, constrained_modulus, porosity, max_u_error`` ..."""
+        return dict(self.info)
+
+
+def _material(config: ConsolidationConfig) -> Material:
+    return Material(density=config.density, young=config.young, friction=config.friction,
+                    local_damping=config.damping)
+
+
+def consolidated_sample(config: ConsolidationConfig, pack) -> tuple[tuple, float]:
+    """The walled sample consolidated dry to ``confining`` and let come to rest with its lateral length held:
+    ``((x, r, box), dt)``. Cost: two DEM rests."""
+    d = pack.dim
+    ax = d - 1
+    sample = walled_sample(pack, ax)
+    material = _material(config)
+    dt = 0.2 * critical_time_step(sample.radii, material, d)
+    top = f"{AXES[ax]}+"
+    sim = DEMSimulation(sample, material, dt=dt, steps_per_record=200)
+    lateral = {AXES[a]: config.confining for a in range(d) if a != ax}
+    consolidate(sim, Control(wall_stress={top: config.confining}, cell_stress=lateral),
+                {f"wall_stress_{top}": config.confining, **{f"stress_{a}{a}": v for a, v in lateral.items()}})
+    s = sim.state
+    box = Box(s.lengths.copy(), periodic=sim.box.periodic.copy(), origin=s.origin.copy())
+    rest = DEMSimulation((s.x.copy(), sim.r.copy(), box), material, dt=dt, steps_per_record=200)
+    consolidate(rest, Control(wall_stress={top: config.confining}), {f"wall_stress_{top}": config.confining})
+    s = rest.state
+    return (s.x.copy(), rest.r.copy(), Box(s.lengths.copy(), periodic=box.periodic, origin=s.origin.copy())), dt
+
+
+def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -> tuple[float, int]:
+    """Drained constrained modulus ``M = load / strain`` of the dry sample under the test's load step.
+
+    A fresh simulation of the sample first comes to rest at ``confining`` (it re-settles a little: the
+    contacts' shear history is not carried over), then takes the step and comes to rest again; the strain
+    is that of the second rest. Returns ``(M, records of 200 steps the first rest took)``, the coupled run
+    repeating that first rest drained so it starts from the same state.
+    """
+    x, r, box = grains
+    ax = box.dim - 1
+    top = f"{AXES[ax]}+"
+    sim = DEMSimulation((x, r, box), _material(config), dt=dt, steps_per_record=200)
+    h0 = consolidate(sim, Control(wall_stress={top: config.confining}),
+                     {f"wall_stress_{top}": config.confining})[f"length_{AXES[ax]}"]
+    rest = len(sim.state.rows)
+    target = config.confining + config.load
+    h1 = consolidate(sim, Control(wall_stress={top: target}), {f"wall_stress_{top}": target})[f"length_{AXES[ax]}"]
+    return float(config.load / ((h0 - h1) / h0)), rest
+
+
+def _record_steps(total: int, records: int, first_fraction: float) -> list[int]:
+    """Coupled steps of each record: record ends spaced logarithmically from ``first_fraction`` of ``total``."""
+    ends = np.unique(np.rint(np.geomspace(max(1.0, first_fraction * total), total, records)).astype(np.int64))
+    return np.diff(np.concatenate([[0], ends])).tolist()
+
+
+def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> ConsolidationResult:
+    """Run the drained consolidation test of these options (pure unless ``vtk_dir``).
+
+    Cost: the dry consolidation and modulus measurement (DEM rests), one steady solve, and the coupled run:
+    about ``steps`` DEM steps and ``steps / grain_steps`` fluid steps (geometry, forces and one implicit
+    solve each).
+    """
+    from .triaxial import sample_packing
+
+    if not isinstance(config, ConsolidationConfig):
+        config = ConsolidationConfig.from_options(config)
+    pack = sample_packing(config)
+    if not pack.box.periodic.all():
+        raise ValueError("--packing: the consolidation test needs a periodic packing (a '# box:' line)")
+    d = pack.dim
+    ax = d - 1
+    grains, dt = consolidated_sample(config, pack)
+    x, r, box = grains
+    rmean = float(r.mean())
+    # permeability: steady flow between the two walls, both drained, at a reference viscosity
+    ref = Fluid(bulk_modulus=config.bulk_modulus, viscosity=1e-3, a0=config.a0 * rmean, conductance="lubrication")
+    mesh = build_fluid_mesh(x, r, box)
+    xa, ra = mesh.points(x, r, box.lengths, box.origin)
+    geo = fluid_geometry(mesh, xa, box.lengths, ra, ref)
+    k = permeability(mesh, geo, box.lengths, ref)["permeability"]  # independent of the viscosity
+    porosity = float(geo.volume.sum() / np.prod(box.lengths))
+    top = mesh.face_domains[f"{AXES[ax]}+"]
+    h_dr = float(geo.centroid[top, ax].mean() - box.origin[ax])
+    material = _material(config)
+    probe = DEMSimulation((x, r, box), material, dt=dt)
+    probe_model = FluidDEM(probe, ref, boundary_pressure={f"{AXES[ax]}+": 0.0}, pumped=True)
+    probe_model.prepare()  # pumped: reports the fluid's time-step limit without refusing the dry dt
+    dt_dem = min(dt, 0.9 * probe_model.dt_fluid_limit)
+    modulus, rest = constrained_modulus(config, grains, dt_dem)
+    storage = 1.0 / modulus + porosity / config.bulk_modulus
+    if config.viscosity is None:
+        viscosity = k * config.steps * dt_dem / (config.duration * h_dr**2 * storage)
+    else:
+        viscosity = config.viscosity
+    cv = k / (viscosity * storage)
+    t_end = config.duration * h_dr**2 / cv
+    coupled = max(config.records, int(round(t_end / (dt_dem * config.grain_steps))))
+    fluid = Fluid(bulk_modulus=config.bulk_modulus, viscosity=viscosity, a0=config.a0 * rmean,
+                  conductance="lubrication")
+    sim = DEMSimulation((x, r, box), material, dt=dt_dem)
+    model = FluidDEM(sim, fluid, boundary_pressure={f"{AXES[ax]}+": 0.0}, pressure_update=config.pressure_update,
+                     grain_steps=config.grain_steps, total_stress=True)
+    a = AXES[ax]
+    # the dry rest of the modulus run, repeated with every pore drained (p = 0: no fluid force), then the step
+    values = [FluidStep(Control(wall_stress={f"{a}+": config.confining}), pore_pressure=0.0,
+                        coupled_steps=200 // config.grain_steps)] * rest
+    target = config.confining + config.load
+    per = _record_steps(coupled, config.records, 1e-3 / config.duration)
+    values += [FluidStep(Control(wall_stress={f"{a}+": target}), coupled_steps=n) for n in per]
+    frames = None if config.vtk_dir is None else FluidFrames(config.vtk_dir)
+    rows = []
+    for row in model.iterate(ValueSchedule(values), checkpoint=config.checkpoint_dir):
+        rows.append(row)
+        if frames is not None and len(rows) >= rest:
+            frames.add(model)
+    res = model.conclude()
+    start = rows[rest - 1]
+    height = float(start[f"length_{a}"])
+    rows = rows[rest:]
+    time = np.array([row["time"] for row in rows]) - start["time"]
+    length = np.array([row[f"length_{a}"] for row in rows])
+    settlement = height - length
+    s0 = height * config.load / (modulus + config.bulk_modulus / porosity)
+    s_inf = height * config.load / modulus
+    u = (settlement - s0) / (s_inf - s0)
+    tv = cv * time / h_dr**2
+    u_t = terzaghi_degree(tv)
+    window = (tv > 0.005) & (tv < 1.5)
+    table = {"time": time, "degree_of_consolidation": u, "settlement": settlement, "strain": settlement / height,
+             "total_stress": np.array([row[f"total_wall_stress_{a}+"] for row in rows]),
+             "effective_stress": np.array([row[f"stress_{a}{a}"] for row in rows]),
+             "mean_excess_pressure": np.array([row["mean_pressure"] for row in rows]),
+             "bottom_total_stress": np.array([row[f"total_wall_stress_{a}-"] for row in rows]),
+             "time_factor": tv, "terzaghi": u_t}
+    s = res.summary()
+    info = fluid_summary(s, len(x), s["steps"], s["seconds"], config.pressure_update)
+    info.update({"dim": d, "cv_predicted": cv, "drainage_length": h_dr, "height": height, "permeability": k,
+                 "constrained_modulus": modulus, "porosity": porosity, "viscosity": viscosity,
+                 "bulk_modulus": config.bulk_modulus, "load": config.load, "confining": config.confining,
+                 "settlement_undrained": s0, "settlement_final": s_inf, "duration": t_end, "dt": dt_dem,
+                 "max_u_error": float(np.max(np.abs(u - u_t)[window])) if window.any() else None,
+                 "remeshes": s["remeshes"], "factorisations": s["factorisations"],
+                 "config": {k2: v for k2, v in asdict(config).items()
+                            if k2 not in ("checkpoint_dir", "progress", "vtk_dir")}})
+    return ConsolidationResult(table=table, info=info)
