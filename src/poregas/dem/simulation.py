@@ -355,9 +355,11 @@ class DEMSimulation(SteppingModel):
     # ------------------------------------------------------------ stepping
     _stepped = 0
 
-    def advance(self, n_steps: int, control: Control | None = None, external_force=None) -> dict:
+    def advance(self, n_steps: int, control: Control | None = None, external_force=None, *,
+                return_row: bool = True) -> dict | None:
         """Run ``n_steps`` time steps under ``control`` with a constant ``external_force (n, d)`` added to the
-        grains; returns the row of the new state (not appended to the table). Cost: O(n_steps (n + m)).
+        grains; returns the row of the new state (not appended to the table; None with ``return_row=False``,
+        which skips its O(n + m) measures). Cost: O(n_steps (n + m)).
 
         Raises
         ------
@@ -380,7 +382,7 @@ class DEMSimulation(SteppingModel):
         self._kernel(int(n_steps), control, ext, init=False)
         self.seconds += _time.perf_counter() - t0
         self._stepped += int(n_steps)
-        return self.row()
+        return self.row() if return_row else None
 
     def _kernel(self, n_steps: int, control: Control, ext, *, init: bool) -> None:
         s = self.state
