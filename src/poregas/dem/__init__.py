@@ -3,17 +3,19 @@
 The engine (material, grains, contacts, control, simulation, stress), the lab
 tests built on it (triaxial / biaxial compression, packing by DEM compaction)
 and the pore-fluid coupling (fluid mesh and network, fluid forces, the coupled
-model, the uniaxial test).
+model, the uniaxial, isochoric and consolidation tests).
 
 >>> from poregas.dem import Material, DEMSimulation, Control
 """
 
 from .compaction import CompactionResult, coordination_number, dem_compaction
+from .consolidation import ConsolidationConfig, ConsolidationResult, consolidation_job, terzaghi_degree
 from .contacts import BrokenBonds, Contacts
 from .control import Control
 from .fluid import Fluid
-from .fluid_dem import FluidDEM, FluidDEMResult, FluidDEMState
+from .fluid_dem import FluidDEM, FluidDEMResult, FluidDEMState, FluidStep
 from .fluid_forces import fluid_forces
+from .isochoric import IsochoricConfig, IsochoricResult, isochoric_job
 from .fluid_mesh import FluidMesh, build_fluid_mesh
 from .fluid_network import fluid_geometry, permeability
 from .grains import MAX_OVERLAP, Grains, as_grains, spatial_order
@@ -28,6 +30,8 @@ __all__ = [
     "MAX_OVERLAP",
     "BrokenBonds",
     "CompactionResult",
+    "ConsolidationConfig",
+    "ConsolidationResult",
     "Contacts",
     "Control",
     "DEMInstability",
@@ -39,7 +43,10 @@ __all__ = [
     "FluidDEMResult",
     "FluidDEMState",
     "FluidMesh",
+    "FluidStep",
     "Grains",
+    "IsochoricConfig",
+    "IsochoricResult",
     "Material",
     "TriaxialConfig",
     "TriaxialResult",
@@ -48,6 +55,7 @@ __all__ = [
     "UniaxialResult",
     "as_grains",
     "build_fluid_mesh",
+    "consolidation_job",
     "coordination_number",
     "critical_time_step",
     "dem_compaction",
@@ -57,11 +65,13 @@ __all__ = [
     "grain_inertia",
     "grain_mass",
     "grain_time_steps",
+    "isochoric_job",
     "love_weber_stress",
     "permeability",
     "run_triaxial",
     "scaled_masses",
     "spatial_order",
+    "terzaghi_degree",
     "triaxial_job",
     "uniaxial_job",
 ]
