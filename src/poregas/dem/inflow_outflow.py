@@ -1,0 +1,336 @@
+"""Multistep inflow/outflow (the paper's Fig. 17): the top pores pressurised in stages, an interior pore recorded.
+
+The sample is a periodic grain pack whose fluid is sealed along the last axis
+(y in 2D, z in 3D; :mod:`poregas.dem.fluid_mesh`), saturated at 0 Pa. The
+domains touching the ``+`` face are reservoirs whose pressure is raised in
+``stages`` equal steps of ``stage_pressure``, each held ``stage_duration``
+diffusion times ``H^2 / D``; the ``-`` face is impermeable. The grains move
+(:class:`poregas.dem.fluid_dem.FluidDEM`, fixed cell, local damping): the
+transient pressure gradient pushes them, and they are compressible (Eq. 7,
+``grain_bulk_modulus``, applied to the fluid geometry), so a pore's volume
+grows with its pressure.
+
+Recorded at an interior pore (the domain nearest mid-depth, ``H/2`` from the
+pressurised layer) and at a deep pore (``0.9 H``), every record:
+
+* ``pore_pressure``: its pressure; it follows the boundary pressure with a lag
+  (diffusion through the throats) and tends to it at the end of each stage
+  (the impermeable bottom makes the steady state uniform);
+* ``net_inflow``: the mass flow rate into it through its throats over the
+  record's last fluid step, ``sum_j rho(p_mean) C_ij (p_j - p_i)`` of the solved
+  pressures (kg/s; per unit thickness in 2D; with water it is a small
+  difference of large throat flows, so it is taken from the mass the step
+  moved, not recomputed): it rises after each stage's onset and decays to zero;
+* ``pore_volume``: its pore volume, growing stage by stage: at a uniform
+  pressure p, ``Vp(p) = V_simplex - S (1 - p / (3 K_s))^d`` with S the grain
+  sectors in the domain (Eq. 7), plus what the grains' motion gives.
+
+What physics fixes (the tests): the pressure at each stage's end equals the
+boundary pressure; the inflow's time integral equals the pore's mass change;
+the time to reach half a stage's increment grows with depth as 1D diffusion
+with a sealed far face predicts (the ratio between two depths does not depend
+on D: :func:`half_rise_time`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..packing.job import _choice, _int_at_least, _is_int, _nonneg, _positive, option_fields
+from .control import Control
+from .fluid import CONDUCTANCES, Fluid
+from .fluid_dem import FluidDEM
+from .fluid_lab import ValueSchedule, fluid_summary
+from .fluid_mesh import AXES, build_fluid_mesh
+from .fluid_network import PRESSURE_UPDATES, fluid_geometry, permeability
+from .material import Material, critical_time_step
+from .simulation import DEMSimulation
+from .uniaxial import diffusion_profile  # noqa: F401  (re-exported for the tests and plots)
+
+__all__ = ["InflowOutflowConfig", "InflowOutflowResult", "half_rise_time", "inflow_outflow_job", "storage"]
+
+#: Columns of ``inflow_outflow.csv``.
+COLUMNS = ("time", "boundary_pressure", "pore_pressure", "net_inflow", "pore_volume", "pore_mass",
+           "deep_pore_pressure", "deep_net_inflow")
+
+
+@dataclass(frozen=True)
+class InflowOutflowConfig:
+    """The options of ``poregas dem inflow-outflow`` (SI units), validated on construction naming the option.
+
+    Attributes
+    ----------
+    dim : {2, 3}
+    n : int
+        Grains of the generated periodic pack (>= 16 in 2D, 64 in 3D); ignored with ``packing``.
+    packing : str, optional
+        A periodic packing file instead (radii in metres).
+    mean_radius : float
+        Mean grain radius (m) of the generated pack.
+    seed : int
+    bulk_modulus, viscosity : float
+        Fluid K_f (Pa) and mu (Pa s); default water.
+    a0, aperture_multiplier : float
+        Eq. 9: aperture at zero gap (fraction of the mean radius) and multiplier f.
+    conductance : {"lubrication", "paper"}
+    kappa : float
+        Eq. 6's constant for ``conductance="paper"``.
+    grain_bulk_modulus : float
+        K_s of Eq. 7 (Pa; quartz 3.6e10).
+    stages : int
+        Pressure stages (>= 1).
+    stage_pressure : float
+        Boundary-pressure increment of a stage (Pa, > 0).
+    stage_duration : float
+        Length of a stage in units of ``H^2 / D`` (D predicted from the measured permeability), > 0.
+    steps : int
+        Fluid time steps per stage at least (>= records); more when the DEM time step (below the dry and the
+        fluid-stiffened limits, :meth:`FluidDEM.fluid_time_step`) needs them: the grains move, so the fluid
+        is updated every DEM step.
+    records : int
+        Records per stage (>= 2).
+    pressure_update : {"implicit", "explicit"}
+    young, density, friction, local_damping : float
+        Grain material.
+    fixed_grains : bool
+        Hold the grains (a rigid skeleton): the pore volumes then change by Eq. 7 alone, and the fluid step
+        may span many DEM steps.
+    checkpoint_dir : str, optional
+    progress : bool
+    """
+
+    dim: int = 2
+    n: int = 200
+    packing: str | None = None
+    mean_radius: float = 5e-4
+    seed: int = 0
+    bulk_modulus: float = 2.2e9
+    viscosity: float = 1e-3
+    a0: float = 0.02
+    aperture_multiplier: float = 1.0
+    conductance: str = "lubrication"
+    kappa: float = 1.0
+    grain_bulk_modulus: float = 3.6e10
+    stages: int = 3
+    stage_pressure: float = 1e6
+    stage_duration: float = 3.0
+    steps: int = 300
+    records: int = 60
+    pressure_update: str = "implicit"
+    young: float = 1e8
+    density: float = 2650.0
+    friction: float = 0.5
+    local_damping: float = 0.2
+    fixed_grains: bool = False
+    checkpoint_dir: str | None = None
+    progress: bool = False
+
+    def __post_init__(self) -> None:
+        if not _is_int(self.dim) or self.dim not in (2, 3):
+            raise ValueError(f"--dim: must be 2 or 3, got {self.dim!r}")
+        object.__setattr__(self, "n", _int_at_least("n", self.n, 16 if self.dim == 2 else 64))
+        object.__setattr__(self, "seed", _int_at_least("seed", self.seed, 0, " (seeds are non-negative integers)"))
+        for name in ("mean_radius", "bulk_modulus", "viscosity", "kappa", "grain_bulk_modulus", "stage_pressure",
+                     "stage_duration", "young", "density"):
+            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        for name in ("a0", "aperture_multiplier", "friction"):
+            object.__setattr__(self, name, _nonneg(name, getattr(self, name)))
+        if self.a0 == 0 and self.aperture_multiplier == 0:
+            raise ValueError("--a0, --aperture-multiplier: both 0 close every throat; give --a0 > 0")
+        damping = self.local_damping
+        if isinstance(damping, bool) or not isinstance(damping, (int, float)) or not 0 <= damping < 1:
+            raise ValueError(f"--local-damping: must be in [0, 1), got {damping!r}")
+        object.__setattr__(self, "stages", _int_at_least("stages", self.stages, 1))
+        object.__setattr__(self, "records", _int_at_least("records", self.records, 2))
+        object.__setattr__(self, "steps", _int_at_least("steps", self.steps, self.records,
+                                                        " (at least one fluid step per record)"))
+        _choice("conductance", self.conductance, CONDUCTANCES)
+        _choice("pressure_update", self.pressure_update, PRESSURE_UPDATES)
+        if self.packing is not None and (not isinstance(self.packing, str) or not self.packing):
+            raise TypeError(f"--packing: must be a file name, got {self.packing!r}")
+        for name in ("progress", "fixed_grains"):
+            if not isinstance(getattr(self, name), bool):
+                raise TypeError(f"--{name.replace('_', '-')}: must be true or false, got {getattr(self, name)!r}")
+
+    @classmethod
+    def from_options(cls, options: Mapping[str, Any] | object) -> InflowOutflowConfig:
+        """A configuration from a mapping of option names (strict; ``-`` or ``_``) or an object's attributes."""
+        return cls(**option_fields(cls, options, "dem inflow-outflow"))
+
+    def fluid(self, mean_radius: float) -> Fluid:
+        """The :class:`Fluid` of these options for grains of this mean radius."""
+        return Fluid(bulk_modulus=self.bulk_modulus, viscosity=self.viscosity, kappa=self.kappa,
+                     a0=self.a0 * mean_radius, f=self.aperture_multiplier, conductance=self.conductance,
+                     grain_bulk_modulus=self.grain_bulk_modulus)
+
+
+@dataclass
+class InflowOutflowResult:
+    """``table``: the columns of ``inflow_outflow.csv`` (:data:`COLUMNS`); ``info``: the summary."""
+
+    table: dict[str, np.ndarray]
+    info: dict
+
+    def summary(self) -> dict:
+        """``mass_balance_error, n_grains, n_domains, steps, seconds, pressure_update``, the pores' depths,
+        the diffusivity and the stage times."""
+        return dict(self.info)
+
+
+def storage(porosity: float, fluid: Fluid, dim: int) -> float:
+    """Storage (1/Pa) of a fixed skeleton of compressible grains: ``phi / K_f + (1 - phi) (d / 3) / K_s``.
+
+    Eq. 7 shrinks a grain's radius by ``p / (3 K_s)``, so its volume (area in 2D) by ``d p / (3 K_s)``; the
+    pores gain it. The diffusivity of the 1D solution is ``k / (mu storage)``.
+    """
+    return porosity / fluid.bulk_modulus + (1.0 - porosity) * (dim / 3.0) / fluid.grain_bulk_modulus
+
+
+def half_rise_time(depth: float, length: float, diffusivity: float) -> float:
+    """Time for the pressure at ``depth`` below a suddenly pressurised face to reach half the step, the far
+    face (at ``length``) impermeable (:func:`poregas.dem.uniaxial.diffusion_profile`). ``t D / H^2`` depends
+    on ``depth / length`` only, so the ratio of two depths' times does not depend on D."""
+    if not 0 < depth <= length:
+        raise ValueError(f"half_rise_time: depth must be in (0, {length}], got {depth}")
+    scale = length**2 / diffusivity
+
+    def excess(tau: float) -> float:
+        return float(diffusion_profile(np.array([depth]), tau * scale, length, diffusivity, 1.0)[0]) - 0.5
+
+    return brentq(excess, 1e-8, 10.0, xtol=1e-12) * scale
+
+
+class _StagedModel(FluidDEM):
+    """:class:`FluidDEM` whose schedule value is the ``+`` face's pressure, recording two chosen pores."""
+
+    def __init__(self, *args, pores: tuple[int, int], targets: np.ndarray, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.pores = tuple(int(p) for p in pores)
+        self.targets = np.asarray(targets, dtype=float)
+        self.face = f"{AXES[self.sealed_axis]}+"
+
+    def step(self, value) -> dict:
+        """``steps_per_record`` coupled steps with the ``+`` face held at ``value`` (Pa)."""
+        self.boundary_pressure[self.face] = float(value)
+        return super().step(Control())
+
+    def _pore_now(self, k: int, geo) -> int:
+        """The recorded pore k: its first index while the mesh is the first one, else the domain nearest it."""
+        if self.state.remeshes == 0:
+            return self.pores[k]
+        lengths = self.dem.state.lengths
+        d = geo.centroid - self.targets[k]
+        d -= np.rint(d / lengths) * lengths
+        return int(np.argmin(np.einsum("ij,ij->i", d, d)))
+
+    def _coupled_step(self, *args, **kwargs) -> None:
+        """FluidDEM's coupled step, keeping the mass each recorded pore gained in it (through its throats)."""
+        st = self.state
+        before, remeshes = st.mass.copy(), st.remeshes
+        super()._coupled_step(*args, **kwargs)
+        if st.remeshes == remeshes:
+            self._gain = [float(st.mass[i] - before[i]) / self.dt for i in self.pores]
+        else:  # the pores were renumbered: no rate for this step
+            self._gain = [math.nan, math.nan]
+
+    def row(self) -> dict:
+        """FluidDEM's row plus the boundary pressure and the two pores' pressure, inflow, volume and mass (the
+        inflow is NaN once a remesh renumbered the domains: the pores are then followed by position)."""
+        row = super().row()
+        st, ds = self.state, self.dem.state
+        geo = self._geometry(self._mesh, ds.x, ds.lengths, st.pressure)
+        row["boundary_pressure"] = self.boundary_pressure[self.face]
+        for k, prefix in enumerate(("", "deep_")):
+            i = self._pore_now(k, geo)
+            row[f"{prefix}pore_pressure"] = float(st.pressure[i])
+            row[f"{prefix}net_inflow"] = self._gain[k] if st.remeshes == 0 else math.nan
+            if not prefix:
+                row["pore_volume"] = float(geo.volume[i])
+                row["pore_mass"] = float(st.mass[i])
+        return row
+
+
+def _pick_pore(depth: np.ndarray, volume: np.ndarray, free: np.ndarray, target: float) -> int:
+    """The free domain of at least half the median pore volume whose depth is nearest ``target``."""
+    ok = free & (volume >= 0.5 * np.median(volume[free]))
+    cand = np.flatnonzero(ok)
+    return int(cand[np.argmin(np.abs(depth[cand] - target))])
+
+
+def inflow_outflow_job(config: InflowOutflowConfig | Mapping[str, Any]) -> InflowOutflowResult:
+    """Run the multistep inflow/outflow test of these options (pure: writes no file, prints nothing).
+
+    Cost: the pack, one tessellation and one steady solve for the prediction, then
+    ``stages * steps`` coupled steps (the DEM's steps and one implicit solve each).
+    """
+    from .triaxial import sample_packing
+
+    if not isinstance(config, InflowOutflowConfig):
+        config = InflowOutflowConfig.from_options(config)
+    pack = sample_packing(config)
+    if not pack.box.periodic.all():
+        raise ValueError("--packing: the inflow-outflow test needs a periodic packing (a '# box:' line)")
+    d = pack.dim
+    ax = d - 1
+    rmean = float(pack.radii.mean())
+    fluid = config.fluid(rmean)
+    L = pack.box.lengths
+    # the time scale: steady-flow permeability of the same network and the storage of a fixed skeleton
+    mesh = build_fluid_mesh(pack.centers, pack.radii, pack.box, sealed_axis=ax)
+    geo = fluid_geometry(mesh, pack.centers, L, pack.radii, fluid)
+    k = permeability(mesh, geo, L, fluid)["permeability"]
+    phi = float(geo.volume.sum() / pack.box.volume)
+    diff = k / (fluid.viscosity * storage(phi, fluid, d))
+    top = mesh.face_domains[f"{AXES[ax]}+"]
+    cy = np.mod(geo.centroid[:, ax], L[ax])
+    h = float(cy[top].mean())  # pressurised layer to the impermeable plane
+    depth = h - cy
+    free = np.ones(mesh.n_domains, bool)
+    free[top] = False
+    pores = (_pick_pore(depth, geo.volume, free, 0.5 * h), _pick_pore(depth, geo.volume, free, 0.9 * h))
+    t_stage = config.stage_duration * h**2 / diff
+    material = Material(density=config.density, young=config.young, friction=config.friction,
+                        local_damping=config.local_damping)
+    probe = FluidDEM(DEMSimulation(pack, material), fluid, sealed_axis=ax)
+    probe.dem.prepare()
+    dry = 0.2 * critical_time_step(pack.radii, material, d)
+    if config.fixed_grains:
+        per_record = max(1, math.ceil(config.steps / config.records))
+        steps = per_record * config.records
+        dt_fluid = t_stage / steps
+        grain_steps = max(1, math.ceil(dt_fluid / dry))
+        sim = DEMSimulation(pack, material, dt=dt_fluid / grain_steps, fixed=np.ones(pack.n, bool))
+    else:
+        # moving grains feel the undrained fluid spring: one fluid update every DEM step, below both limits
+        limit = min(dry, probe.fluid_time_step(mesh, geo))
+        per_record = max(1, math.ceil(max(config.steps, t_stage / limit) / config.records))
+        steps = per_record * config.records
+        dt_fluid = t_stage / steps
+        grain_steps = 1
+        sim = DEMSimulation(pack, material, dt=dt_fluid)
+    model = _StagedModel(sim, fluid, sealed_axis=ax, boundary_pressure={f"{AXES[ax]}+": 0.0},
+                         pressure_update=config.pressure_update, grain_steps=grain_steps,
+                         steps_per_record=per_record, pores=pores, targets=geo.centroid[list(pores)])
+    values = [config.stage_pressure * (s + 1) for s in range(config.stages) for _ in range(config.records)]
+    model.run(ValueSchedule(values), progress=config.progress, checkpoint=config.checkpoint_dir)
+    res = model.result
+    table = {c: np.asarray(res.table[c], dtype=float) for c in COLUMNS}
+    s = res.summary()
+    info = fluid_summary(s, pack.n, config.stages * steps * grain_steps, s["seconds"], config.pressure_update)
+    info.update({"dim": d, "coupled_steps": int(s["coupled_steps"]), "grain_steps": grain_steps,
+                 "dt": float(sim.dt), "dt_fluid": dt_fluid, "stage_time": t_stage, "stages": config.stages,
+                 "stage_pressure": config.stage_pressure, "length": h, "pore": pores[0], "deep_pore": pores[1],
+                 "pore_depth": float(depth[pores[0]]), "deep_pore_depth": float(depth[pores[1]]),
+                 "diffusivity_predicted": diff, "permeability": k, "porosity": phi, "remeshes": s["remeshes"],
+                 "pore_volume_initial": float(geo.volume[pores[0]]),
+                 "pore_mass_initial": float(fluid.rho(0.0) * geo.volume[pores[0]]),
+                 "pore_sector_volume": float(abs(geo.signed_volume[pores[0]]) - geo.pore_volume[pores[0]]),
+                 "fixed_grains": config.fixed_grains,
+                 "config": {k2: v for k2, v in asdict(config).items() if k2 not in ("checkpoint_dir", "progress")}})
+    return InflowOutflowResult(table=table, info=info)
