@@ -1,7 +1,9 @@
 """Side by side: OpenPNM 3 ``InvasionPercolation`` + ``apply_trapping`` vs ``poregas.drainage.drain``.
 
-Same finite network (a sub-box of a periodic pack, fed to OpenPNM through
-``PoreNetwork.to_openpnm()``), throat-only connectivity, inlet face ``x-``,
+Same finite network (a sub-box of a periodic pack, handed to OpenPNM as the
+file ``poregas network --openpnm`` writes, :func:`poregas.io.write_openpnm`,
+and loaded with OpenPNM's own ``Network`` + ``update``), throat-only
+connectivity, inlet face ``x-``,
 outlet face ``x+``. Checks that both find the same trapped pores and times
 both warm (best of several runs).
 
@@ -23,7 +25,9 @@ OpenPNM is an optional benchmark dependency (about 1.5 GB installed)::
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -49,6 +53,7 @@ def main() -> None:
 
     from poregas.drainage import drain
     from poregas.drainage import quasistatic as Q
+    from poregas.io import write_openpnm
     from poregas.network import extract_network
     from poregas.packing import generate_packing, read_packing
 
@@ -66,12 +71,11 @@ def main() -> None:
     net.throat_c_crit = c
     print(f"finite network: {net.n_pores} pores, {net.n_throats} throats, inlet {inlet.sum()}, outlet {outlet.sum()}")
 
-    # ---- OpenPNM
-    d = net.to_openpnm(inlet="x-", outlet="x+")
+    # ---- OpenPNM, from the file poregas writes
+    with tempfile.TemporaryDirectory() as tmp:
+        d = dict(np.load(write_openpnm(Path(tmp) / "openpnm.npz", net, inlet="x-", outlet="x+")))
     pn = op.network.Network(conns=d["throat.conns"], coords=d["pore.coords"])
-    for k, v in d.items():
-        if k not in ("throat.conns", "pore.coords"):
-            pn[k] = v
+    pn.update(d)
     phase = op.phase.Phase(network=pn)
     phase["throat.entry_pressure"] = c
 

@@ -9,7 +9,12 @@ import pytest
 
 from poregas.drainage import drain
 from poregas.drainage.result import CONNECTED_WATER, GAS, TRAPPED_WATER
-from poregas.io.paraview import network_drawing, write_drainage_vtk, write_network_vtk, write_packing_vtk
+from poregas.io.paraview import (
+    network_drawing,
+    write_drainage_vtk,
+    write_network_vtk,
+    write_packing_vtk,
+)
 from poregas.network import extract_network
 from poregas.network.network import FACE_WORDS
 from poregas.packing import generate_packing
