@@ -34,12 +34,13 @@ from ..io.files import write_csv, write_json
 from . import _common
 
 #: The coupled lab tests this module runs.
-TESTS = ("uniaxial", "isochoric", "consolidation")
+TESTS = ("uniaxial", "isochoric", "consolidation", "inflow-outflow")
 #: Files a uniaxial run writes in ``--out`` (besides ``checkpoint/``).
 OUTPUT_FILES = ("uniaxial.csv", "summary.json", "uniaxial.png")
 #: Files each test writes in ``--out`` (besides ``checkpoint/`` and ``vtk/``).
 TEST_FILES = {"uniaxial": OUTPUT_FILES, "isochoric": ("isochoric.csv", "summary.json", "isochoric.png"),
-              "consolidation": ("consolidation.csv", "summary.json", "consolidation.png")}
+              "consolidation": ("consolidation.csv", "summary.json", "consolidation.png"),
+              "inflow-outflow": ("inflow_outflow.csv", "summary.json", "inflow_outflow.png")}
 
 
 def add_options(p: argparse.ArgumentParser) -> None:
@@ -80,14 +81,19 @@ def add_options(p: argparse.ArgumentParser) -> None:
                    help="isochoric: tensile bond force of the tension material / r_mean^(d-1), Pa (1.2e5)")
     g.add_argument("--load", type=num, default=None, help="consolidation: total-stress step, Pa (1e5)")
     g.add_argument("--grain-steps", type=integer, default=None, help="consolidation: DEM steps a fluid step (4)")
+    from . import dem_inflow
+
+    dem_inflow.add_options(g)
 
 
 def _config_class(test: str):
     from ..dem.consolidation import ConsolidationConfig
     from ..dem.isochoric import IsochoricConfig
+    from ..dem.inflow_outflow import InflowOutflowConfig
     from ..dem.uniaxial import UniaxialConfig
 
-    return {"uniaxial": UniaxialConfig, "isochoric": IsochoricConfig, "consolidation": ConsolidationConfig}[test]
+    return {"uniaxial": UniaxialConfig, "isochoric": IsochoricConfig, "consolidation": ConsolidationConfig,
+            "inflow-outflow": InflowOutflowConfig}[test]
 
 
 def config_from_args(args: argparse.Namespace, out: Path | None = None):
@@ -173,6 +179,10 @@ def run(args: argparse.Namespace) -> int:
     config_from_args(args)
     out = _common.out_dir(args)
     config = config_from_args(args, out)
+    if test == "inflow-outflow":
+        from . import dem_inflow
+
+        return dem_inflow.run(args, config, out)
     if test == "uniaxial":
         from ..dem.uniaxial import uniaxial_job as job
     elif test == "isochoric":

@@ -1,0 +1,62 @@
+"""``poregas dem inflow-outflow``: the multistep inflow/outflow test (Fig. 17), registered by :mod:`.dem_fluid`.
+
+Writes ``inflow_outflow.csv`` (``time, boundary_pressure, pore_pressure,
+net_inflow, pore_volume`` at the interior pore, plus ``pore_mass``,
+``deep_pore_pressure``, ``deep_net_inflow``), ``summary.json`` (the keys every
+fluid test writes and the pores' depths, the predicted diffusivity, the stage
+time) and ``inflow_outflow.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..io.files import write_csv, write_json
+from . import _common
+
+#: Files the test writes in ``--out`` (besides ``checkpoint/``).
+OUTPUT_FILES = ("inflow_outflow.csv", "summary.json", "inflow_outflow.png")
+
+
+def add_options(g) -> None:
+    """The inflow-outflow options not shared with the other fluid tests (``g`` an argument group)."""
+    num = _common._number
+    g.add_argument("--stage-pressure", type=num, default=None,
+                   help="inflow-outflow: boundary-pressure increment of a stage, Pa (1e6)")
+    g.add_argument("--stage-duration", type=num, default=None,
+                   help="inflow-outflow: length of a stage in units of H^2 / D (3)")
+    g.add_argument("--fixed-grains", action="store_true", default=None,
+                   help="inflow-outflow: hold the grains (rigid skeleton; pore volumes change by Eq. 7 alone)")
+
+
+def write(result, out: str | Path) -> dict:
+    """Write ``inflow_outflow.csv``, ``summary.json`` and ``inflow_outflow.png`` into ``out``; returns the summary."""
+    from ..plots import save_figure
+    from ..plots.inflow_outflow import inflow_outflow_figure
+
+    out = Path(out)
+    write_csv(out / "inflow_outflow.csv", result.table)
+    summary = result.summary()
+    write_json(out / "summary.json", summary)
+    fig = inflow_outflow_figure(result.table, title=f"multistep inflow/outflow, {summary['dim']}D, "
+                                                    f"{summary['n_grains']} grains")
+    save_figure(fig, out / "inflow_outflow.png")
+    return summary
+
+
+def run(args: argparse.Namespace, config, out: Path) -> int:
+    """Run :func:`~poregas.dem.inflow_outflow.inflow_outflow_job` on ``config``, write, print the summary."""
+    from ..dem.inflow_outflow import inflow_outflow_job
+    from ..io.checkpoint import CheckpointMismatch
+
+    try:
+        result = inflow_outflow_job(config)
+    except CheckpointMismatch as exc:
+        raise _common.UserError(exc.message("--out")) from None
+    except (TypeError, ValueError) as exc:
+        raise _common.UserError(str(exc)) from None
+    s = write(result, out)
+    _common.say(args, f"{s['n_grains']} grains, {s['n_domains']} domains, {s['stages']} stages of "
+                      f"{s['stage_time']:.3g} s: mass balance {s['mass_balance_error']:.2g}; wrote {out}")
+    return 0
