@@ -19,7 +19,6 @@ YADE (one thread, CHOLMOD, the triangulation in the foreground).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import tempfile

@@ -5,9 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from poregas.dem.inflow_outflow import (InflowOutflowConfig, diffusion_profile, half_rise_time, inflow_outflow_job,
-                                        storage)
 from poregas.dem.fluid import Fluid
+from poregas.dem.inflow_outflow import (
+    InflowOutflowConfig,
+    diffusion_profile,
+    half_rise_time,
+    inflow_outflow_job,
+    storage,
+)
 
 STAGES = 3
 

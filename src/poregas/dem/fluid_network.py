@@ -41,10 +41,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
-from . import _kernels_fluid
 from ..network.tessellation import face_vertices
+from . import _kernels_fluid
 from .fluid import Fluid, apertures, conductances
-from .fluid_mesh import FluidMesh, pore_volumes, throat_gaps
+from .fluid_mesh import FluidMesh, throat_gaps
 
 __all__ = ["FluidGeometry", "FluidLinearSolver", "PRESSURE_UPDATES", "explicit_update", "fluid_geometry",
            "implicit_update", "mass_transfer", "permeability", "stable_time_step", "steady_pressure",

@@ -42,7 +42,14 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
-from ..packing.job import _choice, _int_at_least, _is_int, _nonneg, _positive, option_fields
+from ..packing.job import (
+    _choice,
+    _int_at_least,
+    _is_int,
+    _nonneg,
+    _positive,
+    option_fields,
+)
 from .control import Control
 from .fluid import CONDUCTANCES, Fluid
 from .fluid_dem import FluidDEM
@@ -51,7 +58,7 @@ from .fluid_mesh import AXES, build_fluid_mesh
 from .fluid_network import PRESSURE_UPDATES, fluid_geometry, permeability
 from .material import Material, critical_time_step
 from .simulation import DEMSimulation
-from .uniaxial import diffusion_profile  # noqa: F401  (re-exported for the tests and plots)
+from .uniaxial import diffusion_profile
 
 __all__ = ["InflowOutflowConfig", "InflowOutflowResult", "half_rise_time", "inflow_outflow_job", "storage"]
 
