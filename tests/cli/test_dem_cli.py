@@ -69,6 +69,7 @@ def test_other_options_on_the_same_out_are_refused_naming_out(run_dir, seed_shif
     (["--confining=-1e5"], "--confining: must be a positive number"),
     (["--friction=-0.1"], "--friction: must be a number >= 0, got -0.1"),
     (["--wall-friction=-0.1"], "--wall-friction: must be a number >= 0, got -0.1"),
+    (["--consolidation-friction=-1"], "--consolidation-friction: must be a number >= 0, got -1.0"),
     (["--n", "10"], "--n: must be >= 64"),
     (["--dim", "2", "--n", "8"], "--n: must be >= 16"),
     (["--damping", "1"], "--damping: must be in [0, 1)"),

@@ -104,8 +104,9 @@ def test_dense_frictional_pack_dilates(periodic_runs):
 def test_servo_walls_hold_the_confining_stress_through_loading(wall_run):
     c = wall_run.curve
     s3 = wall_run.summary()["confining"]
-    # the lateral walls' servo keeps s3 within 2 % of its target at every record of the loading
-    assert np.max(np.abs(c["confining_stress"] / s3 - 1.0)) < 0.02
+    # YADE's servo (gain 0.75, memory 0.8) keeps s3 within 0.6 % of its target at every record of the loading:
+    # 0.22-0.34 % measured over seeds 3-6 here; the plain PFC rule (gain 0.5) drifted 1.7-1.9 % at 1,000 spheres
+    assert np.max(np.abs(c["confining_stress"] / s3 - 1.0)) < 0.006
     assert c["axial_strain"][-1] >= _FAST["axial_strain"] and c["axial_strain"][0] == 0.0
     assert c["deviator_stress"].max() > 0.3 * s3  # the sample carries a deviator
 
@@ -114,6 +115,17 @@ def test_periodic_cell_holds_the_confining_stress_through_loading(periodic_runs)
     for key, res in periodic_runs.items():
         s3 = res.summary()["confining"]
         assert np.max(np.abs(res.curve["confining_stress"] / s3 - 1.0)) < 0.03, key
+
+
+def test_wall_sample_consolidated_without_friction_is_denser(wall_run, seed):
+    # the default for walls: consolidation at mu = 0, then the test at mu = 0.5. Consolidated at mu = 0.5 the
+    # sample keeps the loose layers of its cut: porosity 0.527-0.542 against 0.449-0.469 (seeds 3-6, 100 spheres)
+    frictional = _run(cell="walls", friction=0.5, seed=seed(3), consolidation_friction=0.5)
+    dense, loose = wall_run.summary(), frictional.summary()
+    assert dense["consolidation_friction"] == 0.0 and loose["consolidation_friction"] == 0.5
+    assert dense["porosity_start"] < loose["porosity_start"] - 0.04
+    # and the dense sample is the stronger one (peak 41-47 deg against 16-28 deg)
+    assert dense["peak_friction_angle_deg"] > loose["peak_friction_angle_deg"] + 5.0
 
 
 def test_curve_and_summary_follow_the_command_contract(wall_run):
