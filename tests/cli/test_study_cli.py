@@ -183,3 +183,10 @@ def test_study_names_a_sediment_it_cannot_pack_in_one_line(tmp_path, capsys, mon
     err = capsys.readouterr().err
     assert err.startswith("poregas study: error: sediment two (2 grains): n = 2 grains are too few for a periodic cube")
     assert err.count("\n") == 1 and err.rstrip().endswith("use more grains")
+
+
+def test_study_refuses_workers_with_a_scheduler_before_any_work(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert main(["study", "--workers", "2", "--scheduler", "tcp://127.0.0.1:8786", "--out", str(out)]) == 2
+    assert "--workers applies to the embedded local cluster only" in capsys.readouterr().err
+    assert not out.exists()

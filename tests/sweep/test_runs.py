@@ -153,3 +153,22 @@ def test_the_spread_over_realisations_is_the_mean_and_std_of_the_runs_that_diffe
         assert spread["drain/threshold_curvature/std"][g] == pytest.approx(np.std(c, ddof=1), rel=1e-9)
     assert [f for f, _ in figures] == ["drainage_spread.png", "threshold_vs_sorting.png"]
     assert all((out / f).read_bytes().startswith(b"\x89PNG") for f, _ in figures)
+
+
+def test_the_sweep_report_embeds_the_spread_figures_and_fills_its_tables(drains):
+    import base64
+
+    from poregas.cli.sweep import report_page
+    from tests.test_report import Page
+
+    config, result, out, figures = drains
+    page = Page(report_page(result, figures))
+    assert [base64.b64decode(s.split(",", 1)[1]) for s in page.images] == [(out / f).read_bytes() for f, _ in figures]
+    assert len(page.tables) == 4  # the sweep, its grid, the spread, the versions
+    for table in page.tables:
+        header, *rows = table
+        assert rows and all(len(r) == len(header) and all(r) for r in rows), header
+    spread = page.tables[2]
+    assert spread[0][:7] == ["n", "distribution", "std", "drain.sources", "drain.dc", "n_runs",
+                             "drain/threshold_curvature (mean ± std)"]
+    assert [row[2] for row in spread[1:]] == ["0.1", "0.3"]

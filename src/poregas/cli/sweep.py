@@ -67,8 +67,10 @@ def report_page(result, figures: list[tuple[str, str]]) -> str:
     spread = spread_table(config, result.records)
     if len(spread):
         page.section("Spread over realisations")
-        cols = [c for c in spread.columns if not c.endswith("/std")]
-        cols = [c for c in cols if "/" not in c or c.rsplit("/", 1)[0] + "/std" in spread.columns][:14]
+        stages = [s for s, _ in config.runs[0].stages][::-1]  # the command's own summary first, then the pack's
+        keys = [c for c in spread.columns if "/" not in c]
+        means = [c for s in stages for c in spread.columns if c.startswith(f"{s}/") and c.endswith("/mean")]
+        cols = (keys + means)[:16]
         head, rows = [], []
         for c in cols:
             head.append(c.replace("/mean", " (mean ± std)"))

@@ -217,7 +217,8 @@ def run_sweep(config: SweepConfig, out: str | Path, *, engine: Engine | None = N
         if done is None:
             pending.append(run)
         else:
-            records[run.index] = done | {"status": "skipped"}
+            # its numbers from then, its place and names from this file (a key spelt sub-box or sub_box is one run)
+            records[run.index] = done | {"status": "skipped", "index": run.index, "params": run.params}
     _write_runs_csv(out, config, records)
     result = SweepResult(config, out, records)
     bar = tqdm(total=len(config.runs), initial=len(config.runs) - len(pending), desc="sweep", unit="run",
