@@ -188,8 +188,10 @@ def choose_openmp_wait(environ: Mapping[str, str] | None = None) -> str:
     where no OpenMP runtime is loaded yet, this sets :data:`OPENMP_WAIT` in
     the environment, imports numba's OpenMP layer (which loads libgomp; it does
     not start numba's threads) and restores the environment at once: neither
-    child processes nor later code see the variable. Called by ``import
-    poregas``; a second call changes nothing. Cost: loading libgomp (a few ms).
+    child processes nor later code see the variable (other OpenMP code loaded
+    later into the same process shares that runtime, so its threads sleep at
+    barriers too). Called by ``import poregas``; a second call changes
+    nothing. Cost: loading libgomp (a few ms).
 
     Parameters
     ----------
