@@ -9,7 +9,7 @@ import pytest
 
 from poregas.dem import Control, DEMSimulation, Material
 from poregas.dem.fluid import Fluid
-from poregas.dem.fluid_dem import FluidDEM
+from poregas.dem.fluid_dem import FluidDEM, FluidStep
 from poregas.driver import Steps
 
 from ._fluid_samples import disks
@@ -146,3 +146,42 @@ def test_an_inverted_domain_triggers_a_remesh_that_keeps_the_mass(seed):
     assert np.all(np.sign(signed_volumes(pos)) == m._mesh.orientation)
     assert m.state.mass.sum() == pytest.approx(m.state.mass0, rel=1e-13)
     assert abs(m.mass_balance_error()) < 1e-12
+
+
+class _Load:
+    """A total-stress step on the drained top wall of a walled sample, interrupted at ``stop``."""
+
+    def __init__(self, stop):
+        self.stop = stop
+
+    def next(self, model, done):
+        if done == self.stop:
+            raise KeyboardInterrupt
+        return None if done >= 6 else FluidStep(Control(wall_stress={"y+": 2e5}))
+
+    def total(self):
+        return 6
+
+
+def _walled_model(seed, **kw):
+    from ._fluid_samples import walled_disks
+
+    x, r, box = walled_disks(6, 8, seed, gap=0.02, jitter=0.005)
+    sim = DEMSimulation((x, r, box), Material(young=1e8, local_damping=0.2), dt=4e-6)
+    fl = Fluid(bulk_modulus=K_F, viscosity=1e-5, a0=2e-5, conductance="lubrication")
+    return FluidDEM(sim, fl, boundary_pressure={"y+": 0.0}, total_stress=True, steps_per_record=10, **kw)
+
+
+def test_walled_sample_under_a_total_stress_step_keeps_mass_and_resumes_with_the_same_bytes(tmp_path, seed):
+    whole = _walled_model(seed(28), remesh_every=7).run(_Load(None))
+    rows = whole.state.rows
+    # the load pressurises the undrained interior and pushes the impermeable wall through the fluid
+    assert rows[-1]["mean_pressure"] > 1e3 and rows[-1]["fluid_wall_stress_y-"] > 1e3
+    assert rows[-1]["fluid_wall_stress_y+"] == 0.0  # the drained wall's domains are at 0
+    assert rows[-1]["total_wall_stress_y-"] == pytest.approx(
+        rows[-1]["wall_stress_y-"] + rows[-1]["fluid_wall_stress_y-"], rel=1e-12)
+    assert abs(whole.result.summary()["mass_balance_error"]) < 1e-8 and whole.state.remeshes > 0
+    with pytest.raises(KeyboardInterrupt):
+        _walled_model(seed(28), remesh_every=7).run(_Load(3), checkpoint=tmp_path, checkpoint_every=2)
+    again = _walled_model(seed(28), remesh_every=7).run(_Load(None), checkpoint=tmp_path, checkpoint_every=2)
+    assert _digest(again) == _digest(whole)

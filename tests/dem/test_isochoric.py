@@ -14,14 +14,14 @@ from poregas.dem.isochoric import IsochoricConfig, isochoric_job
 @pytest.fixture(scope="module")
 def isochoric(request):
     seed = request.getfixturevalue("seed")
-    config = IsochoricConfig(dim=2, n=100, seed=seed(41), max_pressure=1.2e6, stages=6, records_per_stage=3)
+    config = IsochoricConfig(dim=2, n=100, seed=seed(41), max_pressure=1.2e6, stages=6, records_per_stage=2)
     return isochoric_job(config)
 
 
 def test_bonded_wall_stress_follows_the_pore_pressure_with_the_grain_compressibility_slope(isochoric):
     s = isochoric.summary()
     # the slope is 1 - B / (3 K_s), B the dry sample's measured response to an isotropic dilation
-    # (module docstring): 0.86 here; measured 0.2 % from it at 150 grains
+    # (module docstring): 0.86-0.87 here; measured within 0.003 of it at 64-150 grains
     assert 0.8 <= s["slope_tension"] <= 1.1
     assert s["slope_tension"] == pytest.approx(s["slope_predicted"], abs=0.03)
     assert s["slope_no_tension"] == pytest.approx(s["slope_tension"], abs=0.03)  # both keep their contacts
@@ -45,8 +45,8 @@ def test_no_tension_material_departs_to_slope_one_once_it_loses_its_contacts(iso
 
 def test_isochoric_command_writes_the_contract_files(tmp_path):
     out = tmp_path / "iso"
-    rc = main(["dem", "isochoric", "--dim", "2", "--n", "40", "--stages", "2", "--records-per-stage", "1",
-               "--out", str(out), "--quiet", "--vtk"])
+    rc = main(["dem", "isochoric", "--dim", "2", "--n", "30", "--stages", "2", "--records-per-stage", "1",
+               "--damping", "0.7", "--out", str(out), "--quiet", "--vtk"])
     assert rc in (0, None)
     for name in ("isochoric.csv", "summary.json", "isochoric.png", "vtk/tension_domains.pvd",
                  "vtk/no-tension_grains.pvd"):

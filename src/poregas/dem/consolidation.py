@@ -26,10 +26,11 @@ final one ``load / M``, so the degree of consolidation from the settlement s,
 follows ``U(T_v) = 1 - sum_m 2/M_m^2 exp(-M_m^2 T_v)``, ``M_m = (2m + 1) pi / 2``,
 ``T_v = c_v t / H_dr^2`` (``T_v50 = 0.197``, ``T_v90 = 0.848``). Every input is
 measured INDEPENDENTLY of the transient on the same consolidated sample:
-``k`` by one steady-flow solve between the two walls (both drained,
-:func:`poregas.dem.fluid_network.permeability`), ``M`` by the same load step
-on the dry sample (``load / strain`` once at rest), ``n`` from the pore
-volumes, and ``H_dr`` is the distance from the drained layer (the domains on
+``k`` by steady-flow solves between the two walls (both drained,
+:func:`poregas.dem.fluid_network.permeability`) on the dry sample before and
+after the step (their geometric mean: compaction closes throats), ``M`` by the
+same load step on the dry sample (``load / strain`` once at rest), ``n`` from
+the pore volumes, and ``H_dr`` is the distance from the drained layer (the domains on
 the upper wall) to the impermeable wall.
 """
 
@@ -109,7 +110,7 @@ class ConsolidationConfig:
     mean_radius: float = 5e-4
     seed: int = 0
     confining: float = 1e5
-    load: float = 1e5
+    load: float = 2e4
     bulk_modulus: float = 2e7
     viscosity: float | None = None
     a0: float = 0.02
@@ -200,13 +201,13 @@ def consolidated_sample(config: ConsolidationConfig, pack) -> tuple[tuple, float
     return (s.x.copy(), rest.r.copy(), Box(s.lengths.copy(), periodic=box.periodic, origin=s.origin.copy())), dt
 
 
-def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -> tuple[float, int]:
+def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -> tuple[float, int, tuple]:
     """Drained constrained modulus ``M = load / strain`` of the dry sample under the test's load step.
 
     A fresh simulation of the sample first comes to rest at ``confining`` (it re-settles a little: the
     contacts' shear history is not carried over), then takes the step and comes to rest again; the strain
-    is that of the second rest. Returns ``(M, records of 200 steps the first rest took)``, the coupled run
-    repeating that first rest drained so it starts from the same state.
+    is that of the second rest. Returns ``(M, records of 200 steps the first rest took, (x, r, box) at the
+    end)``, the coupled run repeating that first rest drained so it starts from the same state.
     """
     x, r, box = grains
     ax = box.dim - 1
@@ -217,7 +218,22 @@ def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -
     rest = len(sim.state.rows)
     target = config.confining + config.load
     h1 = consolidate(sim, Control(wall_stress={top: target}), {f"wall_stress_{top}": target})[f"length_{AXES[ax]}"]
-    return float(config.load / ((h0 - h1) / h0)), rest
+    s = sim.state
+    loaded = (s.x.copy(), r, Box(s.lengths.copy(), periodic=box.periodic.copy(), origin=s.origin.copy()))
+    return float(config.load / ((h0 - h1) / h0)), rest, loaded
+
+
+def sample_permeability(config: ConsolidationConfig, grains: tuple) -> tuple[float, float, float]:
+    """``(k, porosity, H_dr)`` of the walled sample: one steady solve between its walls, both drained."""
+    x, r, box = grains
+    ax = box.dim - 1
+    fluid = Fluid(bulk_modulus=config.bulk_modulus, a0=config.a0 * float(r.mean()), conductance="lubrication")
+    mesh = build_fluid_mesh(x, r, box)
+    xa, ra = mesh.points(x, r, box.lengths, box.origin)
+    geo = fluid_geometry(mesh, xa, box.lengths, ra, fluid)
+    k = permeability(mesh, geo, box.lengths, fluid)["permeability"]  # independent of the viscosity
+    top = mesh.face_domains[f"{AXES[ax]}+"]
+    return k, float(geo.volume.sum() / np.prod(box.lengths)), float(geo.centroid[top, ax].mean() - box.origin[ax])
 
 
 def _record_steps(total: int, records: int, first_fraction: float) -> list[int]:
@@ -245,21 +261,18 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     grains, dt = consolidated_sample(config, pack)
     x, r, box = grains
     rmean = float(r.mean())
-    # permeability: steady flow between the two walls, both drained, at a reference viscosity
-    ref = Fluid(bulk_modulus=config.bulk_modulus, viscosity=1e-3, a0=config.a0 * rmean, conductance="lubrication")
-    mesh = build_fluid_mesh(x, r, box)
-    xa, ra = mesh.points(x, r, box.lengths, box.origin)
-    geo = fluid_geometry(mesh, xa, box.lengths, ra, ref)
-    k = permeability(mesh, geo, box.lengths, ref)["permeability"]  # independent of the viscosity
-    porosity = float(geo.volume.sum() / np.prod(box.lengths))
-    top = mesh.face_domains[f"{AXES[ax]}+"]
-    h_dr = float(geo.centroid[top, ax].mean() - box.origin[ax])
+    ref = Fluid(bulk_modulus=config.bulk_modulus, a0=config.a0 * rmean, conductance="lubrication")
     material = _material(config)
     probe = DEMSimulation((x, r, box), material, dt=dt)
     probe_model = FluidDEM(probe, ref, boundary_pressure={f"{AXES[ax]}+": 0.0}, pumped=True)
     probe_model.prepare()  # pumped: reports the fluid's time-step limit without refusing the dry dt
     dt_dem = min(dt, 0.9 * probe_model.dt_fluid_limit)
-    modulus, rest = constrained_modulus(config, grains, dt_dem)
+    modulus, rest, loaded = constrained_modulus(config, grains, dt_dem)
+    # the step's permeability: the geometric mean of the dry sample's before and after the step (compaction
+    # closes the throats: 27 % less after a step of half the confining stress at 100 disks)
+    k0, porosity, h_dr = sample_permeability(config, grains)
+    k1 = sample_permeability(config, loaded)[0]
+    k = math.sqrt(k0 * k1)
     storage = 1.0 / modulus + porosity / config.bulk_modulus
     if config.viscosity is None:
         viscosity = k * config.steps * dt_dem / (config.duration * h_dr**2 * storage)
@@ -308,6 +321,7 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     s = res.summary()
     info = fluid_summary(s, len(x), s["steps"], s["seconds"], config.pressure_update)
     info.update({"dim": d, "cv_predicted": cv, "drainage_length": h_dr, "height": height, "permeability": k,
+                 "permeability_before": k0, "permeability_after": k1,
                  "constrained_modulus": modulus, "porosity": porosity, "viscosity": viscosity,
                  "bulk_modulus": config.bulk_modulus, "load": config.load, "confining": config.confining,
                  "settlement_undrained": s0, "settlement_final": s_inf, "duration": t_end, "dt": dt_dem,

@@ -1,0 +1,62 @@
+"""Drained consolidation (Fig. 19): settlement of a walled saturated sample against Terzaghi's U(T_v)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from poregas.cli.main import main
+from poregas.dem.consolidation import ConsolidationConfig, consolidation_job, terzaghi_degree
+
+
+def test_terzaghi_degree_meets_its_published_time_factors():
+    # T_v50 = 0.197, T_v90 = 0.848 (three digits, as published); early times U = 2 sqrt(T_v / pi)
+    u = terzaghi_degree(np.array([0.197, 0.848, 1e-3]))
+    assert u[0] == pytest.approx(0.5, abs=1e-3) and u[1] == pytest.approx(0.9, abs=1e-3)
+    assert u[2] == pytest.approx(2 * np.sqrt(1e-3 / np.pi), rel=1e-6)
+
+
+@pytest.mark.slow
+def test_consolidation_follows_terzaghi_once_quasi_static(seed):
+    # about 25 s. The first wave transits (T_v < 0.05 at 12,000 steps) are inertial; after that the
+    # settlement follows Terzaghi's U with the independently predicted c_v (measured max 0.07)
+    quick = consolidation_job(ConsolidationConfig(dim=2, n=64, seed=seed(51), steps=12_000, records=16,
+                                                  grain_steps=10))
+    s, t = quick.summary(), quick.table
+    window = (t["time_factor"] > 0.05) & (t["time_factor"] < 1.5)
+    assert np.max(np.abs(t["degree_of_consolidation"] - t["terzaghi"])[window]) < 0.10
+    assert abs(s["mass_balance_error"]) < 1e-8
+    # equilibrium: the impermeable wall carries the applied total stress (contacts plus fluid), and the
+    # sample's mean contact stress plus its mean pore pressure is that total, once quasi-static
+    late = t["time_factor"] > 0.05
+    total = s["confining"] + s["load"]
+    assert np.allclose(t["bottom_total_stress"][late], total, rtol=0.02)
+    assert np.allclose(t["effective_stress"][late] + t["mean_excess_pressure"][late], total, rtol=0.02)
+
+
+@pytest.mark.slow
+def test_consolidation_matches_terzaghi_over_the_issue_window():
+    # the issue's criterion over 0.005 < T_v < 1.5; a stiff pore fluid (small undrained settlement) and
+    # 100,000 DEM steps so that T_v = 0.005 is past the first wave transits (about 3 minutes)
+    res = consolidation_job(ConsolidationConfig(dim=2, n=100, seed=1, steps=100_000, records=30,
+                                                bulk_modulus=5e7, grain_steps=10))
+    assert res.summary()["max_u_error"] < 0.10
+
+
+def test_consolidation_command_writes_the_contract_files(tmp_path):
+    out = tmp_path / "c"
+    rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "1000", "--records", "4",
+               "--grain-steps", "10", "--damping", "0.7", "--out", str(out), "--quiet", "--vtk"])
+    assert rc in (0, None)
+    for name in ("consolidation.csv", "summary.json", "consolidation.png", "vtk/domains.pvd", "vtk/grains.pvd"):
+        assert (out / name).is_file(), name
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("mass_balance_error", "n_grains", "n_domains", "steps", "seconds", "pressure_update",
+                "cv_predicted", "drainage_length"):
+        assert key in s
+    assert abs(s["mass_balance_error"]) < 1e-8 and s["pressure_update"] == "implicit"
+    head = (out / "consolidation.csv").read_text().splitlines()[0].split(",")
+    assert {"time", "degree_of_consolidation", "settlement", "total_stress", "effective_stress",
+            "mean_excess_pressure"} <= set(head)
