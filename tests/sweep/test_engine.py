@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import pytest
 
 from poregas.sweep import Engine
@@ -25,10 +27,12 @@ def test_engine_refuses_bad_workers_and_workers_with_a_scheduler():
 def test_engine_on_a_running_scheduler_yields_every_task_with_its_value_or_its_own_error():
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
-        with Engine(cluster.scheduler_address) as engine:
-            assert engine.n_workers == 2
-            got = {i: (v, e) for i, v, e in engine.map(_square_or_fail, range(1, 8))}
+    with warnings.catch_warnings():  # another cluster on this machine may hold the default HTTP port
+        warnings.filterwarnings("ignore", message="Port .* is already in use")
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None)
+    with cluster, Engine(cluster.scheduler_address) as engine:
+        assert engine.n_workers == 2
+        got = {i: (v, e) for i, v, e in engine.map(_square_or_fail, range(1, 8))}
     assert sorted(got) == list(range(7))
     for i, (value, error) in got.items():
         x = i + 1

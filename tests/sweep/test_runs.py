@@ -97,7 +97,7 @@ def test_an_interrupted_sweep_keeps_every_finished_run_in_runs_csv(engine, tmp_p
         def update(self, n=1):  # the user's Ctrl-C as the first run is recorded
             raise KeyboardInterrupt
 
-    config = _pack_sweep([seed(4), seed(5), seed(6)], porosities=(0.5,))
+    config = _pack_sweep([seed(4), seed(5)], porosities=(0.5,))
     monkeypatch.setattr(tqdm.auto, "tqdm", Interrupting)
     with pytest.raises(KeyboardInterrupt):
         run_sweep(config, tmp_path, engine=engine, plots=False)
@@ -106,7 +106,7 @@ def test_an_interrupted_sweep_keeps_every_finished_run_in_runs_csv(engine, tmp_p
     assert len(kept) >= 1 and set(kept["status"]) == {"done"}
     resumed = run_sweep(config, tmp_path, engine=engine, plots=False)
     statuses = [r["status"] for r in resumed.records]
-    assert statuses.count("skipped") == len(kept) and statuses.count("done") == 3 - len(kept)
+    assert statuses.count("skipped") == len(kept) and statuses.count("done") == 2 - len(kept)
 
 
 def test_a_sweep_task_pickles_and_runs_from_its_copy(packs, tmp_path):

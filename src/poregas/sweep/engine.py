@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import logging
 import os
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from numbers import Integral
 from typing import Any
@@ -109,8 +110,10 @@ class Engine:
         if self.scheduler is None:
             cores = available_cores()
             n = self.workers or cores
-            self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=self.processes,
-                                         dashboard_address=None, silence_logs=logging.ERROR)
+            with warnings.catch_warnings():  # another cluster on this machine holds the default HTTP port
+                warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
+                self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=self.processes,
+                                             dashboard_address=None, silence_logs=logging.ERROR)
             self.client = Client(self._cluster)
             self._threads = max(1, cores // n)
         else:
