@@ -45,7 +45,7 @@ def packs(engine, tmp_path_factory, seed):
 
 
 def test_runs_csv_has_one_row_a_run_with_its_parameters_status_seconds_and_summary(packs):
-    config, result, out = packs
+    config, _, out = packs
     table = read_csv(out / "runs.csv")
     assert table.columns[:len(RUNS_COLUMNS) + 3] == (*RUNS_COLUMNS, "n", "porosity", "seed")
     assert list(table["run"]) == [0, 1, 2, 3] and list(table["id"]) == [r.id for r in config.runs]
@@ -68,7 +68,7 @@ def test_a_run_folder_holds_what_the_command_writes_for_the_same_options(packs, 
 
 
 def test_a_failed_run_is_reported_with_its_error_and_does_not_stop_the_others(packs):
-    config, result, out = packs
+    _config, result, out = packs
     assert result.counts() == {"done": 2, "skipped": 0, "failed": 2, "pending": 0}
     table = read_csv(out / "runs.csv")
     for i in (0, 1):
@@ -131,7 +131,7 @@ def drains(engine, tmp_path_factory, seed):
 
 
 def test_a_drain_run_packs_then_drains_its_pack(drains):
-    config, result, out, _ = drains
+    _config, result, out, _ = drains
     assert result.counts()["done"] == 4
     table = read_csv(out / "runs.csv")
     for i in range(4):
@@ -143,7 +143,7 @@ def test_a_drain_run_packs_then_drains_its_pack(drains):
 
 
 def test_the_spread_over_realisations_is_the_mean_and_std_of_the_runs_that_differ_only_in_seed(drains):
-    config, _, out, figures = drains
+    _config, _, out, figures = drains
     runs = read_csv(out / "results.csv")
     spread = read_csv(out / "spread.csv")
     assert len(runs) == 4 and list(spread["std"]) == [0.1, 0.3] and list(spread["n_runs"]) == [2, 2]
@@ -161,7 +161,7 @@ def test_the_sweep_report_embeds_the_spread_figures_and_fills_its_tables(drains)
     from poregas.cli.sweep import report_page
     from tests.test_report import Page
 
-    config, result, out, figures = drains
+    _config, result, out, figures = drains
     page = Page(report_page(result, figures))
     assert [base64.b64decode(s.split(",", 1)[1]) for s in page.images] == [(out / f).read_bytes() for f, _ in figures]
     assert len(page.tables) == 4  # the sweep, its grid, the spread, the versions

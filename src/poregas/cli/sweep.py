@@ -14,6 +14,7 @@ their seeds), for drain sweeps ``drainage_spread.png`` and
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -80,7 +81,7 @@ def report_page(result, figures: list[tuple[str, str]]) -> str:
                 v = spread[c][i]
                 if c.endswith("/mean"):
                     s = spread[c[: -len("mean")] + "std"][i]
-                    row.append(f"{v:.4g} ± {s:.2g}" if s == s else f"{v:.4g}")
+                    row.append(f"{v:.4g}" if math.isnan(s) else f"{v:.4g} ± {s:.2g}")
                 else:
                     row.append(v)
             rows.append(row)
@@ -98,7 +99,13 @@ def report_page(result, figures: list[tuple[str, str]]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Read and check the sweep file -> the engine's options -> :func:`~poregas.sweep.run_sweep` -> aggregate."""
-    from ..sweep import Engine, SweepConfigError, read_sweep_config, run_sweep, write_aggregate
+    from ..sweep import (
+        Engine,
+        SweepConfigError,
+        read_sweep_config,
+        run_sweep,
+        write_aggregate,
+    )
 
     try:
         config = read_sweep_config(args.sweep_file)

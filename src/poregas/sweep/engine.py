@@ -148,8 +148,8 @@ class Engine:
         ``value`` None then. Leaving the loop early (an interrupt) cancels the
         tasks not yet finished.
         """
-        from distributed import as_completed
         from dask.base import tokenize
+        from distributed import as_completed
 
         if self.client is None:
             raise RuntimeError("Engine.map: use the engine as a context manager (with Engine() as engine: ...)")
@@ -163,7 +163,7 @@ class Engine:
                 i = index[fut.key]
                 try:
                     value, error = fut.result(), None
-                except Exception as exc:  # the task's own error, or its worker's death
+                except Exception as exc:  # noqa: BLE001  (the task's own error, or its worker's death)
                     value, error = None, exc
                 fut.release()
                 yield i, value, error

@@ -20,6 +20,7 @@ atomically after every run, so killing the sweep loses no finished run.
 from __future__ import annotations
 
 import json
+import math
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -103,7 +104,7 @@ def execute_run(task: dict) -> dict:
         for i, (stage, options) in enumerate(run.stages):
             summaries[stage] = run_stage(stage, options, folder, chained=i > 0, plots=task.get("plots", True))
         (folder / "error.txt").unlink(missing_ok=True)
-    except Exception as exc:  # any failure of one run is its row, not the sweep's end
+    except Exception as exc:  # noqa: BLE001  (any failure of one run is its row, not the sweep's end)
         status, error = "failed", _one_line(exc)
         atomic_write(folder / "error.txt", traceback.format_exc())
     record = {"id": run.identity, "index": run.index, "command": task["command"], "params": run.params,
@@ -131,7 +132,7 @@ def _cell(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
-        return "nan" if v != v else f"{v:.12g}"
+        return "nan" if math.isnan(v) else f"{v:.12g}"
     if isinstance(v, (list, tuple)):
         return " ".join(_cell(x) for x in v)
     if isinstance(v, dict):

@@ -76,7 +76,7 @@ def _config_class(stage: str) -> type:
     return UniaxialConfig
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _parser_actions(command: tuple[str, ...]) -> dict[str, argparse.Action]:
     """The actions of a command's real parser (``poregas CMD``), by destination."""
     from ..cli.main import build_parser
@@ -87,7 +87,7 @@ def _parser_actions(command: tuple[str, ...]) -> dict[str, argparse.Action]:
     return {a.dest: a for a in cmd._actions if a.dest not in ("help", "config", "out", "quiet")}
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def stage_options(stage: str, chained: bool = False) -> dict[str, bool]:
     """The options of a stage: option name (config field) -> whether it takes a list of values (``nargs``).
 
