@@ -57,10 +57,16 @@ def test_config_refuses_bad_values_naming_the_option():
 def test_command_writes_the_contract_files(tmp_path, capsys):
     out = tmp_path / "u"
     rc = main(["dem", "uniaxial", "--dim", "2", "--n", "100", "--steps", "40", "--records", "4", "--bins", "8",
-               "--out", str(out), "--quiet"])
+               "--out", str(out), "--quiet", "--vtk"])
     assert rc in (0, None)
-    for name in ("uniaxial.csv", "summary.json", "uniaxial.png"):
+    for name in ("uniaxial.csv", "summary.json", "uniaxial.png", "vtk/domains.pvd", "vtk/grains.pvd"):
         assert (out / name).is_file()
+    # one frame a record; the domains are cells carrying their pressure
+    from poregas.io.vtk import read_pvd
+
+    frames = read_pvd(out / "vtk" / "domains.pvd")
+    assert len(frames) == 4
+    assert b'Name="pressure"' in frames[-1][1].read_bytes()
     s = json.loads((out / "summary.json").read_text())
     for key in ("mass_balance_error", "n_grains", "n_domains", "steps", "seconds", "pressure_update",
                 "diffusivity_predicted", "diffusivity_fitted", "boundary_pressure", "length"):

@@ -19,7 +19,7 @@
 
 Every summary has ``mass_balance_error, n_grains, n_domains, steps, seconds,
 pressure_update``; ``--vtk`` writes the domains (cells coloured by pressure)
-and grains as ``.pvd`` series in ``OUT/vtk`` (isochoric and consolidation). A
+and grains as ``.pvd`` series in ``OUT/vtk`` (one frame a record; isochoric: a stage). A
 run checkpoints in ``OUT/checkpoint``: rerunning the same command resumes it.
 Options a test does not take keep their value unused; the fluid options
 default to each test's own defaults (its config class).
@@ -102,8 +102,6 @@ def config_from_args(args: argparse.Namespace, out: Path | None = None):
 
     test = getattr(args, "test", None) or "uniaxial"
     cls = _config_class(test)
-    if test == "uniaxial" and getattr(args, "vtk", False):
-        raise _common.UserError("--vtk: VTK frames of the uniaxial test are not written yet")
     names = {f.name for f in dataclasses.fields(cls)}
     opts = {k: getattr(args, k) for k in names if getattr(args, k, None) is not None}
     if out is not None:

@@ -15,7 +15,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +22,6 @@ import numpy as np
 from ..packing.box import Box
 from ..packing.packing import Packing
 from .control import Control
-from .material import Material
 from .simulation import DEMSimulation
 
 __all__ = ["FluidFrames", "ValueSchedule", "consolidate", "fluid_summary", "walled_sample"]
@@ -137,23 +135,3 @@ def _points3(x: np.ndarray) -> np.ndarray:
     out = np.zeros((len(x), 3))
     out[:, :x.shape[1]] = x
     return out
-
-
-def stage_rows(rows: list, per_stage: int) -> list:
-    """The last row of each stage of ``per_stage`` records."""
-    return [rows[k] for k in range(per_stage - 1, len(rows), per_stage)]
-
-
-def linear_slope(x: np.ndarray, y: np.ndarray) -> float:
-    """Least-squares slope of y against x (>= 2 points)."""
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    xm = x - x.mean()
-    return float(np.dot(xm, y - y.mean()) / np.dot(xm, xm)) if np.dot(xm, xm) > 0 else math.nan
-
-
-def damped(material: Material, local_damping: float) -> Material:
-    """``material`` with Cundall local damping ``local_damping`` (quasi-static stages)."""
-    import dataclasses
-
-    return dataclasses.replace(material, local_damping=local_damping)

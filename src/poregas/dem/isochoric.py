@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -49,7 +49,7 @@ from ..packing.job import _int_at_least, _is_int, _nonneg, _positive, option_fie
 from .control import Control
 from .fluid import Fluid
 from .fluid_dem import FluidDEM, FluidStep
-from .fluid_lab import FluidFrames, ValueSchedule, consolidate, fluid_summary, linear_slope
+from .fluid_lab import FluidFrames, ValueSchedule, consolidate, fluid_summary
 from .material import Material, critical_time_step
 from .simulation import DEMSimulation
 

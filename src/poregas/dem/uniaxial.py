@@ -37,6 +37,7 @@ from ..driver import Steps
 from ..packing.job import _choice, _int_at_least, _is_int, _nonneg, _positive, option_fields
 from .fluid import CONDUCTANCES, Fluid
 from .fluid_dem import FluidDEM
+from .fluid_lab import FluidFrames
 from .fluid_mesh import AXES, build_fluid_mesh
 from .fluid_network import PRESSURE_UPDATES, fluid_geometry, permeability
 from .material import Material, critical_time_step
@@ -81,6 +82,9 @@ class UniaxialConfig:
     pressure_update : {"implicit", "explicit"}
     young, density : float
         Grain material (the grains are fixed; they set the DEM time step).
+    vtk_dir : str, optional
+        Write VTK frames of the domains and grains there at every record
+        (:class:`~poregas.dem.fluid_lab.FluidFrames`).
     checkpoint_dir : str, optional
     progress : bool
     """
@@ -104,6 +108,7 @@ class UniaxialConfig:
     pressure_update: str = "implicit"
     young: float = 1e8
     density: float = 2650.0
+    vtk_dir: str | None = None
     checkpoint_dir: str | None = None
     progress: bool = False
 
@@ -218,8 +223,14 @@ def uniaxial_job(config: UniaxialConfig | Mapping[str, Any]) -> UniaxialResult:
     model = FluidDEM(sim, fluid, sealed_axis=ax, boundary_pressure={f"{AXES[ax]}+": config.boundary_pressure},
                      pressure_update=config.pressure_update, grain_steps=grain_steps,
                      steps_per_record=steps // config.records, profile_bins=config.bins)
-    model.run(Steps(config.records), progress=config.progress, checkpoint=config.checkpoint_dir)
-    res = model.result
+    if config.vtk_dir is None:
+        model.run(Steps(config.records), progress=config.progress, checkpoint=config.checkpoint_dir)
+        res = model.result
+    else:
+        frames = FluidFrames(config.vtk_dir)
+        for _ in model.iterate(Steps(config.records), checkpoint=config.checkpoint_dir):
+            frames.add(model)
+        res = model.conclude()
     times = res.table["time"].astype(float)
     offset = L[ax] - h  # distance of the pressurised layer from the + plane
     prof = np.array(res.table["profile"], dtype=float)
@@ -235,7 +246,8 @@ def uniaxial_job(config: UniaxialConfig | Mapping[str, Any]) -> UniaxialResult:
             "diffusivity_predicted": diff, "diffusivity_fitted": fitted, "boundary_pressure": config.boundary_pressure,
             "length": h, "rms_error": rms, "permeability": k, "porosity": phi, "duration": t_end,
             "dt_fluid": dt_fluid, "factorisations": s["factorisations"], "fluid_substeps": s["fluid_substeps"],
-            "config": {k2: v for k2, v in asdict(config).items() if k2 not in ("checkpoint_dir", "progress")}}
+            "config": {k2: v for k2, v in asdict(config).items()
+                       if k2 not in ("checkpoint_dir", "progress", "vtk_dir")}}
     n_rec, n_bin = prof.shape
     profiles = {"time": np.repeat(times, n_bin), "position": pos.ravel(), "pressure": prof.ravel()}
     return UniaxialResult(profiles=profiles, info=info)
