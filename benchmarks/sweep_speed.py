@@ -56,7 +56,8 @@ def main() -> None:
     t0 = time.perf_counter()
     serial = [execute_run(task(r, out / "serial" / r.id)) for r in config.runs]
     t_serial = time.perf_counter() - t0
-    print(f"one by one in this process: {t_serial:.1f} s ({t_serial / len(serial):.2f} s a run)")
+    print(f"one by one in this process: {t_serial:.1f} s ({t_serial / len(serial):.2f} s a run); load average "
+          f"after it {os.getloadavg()[0]:.1f}")
 
     t0 = time.perf_counter()
     with Engine(workers=args.workers) as engine:
@@ -74,7 +75,7 @@ def main() -> None:
 
     same = all(numbers(a) == numbers(b) for a, b in zip(serial, result.records))
     print(f"sweep on {args.workers} workers: cluster start {t_start:.1f} s, runs {t_sweep:.1f} s, total "
-          f"{total:.1f} s")
+          f"{total:.1f} s; load average after it {os.getloadavg()[0]:.1f}")
     print(f"speed-up: {t_serial / t_sweep:.2f} x on the runs, {t_serial / (t_start + t_sweep):.2f} x with the "
           f"cluster's start")
     print(f"engine overhead: {1e3 * t_empty / n_done:.1f} ms a task ({n_done} empty tasks in {t_empty:.2f} s)")

@@ -113,7 +113,7 @@ class Engine:
             with warnings.catch_warnings():  # another cluster on this machine holds the default HTTP port
                 warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
                 self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=self.processes,
-                                             dashboard_address=None, silence_logs=logging.ERROR)
+                                             dashboard_address=None, silence_logs=logging.CRITICAL)
             self.client = Client(self._cluster)
             self._threads = max(1, cores // n)
         else:
