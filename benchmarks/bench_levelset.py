@@ -10,13 +10,23 @@
    to percolation at x+, dkappa = 0.05 from C = 1.4 (>= 30 steps), with the time per step
    against the area of the non-wetting region's boundary.
 
-Options: ``--only reinit|cycle2d|finney`` and ``--dkappa`` for the Finney run.
+4. ``compare`` (``--compare OLD_SRC``, e.g. the ``src`` of ``git worktree add /tmp/wt-pqs HEAD``): the same
+   runs with the old and the current code side by side, each in its own process (one numba thread, CPU
+   seconds beside wall seconds, since the machine is shared): the 4 x 5 disk pack of the coupled model
+   started at kappa = 10 and at kappa = 2 (dx = 0.08, steps of 0.5 to 14), and the Fig. 13 sample's
+   drainage to breakthrough (``--finney-dx``, default 0.08: 100^3). Prints entry curvatures, the final
+   Sw, steps, iterations and whether the two codes gave the same bytes.
+
+Options: ``--only reinit|cycle2d|finney|compare`` and ``--dkappa`` for the Finney run.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -122,9 +132,64 @@ def bench_finney(dkappa: float, start: float, max_steps: int) -> None:
           f"{slope:.3f} ms per unit of non-wetting boundary area (R^2) [{per_it.min()*1e3:.2f}..{per_it.max()*1e3:.2f} ms]")
 
 
+_CASE = r"""
+import hashlib, json, sys, time
+import numpy as np
+import numba
+import poregas
+case, arg = sys.argv[1], json.loads(sys.argv[2])
+t0, c0 = time.perf_counter(), time.process_time()
+if case == "disks":
+    from poregas.coupled.job import CoupleConfig, couple_job
+    res = couple_job(CoupleConfig(geometry="triangular-offset", nx=4, ny=5, stationary=True, dx=0.08,
+                                  curvature_start=arg["start"], dkappa=0.5, kappa_max=14.0)).result.pqs
+else:
+    from poregas.levelset import run_pqs
+    from poregas.levelset.geometries import finney75
+    geo = finney75(dx=arg["dx"], cells=int(round(8.0 / arg["dx"])))
+    res = run_pqs(geo.psi, geo.grid, curvature_start=1.5, dkappa=0.1, max_steps=60, **geo.pqs_kwargs())
+h = hashlib.sha256(np.ascontiguousarray(res.phi).tobytes())
+for k in ("curvature", "sw", "iterations"):
+    h.update(np.asarray(res.curve[k], dtype=float).tobytes())
+try:
+    layer = numba.threading_layer()
+except ValueError:
+    layer = None
+print(json.dumps({"src": poregas.__file__, "wall": time.perf_counter() - t0, "cpu": time.process_time() - c0,
+                  "entry": res.entry_curvature, "sw_end": float(res.curve["sw"][-1]), "steps": int(res.n_steps),
+                  "iterations": int(np.sum(res.curve["iterations"])), "sha": h.hexdigest()[:16], "layer": layer}))
+"""
+
+
+def _run_case(src: str, case: str, arg: dict) -> dict:
+    """One case in a fresh process with ``src`` first on the path (one numba thread, the omp layer)."""
+    env = dict(os.environ, PYTHONPATH=src, NUMBA_NUM_THREADS="1", NUMBA_THREADING_LAYER="omp")
+    out = subprocess.run([sys.executable, "-c", _CASE, case, json.dumps(arg)], env=env, capture_output=True,
+                         text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def bench_compare(old_src: str, finney_dx: float) -> None:
+    """Old and current code on the same cases, each case's two runs at the same time (same machine load)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    new_src = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
+    cases = [("disks", {"start": 10.0}), ("disks", {"start": 2.0}), ("finney", {"dx": finney_dx})]
+    for case, arg in cases:
+        with ThreadPoolExecutor(2) as pool:
+            old, new = pool.map(lambda s: _run_case(s, case, arg), (old_src, new_src))
+        print(f"  {case} {arg} ({_load()}; layer {new['layer']}):")
+        for name, r in (("old", old), ("new", new)):
+            print(f"    {name}: entry {r['entry']:.2f}, Sw end {r['sw_end']:.4f}, {r['steps']} steps, "
+                  f"{r['iterations']} iterations, {r['cpu']:.1f} s CPU, {r['wall']:.1f} s wall [{r['sha']}]")
+        print(f"    same bytes: {old['sha'] == new['sha']}", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--only", choices=["reinit", "cycle2d", "finney"])
+    ap.add_argument("--only", choices=["reinit", "cycle2d", "finney", "compare"])
+    ap.add_argument("--compare", metavar="OLD_SRC", help="the src folder of the old code (a git worktree)")
+    ap.add_argument("--finney-dx", type=float, default=0.08)
     ap.add_argument("--dkappa", type=float, default=0.05)
     ap.add_argument("--start", type=float, default=1.4)
     ap.add_argument("--max-steps", type=int, default=60)
@@ -139,6 +204,9 @@ def main() -> None:
     if args.only in (None, "finney"):
         print("Finney 100^3 drainage:")
         bench_finney(args.dkappa, args.start, args.max_steps)
+    if args.compare and args.only in (None, "compare"):
+        print("old against current code, side by side:")
+        bench_compare(args.compare, args.finney_dx)
     print(f"done ({_load()})")
 
 
