@@ -16,6 +16,7 @@ def test_pack_writes_packing_stats_and_plots(tmp_path, seed):
     assert stats["porosity"] == pytest.approx(pack.porosity, abs=1e-12)
     assert set(stats) >= {"n", "mean_radius", "std_radius", "porosity", "trask_sorting", "max_overlap"}
     assert (out / "grain_sizes.png").stat().st_size > 1000 and (out / "packing.png").exists()
+    assert not (out / "packing.vtu").exists()  # only with --vtk
 
 
 def test_same_seed_gives_the_same_file(tmp_path, seed):
@@ -85,14 +86,8 @@ def test_pack_command_writes_what_pack_job_and_write_give(tmp_path, seed):
           vtk=True)
     for name in ("packing.xyzr", "stats.json", "grain_sizes.png", "packing.png", "packing.vtu"):
         assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "job" / name).read_bytes(), name
-
-
-def test_vtk_flag_writes_the_grains_for_paraview_and_only_with_it(tmp_path, seed):
-    meshio = pytest.importorskip("meshio")
-    assert main(["pack", "--n", "80", "--seed", str(seed(4)), "--vtk", "--out", str(tmp_path / "v"), "--quiet"]) == 0
-    pack = read_packing(tmp_path / "v" / "packing.xyzr")
-    m = meshio.read(tmp_path / "v" / "packing.vtu")
+    meshio = pytest.importorskip("meshio")  # --vtk: the grains for ParaView, read by an independent reader
+    pack, m = read_packing(tmp_path / "cli" / "packing.xyzr"), meshio.read(tmp_path / "cli" / "packing.vtu")
     np.testing.assert_allclose(m.points, pack.centers, rtol=0, atol=1e-12)  # the .xyzr holds 17 digits
     np.testing.assert_allclose(m.point_data["radius"].ravel(), pack.radii, rtol=1e-15)
-    assert main(["pack", "--n", "80", "--seed", str(seed(4)), "--out", str(tmp_path / "n"), "--quiet"]) == 0
-    assert not (tmp_path / "n" / "packing.vtu").exists()
+
