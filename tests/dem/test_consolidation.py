@@ -60,3 +60,11 @@ def test_consolidation_command_writes_the_contract_files(tmp_path):
     head = (out / "consolidation.csv").read_text().splitlines()[0].split(",")
     assert {"time", "degree_of_consolidation", "settlement", "total_stress", "effective_stress",
             "mean_excess_pressure"} <= set(head)
+
+
+@pytest.mark.slow
+def test_3d_consolidation_follows_terzaghi():
+    # about 60 s: 100 spheres between walls (1,100 domains), 3,000 DEM steps (measured max 0.074)
+    res = consolidation_job(ConsolidationConfig(dim=3, n=100, seed=2, steps=3000, records=6, grain_steps=10))
+    assert res.summary()["max_u_error"] < 0.10
+    assert abs(res.summary()["mass_balance_error"]) < 1e-8
