@@ -10,7 +10,6 @@ import pytest
 from poregas.dem import Control, DEMSimulation, Material
 from poregas.dem.fluid import Fluid
 from poregas.dem.fluid_dem import FluidDEM, FluidStep
-from poregas.driver import Steps
 
 from ._fluid_samples import disks
 

@@ -281,6 +281,10 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     cv = k / (viscosity * storage)
     t_end = config.duration * h_dr**2 / cv
     coupled = max(config.records, int(round(t_end / (dt_dem * config.grain_steps))))
+    if coupled * config.grain_steps > 10**8:
+        raise ValueError(f"--viscosity: {viscosity:g} Pa s makes T_v = {config.duration:g} take "
+                         f"{coupled * config.grain_steps:.3g} DEM steps of {dt_dem:.3g} s (more than 1e8); give a "
+                         "smaller viscosity or leave it out (it then follows --steps)")
     fluid = Fluid(bulk_modulus=config.bulk_modulus, viscosity=viscosity, a0=config.a0 * rmean,
                   conductance="lubrication")
     sim = DEMSimulation((x, r, box), material, dt=dt_dem)

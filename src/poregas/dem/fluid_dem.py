@@ -248,9 +248,8 @@ class FluidDEM(SteppingModel):
             if sealed_axis is not None and sealed_axis != walls[0]:
                 raise ValueError(f"FluidDEM: sealed_axis {sealed_axis!r} is not the wall axis {int(walls[0])}")
             sealed_axis = int(walls[0])
-        if (total_stress or compressible_grains) and not isinstance(total_stress, bool) or \
-                not isinstance(compressible_grains, bool):
-            raise TypeError("FluidDEM: total_stress and compressible_grains must be True or False")
+        if not all(isinstance(v, bool) for v in (total_stress, compressible_grains, pumped)):
+            raise TypeError("FluidDEM: total_stress, compressible_grains and pumped must be True or False")
         if total_stress and not len(walls):
             raise ValueError("FluidDEM: total_stress=True needs walls (a walled sample)")
         if compressible_grains and math.isinf(fluid.grain_bulk_modulus):
