@@ -39,9 +39,9 @@ class Page(HTMLParser):
 
 
 def _png() -> bytes:
-    from poregas.plots.figure import new_figure
-
     import io
+
+    from poregas.plots.figure import new_figure
 
     fig, ax = new_figure(1, size=(2, 2))
     ax.plot([0, 1], [1, 0])

@@ -46,8 +46,8 @@ def test_study_report_is_one_page_with_every_figure_embedded_and_every_table_fil
 
 
 def test_study_report_states_its_parameters_and_software_versions(report):
-    from tests.test_report import Page
     from poregas.report import versions
+    from tests.test_report import Page
 
     tables = Page((report / "report.html").read_text()).tables
     options = dict(map(tuple, tables[0][1:]))
