@@ -79,7 +79,7 @@ def add_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--grain-bulk-modulus", type=num, default=None, help="isochoric: grain K_s of Eq. 7, Pa (2e8)")
     g.add_argument("--bond-strength", type=num, default=None,
                    help="isochoric: tensile bond force of the tension material / r_mean^(d-1), Pa (1.2e5)")
-    g.add_argument("--load", type=num, default=None, help="consolidation: total-stress step, Pa (1e5)")
+    g.add_argument("--load", type=num, default=None, help="consolidation: total-stress step, Pa (2e4)")
     g.add_argument("--grain-steps", type=integer, default=None, help="consolidation: DEM steps a fluid step (4)")
     from . import dem_inflow
 
