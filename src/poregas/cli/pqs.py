@@ -2,9 +2,15 @@
 
 Writes ``pqs.csv`` (one row per curvature step), ``summary.json``
 (``entry_curvature``, ``dx``, ...), ``result.npz``, plots (C–Sw curve, interface
-snapshots) and snapshots of phi (``snapshots/phi_NNNN.npz`` and ``.vti``, with
+snapshots) and snapshots of phi (``snapshots/phi_NNNN.npz`` and ``.vti``, listed
+by ``snapshots/phi.pvd`` as a ParaView time series over the step number, with
 ``psi.vti`` once). With ``--throats PACKING`` it computes the PQS entry
 curvature of sampled network throats instead and writes ``throats.csv``.
+
+``--method morphological`` runs the inscribed-sphere drainage instead of PQS
+(same options, same files; drainage only, a whole curve in seconds, not
+checkpointed); ``--warm-start`` runs it first and starts PQS below its entry
+from its invaded region.
 
 The run checkpoints after every curvature step in ``<out>/checkpoint``; rerunning
 the same command with the same ``--out`` resumes from the last finished step
@@ -35,7 +41,8 @@ __all__ = ["GEOMETRIES", "OPTION_USERS", "OUTPUT_FILES", "config_from_args", "re
            "write", "write_throats"]
 
 #: Files a ``pqs`` run writes in ``--out`` (besides ``snapshots/phi_NNNN.{npz,vti}`` and ``checkpoint/``).
-OUTPUT_FILES = ("pqs.csv", "summary.json", "result.npz", "psi.vti", "pqs_curve.png", "interfaces_drainage.png",
+OUTPUT_FILES = ("pqs.csv", "summary.json", "result.npz", "psi.vti", "snapshots/phi.pvd", "pqs_curve.png",
+                "interfaces_drainage.png",
                 "interfaces_imbibition.png", "slice_final.png", "nw_surface_breakthrough.png", "w_surface_final.png",
                 "throats.csv", "throats.png", "checkpoint/pqs_checkpoint.npz")
 
@@ -101,7 +108,16 @@ def register(sub) -> None:
                         "(default 1e-4)")
     n.add_argument("--window", type=_common.positive_int, default=60, help="iterations between steady-state checks (default 60)")
     n.add_argument("--snapshot-every", type=_common.positive_int, help="keep phi every N steps (default 1 in 2D, 5 in 3D)")
-    n.add_argument("--no-vtk", action="store_true", help="do not write .vti snapshots")
+    n.add_argument("--no-vtk", action="store_true", help="do not write .vti snapshots (nor their phi.pvd series)")
+    n.add_argument("--method", choices=("pqs", "morphological"), default="pqs",
+                   help="pqs: the level-set PQS (default); morphological: inscribed-sphere drainage (balls of radius "
+                        "(d-1)/kappa that fit and reach the inlet, with trapping), drainage only, seconds a curve")
+    n.add_argument("--warm-start", action="store_true",
+                   help="PQS: run the morphological drainage first and start the ladder below its entry, from its "
+                        "invaded region (a first step that already breaks through is repeated cold)")
+    n.add_argument("--warm-fraction", type=_common.positive_float, metavar="F",
+                   help="--warm-start: start below F times the morphological entry (default 1 in 2D, 0.5 in 3D: "
+                        "bounds of the PQS entry; larger F starts nearer it), in (0, 1]")
     _common.add_common(p, "poregas-pqs")
     p.set_defaults(func=run, resumable=True)
 
@@ -116,9 +132,10 @@ def _check_options(args: argparse.Namespace) -> None:
 
 
 def _write_snapshots(out: Path, geo, res, write_vtk: bool) -> list[str]:
-    from ..io.vtk import write_vti
+    from ..io.vtk import VTKSeries, write_vti
 
     snap_dir = out / "snapshots"
+    series = VTKSeries(snap_dir, "phi", kind="vti")  # the .vti snapshots as a time series (time: the step)
     written = []
     origin = [o + 0.5 * geo.grid.dx for o in geo.grid.origin]
     if write_vtk:
@@ -135,6 +152,7 @@ def _write_snapshots(out: Path, geo, res, write_vtk: bool) -> list[str]:
         if write_vtk:
             nw = ((phi < 0) & (geo.psi < 0)).astype(np.uint8)
             write_vti(snap_dir / f"phi_{step:04d}.vti", {"phi": phi, "nonwetting": nw}, spacing=geo.grid.dx, origin=origin)
+            series.add(step, f"phi_{step:04d}.vti")
         written.append(f"phi_{step:04d}")
     return written
 
@@ -256,7 +274,7 @@ def _report(args: argparse.Namespace, job, summary: dict, out: Path) -> None:
     res, geo = job.result, job.geometry
     R = geo.length_scale
     exact = geo.exact_entry_curvature
-    msg = f"{geo.name}: {res.n_steps} steps, "
+    msg = f"{geo.name}: {res.n_steps} {'levels' if job.plan.config.method == 'morphological' else 'steps'}, "
     if np.isfinite(res.entry_curvature):
         msg += f"entry kappa = {res.entry_curvature:.4g} (C = {res.entry_curvature * R:.4g})"
         if exact:
@@ -266,6 +284,12 @@ def _report(args: argparse.Namespace, job, summary: dict, out: Path) -> None:
         msg += f"no breakthrough up to kappa = {max(drained, default=float('nan')):.4g}"
         if exact:
             msg += f" (the narrowest throat opens at {exact:.4g})"
+    warm = job.plan.warm
+    if warm is not None and warm.start is not None:
+        msg += (f"; warm start at kappa = {warm.start:.4g} below the morphological entry {warm.morph_entry:.4g}"
+                + (" (its first step broke through: run cold)" if warm.fallback else ""))
+    elif warm is not None:
+        msg += "; no warm start (the morphological pass did not break through)"
     _common.say(args, msg + f" -> {out}/pqs.csv")
 
 

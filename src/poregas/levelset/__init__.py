@@ -8,6 +8,7 @@ from .grid import Grid
 from .job import PQSConfig, PQSJobResult, pqs_job
 from .ladder import CurvatureLadder
 from .measures import phase_areas, region_volume, surface_area
+from .morphological import MorphologicalDrainage, run_morphological
 from .pqs import PQSParams, PQSSimulation, run_pqs
 from .reinit import reinitialize
 from .result import CURVE_COLUMNS, PQSResult
@@ -19,6 +20,7 @@ __all__ = [
     "CURVE_COLUMNS",
     "CurvatureLadder",
     "Grid",
+    "MorphologicalDrainage",
     "PQSConfig",
     "PQSJobResult",
     "PQSParams",
@@ -34,6 +36,7 @@ __all__ = [
     "pqs_job",
     "region_volume",
     "reinitialize",
+    "run_morphological",
     "run_pqs",
     "surface_area",
     "throats_job",

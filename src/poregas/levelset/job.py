@@ -75,6 +75,9 @@ def check_option_users(options: Mapping[str, Any]) -> None:
             raise ValueError(f"{flag} is not used by {'--geometry ' * bool(geometry)}{src} "
                              f"(only by {', '.join(users)}); drop {flag}")
     if src == "--throats":
+        if options.get("method") not in (None, "pqs"):
+            raise ValueError(f"--method {options['method']} is not used by --throats (each throat's entry is a PQS "
+                             "run); drop --method")
         for name in RUN_OPTIONS:
             if options.get(name):
                 flag = "--" + name.replace("_", "-")
