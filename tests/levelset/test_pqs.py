@@ -65,6 +65,24 @@ def test_a_first_step_far_above_entry_drains_the_slit_at_once(times):
     assert res.curve["sw"][0] < 0.01                 # no wet sheet left behind the front (0.004, 0.001)
 
 
+def test_a_disk_pack_started_above_its_pore_entries_invades_them_and_breaks_through_as_from_below():
+    # the coupled model's 4 x 5 triangular pack (gap 0.18 R, 2.2 cells at dx = 0.08): started from a
+    # plane at kappa = 10 the front raced past the band and walled itself off; it stayed at Sw 0.79 and
+    # never broke through up to kappa 23.5, while the ladder from kappa = 2 breaks through at 12.5
+    from poregas.levelset.geometries import packing_subbox
+    from poregas.packing.known import triangular_disks
+
+    pack = triangular_disks(4, 5, gap=0.18, offset_disk=2, offset=(0.0, 0.1))
+    c = pack.centers
+    y0, y1 = float(c[:4, 1].min()), float(c[-4:, 1].max())
+    dx = (y1 - y0) / round((y1 - y0) / 0.08)
+    x0 = pack.box.origin[0]
+    geo = packing_subbox(pack, [x0, x0 + dx * round(pack.box.lengths[0] / dx), y0, y1], dx=dx)
+    res = run_pqs(geo.psi, geo.grid, curvature_start=10.0, dkappa=0.5, kappa_max=14.0, **geo.pqs_kwargs())
+    assert res.entry_curvature == 12.5
+    assert res.curve["sw"][0] < 0.74                 # the inlet pockets are gas (0.736; from below 0.737)
+
+
 def test_tube_is_entered_at_two_over_its_radius():
     psi, grid = tube3d(cells=10)                       # 10 cells per radius
     res, err = _entry(psi, grid, 4.0, start=0.95)
