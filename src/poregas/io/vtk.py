@@ -594,6 +594,30 @@ class VTKSeries:
         self._truncate = False
         return written
 
+    def add(self, time: float, file: str | os.PathLike) -> Path:
+        """List a frame already written in ``folder`` (a ``.vti`` image, say) at ``time`` and rewrite the collection.
+
+        The same rules as :meth:`write` (times strictly increase; a resumed series
+        drops its frames at or after ``time``); the file keeps its own name.
+        Cost: rewriting the collection.
+        """
+        t = float(time)
+        if not np.isfinite(t):
+            raise ValueError(f"VTKSeries.add: time must be finite, got {time!r}")
+        path = Path(file)
+        if path.parent != Path(".") and path.parent.resolve() != self.folder.resolve():
+            raise ValueError(f"VTKSeries.add: {path} is not in the series folder {self.folder}")
+        if not (self.folder / path.name).is_file():
+            raise ValueError(f"VTKSeries.add: no file {self.folder / path.name}")
+        frames = [f for f in self._frames if f[0] < t] if self._truncate else list(self._frames)
+        if frames and t <= frames[-1][0]:
+            raise ValueError(f"VTKSeries.add: time {t!r} must be after the previous frame's, {frames[-1][0]!r}")
+        frames.append((t, path.name))
+        self._write_pvd(frames)
+        self._frames = frames
+        self._truncate = False
+        return self.folder / path.name
+
     def _write_pvd(self, frames: list[tuple[float, str]]) -> None:
         lines = [
             '<?xml version="1.0"?>',
