@@ -118,3 +118,19 @@ def test_bad_options_are_refused_naming_them():
         InflowOutflowConfig(local_damping=1.5)
     with pytest.raises(TypeError, match="--fixed-grains"):
         InflowOutflowConfig(fixed_grains="yes")
+
+
+@pytest.mark.slow
+def test_moving_grains_reach_each_stage_pressure_and_stop_flowing(seed):
+    """Grains free (water, one fluid update every DEM step: 7,200 coupled steps, about 30 s on one core)."""
+    res = inflow_outflow_job(InflowOutflowConfig(dim=2, n=100, seed=seed(32), stages=STAGES, records=30))
+    n = len(res.table["time"]) // STAGES
+    dp = res.info["stage_pressure"]
+    assert res.info["mass_balance_error"] < 1e-8
+    for k in range(STAGES):
+        pb = (k + 1) * dp
+        for col in ("pore_pressure", "deep_pore_pressure"):
+            # measured 0.06-0.6 % of a step at the stage ends (the skeleton still relaxing)
+            assert _stage(res, n, k, col)[-1] == pytest.approx(pb, abs=0.01 * dp)
+        q = _stage(res, n, k, "net_inflow")
+        assert abs(q[-1]) < 0.02 * np.max(np.abs(q))  # measured 0.2-0.9 %
