@@ -28,13 +28,13 @@ EQUAL_MU = (0.0, 0.2, 0.5, 1.0)
 TABLE_MU = (0.0, 0.5)
 
 
-def _cases(equal: bool = True, min_sorting: float = 0.0):
+def _cases(equal: bool = True, min_sorting: float = 0.0, packs=None):
     if equal:
         yield "equal spheres", None, None, EQUAL_MU
     seen = set()
     for row in TABLE1:
         s0 = round(row.sorting, 1)
-        if s0 in seen or row.sorting < min_sorting:
+        if s0 in seen or row.sorting < min_sorting or (packs is not None and row.packing not in packs):
             continue
         seen.add(s0)
         yield f"Table 1 pack {row.packing} (S0 {row.sorting})", row.distribution(), row.mean_radius, TABLE_MU
@@ -61,11 +61,13 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--skip-equal", action="store_true", help="only Table 1's distributions")
     ap.add_argument("--min-sorting", type=float, default=0.0, help="only Table 1 rows of at least this S0")
+    ap.add_argument("--packs", type=int, nargs="+", default=None,
+                    help="only these Table 1 packs (numbers as in poregas.packing.TABLE1, e.g. 52 56)")
     args = ap.parse_args()
     print(f"n = {args.n}, seeds {args.seeds}")
     print("| pack | method | mu | porosity | coordination | drainage threshold C | seconds (packing) |")
     print("|---|---|---|---|---|---|---|")
-    for name, dist, mean_radius, mus in _cases(not args.skip_equal, args.min_sorting):
+    for name, dist, mean_radius, mus in _cases(not args.skip_equal, args.min_sorting, args.packs):
         for method, mu in [("jam", None)] + [("dem", m) for m in mus]:
             vals = []
             for seed in args.seeds:
