@@ -274,3 +274,74 @@ def test_a_config_mapping_with_an_unknown_option_is_refused_naming_it():
     # a sweep's misspelt key must not be dropped silently
     with pytest.raises(ValueError, match="pqs: unknown option 'gapp'"):
         PQSConfig.from_options({"geometry": "gap2d", "gapp": 0.5})
+
+
+# -- --method morphological and --warm-start ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def cold_gap():
+    """The cold PQS run of the coarse gap (10 steps, about 2 s)."""
+    return pqs_job(COARSE_GAP)
+
+
+def test_morphological_job_enters_a_slit_where_the_disk_of_the_middle_row_fits_and_reports_as_pqs(cold_gap):
+    from poregas.levelset.geometries import slit2d
+
+    # slit2d: w = 0.5; the deepest cell row is w/2 - min |y| deep (y the cell centres), so the 2-D disk
+    # (kappa = 1/r) enters at 1/(0.25 - min |y|): 2/w when a row lies on the mid-line, 4.21 on 20 cells
+    for dx in (0.05, 0.025):
+        job = pqs_job({"geometry": "slit2d", "method": "morphological", "dx": dx, "dkappa": 0.05})
+        k_star = 1 / (0.25 - np.min(np.abs(slit2d(0.5, 1.0, dx=dx).grid.axes()[1])))
+        k = job.result.curve["curvature"]
+        assert job.result.entry_curvature == k[k >= k_star][0] and k[k >= k_star][0] - job.dkappa < k_star
+    pqs_like = cold_gap.summary()
+    s = job.summary()
+    assert set(pqs_like) <= set(s) and s["method"] == "morphological" and not s["warm_start"]
+    assert list(job.result.curve) == list(CURVE_COLUMNS) and s["unconverged_steps"] == 0
+    assert s["entry_relative_error"] == pytest.approx(job.result.entry_curvature / 4.0 - 1, rel=1e-12)
+
+
+def test_warm_started_pqs_enters_the_gap_where_the_cold_run_enters_in_fewer_steps(cold_gap):
+    cold = cold_gap
+    warm = pqs_job({**COARSE_GAP, "warm_start": True})
+    s = warm.summary()
+    # 2-D: the bound is the disk through the gap, half a cell diagonal larger than the morphological one
+    assert s["warm_bound"] == pytest.approx(1 / (1 / s["warm_morph_entry"] + 0.5 * np.sqrt(2) * 0.0625), rel=1e-12)
+    assert 3.4 < s["warm_start_curvature"] <= s["warm_bound"] < cold.result.entry_curvature <= s["warm_morph_entry"]
+    assert not s["warm_fallback"] and s["warm_seed_cells"] > 0
+    assert abs(warm.result.entry_curvature - cold.result.entry_curvature) <= 0.1 + 1e-9   # one ladder step
+    assert warm.result.n_steps < cold.result.n_steps
+    assert warm.result.curve["curvature"][0] == s["warm_start_curvature"]
+
+
+def test_a_warm_start_whose_first_step_breaks_through_is_repeated_cold(monkeypatch, cold_gap):
+    import poregas.levelset.job as J
+
+    monkeypatch.setattr(J, "warm_start_point", lambda *a, **k: 6.0)   # a bound above the PQS entry
+    job = pqs_job({**COARSE_GAP, "warm_start": True})
+    assert job.plan.warm.start == pytest.approx(6.0) and job.plan.warm.fallback
+    cold = cold_gap
+    assert job.result.entry_curvature == cold.result.entry_curvature
+    np.testing.assert_array_equal(job.result.curve["sw"], cold.result.curve["sw"])
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"method": "morphological", "cycle": "both"}, "--method morphological does drainage only, not --cycle both"),
+    ({"method": "morphological", "warm_start": True}, "--warm-start starts a PQS run from the morphological pass"),
+    ({"warm_start": True, "cycle": "imbibition", "curvature_start": 5.0}, "--warm-start starts a drainage"),
+    ({"warm_fraction": 0.7}, "--warm-fraction is used only with --warm-start"),
+])
+def test_method_and_warm_start_options_that_cannot_work_are_refused(options, message):
+    with pytest.raises(ValueError, match=message):
+        plan_pqs({"geometry": "gap2d", "dx": 0.125, **options})
+
+
+@pytest.mark.parametrize("options, error, message", [
+    ({"method": "spheres"}, ValueError, "--method: must be one of pqs, morphological, got 'spheres'"),
+    ({"warm_start": 1}, TypeError, "--warm-start: must be true or false, got int 1"),
+    ({"warm_fraction": 1.5}, ValueError, "--warm-fraction: must be in (0, 1], got 1.5"),
+])
+def test_method_options_are_checked_on_construction(options, error, message):
+    with pytest.raises(error) as info:
+        PQSConfig.from_options({"geometry": "gap2d", **options})
+    assert message in str(info.value)
