@@ -25,7 +25,11 @@ from collections.abc import Callable, Iterable, Iterator
 from numbers import Integral
 from typing import Any
 
-__all__ = ["Engine", "available_cores"]
+__all__ = ["WORKER_CONFIG", "Engine", "available_cores"]
+
+#: Dask settings of the local cluster's workers: no statistical profiler (it samples every thread's stack each
+#: 10 ms, which cost a drain run 40 % more CPU in a worker than in-process) and no GIL monitor.
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.system-monitor.gil.enabled": False}
 
 
 def available_cores() -> int:
@@ -105,12 +109,14 @@ class Engine:
         self._threads: int | dict = 1
 
     def __enter__(self) -> Engine:
+        import dask
         from distributed import Client, LocalCluster
 
         if self.scheduler is None:
             cores = available_cores()
             n = self.workers or cores
-            with warnings.catch_warnings():  # another cluster on this machine holds the default HTTP port
+            with warnings.catch_warnings(), dask.config.set(WORKER_CONFIG):  # the workers take it at spawn
+                # another cluster on this machine may hold the default HTTP port
                 warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
                 self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=self.processes,
                                              dashboard_address=None, silence_logs=logging.CRITICAL)
