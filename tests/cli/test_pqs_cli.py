@@ -286,3 +286,30 @@ def test_throats_of_a_finite_pack_without_a_sub_box_is_one_line_naming_sub_box(t
     assert main(["pqs", "--throats", str(path), "--sample", "1", "--out", str(tmp_path / "o"), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--sub-box" in err[0] and "Traceback" not in err[0]
+
+
+def test_morphological_method_writes_the_pqs_files_and_the_snapshots_as_a_paraview_series(tmp_path):
+    from poregas.io.vtk import read_pvd
+
+    out = tmp_path / "morph"
+    assert main(GAP_ARGS + ["--dkappa", "0.2", "--method", "morphological", "--out", str(out)]) == 0
+    curve = read_csv(out / "pqs.csv")
+    assert list(curve)[:8] == CONTRACT_COLUMNS and np.all(curve["iterations"] == 0)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["method"] == "morphological" and s["exact_entry_curvature"] == pytest.approx(4.0)
+    # the disk through the gap: 2/g = 4 in the continuum; cell centres reach it within half a cell diagonal
+    assert 4.0 <= s["entry_curvature"] <= 1 / (0.25 - 0.5 * np.sqrt(2) * 0.0625) + 0.2
+    assert "breakthrough" in curve["event"][-1]
+    for name in ("pqs_curve.png", "interfaces_drainage.png", "psi.vti", "result.npz"):
+        assert (out / name).stat().st_size > 0
+    frames = read_pvd(out / "snapshots" / "phi.pvd")
+    assert [t for t, _ in frames] == [float(k) for k in curve["step"]]
+    assert [p.name for _, p in frames] == [f"phi_{int(k):04d}.vti" for k in curve["step"]]
+    assert all(p.is_file() for _, p in frames)
+
+
+def test_warm_start_and_method_refusals_name_the_options(tmp_path, capsys):
+    assert main(GAP_ARGS + ["--method", "morphological", "--cycle", "both", "--out", str(tmp_path / "a")]) == 2
+    assert "--method morphological does drainage only" in capsys.readouterr().err
+    assert main(GAP_ARGS + ["--warm-fraction", "0.5", "--out", str(tmp_path / "b")]) == 2
+    assert "--warm-fraction is used only with --warm-start" in capsys.readouterr().err
