@@ -59,7 +59,7 @@ from ..packing.box import Box
 from ..packing.packing import Packing
 from .control import Control
 from .grains import pair_overlaps
-from .material import Material
+from .material import Material, grain_inertia, grain_mass
 from .simulation import DEMSimulation
 
 __all__ = ["MAX_STRAIN_PER_STEP", "REST_DAMPING", "REST_KINETIC", "REST_STRAIN_PER_STEP", "REST_STRESS_TOL",
@@ -143,7 +143,9 @@ def coordination_number(packing: Packing) -> float:
 def _loaded_balance(sim: DEMSimulation) -> tuple[float, float]:
     """(kinetic energy, unbalanced force ratio) of the non-rattlers (grains with at least d contacts).
 
-    The kinetic energy is translational + rotational; the ratio is the mean |net
+    The kinetic energy is translational + rotational, with the grains' real masses
+    (under density scaling the light grains' scaled masses would count their motion
+    up to 100 times over); the ratio is the mean |net
     force| over the non-rattlers / the mean contact normal force. Rattlers are left
     out: they carry no load, local damping (which acts on the net force) cannot
     slow a grain flying free in its cage, and a small grain of a wide distribution
@@ -154,8 +156,10 @@ def _loaded_balance(sim: DEMSimulation) -> tuple[float, float]:
     live = count >= sim.dim
     s = sim.state
     w = s.w if sim.dim == 3 else s.w[:, 2:3]
-    kinetic = float(0.5 * np.sum(sim.mass[live] * np.einsum("ij,ij->i", s.v[live], s.v[live]))
-                    + 0.5 * np.sum(sim.inertia[live] * np.einsum("ij,ij->i", w[live], w[live])))
+    mass = grain_mass(sim.r, sim.material.density, sim.dim)  # the real grains' (density scaling is the path's)
+    inertia = grain_inertia(sim.r, mass, sim.dim)
+    kinetic = float(0.5 * np.sum(mass[live] * np.einsum("ij,ij->i", s.v[live], s.v[live]))
+                    + 0.5 * np.sum(inertia[live] * np.einsum("ij,ij->i", w[live], w[live])))
     fn = np.abs(c.normal_force)
     net = np.sqrt(np.einsum("ij,ij->i", s.f[live], s.f[live]))
     ratio = float(net.mean() / fn.mean()) if live.any() and fn.size and fn.mean() > 0 else np.inf
