@@ -12,8 +12,10 @@ strain rate) with the lateral walls servo'd to the confining stress. The same
 material and contact law in both (``FrictMat`` + ``Law2_ScGeom_FrictPhys_CundallStrack``:
 ``kn = 2 E r1 r2 / (r1 + r2)``, ``kn = E r`` on a wall, ``ks = stiffness_ratio kn``,
 Coulomb friction, Cundall local damping, rotation on, no gravity). What differs:
-the servo (poregas's PFC servo of ``poregas.dem.control`` against YADE's
-``TriaxialStressController``) and the time step (each code's own rule:
+the servo's implementation (poregas's ``Control(gain=0.75, memory=0.8)``,
+``poregas.dem.triaxial.WALL_SERVO``, is YADE's ``TriaxialStressController`` rule, with
+its stiffness summed every step rather than every tenth and the speed cap applied
+after the smoothing) and the time step (each code's own rule:
 poregas ``0.2 sqrt(m/k)``, YADE ``dt_safety * PWaveTimeStep()``; ``--same-dt``
 runs YADE at poregas's dt).
 
