@@ -27,7 +27,11 @@ run writes what a PQS run writes. Each level costs two labellings of the grid
 (``scipy.ndimage.label``: the ball centres, the wetting phase; a third for the
 non-wetting components), one volume sum and the interfacial areas, plus the
 balls of the centres new at that level (numba, each cell of each new ball once:
-a pore cell becomes a centre at most once in a run).
+a pore cell becomes a centre at most once in a run; a centre whose face neighbours
+are all centres adds no ball). A level with no new centre costs the volume sum
+and the measures only. Measured on the Fig. 13 image (100^3, 66 levels C = 1.5..8,
+one thread, beside other work, ``benchmarks/bench_morphological.py``): 0.55 s a
+level, 0.97 s with the areas, against PoreSpy 3.2's 0.31 s.
 """
 
 from __future__ import annotations
@@ -379,7 +383,8 @@ class MorphologicalDrainage(SteppingModel):
             first = np.searchsorted(idx[:, 0], np.arange(self.shape3[0] + 1)).astype(np.int64)
             insert_balls(as3d(st.phi), self.solid.psi3, as3d(st.frozen), idx, first, r, r + 2.5 * self.dx,
                          self.dx, self.periodic3)
-        n_w = self._trap(st)
+        # no new ball: phi, and so the trapping and the wetting components, are those of the last level
+        n_w = self._trap(st) if n or not st.rows else st.rows[-1]["components_w"]
         return self._row(n_w)
 
     def _trap(self, st: MorphState) -> int:
