@@ -36,6 +36,37 @@ the table: figures on a shared machine are only comparable inside one run.
     python benchmarks/threading_layers.py --jobs micro --threads 1 2
     python benchmarks/threading_layers.py --jobs pqs --hogs 0 1 2 --pqs-steps 23
     python benchmarks/threading_layers.py --jobs pqs dem --hash  # sha256 of the outputs per layer/threads
+
+Measured 2026-12-17 on the project's 2-core machine while other engineers ran
+their jobs: load average 15-33 throughout, so wall times of one run vary up to
+5x (``packing`` runs no parallel kernel at 2,000 grains, numba reports no
+layer, and the same serial code took 3.0-15.9 s wall, 1.7-1.9 s CPU). Figures
+come from one run each unless "median of 3"; read CPU time beside wall time.
+
+Per parallel region of the micro kernel, 2 threads (load 19):
+
+    layer                          1e3 cells  1e4      1e5      1e6    (us per region)
+    poregas (omp, passive wait)       26.7    208.7    965.5   9413
+    omp, libgomp's spin (300,000)  29521     2440    17375    44421
+    omp, GOMP_SPINCOUNT=10000       3055     2822     4078    13462
+    workqueue                        380      548     2029    15578
+    tbb                              139      655     3653    19835
+    beside 2 hogs: poregas 24.6 / 102 / 1122 / 37894; omp spin 3128 / 21275 / 19812 / 68322;
+    tbb did not finish in 7 minutes (poregas: 35 s for the whole script)
+
+Jobs, 2 threads (load 33 -> 14):
+
+    job (size)                         poregas   omp spin   workqueue   tbb
+    pqs slit2d, 3 steps (median of 3)   3.8 s     51.1 s       -        > 1800 s (timeout; omp 7.5 s, 1.0 s CPU)
+    pqs fracture2d, 2 steps            270 s      181 s      244 s      > 900 s (timeout)
+    network, 2,000 grains               5.3 s      5.1 s      6.0 s     5.8 s
+    drainage, 5 x drain                 3.3 s      3.3 s      2.1 s     2.9 s
+    dem, 2,000 grains, 1,000 steps      8.0 s    140.3 s      5.0 s     4.4 s  (CPU 1.2, 19.9, 1.6, 1.4 s)
+
+The same bytes everywhere (``--hash``, slit2d 3 PQS steps and 300 DEM steps of
+1,000 grains): PQS sha256 7071640efc27bd95... under omp, workqueue and tbb with
+1 thread and omp and workqueue with 2 (tbb with 2 threads did not finish in
+1,800 s); DEM ba9a30d9d0e21de2... under all six.
 """
 
 from __future__ import annotations
