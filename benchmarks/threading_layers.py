@@ -223,7 +223,7 @@ def measure(job: str, layer: str, threads: int, hogs: int, arg: dict, timeout: f
     try:
         time.sleep(0.2 if hogs else 0.0)
         run = subprocess.run([sys.executable, "-c", _PRELUDE + _WORKERS[job], json.dumps(arg)],
-                             env=_env(layer, threads), capture_output=True, text=True, timeout=timeout)
+                             env=_env(layer, threads), check=False, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         return {"seconds": float("inf"), "cpu": float("nan"), "layer": layer, "error": f"timeout {timeout:.0f} s"}
     finally:
@@ -287,7 +287,7 @@ def main() -> None:
             if rows and "us_per_region" in rows[0]:
                 keys = sorted(rows[0]["us_per_region"], key=int)
                 micro = " ".join(f"{statistics.median(r['us_per_region'][k] for r in rows):8.1f}" for k in keys)
-            print(f"{job:9s} {threads:3d} {hogs:4d} {layer:9s} {str(rows[0].get('layer')):9s} {wall:8.2f} "
+            print(f"{job:9s} {threads:3d} {hogs:4d} {layer:9s} {rows[0].get('layer')!s:9s} {wall:8.2f} "
                   f"{_median(rows, 'cpu'):8.2f} {wall / best:6.2f} {quiet:6.2f}  {micro}")
 
 

@@ -28,7 +28,7 @@ SEED_SHIFT_VARIABLE = "POREGAS_TEST_SEED_SHIFT"
 # TBB runtime is installed, e.g. by ``apt-get install yade``, and TBB runs poregas's prange
 # kernels many times slower; see poregas.threads). Importing it here makes that choice before
 # any test starts a kernel; CLI subprocesses of the tests import poregas and make the same one.
-import poregas  # noqa: E402,F401
+import poregas  # noqa: F401
 
 
 def read_seed_shift(environ: Mapping[str, str] = os.environ) -> int:

@@ -12,6 +12,9 @@ import numba
 import pytest
 
 import poregas
+from poregas import threads
+from poregas.cli import _common
+from poregas.cli.main import apply_threads, main
 
 
 def test_set_num_threads_sets_numba_s_count_and_returns_the_previous_one():
@@ -59,17 +62,13 @@ _SAME_PACK = textwrap.dedent("""
 def test_a_pack_made_with_one_and_with_two_threads_is_identical(seed):
     # a fresh interpreter with a pool of two threads, whatever NUMBA_NUM_THREADS the suite runs under
     env = os.environ | {"NUMBA_NUM_THREADS": "2"}
-    run = subprocess.run([sys.executable, "-c", _SAME_PACK.format(seed=seed(8))], env=env, capture_output=True,
-                         text=True, timeout=600)
+    run = subprocess.run([sys.executable, "-c", _SAME_PACK.format(seed=seed(8))], env=env, check=False,
+                         capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr
     assert run.stdout.split() == ["same", "1000"]
 
 
 # --- the threading layer poregas chooses ---------------------------------------------------------------------
-
-from poregas import threads  # noqa: E402
-from poregas.cli import _common  # noqa: E402
-from poregas.cli.main import apply_threads, main  # noqa: E402
 
 _DEFAULT = threads.NUMBA_DEFAULT_LAYERS
 _OURS = threads.PREFERRED_LAYERS
@@ -117,7 +116,8 @@ def _probe(before: str = "", **env: str) -> dict:
     clean = {k: v for k, v in os.environ.items() if k not in _CHOSEN}
     # OMP_DISPLAY_ENV: libgomp prints the settings it read when it loaded (OMP_WAIT_POLICY = 'PASSIVE')
     run = subprocess.run([sys.executable, "-c", _LAYER_PROBE.format(before=before)],
-                         env=clean | {"OMP_DISPLAY_ENV": "TRUE"} | env, capture_output=True, text=True, timeout=120)
+                         env=clean | {"OMP_DISPLAY_ENV": "TRUE"} | env, check=False, capture_output=True, text=True,
+                         timeout=120)
     assert run.returncode == 0, run.stderr
     got = json.loads(run.stdout.strip().splitlines()[-1])
     policy = re.search(r"OMP_WAIT_POLICY = '(\w+)'", run.stderr)
@@ -125,14 +125,14 @@ def _probe(before: str = "", **env: str) -> dict:
     return got
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _first_loadable(order: tuple[str, ...]) -> str:
     """The first layer of ``order`` whose library loads here (numba's own test of each, in a fresh interpreter)."""
     modules = {"tbb": "tbbpool", "omp": "omppool", "workqueue": "workqueue"}
     for name in order:
         check = "from numba.np.ufunc.parallel import _check_tbb_version_compatible as c; c(); " if name == "tbb" else ""
         run = subprocess.run([sys.executable, "-c", f"{check}import numba.np.ufunc.{modules[name]}"],
-                             capture_output=True, timeout=120)
+                             check=False, capture_output=True, timeout=120)
         if run.returncode == 0:
             return name
     raise AssertionError("no threading layer loads")
@@ -278,7 +278,7 @@ def test_a_pqs_and_a_dem_run_are_byte_identical_under_every_layer_and_thread_cou
             env = {k: v for k, v in os.environ.items() if k not in _CHOSEN}
             env |= {"NUMBA_THREADING_LAYER": layer, "NUMBA_NUM_THREADS": str(n)}
             run = subprocess.run([sys.executable, "-c", _SAME_BYTES.format(seed=seed(5))], env=env,
-                                 capture_output=True, text=True, timeout=1800)
+                                 check=False, capture_output=True, text=True, timeout=1800)
             assert run.returncode == 0, run.stderr
             rows.append(json.loads(run.stdout.strip().splitlines()[-1]))
     assert {(r["layer"], r["threads"]) for r in rows} >= {("omp", 1), ("omp", 2), ("workqueue", 1), ("workqueue", 2)}

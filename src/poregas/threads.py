@@ -253,7 +253,7 @@ def threading_layer() -> str | None:
 
 def _cgroup_cpu_limit(root: Path = Path("/sys/fs/cgroup"),
                       proc_cgroup: Path = Path("/proc/self/cgroup")) -> float | None:
-    """The CPU quota of this process's cgroup in cores (``quota / period``), or None if there is none or it is unreadable.
+    """The CPU quota of this process's cgroup in cores (``quota / period``); None if there is none or it is unreadable.
 
     Reads cgroup v2 ``cpu.max`` and cgroup v1 ``cpu.cfs_quota_us`` /
     ``cpu.cfs_period_us`` of the process's own cgroup (``/proc/self/cgroup``)
