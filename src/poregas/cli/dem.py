@@ -42,15 +42,18 @@ def register(sub) -> None:
     """Add the ``dem`` sub-command."""
     p = sub.add_parser(
         "dem",
-        help="DEM lab tests of a grain sample (triaxial / biaxial compression; uniaxial pressurization)",
-        description="Dry DEM lab tests. triaxial: isotropic consolidation to --confining by servo walls (or a "
+        help="DEM lab tests of a grain sample (triaxial / biaxial compression; with pore fluid: uniaxial, "
+        "isochoric, consolidation, inflow-outflow)",
+        description="DEM lab tests. triaxial (dry): isotropic consolidation to --confining by servo walls (or a "
         "stress-controlled periodic cell), then axial compression at a constant strain rate with the lateral "
         "stress held at --confining (3D: triaxial; 2D: biaxial). Writes triaxial.csv (axial_strain, "
         "deviator_stress, volumetric_strain, confining_stress, coordination, ...), summary.json "
         "(peak_friction_angle_deg, residual_friction_angle_deg, peak_deviator_stress, n_grains, steps, seconds, dt, "
-        "...) and plots. SI units; stresses and strains compression positive.",
+        "...) and plots. With a pore-fluid network (the options below): uniaxial pressurization (Fig. 18), isochoric "
+        "pressurization (Fig. 15-16), drained consolidation (Fig. 19), multistep inflow-outflow (Fig. 17). SI units; "
+        "stresses and strains compression positive.",
     )
-    p.add_argument("test", choices=TESTS + dem_fluid.TESTS, nargs="?", help="the lab test (triaxial, uniaxial)")
+    p.add_argument("test", choices=TESTS + dem_fluid.TESTS, nargs="?", help="the lab test (" + ", ".join(TESTS + dem_fluid.TESTS) + ")")
     p.add_argument("--dim", type=_integer, default=3, help="3 = spheres (triaxial), 2 = disks (biaxial); default 3")
     p.add_argument("--n", type=_integer, default=500,
                    help="grains of the generated sample (a jammed pack, poregas pack's; default 500; at least 64 "
