@@ -43,8 +43,7 @@ from ..io.table import Table
 from ..packing.box import Box
 from .control import Control
 from .fluid import Fluid
-from ._kernels_fluid import accumulate_forces
-from .fluid_forces import drag_forces, fluid_stiffness, sector_face_weights, throat_drag_weights
+from .fluid_forces import fluid_stiffness, force_weights, forces_from_weights
 from .fluid_mesh import AXES, FluidMesh, build_fluid_mesh
 from .fluid_network import (PRESSURE_UPDATES, VOLUME_FLOOR, FluidGeometry, FluidLinearSolver, explicit_update,
                             fluid_geometry, grain_mean_pressure, implicit_update, mass_transfer)
@@ -520,16 +519,14 @@ class FluidDEM(SteppingModel):
 
     def _forces(self, mesh: FluidMesh, geo: FluidGeometry, p: np.ndarray) -> np.ndarray:
         """Fluid forces on the grains (sector pressures plus throat drag, :mod:`poregas.dem.fluid_forces`); the
-        weights are reused while the geometry is (fixed grains)."""
+        weights are reused while the geometry is (fixed grains), the face topology while the mesh is."""
         c = self.__dict__.get("_w_cache")
-        if c is None or c[0] is not geo or c[4] is not mesh:
-            c = (geo, sector_face_weights(geo.pos, geo.radii),
-                 throat_drag_weights(geo.pos, geo.radii, mesh.throat_conns, mesh.throat_local), mesh.face_grains(),
-                 mesh)
+        if c is None or c[0] is not geo or c[3] is not mesh:
+            w, o = force_weights(geo.pos, geo.radii)
+            c = (geo, w, o[mesh.throat_conns[:, 0], mesh.throat_local], mesh)
             self._w_cache = c
-        nv = self._n_vertices(mesh)
-        out = accumulate_forces(c[1], mesh.cell_grains, p, nv)
-        out += drag_forces(c[2], c[3], mesh.throat_conns, p, nv, self.dem.n if mesh.walled else None)
+        out = forces_from_weights(c[1], c[2], mesh.cell_grains, mesh.throat_faces, mesh.throat_conns, p,
+                                  self._n_vertices(mesh))
         return out[:self.dem.n]
 
     def _remesh(self, ds: DEMState) -> FluidMesh:

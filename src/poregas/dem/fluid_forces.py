@@ -45,24 +45,54 @@ from __future__ import annotations
 import numpy as np
 
 from ..network.tessellation import face_vertices
-from . import _kernels_fluid
+from . import _kernels_forces
 
-__all__ = ["drag_forces", "fluid_forces", "fluid_stiffness", "sector_face_weights", "throat_drag_weights"]
+__all__ = ["drag_forces", "fluid_forces", "fluid_stiffness", "force_weights", "forces_from_weights",
+           "sector_face_weights", "throat_drag_weights"]
+
+
+def _check_domains(name: str, pos: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    radii = np.ascontiguousarray(radii, dtype=np.float64)
+    if pos.ndim != 3 or pos.shape[2] not in (2, 3) or pos.shape[1] != pos.shape[2] + 1:
+        raise ValueError(f"{name}: pos must be (T, d + 1, d) with d = 2 or 3, got {pos.shape}")
+    if radii.shape != pos.shape[:2]:
+        raise ValueError(f"{name}: radii must be {pos.shape[:2]}, got {radii.shape}")
+    return pos, radii
+
+
+def _check_throats(name: str, throat_conns: np.ndarray, throat_local: np.ndarray, n_domains: int,
+                   d: int) -> tuple[np.ndarray, np.ndarray]:
+    conns = np.ascontiguousarray(throat_conns, dtype=np.int64)
+    local = np.ascontiguousarray(throat_local, dtype=np.int64)
+    if conns.ndim != 2 or conns.shape[1] != 2 or local.shape != (len(conns),):
+        raise ValueError(f"{name}: throat_conns must be (M, 2) and throat_local (M,), got {conns.shape} "
+                         f"and {local.shape}")
+    if len(conns) and (conns.min() < 0 or conns.max() >= n_domains or local.min() < 0 or local.max() > d):
+        raise ValueError(f"{name}: throat_conns must be domains in [0, {n_domains}) and throat_local in [0, {d}]")
+    return conns, local
 
 
 def sector_face_weights(pos: np.ndarray, radii: np.ndarray) -> np.ndarray:
     """``W[t, i] = sum_{f through i} A_{i,f} m_f``: the force (T, d + 1, d) of a unit pressure in domain t on grain i.
 
-    ``pos`` (T, d + 1, d) vertex positions, ``radii`` (T, d + 1) the grain radii at them. A numba
-    kernel (:mod:`poregas.dem._kernels_fluid`), O(T d^3): about 1 microsecond a tetrahedron.
+    ``pos`` (T, d + 1, d) vertex positions, ``radii`` (T, d + 1) the grain radii at them. A serial numba
+    kernel (:mod:`poregas.dem._kernels_forces`), O(T d^3): about 0.7 microsecond of CPU a tetrahedron.
     """
-    pos = np.ascontiguousarray(pos, dtype=np.float64)
-    radii = np.ascontiguousarray(radii, dtype=np.float64)
-    if pos.ndim != 3 or pos.shape[2] not in (2, 3) or pos.shape[1] != pos.shape[2] + 1:
-        raise ValueError(f"sector_face_weights: pos must be (T, d + 1, d) with d = 2 or 3, got {pos.shape}")
-    if radii.shape != pos.shape[:2]:
-        raise ValueError(f"sector_face_weights: radii must be {pos.shape[:2]}, got {radii.shape}")
-    return _kernels_fluid.sector_weights(pos, radii)
+    pos, radii = _check_domains("sector_face_weights", pos, radii)
+    return _kernels_forces.sector_weights(pos, radii)
+
+
+def force_weights(pos: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sector weights ``W`` (T, d + 1, d) of :func:`sector_face_weights` and open-face weights ``O`` (T, d + 1, d).
+
+    ``O[t, j] = A_open,f m_f`` for the face f of domain t opposite its vertex j (``m_f`` its outward unit
+    normal, ``A_open,f`` its length or area minus the grain sectors on it, not clipped): the drag on the
+    face's grains per unit pressure drop out of t. One serial numba pass over the domains, each sector
+    angle computed once for both, O(T d^3): for 6,100 tetrahedra about as much as ``W`` alone.
+    """
+    pos, radii = _check_domains("force_weights", pos, radii)
+    return _kernels_forces.force_weights(pos, radii)
 
 
 def throat_drag_weights(pos: np.ndarray, radii: np.ndarray, throat_conns: np.ndarray,
@@ -73,36 +103,29 @@ def throat_drag_weights(pos: np.ndarray, radii: np.ndarray, throat_conns: np.nda
     ``throat_local`` (M,) as in :class:`~poregas.dem.fluid_mesh.FluidMesh` (the face opposite vertex
     ``throat_local`` of domain ``throat_conns[:, 0]``, whose outward normal is ``m_f``). The open area is
     the face's length (2D) or area (3D) minus the grain sectors on it, ``r`` in 2D and ``theta r^2 / 2``
-    in 3D as in :func:`sector_face_weights`, not clipped. Vectorised, O(M d^2).
+    in 3D as in :func:`sector_face_weights`, not clipped. From :func:`force_weights`, O(T d^3 + M d).
     """
-    d = pos.shape[2]
-    a = np.asarray(throat_conns)[:, 0]
-    local = np.asarray(throat_local, dtype=np.int64)
-    fv = face_vertices(d)[local]  # (M, d) local vertex indices of each face
-    face = pos[a[:, None], fv]  # (M, d, d)
-    rad = radii[a[:, None], fv]  # (M, d)
-    opposite = pos[a, local]  # (M, d)
-    if d == 2:
-        e = face[:, 1] - face[:, 0]
-        length = np.linalg.norm(e, axis=1)
-        normal = np.column_stack([-e[:, 1], e[:, 0]]) / length[:, None]
-        open_area = length - rad.sum(axis=1)
-    else:
-        u = face[:, 1] - face[:, 0]
-        v = face[:, 2] - face[:, 0]
-        cr = np.cross(u, v)
-        twice = np.linalg.norm(cr, axis=1)
-        normal = cr / twice[:, None]
-        sectors = np.zeros(len(face))
-        for k in range(3):
-            p = face[:, (k + 1) % 3] - face[:, k]
-            q = face[:, (k + 2) % 3] - face[:, k]
-            cosang = np.einsum("ij,ij->i", p, q) / (np.linalg.norm(p, axis=1) * np.linalg.norm(q, axis=1))
-            sectors += 0.5 * np.arccos(np.clip(cosang, -1.0, 1.0)) * rad[:, k] ** 2
-        open_area = 0.5 * twice - sectors
-    outward = np.einsum("ij,ij->i", normal, face[:, 0] - opposite)
-    normal *= np.where(outward < 0, -1.0, 1.0)[:, None]
-    return open_area[:, None] * normal
+    pos, radii = _check_domains("throat_drag_weights", pos, radii)
+    conns, local = _check_throats("throat_drag_weights", throat_conns, throat_local, len(pos), pos.shape[2])
+    _, o = _kernels_forces.force_weights(pos, radii)
+    return _kernels_forces.throat_weights(o, conns, local)
+
+
+def _face_topology(grains: np.ndarray, local: np.ndarray, conns: np.ndarray, n_real: int | None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Face grains (M, d), real mask (M, d) and real count (M,) of throats given as arrays (no mesh to cache on)."""
+    d = grains.shape[1] - 1
+    fg = np.ascontiguousarray(np.asarray(grains, dtype=np.int64)[conns[:, 0][:, None], face_vertices(d)[local]])
+    return _real_counts("fluid_forces", fg, n_real)
+
+
+def _real_counts(name: str, face_grains: np.ndarray, n_real: int | None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    real = np.ones(face_grains.shape, bool) if n_real is None else face_grains < n_real
+    count = real.sum(axis=1).astype(np.float64)
+    if np.any(count == 0):
+        raise ValueError(f"{name}: a throat's face has no real grain (a wall face left as a throat)")
+    return face_grains, real, count
 
 
 def drag_forces(weights: np.ndarray, face_grains: np.ndarray, throat_conns: np.ndarray, pressure: np.ndarray,
@@ -111,29 +134,28 @@ def drag_forces(weights: np.ndarray, face_grains: np.ndarray, throat_conns: np.n
 
     ``weights`` from :func:`throat_drag_weights`, ``face_grains`` (M, d) the grains of each face. With
     ``n_real`` (a walled mesh), vertices ``n_real`` and up are wall ghosts: the drag is shared by a face's
-    real grains only (every throat has one), so the skeleton takes it all. Summed with ``numpy.bincount``
-    in throat order (the same bytes for any thread count). O(M d).
+    real grains only (every throat has one), so the skeleton takes it all. A serial numba kernel summing
+    each grain's shares in throat order (the same bytes for any thread count). O(M d).
     """
-    m, d = weights.shape
-    conns = np.asarray(throat_conns)
-    fg = np.asarray(face_grains)
-    dp = pressure[conns[:, 0]] - pressure[conns[:, 1]]
-    real = np.ones(fg.shape, bool) if n_real is None else fg < n_real
-    count = real.sum(axis=1)
-    if np.any(count == 0):
-        raise ValueError("drag_forces: a throat's face has no real grain (a wall face left as a throat)")
-    share = (dp / count)[:, None] * weights  # (M, d): on each real grain of the face
-    g = fg.ravel()
-    on = real.ravel()
-    out = np.empty((n_grains, d))
-    for c in range(d):
-        out[:, c] = np.bincount(g, weights=np.where(on, np.repeat(share[:, c], d), 0.0), minlength=n_grains)
-    return out
+    weights = np.ascontiguousarray(weights, dtype=np.float64)
+    fg = np.ascontiguousarray(face_grains, dtype=np.int64)
+    conns = np.ascontiguousarray(throat_conns, dtype=np.int64)
+    pressure = np.ascontiguousarray(pressure, dtype=np.float64)
+    m = len(weights)
+    if weights.ndim != 2 or fg.shape != (m, weights.shape[1]) or conns.shape != (m, 2):
+        raise ValueError(f"drag_forces: weights must be (M, d), face_grains (M, d) and throat_conns (M, 2), got "
+                         f"{weights.shape}, {fg.shape} and {conns.shape}")
+    if m and (fg.min() < 0 or fg.max() >= n_grains or conns.min() < 0 or conns.max() >= len(pressure)):
+        raise ValueError(f"drag_forces: face_grains must be in [0, {n_grains}) and throat_conns in "
+                         f"[0, {len(pressure)})")
+    fg, real, count = _real_counts("drag_forces", fg, n_real)
+    return _kernels_forces.drag_sum(weights, fg, real, count, conns, pressure, int(n_grains))
 
 
 def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressure: np.ndarray,
                  n_grains: int, *, throat_conns: np.ndarray | None = None,
-                 throat_local: np.ndarray | None = None, n_real: int | None = None) -> np.ndarray:
+                 throat_local: np.ndarray | None = None, n_real: int | None = None,
+                 throat_faces=None) -> np.ndarray:
     """Net fluid force (n_grains, d) on each grain from the domain pressures.
 
     Parameters
@@ -153,31 +175,62 @@ def fluid_forces(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, pressur
         face (the coupled model always passes them; without them only the sector pressures).
     n_real : int, optional
         Walled mesh: vertices from ``n_real`` up are wall ghosts (radius 0: no sector), which take no drag.
+    throat_faces : ThroatFaces, optional
+        The mesh's :attr:`~poregas.dem.fluid_mesh.FluidMesh.throat_faces` (its cached face grains and
+        real-grain masks, which then replace ``n_real``); else they are derived from ``grains``.
 
     Returns
     -------
     ndarray (n_grains, d)
-        Summed serially over domains in index order (the same bytes for any thread count). O(T d^3 + M d^2).
+        Summed serially over domains, then throats, in index order (the same bytes for any thread count).
+        Serial numba kernels (:mod:`poregas.dem._kernels_forces`), O(T d^3 + M d): for 1,000 spheres
+        (6,100 domains, 12,200 throats) about 5 ms of CPU.
     """
-    pos = np.asarray(pos, dtype=float)
+    pos, radii = _check_domains("fluid_forces", pos, radii)
     t, k, d = pos.shape
-    if radii.shape != (t, k) or grains.shape != (t, k) or np.shape(pressure) != (t,):
+    grains = np.ascontiguousarray(grains, dtype=np.int64)
+    if grains.shape != (t, k) or np.shape(pressure) != (t,):
         raise ValueError(f"fluid_forces: radii and grains must be ({t}, {k}) and pressure ({t},)")
     if (throat_conns is None) != (throat_local is None):
         raise ValueError("fluid_forces: give throat_conns and throat_local together (or neither)")
-    w = sector_face_weights(pos, radii)
     pressure = np.ascontiguousarray(pressure, dtype=np.float64)
-    out = _kernels_fluid.accumulate_forces(w, np.ascontiguousarray(grains, dtype=np.int64), pressure,
-                                           int(n_grains))
-    if throat_conns is not None:
-        conns = np.asarray(throat_conns, dtype=np.int64)
-        local = np.asarray(throat_local, dtype=np.int64)
-        if conns.ndim != 2 or conns.shape[1] != 2 or local.shape != (len(conns),):
-            raise ValueError(f"fluid_forces: throat_conns must be (M, 2) and throat_local (M,), got {conns.shape} "
-                             f"and {local.shape}")
-        fg = np.asarray(grains)[conns[:, 0][:, None], face_vertices(d)[local]]
-        out += drag_forces(throat_drag_weights(pos, radii, conns, local), fg, conns, pressure, int(n_grains), n_real)
-    return out
+    if t and (grains.min() < 0 or grains.max() >= n_grains):
+        raise ValueError(f"fluid_forces: grains must be in [0, {n_grains})")
+    if throat_conns is None:
+        return _kernels_forces.accumulate_forces(_kernels_forces.sector_weights(pos, radii), grains, pressure,
+                                                 int(n_grains))
+    conns, local = _check_throats("fluid_forces", throat_conns, throat_local, t, d)
+    if throat_faces is None:
+        fg, real, count = _face_topology(grains, local, conns, n_real)
+    else:
+        fg, real, count = throat_faces.grains, throat_faces.real, throat_faces.count
+        if fg.shape != (len(conns), d):
+            raise ValueError(f"fluid_forces: throat_faces are of {len(fg)} throats, throat_conns of {len(conns)}")
+    w, o = _kernels_forces.force_weights(pos, radii)
+    tw = _kernels_forces.throat_weights(o, conns, local)
+    return _kernels_forces.pressure_forces(w, grains, tw, fg, real, count, conns, pressure, int(n_grains))
+
+
+def forces_from_weights(sector: np.ndarray, drag: np.ndarray, grains: np.ndarray, throat_faces,
+                        throat_conns: np.ndarray, pressure: np.ndarray, n_grains: int) -> np.ndarray:
+    """:func:`fluid_forces` from weights already computed for this geometry (fixed grains reuse them).
+
+    ``sector`` (T, d + 1, d) from :func:`force_weights` or :func:`sector_face_weights`, ``drag`` (M, d) from
+    :func:`throat_drag_weights` (or ``O[conns[:, 0], local]`` of :func:`force_weights`), ``throat_faces`` the
+    mesh's :attr:`~poregas.dem.fluid_mesh.FluidMesh.throat_faces`. The same bytes as :func:`fluid_forces`.
+    One serial numba pass over domains and throats, O(T d + M d): 0.3 ms of CPU for 1,000 spheres.
+    """
+    t, k, d = sector.shape
+    m = len(throat_conns)
+    if grains.shape != (t, k) or np.shape(pressure) != (t,) or drag.shape != (m, d) or \
+            throat_faces.grains.shape != (m, d):
+        raise ValueError(f"forces_from_weights: grains must be ({t}, {k}), pressure ({t},), drag and "
+                         f"throat_faces ({m}, {d}); got {grains.shape}, {np.shape(pressure)}, {drag.shape} and "
+                         f"{throat_faces.grains.shape}")
+    return _kernels_forces.pressure_forces(sector, np.ascontiguousarray(grains, dtype=np.int64), drag,
+                                           throat_faces.grains, throat_faces.real, throat_faces.count,
+                                           np.ascontiguousarray(throat_conns, dtype=np.int64),
+                                           np.ascontiguousarray(pressure, dtype=np.float64), int(n_grains))
 
 
 def fluid_stiffness(pos: np.ndarray, radii: np.ndarray, grains: np.ndarray, volume: np.ndarray,

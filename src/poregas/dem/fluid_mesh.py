@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -49,9 +50,31 @@ from ..network.tessellation import periodic_cells, face_vertices
 from ..network.topology import periodic_faces
 from ..packing.box import Box
 
-__all__ = ["FluidMesh", "build_fluid_mesh", "pore_volumes", "signed_volumes", "throat_gaps", "wall_ghosts"]
+__all__ = ["FluidMesh", "ThroatFaces", "build_fluid_mesh", "pore_volumes", "signed_volumes", "throat_gaps", "wall_ghosts"]
 
 AXES = "xyz"
+
+
+@dataclass(frozen=True)
+class ThroatFaces:
+    """What the throats' faces are made of, fixed for a mesh (:attr:`FluidMesh.throat_faces`).
+
+    Attributes
+    ----------
+    local : ndarray of int64 (M, d)
+        Local vertex indices, in domain ``throat_conns[:, 0]``, of each throat's face.
+    grains : ndarray of int64 (M, d)
+        Grain (vertex) of each face vertex.
+    real : ndarray of bool (M, d)
+        True for a real grain, False for a wall ghost (all True when unwalled).
+    count : ndarray of float64 (M,)
+        Real grains on each face (>= 1): the face's throat drag is shared by them.
+    """
+
+    local: np.ndarray
+    grains: np.ndarray
+    real: np.ndarray
+    count: np.ndarray
 
 
 @dataclass
@@ -159,6 +182,25 @@ class FluidMesh:
         """
         wrap = np.rint((self.x_build - x) / lengths).astype(np.int64)
         return x[self.cell_grains] + (self.cell_shifts + wrap[self.cell_grains]) * lengths
+
+    @cached_property
+    def throat_faces(self) -> ThroatFaces:
+        """The throats' face vertices, grains and real-grain masks; computed once per mesh, O(M d).
+
+        The mesh's arrays are not to be modified after this is first read (a new topology is a new mesh).
+
+        Raises
+        ------
+        ValueError
+            A throat's face has only wall ghosts (a wall face left as a throat).
+        """
+        local = np.ascontiguousarray(face_vertices(self.dim)[self.throat_local])
+        grains = np.ascontiguousarray(self.cell_grains[self.throat_conns[:, 0][:, None], local])
+        real = grains < self.n_grains if self.walled else np.ones(grains.shape, bool)
+        count = real.sum(axis=1).astype(np.float64)
+        if np.any(count == 0):
+            raise ValueError("FluidMesh: a throat's face has no real grain (a wall face left as a throat)")
+        return ThroatFaces(local=local, grains=grains, real=real, count=count)
 
     def face_points(self, pos: np.ndarray) -> np.ndarray:
         """Vertex positions (M, d, d) of each throat's face, in the frame of ``throat_conns[:, 0]``."""
