@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from poregas.dem.fluid_forces import fluid_forces, fluid_stiffness, sector_face_weights, throat_drag_weights
+from poregas.dem.fluid_forces import (drag_forces, fluid_forces, fluid_stiffness, force_weights, forces_from_weights,
+                                     sector_face_weights, throat_drag_weights)
 from poregas.dem.fluid_mesh import build_fluid_mesh
 from poregas.dem.fluid import Fluid
 from poregas.dem.fluid_network import fluid_geometry, permeability
@@ -178,3 +179,116 @@ def test_steady_flow_between_drained_walls_loads_grains_and_walls_with_the_press
     assert np.allclose(f[:len(x)].sum(axis=0), expected, rtol=0, atol=1e-12 * big_p * area)
     assert np.all(f[len(x):] == 0.0)
     assert np.allclose(mesh.wall_force(geo.pos, p), [0.0, big_p * area], rtol=0, atol=1e-12 * big_p * area)
+
+
+def _numpy_face_normals(pos):
+    """Reference (numpy): outward unit normals (T, k, d) and sizes (T, k) of every domain face (opposite vertex j)."""
+    t, k, d = pos.shape
+    fv = face_vertices(d)
+    normal = np.empty((t, k, d))
+    size = np.empty((t, k))
+    for j in range(k):
+        face = pos[:, fv[j]]
+        if d == 2:
+            e = face[:, 1] - face[:, 0]
+            n = np.column_stack([-e[:, 1], e[:, 0]])
+            size[:, j] = np.linalg.norm(e, axis=1)
+        else:
+            n = np.cross(face[:, 1] - face[:, 0], face[:, 2] - face[:, 0])
+            size[:, j] = 0.5 * np.linalg.norm(n, axis=1)
+        n /= np.linalg.norm(n, axis=1)[:, None]
+        normal[:, j] = n * np.sign(np.einsum("ij,ij->i", n, face[:, 0] - pos[:, j]))[:, None]
+    return normal, size
+
+
+def _numpy_sectors(pos, radii):
+    """Reference (numpy): sector area A[t, i, j] of grain i on the face opposite j (0 for i == j)."""
+    t, k, d = pos.shape
+    area = np.zeros((t, k, k))
+    for j in range(k):
+        for i in range(k):
+            if i == j:
+                continue
+            if d == 2:
+                area[:, i, j] = radii[:, i]
+                continue
+            p, q = [v for v in range(k) if v not in (i, j)]
+            u, v = pos[:, p] - pos[:, i], pos[:, q] - pos[:, i]
+            cosang = np.einsum("ij,ij->i", u, v) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
+            area[:, i, j] = 0.5 * np.arccos(np.clip(cosang, -1.0, 1.0)) * radii[:, i] ** 2
+    return area
+
+
+def _numpy_fluid_forces(pos, radii, grains, p, conns, local, n_grains, n_real):
+    """Reference (numpy, the formulas the kernels replaced): sector forces plus throat drag (module docstring)."""
+    d = pos.shape[2]
+    normal, size = _numpy_face_normals(pos)
+    area = _numpy_sectors(pos, radii)
+    w = np.einsum("tij,tjc->tic", area, normal)
+    out = np.zeros((n_grains, d))
+    np.add.at(out, grains.ravel(), (p[:, None, None] * w).reshape(-1, d))
+    a = conns[:, 0]
+    open_area = size[a, local] - area[a, :, local].sum(axis=1)
+    drag_w = open_area[:, None] * normal[a, local]
+    fg = grains[a[:, None], face_vertices(d)[local]]
+    real = fg < n_real
+    share = ((p[a] - p[conns[:, 1]]) / real.sum(axis=1))[:, None] * drag_w
+    for v in range(d):
+        np.add.at(out, fg[real[:, v], v], share[real[:, v]])
+    return out, w, drag_w
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("walled", [False, True])
+def test_fluid_force_kernels_equal_the_numpy_formulas_to_round_off(dim, walled, seed):
+    # the serial numba kernels against the numpy formulas (sector weights, open-face drag shared by the real
+    # grains of each face): equal to round-off; the coupled model's path (weights reused, the mesh's cached
+    # face topology) gives the same bytes as fluid_forces
+    from .test_fluid_mesh import _walled
+
+    if walled:
+        x, r, box = _walled(dim, seed(13))
+    else:
+        x, r, box = disks(6, 8, seed(13)) if dim == 2 else spheres(4, seed(13))
+    mesh = build_fluid_mesh(x, r, box)
+    xa, ra = mesh.points(x, r, box.lengths, box.origin)
+    geo = fluid_geometry(mesh, xa, box.lengths, ra, Fluid(a0=1e-5))
+    n_real = len(x)
+    p = np.random.default_rng(seed(13)).uniform(0.0, 1e5, mesh.n_domains)
+    conns, local = mesh.throat_conns, mesh.throat_local
+    ref, ref_w, ref_drag = _numpy_fluid_forces(geo.pos, geo.radii, mesh.cell_grains, p, conns, local, len(xa), n_real)
+    scale = 1e5 * r.max() ** (dim - 1)  # the force on one sector
+    f = fluid_forces(geo.pos, geo.radii, mesh.cell_grains, p, len(xa), throat_conns=conns, throat_local=local,
+                     n_real=n_real if walled else None)
+    assert np.allclose(f, ref, rtol=0, atol=1e-13 * scale)
+    w, drag_w = force_weights(geo.pos, geo.radii, conns, local)
+    assert np.array_equal(w, sector_face_weights(geo.pos, geo.radii))
+    assert np.array_equal(drag_w, throat_drag_weights(geo.pos, geo.radii, conns, local))
+    assert np.allclose(w, ref_w, rtol=0, atol=1e-13 * r.max() ** (dim - 1))
+    assert np.allclose(drag_w, ref_drag, rtol=0, atol=1e-13 * r.max() ** (dim - 1))
+    faces = mesh.throat_faces
+    assert mesh.throat_faces is faces  # computed once per mesh
+    assert np.array_equal(faces.grains, mesh.face_grains())
+    assert np.array_equal(faces.count, (faces.grains < n_real).sum(axis=1))
+    cached = forces_from_weights(w, drag_w, mesh.cell_grains, faces, conns, p, len(xa))
+    assert np.array_equal(cached, f)
+    assert np.array_equal(fluid_forces(geo.pos, geo.radii, mesh.cell_grains, p, len(xa), throat_conns=conns,
+                                       throat_local=local, throat_faces=faces), f)
+    sector_only = fluid_forces(geo.pos, geo.radii, mesh.cell_grains, p, len(xa))
+    drag = drag_forces(drag_w, faces.grains, conns, p, len(xa), n_real if walled else None)
+    assert np.array_equal(sector_only + drag, f)
+    if walled:
+        assert np.all(drag[n_real:] == 0.0) and np.abs(drag[:n_real]).max() > 1e-3 * scale
+
+
+def test_fluid_force_functions_refuse_bad_shapes_and_indices():
+    pos = np.array([[[0.0, 0.0], [3.0, 0.0], [1.5, 2.5]]])
+    rad = np.ones((1, 3))
+    with pytest.raises(ValueError, match=r"force_weights: pos must be \(T, d \+ 1, d\)"):
+        force_weights(pos[:, :2], rad[:, :2], np.zeros((0, 2), np.int64), np.zeros(0, np.int64))
+    with pytest.raises(ValueError, match=r"throat_conns must be domains in \[0, 1\)"):
+        force_weights(pos, rad, np.array([[0, 1]]), np.array([0]))
+    with pytest.raises(ValueError, match=r"fluid_forces: grains must be in \[0, 3\)"):
+        fluid_forces(pos, rad, np.array([[0, 1, 3]]), np.array([1.0]), 3)
+    with pytest.raises(ValueError, match="drag_forces: a throat's face has no real grain"):
+        drag_forces(np.ones((1, 2)), np.array([[1, 2]]), np.array([[0, 0]]), np.array([1.0]), 3, n_real=1)

@@ -522,8 +522,7 @@ class FluidDEM(SteppingModel):
         weights are reused while the geometry is (fixed grains), the face topology while the mesh is."""
         c = self.__dict__.get("_w_cache")
         if c is None or c[0] is not geo or c[3] is not mesh:
-            w, o = force_weights(geo.pos, geo.radii)
-            c = (geo, w, o[mesh.throat_conns[:, 0], mesh.throat_local], mesh)
+            c = (geo, *force_weights(geo.pos, geo.radii, mesh.throat_conns, mesh.throat_local), mesh)
             self._w_cache = c
         out = forces_from_weights(c[1], c[2], mesh.cell_grains, mesh.throat_faces, mesh.throat_conns, p,
                                   self._n_vertices(mesh))

@@ -83,16 +83,19 @@ def sector_face_weights(pos: np.ndarray, radii: np.ndarray) -> np.ndarray:
     return _kernels_forces.sector_weights(pos, radii)
 
 
-def force_weights(pos: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Sector weights ``W`` (T, d + 1, d) of :func:`sector_face_weights` and open-face weights ``O`` (T, d + 1, d).
+def force_weights(pos: np.ndarray, radii: np.ndarray, throat_conns: np.ndarray, throat_local: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The two weights of the fluid forces: sector ``W`` (T, d + 1, d) and throat drag ``A_open,f m_f`` (M, d).
 
-    ``O[t, j] = A_open,f m_f`` for the face f of domain t opposite its vertex j (``m_f`` its outward unit
-    normal, ``A_open,f`` its length or area minus the grain sectors on it, not clipped): the drag on the
-    face's grains per unit pressure drop out of t. One serial numba pass over the domains, each sector
-    angle computed once for both, O(T d^3): for 6,100 tetrahedra about as much as ``W`` alone.
+    ``W`` as :func:`sector_face_weights`, the drag weights as :func:`throat_drag_weights`, in one serial
+    numba pass over the domains (each sector angle computed once for both) and one over the throats,
+    O(T d^3 + M d): for 1,000 spheres (6,100 domains, 12,200 throats) about 4 ms of CPU, about as much as
+    ``W`` alone.
     """
     pos, radii = _check_domains("force_weights", pos, radii)
-    return _kernels_forces.force_weights(pos, radii)
+    conns, local = _check_throats("force_weights", throat_conns, throat_local, len(pos), pos.shape[2])
+    w, o = _kernels_forces.force_weights(pos, radii)
+    return w, _kernels_forces.throat_weights(o, conns, local)
 
 
 def throat_drag_weights(pos: np.ndarray, radii: np.ndarray, throat_conns: np.ndarray,
@@ -105,10 +108,7 @@ def throat_drag_weights(pos: np.ndarray, radii: np.ndarray, throat_conns: np.nda
     the face's length (2D) or area (3D) minus the grain sectors on it, ``r`` in 2D and ``theta r^2 / 2``
     in 3D as in :func:`sector_face_weights`, not clipped. From :func:`force_weights`, O(T d^3 + M d).
     """
-    pos, radii = _check_domains("throat_drag_weights", pos, radii)
-    conns, local = _check_throats("throat_drag_weights", throat_conns, throat_local, len(pos), pos.shape[2])
-    _, o = _kernels_forces.force_weights(pos, radii)
-    return _kernels_forces.throat_weights(o, conns, local)
+    return force_weights(pos, radii, throat_conns, throat_local)[1]
 
 
 def _face_topology(grains: np.ndarray, local: np.ndarray, conns: np.ndarray, n_real: int | None
@@ -215,8 +215,7 @@ def forces_from_weights(sector: np.ndarray, drag: np.ndarray, grains: np.ndarray
                         throat_conns: np.ndarray, pressure: np.ndarray, n_grains: int) -> np.ndarray:
     """:func:`fluid_forces` from weights already computed for this geometry (fixed grains reuse them).
 
-    ``sector`` (T, d + 1, d) from :func:`force_weights` or :func:`sector_face_weights`, ``drag`` (M, d) from
-    :func:`throat_drag_weights` (or ``O[conns[:, 0], local]`` of :func:`force_weights`), ``throat_faces`` the
+    ``sector`` (T, d + 1, d) and ``drag`` (M, d) from :func:`force_weights`, ``throat_faces`` the
     mesh's :attr:`~poregas.dem.fluid_mesh.FluidMesh.throat_faces`. The same bytes as :func:`fluid_forces`.
     One serial numba pass over domains and throats, O(T d + M d): 0.3 ms of CPU for 1,000 spheres.
     """
