@@ -283,8 +283,12 @@ def _propagate(seeds, cps, dists, phi, negative, slot, best, per, width, rows, s
     hold its position and ``best[seed]`` -1. ``best`` (float, grid size)
     holds the nearest offer of each candidate, +inf before any (-1 once
     settled), and ``slot`` its source seed, then the cell's row (-1 for
-    rejected cells). The two signs touch disjoint cells, so they can run at
-    once with the same result. Fills rows ``0:count`` of ``rows`` (cells),
+    rejected cells). The two signs write disjoint cells, so they can run at
+    once with the same result; a neighbour whose ``best`` reads -1 is skipped
+    before its sign is looked at (settled cells of this sign take no offer, and
+    a cell of the other sign, whose ``best`` the other side may be writing, is
+    skipped whatever it reads), which saves the sign read for about two thirds
+    of the neighbours. Fills rows ``0:count`` of ``rows`` (cells),
     ``src`` (their seed) and ``d2`` (squared distance); ``cand`` is scratch.
     Returns ``count``, or -1 if a buffer is too small (``slot`` and ``best``
     then restored on this sign's cells). ``best`` ends +inf on all but the seeds.
@@ -331,13 +335,15 @@ def _propagate(seeds, cps, dists, phi, negative, slot, best, per, width, rows, s
                 p2 = cps[s, 2]
                 for t in range(nn):
                     m = c + step[t]
+                    bm = best[m]
+                    if bm == -1.0:  # settled (a seed, or a cell of an earlier layer): no offer changes it
+                        continue
                     if (pf[m] < 0.0) != negative:
                         continue
                     e0 = i + off[t, 0] - p0
                     e1 = j + off[t, 1] - p1
                     e2 = k + off[t, 2] - p2
                     dd = e0 * e0 + e1 * e1 + e2 * e2
-                    bm = best[m]
                     cand[nc] = m
                     nc += bm == np.inf  # first offer: a new candidate
                     if dd < bm:
@@ -346,10 +352,12 @@ def _propagate(seeds, cps, dists, phi, negative, slot, best, per, width, rows, s
             else:
                 for t in range(nn):
                     m, ii, jj, kk = _neighbour(i, j, k, off, t, nx, ny, nz, per, inside)
-                    if m < 0 or (pf[m] < 0.0) != negative:
+                    if m < 0:
+                        continue
+                    bm = best[m]
+                    if bm == -1.0 or (pf[m] < 0.0) != negative:
                         continue
                     dd = _cpdist(ii, jj, kk, cps, s, dims, per)
-                    bm = best[m]
                     cand[nc] = m
                     nc += bm == np.inf
                     if dd < bm:
