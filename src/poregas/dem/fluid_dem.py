@@ -220,11 +220,14 @@ class FluidDEM(SteppingModel):
     DEM time step above :meth:`fluid_time_step` (with water and 0.5 mm sand about 9x
     below the dry limit in 3D). The fluid forces of a coupled step are those of the
     previous fluid update (a one-step lag), held over its ``grain_steps`` DEM steps.
-    Cost per coupled step: the DEM's, the domain geometry O(T), the sector weights
-    O(T) and one implicit solve (LU reused with fixed grains; with moving grains a few
-    conjugate-gradient iterations preconditioned by the last LU). Measured with
-    ``benchmarks/fluid_dem_speed.py``: 1,000 spheres (6,100 domains) in water 12,000
-    coupled particle-steps/s moving, 51,000 fixed; 1,000 disks 78,000 and 450,000.
+    Cost per coupled step: the DEM's, the domain geometry O(T + M), the force weights
+    O(T + M) (reused with fixed grains; the throats' face topology is computed once a mesh,
+    :attr:`FluidMesh.throat_faces`) and one implicit solve (LU reused with fixed grains; with
+    moving grains a few conjugate-gradient iterations preconditioned by the last LU). Measured
+    with ``benchmarks/fluid_dem_speed.py`` (one thread, CPU time): 1,000 spheres (6,100 domains)
+    in water 45,000 coupled particle-steps per CPU-second moving (22 ms a step: the two LU
+    preconditioner solves 9 ms, the 3D throat gaps 4.4 ms, the force weights 3.5 ms, volumes
+    and lengths 2 ms, grains 1 ms), 147,000 fixed; 1,000 disks 330,000 and 1,260,000.
     """
 
     name = "fluid_dem"
