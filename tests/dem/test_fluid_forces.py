@@ -5,10 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from poregas.dem.fluid_forces import (drag_forces, fluid_forces, fluid_stiffness, force_weights, forces_from_weights,
-                                     sector_face_weights, throat_drag_weights)
-from poregas.dem.fluid_mesh import build_fluid_mesh
 from poregas.dem.fluid import Fluid
+from poregas.dem.fluid_forces import (
+    drag_forces,
+    fluid_forces,
+    fluid_stiffness,
+    force_weights,
+    forces_from_weights,
+    sector_face_weights,
+    throat_drag_weights,
+)
+from poregas.dem.fluid_mesh import build_fluid_mesh
 from poregas.dem.fluid_network import fluid_geometry, permeability
 from poregas.network.geometry import disk_gaps, face_open_area
 from poregas.network.tessellation import face_vertices

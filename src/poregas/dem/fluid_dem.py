@@ -45,8 +45,17 @@ from .control import Control
 from .fluid import Fluid
 from .fluid_forces import fluid_stiffness, force_weights, forces_from_weights
 from .fluid_mesh import AXES, FluidMesh, build_fluid_mesh
-from .fluid_network import (PRESSURE_UPDATES, VOLUME_FLOOR, FluidGeometry, FluidLinearSolver, explicit_update,
-                            fluid_geometry, grain_mean_pressure, implicit_update, mass_transfer)
+from .fluid_network import (
+    PRESSURE_UPDATES,
+    VOLUME_FLOOR,
+    FluidGeometry,
+    FluidLinearSolver,
+    explicit_update,
+    fluid_geometry,
+    grain_mean_pressure,
+    implicit_update,
+    mass_transfer,
+)
 from .simulation import DEMResult, DEMSimulation, DEMState
 
 __all__ = ["FluidDEM", "FluidDEMResult", "FluidDEMState", "FluidStep"]
