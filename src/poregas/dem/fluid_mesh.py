@@ -50,7 +50,8 @@ from ..network.tessellation import periodic_cells, face_vertices
 from ..network.topology import periodic_faces
 from ..packing.box import Box
 
-__all__ = ["FluidMesh", "ThroatFaces", "build_fluid_mesh", "pore_volumes", "signed_volumes", "throat_gaps", "wall_ghosts"]
+__all__ = ["FluidMesh", "ThroatFaces", "build_fluid_mesh", "pore_volumes", "signed_volumes", "throat_gaps",
+           "wall_ghosts"]
 
 AXES = "xyz"
 
