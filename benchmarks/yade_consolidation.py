@@ -38,19 +38,11 @@ import os
 import sys
 import time
 
-with open(sys.argv[1]) as fh:
-    cfg = json.load(fh)
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # _yade_common beside this script
+from _yade_common import read_config, read_xyzr  # noqa: E402
 
-spheres = []
-with open(cfg["packing"]) as fh:
-    for k, line in enumerate(fh, 1):
-        text = line.strip()
-        if not text or text.startswith("#"):
-            continue
-        cols = text.split()
-        if len(cols) != 4:
-            raise SystemExit(f"{cfg['packing']}:{k}: need 4 columns x y z r (3D spheres), got {len(cols)}")
-        spheres.append(tuple(map(float, cols)))
+cfg = read_config(sys.argv[1])
+spheres = read_xyzr(cfg["packing"])[0]  # walls, not a periodic cell: a "# box:" line is not used
 
 mat = O.materials.append(FrictMat(young=cfg["young"], poisson=cfg["stiffness_ratio"],
                                   frictionAngle=math.atan(cfg["friction"]), density=cfg["density"]))

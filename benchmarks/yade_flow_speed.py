@@ -32,30 +32,17 @@ import os
 import sys
 import time
 
-with open(sys.argv[1]) as fh:
-    cfg = json.load(fh)
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # _yade_common beside this script
+from _yade_common import read_config, read_xyzr  # noqa: E402
+
 DEFAULTS = {"warmup": 10, "young": 1e8, "stiffness_ratio": 0.25, "friction": 0.5, "density": 2650.0,
             "local_damping": 0.2, "bulk_modulus": 2.2e9, "viscosity": 1e-3, "mesh_update": 1000}
-for k, v in DEFAULTS.items():
-    cfg.setdefault(k, v)
+cfg = read_config(sys.argv[1], DEFAULTS)
 for k in ("n_steps", "dt", "strain_rate"):
     if k not in cfg:
         raise SystemExit(f"yade_flow_speed: the config needs {k!r}")
 
-box = None
-spheres = []
-with open(cfg["packing"]) as fh:
-    for k, line in enumerate(fh, 1):
-        text = line.strip()
-        if text.startswith("# box:"):
-            box = [float(v) for v in text[len("# box:"):].split()]
-            continue
-        if not text or text.startswith("#"):
-            continue
-        cols = text.split()
-        if len(cols) != 4:
-            raise SystemExit(f"{cfg['packing']}:{k}: need 4 columns x y z r (3D spheres), got {len(cols)}")
-        spheres.append(tuple(map(float, cols)))
+spheres, box = read_xyzr(cfg["packing"])
 if box is None:
     raise SystemExit(f"{cfg['packing']}: no '# box:' line; the flow benchmark needs a periodic cell")
 

@@ -38,33 +38,18 @@ import os
 import sys
 import time
 
-with open(sys.argv[1]) as fh:
-    cfg = json.load(fh)
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # _yade_common beside this script
+from _yade_common import read_config, read_xyzr  # noqa: E402
+
 DEFAULTS = {"warmup": 100, "compress": 0.0, "scale": 1.0, "velocity_std": 0.0, "seed": 0, "young": 1e8,
             "stiffness_ratio": 0.25, "friction": 0.5, "density": 2650.0, "local_damping": 0.0, "dt_safety": 0.5}
-for k, v in DEFAULTS.items():
-    cfg.setdefault(k, v)
+cfg = read_config(sys.argv[1], DEFAULTS)
 if not (isinstance(cfg.get("n_steps"), int) and cfg["n_steps"] >= 1):
     raise SystemExit(f"yade_speed: n_steps must be an integer >= 1, got {cfg.get('n_steps')!r}")
 if not 0 <= cfg["compress"] < 0.1:
     raise SystemExit(f"yade_speed: compress must be in [0, 0.1), got {cfg['compress']!r}")
 
-box = None
-spheres = []
-with open(cfg["packing"]) as fh:
-    for k, line in enumerate(fh, 1):
-        text = line.strip()
-        if text.startswith("# box:"):
-            box = [float(v) for v in text[len("# box:"):].split()]
-            continue
-        if not text or text.startswith("#"):
-            continue
-        cols = text.split()
-        if len(cols) != 4:
-            raise SystemExit(f"{cfg['packing']}:{k}: need 4 columns x y z r (3D spheres), got {len(cols)}")
-        spheres.append(tuple(map(float, cols)))
-if not spheres:
-    raise SystemExit(f"{cfg['packing']}: no spheres")
+spheres, box = read_xyzr(cfg["packing"])
 
 scale = cfg["scale"] * (1.0 - cfg["compress"])
 mat = O.materials.append(FrictMat(young=cfg["young"], poisson=cfg["stiffness_ratio"],

@@ -68,12 +68,14 @@ import time
 
 from yade import utils
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # _yade_common beside this script
+from _yade_common import read_config, read_xyzr  # noqa: E402
+
 AXES = "xyz"
 
 
-def read_config(path):
-    with open(path) as fh:
-        cfg = json.load(fh)
+def checked_config(path):
+    """The configuration at ``path`` with its defaults, checked (SystemExit naming the key)."""
     defaults = {
         "wall_friction": 0.0,
         "local_damping": 0.7,
@@ -89,8 +91,7 @@ def read_config(path):
         "check_every": 100,
         "consolidation_friction": None,
     }
-    for k, v in defaults.items():
-        cfg.setdefault(k, v)
+    cfg = read_config(path, defaults)
     for k in ("young", "stiffness_ratio", "density", "confining", "strain_rate", "axial_strain_end"):
         if not (isinstance(cfg.get(k), (int, float)) and cfg[k] > 0):
             raise SystemExit(f"yade_triaxial: {k} must be a number > 0, got {cfg.get(k)!r}")
@@ -99,26 +100,8 @@ def read_config(path):
     return cfg
 
 
-def read_spheres(path):
-    """Centres and radii of an .xyzr file (comment lines start with '#')."""
-    spheres = []
-    with open(path) as fh:
-        for k, line in enumerate(fh, 1):
-            text = line.strip()
-            if not text or text.startswith("#"):
-                continue
-            cols = text.split()
-            if len(cols) != 4:
-                raise SystemExit(f"{path}:{k}: need 4 columns x y z r (3D spheres), got {len(cols)}")
-            x, y, z, r = map(float, cols)
-            spheres.append(((x, y, z), r))
-    if not spheres:
-        raise SystemExit(f"{path}: no spheres")
-    return spheres
-
-
-cfg = read_config(sys.argv[1])
-spheres = read_spheres(cfg["packing"])
+cfg = checked_config(sys.argv[1])
+spheres = [((x, y, z), r) for x, y, z, r in read_xyzr(cfg["packing"])[0]]
 ax = int(cfg["axial_axis"])
 lateral = [a for a in range(3) if a != ax]
 S0 = float(cfg["confining"])

@@ -114,65 +114,77 @@ def config_from_args(args: argparse.Namespace, out: Path | None = None):
         raise _common.UserError(str(exc)) from None
 
 
+def write_lab(out: str | Path, name: str, table, summary: dict, figure) -> dict:
+    """Write a lab test's ``<name>.csv`` (``table``), ``summary.json`` and ``<name>.png`` (``figure(summary)``, a
+    Matplotlib figure) into ``out``, atomically; returns the summary."""
+    from ..plots import save_figure
+
+    out = Path(out)
+    write_csv(out / f"{name}.csv", table)
+    write_json(out / "summary.json", summary)
+    save_figure(figure(summary), out / f"{name}.png")
+    return summary
+
+
+def run_job(job, config):
+    """``job(config)``, its refusals (and a checkpoint of another run in ``--out``) as one-line UserErrors."""
+    from ..io.checkpoint import CheckpointMismatch
+
+    try:
+        return job(config)
+    except CheckpointMismatch as exc:
+        raise _common.UserError(exc.message("--out")) from None
+    except (TypeError, ValueError) as exc:
+        raise _common.UserError(str(exc)) from None
+
+
 def write(result, out: str | Path) -> dict:
     """Write ``uniaxial.csv``, ``summary.json`` and ``uniaxial.png`` into ``out``; returns the summary."""
     from ..dem.uniaxial import diffusion_profile
-    from ..plots import save_figure
     from ..plots.dem_fluid import uniaxial_figure
 
-    out = Path(out)
-    write_csv(out / "uniaxial.csv", result.profiles)
-    summary = result.summary()
-    write_json(out / "summary.json", summary)
-    fig = uniaxial_figure(result.profiles, length=summary["length"], boundary_pressure=summary["boundary_pressure"],
-                          diffusivity=summary["diffusivity_predicted"], solution=diffusion_profile,
-                          title=f"uniaxial pressurization, {summary['dim']}D, {summary['n_grains']} grains: "
-                                f"D fitted / predicted = "
-                                f"{summary['diffusivity_fitted'] / summary['diffusivity_predicted']:.3f}")
-    save_figure(fig, out / "uniaxial.png")
-    return summary
+    def figure(s: dict):
+        return uniaxial_figure(result.profiles, length=s["length"], boundary_pressure=s["boundary_pressure"],
+                               diffusivity=s["diffusivity_predicted"], solution=diffusion_profile,
+                               title=f"uniaxial pressurization, {s['dim']}D, {s['n_grains']} grains: "
+                                     f"D fitted / predicted = "
+                                     f"{s['diffusivity_fitted'] / s['diffusivity_predicted']:.3f}")
+
+    return write_lab(out, "uniaxial", result.profiles, result.summary(), figure)
 
 
 def write_isochoric(result, out: str | Path) -> dict:
     """Write ``isochoric.csv``, ``summary.json`` and ``isochoric.png`` into ``out``; returns the summary."""
-    from ..plots import save_figure
     from ..plots.dem_fluid import isochoric_figure
 
-    out = Path(out)
     table = dict(result.table)
     table["material"] = [str(m) for m in table["material"]]
-    write_csv(out / "isochoric.csv", table)
-    summary = result.summary()
-    write_json(out / "summary.json", summary)
-    save_figure(isochoric_figure(result.table, slope_predicted=summary["slope_predicted"],
-                                 title=f"isochoric pressurization, {summary['dim']}D, {summary['n_grains']} grains: "
-                                       f"slopes {summary['slope_tension']:.3f} (tension), "
-                                       f"{summary['slope_no_tension']:.3f} (no tension), predicted "
-                                       f"{summary['slope_predicted']:.3f}"), out / "isochoric.png")
-    return summary
+
+    def figure(s: dict):
+        return isochoric_figure(result.table, slope_predicted=s["slope_predicted"],
+                                title=f"isochoric pressurization, {s['dim']}D, {s['n_grains']} grains: "
+                                      f"slopes {s['slope_tension']:.3f} (tension), "
+                                      f"{s['slope_no_tension']:.3f} (no tension), predicted "
+                                      f"{s['slope_predicted']:.3f}")
+
+    return write_lab(out, "isochoric", table, result.summary(), figure)
 
 
 def write_consolidation(result, out: str | Path) -> dict:
     """Write ``consolidation.csv``, ``summary.json`` and ``consolidation.png`` into ``out``; returns the summary."""
-    from ..plots import save_figure
     from ..plots.dem_fluid import consolidation_figure
 
-    out = Path(out)
-    write_csv(out / "consolidation.csv", result.table)
-    summary = result.summary()
-    write_json(out / "summary.json", summary)
-    err = summary["max_u_error"]
-    save_figure(consolidation_figure(result.table, title=f"drained consolidation, {summary['dim']}D, "
-                                                         f"{summary['n_grains']} grains: max |U - U_T| = "
-                                                         f"{err if err is None else round(err, 3)}"),
-                out / "consolidation.png")
-    return summary
+    def figure(s: dict):
+        err = s["max_u_error"]
+        return consolidation_figure(result.table, title=f"drained consolidation, {s['dim']}D, {s['n_grains']} "
+                                                        f"grains: max |U - U_T| = "
+                                                        f"{err if err is None else round(err, 3)}")
+
+    return write_lab(out, "consolidation", result.table, result.summary(), figure)
 
 
 def run(args: argparse.Namespace) -> int:
     """Parse -> config -> the test's job -> its writer -> print the summary."""
-    from ..io.checkpoint import CheckpointMismatch
-
     test = args.test
     config_from_args(args)
     out = _common.out_dir(args)
@@ -187,12 +199,7 @@ def run(args: argparse.Namespace) -> int:
         from ..dem.isochoric import isochoric_job as job
     else:
         from ..dem.consolidation import consolidation_job as job
-    try:
-        result = job(config)
-    except CheckpointMismatch as exc:
-        raise _common.UserError(exc.message("--out")) from None
-    except (TypeError, ValueError) as exc:
-        raise _common.UserError(str(exc)) from None
+    result = run_job(job, config)
     if test == "uniaxial":
         s = write(result, out)
         _common.say(args, f"{s['n_grains']} grains, {s['n_domains']} domains: D predicted "

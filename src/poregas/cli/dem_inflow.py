@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..io.files import write_csv, write_json
 from . import _common
 
 #: Files the test writes in ``--out`` (besides ``checkpoint/``).
@@ -32,31 +31,22 @@ def add_options(g) -> None:
 
 def write(result, out: str | Path) -> dict:
     """Write ``inflow_outflow.csv``, ``summary.json`` and ``inflow_outflow.png`` into ``out``; returns the summary."""
-    from ..plots import save_figure
     from ..plots.inflow_outflow import inflow_outflow_figure
+    from .dem_fluid import write_lab
 
-    out = Path(out)
-    write_csv(out / "inflow_outflow.csv", result.table)
-    summary = result.summary()
-    write_json(out / "summary.json", summary)
-    fig = inflow_outflow_figure(result.table, title=f"multistep inflow/outflow, {summary['dim']}D, "
-                                                    f"{summary['n_grains']} grains")
-    save_figure(fig, out / "inflow_outflow.png")
-    return summary
+    def figure(s: dict):
+        return inflow_outflow_figure(result.table, title=f"multistep inflow/outflow, {s['dim']}D, "
+                                                         f"{s['n_grains']} grains")
+
+    return write_lab(out, "inflow_outflow", result.table, result.summary(), figure)
 
 
 def run(args: argparse.Namespace, config, out: Path) -> int:
     """Run :func:`~poregas.dem.inflow_outflow.inflow_outflow_job` on ``config``, write, print the summary."""
     from ..dem.inflow_outflow import inflow_outflow_job
-    from ..io.checkpoint import CheckpointMismatch
+    from .dem_fluid import run_job
 
-    try:
-        result = inflow_outflow_job(config)
-    except CheckpointMismatch as exc:
-        raise _common.UserError(exc.message("--out")) from None
-    except (TypeError, ValueError) as exc:
-        raise _common.UserError(str(exc)) from None
-    s = write(result, out)
+    s = write(run_job(inflow_outflow_job, config), out)
     _common.say(args, f"{s['n_grains']} grains, {s['n_domains']} domains, {s['stages']} stages of "
                       f"{s['stage_time']:.3g} s: mass balance {s['mass_balance_error']:.2g}; wrote {out}")
     return 0

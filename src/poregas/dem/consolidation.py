@@ -38,19 +38,30 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..packing.box import Box
-from ..packing.job import _int_at_least, _is_int, _nonneg, _positive, option_fields
+from ..packing.job import _int_at_least, option_fields
 from .control import Control
-from .fluid import Fluid
 from .fluid_dem import FluidDEM, FluidStep
-from .fluid_lab import FluidFrames, ValueSchedule, consolidate, fluid_summary, walled_sample
+from .fluid_lab import (
+    FluidFrames,
+    ValueSchedule,
+    _set,
+    check_options,
+    config_record,
+    consolidate,
+    fluid_summary,
+    lab_fluid,
+    lab_material,
+    lab_packing,
+    walled_sample,
+)
 from .fluid_mesh import AXES, build_fluid_mesh
-from .fluid_network import PRESSURE_UPDATES, fluid_geometry, permeability
+from .fluid_network import fluid_geometry, permeability
 from .material import Material, critical_time_step
 from .simulation import DEMSimulation
 
@@ -128,29 +139,9 @@ class ConsolidationConfig:
     progress: bool = False
 
     def __post_init__(self) -> None:
-        if not _is_int(self.dim) or self.dim not in (2, 3):
-            raise ValueError(f"--dim: must be 2 or 3, got {self.dim!r}")
-        object.__setattr__(self, "n", _int_at_least("n", self.n, 16 if self.dim == 2 else 64))
-        object.__setattr__(self, "seed", _int_at_least("seed", self.seed, 0, " (seeds are non-negative integers)"))
-        for name in ("mean_radius", "confining", "load", "bulk_modulus", "a0", "duration", "young", "density"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
-        if self.viscosity is not None:
-            object.__setattr__(self, "viscosity", _positive("viscosity", self.viscosity))
-        object.__setattr__(self, "friction", _nonneg("friction", self.friction))
-        object.__setattr__(self, "damping", _nonneg("damping", self.damping))
-        if self.damping >= 1:
-            raise ValueError(f"--damping: must be in [0, 1), got {self.damping}")
-        object.__setattr__(self, "records", _int_at_least("records", self.records, 4))
-        object.__setattr__(self, "grain_steps", _int_at_least("grain_steps", self.grain_steps, 1))
-        object.__setattr__(self, "steps", _int_at_least("steps", self.steps, self.records * self.grain_steps,
-                                                        " (a fluid step per record at least)"))
-        if self.pressure_update not in PRESSURE_UPDATES:
-            raise ValueError(f"--pressure-update: must be one of {', '.join(sorted(PRESSURE_UPDATES))}, "
-                             f"got {self.pressure_update!r}")
-        if self.packing is not None and (not isinstance(self.packing, str) or not self.packing):
-            raise TypeError(f"--packing: must be a file name, got {self.packing!r}")
-        if not isinstance(self.progress, bool):
-            raise TypeError(f"--progress: must be true or false, got {self.progress!r}")
+        check_options(self, positive=("confining", "load", "a0", "duration"), at_least={"records": 4, "grain_steps": 1})
+        _set(self, "steps", _int_at_least("steps", self.steps, self.records * self.grain_steps,
+                                          " (a fluid step per record at least)"))
 
     @classmethod
     def from_options(cls, options: Mapping[str, Any] | object) -> ConsolidationConfig:
@@ -176,8 +167,7 @@ class ConsolidationResult:
 
 
 def _material(config: ConsolidationConfig) -> Material:
-    return Material(density=config.density, young=config.young, friction=config.friction,
-                    local_damping=config.damping)
+    return lab_material(config)
 
 
 def consolidated_sample(config: ConsolidationConfig, pack) -> tuple[tuple, float]:
@@ -227,7 +217,7 @@ def sample_permeability(config: ConsolidationConfig, grains: tuple) -> tuple[flo
     """``(k, porosity, H_dr)`` of the walled sample: one steady solve between its walls, both drained."""
     x, r, box = grains
     ax = box.dim - 1
-    fluid = Fluid(bulk_modulus=config.bulk_modulus, a0=config.a0 * float(r.mean()), conductance="lubrication")
+    fluid = lab_fluid(config, float(r.mean()), viscosity=None)  # k does not depend on the viscosity
     mesh = build_fluid_mesh(x, r, box)
     xa, ra = mesh.points(x, r, box.lengths, box.origin)
     geo = fluid_geometry(mesh, xa, box.lengths, ra, fluid)
@@ -249,19 +239,15 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     about ``steps`` DEM steps and ``steps / grain_steps`` fluid steps (geometry, forces and one implicit
     solve each).
     """
-    from .triaxial import sample_packing
-
     if not isinstance(config, ConsolidationConfig):
         config = ConsolidationConfig.from_options(config)
-    pack = sample_packing(config)
-    if not pack.box.periodic.all():
-        raise ValueError("--packing: the consolidation test needs a periodic packing (a '# box:' line)")
+    pack = lab_packing(config, "consolidation")
     d = pack.dim
     ax = d - 1
     grains, dt = consolidated_sample(config, pack)
     x, r, box = grains
     rmean = float(r.mean())
-    ref = Fluid(bulk_modulus=config.bulk_modulus, a0=config.a0 * rmean, conductance="lubrication")
+    ref = lab_fluid(config, rmean, viscosity=None)  # Fluid's default viscosity: the time-step probe
     material = _material(config)
     probe = DEMSimulation((x, r, box), material, dt=dt)
     probe_model = FluidDEM(probe, ref, boundary_pressure={f"{AXES[ax]}+": 0.0}, pumped=True)
@@ -285,8 +271,7 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
         raise ValueError(f"--viscosity: {viscosity:g} Pa s makes T_v = {config.duration:g} take "
                          f"{coupled * config.grain_steps:.3g} DEM steps of {dt_dem:.3g} s (more than 1e8); give a "
                          "smaller viscosity or leave it out (it then follows --steps)")
-    fluid = Fluid(bulk_modulus=config.bulk_modulus, viscosity=viscosity, a0=config.a0 * rmean,
-                  conductance="lubrication")
+    fluid = lab_fluid(config, rmean, viscosity=viscosity)
     sim = DEMSimulation((x, r, box), material, dt=dt_dem)
     model = FluidDEM(sim, fluid, boundary_pressure={f"{AXES[ax]}+": 0.0}, pressure_update=config.pressure_update,
                      grain_steps=config.grain_steps, total_stress=True)
@@ -331,6 +316,5 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
                  "settlement_undrained": s0, "settlement_final": s_inf, "duration": t_end, "dt": dt_dem,
                  "max_u_error": float(np.max(np.abs(u - u_t)[window])) if window.any() else None,
                  "remeshes": s["remeshes"], "factorisations": s["factorisations"],
-                 "config": {k2: v for k2, v in asdict(config).items()
-                            if k2 not in ("checkpoint_dir", "progress", "vtk_dir")}})
+                 "config": config_record(config)})
     return ConsolidationResult(table=table, info=info)

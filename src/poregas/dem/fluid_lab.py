@@ -1,5 +1,15 @@
-"""What the coupled DEM-fluid lab tests share: the consolidated sample, the summary keys, the VTK frames.
+"""What the coupled DEM-fluid lab tests share: their common options, sample, fluid, summary and VTK frames.
 
+* :func:`check_options`: the one validation of the options the lab-test
+  configs share (``dim, n, packing, mean_radius, seed, bulk_modulus,
+  viscosity, a0, aperture_multiplier, conductance, kappa, grain_bulk_modulus,
+  pressure_update, young, density, friction, damping / local_damping``, the
+  true/false flags), each checked where the config has it, plus a test's own
+  positive / non-negative / integer options; errors name the CLI option.
+* :func:`lab_packing`, :func:`lab_fluid`, :func:`lab_material`: the periodic
+  starting pack, the :class:`~poregas.dem.fluid.Fluid` and the
+  :class:`~poregas.dem.material.Material` of a config's options.
+* :func:`config_record`: the ``config`` entry of a summary.
 * :func:`consolidate`: a dry DEM assembly brought to a confining stress by the
   servo boundaries (periodic cell axes and/or the upper wall), run until it is
   at rest (unbalanced force and stress error below a tolerance); the grains
@@ -15,16 +25,128 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 
 from ..packing.box import Box
+from ..packing.job import _choice, _int_at_least, _is_int, _nonneg, _positive
 from ..packing.packing import Packing
 from .control import Control
+from .fluid import CONDUCTANCES, Fluid
+from .fluid_network import PRESSURE_UPDATES
+from .material import Material
 from .simulation import DEMSimulation
 
-__all__ = ["FluidFrames", "ValueSchedule", "consolidate", "fluid_summary", "walled_sample"]
+__all__ = ["FluidFrames", "ValueSchedule", "check_options", "config_record", "consolidate", "fluid_summary",
+           "lab_fluid", "lab_material", "lab_packing", "walled_sample"]
+
+#: Eq. 9's aperture at zero gap, in mean radii, of a test without an ``a0`` option.
+DEFAULT_A0 = 0.02
+#: Shared options that must be positive / non-negative numbers (where a config has them; None allowed where
+#: the config's default is None).
+POSITIVE = ("mean_radius", "bulk_modulus", "viscosity", "kappa", "grain_bulk_modulus", "young", "density")
+NONNEGATIVE = ("a0", "aperture_multiplier", "friction")
+#: Cundall's local damping, in [0, 1), under either name.
+DAMPING = ("damping", "local_damping")
+#: Shared choices.
+CHOICES = {"conductance": CONDUCTANCES, "pressure_update": PRESSURE_UPDATES}
+#: Run options left out of a summary's ``config`` entry.
+RUN_OPTIONS = ("checkpoint_dir", "progress", "vtk_dir")
+
+
+def _set(config, name: str, value) -> None:
+    object.__setattr__(config, name, value)
+
+
+def check_options(config, *, positive: tuple[str, ...] = (), nonneg: tuple[str, ...] = (),
+                  at_least: dict[str, int] | None = None) -> None:
+    """Validate (and normalise in place) a frozen lab-test config's options, naming the CLI option.
+
+    The shared options (module lists above) are checked where ``config`` has them; ``positive``, ``nonneg``
+    and ``at_least`` (name -> least integer, checked in order) add the test's own. Raises ValueError or
+    TypeError with the one-line message of the option. O(options).
+    """
+    fields = {f.name: f for f in dataclasses.fields(config)}
+
+    def optional(name: str) -> bool:
+        return fields[name].default is None and getattr(config, name) is None
+
+    if not _is_int(config.dim) or config.dim not in (2, 3):
+        raise ValueError(f"--dim: must be 2 or 3, got {config.dim!r}")
+    _set(config, "n", _int_at_least("n", config.n, 16 if config.dim == 2 else 64))
+    _set(config, "seed", _int_at_least("seed", config.seed, 0, " (seeds are non-negative integers)"))
+    for name in POSITIVE + tuple(positive):
+        if name in fields and not optional(name):
+            _set(config, name, _positive(name, getattr(config, name)))
+    for name in NONNEGATIVE + tuple(nonneg):
+        if name in fields and name not in positive and not optional(name):
+            _set(config, name, _nonneg(name, getattr(config, name)))
+    if "aperture_multiplier" in fields and config.a0 == 0 and config.aperture_multiplier == 0:
+        raise ValueError("--a0, --aperture-multiplier: both 0 close every throat; give --a0 > 0")
+    for name in DAMPING:
+        if name in fields:
+            value = _nonneg(name, getattr(config, name))
+            if value >= 1:
+                raise ValueError(f"--{name.replace('_', '-')}: must be in [0, 1), got {value}")
+            _set(config, name, value)
+    for name, low in (at_least or {}).items():
+        _set(config, name, _int_at_least(name, getattr(config, name), low))
+    for name, choices in CHOICES.items():
+        if name in fields:
+            _choice(name, getattr(config, name), choices)
+    if config.packing is not None and (not isinstance(config.packing, str) or not config.packing):
+        raise TypeError(f"--packing: must be a file name, got {config.packing!r}")
+    for name, f in fields.items():
+        if f.type in (bool, "bool") and not isinstance(getattr(config, name), bool):
+            raise TypeError(f"--{name.replace('_', '-')}: must be true or false, got {getattr(config, name)!r}")
+
+
+def lab_packing(config, test: str) -> Packing:
+    """The test's periodic starting pack (:func:`~poregas.dem.triaxial.sample_packing`); ValueError naming
+    ``--packing`` for a pack without a periodic box. Cost: the pack's generation or reading."""
+    from .triaxial import sample_packing
+
+    pack = sample_packing(config)
+    if not pack.box.periodic.all():
+        raise ValueError(f"--packing: the {test} test needs a periodic packing (a '# box:' line)")
+    return pack
+
+
+def lab_fluid(config, mean_radius: float, **overrides) -> Fluid:
+    """The :class:`Fluid` of a config's fluid options for grains of ``mean_radius`` (``a0`` in mean radii).
+
+    Options the config does not have take the lab default (``a0`` :data:`DEFAULT_A0`, ``conductance``
+    "lubrication") or Fluid's; ``overrides`` replace options, None meaning Fluid's default. O(1).
+    """
+    names = {"bulk_modulus": "bulk_modulus", "viscosity": "viscosity", "kappa": "kappa",
+             "aperture_multiplier": "f", "conductance": "conductance", "grain_bulk_modulus": "grain_bulk_modulus"}
+    opts = {"conductance": "lubrication", "a0": DEFAULT_A0}
+    opts.update({k: getattr(config, k) for k in names if hasattr(config, k)})
+    if hasattr(config, "a0"):
+        opts["a0"] = config.a0
+    opts.update(overrides)
+    kw = {names.get(k, k): v for k, v in opts.items() if v is not None}
+    kw["a0"] = kw["a0"] * mean_radius
+    return Fluid(**kw)
+
+
+def lab_material(config, **extra) -> Material:
+    """The grains' :class:`Material` of a config's ``density, young`` and (where it has them) ``friction`` and
+    ``damping`` / ``local_damping``; ``extra`` Material keywords (e.g. ``bond_tensile``). O(1)."""
+    kw = {"density": config.density, "young": config.young}
+    if hasattr(config, "friction"):
+        kw["friction"] = config.friction
+    for name in DAMPING:
+        if hasattr(config, name):
+            kw["local_damping"] = getattr(config, name)
+    return Material(**kw, **extra)
+
+
+def config_record(config) -> dict:
+    """A summary's ``config`` entry: the config's fields without the run options (:data:`RUN_OPTIONS`)."""
+    return {k: v for k, v in dataclasses.asdict(config).items() if k not in RUN_OPTIONS}
 
 
 def walled_sample(pack: Packing, axis: int) -> Packing:

@@ -36,27 +36,29 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
 
-from ..packing.job import (
-    _choice,
-    _int_at_least,
-    _is_int,
-    _nonneg,
-    _positive,
-    option_fields,
-)
+from ..packing.job import _int_at_least, option_fields
 from .control import Control
-from .fluid import CONDUCTANCES, Fluid
+from .fluid import Fluid
 from .fluid_dem import FluidDEM
-from .fluid_lab import ValueSchedule, fluid_summary
+from .fluid_lab import (
+    ValueSchedule,
+    _set,
+    check_options,
+    config_record,
+    fluid_summary,
+    lab_fluid,
+    lab_material,
+    lab_packing,
+)
 from .fluid_mesh import AXES, build_fluid_mesh
-from .fluid_network import PRESSURE_UPDATES, fluid_geometry, permeability
-from .material import Material, critical_time_step
+from .fluid_network import fluid_geometry, permeability
+from .material import critical_time_step
 from .simulation import DEMSimulation
 from .uniaxial import diffusion_profile
 
@@ -139,31 +141,8 @@ class InflowOutflowConfig:
     progress: bool = False
 
     def __post_init__(self) -> None:
-        if not _is_int(self.dim) or self.dim not in (2, 3):
-            raise ValueError(f"--dim: must be 2 or 3, got {self.dim!r}")
-        object.__setattr__(self, "n", _int_at_least("n", self.n, 16 if self.dim == 2 else 64))
-        object.__setattr__(self, "seed", _int_at_least("seed", self.seed, 0, " (seeds are non-negative integers)"))
-        for name in ("mean_radius", "bulk_modulus", "viscosity", "kappa", "grain_bulk_modulus", "stage_pressure",
-                     "stage_duration", "young", "density"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
-        for name in ("a0", "aperture_multiplier", "friction"):
-            object.__setattr__(self, name, _nonneg(name, getattr(self, name)))
-        if self.a0 == 0 and self.aperture_multiplier == 0:
-            raise ValueError("--a0, --aperture-multiplier: both 0 close every throat; give --a0 > 0")
-        damping = self.local_damping
-        if isinstance(damping, bool) or not isinstance(damping, (int, float)) or not 0 <= damping < 1:
-            raise ValueError(f"--local-damping: must be in [0, 1), got {damping!r}")
-        object.__setattr__(self, "stages", _int_at_least("stages", self.stages, 1))
-        object.__setattr__(self, "records", _int_at_least("records", self.records, 2))
-        object.__setattr__(self, "steps", _int_at_least("steps", self.steps, self.records,
-                                                        " (at least one fluid step per record)"))
-        _choice("conductance", self.conductance, CONDUCTANCES)
-        _choice("pressure_update", self.pressure_update, PRESSURE_UPDATES)
-        if self.packing is not None and (not isinstance(self.packing, str) or not self.packing):
-            raise TypeError(f"--packing: must be a file name, got {self.packing!r}")
-        for name in ("progress", "fixed_grains"):
-            if not isinstance(getattr(self, name), bool):
-                raise TypeError(f"--{name.replace('_', '-')}: must be true or false, got {getattr(self, name)!r}")
+        check_options(self, positive=("stage_pressure", "stage_duration"), at_least={"stages": 1, "records": 2})
+        _set(self, "steps", _int_at_least("steps", self.steps, self.records, " (at least one fluid step per record)"))
 
     @classmethod
     def from_options(cls, options: Mapping[str, Any] | object) -> InflowOutflowConfig:
@@ -172,9 +151,7 @@ class InflowOutflowConfig:
 
     def fluid(self, mean_radius: float) -> Fluid:
         """The :class:`Fluid` of these options for grains of this mean radius."""
-        return Fluid(bulk_modulus=self.bulk_modulus, viscosity=self.viscosity, kappa=self.kappa,
-                     a0=self.a0 * mean_radius, f=self.aperture_multiplier, conductance=self.conductance,
-                     grain_bulk_modulus=self.grain_bulk_modulus)
+        return lab_fluid(self, mean_radius)
 
 
 @dataclass
@@ -276,13 +253,9 @@ def inflow_outflow_job(config: InflowOutflowConfig | Mapping[str, Any]) -> Inflo
     Cost: the pack, one tessellation and one steady solve for the prediction, then
     ``stages * steps`` coupled steps (the DEM's steps and one implicit solve each).
     """
-    from .triaxial import sample_packing
-
     if not isinstance(config, InflowOutflowConfig):
         config = InflowOutflowConfig.from_options(config)
-    pack = sample_packing(config)
-    if not pack.box.periodic.all():
-        raise ValueError("--packing: the inflow-outflow test needs a periodic packing (a '# box:' line)")
+    pack = lab_packing(config, "inflow-outflow")
     d = pack.dim
     ax = d - 1
     rmean = float(pack.radii.mean())
@@ -302,8 +275,7 @@ def inflow_outflow_job(config: InflowOutflowConfig | Mapping[str, Any]) -> Inflo
     free[top] = False
     pores = (_pick_pore(depth, geo.volume, free, 0.5 * h), _pick_pore(depth, geo.volume, free, 0.9 * h))
     t_stage = config.stage_duration * h**2 / diff
-    material = Material(density=config.density, young=config.young, friction=config.friction,
-                        local_damping=config.local_damping)
+    material = lab_material(config)
     probe = FluidDEM(DEMSimulation(pack, material), fluid, sealed_axis=ax)
     probe.dem.prepare()
     dry = 0.2 * critical_time_step(pack.radii, material, d)
@@ -339,5 +311,5 @@ def inflow_outflow_job(config: InflowOutflowConfig | Mapping[str, Any]) -> Inflo
                  "pore_mass_initial": float(fluid.rho(0.0) * geo.volume[pores[0]]),
                  "pore_sector_volume": float(abs(geo.signed_volume[pores[0]]) - geo.pore_volume[pores[0]]),
                  "fixed_grains": config.fixed_grains,
-                 "config": {k2: v for k2, v in asdict(config).items() if k2 not in ("checkpoint_dir", "progress")}})
+                 "config": config_record(config)})
     return InflowOutflowResult(table=table, info=info)

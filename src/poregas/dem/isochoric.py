@@ -40,16 +40,25 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..packing.job import _int_at_least, _is_int, _nonneg, _positive, option_fields
+from ..packing.job import option_fields
 from .control import Control
-from .fluid import Fluid
 from .fluid_dem import FluidDEM, FluidStep
-from .fluid_lab import FluidFrames, ValueSchedule, consolidate, fluid_summary
+from .fluid_lab import (
+    FluidFrames,
+    ValueSchedule,
+    check_options,
+    config_record,
+    consolidate,
+    fluid_summary,
+    lab_fluid,
+    lab_material,
+    lab_packing,
+)
 from .material import Material, critical_time_step
 from .simulation import DEMSimulation
 
@@ -116,25 +125,8 @@ class IsochoricConfig:
     progress: bool = False
 
     def __post_init__(self) -> None:
-        if not _is_int(self.dim) or self.dim not in (2, 3):
-            raise ValueError(f"--dim: must be 2 or 3, got {self.dim!r}")
-        object.__setattr__(self, "n", _int_at_least("n", self.n, 16 if self.dim == 2 else 64))
-        object.__setattr__(self, "seed", _int_at_least("seed", self.seed, 0, " (seeds are non-negative integers)"))
-        for name in ("mean_radius", "confining", "max_pressure", "grain_bulk_modulus", "young", "density",
-                     "bulk_modulus"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
-        for name in ("bond_strength", "friction"):
-            object.__setattr__(self, name, _nonneg(name, getattr(self, name)))
-        object.__setattr__(self, "damping", _nonneg("damping", self.damping))
-        if self.damping >= 1:
-            raise ValueError(f"--damping: must be in [0, 1), got {self.damping}")
-        object.__setattr__(self, "stages", _int_at_least("stages", self.stages, 2))
-        object.__setattr__(self, "records_per_stage", _int_at_least("records_per_stage", self.records_per_stage, 1))
-        object.__setattr__(self, "steps_per_record", _int_at_least("steps_per_record", self.steps_per_record, 1))
-        if self.packing is not None and (not isinstance(self.packing, str) or not self.packing):
-            raise TypeError(f"--packing: must be a file name, got {self.packing!r}")
-        if not isinstance(self.progress, bool):
-            raise TypeError(f"--progress: must be true or false, got {self.progress!r}")
+        check_options(self, positive=("confining", "max_pressure"), nonneg=("bond_strength",),
+                      at_least={"stages": 2, "records_per_stage": 1, "steps_per_record": 1})
 
     @classmethod
     def from_options(cls, options: Mapping[str, Any] | object) -> IsochoricConfig:
@@ -158,8 +150,7 @@ class IsochoricResult:
 
 def _material(config: IsochoricConfig, rmean: float, bonded: bool) -> Material:
     bond = config.bond_strength * rmean ** (config.dim - 1) if bonded else None
-    return Material(density=config.density, young=config.young, friction=config.friction,
-                    local_damping=config.damping, bond_tensile=bond)
+    return lab_material(config, bond_tensile=bond)
 
 
 def consolidated_cell(config, pack) -> tuple[np.ndarray, np.ndarray, object, float]:
@@ -198,13 +189,9 @@ def isochoric_job(config: IsochoricConfig | Mapping[str, Any]) -> IsochoricResul
     Cost: the consolidation, the dilation measurement, and per material ``(stages + 1) records_per_stage``
     records of ``steps_per_record`` DEM steps with one geometry and force update every 10 DEM steps.
     """
-    from .triaxial import sample_packing
-
     if not isinstance(config, IsochoricConfig):
         config = IsochoricConfig.from_options(config)
-    pack = sample_packing(config)
-    if not pack.box.periodic.all():
-        raise ValueError("--packing: the isochoric test needs a periodic packing (a '# box:' line)")
+    pack = lab_packing(config, "isochoric")
     d = pack.dim
     yy = f"{'xyz'[d - 1]}{'xyz'[d - 1]}"
     x, r, box, dt = consolidated_cell(config, pack)
@@ -212,8 +199,7 @@ def isochoric_job(config: IsochoricConfig | Mapping[str, Any]) -> IsochoricResul
     dp = config.max_pressure / config.stages
     pressures = [k * dp for k in range(config.stages + 1)]
     b = dilation_modulus(config, x, r, box, dt, dp / (3.0 * config.grain_bulk_modulus))
-    fluid = Fluid(bulk_modulus=config.bulk_modulus, a0=0.02 * rmean, conductance="lubrication",
-                  grain_bulk_modulus=config.grain_bulk_modulus)
+    fluid = lab_fluid(config, rmean)
     grain_steps = 10
     per_record = max(1, config.steps_per_record // grain_steps)
     cols: dict[str, list] = {k: [] for k in ("material", "stage", "fluid_pressure", "wall_stress",
@@ -259,6 +245,5 @@ def isochoric_job(config: IsochoricConfig | Mapping[str, Any]) -> IsochoricResul
                  "confining": config.confining, "max_pressure": config.max_pressure,
                  "grain_bulk_modulus": config.grain_bulk_modulus,
                  "total_broken_bonds": int(table["broken_bonds"][table["material"] == "tension"].sum()),
-                 "config": {k: v for k, v in asdict(config).items()
-                            if k not in ("checkpoint_dir", "progress", "vtk_dir")}})
+                 "config": config_record(config)})
     return IsochoricResult(table=table, info=info)

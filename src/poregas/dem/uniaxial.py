@@ -27,20 +27,29 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
 from ..driver import Steps
-from ..packing.job import _choice, _int_at_least, _is_int, _nonneg, _positive, option_fields
-from .fluid import CONDUCTANCES, Fluid
+from ..packing.job import _int_at_least, option_fields
+from .fluid import Fluid
 from .fluid_dem import FluidDEM
-from .fluid_lab import FluidFrames
+from .fluid_lab import (
+    FluidFrames,
+    _set,
+    check_options,
+    config_record,
+    fluid_summary,
+    lab_fluid,
+    lab_material,
+    lab_packing,
+)
 from .fluid_mesh import AXES, build_fluid_mesh
-from .fluid_network import PRESSURE_UPDATES, fluid_geometry, permeability
-from .material import Material, critical_time_step
+from .fluid_network import fluid_geometry, permeability
+from .material import critical_time_step
 from .simulation import DEMSimulation
 
 __all__ = ["UniaxialConfig", "UniaxialResult", "diffusion_profile", "fit_diffusivity", "uniaxial_job"]
@@ -113,27 +122,9 @@ class UniaxialConfig:
     progress: bool = False
 
     def __post_init__(self) -> None:
-        if not _is_int(self.dim) or self.dim not in (2, 3):
-            raise ValueError(f"--dim: must be 2 or 3, got {self.dim!r}")
-        object.__setattr__(self, "n", _int_at_least("n", self.n, 16 if self.dim == 2 else 64))
-        object.__setattr__(self, "seed", _int_at_least("seed", self.seed, 0, " (seeds are non-negative integers)"))
-        for name in ("mean_radius", "bulk_modulus", "viscosity", "kappa", "boundary_pressure", "duration",
-                     "young", "density"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
-        for name in ("a0", "aperture_multiplier"):
-            object.__setattr__(self, name, _nonneg(name, getattr(self, name)))
-        if self.a0 == 0 and self.aperture_multiplier == 0:
-            raise ValueError("--a0, --aperture-multiplier: both 0 close every throat; give --a0 > 0")
-        object.__setattr__(self, "records", _int_at_least("records", self.records, 2))
-        object.__setattr__(self, "steps", _int_at_least("steps", self.steps, self.records,
-                                                        " (at least one fluid step per record)"))
-        object.__setattr__(self, "bins", _int_at_least("bins", self.bins, 2))
-        _choice("conductance", self.conductance, CONDUCTANCES)
-        _choice("pressure_update", self.pressure_update, PRESSURE_UPDATES)
-        if self.packing is not None and (not isinstance(self.packing, str) or not self.packing):
-            raise TypeError(f"--packing: must be a file name, got {self.packing!r}")
-        if not isinstance(self.progress, bool):
-            raise TypeError(f"--progress: must be true or false, got {self.progress!r}")
+        check_options(self, positive=("boundary_pressure", "duration"), at_least={"records": 2})
+        _set(self, "steps", _int_at_least("steps", self.steps, self.records, " (at least one fluid step per record)"))
+        _set(self, "bins", _int_at_least("bins", self.bins, 2))
 
     @classmethod
     def from_options(cls, options: Mapping[str, Any] | object) -> UniaxialConfig:
@@ -142,8 +133,7 @@ class UniaxialConfig:
 
     def fluid(self, mean_radius: float) -> Fluid:
         """The :class:`Fluid` of these options for grains of this mean radius."""
-        return Fluid(bulk_modulus=self.bulk_modulus, viscosity=self.viscosity, kappa=self.kappa,
-                     a0=self.a0 * mean_radius, f=self.aperture_multiplier, conductance=self.conductance)
+        return lab_fluid(self, mean_radius)
 
 
 @dataclass
@@ -192,13 +182,9 @@ def uniaxial_job(config: UniaxialConfig | Mapping[str, Any]) -> UniaxialResult:
     grains; with the implicit update one LU factorisation for the whole run
     (fixed grains).
     """
-    from .triaxial import sample_packing
-
     if not isinstance(config, UniaxialConfig):
         config = UniaxialConfig.from_options(config)
-    pack = sample_packing(config)
-    if not pack.box.periodic.all():
-        raise ValueError("--packing: the uniaxial test needs a periodic packing (a '# box:' line)")
+    pack = lab_packing(config, "uniaxial")
     d = pack.dim
     ax = d - 1
     rmean = float(pack.radii.mean())
@@ -215,7 +201,7 @@ def uniaxial_job(config: UniaxialConfig | Mapping[str, Any]) -> UniaxialResult:
     h = float(np.mod(geo.centroid[top, ax], L[ax]).mean())  # pressurised layer to the impermeable plane
     t_end = config.duration * h**2 / diff
     dt_fluid = t_end / config.steps
-    material = Material(density=config.density, young=config.young)
+    material = lab_material(config)
     dt_dem = 0.2 * critical_time_step(pack.radii, material, d)
     grain_steps = max(1, math.ceil(dt_fluid / dt_dem))
     steps = config.steps - config.steps % config.records
@@ -241,13 +227,11 @@ def uniaxial_job(config: UniaxialConfig | Mapping[str, Any]) -> UniaxialResult:
     rms = float(np.sqrt(np.mean((prof - exact) ** 2)) / config.boundary_pressure)
     fitted = fit_diffusivity(times, pos[0], prof, h, config.boundary_pressure, diff)
     s = res.summary()
-    info = {"mass_balance_error": s["mass_balance_error"], "n_grains": pack.n, "n_domains": s["n_domains"],
-            "steps": int(steps), "seconds": s["seconds"], "pressure_update": config.pressure_update, "dim": d,
-            "diffusivity_predicted": diff, "diffusivity_fitted": fitted, "boundary_pressure": config.boundary_pressure,
-            "length": h, "rms_error": rms, "permeability": k, "porosity": phi, "duration": t_end,
-            "dt_fluid": dt_fluid, "factorisations": s["factorisations"], "fluid_substeps": s["fluid_substeps"],
-            "config": {k2: v for k2, v in asdict(config).items()
-                       if k2 not in ("checkpoint_dir", "progress", "vtk_dir")}}
+    info = fluid_summary(s, pack.n, steps, s["seconds"], config.pressure_update)
+    info.update({"dim": d, "diffusivity_predicted": diff, "diffusivity_fitted": fitted,
+                 "boundary_pressure": config.boundary_pressure, "length": h, "rms_error": rms, "permeability": k,
+                 "porosity": phi, "duration": t_end, "dt_fluid": dt_fluid, "factorisations": s["factorisations"],
+                 "fluid_substeps": s["fluid_substeps"], "config": config_record(config)})
     n_rec, n_bin = prof.shape
     profiles = {"time": np.repeat(times, n_bin), "position": pos.ravel(), "pressure": prof.ravel()}
     return UniaxialResult(profiles=profiles, info=info)
