@@ -63,6 +63,12 @@ Jobs, 2 threads (load 33 -> 14):
     drainage, 5 x drain                 3.3 s      3.3 s      2.1 s     2.9 s
     dem, 2,000 grains, 1,000 steps      8.0 s    140.3 s      5.0 s     4.4 s  (CPU 1.2, 19.9, 1.6, 1.4 s)
 
+When the load fell (``--jobs pqs --pqs-steps 2``, fracture2d, 2 threads):
+at load 11, poregas 4.4 s against libgomp's spin 27.9 s (median of 2; CPU
+1.4 s against 9.5 s); at load 6.5, beside 0 / 1 / 2 hogs, poregas 1.84 /
+3.31 / 3.44 s (1.8x and 1.9x its quiet time), workqueue 4.16 / 9.05 / 12.06 s,
+tbb > 150 s (timeout) quiet and beside one hog.
+
 The same bytes everywhere (``--hash``, slit2d 3 PQS steps and 300 DEM steps of
 1,000 grains): PQS sha256 7071640efc27bd95... under omp, workqueue and tbb with
 1 thread and omp and workqueue with 2 (tbb with 2 threads did not finish in
