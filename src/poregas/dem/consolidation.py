@@ -57,6 +57,7 @@ from .fluid_lab import (
     fluid_summary,
     lab_fluid,
     lab_material,
+    lab_options,
     lab_packing,
     walled_sample,
 )
@@ -76,19 +77,13 @@ def terzaghi_degree(tv: np.ndarray, terms: int = 200) -> np.ndarray:
     return 1.0 - (2.0 / m**2 * np.exp(-np.outer(tv, m**2))).sum(axis=1)
 
 
+@lab_options
 @dataclass(frozen=True)
 class ConsolidationConfig:
     """The options of ``poregas dem consolidation`` (SI units), validated on construction naming the option.
 
     Attributes
     ----------
-    dim : {2, 3}
-    n : int
-        Grains of the generated periodic pack (>= 16 in 2D, 64 in 3D); ignored with ``packing``.
-    packing : str, optional
-        A periodic packing file instead (radii in metres).
-    mean_radius : float
-    seed : int
     confining : float
         Dry consolidation stress (Pa) before the load step.
     load : float
@@ -108,11 +103,8 @@ class ConsolidationConfig:
         Records, spaced logarithmically in time from ``T_v = 1e-3`` (>= 4).
     grain_steps : int
         DEM steps per fluid step.
-    pressure_update : {"implicit", "explicit"}
     young, density, friction, damping : float
         Grain material (``damping`` Cundall's local damping).
-    vtk_dir, checkpoint_dir : str, optional
-    progress : bool
     """
 
     dim: int = 2

@@ -10,6 +10,8 @@
   starting pack, the :class:`~poregas.dem.fluid.Fluid` and the
   :class:`~poregas.dem.material.Material` of a config's options.
 * :func:`config_record`: the ``config`` entry of a summary.
+* :func:`lab_options`: the class decorator that writes the shared options'
+  entries (:data:`OPTION_DOCS`, one text each) into a config's docstring.
 * :func:`consolidate`: a dry DEM assembly brought to a confining stress by the
   servo boundaries (periodic cell axes and/or the upper wall), run until it is
   at rest (unbalanced force and stress error below a tolerance); the grains
@@ -26,6 +28,8 @@
 from __future__ import annotations
 
 import dataclasses
+import re
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +44,7 @@ from .material import Material
 from .simulation import DEMSimulation
 
 __all__ = ["FluidFrames", "ValueSchedule", "check_options", "config_record", "consolidate", "fluid_summary",
-           "lab_fluid", "lab_material", "lab_packing", "walled_sample"]
+           "lab_fluid", "lab_material", "lab_options", "lab_packing", "walled_sample"]
 
 #: Eq. 9's aperture at zero gap, in mean radii, of a test without an ``a0`` option.
 DEFAULT_A0 = 0.02
@@ -54,6 +58,39 @@ DAMPING = ("damping", "local_damping")
 CHOICES = {"conductance": CONDUCTANCES, "pressure_update": PRESSURE_UPDATES}
 #: Run options left out of a summary's ``config`` entry.
 RUN_OPTIONS = ("checkpoint_dir", "progress", "vtk_dir")
+
+
+#: The numpydoc entry of every option documented once for all the lab-test configs.
+OPTION_DOCS = {
+    "dim": "dim : {2, 3}",
+    "n": "n : int\n    Grains of the generated periodic pack (>= 16 in 2D, 64 in 3D); ignored with ``packing``.",
+    "packing": "packing : str, optional\n    A periodic packing file instead (radii in metres).",
+    "mean_radius": "mean_radius : float\n    Mean grain radius (m) of the generated pack.",
+    "seed": "seed : int\n    Seed of the generated pack.",
+    "conductance": 'conductance : {"lubrication", "paper"}\n    Throat law: Poiseuille of the Eq. 9 aperture, or Eq. 6.',
+    "kappa": 'kappa : float\n    Eq. 6\'s constant for ``conductance="paper"``.',
+    "pressure_update": 'pressure_update : {"implicit", "explicit"}\n    Backward Euler (one sparse solve a step) or '
+                       "explicit sub-steps.",
+    "vtk_dir": "vtk_dir : str, optional\n    Write VTK frames of the domains and grains there "
+               "(:class:`~poregas.dem.fluid_lab.FluidFrames`).",
+    "checkpoint_dir": "checkpoint_dir : str, optional\n    Checkpoint there; a rerun of the same options resumes.",
+    "progress": "progress : bool\n    Print a progress line.",
+}
+
+
+def lab_options(cls):
+    """Class decorator: insert the :data:`OPTION_DOCS` entries of ``cls``'s fields at the head of its
+    docstring's ``Attributes`` section (the class documents its own options there). Returns ``cls``."""
+    doc = cls.__doc__ or ""
+    head = "Attributes\n    ----------\n"
+    if head not in doc:
+        raise ValueError(f"lab_options: {cls.__name__}'s docstring has no Attributes section")
+    names = [f.name for f in dataclasses.fields(cls) if f.name in OPTION_DOCS]
+    if any(re.search(rf"^    {n}\b.* :", doc, re.MULTILINE) for n in names):
+        raise ValueError(f"lab_options: {cls.__name__} documents a shared option itself")
+    shared = textwrap.indent("\n".join(OPTION_DOCS[n] for n in names), "    ") + "\n"
+    cls.__doc__ = doc.replace(head, head + shared, 1)
+    return cls
 
 
 def _set(config, name: str, value) -> None:

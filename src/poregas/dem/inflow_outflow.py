@@ -54,6 +54,7 @@ from .fluid_lab import (
     fluid_summary,
     lab_fluid,
     lab_material,
+    lab_options,
     lab_packing,
 )
 from .fluid_mesh import AXES, build_fluid_mesh
@@ -69,27 +70,17 @@ COLUMNS = ("time", "boundary_pressure", "pore_pressure", "net_inflow", "pore_vol
            "deep_pore_pressure", "deep_net_inflow")
 
 
+@lab_options
 @dataclass(frozen=True)
 class InflowOutflowConfig:
     """The options of ``poregas dem inflow-outflow`` (SI units), validated on construction naming the option.
 
     Attributes
     ----------
-    dim : {2, 3}
-    n : int
-        Grains of the generated periodic pack (>= 16 in 2D, 64 in 3D); ignored with ``packing``.
-    packing : str, optional
-        A periodic packing file instead (radii in metres).
-    mean_radius : float
-        Mean grain radius (m) of the generated pack.
-    seed : int
     bulk_modulus, viscosity : float
         Fluid K_f (Pa) and mu (Pa s); default water.
     a0, aperture_multiplier : float
         Eq. 9: aperture at zero gap (fraction of the mean radius) and multiplier f.
-    conductance : {"lubrication", "paper"}
-    kappa : float
-        Eq. 6's constant for ``conductance="paper"``.
     grain_bulk_modulus : float
         K_s of Eq. 7 (Pa; quartz 3.6e10).
     stages : int
@@ -104,14 +95,11 @@ class InflowOutflowConfig:
         is updated every DEM step.
     records : int
         Records per stage (>= 2).
-    pressure_update : {"implicit", "explicit"}
     young, density, friction, local_damping : float
         Grain material.
     fixed_grains : bool
         Hold the grains (a rigid skeleton): the pore volumes then change by Eq. 7 alone, and the fluid step
         may span many DEM steps.
-    checkpoint_dir : str, optional
-    progress : bool
     """
 
     dim: int = 2

@@ -57,6 +57,7 @@ from .fluid_lab import (
     fluid_summary,
     lab_fluid,
     lab_material,
+    lab_options,
     lab_packing,
 )
 from .material import Material, critical_time_step
@@ -68,19 +69,13 @@ __all__ = ["IsochoricConfig", "IsochoricResult", "MATERIALS", "isochoric_job"]
 MATERIALS = ("tension", "no-tension")
 
 
+@lab_options
 @dataclass(frozen=True)
 class IsochoricConfig:
     """The options of ``poregas dem isochoric`` (SI units), validated on construction naming the option.
 
     Attributes
     ----------
-    dim : {2, 3}
-    n : int
-        Grains of the generated periodic pack (>= 16 in 2D, 64 in 3D); ignored with ``packing``.
-    packing : str, optional
-        A periodic packing file instead (radii in metres).
-    mean_radius : float
-    seed : int
     confining : float
         Dry consolidation stress on every axis before the cell is fixed (Pa).
     max_pressure : float
@@ -99,8 +94,6 @@ class IsochoricConfig:
         Grain material (``damping`` Cundall's local damping, quasi-static stages).
     bulk_modulus : float
         Fluid K_f (Pa): every pore is pumped, so it sets the fluid's mass only.
-    vtk_dir, checkpoint_dir : str, optional
-    progress : bool
     """
 
     dim: int = 2

@@ -45,6 +45,7 @@ from .fluid_lab import (
     fluid_summary,
     lab_fluid,
     lab_material,
+    lab_options,
     lab_packing,
 )
 from .fluid_mesh import AXES, build_fluid_mesh
@@ -55,29 +56,19 @@ from .simulation import DEMSimulation
 __all__ = ["UniaxialConfig", "UniaxialResult", "diffusion_profile", "fit_diffusivity", "uniaxial_job"]
 
 
+@lab_options
 @dataclass(frozen=True)
 class UniaxialConfig:
     """The options of ``poregas dem uniaxial`` (SI units), validated on construction naming the option.
 
     Attributes
     ----------
-    dim : {2, 3}
-    n : int
-        Grains of the generated periodic pack (>= 16 in 2D, 64 in 3D); ignored with ``packing``.
-    packing : str, optional
-        A periodic packing file instead (radii in metres).
-    mean_radius : float
-        Mean grain radius (m) of the generated pack.
-    seed : int
     bulk_modulus, viscosity : float
         Fluid K_f (Pa) and mu (Pa s); default water.
     a0 : float
         Eq. 9 aperture at zero gap, as a fraction of the mean radius (default 0.02).
     aperture_multiplier : float
         Eq. 9's f (default 1).
-    conductance : {"lubrication", "paper"}
-    kappa : float
-        Eq. 6's constant for ``conductance="paper"``.
     boundary_pressure : float
         Pressure (Pa) applied at the ``+`` face at time 0 (> 0).
     duration : float
@@ -88,14 +79,8 @@ class UniaxialConfig:
         Profiles recorded (>= 2).
     bins : int
         Slabs of the width-averaged profile (>= 2).
-    pressure_update : {"implicit", "explicit"}
     young, density : float
         Grain material (the grains are fixed; they set the DEM time step).
-    vtk_dir : str, optional
-        Write VTK frames of the domains and grains there at every record
-        (:class:`~poregas.dem.fluid_lab.FluidFrames`).
-    checkpoint_dir : str, optional
-    progress : bool
     """
 
     dim: int = 2
