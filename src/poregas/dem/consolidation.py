@@ -44,11 +44,12 @@ from typing import Any
 import numpy as np
 
 from ..packing.box import Box
-from ..packing.job import _int_at_least, option_fields
+from ..packing.job import _int_at_least
 from .control import Control
 from .fluid_dem import FluidDEM, FluidStep
 from .fluid_lab import (
     FluidFrames,
+    LabConfig,
     ValueSchedule,
     _set,
     check_options,
@@ -79,7 +80,7 @@ def terzaghi_degree(tv: np.ndarray, terms: int = 200) -> np.ndarray:
 
 @lab_options
 @dataclass(frozen=True)
-class ConsolidationConfig:
+class ConsolidationConfig(LabConfig):
     """The options of ``poregas dem consolidation`` (SI units), validated on construction naming the option.
 
     Attributes
@@ -106,6 +107,8 @@ class ConsolidationConfig:
     young, density, friction, damping : float
         Grain material (``damping`` Cundall's local damping).
     """
+
+    _command = "dem consolidation"
 
     dim: int = 2
     n: int = 200
@@ -135,10 +138,6 @@ class ConsolidationConfig:
         _set(self, "steps", _int_at_least("steps", self.steps, self.records * self.grain_steps,
                                           " (a fluid step per record at least)"))
 
-    @classmethod
-    def from_options(cls, options: Mapping[str, Any] | object) -> ConsolidationConfig:
-        """A configuration from a mapping of option names (strict; ``-`` or ``_``) or an object's attributes."""
-        return cls(**option_fields(cls, options, "dem consolidation"))
 
 
 @dataclass

@@ -1,5 +1,7 @@
 """What the coupled DEM-fluid lab tests share: their common options, sample, fluid, summary and VTK frames.
 
+* :class:`LabConfig`: the base of the lab-test configs (``from_options``,
+  ``fluid``; no fields: each config declares its own in its contract's order).
 * :func:`check_options`: the one validation of the options the lab-test
   configs share (``dim, n, packing, mean_radius, seed, bulk_modulus,
   viscosity, a0, aperture_multiplier, conductance, kappa, grain_bulk_modulus,
@@ -35,7 +37,14 @@ from pathlib import Path
 import numpy as np
 
 from ..packing.box import Box
-from ..packing.job import _choice, _int_at_least, _is_int, _nonneg, _positive
+from ..packing.job import (
+    _choice,
+    _int_at_least,
+    _is_int,
+    _nonneg,
+    _positive,
+    option_fields,
+)
 from ..packing.packing import Packing
 from .control import Control
 from .fluid import CONDUCTANCES, Fluid
@@ -43,7 +52,7 @@ from .fluid_network import PRESSURE_UPDATES
 from .material import Material
 from .simulation import DEMSimulation
 
-__all__ = ["FluidFrames", "ValueSchedule", "check_options", "config_record", "consolidate", "fluid_summary",
+__all__ = ["FluidFrames", "LabConfig", "ValueSchedule", "check_options", "config_record", "consolidate", "fluid_summary",
            "lab_fluid", "lab_material", "lab_options", "lab_packing", "walled_sample"]
 
 #: Eq. 9's aperture at zero gap, in mean radii, of a test without an ``a0`` option.
@@ -76,6 +85,22 @@ OPTION_DOCS = {
     "checkpoint_dir": "checkpoint_dir : str, optional\n    Checkpoint there; a rerun of the same options resumes.",
     "progress": "progress : bool\n    Print a progress line.",
 }
+
+
+class LabConfig:
+    """Base of the lab-test config dataclasses: what they do alike. It has no fields (a subclass declares all
+    of its own, in order) and names its command in ``_command`` (e.g. ``"dem uniaxial"``)."""
+
+    _command = "dem"
+
+    @classmethod
+    def from_options(cls, options):
+        """A configuration from a mapping of option names (strict; ``-`` or ``_``) or an object's attributes."""
+        return cls(**option_fields(cls, options, cls._command))
+
+    def fluid(self, mean_radius: float) -> Fluid:
+        """The :class:`Fluid` of these options for grains of this mean radius (:func:`lab_fluid`)."""
+        return lab_fluid(self, mean_radius)
 
 
 def lab_options(cls):

@@ -42,17 +42,17 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
-from ..packing.job import _int_at_least, option_fields
+from ..packing.job import _int_at_least
 from .control import Control
 from .fluid import Fluid
 from .fluid_dem import FluidDEM
 from .fluid_lab import (
+    LabConfig,
     ValueSchedule,
     _set,
     check_options,
     config_record,
     fluid_summary,
-    lab_fluid,
     lab_material,
     lab_options,
     lab_packing,
@@ -72,7 +72,7 @@ COLUMNS = ("time", "boundary_pressure", "pore_pressure", "net_inflow", "pore_vol
 
 @lab_options
 @dataclass(frozen=True)
-class InflowOutflowConfig:
+class InflowOutflowConfig(LabConfig):
     """The options of ``poregas dem inflow-outflow`` (SI units), validated on construction naming the option.
 
     Attributes
@@ -101,6 +101,8 @@ class InflowOutflowConfig:
         Hold the grains (a rigid skeleton): the pore volumes then change by Eq. 7 alone, and the fluid step
         may span many DEM steps.
     """
+
+    _command = "dem inflow-outflow"
 
     dim: int = 2
     n: int = 200
@@ -132,14 +134,6 @@ class InflowOutflowConfig:
         check_options(self, positive=("stage_pressure", "stage_duration"), at_least={"stages": 1, "records": 2})
         _set(self, "steps", _int_at_least("steps", self.steps, self.records, " (at least one fluid step per record)"))
 
-    @classmethod
-    def from_options(cls, options: Mapping[str, Any] | object) -> InflowOutflowConfig:
-        """A configuration from a mapping of option names (strict; ``-`` or ``_``) or an object's attributes."""
-        return cls(**option_fields(cls, options, "dem inflow-outflow"))
-
-    def fluid(self, mean_radius: float) -> Fluid:
-        """The :class:`Fluid` of these options for grains of this mean radius."""
-        return lab_fluid(self, mean_radius)
 
 
 @dataclass

@@ -45,11 +45,11 @@ from typing import Any
 
 import numpy as np
 
-from ..packing.job import option_fields
 from .control import Control
 from .fluid_dem import FluidDEM, FluidStep
 from .fluid_lab import (
     FluidFrames,
+    LabConfig,
     ValueSchedule,
     check_options,
     config_record,
@@ -71,7 +71,7 @@ MATERIALS = ("tension", "no-tension")
 
 @lab_options
 @dataclass(frozen=True)
-class IsochoricConfig:
+class IsochoricConfig(LabConfig):
     """The options of ``poregas dem isochoric`` (SI units), validated on construction naming the option.
 
     Attributes
@@ -95,6 +95,8 @@ class IsochoricConfig:
     bulk_modulus : float
         Fluid K_f (Pa): every pore is pumped, so it sets the fluid's mass only.
     """
+
+    _command = "dem isochoric"
 
     dim: int = 2
     n: int = 200
@@ -121,10 +123,6 @@ class IsochoricConfig:
         check_options(self, positive=("confining", "max_pressure"), nonneg=("bond_strength",),
                       at_least={"stages": 2, "records_per_stage": 1, "steps_per_record": 1})
 
-    @classmethod
-    def from_options(cls, options: Mapping[str, Any] | object) -> IsochoricConfig:
-        """A configuration from a mapping of option names (strict; ``-`` or ``_``) or an object's attributes."""
-        return cls(**option_fields(cls, options, "dem isochoric"))
 
 
 @dataclass

@@ -34,16 +34,15 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from ..driver import Steps
-from ..packing.job import _int_at_least, option_fields
-from .fluid import Fluid
+from ..packing.job import _int_at_least
 from .fluid_dem import FluidDEM
 from .fluid_lab import (
     FluidFrames,
+    LabConfig,
     _set,
     check_options,
     config_record,
     fluid_summary,
-    lab_fluid,
     lab_material,
     lab_options,
     lab_packing,
@@ -58,7 +57,7 @@ __all__ = ["UniaxialConfig", "UniaxialResult", "diffusion_profile", "fit_diffusi
 
 @lab_options
 @dataclass(frozen=True)
-class UniaxialConfig:
+class UniaxialConfig(LabConfig):
     """The options of ``poregas dem uniaxial`` (SI units), validated on construction naming the option.
 
     Attributes
@@ -82,6 +81,8 @@ class UniaxialConfig:
     young, density : float
         Grain material (the grains are fixed; they set the DEM time step).
     """
+
+    _command = "dem uniaxial"
 
     dim: int = 2
     n: int = 400
@@ -111,14 +112,6 @@ class UniaxialConfig:
         _set(self, "steps", _int_at_least("steps", self.steps, self.records, " (at least one fluid step per record)"))
         _set(self, "bins", _int_at_least("bins", self.bins, 2))
 
-    @classmethod
-    def from_options(cls, options: Mapping[str, Any] | object) -> UniaxialConfig:
-        """A configuration from a mapping of option names (strict; ``-`` or ``_``) or an object's attributes."""
-        return cls(**option_fields(cls, options, "dem uniaxial"))
-
-    def fluid(self, mean_radius: float) -> Fluid:
-        """The :class:`Fluid` of these options for grains of this mean radius."""
-        return lab_fluid(self, mean_radius)
 
 
 @dataclass
