@@ -73,7 +73,7 @@ def test_study_result_records_the_config_s_sediments_seed_and_time(runs):
 def test_study_summary_has_the_keys_of_summary_json(runs):
     summary = runs[1].summary()
     assert list(summary) == ["table", "columns", "comparisons", "porosity_effect", "paper_claims", "finite_subbox",
-                             "sediments", "full", "seed"]
+                             "sediments", "full", "seed", "realisations"]
     assert summary["sediments"][0] == {"name": "mono", "n": N, "distribution": "mono", "mean_radius": 1.0,
                                        "std": 0.0, "porosity": None, "paper_pack": None}
 
@@ -86,7 +86,7 @@ def test_study_config_gives_the_default_sizes_without_n():
 def test_study_config_from_options_takes_toml_spellings_and_refuses_unknown_keys():
     assert StudyConfig.from_options({"n": 300, "dc": 0.1, "seed": 4}) == StudyConfig(n=300, dc=0.1, seed=4)
     assert StudyConfig.from_options({"dc": 1}).dc == 1.0
-    with pytest.raises(ValueError, match=r"^study: unknown option 'grains' \(known: dc, full, n, seed, sources\)$"):
+    with pytest.raises(ValueError, match=r"^study: unknown option 'grains' \(known: dc, full, n, realisations, seed, sources\)$"):
         StudyConfig.from_options({"grains": 300})
 
 
@@ -130,3 +130,59 @@ def test_study_on_the_engine_names_the_sediment_it_cannot_pack():
     seds = [Sediment("two", 2, "mono", 1.0, 0.0), Sediment("three", 3, "mono", 1.0, 0.0)]
     with Engine(workers=1, processes=False) as engine, pytest.raises(ValueError, match=r"^sediment two \(2 grains\)"):
         run_study(seds, engine=engine)
+
+
+
+@pytest.fixture(scope="module")
+def realisations(seed):
+    """Two sediments of 200 grains, two realisations each, and the same study with one realisation."""
+    from poregas.study import Sediment, run_study
+
+    seds = [Sediment("mono", 200, "mono", 1.0, 0.0), Sediment("S0~1.25", 200, "normal", 1.0, 0.33)]
+    return seds, run_study(seds, seed=seed(5), sources=3, realisations=2), run_study(seds, seed=seed(5), sources=3)
+
+
+def test_a_study_of_several_realisations_tabulates_the_mean_and_spread_of_independent_packs(realisations, seed):
+    # the second realisation recomputed on its own from its documented seed, the first is the one-realisation
+    # study: the table is their mean and sample standard deviation, the curves the first's
+    from poregas.study import SPREAD_COLUMNS, realisation_seed, study_sediment
+
+    seds, many, one = realisations
+    roots = np.random.SeedSequence(seed(5)).spawn(len(seds))
+    for i, sed in enumerate(seds):
+        rows = [{k: one.table[k][i] for k in one.table},
+                study_sediment(sed, realisation_seed(roots[i], 1), sources=3)["row"]]
+        assert rows[0]["porosity"] != rows[1]["porosity"]  # two different packs
+        for col in SPREAD_COLUMNS:
+            x = np.array([r[col] for r in rows], float)
+            assert many.table[col][i] == pytest.approx(x.mean(), rel=1e-5)
+            assert many.table[f"{col}_sd"][i] == pytest.approx(x.std(ddof=1), rel=1e-5, abs=1e-12)
+        assert many.table["realisations"][i] == 2
+        assert _same_curves(many.curves[sed.name], one.curves[sed.name])
+    assert many.summary()["realisations"] == 2 and "realisations" not in one.table
+
+
+def test_a_study_s_curve_spread_brackets_each_realisation_s_saturation_on_average(realisations):
+    seds, many, _ = realisations
+    for sed in seds:
+        band = many.curve_spread[sed.name]
+        assert np.array_equal(band["curvature"], many.curves[sed.name]["curvature"])
+        assert np.all(band["sw_std"] >= 0) and np.all((band["sw_mean"] >= 0) & (band["sw_mean"] <= 1))
+        assert np.max(band["sw_std"]) > 0  # different packs drain differently somewhere along the curve
+
+
+def test_a_study_of_several_realisations_writes_the_spread_and_reports_it(realisations, tmp_path):
+    from poregas.cli.study import write
+
+    _, many, _ = realisations
+    write(many, tmp_path)
+    spread = np.genfromtxt(tmp_path / "curves" / "drainage_mono_spread.csv", delimiter=",", names=True)
+    assert list(spread.dtype.names) == ["curvature", "sw_mean", "sw_std"]
+    np.testing.assert_allclose(spread["sw_mean"], many.curve_spread["mono"]["sw_mean"], rtol=1e-6)
+    page = (tmp_path / "report.html").read_text()
+    assert "Realisations" in page and "Threshold C = κR̄ (std. dev.)" in page and "--realisations" in page
+
+
+def test_a_study_refuses_fewer_than_one_realisation():
+    with pytest.raises(ValueError, match=r"^--realisations must be >= 1, got 0$"):
+        StudyConfig(realisations=0)

@@ -75,7 +75,14 @@ TABLE_COLUMNS: dict[str, str] = {
     "sw_irreducible_with_rings": "Sw,irr with rings",
     "c_irreducible": "C of Sw,irr",
     "sw_irreducible_no_rings": "Sw,irr with rings, drained with rings not connecting water",
+    "realisations": "Realisations",
 }
+
+#: columns that a study of several realisations per sediment also gives as a sample standard deviation
+#: (``<column>_sd``); the other numeric columns are realisation means, flags true only if true in all
+SPREAD_COLUMNS = ("porosity", "trask_sorting", "threshold_curvature", "wrap_curvature", "sw_irreducible_pores",
+                  "sw_irreducible_with_rings", "c_irreducible", "sw_irreducible_no_rings")
+TABLE_COLUMNS.update({f"{k}_sd": f"{TABLE_COLUMNS[k]} (std. dev.)" for k in SPREAD_COLUMNS})
 
 
 @dataclass(frozen=True)
@@ -158,6 +165,11 @@ class StudyResult:
         The same with ring connectivity off.
     throat_radii : dict of str -> ndarray
         Throat radii / R_avg per sediment (Fig. 8).
+    curve_spread : dict of str -> dict
+        With several realisations: per sediment, ``curvature`` (the first
+        realisation's schedule) and ``sw_mean``, ``sw_std`` over the
+        realisations' curves (each interpolated in C onto that schedule);
+        empty for one realisation.
     finite_curve, finite_summary : dict
         Drainage of a finite sub-box network of the first sediment (boundary effect).
     periodic_summary_first : dict
@@ -176,6 +188,10 @@ class StudyResult:
         Dimensionless curvature step of the drainage schedule.
     full : bool
         Whether the sediments are the paper's full Table 1 (``--full``).
+    realisations : int
+        Packs per sediment (each its own seed); the table holds their means
+        and the ``_sd`` columns of :data:`SPREAD_COLUMNS`, the curves and
+        throat radii are the first realisation's.
     seconds : float
         Wall time of the study (:func:`study_job`; NaN from :func:`run_study`).
     """
@@ -184,6 +200,7 @@ class StudyResult:
     curves: dict[str, dict] = field(default_factory=dict)
     curves_no_rings: dict[str, dict] = field(default_factory=dict)
     throat_radii: dict[str, np.ndarray] = field(default_factory=dict)
+    curve_spread: dict[str, dict] = field(default_factory=dict)
     finite_curve: dict = field(default_factory=dict)
     finite_summary: dict = field(default_factory=dict)
     periodic_summary_first: dict = field(default_factory=dict)
@@ -194,6 +211,7 @@ class StudyResult:
     sources: int = 5
     dc: float = 0.05
     full: bool = False
+    realisations: int = 1
     seconds: float = float("nan")
 
     def add_row(self, row: dict) -> None:
@@ -207,14 +225,14 @@ class StudyResult:
         Keys ``table``, ``columns`` (human headers of the table's columns),
         ``comparisons``, ``porosity_effect``, ``paper_claims``,
         ``finite_subbox`` (the finite network's drainage summary),
-        ``sediments`` (as dicts), ``full`` and ``seed``.
+        ``sediments`` (as dicts), ``full``, ``seed`` and ``realisations``.
         """
         return {
             "table": self.table, "columns": {k: TABLE_COLUMNS[k] for k in self.table if k in TABLE_COLUMNS},
             "comparisons": self.comparisons, "porosity_effect": self.porosity_effect,
             "paper_claims": [asdict(c) for c in PAPER_CLAIMS],
             "finite_subbox": self.finite_summary, "sediments": [asdict(s) for s in self.sediments],
-            "full": self.full, "seed": self.seed,
+            "full": self.full, "seed": self.seed, "realisations": self.realisations,
         }
 
 
@@ -345,16 +363,67 @@ def study_sediment(
 
 
 def _study_one(task: tuple) -> dict:
-    """One sediment of a study as an engine task: ``(index, sediment, seed, sources, dc)`` -> its results.
+    """One realisation of one sediment as an engine task: ``(index, sediment, seed, sources, dc, finite)`` -> its
+    results.
 
     A ValueError (a sediment these settings cannot make) is raised with the
     sediment's name and size first, as :func:`run_study` states it.
     """
-    i, sed, ss, sources, dc = task
+    _, sed, ss, sources, dc, finite = task
     try:
-        return study_sediment(sed, ss, sources=sources, dc=dc, finite=i == 0)
+        return study_sediment(sed, ss, sources=sources, dc=dc, finite=finite)
     except ValueError as exc:  # e.g. too few grains for a wide distribution's largest ones
         raise ValueError(f"sediment {sed.name} ({sed.n} grains): {exc}") from exc
+
+
+def realisation_seed(seed: np.random.SeedSequence, k: int) -> np.random.SeedSequence:
+    """The seed of a sediment's ``k``-th realisation: ``seed`` itself for ``k = 0`` (a one-realisation study is
+    unchanged), else its child ``k + 1`` (children 0 and 1 seed the first realisation's pack and drainage)."""
+    return seed if k == 0 else _seed_child(seed, k + 1)
+
+
+def mean_row(rows: list[dict]) -> dict:
+    """One table row of several realisations of a sediment.
+
+    Numeric columns are means (NaN if any realisation's is NaN), with the
+    sample standard deviation (ddof 1) of :data:`SPREAD_COLUMNS` as
+    ``<column>_sd`` beside them; flags are true only if true in every row;
+    text is the first row's; ``realisations`` counts the rows. Floats to 6
+    significant digits, as :func:`study_sediment`'s rows.
+
+    Examples
+    --------
+    >>> row = mean_row([{"sediment": "a", "jammed": True, "porosity": 0.36},
+    ...                 {"sediment": "a", "jammed": False, "porosity": 0.38}])
+    >>> row["sediment"], row["jammed"], row["porosity"], row["porosity_sd"], row["realisations"]
+    ('a', False, 0.37, 0.0141421, 2)
+    """
+    out: dict = {}
+    for key in rows[0]:
+        values = [r[key] for r in rows]
+        if isinstance(values[0], (bool, np.bool_)):
+            out[key] = all(bool(v) for v in values)
+        elif isinstance(values[0], str):
+            out[key] = values[0]
+        else:
+            x = np.asarray(values, float)
+            out[key] = significant(float(np.mean(x)))
+            if key in SPREAD_COLUMNS:
+                out[f"{key}_sd"] = significant(float(np.std(x, ddof=1)))
+    out["realisations"] = len(rows)
+    return out
+
+
+def curve_spread(curves: list[dict]) -> dict:
+    """Mean and sample standard deviation of Sw over drainage curves, on the first curve's curvatures.
+
+    Each curve's Sw(C) is interpolated linearly in C (held at its end values
+    outside its range); the schedules of one study share their steps, so the
+    interpolation only fills a curve that stopped earlier.
+    """
+    c = np.asarray(curves[0]["curvature"], float)
+    sw = np.array([np.interp(c, np.asarray(k["curvature"], float), np.asarray(k["sw"], float)) for k in curves])
+    return {"curvature": c, "sw_mean": sw.mean(axis=0), "sw_std": sw.std(axis=0, ddof=1)}
 
 
 def run_study(
@@ -363,6 +432,7 @@ def run_study(
     seed: int = 0,
     sources: int = 5,
     dc: float = 0.05,
+    realisations: int = 1,
     progress: bool = False,
     engine=None,
 ) -> StudyResult:
@@ -380,8 +450,13 @@ def run_study(
         Gas source pores per drainage.
     dc : float
         Dimensionless curvature step of the drainage schedule.
+    realisations : int
+        Packs per sediment, each with its own seed (:func:`realisation_seed`
+        of the sediment's); with more than one the table holds their means and
+        spreads (:func:`mean_row`) and :attr:`StudyResult.curve_spread` the
+        spread of the curves. Every realisation is a task of the engine.
     progress : bool
-        Show a progress bar over the sediments.
+        Show a progress bar over the realisations.
     engine : poregas.sweep.Engine, optional
         An entered engine (Dask: a local cluster or a scheduler) that runs the
         sediments as parallel tasks; None: one after the other here. The
@@ -402,10 +477,12 @@ def run_study(
         radii); the one-line message starts with the sediment's name and size
         (with an engine: the first such sediment in table order).
     """
+    realisations = _study_int("realisations", realisations, 1)
     sediments = default_sediments() if sediments is None else list(sediments)
     seeds = np.random.SeedSequence(seed).spawn(len(sediments))
-    tasks = [(i, sed, ss, sources, dc) for i, (sed, ss) in enumerate(zip(sediments, seeds))]
-    bar = tqdm(total=len(tasks), desc="study", unit="sediment", disable=not progress)
+    tasks = [(len(sediments) * k + i, sed, realisation_seed(ss, k), sources, dc, i == 0 and k == 0)
+             for k in range(realisations) for i, (sed, ss) in enumerate(zip(sediments, seeds))]
+    bar = tqdm(total=len(tasks), desc="study", unit="pack", disable=not progress)
     results: list = [None] * len(tasks)
     if engine is None:
         for task in tasks:
@@ -414,26 +491,30 @@ def run_study(
             bar.update(1)
     else:
         errors: dict[int, BaseException] = {}
-        for i, value, error in engine.map(_study_one, tasks, name="poregas-study"):
+        for j, value, error in engine.map(_study_one, tasks, name="poregas-study"):
             if error is None:
-                results[i] = value
+                results[j] = value
             else:
-                errors[i] = error
+                errors[j] = error
             bar.update(1)
         if errors:
             bar.close()
             raise errors[min(errors)]
     bar.close()
-    out = StudyResult(sediments=sediments, seed=seed, sources=sources, dc=dc)
-    for (i, sed, *_), one in zip(tasks, results):
-        out.add_row(one["row"])
-        out.curves[sed.name] = one["curve"]
-        out.curves_no_rings[sed.name] = one["curve_no_rings"]
-        out.throat_radii[sed.name] = one["throat_radii"]
+    out = StudyResult(sediments=sediments, seed=seed, sources=sources, dc=dc, realisations=realisations)
+    for i, sed in enumerate(sediments):
+        ones = results[i::len(sediments)]
+        first = ones[0]
+        out.add_row(first["row"] if realisations == 1 else mean_row([one["row"] for one in ones]))
+        out.curves[sed.name] = first["curve"]
+        out.curves_no_rings[sed.name] = first["curve_no_rings"]
+        out.throat_radii[sed.name] = first["throat_radii"]
+        if realisations > 1:
+            out.curve_spread[sed.name] = curve_spread([one["curve"] for one in ones])
         if i == 0:
-            out.periodic_summary_first = one["summary"]
-            out.finite_curve = one["finite_curve"]
-            out.finite_summary = one["finite_summary"]
+            out.periodic_summary_first = first["summary"]
+            out.finite_curve = first["finite_curve"]
+            out.finite_summary = first["finite_summary"]
     out.comparisons = compare_with_paper(out.table)
     out.porosity_effect = porosity_effect(out.table)
     return out
@@ -470,6 +551,8 @@ class StudyConfig:
         Gas source pores per drainage, >= 1.
     dc : float
         Dimensionless curvature step, finite and > 0.
+    realisations : int
+        Packs per sediment, >= 1 (see :func:`run_study`).
 
     Raises
     ------
@@ -489,6 +572,7 @@ class StudyConfig:
     seed: int = 0
     sources: int = 5
     dc: float = 0.05
+    realisations: int = 1
 
     def __post_init__(self) -> None:
         if not isinstance(self.full, (bool, np.bool_)):
@@ -496,6 +580,7 @@ class StudyConfig:
         object.__setattr__(self, "full", bool(self.full))
         object.__setattr__(self, "seed", _study_int("seed", self.seed, 0, " (seeds are non-negative integers)"))
         object.__setattr__(self, "sources", _study_int("sources", self.sources, 1))
+        object.__setattr__(self, "realisations", _study_int("realisations", self.realisations, 1))
         if self.n is not None:
             object.__setattr__(self, "n", _study_int("n", self.n, MIN_GRAINS, " for a meaningful network"))
         if not isinstance(self.dc, Real) or isinstance(self.dc, bool):
@@ -545,13 +630,13 @@ def study_job(config: StudyConfig | Mapping[str, Any], *, progress: bool = False
     Notes
     -----
     Cost: :func:`run_study` of :meth:`StudyConfig.sediments`, about 5-10 s CPU
-    per 2,000-grain sediment (about a minute for the quick set on two cores).
+    per 2,000-grain sediment and realisation (about a minute for the quick set on two cores).
     """
     if not isinstance(config, StudyConfig):
         config = StudyConfig.from_options(config)
     t0 = time.perf_counter()
-    out = run_study(config.sediments(), seed=config.seed, sources=config.sources, dc=config.dc, progress=progress,
-                    engine=engine)
+    out = run_study(config.sediments(), seed=config.seed, sources=config.sources, dc=config.dc,
+                    realisations=config.realisations, progress=progress, engine=engine)
     out.full = config.full
     out.seconds = time.perf_counter() - t0
     return out

@@ -66,9 +66,10 @@ def _same(a, b, where=""):
             _same(a[k], b[k], f"{where}.{k}")
     elif isinstance(a, Box):
         _same(a.to_dict(), b.to_dict(), where)
-    elif dataclasses.is_dataclass(a):
+    elif dataclasses.is_dataclass(a):  # its fields: a cached property (e.g. FluidMesh.throat_faces) is not state
         assert type(a) is type(b), where
-        _same(vars(a), vars(b), where)
+        _same({f.name: getattr(a, f.name) for f in dataclasses.fields(a)},
+              {f.name: getattr(b, f.name) for f in dataclasses.fields(b)}, where)
     elif isinstance(a, float) and np.isnan(a):
         assert isinstance(b, float) and np.isnan(b), where
     else:

@@ -27,10 +27,12 @@ SEDIMENT_COLUMNS = ("sediment", "paper_pack", "n", "mean_radius", "std_radius", 
 DRAINAGE_COLUMNS = ("sediment", "trask_sorting", "median_throat_radius", "median_throat_c_crit",
                     "threshold_curvature", "wrap_curvature", "throats_open_at_threshold",
                     "throats_invaded_at_threshold", "sw_irreducible_pores", "sw_irreducible_with_rings",
-                    "c_irreducible", "sw_irreducible_no_rings")
+                    "c_irreducible", "sw_irreducible_no_rings", "realisations", "threshold_curvature_sd",
+                    "sw_irreducible_with_rings_sd")
 _DIGITS = {"mean_radius": 3, "std_radius": 3, "porosity_target": 3, "porosity": 3, "paper_porosity": 2,
            "trask_sorting": 3, "paper_sorting": 2, "median_throat_radius": 3,
-           "median_throat_c_crit": 2, "threshold_curvature": 2, "wrap_curvature": 2, "c_irreducible": 2}
+           "median_throat_c_crit": 2, "threshold_curvature": 2, "wrap_curvature": 2, "c_irreducible": 2,
+           "threshold_curvature_sd": 2, "porosity_sd": 3}
 
 
 def register(sub) -> None:
@@ -49,6 +51,9 @@ def register(sub) -> None:
     p.add_argument("--seed", type=_common.seed, default=0, help="random seed (default 0)")
     p.add_argument("--sources", type=int, default=5, help="gas source pores per drainage (default 5)")
     p.add_argument("--dc", type=float, default=0.05, help="dimensionless curvature step (default 0.05)")
+    p.add_argument("--realisations", type=int, default=1,
+                   help="packs per sediment, each with its own seed (default 1); the tables give their means and "
+                        "standard deviations, the C-Sw figure their spread")
     p.add_argument("--workers", type=_common.positive_int, default=None,
                    help="run the sediments in parallel on an embedded Dask cluster of this many worker processes "
                         "(--full does so by default, on every core); the results do not change")
@@ -254,7 +259,8 @@ def _report_parameters(page, res: StudyResult) -> None:
 
     page.section("Parameters")
     page.parameters({"set": "the paper's Table 1 (--full)" if res.full else "quick set", "--seed": res.seed,
-                     "--sources": res.sources, "--dc": res.dc, "c_irreducible (drain's default)": C_IRREDUCIBLE,
+                     "--sources": res.sources, "--dc": res.dc, "--realisations": res.realisations,
+                     "c_irreducible (drain's default)": C_IRREDUCIBLE,
                      "finite sub-box of the first sediment": "central 70 % of the cell, inlet x-, outlet x+"},
                     caption="Options of this study")
     page.table(["Sediment", "Grains N", "Distribution", "Mean radius", "Std. dev.", "Target porosity",
@@ -334,7 +340,11 @@ def _write_figures(out: Path, res) -> list[tuple[str, str]]:
         ("fig9_connected_interface.png", "Fig. 9 analogue: fraction of interface area on connected water."),
         ("fig10_regimes.png", f"Fig. 10 analogue ({last}): hydrate-growth limiting regimes along drainage."),
     ]
-    save_figure(figs.drainage_curves_figure(table, res.curves, res.curves_no_rings), out / figures[0][0])
+    if res.curve_spread:
+        figures[0] = (figures[0][0], figures[0][1] + f" Coloured bands: mean ± std. dev. of Sw over {res.realisations} "
+                      "realisations (lines: the first).")
+    save_figure(figs.drainage_curves_figure(table, res.curves, res.curves_no_rings, res.curve_spread),
+                out / figures[0][0])
     save_figure(figs.throat_cdf_figure(table, res.throat_radii), out / figures[1][0])
     save_figure(figs.connected_interface_figure(table, res.curves), out / figures[2][0])
     save_figure(figs.regimes_figure(res.curves[last], regimes, title=last), out / figures[3][0])
@@ -366,7 +376,8 @@ def write(res: StudyResult, out: str | Path) -> None:
     """Write the report folder of ``poregas study`` for a :class:`~poregas.study.StudyResult` into ``out``.
 
     ``table1.csv``, ``curves/drainage_<sediment>[_no_rings].csv`` (and
-    ``drainage_finite_subbox.csv``), the figures (Fig. 7-10 analogues and the
+    ``drainage_finite_subbox.csv``; with several realisations
+    ``drainage_<sediment>_spread.csv``: ``curvature, sw_mean, sw_std``), the figures (Fig. 7-10 analogues and the
     boundary effect), ``summary.txt`` (:func:`summary_text`), ``summary.json``
     (:meth:`StudyResult.summary`) and ``report.html``. The folder must exist.
     Cost: a few seconds, mostly the figures.
@@ -379,6 +390,8 @@ def write(res: StudyResult, out: str | Path) -> None:
         safe = name.replace("~", "").replace("/", "_")
         write_csv(curves_dir / f"drainage_{safe}.csv", curve)
         write_csv(curves_dir / f"drainage_{safe}_no_rings.csv", res.curves_no_rings[name])
+        if name in res.curve_spread:
+            write_csv(curves_dir / f"drainage_{safe}_spread.csv", res.curve_spread[name])
     if res.finite_curve:
         write_csv(curves_dir / "drainage_finite_subbox.csv", res.finite_curve)
     figures = _write_figures(out, res)

@@ -53,8 +53,10 @@ def _legend(fig, ax, **kw) -> None:
     fig.legend(*ax.get_legend_handles_labels(), loc="outside right upper", fontsize=7, **kw)
 
 
-def drainage_curves_figure(table: dict, curves: dict, curves_no_rings: dict | None = None):
-    """Fig. 7: C against Sw per sediment (thin dotted: ring connectivity off); the paper's bands shaded."""
+def drainage_curves_figure(table: dict, curves: dict, curves_no_rings: dict | None = None,
+                           spread: dict | None = None):
+    """Fig. 7: C against Sw per sediment (thin dotted: ring connectivity off); the paper's bands shaded;
+    ``spread`` (:attr:`poregas.study.StudyResult.curve_spread`) adds each sediment's mean ± std. dev. band."""
     fig, ax = new_figure(1, size=(8.2, 4.8))
     styles = sediment_styles(table["sediment"])
     for claim, text in ((paper_claim("threshold_well_sorted"), "paper:\n$S_0$ < 1.1"),
@@ -64,6 +66,10 @@ def drainage_curves_figure(table: dict, curves: dict, curves_no_rings: dict | No
     for i, name in enumerate(table["sediment"]):
         c, st = curves[name], styles[name]
         ax.plot(c["sw"], c["curvature"], label=_label(table, i), markevery=_MARKEVERY, **st)
+        if spread and name in spread:
+            b = spread[name]
+            ax.fill_betweenx(b["curvature"], b["sw_mean"] - b["sw_std"], b["sw_mean"] + b["sw_std"],
+                             color=st["color"], alpha=0.18, lw=0)
         if curves_no_rings:
             d = curves_no_rings[name]
             ax.plot(d["sw"], d["curvature"], ls=":", color=st["color"], lw=0.8)
