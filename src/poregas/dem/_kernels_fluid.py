@@ -266,3 +266,130 @@ def apply_fluxes(conns, conductance, p, fixed, mass, dt, density, bulk_modulus):
         if not fixed[i]:
             mass[i] += gain[i] - loss[i]
     return into
+
+
+@numba.njit(cache=True)
+def face_tangent_gaps(fpos, frad):
+    """Inscribed-circle diameter of each 3D throat face where the circle tangent to its three grains decides it.
+
+    For face e (vertices ``fpos[e]``, radii ``frad[e]``) the circle of radius rho in the
+    face plane tangent to the three grain circles (Apollonius: ``|P - X_i| = r_i + rho``,
+    two linear equations in the face's barycentric coordinates and a quadratic in rho) is
+    found; a root whose centre is in the closed triangle is a candidate, valued by the
+    clearance ``min_i |P - X_i| - r_i``. The face's inscribed circle is the best candidate
+    when every edge's half surface gap is at most its value (no point of an edge can then
+    do better): ``gap[e] = 2 rho`` and ``ok[e] = True``. Otherwise ``ok[e] = False`` and the
+    caller takes the general routine (:func:`poregas.network.geometry.throat_inscribed_circle`,
+    the same rule with the edge candidates). Serial, O(M), about 50 ns a face.
+    """
+    m = fpos.shape[0]
+    gap = np.zeros(m)
+    ok = np.zeros(m, np.bool_)
+    tol = 1e-12
+    for e in range(m):
+        x0 = fpos[e, 0, 0]
+        y0 = fpos[e, 0, 1]
+        z0 = fpos[e, 0, 2]
+        ax = fpos[e, 1, 0] - x0
+        ay = fpos[e, 1, 1] - y0
+        az = fpos[e, 1, 2] - z0
+        bx = fpos[e, 2, 0] - x0
+        by = fpos[e, 2, 1] - y0
+        bz = fpos[e, 2, 2] - z0
+        r0 = frad[e, 0]
+        r1 = frad[e, 1]
+        r2 = frad[e, 2]
+        g11 = ax * ax + ay * ay + az * az
+        g12 = ax * bx + ay * by + az * bz
+        g22 = bx * bx + by * by + bz * bz
+        det = g11 * g22 - g12 * g12
+        if det <= 0.0:
+            continue
+        # G l = h - rho c  (differences of the tangency conditions)
+        h1 = 0.5 * (g11 - r1 * r1 + r0 * r0)
+        h2 = 0.5 * (g22 - r2 * r2 + r0 * r0)
+        c1 = r1 - r0
+        c2 = r2 - r0
+        p1 = (g22 * h1 - g12 * h2) / det
+        p2 = (g11 * h2 - g12 * h1) / det
+        q1 = -(g22 * c1 - g12 * c2) / det
+        q2 = -(g11 * c2 - g12 * c1) / det
+        # |w|^2 = (r0 + rho)^2 with w = (p + rho q) in the (a, b) basis
+        ux = p1 * ax + p2 * bx
+        uy = p1 * ay + p2 * by
+        uz = p1 * az + p2 * bz
+        vx = q1 * ax + q2 * bx
+        vy = q1 * ay + q2 * by
+        vz = q1 * az + q2 * bz
+        qa = vx * vx + vy * vy + vz * vz - 1.0
+        qb = 2.0 * (ux * vx + uy * vy + uz * vz - r0)
+        qc = ux * ux + uy * uy + uz * uz - r0 * r0
+        n = 0
+        rt0 = 0.0
+        rt1 = 0.0
+        if abs(qa) <= 1e-14 * (abs(qb) + abs(qc) + 1e-300):
+            if qb != 0.0:
+                rt0 = -qc / qb
+                n = 1
+        else:
+            sq = math.sqrt(max(qb * qb - 4.0 * qa * qc, 0.0))
+            q = -0.5 * (qb + sq) if qb >= 0.0 else -0.5 * (qb - sq)
+            n = 1
+            if q != 0.0:
+                rt0 = q / qa
+                rt1 = qc / q
+                n = 2
+        best = -math.inf
+        for k in range(n):
+            rho = rt0 if k == 0 else rt1
+            l1 = p1 + q1 * rho
+            l2 = p2 + q2 * rho
+            if l1 < -tol or l2 < -tol or l1 + l2 > 1.0 + tol:
+                continue
+            wx = ux + vx * rho
+            wy = uy + vy * rho
+            wz = uz + vz * rho
+            f = math.sqrt(wx * wx + wy * wy + wz * wz) - r0
+            f = min(f, math.sqrt((wx - ax) ** 2 + (wy - ay) ** 2 + (wz - az) ** 2) - r1)
+            f = min(f, math.sqrt((wx - bx) ** 2 + (wy - by) ** 2 + (wz - bz) ** 2) - r2)
+            if best == -math.inf or f > best + 1e-12 * abs(best):
+                best = f
+        if best == -math.inf:
+            continue
+        dab = 0.5 * (math.sqrt(g11) - r0 - r1)
+        dac = 0.5 * (math.sqrt(g22) - r0 - r2)
+        dbc = 0.5 * (math.sqrt((bx - ax) ** 2 + (by - ay) ** 2 + (bz - az) ** 2) - r1 - r2)
+        if dab <= best and dac <= best and dbc <= best:
+            gap[e] = 2.0 * best
+            ok[e] = True
+    return gap, ok
+
+
+@numba.njit(cache=True)
+def ldl_solve(ptr, row, val, diag, perm, b):
+    """``x = P^T L^-T D^-1 L^-1 P b``: the solve with a sparse ``L D L^T`` factor of ``P A P^T``.
+
+    ``L`` unit lower triangular in CSC (``ptr``, ``row``, ``val``; each column's first entry the
+    diagonal), ``diag`` (n,) D, ``perm`` (n,) the symmetric permutation (row ``perm[i]`` of the
+    factor is row i of A). Forward by columns, backward by column dot products: two passes
+    over L, serial, O(nnz(L)).
+    """
+    n = diag.shape[0]
+    y = np.empty(n)
+    for i in range(n):
+        y[perm[i]] = b[i]
+    for j in range(n):
+        yj = y[j]
+        for k in range(ptr[j] + 1, ptr[j + 1]):
+            y[row[k]] -= val[k] * yj
+    for j in range(n):
+        y[j] /= diag[j]
+    for j in range(n - 1, -1, -1):
+        s = y[j]
+        for k in range(ptr[j] + 1, ptr[j + 1]):
+            s -= val[k] * y[row[k]]
+        y[j] = s
+    x = np.empty(n)
+    for i in range(n):
+        x[i] = y[perm[i]]
+    return x

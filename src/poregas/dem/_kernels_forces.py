@@ -60,22 +60,8 @@ def _face_normal(pos, t, j, out):
 
 
 @numba.njit(cache=True, inline="always")
-def _sector(pos, radii, t, i, j):
-    """Area ``A_{i,f}`` of grain i's planar sector on the face f of simplex t opposite vertex j.
-
-    2D ``r_i``; 3D ``theta r_i^2 / 2`` with theta the face's angle at i.
-    """
-    if pos.shape[2] == 2:
-        return radii[t, i]
-    # the two vertices other than i and j
-    p = -1
-    q = -1
-    for v in range(4):
-        if v != i and v != j:
-            if p < 0:
-                p = v
-            else:
-                q = v
+def _angle(pos, t, i, p, q):
+    """Angle at vertex i of simplex t between its edges to vertices p and q."""
     uu = 0.0
     vv = 0.0
     uv = 0.0
@@ -86,27 +72,40 @@ def _sector(pos, radii, t, i, j):
         vv += v * v
         uv += u * v
     cosang = uv / math.sqrt(uu * vv)
-    cosang = min(1.0, max(-1.0, cosang))
-    return 0.5 * math.acos(cosang) * radii[t, i] ** 2
+    return math.acos(min(1.0, max(-1.0, cosang)))
+
+
+@numba.njit(cache=True, inline="always")
+def _sector_areas(pos, radii, t, area):
+    """``area[i, j] = A_{i,f}``, grain i's planar sector on the face f of simplex t opposite vertex j.
+
+    2D ``r_i``; 3D ``theta r_i^2 / 2`` with theta the face's angle at i: two angles of each face by
+    ``acos``, the third as pi minus them (8 inverse cosines a tetrahedron, not 12).
+    """
+    k = pos.shape[1]
+    if pos.shape[2] == 2:
+        for i in range(k):
+            for j in range(k):
+                area[i, j] = radii[t, i]
+        return
+    for j in range(4):
+        a = 1 if j == 0 else 0
+        b = 2 if j <= 1 else 1
+        c = 3 if j <= 2 else 2
+        ta = _angle(pos, t, a, b, c)
+        tb = _angle(pos, t, b, a, c)
+        tc = max(math.pi - ta - tb, 0.0)
+        area[a, j] = 0.5 * ta * radii[t, a] ** 2
+        area[b, j] = 0.5 * tb * radii[t, b] ** 2
+        area[c, j] = 0.5 * tc * radii[t, c] ** 2
 
 
 @numba.njit(cache=True)
 def sector_weights(pos, radii):
-    """W[t, i] = sum over faces f of simplex t through vertex i of A_{i,f} m_f; see fluid_forces.sector_face_weights."""
-    nt, k, d = pos.shape
-    w = np.zeros((nt, k, d))
-    m = np.empty((k, d))
-    for t in range(nt):
-        for j in range(k):
-            _face_normal(pos, t, j, m[j])
-        for i in range(k):
-            for j in range(k):
-                if j == i:
-                    continue
-                area = _sector(pos, radii, t, i, j)
-                for c in range(d):
-                    w[t, i, c] += area * m[j, c]
-    return w
+    """W[t, i] = sum over faces f of simplex t through vertex i of A_{i,f} m_f; see fluid_forces.sector_face_weights.
+
+    The same bytes as the W of :func:`force_weights`."""
+    return force_weights(pos, radii)[0]
 
 
 @numba.njit(cache=True)
@@ -123,19 +122,20 @@ def force_weights(pos, radii):
     m = np.empty((k, d))
     size = np.empty(k)
     sec = np.empty(k)
+    area = np.empty((k, k))
     for t in range(nt):
         for j in range(k):
             s = _face_normal(pos, t, j, m[j])
             size[j] = s if d == 2 else 0.5 * s
             sec[j] = 0.0
+        _sector_areas(pos, radii, t, area)
         for i in range(k):
             for j in range(k):
                 if j == i:
                     continue
-                area = _sector(pos, radii, t, i, j)
-                sec[j] += area
+                sec[j] += area[i, j]
                 for c in range(d):
-                    w[t, i, c] += area * m[j, c]
+                    w[t, i, c] += area[i, j] * m[j, c]
         for j in range(k):
             open_area = size[j] - sec[j]
             for c in range(d):

@@ -75,7 +75,7 @@ def _state_fields() -> list:
     fluid = [("cell_grains", np.ndarray), ("cell_shifts", np.ndarray), ("throat_conns", np.ndarray),
              ("throat_shift", np.ndarray), ("throat_local", np.ndarray), ("x_build", np.ndarray),
              ("orientation", np.ndarray), ("face_minus", np.ndarray), ("face_plus", np.ndarray),
-             ("mass", np.ndarray), ("pressure", np.ndarray), ("force", np.ndarray),
+             ("mass", np.ndarray), ("pressure", np.ndarray), ("pressure_prev", np.ndarray), ("force", np.ndarray),
              ("factor_volume", np.ndarray), ("factor_conductance", np.ndarray), ("ghost_frac", np.ndarray),
              ("wall_faces", np.ndarray), ("wall_fluid_force", np.ndarray)]
     out += [(n, t, field(default=None)) for n, t in fluid]
@@ -511,7 +511,7 @@ class FluidDEM(SteppingModel):
             st.mass = np.where(fixed, self.fluid.rho(fp) * geo.volume, target)
         elif self.pressure_update == "implicit":
             inflow = implicit_update(mesh, geo, st.mass, self.fluid, self.dt, fixed, fp, self.solver,
-                                     guess=st.pressure)
+                                     guess=self._guess())
             st.factor_volume, st.factor_conductance = self.solver.factor_volume, self.solver.factor_conductance
             st.substeps += 1
         else:
@@ -521,13 +521,21 @@ class FluidDEM(SteppingModel):
         st.throughput += abs(inflow)
         p = self.fluid.pressure(st.mass, geo.volume)
         p[fixed] = fp[fixed]
-        st.pressure = p
+        st.pressure_prev, st.pressure = st.pressure, p
         st.force = self._forces(mesh, geo, p)
         st.wall_fluid_force = mesh.wall_force(geo.pos, p)
         if self.compressible_grains:
             self.dem.r = self._radii(mesh, p)
         self.seconds["fluid"] += _time.perf_counter() - t2
         self._sync_dem()
+
+    def _guess(self) -> np.ndarray:
+        """Start of the implicit solve: the last two pressures extrapolated linearly (the last one after a remesh
+        or at the start), so that the conjugate gradients begin an O(dt^2) error away. O(T)."""
+        st = self.state
+        if st.pressure_prev is None or len(st.pressure_prev) != len(st.pressure):
+            return st.pressure
+        return 2.0 * st.pressure - st.pressure_prev
 
     def _forces(self, mesh: FluidMesh, geo: FluidGeometry, p: np.ndarray) -> np.ndarray:
         """Fluid forces on the grains (sector pressures plus throat drag, :mod:`poregas.dem.fluid_forces`); the
@@ -562,7 +570,7 @@ class FluidDEM(SteppingModel):
         st.mass = mass
         p = self.fluid.pressure(mass, geo.volume)
         p[fixed] = fp[fixed]
-        st.pressure = p
+        st.pressure, st.pressure_prev = p, None
         self._mesh = new
         self._store_mesh(new)
         st.remeshes += 1

@@ -46,9 +46,10 @@ from functools import cached_property
 import numpy as np
 
 from ..network import geometry
-from ..network.tessellation import periodic_cells, face_vertices
+from ..network.tessellation import face_vertices, periodic_cells
 from ..network.topology import periodic_faces
 from ..packing.box import Box
+from . import _kernels_fluid
 
 __all__ = ["FluidMesh", "ThroatFaces", "build_fluid_mesh", "pore_volumes", "signed_volumes", "throat_gaps",
            "wall_ghosts"]
@@ -168,12 +169,12 @@ class FluidMesh:
     @property
     def n_domains(self) -> int:
         """Number of fluid domains T."""
-        return int(len(self.cell_grains))
+        return len(self.cell_grains)
 
     @property
     def n_throats(self) -> int:
         """Number of throats M (sealed ones removed)."""
-        return int(len(self.throat_conns))
+        return len(self.throat_conns)
 
     def positions(self, x: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """Vertex positions (T, d + 1, d) of every domain for grain centres ``x`` in a cell of ``lengths``.
@@ -391,10 +392,18 @@ def throat_gaps(face_pos: np.ndarray, face_r: np.ndarray) -> np.ndarray:
     face plane clearing its three spheres, :func:`poregas.network.geometry.throat_inscribed_circle`),
     which is the 2D gap when the face degenerates to a pair: the width of the
     narrowest passage the fluid crosses. A wall ghost (radius 0) counts as a point of the wall.
+    The faces whose circle is the one tangent to their three grains (nearly all of a pack) take the
+    closed form of :func:`poregas.dem._kernels_fluid.face_tangent_gaps` (about 50 ns a face), the
+    others the general routine (about 0.35 microsecond a face).
     """
     if face_pos.shape[2] == 2:
         return geometry.disk_gaps(face_pos, face_r)
     # a wall ghost (radius 0) is a point: a radius of 1e-9 of the largest keeps the circle routine's check
-    face_r = np.maximum(face_r, 1e-9 * float(np.max(face_r)))
-    rins, _, _ = geometry.throat_inscribed_circle(np.ascontiguousarray(face_pos), np.ascontiguousarray(face_r))
-    return 2.0 * rins
+    face_pos = np.ascontiguousarray(face_pos, dtype=np.float64)
+    face_r = np.ascontiguousarray(np.maximum(face_r, 1e-9 * float(np.max(face_r))), dtype=np.float64)
+    gap, ok = _kernels_fluid.face_tangent_gaps(face_pos, face_r)
+    rest = np.flatnonzero(~ok)
+    if len(rest):
+        rins, _, _ = geometry.throat_inscribed_circle(face_pos[rest], face_r[rest])
+        gap[rest] = 2.0 * rins
+    return gap

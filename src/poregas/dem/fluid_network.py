@@ -46,9 +46,20 @@ from . import _kernels_fluid
 from .fluid import Fluid, apertures, conductances
 from .fluid_mesh import FluidMesh, throat_gaps
 
-__all__ = ["FluidGeometry", "FluidLinearSolver", "PRESSURE_UPDATES", "explicit_update", "fluid_geometry",
-           "implicit_update", "mass_transfer", "permeability", "stable_time_step", "steady_pressure",
-           "domain_centroids", "grain_mean_pressure"]
+__all__ = [
+    "PRESSURE_UPDATES",
+    "FluidGeometry",
+    "FluidLinearSolver",
+    "domain_centroids",
+    "explicit_update",
+    "fluid_geometry",
+    "grain_mean_pressure",
+    "implicit_update",
+    "mass_transfer",
+    "permeability",
+    "stable_time_step",
+    "steady_pressure",
+]
 
 PRESSURE_UPDATES = ("explicit", "implicit")
 #: smallest storage volume of a domain, as a fraction of the mean pore volume
@@ -57,8 +68,34 @@ VOLUME_FLOOR = 1e-3
 
 def _factorise(mat):
     """Sparse LU of a symmetric positive definite matrix: minimum-degree ordering of A + A^T, diagonal pivots
-    (half the fill of SuperLU's default COLAMD on a 3D network: 6 ms a solve for 6,100 domains, 0.7 s a factor)."""
+    (half the fill of SuperLU's default COLAMD on a 3D network: 0.4-0.7 s a factor for 6,100 domains)."""
     return splu(mat, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+
+
+class _LDLT:
+    """The solve of a symmetric LU factor ``P A P^T = L U`` as ``L D L^T`` (``D`` the diagonal of U).
+
+    With SuperLU's symmetric mode and diagonal pivots the row and column permutations agree and
+    ``U = D L^T`` to round-off, so only L is kept: one numba pass over it forward and one backward
+    (:func:`poregas.dem._kernels_fluid.ldl_solve`, 2.6 ms for 6,100 domains and 0.77 M entries
+    against SuperLU's own 3.4 ms), and the preconditioner is exactly symmetric.
+    """
+
+    def __init__(self, lu) -> None:
+        if not np.array_equal(lu.perm_r, lu.perm_c):
+            raise ValueError("_LDLT: the factor's row and column permutations differ (not a symmetric factor)")
+        low = lu.L.tocsc()
+        low.sort_indices()
+        self.ptr = low.indptr.astype(np.int64)
+        self.row = low.indices.astype(np.int32)
+        self.val = np.ascontiguousarray(low.data)
+        self.diag = np.ascontiguousarray(lu.U.diagonal())
+        self.perm = lu.perm_r.astype(np.int64)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """``A^-1 b`` through the factor. O(nnz(L))."""
+        return _kernels_fluid.ldl_solve(self.ptr, self.row, self.val, self.diag, self.perm,
+                                        np.ascontiguousarray(b, dtype=np.float64))
 
 
 @dataclass
@@ -324,7 +361,7 @@ class FluidLinearSolver:
 
     def _factor(self, pat: _Pattern, diag: np.ndarray, off: np.ndarray, key: tuple, volume: np.ndarray,
                 conductance: np.ndarray) -> None:
-        self._lu = _factorise(pat.matrix(diag, off))
+        self._lu = _LDLT(_factorise(pat.matrix(diag, off)))
         self._key, self._pattern = key, pat
         self.factor_volume, self.factor_conductance = volume.copy(), conductance.copy()
         self.factorisations += 1
