@@ -34,6 +34,7 @@ Delaunay face can. With equal radii it is the plain Delaunay triangulation.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from scipy.spatial import ConvexHull, Delaunay, QhullError
@@ -154,6 +155,90 @@ def _codes(grains: np.ndarray, shifts: np.ndarray, k: int) -> np.ndarray:
     return code
 
 
+#: Grains per slab of the periodic tessellation: above this, the box is cut into slabs along x,
+#: triangulated concurrently (Qhull releases the GIL) and stitched (module docstring).
+SLAB_GRAINS = 250_000
+#: Most slabs of one periodic tessellation.
+MAX_SLABS = 8
+
+
+def slab_count(n: int, length: float, width: float) -> int:
+    """Slabs along x of the periodic tessellation of ``n`` grains in a box of x-length ``length``.
+
+    One slab per ``SLAB_GRAINS`` grains (at most ``MAX_SLABS``), and each slab at
+    least four shell widths ``width`` thick, so the shells add little. A function
+    of the input only, never of the thread count: the cells and their order are
+    the same for any number of threads.
+    """
+    k = min(MAX_SLABS, max(1, n // SLAB_GRAINS), max(1, int(length // (4.0 * width))))
+    return int(k)
+
+
+@dataclass
+class _Slab:
+    """The kept cells of one slab's triangulation and their proof (see :func:`_slab_cells`)."""
+
+    grains: np.ndarray
+    shifts: np.ndarray
+    positions: np.ndarray
+    volumes: np.ndarray
+    proven: bool
+    shortfall: float
+
+
+def _slab_cells(
+    centers: np.ndarray, radii: np.ndarray, box: Box, slab: tuple[np.ndarray, np.ndarray, float, float], *,
+    width: float, regular: bool,
+) -> _Slab:
+    """Periodic cells owned by a slab: Qhull on its copies within ``width`` of it, then the proof.
+
+    ``slab = (lower, upper, x_from, x_to)``: the slab ``[lower, upper)`` and the
+    grains it owns, those with ``x_from <= x < x_to`` (infinite at the box ends).
+    A cell is owned by the slab owning its canonical vertex (smallest
+    ``(grain, image)`` code), taken in the primary image, so every periodic cell has one
+    owner. Each owned cell is proven a cell of the infinite periodic
+    tessellation when its circumsphere (orthosphere enlarged by the largest
+    radius for the regular tessellation) lies inside the triangulated region
+    ``[lower - width, upper + width)``. Costs one Qhull run on the slab's points
+    (numpy otherwise); safe to run in a thread (Qhull releases the GIL).
+    """
+    lower, upper, x_from, x_to = slab
+    pts, grain, shift = box.images(centers, width, lower=lower, upper=upper)
+    simp, _ = _triangulate(pts, radii[grain], regular, neighbors=False)
+    k = int(np.abs(shift).max())
+    # codes per point, gathered per cell (same values as coding each cell's vertices)
+    cmin = np.argmin(_codes(grain, shift, k)[simp], axis=1)
+    x0 = centers[grain, 0]
+    owned = np.all(shift == 0, axis=1) & (x0 >= x_from) & (x0 < x_to)
+    del x0
+    keep = owned[simp[np.arange(len(simp)), cmin]]
+    del cmin
+    simp = simp[keep]
+    g, s = grain[simp], shift[simp]
+    pos = pts[simp]
+    del pts, grain, shift, simp
+    vol = simplex_volume(pos)
+    centre, r2 = _sphere_centres(pos, radii[g] if regular else None)
+    reach = np.sqrt(np.maximum(r2 + (float(radii.max()) ** 2 if regular else 0.0), 0.0))
+    room = np.minimum(centre - (lower - width), upper + width - centre).min(axis=1)
+    proven = bool(np.all(np.isfinite(centre)) and np.all(reach < room))
+    short = np.where(np.isfinite(reach - room), reach - room, 0.0)
+    return _Slab(g, s, pos, vol, proven, float(short.max(initial=0.0)))
+
+
+def _map_slabs(fn, items: list) -> list:
+    """``[fn(x) for x in items]``, run in up to numba's thread count of threads, results in input order."""
+    import numba
+
+    workers = min(len(items), max(1, int(numba.get_num_threads())))
+    if workers == 1:
+        return [fn(x) for x in items]
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(fn, items))
+
+
 def periodic_cells(
     centers: np.ndarray,
     radii: np.ndarray,
@@ -162,6 +247,7 @@ def periodic_cells(
     regular: bool = False,
     margin: float | None = None,
     max_tries: int = 8,
+    slabs: int | None = None,
 ) -> Cells:
     """Cells of the periodic (d-torus) Delaunay or regular tessellation, each exactly once.
 
@@ -179,58 +265,66 @@ def periodic_cells(
         ``a`` the mean centre spacing. Widened automatically until the result is proven.
     max_tries : int
         Widenings before giving up.
+    slabs : int, optional
+        Slabs along x triangulated separately and stitched; default
+        :func:`slab_count` (1 below ``2 SLAB_GRAINS`` grains). Every slab count
+        gives the same set of cells (each proven, their volumes summing to the
+        box); the count changes only their order, and the vertex order within a cell.
 
     Returns
     -------
     Cells
         ``neighbors`` and ``exterior`` are empty; faces are matched by
-        :func:`poregas.network.topology.match_faces`.
+        :func:`poregas.network.topology.match_faces`. Cells come slab by slab
+        (in x order), in Qhull's order within a slab.
 
     Notes
     -----
     Memory is dominated by Qhull and the extended point set: about
-    ``(1 + 6 margin / L) N`` points, a few kB each while Qhull runs (3.8 GB
-    resident for 10^6 grains); Qhull's object is released before the per-cell
-    arrays are built.
+    ``(1 + 6 margin / L) N`` points, a few kB each while Qhull runs; Qhull's
+    object is released before the per-cell arrays are built. With slabs, up
+    to numba's thread count of slabs are triangulated at once, each on its
+    slab plus a shell of the same width (``2 margin / slab thickness`` more
+    points per slab).
     """
     n, dim = centers.shape
     if n < dim + 1:
         raise TessellationError(f"a periodic tessellation needs at least {dim + 1} grains, got {n}")
+    if slabs is not None and (isinstance(slabs, bool) or not isinstance(slabs, (int, np.integer)) or slabs < 1):
+        raise ValueError(f"periodic_cells: slabs must be an integer >= 1, got {slabs!r}")
     spacing = (np.prod(lengths) / n) ** (1.0 / dim)
     # a kept cell's vertex is in the box and its circumsphere (radius ~ spacing in dense
     # packs, up to ~ the largest radius next to big grains) must fit in the shell
     width = 2.0 * np.hypot(spacing, float(radii.max())) if margin is None else float(margin)
     box_volume = float(np.prod(lengths))
-    r_max = float(radii.max())
     max_points = max(20 * n, 20_000)
     box = Box(lengths, periodic=True)
+    n_slabs = slab_count(n, float(lengths[0]), width) if slabs is None else int(slabs)
+    edges = lengths[0] * np.arange(n_slabs + 1) / n_slabs
+    edges[-1] = lengths[0]
+    bounds = []
+    for i in range(n_slabs):
+        lo, hi = np.zeros(dim), np.array(lengths, dtype=float)
+        lo[0], hi[0] = edges[i], edges[i + 1]
+        bounds.append((lo, hi, edges[i] if i else -np.inf, edges[i + 1] if i + 1 < n_slabs else np.inf))
     for _ in range(max_tries):
-        pts, grain, shift = box.images(centers, width)
-        simp, _ = _triangulate(pts, radii[grain], regular, neighbors=False)
-        k = int(np.abs(shift).max())
-        # codes per point, gathered per cell (same values as coding each cell's vertices)
-        cmin = np.argmin(_codes(grain, shift, k)[simp], axis=1)
-        primary = np.all(shift == 0, axis=1)
-        keep = primary[simp[np.arange(len(simp)), cmin]]
-        del cmin
-        simp = simp[keep]
-        g, s = grain[simp], shift[simp]
-        pos = pts[simp]
-        vol = simplex_volume(pos)
+        parts = _map_slabs(partial(_slab_cells, centers, radii, box, width=width, regular=regular), bounds)
+        g = np.concatenate([p.grains for p in parts]) if n_slabs > 1 else parts[0].grains
+        s = np.concatenate([p.shifts for p in parts]) if n_slabs > 1 else parts[0].shifts
+        pos = np.concatenate([p.positions for p in parts]) if n_slabs > 1 else parts[0].positions
+        vol = np.concatenate([p.volumes for p in parts]) if n_slabs > 1 else parts[0].volumes
+        proven = all(p.proven for p in parts)
+        short = max(p.shortfall for p in parts)
+        del parts
         if np.any(vol <= 1e-12 * vol.mean()):
             raise TessellationError(
                 "flat (zero-volume) cells: the centres are degenerate (co-spherical or "
                 "co-planar, e.g. an exact lattice); add a tiny random jitter"
             )
-        centre, r2 = _sphere_centres(pos, radii[g] if regular else None)
-        reach = np.sqrt(np.maximum(r2 + (r_max**2 if regular else 0.0), 0.0))
-        room = np.minimum(centre + width, lengths + width - centre).min(axis=1)
-        proven = np.all(np.isfinite(centre)) and np.all(reach < room)
         complete = abs(vol.sum() - box_volume) <= 1e-9 * box_volume
         if proven and complete:
             break
-        short = np.where(np.isfinite(reach - room), reach - room, 0.0)
-        width = max(1.6 * width, width + 1.1 * float(short.max(initial=0.0)))
+        width = max(1.6 * width, width + 1.1 * short)
         if n * np.prod((lengths + 2 * width) / lengths) > max_points:
             break
     else:
@@ -241,6 +335,7 @@ def periodic_cells(
             f"(box {lengths.tolist()}, {n} grains, shell {width:.3g}); the box may be too "
             "small for its grains or the centres degenerate (exact lattice: add a tiny jitter)"
         )
+    del vol
     # re-express each cell in the image where its centroid lies in the box
     centroid = pos.mean(axis=1)
     w = np.floor(centroid / lengths).astype(np.int64)
