@@ -115,3 +115,26 @@ def test_affine_compaction_shrinks_the_total_pore_volume_by_the_box_change(seed)
     s = np.array([0.99, 0.995])
     g1 = fluid_geometry(mesh, x * s, box.lengths * s, r, fl)
     assert g0.pore_volume.sum() - g1.pore_volume.sum() == pytest.approx(box.volume * (1 - s.prod()), rel=1e-10)
+
+
+def test_3d_gaps_match_the_general_inscribed_circle_routine(seed):
+    # the closed-form tangent-circle path and the network's general routine (with the edge candidates) agree,
+    # on a pack's faces and on random faces (many not decided by the tangent circle)
+    from poregas.dem._kernels_fluid import face_tangent_gaps
+    from poregas.network.geometry import throat_inscribed_circle
+
+    x, r, box = spheres(5, seed(21))
+    mesh = build_fluid_mesh(x, r, box)
+    pos = mesh.positions(x, box.lengths)
+    fpos, frad = mesh.face_points(pos), r[mesh.face_grains()]
+    rng = np.random.default_rng(seed(22))
+    cases = [(np.ascontiguousarray(fpos), np.ascontiguousarray(frad, dtype=float)),
+             (rng.normal(size=(4000, 3, 3)), rng.uniform(0.01, 1.0, size=(4000, 3)))]
+    for random, (p, q) in enumerate(cases):
+        ref = 2.0 * throat_inscribed_circle(p, q)[0]
+        g = throat_gaps(p, q)
+        assert np.allclose(g, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+        fast = face_tangent_gaps(p, q)[1]
+        assert fast.any()
+        if random:
+            assert not fast.all()  # both paths were taken

@@ -7,8 +7,15 @@ import pytest
 
 from poregas.dem.fluid import Fluid
 from poregas.dem.fluid_mesh import build_fluid_mesh
-from poregas.dem.fluid_network import (FluidLinearSolver, explicit_update, fluid_geometry, implicit_update,
-                                       mass_transfer, permeability, stable_time_step)
+from poregas.dem.fluid_network import (
+    FluidLinearSolver,
+    explicit_update,
+    fluid_geometry,
+    implicit_update,
+    mass_transfer,
+    permeability,
+    stable_time_step,
+)
 
 from ._fluid_samples import disks, spheres
 
@@ -157,3 +164,26 @@ def test_preconditioned_solve_after_grain_motion_matches_a_fresh_factorisation(s
     assert solver.factorisations == 1 and solver.iterations > 0  # the old LU preconditioned the new matrix
     p_lu = FluidLinearSolver().solve(mesh, g1, fl, 1e-6, fixed, pstar, fp)
     assert np.allclose(p_cg, p_lu, rtol=0, atol=1e-6 * 1e5)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_factor_solve_matches_an_independent_sparse_solve(dim, seed):
+    # the L D L^T solve of the SuperLU factor against scipy's spsolve of the same backward-Euler matrix
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import spsolve
+
+    x, r, box = disks(6, 16, seed(23)) if dim == 2 else spheres(4, seed(23))
+    fl = Fluid(a0=2e-5, bulk_modulus=2.2e9, **LUB)
+    mesh = build_fluid_mesh(x, r, box)
+    geo = fluid_geometry(mesh, x, box.lengths, r, fl)
+    fixed = np.zeros(mesh.n_domains, bool)
+    pstar = np.random.default_rng(seed(23)).uniform(0, 1e5, mesh.n_domains)
+    dt = 1e-6
+    p = FluidLinearSolver().solve(mesh, geo, fl, dt, fixed, pstar, np.zeros(mesh.n_domains))
+    a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
+    c = dt * geo.conductance
+    store = geo.volume / fl.bulk_modulus
+    lap = sp.coo_matrix((np.concatenate([c, c, -c, -c]), (np.concatenate([a, b, a, b]), np.concatenate([a, b, b, a]))),
+                        shape=(mesh.n_domains,) * 2)
+    ref = spsolve(sp.csc_matrix(sp.diags(store) + lap), store * pstar)
+    assert np.allclose(p, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
