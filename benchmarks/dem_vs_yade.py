@@ -21,7 +21,9 @@ runs YADE at poregas's dt).
 
 Prints both summaries side by side with the relative differences of the peak
 deviator stress and of the volumetric strain at the peak (the issue's target:
-within 10 %), poregas's volumetric strain at YADE's peak axial strain (the same
+within 10 %; the peak's strains of both curves by one function,
+``poregas.dem.triaxial.peak``: the vertex of a parabola fitted to the records
+within 5 % of the largest deviator, beside the largest record's, ``*_at_max``), poregas's volumetric strain at YADE's peak axial strain (the same
 comparison with the peak's position, which the noise of a flat peak moves, taken
 from the reference) and the rms gap between the curves, and writes to ``--out``: ``comparison.json``, both curves
 (``poregas_triaxial.csv``, ``yade_triaxial.csv``), the pack (``pack.xyzr``) and
@@ -32,7 +34,9 @@ codes). Run::
     NUMBA_THREADING_LAYER=omp NUMBA_NUM_THREADS=1 python benchmarks/dem_vs_yade.py --n 1000 --seed 1 --out /tmp/dem_vs_yade
 
 About 1,000 grains take a minute or two per code on one thread. ``--seeds 1 2 3``
-runs several packs and prints the mean relative differences too.
+runs several packs and prints the mean relative differences too. ``--reanalyse``
+reads the curves a run wrote under ``--out`` and compares their peaks again,
+without running either code.
 """
 
 from __future__ import annotations
@@ -51,8 +55,11 @@ from yade_dem import write_yade_packing, yade_triaxial, yade_version  # noqa: E4
 
 TARGET = 0.10  # the issue's tolerance on both compared quantities
 COMPARED = ("peak_deviator_stress", "volumetric_strain_at_peak")
+#: The peak's strains of the largest record alone (the old comparison; ill-conditioned on a flat top).
+AT_MAX = ("axial_strain_at_max", "volumetric_strain_at_max")
 SHOWN = ("n_grains", "dt", "consolidation_steps", "steps", "seconds", "porosity_start", "coordination_start",
-         "peak_deviator_stress", "axial_strain_at_peak", "volumetric_strain_at_peak", "peak_friction_angle_deg",
+         "peak_deviator_stress", "axial_strain_at_peak", "volumetric_strain_at_peak", *AT_MAX,
+         "peak_friction_angle_deg",
          "residual_friction_angle_deg", "final_volumetric_strain", "max_confining_error")
 
 
@@ -134,9 +141,12 @@ def yade_side(pack_file: Path, args, rate: float, dt: float | None, out: Path) -
                         dt_safety=args.yade_dt_safety, record_every=args.yade_record_every, rattler_below=3,
                         consolidation_friction=args.consolidation_friction,
                         out_dir=out, timeout=args.timeout)
+    from poregas.dem.triaxial import peak
+
     s = dict(res.summary)
     s["wall_seconds"] = time.perf_counter() - t
     c = {k: np.asarray(v) for k, v in res.curve.items()}
+    s.update(peak(c["axial_strain"], c["deviator_stress"], c["volumetric_strain"]))  # poregas's definition
     s["porosity_start"] = s["consolidation"]["porosity"]
     s["coordination_start"] = float(c["coordination"][0])
     s["final_volumetric_strain"] = float(c["volumetric_strain"][-1])
@@ -170,7 +180,7 @@ def curve_differences(pc: dict, yc: dict, peak_strain: float) -> dict:
     }
 
 
-PEAK_KEYS = ("peak_deviator_stress", "axial_strain_at_peak", "volumetric_strain_at_peak")
+PEAK_KEYS = ("peak_deviator_stress", "axial_strain_at_peak", "volumetric_strain_at_peak", *AT_MAX)
 
 
 def perturbed(pack, k: int, scale: float = 1e-12):
@@ -233,6 +243,54 @@ def plot(curves: list[tuple[str, dict, str]], path: Path, title: str) -> None:
     save_figure(fig, path)
 
 
+def compare_peaks(pc: dict, ps: dict, yc: dict, ys: dict) -> tuple[dict, dict]:
+    """Print both summaries side by side and the peak comparison; (relative differences, curve gaps).
+
+    The differences: :data:`COMPARED` (the peak by ``poregas.dem.triaxial.peak`` on both curves),
+    ``volumetric_strain_at_max`` (the largest record's, the old comparison) and poregas's volumetric strain at
+    YADE's peak axial strain.
+    """
+    diffs = {k: rel_diff(ps[k], ys[k]) for k in (*COMPARED, "volumetric_strain_at_max")}
+    curves = curve_differences(pc, yc, ys["axial_strain_at_peak"])
+    diffs["volumetric_strain_at_yade_peak_strain"] = rel_diff(curves["volumetric_strain_at_reference_peak"],
+                                                              ys["volumetric_strain_at_peak"])
+    print(f"{'':30s} {'poregas':>14s} {'YADE':>14s} {'rel. diff':>10s}")
+    for k in SHOWN:
+        a, b = ps.get(k), ys.get(k)
+        if a is None or b is None:
+            continue
+        d = rel_diff(float(a), float(b)) if k in diffs or k.startswith("peak") or k in AT_MAX else None
+        print(f"{k:30s} {float(a):14.6g} {float(b):14.6g} {'' if d is None else f'{100 * d:+9.2f}%'}")
+    print(f"  top of the curve (q within {100 * ps['peak_window']:g} % of its largest): axial strain "
+          f"{ps['peak_top'][0]:.4f}-{ps['peak_top'][1]:.4f} poregas, {ys['peak_top'][0]:.4f}-{ys['peak_top'][1]:.4f} YADE")
+    for k in (*COMPARED, "volumetric_strain_at_max"):
+        ok = abs(diffs[k]) <= TARGET
+        print(f"  {k}: poregas vs YADE {100 * diffs[k]:+.2f} % ({'within' if ok else 'OUTSIDE'} the {100 * TARGET:.0f} % target)")
+    print(f"  volumetric strain of poregas at YADE's peak axial strain: {curves['volumetric_strain_at_reference_peak']:.6g} "
+          f"({100 * diffs['volumetric_strain_at_yade_peak_strain']:+.2f} %)")
+    print(f"  curves' rms gap: deviator {100 * curves['rms_deviator']:.2f} % of YADE's peak, volumetric "
+          f"{100 * curves['rms_volumetric']:.2f} % of YADE's largest |volumetric strain|")
+    return diffs, curves
+
+
+def reanalyse(seed: int, out: Path) -> dict:
+    """The peak comparison of the curves a run wrote to ``out/seed<seed>`` (``poregas_triaxial.csv``,
+    ``yade_triaxial.csv``), both read by ``poregas.dem.triaxial.peak``; neither code runs."""
+    from poregas.dem.triaxial import peak
+    from poregas.io import read_csv
+
+    folder = out / f"seed{seed}"
+    curves, summaries = [], []
+    for name in ("poregas_triaxial.csv", "yade_triaxial.csv"):
+        c = {k: np.asarray(v, float) for k, v in read_csv(folder / name).items()}
+        curves.append(c)
+        summaries.append(peak(c["axial_strain"], c["deviator_stress"], c["volumetric_strain"]))
+    print(f"\nseed {seed} ({folder}, reanalysed)")
+    diffs, gaps = compare_peaks(curves[0], summaries[0], curves[1], summaries[1])
+    return {"seed": seed, "poregas": summaries[0], "yade": summaries[1], "relative_difference": diffs,
+            "curves": gaps, "within_target": {k: bool(abs(v) <= TARGET) for k, v in diffs.items()}}
+
+
 def compare_one(seed: int, args, out: Path) -> dict:
     from poregas.dem.job import TriaxialConfig
     from poregas.io import write_csv
@@ -249,26 +307,9 @@ def compare_one(seed: int, args, out: Path) -> dict:
     pc, ps = poregas_side(pack_file, args)
     write_csv(folder / "poregas_triaxial.csv", pc)
     yc, ys = yade_side(pack_file, args, rate, ps["dt"] if args.same_dt else None, folder)
-    diffs = {k: rel_diff(ps[k], ys[k]) for k in COMPARED}
-    curves = curve_differences(pc, yc, ys["axial_strain_at_peak"])
-    diffs["volumetric_strain_at_yade_peak_strain"] = rel_diff(curves["volumetric_strain_at_reference_peak"],
-                                                              ys["volumetric_strain_at_peak"])
     print(f"\nseed {seed}: {pack.n} spheres ({args.sample} sample), confining {args.confining:g} Pa, friction {args.friction}, "
           f"strain rate {rate:.4g} 1/s, damping {args.damping}")
-    print(f"{'':30s} {'poregas':>14s} {'YADE':>14s} {'rel. diff':>10s}")
-    for k in SHOWN:
-        a, b = ps.get(k), ys.get(k)
-        if a is None or b is None:
-            continue
-        d = rel_diff(float(a), float(b)) if k in COMPARED or k.startswith("peak") else None
-        print(f"{k:30s} {float(a):14.6g} {float(b):14.6g} {'' if d is None else f'{100 * d:+9.2f}%'}")
-    for k in COMPARED:
-        ok = abs(diffs[k]) <= TARGET
-        print(f"  {k}: poregas vs YADE {100 * diffs[k]:+.2f} % ({'within' if ok else 'OUTSIDE'} the {100 * TARGET:.0f} % target)")
-    print(f"  volumetric strain of poregas at YADE's peak axial strain: {curves['volumetric_strain_at_reference_peak']:.6g} "
-          f"({100 * diffs['volumetric_strain_at_yade_peak_strain']:+.2f} %)")
-    print(f"  curves' rms gap: deviator {100 * curves['rms_deviator']:.2f} % of YADE's peak, volumetric "
-          f"{100 * curves['rms_volumetric']:.2f} % of YADE's largest |volumetric strain|")
+    diffs, curves = compare_peaks(pc, ps, yc, ys)
     plot([("poregas", pc, "k-"), ("YADE 2023.02", yc, "r--")], folder / "dem_vs_yade.png",
          f"triaxial, {pack.n} spheres, mu = {args.friction}, s3 = {args.confining:g} Pa, seed {seed}")
     spread = round_off_spread(pack, args, rate, folder, ps, ys) if args.perturbed else None
@@ -308,6 +349,8 @@ def main(argv: list[str] | None = None) -> None:
                          "(round-off): the spread of each code's own peak (default 0)")
     ap.add_argument("--timeout", type=float, default=3600.0, help="seconds allowed for one YADE run")
     ap.add_argument("--out", default="dem_vs_yade", help="output folder")
+    ap.add_argument("--reanalyse", action="store_true",
+                    help="compare the peaks of the curves already under --out (per seed) without running the codes")
     args = ap.parse_args(argv)
     if args.wall_friction is None:
         args.wall_friction = args.friction
@@ -316,20 +359,20 @@ def main(argv: list[str] | None = None) -> None:
 
     out = Path(args.out)
     print(f"YADE {yade_version()}; poregas on one thread (NUMBA_NUM_THREADS) against YADE -j1")
-    runs = [compare_one(seed, args, out) for seed in args.seeds]
+    runs = [reanalyse(seed, out) if args.reanalyse else compare_one(seed, args, out) for seed in args.seeds]
     result = {"runs": runs, "target": TARGET, "parameters": vars(args)}
     if len(runs) > 1:
         mean = {k: float(np.mean([r["relative_difference"][k] for r in runs]))
-                for k in (*COMPARED, "volumetric_strain_at_yade_peak_strain")}
-        for k in ("peak_deviator_stress", "volumetric_strain_at_peak"):
+                for k in (*COMPARED, "volumetric_strain_at_max", "volumetric_strain_at_yade_peak_strain")}
+        for k in ("peak_deviator_stress", "volumetric_strain_at_peak", "volumetric_strain_at_max"):
             a = np.mean([r["poregas"][k] for r in runs])
             b = np.mean([r["yade"][k] for r in runs])
             mean[f"{k}_of_means"] = rel_diff(float(a), float(b))
         result["mean_relative_difference"] = mean
         print("\nover seeds " + " ".join(map(str, args.seeds)) + ": "
               + ", ".join(f"{k} {100 * v:+.2f} %" for k, v in mean.items()))
-    write_json(out / "comparison.json", result)
-    print(f"\nwrote {out / 'comparison.json'} and per-seed curves and PNGs under {out}")
+    write_json(out / ("reanalysis.json" if args.reanalyse else "comparison.json"), result)
+    print(f"\nwrote {out / ('reanalysis.json' if args.reanalyse else 'comparison.json')} (per-seed curves and PNGs under {out})")
 
 
 if __name__ == "__main__":

@@ -39,7 +39,11 @@ periodic cell; the deviator is ``q = s1 - s3``; the mobilised friction angle
 (Mohr–Coulomb, cohesionless) is ``sin(phi) = (s1 - s3) / (s1 + s3)``; strains
 are measured from the end of consolidation. The peak friction angle is that of
 the largest ``q``; the residual one is the mean over the last fifth of the
-loading (records with axial strain at least 80 % of the final one).
+loading (records with axial strain at least 80 % of the final one). The strains
+at the peak are those of :func:`peak`: the vertex of a parabola fitted to the
+top of the curve (every record within :data:`PEAK_WINDOW`, 5 %, of the largest
+``q``), not of the single largest record, whose position on a flat top is set
+by noise.
 """
 
 from __future__ import annotations
@@ -56,15 +60,17 @@ from .control import Control
 from .material import Material
 from .simulation import DEMResult, DEMSimulation
 
-__all__ = ["CELL_SERVO", "CURVE_COLUMNS", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "VTK_EVERY", "WALL_SERVO", "Frame",
+__all__ = ["CELL_SERVO", "CURVE_COLUMNS", "PEAK_WINDOW", "RESIDUAL_FRACTION", "UNBALANCED_TOL", "VTK_EVERY", "WALL_SERVO", "Frame",
            "TriaxialResult",
            "TriaxialSchedule", "boundary_sample", "frame_of", "friction_angle_deg",
-           "peak_and_residual", "run_triaxial", "sample_packing", "wall_sample"]
+           "peak", "peak_and_residual", "run_triaxial", "sample_packing", "wall_sample"]
 
 #: The leading columns of ``triaxial.csv``, in order (more follow them).
 CURVE_COLUMNS = ("axial_strain", "deviator_stress", "volumetric_strain", "confining_stress", "coordination")
 #: The residual friction angle is the mean over the records with axial strain >= (1 - this) x the final one.
 RESIDUAL_FRACTION = 0.2
+#: The top of the curve :func:`peak` fits: the records around the largest deviator within this fraction of it.
+PEAK_WINDOW = 0.05
 _AX = "xyz"
 #: Unbalanced-force ratio that ends consolidation: YADE's usual 0.01 between walls; 0.05 in a stress-controlled
 #: periodic cell, whose servo keeps a floor of 0.03-0.04 there (measured: 150 equal spheres, mu = 0.5, s3 / E = 1e-3,
@@ -385,15 +391,77 @@ def _curve(rows: list, start: int, schedule: TriaxialSchedule) -> dict[str, np.n
     }
 
 
-def peak_and_residual(curve: dict[str, np.ndarray], confining: float | None = None) -> dict:
-    """Peak deviator and its friction angle, strains at the peak, the residual angle of the last fifth, and the
-    largest relative departure of s3 from ``confining`` (default: its first value)."""
-    q, phi, ea = curve["deviator_stress"], curve["friction_angle_deg"], curve["axial_strain"]
+def peak(axial_strain, deviator_stress, volumetric_strain, window: float = PEAK_WINDOW) -> dict:
+    """The peak of a stress-strain curve: the largest deviator and the strains at the top of the curve.
+
+    The top is the contiguous run of records around the largest ``q`` whose
+    ``q`` is at least ``(1 - window) max q``. A parabola fitted to it by least
+    squares gives the peak's axial strain (its vertex, kept inside the top; the
+    largest record's if the fit is not concave) and the volumetric strain there
+    (linear interpolation between records). The largest record alone is
+    ill-conditioned where the top is flat: a dense sample keeps ``q`` within 1 %
+    of its maximum over 0.3-1.7 % of axial strain while it dilates at 0.6-1.2
+    volumetric per axial, so noise (or round-off) moves that record from one end
+    of the plateau to the other and its volumetric strain by a factor 2 (see
+    ``benchmarks/README.md``, DEM against YADE); the parabola is set by every record
+    of the top and by its flanks. The same function reads YADE's curve in
+    ``benchmarks/dem_vs_yade.py``. O(n).
+
+    Parameters
+    ----------
+    axial_strain, deviator_stress, volumetric_strain : array_like, shape (n,)
+        The curve, axial strain increasing.
+    window : float
+        Depth of the top, a fraction of the largest ``q`` in (0, 1).
+
+    Returns
+    -------
+    dict
+        ``peak_deviator_stress`` (the largest ``q``), ``axial_strain_at_peak`` and
+        ``volumetric_strain_at_peak`` (the parabola's), ``peak_index`` (the largest
+        record), ``axial_strain_at_max`` and ``volumetric_strain_at_max`` (that
+        record's), ``peak_top`` (the top's first and last axial strain) and
+        ``peak_window``.
+
+    Examples
+    --------
+    >>> ea = np.linspace(0.0, 0.1, 101)
+    >>> q = 1.0 - 100.0 * (ea - 0.0437) ** 2          # a parabola with its vertex between records
+    >>> p = peak(ea, q, -ea)
+    >>> round(p["axial_strain_at_peak"], 12), round(p["volumetric_strain_at_peak"], 12), p["axial_strain_at_max"]
+    (0.0437, -0.0437, 0.044)
+    """
+    ea, q, ev = (np.asarray(a, dtype=float).reshape(-1) for a in (axial_strain, deviator_stress, volumetric_strain))
+    if not ea.size or ea.shape != q.shape or ea.shape != ev.shape:
+        raise ValueError("peak: axial_strain, deviator_stress and volumetric_strain must be non-empty and equally long")
+    if isinstance(window, bool) or not np.isfinite(window) or not 0.0 < window < 1.0:
+        raise ValueError(f"peak: window must be in (0, 1), got {window!r}")
     k = int(np.argmax(q))
+    level = q[k] - window * abs(q[k])
+    below = np.flatnonzero(q < level)
+    lo = int(below[below < k].max()) + 1 if np.any(below < k) else 0
+    hi = int(below[below > k].min()) if np.any(below > k) else ea.size
+    e, top = ea[lo:hi], q[lo:hi]
+    at = float(ea[k])
+    if e.size >= 3 and e[-1] > e[0]:
+        mid, half = 0.5 * (e[0] + e[-1]), 0.5 * (e[-1] - e[0])
+        c2, c1, _ = np.polyfit((e - mid) / half, top, 2)
+        if c2 < 0:
+            at = float(np.clip(mid - half * c1 / (2.0 * c2), e[0], e[-1]))
+    return {"peak_deviator_stress": float(q[k]), "axial_strain_at_peak": at,
+            "volumetric_strain_at_peak": float(np.interp(at, e, ev[lo:hi])), "peak_index": k,
+            "axial_strain_at_max": float(ea[k]), "volumetric_strain_at_max": float(ev[k]),
+            "peak_top": [float(e[0]), float(e[-1])], "peak_window": float(window)}
+
+
+def peak_and_residual(curve: dict[str, np.ndarray], confining: float | None = None) -> dict:
+    """:func:`peak` and the friction angle of the largest deviator, the residual angle of the last fifth, and the
+    largest relative departure of s3 from ``confining`` (default: its first value)."""
+    phi, ea = curve["friction_angle_deg"], curve["axial_strain"]
+    top = peak(ea, curve["deviator_stress"], curve["volumetric_strain"])
     tail = ea >= (1.0 - RESIDUAL_FRACTION) * ea[-1]
     ref = curve["confining_stress"][0] if confining is None else confining
-    return {"peak_deviator_stress": float(q[k]), "peak_friction_angle_deg": float(phi[k]),
-            "axial_strain_at_peak": float(ea[k]), "volumetric_strain_at_peak": float(curve["volumetric_strain"][k]),
+    return {**top, "peak_friction_angle_deg": float(phi[top["peak_index"]]),
             "residual_friction_angle_deg": float(np.mean(phi[tail])),
             "residual_from_axial_strain": float((1.0 - RESIDUAL_FRACTION) * ea[-1]),
             "max_confining_error": float(np.max(np.abs(curve["confining_stress"] / ref - 1.0)))}
