@@ -31,7 +31,17 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    in the contacts (rattlers, which carry no load, are left out: local damping
    acts on the net force and cannot slow a grain flying free in its cage). If
    that has not happened within 50,000 steps (wide frictionless distributions),
-   the rest goes on from the same state with local damping :data:`REST_DAMPING` (0.7).
+   the rest goes on from the same state with local damping :data:`REST_DAMPING` (0.7)
+   and kinetic damping (every grain's velocity zeroed just past each peak of the
+   kinetic energy, checked every :data:`KINETIC_CHECK` steps; Cundall's kinetic damping
+   of dynamic relaxation). Local damping takes a fraction of each grain's net force,
+   so it hardly slows the soft collective modes of a frictionless pack near
+   isostaticity, whose net forces are small: measured on Table 1's S0 1.64 at mu = 0
+   (500 grains), the pack was in force balance (unbalanced 0.004) with its porosity
+   settled (0.3247 over the last 50,000 steps) but kept a kinetic energy 1-3e-3 of the
+   elastic one for 100,000 steps at damping 0.7, 90 % of it in grains of 4 or more
+   contacts (not rattlers, not the density-scaled grains: 1e-6 of it); kinetic damping
+   brought the same state to rest in 8,500 steps.
 
 Throughout, grains smaller than :data:`MASS_SCALING` (half) the mean radius are
 density-scaled (:func:`poregas.dem.material.scaled_masses`): their masses are
@@ -62,7 +72,7 @@ from .grains import pair_overlaps
 from .material import Material, grain_inertia, grain_mass
 from .simulation import DEMSimulation
 
-__all__ = ["MAX_STRAIN_PER_STEP", "REST_DAMPING", "REST_KINETIC", "REST_STRAIN_PER_STEP", "REST_STRESS_TOL",
+__all__ = ["KINETIC_CHECK", "MAX_STRAIN_PER_STEP", "REST_DAMPING", "REST_KINETIC", "REST_STRAIN_PER_STEP", "REST_STRESS_TOL",
            "REST_UNBALANCED", "START_FRACTION", "CompactionResult", "coordination_number", "dem_compaction"]
 
 #: Packing fraction of the dilute random start, per dimension (below random loose packing: 0.55 / 0.77).
@@ -81,6 +91,9 @@ _REST_FIRST = 100  # records of rest at the compaction's damping before the stro
 #: Local damping of the rest phase when the compaction's (0.1) has not brought the pack to rest in 50,000 steps
 #: (measured: frictionless S0 1.25 packs of 500 grains kept an unbalanced force ratio of 0.15).
 REST_DAMPING = 0.7
+#: Time steps between two checks of the kinetic energy under kinetic damping (the strongly damped rest): velocities
+#: and angular velocities are zeroed when it has fallen since the last check.
+KINETIC_CHECK = 25
 #: ... with the mean stress within this fraction of the target ...
 REST_STRESS_TOL = 0.05
 #: Cap on the cell's strain per time step while the pack comes to rest: the servo still holds the stress, but its
@@ -196,12 +209,38 @@ def _servo_to(sim: DEMSimulation, servo: Control, pressure: float, max_records: 
                      f"{max_records * _RECORD} time steps (stresses {s.tolist()})")
 
 
-def _rest(sim: DEMSimulation, rest: Control, pressure: float, max_records: int) -> tuple[dict, float]:
+def _kinetic_energy(sim: DEMSimulation) -> float:
+    """Kinetic energy of every grain with the masses and inertias it moves with (density-scaled ones). O(n)."""
+    s = sim.state
+    return float(np.sum(sim.mass * np.einsum("ij,ij->i", s.v, s.v))
+                 + np.sum(sim.inertia * np.einsum("ij,ij->i", s.w, s.w)))
+
+
+def _kinetically_damped(sim: DEMSimulation, control: Control, n_steps: int, check: int = KINETIC_CHECK) -> dict:
+    """``n_steps`` under ``control`` with kinetic damping: every ``check`` steps, if the kinetic energy has fallen
+    since the last check (a peak has passed), every velocity and angular velocity is set to zero. The row of the
+    end. Only removes energy; the static equilibria are those of the undamped system. Cost: that of the steps
+    plus O(n) per check."""
+    last = _kinetic_energy(sim)
+    for done in range(0, n_steps, check):
+        sim.advance(min(check, n_steps - done), control, return_row=False)
+        energy = _kinetic_energy(sim)
+        if energy < last:
+            sim.state.v[:] = 0.0
+            sim.state.w[:] = 0.0
+            energy = 0.0
+        last = energy
+    return sim.row()
+
+
+def _rest(sim: DEMSimulation, rest: Control, pressure: float, max_records: int,
+          kinetic_damping: bool = False) -> tuple[dict, float]:
     """Relax under the slow servo until at rest (:data:`REST_UNBALANCED`, :data:`REST_KINETIC`, the mean stress
-    within :data:`REST_STRESS_TOL` of ``pressure``); the last row and its kinetic ratio."""
+    within :data:`REST_STRESS_TOL` of ``pressure``), with :func:`_kinetically_damped` records if
+    ``kinetic_damping``; the last row and its kinetic ratio."""
     kinetic = np.inf
     for _ in range(max_records):
-        row = sim.advance(_RECORD, rest)
+        row = _kinetically_damped(sim, rest, _RECORD) if kinetic_damping else sim.advance(_RECORD, rest)
         elastic = row["elastic_energy"]
         kinetic, unbalanced = _loaded_balance(sim)
         kinetic = kinetic / elastic if elastic > 0 else np.inf
@@ -266,9 +305,9 @@ def dem_compaction(start: Packing, friction: float, *, pressure: float = 1e-4, m
     compaction_steps = int(sim.state.step)
     try:
         row, kinetic = _rest(sim, rest, pressure, _REST_FIRST)
-    except ValueError:  # not at rest yet (wide frictionless distributions): go on with strong damping
+    except ValueError:  # not at rest yet (wide frictionless distributions): go on with strong and kinetic damping
         sim = _damped(sim, grains, material)
-        row, kinetic = _rest(sim, rest, pressure, max_records)
+        row, kinetic = _rest(sim, rest, pressure, max_records, kinetic_damping=True)
     s = sim.state
     box = Box(s.lengths * scale, periodic=True)
     pack = Packing(box.wrap(s.x * scale), start.radii.copy(), box)
