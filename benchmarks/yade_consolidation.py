@@ -18,6 +18,12 @@ the one ``TriaxialStressController`` calls vertical)::
     rest_steps     steps of the dry consolidation (all walls servo'd to ``confining``)
     steps          steps of the consolidation after the load step
     record_every   steps between two rows
+    permeability_factor   FlowEngine.permeabilityFactor, a uniform multiplier of YADE's throat conductances
+                   (default 1: YADE's own law)
+
+Before the load step, YADE's own permeability of the consolidated sample is measured: the
+top and bottom walls drained at 1 Pa and 0 (the fluid incompressible, one step),
+``k = mu Q H / (A dp)`` with Q the flux through the top wall (``getBoundaryFlux``).
 
 The fluid is ``FlowEngine`` (CHOLMOD, ``useSolver=3``, one thread): its own pore
 network (regular triangulation of the spheres, walls as boundaries), its own
@@ -29,7 +35,8 @@ cell), the top wall servo'd by ``TriaxialStressController`` to ``confining + loa
 fluid's push is zero, so that is the total stress there, as in poregas).
 
 Writes ``out_csv`` (``time, settlement, top_stress, mean_pressure``, time from the
-step) and ``out_json`` (steps, seconds, cells, the final settlement, dt).
+step) and ``out_json`` (steps, seconds, cells, the final settlement, dt, the measured
+``permeability``, the sample's ``height`` and cross-section ``area``).
 """
 
 import json
@@ -41,7 +48,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # _yade_common beside this script
 from _yade_common import read_config, read_xyzr  # noqa: E402
 
-cfg = read_config(sys.argv[1])
+cfg = read_config(sys.argv[1], {"permeability_factor": 1.0})
 spheres = read_xyzr(cfg["packing"])[0]  # walls, not a periodic cell: a "# box:" line is not used
 
 mat = O.materials.append(FrictMat(young=cfg["young"], poisson=cfg["stiffness_ratio"],
@@ -58,7 +65,8 @@ triax = TriaxialStressController(wall_left_id=wall_ids[0], wall_right_id=wall_id
                                  wall_top_id=wall_ids[3], wall_back_id=wall_ids[4], wall_front_id=wall_ids[5],
                                  internalCompaction=False, stressMask=7, goal1=-conf, goal2=-conf, goal3=-conf,
                                  thickness=0.0, max_vel=1.0, label="triax")
-flow = FlowEngine(dead=True, label="flow", useSolver=3, multithread=False)
+flow = FlowEngine(dead=True, label="flow", useSolver=3, multithread=False,
+                  permeabilityFactor=cfg["permeability_factor"])
 O.engines = [
     ForceResetter(),
     InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
@@ -71,16 +79,30 @@ O.engines = [
 O.dt = cfg["dt"]
 O.run(cfg["rest_steps"], True)
 
-# oedometric: lateral walls fixed, the top wall servo'd to the total stress; the fluid switched on
+# YADE's permeability of the consolidated sample: steady flow between the drained top and bottom walls
 triax.stressMask = 2
 triax.goal1 = triax.goal3 = 0.0
-triax.goal2 = -(conf + cfg["load"])
+triax.goal2 = -conf
 flow.dead = False
-flow.fluidBulkModulus = cfg["bulk_modulus"]
+flow.fluidBulkModulus = 0.0
 flow.viscosity = cfg["viscosity"]
+flow.boundaryUseMaxMin = [0, 0, 0, 0, 0, 0]
+flow.bndCondIsPressure = [0, 0, 1, 1, 0, 0]
+flow.bndCondValue = [0, 0, 0, 1.0, 0, 0]
+flow.updateTriangulation = True
+O.run(1, True)
+height = O.bodies[wall_ids[3]].state.pos[1] - O.bodies[wall_ids[2]].state.pos[1]
+area = (O.bodies[wall_ids[1]].state.pos[0] - O.bodies[wall_ids[0]].state.pos[0]) * \
+    (O.bodies[wall_ids[5]].state.pos[2] - O.bodies[wall_ids[4]].state.pos[2])
+flux = abs(flow.getBoundaryFlux(wall_ids[3]))
+permeability = cfg["viscosity"] * flux * height / (area * 1.0)
+
+# oedometric: lateral walls fixed, the top wall servo'd to the total stress; the fluid switched on
+triax.goal2 = -(conf + cfg["load"])
+flow.fluidBulkModulus = cfg["bulk_modulus"]
 flow.bndCondIsPressure = [0, 0, 0, 1, 0, 0]
 flow.bndCondValue = [0, 0, 0, 0, 0, 0]
-flow.boundaryUseMaxMin = [0, 0, 0, 0, 0, 0]
+flow.updateTriangulation = True
 flow.meshUpdateInterval = 200
 flow.defTolerance = 0.3
 top = O.bodies[wall_ids[3]]
@@ -103,6 +125,8 @@ with open(cfg["out_csv"] + ".tmp", "w") as fh:
 os.replace(cfg["out_csv"] + ".tmp", cfg["out_csv"])
 result = {"code": "yade", "yade_version": version, "n_grains": len(spheres), "steps": cfg["steps"],
           "seconds": seconds, "n_cells": flow.nCells(), "dt": O.dt, "final_settlement": rows[-1][1],
+          "permeability": permeability, "height": height, "area": area,
+          "permeability_factor": cfg["permeability_factor"],
           "config": cfg}
 with open(cfg["out_json"] + ".tmp", "w") as fh:
     json.dump(result, fh, indent=2)
