@@ -9,12 +9,15 @@ threshold curvature C = kappa R_avg. One numba thread by default.
 
     NUMBA_NUM_THREADS=1 NUMBA_THREADING_LAYER=omp python benchmarks/dem_packing_table.py [--n 500] [--seeds 1 2]
 
-Prints a Markdown table (one row per pack and seed, then the means).
+Prints a Markdown table (one row per pack and seed, then the means): the packing's
+wall seconds and CPU seconds (``time.process_time``, all threads of this process),
+with the load average at the start of the run (the machine may be shared).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -23,6 +26,7 @@ from poregas.dem.compaction import coordination_number
 from poregas.drainage import drain
 from poregas.network import extract_network
 from poregas.packing import TABLE1, generate_packing
+from poregas.threads import threading_layer
 
 EQUAL_MU = (0.0, 0.2, 0.5, 1.0)
 TABLE_MU = (0.0, 0.5)
@@ -44,15 +48,15 @@ def _measure(n, dist, mean_radius, seed, method, mu):
     kw = {"distribution": dist} if dist is not None else {}
     if mean_radius is not None:
         kw["mean_radius"] = mean_radius
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     if method == "dem":
         pack = generate_packing(n, seed=seed, method="dem", friction=mu, **kw)
     else:
         pack = generate_packing(n, seed=seed, **kw)
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     res = drain(extract_network(pack), sources=3, seed=seed)
     z = coordination_number(pack) if method == "dem" else float("nan")
-    return pack.porosity, z, res.threshold_curvature, seconds
+    return pack.porosity, z, res.threshold_curvature, seconds, cpu
 
 
 def main() -> None:
@@ -64,9 +68,12 @@ def main() -> None:
     ap.add_argument("--packs", type=int, nargs="+", default=None,
                     help="only these Table 1 packs (numbers as in poregas.packing.TABLE1, e.g. 52 56)")
     args = ap.parse_args()
-    print(f"n = {args.n}, seeds {args.seeds}")
-    print("| pack | method | mu | porosity | coordination | drainage threshold C | seconds (packing) |")
-    print("|---|---|---|---|---|---|---|")
+    import numba
+
+    print(f"n = {args.n}, seeds {args.seeds}, numba {numba.get_num_threads()} thread(s), "
+          f"load average {os.getloadavg()[0]:.1f}")
+    print("| pack | method | mu | porosity | coordination | drainage threshold C | seconds (packing) | CPU seconds |")
+    print("|---|---|---|---|---|---|---|---|")
     for name, dist, mean_radius, mus in _cases(not args.skip_equal, args.min_sorting, args.packs):
         for method, mu in [("jam", None)] + [("dem", m) for m in mus]:
             vals = []
@@ -74,14 +81,15 @@ def main() -> None:
                 try:
                     vals.append(_measure(args.n, dist, mean_radius, seed, method, mu))
                 except ValueError as exc:
-                    print(f"| {name} | {method} | {mu} | failed: {exc} |||")
+                    print(f"| {name} | {method} | {mu} | failed: {exc} |||||")
                     continue
             if not vals:
                 continue
             a = np.array(vals)
             mean, spread = a.mean(axis=0), a.std(axis=0)
             print(f"| {name} | {method} | {'-' if mu is None else mu} | {mean[0]:.4f} ± {spread[0]:.4f} | "
-                  f"{mean[1]:.2f} | {mean[2]:.2f} ± {spread[2]:.2f} | {mean[3]:.0f} |", flush=True)
+                  f"{mean[1]:.2f} | {mean[2]:.2f} ± {spread[2]:.2f} | {mean[3]:.0f} | {mean[4]:.0f} |", flush=True)
+    print(f"load average at the end {os.getloadavg()[0]:.1f}; numba threading layer {threading_layer()}")
 
 
 if __name__ == "__main__":
