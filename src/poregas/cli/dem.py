@@ -48,8 +48,9 @@ def register(sub) -> None:
         "stress-controlled periodic cell), then axial compression at a constant strain rate with the lateral "
         "stress held at --confining (3D: triaxial; 2D: biaxial). Writes triaxial.csv (axial_strain, "
         "deviator_stress, volumetric_strain, confining_stress, coordination, ...), summary.json "
-        "(peak_friction_angle_deg, residual_friction_angle_deg, peak_deviator_stress, n_grains, steps, seconds, dt, "
-        "...) and plots. With a pore-fluid network (the options below): uniaxial pressurization (Fig. 18), isochoric "
+        "(peak_friction_angle_deg, residual_friction_angle_deg, peak_deviator_stress, axial_strain_at_peak and "
+        "volumetric_strain_at_peak at the vertex of a parabola fitted to the records within 5 % of the largest "
+        "deviator, n_grains, steps, seconds, dt, ...) and plots. With a pore-fluid network (the options below): uniaxial pressurization (Fig. 18), isochoric "
         "pressurization (Fig. 15-16), drained consolidation (Fig. 19), multistep inflow-outflow (Fig. 17). SI units; "
         "stresses and strains compression positive.",
     )
