@@ -42,6 +42,7 @@ from scipy.spatial import ConvexHull, Delaunay, QhullError
 from ..packing.box import Box
 from ..packing.packing import degenerate_message
 from .geometry import simplex_volume
+from .threadpool import map_rows, map_threads
 
 #: Local vertex indices of the face opposite vertex j of a tetrahedron (scipy's neighbour convention).
 FACE_VERTICES = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]], dtype=np.int64)
@@ -124,7 +125,7 @@ def _triangulate(
     return simplices, index[hull.neighbors[lower]]
 
 
-def _sphere_centres(pos: np.ndarray, radii: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+def _sphere_centres(pos: np.ndarray, radii: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Circumcentres (orthocentres if ``radii``) and squared radii of d-simplices (T, d + 1, d)."""
     a = pos[:, 1:] - pos[:, :1]  # (T, d, d)
     rhs = np.einsum("tij,tij->ti", a, a)
@@ -217,26 +218,13 @@ def _slab_cells(
     g, s = grain[simp], shift[simp]
     pos = pts[simp]
     del pts, grain, shift, simp
-    vol = simplex_volume(pos)
-    centre, r2 = _sphere_centres(pos, radii[g] if regular else None)
+    vol = map_rows(simplex_volume, pos)
+    centre, r2 = map_rows(_sphere_centres, pos, radii[g]) if regular else map_rows(_sphere_centres, pos)
     reach = np.sqrt(np.maximum(r2 + (float(radii.max()) ** 2 if regular else 0.0), 0.0))
     room = np.minimum(centre - (lower - width), upper + width - centre).min(axis=1)
     proven = bool(np.all(np.isfinite(centre)) and np.all(reach < room))
     short = np.where(np.isfinite(reach - room), reach - room, 0.0)
     return _Slab(g, s, pos, vol, proven, float(short.max(initial=0.0)))
-
-
-def _map_slabs(fn, items: list) -> list:
-    """``[fn(x) for x in items]``, run in up to numba's thread count of threads, results in input order."""
-    import numba
-
-    workers = min(len(items), max(1, int(numba.get_num_threads())))
-    if workers == 1:
-        return [fn(x) for x in items]
-    from concurrent.futures import ThreadPoolExecutor
-
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(fn, items))
 
 
 def periodic_cells(
@@ -308,7 +296,7 @@ def periodic_cells(
         lo[0], hi[0] = edges[i], edges[i + 1]
         bounds.append((lo, hi, edges[i] if i else -np.inf, edges[i + 1] if i + 1 < n_slabs else np.inf))
     for _ in range(max_tries):
-        parts = _map_slabs(partial(_slab_cells, centers, radii, box, width=width, regular=regular), bounds)
+        parts = map_threads(partial(_slab_cells, centers, radii, box, width=width, regular=regular), bounds)
         g = np.concatenate([p.grains for p in parts]) if n_slabs > 1 else parts[0].grains
         s = np.concatenate([p.shifts for p in parts]) if n_slabs > 1 else parts[0].shifts
         pos = np.concatenate([p.positions for p in parts]) if n_slabs > 1 else parts[0].positions

@@ -23,6 +23,7 @@ import numpy as np
 
 from . import _kernels
 from .tessellation import EDGE_VERTICES, FACE_VERTICES_2D, Cells, TessellationError, _codes, face_vertices
+from .threadpool import stable_lexsort
 
 
 @dataclass
@@ -84,17 +85,16 @@ def _stable_order(key: np.ndarray) -> np.ndarray:
     """``np.lexsort(key.T[::-1])`` (rows in ascending lexicographic order, stable), with fewer sort keys.
 
     Codes are >= 0, so the first two columns fold into one int64 key when their
-    range allows: one stable argsort for edges, a two-key lexsort for faces.
+    range allows: one key for edges, two for faces; sorted in bands of that key
+    in threads (:func:`poregas.network.threadpool.stable_lexsort`, the same permutation).
     """
     if len(key) == 0:
         return np.zeros(0, dtype=np.int64)
     span = int(key.max()) + 1
     if span > 3_000_000_000:  # span**2 would overflow int64
-        return np.lexsort(key.T[::-1])
+        return stable_lexsort(key.T[::-1])
     hi = key[:, 0] * span + key[:, 1]
-    if key.shape[1] == 2:
-        return np.argsort(hi, kind="stable")
-    return np.lexsort(tuple(key[:, j] for j in range(key.shape[1] - 1, 1, -1)) + (hi,))
+    return stable_lexsort(tuple(key[:, j] for j in range(key.shape[1] - 1, 1, -1)) + (hi,))
 
 
 def _keys(cells: Cells, local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
