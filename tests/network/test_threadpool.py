@@ -23,13 +23,18 @@ def cells(seed):
     return rng.uniform(0, 5, (9_500, 4, 3)), rng.uniform(0.2, 0.7, (9_500, 4))
 
 
-@pytest.mark.parametrize("name", ["tetra_volume", "pore_volume", "face_open_area", "centres", "orthocentres"])
+@pytest.mark.parametrize(
+    "name", ["tetra_volume", "pore_volume", "face_open_area", "centres", "orthocentres"]
+)
 def test_map_rows_is_bit_identical(two_workers, cells, name):
     pos, r = cells
     fn, args = {
         "tetra_volume": (geometry.tetra_volume, (pos,)),
         "pore_volume": (geometry.pore_volume, (pos, r)),
-        "face_open_area": (geometry.face_open_area, (np.ascontiguousarray(pos[:, :3]), np.ascontiguousarray(r[:, :3]))),
+        "face_open_area": (
+            geometry.face_open_area,
+            (np.ascontiguousarray(pos[:, :3]), np.ascontiguousarray(r[:, :3])),
+        ),
         "centres": (_sphere_centres, (pos,)),
         "orthocentres": (_sphere_centres, (pos, r)),
     }[name]
@@ -44,12 +49,24 @@ def test_map_rows_is_bit_identical(two_workers, cells, name):
 def test_stable_lexsort_is_lexsort(two_workers, seed, span):
     rng = np.random.default_rng(seed(4))
     k = rng.integers(0, span, (5_000, 3))
-    for keys in [(k[:, 2], k[:, 0] * span + k[:, 1]), (k[:, 0],), (k[:, 1], np.zeros(len(k), np.int64))]:
+    for keys in [
+        (k[:, 2], k[:, 0] * span + k[:, 1]),
+        (k[:, 0],),
+        (k[:, 1], np.zeros(len(k), np.int64)),
+    ]:
         np.testing.assert_array_equal(threadpool.stable_lexsort(keys), np.lexsort(keys))
 
 
 def test_map_threads_keeps_the_order(two_workers):
-    assert threadpool.map_threads(lambda x: x * x, list(range(7))) == [0, 1, 4, 9, 16, 25, 36]
+    assert threadpool.map_threads(lambda x: x * x, list(range(7))) == [
+        0,
+        1,
+        4,
+        9,
+        16,
+        25,
+        36,
+    ]
 
 
 def test_workers_follow_numba():

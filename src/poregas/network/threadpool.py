@@ -56,9 +56,13 @@ def map_rows(fn: Callable, *arrays: np.ndarray) -> np.ndarray | tuple[np.ndarray
     if n <= ROW_BLOCK or workers() == 1:
         return fn(*arrays)
     starts = range(0, n, ROW_BLOCK)
-    parts = map_threads(lambda a: fn(*(x[a:a + ROW_BLOCK] for x in arrays)), list(starts))
+    parts = map_threads(
+        lambda a: fn(*(x[a : a + ROW_BLOCK] for x in arrays)), list(starts)
+    )
     if isinstance(parts[0], tuple):
-        return tuple(np.concatenate([p[j] for p in parts]) for j in range(len(parts[0])))
+        return tuple(
+            np.concatenate([p[j] for p in parts]) for j in range(len(parts[0]))
+        )
     return np.concatenate(parts)
 
 
@@ -76,7 +80,11 @@ def stable_lexsort(keys: Sequence[np.ndarray]) -> np.ndarray:
     k = workers()
     if k == 1 or n < 2 * ROW_BLOCK:
         return np.lexsort(tuple(keys))
-    cuts = np.unique(np.quantile(primary[:: max(1, n // 100_000)], np.arange(1, k) / k, method="lower"))
+    cuts = np.unique(
+        np.quantile(
+            primary[:: max(1, n // 100_000)], np.arange(1, k) / k, method="lower"
+        )
+    )
     band = np.searchsorted(cuts, primary, side="right")
     rows = [np.flatnonzero(band == b) for b in range(len(cuts) + 1)]
     del band
