@@ -95,3 +95,16 @@ def test_peak_and_residual_gives_the_fitted_strains_and_the_friction_angle_of_th
 def test_bad_input_is_one_line_naming_the_argument(args, kwargs, message):
     with pytest.raises(ValueError, match=message):
         peak(*args, **kwargs)
+
+
+def test_the_figures_mark_the_fitted_peak_and_the_top_it_was_fitted_to():
+    from poregas.plots.dem import deviator_figure, volumetric_figure
+
+    ea = np.linspace(0.0, 0.1, 401)
+    curve = {"axial_strain": ea, "deviator_stress": _top(ea, 0.04213, 0.01), "volumetric_strain": 0.01 - 0.8 * ea}
+    p = peak(curve["axial_strain"], curve["deviator_stress"], curve["volumetric_strain"])
+    labels = [t.get_text() for t in deviator_figure(curve, peak=p).axes[0].get_legend().get_texts()]
+    assert any("fitted peak, axial strain 4.21 %" in t for t in labels) and any("top (q within 5 %)" in t for t in labels)
+    ax = volumetric_figure(curve, peak=p).axes[0]
+    x, y = ax.lines[-1].get_data()
+    assert x[0] == pytest.approx(4.213) and y[0] == pytest.approx(100.0 * (0.01 - 0.8 * 0.04213))

@@ -126,9 +126,10 @@ def write(result: TriaxialResult, out: str | Path) -> dict:
              f"mu = {summary['friction']:g}, s3 = {summary['confining']:g} Pa")
     save_figure(deviator_figure(result.curve, peak_friction_angle_deg=summary["peak_friction_angle_deg"],
                                 residual_friction_angle_deg=summary["residual_friction_angle_deg"],
-                                title=title + f", peak phi = {summary['peak_friction_angle_deg']:.1f} deg"),
+                                title=title + f", peak phi = {summary['peak_friction_angle_deg']:.1f} deg",
+                                peak=summary),
                 out / "deviator.png")
-    save_figure(volumetric_figure(result.curve, title=title), out / "volumetric.png")
+    save_figure(volumetric_figure(result.curve, title=title, peak=summary), out / "volumetric.png")
     if result.frames:
         from ..io.vtk import VTKSeries
 
