@@ -37,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dkappa", type=float, default=0.1, help="curvature step (default 0.1)")
     ap.add_argument("--quick", action="store_true", help="coarse grid and steps (a smoke run)")
     args = ap.parse_args(argv)
-    options = {"geometry": "finney-section", "curvature_start": 1.5, "kappa_max": 5.5 if args.quick else 10.0,
+    options = {"geometry": "finney-section", "curvature_start": 1.5, "kappa_max": 5.5 if args.quick else 14.0,
                "dx": 0.16 if args.quick else 0.08, "dkappa": 1.0 if args.quick else args.dkappa}
     table = _compare()(Path(args.out), options, args.c_move, PAPER_STEPS,
                        "Fig. 25: Finney cross-section, three disks removed", ("fig24", "fig25"))
