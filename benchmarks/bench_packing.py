@@ -12,6 +12,7 @@ Run::
     python benchmarks/bench_packing.py --only 1000000 [--std 0.3]   # one large pack: wall, CPU, peak RSS
     python benchmarks/bench_packing.py --memory 10000 [--std 0.5]    # peak memory per grain (the refusal's basis)
     python benchmarks/bench_packing.py --porosity                    # packs at prescribed porosities, 2,000 grains
+    python benchmarks/bench_packing.py --scaling 10000 100000 1000000 [--std 0.5]  # cost per grain against N
 
 Wall-clock and CPU (process) time are both printed: on a shared machine the CPU
 time is the fairer figure. numba compilation (cached afterwards) is excluded by a
@@ -31,9 +32,9 @@ from poregas.packing.packing import Packing
 
 
 def _row(case: str, code: str, pack: Packing, seconds: float, cpu: float, status: str) -> dict:
-    return dict(case=case, code=code, n=pack.n, seconds=seconds, cpu=cpu, phi=1 - pack.porosity, mean=pack.mean_radius,
-                std=pack.std_radius, porosity=pack.porosity, s0=pack.trask_sorting, overlap=pack.max_overlap,
-                status=status)
+    return {"case": case, "code": code, "n": pack.n, "seconds": seconds, "cpu": cpu, "phi": 1 - pack.porosity, "mean": pack.mean_radius,
+                "std": pack.std_radius, "porosity": pack.porosity, "s0": pack.trask_sorting, "overlap": pack.max_overlap,
+                "status": status}
 
 
 def run_poregas(case: str, radii: np.ndarray, seed: int) -> dict:
@@ -76,6 +77,43 @@ def run_only(n: int, std: float, seed: int) -> None:
     print(f"N = {n} ({'lognormal std/mean ' + str(std) if std > 0 else 'equal spheres'}), "
           f"{numba.get_num_threads()} threads: {wall:.1f} s wall, {cpu:.1f} s CPU, phi {1 - pack.porosity:.4f}, "
           f"max overlap {pack.max_overlap:.1e}, peak RSS {peak_rss_gb():.2f} GB", flush=True)
+
+
+def _scaling_row(n: int, std: float, seed: int, force_tol: float) -> dict:
+    """One pack in this process: wall and CPU seconds, peak RSS, porosity, largest overlap, FIRE steps."""
+    import numba
+
+    kw = {"distribution": "normal", "std": std} if std > 0 else {}
+    generate_packing(300, seed=0, force_tol=force_tol, **kw)  # numba warm-up
+    t, c = time.perf_counter(), time.process_time()
+    pack = generate_packing(n, seed=seed, force_tol=force_tol, **kw)
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
+    return {"n": n, "std": std, "wall": wall, "cpu": cpu, "rss": peak_rss_gb(), "porosity": pack.porosity,
+                "overlap": pack.max_overlap, "threads": numba.get_num_threads(), "layer": numba.threading_layer()}
+
+
+def run_scaling(sizes: list[int], std: float, seed: int, force_tol: float) -> None:
+    """Each size in a fresh process (peak RSS is per process); cost per grain and its log-log slope."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    rows = []
+    for n in sizes:
+        code = (f"import json, sys; sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r}); "
+                f"import bench_packing as b; print(json.dumps(b._scaling_row({n}, {std}, {seed}, {force_tol})))")
+        out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+        rows.append(json.loads(out.strip().splitlines()[-1]))
+        r = rows[-1]
+        print(f"N {n:8d} {'normal std/mean ' + str(std) if std > 0 else 'equal spheres'}: {r['wall']:8.1f} s wall "
+              f"{r['cpu']:8.1f} s CPU  {r['cpu'] / n * 1e6:6.1f} us CPU per grain  peak RSS {r['rss']:.2f} GB  "
+              f"porosity {r['porosity']:.4f}  max overlap {r['overlap']:.1e} R  "
+              f"({r['threads']} threads, {r['layer']}, load {os.getloadavg()[0]:.1f})", flush=True)
+    if len(rows) > 1:
+        n = np.log([r["n"] for r in rows])
+        slope = np.polyfit(n, np.log([r["cpu"] / r["n"] for r in rows]), 1)[0]
+        print(f"log-log slope of CPU per grain against N: {slope:.2f} (0 = linear cost)")
 
 
 def run_memory(n: int, std: float, seed: int) -> None:
@@ -126,7 +164,14 @@ def main() -> None:
                     help="with --only: lognormal std/mean; with --memory: normal std/mean (0 = equal spheres)")
     ap.add_argument("--memory", type=int, default=0, help="measure the peak memory per grain of one pack of this size")
     ap.add_argument("--porosity", action="store_true", help="packs of 2,000 grains at prescribed porosities")
+    ap.add_argument("--scaling", type=int, nargs="+", default=None, metavar="N",
+                    help="pack each N in its own process (--std: normal std/mean): seconds, peak RSS, porosity, "
+                         "max overlap, CPU per grain and its log-log slope")
+    ap.add_argument("--force-tol", type=float, default=1e-2, help="with --scaling: generate_packing's force_tol")
     args = ap.parse_args()
+    if args.scaling:
+        run_scaling(args.scaling, args.std, args.seed, args.force_tol)
+        return
     if args.memory:
         run_memory(args.memory, args.std, args.seed)
         return

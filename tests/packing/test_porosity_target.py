@@ -24,7 +24,7 @@ def _pairs_per_grain(pack, gap: float) -> float:
 
 @pytest.mark.parametrize(
     "kw, porosity",
-    [({}, 0.40), (dict(distribution="normal", std=0.5), 0.38), (dict(dim=2), 0.25)],
+    [({}, 0.40), ({"distribution": "normal", "std": 0.5}, 0.38), ({"dim": 2}, 0.25)],
 )
 def test_porosity_target_is_met_to_round_off_with_no_overlap(seed, kw, porosity):
     for k in (0, 1):
@@ -79,8 +79,9 @@ def test_table1_pack57_radii_can_be_packed_at_its_porosity(seed):
 
 
 def test_default_jammed_pack_is_unchanged_bit_for_bit():
-    # the pack of this seed before porosity targets existed (issue 10: sha256 66a14cd22fbd5b2e..., 0.35580)
+    # the pack of this seed since issue 16's schedule (secant stages, force_tol 3e-2); before it
+    # (issues 10-15: sha256 66a14cd22fbd5b2e..., porosity 0.35580) the same seed gave a pack 0.00054 denser
     pack = generate_packing(n=800, distribution="mono", seed=11)
     digest = hashlib.sha256(pack.centers.tobytes() + pack.radii.tobytes()).hexdigest()
-    assert digest.startswith("66a14cd22fbd5b2e")
-    assert pack.porosity == pytest.approx(0.35580, abs=5e-6)
+    assert digest.startswith("1cff3fd42dc077a9")
+    assert pack.porosity == pytest.approx(0.35634, abs=5e-6)

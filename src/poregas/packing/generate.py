@@ -135,8 +135,14 @@ from tqdm.auto import tqdm
 
 from ..progress import compile_notice
 from . import _kernels as K
-from .checks import as_radii, check_arguments, check_memory, check_method, memory_estimate
 from .box import Box
+from .checks import (
+    as_radii,
+    check_arguments,
+    check_memory,
+    check_method,
+    memory_estimate,
+)
 from .distributions import make_distribution
 from .packing import Packing
 
@@ -157,6 +163,7 @@ _CHUNK = 1000  # FIRE steps per kernel call (progress-bar granularity)
 _EARLY_FTOL_FACTOR = 0.5  # force_tol factor of the stages far above jamming
 _EARLY_OVERLAP = 1e-2  # mean overlap (mean radii) above which a stage counts as far above jamming
 _SHRINK = 0.8  # fraction of the mean overlap removed per stage (0.5: 24 % more FIRE steps, same density)
+_GOAL_RATIO = 0.2  # the secant step aims the next stage's mean overlap at this fraction of the current
 _BIDISPERSE_RATIO = 1.4
 _START_OVERLAP = 1.0  # mean overlap (mean radii) the progress bar counts from: random grains overlap by ~R
 class JammingLimitError(ValueError):
@@ -366,12 +373,33 @@ class _Progress:
         self.bar.close()
 
 
+def _shrink_factor(previous: tuple[float, float] | None, s: float, mean_ov: float, overlap_tol: float) -> float:
+    """Factor of the radius scale ``s`` for the next stage, from the jammed stage just done (``mean_ov``).
+
+    Near jamming the mean overlap is linear in the radius scale, so the secant
+    through the last two jammed stages (``previous = (s, mean overlap)``) gives
+    the scale at which the mean overlap falls to ``_GOAL_RATIO`` of the current
+    one (never below ``overlap_tol / 2``); the step is capped at
+    ``2 _SHRINK`` of the mean overlap. Without a usable secant (the first
+    jammed stage, or a slope <= 0): ``_SHRINK`` of the mean overlap. O(1).
+    """
+    plain = 1.0 - _SHRINK * mean_ov / 2.0
+    if previous is None or previous[0] <= s:
+        return plain
+    slope = (previous[1] - mean_ov) / (previous[0] - s)  # d(mean overlap) / d(scale) on the jamming branch
+    if slope <= 0.0:
+        return plain
+    goal = max(0.5 * overlap_tol, _GOAL_RATIO * mean_ov)
+    return max(1.0 - (mean_ov - goal) / (slope * s), 1.0 - _SHRINK * mean_ov)
+
+
 def _walk_to_jamming(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: float, overlap_tol: float,
                      max_steps: int) -> None:
     """Minimise, shrink by a fraction of the mean overlap, repeat until the mean overlap is below
     ``overlap_tol``; then remove every overlap by one uniform scaling of the radii (``g.s``)."""
     jammed_once = False
     last_ov = np.inf
+    previous = None
     for stage in range(_MAX_STAGES):
         early = last_ov > _EARLY_OVERLAP
         tol = force_tol * (_EARLY_FTOL_FACTOR if early else 1.0)
@@ -389,7 +417,9 @@ def _walk_to_jamming(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: fl
         bar.stage(stage, g.phi(), mean_ov)
         if mean_ov < overlap_tol:
             break
-        g.s *= 1.0 - _SHRINK * mean_ov / 2.0
+        factor = _shrink_factor(previous, g.s, mean_ov, overlap_tol)
+        previous = (g.s, mean_ov)
+        g.s *= factor
     else:
         raise RuntimeError(f"packing did not converge in {_MAX_STAGES} stages (phi = {g.phi():.4f})")
     q = fire.min_contact_ratio(g.x, g.r * g.s, g.box)
@@ -460,7 +490,7 @@ def generate_packing(
     seed: int | np.random.Generator | None = None,
     porosity: float | None = None,
     target_fraction: float | None = None,
-    force_tol: float = 1e-2,
+    force_tol: float = 3e-2,
     overlap_tol: float = 1e-4,
     max_steps: int = 50_000,
     distribution_options: dict | None = None,
