@@ -76,7 +76,10 @@ def run(n: int, std: float, seed: int, pack_file: str | None, k: int) -> dict:
     if pack_file:
         from bench_network import tile
 
-        pack = stage("pack (tiled)", lambda: tile(read_packing(pack_file), k))
+        pack = stage(
+            "pack (read)" if k == 1 else f"pack (read, tiled {k}^3)",
+            lambda: tile(read_packing(pack_file), k),
+        )
     else:
         kw = {"distribution": "lognormal", "std": std} if std > 0 else {}
         pack = stage("pack", lambda: generate_packing(n, seed=seed, **kw))
@@ -123,15 +126,21 @@ def plot(results: list[dict], path: str) -> None:
     import numpy as np
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
-    stages = [r["stage"] for r in results[0]["rows"]]
+    # a pack that was read (or tiled) is no packing cost: only generated packs are drawn
+    stages = list(
+        dict.fromkeys(
+            x["stage"]
+            for r in results
+            for x in r["rows"]
+            if not x["stage"].startswith("pack (")
+        )
+    )
     for s in stages:
-        n = np.array([r["n"] for r in results], float)
+        have = [r for r in results if any(x["stage"] == s for x in r["rows"])]
+        n = np.array([r["n"] for r in have], float)
         cost = (
             np.array(
-                [
-                    next(x["cpu_s"] for x in r["rows"] if x["stage"] == s)
-                    for r in results
-                ]
+                [next(x["cpu_s"] for x in r["rows"] if x["stage"] == s) for r in have]
             )
             / n
         )
