@@ -2,7 +2,7 @@
 
 Writes ``inflow_outflow.csv`` (``time, boundary_pressure, pore_pressure,
 net_inflow, pore_volume`` at the interior pore, plus ``pore_mass``,
-``deep_pore_pressure``, ``deep_net_inflow``), ``summary.json`` (the keys every
+``deep_pore_pressure``, ``deep_net_inflow``, ``layer_pore_volume``), ``summary.json`` (the keys every
 fluid test writes and the pores' depths, the predicted diffusivity, the stage
 time) and ``inflow_outflow.png``.
 """
@@ -27,6 +27,10 @@ def add_options(g) -> None:
                    help="inflow-outflow: length of a stage in units of H^2 / D (3)")
     g.add_argument("--fixed-grains", action="store_true", default=None,
                    help="inflow-outflow: hold the grains (rigid skeleton; pore volumes change by Eq. 7 alone)")
+    g.add_argument("--sample", choices=("periodic", "walled"), default=None,
+                   help="inflow-outflow: a fixed periodic cell sealed on its last axis (default), or walls on it, "
+                        "the lower fixed and impermeable, the upper drained and held at the total stress "
+                        "--confining (the paper's set-up: the sample swells stage by stage)")
 
 
 def write(result, out: str | Path) -> dict:

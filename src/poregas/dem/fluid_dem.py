@@ -232,11 +232,12 @@ class FluidDEM(SteppingModel):
     Cost per coupled step: the DEM's, the domain geometry O(T + M), the force weights
     O(T + M) (reused with fixed grains; the throats' face topology is computed once a mesh,
     :attr:`FluidMesh.throat_faces`) and one implicit solve (LU reused with fixed grains; with
-    moving grains a few conjugate-gradient iterations preconditioned by the last LU). Measured
-    with ``benchmarks/fluid_dem_speed.py`` (one thread, CPU time): 1,000 spheres (6,100 domains)
-    in water 45,000 coupled particle-steps per CPU-second moving (22 ms a step: the two LU
-    preconditioner solves 9 ms, the 3D throat gaps 4.4 ms, the force weights 3.5 ms, volumes
-    and lengths 2 ms, grains 1 ms), 147,000 fixed; 1,000 disks 330,000 and 1,260,000.
+    moving grains a few conjugate-gradient iterations preconditioned by the last LU, started from
+    the last two pressures extrapolated). Measured with ``benchmarks/fluid_dem_speed.py`` (one
+    thread, CPU time, a machine loaded 13-17 on 2 cores): 1,000 spheres (6,100 domains) in water
+    53,000-57,000 coupled particle-steps per CPU-second moving (17.5-19 ms a step: the two
+    L D L^T preconditioner solves 5.8 ms, the force weights 2.3 ms, the 3D throat gaps 1.6 ms,
+    volumes and centroids 1.3 ms, throat lengths 0.8 ms, grains 0.35 ms), 150,000 fixed.
     """
 
     name = "fluid_dem"

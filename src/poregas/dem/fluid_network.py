@@ -140,10 +140,9 @@ def fluid_geometry(mesh: FluidMesh, x: np.ndarray, lengths: np.ndarray, r: np.nd
     """Pore volumes, apertures (Eq. 9) and conductances (Eq. 6) for grains ``x``, radii ``r`` in a cell ``lengths``.
 
     ``reference_volume`` (default: the mean pore volume now) sets the floor. Numba kernels
-    (:mod:`poregas.dem._kernels_fluid`; the 3D gaps by
-    :func:`poregas.network.geometry.throat_inscribed_circle`), O(T + M): for 1,000 spheres
-    (6,100 domains, 12,000 throats) about 3 ms of CPU for the volumes and lengths and 6.5 ms
-    for the 3D gaps on one (heavily shared) core.
+    (:mod:`poregas.dem._kernels_fluid`; the 3D gaps by :func:`poregas.dem.fluid_mesh.throat_gaps`),
+    O(T + M): for 1,000 spheres (6,100 domains, 12,000 throats) about 2 ms of CPU for the volumes
+    and lengths and 1.6 ms for the 3D gaps on one (heavily shared) core.
     """
     d = mesh.dim
     x = np.ascontiguousarray(x, dtype=np.float64)
@@ -268,8 +267,8 @@ class FluidLinearSolver:
     two iterations a step leave 1e-13 of it on 1,000 moving spheres in water); it sets
     the pressures' accuracy only: the mass moved by the fluxes of any pressures is
     conserved exactly. ``factorisations`` and ``iterations`` count the work done.
-    Cost for 6,100 domains (SuperLU, 0.77 M entries in L): a factorisation 0.5-0.6 s and a
-    preconditioner solve about 5 ms of CPU, two of them a step with moving grains.
+    Cost for 6,100 domains (SuperLU, 0.77 M entries in L): a factorisation 0.4-0.6 s and a
+    preconditioner solve (:class:`_LDLT`) about 2.6-3 ms of CPU, two of them a step with moving grains.
     """
 
     def __init__(self, *, tolerance: float = 1e-9, max_iterations: int = 10) -> None:

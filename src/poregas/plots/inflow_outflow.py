@@ -13,7 +13,7 @@ __all__ = ["inflow_outflow_figure"]
 
 def inflow_outflow_figure(table: Mapping[str, np.ndarray], *, title: str | None = None):
     """Three panels against time: boundary, mid-depth and deep pore pressures; the pores' net inflow; the
-    mid-depth pore's volume.
+    relative change of the mid-depth pore's volume and of its layer's (``layer_pore_volume``, when present).
 
     Parameters
     ----------
@@ -40,8 +40,13 @@ def inflow_outflow_figure(table: Mapping[str, np.ndarray], *, title: str | None 
     ax[1].axhline(0.0, color="0.6", lw=0.8)
     ax[1].set(xlabel="time (ms)", ylabel="net inflow (kg/s)")
     ax[1].legend(fontsize=8)
-    ax[2].plot(t, table["pore_volume"], "C0-")
-    ax[2].set(xlabel="time (ms)", ylabel="pore volume of the interior pore")
+    v = np.asarray(table["pore_volume"], dtype=float)
+    ax[2].plot(t, v / v[0] - 1.0, "C0-", label="interior pore")
+    if "layer_pore_volume" in table:
+        lv = np.asarray(table["layer_pore_volume"], dtype=float)
+        ax[2].plot(t, lv / lv[0] - 1.0, "C2--", label="its layer")
+        ax[2].legend(fontsize=8)
+    ax[2].set(xlabel="time (ms)", ylabel="pore volume change (relative to the start)")
     if title:
         fig.suptitle(title, fontsize=10)
     return fig
