@@ -34,7 +34,7 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    the rest goes on from the same state with local damping :data:`REST_DAMPING` (0.7)
    and kinetic damping (every grain's velocity zeroed just past each peak of the
    kinetic energy, checked every :data:`KINETIC_CHECK` steps; Cundall's kinetic damping
-   of dynamic relaxation). Local damping takes a fraction of each grain's net force,
+   of dynamic relaxation), the rest then confirmed over one record without it. Local damping takes a fraction of each grain's net force,
    so it hardly slows the soft collective modes of a frictionless pack near
    isostaticity, whose net forces are small: measured on Table 1's S0 1.64 at mu = 0
    (500 grains), the pack was in force balance (unbalanced 0.004) with its porosity
@@ -237,17 +237,24 @@ def _rest(sim: DEMSimulation, rest: Control, pressure: float, max_records: int,
           kinetic_damping: bool = False) -> tuple[dict, float]:
     """Relax under the slow servo until at rest (:data:`REST_UNBALANCED`, :data:`REST_KINETIC`, the mean stress
     within :data:`REST_STRESS_TOL` of ``pressure``), with :func:`_kinetically_damped` records if
-    ``kinetic_damping``; the last row and its kinetic ratio."""
+    ``kinetic_damping``; the last row and its kinetic ratio. A record under kinetic damping that meets the
+    criterion (its velocities may have just been zeroed) is confirmed by one record without it."""
     kinetic = np.inf
+    confirm = False
     for _ in range(max_records):
-        row = _kinetically_damped(sim, rest, _RECORD) if kinetic_damping else sim.advance(_RECORD, rest)
+        quench = kinetic_damping and not confirm
+        row = _kinetically_damped(sim, rest, _RECORD) if quench else sim.advance(_RECORD, rest)
         elastic = row["elastic_energy"]
         kinetic, unbalanced = _loaded_balance(sim)
         kinetic = kinetic / elastic if elastic > 0 else np.inf
         row["unbalanced_force_loaded"] = unbalanced
         near = abs(_stresses(row, sim.dim).mean() / pressure - 1.0) <= REST_STRESS_TOL
         if near and unbalanced <= REST_UNBALANCED and kinetic <= REST_KINETIC:
-            return row, kinetic
+            if not quench:
+                return row, kinetic
+            confirm = True
+        else:
+            confirm = False
     raise ValueError(f"DEM packing: the pack did not come to rest within {max_records * _RECORD} time steps "
                      f"(unbalanced force of the non-rattlers {unbalanced:.3g}, kinetic / elastic energy {kinetic:.3g})")
 
