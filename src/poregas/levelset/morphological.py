@@ -46,17 +46,29 @@ from scipy.sparse.csgraph import connected_components
 
 from poregas.driver import SteppingModel
 
-from ._kernels.balls import grow_connected, insert_balls, shell_cells
+from ._kernels.balls import (
+    cut_water,
+    grow_connected,
+    insert_balls,
+    shell_cells,
+    wetting_cells,
+)
 from .domain import FACES, Solid
 from .grid import Grid, as3d
 from .ladder import CurvatureLadder
-from .measures import phase_areas, region_volume, wetting_levelset
+from .measures import phase_areas
 from .memory import check_grid_memory
 from .result import CURVE_COLUMNS, PQSResult
 from .state import PQSParams
 
-__all__ = ["MorphologicalDrainage", "MorphState", "ball_radius", "first_entry_curvature", "label_periodic",
-           "run_morphological"]
+__all__ = [
+    "MorphState",
+    "MorphologicalDrainage",
+    "ball_radius",
+    "first_entry_curvature",
+    "label_periodic",
+    "run_morphological",
+]
 
 
 #: Ball radius (in cells) from which the ball of a new centre whose face neighbours are all centres is
@@ -277,6 +289,9 @@ class MorphologicalDrainage(SteppingModel):
         self.keep_before_entry = keep_before_entry
         self.before_entry: tuple[float, np.ndarray] | None = None
         self.areas = bool(areas)
+        # balls are written out to this many cells past their radius: what the areas' stencils read, or what
+        # Sw, trapping and breakthrough read (a cell's volume fraction depends on phi only where phi < dx/2)
+        self.band = 2.5 if self.areas else 0.5
         self.kept: dict[int, np.ndarray] = {}
         self._derive()
 
@@ -301,6 +316,10 @@ class MorphologicalDrainage(SteppingModel):
                     w_source |= face_mask(self.grid, f)
         self.w_source = w_source
         self.periodic3 = np.array(list(self.periodic) + [False] * (3 - self.grid.dim), np.uint8)
+        self.w_source_u8 = w_source.ravel().view(np.uint8)
+        self.pore_u8 = self.pore.ravel().view(np.uint8)
+        self._seen = np.empty(self.pore.size, np.uint8)
+        self._cut = np.empty(self.pore.size, np.int64)
 
     # ---------------------------------------------------------- the driver's hooks
     def identity(self) -> tuple[dict, dict[str, np.ndarray | None]]:
@@ -381,32 +400,34 @@ class MorphologicalDrainage(SteppingModel):
                 new = new[shell_cells(st.centred.ravel().view(np.uint8), new, self.shape3, self.periodic3)]
             idx = np.column_stack(np.unravel_index(new, tuple(self.shape3))).astype(np.int64)
             first = np.searchsorted(idx[:, 0], np.arange(self.shape3[0] + 1)).astype(np.int64)
-            insert_balls(as3d(st.phi), self.solid.psi3, as3d(st.frozen), idx, first, r, r + 2.5 * self.dx,
+            insert_balls(as3d(st.phi), self.solid.psi3, as3d(st.frozen), idx, first, r, r + self.band * self.dx,
                          self.dx, self.periodic3)
         # no new ball: phi, and so the trapping and the wetting components, are those of the last level
         n_w = self._trap(st) if n or not st.rows else st.rows[-1]["components_w"]
         return self._row(n_w)
 
     def _trap(self, st: MorphState) -> int:
-        """Freeze the wetting components cut off from the outlet; returns the number of wetting components."""
-        water = (st.phi >= 0) & self.pore
-        lab, n = label_periodic(water, full_connectivity=True, periodic=self.periodic)
-        ok = np.zeros(n + 1, bool)
-        ok[np.unique(lab[self.w_source & (lab > 0)])] = True
-        cut = water & ~ok[lab] & ~st.trapped
-        if cut.any():
-            st.trapped |= cut
-            st.candidate &= ~cut
-            st.trap_kappa[cut] = st.kappa
-            st.frozen |= _dilate(cut, self.periodic)
-        return int(n)
+        """Freeze the water cut off from the outlet; returns the number of wetting components (-1 without areas)."""
+        flat = st.trapped.ravel()
+        m = cut_water(st.phi.ravel(), self.pore_u8, flat.view(np.uint8), self.w_source_u8, self.shape3,
+                      self.periodic3, True, self._seen, self._cut)
+        if m:
+            cut = self._cut[:m]
+            flat[cut] = True
+            st.candidate.ravel()[cut] = False
+            st.trap_kappa.ravel()[cut] = st.kappa
+            st.frozen.ravel()[_dilate(cut, st.frozen.shape, self.periodic)] = True
+        if not self.areas:
+            return -1
+        return label_periodic((st.phi >= 0) & self.pore, full_connectivity=True, periodic=self.periodic)[1]
 
     def _row(self, n_w: int) -> dict:
         """The level's row: Sw, areas, components, events (PQS's measures); marks breakthrough."""
         st, solid, dx = self.state, self.solid, self.dx
         phi, psi = st.phi, solid.psi
         inner = solid.inner
-        vw = region_volume(wetting_levelset(phi[inner], psi[inner]), dx) / dx**self.grid.dim
+        inner3 = inner + (slice(None),) * (3 - self.grid.dim)
+        vw = wetting_cells(as3d(phi)[inner3], solid.psi3[inner3], dx)
         sw = vw / solid.pore_volume if solid.pore_volume > 0 else float("nan")
         if self.areas:
             ff, fs = phase_areas(phi[inner], psi[inner], dx)
@@ -459,15 +480,15 @@ class MorphologicalDrainage(SteppingModel):
                            progress=self.progress if progress is None else progress, checkpoint=checkpoint)
 
 
-def _dilate(mask: np.ndarray, periodic: tuple[bool, ...]) -> np.ndarray:
-    """``mask`` grown by one cell (all neighbours), wrapping the periodic axes. Cost: 3^d per cell of the mask."""
-    where = np.nonzero(mask)
-    out = np.zeros_like(mask)
+def _dilate(cells: np.ndarray, shape: tuple[int, ...], periodic: tuple[bool, ...]) -> np.ndarray:
+    """Linear indices of ``cells`` and their neighbours (all of them), wrapping the periodic axes.
+
+    Cost: 3^d index computations per cell (a cell may appear more than once).
+    """
+    where = np.unravel_index(cells, shape)
     modes = tuple("wrap" if p else "clip" for p in periodic)  # clipped: the cell itself, already in its block
-    for off in np.ndindex(*(3,) * mask.ndim):
-        out.ravel()[np.ravel_multi_index(tuple(w + o - 1 for w, o in zip(where, off)), mask.shape,
-                                         mode=modes)] = True
-    return out
+    return np.concatenate([np.ravel_multi_index(tuple(w + o - 1 for w, o in zip(where, off)), shape, mode=modes)
+                           for off in np.ndindex(*(3,) * len(shape))])
 
 
 def run_morphological(psi: np.ndarray, grid: Grid, *, max_steps: int | None = None, **kwargs) -> PQSResult:

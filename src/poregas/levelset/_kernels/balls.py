@@ -1,9 +1,22 @@
-"""Union of balls as a level set: each ball's signed distance min-ed into phi, floored at psi (both cores)."""
+"""Kernels of the morphological drainage: a union of balls as a level set, the floods of its centres and water."""
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
+
+
+@njit(cache=True, inline="always")
+def _extent(base, R2):
+    """The largest integer e >= 0 with ``base + e * e <= R2`` (as compared in floating point), -1 if none."""
+    if base > R2:
+        return -1
+    e = int(np.sqrt(R2 - base))
+    while base + (e + 1) * (e + 1) <= R2:
+        e += 1
+    while e > 0 and base + e * e > R2:
+        e -= 1
+    return e
 
 
 @njit(cache=True, parallel=True)
@@ -15,13 +28,11 @@ def insert_balls(phi, psi, frozen, centres, first, r, reach, dx, periodic):
     ``reach`` in length units; ``periodic`` (3,) uint8 wraps an axis. Each
     x-row is written by one thread only, and min/max are exact, so the result
     does not depend on the thread count or the centres' order.
-    Cost: per centre, the cells of its ball of radius ``reach``.
+    Cost: per centre, the cells of its ball of radius ``reach`` (scan lines: no cell outside it is visited).
     """
     nx, ny, nz = phi.shape
     R = reach / dx
     ri = int(np.floor(R))
-    rj = min(ri, ny - 1) if periodic[1] == 0 else ri
-    rk = 0 if nz == 1 else (min(ri, nz - 1) if periodic[2] == 0 else ri)
     R2 = R * R
     for ii in prange(nx):
         i = np.int64(ii)
@@ -32,24 +43,25 @@ def insert_balls(phi, psi, frozen, centres, first, r, reach, dx, periodic):
                     continue
                 ci = ci % nx
             di2 = oi * oi
-            if di2 > R2:
+            ej = _extent(di2, R2)
+            if ej < 0:
                 continue
+            if periodic[1] == 0:
+                ej = min(ej, ny - 1)
             for q in range(first[ci], first[ci + 1]):
                 cj = centres[q, 1]
                 ck = centres[q, 2]
-                for oj in range(-rj, rj + 1):
-                    dj2 = di2 + oj * oj
-                    if dj2 > R2:
-                        continue
+                for oj in range(-ej, ej + 1):
                     j = cj + oj
                     if j < 0 or j >= ny:
                         if periodic[1] == 0:
                             continue
                         j = j % ny
-                    for ok in range(-rk, rk + 1):
-                        d2 = dj2 + ok * ok
-                        if d2 > R2:
-                            continue
+                    dj2 = di2 + oj * oj
+                    ek = 0 if nz == 1 else _extent(dj2, R2)
+                    if periodic[2] == 0:
+                        ek = min(ek, nz - 1)
+                    for ok in range(-ek, ek + 1):
                         k = ck + ok
                         if k < 0 or k >= nz:
                             if periodic[2] == 0:
@@ -57,10 +69,10 @@ def insert_balls(phi, psi, frozen, centres, first, r, reach, dx, periodic):
                             k = k % nz
                         if frozen[i, j, k]:
                             continue
-                        v = np.sqrt(d2) * dx - r
+                        v = np.sqrt(dj2 + ok * ok) * dx - r
                         if v < phi[i, j, k]:  # phi >= psi holds already, so max(min(phi, v), psi) = max(v, psi)
                             p = psi[i, j, k]
-                            phi[i, j, k] = v if v > p else p
+                            phi[i, j, k] = max(p, v)
 
 
 @njit(cache=True, inline="always")
@@ -161,3 +173,128 @@ def shell_cells(connected, cells, shape, periodic):
                 break
         out[t] = edge
     return out
+
+
+@njit(cache=True)
+def _offsets(shape, full):
+    """Flat-index offsets of a cell's neighbours (all 3^d - 1, or the 2d face ones) on a C-order grid of ``shape``."""
+    ny, nz = shape[1], shape[2]
+    dk = 0 if nz == 1 else 1
+    out = np.empty(26, np.int64)
+    m = 0
+    for di in range(-1, 2):
+        for dj in range(-1, 2):
+            for k in range(-dk, dk + 1):
+                steps = abs(di) + abs(dj) + abs(k)
+                if steps == 0 or (not full and steps != 1):
+                    continue
+                out[m] = (di * ny + dj) * nz + k
+                m += 1
+    return out[:m]
+
+
+@njit(cache=True)
+def cut_water(phi, pore, trapped, source, shape, periodic, full, seen, out):
+    """The water cells not connected to a ``source`` water cell: their linear indices to ``out``, their number returned.
+
+    Water is ``pore & ~trapped & (phi >= 0)`` (flat C-order arrays of a grid of
+    ``shape`` (3,); ``pore``, ``trapped``, ``source`` uint8); connected through
+    all neighbours (``full``) or face neighbours, the ``periodic`` axes wrapped.
+    ``seen`` (uint8, the grid's size) is scratch. The same set as labelling the
+    water and keeping the components that touch a source cell.
+    Cost: two passes over the grid and one visit of each connected water cell (sequential).
+    """
+    nx, ny, nz = shape[0], shape[1], shape[2]
+    n = nx * ny * nz
+    for c in range(n):
+        seen[c] = 0 if (pore[c] != 0 and trapped[c] == 0 and phi[c] >= 0.0) else 2
+    stack = np.empty(n, np.int64)
+    top = 0
+    for c in range(n):
+        if source[c] != 0 and seen[c] == 0:
+            seen[c] = 1
+            stack[top] = c
+            top += 1
+    offs = _offsets(shape, full)
+    dk = 0 if nz == 1 else 1
+    while top > 0:
+        top -= 1
+        c = stack[top]
+        k0 = c % nz
+        j0 = (c // nz) % ny
+        i0 = c // (ny * nz)
+        if 0 < i0 < nx - 1 and 0 < j0 < ny - 1 and (nz == 1 or 0 < k0 < nz - 1):
+            for t in range(offs.size):
+                q = c + offs[t]
+                if seen[q] == 0:
+                    seen[q] = 1
+                    stack[top] = q
+                    top += 1
+            continue
+        for di in range(-1, 2):
+            i = i0 + di
+            if i < 0 or i >= nx:
+                if periodic[0] == 0 or nx < 2:
+                    continue
+                i %= nx
+            for dj in range(-1, 2):
+                j = j0 + dj
+                if j < 0 or j >= ny:
+                    if periodic[1] == 0 or ny < 2:
+                        continue
+                    j %= ny
+                for d in range(-dk, dk + 1):
+                    steps = abs(di) + abs(dj) + abs(d)
+                    if steps == 0 or (not full and steps != 1):
+                        continue
+                    k = k0 + d
+                    if k < 0 or k >= nz:
+                        if periodic[2] == 0 or nz < 2:
+                            continue
+                        k %= nz
+                    q = (i * ny + j) * nz + k
+                    if seen[q] == 0:
+                        seen[q] = 1
+                        stack[top] = q
+                        top += 1
+    m = 0
+    for c in range(n):
+        if seen[c] == 0:
+            out[m] = c
+            m += 1
+    return m
+
+
+@njit(cache=True, parallel=True)
+def _wetting_slabs(phi, psi, h, out):
+    """``out[i]``: sum over x-slab i of ``clip(1/2 - max(-phi, psi) / h, 0, 1)``."""
+    nx, ny, nz = phi.shape
+    for ii in prange(nx):
+        i = np.int64(ii)
+        s = 0.0
+        for j in range(ny):
+            for k in range(nz):
+                f = -phi[i, j, k]
+                p = psi[i, j, k]
+                v = 0.5 - max(p, f) / h
+                if v >= 1.0:
+                    s += 1.0
+                elif v > 0.0:
+                    s += v
+        out[i] = s
+
+
+@njit(cache=True)
+def wetting_cells(phi, psi, h):
+    """Cells (fractional) of wetting phase, ``{max(-phi, psi) < 0}``, on 3-D views; slab sums added in order.
+
+    The volume fractions of :func:`~poregas.levelset.measures.volume_fraction`
+    of the wetting level set, in one pass without temporaries; the same bits as
+    ``region_cells`` of ``max(-phi, psi)``, for any thread count.
+    """
+    out = np.empty(phi.shape[0])
+    _wetting_slabs(phi, psi, h, out)
+    total = 0.0
+    for i in range(out.size):
+        total += out[i]
+    return total
