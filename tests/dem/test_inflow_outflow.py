@@ -134,3 +134,37 @@ def test_moving_grains_reach_each_stage_pressure_and_stop_flowing(seed):
             assert _stage(res, n, k, col)[-1] == pytest.approx(pb, abs=0.01 * dp)
         q = _stage(res, n, k, "net_inflow")
         assert abs(q[-1]) < 0.02 * np.max(np.abs(q))  # measured 0.2-0.9 %
+
+
+def test_an_unknown_sample_is_refused_naming_it():
+    with pytest.raises(ValueError, match="--sample: must be one of periodic, walled"):
+        InflowOutflowConfig(sample="box")
+    with pytest.raises(ValueError, match="--confining"):
+        InflowOutflowConfig(sample="walled", confining=0.0)
+
+
+@pytest.mark.slow
+def test_walled_sample_swells_stage_by_stage_under_a_constant_total_stress(seed):
+    """The paper's set-up: each stage lowers the effective stress, so the pore space grows in stages (about 20 s
+    on one core: three DEM rests and 9,000 coupled steps)."""
+    dp = 2e4
+    res = inflow_outflow_job(InflowOutflowConfig(dim=2, n=100, seed=seed(33), stages=STAGES, records=20, steps=3000,
+                                                 sample="walled", bulk_modulus=2e7, stage_pressure=dp))
+    n = len(res.table["time"]) // STAGES
+    info = res.info
+    assert info["mass_balance_error"] < 1e-8 and info["constrained_modulus"] > 0
+    layer = [_stage(res, n, k, "layer_pore_volume")[-1] for k in range(STAGES)]
+    before = info["layer_pore_volume_initial"]  # at the end of the drained rest before the stages
+    for k in range(STAGES):
+        # measured 0.1-0.3 % of a step left at the stage ends (seeds 33, 34)
+        assert _stage(res, n, k, "pore_pressure")[-1] == pytest.approx((k + 1) * dp, abs=0.02 * dp)
+        q = _stage(res, n, k, "net_inflow")
+        # it decays to the rate at which the skeleton still swells (drained creep of the frictional pack at a
+        # falling effective stress): measured 0.1-0.5 % of its peak at seed 34, 7-15 % at seed 33
+        assert abs(q[-1]) < 0.25 * np.max(np.abs(q))
+    # the layer's pore volume grows stage by stage (measured +0.35, +0.97, +1.82 % at seed 34, +0.69, +1.74,
+    # +3.37 % at seed 33), the first stage by about dp / (M n), M the dry loading constrained modulus
+    # (measured 1.02 and 1.75 times it): the pack softens as the effective stress falls
+    assert before < layer[0] < layer[1] < layer[2]
+    first = layer[0] / before - 1.0
+    assert 0.5 < first / (dp / (info["constrained_modulus"] * info["porosity"])) < 3.0
