@@ -1,6 +1,10 @@
 """Drained consolidation side by side: poregas (``dem consolidation``, 3D) and YADE's FlowEngine, the same test.
 
-    python benchmarks/consolidation_vs_yade.py [--n 100] [--seed 2] [--steps 3000] [--out DIR]
+    python benchmarks/consolidation_vs_yade.py [--n 100] [--seed 2] [--steps 3000] [--rest-steps 60000] [--out DIR]
+
+``--steps`` sets poregas's viscosity (T_v = 1.5 in that many DEM steps); the consolidation should be
+slower than the damped sample's mechanical response to the load step (about 0.1 ms at 500 spheres
+with the default damping 0.7), so give 20,000 or more for a comparison with Terzaghi at early times.
 
 The same test in both codes: the grains of poregas's consolidated sample (one
 ``sample.xyzr`` file both read), the same contact law (linear springs ``kn = E r``,
@@ -118,6 +122,7 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=2)
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--out", default="consolidation_vs_yade")
+    ap.add_argument("--rest-steps", type=int, default=60_000, help="YADE's dry re-consolidation steps")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -143,7 +148,7 @@ def main() -> int:
     conf = {"packing": str(out / "sample.xyzr"), "walls": [lo.tolist(), hi.tolist()], "young": cfg.young,
             "stiffness_ratio": 0.25, "friction": cfg.friction, "density": cfg.density, "local_damping": cfg.damping,
             "confining": cfg.confining, "load": cfg.load, "bulk_modulus": cfg.bulk_modulus,
-            "viscosity": s["viscosity"], "dt": dt, "rest_steps": 20 * steps, "steps": steps,
+            "viscosity": s["viscosity"], "dt": dt, "rest_steps": args.rest_steps, "steps": steps,
             "record_every": max(1, steps // 60)}
     yd, yj = _run_yade(out, "yade", conf)
     factor = float(s["permeability_before"]) / float(yj["permeability"])
