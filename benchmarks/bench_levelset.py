@@ -16,13 +16,27 @@
    started at kappa = 10 and at kappa = 2 (dx = 0.08, steps of 0.5 to 14), and the Fig. 13 sample's
    drainage to breakthrough (``--finney-dx``, default 0.08: 100^3). Prints entry curvatures, the final
    Sw, steps, iterations and whether the two codes gave the same bytes.
+5. ``figures`` (issue 17.5): the README's PQS commands as a user runs them, ``poregas --threads N pqs
+   --geometry G [--cycle both] --no-vtk --quiet``, each in its own process with one and with two threads
+   (``--threads``), and with ``--compare OLD_SRC`` the old code beside the new one at the same time: wall and
+   CPU seconds (the child's rusage), the load (``os.getloadavg``) before and after, numba's threading layer,
+   the entry curvature, whether the run broke through, steps and Sw at the end of each cycle. ``--cases``
+   picks among ``fracture2d`` (Fig. 11-12 cycle), ``finney-bt`` (Fig. 13 drainage to breakthrough) and
+   ``finney-cycle`` (Fig. 13-14: drainage to C = 8 and back to C = 1 in steps of 0.1).
 
-Options: ``--only reinit|cycle2d|finney|compare`` and ``--dkappa`` for the Finney run.
+6. ``profile``: where one Fig. 13 drainage step spends its CPU seconds (one thread): the Eq. 2 sweeps, the
+   band rebuilds (reinitialisation and the list of cells to evolve), the volume sums of the convergence test,
+   the trapping labels and the row's measures, over ``--profile-steps`` steps from ``--profile-start``
+   (``--finney-dx``: the cell size, 0.08 = 100^3 by default).
+
+Options: ``--only reinit|cycle2d|finney|compare|figures|profile``, ``--dkappa`` for the Finney run, ``--cases`` and
+``--threads`` for ``figures``.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import os
 import subprocess
@@ -177,7 +191,7 @@ def bench_compare(old_src: str, finney_dx: float) -> None:
     cases = [("disks", {"start": 10.0}), ("disks", {"start": 2.0}), ("finney", {"dx": finney_dx})]
     for case, arg in cases:
         with ThreadPoolExecutor(2) as pool:
-            old, new = pool.map(lambda s: _run_case(s, case, arg), (old_src, new_src))
+            old, new = pool.map(_run_case, (old_src, new_src), (case, case), (arg, arg))
         print(f"  {case} {arg} ({_load()}; layer {new['layer']}):")
         for name, r in (("old", old), ("new", new)):
             print(f"    {name}: entry {r['entry']:.2f}, Sw end {r['sw_end']:.4f}, {r['steps']} steps, "
@@ -185,14 +199,143 @@ def bench_compare(old_src: str, finney_dx: float) -> None:
         print(f"    same bytes: {old['sha'] == new['sha']}", flush=True)
 
 
+_FIGURE = r"""
+import json, resource, sys, time
+import numba
+from poregas.cli.main import main
+t0 = time.perf_counter()
+code = main(sys.argv[1:])
+self_cpu = resource.getrusage(resource.RUSAGE_SELF)
+try:
+    layer = numba.threading_layer()
+except ValueError:
+    layer = None
+print(json.dumps({"code": code, "wall": time.perf_counter() - t0, "cpu": self_cpu.ru_utime + self_cpu.ru_stime,
+                  "layer": layer, "threads": numba.get_num_threads()}))
+"""
+
+#: the README's PQS commands (issue 17.5): name -> pqs arguments
+FIGURE_CASES = {
+    "fracture2d": ["--geometry", "fracture2d", "--cycle", "both"],
+    "finney-bt": ["--geometry", "finney75"],
+    "finney-cycle": ["--geometry", "finney75", "--cycle", "both", "--kappa-max", "8"],
+}
+
+
+def _run_figure(src: str, case: str, threads: int, out: str) -> dict:
+    """One README command in a fresh process with ``src`` first on the path: timings and its summary."""
+    env = dict(os.environ, PYTHONPATH=src)
+    argv = ["--threads", str(threads), "pqs", *FIGURE_CASES[case], "--no-vtk", "--quiet", "--out", out]
+    load0 = os.getloadavg()[0]
+    res = subprocess.run([sys.executable, "-c", _FIGURE, *argv], check=False, env=env, capture_output=True,
+                         text=True)
+    if res.returncode != 0 or not res.stdout.strip():
+        return {"error": (res.stderr.strip().splitlines() or ["no output"])[-1], "load0": load0}
+    r = json.loads(res.stdout.strip().splitlines()[-1])
+    r["load0"], r["load1"] = load0, os.getloadavg()[0]
+    with open(os.path.join(out, "summary.json")) as f:
+        summary = json.load(f)
+    with open(os.path.join(out, "pqs.csv")) as f:
+        rows = list(csv.DictReader(f))
+    r["entry"] = summary.get("entry_curvature")
+    r["broke_through"] = any("breakthrough" in row["event"] for row in rows)
+    r["steps"] = len(rows)
+    for cyc in ("drainage", "imbibition"):
+        last = [row for row in rows if row.get("cycle", "drainage") == cyc]
+        r[f"sw_{cyc}"] = float(last[-1]["sw"]) if last else None
+    return r
+
+
+def bench_figures(old_src: str | None, cases: list[str], threads: list[int]) -> None:
+    """Each case with each thread count; with ``old_src`` the old and the new code at the same time."""
+    import tempfile
+    from concurrent.futures import ThreadPoolExecutor
+
+    new_src = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
+    srcs = [("new", new_src)] + ([("old", old_src)] if old_src else [])
+    for case in cases:
+        for n in threads:
+            with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(len(srcs)) as pool:
+                outs = [os.path.join(tmp, name) for name, _ in srcs]
+                got = list(pool.map(_run_figure, [src for _, src in srcs], [case] * len(srcs), [n] * len(srcs), outs))
+            print(f"  poregas --threads {n} pqs {' '.join(FIGURE_CASES[case])} --no-vtk:")
+            for (name, _), r in zip(srcs, got):
+                if "error" in r:
+                    print(f"    {name}: failed: {r['error']}")
+                    continue
+                entry = "none" if r["entry"] is None else f"{r['entry']:.3f}"
+                sw = ", ".join(f"Sw end of {c} {r[f'sw_{c}']:.3f}" for c in ("drainage", "imbibition")
+                               if r[f"sw_{c}"] is not None)
+                print(f"    {name}: {r['wall']:.1f} s wall, {r['cpu']:.1f} s CPU, layer {r['layer']}, "
+                      f"{r['threads']} threads, load {r['load0']:.1f} -> {r['load1']:.1f} on {os.cpu_count()} cores; "
+                      f"{r['steps']} steps, entry kappa {entry}, broke through: {r['broke_through']}; {sw}",
+                      flush=True)
+
+
+def bench_profile(start: float, steps: int, dx: float) -> None:
+    """CPU seconds per part of the relaxation over ``steps`` Fig. 13 steps at ``dx`` (kernels loaded untimed)."""
+    import numba
+
+    from poregas.levelset import pqs, relax
+    from poregas.levelset.geometries import finney75
+
+    spent: dict[str, float] = {}
+    calls: dict[str, int] = {}
+
+    def timed(name, f):
+        def g(*args, **kwargs):
+            t = time.process_time()
+            out = f(*args, **kwargs)
+            spent[name] = spent.get(name, 0.0) + time.process_time() - t
+            calls[name] = calls.get(name, 0) + 1
+            return out
+        return g
+
+    kernels = relax._kernels
+    small = finney75(dx=0.32, cells=25)  # loads every kernel from numba's cache (or compiles it) untimed
+    pqs.run_pqs(small.psi, small.grid, curvature_start=start, dkappa=0.5, max_steps=2, **small.pqs_kwargs())
+    numba.set_num_threads(1)
+    geo = finney75(dx=dx, cells=round(8.0 / dx))
+    sim = pqs.PQSSimulation(geo.psi, geo.grid, curvature_start=start, dkappa=0.1, **geo.pqs_kwargs())
+    timed_kernels = type("TimedKernels", (), {k: staticmethod(getattr(kernels, k)) for k in kernels.__all__})
+    timed_kernels.evolve = staticmethod(timed("Eq. 2 sweeps (evolve)", kernels.evolve))
+    parts = [(relax, "rebuild_band", "band rebuild"), (relax, "update_trapping", "trapping labels"),
+             (relax, "region_volume", "volume sums"), (pqs.PQSSimulation, "_measure", "row measures")]
+    originals = [getattr(owner, attr) for owner, attr, _ in parts]
+    relax._kernels = timed_kernels
+    for (owner, attr, name), f in zip(parts, originals):
+        setattr(owner, attr, timed(name, f))
+    try:
+        c0 = time.process_time()
+        iters = 0
+        for row in sim.iterate(max_steps=steps):
+            iters += row["iterations"]
+            print(f"    step {row['step']} C {row['curvature']:.2f} Sw {row['sw']:.4f} {row['iterations']} it "
+                  f"{'converged' if row['converged'] else 'unconverged'} {row['event']}", flush=True)
+        total = time.process_time() - c0
+    finally:
+        relax._kernels = kernels
+        for (owner, attr, _), f in zip(parts, originals):
+            setattr(owner, attr, f)
+    print(f"  {steps} steps, {iters} iterations, {total:.1f} s CPU ({total / max(iters, 1) * 1e3:.2f} ms an "
+          f"iteration; layer {numba.threading_layer()}, 1 thread, {_load()}):")
+    for name in ["Eq. 2 sweeps (evolve)"] + [name for _, _, name in parts]:
+        print(f"    {name:24s} {spent.get(name, 0.0):7.1f} s  {100 * spent.get(name, 0.0) / total:5.1f} %  "
+              f"{calls.get(name, 0)} calls")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--only", choices=["reinit", "cycle2d", "finney", "compare"])
+    ap.add_argument("--only", choices=["reinit", "cycle2d", "finney", "compare", "figures", "profile"])
     ap.add_argument("--compare", metavar="OLD_SRC", help="the src folder of the old code (a git worktree)")
     ap.add_argument("--finney-dx", type=float, default=0.08)
     ap.add_argument("--dkappa", type=float, default=0.05)
     ap.add_argument("--start", type=float, default=1.4)
     ap.add_argument("--max-steps", type=int, default=60)
+    ap.add_argument("--cases", nargs="+", choices=sorted(FIGURE_CASES), default=list(FIGURE_CASES))
+    ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
+    ap.add_argument("--profile-steps", type=int, default=3)
+    ap.add_argument("--profile-start", type=float, default=1.5)
     args = ap.parse_args()
     print(f"bench_levelset ({_load()})")
     if args.only in (None, "reinit"):
@@ -207,6 +350,12 @@ def main() -> None:
     if args.compare and args.only in (None, "compare"):
         print("old against current code, side by side:")
         bench_compare(args.compare, args.finney_dx)
+    if args.only in (None, "figures"):
+        print("the README's PQS commands (issue 17.5):")
+        bench_figures(args.compare, args.cases, args.threads)
+    if args.only in (None, "profile"):
+        print("where a Fig. 13 drainage step spends its time:")
+        bench_profile(args.profile_start, args.profile_steps, args.finney_dx)
     print(f"done ({_load()})")
 
 
