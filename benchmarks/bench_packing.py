@@ -79,20 +79,22 @@ def run_only(n: int, std: float, seed: int) -> None:
           f"max overlap {pack.max_overlap:.1e}, peak RSS {peak_rss_gb():.2f} GB", flush=True)
 
 
-def _scaling_row(n: int, std: float, seed: int, force_tol: float) -> dict:
-    """One pack in this process: wall and CPU seconds, peak RSS, porosity, largest overlap, FIRE steps."""
+def _scaling_row(n: int, std: float, seed: int, force_tol: float | None) -> dict:
+    """One pack in this process: wall and CPU seconds, peak RSS, porosity, largest overlap."""
     import numba
 
     kw = {"distribution": "normal", "std": std} if std > 0 else {}
-    generate_packing(300, seed=0, force_tol=force_tol, **kw)  # numba warm-up
+    if force_tol is not None:
+        kw["force_tol"] = force_tol
+    generate_packing(300, seed=0, **kw)  # numba warm-up
     t, c = time.perf_counter(), time.process_time()
-    pack = generate_packing(n, seed=seed, force_tol=force_tol, **kw)
+    pack = generate_packing(n, seed=seed, **kw)
     wall, cpu = time.perf_counter() - t, time.process_time() - c
     return {"n": n, "std": std, "wall": wall, "cpu": cpu, "rss": peak_rss_gb(), "porosity": pack.porosity,
                 "overlap": pack.max_overlap, "threads": numba.get_num_threads(), "layer": numba.threading_layer()}
 
 
-def run_scaling(sizes: list[int], std: float, seed: int, force_tol: float) -> None:
+def run_scaling(sizes: list[int], std: float, seed: int, force_tol: float | None) -> None:
     """Each size in a fresh process (peak RSS is per process); cost per grain and its log-log slope."""
     import json
     import os
@@ -167,7 +169,8 @@ def main() -> None:
     ap.add_argument("--scaling", type=int, nargs="+", default=None, metavar="N",
                     help="pack each N in its own process (--std: normal std/mean): seconds, peak RSS, porosity, "
                          "max overlap, CPU per grain and its log-log slope")
-    ap.add_argument("--force-tol", type=float, default=1e-2, help="with --scaling: generate_packing's force_tol")
+    ap.add_argument("--force-tol", type=float, default=None,
+                    help="with --scaling: generate_packing's force_tol (default: its default)")
     args = ap.parse_args()
     if args.scaling:
         run_scaling(args.scaling, args.std, args.seed, args.force_tol)

@@ -1,10 +1,12 @@
 """Tests of the dense random packing generator (poregas.packing.generate).
 
-N = 1000 is enough for the thresholds. Measured over 20 seeds (0-19, mean +- sd):
-packing fraction 0.6450 +- 0.0013 (min 0.6423) for 1000 equal spheres, so the
-bound 0.639 is 4.6 sd below the mean; porosity 0.3258 +- 0.0014 (truncated
-normal) and 0.3054 +- 0.0036 (lognormal) at std/mean 0.5, against the bound
-0.34 (10 sd); 2-D bidisperse disks 0.8447 +- 0.0009. The spread of the jamming
+N = 1000 is enough for the thresholds. Measured over 20 seeds (0-19, mean +- sd;
+issue 16's schedule, ``force_tol`` 3e-2): packing fraction 0.6433 +- 0.0010
+(min 0.6421) for 1000 equal spheres, so the bound 0.639 is 4.3 sd below the
+mean; porosity 0.3269 +- 0.0016 (truncated normal) and 0.3072 +- 0.0037
+(lognormal) at std/mean 0.5, against the bound 0.34 (8 sd); 2-D bidisperse
+disks 0.8434 +- 0.0010. (Before issue 16: 0.6450 +- 0.0013, 0.3258 +- 0.0014,
+0.3054 +- 0.0035, 0.8447 +- 0.0009 at twice the CPU time.) The spread of the jamming
 fraction only narrows with N (roughly as N^-1/2, O'Hern et al. 2003); the
 benchmark and the slow tests run N = 5000-7000. Seeds go through the ``seed``
 fixture (tests/conftest.py), so the suite can run on other realisations.
@@ -100,7 +102,7 @@ def mono3d(seed):
 def test_monodisperse_spheres_reach_porosity_below_037_and_fraction_064(mono3d):
     assert mono3d.periodic and mono3d.dim == 3 and mono3d.n == 1000
     assert mono3d.porosity <= 0.37
-    assert _packing_fraction(mono3d) >= 0.639  # 0.6450 +- 0.0013 over 20 seeds: 4.6 sd margin
+    assert _packing_fraction(mono3d) >= 0.639  # 0.6433 +- 0.0010 over 20 seeds: 4.3 sd margin
 
 
 def test_monodisperse_pack_is_isostatic_jammed(mono3d):

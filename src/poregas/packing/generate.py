@@ -12,10 +12,15 @@ Rev. Lett. 97, 170201):
 2. FIRE minimises the harmonic overlap energy ``U = 1/2 sum (r_i + r_j - d_ij)^2``:
    the grains rearrange collectively until the net force on each is balanced
    (a jammed, overlapping state).
-3. The radii are shrunk by a fraction of the mean remaining overlap and FIRE
-   minimises again; repeated, this walks the pack down its own jamming branch
-   until the mean overlap is below ``overlap_tol`` (1e-4 mean radii): the pack is
-   then within about 1e-4 of its jamming point.
+3. The radii are shrunk and FIRE minimises again; repeated, this walks the
+   pack down its own jamming branch until the mean overlap is below
+   ``overlap_tol`` (1e-4 mean radii): the pack is then within about 1e-4 of its
+   jamming point. The first shrink removes 0.8 of half the mean overlap from the
+   radii; after that the mean overlap, linear in the radius scale near jamming,
+   is extrapolated along the secant through the last two stages to the scale at
+   which it would be a fifth of the current one (never below ``overlap_tol / 2``;
+   a step at most twice the first rule's), so the walk takes about 6 stages
+   instead of 12.
 4. Final relaxation: all radii are scaled by the smallest ``d_ij / (r_i + r_j)``
    over all pairs, which removes every overlap exactly (to round-off). The box is
    then rescaled so that the radii are exactly the requested ones.
@@ -35,16 +40,49 @@ far above jamming, which therefore run at half the tolerance of the last ones
 (3D equal spheres, N = 3000: 0.6456 with the default schedule; 0.6446 with a
 uniform 1e-2; 0.6433 when the first stages are loosened instead).
 
-What it reaches (default settings): packing fraction 0.6447 +- 0.0006 for
-1,000 equal spheres (8 seeds), 0.6455 for 5,000 and for 100,000; 0.669 for a
-lognormal pack with std/mean 0.3, 0.676 for a truncated normal with std/mean
-0.5; no overlap left (``max_overlap`` = 0), and the equal-sphere packs are
+What it reaches (default settings): packing fraction 0.6433 +- 0.0010 for
+1,000 equal spheres (20 seeds), 0.6440 for 10,000 and for 100,000; a porosity of
+0.3269 +- 0.0016 for a truncated normal with std/mean 0.5 and 0.3072 +- 0.0037
+for a lognormal with std/mean 0.5 (1,000 grains, 20 seeds); 0.8434 +- 0.0010 for
+2-D bidisperse disks (before issue 16's ``force_tol`` of 3e-2: 0.6450, 0.6455 at
+100,000, 0.3258, 0.3054, 0.8447); no overlap left (``max_overlap`` = 0), and the equal-sphere packs are
 isostatic, ~6.03 contacts per non-rattler with ~2 % rattlers, as jammed
 frictionless spheres must be (z = 2d).
 
 Speed (measured on this shared 2-core machine, under a load average of 4-8 from
 other jobs, so wall times are inflated and noisy)
 -----------------------------------------------------------------------
+Issue 16 (one numba thread, load average 12-21 from other jobs: CPU seconds and
+FIRE steps are the comparable figures). Where the time went before it: at
+N = 10^5 (seed 1) 7,546 FIRE steps in 12 stages, 135 s CPU; the five stages above
+a mean overlap of 0.01 took 4,845 of the steps (1,510, 1,058, 699, 870, 708) at
+0.14-0.32 us per grain-step (the list rebuilt every ~9 steps in the first, 1.7 us
+per grain per build), the seven below it 300-500 steps each at 0.11-0.13 us
+(force sweep 0.08-0.10 us per grain, build 0.8-1.1 us). The early stages grow with
+N as about N^(1/3) (the first two: 1,275 and 677 steps at 10^4, 1,510 and 1,058 at
+10^5; the soft long-wavelength modes relax at the speed of sound), the late ones
+do not. Two changes, measured side by side with the former code:
+
+* the secant step of rule 3: 10^4 equal spheres 4,941 / 5,677 steps (seeds 1, 2)
+  instead of 6,270 / 6,859, fraction 0.6453 / 0.6457 against - / 0.6458;
+* ``force_tol`` 3e-2 instead of 1e-2 (1.5e-2 far above jamming instead of 5e-3):
+  with the secant step, 10^4 equal spheres 2,387 / 2,481 steps, fraction 0.6442 /
+  0.6439; 10^4 truncated normal std/mean 0.5 3,561 / 3,271 steps against 7,608 /
+  8,439, porosity 0.3260 / 0.3268 against 0.3251 / 0.3246; 10^5 equal spheres
+  2,516 steps, 56 s CPU, fraction 0.6440 against 7,546 steps, 135 s, 0.6455. The
+  looser tolerance costs 0.0015 in packing fraction (``force_tol=1e-2`` restores
+  it at 2.4x the steps); a uniform 5e-3 in the first stage with 1.5e-2 or 3e-2
+  after it gives 0.6449 or 0.6444 at 3,552-3,813 or 2,714-2,993 steps.
+
+Tried and not kept: a stratified start (one grain per cell of a cubic grid,
+uniform inside it, to remove the long-wavelength density fluctuations of the
+uniform start): 4,818 steps against 4,941, fraction 0.6446 against 0.6453 at 10^4.
+A Jacobi-style threaded force sweep over a full (both-way) neighbour list, the
+form whose result does not depend on the thread count: 165 ns per grain serial
+against 97 for the half-list sweep at 10^5, 129 ns CPU and the same wall time as
+the serial half list on 2 threads under this load, so the kernels stay serial.
+
+Before issue 16:
 About half of a FIRE minimisation is spent rebuilding the Verlet list (0.85 us
 per grain per build against 0.06 us per force sweep); far above jamming the grains
 move far and the list is rebuilt every other step. Changes, each measured on
@@ -533,7 +571,8 @@ def generate_packing(
         Each FIRE minimisation stops when the rms net force falls below
         ``force_tol`` times the mean overlap (half that while the mean overlap
         is above 0.01 mean radii: the rearrangement far above jamming sets the
-        final density). Smaller: denser, slower.
+        final density). Smaller: denser, slower (1e-2: packing fraction 0.0015
+        higher at 2.4x the FIRE steps).
     overlap_tol : float
         The walk down the jamming branch stops when the mean overlap (in mean
         radii) is below this; the final relaxation then removes all overlaps.
