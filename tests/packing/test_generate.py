@@ -166,7 +166,7 @@ def test_given_radii_are_used_and_the_box_is_a_periodic_cube_at_origin(seed):
 def test_a_distribution_object_or_a_named_mixture_gives_the_same_radii(seed):
     mix = make_distribution("mixture", radii=(1.0, 2.0), fractions=(0.25, 0.75))
     a = generate_packing(200, distribution=mix, seed=seed(7))
-    b = generate_packing(200, distribution="mixture", distribution_options=dict(radii=(1.0, 2.0), fractions=(1, 3)),
+    b = generate_packing(200, distribution="mixture", distribution_options={"radii": (1.0, 2.0), "fractions": (1, 3)},
                          seed=seed(7))
     assert np.array_equal(a.radii, b.radii)
     assert np.count_nonzero(a.radii == 1.0) == 50 and np.count_nonzero(a.radii == 2.0) == 150
@@ -203,19 +203,19 @@ def test_target_fraction_above_jamming_is_refused():
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(n=0), "n must be >= 1"),
-        (dict(n=-5), "n must be >= 1"),
-        (dict(n=2.5), "n must be an integer"),
-        (dict(radii=[1.0, -0.5, 1.0] * 20), r"radii\[1\]"),
-        (dict(n=100, distribution="gaussian"), "unknown distribution 'gaussian'"),
-        (dict(n=100, dim=4), "dim must be 2 or 3"),
-        (dict(n=3), "too few"),
-        (dict(n=100, std=0.3), "distribution"),
-        (dict(n=10, radii=np.ones(20)), "n = 10 but 20 radii"),
-        (dict(n=100, force_tol=0.0), "force_tol"),
-        (dict(n=100, distribution=make_distribution("mono"), std=0.2), "not to an object"),
-        (dict(n=100, distribution=3.0), "distribution must be a name"),
-        (dict(n=100, target_fraction=1.2), "target_fraction"),
+        ({"n": 0}, "n must be >= 1"),
+        ({"n": -5}, "n must be >= 1"),
+        ({"n": 2.5}, "n must be an integer"),
+        ({"radii": [1.0, -0.5, 1.0] * 20}, r"radii\[1\]"),
+        ({"n": 100, "distribution": "gaussian"}, "unknown distribution 'gaussian'"),
+        ({"n": 100, "dim": 4}, "dim must be 2 or 3"),
+        ({"n": 3}, "too few"),
+        ({"n": 100, "std": 0.3}, "distribution"),
+        ({"n": 10, "radii": np.ones(20)}, "n = 10 but 20 radii"),
+        ({"n": 100, "force_tol": 0.0}, "force_tol"),
+        ({"n": 100, "distribution": make_distribution("mono"), "std": 0.2}, "not to an object"),
+        ({"n": 100, "distribution": 3.0}, "distribution must be a name"),
+        ({"n": 100, "target_fraction": 1.2}, "target_fraction"),
     ],
 )
 def test_bad_arguments_are_refused_with_a_message_naming_them(kwargs, message):
