@@ -22,7 +22,8 @@
    CPU seconds (the child's rusage), the load (``os.getloadavg``) before and after, numba's threading layer,
    the entry curvature, whether the run broke through, steps and Sw at the end of each cycle. ``--cases``
    picks among ``fracture2d`` (Fig. 11-12 cycle), ``finney-bt`` (Fig. 13 drainage to breakthrough) and
-   ``finney-cycle`` (Fig. 13-14: drainage to C = 8 and back to C = 1 in steps of 0.1).
+   ``finney-cycle`` (Fig. 13-14: drainage to C = 8 and back to C = 1 in steps of 0.1). A small PQS cycle
+   per source folder first fills numba's cache, so that no timed run compiles.
 
 6. ``profile``: where one Fig. 13 drainage step spends its CPU seconds (one thread): the Eq. 2 sweeps, the
    band rebuilds (reinitialisation and the list of cells to evolve), the volume sums of the convergence test,
@@ -214,6 +215,15 @@ print(json.dumps({"code": code, "wall": time.perf_counter() - t0, "cpu": self_cp
                   "layer": layer, "threads": numba.get_num_threads()}))
 """
 
+#: loads (or compiles into numba's cache) every kernel of a PQS cycle, so that no timed run compiles
+_WARM = r"""
+from poregas.levelset import run_pqs
+from poregas.levelset.geometries import finney75
+geo = finney75(dx=0.32, cells=25)
+run_pqs(geo.psi, geo.grid, cycle="both", curvature_start=2.0, dkappa=1.0, kappa_max=4.0, kappa_min=2.0,
+        **geo.pqs_kwargs())
+"""
+
 #: the README's PQS commands (issue 17.5): name -> pqs arguments
 FIGURE_CASES = {
     "fracture2d": ["--geometry", "fracture2d", "--cycle", "both"],
@@ -253,6 +263,9 @@ def bench_figures(old_src: str | None, cases: list[str], threads: list[int]) -> 
 
     new_src = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
     srcs = [("new", new_src)] + ([("old", old_src)] if old_src else [])
+    for _, src in srcs:
+        subprocess.run([sys.executable, "-c", _WARM], check=True, env=dict(os.environ, PYTHONPATH=src),
+                       capture_output=True)
     for case in cases:
         for n in threads:
             with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(len(srcs)) as pool:
