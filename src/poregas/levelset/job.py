@@ -275,8 +275,8 @@ def warm_start_point(morph_entry: float, dim: int, dx: float, fraction: float | 
 
     Examples
     --------
-    >>> round(warm_start_point(4.0, 2, 0.05), 4)        # r_m = 0.25: 1 / (0.25 + 0.0354)
-    3.5025
+    >>> round(float(warm_start_point(4.0, 2, 0.05)), 4)  # r_m = 0.25: 1 / (0.25 + 0.0354)
+    3.5044
     """
     f = (1.0 if dim == 2 else 0.5) if fraction is None else float(fraction)
     r_m = ball_radius(morph_entry, dim)
