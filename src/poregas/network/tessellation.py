@@ -22,6 +22,18 @@ If either check fails the shell is widened and the triangulation repeated.
 Each cell is finally re-expressed in the image where its centroid lies in the
 box ("pore frame"); vertex image shifts are integers relative to that frame.
 
+Slabs
+-----
+Above ``2 SLAB_GRAINS`` grains the box is cut along x into slabs
+(:func:`slab_count`, a function of the input only). Each slab is triangulated
+on its own, with the copies within the shell width of it, in concurrent
+threads (Qhull releases the GIL), and keeps the cells whose canonical vertex
+it owns; check 1 is made against the slab's own shell, check 2 on the union.
+So the stitched result is the same set of cells as one triangulation of the
+whole box (Delaunay and regular tessellations of points in general position
+are unique), listed slab by slab. A Delaunay library with periodic or parallel
+triangulation was measured instead and not taken (``benchmarks/bench_network.py``).
+
 Regular tessellation
 --------------------
 The weighted Delaunay (regular) triangulation with weights ``r^2`` is the lower
