@@ -634,13 +634,12 @@ def generate_packing(
     Memory: about 1 kB per grain (measured peak 1.06 kB for 10^4 equal
     spheres, 1.10 kB for 10^5; 0.80 kB at std/mean 0.5); requests larger than
     the machine holds are refused before anything is allocated
-    (:func:`memory_estimate` adds a margin). Time: O(n) per FIRE step, about 10-20 stages of a few hundred
-    steps each; measured on a shared 2-core machine (CPU seconds): 4.2 s for
-    5,000 equal spheres, 6.3 s for 5,000 lognormal (std/mean 0.3), 12 s for
-    7,000 normal (std/mean 0.5), 126 s wall / 138 s CPU for 100,000 equal
-    spheres on 2 threads (``benchmarks/bench_packing.py --only 100000``). All
-    kernels are serial; the result does not depend on the number of numba
-    threads. The algorithm and the measured speed-ups are described in the
+    (:func:`memory_estimate` adds a margin). Time: O(n) per FIRE step, about 6 stages of a few hundred
+    to a thousand steps each (2,400-2,500 steps in all for 10^4-10^5 equal spheres); measured on a shared
+    2-core machine, one thread (CPU seconds, ``benchmarks/bench_packing.py --scaling 10000 100000``):
+    4.9 s for 10,000 equal spheres, 53 s for 100,000 (peak RSS 0.25 GB; CPU per grain grows as N^0.04),
+    7.9 s for 10,000 normal (std/mean 0.5). All kernels are serial; the result does not depend on the
+    number of numba threads. The algorithm and the measured speed-ups are described in the
     module docstring.
 
     Examples
