@@ -234,8 +234,8 @@ class FluidDEM(SteppingModel):
     :attr:`FluidMesh.throat_faces`) and one implicit solve (LU reused with fixed grains; with
     moving grains a few conjugate-gradient iterations preconditioned by the last LU, started from
     the last two pressures extrapolated). Measured with ``benchmarks/fluid_dem_speed.py`` (one
-    thread, CPU time, a machine loaded 13-17 on 2 cores): 1,000 spheres (6,100 domains) in water
-    53,000-57,000 coupled particle-steps per CPU-second moving (17.5-19 ms a step: the two
+    thread, CPU time, a machine loaded 13-24 on 2 cores): 1,000 spheres (6,100 domains) in water
+    53,000-62,000 coupled particle-steps per CPU-second moving (16-19 ms a step: the two
     L D L^T preconditioner solves 5.8 ms, the force weights 2.3 ms, the 3D throat gaps 1.6 ms,
     volumes and centroids 1.3 ms, throat lengths 0.8 ms, grains 0.35 ms), 150,000 fixed.
     """
