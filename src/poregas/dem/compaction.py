@@ -40,8 +40,14 @@ contact modulus ``E = 1`` (the result is scaled back; only the ratios matter):
    (500 grains), the pack was in force balance (unbalanced 0.004) with its porosity
    settled (0.3247 over the last 50,000 steps) but kept a kinetic energy 1-3e-3 of the
    elastic one for 100,000 steps at damping 0.7, 90 % of it in grains of 4 or more
-   contacts (not rattlers, not the density-scaled grains: 1e-6 of it); kinetic damping
-   brought the same state to rest in 8,500 steps.
+   contacts (not rattlers, not the density-scaled grains: 1e-6 of it); with kinetic
+   damping the pack comes to rest in 142,000 steps in all (porosity 0.3264). Frictionless
+   packs are slow to rest because the rest phase is also the end of their compaction:
+   at the end of the compaction phase such a pack is not yet jammed (held at that
+   volume, its stress fell to 1e-4 of the target), and at constant stress frictionless
+   grains keep sliding into denser arrangements at a rate that vanishes as the pack
+   approaches jamming (S0 1.64: porosity 0.339 -> 0.325 over 150,000 steps), where a
+   frictional pack jams as it is compacted.
 
 Throughout, grains smaller than :data:`MASS_SCALING` (half) the mean radius are
 density-scaled (:func:`poregas.dem.material.scaled_masses`): their masses are
