@@ -1,22 +1,34 @@
-"""Morphological drainage side by side with PoreSpy's ``simulations.drainage`` on the same voxel image.
+"""Morphological drainage side by side with PoreSpy's ``simulations.drainage`` on the same voxel images.
 
-Run: ``python benchmarks/bench_morphological.py [--porespy-python /tmp/porespy/bin/python]``.
+Run: ``python benchmarks/bench_morphological.py [--porespy-python /tmp/porespy/bin/python] [--threads 1 2]``.
 
-The image is the Fig. 13 sample (``--geometry finney75``: 75 Finney spheres, R = 1, 100^3 voxels of
-dx = 0.08), grain where the exact grain level set is positive. Both codes drain it from the x- face with
-trapping of water cut off from the x+ face, at the curvatures C = 1.5, 1.6, ..., 8 (``--dc``), one thread.
+Images: the Fig. 13 sample (``finney75``: 75 Finney spheres, R = 1) voxelised at dx = 0.08 (100^3) and
+dx = 0.16 (50^3), and a 2-D pack of 60 random disks (radii 0.03..0.07 of the side, seed 7) at 200^2 and
+400^2 pixels. Each is drained from x- with trapping of water cut off from x+, at the curvatures
+C = kappa R = 1.5, 1.6, ..., 8 (R = 1 for finney75; R = 0.05 of the side for the disks).
 
-Conventions. poregas: at curvature kappa (kappa = 1/r1 + 1/r2, a sphere 2/r) balls of radius r = 2/kappa
-whose centres (voxel centres) lie at least r from the grain surface, which on an image sits half a voxel
-from the grain voxel centres (``image_levelset``); Sw counts the voxels off the inlet and outlet layers.
-PoreSpy: ``pc = 2/dt`` with ``dt`` the distance from a pore voxel centre to the nearest grain voxel centre,
-so its ball of pressure P has radius r_ps = 2/P voxels reaching half a voxel into the grain: the same ball
-as poregas's is r_ps = r + 1/2 voxel ("matched"); "nominal" runs PoreSpy at P = kappa dx (r_ps = r).
-PoreSpy's Sw is taken over the same voxels from its ``im_pc`` and ``im_trapped``.
+One definition for both codes (what poregas computes). At curvature kappa (1/r1 + 1/r2; a sphere 2/r, a
+disk 1/r) the non-wetting phase is the union of the balls of radius r = (d - 1)/kappa whose centres are
+voxel centres at least r from the grain surface, placed half a voxel from the grain voxel centres
+(poregas's ``image_levelset``: depth = dt - 1/2 voxel with dt PoreSpy's distance to the nearest grain voxel
+centre), connected through face neighbours of such centres to an inlet-layer centre, and not in the
+outlet layer, which is a water-wet membrane as in PQS. PoreSpy is run with that definition through its
+own arguments: ``pc = 1/(dt - 1/2)`` (so ``pc <= P`` is ``depth >= 1/P``), ``steps = 1/r`` in voxels, and
+``pc = inf`` on the outlet layer (no centre there). Without the last, PoreSpy lets the invading phase run
+along the outlet face and re-enter the sample from it (after breakthrough on finney75 that drains 14 % of
+the pore space at C = 4.3, which poregas drains at C = 5.1); without the first its balls are half a voxel
+larger than the pore they fit (``--nominal`` adds PoreSpy's defaults, ``pc = 2/dt``). What still differs:
+PoreSpy dilates each centre by its own maximal ball (radius floor(dt), open) where poregas uses radius r
+(the same union in the continuum, not on voxels), traps after the invasion (water cut off through face
+neighbours) where poregas traps level by level (through all neighbours; trapped water holds no centre),
+and counts a voxel invaded when its centre is, where poregas uses sub-cell volume fractions.
 
-PoreSpy is an optional environment (never a poregas dependency): ``python3 -m venv /tmp/porespy &&
-/tmp/porespy/bin/pip install porespy``; the PoreSpy side runs in that interpreter, in a subprocess.
-Each code runs twice and the second run is timed (the first compiles its numba kernels).
+Sw is counted over the same voxels (off the inlet and outlet layers), breakthrough is non-wetting phase
+in the layer before the outlet. Times: each code runs twice in one process per thread count and the second
+run is timed (the first compiles numba kernels), CPU seconds (``time.process_time``) and wall seconds; the
+PoreSpy side runs in its own interpreter (an optional environment, never a poregas dependency:
+``python3 -m venv /tmp/porespy && /tmp/porespy/bin/pip install -e . porespy``); without it the PoreSpy
+columns are skipped with a message.
 """
 
 from __future__ import annotations
@@ -33,106 +45,182 @@ from pathlib import Path
 import numpy as np
 
 PORESPY_SIDE = r"""
-import json, sys, time
+import json, os, sys, time
 import numpy as np
 import porespy as ps
+from edt import edt
 ps.settings.tqdm["disable"] = True
-ps.settings.ncores = 1
-folder = sys.argv[1]
-grain = np.load(folder + "/grain.npy")
-P = {k: np.asarray(v) for k, v in json.load(open(folder + "/pressures.json")).items()}
-im = ~grain
-inlets = np.zeros_like(im); inlets[0] = True
-outlets = np.zeros_like(im); outlets[-1] = True
-inner = im.copy(); inner[0] = False; inner[-1] = False
+folder, threads, nominal = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1"
+ps.settings.ncores = threads
 out = {"version": ps.__version__}
-for name, p in P.items():
-    for repeat in range(2):
-        t = time.perf_counter()
-        r = ps.simulations.drainage(im, inlets=inlets, outlets=outlets, steps=p)
-        t = time.perf_counter() - t
-    invaded = lambda q: (r.im_pc[inner] <= q * (1 + 1e-12)) & ~r.im_trapped[inner]
-    sw = [float(1 - np.mean(invaded(q))) for q in p]
-    bt = [bool(((r.im_pc[-2] <= q * (1 + 1e-12)) & ~r.im_trapped[-2] & im[-2]).any()) for q in p]
-    out[name] = {"seconds": t, "sw": sw, "breakthrough": bt}
-json.dump(out, open(folder + "/porespy.json", "w"))
+for name in json.load(open(folder + "/names.json")):
+    grain = np.load(f"{folder}/{name}.npy")
+    r_vox = np.load(f"{folder}/{name}_r.npy")
+    im = ~grain
+    inlets = np.zeros_like(im); inlets[0] = True
+    outlets = np.zeros_like(im); outlets[-1] = True
+    inner = im.copy(); inner[0] = False; inner[-1] = False
+    dt = edt(im)
+    runs = {"matched": None}
+    if nominal:
+        runs["nominal"] = None
+    for run in runs:
+        for repeat in range(2):
+            c, w = time.process_time(), time.perf_counter()
+            if run == "matched":
+                pc = 1.0 / np.maximum(dt - 0.5, 1e-300)
+                pc[-1] = np.inf
+                P = 1.0 / r_vox
+            else:
+                pc, P = None, (2.0 if grain.ndim == 3 else 1.0) / r_vox
+            res = ps.simulations.drainage(im, pc=pc, inlets=inlets, outlets=outlets, steps=P)
+            c, w = time.process_time() - c, time.perf_counter() - w
+        inv = lambda q: (res.im_pc <= q * (1 + 1e-12)) & ~res.im_trapped
+        sw = [float(1 - inv(q)[inner].sum() / inner.sum()) for q in P]
+        bt = [bool((inv(q)[-2] & im[-2]).any()) for q in P]
+        out[f"{name}/{run}"] = {"cpu": c, "wall": w, "sw": sw, "breakthrough": bt}
+json.dump(out, open(f"{folder}/porespy_{threads}.json", "w"))
 """
 
 
 def _load() -> str:
-    try:
-        return f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
-    except OSError:
-        return "load average unknown"
+    return f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+
+
+def disk_pack(n: int, *, count: int = 60, seed: int = 7) -> np.ndarray:
+    """A 2-D image (n x n, True = grain) of ``count`` random disks with radii 0.03..0.07 of the side."""
+    rng = np.random.default_rng(seed)
+    cx, cy, r = rng.uniform(0, 1, count), rng.uniform(0, 1, count), rng.uniform(0.03, 0.07, count)
+    x = (np.arange(n) + 0.5) / n
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    grain = np.zeros((n, n), bool)
+    for a, b, c in zip(cx, cy, r):
+        grain |= (X - a) ** 2 + (Y - b) ** 2 <= c * c
+    return grain
+
+
+def images() -> dict[str, tuple[np.ndarray, float, float]]:
+    """Name -> (grain image, voxel size, length scale R of C = kappa R)."""
+    from poregas.levelset.geometries import finney75
+
+    out = {}
+    for cells, dx in ((100, 0.08), (50, 0.16)):
+        out[f"finney75_{cells}"] = (finney75(cells=cells, dx=dx).psi > 0, dx, 1.0)
+    for n in (200, 400):
+        out[f"disks2d_{n}"] = (disk_pack(n), 1.0 / n, 0.05)
+    return out
+
+
+def run_ours(grain: np.ndarray, dx: float, kappa: np.ndarray, areas: bool) -> tuple[dict, float, float]:
+    """poregas's curve (areas off or on); the second of two runs timed (CPU s, wall s)."""
+    from poregas.levelset import Grid, MorphologicalDrainage, image_levelset
+
+    psi = image_levelset(grain, dx)
+    dk = float(kappa[1] - kappa[0])
+    for _ in range(2):
+        m = MorphologicalDrainage(psi, Grid(grain.shape, dx), inlet="x-", outlet="x+", curvature_start=float(kappa[0]),
+                                  dkappa=dk, kappa_max=float(kappa[-1]) + 1e-9 * dk, areas=areas)
+        c, w = time.process_time(), time.perf_counter()
+        res = m.run(max_steps=10_000).result
+        c, w = time.process_time() - c, time.perf_counter() - w
+    return res.curve, c, w
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run both codes on the Fig. 13 image and print the two curves, their differences and the times."""
+    """Run both codes on each image and thread count; print the curves' differences and the times."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--porespy-python", default="/tmp/porespy/bin/python",
                     help="an interpreter with porespy installed (default /tmp/porespy/bin/python)")
     ap.add_argument("--dc", type=float, default=0.1, help="curvature step in C = kappa R (default 0.1)")
-    ap.add_argument("--c-max", type=float, default=8.0, help="last curvature (default 8)")
+    ap.add_argument("--c-max", type=float, default=8.0, help="last curvature C (default 8)")
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="thread counts (default 1 2)")
+    ap.add_argument("--only", nargs="+", help="image names (default all)")
+    ap.add_argument("--nominal", action="store_true", help="also PoreSpy with its default pc = 2/dt")
+    ap.add_argument("--curves", action="store_true", help="print the curves")
     args = ap.parse_args(argv)
-
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-    from poregas.levelset import Grid, image_levelset
-    from poregas.levelset.geometries import finney75
-    from poregas.levelset.morphological import MorphologicalDrainage
-
-    geo = finney75()
-    dx = geo.grid.dx
-    grain = geo.psi > 0
     C = 1.5 + args.dc * np.arange(int(round((args.c_max - 1.5) / args.dc)) + 1)
-    print(f"Fig. 13 image: {grain.shape} voxels, porosity {1 - grain.mean():.4f}, dx = {dx}; "
-          f"{C.size} levels C = {C[0]:g} .. {C[-1]:g}; {_load()}")
-
-    psi = image_levelset(grain, dx)
-    grid = Grid(grain.shape, dx)
-    ours = {}
-    for areas in (False, True):
-        for repeat in range(2):
-            m = MorphologicalDrainage(psi, grid, inlet="x-", outlet="x+", curvature_start=float(C[0]),
-                                      dkappa=args.dc, kappa_max=float(C[-1]) + 1e-9, areas=areas)
-            t = time.perf_counter()
-            res = m.run(max_steps=10_000).result
-            t = time.perf_counter() - t
-        ours[areas] = (res, t)
-    res, t_bare = ours[False]
-    t_full = ours[True][1]
-    kappa = res.curve["curvature"]
-    sw = res.curve["sw"]
-    print(f"poregas morphological: {t_bare:.2f} s, {t_bare / kappa.size:.4f} s a level (Sw and trapping); "
-          f"with PQS's areas and component counts {t_full:.2f} s, {t_full / kappa.size:.4f} s a level; "
-          f"breakthrough C = {res.entry_curvature:.2f}")
-
-    r_vox = 2.0 / kappa / dx
-    pressures = {"matched": (2.0 / (r_vox + 0.5)).tolist(), "nominal": (2.0 / r_vox).tolist()}
+    imgs = {k: v for k, v in images().items() if not args.only or k in args.only}
+    print(f"{len(C)} levels C = {C[0]:g} .. {C[-1]:g}; {_load()}")
+    ps_out: dict[int, dict] = {}
+    ours: dict[int, dict] = {}
     with tempfile.TemporaryDirectory() as folder:
-        np.save(Path(folder) / "grain.npy", grain)
-        (Path(folder) / "pressures.json").write_text(json.dumps(pressures))
-        try:
-            subprocess.run([args.porespy_python, "-c", PORESPY_SIDE, folder], check=True,
-                           env={**os.environ, "NUMBA_NUM_THREADS": "1"})
-        except (OSError, subprocess.CalledProcessError) as exc:
-            print(f"PoreSpy side not run ({exc}); install it in {args.porespy_python}'s environment")
-            return 1
-        ps_out = json.loads((Path(folder) / "porespy.json").read_text())
-    print(f"PoreSpy {ps_out['version']} simulations.drainage, one core:")
-    for name in ("matched", "nominal"):
-        o = ps_out[name]
-        bt = [c for c, b in zip(C, o["breakthrough"]) if b]
-        print(f"  {name:8s} {o['seconds']:.2f} s, {o['seconds'] / len(C):.4f} s a level; breakthrough C = "
-              f"{bt[0] if bt else float('nan'):.2f}; max |Sw - poregas| = "
-              f"{np.max(np.abs(np.array(o['sw']) - sw)):.4f}")
-    print("\n   C    Sw poregas  PoreSpy matched  (diff)   PoreSpy nominal  (diff)")
-    for i, c in enumerate(C):
-        a, b = ps_out["matched"]["sw"][i], ps_out["nominal"]["sw"][i]
-        print(f"{c:5.2f}   {sw[i]:.4f}     {a:.4f}  ({a - sw[i]:+.4f})    {b:.4f}  ({b - sw[i]:+.4f})")
-    ratio = ps_out["matched"]["seconds"] / t_bare
-    print(f"\ntime a level: poregas {t_bare / kappa.size:.4f} s (with areas {t_full / kappa.size:.4f} s), PoreSpy "
-          f"{ps_out['matched']['seconds'] / len(C):.4f} s: poregas {ratio:.2f}x PoreSpy's speed ({_load()})")
+        for name, (grain, dx, R) in imgs.items():
+            kappa = C / R
+            np.save(Path(folder) / f"{name}.npy", grain)
+            np.save(Path(folder) / f"{name}_r.npy", (grain.ndim - 1) / kappa / dx)
+        (Path(folder) / "names.json").write_text(json.dumps(list(imgs)))
+        for threads in args.threads:
+            env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
+            code = ("import sys, json, runpy; sys.argv = ['b'] + sys.argv[1:]; "
+                    "m = runpy.run_path(sys.argv[1], run_name='side'); m['ours_side'](sys.argv[2], int(sys.argv[3]))")
+            subprocess.run([sys.executable, "-c", code, __file__, folder, str(threads)], check=True, env=env)
+            ours[threads] = json.loads((Path(folder) / f"ours_{threads}.json").read_text())
+            try:
+                subprocess.run([args.porespy_python, "-c", PORESPY_SIDE, folder, str(threads),
+                                "1" if args.nominal else "0"], check=True, env=env)
+                ps_out[threads] = json.loads((Path(folder) / f"porespy_{threads}.json").read_text())
+            except (OSError, subprocess.CalledProcessError) as exc:
+                print(f"PoreSpy side skipped ({exc}): install porespy in {args.porespy_python}'s environment")
+    _report(imgs, C, ours, ps_out, args)
+    print(_load())
     return 0
+
+
+def ours_side(folder: str, threads: int) -> None:
+    """The poregas side in a fresh process with ``threads`` numba threads: curves and times to ours_N.json."""
+    import numba
+
+    names = json.loads((Path(folder) / "names.json").read_text())
+    out = {"layer": None}
+    for name, (grain, dx, R) in images().items():
+        if name not in names:
+            continue
+        kappa = np.load(Path(folder) / f"{name}_r.npy")
+        kappa = (grain.ndim - 1) / kappa / dx
+        for areas in (False, True):
+            curve, c, w = run_ours(grain, dx, kappa, areas)
+            bt = [("breakthrough" in e) for e in curve["event"]]
+            out[f"{name}/{areas}"] = {"cpu": c, "wall": w, "sw": curve["sw"].tolist(), "breakthrough": bt}
+    out["layer"] = numba.threading_layer()
+    (Path(folder) / f"ours_{threads}.json").write_text(json.dumps(out))
+
+
+def _first(c: np.ndarray, flags: list[bool]) -> float:
+    """The first curvature of a breakthrough flag (the flags stay set after it in PoreSpy's)."""
+    hit = [x for x, f in zip(c, flags) if f]
+    return float(hit[0]) if hit else float("nan")
+
+
+def _report(imgs: dict, C: np.ndarray, ours: dict, ps_out: dict, args) -> None:
+    """Differences of the curves (one thread) and the times (every thread count)."""
+    t0 = min(ours)
+    print(f"\nporegas numba threading layer: {ours[t0]['layer']}")
+    if ps_out:
+        print(f"PoreSpy {next(iter(ps_out.values()))['version']}, matched settings (see the notes)")
+    print("\nimage          Sw rms   Sw max   C_bt poregas  C_bt PoreSpy")
+    for name in imgs:
+        o = ours[t0][f"{name}/False"]
+        line = f"{name:13s}"
+        if ps_out:
+            for run in ("matched", "nominal") if args.nominal else ("matched",):
+                p = ps_out[t0][f"{name}/{run}"]
+                d = np.array(p["sw"]) - np.array(o["sw"])
+                line += (f"  {np.sqrt(np.mean(d * d)):.4f}   {np.max(np.abs(d)):.4f}   "
+                         f"{_first(C, o['breakthrough']):8.2f}      {_first(C, p['breakthrough']):8.2f}  ({run})")
+        print(line)
+        if args.curves and ps_out:
+            for i, c in enumerate(C):
+                print(f"    {c:5.2f}  {o['sw'][i]:.4f}  {ps_out[t0][f'{name}/matched']['sw'][i]:.4f}")
+    print("\ntimes, whole curve (second run): CPU s / wall s; per level = / number of levels")
+    print("image          threads  poregas            poregas+areas      PoreSpy            CPU ratio PoreSpy/poregas")
+    for name in imgs:
+        for t in sorted(ours):
+            a, b = ours[t][f"{name}/False"], ours[t][f"{name}/True"]
+            line = f"{name:13s}  {t:5d}    {a['cpu']:6.2f} / {a['wall']:6.2f}    {b['cpu']:6.2f} / {b['wall']:6.2f}"
+            if t in ps_out:
+                p = ps_out[t][f"{name}/matched"]
+                line += f"    {p['cpu']:6.2f} / {p['wall']:6.2f}    {p['cpu'] / a['cpu']:5.2f}"
+            print(line)
 
 
 if __name__ == "__main__":

@@ -145,28 +145,100 @@ def test_bad_arguments_are_refused_in_one_line():
             MorphologicalDrainage(psi, g, **kw)
 
 
-def test_porespy_drainage_of_the_same_image_gives_the_same_curve_within_two_percent():
-    ps = pytest.importorskip("porespy")
-    # a 2-D pack of random disks (porosity about 0.6), drained from x- with trapping at x+
-    rng = np.random.default_rng(7)
-    n = 96
-    yy, xx = np.mgrid[0:n, 0:n]
+def test_the_water_flood_from_the_outlet_cuts_off_what_labelling_the_water_cuts_off(seed):
+    # cut_water (one flood from the source cells) against scipy's labels merged across the wrapped axes
+    from poregas.levelset._kernels.balls import cut_water
+
+    rng = np.random.default_rng(seed(11))
+    cut_cases = 0
+    cases = (((14, 11), (False, True)), ((9, 8, 7), (False, True, False)), ((9, 8, 7), (True, True, True)))
+    for shape, periodic in cases:
+        for full in (False, True):
+            # water near each lattice's percolation threshold, so that some of it is cut off and some is not
+            q = {(2, False): 0.5, (2, True): 0.35, (3, False): 0.25, (3, True): 0.08}[len(shape), full]
+            phi = rng.random(shape) - (1 - q / 0.9 / 0.8)
+            pore = rng.random(shape) < 0.8
+            trapped = (rng.random(shape) < 0.1) & (phi >= 0) & pore
+            source = np.zeros(shape, bool)
+            source[-1] = True
+            water = pore & ~trapped & (phi >= 0)
+            lab, _ = label_periodic(water, full_connectivity=full, periodic=periodic)
+            keep = np.unique(lab[source & water])
+            want = np.flatnonzero((water & ~np.isin(lab, keep)).ravel())
+            shape3 = np.array(shape + (1,) * (3 - len(shape)), np.int64)
+            periodic3 = np.array(periodic + (False,) * (3 - len(shape)), np.uint8)
+            out = np.empty(phi.size, np.int64)
+            m = cut_water(phi.ravel(), pore.ravel().view(np.uint8), trapped.ravel().view(np.uint8),
+                          source.ravel().view(np.uint8), shape3, periodic3, full, np.empty(phi.size, np.uint8), out)
+            assert want.size < water.sum()
+            np.testing.assert_array_equal(out[:m], want)
+            cut_cases += want.size > 0
+    assert cut_cases == 6
+
+
+def test_without_areas_the_curve_is_the_same_to_the_bit(seed):
+    # areas=False writes the balls to half a cell past their radius instead of 2.5 cells: Sw, trapping and
+    # breakthrough read phi only below half a cell, so the curve is the same bits
+    rng = np.random.default_rng(seed(5))
+    n = 48
+    x = np.arange(n) + 0.5
+    X, Y = np.meshgrid(x, x, indexing="ij")
     grain = np.zeros((n, n), bool)
-    for cx, cy, r in zip(rng.uniform(0, n, 60), rng.uniform(0, n, 60), rng.uniform(3, 7, 60)):
-        grain |= (xx - cx) ** 2 + (yy - cy) ** 2 <= r * r
-    grain = grain.T
-    ours = run_morphological(image_levelset(grain), Grid(grain.shape, 1.0), curvature_start=0.05, dkappa=0.01,
-                             kappa_max=0.6, areas=False)
-    # PoreSpy: pc = 2/dt with dt to grain voxel centres, disks of 2-D curvature 1/r: its r = ours + 1/2 voxel
-    kappa = ours.curve["curvature"]
-    r_ps = 1 / kappa + 0.5
-    inlets = np.zeros((n, n), bool)
-    inlets[0] = True
-    outlets = np.zeros((n, n), bool)
-    outlets[-1] = True
+    for cx, cy, r in zip(rng.uniform(0, n, 25), rng.uniform(0, n, 25), rng.uniform(2, 5, 25)):
+        grain |= (X - cx) ** 2 + (Y - cy) ** 2 <= r * r
+    grain[[0, -1]] = False
+    kw = dict(curvature_start=0.08, dkappa=0.06, kappa_max=1.0)
+    full = run_morphological(image_levelset(grain), Grid(grain.shape, 1.0), **kw)
+    bare = run_morphological(image_levelset(grain), Grid(grain.shape, 1.0), areas=False, **kw)
+    np.testing.assert_array_equal(bare.curve["sw"], full.curve["sw"])
+    assert bare.entry_curvature == full.entry_curvature
+    assert np.all(bare.curve["components_w"] == -1) and np.all(np.isnan(bare.curve["area_fluid_fluid"]))
+    assert np.ptp(full.curve["sw"]) > 0.3 and np.any(np.diff(full.curve["components_w"]) != 0)
+
+
+def _disks(n, seed, count=60):
+    """An n x n image (True = grain) of ``count`` random disks, radii 0.03..0.07 of the side."""
+    rng = np.random.default_rng(seed)
+    cx, cy, r = rng.uniform(0, 1, count), rng.uniform(0, 1, count), rng.uniform(0.03, 0.07, count)
+    x = (np.arange(n) + 0.5) / n
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    grain = np.zeros((n, n), bool)
+    for a, b, c in zip(cx, cy, r):
+        grain |= (X - a) ** 2 + (Y - b) ** 2 <= c * c
+    return grain
+
+
+def test_porespy_drainage_with_the_same_definition_gives_the_same_curve_within_three_percent(seed):
+    ps = pytest.importorskip("porespy")
+    from edt import edt
+
+    # one definition (benchmarks/bench_morphological.py): disks of radius 1/kappa centred at least that far from
+    # the grain surface (dt - 1/2 voxel), connected to the inlet, none in the outlet layer; PoreSpy gets it as
+    # pc = 1/(dt - 1/2), pc = inf on the outlet layer. What remains differs at the scale of a voxel (its
+    # maximal balls, voxel counting), so the gap closes as the image is refined
     ps.settings.tqdm["disable"] = True
-    out = ps.simulations.drainage(~grain, inlets=inlets, outlets=outlets, steps=2 / r_ps)
-    inner = ~grain
-    inner[0] = inner[-1] = False
-    sw_ps = np.array([np.mean(~((out.im_pc[inner] <= p + 1e-12) & ~out.im_trapped[inner])) for p in 2 / r_ps])
-    assert np.max(np.abs(sw_ps - ours.curve["sw"])) < 0.02
+    rms = []
+    for n in (100, 200):
+        grain = _disks(n, seed(7))
+        dx = 1.0 / n
+        # C = kappa R = 1.5 .. 4.5 with R = 0.05 (the mean disk radius): disks of 2.2 .. 6.7 pixels at n = 100
+        ours = run_morphological(image_levelset(grain, dx), Grid(grain.shape, dx), curvature_start=30.0, dkappa=3.0,
+                                 kappa_max=90.0, areas=False)
+        kappa = ours.curve["curvature"]
+        im = ~grain
+        inlets, outlets = np.zeros_like(im), np.zeros_like(im)
+        inlets[0] = outlets[-1] = True
+        pc = 1.0 / np.maximum(edt(im) - 0.5, 1e-300)
+        pc[-1] = np.inf
+        P = kappa * dx
+        out = ps.simulations.drainage(im, pc=pc, inlets=inlets, outlets=outlets, steps=P)
+        inner = im.copy()
+        inner[0] = inner[-1] = False
+        inv = [(out.im_pc <= p * (1 + 1e-12)) & ~out.im_trapped for p in P]
+        sw_ps = np.array([1 - v[inner].sum() / inner.sum() for v in inv])
+        d = sw_ps - ours.curve["sw"]
+        rms.append(np.sqrt(np.mean(d * d)))
+        bt_ps = kappa[[bool((v[-2] & im[-2]).any()) for v in inv]][0]
+        assert abs(bt_ps - ours.entry_curvature) <= 3.0 + 1e-9       # within one level
+        assert np.max(np.abs(d)) < 0.06
+    assert rms[1] < 0.03 and rms[1] < rms[0]

@@ -23,15 +23,24 @@ flow axis wrap (balls and connectivity); PQS treats every axis as a wall.
 
 The result is a :class:`~poregas.levelset.result.PQSResult` with a level set
 ``phi`` (the distance to the union of balls outside it, floored at psi), so a
-run writes what a PQS run writes. Each level costs two labellings of the grid
-(``scipy.ndimage.label``: the ball centres, the wetting phase; a third for the
-non-wetting components), one volume sum and the interfacial areas, plus the
-balls of the centres new at that level (numba, each cell of each new ball once:
-a pore cell becomes a centre at most once in a run; a centre whose face neighbours
-are all centres adds no ball). A level with no new centre costs the volume sum
-and the measures only. Measured on the Fig. 13 image (100^3, 66 levels C = 1.5..8,
-one thread, beside other work, ``benchmarks/bench_morphological.py``): 0.55 s a
-level, 0.97 s with the areas, against PoreSpy 3.2's 0.31 s.
+run writes what a PQS run writes. Each level costs one flood of the water from
+the outlet (numba: trapping), one volume pass, the balls of the centres new at
+that level (numba, scan lines: a pore cell becomes a centre at most once in a
+run; a centre whose face neighbours are all centres adds no ball) written to
+2.5 cells past their radius, or to half a cell with ``areas=False`` (all that
+Sw, trapping and breakthrough read: the same curve to the bit), and with
+``areas`` the interfacial areas and two labellings (the components of each
+phase). A level with no new centre costs the volume pass and the measures only.
+
+PoreSpy 3.2's ``simulations.drainage`` on the same image is this definition
+when run with ``pc = 1/(dt - 1/2)`` (dt its distance to the nearest grain voxel
+centre, so ``pc <= P`` is ``-psi >= 1/P`` voxels) and ``pc = inf`` on the outlet
+layer: by default its balls are half a voxel larger than the pore they fit
+(``pc = 2/dt``), and its invading phase may run along the outlet face and
+re-enter the sample from there. What remains differs at the scale of a voxel:
+PoreSpy dilates each centre by its own maximal ball (open, radius floor(dt)),
+traps after the invasion through face neighbours, and counts voxel centres.
+``benchmarks/bench_morphological.py`` compares the two curves and times.
 """
 
 from __future__ import annotations
@@ -224,7 +233,9 @@ class MorphologicalDrainage(SteppingModel):
         Keep ``(kappa, phi)`` of the last level before breakthrough (:attr:`before_entry`), for a PQS warm start.
     areas : bool
         Measure the interfacial areas (PQS's :func:`~poregas.levelset.phase_areas`) and count the
-        non-wetting components of each level, the costliest part of a level; False writes NaN and -1 there.
+        components of each phase, the costliest part of a level; False writes NaN and -1 there, and
+        ``phi`` is then a distance only within half a cell outside the non-wetting phase (the curve is
+        the same bits).
 
     Notes
     -----
