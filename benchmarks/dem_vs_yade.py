@@ -51,7 +51,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from yade_dem import write_yade_packing, yade_triaxial, yade_version  # noqa: E402
+from yade_dem import write_yade_packing, yade_triaxial, yade_version
 
 TARGET = 0.10  # the tolerance on both compared quantities
 COMPARED = ("peak_deviator_stress", "volumetric_strain_at_peak")

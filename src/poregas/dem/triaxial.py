@@ -205,7 +205,6 @@ class TriaxialSchedule:
 
     def total(self) -> None:
         """Unknown in advance (consolidation ends when converged)."""
-        return None
 
     # ------------------------------------------------------------ the boundaries
     def boundary_stresses(self, row: dict) -> dict[str, float]:
@@ -510,7 +509,7 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
     rate = config.rate_for(2.0 * sample.mean_radius)
     probe = DEMSimulation(sample, material, steps_per_record=1)
     if steps_per_record is None:
-        steps_per_record = max(50, int(round(2.5e-4 / (rate * probe.dt))))
+        steps_per_record = max(50, round(2.5e-4 / (rate * probe.dt)))
     sim = DEMSimulation(sample, material, steps_per_record=steps_per_record)
     axis = dim - 1
     length = float(sample.box.lengths[axis])
