@@ -23,7 +23,7 @@ from .job import TriaxialConfig, triaxial_job
 from .material import Material, critical_time_step, grain_inertia, grain_mass, grain_time_steps, scaled_masses
 from .simulation import DEMInstability, DEMResult, DEMSimulation, DEMState
 from .stress import love_weber_stress
-from .triaxial import TriaxialResult, TriaxialSchedule, friction_angle_deg, run_triaxial
+from .triaxial import TriaxialResult, TriaxialSchedule, friction_angle_deg, peak, run_triaxial
 from .uniaxial import UniaxialConfig, UniaxialResult, uniaxial_job
 
 __all__ = [
@@ -67,6 +67,7 @@ __all__ = [
     "grain_time_steps",
     "isochoric_job",
     "love_weber_stress",
+    "peak",
     "permeability",
     "run_triaxial",
     "scaled_masses",
