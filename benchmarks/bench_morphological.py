@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--nominal", action="store_true", help="also PoreSpy with its default pc = 2/dt")
     ap.add_argument("--curves", action="store_true", help="print the curves")
     args = ap.parse_args(argv)
-    C = 1.5 + args.dc * np.arange(int(round((args.c_max - 1.5) / args.dc)) + 1)
+    C = 1.5 + args.dc * np.arange(round((args.c_max - 1.5) / args.dc) + 1)
     imgs = {k: v for k, v in images().items() if not args.only or k in args.only}
     print(f"{len(C)} levels C = {C[0]:g} .. {C[-1]:g}; {_load()}")
     ps_out: dict[int, dict] = {}

@@ -5,7 +5,12 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from poregas.levelset import Grid, MorphologicalDrainage, image_levelset, run_morphological
+from poregas.levelset import (
+    Grid,
+    MorphologicalDrainage,
+    image_levelset,
+    run_morphological,
+)
 from poregas.levelset.morphological import ball_radius, label_periodic
 
 
@@ -169,7 +174,7 @@ def test_the_water_flood_from_the_outlet_cuts_off_what_labelling_the_water_cuts_
             periodic3 = np.array(periodic + (False,) * (3 - len(shape)), np.uint8)
             out = np.empty(phi.size, np.int64)
             m = cut_water(phi.ravel(), pore.ravel().view(np.uint8), trapped.ravel().view(np.uint8),
-                          source.ravel().view(np.uint8), shape3, periodic3, full, np.empty(phi.size, np.uint8), out)
+                          np.flatnonzero(source.ravel()), shape3, periodic3, full, np.empty(phi.size, np.uint8), out)
             assert want.size < water.sum()
             np.testing.assert_array_equal(out[:m], want)
             cut_cases += want.size > 0
@@ -187,7 +192,7 @@ def test_without_areas_the_curve_is_the_same_to_the_bit(seed):
     for cx, cy, r in zip(rng.uniform(0, n, 25), rng.uniform(0, n, 25), rng.uniform(2, 5, 25)):
         grain |= (X - cx) ** 2 + (Y - cy) ** 2 <= r * r
     grain[[0, -1]] = False
-    kw = dict(curvature_start=0.08, dkappa=0.06, kappa_max=1.0)
+    kw = {"curvature_start": 0.08, "dkappa": 0.06, "kappa_max": 1.0}
     full = run_morphological(image_levelset(grain), Grid(grain.shape, 1.0), **kw)
     bare = run_morphological(image_levelset(grain), Grid(grain.shape, 1.0), areas=False, **kw)
     np.testing.assert_array_equal(bare.curve["sw"], full.curve["sw"])

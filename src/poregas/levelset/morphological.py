@@ -327,7 +327,7 @@ class MorphologicalDrainage(SteppingModel):
                     w_source |= face_mask(self.grid, f)
         self.w_source = w_source
         self.periodic3 = np.array(list(self.periodic) + [False] * (3 - self.grid.dim), np.uint8)
-        self.w_source_u8 = w_source.ravel().view(np.uint8)
+        self.w_source_idx = np.flatnonzero(w_source.ravel()).astype(np.int64)
         self.pore_u8 = self.pore.ravel().view(np.uint8)
         self._seen = np.empty(self.pore.size, np.uint8)
         self._cut = np.empty(self.pore.size, np.int64)
@@ -420,7 +420,7 @@ class MorphologicalDrainage(SteppingModel):
     def _trap(self, st: MorphState) -> int:
         """Freeze the water cut off from the outlet; returns the number of wetting components (-1 without areas)."""
         flat = st.trapped.ravel()
-        m = cut_water(st.phi.ravel(), self.pore_u8, flat.view(np.uint8), self.w_source_u8, self.shape3,
+        m = cut_water(st.phi.ravel(), self.pore_u8, flat.view(np.uint8), self.w_source_idx, self.shape3,
                       self.periodic3, True, self._seen, self._cut)
         if m:
             cut = self._cut[:m]

@@ -198,7 +198,7 @@ def cut_water(phi, pore, trapped, source, shape, periodic, full, seen, out):
     """The water cells not connected to a ``source`` water cell: their linear indices to ``out``, their number returned.
 
     Water is ``pore & ~trapped & (phi >= 0)`` (flat C-order arrays of a grid of
-    ``shape`` (3,); ``pore``, ``trapped``, ``source`` uint8); connected through
+    ``shape`` (3,); ``pore``, ``trapped`` uint8; ``source`` the linear indices of the source cells); connected through
     all neighbours (``full``) or face neighbours, the ``periodic`` axes wrapped.
     ``seen`` (uint8, the grid's size) is scratch. The same set as labelling the
     water and keeping the components that touch a source cell.
@@ -206,13 +206,16 @@ def cut_water(phi, pore, trapped, source, shape, periodic, full, seen, out):
     """
     nx, ny, nz = shape[0], shape[1], shape[2]
     n = nx * ny * nz
+    # 0: water not yet reached, 1: reached, 2: not water; | 4 on the grid's boundary (neighbours need checks)
     for c in range(n):
         seen[c] = 0 if (pore[c] != 0 and trapped[c] == 0 and phi[c] >= 0.0) else 2
+    _mark_boundary(seen, nx, ny, nz)
     stack = np.empty(n, np.int64)
     top = 0
-    for c in range(n):
-        if source[c] != 0 and seen[c] == 0:
-            seen[c] = 1
+    for t in range(source.size):
+        c = source[t]
+        if seen[c] & 3 == 0:
+            seen[c] |= 1
             stack[top] = c
             top += 1
     offs = _offsets(shape, full)
@@ -220,17 +223,17 @@ def cut_water(phi, pore, trapped, source, shape, periodic, full, seen, out):
     while top > 0:
         top -= 1
         c = stack[top]
-        k0 = c % nz
-        j0 = (c // nz) % ny
-        i0 = c // (ny * nz)
-        if 0 < i0 < nx - 1 and 0 < j0 < ny - 1 and (nz == 1 or 0 < k0 < nz - 1):
+        if seen[c] < 4:
             for t in range(offs.size):
                 q = c + offs[t]
-                if seen[q] == 0:
-                    seen[q] = 1
+                if seen[q] & 3 == 0:
+                    seen[q] |= 1
                     stack[top] = q
                     top += 1
             continue
+        k0 = c % nz
+        j0 = (c // nz) % ny
+        i0 = c // (ny * nz)
         for di in range(-1, 2):
             i = i0 + di
             if i < 0 or i >= nx:
@@ -253,16 +256,31 @@ def cut_water(phi, pore, trapped, source, shape, periodic, full, seen, out):
                             continue
                         k %= nz
                     q = (i * ny + j) * nz + k
-                    if seen[q] == 0:
-                        seen[q] = 1
+                    if seen[q] & 3 == 0:
+                        seen[q] |= 1
                         stack[top] = q
                         top += 1
     m = 0
     for c in range(n):
-        if seen[c] == 0:
+        if seen[c] & 3 == 0:
             out[m] = c
             m += 1
     return m
+
+
+@njit(cache=True)
+def _mark_boundary(seen, nx, ny, nz):
+    """Set bit 4 of ``seen`` on the cells of the grid's boundary (every face; in 2-D, nz = 1, the four edges)."""
+    for i in range(nx):
+        for j in range(ny):
+            edge = i == 0 or i == nx - 1 or j == 0 or j == ny - 1
+            base = (i * ny + j) * nz
+            if edge or nz == 1:
+                for k in range(nz):
+                    seen[base + k] |= 4 if edge else 0
+            else:
+                seen[base] |= 4
+                seen[base + nz - 1] |= 4
 
 
 @njit(cache=True, parallel=True)
