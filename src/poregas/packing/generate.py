@@ -637,8 +637,9 @@ def generate_packing(
     (:func:`memory_estimate` adds a margin). Time: O(n) per FIRE step, about 6 stages of a few hundred
     to a thousand steps each (2,400-2,500 steps in all for 10^4-10^5 equal spheres); measured on a shared
     2-core machine, one thread (CPU seconds, ``benchmarks/bench_packing.py --scaling 10000 100000``):
-    4.9 s for 10,000 equal spheres, 53 s for 100,000 (peak RSS 0.25 GB; CPU per grain grows as N^0.04),
-    7.9 s for 10,000 normal (std/mean 0.5). All kernels are serial; the result does not depend on the
+    4.9 s for 10,000 equal spheres, 53 s for 100,000 (peak RSS 0.25 GB), 648 s for 1,000,000 (peak RSS
+    0.60 GB, porosity 0.3562; CPU per grain grows as N^0.06 from 10^4), 7.9 s and 112 s for 10,000 and
+    100,000 normal (std/mean 0.5; N^0.15). All kernels are serial; the result does not depend on the
     number of numba threads. The algorithm and the measured speed-ups are described in the
     module docstring.
 
