@@ -16,6 +16,24 @@ grain of every stage against N on one log-log plot, with the fitted slope of
 log(cost per grain) against log(N) (0 = linear cost). ``--pack FILE --tile K``
 replaces the packing stage by reading a periodic pack and repeating it K x K x K
 times (a valid periodic pack, not a new random one: the row says so).
+
+Measured 2026-12-17 (2 threads, numba layer omp, the machine shared by about six
+engineers; load average in brackets), input a generate_packing pack of 15,625
+grains (lognormal std/mean 0.3, seed 1, porosity 0.3315) read, and tiled
+2^3 and 4^3, because no 10^6-grain packer had landed
+(``north_star_runs.jsonl``, ``north_star_cost.png``):
+
+    python benchmarks/bench_north_star.py --pack pack15625.npz --tile K --record north_star_runs.jsonl
+    python benchmarks/bench_north_star.py --plot north_star_cost.png --record north_star_runs.jsonl
+
+          N     pores  network delaunay   drain        network regular  peak    load
+     15,625    96,239   4.3 s CPU (26 s)   0.5 (2.9)     3.6 (21.9)   0.35 GB  24
+    125,000   769,912  30.5 (180)          5.1 (34.3)   25.2 (324)    1.12 GB  24-22
+  1,000,000 6,159,296   257 (1,460)       45.5 (97)    254 (558)     6.74 GB  20-8.5
+
+CPU per grain: slope -0.02 (Delaunay network), +0.02 (regular), +0.10 (drain,
+cache misses of its serial union-find passes); threshold C = 5.45 and
+Sw_irr 0.168-0.169 at every size (tiles of one pack).
 """
 
 from __future__ import annotations
