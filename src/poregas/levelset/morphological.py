@@ -418,19 +418,29 @@ class MorphologicalDrainage(SteppingModel):
         return self._row(n_w)
 
     def _trap(self, st: MorphState) -> int:
-        """Freeze the water cut off from the outlet; returns the number of wetting components (-1 without areas)."""
+        """Freeze the water cut off from the outlet; returns the number of wetting components (-1 without areas).
+
+        With ``areas`` the water is labelled (the count is wanted) and the cut components read off the labels;
+        without, one flood from the outlet finds them (the same cells, tested).
+        """
         flat = st.trapped.ravel()
-        m = cut_water(st.phi.ravel(), self.pore_u8, flat.view(np.uint8), self.w_source_idx, self.shape3,
-                      self.periodic3, True, self._seen, self._cut)
-        if m:
+        n_w = -1
+        if self.areas:
+            water = (st.phi >= 0) & self.pore  # trapped clusters too: each its own component (frozen around it)
+            lab, n_w = label_periodic(water, full_connectivity=True, periodic=self.periodic)
+            ok = np.zeros(n_w + 1, bool)
+            ok[np.unique(lab[self.w_source & (lab > 0)])] = True
+            cut = np.flatnonzero((water & ~ok[lab] & ~st.trapped).ravel())
+        else:
+            m = cut_water(st.phi.ravel(), self.pore_u8, flat.view(np.uint8), self.w_source_idx, self.shape3,
+                          self.periodic3, True, self._seen, self._cut)
             cut = self._cut[:m]
+        if cut.size:
             flat[cut] = True
             st.candidate.ravel()[cut] = False
             st.trap_kappa.ravel()[cut] = st.kappa
             st.frozen.ravel()[_dilate(cut, st.frozen.shape, self.periodic)] = True
-        if not self.areas:
-            return -1
-        return label_periodic((st.phi >= 0) & self.pore, full_connectivity=True, periodic=self.periodic)[1]
+        return n_w
 
     def _row(self, n_w: int) -> dict:
         """The level's row: Sw, areas, components, events (PQS's measures); marks breakthrough."""
