@@ -53,9 +53,9 @@ is centred outside the face, med r = median throat radius / R_avg.)
 
 Slabs and threads (2026-12-17, 2 threads, numba layer omp; the machine shared
 by about six engineers, load average 18-23 on 2 cores, so wall time was 4-6x
-the CPU time). Above 500,000 grains the periodic tessellation is cut into
-slabs along x triangulated in concurrent threads (4 slabs at 10^6), and the
-numpy geometry and the key sorts run on threads, same bits:
+the CPU time). Measured with the periodic tessellation cut into 4 slabs along
+x triangulated in concurrent threads (since reverted to one slab, below), and
+the numpy geometry and the key sorts on threads, same bits:
 
     python benchmarks/bench_network.py --pack pack15625.npz --tile 4 --tessellations delaunay
 
@@ -67,7 +67,13 @@ pack of the rows above). Slabs side by side in one process (``periodic_cells``
 of that pack tiled 2 x 2 x 2, 125,000 grains, 769,912 cells, 2 threads, load
 17-19): 1 slab 17.7 s CPU / 131 s wall, 2 slabs 19.6 s / 87 s, 4 slabs 23.4 s /
 118 s: each slab's shell adds points (11 % and 32 % more CPU here, less at
-10^6 where slabs are thicker), and two slabs on two threads gave the best wall. The old source beside it in the same run did not
+10^6 where slabs are thicker). At 10^6 (the same pack tiled 4^3, tessellation
+only, each in a fresh process, old source beside new, load 4-7.5): one Qhull
+(the code before) 196.3 s wall / 129.6 s CPU and 188.4 / 133.2, 3.7 GB peak;
+2 slabs 217.0 / 143.0, 4.7 GB; 4 slabs 255.5 / 160.5, 3.9 GB. The concurrent
+Qhull runs did not shorten the wall time on this shared machine, so the
+networks use one slab (``periodic_cells(slabs=k)`` stays, tested to give the
+same cells for any k and thread count). The old source beside it in the same run did not
 finish: at that load it got 118 s CPU in 21 minutes and was stopped.
 
 Peer Delaunay libraries from PyPI, measured on uniform random points

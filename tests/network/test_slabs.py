@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
 from poregas.drainage import drain
-from poregas.network import extract_network, tessellation
+from poregas.network import extract, extract_network
 from poregas.network.geometry import tetra_volume
-from poregas.network.tessellation import periodic_cells, slab_count
+from poregas.network.tessellation import periodic_cells
 from poregas.network.topology import _canonical
 
 
@@ -64,15 +66,6 @@ def test_slabs_are_the_same_for_any_thread_count(poly_pack):
     np.testing.assert_array_equal(a.positions, b.positions)
 
 
-def test_slab_count_depends_on_the_input_only():
-    assert slab_count(400, 14.0, 4.2) == 1
-    assert slab_count(499_999, 190.0, 4.2) == 1
-    assert slab_count(1_000_000, 187.0, 4.2) == 4
-    assert slab_count(10**8, 870.0, 4.2) == tessellation.MAX_SLABS
-    # slabs stay at least four shell widths thick
-    assert slab_count(1_000_000, 40.0, 4.2) == 2
-
-
 def test_slabs_refuse_a_bad_count(poly_pack):
     with pytest.raises(ValueError, match="slabs"):
         periodic_cells(
@@ -83,7 +76,9 @@ def test_slabs_refuse_a_bad_count(poly_pack):
 @pytest.mark.parametrize("tess", ["delaunay", "regular"])
 def test_network_from_slabs_is_the_same_network(poly_pack, monkeypatch, tess):
     one = extract_network(poly_pack, tessellation=tess)
-    monkeypatch.setattr(tessellation, "slab_count", lambda n, length, width: 3)
+    monkeypatch.setattr(
+        extract, "periodic_cells", functools.partial(periodic_cells, slabs=3)
+    )
     cut = extract_network(poly_pack, tessellation=tess)
     assert (cut.n_pores, cut.n_throats, cut.n_contacts) == (
         one.n_pores,

@@ -247,19 +247,20 @@ def extract_network(
 
     Cost: a periodic network of N grains has about 6.1-6.4 N pores and twice as
     many throats. Qhull on the grains plus their images in a shell of width
-    ``2 sqrt(a^2 + r_max^2)`` (a = mean spacing) is about half the CPU time;
-    above 500,000 grains the box is triangulated in slabs on concurrent threads
-    (:mod:`poregas.network.tessellation`), the numpy geometry runs in row blocks
+    ``2 sqrt(a^2 + r_max^2)`` (a = mean spacing) is about half the CPU time and
+    single-threaded (slabs on threads, :mod:`poregas.network.tessellation`, did
+    not pay on 2 shared cores); the numpy geometry runs in row blocks
     and the face/edge sorts in key bands on threads
     (:mod:`poregas.network.threadpool`), and face/edge matching and the
-    inscribed spheres are parallel numba kernels, so both cores work through
-    the whole stage; results do not depend on the thread count. Measured with
+    inscribed spheres are parallel numba kernels; results do not depend on
+    the thread count. Measured with
     benchmarks/bench_network.py (fresh process per run, peak = VmHWM) on a
     shared 2-core machine: 100,000 spheres (std/mean 0.3) 17-19 s CPU, 0.82-0.87
     GB peak; 10^6 spheres (a 15,625-grain pack tiled 4 x 4 x 4, 6.16 M pores)
-    270 s CPU and 6.4 GB peak with 2 threads (OpenMP layer), 1,020 s wall at
-    load 18-23 (before the slabs and threads: 185 s CPU, 277 s wall at load 5,
-    6.5 GB). The input checks
+    257-270 s CPU and 6.0-6.4 GB peak with 4 slabs and 2 threads (OpenMP
+    layer), 1,020-1,460 s wall at load 18-23 (before: 185 s CPU, 277 s wall at
+    load 5, 6.5 GB); the tessellation alone 130-133 s CPU, 188-196 s wall in
+    one slab at load 4-7. The input checks
     (overlapping pairs by KD-tree, cached on the Packing, done once by
     ``read_packing``) cost about 6 s for 10^6 equal spheres and 24 s for 10^6
     lognormal ones (S0 1.4), 1-2.5 s at 1.3 x 10^5.

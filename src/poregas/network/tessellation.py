@@ -24,14 +24,16 @@ box ("pore frame"); vertex image shifts are integers relative to that frame.
 
 Slabs
 -----
-Above ``2 SLAB_GRAINS`` grains the box is cut along x into slabs
-(:func:`slab_count`, a function of the input only). Each slab is triangulated
+On request (``periodic_cells(slabs=k)``) the box is cut along x into k
+slabs. Each slab is triangulated
 on its own, with the copies within the shell width of it, in concurrent
 threads (Qhull releases the GIL), and keeps the cells whose canonical vertex
 it owns; check 1 is made against the slab's own shell, check 2 on the union.
 So the stitched result is the same set of cells as one triangulation of the
 whole box (Delaunay and regular tessellations of points in general position
-are unique), listed slab by slab. A Delaunay library with periodic or parallel
+are unique), listed slab by slab, the same for any thread count. On the
+shared 2-core machine it did not pay at 10^6 grains (the shells add points;
+``benchmarks/bench_network.py``), so the networks use one slab. A Delaunay library with periodic or parallel
 triangulation was measured instead and not taken (``benchmarks/bench_network.py``).
 
 Regular tessellation
@@ -168,25 +170,6 @@ def _codes(grains: np.ndarray, shifts: np.ndarray, k: int) -> np.ndarray:
     return code
 
 
-#: Grains per slab of the periodic tessellation: above this, the box is cut into slabs along x,
-#: triangulated concurrently (Qhull releases the GIL) and stitched (module docstring).
-SLAB_GRAINS = 250_000
-#: Most slabs of one periodic tessellation.
-MAX_SLABS = 8
-
-
-def slab_count(n: int, length: float, width: float) -> int:
-    """Slabs along x of the periodic tessellation of ``n`` grains in a box of x-length ``length``.
-
-    One slab per ``SLAB_GRAINS`` grains (at most ``MAX_SLABS``), and each slab at
-    least four shell widths ``width`` thick, so the shells add little. A function
-    of the input only, never of the thread count: the cells and their order are
-    the same for any number of threads.
-    """
-    k = min(MAX_SLABS, max(1, n // SLAB_GRAINS), max(1, int(length // (4.0 * width))))
-    return int(k)
-
-
 @dataclass
 class _Slab:
     """The kept cells of one slab's triangulation and their proof (see :func:`_slab_cells`)."""
@@ -247,7 +230,7 @@ def periodic_cells(
     regular: bool = False,
     margin: float | None = None,
     max_tries: int = 8,
-    slabs: int | None = None,
+    slabs: int = 1,
 ) -> Cells:
     """Cells of the periodic (d-torus) Delaunay or regular tessellation, each exactly once.
 
@@ -265,11 +248,14 @@ def periodic_cells(
         ``a`` the mean centre spacing. Widened automatically until the result is proven.
     max_tries : int
         Widenings before giving up.
-    slabs : int, optional
-        Slabs along x triangulated separately and stitched; default
-        :func:`slab_count` (1 below ``2 SLAB_GRAINS`` grains). Every slab count
-        gives the same set of cells (each proven, their volumes summing to the
-        box); the count changes only their order, and the vertex order within a cell.
+    slabs : int
+        Slabs along x triangulated separately, in concurrent threads, and
+        stitched (default 1: one Qhull run). Every slab count gives the same
+        set of cells (each proven, their volumes summing to the box); the count
+        changes only their order, and the vertex order within a cell. Each
+        slab's shell adds points: measured at 10^6 grains on the shared 2-core
+        machine, 2 slabs cost 10 % more CPU and were no faster in wall time
+        (``benchmarks/bench_network.py``), so the networks use one.
 
     Returns
     -------
@@ -290,7 +276,7 @@ def periodic_cells(
     n, dim = centers.shape
     if n < dim + 1:
         raise TessellationError(f"a periodic tessellation needs at least {dim + 1} grains, got {n}")
-    if slabs is not None and (isinstance(slabs, bool) or not isinstance(slabs, (int, np.integer)) or slabs < 1):
+    if isinstance(slabs, bool) or not isinstance(slabs, (int, np.integer)) or slabs < 1:
         raise ValueError(f"periodic_cells: slabs must be an integer >= 1, got {slabs!r}")
     spacing = (np.prod(lengths) / n) ** (1.0 / dim)
     # a kept cell's vertex is in the box and its circumsphere (radius ~ spacing in dense
@@ -299,7 +285,7 @@ def periodic_cells(
     box_volume = float(np.prod(lengths))
     max_points = max(20 * n, 20_000)
     box = Box(lengths, periodic=True)
-    n_slabs = slab_count(n, float(lengths[0]), width) if slabs is None else int(slabs)
+    n_slabs = int(slabs)
     edges = lengths[0] * np.arange(n_slabs + 1) / n_slabs
     edges[-1] = lengths[0]
     bounds = []
