@@ -31,6 +31,7 @@ grains (lognormal std/mean 0.3, seed 1, porosity 0.3315) read, and tiled
     125,000   769,912  30.5 (180)          5.1 (34.3)   25.2 (324)    1.12 GB  24-22
   1,000,000 6,159,296   257 (1,460)       45.5 (97)    254 (558)     6.74 GB  20-8.5
 
+The network rows ran with the tessellation in 4 slabs (now one: bench_network.py).
 CPU per grain: slope -0.02 (Delaunay network), +0.02 (regular), +0.10 (drain,
 cache misses of its serial union-find passes); threshold C = 5.45 and
 Sw_irr 0.168-0.169 at every size (tiles of one pack).
