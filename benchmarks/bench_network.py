@@ -70,7 +70,9 @@ of that pack tiled 2 x 2 x 2, 125,000 grains, 769,912 cells, 2 threads, load
 10^6 where slabs are thicker). At 10^6 (the same pack tiled 4^3, tessellation
 only, each in a fresh process, old source beside new, load 4-7.5): one Qhull
 (the code before) 196.3 s wall / 129.6 s CPU and 188.4 / 133.2, 3.7 GB peak;
-2 slabs 217.0 / 143.0, 4.7 GB; 4 slabs 255.5 / 160.5, 3.9 GB. The concurrent
+2 slabs 217.0 / 143.0, 4.7 GB; 4 slabs 255.5 / 160.5, 3.9 GB; and once the
+load fell to 1.4-3.3: 2 slabs 153.1 s wall / 132.7 s CPU, 4.7 GB, one slab
+(today's code, its numpy on threads) 120.4 / 124.8, 3.4 GB. The concurrent
 Qhull runs did not shorten the wall time on this shared machine, so the
 networks use one slab (``periodic_cells(slabs=k)`` stays, tested to give the
 same cells for any k and thread count). The old source beside it in the same run did not
