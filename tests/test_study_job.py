@@ -166,7 +166,8 @@ def test_a_study_s_curve_spread_brackets_each_realisation_s_saturation_on_averag
     seds, many, _ = realisations
     for sed in seds:
         band = many.curve_spread[sed.name]
-        assert np.array_equal(band["curvature"], many.curves[sed.name]["curvature"])
+        assert np.all(np.diff(band["curvature"]) > 0)
+        assert np.isin(many.curves[sed.name]["curvature"], band["curvature"]).all()
         assert np.all(band["sw_std"] >= 0) and np.all((band["sw_mean"] >= 0) & (band["sw_mean"] <= 1))
         assert np.max(band["sw_std"]) > 0  # different packs drain differently somewhere along the curve
 

@@ -166,10 +166,9 @@ class StudyResult:
     throat_radii : dict of str -> ndarray
         Throat radii / R_avg per sediment (Fig. 8).
     curve_spread : dict of str -> dict
-        With several realisations: per sediment, ``curvature`` (the first
-        realisation's schedule) and ``sw_mean``, ``sw_std`` over the
-        realisations' curves (each interpolated in C onto that schedule);
-        empty for one realisation.
+        With several realisations: per sediment, ``curvature`` (the union of
+        the realisations' schedules) and ``sw_mean``, ``sw_std`` over their
+        curves (:func:`curve_spread`); empty for one realisation.
     finite_curve, finite_summary : dict
         Drainage of a finite sub-box network of the first sediment (boundary effect).
     periodic_summary_first : dict
@@ -415,15 +414,12 @@ def mean_row(rows: list[dict]) -> dict:
 
 
 def curve_spread(curves: list[dict]) -> dict:
-    """Mean and sample standard deviation of Sw over drainage curves, on the first curve's curvatures.
+    """Mean and sample standard deviation of Sw over drainage curves: :func:`poregas.sweep.aggregate.band` (the
+    sweeps' band) as the columns ``curvature, sw_mean, sw_std``."""
+    from .sweep.aggregate import band
 
-    Each curve's Sw(C) is interpolated linearly in C (held at its end values
-    outside its range); the schedules of one study share their steps, so the
-    interpolation only fills a curve that stopped earlier.
-    """
-    c = np.asarray(curves[0]["curvature"], float)
-    sw = np.array([np.interp(c, np.asarray(k["curvature"], float), np.asarray(k["sw"], float)) for k in curves])
-    return {"curvature": c, "sw_mean": sw.mean(axis=0), "sw_std": sw.std(axis=0, ddof=1)}
+    c, mean, std = band(curves)
+    return {"curvature": c, "sw_mean": mean, "sw_std": std}
 
 
 def run_study(
