@@ -67,7 +67,7 @@ from .grid import Grid, as3d
 from .ladder import CurvatureLadder
 from .measures import phase_areas
 from .memory import check_grid_memory
-from .result import CURVE_COLUMNS, PQSResult
+from .result import PQSResult
 from .state import PQSParams
 
 __all__ = [
@@ -475,15 +475,9 @@ class MorphologicalDrainage(SteppingModel):
 
     def conclude(self) -> PQSResult:
         """The :class:`PQSResult` of the levels run (iterations 0, every level converged)."""
-        rows = self.state.rows
-        curve = {k: np.array([r[k] for r in rows], dtype=object if k in ("event", "cycle") else None)
-                 for k in CURVE_COLUMNS}
-        if not rows:
-            curve = {k: np.zeros(0) for k in CURVE_COLUMNS}
-        if self.snapshot_every and rows:
-            self.kept.setdefault(rows[-1]["step"], self.state.phi.astype(np.float32))
-        return PQSResult(curve=curve, entry_curvature=self.state.entry_curvature, dx=self.dx,
-                         phi=self.state.phi.copy(), snapshots=dict(self.kept))
+        st = self.state
+        return PQSResult.from_rows(st.rows, entry_curvature=st.entry_curvature, dx=self.dx, phi=st.phi,
+                                   snapshots=self.kept, snapshot_every=self.snapshot_every)
 
     # ------------------------------------------------------------------ running
     def ladder_steps(self, max_steps: int | None = None) -> int | None:

@@ -40,7 +40,7 @@ from .ladder import CurvatureLadder
 from .measures import connected_to, label_phase, phase_areas, volume_fraction, wetting_levelset
 from .memory import check_grid_memory
 from .relax import Workspace, compressible_model, relax, start_workspace
-from .result import CURVE_COLUMNS, PQSResult
+from .result import PQSResult
 from .state import PQSParams, PQSState
 
 __all__ = ["DEFAULT_MAX_STEPS", "PQSParams", "PQSSimulation", "initial_phi", "min_cells_along_flow", "run_pqs"]
@@ -292,15 +292,9 @@ class PQSSimulation(SteppingModel):
 
     def conclude(self) -> PQSResult:
         """Assemble the :class:`PQSResult`."""
-        rows = self.state.rows
-        curve = {k: np.array([r[k] for r in rows], dtype=object if k in ("event", "cycle") else None)
-                 for k in CURVE_COLUMNS}
-        if not rows:
-            curve = {k: np.zeros(0) for k in CURVE_COLUMNS}
-        if self.snapshot_every and rows:
-            self.kept.setdefault(rows[-1]["step"], self.state.phi.astype(np.float32))
-        return PQSResult(curve=curve, entry_curvature=self.state.entry_curvature, dx=self.dx,
-                         phi=self.state.phi.copy(), snapshots=dict(self.kept))
+        st = self.state
+        return PQSResult.from_rows(st.rows, entry_curvature=st.entry_curvature, dx=self.dx, phi=st.phi,
+                                   snapshots=self.kept, snapshot_every=self.snapshot_every)
 
     # ------------------------------------------------------------------ running
     def ladder_steps(self, max_steps: int | None = None) -> int | None:

@@ -129,6 +129,19 @@ class PQSResult:
         return meta, arrays
 
     @classmethod
+    def from_rows(cls, rows: list[dict], *, entry_curvature, dx: float, phi: np.ndarray, snapshots: dict,
+                  snapshot_every: int = 0) -> PQSResult:
+        """The result of a run's rows (one dict a step, keys :data:`CURVE_COLUMNS`) and final ``phi``; with
+        ``snapshot_every`` the last step's ``phi`` (float32) joins ``snapshots`` (modified) if it is not there."""
+        curve = {k: np.array([r[k] for r in rows], dtype=object if k in ("event", "cycle") else None)
+                 for k in CURVE_COLUMNS}
+        if not rows:
+            curve = {k: np.zeros(0) for k in CURVE_COLUMNS}
+        if snapshot_every and rows:
+            snapshots.setdefault(rows[-1]["step"], phi.astype(np.float32))
+        return cls(curve=curve, entry_curvature=entry_curvature, dx=dx, phi=phi.copy(), snapshots=dict(snapshots))
+
+    @classmethod
     def from_record(cls, meta: dict, arrays: dict, version: int = 1) -> PQSResult:
         """Inverse of :meth:`to_record`."""
         snaps = {int(s): arrays[f"snap/{int(s)}"] for s in meta["snapshot_steps"]}
