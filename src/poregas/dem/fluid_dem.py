@@ -15,6 +15,17 @@ Remeshing: when a domain inverts (its signed volume changes sign) or every
 MASS is carried over (:func:`poregas.dem.fluid_network.mass_transfer`), so
 remeshing conserves mass to round-off.
 
+Throat updates: by default the throats (gaps, apertures, lengths,
+conductances), the fluid-force weights and the implicit matrix follow the
+grains every coupled step. ``throat_update_every = K`` evaluates them every K
+coupled steps and at each remesh only (0: at each remesh only), as YADE's
+FlowEngine keeps its conductances, its facet-force cache and its CHOLMOD
+factor from one triangulation to the next; the pore volumes, and so the
+``-dVp`` term of Eq. 8, the mass balance and the inversion check, still
+follow the grains every step. Between updates the implicit matrix and its
+storage term ``V/K_f`` are those of the last update, factorised once then,
+so a coupled step costs one direct solve.
+
 Mass balance of a run: ``mass_balance_error = (M_in - dM_stored) / throughput``
 with ``M_in`` the net mass given by the reservoir domains (prescribed-pressure
 faces), ``throughput`` the sum of its magnitudes step by step, and
@@ -32,17 +43,15 @@ import dataclasses
 import math
 import time as _time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from ..driver import SteppingModel
-from ..io.results import load_result, register_result, save_result
-from ..io.table import Table
 from ..packing.box import Box
 from .control import Control
 from .fluid import Fluid
+from .fluid_dem_state import DEM_FIELDS as _DEM_FIELDS
+from .fluid_dem_state import FluidDEMResult, FluidDEMState, FluidStep
 from .fluid_forces import fluid_stiffness, force_weights, forces_from_weights
 from .fluid_mesh import AXES, FluidMesh, build_fluid_mesh
 from .fluid_network import (
@@ -56,130 +65,9 @@ from .fluid_network import (
     implicit_update,
     mass_transfer,
 )
-from .simulation import DEMResult, DEMSimulation, DEMState
+from .simulation import DEMSimulation, DEMState
 
 __all__ = ["FluidDEM", "FluidDEMResult", "FluidDEMState", "FluidStep"]
-
-_DEM_FIELDS = [f.name for f in dataclasses.fields(DEMState)]
-
-
-def _state_fields() -> list:
-    out = []
-    for f in dataclasses.fields(DEMState):
-        if f.default is not dataclasses.MISSING:
-            out.append((f"dem_{f.name}", f.type, field(default=f.default)))
-        elif f.default_factory is not dataclasses.MISSING:
-            out.append((f"dem_{f.name}", f.type, field(default_factory=f.default_factory)))
-        else:
-            out.append((f"dem_{f.name}", f.type, field(default=None)))
-    fluid = [("cell_grains", np.ndarray), ("cell_shifts", np.ndarray), ("throat_conns", np.ndarray),
-             ("throat_shift", np.ndarray), ("throat_local", np.ndarray), ("x_build", np.ndarray),
-             ("orientation", np.ndarray), ("face_minus", np.ndarray), ("face_plus", np.ndarray),
-             ("mass", np.ndarray), ("pressure", np.ndarray), ("pressure_prev", np.ndarray), ("force", np.ndarray),
-             ("factor_volume", np.ndarray), ("factor_conductance", np.ndarray), ("ghost_frac", np.ndarray),
-             ("wall_faces", np.ndarray), ("wall_fluid_force", np.ndarray)]
-    out += [(n, t, field(default=None)) for n, t in fluid]
-    out += [("mass0", float, field(default=0.0)), ("inflow", float, field(default=0.0)),
-            ("throughput", float, field(default=0.0)), ("remeshes", int, field(default=0)),
-            ("coupled_steps", int, field(default=0)), ("substeps", int, field(default=0)),
-            ("rows", list, field(default_factory=list))]
-    return out
-
-
-#: The coupled state: the DEM state's fields as ``dem_<name>``, the mesh arrays, domain masses and pressures,
-#: the fluid force on each grain, and the mass-balance counters.
-FluidDEMState = dataclasses.make_dataclass("FluidDEMState", _state_fields())
-FluidDEMState.__module__ = __name__
-FluidDEMState.__doc__ = ("Everything a resumed coupled run needs: ``dem_*`` (the DEM state), the fluid mesh, "
-                         "domain masses and pressures, fluid forces and the mass-balance counters.")
-
-
-@dataclass(frozen=True)
-class FluidStep:
-    """A schedule value of :class:`FluidDEM`: the grains' :class:`~poregas.dem.control.Control` and the fluid's.
-
-    Parameters
-    ----------
-    control : Control
-        Walls and cell for the record. With ``FluidDEM(total_stress=True)`` its ``wall_stress`` targets are
-        TOTAL stresses (contacts plus fluid on the wall): the servo is given the target minus the fluid's
-        push on the wall at each coupled step.
-    pore_pressure : float, optional
-        Hold every domain at this pressure (Pa) during the record (a pump on every pore: the isochoric
-        test's stages); the mass each domain takes or gives counts as inflow. None: the fluid flows.
-    coupled_steps : int, optional
-        Coupled steps of this record (default: the model's ``steps_per_record``), e.g. records spaced
-        logarithmically in time.
-    """
-
-    control: Control = field(default_factory=Control)
-    pore_pressure: float | None = None
-    coupled_steps: int | None = None
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.control, Control):
-            raise TypeError(f"FluidStep: control must be a Control, got {type(self.control).__name__}")
-        p = self.pore_pressure
-        if p is not None and (isinstance(p, bool) or not isinstance(p, (int, float)) or not math.isfinite(p)):
-            raise ValueError(f"FluidStep: pore_pressure must be a finite number (Pa) or None, got {p!r}")
-        n = self.coupled_steps
-        if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1):
-            raise ValueError(f"FluidStep: coupled_steps must be an integer >= 1 or None, got {n!r}")
-
-
-@register_result(kind="fluid_dem", version=1)
-@dataclass
-class FluidDEMResult:
-    """Outcome of a coupled run: per-record table, final domain fields, the DEM result and the summary info."""
-
-    table: dict[str, np.ndarray]
-    pressure: np.ndarray
-    centroid: np.ndarray
-    volume: np.ndarray
-    mesh: FluidMesh
-    dem: DEMResult
-    info: dict
-
-    def summary(self) -> dict:
-        """``mass_balance_error, n_grains, n_domains, steps, seconds, pressure_update`` and the cost split."""
-        return dict(self.info)
-
-    def to_record(self) -> tuple[dict, dict]:
-        """The result as a record of :func:`poregas.io.save_result`: table, domain fields, mesh, the DEM record."""
-        dmeta, darrays = self.dem.to_record()
-        arrays: dict = {"table": Table(self.table), "pressure": self.pressure, "centroid": self.centroid,
-                        "volume": self.volume}
-        arrays.update({f"dem/{k}": v for k, v in darrays.items()})
-        faces = list(self.mesh.face_domains)
-        for f in dataclasses.fields(self.mesh):
-            if f.name not in ("face_domains", "sealed_axis", "n_grains", "wall_axis") and \
-                    getattr(self.mesh, f.name) is not None:
-                arrays[f"mesh/{f.name}"] = getattr(self.mesh, f.name)
-        arrays.update({f"mesh_face/{k}": self.mesh.face_domains[k] for k in faces})
-        meta = {"info": self.info, "dem": dmeta, "sealed_axis": int(self.mesh.sealed_axis), "faces": faces,
-                "n_grains": int(self.mesh.n_grains), "wall_axis": int(self.mesh.wall_axis)}
-        return meta, arrays
-
-    @classmethod
-    def from_record(cls, meta: dict, arrays: dict, version: int = 1) -> FluidDEMResult:
-        """Inverse of :meth:`to_record`."""
-        dem = DEMResult.from_record(meta["dem"], {k[4:]: v for k, v in arrays.items() if k.startswith("dem/")})
-        mesh = FluidMesh(**{k[5:]: v for k, v in arrays.items() if k.startswith("mesh/")},
-                         face_domains={k: arrays[f"mesh_face/{k}"] for k in meta["faces"]},
-                         sealed_axis=meta["sealed_axis"], n_grains=meta.get("n_grains", -1),
-                         wall_axis=meta.get("wall_axis", -1))
-        return cls(table=arrays["table"].to_dict(), pressure=arrays["pressure"], centroid=arrays["centroid"],
-                   volume=arrays["volume"], mesh=mesh, dem=dem, info=dict(meta["info"]))
-
-    def save(self, path) -> Path:
-        """Write the result to one file (:func:`poregas.io.save_result`)."""
-        return save_result(self, path)
-
-    @classmethod
-    def load(cls, path) -> FluidDEMResult:
-        """Read a file written by :meth:`save` (:func:`poregas.io.load_result`)."""
-        return load_result(path, cls)
-
 
 class FluidDEM(SteppingModel):
     """A DEM assembly in a periodic cell with a single pore fluid in its Delaunay domains.
@@ -205,6 +93,10 @@ class FluidDEM(SteppingModel):
         Coupled steps per driver step (row).
     remesh_every : int
         Re-tessellate every this many coupled steps (0: only when a domain inverts).
+    throat_update_every : int
+        Evaluate the throats (conductances), the fluid-force weights and the implicit matrix's factor every
+        this many coupled steps and at each remesh (1, the default: every step; 0: at each remesh only, YADE
+        FlowEngine's choice). Above 1 each update costs a factorisation (0.4-0.6 s for 6,100 domains).
     volume_floor : float
         Smallest storage volume of a domain, a fraction of the mean pore volume.
     profile_bins : int
@@ -247,7 +139,8 @@ class FluidDEM(SteppingModel):
                  boundary_pressure: Mapping[str, float] | None = None, initial_pressure: float = 0.0,
                  pressure_update: str = "implicit", grain_steps: int = 1, steps_per_record: int = 10,
                  remesh_every: int = 0, volume_floor: float = VOLUME_FLOOR, profile_bins: int = 0,
-                 total_stress: bool = False, compressible_grains: bool = False, pumped: bool = False):
+                 total_stress: bool = False, compressible_grains: bool = False, pumped: bool = False,
+                 throat_update_every: int = 1):
         if not isinstance(dem, DEMSimulation):
             raise TypeError(f"FluidDEM: dem must be a DEMSimulation, got {type(dem).__name__}")
         if not isinstance(fluid, Fluid):
@@ -269,7 +162,8 @@ class FluidDEM(SteppingModel):
         if pressure_update not in PRESSURE_UPDATES:
             raise ValueError(f"FluidDEM: pressure_update must be one of {PRESSURE_UPDATES}, got {pressure_update!r}")
         for name, v, low in (("grain_steps", grain_steps, 1), ("steps_per_record", steps_per_record, 1),
-                             ("remesh_every", remesh_every, 0), ("profile_bins", profile_bins, 0)):
+                             ("remesh_every", remesh_every, 0), ("profile_bins", profile_bins, 0),
+                             ("throat_update_every", throat_update_every, 0)):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
                 raise ValueError(f"FluidDEM: {name} must be an integer >= {low}, got {v!r}")
         d = dem.dim
@@ -301,8 +195,10 @@ class FluidDEM(SteppingModel):
         self.pumped = bool(pumped)
         self.r0 = np.array(self.dem.r, copy=True)
         self.dt = self.dem.dt * self.grain_steps
+        self.throat_update_every = int(throat_update_every)
         self.solver = FluidLinearSolver()
         self.seconds = {"grains": 0.0, "fluid": 0.0, "remesh": 0.0}
+        self._frozen = None  # (mesh, geometry) of the last throat update, with throat_update_every != 1
         self.state = None
         self._mesh = None
         self._ref_volume = None
@@ -317,7 +213,7 @@ class FluidDEM(SteppingModel):
                   "steps_per_record": self.steps_per_record, "remesh_every": self.remesh_every,
                   "volume_floor": self.volume_floor, "profile_bins": self.profile_bins,
                   "total_stress": self.total_stress, "compressible_grains": self.compressible_grains,
-                  "pumped": self.pumped}
+                  "pumped": self.pumped, "throat_update_every": self.throat_update_every}
         return params, arrays
 
     def prepare(self) -> None:
@@ -333,6 +229,7 @@ class FluidDEM(SteppingModel):
         self.state = st
         self._store_mesh(mesh)
         st.mass, st.pressure = mass, p
+        self._refresh_throats(mesh)
         st.force = self._forces(mesh, geo, p)
         st.mass0 = float(mass[~fixed].sum())
         st.wall_fluid_force = mesh.wall_force(geo.pos, p)
@@ -363,6 +260,11 @@ class FluidDEM(SteppingModel):
         if self.compressible_grains:
             self.dem.r = self._radii(self._mesh, st.pressure)
         self.solver = FluidLinearSolver()
+        self._frozen = None
+        if self.throat_update_every != 1 and st.throat_x is not None:
+            # the throats of the last update, evaluated again at the grains they were evaluated at then
+            geo = self._geometry_at(self._mesh, st.throat_x, st.throat_lengths, st.throat_origin, st.throat_radii)
+            self._frozen = (self._mesh, geo)
         if st.factor_volume is not None and len(st.factor_volume) == self._mesh.n_domains:
             # the LU the interrupted run was using (its preconditioner), rebuilt from the same inputs
             fixed, _ = self._reservoirs(self._mesh)
@@ -401,6 +303,7 @@ class FluidDEM(SteppingModel):
                 "seconds_remesh": self.seconds["remesh"], "pressure_update": self.pressure_update,
                 "dt": self.dem.dt, "dt_fluid": self.dt, "remeshes": int(st.remeshes),
                 "fluid_substeps": int(st.substeps), "factorisations": self.solver.factorisations,
+                "throat_update_every": self.throat_update_every,
                 "particle_steps_per_second": (self.dem.n * st.coupled_steps * self.grain_steps / seconds)
                 if seconds > 0 else None}
         return FluidDEMResult(table=table, pressure=st.pressure.copy(), centroid=geo.centroid, volume=geo.volume,
@@ -461,17 +364,42 @@ class FluidDEM(SteppingModel):
         return self.fluid.compressed_radii(self.r0, pm)
 
     def _geometry(self, mesh: FluidMesh, x: np.ndarray, lengths: np.ndarray, pressure: np.ndarray) -> FluidGeometry:
-        """The domains' geometry; reused while the mesh, grains, box and radii are the same (fixed grains)."""
-        r = self._radii(mesh, pressure)
+        """The domains' geometry at grains ``x`` under domain pressures ``pressure`` (Eq. 7 radii), the throats
+        those of the last throat update (every step by default)."""
+        return self._geometry_at(mesh, x, lengths, self.dem.state.origin, self._radii(mesh, pressure))
+
+    def _geometry_at(self, mesh: FluidMesh, x: np.ndarray, lengths: np.ndarray, origin: np.ndarray,
+                     r: np.ndarray) -> FluidGeometry:
+        """The geometry at grains ``x`` of radii ``r``; reused while the mesh, grains, box, radii and frozen throats
+        are the same (fixed grains). The throats are evaluated here unless frozen for this mesh."""
         if mesh.walled:
-            x, r = mesh.points(x, r, lengths, self.dem.state.origin)
+            x, r = mesh.points(x, r, lengths, origin)
+        frozen = self._frozen[1] if self._frozen is not None and self._frozen[0] is mesh else None
         c = self.__dict__.get("_geo_cache")
-        if c is not None and c[0] is mesh and np.array_equal(c[1], x) and np.array_equal(c[2], lengths) \
-                and np.array_equal(c[3], r):
+        if c is not None and c[0] is mesh and c[5] is frozen and np.array_equal(c[1], x) and \
+                np.array_equal(c[2], lengths) and np.array_equal(c[3], r):
             return c[4]
-        geo = fluid_geometry(mesh, x, lengths, r, self.fluid, volume_floor=self.volume_floor)
-        self._geo_cache = (mesh, x.copy(), lengths.copy(), np.array(r, copy=True), geo)
+        geo = fluid_geometry(mesh, x, lengths, r, self.fluid, volume_floor=self.volume_floor, throats=frozen)
+        self._geo_cache = (mesh, x.copy(), lengths.copy(), np.array(r, copy=True), geo, frozen)
         return geo
+
+    def _refresh_throats(self, mesh: FluidMesh) -> None:
+        """With ``throat_update_every != 1``: evaluate the throats at the current grains, keep them (and the
+        grains, for a resume) and factorise the implicit matrix of their conductances and storage volumes."""
+        if self.throat_update_every == 1:
+            return
+        st, ds = self.state, self.dem.state
+        self._frozen = None
+        r = self._radii(mesh, st.pressure)
+        geo = self._geometry_at(mesh, ds.x, ds.lengths, ds.origin, r)
+        self._frozen = (mesh, geo)
+        st.throat_x, st.throat_lengths = ds.x.copy(), ds.lengths.copy()
+        st.throat_origin, st.throat_radii = ds.origin.copy(), np.array(r, copy=True)
+        st.throat_step = int(st.coupled_steps)
+        if self.pressure_update == "implicit" and not self.pumped:
+            fixed, _ = self._reservoirs(mesh)
+            self.solver.prime(mesh, geo.volume, geo.conductance, self.fluid, self.dt, fixed)
+            st.factor_volume, st.factor_conductance = self.solver.factor_volume, self.solver.factor_conductance
 
     # ------------------------------------------------------------ stepping
     def _dem_control(self, control: Control) -> Control:
@@ -496,6 +424,8 @@ class FluidDEM(SteppingModel):
         mesh = self._mesh
         st.coupled_steps += 1
         t2 = _time.perf_counter()
+        if self.throat_update_every > 1 and st.coupled_steps - st.throat_step >= self.throat_update_every:
+            self._refresh_throats(mesh)
         geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
         inverted = bool(np.any(np.sign(geo.signed_volume) != mesh.orientation))
         due = self.remesh_every > 0 and st.coupled_steps % self.remesh_every == 0
@@ -511,8 +441,9 @@ class FluidDEM(SteppingModel):
             inflow = float(np.sum(np.where(fixed, 0.0, target - st.mass)))
             st.mass = np.where(fixed, self.fluid.rho(fp) * geo.volume, target)
         elif self.pressure_update == "implicit":
+            frozen = self._frozen[1].volume if self._frozen is not None else None
             inflow = implicit_update(mesh, geo, st.mass, self.fluid, self.dt, fixed, fp, self.solver,
-                                     guess=self._guess())
+                                     guess=self._guess(), storage_volume=frozen)
             st.factor_volume, st.factor_conductance = self.solver.factor_volume, self.solver.factor_conductance
             st.substeps += 1
         else:
@@ -540,10 +471,12 @@ class FluidDEM(SteppingModel):
 
     def _forces(self, mesh: FluidMesh, geo: FluidGeometry, p: np.ndarray) -> np.ndarray:
         """Fluid forces on the grains (sector pressures plus throat drag, :mod:`poregas.dem.fluid_forces`); the
-        weights are reused while the geometry is (fixed grains), the face topology while the mesh is."""
+        weights are those of the geometry of the last throat update (``geo`` by default), reused while it is
+        the same (fixed grains, or frozen throats), the face topology while the mesh is."""
+        src = self._frozen[1] if self._frozen is not None and self._frozen[0] is mesh else geo
         c = self.__dict__.get("_w_cache")
-        if c is None or c[0] is not geo or c[3] is not mesh:
-            c = (geo, *force_weights(geo.pos, geo.radii, mesh.throat_conns, mesh.throat_local), mesh)
+        if c is None or c[0] is not src or c[3] is not mesh:
+            c = (src, *force_weights(src.pos, src.radii, mesh.throat_conns, mesh.throat_local), mesh)
             self._w_cache = c
         out = forces_from_weights(c[1], c[2], mesh.cell_grains, mesh.throat_faces, mesh.throat_conns, p,
                                   self._n_vertices(mesh))
@@ -576,6 +509,7 @@ class FluidDEM(SteppingModel):
         self._store_mesh(new)
         st.remeshes += 1
         self.solver = FluidLinearSolver()
+        self._refresh_throats(new)
         self.seconds["remesh"] += _time.perf_counter() - t0
         return new
 

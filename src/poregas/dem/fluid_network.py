@@ -34,6 +34,7 @@ had that floor volume; how many were floored is reported.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -69,7 +70,7 @@ VOLUME_FLOOR = 1e-3
 def _factorise(mat):
     """Sparse LU of a symmetric positive definite matrix: minimum-degree ordering of A + A^T, diagonal pivots
     (half the fill of SuperLU's default COLAMD on a 3D network: 0.4-0.7 s a factor for 6,100 domains)."""
-    return splu(mat, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+    return splu(mat, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
 
 
 class _LDLT:
@@ -136,13 +137,18 @@ def grain_mean_pressure(mesh: FluidMesh, pressure: np.ndarray, n_grains: int) ->
 
 
 def fluid_geometry(mesh: FluidMesh, x: np.ndarray, lengths: np.ndarray, r: np.ndarray, fluid: Fluid, *,
-                   volume_floor: float = VOLUME_FLOOR, reference_volume: float | None = None) -> FluidGeometry:
+                   volume_floor: float = VOLUME_FLOOR, reference_volume: float | None = None,
+                   throats: FluidGeometry | None = None) -> FluidGeometry:
     """Pore volumes, apertures (Eq. 9) and conductances (Eq. 6) for grains ``x``, radii ``r`` in a cell ``lengths``.
 
-    ``reference_volume`` (default: the mean pore volume now) sets the floor. Numba kernels
+    ``reference_volume`` (default: the mean pore volume now) sets the floor. ``throats``, a
+    geometry of the same mesh at another configuration: its gaps, apertures, lengths and
+    conductances are taken as they are and only the domains (positions, volumes, centroids) are
+    evaluated here (the throats frozen between updates, as YADE's FlowEngine keeps its
+    conductances from one triangulation to the next). Numba kernels
     (:mod:`poregas.dem._kernels_fluid`; the 3D gaps by :func:`poregas.dem.fluid_mesh.throat_gaps`),
-    O(T + M): for 1,000 spheres (6,100 domains, 12,000 throats) about 2 ms of CPU for the volumes
-    and lengths and 1.6 ms for the 3D gaps on one (heavily shared) core.
+    O(T + M): for 1,000 spheres (6,100 domains, 12,000 throats) about 1.1 ms of CPU for the domains,
+    0.8 ms for the throat lengths and 1.6 ms for the 3D gaps on one core.
     """
     d = mesh.dim
     x = np.ascontiguousarray(x, dtype=np.float64)
@@ -154,14 +160,17 @@ def fluid_geometry(mesh: FluidMesh, x: np.ndarray, lengths: np.ndarray, r: np.nd
     ref = float(np.mean(np.abs(vp))) if reference_volume is None else float(reference_volume)
     floor = volume_floor * ref
     vol = np.maximum(vp, floor)
-    length, fpos, frad = _kernels_fluid.throat_geometry(pos, cen, rad, mesh.throat_conns, mesh.throat_shift, lengths,
-                                                        mesh.throat_local, face_vertices(d))
-    if d == 2:
-        gap = _kernels_fluid.disk_gaps(fpos, frad)
+    if throats is not None:
+        if len(throats.conductance) != mesh.n_throats or len(throats.volume) != mesh.n_domains:
+            raise ValueError(f"fluid_geometry: throats are of {len(throats.conductance)} throats and "
+                             f"{len(throats.volume)} domains, the mesh has {mesh.n_throats} and {mesh.n_domains}")
+        gap, ap, length, c = throats.gap, throats.aperture, throats.length, throats.conductance
     else:
-        gap = throat_gaps(fpos, frad)
-    ap = apertures(gap, fluid)
-    c = conductances(ap, length, fluid, d)
+        length, fpos, frad = _kernels_fluid.throat_geometry(pos, cen, rad, mesh.throat_conns, mesh.throat_shift,
+                                                            lengths, mesh.throat_local, face_vertices(d))
+        gap = _kernels_fluid.disk_gaps(fpos, frad) if d == 2 else throat_gaps(fpos, frad)
+        ap = apertures(gap, fluid)
+        c = conductances(ap, length, fluid, d)
     return FluidGeometry(pos=pos, radii=rad, pore_volume=vp, volume=vol, centroid=cen, gap=gap, aperture=ap,
                          length=length, conductance=c, n_floored=int(np.count_nonzero(vp < floor)),
                          signed_volume=signed)
@@ -202,7 +211,7 @@ def explicit_update(mesh: FluidMesh, geo: FluidGeometry, mass: np.ndarray, fluid
         More than ``max_substeps`` sub-steps would be needed (use the implicit update).
     """
     limit = stable_time_step(mesh, geo, fluid, fixed)
-    n = 1 if dt <= safety * limit else int(math.ceil(dt / (safety * limit)))
+    n = 1 if dt <= safety * limit else math.ceil(dt / (safety * limit))
     if n > max_substeps:
         raise ValueError(f"explicit pressure update: dt = {dt:.3g} s needs {n} sub-steps below the stability limit "
                          f"{limit:.3g} s (Vp / (K_f sum C)); more than max_substeps = {max_substeps}: use "
@@ -378,15 +387,21 @@ class FluidLinearSolver:
 
 def implicit_update(mesh: FluidMesh, geo: FluidGeometry, mass: np.ndarray, fluid: Fluid, dt: float,
                     fixed: np.ndarray, fixed_pressure: np.ndarray, solver: FluidLinearSolver,
-                    guess: np.ndarray | None = None) -> float:
+                    guess: np.ndarray | None = None, storage_volume: np.ndarray | None = None) -> float:
     """Advance ``mass`` (in place) by dt with the backward-Euler pressures; returns the net mass into free domains.
 
     One sparse solve (a factorisation only when the matrix changed; with moving grains a few
-    conjugate-gradient iterations from ``guess``, e.g. the last pressures). O(T + M) plus the solve.
+    conjugate-gradient iterations from ``guess``, e.g. the last pressures). ``storage_volume``
+    (T,), default ``geo.volume``: the volumes of the storage term ``V/K_f`` of the matrix and its
+    right-hand side, e.g. those of the last throat update, so that the matrix stays the one factorised
+    then (YADE's FlowEngine keeps its void volumes in the matrix likewise); ``p*`` is always that of
+    ``mass`` in ``geo.volume``, and the mass moved is conserved whatever the storage. O(T + M) plus
+    the solve.
     """
     mass[fixed] = fluid.rho(fixed_pressure[fixed]) * geo.volume[fixed]
     pstar = fluid.pressure(mass, geo.volume)
-    p = solver.solve(mesh, geo, fluid, dt, fixed, pstar, fixed_pressure, guess=guess)
+    mgeo = geo if storage_volume is None else dataclasses.replace(geo, volume=storage_volume)
+    p = solver.solve(mesh, mgeo, fluid, dt, fixed, pstar, fixed_pressure, guess=guess)
     return _apply_flux(mesh, geo, p, mass, fluid, dt, fixed)
 
 
