@@ -130,7 +130,7 @@ def test_a_channel_across_the_periodic_boundary_drains_as_the_same_channel_moved
     img[10:14, 14:18] = False                       # a side pocket, so trapping is exercised
     psi = image_levelset(img)
     grid = Grid(img.shape, 1.0, periodic=(False, True))
-    kw = dict(curvature_start=0.2, dkappa=0.05, kappa_max=1.0)
+    kw = {"curvature_start": 0.2, "dkappa": 0.05, "kappa_max": 1.0}
     inside = run_morphological(psi, grid, **kw)
     rolled = run_morphological(np.roll(psi, 9, axis=1), grid, **kw)
     np.testing.assert_allclose(rolled.curve["sw"], inside.curve["sw"], rtol=0, atol=1e-12)
@@ -148,37 +148,6 @@ def test_bad_arguments_are_refused_in_one_line():
                      ({"curvature_start": 2.0, "kappa_max": 1.0}, "kappa_max (1) is below curvature_start (2)")):
         with pytest.raises(ValueError, match=text.replace("(", r"\(").replace(")", r"\)")):
             MorphologicalDrainage(psi, g, **kw)
-
-
-def test_the_water_flood_from_the_outlet_cuts_off_what_labelling_the_water_cuts_off(seed):
-    # cut_water (one flood from the source cells) against scipy's labels merged across the wrapped axes
-    from poregas.levelset._kernels.balls import cut_water
-
-    rng = np.random.default_rng(seed(11))
-    cut_cases = 0
-    cases = (((14, 11), (False, True)), ((9, 8, 7), (False, True, False)), ((9, 8, 7), (True, True, True)))
-    for shape, periodic in cases:
-        for full in (False, True):
-            # water near each lattice's percolation threshold, so that some of it is cut off and some is not
-            q = {(2, False): 0.5, (2, True): 0.35, (3, False): 0.25, (3, True): 0.08}[len(shape), full]
-            phi = rng.random(shape) - (1 - q / 0.9 / 0.8)
-            pore = rng.random(shape) < 0.8
-            trapped = (rng.random(shape) < 0.1) & (phi >= 0) & pore
-            source = np.zeros(shape, bool)
-            source[-1] = True
-            water = pore & ~trapped & (phi >= 0)
-            lab, _ = label_periodic(water, full_connectivity=full, periodic=periodic)
-            keep = np.unique(lab[source & water])
-            want = np.flatnonzero((water & ~np.isin(lab, keep)).ravel())
-            shape3 = np.array(shape + (1,) * (3 - len(shape)), np.int64)
-            periodic3 = np.array(periodic + (False,) * (3 - len(shape)), np.uint8)
-            out = np.empty(phi.size, np.int64)
-            m = cut_water(phi.ravel(), pore.ravel().view(np.uint8), trapped.ravel().view(np.uint8),
-                          np.flatnonzero(source.ravel()), shape3, periodic3, full, np.empty(phi.size, np.uint8), out)
-            assert want.size < water.sum()
-            np.testing.assert_array_equal(out[:m], want)
-            cut_cases += want.size > 0
-    assert cut_cases == 6
 
 
 def test_without_areas_the_curve_is_the_same_to_the_bit(seed):

@@ -56,7 +56,6 @@ from scipy.sparse.csgraph import connected_components
 from poregas.driver import SteppingModel
 
 from ._kernels.balls import (
-    cut_water,
     grow_connected,
     insert_balls,
     shell_cells,
@@ -69,6 +68,7 @@ from .measures import phase_areas
 from .memory import check_grid_memory
 from .result import PQSResult
 from .state import PQSParams
+from .trapping import WaterForest
 
 __all__ = [
     "MorphState",
@@ -327,10 +327,7 @@ class MorphologicalDrainage(SteppingModel):
                     w_source |= face_mask(self.grid, f)
         self.w_source = w_source
         self.periodic3 = np.array(list(self.periodic) + [False] * (3 - self.grid.dim), np.uint8)
-        self.w_source_idx = np.flatnonzero(w_source.ravel()).astype(np.int64)
-        self.pore_u8 = self.pore.ravel().view(np.uint8)
-        self._seen = np.empty(self.pore.size, np.uint8)
-        self._cut = np.empty(self.pore.size, np.int64)
+        self._forest: WaterForest | None = None  # the water connected to w_source, grown at the first level
 
     # ---------------------------------------------------------- the driver's hooks
     def identity(self) -> tuple[dict, dict[str, np.ndarray | None]]:
@@ -359,6 +356,7 @@ class MorphologicalDrainage(SteppingModel):
                                 candidate=z.copy())
         self.kept = {}
         self.before_entry = None
+        self._forest = None
         return self
 
     def snapshots(self, row: dict) -> dict[str, dict[str, np.ndarray]]:
@@ -421,7 +419,8 @@ class MorphologicalDrainage(SteppingModel):
         """Freeze the water cut off from the outlet; returns the number of wetting components (-1 without areas).
 
         With ``areas`` the water is labelled (the count is wanted) and the cut components read off the labels;
-        without, one flood from the outlet finds them (the same cells, tested).
+        without, the :class:`~poregas.levelset.trapping.WaterForest` of the water finds them from what the
+        water lost since the last level (the same cells, tested).
         """
         flat = st.trapped.ravel()
         n_w = -1
@@ -432,9 +431,9 @@ class MorphologicalDrainage(SteppingModel):
             ok[np.unique(lab[self.w_source & (lab > 0)])] = True
             cut = np.flatnonzero((water & ~ok[lab] & ~st.trapped).ravel())
         else:
-            m = cut_water(st.phi.ravel(), self.pore_u8, flat.view(np.uint8), self.w_source_idx, self.shape3,
-                          self.periodic3, True, self._seen, self._cut)
-            cut = self._cut[:m]
+            if self._forest is None:
+                self._forest = WaterForest(self.pore & ~st.trapped, self.w_source, periodic=self.periodic)
+            cut = self._forest.cut(st.phi)
         if cut.size:
             flat[cut] = True
             st.candidate.ravel()[cut] = False
