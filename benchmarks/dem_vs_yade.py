@@ -54,6 +54,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from yade_dem import write_yade_packing, yade_triaxial, yade_version
 
 TARGET = 0.10  # the issue's tolerance on both compared quantities
+#: The comparison of a quantity that round-off moves within one code (the volumetric strain at the peak of a flat
+#: top: 20-110 % between two runs of one code on packs 1e-12 apart) is over packs, not per pack: the means over
+#: the seeds within TARGET, and the mean paired difference within this many standard errors of zero.
+ENSEMBLE_SE = 2.0
 COMPARED = ("peak_deviator_stress", "volumetric_strain_at_peak")
 #: The peak's strains of the largest record alone (the old comparison; ill-conditioned on a flat top).
 AT_MAX = ("axial_strain_at_max", "volumetric_strain_at_max")
@@ -132,6 +136,19 @@ def poregas_side(pack_file: Path, args) -> tuple[dict, dict]:
     return curve, s
 
 
+def yade_model(args) -> dict:
+    """YADE's options that differ from poregas's model: its own (default) or, with ``--matched``, poregas's.
+
+    poregas takes a contact's relative velocity at lever arms ``r - overlap/2`` (YADE's
+    ``avoidGranularRatcheting`` takes the radii), sums the servo's wall stiffness every
+    step (YADE every tenth) and moves the axial walls at full speed from the first step
+    (YADE's ``strainDamping`` 0.99 reaches it in about 100 steps).
+    """
+    if args.matched:
+        return {"avoid_ratcheting": False, "stiffness_update_interval": 1, "strain_damping": 0.0}
+    return {"avoid_ratcheting": True, "stiffness_update_interval": 10, "strain_damping": 0.99}
+
+
 def yade_side(pack_file: Path, args, rate: float, dt: float | None, out: Path) -> tuple[dict, dict]:
     """YADE's triaxial on the pack file: (curve, summary), with the poregas summary's derived keys."""
     t = time.perf_counter()
@@ -139,7 +156,7 @@ def yade_side(pack_file: Path, args, rate: float, dt: float | None, out: Path) -
                         young=args.young, stiffness_ratio=args.stiffness_ratio, friction=args.friction,
                         density=args.density, local_damping=args.damping, wall_friction=args.wall_friction, dt=dt,
                         dt_safety=args.yade_dt_safety, record_every=args.yade_record_every, rattler_below=3,
-                        consolidation_friction=args.consolidation_friction,
+                        consolidation_friction=args.consolidation_friction, **yade_model(args),
                         out_dir=out, timeout=args.timeout)
     from poregas.dem.triaxial import peak
 
@@ -273,6 +290,43 @@ def compare_peaks(pc: dict, ps: dict, yc: dict, ys: dict) -> tuple[dict, dict]:
     return diffs, curves
 
 
+def ensemble(runs: list[dict]) -> dict:
+    """The comparison over the seeds' packs, for each of :data:`COMPARED` (the issue's criterion, see
+    :data:`ENSEMBLE_SE`).
+
+    Per quantity: both codes' means and standard deviations over the packs, the mean paired difference
+    (poregas - YADE on the same pack) and its standard error ``sd / sqrt(n)``, both also over YADE's mean, and the
+    verdicts ``within_target`` (the means within :data:`TARGET`) and ``within_se`` (the mean difference within
+    :data:`ENSEMBLE_SE` standard errors: no difference the packs resolve). O(seeds).
+    """
+    out = {}
+    for k in COMPARED:
+        p = np.array([r["poregas"][k] for r in runs], float)
+        y = np.array([r["yade"][k] for r in runs], float)
+        d = p - y
+        se = float(d.std(ddof=1) / math.sqrt(d.size)) if d.size > 1 else math.nan
+        ref = abs(float(y.mean()))
+        out[k] = {"n": int(d.size), "poregas_mean": float(p.mean()), "yade_mean": float(y.mean()),
+                  "poregas_sd": float(p.std(ddof=1)) if d.size > 1 else math.nan,
+                  "yade_sd": float(y.std(ddof=1)) if d.size > 1 else math.nan,
+                  "mean_difference": float(d.mean()), "standard_error": se,
+                  "relative_difference_of_means": float(d.mean()) / ref, "relative_standard_error": se / ref,
+                  "within_target": bool(abs(d.mean()) <= TARGET * ref),
+                  "within_se": bool(abs(d.mean()) <= ENSEMBLE_SE * se)}
+    return out
+
+
+def print_ensemble(stats: dict, seeds: list[int]) -> None:
+    """One line per compared quantity of :func:`ensemble`."""
+    print(f"\nover the packs of seeds {' '.join(map(str, seeds))} (poregas - YADE on each pack; mean +- standard error):")
+    for k, v in stats.items():
+        print(f"  {k}: poregas {v['poregas_mean']:.6g} (sd {v['poregas_sd']:.3g}), YADE {v['yade_mean']:.6g} "
+              f"(sd {v['yade_sd']:.3g}); means differ by {100 * v['relative_difference_of_means']:+.2f} "
+              f"+- {100 * v['relative_standard_error']:.2f} % ({'within' if v['within_target'] else 'OUTSIDE'} the "
+              f"{100 * TARGET:.0f} % target; {'within' if v['within_se'] else 'OUTSIDE'} {ENSEMBLE_SE:g} standard "
+              "errors of 0)")
+
+
 def reanalyse(seed: int, out: Path) -> dict:
     """The peak comparison of the curves a run wrote to ``out/seed<seed>`` (``poregas_triaxial.csv``,
     ``yade_triaxial.csv``), both read by ``poregas.dem.triaxial.peak``; neither code runs."""
@@ -293,7 +347,7 @@ def reanalyse(seed: int, out: Path) -> dict:
 
 def compare_one(seed: int, args, out: Path) -> dict:
     from poregas.dem.job import TriaxialConfig
-    from poregas.io import write_csv
+    from poregas.io import write_csv, write_json
     from poregas.packing import generate_packing
 
     folder = out / f"seed{seed}"
@@ -313,11 +367,14 @@ def compare_one(seed: int, args, out: Path) -> dict:
     plot([("poregas", pc, "k-"), ("YADE 2023.02", yc, "r--")], folder / "dem_vs_yade.png",
          f"triaxial, {pack.n} spheres, mu = {args.friction}, s3 = {args.confining:g} Pa, seed {seed}")
     spread = round_off_spread(pack, args, rate, folder, ps, ys) if args.perturbed else None
-    return {"seed": seed, "poregas": ps, "yade": ys, "relative_difference": diffs, "curves": curves,
-            "round_off_spread": spread,
-            "within_target": {k: bool(abs(v) <= TARGET) for k, v in diffs.items()}, "strain_rate": rate,
-            "files": {"pack": str(pack_file), "poregas_csv": str(folder / "poregas_triaxial.csv"),
-                      "yade_csv": str(folder / "yade_triaxial.csv"), "png": str(folder / "dem_vs_yade.png")}}
+    run = {"seed": seed, "poregas": ps, "yade": ys, "relative_difference": diffs, "curves": curves,
+           "round_off_spread": spread,
+           "within_target": {k: bool(abs(v) <= TARGET) for k, v in diffs.items()}, "strain_rate": rate,
+           "parameters": vars(args),
+           "files": {"pack": str(pack_file), "poregas_csv": str(folder / "poregas_triaxial.csv"),
+                     "yade_csv": str(folder / "yade_triaxial.csv"), "png": str(folder / "dem_vs_yade.png")}}
+    write_json(folder / "comparison.json", run)  # this seed alone (runs of other seeds may share --out)
+    return run
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -343,6 +400,10 @@ def main(argv: list[str] | None = None) -> None:
                          "wall samples; the loading uses --friction)")
     ap.add_argument("--yade-dt-safety", type=float, default=0.5, help="YADE O.dt = this x PWaveTimeStep() (0.5)")
     ap.add_argument("--same-dt", action="store_true", help="run YADE at poregas's dt instead")
+    ap.add_argument("--matched", action="store_true",
+                    help="YADE on poregas's model where they differ: poregas's dt (--same-dt), relative velocity at "
+                         "lever arms r - overlap/2 (avoidGranularRatcheting off), the wall stiffness summed every "
+                         "step, the axial wall speed at once (strainDamping 0)")
     ap.add_argument("--yade-record-every", type=int, default=100, help="YADE steps between curve rows (100)")
     ap.add_argument("--perturbed", type=int, default=0,
                     help="also run both codes on this many copies of each pack moved by 1e-12 of its coordinates "
@@ -354,6 +415,8 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     if args.wall_friction is None:
         args.wall_friction = args.friction
+    if args.matched:
+        args.same_dt = True
 
     from poregas.io import write_json
 
@@ -371,6 +434,8 @@ def main(argv: list[str] | None = None) -> None:
         result["mean_relative_difference"] = mean
         print("\nover seeds " + " ".join(map(str, args.seeds)) + ": "
               + ", ".join(f"{k} {100 * v:+.2f} %" for k, v in mean.items()))
+        result["ensemble"] = ensemble(runs)
+        print_ensemble(result["ensemble"], args.seeds)
     write_json(out / ("reanalysis.json" if args.reanalyse else "comparison.json"), result)
     print(f"\nwrote {out / ('reanalysis.json' if args.reanalyse else 'comparison.json')} (per-seed curves and PNGs under {out})")
 

@@ -137,7 +137,8 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
                   local_damping: float = 0.7, wall_friction: float = 0.0, walls=None, axial_axis: int = 2,
                   dt_safety: float = 0.5, dt: float | None = None, stress_tol: float = 0.01,
                   unbalanced_tol: float = 0.01, record_every: int = 200, rattler_below: int = 3,
-                  consolidation_friction: float | None = None,
+                  consolidation_friction: float | None = None, avoid_ratcheting: bool = True,
+                  stiffness_update_interval: int = 10, strain_damping: float = 0.99,
                   out_dir: str | os.PathLike | None = None, timeout: float | None = None) -> YadeTriaxial:
     """The triaxial test of ``yade_triaxial.py`` on a packing file, one thread (see that script for the model).
 
@@ -165,6 +166,12 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
         Grain friction during the consolidation (grain-wall: the lower of it and
         ``wall_friction``); the loading switches every contact to ``friction``
         (``wall_friction`` on walls). None: ``friction`` throughout.
+    avoid_ratcheting, stiffness_update_interval, strain_damping
+        YADE's ``avoidGranularRatcheting`` (True, its default: a contact's relative
+        velocity from the radii; False: from the contact point, lever arms
+        ``r - overlap/2`` as poregas), the steps between two sums of the servo's wall
+        stiffness (10, YADE's default; poregas: 1) and the smoothing of the axial wall
+        speed (0.99; poregas: 0, the speed at once).
     out_dir : path-like, optional
         Where ``yade_triaxial.csv`` and ``yade_summary.json`` go (default a
         temporary folder, removed).
@@ -192,6 +199,8 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
         "walls": None if walls is None else [list(map(float, walls[0])), list(map(float, walls[1]))],
         "dt_safety": dt_safety, "dt": dt, "stress_tol": stress_tol, "unbalanced_tol": unbalanced_tol,
         "record_every": int(record_every), "rattler_below": int(rattler_below),
+        "avoid_ratcheting": bool(avoid_ratcheting), "stiffness_update_interval": int(stiffness_update_interval),
+        "strain_damping": float(strain_damping),
     }
     try:
         summary = run_yade(TRIAXIAL_SCRIPT, config, threads=1, timeout=timeout)

@@ -25,6 +25,14 @@ Run by YADE, not by Python (``benchmarks/yade_dem.py`` does it for you)::
     record_every      steps between two rows of the curve
     rattler_below     grains with fewer contacts are rattlers (coordination)
     max_steps         refuse to run longer than this (consolidation + loading)
+    avoid_ratcheting  YADE's Ig2_Sphere_Sphere_ScGeom.avoidGranularRatcheting (default
+                      true: the relative velocity of a contact from the radii; false:
+                      from the contact point, lever arms r - overlap/2, as poregas)
+    stiffness_update_interval  steps between two sums of the wall stiffness (YADE's
+                      default 10; poregas sums it every step: 1)
+    strain_damping    TriaxialStressController.strainDamping of the axial walls
+                      (default 0.99: full speed after about 100 steps; 0: at once,
+                      as poregas)
 
 The model is the one poregas's DEM implements (its brief and YADE's manual):
 
@@ -41,8 +49,8 @@ The model is the one poregas's DEM implements (its brief and YADE's manual):
   at ``max_vel dt`` and smoothed (``stressDamping``); the two axial walls move at the
   constant speed ``strain_rate * L0 / 2`` each (engineering strain rate, as poregas:
   the controller's true-rate goal is reset to ``strain_rate * L0 / L`` after every
-  record), reached through YADE's smoothing ``strainDamping`` (set here to 0.99:
-  the full speed after about 100 steps).
+  record), reached through YADE's smoothing ``strainDamping`` (``strain_damping``,
+  0.99 by default: the full speed after about 100 steps).
 
 Phases: isotropic consolidation (all walls servo'd to ``confining``) until every wall
 stress is within ``stress_tol`` and the unbalanced force is below ``unbalanced_tol``,
@@ -90,6 +98,9 @@ def checked_config(path):
         "max_steps": 50_000_000,
         "check_every": 100,
         "consolidation_friction": None,
+        "avoid_ratcheting": True,
+        "stiffness_update_interval": 10,
+        "strain_damping": 0.99,
     }
     cfg = read_config(path, defaults)
     for k in ("young", "stiffness_ratio", "density", "confining", "strain_rate", "axial_strain_end"):
@@ -97,6 +108,11 @@ def checked_config(path):
             raise SystemExit(f"yade_triaxial: {k} must be a number > 0, got {cfg.get(k)!r}")
     if not (0 <= cfg["friction"] and 0 <= cfg["wall_friction"] and 0 <= cfg["local_damping"] < 1):
         raise SystemExit("yade_triaxial: friction >= 0, wall_friction >= 0, 0 <= local_damping < 1 required")
+    if not (isinstance(cfg["stiffness_update_interval"], int) and cfg["stiffness_update_interval"] >= 1):
+        raise SystemExit(f"yade_triaxial: stiffness_update_interval must be an integer >= 1, "
+                         f"got {cfg['stiffness_update_interval']!r}")
+    if not 0 <= cfg["strain_damping"] < 1:
+        raise SystemExit(f"yade_triaxial: strain_damping must be in [0, 1), got {cfg['strain_damping']!r}")
     return cfg
 
 
@@ -126,13 +142,15 @@ n_grains = len(grain_ids)
 triax = TriaxialStressController(
     thickness=thickness, stressMask=7, internalCompaction=False,
     goal1=-S0, goal2=-S0, goal3=-S0, computeStressStrainInterval=1,
+    stiffnessUpdateInterval=int(cfg["stiffness_update_interval"]),
     wall_left_id=wall_ids[0], wall_right_id=wall_ids[1], wall_bottom_id=wall_ids[2],
     wall_top_id=wall_ids[3], wall_back_id=wall_ids[4], wall_front_id=wall_ids[5], label="triax",
 )
 O.engines = [
     ForceResetter(),
     InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()],
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(avoidGranularRatcheting=bool(cfg["avoid_ratcheting"])),
+                     Ig2_Box_Sphere_ScGeom()],
                     [Ip2_FrictMat_FrictMat_FrictPhys()], [Law2_ScGeom_FrictPhys_CundallStrack()]),
     triax,
     NewtonIntegrator(damping=cfg["local_damping"], gravity=(0, 0, 0)),
@@ -200,7 +218,7 @@ for inter in O.interactions:
 # ---- axial loading at constant confining stress
 triax.stressMask = sum(1 << a for a in lateral)
 setattr(triax, f"goal{ax + 1}", -cfg["strain_rate"])
-triax.strainDamping = 0.99
+triax.strainDamping = float(cfg["strain_damping"])
 rows = {k: [] for k in ("axial_strain", "deviator_stress", "volumetric_strain", "confining_stress", "coordination",
                         "step", "time", "unbalanced_force")}
 
