@@ -1,4 +1,4 @@
-"""Row-blocked numpy and banded sorts in threads give the bits of one call, for any thread count."""
+"""The geometry kernels and the banded sorts in threads give the same bits for any thread count."""
 
 from __future__ import annotations
 
@@ -23,10 +23,28 @@ def cells(seed):
     return rng.uniform(0, 5, (9_500, 4, 3)), rng.uniform(0.2, 0.7, (9_500, 4))
 
 
-@pytest.mark.parametrize(
-    "name", ["tetra_volume", "pore_volume", "face_open_area", "centres", "orthocentres"]
-)
-def test_map_rows_is_bit_identical(two_workers, cells, name):
+def _numpy_formulas(pos, r):
+    """The NumPy formulas the geometry kernels follow operation for operation."""
+    a, b, c = (pos[:, k] - pos[:, 0] for k in (1, 2, 3))
+    vol = np.abs(np.einsum("ij,ij->i", a, np.cross(b, c))) / 6.0
+    face = pos[:, :3]
+    u, v = face[:, 1] - face[:, 0], face[:, 2] - face[:, 0]
+    sectors = np.zeros(len(pos))
+    for k in range(3):
+        e, f = face[:, (k + 1) % 3] - face[:, k], face[:, (k + 2) % 3] - face[:, k]
+        cos = np.einsum("ij,ij->i", e, f) / (np.linalg.norm(e, axis=1) * np.linalg.norm(f, axis=1))
+        sectors += 0.5 * np.arccos(np.clip(cos, -1.0, 1.0)) * r[:, k] ** 2
+    area = 0.5 * np.linalg.norm(np.cross(u, v), axis=1) - sectors
+    return {
+        "tetra_volume": vol,
+        "pore_volume": vol - (geometry.solid_angles(pos) * r**3).sum(axis=1) / 3.0,
+        "face_open_area": np.maximum(area, 0.0),
+    }
+
+
+@pytest.mark.parametrize("name", ["tetra_volume", "pore_volume", "face_open_area", "centres", "orthocentres"])
+def test_geometry_kernels_same_bits_for_any_thread_count(cells, name):
+    """Each row is one cell, so 1 and 2 threads agree bit for bit, and with the NumPy formulas too."""
     pos, r = cells
     fn, args = {
         "tetra_volume": (geometry.tetra_volume, (pos,)),
@@ -38,11 +56,20 @@ def test_map_rows_is_bit_identical(two_workers, cells, name):
         "centres": (_sphere_centres, (pos,)),
         "orthocentres": (_sphere_centres, (pos, r)),
     }[name]
-    whole, blocked = fn(*args), threadpool.map_rows(fn, *args)
-    whole = whole if isinstance(whole, tuple) else (whole,)
-    blocked = blocked if isinstance(blocked, tuple) else (blocked,)
-    for a, b in zip(whole, blocked, strict=True):
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = fn(*args)
+        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        two = fn(*args)
+    finally:
+        numba.set_num_threads(before)
+    one = one if isinstance(one, tuple) else (one,)
+    two = two if isinstance(two, tuple) else (two,)
+    for a, b in zip(one, two, strict=True):
         np.testing.assert_array_equal(a, b)
+    if name in ("tetra_volume", "pore_volume", "face_open_area"):
+        np.testing.assert_array_equal(one[0], _numpy_formulas(pos, r)[name])
 
 
 @pytest.mark.parametrize("span", [3, 50, 10**6])

@@ -569,3 +569,135 @@ def new_rows(key, order):
                 break
         out[i] = d
     return out
+
+
+# --------------------------------------------------------------------------------------
+# Volumes and areas (called from :mod:`poregas.network.geometry`): one pass per cell or
+# face, rows independent (the same bits for any thread count), no (n, 4, 3) temporaries.
+
+
+@njit(cache=True, inline="always")
+def _triple(ax, ay, az, bx, by, bz, cx, cy, cz):
+    """a . (b x c), in the operation order of ``np.einsum("ij,ij->i", a, np.cross(b, c))``."""
+    return _dot(ax, ay, az, by * cz - bz * cy, bz * cx - bx * cz, bx * cy - by * cx)
+
+
+@njit(cache=True, inline="always")
+def _dot(ax, ay, az, bx, by, bz):
+    """a . b as NumPy's ``einsum("ij,ij->i")`` sums three terms: (x + z) + y."""
+    return (ax * bx + az * bz) + ay * by
+
+
+@njit(cache=True, parallel=True)
+def cell_volumes(X, r):
+    """X (n, 4, 3) tetrahedra, r (n, 4) radii -> (tetrahedron volume (n,), pore volume (n,)).
+
+    Pore volume = volume minus the four sectors ``Omega_i r_i^3 / 3``, with the
+    solid angle ``Omega`` of Van Oosterom and Strackee at each vertex.
+    """
+    n = X.shape[0]
+    vol = np.empty(n)
+    pore = np.empty(n)
+    for t in prange(n):
+        ax, ay, az = X[t, 1, 0] - X[t, 0, 0], X[t, 1, 1] - X[t, 0, 1], X[t, 1, 2] - X[t, 0, 2]
+        bx, by, bz = X[t, 2, 0] - X[t, 0, 0], X[t, 2, 1] - X[t, 0, 1], X[t, 2, 2] - X[t, 0, 2]
+        cx, cy, cz = X[t, 3, 0] - X[t, 0, 0], X[t, 3, 1] - X[t, 0, 1], X[t, 3, 2] - X[t, 0, 2]
+        v = abs(_triple(ax, ay, az, bx, by, bz, cx, cy, cz)) / 6.0
+        sectors = 0.0
+        for k in range(4):
+            i = 1 if k == 0 else 0
+            j = 2 if k <= 1 else 1
+            m = 3 if k <= 2 else 2
+            ax, ay, az = X[t, i, 0] - X[t, k, 0], X[t, i, 1] - X[t, k, 1], X[t, i, 2] - X[t, k, 2]
+            bx, by, bz = X[t, j, 0] - X[t, k, 0], X[t, j, 1] - X[t, k, 1], X[t, j, 2] - X[t, k, 2]
+            cx, cy, cz = X[t, m, 0] - X[t, k, 0], X[t, m, 1] - X[t, k, 1], X[t, m, 2] - X[t, k, 2]
+            la = np.sqrt(ax * ax + ay * ay + az * az)
+            lb = np.sqrt(bx * bx + by * by + bz * bz)
+            lc = np.sqrt(cx * cx + cy * cy + cz * cz)
+            num = abs(_triple(ax, ay, az, bx, by, bz, cx, cy, cz))
+            den = (la * lb * lc + _dot(ax, ay, az, bx, by, bz) * lc + _dot(ax, ay, az, cx, cy, cz) * lb
+                   + _dot(bx, by, bz, cx, cy, cz) * la)
+            sectors += 2.0 * np.arctan2(num, den) * r[t, k] ** 3.0
+        vol[t] = v
+        pore[t] = v - sectors / 3.0
+    return vol, pore
+
+
+@njit(cache=True, parallel=True)
+def face_areas(X, r):
+    """X (n, 3, 3) triangles, r (n, 3) radii -> triangle area minus the three sectors ``theta_i r_i^2 / 2`` (n,)."""
+    n = X.shape[0]
+    out = np.empty(n)
+    for t in prange(n):
+        ax, ay, az = X[t, 1, 0] - X[t, 0, 0], X[t, 1, 1] - X[t, 0, 1], X[t, 1, 2] - X[t, 0, 2]
+        bx, by, bz = X[t, 2, 0] - X[t, 0, 0], X[t, 2, 1] - X[t, 0, 1], X[t, 2, 2] - X[t, 0, 2]
+        nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+        area = 0.5 * np.sqrt(nx * nx + ny * ny + nz * nz)
+        sectors = 0.0
+        for k in range(3):
+            i = (k + 1) % 3
+            j = (k + 2) % 3
+            ux, uy, uz = X[t, i, 0] - X[t, k, 0], X[t, i, 1] - X[t, k, 1], X[t, i, 2] - X[t, k, 2]
+            vx, vy, vz = X[t, j, 0] - X[t, k, 0], X[t, j, 1] - X[t, k, 1], X[t, j, 2] - X[t, k, 2]
+            cosang = _dot(ux, uy, uz, vx, vy, vz) / (np.sqrt(ux * ux + uy * uy + uz * uz)
+                                                      * np.sqrt(vx * vx + vy * vy + vz * vz))
+            cosang = min(max(cosang, -1.0), 1.0)
+            sectors += 0.5 * np.arccos(cosang) * (r[t, k] * r[t, k])
+        out[t] = area - sectors
+    return out
+
+
+@njit(cache=True, parallel=True)
+def tetra_volumes(X):
+    """X (n, 4, 3) tetrahedra -> unsigned volumes (n,)."""
+    n = X.shape[0]
+    vol = np.empty(n)
+    for t in prange(n):
+        ax, ay, az = X[t, 1, 0] - X[t, 0, 0], X[t, 1, 1] - X[t, 0, 1], X[t, 1, 2] - X[t, 0, 2]
+        bx, by, bz = X[t, 2, 0] - X[t, 0, 0], X[t, 2, 1] - X[t, 0, 1], X[t, 2, 2] - X[t, 0, 2]
+        cx, cy, cz = X[t, 3, 0] - X[t, 0, 0], X[t, 3, 1] - X[t, 0, 1], X[t, 3, 2] - X[t, 0, 2]
+        vol[t] = abs(_triple(ax, ay, az, bx, by, bz, cx, cy, cz)) / 6.0
+    return vol
+
+
+@njit(cache=True, parallel=True)
+def sphere_centres(X, w, weighted):
+    """Circumcentres (orthocentres with ``weighted``, weights = radii ``w``) and squared radii of tetrahedra.
+
+    X (n, 4, 3), w (n, 4). Solves ``2 A x = b`` (rows ``A_i = X_i - X_0``,
+    ``b_i = |A_i|^2 - (w_i^2 - w_0^2)``) by Cramer's rule; the centre is
+    ``X_0 + x`` and the squared radius ``|x|^2 - w_0^2``. A flat cell
+    (``|det A| <= 1e-300``) gives NaN.
+    """
+    n = X.shape[0]
+    centre = np.empty((n, 3))
+    r2 = np.empty(n)
+    for t in prange(n):
+        a00, a01, a02 = X[t, 1, 0] - X[t, 0, 0], X[t, 1, 1] - X[t, 0, 1], X[t, 1, 2] - X[t, 0, 2]
+        a10, a11, a12 = X[t, 2, 0] - X[t, 0, 0], X[t, 2, 1] - X[t, 0, 1], X[t, 2, 2] - X[t, 0, 2]
+        a20, a21, a22 = X[t, 3, 0] - X[t, 0, 0], X[t, 3, 1] - X[t, 0, 1], X[t, 3, 2] - X[t, 0, 2]
+        b0 = a00 * a00 + a01 * a01 + a02 * a02
+        b1 = a10 * a10 + a11 * a11 + a12 * a12
+        b2 = a20 * a20 + a21 * a21 + a22 * a22
+        if weighted:
+            w0 = w[t, 0] * w[t, 0]
+            b0 -= w[t, 1] * w[t, 1] - w0
+            b1 -= w[t, 2] * w[t, 2] - w0
+            b2 -= w[t, 3] * w[t, 3] - w0
+        c00 = a11 * a22 - a12 * a21
+        c01 = a12 * a20 - a10 * a22
+        c02 = a10 * a21 - a11 * a20
+        det = a00 * c00 + a01 * c01 + a02 * c02
+        if not abs(det) > 1e-300:
+            centre[t, 0] = centre[t, 1] = centre[t, 2] = np.nan
+            r2[t] = np.nan
+            continue
+        inv = 0.5 / det
+        x0 = (b0 * c00 + b1 * (a02 * a21 - a01 * a22) + b2 * (a01 * a12 - a02 * a11)) * inv
+        x1 = (b0 * c01 + b1 * (a00 * a22 - a02 * a20) + b2 * (a02 * a10 - a00 * a12)) * inv
+        x2 = (b0 * c02 + b1 * (a01 * a20 - a00 * a21) + b2 * (a00 * a11 - a01 * a10)) * inv
+        centre[t, 0] = X[t, 0, 0] + x0
+        centre[t, 1] = X[t, 0, 1] + x1
+        centre[t, 2] = X[t, 0, 2] + x2
+        r2[t] = x0 * x0 + x1 * x1 + x2 * x2 - (w[t, 0] * w[t, 0] if weighted else 0.0)
+    return centre, r2

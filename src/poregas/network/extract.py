@@ -11,14 +11,12 @@ from __future__ import annotations
 import numpy as np
 from tqdm.auto import tqdm
 
-
 from ..packing.box import Box
 from ..packing.packing import OVERLAP_TOLERANCE, Packing
 from ..progress import compile_notice
 from . import geometry
 from .network import PoreNetwork, face_names
 from .tessellation import Cells, face_vertices, finite_cells, periodic_cells
-from .threadpool import map_rows
 from .topology import Edges, Faces, cell_edges, finite_faces, periodic_faces, planar_edges
 
 #: Default gap tolerance for grain contacts / near-contacts, as a fraction of R_avg.
@@ -318,15 +316,14 @@ def extract_network(
 
         bar.set_postfix_str("geometry")
         rg = pack.radii[cells.grains]
-        cell_volume = map_rows(geometry.tetra_volume, cells.positions)
-        pore_volume = map_rows(geometry.pore_volume, cells.positions, rg)
+        cell_volume, pore_volume = geometry.cell_volumes(cells.positions, rg)
         tr = pack.radii[faces.grains]
         throat_r, _, interior = geometry.throat_inscribed_circle(faces.positions, tr)
         # throat radii bound the clearance over each face: the pore kernel skips hopeless faces
         bound = np.where(faces.pore_throats >= 0, throat_r[np.maximum(faces.pore_throats, 0)], np.inf)
         pore_r, _, _ = geometry.pore_inscribed_sphere(cells.positions, rg, bound)
         del bound
-        throat_area = map_rows(geometry.face_open_area, faces.positions, tr)
+        throat_area = geometry.face_open_area(faces.positions, tr)
         del tr, rg
         faces.positions = np.zeros((0, 3, 3))  # no longer needed: release (F, 3, 3) floats
         bar.update()

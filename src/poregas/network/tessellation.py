@@ -55,8 +55,9 @@ from scipy.spatial import ConvexHull, Delaunay, QhullError
 
 from ..packing.box import Box
 from ..packing.packing import degenerate_message
+from . import _kernels
 from .geometry import simplex_volume
-from .threadpool import map_rows, map_threads
+from .threadpool import map_threads
 
 #: Local vertex indices of the face opposite vertex j of a tetrahedron (scipy's neighbour convention).
 FACE_VERTICES = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]], dtype=np.int64)
@@ -140,7 +141,14 @@ def _triangulate(
 
 
 def _sphere_centres(pos: np.ndarray, radii: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Circumcentres (orthocentres if ``radii``) and squared radii of d-simplices (T, d + 1, d)."""
+    """Circumcentres (orthocentres if ``radii``) and squared radii of d-simplices (T, d + 1, d); NaN if flat.
+
+    3D: one parallel numba pass (:func:`poregas.network._kernels.sphere_centres`,
+    Cramer's rule, about 0.1 µs a cell); 2D: NumPy's batched solve.
+    """
+    if pos.shape[-1] == 3:
+        w = np.zeros(pos.shape[:2]) if radii is None else np.ascontiguousarray(radii, dtype=np.float64)
+        return _kernels.sphere_centres(np.ascontiguousarray(pos, dtype=np.float64), w, radii is not None)
     a = pos[:, 1:] - pos[:, :1]  # (T, d, d)
     rhs = np.einsum("tij,tij->ti", a, a)
     if radii is not None:
@@ -213,8 +221,8 @@ def _slab_cells(
     g, s = grain[simp], shift[simp]
     pos = pts[simp]
     del pts, grain, shift, simp
-    vol = map_rows(simplex_volume, pos)
-    centre, r2 = map_rows(_sphere_centres, pos, radii[g]) if regular else map_rows(_sphere_centres, pos)
+    vol = simplex_volume(pos)
+    centre, r2 = _sphere_centres(pos, radii[g] if regular else None)
     reach = np.sqrt(np.maximum(r2 + (float(radii.max()) ** 2 if regular else 0.0), 0.0))
     room = np.minimum(centre - (lower - width), upper + width - centre).min(axis=1)
     proven = bool(np.all(np.isfinite(centre)) and np.all(reach < room))

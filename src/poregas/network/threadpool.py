@@ -1,21 +1,17 @@
-"""Python threads for the network's numpy and Qhull work: both cores busy, the same bits for any thread count.
+"""Python threads for the network's Qhull runs and sorts: both cores busy, the same bits for any thread count.
 
-Qhull and numpy's ufunc, einsum and linalg loops release the GIL, so threads
-run them concurrently. Two patterns, both giving results that do not depend on
-the number of threads:
+Qhull and numpy's sorts release the GIL, so threads run them concurrently.
+Two patterns, both giving results that do not depend on the number of threads:
 
 * :func:`map_threads` runs independent tasks (the slabs of a tessellation) and
   returns their results in task order;
-* :func:`map_rows` splits arrays into fixed row blocks, applies a row-wise
-  function to each block and concatenates: for a function whose row ``i`` of
-  output depends only on row ``i`` of its inputs (every geometry formula here),
-  the result is bit for bit that of one call on the whole arrays;
 * :func:`stable_lexsort` is ``np.lexsort`` (stable) computed in bands of the
   primary key, concurrently, with the same permutation.
 
 The worker count is numba's thread count (``poregas --threads``), so one
-setting governs all of poregas's parallelism. No numba kernel is called from
-these threads.
+setting governs all of poregas's parallelism. The per-cell and per-face
+geometry is not threaded here: it is parallel numba kernels
+(:mod:`poregas.network._kernels`), whose rows are independent.
 """
 
 from __future__ import annotations
@@ -25,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-#: Rows per block of :func:`map_rows` (about 10 MB of (n, 4, 3) float64 vertex positions).
+#: Below ``2 * ROW_BLOCK`` rows :func:`stable_lexsort` sorts in one call.
 ROW_BLOCK = 1 << 17
 
 
@@ -43,27 +39,6 @@ def map_threads(fn: Callable, items: Sequence) -> list:
         return [fn(x) for x in items]
     with ThreadPoolExecutor(max_workers=n) as pool:
         return list(pool.map(fn, items))
-
-
-def map_rows(fn: Callable, *arrays: np.ndarray) -> np.ndarray | tuple[np.ndarray, ...]:
-    """``fn(*arrays)`` computed on blocks of ``ROW_BLOCK`` rows in threads and concatenated.
-
-    ``fn`` must be row-wise (output row i from input rows i only) and return an
-    array or a tuple of arrays with one row per input row; then the result is
-    identical to ``fn(*arrays)``. Costs one extra copy of the outputs.
-    """
-    n = len(arrays[0])
-    if n <= ROW_BLOCK or workers() == 1:
-        return fn(*arrays)
-    starts = range(0, n, ROW_BLOCK)
-    parts = map_threads(
-        lambda a: fn(*(x[a : a + ROW_BLOCK] for x in arrays)), list(starts)
-    )
-    if isinstance(parts[0], tuple):
-        return tuple(
-            np.concatenate([p[j] for p in parts]) for j in range(len(parts[0]))
-        )
-    return np.concatenate(parts)
 
 
 def stable_lexsort(keys: Sequence[np.ndarray]) -> np.ndarray:
