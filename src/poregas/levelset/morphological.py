@@ -56,9 +56,9 @@ from scipy.sparse.csgraph import connected_components
 from poregas.driver import SteppingModel
 
 from ._kernels.balls import (
+    centre_sides,
     grow_connected,
     insert_balls,
-    shell_cells,
     wetting_cells,
 )
 from .domain import FACES, Solid
@@ -78,14 +78,6 @@ __all__ = [
     "label_periodic",
     "run_morphological",
 ]
-
-
-#: Ball radius (in cells) from which the ball of a new centre whose face neighbours are all centres is
-#: left out: for every cell x but the centre's own, |x - s| >= 1 > sqrt(d)/2, so a neighbouring centre is
-#: nearer to x and the level set there is the same bits; the centre's own cell is set to -r, and with
-#: r >= 2.5 + sqrt(d)/2 cells no cell within 2.5 cells of zero (what Sw, the areas and their stencils
-#: read) is a centre (the level set is 1-Lipschitz).
-_SHELL_RADIUS = {2: 2.5 + np.sqrt(2.0) / 2, 3: 2.5 + np.sqrt(3.0) / 2}
 
 
 def ball_radius(kappa: float, dim: int) -> float:
@@ -328,6 +320,8 @@ class MorphologicalDrainage(SteppingModel):
         self.w_source = w_source
         self.periodic3 = np.array(list(self.periodic) + [False] * (3 - self.grid.dim), np.uint8)
         self._forest: WaterForest | None = None  # the water connected to w_source, grown at the first level
+        self._frozen_idx = np.zeros(0, np.int64)  # the frozen cells and their level set (set by restore)
+        self._frozen_phi = np.zeros(0)
 
     # ---------------------------------------------------------- the driver's hooks
     def identity(self) -> tuple[dict, dict[str, np.ndarray | None]]:
@@ -356,8 +350,23 @@ class MorphologicalDrainage(SteppingModel):
                                 candidate=z.copy())
         self.kept = {}
         self.before_entry = None
-        self._forest = None
+        self.restore()
         return self
+
+    def restore(self) -> None:
+        """The workspaces derived from the state: the frozen cells' level set, the water forest (grown anew)."""
+        self._frozen_idx = np.flatnonzero(self.state.frozen)
+        self._frozen_phi = self.state.phi.ravel()[self._frozen_idx]
+        self._forest = None
+
+    def _freeze(self, cells: np.ndarray) -> None:
+        """Freeze ``cells`` (linear indices, repeats allowed): their level set is kept as it is from now on."""
+        flat = self.state.frozen.ravel()
+        cells = np.unique(cells)
+        cells = cells[~flat[cells]]
+        flat[cells] = True
+        self._frozen_idx = np.concatenate([self._frozen_idx, cells])
+        self._frozen_phi = np.concatenate([self._frozen_phi, self.state.phi.ravel()[cells]])
 
     def snapshots(self, row: dict) -> dict[str, dict[str, np.ndarray]]:
         """``phi`` (float32) after every ``snapshot_every``-th step."""
@@ -400,17 +409,12 @@ class MorphologicalDrainage(SteppingModel):
                            np.sort(starts), self.shape3, self.periodic3, out)
         if n:
             new = np.sort(out[:n])
-            if r >= _SHELL_RADIUS[dim] * self.dx:
-                # a centre amid centres: its own cell gets its ball's value (-r); every other cell is as near to
-                # a neighbouring centre, so its ball is left out
-                own = new[~st.frozen.ravel()[new]]
-                flat = st.phi.ravel()
-                flat[own] = np.maximum(np.minimum(flat[own], -r), self.solid.psi.ravel()[own])
-                new = new[shell_cells(st.centred.ravel().view(np.uint8), new, self.shape3, self.periodic3)]
+            sides = centre_sides(st.centred.ravel().view(np.uint8), new, self.shape3, self.periodic3)
             idx = np.column_stack(np.unravel_index(new, tuple(self.shape3))).astype(np.int64)
             first = np.searchsorted(idx[:, 0], np.arange(self.shape3[0] + 1)).astype(np.int64)
-            insert_balls(as3d(st.phi), self.solid.psi3, as3d(st.frozen), idx, first, r, r + self.band * self.dx,
-                         self.dx, self.periodic3)
+            insert_balls(as3d(st.phi), self.solid.psi3, idx, sides, first, r, r + self.band * self.dx, self.dx,
+                         self.periodic3)
+            st.phi.ravel()[self._frozen_idx] = self._frozen_phi  # the balls write every cell; frozen ones go back
         # no new ball: phi, and so the trapping and the wetting components, are those of the last level
         n_w = self._trap(st) if n or not st.rows else st.rows[-1]["components_w"]
         return self._row(n_w)
@@ -438,7 +442,7 @@ class MorphologicalDrainage(SteppingModel):
             flat[cut] = True
             st.candidate.ravel()[cut] = False
             st.trap_kappa.ravel()[cut] = st.kappa
-            st.frozen.ravel()[_dilate(cut, st.frozen.shape, self.periodic)] = True
+            self._freeze(_dilate(cut, st.frozen.shape, self.periodic))
         return n_w
 
     def _row(self, n_w: int) -> dict:

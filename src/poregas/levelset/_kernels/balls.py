@@ -20,20 +20,30 @@ def _extent(base, R2):
 
 
 @njit(cache=True, parallel=True)
-def insert_balls(phi, psi, frozen, centres, first, r, reach, dx, periodic):
-    """``phi = max(min(phi, |x - s| dx - r), psi)`` at each unfrozen cell x within ``reach`` of a centre s.
+def insert_balls(phi, psi, centres, sides, first, r, reach, dx, periodic):
+    """``phi = max(min(phi, |x - s| dx - r), psi)`` at each cell x within ``reach`` of a centre s.
 
     ``centres`` (m, 3) int64 cell indices sorted by their first column, ``first[i]``
     the index of the first centre with x index >= i (length nx + 1); ``r`` and
-    ``reach`` in length units; ``periodic`` (3,) uint8 wraps an axis. Each
-    x-row is written by one thread only, and min/max are exact, so the result
-    does not depend on the thread count or the centres' order.
-    Cost: per centre, the cells of its ball of radius ``reach`` (scan lines: no cell outside it is visited).
+    ``reach`` in length units; ``periodic`` (3,) uint8 wraps an axis. ``phi >= psi``
+    must hold on entry. ``sides[q]`` (uint8, bit a for face neighbour a of
+    :func:`_neighbour`) flags the neighbours of centre q that are centres already in
+    ``phi`` or in this call, with a radius of at least ``r``: beyond a centre
+    neighbour s + e, every cell x with ``e . (x - s) >= 1`` is strictly nearer to it,
+    so the ball of s is written only on its side of each (a centre amid centres
+    writes its own cell only) and the result is the same bits as the whole balls.
+    Every cell is written, frozen ones too (the caller puts those back). Each
+    x-row is written by one thread only, and min/max are exact, so the result does
+    not depend on the thread count or the centres' order.
+    Cost: per centre, the cells of its ball of radius ``reach`` on its free sides
+    (scan lines, the innermost along z without branches).
     """
     nx, ny, nz = phi.shape
     R = reach / dx
     ri = int(np.floor(R))
     R2 = R * R
+    flat = phi.reshape(-1)
+    sflat = psi.reshape(-1)
     for ii in prange(nx):
         i = np.int64(ii)
         for oi in range(-ri, ri + 1):
@@ -49,9 +59,14 @@ def insert_balls(phi, psi, frozen, centres, first, r, reach, dx, periodic):
             if periodic[1] == 0:
                 ej = min(ej, ny - 1)
             for q in range(first[ci], first[ci + 1]):
+                side = sides[q]
+                if (oi > 0 and side & 2) or (oi < 0 and side & 1):
+                    continue
                 cj = centres[q, 1]
                 ck = centres[q, 2]
-                for oj in range(-ej, ej + 1):
+                j0 = 0 if side & 4 else -ej
+                j1 = 0 if side & 8 else ej
+                for oj in range(j0, j1 + 1):
                     j = cj + oj
                     if j < 0 or j >= ny:
                         if periodic[1] == 0:
@@ -61,18 +76,28 @@ def insert_balls(phi, psi, frozen, centres, first, r, reach, dx, periodic):
                     ek = 0 if nz == 1 else _extent(dj2, R2)
                     if periodic[2] == 0:
                         ek = min(ek, nz - 1)
-                    for ok in range(-ek, ek + 1):
-                        k = ck + ok
-                        if k < 0 or k >= nz:
-                            if periodic[2] == 0:
-                                continue
-                            k = k % nz
-                        if frozen[i, j, k]:
-                            continue
-                        v = np.sqrt(dj2 + ok * ok) * dx - r
-                        if v < phi[i, j, k]:  # phi >= psi holds already, so max(min(phi, v), psi) = max(v, psi)
-                            p = psi[i, j, k]
-                            phi[i, j, k] = max(p, v)
+                    k0 = ck if side & 16 else ck - ek
+                    k1 = ck if side & 32 else ck + ek
+                    row = (i * ny + j) * nz
+                    if periodic[2] == 0:
+                        _row_min(flat, sflat, row, max(k0, 0), min(k1, nz - 1) + 1, ck, dj2, dx, r)
+                    else:  # the row wraps: the cells k0 .. k1 modulo nz, a piece per period
+                        lo = k0
+                        while lo <= k1:
+                            base = (lo // nz) * nz
+                            hi = min(k1 + 1, base + nz)
+                            _row_min(flat, sflat, row, lo - base, hi - base, ck - base, dj2, dx, r)
+                            lo = hi
+
+
+@njit(cache=True, inline="always")
+def _row_min(flat, sflat, row, k0, k1, ck, dj2, dx, r):
+    """``flat[row + k] = max(sflat[row + k], min(flat[row + k], sqrt(dj2 + (k - ck)^2) dx - r))``, k0 <= k < k1."""
+    for k in range(k0, k1):
+        ok = k - ck
+        v = np.sqrt(np.float64(dj2 + ok * ok)) * dx - r
+        c = row + k
+        flat[c] = max(sflat[c], min(flat[c], v))
 
 
 @njit(cache=True, inline="always")
@@ -154,24 +179,21 @@ def grow_connected(connected, candidate, source, starts, shape, periodic, out):
 
 
 @njit(cache=True)
-def shell_cells(connected, cells, shape, periodic):
-    """For each cell of ``cells``, True unless all six face neighbours are ``connected`` (a wall counts as not).
+def centre_sides(connected, cells, shape, periodic):
+    """For each cell of ``cells``, the bits a (0..5, as :func:`_neighbour`) of its face neighbours that are ``connected``.
 
-    Cost: six checks per cell.
+    A neighbour past a wall is not. Cost: six checks per cell.
     """
     nx, ny, nz = shape[0], shape[1], shape[2]
-    out = np.empty(cells.size, np.bool_)
+    out = np.zeros(cells.size, np.uint8)
     for t in range(cells.size):
         c = cells[t]
-        edge = False
+        bits = 0
         for a in range(6):
-            if nz == 1 and a >= 4:
-                break
             q = _neighbour(c, a, nx, ny, nz, periodic)
-            if q < 0 or connected[q] == 0:
-                edge = True
-                break
-        out[t] = edge
+            if q >= 0 and connected[q] != 0:
+                bits |= 1 << a
+        out[t] = bits
     return out
 
 
