@@ -1,0 +1,49 @@
+"""The morphological balls kernel against a brute-force union of whole balls (numpy), walls and wrapped axes."""
+
+import numpy as np
+
+from poregas.levelset._kernels.balls import centre_sides, insert_balls
+
+
+def _whole_balls(phi, psi, centres, r, reach, dx, periodic):
+    """``max(min(phi, min_s |x - s| dx - r), psi)`` over the cells within ``reach`` of each centre (every ball whole)."""
+    shape = np.array(phi.shape)
+    grid = np.indices(phi.shape).reshape(3, -1).T
+    out = phi.ravel().copy()
+    for s in centres:
+        d = grid - s
+        for ax in range(3):
+            if periodic[ax]:
+                d[:, ax] = (d[:, ax] + shape[ax] // 2) % shape[ax] - shape[ax] // 2
+        d2 = (d * d).sum(axis=1)
+        near = d2 * dx * dx <= reach * reach * (1 + 1e-12)
+        out[near] = np.minimum(out[near], np.sqrt(d2[near].astype(float)) * dx - r)
+    return np.maximum(out, psi.ravel()).reshape(phi.shape)
+
+
+def test_balls_on_their_free_sides_give_the_whole_balls_bits_in_3d_and_2d(seed):
+    rng = np.random.default_rng(seed(3))
+    cases = (((16, 14, 12), (0, 0, 0), 0.5), ((16, 14, 12), (0, 1, 1), 0.5), ((24, 20, 1), (1, 0, 0), 1.0),
+             ((15, 13, 11), (1, 1, 1), 0.25))
+    for shape, periodic, dx in cases:
+        periodic = np.array(periodic, np.uint8)
+        # a blob of centres (old ones, then this call's), so that many have centre neighbours on some sides
+        old = rng.random(shape) < 0.15
+        for _ in range(2):
+            old |= np.roll(old, 1, axis=0) & (rng.random(shape) < 0.5)
+        new = (rng.random(shape) < 0.25) & ~old
+        centred = old | new
+        psi = -rng.random(shape) * 3 * dx
+        phi = np.maximum(rng.random(shape) * 2 - 0.5, psi)
+        cells = np.flatnonzero(new.ravel())
+        idx = np.column_stack(np.unravel_index(cells, shape)).astype(np.int64)
+        r, reach = 2.6 * dx, 3.1 * dx
+        # the old centres' balls first (as at an earlier level, with their own larger radius), whole
+        ref = _whole_balls(phi, psi, np.argwhere(old), r + dx, reach + dx, dx, periodic)
+        got = ref.copy()
+        ref = _whole_balls(ref, psi, idx, r, reach, dx, periodic)
+        first = np.searchsorted(idx[:, 0], np.arange(shape[0] + 1)).astype(np.int64)
+        sides = centre_sides(centred.ravel().view(np.uint8), cells, np.array(shape, np.int64), periodic)
+        assert np.count_nonzero(sides) > cells.size // 2
+        insert_balls(got, psi, idx, sides, first, r, reach, dx, periodic)
+        np.testing.assert_array_equal(got, ref)
