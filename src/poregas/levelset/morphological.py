@@ -322,6 +322,8 @@ class MorphologicalDrainage(SteppingModel):
         self._forest: WaterForest | None = None  # the water connected to w_source, grown at the first level
         self._frozen_idx = np.zeros(0, np.int64)  # the frozen cells and their level set (set by restore)
         self._frozen_phi = np.zeros(0)
+        # the volume pass sums the x-slabs of the inner cells again only where balls were written
+        self._inner_x = np.arange(self.shape3[0])[(solid.inner + (slice(None),) * 3)[0]]
 
     # ---------------------------------------------------------- the driver's hooks
     def identity(self) -> tuple[dict, dict[str, np.ndarray | None]]:
@@ -358,6 +360,17 @@ class MorphologicalDrainage(SteppingModel):
         self._frozen_idx = np.flatnonzero(self.state.frozen)
         self._frozen_phi = self.state.phi.ravel()[self._frozen_idx]
         self._forest = None
+        self._slabs = np.zeros(self._inner_x.size)
+        self._touched = np.ones(self._inner_x.size, np.uint8)
+
+    def _touch(self, x: np.ndarray, reach: int) -> None:
+        """Flag for the volume pass the x-slabs within ``reach`` cells of the x indices ``x`` (the balls' rows)."""
+        nx = int(self.shape3[0])
+        rows = (np.unique(x)[:, None] + np.arange(-reach, reach + 1)).ravel()
+        rows = rows % nx if self.periodic3[0] else rows[(rows >= 0) & (rows < nx)]
+        full = np.zeros(nx, bool)
+        full[rows] = True
+        self._touched |= full[self._inner_x].view(np.uint8)
 
     def _freeze(self, cells: np.ndarray) -> None:
         """Freeze ``cells`` (linear indices, repeats allowed): their level set is kept as it is from now on."""
@@ -415,6 +428,7 @@ class MorphologicalDrainage(SteppingModel):
             insert_balls(as3d(st.phi), self.solid.psi3, idx, sides, first, r, r + self.band * self.dx, self.dx,
                          self.periodic3)
             st.phi.ravel()[self._frozen_idx] = self._frozen_phi  # the balls write every cell; frozen ones go back
+            self._touch(idx[:, 0], int(np.floor((r + self.band * self.dx) / self.dx)))
         # no new ball: phi, and so the trapping and the wetting components, are those of the last level
         n_w = self._trap(st) if n or not st.rows else st.rows[-1]["components_w"]
         return self._row(n_w)
@@ -451,7 +465,7 @@ class MorphologicalDrainage(SteppingModel):
         phi, psi = st.phi, solid.psi
         inner = solid.inner
         inner3 = inner + (slice(None),) * (3 - self.grid.dim)
-        vw = wetting_cells(as3d(phi)[inner3], solid.psi3[inner3], dx)
+        vw = wetting_cells(as3d(phi)[inner3], solid.psi3[inner3], dx, self._slabs, self._touched)
         sw = vw / solid.pore_volume if solid.pore_volume > 0 else float("nan")
         if self.areas:
             ff, fs = phase_areas(phi[inner], psi[inner], dx)

@@ -198,11 +198,14 @@ def centre_sides(connected, cells, shape, periodic):
 
 
 @njit(cache=True, parallel=True)
-def _wetting_slabs(phi, psi, h, out):
-    """``out[i]``: sum over x-slab i of ``clip(1/2 - max(-phi, psi) / h, 0, 1)``."""
+def _wetting_slabs(phi, psi, h, out, touched):
+    """``out[i]``: sum over x-slab i of ``clip(1/2 - max(-phi, psi) / h, 0, 1)``, for the ``touched`` slabs (cleared)."""
     nx, ny, nz = phi.shape
     for ii in prange(nx):
         i = np.int64(ii)
+        if touched[i] == 0:
+            continue
+        touched[i] = 0
         s = 0.0
         for j in range(ny):
             for k in range(nz):
@@ -217,16 +220,18 @@ def _wetting_slabs(phi, psi, h, out):
 
 
 @njit(cache=True)
-def wetting_cells(phi, psi, h):
+def wetting_cells(phi, psi, h, slabs, touched):
     """Cells (fractional) of wetting phase, ``{max(-phi, psi) < 0}``, on 3-D views; slab sums added in order.
 
     The volume fractions of :func:`~poregas.levelset.measures.volume_fraction`
-    of the wetting level set, in one pass without temporaries; the same bits as
-    ``region_cells`` of ``max(-phi, psi)``, for any thread count.
+    of the wetting level set, without temporaries; the same bits as
+    ``region_cells`` of ``max(-phi, psi)``, for any thread count. ``slabs``
+    (length nx) holds each x-slab's sum from the last call: only the slabs
+    flagged in ``touched`` (uint8, cleared here) are summed again.
+    Cost: one pass over the touched slabs.
     """
-    out = np.empty(phi.shape[0])
-    _wetting_slabs(phi, psi, h, out)
+    _wetting_slabs(phi, psi, h, slabs, touched)
     total = 0.0
-    for i in range(out.size):
-        total += out[i]
+    for i in range(slabs.size):
+        total += slabs[i]
     return total
