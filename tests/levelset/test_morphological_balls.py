@@ -45,5 +45,8 @@ def test_balls_on_their_free_sides_give_the_whole_balls_bits_in_3d_and_2d(seed):
         first = np.searchsorted(idx[:, 0], np.arange(shape[0] + 1)).astype(np.int64)
         sides = centre_sides(centred.ravel().view(np.uint8), cells, np.array(shape, np.int64), periodic)
         assert np.count_nonzero(sides) > cells.size // 2
-        insert_balls(got, psi, idx, sides, first, r, reach, dx, periodic)
+        before = got.copy()
+        lost = np.zeros(got.size, np.uint8)
+        insert_balls(got, psi, idx, sides, first, r, reach, dx, periodic, lost)
         np.testing.assert_array_equal(got, ref)
+        np.testing.assert_array_equal(lost.view(bool), ((before >= 0) & (got < 0)).ravel())

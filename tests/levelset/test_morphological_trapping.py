@@ -32,15 +32,20 @@ def test_the_forest_cuts_off_at_every_level_what_labelling_the_water_cuts_off(se
             source[-1] = True
             trapped = np.zeros(shape, bool)
             forest = WaterForest(pore, source, periodic=periodic, full_connectivity=full)
-            for _ in range(8):
+            changed = None
+            for level in range(8):
                 water = pore & ~trapped & (phi >= 0)
                 want = _cut_by_labels(water, source, full, periodic)
-                got = np.sort(forest.cut(phi))
+                got = np.sort(forest.cut(phi, changed))
                 np.testing.assert_array_equal(got, want)
                 trapped.ravel()[got] = True
                 levels += 1
                 cut_levels += got.size > 0
-                phi[(rng.random(shape) < 0.1) & (phi >= 0)] = -0.5
+                lose = (rng.random(shape) < 0.1) & (phi >= 0)
+                phi[lose] = -0.5
+                # what the caller says may have changed: exactly the lost cells, those and others, or every cell
+                extra = rng.random(shape) < 0.05
+                changed = [np.flatnonzero(lose), np.flatnonzero(lose | extra), None][level % 3]
     assert levels == 64 and cut_levels >= 20
 
 

@@ -360,6 +360,7 @@ class MorphologicalDrainage(SteppingModel):
         self._frozen_idx = np.flatnonzero(self.state.frozen)
         self._frozen_phi = self.state.phi.ravel()[self._frozen_idx]
         self._forest = None
+        self._lost = np.zeros(self.pore.size, np.uint8)  # cells the balls took from water to gas (for the forest)
         self._slabs = np.zeros(self._inner_x.size)
         self._touched = np.ones(self._inner_x.size, np.uint8)
 
@@ -426,7 +427,7 @@ class MorphologicalDrainage(SteppingModel):
             idx = np.column_stack(np.unravel_index(new, tuple(self.shape3))).astype(np.int64)
             first = np.searchsorted(idx[:, 0], np.arange(self.shape3[0] + 1)).astype(np.int64)
             insert_balls(as3d(st.phi), self.solid.psi3, idx, sides, first, r, r + self.band * self.dx, self.dx,
-                         self.periodic3)
+                         self.periodic3, self._lost)
             st.phi.ravel()[self._frozen_idx] = self._frozen_phi  # the balls write every cell; frozen ones go back
             self._touch(idx[:, 0], int(np.floor((r + self.band * self.dx) / self.dx)))
         # no new ball: phi, and so the trapping and the wetting components, are those of the last level
@@ -451,7 +452,9 @@ class MorphologicalDrainage(SteppingModel):
         else:
             if self._forest is None:
                 self._forest = WaterForest(self.pore & ~st.trapped, self.w_source, periodic=self.periodic)
-            cut = self._forest.cut(st.phi)
+            changed = np.flatnonzero(self._lost.view(bool))
+            self._lost[changed] = 0
+            cut = self._forest.cut(st.phi, changed)
         if cut.size:
             flat[cut] = True
             st.candidate.ravel()[cut] = False

@@ -1,11 +1,11 @@
 """Water cut off from its sources, found level by level from what the water lost (a spanning forest kept up).
 
 The water connected to the sources (the outlet, or the open faces) is held as a spanning forest rooted
-at the source cells, built breadth first once. When water is lost (cells turn gas), only the cells
-whose path to a root went through a lost cell -- the orphans -- can have been cut off: an orphan with
-a neighbour still in the forest joins it, the orphans it reaches join through it, and the orphans
-left have no path to a source. Water cut off can only be where the water was lost, so a level costs
-a pass over the forest's parent links and a flood of its orphans, not a flood of all the water.
+at the source cells, built breadth first once, each cell with the list of its children. When water is
+lost (cells turn gas), only the cells that hung below a lost cell -- the orphans -- can have been cut
+off: an orphan with a neighbour still in the forest joins it, the orphans it reaches join through it,
+and the orphans left have no path to a source. A level costs a visit of the cells it may have changed
+and of the orphans, not a flood of all the water.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ class WaterForest:
     -----
     Water is ``water & (phi >= 0)`` for the ``phi`` of each :meth:`cut`; between calls it may only be
     lost: ``phi`` never rises from below 0 to 0 or above, and the cells :meth:`cut` returns stay out.
-    Memory: about 10 bytes a grid cell and 20 bytes a ``water`` cell (int32 indices below 2^31 cells).
+    Memory: about 10 bytes a grid cell and 16 bytes a ``water`` cell (int32 indices below 2^31 cells).
     """
 
     def __init__(self, water: np.ndarray, source: np.ndarray, *, periodic, full_connectivity: bool = True) -> None:
@@ -55,19 +55,19 @@ class WaterForest:
         self.source = np.flatnonzero(np.asarray(source, bool).ravel()).astype(index)
         self.edge = boundary_cells(self.shape)
         self.state = np.zeros(n, np.uint8)
-        self.parent = np.empty(n, index)
-        self.slot = np.empty(n, index)
-        self.order = np.empty(2 * m, index)
-        self.orphans = np.empty(2 * m, index)
-        self._cut = np.empty(m, index)
-        self.n_order = -1  # not built
+        self.first_child = np.empty(n, index)
+        self.next_sibling = np.empty(n, index)
+        self._lost, self._orphans, self._queue, self._cut = (np.empty(m, index) for _ in range(4))
+        self.built = False
 
-    def cut(self, phi: np.ndarray) -> np.ndarray:
+    def cut(self, phi: np.ndarray, changed: np.ndarray | None = None) -> np.ndarray:
         """Linear indices of the water cells (``water & (phi >= 0)``) with no path to a source cell; they leave.
 
         The first call grows the forest from the sources (one flood of the water); later calls drop the
-        lost cells and re-root their orphans (see the module notes). The same cells as labelling the water
-        and keeping the components that touch a source cell, in an order of their own.
+        lost cells among ``changed`` and re-root their orphans (see the module notes). ``changed``: the
+        linear indices of every cell whose ``phi`` may have fallen below 0 since the last call (a superset
+        does no harm; None: every cell). The same cells as labelling the water and keeping the components
+        that touch a source cell, in an order of their own.
 
         Raises
         ------
@@ -77,11 +77,13 @@ class WaterForest:
         flat = np.ascontiguousarray(phi, dtype=float).ravel()
         if flat.size != self.state.size:
             raise ValueError(f"water forest: phi has {flat.size} cells but the grid has {self.state.size}")
-        if self.n_order < 0:
-            self.n_order, n_cut = build_forest(flat, self.water, self.source, self.shape, self.periodic, self.full,
-                                               self.edge, self.state, self.parent, self.order, self._cut)
+        if not self.built:
+            n_cut = build_forest(flat, self.water, self.source, self.shape, self.periodic, self.full, self.edge,
+                                 self.state, self.first_child, self.next_sibling, self._queue, self._cut)
+            self.built = True
         else:
-            self.n_order, n_cut = cut_forest(flat, self.shape, self.periodic, self.full, self.edge, self.state,
-                                             self.parent, self.order, self.n_order, self.slot, self.orphans,
-                                             self._cut)
+            changed = np.arange(flat.size) if changed is None else np.asarray(changed, np.int64)
+            n_cut = cut_forest(flat, changed, self.shape, self.periodic, self.full, self.edge, self.state,
+                               self.first_child, self.next_sibling, self._lost, self._orphans, self._queue,
+                               self._cut)
         return self._cut[:n_cut].astype(np.int64)

@@ -20,7 +20,7 @@ def _extent(base, R2):
 
 
 @njit(cache=True, parallel=True)
-def insert_balls(phi, psi, centres, sides, first, r, reach, dx, periodic):
+def insert_balls(phi, psi, centres, sides, first, r, reach, dx, periodic, lost):
     """``phi = max(min(phi, |x - s| dx - r), psi)`` at each cell x within ``reach`` of a centre s.
 
     ``centres`` (m, 3) int64 cell indices sorted by their first column, ``first[i]``
@@ -32,7 +32,8 @@ def insert_balls(phi, psi, centres, sides, first, r, reach, dx, periodic):
     neighbour s + e, every cell x with ``e . (x - s) >= 1`` is strictly nearer to it,
     so the ball of s is written only on its side of each (a centre amid centres
     writes its own cell only) and the result is the same bits as the whole balls.
-    Every cell is written, frozen ones too (the caller puts those back). Each
+    Every cell is written, frozen ones too (the caller puts those back); ``lost``
+    (uint8, flat) is set at each cell the call takes from ``phi >= 0`` to below. Each
     x-row is written by one thread only, and min/max are exact, so the result does
     not depend on the thread count or the centres' order.
     Cost: per centre, the cells of its ball of radius ``reach`` on its free sides
@@ -80,24 +81,30 @@ def insert_balls(phi, psi, centres, sides, first, r, reach, dx, periodic):
                     k1 = ck if side & 32 else ck + ek
                     row = (i * ny + j) * nz
                     if periodic[2] == 0:
-                        _row_min(flat, sflat, row, max(k0, 0), min(k1, nz - 1) + 1, ck, dj2, dx, r)
+                        _row_min(flat, sflat, lost, row, max(k0, 0), min(k1, nz - 1) + 1, ck, dj2, dx, r)
                     else:  # the row wraps: the cells k0 .. k1 modulo nz, a piece per period
                         lo = k0
                         while lo <= k1:
                             base = (lo // nz) * nz
                             hi = min(k1 + 1, base + nz)
-                            _row_min(flat, sflat, row, lo - base, hi - base, ck - base, dj2, dx, r)
+                            _row_min(flat, sflat, lost, row, lo - base, hi - base, ck - base, dj2, dx, r)
                             lo = hi
 
 
 @njit(cache=True, inline="always")
-def _row_min(flat, sflat, row, k0, k1, ck, dj2, dx, r):
-    """``flat[row + k] = max(sflat[row + k], min(flat[row + k], sqrt(dj2 + (k - ck)^2) dx - r))``, k0 <= k < k1."""
+def _row_min(flat, sflat, lost, row, k0, k1, ck, dj2, dx, r):
+    """``flat[row + k] = max(sflat[row + k], min(flat[row + k], sqrt(dj2 + (k - ck)^2) dx - r))``, k0 <= k < k1.
+
+    ``lost[row + k]`` is set where the value falls from >= 0 to below.
+    """
     for k in range(k0, k1):
         ok = k - ck
         v = np.sqrt(np.float64(dj2 + ok * ok)) * dx - r
         c = row + k
-        flat[c] = max(sflat[c], min(flat[c], v))
+        old = flat[c]
+        new = max(sflat[c], min(old, v))
+        flat[c] = new
+        lost[c] |= (old >= 0.0) & (new < 0.0)
 
 
 @njit(cache=True, inline="always")

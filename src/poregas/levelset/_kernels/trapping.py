@@ -1,10 +1,10 @@
 """Kernels of the water forest: a spanning forest of the water connected to its sources, kept up as water is lost.
 
 Flat (C-order) arrays of a grid of ``shape`` (3,) int64. ``state`` (uint8) is 1 for a cell of the
-forest, 2 for an orphan (a forest cell whose path to its root was cut this call) and 0 for any other
-cell; ``parent`` holds each forest cell's parent (-1 at a root, a source cell); ``order`` lists the
-forest's cells parents first (-1 marks a dropped entry), ``n_order`` entries of its capacity (twice
-the water's cells). Cells are water while ``phi >= 0``; water is only ever lost.
+forest, 2 for an orphan (a forest cell whose path to its root was cut this call), 3 for a cell lost
+this call and 0 for any other cell; each cell's children are a list, ``first_child`` (-1: none) and
+``next_sibling`` (-1: the end). The roots are the source cells. Cells are water while ``phi >= 0``;
+water is only ever lost.
 """
 
 from __future__ import annotations
@@ -88,108 +88,130 @@ def _neighbours(c, offs, edge, shape, periodic, full, buf):
     return m
 
 
+@njit(cache=True, inline="always")
+def _link(c, p, first_child, next_sibling):
+    """Make ``c`` a child of ``p`` (at the head of its list)."""
+    next_sibling[c] = first_child[p]
+    first_child[p] = c
+
+
 @njit(cache=True)
-def build_forest(phi, water, source, shape, periodic, full, edge, state, parent, order, cut):
+def build_forest(phi, water, source, shape, periodic, full, edge, state, first_child, next_sibling, queue, cut):
     """Grow the forest from the ``source`` cells (breadth first) through the ``water`` cells; the rest is cut.
 
     ``water`` (uint8) flags the cells that may join (with ``phi >= 0``); ``source`` the linear indices of the
-    roots (those that are water). The water not reached goes to ``cut``. Returns ``(n_order, n_cut)``.
+    roots (those that are water); ``queue`` (the water's size) is scratch. The water not reached goes to
+    ``cut``; returns its number.
     Cost: one visit of each reached cell (3^d - 1 neighbour checks) and one pass over the grid (sequential).
     """
     n = phi.size
     offs = _offsets(shape, full)
     buf = np.empty(26, np.int64)
     state[:] = 0
-    n_order = 0
+    first_child[:] = -1
+    n_q = 0
     for t in range(source.size):
         c = source[t]
         if water[c] != 0 and phi[c] >= 0.0 and state[c] == 0:
             state[c] = 1
-            parent[c] = -1
-            order[n_order] = c
-            n_order += 1
+            queue[n_q] = c
+            n_q += 1
     head = 0
-    while head < n_order:
-        c = order[head]
+    while head < n_q:
+        c = queue[head]
         head += 1
         m = _neighbours(c, offs, edge, shape, periodic, full, buf)
         for a in range(m):
             q = buf[a]
             if state[q] == 0 and water[q] != 0 and phi[q] >= 0.0:
                 state[q] = 1
-                parent[q] = c
-                order[n_order] = q
-                n_order += 1
+                _link(q, c, first_child, next_sibling)
+                queue[n_q] = q
+                n_q += 1
     n_cut = 0
     for c in range(n):
         if state[c] == 0 and water[c] != 0 and phi[c] >= 0.0:
             cut[n_cut] = c
             n_cut += 1
-    return n_order, n_cut
+    return n_cut
+
+
+@njit(cache=True, inline="always")
+def _orphan_children(x, state, first_child, next_sibling, orphans, n_orph):
+    """Mark the forest children of ``x`` as orphans (appended to ``orphans``); returns the new count."""
+    ch = first_child[x]
+    while ch >= 0:
+        if state[ch] == 1:
+            state[ch] = 2
+            orphans[n_orph] = ch
+            n_orph += 1
+        ch = next_sibling[ch]
+    return n_orph
 
 
 @njit(cache=True)
-def cut_forest(phi, shape, periodic, full, edge, state, parent, order, n_order, slot, orphans, cut):
-    """Drop the forest's cells with ``phi < 0``; re-root what lost its path; the water left without one is cut.
+def cut_forest(phi, changed, shape, periodic, full, edge, state, first_child, next_sibling, lost, orphans, queue,
+               cut):
+    """Drop the forest cells of ``changed`` with ``phi < 0``; re-root what hung below them; cut what cannot be.
 
-    One pass over ``order`` (compacting it) drops the lost cells and marks as orphans the cells whose parent
-    is lost or an orphan. An orphan with a forest neighbour joins it, and the orphans it reaches (breadth
-    first) join through it; the orphans that remain have no path to a source and go to ``cut`` (and leave
-    the forest). ``slot`` (the grid's size) and ``orphans`` (the order's capacity) are scratch.
-    Returns ``(n_order, n_cut)``: the same cells as flooding the water from the sources.
-    Cost: one pass over the forest (a parent check per cell) and 3^d - 1 neighbour checks per orphan (sequential).
+    ``changed`` holds the linear indices of every cell whose ``phi`` may have fallen below 0 since the last
+    call (more do no harm). The forest cells below a lost one (its descendants, through the child lists)
+    are orphans; an orphan with a forest neighbour joins it, and the orphans it reaches join through it
+    (breadth first); the orphans that remain have no path to a source and go to ``cut`` (and leave the
+    forest). ``lost``, ``orphans`` and ``queue`` (the water's size) are scratch. Returns the number cut:
+    the same cells as flooding the water from the sources. Child lists keep the cells that left the forest
+    (lost or cut) as entries to step over: such a cell never joins a list again.
+    Cost: a check per changed cell, a visit of each orphan (its child list and 3^d - 1 neighbours; sequential).
     """
+    n_lost = 0
+    for t in range(changed.size):
+        c = changed[t]
+        if state[c] == 1 and phi[c] < 0.0:
+            state[c] = 3
+            lost[n_lost] = c
+            n_lost += 1
+    n_orph = 0
+    for t in range(n_lost):
+        n_orph = _orphan_children(lost[t], state, first_child, next_sibling, orphans, n_orph)
+    head = 0
+    while head < n_orph:
+        n_orph = _orphan_children(orphans[head], state, first_child, next_sibling, orphans, n_orph)
+        head += 1
+    for t in range(n_lost):
+        state[lost[t]] = 0
+    for t in range(n_orph):
+        first_child[orphans[t]] = -1
     offs = _offsets(shape, full)
     buf = np.empty(26, np.int64)
-    w = 0
-    n_orph = 0
-    for t in range(n_order):
-        c = order[t]
-        if c < 0:
-            continue
-        if phi[c] < 0.0:
-            state[c] = 0
-            continue
-        p = parent[c]
-        if p >= 0 and state[p] != 1:
-            state[c] = 2
-            slot[c] = w
-            orphans[n_orph] = c
-            n_orph += 1
-        order[w] = c
-        w += 1
-    n_order = w
-    head = n_order
+    n_q = 0
     for t in range(n_orph):  # the orphans next to the forest join it ...
         c = orphans[t]
         m = _neighbours(c, offs, edge, shape, periodic, full, buf)
         for a in range(m):
             if state[buf[a]] == 1:
-                parent[c] = buf[a]
-                order[slot[c]] = -1
-                order[n_order] = c
-                n_order += 1
+                _link(c, buf[a], first_child, next_sibling)
+                queue[n_q] = c
+                n_q += 1
                 break
-    for t in range(head, n_order):
-        state[order[t]] = 1
-    while head < n_order:  # ... and the orphans they reach join through them, breadth first
-        x = order[head]
+    for t in range(n_q):
+        state[queue[t]] = 1
+    head = 0
+    while head < n_q:  # ... and the orphans they reach join through them, breadth first
+        x = queue[head]
         head += 1
         m = _neighbours(x, offs, edge, shape, periodic, full, buf)
         for a in range(m):
             q = buf[a]
             if state[q] == 2:
                 state[q] = 1
-                parent[q] = x
-                order[slot[q]] = -1
-                order[n_order] = q
-                n_order += 1
+                _link(q, x, first_child, next_sibling)
+                queue[n_q] = q
+                n_q += 1
     n_cut = 0
     for t in range(n_orph):
         c = orphans[t]
         if state[c] == 2:
             state[c] = 0
-            order[slot[c]] = -1
             cut[n_cut] = c
             n_cut += 1
-    return n_order, n_cut
+    return n_cut
