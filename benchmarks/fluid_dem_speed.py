@@ -2,16 +2,24 @@
 
     NUMBA_NUM_THREADS=1 NUMBA_THREADING_LAYER=omp python benchmarks/fluid_dem_speed.py --dim 3 --n 1000 --steps 100
     ... --yade        # also YADE's PeriodicFlowEngine on the same assembly (benchmarks/yade_flow_speed.py)
+    ... --repeats 3   # every case three times, interleaved (poregas, YADE, poregas, YADE, ...)
 
 A jammed periodic pack (poregas's generator), water-saturated, compacted at a
 constant cell strain rate (so the grains move, the domains change volume and
 the implicit update iterates every step), for each pressure update; also the
-fixed-grain case (one factorisation reused). ``--warmup`` coupled steps run
+fixed-grain case (one factorisation reused), and the moving case with the
+throats frozen between remeshes (``FluidDEM(throat_update_every=0)``: what
+YADE's FlowEngine does, its conductances, facet-force cache and CHOLMOD factor
+kept from one triangulation to the next, ``meshUpdateInterval`` steps apart;
+``--remesh-every`` sets both). ``--warmup`` coupled steps run
 first and are not timed (compilation, the first factorisation; YADE's run
 likewise starts with untimed steps: its first triangulation and factorisation).
 Prints one line per case: wall and CPU rates (on a loaded shared machine the
-CPU figure is the code's speed), the split grains / fluid / remeshing of the
-timed steps, the load average and numba's threading layer. With ``--yade``
+CPU figure is the code's speed), the CPU split grains / fluid geometry /
+pressure solve / fluid forces / remeshing (with throat updates) / other
+(Python between them) of the timed steps in milliseconds a coupled step
+(``FluidDEM.cpu``; YADE's engines' wall-clock split), the load average and
+numba's threading layer. With ``--yade``
 the same packing file, dt, strain rate, fluid bulk modulus and viscosity go to
 YADE (one thread, CHOLMOD, the triangulation in the foreground).
 """
@@ -55,26 +63,32 @@ def time_step(pack, fluid, update: str) -> tuple[float, float]:
 
 
 def case(pack, fluid, update: str, steps: int, moving: bool, remesh_every: int, warmup: int, dt: float,
-         rate: float) -> dict:
+         rate: float, throat_update_every: int = 1) -> dict:
     """One poregas run: ``warmup`` untimed coupled steps, then ``steps`` timed ones."""
     material = Material(young=1e8, local_damping=0.2)
     sim = DEMSimulation(pack, material, dt=dt, fixed=None if moving else np.ones(pack.n, bool))
-    model = FluidDEM(sim, fluid, pressure_update=update, steps_per_record=max(warmup, 1), remesh_every=remesh_every)
+    model = FluidDEM(sim, fluid, pressure_update=update, steps_per_record=max(warmup, 1), remesh_every=remesh_every,
+                     throat_update_every=throat_update_every)
     ctrl = Control(strain_rate={a: rate for a in "xyz"[:pack.dim]}) if moving else Control()
     model.prepare()
     model.step(ctrl)
-    before = dict(model.seconds)
-    f0, i0 = model.solver.factorisations, model.solver.iterations
+    before, cpu0 = dict(model.seconds), dict(model.cpu)
+    f0, i0, r0 = model.solver.factorisations, model.solver.iterations, model.state.remeshes
     model.steps_per_record = steps
     t0, c0 = time.perf_counter(), time.process_time()
     row = model.step(ctrl)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     s = model.conclude().summary()
     split = {k: model.seconds[k] - before[k] for k in model.seconds}
-    return {"code": "poregas", "update": update, "moving": moving, "n": pack.n, "domains": s["n_domains"], "dt": dt,
+    part = {k: model.cpu[k] - cpu0[k] for k in model.cpu}
+    ms = 1e3 / steps
+    return {"code": "poregas", "update": update, "moving": moving, "throat_update_every": throat_update_every,
+            "n": pack.n, "domains": s["n_domains"], "dt": dt,
             "steps": steps, "wall_s": wall, "cpu_s": cpu, "particle_steps_per_s": pack.n * steps / wall,
             "particle_steps_per_cpu_s": pack.n * steps / cpu, "grains_s": split["grains"],
-            "fluid_s": split["fluid"], "remesh_s": split["remesh"], "remeshes": s["remeshes"],
+            "fluid_s": split["fluid"], "remesh_s": split["remesh"],
+            **{f"cpu_ms_{k}": v * ms for k, v in part.items()}, "cpu_ms_other": (cpu - sum(part.values())) * ms,
+            "remeshes": model.state.remeshes - r0,
             "substeps": s["fluid_substeps"], "factorisations": model.solver.factorisations - f0,
             "cg_iterations": model.solver.iterations - i0, "mean_pressure": row["mean_pressure"],
             "mass_balance_error": row["mass_balance_error"], "load": os.getloadavg()[0], "layer": _layer()}
@@ -93,10 +107,13 @@ def yade_case(pack, fluid, steps: int, warmup: int, dt: float, rate: float, reme
                "bulk_modulus": fluid.bulk_modulus, "viscosity": fluid.viscosity,
                "mesh_update": remesh_every or 1000}
         r = run_yade(HERE / "yade_flow_speed.py", cfg, threads=1)
+    ms = 1e3 / steps
     return {"code": "yade", "n": r["n_grains"], "domains": r["n_cells"], "dt": r["dt"], "steps": steps,
             "wall_s": r["seconds"], "cpu_s": r["cpu_seconds"], "particle_steps_per_s": r["particle_steps_per_second"],
             "particle_steps_per_cpu_s": r["particle_steps_per_cpu_second"], "grains_s": r["seconds_grains"],
-            "fluid_s": r["seconds_fluid"], "mean_pressure": r["mean_pressure"], "load": r["load_average"][0]}
+            "fluid_s": r["seconds_fluid"], "wall_ms_grains": r["seconds_grains"] * ms,
+            "wall_ms_fluid": r["seconds_fluid"] * ms,
+            "mean_pressure": r["mean_pressure"], "load": r["load_average"][0]}
 
 
 def main() -> None:
@@ -108,28 +125,33 @@ def main() -> None:
     ap.add_argument("--remesh-every", type=int, default=0)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--warmup", type=int, default=10, help="untimed coupled steps first")
+    ap.add_argument("--repeats", type=int, default=1, help="run every case this many times, interleaved")
     ap.add_argument("--yade", action="store_true", help="also YADE's PeriodicFlowEngine (3D only)")
     ap.add_argument("--json", help="also write the results to this file")
     a = ap.parse_args()
+    if a.yade and a.dim != 3:
+        raise SystemExit("fluid_dem_speed: --yade needs --dim 3 (YADE's flow engine is 3D)")
     pack = generate_packing(a.n, dim=a.dim, mean_radius=5e-4, seed=a.seed)
     fluid = Fluid(bulk_modulus=a.bulk_modulus, a0=0.02 * 5e-4, conductance="lubrication")
     dt, _ = time_step(pack, fluid, "implicit")
     rate = 0.05 / (a.steps * dt) * 0.01  # 0.05 % strain over the timed steps
+    cases = [("implicit", False, 1), ("implicit", True, 1), ("implicit", True, 0), ("explicit", True, 1)]
     out = []
-    for update, moving in (("implicit", False), ("implicit", True), ("explicit", True)):
-        try:
-            r = case(pack, fluid, update, a.steps, moving, a.remesh_every, a.warmup, dt, rate)
-        except ValueError as exc:  # the explicit update with water: far too many sub-steps
-            print(f"update={update} moving={moving}: refused: {exc}", flush=True)
-            continue
-        out.append(r)
-        print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
-    if a.yade:
-        if a.dim != 3:
-            raise SystemExit("fluid_dem_speed: --yade needs --dim 3 (YADE's flow engine is 3D)")
-        r = yade_case(pack, fluid, a.steps, a.warmup, dt, rate, a.remesh_every)
-        out.append(r)
-        print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
+    for rep in range(a.repeats):
+        for update, moving, every in cases:
+            if update == "explicit" and rep:
+                continue  # refused with water: once is enough
+            try:
+                r = case(pack, fluid, update, a.steps, moving, a.remesh_every, a.warmup, dt, rate, every)
+            except ValueError as exc:  # the explicit update with water: far too many sub-steps
+                print(f"update={update} moving={moving}: refused: {exc}", flush=True)
+                continue
+            out.append(r)
+            print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
+        if a.yade:
+            r = yade_case(pack, fluid, a.steps, a.warmup, dt, rate, a.remesh_every)
+            out.append(r)
+            print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
     if a.json:
         from poregas.io.files import write_json
 

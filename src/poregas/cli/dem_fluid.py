@@ -81,6 +81,9 @@ def add_options(p: argparse.ArgumentParser) -> None:
                    help="isochoric: tensile bond force of the tension material / r_mean^(d-1), Pa (1.2e5)")
     g.add_argument("--load", type=num, default=None, help="consolidation: total-stress step, Pa (2e4)")
     g.add_argument("--grain-steps", type=integer, default=None, help="consolidation: DEM steps a fluid step (4)")
+    g.add_argument("--throat-update-every", type=integer, default=None,
+                   help="consolidation: coupled steps between updates of the conductances, force weights and "
+                        "implicit factor (1: every step, the default; 0: at a remesh only, as YADE's FlowEngine)")
     from . import dem_inflow
 
     dem_inflow.add_options(g)

@@ -104,6 +104,9 @@ class ConsolidationConfig(LabConfig):
         Records, spaced logarithmically in time from ``T_v = 1e-3`` (>= 4).
     grain_steps : int
         DEM steps per fluid step.
+    throat_update_every : int
+        Coupled steps between evaluations of the throats' conductances, the fluid-force weights and the
+        implicit factor (:class:`~poregas.dem.fluid_dem.FluidDEM`; 1: every step, 0: at a remesh only).
     young, density, friction, damping : float
         Grain material (``damping`` Cundall's local damping).
     """
@@ -124,6 +127,7 @@ class ConsolidationConfig(LabConfig):
     steps: int = 40_000
     records: int = 40
     grain_steps: int = 4
+    throat_update_every: int = 1
     pressure_update: str = "implicit"
     young: float = 1e8
     density: float = 2650.0
@@ -134,7 +138,8 @@ class ConsolidationConfig(LabConfig):
     progress: bool = False
 
     def __post_init__(self) -> None:
-        check_options(self, positive=("confining", "load", "a0", "duration"), at_least={"records": 4, "grain_steps": 1})
+        check_options(self, positive=("confining", "load", "a0", "duration"), at_least={"records": 4, "grain_steps": 1,
+                                                                                      "throat_update_every": 0})
         _set(self, "steps", _int_at_least("steps", self.steps, self.records * self.grain_steps,
                                           " (a fluid step per record at least)"))
 
@@ -265,7 +270,8 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     fluid = lab_fluid(config, rmean, viscosity=viscosity)
     sim = DEMSimulation((x, r, box), material, dt=dt_dem)
     model = FluidDEM(sim, fluid, boundary_pressure={f"{AXES[ax]}+": 0.0}, pressure_update=config.pressure_update,
-                     grain_steps=config.grain_steps, total_stress=True)
+                     grain_steps=config.grain_steps, total_stress=True,
+                     throat_update_every=config.throat_update_every)
     a = AXES[ax]
     # the dry rest of the modulus run, repeated with every pore drained (p = 0: no fluid force), then the step
     values = [FluidStep(Control(wall_stress={f"{a}+": config.confining}), pore_pressure=0.0,

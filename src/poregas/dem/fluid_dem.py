@@ -24,7 +24,10 @@ factor from one triangulation to the next; the pore volumes, and so the
 ``-dVp`` term of Eq. 8, the mass balance and the inversion check, still
 follow the grains every step. Between updates the implicit matrix and its
 storage term ``V/K_f`` are those of the last update, factorised once then,
-so a coupled step costs one direct solve.
+so a coupled step costs one direct solve. An update also comes as soon as a
+domain's storage volume is more than :data:`STORAGE_DRIFT` away from the one
+in that matrix (a domain squeezed shut would otherwise drain more than it
+holds), as YADE re-triangulates past a volumetric strain ``defTolerance``.
 
 Mass balance of a run: ``mass_balance_error = (M_in - dM_stored) / throughput``
 with ``M_in`` the net mass given by the reservoir domains (prescribed-pressure
@@ -67,7 +70,11 @@ from .fluid_network import (
 )
 from .simulation import DEMSimulation, DEMState
 
-__all__ = ["FluidDEM", "FluidDEMResult", "FluidDEMState", "FluidStep"]
+__all__ = ["STORAGE_DRIFT", "FluidDEM", "FluidDEMResult", "FluidDEMState", "FluidStep"]
+
+#: With frozen throats (``throat_update_every != 1``): update them once a domain's storage volume is this
+#: fraction away from the one of the last update (the volume in the factorised matrix).
+STORAGE_DRIFT = 0.1
 
 class FluidDEM(SteppingModel):
     """A DEM assembly in a periodic cell with a single pore fluid in its Delaunay domains.
@@ -95,8 +102,9 @@ class FluidDEM(SteppingModel):
         Re-tessellate every this many coupled steps (0: only when a domain inverts).
     throat_update_every : int
         Evaluate the throats (conductances), the fluid-force weights and the implicit matrix's factor every
-        this many coupled steps and at each remesh (1, the default: every step; 0: at each remesh only, YADE
-        FlowEngine's choice). Above 1 each update costs a factorisation (0.4-0.6 s for 6,100 domains).
+        this many coupled steps, at each remesh and once a domain's storage volume has drifted by
+        :data:`STORAGE_DRIFT` (1, the default: every step; 0: no scheduled update, YADE FlowEngine's choice).
+        Other than 1, each update costs a factorisation (0.4-0.6 s for 6,100 domains).
     volume_floor : float
         Smallest storage volume of a domain, a fraction of the mean pore volume.
     profile_bins : int
@@ -198,6 +206,9 @@ class FluidDEM(SteppingModel):
         self.throat_update_every = int(throat_update_every)
         self.solver = FluidLinearSolver()
         self.seconds = {"grains": 0.0, "fluid": 0.0, "remesh": 0.0}
+        #: CPU seconds of the coupled steps' parts: the DEM, the domain geometry, the pressure update, the fluid
+        #: forces, and remeshing with the throat updates
+        self.cpu = {"grains": 0.0, "geometry": 0.0, "solve": 0.0, "forces": 0.0, "remesh": 0.0}
         self._frozen = None  # (mesh, geometry) of the last throat update, with throat_update_every != 1
         self.state = None
         self._mesh = None
@@ -301,6 +312,7 @@ class FluidDEM(SteppingModel):
                 "coupled_steps": int(st.coupled_steps), "seconds": seconds,
                 "seconds_grains": self.seconds["grains"], "seconds_fluid": self.seconds["fluid"],
                 "seconds_remesh": self.seconds["remesh"], "pressure_update": self.pressure_update,
+                **{f"cpu_seconds_{k}": v for k, v in self.cpu.items()},
                 "dt": self.dem.dt, "dt_fluid": self.dt, "remeshes": int(st.remeshes),
                 "fluid_substeps": int(st.substeps), "factorisations": self.solver.factorisations,
                 "throat_update_every": self.throat_update_every,
@@ -385,9 +397,11 @@ class FluidDEM(SteppingModel):
 
     def _refresh_throats(self, mesh: FluidMesh) -> None:
         """With ``throat_update_every != 1``: evaluate the throats at the current grains, keep them (and the
-        grains, for a resume) and factorise the implicit matrix of their conductances and storage volumes."""
+        grains, for a resume) and factorise the implicit matrix of their conductances and storage volumes.
+        Its time counts as remeshing (``seconds["remesh"]``)."""
         if self.throat_update_every == 1:
             return
+        t0 = _time.perf_counter()
         st, ds = self.state, self.dem.state
         self._frozen = None
         r = self._radii(mesh, st.pressure)
@@ -400,6 +414,7 @@ class FluidDEM(SteppingModel):
             fixed, _ = self._reservoirs(mesh)
             self.solver.prime(mesh, geo.volume, geo.conductance, self.fluid, self.dt, fixed)
             st.factor_volume, st.factor_conductance = self.solver.factor_volume, self.solver.factor_conductance
+        self.seconds["remesh"] += _time.perf_counter() - t0
 
     # ------------------------------------------------------------ stepping
     def _dem_control(self, control: Control) -> Control:
@@ -416,24 +431,32 @@ class FluidDEM(SteppingModel):
 
     def _coupled_step(self, control: Control, pore_pressure: float | None = None) -> None:
         st = self.state
-        t0 = _time.perf_counter()
+        t0, c0 = _time.perf_counter(), _time.process_time()
         self.dem.advance(self.grain_steps, self._dem_control(control), external_force=st.force, return_row=False)
-        t1 = _time.perf_counter()
+        t1, c1 = _time.perf_counter(), _time.process_time()
         self.seconds["grains"] += t1 - t0
+        self.cpu["grains"] += c1 - c0
         ds = self.dem.state
         mesh = self._mesh
         st.coupled_steps += 1
         t2 = _time.perf_counter()
+        before, remesh_cpu = self.seconds["remesh"], -_time.process_time()
         if self.throat_update_every > 1 and st.coupled_steps - st.throat_step >= self.throat_update_every:
             self._refresh_throats(mesh)
+        remesh_cpu += _time.process_time()
         geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
+        remesh_cpu -= _time.process_time()
+        if self._frozen is not None and self._frozen[0] is mesh and self._drifted(geo):
+            self._refresh_throats(mesh)
         inverted = bool(np.any(np.sign(geo.signed_volume) != mesh.orientation))
-        due = self.remesh_every > 0 and st.coupled_steps % self.remesh_every == 0
-        if inverted or due:
-            before = self.seconds["remesh"]
+        if inverted or (self.remesh_every > 0 and st.coupled_steps % self.remesh_every == 0):
             mesh = self._remesh(ds)
-            t2 += self.seconds["remesh"] - before  # the remesh is counted as remeshing, not fluid
-            geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
+        remesh_cpu += _time.process_time()
+        geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)  # the same object when nothing changed
+        t2 += self.seconds["remesh"] - before  # remeshing and throat updates are counted apart from the fluid
+        c3 = _time.process_time()
+        self.cpu["remesh"] += remesh_cpu
+        self.cpu["geometry"] += c3 - c1 - remesh_cpu
         fixed, fp = self._reservoirs(mesh)
         if pore_pressure is not None:
             # a pump on every pore: the mass each free domain takes to be at pore_pressure is inflow
@@ -454,12 +477,20 @@ class FluidDEM(SteppingModel):
         p = self.fluid.pressure(st.mass, geo.volume)
         p[fixed] = fp[fixed]
         st.pressure_prev, st.pressure = st.pressure, p
+        c4 = _time.process_time()
+        self.cpu["solve"] += c4 - c3
         st.force = self._forces(mesh, geo, p)
         st.wall_fluid_force = mesh.wall_force(geo.pos, p)
         if self.compressible_grains:
             self.dem.r = self._radii(mesh, p)
+        self.cpu["forces"] += _time.process_time() - c4
         self.seconds["fluid"] += _time.perf_counter() - t2
         self._sync_dem()
+
+    def _drifted(self, geo: FluidGeometry) -> bool:
+        """Whether a domain's storage volume is more than :data:`STORAGE_DRIFT` away from the frozen one. O(T)."""
+        ref = self._frozen[1].volume
+        return bool(np.any(np.abs(geo.volume - ref) > STORAGE_DRIFT * ref))
 
     def _guess(self) -> np.ndarray:
         """Start of the implicit solve: the last two pressures extrapolated linearly (the last one after a remesh
@@ -509,8 +540,8 @@ class FluidDEM(SteppingModel):
         self._store_mesh(new)
         st.remeshes += 1
         self.solver = FluidLinearSolver()
-        self._refresh_throats(new)
         self.seconds["remesh"] += _time.perf_counter() - t0
+        self._refresh_throats(new)  # counts its own time as remeshing
         return new
 
     def _sync_dem(self) -> None:
