@@ -1,6 +1,7 @@
 """Morphological drainage side by side with PoreSpy's ``simulations.drainage`` on the same voxel images.
 
-Run: ``python benchmarks/bench_morphological.py [--porespy-python /tmp/porespy/bin/python] [--threads 1 2]``.
+Run: ``python benchmarks/bench_morphological.py [--porespy-python /tmp/porespy/bin/python] [--threads 1 2]
+[--repeats 3] [--curves]``.
 
 Images: the Fig. 13 sample (``finney75``: 75 Finney spheres, R = 1) voxelised at dx = 0.08 (100^3) and
 dx = 0.16 (50^3), and a 2-D pack of 60 random disks (radii 0.03..0.07 of the side, seed 7) at 200^2 and
@@ -24,8 +25,9 @@ neighbours) where poregas traps level by level (through all neighbours; trapped 
 and counts a voxel invaded when its centre is, where poregas uses sub-cell volume fractions.
 
 Sw is counted over the same voxels (off the inlet and outlet layers), breakthrough is non-wetting phase
-in the layer before the outlet. Times: each code runs twice in one process per thread count and the second
-run is timed (the first compiles numba kernels), CPU seconds (``time.process_time``) and wall seconds; the
+in the layer before the outlet. Times: each code runs 1 + ``--repeats`` times (default 3) in one process per thread
+count and all but the first are timed (the first compiles numba kernels), CPU seconds (``time.process_time``, the
+median and the range) and wall seconds (median); the
 PoreSpy side runs in its own interpreter (an optional environment, never a poregas dependency:
 ``python3 -m venv /tmp/porespy && /tmp/porespy/bin/pip install -e . porespy``); without it the PoreSpy
 columns are skipped with a message.
@@ -50,7 +52,7 @@ import numpy as np
 import porespy as ps
 from edt import edt
 ps.settings.tqdm["disable"] = True
-folder, threads, nominal = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1"
+folder, threads, nominal, repeats = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1", int(sys.argv[4])
 ps.settings.ncores = threads
 out = {"version": ps.__version__}
 for name in json.load(open(folder + "/names.json")):
@@ -65,7 +67,8 @@ for name in json.load(open(folder + "/names.json")):
     if nominal:
         runs["nominal"] = None
     for run in runs:
-        for repeat in range(2):
+        cpu, wall = [], []
+        for repeat in range(1 + repeats):
             c, w = time.process_time(), time.perf_counter()
             if run == "matched":
                 pc = 1.0 / np.maximum(dt - 0.5, 1e-300)
@@ -74,11 +77,13 @@ for name in json.load(open(folder + "/names.json")):
             else:
                 pc, P = None, (2.0 if grain.ndim == 3 else 1.0) / r_vox
             res = ps.simulations.drainage(im, pc=pc, inlets=inlets, outlets=outlets, steps=P)
-            c, w = time.process_time() - c, time.perf_counter() - w
+            if repeat:
+                cpu.append(time.process_time() - c)
+                wall.append(time.perf_counter() - w)
         inv = lambda q: (res.im_pc <= q * (1 + 1e-12)) & ~res.im_trapped
         sw = [float(1 - inv(q)[inner].sum() / inner.sum()) for q in P]
         bt = [bool((inv(q)[-2] & im[-2]).any()) for q in P]
-        out[f"{name}/{run}"] = {"cpu": c, "wall": w, "sw": sw, "breakthrough": bt}
+        out[f"{name}/{run}"] = {"cpu": cpu, "wall": wall, "sw": sw, "breakthrough": bt}
 json.dump(out, open(f"{folder}/porespy_{threads}.json", "w"))
 """
 
@@ -111,19 +116,23 @@ def images() -> dict[str, tuple[np.ndarray, float, float]]:
     return out
 
 
-def run_ours(grain: np.ndarray, dx: float, kappa: np.ndarray, areas: bool) -> tuple[dict, float, float]:
-    """poregas's curve (areas off or on); the second of two runs timed (CPU s, wall s)."""
+def run_ours(grain: np.ndarray, dx: float, kappa: np.ndarray, areas: bool,
+             repeats: int) -> tuple[dict, list[float], list[float]]:
+    """poregas's curve (areas off or on); the ``repeats`` runs after a first (compiling) one timed (CPU s, wall s)."""
     from poregas.levelset import Grid, MorphologicalDrainage, image_levelset
 
     psi = image_levelset(grain, dx)
     dk = float(kappa[1] - kappa[0])
-    for _ in range(2):
+    cpu, wall = [], []
+    for repeat in range(1 + repeats):
         m = MorphologicalDrainage(psi, Grid(grain.shape, dx), inlet="x-", outlet="x+", curvature_start=float(kappa[0]),
                                   dkappa=dk, kappa_max=float(kappa[-1]) + 1e-9 * dk, areas=areas)
         c, w = time.process_time(), time.perf_counter()
         res = m.run(max_steps=10_000).result
-        c, w = time.process_time() - c, time.perf_counter() - w
-    return res.curve, c, w
+        if repeat:
+            cpu.append(time.process_time() - c)
+            wall.append(time.perf_counter() - w)
+    return res.curve, cpu, wall
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -137,6 +146,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", nargs="+", help="image names (default all)")
     ap.add_argument("--nominal", action="store_true", help="also PoreSpy with its default pc = 2/dt")
     ap.add_argument("--curves", action="store_true", help="print the curves")
+    ap.add_argument("--repeats", type=int, default=3, help="timed runs of each code after a first one (default 3)")
     args = ap.parse_args(argv)
     C = 1.5 + args.dc * np.arange(round((args.c_max - 1.5) / args.dc) + 1)
     imgs = {k: v for k, v in images().items() if not args.only or k in args.only}
@@ -152,12 +162,14 @@ def main(argv: list[str] | None = None) -> int:
         for threads in args.threads:
             env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
             code = ("import sys, json, runpy; sys.argv = ['b'] + sys.argv[1:]; "
-                    "m = runpy.run_path(sys.argv[1], run_name='side'); m['ours_side'](sys.argv[2], int(sys.argv[3]))")
-            subprocess.run([sys.executable, "-c", code, __file__, folder, str(threads)], check=True, env=env)
+                    "m = runpy.run_path(sys.argv[1], run_name='side'); "
+                    "m['ours_side'](sys.argv[2], int(sys.argv[3]), int(sys.argv[4]))")
+            subprocess.run([sys.executable, "-c", code, __file__, folder, str(threads), str(args.repeats)], check=True,
+                           env=env)
             ours[threads] = json.loads((Path(folder) / f"ours_{threads}.json").read_text())
             try:
                 subprocess.run([args.porespy_python, "-c", PORESPY_SIDE, folder, str(threads),
-                                "1" if args.nominal else "0"], check=True, env=env)
+                                "1" if args.nominal else "0", str(args.repeats)], check=True, env=env)
                 ps_out[threads] = json.loads((Path(folder) / f"porespy_{threads}.json").read_text())
             except (OSError, subprocess.CalledProcessError) as exc:
                 print(f"PoreSpy side skipped ({exc}): install porespy in {args.porespy_python}'s environment")
@@ -166,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def ours_side(folder: str, threads: int) -> None:
+def ours_side(folder: str, threads: int, repeats: int) -> None:
     """The poregas side in a fresh process with ``threads`` numba threads: curves and times to ours_N.json."""
     import numba
 
@@ -178,7 +190,7 @@ def ours_side(folder: str, threads: int) -> None:
         kappa = np.load(Path(folder) / f"{name}_r.npy")
         kappa = (grain.ndim - 1) / kappa / dx
         for areas in (False, True):
-            curve, c, w = run_ours(grain, dx, kappa, areas)
+            curve, c, w = run_ours(grain, dx, kappa, areas, repeats)
             bt = [("breakthrough" in e) for e in curve["event"]]
             out[f"{name}/{areas}"] = {"cpu": c, "wall": w, "sw": curve["sw"].tolist(), "breakthrough": bt}
     out["layer"] = numba.threading_layer()
@@ -211,17 +223,26 @@ def _report(imgs: dict, C: np.ndarray, ours: dict, ps_out: dict, args) -> None:
         if args.curves and ps_out:
             for i, c in enumerate(C):
                 print(f"    {c:5.2f}  {o['sw'][i]:.4f}  {ps_out[t0][f'{name}/matched']['sw'][i]:.4f}")
-    print("\ntimes, whole curve (second run): CPU s / wall s; per level = / number of levels")
-    print("image          threads  poregas            poregas+areas      PoreSpy            CPU ratio PoreSpy/poregas")
+    n = len(C)
+    print(f"\ntimes, whole curve ({args.repeats} runs after a first): median CPU s (min-max) / median wall s; "
+          f"per level = / {n} levels")
+    print("image          threads  poregas                    poregas+areas        PoreSpy                    "
+          "PoreSpy/poregas CPU  per level poregas / PoreSpy")
     for name in imgs:
         for t in sorted(ours):
             a, b = ours[t][f"{name}/False"], ours[t][f"{name}/True"]
-            line = f"{name:13s}  {t:5d}    {a['cpu']:6.2f} / {a['wall']:6.2f}    {b['cpu']:6.2f} / {b['wall']:6.2f}"
+            line = f"{name:13s}  {t:5d}    {_times(a)}    {np.median(b['cpu']):6.2f} / {np.median(b['wall']):6.2f}"
             if t in ps_out:
                 p = ps_out[t][f"{name}/matched"]
-                line += f"    {p['cpu']:6.2f} / {p['wall']:6.2f}    {p['cpu'] / a['cpu']:5.2f}"
+                line += (f"    {_times(p)}    {np.median(p['cpu']) / np.median(a['cpu']):5.2f}"
+                         f"                {np.median(a['cpu']) / n * 1e3:6.2f} ms / {np.median(p['cpu']) / n * 1e3:6.2f} ms")
             print(line)
 
+
+def _times(run: dict) -> str:
+    """Median CPU s (min-max) / median wall s of a run's repeats."""
+    c = np.asarray(run["cpu"])
+    return f"{np.median(c):6.3f} ({c.min():.3f}-{c.max():.3f}) / {np.median(run['wall']):6.2f}"
 
 if __name__ == "__main__":
     sys.exit(main())
