@@ -33,6 +33,7 @@ from ..analysis.regimes import hydrate_regimes
 from ..network.network import PoreNetwork, face_names
 from ..progress import compile_notice
 from . import _kernels as K
+from .locality import morton_order
 from .result import DrainageResult
 
 _THRESHOLD_DC = 0.05  # grid on which the steepest fall is found in the infinitesimal-step limit
@@ -127,12 +128,28 @@ def _shift3(shift: np.ndarray, dim: int, dtype) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def _graph(net: PoreNetwork) -> dict[str, np.ndarray]:
-    """CSR adjacency (with shifts) and pore -> contact-occurrence lists."""
-    conns = np.ascontiguousarray(net.throat_conns, dtype=np.int64)
+def _renumbering(net: PoreNetwork) -> tuple[np.ndarray, np.ndarray]:
+    """Pores along a Morton curve of their centres: ``perm`` (new -> old) and ``rank`` (old -> new).
+
+    Networks without usable centres (hand-built, all zero) keep their order.
+    """
+    n = net.n_pores
+    coords = np.asarray(net.pore_coords, dtype=float)
+    if coords.shape in ((n, 2), (n, 3)) and np.all(np.isfinite(coords)):
+        perm = morton_order(coords)
+    else:
+        perm = np.arange(n, dtype=np.int64)
+    rank = np.empty(n, dtype=np.int64)
+    rank[perm] = np.arange(n, dtype=np.int64)
+    return perm, rank
+
+
+def _graph(net: PoreNetwork, rank: np.ndarray) -> dict[str, np.ndarray]:
+    """CSR adjacency (with shifts) and pore -> contact-occurrence lists, pores renumbered by ``rank`` (old -> new)."""
+    conns = np.ascontiguousarray(rank[np.asarray(net.throat_conns, dtype=np.int64)])
     shift = _shift3(net.throat_shift, net.dim, np.int64)
     cptr = np.ascontiguousarray(net.contact_pore_ptr, dtype=np.int64)
-    cpores = np.ascontiguousarray(net.contact_pores, dtype=np.int32)
+    cpores = np.ascontiguousarray(rank[np.asarray(net.contact_pores, dtype=np.int64)], dtype=np.int32)
     cshift = _shift3(net.contact_pore_shift, net.dim, np.int8)
     ptr, adj_pore, adj_throat, adj_shift, occ_ptr, occ_pos, contact_of_pos = K.build_graph(
         net.n_pores, conns, shift, cptr, cpores)
@@ -369,15 +386,22 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
                 raise ValueError("drain: every outlet pore is a source; no water can escape")
         is_source = np.zeros(n, bool)
         is_source[src] = True
-        g = _graph(net)
+        # the serial passes run on pores renumbered along a Morton curve (cache locality); their
+        # answers do not depend on the numbering and are mapped back (locality module)
+        perm, rank = _renumbering(net)
+        g = _graph(net, rank)
         c_crit = np.ascontiguousarray(net.throat_c_crit, dtype=float)
+        source_r, outlet_r = is_source[perm], outlet_mask[perm]
         bar.update()
-        order, c_inv = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c_crit, is_source)
+        order_r, c_inv = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c_crit, source_r)
+        c_inv = c_inv[rank]
         bar.update()
         ring_args = (bool(rings), g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
                      g["contact_shift"], net.n_contacts)
-        escapes, initial = K.trapping_pass(order, is_source, outlet_mask, g["ptr"], g["adj_pore"], g["adj_shift"],
+        escapes, initial = K.trapping_pass(order_r, source_r, outlet_r, g["ptr"], g["adj_pore"], g["adj_shift"],
                                            *ring_args)
+        order = perm[order_r]
+        del order_r
         if not initial:
             what = "wraps around the periodic cell" if net.periodic else f"reaches the outlet face {outlet!r}"
             raise ValueError(f"drain: no wetting cluster {what}: water can never escape, nothing can drain")
@@ -391,7 +415,9 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
         step = step_index(sched, c_drain)
         step[~np.isfinite(c_drain)] = n_steps
         step[is_source] = -1
-        until = K.connection_pass(step, n_steps, outlet_mask, g["ptr"], g["adj_pore"], g["adj_shift"], *ring_args)
+        until = K.connection_pass(step[perm], n_steps, outlet_r, g["ptr"], g["adj_pore"], g["adj_shift"],
+                                  *ring_args)[rank]
+        del g, ring_args
         bar.update()
         curve = drainage_curve(net, sched, step, until)
         infinitesimal = schedule is None and dc == 0
