@@ -20,8 +20,13 @@ MORTON_BITS = {2: 16, 3: 21}
 
 # magic-number bit spreading: the bits of a coordinate moved d - 1 places apart
 _SPREAD = {
-    3: ((32, 0x1F00000000FFFF), (16, 0x1F0000FF0000FF), (8, 0x100F00F00F00F00F), (4, 0x10C30C30C30C30C3),
-        (2, 0x1249249249249249)),
+    3: (
+        (32, 0x1F00000000FFFF),
+        (16, 0x1F0000FF0000FF),
+        (8, 0x100F00F00F00F00F),
+        (4, 0x10C30C30C30C30C3),
+        (2, 0x1249249249249249),
+    ),
     2: ((8, 0x00FF00FF), (4, 0x0F0F0F0F), (2, 0x33333333), (1, 0x55555555)),
 }
 
@@ -40,7 +45,9 @@ def morton_order(points: np.ndarray) -> np.ndarray:
     """
     points = np.asarray(points, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] not in MORTON_BITS:
-        raise ValueError(f"morton_order: points must have shape (n, 2) or (n, 3), got {points.shape}")
+        raise ValueError(
+            f"morton_order: points must have shape (n, 2) or (n, 3), got {points.shape}"
+        )
     if len(points) == 0:
         return np.zeros(0, dtype=np.int64)
     if not np.all(np.isfinite(points)):
