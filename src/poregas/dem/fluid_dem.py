@@ -371,7 +371,9 @@ class FluidDEM(SteppingModel):
         return self.dem.n + (len(mesh.ghost_frac) if mesh.walled else 0)
 
     def _radii(self, mesh: FluidMesh, pressure: np.ndarray) -> np.ndarray:
-        """Eq. 7 radii (n,) of the grains under the mean pressure of their domains."""
+        """Eq. 7 radii (n,) of the grains under the mean pressure of their domains (``r0`` for rigid grains)."""
+        if math.isinf(self.fluid.grain_bulk_modulus):
+            return self.r0
         pm = grain_mean_pressure(mesh, pressure, self._n_vertices(mesh))[:self.dem.n]
         return self.fluid.compressed_radii(self.r0, pm)
 

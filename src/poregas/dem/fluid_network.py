@@ -78,8 +78,9 @@ class _LDLT:
 
     With SuperLU's symmetric mode and diagonal pivots the row and column permutations agree and
     ``U = D L^T`` to round-off, so only L is kept: one numba pass over it forward and one backward
-    (:func:`poregas.dem._kernels_fluid.ldl_solve`, 2.6 ms for 6,100 domains and 0.77 M entries
-    against SuperLU's own 3.4 ms), and the preconditioner is exactly symmetric.
+    (:func:`poregas.dem._kernels_fluid.ldl_solve`, 2.2-2.6 ms for 6,100 domains and 0.77 M entries
+    against SuperLU's own 3.4 ms; bound by the memory traffic of L, so slower on a loaded machine),
+    and the preconditioner is exactly symmetric.
     """
 
     def __init__(self, lu) -> None:
@@ -88,7 +89,8 @@ class _LDLT:
         low = lu.L.tocsc()
         low.sort_indices()
         self.ptr = low.indptr.astype(np.int64)
-        self.row = low.indices.astype(np.int32)
+        # 2-byte row indices below 65,536 domains: a sixth less memory traffic in the solve (its bound)
+        self.row = low.indices.astype(np.uint16 if lu.shape[0] <= 65536 else np.int32)
         self.val = np.ascontiguousarray(low.data)
         self.diag = np.ascontiguousarray(lu.U.diagonal())
         self.perm = lu.perm_r.astype(np.int64)
