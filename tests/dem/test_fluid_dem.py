@@ -25,9 +25,10 @@ def _model(seed, *, dt=4e-6, velocities=0.0, **kw):
     return FluidDEM(sim, fl, **kw)
 
 
-@pytest.mark.parametrize("update", ["implicit", "explicit"])
-def test_fast_undrained_compaction_pressurises_the_fluid(update, seed):
-    m = _model(seed(21), steps_per_record=20, pressure_update=update)
+@pytest.mark.parametrize(("update", "throat_update_every"), [("implicit", 1), ("explicit", 1), ("implicit", 0)])
+def test_fast_undrained_compaction_pressurises_the_fluid(update, throat_update_every, seed):
+    # throat_update_every=0: the throats frozen, the pore volumes (so the -dVp term) still follow the grains
+    m = _model(seed(21), steps_per_record=20, pressure_update=update, throat_update_every=throat_update_every)
     ctrl = Control(strain_rate={"x": 2.0, "y": 2.0})
     m.prepare()
     vp0 = m.dem.volume - np.pi * (m.dem.r**2).sum()
@@ -39,6 +40,8 @@ def test_fast_undrained_compaction_pressurises_the_fluid(update, seed):
     expected = K_F * np.log(vp0 / vp)
     assert row["mean_pressure"] == pytest.approx(expected, rel=0.01)
     assert abs(row["mass_balance_error"]) < 1e-12
+    if throat_update_every == 0:  # one factorisation (at prepare), then a direct solve a step: no CG iteration
+        assert m.solver.factorisations == 1 and m.solver.iterations == 0
 
 
 def test_remeshing_carries_the_mass_and_keeps_the_balance(seed):
@@ -95,7 +98,7 @@ class _Interrupt:
 
 
 def test_checkpoint_resume_gives_the_same_bytes(tmp_path, seed):
-    kw = dict(velocities=0.05, remesh_every=4, steps_per_record=5)
+    kw = {"velocities": 0.05, "remesh_every": 4, "steps_per_record": 5}
     whole = _model(seed(25), **kw).run(_Interrupt(None))
     with pytest.raises(KeyboardInterrupt):
         _model(seed(25), **kw).run(_Interrupt(3), checkpoint=tmp_path, checkpoint_every=2)
@@ -135,7 +138,7 @@ def test_an_inverted_domain_triggers_a_remesh_that_keeps_the_mass(seed):
     m.prepare()
     mesh = m._mesh
     # move a vertex of domain 0 across its opposite edge: domain 0 turns inside out
-    g, j, k = mesh.cell_grains[0]
+    g, _j, _k = mesh.cell_grains[0]
     pos = mesh.positions(m.dem.state.x, m.dem.state.lengths)[0]
     mid = 0.5 * (pos[1] + pos[2])
     m.dem.state.x[g] += 1.3 * (mid - pos[0])  # 0.3 heights past the edge: clear of every grain

@@ -1,29 +1,14 @@
-"""FluidDEM(throat_update_every=K): throats, force weights and the implicit factor kept between updates."""
+"""FluidDEM(throat_update_every=K): throats, force weights and the implicit factor kept between updates.
+
+The frozen throats under a fast undrained compaction (Eq. 8's -dVp pressure) are tested beside the every-step
+update in test_fluid_dem.py."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from poregas.dem import Control
-
-from .test_fluid_dem import K_F, _digest, _Interrupt, _model
-
-
-def test_frozen_throats_keep_eq8_pressure_of_a_compaction_with_one_factorisation(seed):
-    # the pore volumes (and so the -dVp term) follow the grains every step; only the throats are frozen
-    m = _model(seed(41), steps_per_record=20, throat_update_every=0)
-    ctrl = Control(strain_rate={"x": 2.0, "y": 2.0})
-    m.prepare()
-    vp0 = m.dem.volume - np.pi * (m.dem.r**2).sum()
-    for _ in range(10):
-        row = m.step(ctrl)
-    vp = m.dem.volume - np.pi * (m.dem.r**2).sum()
-    assert row["volumetric_strain"] > 3e-3
-    assert row["mean_pressure"] == pytest.approx(K_F * np.log(vp0 / vp), rel=0.01)
-    assert abs(row["mass_balance_error"]) < 1e-12
-    # one factorisation (at prepare) and a direct solve a step: no conjugate-gradient iteration
-    assert m.solver.factorisations == 1 and m.solver.iterations == 0
+from .test_fluid_dem import _digest, _Interrupt, _model
 
 
 def test_updates_every_k_steps_and_at_each_remesh(seed):
