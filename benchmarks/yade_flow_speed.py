@@ -17,6 +17,17 @@ Run by YADE, not by Python (``benchmarks/fluid_dem_speed.py --yade`` does it)::
     viscosity       Pa s
     mesh_update     FlowEngine.meshUpdateInterval (re-triangulation every this many steps; YADE's default 1000)
 
+What YADE's FlowEngine does per step in this configuration (its sources,
+``pkg/pfv/FlowEngine.ipp.in`` and ``lib/triangulation/FlowBoundingSphereLinSolv.ipp``):
+the cell volumes and their rates (``updateVolumes``), the right-hand side (the
+volume rates and, with ``fluidBulkModulus``, ``p / (K_f dt invVoidVolume)``), one
+solve with the CHOLMOD factor, and the pressure forces from the facet cache
+(``computeFacetForcesWithCache``). The conductances (``kNorm``), the void
+volumes of the compressibility term, the matrix (``isLinearSystemSet``) and its
+factor are made at a triangulation only: every ``meshUpdateInterval`` steps or
+past a cumulative volumetric strain ``defTolerance``. poregas's like-for-like
+case is ``FluidDEM(throat_update_every=0)``.
+
 The DEM is ``yade_speed.py``'s (FrictMat, CundallStrack, NewtonIntegrator with Cundall
 damping); the fluid is ``PeriodicFlowEngine`` with CHOLMOD (``useSolver=3``), one
 thread (``multithread=False``: the triangulation is not run in a background thread).
