@@ -23,14 +23,19 @@ flow axis wrap (balls and connectivity); PQS treats every axis as a wall.
 
 The result is a :class:`~poregas.levelset.result.PQSResult` with a level set
 ``phi`` (the distance to the union of balls outside it, floored at psi), so a
-run writes what a PQS run writes. Each level costs one flood of the water from
-the outlet (numba: trapping), one volume pass, the balls of the centres new at
-that level (numba, scan lines: a pore cell becomes a centre at most once in a
-run; a centre whose face neighbours are all centres adds no ball) written to
-2.5 cells past their radius, or to half a cell with ``areas=False`` (all that
-Sw, trapping and breakthrough read: the same curve to the bit), and with
-``areas`` the interfacial areas and two labellings (the components of each
-phase). A level with no new centre costs the volume pass and the measures only.
+run writes what a PQS run writes. Each level costs the balls of the centres
+new at that level (numba, scan lines: a pore cell becomes a centre at most
+once in a run, and a ball is written only on the sides of its centre with no
+centre neighbour -- beyond one, every cell is nearer to that neighbour, so the
+level set is the same bits as with whole balls; a centre amid centres writes
+its own cell) out to 2.5 cells past their radius, or to half a cell with
+``areas=False`` (all that Sw, trapping and breakthrough read: the same curve to
+the bit); the volume pass over the x-slabs those balls reached; and the
+trapping, without ``areas`` from the cells the balls took from the water
+(:class:`~poregas.levelset.trapping.WaterForest`: only the water whose path
+to the outlet ran through them is flooded again), with ``areas`` from a
+labelling of the water, the interfacial areas and a labelling of the gas (the
+components of each phase). A level with no new centre costs the measures only.
 
 PoreSpy 3.2's ``simulations.drainage`` on the same image is this definition
 when run with ``pc = 1/(dt - 1/2)`` (dt its distance to the nearest grain voxel
@@ -231,9 +236,10 @@ class MorphologicalDrainage(SteppingModel):
 
     Notes
     -----
-    Memory: the level set (8 bytes a cell), psi's 3-D view, five boolean masks
-    and the labels (8 bytes a cell) at the peak, about 40 bytes a cell
-    (twice the level set with ``keep_before_entry``).
+    Memory: the level set (8 bytes a cell), psi's 3-D view, six one-byte masks,
+    and the labels (8 bytes a cell) with ``areas`` or the water forest (10 bytes
+    a cell and 16 a pore cell) without: about 45 bytes a cell (twice the level
+    set with ``keep_before_entry``).
     """
 
     name = "morphological"

@@ -50,6 +50,16 @@ def boundary_cells(shape):
 
 
 @njit(cache=True, inline="always")
+def _wrap(i, n, wrap):
+    """Index ``i`` on an axis of ``n`` cells: as it is inside, modulo ``n`` past an end if ``wrap``, else -1."""
+    if 0 <= i < n:
+        return i
+    if wrap == 0 or n < 2:
+        return -1
+    return i % n
+
+
+@njit(cache=True, inline="always")
 def _neighbours(c, offs, edge, shape, periodic, full, buf):
     """The neighbours of cell ``c`` into ``buf`` (fixed order, the periodic axes wrapped); returns their number."""
     if edge[c] == 0:
@@ -63,26 +73,20 @@ def _neighbours(c, offs, edge, shape, periodic, full, buf):
     i0 = c // (ny * nz)
     m = 0
     for di in range(-1, 2):
-        i = i0 + di
-        if i < 0 or i >= nx:
-            if periodic[0] == 0 or nx < 2:
-                continue
-            i %= nx
+        i = _wrap(i0 + di, nx, periodic[0])
+        if i < 0:
+            continue
         for dj in range(-1, 2):
-            j = j0 + dj
-            if j < 0 or j >= ny:
-                if periodic[1] == 0 or ny < 2:
-                    continue
-                j %= ny
+            j = _wrap(j0 + dj, ny, periodic[1])
+            if j < 0:
+                continue
             for d in range(-dk, dk + 1):
                 steps = abs(di) + abs(dj) + abs(d)
                 if steps == 0 or (not full and steps != 1):
                     continue
-                k = k0 + d
-                if k < 0 or k >= nz:
-                    if periodic[2] == 0 or nz < 2:
-                        continue
-                    k %= nz
+                k = _wrap(k0 + d, nz, periodic[2])
+                if k < 0:
+                    continue
                 buf[m] = (i * ny + j) * nz + k
                 m += 1
     return m
