@@ -50,3 +50,30 @@ def test_balls_on_their_free_sides_give_the_whole_balls_bits_in_3d_and_2d(seed):
         insert_balls(got, psi, idx, sides, first, r, reach, dx, periodic, lost)
         np.testing.assert_array_equal(got, ref)
         np.testing.assert_array_equal(lost.view(bool), ((before >= 0) & (got < 0)).ravel())
+
+
+def test_a_morphological_run_is_the_same_bytes_for_one_thread_and_two(seed):
+    import numba
+
+    from poregas.levelset import Grid, MorphologicalDrainage, image_levelset
+
+    rng = np.random.default_rng(seed(9))
+    n = 28
+    x = np.arange(n) + 0.5
+    X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    grain = np.zeros((n, n, n), bool)
+    for cx, cy, cz, r in zip(*rng.uniform(0, n, (3, 30)), rng.uniform(3, 6, 30)):
+        grain |= (X - cx) ** 2 + (Y - cy) ** 2 + (Z - cz) ** 2 <= r * r
+    psi = image_levelset(grain)
+    runs = []
+    before = numba.get_num_threads()
+    try:
+        for threads in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
+            numba.set_num_threads(threads)
+            m = MorphologicalDrainage(psi, Grid(grain.shape, 1.0), curvature_start=0.1, dkappa=0.05, kappa_max=1.5,
+                                      areas=False).run()
+            runs.append((m.result.curve["sw"].tobytes(), m.state.phi.tobytes(), m.state.trapped.tobytes()))
+    finally:
+        numba.set_num_threads(before)
+    assert runs[0] == runs[1]
+    assert np.frombuffer(runs[0][2], bool).any()   # some water was trapped on the way
