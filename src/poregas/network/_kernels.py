@@ -701,3 +701,41 @@ def sphere_centres(X, w, weighted):
         centre[t, 2] = X[t, 0, 2] + x2
         r2[t] = x0 * x0 + x1 * x1 + x2 * x2 - (w[t, 0] * w[t, 0] if weighted else 0.0)
     return centre, r2
+
+
+@njit(cache=True, parallel=True)
+def pair_faces(order, local, grains, positions, sc):
+    """Throats from the sorted face occurrences: consecutive pairs of ``order`` (cell * m + local face).
+
+    ``local`` (m, q) local vertices of each face, ``grains`` (T, m), ``positions``
+    (T, m, d), ``sc`` (T, m, d) int8 canonical shifts. Returns conns (Nt, 2),
+    shift (Nt, d) = sc of the first minus sc of the second, the face grains
+    (Nt, q) and vertex positions (Nt, q, d) in the first cell's frame, and
+    pore_throats (T, m). Each throat is one independent row.
+    """
+    T, m = grains.shape
+    q = local.shape[1]
+    dim = positions.shape[2]
+    nt = order.shape[0] // 2
+    conns = np.empty((nt, 2), np.int64)
+    shift = np.empty((nt, dim), np.int64)
+    fgrains = np.empty((nt, q), grains.dtype)
+    fpos = np.empty((nt, q, dim))
+    pore_throats = np.empty((T, m), np.int64)
+    for i in prange(nt):
+        ia = order[2 * i]
+        ib = order[2 * i + 1]
+        pa, ja = ia // m, ia % m
+        pb, jb = ib // m, ib % m
+        conns[i, 0] = pa
+        conns[i, 1] = pb
+        pore_throats[pa, ja] = i
+        pore_throats[pb, jb] = i
+        for a in range(dim):
+            shift[i, a] = np.int64(sc[pa, ja, a]) - np.int64(sc[pb, jb, a])
+        for v in range(q):
+            lv = local[ja, v]
+            fgrains[i, v] = grains[pa, lv]
+            for a in range(dim):
+                fpos[i, v, a] = positions[pa, lv, a]
+    return conns, shift, fgrains, fpos, pore_throats

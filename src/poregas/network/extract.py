@@ -247,11 +247,11 @@ def extract_network(
     many throats. Qhull on the grains plus their images in a shell of width
     ``2 sqrt(a^2 + r_max^2)`` (a = mean spacing) is about half the CPU time and
     single-threaded (slabs on threads, :mod:`poregas.network.tessellation`, did
-    not pay on 2 shared cores); the numpy geometry runs in row blocks
-    and the face/edge sorts in key bands on threads
-    (:mod:`poregas.network.threadpool`), and face/edge matching and the
-    inscribed spheres are parallel numba kernels; results do not depend on
-    the thread count. Measured with
+    not pay on 2 shared cores); the geometry (volumes, areas, circumcentres,
+    inscribed circles and spheres) and the face/edge keys are parallel numba
+    kernels over independent rows, and the face/edge sorts run in key bands on
+    threads (:mod:`poregas.network.threadpool`); results do not depend on the
+    thread count. Measured with
     benchmarks/bench_network.py (fresh process per run, peak = VmHWM) on a
     shared 2-core machine: 100,000 spheres (std/mean 0.3) 17-19 s CPU, 0.82-0.87
     GB peak; 10^6 spheres (a 15,625-grain pack tiled 4 x 4 x 4, 6.16 M pores)

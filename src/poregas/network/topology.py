@@ -117,11 +117,12 @@ def periodic_faces(cells: Cells) -> Faces:
 
     Keys are built by a numba kernel (no (T, 4, 3, 3) temporaries) and ordered as
     ``np.lexsort`` of the key rows, so the throat order is that of the plain
-    NumPy formulation.
+    NumPy formulation; the throats' arrays are gathered by a parallel kernel
+    (one row per throat).
     """
     T, m = cells.grains.shape
     dim = cells.shifts.shape[-1]
-    shifts, key, _, sc = _keys(cells, face_vertices(dim))
+    _, key, _, sc = _keys(cells, face_vertices(dim))
     order = _stable_order(key)
     if not _kernels.faces_pair_up(key, order):
         raise TessellationError(
@@ -129,21 +130,14 @@ def periodic_faces(cells: Cells) -> Faces:
             "centres are degenerate (co-spherical, e.g. an exact lattice); add a tiny random jitter"
         )
     del key
-    ia, ib = order[0::2], order[1::2]
-    pa, ja = ia // m, ia % m
-    pb, jb = ib // m, ib % m
-    del order, ia, ib
-    sc = sc.reshape(T, m, dim)
-    nt = len(pa)
-    pore_throats = np.empty((T, m), dtype=np.int64)
-    pore_throats[pa, ja] = np.arange(nt)
-    pore_throats[pb, jb] = np.arange(nt)
-    local = face_vertices(dim)[ja]
+    conns, shift, grains, positions, pore_throats = _kernels.pair_faces(
+        order, face_vertices(dim), np.ascontiguousarray(cells.grains),
+        np.ascontiguousarray(cells.positions, dtype=np.float64), np.ascontiguousarray(sc.reshape(T, m, dim)))
     return Faces(
-        conns=np.column_stack([pa, pb]).astype(np.int64),
-        shift=(sc[pa, ja].astype(np.int64) - sc[pb, jb]),
-        grains=cells.grains[pa[:, None], local],
-        positions=cells.positions[pa[:, None], local],
+        conns=conns,
+        shift=shift,
+        grains=grains,
+        positions=positions,
         pore_throats=pore_throats,
         boundary=np.zeros((0, 2), dtype=np.int64),
     )
