@@ -35,9 +35,7 @@ faces), ``throughput`` the sum of its magnitudes step by step, and
 ``M_stored`` the mass of the other domains (the scale of a closed sample,
 which has no throughput).
 
-The state (:class:`FluidDEMState`) is the DEM's state (fields prefixed
-``dem_``) plus the mesh and the domain masses, so checkpoint and resume give
-the same bytes as an uninterrupted run.
+The state, step value and result records are in :mod:`poregas.dem.fluid_dem_state`.
 """
 
 from __future__ import annotations
@@ -54,7 +52,13 @@ from ..packing.box import Box
 from .control import Control
 from .fluid import Fluid
 from .fluid_dem_state import DEM_FIELDS as _DEM_FIELDS
-from .fluid_dem_state import FluidDEMResult, FluidDEMState, FluidStep
+from .fluid_dem_state import (
+    FluidDEMResult,
+    FluidDEMState,
+    FluidStep,
+    load_mesh,
+    store_mesh,
+)
 from .fluid_forces import fluid_stiffness, force_weights, forces_from_weights
 from .fluid_mesh import AXES, FluidMesh, build_fluid_mesh
 from .fluid_network import (
@@ -133,11 +137,14 @@ class FluidDEM(SteppingModel):
     O(T + M) (reused with fixed grains; the throats' face topology is computed once a mesh,
     :attr:`FluidMesh.throat_faces`) and one implicit solve (LU reused with fixed grains; with
     moving grains a few conjugate-gradient iterations preconditioned by the last LU, started from
-    the last two pressures extrapolated). Measured with ``benchmarks/fluid_dem_speed.py`` (one
-    thread, CPU time, a machine loaded 13-24 on 2 cores): 1,000 spheres (6,100 domains) in water
-    53,000-62,000 coupled particle-steps per CPU-second moving (16-19 ms a step: the two
-    L D L^T preconditioner solves 5.8 ms, the force weights 2.3 ms, the 3D throat gaps 1.6 ms,
-    volumes and centroids 1.3 ms, throat lengths 0.8 ms, grains 0.35 ms), 150,000 fixed.
+    the last two pressures extrapolated). With frozen throats (``throat_update_every=0``) the
+    domain volumes O(T), one direct solve with the factor of the last update and the forces of its
+    weights. Measured with ``benchmarks/fluid_dem_speed.py --repeats 3 --yade`` (one thread, CPU
+    time, a machine loaded 13.7-14.2 on 2 cores), 1,000 spheres (6,100 domains) in water, CPU ms a
+    coupled step (:attr:`cpu`): every-step update 67,000-70,000 particle-steps per CPU-second
+    moving (grains 0.75, geometry 4.7, two preconditioner solves 5.8, forces 3.2); frozen throats
+    151,000-180,000 (grains 0.7, geometry 1.6, one solve 3.0, forces 0.4); YADE's
+    PeriodicFlowEngine in the same runs 96,000-107,000; 210,000-263,000 with fixed grains.
     """
 
     name = "fluid_dem"
@@ -238,7 +245,7 @@ class FluidDEM(SteppingModel):
         mass = self.fluid.rho(p) * geo.volume
         st = FluidDEMState(**{f"dem_{k}": getattr(ds, k) for k in _DEM_FIELDS})
         self.state = st
-        self._store_mesh(mesh)
+        store_mesh(st, mesh)
         st.mass, st.pressure = mass, p
         self._refresh_throats(mesh)
         st.force = self._forces(mesh, geo, p)
@@ -267,7 +274,7 @@ class FluidDEM(SteppingModel):
         """Rebuild the DEM state object and the mesh from the loaded flat state."""
         st = self.state
         self.dem.state = DEMState(**{k: getattr(st, f"dem_{k}") for k in _DEM_FIELDS})
-        self._mesh = self._load_mesh()
+        self._mesh = load_mesh(st, self.sealed_axis, self.dem.n if self.walled else -1)
         if self.compressible_grains:
             self.dem.r = self._radii(self._mesh, st.pressure)
         self.solver = FluidLinearSolver()
@@ -333,29 +340,6 @@ class FluidDEM(SteppingModel):
         mesh = build_fluid_mesh(x, self.dem.r, box, sealed_axis=self.sealed_axis)
         self.seconds["remesh"] += _time.perf_counter() - t0
         return mesh
-
-    def _store_mesh(self, mesh: FluidMesh) -> None:
-        st = self.state
-        st.cell_grains, st.cell_shifts = mesh.cell_grains, mesh.cell_shifts
-        st.throat_conns, st.throat_shift, st.throat_local = mesh.throat_conns, mesh.throat_shift, mesh.throat_local
-        st.x_build, st.orientation = mesh.x_build, mesh.orientation
-        st.ghost_frac, st.wall_faces = mesh.ghost_frac, mesh.wall_faces
-        empty = np.zeros(0, np.int64)
-        if mesh.sealed_axis >= 0:
-            a = AXES[mesh.sealed_axis]
-            st.face_minus, st.face_plus = mesh.face_domains[f"{a}-"], mesh.face_domains[f"{a}+"]
-        else:
-            st.face_minus, st.face_plus = empty, empty
-
-    def _load_mesh(self) -> FluidMesh:
-        st = self.state
-        ax = -1 if self.sealed_axis is None else int(self.sealed_axis)
-        faces = {} if ax < 0 else {f"{AXES[ax]}-": st.face_minus, f"{AXES[ax]}+": st.face_plus}
-        return FluidMesh(cell_grains=st.cell_grains, cell_shifts=st.cell_shifts, throat_conns=st.throat_conns,
-                         throat_shift=st.throat_shift, throat_local=st.throat_local, x_build=st.x_build,
-                         orientation=st.orientation, face_domains=faces, sealed_axis=ax,
-                         n_grains=self.dem.n if self.walled else -1, wall_axis=ax if self.walled else -1,
-                         ghost_frac=st.ghost_frac, wall_faces=st.wall_faces)
 
     def _reservoirs(self, mesh: FluidMesh) -> tuple[np.ndarray, np.ndarray]:
         fixed = np.zeros(mesh.n_domains, bool)
@@ -442,18 +426,16 @@ class FluidDEM(SteppingModel):
         mesh = self._mesh
         st.coupled_steps += 1
         t2 = _time.perf_counter()
-        before, remesh_cpu = self.seconds["remesh"], -_time.process_time()
+        before, remesh_cpu = self.seconds["remesh"], 0.0
         if self.throat_update_every > 1 and st.coupled_steps - st.throat_step >= self.throat_update_every:
-            self._refresh_throats(mesh)
-        remesh_cpu += _time.process_time()
+            remesh_cpu += self._timed(self._refresh_throats, mesh)
         geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
-        remesh_cpu -= _time.process_time()
         if self._frozen is not None and self._frozen[0] is mesh and self._drifted(geo):
-            self._refresh_throats(mesh)
+            remesh_cpu += self._timed(self._refresh_throats, mesh)
         inverted = bool(np.any(np.sign(geo.signed_volume) != mesh.orientation))
         if inverted or (self.remesh_every > 0 and st.coupled_steps % self.remesh_every == 0):
-            mesh = self._remesh(ds)
-        remesh_cpu += _time.process_time()
+            remesh_cpu += self._timed(self._remesh, ds)
+            mesh = self._mesh
         geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)  # the same object when nothing changed
         t2 += self.seconds["remesh"] - before  # remeshing and throat updates are counted apart from the fluid
         c3 = _time.process_time()
@@ -488,6 +470,13 @@ class FluidDEM(SteppingModel):
         self.cpu["forces"] += _time.process_time() - c4
         self.seconds["fluid"] += _time.perf_counter() - t2
         self._sync_dem()
+
+    @staticmethod
+    def _timed(fn, *args) -> float:
+        """Call ``fn(*args)``; its CPU seconds."""
+        c = _time.process_time()
+        fn(*args)
+        return _time.process_time() - c
 
     def _drifted(self, geo: FluidGeometry) -> bool:
         """Whether a domain's storage volume is more than :data:`STORAGE_DRIFT` away from the frozen one. O(T)."""
@@ -539,7 +528,7 @@ class FluidDEM(SteppingModel):
         p[fixed] = fp[fixed]
         st.pressure, st.pressure_prev = p, None
         self._mesh = new
-        self._store_mesh(new)
+        store_mesh(st, new)
         st.remeshes += 1
         self.solver = FluidLinearSolver()
         self.seconds["remesh"] += _time.perf_counter() - t0

@@ -20,10 +20,10 @@ import numpy as np
 from ..io.results import load_result, register_result, save_result
 from ..io.table import Table
 from .control import Control
-from .fluid_mesh import FluidMesh
+from .fluid_mesh import AXES, FluidMesh
 from .simulation import DEMResult, DEMState
 
-__all__ = ["DEM_FIELDS", "FluidDEMResult", "FluidDEMState", "FluidStep"]
+__all__ = ["DEM_FIELDS", "FluidDEMResult", "FluidDEMState", "FluidStep", "load_mesh", "store_mesh"]
 
 #: the DEM state's field names (each ``dem_<name>`` in :class:`FluidDEMState`)
 DEM_FIELDS = [f.name for f in dataclasses.fields(DEMState)]
@@ -61,6 +61,33 @@ FluidDEMState = dataclasses.make_dataclass("FluidDEMState", _state_fields())
 FluidDEMState.__module__ = __name__
 FluidDEMState.__doc__ = ("Everything a resumed coupled run needs: ``dem_*`` (the DEM state), the fluid mesh, "
                          "domain masses and pressures, fluid forces, the last throat update and the mass-balance counters.")
+
+
+def store_mesh(state, mesh: FluidMesh) -> None:
+    """Put ``mesh``'s arrays into a :class:`FluidDEMState` (its sealed faces' domains as ``face_minus/plus``)."""
+    state.cell_grains, state.cell_shifts = mesh.cell_grains, mesh.cell_shifts
+    state.throat_conns, state.throat_shift, state.throat_local = mesh.throat_conns, mesh.throat_shift, \
+        mesh.throat_local
+    state.x_build, state.orientation = mesh.x_build, mesh.orientation
+    state.ghost_frac, state.wall_faces = mesh.ghost_frac, mesh.wall_faces
+    empty = np.zeros(0, np.int64)
+    if mesh.sealed_axis >= 0:
+        a = AXES[mesh.sealed_axis]
+        state.face_minus, state.face_plus = mesh.face_domains[f"{a}-"], mesh.face_domains[f"{a}+"]
+    else:
+        state.face_minus, state.face_plus = empty, empty
+
+
+def load_mesh(state, sealed_axis: int | None, n_grains: int) -> FluidMesh:
+    """The :class:`FluidMesh` of a state written by :func:`store_mesh`; ``n_grains`` >= 0 for a walled mesh
+    (its wall axis the sealed axis), -1 for a periodic one."""
+    ax = -1 if sealed_axis is None else int(sealed_axis)
+    faces = {} if ax < 0 else {f"{AXES[ax]}-": state.face_minus, f"{AXES[ax]}+": state.face_plus}
+    return FluidMesh(cell_grains=state.cell_grains, cell_shifts=state.cell_shifts, throat_conns=state.throat_conns,
+                     throat_shift=state.throat_shift, throat_local=state.throat_local, x_build=state.x_build,
+                     orientation=state.orientation, face_domains=faces, sealed_axis=ax, n_grains=n_grains,
+                     wall_axis=ax if n_grains >= 0 else -1, ghost_frac=state.ghost_frac,
+                     wall_faces=state.wall_faces)
 
 
 @dataclass(frozen=True)
