@@ -11,13 +11,23 @@ is below 0.01 (with the grain friction ``--consolidation-friction``, default 0:
 strain rate) with the lateral walls servo'd to the confining stress. The same
 material and contact law in both (``FrictMat`` + ``Law2_ScGeom_FrictPhys_CundallStrack``:
 ``kn = 2 E r1 r2 / (r1 + r2)``, ``kn = E r`` on a wall, ``ks = stiffness_ratio kn``,
-Coulomb friction, Cundall local damping, rotation on, no gravity). What differs:
-the servo's implementation (poregas's ``Control(gain=0.75, memory=0.8)``,
-``poregas.dem.triaxial.WALL_SERVO``, is YADE's ``TriaxialStressController`` rule, with
-its stiffness summed every step rather than every tenth and the speed cap applied
-after the smoothing) and the time step (each code's own rule:
-poregas ``0.2 sqrt(m/k)``, YADE ``dt_safety * PWaveTimeStep()``; ``--same-dt``
-runs YADE at poregas's dt).
+Coulomb friction, Cundall local damping, rotation on, no gravity). What differs
+by default (each code's own choices): the time step (poregas ``0.2 sqrt(m/k)``, YADE
+``dt_safety * PWaveTimeStep()``), a contact's relative velocity (YADE's
+``avoidGranularRatcheting`` takes the radii as lever arms, poregas ``r - overlap/2``,
+the arm YADE's torques use too), the servo's wall stiffness (poregas's
+``Control(gain=0.75, memory=0.8)``, ``poregas.dem.triaxial.WALL_SERVO``, is YADE's
+``TriaxialStressController`` rule with the stiffness summed every step rather than
+every tenth) and the start of the axial loading (YADE's ``strainDamping`` 0.99 brings
+the walls to speed in about 100 steps, poregas at once). ``--matched`` runs YADE on
+poregas's choice of all four (``--same-dt`` the time step alone).
+
+The comparison (:data:`TARGET`, :data:`ENSEMBLE_SE`): the peak deviator stress per pack,
+and, over the packs of ``--seeds``, the means of the volumetric strain at the peak
+(:func:`ensemble`). The latter is not a per-pack quantity: the peak of a dense sample
+is a flat top along which the sample dilates at 0.6-1.2 volumetric per axial strain,
+so the round-off of one code (a pack moved by 1e-12) moves it by 10-30 % at 2,000
+spheres and up to a factor 2 at 1,000.
 
 Prints both summaries side by side with the relative differences of the peak
 deviator stress and of the volumetric strain at the peak (the issue's target:
@@ -34,9 +44,10 @@ codes). Run::
     NUMBA_THREADING_LAYER=omp NUMBA_NUM_THREADS=1 python benchmarks/dem_vs_yade.py --n 1000 --seed 1 --out /tmp/dem_vs_yade
 
 About 1,000 grains take a minute or two per code on one thread. ``--seeds 1 2 3``
-runs several packs and prints the mean relative differences too. ``--reanalyse``
-reads the curves a run wrote under ``--out`` and compares their peaks again,
-without running either code.
+runs several packs and prints the mean relative differences and :func:`ensemble`'s
+comparison too; runs of other seeds may share ``--out`` (each seed's folder holds its
+``comparison.json``). ``--reanalyse`` reads the curves runs wrote under ``--out`` and
+compares their peaks again, per seed and over the seeds, without running either code.
 """
 
 from __future__ import annotations
