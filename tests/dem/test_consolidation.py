@@ -68,3 +68,16 @@ def test_3d_consolidation_follows_terzaghi():
     res = consolidation_job(ConsolidationConfig(dim=3, n=100, seed=2, steps=3000, records=6, grain_steps=10))
     assert res.summary()["max_u_error"] < 0.10
     assert abs(res.summary()["mass_balance_error"]) < 1e-8
+
+
+def test_consolidation_command_takes_frozen_throats_and_refuses_a_negative_interval(tmp_path, capsys):
+    out = tmp_path / "c"
+    rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "1000", "--records", "4",
+               "--grain-steps", "10", "--damping", "0.7", "--throat-update-every", "0", "--out", str(out), "--quiet"])
+    assert rc in (0, None)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["config"]["throat_update_every"] == 0 and abs(s["mass_balance_error"]) < 1e-8
+    rc = main(["dem", "consolidation", "--dim", "2", "--throat-update-every", "-1", "--out", str(tmp_path / "x")])
+    assert rc == 2
+    assert capsys.readouterr().err.strip().splitlines()[-1] == \
+        "poregas dem: error: --throat-update-every: must be >= 0, got -1"
