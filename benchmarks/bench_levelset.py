@@ -14,8 +14,12 @@
    runs with the old and the current code side by side, each in its own process (one numba thread, CPU
    seconds beside wall seconds, since the machine is shared): the 4 x 5 disk pack of the coupled model
    started at kappa = 10 and at kappa = 2 (dx = 0.08, steps of 0.5 to 14), and the Fig. 13 sample's
-   drainage to breakthrough (``--finney-dx``, default 0.08: 100^3). Prints entry curvatures, the final
-   Sw, steps, iterations and whether the two codes gave the same bytes.
+   drainage to breakthrough (``--finney-dx``, default 0.08: 100^3; ``--compare-cases`` picks among the
+   three). Prints entry curvatures, the final Sw, steps, iterations, CPU ms an iteration, the events, whether
+   the two codes gave the same bytes and the same events, and the largest Sw difference. ``--pqs-option
+   KEY=VALUE`` (repeatable) sets a PQS parameter of the current code's Fig. 13 run only: ``--compare`` of the
+   current ``src`` against itself then measures a numerical lead beside the default (e.g. ``--compare src
+   --compare-cases finney --finney-dx 0.16 --pqs-option reinit_every=30``).
 5. ``figures`` (issue 17.5): the README's PQS commands as a user runs them, ``poregas --threads N pqs
    --geometry G [--cycle both] --no-vtk --quiet``, each in its own process with one and with two threads
    (``--threads``), and with ``--compare OLD_SRC`` the old code beside the new one at the same time: wall and
@@ -28,7 +32,8 @@
 6. ``profile``: where one Fig. 13 drainage step spends its CPU seconds (one thread): the Eq. 2 sweeps, the
    band rebuilds (reinitialisation and the list of cells to evolve), the volume sums of the convergence test,
    the trapping labels and the row's measures, over ``--profile-steps`` steps from ``--profile-start``
-   (``--finney-dx``: the cell size, 0.08 = 100^3 by default).
+   (``--finney-dx``: the cell size, 0.08 = 100^3 by default), then the CPU milliseconds of each stage of one
+   band rebuild on the last state (interface cells, propagation, writes, the cells to evolve).
 
 Options: ``--only reinit|cycle2d|finney|compare|figures|profile``, ``--dkappa`` for the Finney run, ``--cases`` and
 ``--threads`` for ``figures``.
@@ -162,7 +167,8 @@ else:
     from poregas.levelset import run_pqs
     from poregas.levelset.geometries import finney75
     geo = finney75(dx=arg["dx"], cells=int(round(8.0 / arg["dx"])))
-    res = run_pqs(geo.psi, geo.grid, curvature_start=1.5, dkappa=0.1, max_steps=60, **geo.pqs_kwargs())
+    res = run_pqs(geo.psi, geo.grid, curvature_start=1.5, dkappa=0.1, max_steps=60, **geo.pqs_kwargs(),
+                  **arg.get("options", {}))
 h = hashlib.sha256(np.ascontiguousarray(res.phi).tobytes())
 for k in ("curvature", "sw", "iterations"):
     h.update(np.asarray(res.curve[k], dtype=float).tobytes())
@@ -172,7 +178,9 @@ except ValueError:
     layer = None
 print(json.dumps({"src": poregas.__file__, "wall": time.perf_counter() - t0, "cpu": time.process_time() - c0,
                   "entry": res.entry_curvature, "sw_end": float(res.curve["sw"][-1]), "steps": int(res.n_steps),
-                  "iterations": int(np.sum(res.curve["iterations"])), "sha": h.hexdigest()[:16], "layer": layer}))
+                  "iterations": int(np.sum(res.curve["iterations"])), "sha": h.hexdigest()[:16], "layer": layer,
+                  "sw": [float(v) for v in res.curve["sw"]], "curvature": [float(v) for v in res.curve["curvature"]],
+                  "events": [[float(k), e] for k, e in zip(res.curve["curvature"], res.curve["event"]) if e]}))
 """
 
 
@@ -184,20 +192,42 @@ def _run_case(src: str, case: str, arg: dict) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def bench_compare(old_src: str, finney_dx: float) -> None:
-    """Old and current code on the same cases, each case's two runs at the same time (same machine load)."""
+def _events(r: dict) -> str:
+    """A run's events as ``C:event`` pairs."""
+    return " ".join(f"{k:.2f}:{e}" for k, e in r["events"]) or "none"
+
+
+def bench_compare(old_src: str, finney_dx: float, options: dict, cases: list[str]) -> None:
+    """Old and current code on the same cases, each case's two runs at the same time (same machine load).
+
+    ``options`` (PQS parameters) go to the current code's Fig. 13 run only, so that ``--compare`` of the
+    current ``src`` against itself measures a numerical lead (``--pqs-option reinit_every=30``) beside the
+    default: CPU seconds, iterations, and whether the events, the entry and the Sw curve stayed.
+    """
     from concurrent.futures import ThreadPoolExecutor
 
     new_src = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
-    cases = [("disks", {"start": 10.0}), ("disks", {"start": 2.0}), ("finney", {"dx": finney_dx})]
-    for case, arg in cases:
+    runs = {"disks10": ("disks", {"start": 10.0}), "disks2": ("disks", {"start": 2.0}),
+            "finney": ("finney", {"dx": finney_dx})}
+    for name in cases:
+        case, arg = runs[name]
+        new_arg = dict(arg, options=options) if case == "finney" and options else arg
+        load0 = os.getloadavg()[0]
         with ThreadPoolExecutor(2) as pool:
-            old, new = pool.map(_run_case, (old_src, new_src), (case, case), (arg, arg))
-        print(f"  {case} {arg} ({_load()}; layer {new['layer']}):")
-        for name, r in (("old", old), ("new", new)):
-            print(f"    {name}: entry {r['entry']:.2f}, Sw end {r['sw_end']:.4f}, {r['steps']} steps, "
-                  f"{r['iterations']} iterations, {r['cpu']:.1f} s CPU, {r['wall']:.1f} s wall [{r['sha']}]")
-        print(f"    same bytes: {old['sha'] == new['sha']}", flush=True)
+            old, new = pool.map(_run_case, (old_src, new_src), (case, case), (arg, new_arg))
+        print(f"  {case} {new_arg} (load {load0:.1f} -> {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; "
+              f"layer {new['layer']}, 1 thread):")
+        for label, r in (("old", old), ("new", new)):
+            print(f"    {label}: entry {r['entry']:.2f}, Sw end {r['sw_end']:.4f}, {r['steps']} steps, "
+                  f"{r['iterations']} iterations, {r['cpu']:.1f} s CPU ({1e3 * r['cpu'] / max(r['iterations'], 1):.2f} "
+                  f"ms an iteration), {r['wall']:.1f} s wall [{r['sha']}]; events {_events(r)}")
+        common = min(len(old["sw"]), len(new["sw"]))
+        same_k = old["curvature"][:common] == new["curvature"][:common]
+        dsw = max((abs(a - b) for a, b in zip(old["sw"][:common], new["sw"][:common])), default=0.0)
+        print(f"    same bytes: {old['sha'] == new['sha']}; same events: {old['events'] == new['events']}; "
+              f"largest Sw difference over the {common} common steps: {dsw:.4f}"
+              f"{'' if same_k else ' (different curvature ladders)'}; iterations new / old "
+              f"{new['iterations'] / max(old['iterations'], 1):.3f}", flush=True)
 
 
 _FIGURE = r"""
@@ -250,6 +280,7 @@ def _run_figure(src: str, case: str, threads: int, out: str) -> dict:
     r["entry"] = summary.get("entry_curvature")
     r["broke_through"] = any("breakthrough" in row["event"] for row in rows)
     r["steps"] = len(rows)
+    r["iterations"] = sum(int(row["iterations"]) for row in rows)
     for cyc in ("drainage", "imbibition"):
         last = [row for row in rows if row.get("cycle", "drainage") == cyc]
         r[f"sw_{cyc}"] = float(last[-1]["sw"]) if last else None
@@ -281,7 +312,9 @@ def bench_figures(old_src: str | None, cases: list[str], threads: list[int]) -> 
                                if r[f"sw_{c}"] is not None)
                 print(f"    {name}: {r['wall']:.1f} s wall, {r['cpu']:.1f} s CPU, layer {r['layer']}, "
                       f"{r['threads']} threads, load {r['load0']:.1f} -> {r['load1']:.1f} on {os.cpu_count()} cores; "
-                      f"{r['steps']} steps, entry kappa {entry}, broke through: {r['broke_through']}; {sw}",
+                      f"{r['steps']} steps, {r['iterations']} iterations "
+                      f"({1e3 * r['cpu'] / max(r['iterations'], 1):.2f} ms CPU an iteration), entry kappa {entry}, "
+                      f"broke through: {r['broke_through']}; {sw}",
                       flush=True)
 
 
@@ -335,6 +368,70 @@ def bench_profile(start: float, steps: int, dx: float) -> None:
     for name in ["Eq. 2 sweeps (evolve)"] + [name for _, _, name in parts]:
         print(f"    {name:24s} {spent.get(name, 0.0):7.1f} s  {100 * spent.get(name, 0.0) / total:5.1f} %  "
               f"{calls.get(name, 0)} calls")
+    _rebuild_stages(sim)
+
+
+def _pqs_option(text: str) -> tuple[str, int | float | str]:
+    """``KEY=VALUE`` as a PQS parameter (the value an int, a float or a string)."""
+    from poregas.levelset.state import PQSParams
+
+    key, sep, value = text.partition("=")
+    if not sep or key not in PQSParams.__dataclass_fields__:
+        raise argparse.ArgumentTypeError(f"--pqs-option: expected KEY=VALUE with KEY a PQSParams field, got {text!r}")
+    for kind in (int, float):
+        try:
+            return key, kind(value)
+        except ValueError:
+            pass
+    return key, value
+
+
+def _rebuild_stages(sim, reps: int = 5) -> None:
+    """CPU milliseconds of each stage of one band rebuild on ``sim``'s current state (one thread, ``reps`` runs).
+
+    The stages of :func:`poregas.levelset._kernels.reinit.band_rebuild` called one by one: the interface
+    cells and their closest points, the propagation into both signs, the writes, then the list of cells to
+    evolve (:func:`~poregas.levelset._kernels.flow.build_band`); phi is not changed.
+    """
+    from poregas.levelset import relax
+    from poregas.levelset._kernels import flow, reinit
+    from poregas.levelset.grid import as3d
+
+    st, solid, p, ws = sim.state, sim.solid, sim.params, sim.work
+    relax.rebuild_band(ws, st, solid, p)
+    phi = as3d(st.phi)
+    out = phi.copy()
+    pf, of, ff = phi.ravel(), out.ravel(), solid.psi3.ravel()
+    nx, ny, nz = phi.shape
+    per, sc, scan, width, h = (False, False, False), ws.scratch, ws.band_all, p.band, solid.grid.dx
+    spent = dict.fromkeys(["interface cells", "propagation", "writes", "cells to evolve"], 0.0)
+    counts = np.zeros(2, np.int64)
+    for rep in range(reps + 1):  # the first run loads the kernels
+        t0 = time.process_time()
+        seeds, cp, d2 = reinit.band_seeds(phi, False, False, False, scan, sc.slot, sc.best)
+        t1 = time.process_time()
+        reinit._propagate_both(seeds, cp, d2, phi, sc.slot, sc.best, per, width, sc.rows, sc.src, sc.d2, sc.cand,
+                               counts)
+        t2 = time.process_time()
+        sc.best[seeds] = np.inf
+        n0, n1 = counts
+        reinit._write_outside(pf, of, ff, True, scan, sc.slot, width, h)
+        for side, stop in ((0, n0), (1, n1)):
+            reinit._write_band(pf, of, ff, True, sc.rows[side], sc.src[side], cp, sc.d2[side], seeds.size,
+                               side * seeds.size, stop, True, width, h, nx, ny, nz, per)
+        t3 = time.process_time()
+        sc.slot[sc.rows[0, :n0]] = -1
+        sc.slot[sc.rows[1, :n1]] = -1
+        t4 = time.process_time()
+        flow.build_band(phi, solid.psi3, ws.band_all, ws.active3, (p.band - 2.5) * h, 1.5 * h, ws.mark)
+        t5 = time.process_time()
+        if rep:
+            for name, dt in zip(spent, (t1 - t0, t2 - t1, t3 - t2, t5 - t4)):
+                spent[name] += dt / reps
+    print(f"  one band rebuild on the last state: {seeds.size} interface cells, {n0} + {n1} band cells per sign "
+          f"(seeds in both), {ws.band.size} to evolve; CPU ms, one thread:")
+    for name, secs in spent.items():
+        print(f"    {name:24s} {1e3 * secs:7.2f} ms")
 
 
 def main() -> None:
@@ -349,6 +446,10 @@ def main() -> None:
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--profile-steps", type=int, default=3)
     ap.add_argument("--profile-start", type=float, default=1.5)
+    ap.add_argument("--pqs-option", action="append", default=[], metavar="KEY=VALUE", type=_pqs_option,
+                    help="a PQS parameter for the current code's Fig. 13 run of --compare (repeatable)")
+    ap.add_argument("--compare-cases", nargs="+", choices=["disks10", "disks2", "finney"],
+                    default=["disks10", "disks2", "finney"])
     args = ap.parse_args()
     print(f"bench_levelset ({_load()})")
     if args.only in (None, "reinit"):
@@ -362,7 +463,7 @@ def main() -> None:
         bench_finney(args.dkappa, args.start, args.max_steps)
     if args.compare and args.only in (None, "compare"):
         print("old against current code, side by side:")
-        bench_compare(args.compare, args.finney_dx)
+        bench_compare(args.compare, args.finney_dx, dict(args.pqs_option), args.compare_cases)
     if args.only in (None, "figures"):
         print("the README's PQS commands (issue 17.5):")
         bench_figures(args.compare, args.cases, args.threads)
