@@ -73,7 +73,7 @@ def case(pack, fluid, update: str, steps: int, moving: bool, remesh_every: int, 
     model.prepare()
     model.step(ctrl)
     before, cpu0 = dict(model.seconds), dict(model.cpu)
-    f0, i0, r0 = model.solver.factorisations, model.solver.iterations, model.state.remeshes
+    f0, i0, r0 = model.factorisations, model.solver.iterations, model.state.remeshes
     model.steps_per_record = steps
     t0, c0 = time.perf_counter(), time.process_time()
     row = model.step(ctrl)
@@ -89,8 +89,9 @@ def case(pack, fluid, update: str, steps: int, moving: bool, remesh_every: int, 
             "fluid_s": split["fluid"], "remesh_s": split["remesh"],
             **{f"cpu_ms_{k}": v * ms for k, v in part.items()}, "cpu_ms_other": (cpu - sum(part.values())) * ms,
             "remeshes": model.state.remeshes - r0,
-            "substeps": s["fluid_substeps"], "factorisations": model.solver.factorisations - f0,
-            "cg_iterations": model.solver.iterations - i0, "mean_pressure": row["mean_pressure"],
+            "substeps": s["fluid_substeps"], "factorisations": model.factorisations - f0,
+            "cg_iterations": None if model.state.remeshes > r0 else model.solver.iterations - i0,
+            "mean_pressure": row["mean_pressure"],
             "mass_balance_error": row["mass_balance_error"], "load": os.getloadavg()[0], "layer": _layer()}
 
 

@@ -71,6 +71,7 @@ from .fluid_network import (
     grain_mean_pressure,
     implicit_update,
     mass_transfer,
+    pressure_profile,
 )
 from .simulation import DEMSimulation, DEMState
 
@@ -212,6 +213,7 @@ class FluidDEM(SteppingModel):
         self.dt = self.dem.dt * self.grain_steps
         self.throat_update_every = int(throat_update_every)
         self.solver = FluidLinearSolver()
+        self._retired_factorisations = 0  # those of the solvers before the last remesh
         self.seconds = {"grains": 0.0, "fluid": 0.0, "remesh": 0.0}
         #: CPU seconds of the coupled steps' parts: the DEM, the domain geometry, the pressure update, the fluid
         #: forces, and remeshing with the throat updates
@@ -258,6 +260,11 @@ class FluidDEM(SteppingModel):
                 f"FluidDEM: the DEM time step {self.dem.dt:.3g} s is above the limit {self.dt_fluid_limit:.3g} s of "
                 f"the fluid's stiffening of the grains (0.5 sqrt(m / (K_f A^2 / V))); give DEMSimulation(dt <= "
                 f"{self.dt_fluid_limit:.3g}) or a smaller Fluid.bulk_modulus")
+
+    @property
+    def factorisations(self) -> int:
+        """Factorisations of the implicit matrix by this model's solvers (a remesh starts a new one)."""
+        return self._retired_factorisations + self.solver.factorisations
 
     def fluid_time_step(self, mesh: FluidMesh, geo: FluidGeometry) -> float:
         """``0.5 min_i sqrt(m_i / k_f,i)``: the DEM time step the undrained fluid springs allow
@@ -321,7 +328,7 @@ class FluidDEM(SteppingModel):
                 "seconds_remesh": self.seconds["remesh"], "pressure_update": self.pressure_update,
                 **{f"cpu_seconds_{k}": v for k, v in self.cpu.items()},
                 "dt": self.dem.dt, "dt_fluid": self.dt, "remeshes": int(st.remeshes),
-                "fluid_substeps": int(st.substeps), "factorisations": self.solver.factorisations,
+                "fluid_substeps": int(st.substeps), "factorisations": self.factorisations,
                 "throat_update_every": self.throat_update_every,
                 "particle_steps_per_second": (self.dem.n * st.coupled_steps * self.grain_steps / seconds)
                 if seconds > 0 else None}
@@ -530,6 +537,7 @@ class FluidDEM(SteppingModel):
         self._mesh = new
         store_mesh(st, new)
         st.remeshes += 1
+        self._retired_factorisations += self.solver.factorisations
         self.solver = FluidLinearSolver()
         self.seconds["remesh"] += _time.perf_counter() - t0
         self._refresh_throats(new)  # counts its own time as remeshing
@@ -542,23 +550,10 @@ class FluidDEM(SteppingModel):
 
     # ------------------------------------------------------------ measures
     def profile(self, geo: FluidGeometry) -> tuple[list, list]:
-        """Width-averaged pressures and mean distances from the ``+`` face of ``profile_bins`` equal slabs.
-
-        A slab without a domain gives None. O(T).
-        """
+        """Width-averaged pressures and mean distances from the ``+`` face of ``profile_bins`` equal slabs
+        (:func:`~poregas.dem.fluid_network.pressure_profile`)."""
         ax = int(self.sealed_axis)
-        length = float(self.dem.state.lengths[ax])
-        dist = length - np.mod(geo.centroid[:, ax], length)
-        k = np.minimum((dist / length * self.profile_bins).astype(np.int64), self.profile_bins - 1)
-        v = geo.volume
-        vol = np.bincount(k, weights=v, minlength=self.profile_bins)
-        pv = np.bincount(k, weights=v * self.state.pressure, minlength=self.profile_bins)
-        zv = np.bincount(k, weights=v * dist, minlength=self.profile_bins)
-        empty = vol <= 0
-        vol = np.where(empty, 1.0, vol)
-        pressure = [None if e else float(q) for e, q in zip(empty, pv / vol)]
-        position = [None if e else float(q) for e, q in zip(empty, zv / vol)]
-        return pressure, position
+        return pressure_profile(geo, self.state.pressure, ax, float(self.dem.state.lengths[ax]), self.profile_bins)
 
     def stored_mass(self) -> float:
         """Fluid mass in the domains not held at a prescribed pressure."""

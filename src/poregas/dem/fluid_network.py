@@ -58,6 +58,7 @@ __all__ = [
     "implicit_update",
     "mass_transfer",
     "permeability",
+    "pressure_profile",
     "stable_time_step",
     "steady_pressure",
 ]
@@ -472,6 +473,22 @@ def permeability(mesh: FluidMesh, geo: FluidGeometry, lengths: np.ndarray, fluid
     area = float(np.prod(np.delete(lengths, ax)))
     return {"permeability": fluid.viscosity * flow * h / (area * pressure_drop), "flow": flow, "length": h,
             "area": area, "pressure_drop": float(pressure_drop), "pressure": p}
+
+
+def pressure_profile(geo: FluidGeometry, pressure: np.ndarray, axis: int, length: float, bins: int
+                     ) -> tuple[list, list]:
+    """Volume-weighted mean pressure and distance from the ``+`` face (``length`` minus the centroid's coordinate
+    on ``axis``) of the domains in each of ``bins`` equal slabs; a slab without a domain gives None. O(T)."""
+    dist = length - np.mod(geo.centroid[:, axis], length)
+    k = np.minimum((dist / length * bins).astype(np.int64), bins - 1)
+    v = geo.volume
+    vol = np.bincount(k, weights=v, minlength=bins)
+    pv = np.bincount(k, weights=v * pressure, minlength=bins)
+    zv = np.bincount(k, weights=v * dist, minlength=bins)
+    empty = vol <= 0
+    vol = np.where(empty, 1.0, vol)
+    return [None if e else float(q) for e, q in zip(empty, pv / vol)], \
+        [None if e else float(q) for e, q in zip(empty, zv / vol)]
 
 
 def mass_transfer(old: FluidMesh, old_mass: np.ndarray, new: FluidMesh, new_volume: np.ndarray,
