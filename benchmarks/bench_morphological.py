@@ -1,7 +1,8 @@
 """Morphological drainage side by side with PoreSpy's ``simulations.drainage`` on the same voxel images.
 
 Run: ``python benchmarks/bench_morphological.py [--porespy-python /tmp/porespy/bin/python] [--threads 1 2]
-[--repeats 3] [--curves]``.
+[--repeats 3] [--curves] [--baseline OLD/src]`` (``--baseline``: another poregas source, e.g. of an older commit,
+timed in the same run, its curves checked to be the same bits).
 
 Images: the Fig. 13 sample (``finney75``: 75 Finney spheres, R = 1) voxelised at dx = 0.08 (100^3) and
 dx = 0.16 (50^3), and a 2-D pack of 60 random disks (radii 0.03..0.07 of the side, seed 7) at 200^2 and
@@ -147,12 +148,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--nominal", action="store_true", help="also PoreSpy with its default pc = 2/dt")
     ap.add_argument("--curves", action="store_true", help="print the curves")
     ap.add_argument("--repeats", type=int, default=3, help="timed runs of each code after a first one (default 3)")
+    ap.add_argument("--baseline", metavar="SRC",
+                    help="also time the poregas of this source folder (e.g. `git archive REV src | tar -x -C DIR`, "
+                         "then DIR/src) in the same run, and check that its curves are the same bits")
     args = ap.parse_args(argv)
     C = 1.5 + args.dc * np.arange(round((args.c_max - 1.5) / args.dc) + 1)
     imgs = {k: v for k, v in images().items() if not args.only or k in args.only}
     print(f"{len(C)} levels C = {C[0]:g} .. {C[-1]:g}; {_load()}")
     ps_out: dict[int, dict] = {}
     ours: dict[int, dict] = {}
+    base: dict[int, dict] = {}
     with tempfile.TemporaryDirectory() as folder:
         for name, (grain, dx, R) in imgs.items():
             kappa = C / R
@@ -163,10 +168,15 @@ def main(argv: list[str] | None = None) -> int:
             env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
             code = ("import sys, json, runpy; sys.argv = ['b'] + sys.argv[1:]; "
                     "m = runpy.run_path(sys.argv[1], run_name='side'); "
-                    "m['ours_side'](sys.argv[2], int(sys.argv[3]), int(sys.argv[4]))")
-            subprocess.run([sys.executable, "-c", code, __file__, folder, str(threads), str(args.repeats)], check=True,
-                           env=env)
-            ours[threads] = json.loads((Path(folder) / f"ours_{threads}.json").read_text())
+                    "m['ours_side'](sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5])")
+            sides = [("ours", env, ours)]
+            if args.baseline:
+                path = os.pathsep.join([str(Path(args.baseline).resolve()), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+                sides.append(("base", {**env, "PYTHONPATH": path}, base))
+            for tag, side_env, store in sides:
+                subprocess.run([sys.executable, "-c", code, __file__, folder, str(threads), str(args.repeats), tag],
+                               check=True, env=side_env)
+                store[threads] = json.loads((Path(folder) / f"{tag}_{threads}.json").read_text())
             try:
                 subprocess.run([args.porespy_python, "-c", PORESPY_SIDE, folder, str(threads),
                                 "1" if args.nominal else "0", str(args.repeats)], check=True, env=env)
@@ -174,16 +184,20 @@ def main(argv: list[str] | None = None) -> int:
             except (OSError, subprocess.CalledProcessError) as exc:
                 print(f"PoreSpy side skipped ({exc}): install porespy in {args.porespy_python}'s environment")
     _report(imgs, C, ours, ps_out, args)
+    if base:
+        _report_baseline(imgs, ours, base)
     print(_load())
     return 0
 
 
-def ours_side(folder: str, threads: int, repeats: int) -> None:
-    """The poregas side in a fresh process with ``threads`` numba threads: curves and times to ours_N.json."""
+def ours_side(folder: str, threads: int, repeats: int, tag: str = "ours") -> None:
+    """The poregas side in a fresh process with ``threads`` numba threads: curves and times to TAG_N.json."""
     import numba
 
+    import poregas
+
     names = json.loads((Path(folder) / "names.json").read_text())
-    out = {"layer": None}
+    out = {"layer": None, "source": str(Path(poregas.__file__).parent)}
     for name, (grain, dx, R) in images().items():
         if name not in names:
             continue
@@ -194,7 +208,7 @@ def ours_side(folder: str, threads: int, repeats: int) -> None:
             bt = [("breakthrough" in e) for e in curve["event"]]
             out[f"{name}/{areas}"] = {"cpu": c, "wall": w, "sw": curve["sw"].tolist(), "breakthrough": bt}
     out["layer"] = numba.threading_layer()
-    (Path(folder) / f"ours_{threads}.json").write_text(json.dumps(out))
+    (Path(folder) / f"{tag}_{threads}.json").write_text(json.dumps(out))
 
 
 def _first(c: np.ndarray, flags: list[bool]) -> float:
@@ -237,6 +251,20 @@ def _report(imgs: dict, C: np.ndarray, ours: dict, ps_out: dict, args) -> None:
                 line += (f"    {_times(p)}    {np.median(p['cpu']) / np.median(a['cpu']):5.2f}"
                          f"                {np.median(a['cpu']) / n * 1e3:6.2f} ms / {np.median(p['cpu']) / n * 1e3:6.2f} ms")
             print(line)
+
+
+def _report_baseline(imgs: dict, ours: dict, base: dict) -> None:
+    """The baseline source beside the current one: the same curve bits, and the CPU ratio (median of the repeats)."""
+    t0 = min(ours)
+    print(f"\nbaseline {base[t0]['source']} beside {ours[t0]['source']}")
+    print("image          threads  areas  same Sw bits  same breakthrough  baseline CPU s  current CPU s  ratio")
+    for name in imgs:
+        for t in sorted(ours):
+            for areas in ("False", "True"):
+                a, b = ours[t][f"{name}/{areas}"], base[t][f"{name}/{areas}"]
+                ca, cb = np.median(a["cpu"]), np.median(b["cpu"])
+                print(f"{name:13s}  {t:5d}  {areas:5s}  {a['sw'] == b['sw']!s:12s}  "
+                      f"{a['breakthrough'] == b['breakthrough']!s:17s}  {cb:14.3f}  {ca:13.3f}  {cb / ca:5.2f}")
 
 
 def _times(run: dict) -> str:
