@@ -2,7 +2,11 @@
 
 import numpy as np
 
-from poregas.levelset._kernels.balls import centre_sides, insert_balls
+from poregas.levelset._kernels.balls import (
+    centre_sides,
+    insert_balls,
+    insert_balls_serial,
+)
 
 
 def _whole_balls(phi, psi, centres, r, reach, dx, periodic):
@@ -46,10 +50,12 @@ def test_balls_on_their_free_sides_give_the_whole_balls_bits_in_3d_and_2d(seed):
         sides = centre_sides(centred.ravel().view(np.uint8), cells, np.array(shape, np.int64), periodic)
         assert np.count_nonzero(sides) > cells.size // 2
         before = got.copy()
-        lost = np.zeros(got.size, np.uint8)
-        insert_balls(got, psi, idx, sides, first, r, reach, dx, periodic, lost)
-        np.testing.assert_array_equal(got, ref)
-        np.testing.assert_array_equal(lost.view(bool), ((before >= 0) & (got < 0)).ravel())
+        for kernel in (insert_balls, insert_balls_serial):
+            got = before.copy()
+            lost = np.zeros(got.size, np.uint8)
+            kernel(got, psi, idx, sides, first, r, reach, dx, periodic, lost)
+            np.testing.assert_array_equal(got, ref)
+            np.testing.assert_array_equal(lost.view(bool), ((before >= 0) & (got < 0)).ravel())
 
 
 def test_a_morphological_run_is_the_same_bytes_for_one_thread_and_two(seed):

@@ -64,6 +64,7 @@ from ._kernels.balls import (
     centre_sides,
     grow_connected,
     insert_balls,
+    insert_balls_serial,
     wetting_cells,
 )
 from .domain import FACES, Solid
@@ -83,6 +84,11 @@ __all__ = [
     "label_periodic",
     "run_morphological",
 ]
+
+
+#: Grids of fewer cells run the balls and the volume pass on the calling thread: a level's work there is
+#: a millisecond or less, and starting the threads costs more CPU than they save (bench_morphological).
+PARALLEL_CELLS = 2**18
 
 
 def ball_radius(kappa: float, dim: int) -> float:
@@ -328,6 +334,7 @@ class MorphologicalDrainage(SteppingModel):
         self._forest: WaterForest | None = None  # the water connected to w_source, grown at the first level
         self._frozen_idx = np.zeros(0, np.int64)  # the frozen cells and their level set (set by restore)
         self._frozen_phi = np.zeros(0)
+        self.parallel = self.pore.size >= PARALLEL_CELLS
         # the volume pass sums the x-slabs of the inner cells again only where balls were written
         self._inner_x = np.arange(self.shape3[0])[(solid.inner + (slice(None),) * 3)[0]]
 
@@ -432,8 +439,9 @@ class MorphologicalDrainage(SteppingModel):
             sides = centre_sides(st.centred.ravel().view(np.uint8), new, self.shape3, self.periodic3)
             idx = np.column_stack(np.unravel_index(new, tuple(self.shape3))).astype(np.int64)
             first = np.searchsorted(idx[:, 0], np.arange(self.shape3[0] + 1)).astype(np.int64)
-            insert_balls(as3d(st.phi), self.solid.psi3, idx, sides, first, r, r + self.band * self.dx, self.dx,
-                         self.periodic3, self._lost)
+            balls = insert_balls if self.parallel else insert_balls_serial
+            balls(as3d(st.phi), self.solid.psi3, idx, sides, first, r, r + self.band * self.dx, self.dx,
+                  self.periodic3, self._lost)
             st.phi.ravel()[self._frozen_idx] = self._frozen_phi  # the balls write every cell; frozen ones go back
             self._touch(idx[:, 0], int(np.floor((r + self.band * self.dx) / self.dx)))
         # no new ball: phi, and so the trapping and the wetting components, are those of the last level
@@ -474,7 +482,7 @@ class MorphologicalDrainage(SteppingModel):
         phi, psi = st.phi, solid.psi
         inner = solid.inner
         inner3 = inner + (slice(None),) * (3 - self.grid.dim)
-        vw = wetting_cells(as3d(phi)[inner3], solid.psi3[inner3], dx, self._slabs, self._touched)
+        vw = wetting_cells(as3d(phi)[inner3], solid.psi3[inner3], dx, self._slabs, self._touched, self.parallel)
         sw = vw / solid.pore_volume if solid.pore_volume > 0 else float("nan")
         if self.areas:
             ff, fs = phase_areas(phi[inner], psi[inner], dx)

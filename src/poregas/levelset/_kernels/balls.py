@@ -35,60 +35,73 @@ def insert_balls(phi, psi, centres, sides, first, r, reach, dx, periodic, lost):
     Every cell is written, frozen ones too (the caller puts those back); ``lost``
     (uint8, flat) is set at each cell the call takes from ``phi >= 0`` to below. Each
     x-row is written by one thread only, and min/max are exact, so the result does
-    not depend on the thread count or the centres' order.
+    not depend on the thread count or the centres' order; :func:`insert_balls_serial`
+    is the same on the calling thread alone (no parallel region: for small grids).
     Cost: per centre, the cells of its ball of radius ``reach`` on its free sides
     (scan lines, the innermost along z without branches).
     """
+    for ii in prange(phi.shape[0]):
+        _ball_slab(np.int64(ii), phi, psi, centres, sides, first, r, reach, dx, periodic, lost)
+
+
+@njit(cache=True)
+def insert_balls_serial(phi, psi, centres, sides, first, r, reach, dx, periodic, lost):
+    """:func:`insert_balls` on the calling thread (the same bits)."""
+    for i in range(phi.shape[0]):
+        _ball_slab(i, phi, psi, centres, sides, first, r, reach, dx, periodic, lost)
+
+
+@njit(cache=True, inline="always")
+def _ball_slab(i, phi, psi, centres, sides, first, r, reach, dx, periodic, lost):
+    """The cells of x-slab ``i`` of :func:`insert_balls`."""
     nx, ny, nz = phi.shape
     R = reach / dx
     ri = int(np.floor(R))
     R2 = R * R
     flat = phi.reshape(-1)
     sflat = psi.reshape(-1)
-    for ii in prange(nx):
-        i = np.int64(ii)
-        for oi in range(-ri, ri + 1):
-            ci = i - oi
-            if ci < 0 or ci >= nx:
-                if periodic[0] == 0:
-                    continue
-                ci = ci % nx
-            di2 = oi * oi
-            ej = _extent(di2, R2)
-            if ej < 0:
+    for oi in range(-ri, ri + 1):
+        ci = i - oi
+        if ci < 0 or ci >= nx:
+            if periodic[0] == 0:
                 continue
-            if periodic[1] == 0:
-                ej = min(ej, ny - 1)
-            for q in range(first[ci], first[ci + 1]):
-                side = sides[q]
-                if (oi > 0 and side & 2) or (oi < 0 and side & 1):
-                    continue
-                cj = centres[q, 1]
-                ck = centres[q, 2]
-                j0 = 0 if side & 4 else -ej
-                j1 = 0 if side & 8 else ej
-                for oj in range(j0, j1 + 1):
-                    j = cj + oj
-                    if j < 0 or j >= ny:
-                        if periodic[1] == 0:
-                            continue
-                        j = j % ny
-                    dj2 = di2 + oj * oj
-                    ek = 0 if nz == 1 else _extent(dj2, R2)
-                    if periodic[2] == 0:
-                        ek = min(ek, nz - 1)
-                    k0 = ck if side & 16 else ck - ek
-                    k1 = ck if side & 32 else ck + ek
-                    row = (i * ny + j) * nz
-                    if periodic[2] == 0:
-                        _row_min(flat, sflat, lost, row, max(k0, 0), min(k1, nz - 1) + 1, ck, dj2, dx, r)
-                    else:  # the row wraps: the cells k0 .. k1 modulo nz, a piece per period
-                        lo = k0
-                        while lo <= k1:
-                            base = (lo // nz) * nz
-                            hi = min(k1 + 1, base + nz)
-                            _row_min(flat, sflat, lost, row, lo - base, hi - base, ck - base, dj2, dx, r)
-                            lo = hi
+            ci = ci % nx
+        di2 = oi * oi
+        ej = _extent(di2, R2)
+        if ej < 0:
+            continue
+        if periodic[1] == 0:
+            ej = min(ej, ny - 1)
+        for q in range(first[ci], first[ci + 1]):
+            side = sides[q]
+            if (oi > 0 and side & 2) or (oi < 0 and side & 1):
+                continue
+            cj = centres[q, 1]
+            ck = centres[q, 2]
+            j0 = 0 if side & 4 else -ej
+            j1 = 0 if side & 8 else ej
+            for oj in range(j0, j1 + 1):
+                j = cj + oj
+                if j < 0 or j >= ny:
+                    if periodic[1] == 0:
+                        continue
+                    j = j % ny
+                dj2 = di2 + oj * oj
+                ek = 0 if nz == 1 else _extent(dj2, R2)
+                if periodic[2] == 0:
+                    ek = min(ek, nz - 1)
+                k0 = ck if side & 16 else ck - ek
+                k1 = ck if side & 32 else ck + ek
+                row = (i * ny + j) * nz
+                if periodic[2] == 0:
+                    _row_min(flat, sflat, lost, row, max(k0, 0), min(k1, nz - 1) + 1, ck, dj2, dx, r)
+                else:  # the row wraps: the cells k0 .. k1 modulo nz, a piece per period
+                    lo = k0
+                    while lo <= k1:
+                        base = (lo // nz) * nz
+                        hi = min(k1 + 1, base + nz)
+                        _row_min(flat, sflat, lost, row, lo - base, hi - base, ck - base, dj2, dx, r)
+                        lo = hi
 
 
 @njit(cache=True, inline="always")
@@ -204,40 +217,58 @@ def centre_sides(connected, cells, shape, periodic):
     return out
 
 
+@njit(cache=True, inline="always")
+def _wetting_slab(phi, psi, h, i):
+    """Sum over x-slab ``i`` of ``clip(1/2 - max(-phi, psi) / h, 0, 1)`` (in index order)."""
+    ny, nz = phi.shape[1], phi.shape[2]
+    s = 0.0
+    for j in range(ny):
+        for k in range(nz):
+            f = -phi[i, j, k]
+            p = psi[i, j, k]
+            v = 0.5 - max(p, f) / h
+            if v >= 1.0:
+                s += 1.0
+            elif v > 0.0:
+                s += v
+    return s
+
+
 @njit(cache=True, parallel=True)
 def _wetting_slabs(phi, psi, h, out, touched):
-    """``out[i]``: sum over x-slab i of ``clip(1/2 - max(-phi, psi) / h, 0, 1)``, for the ``touched`` slabs (cleared)."""
-    nx, ny, nz = phi.shape
-    for ii in prange(nx):
+    """``out[i]``: the sum of :func:`_wetting_slab` for the ``touched`` slabs (cleared), threads sharing them."""
+    for ii in prange(phi.shape[0]):
         i = np.int64(ii)
-        if touched[i] == 0:
-            continue
-        touched[i] = 0
-        s = 0.0
-        for j in range(ny):
-            for k in range(nz):
-                f = -phi[i, j, k]
-                p = psi[i, j, k]
-                v = 0.5 - max(p, f) / h
-                if v >= 1.0:
-                    s += 1.0
-                elif v > 0.0:
-                    s += v
-        out[i] = s
+        if touched[i] != 0:
+            touched[i] = 0
+            out[i] = _wetting_slab(phi, psi, h, i)
 
 
 @njit(cache=True)
-def wetting_cells(phi, psi, h, slabs, touched):
+def _wetting_slabs_serial(phi, psi, h, out, touched):
+    """:func:`_wetting_slabs` on the calling thread."""
+    for i in range(phi.shape[0]):
+        if touched[i] != 0:
+            touched[i] = 0
+            out[i] = _wetting_slab(phi, psi, h, i)
+
+
+@njit(cache=True)
+def wetting_cells(phi, psi, h, slabs, touched, parallel):
     """Cells (fractional) of wetting phase, ``{max(-phi, psi) < 0}``, on 3-D views; slab sums added in order.
 
     The volume fractions of :func:`~poregas.levelset.measures.volume_fraction`
     of the wetting level set, without temporaries; the same bits as
-    ``region_cells`` of ``max(-phi, psi)``, for any thread count. ``slabs``
-    (length nx) holds each x-slab's sum from the last call: only the slabs
-    flagged in ``touched`` (uint8, cleared here) are summed again.
+    ``region_cells`` of ``max(-phi, psi)``, for any thread count and with
+    ``parallel`` or not (threads share the slabs, or the calling thread sums
+    them). ``slabs`` (length nx) holds each x-slab's sum from the last call:
+    only the slabs flagged in ``touched`` (uint8, cleared here) are summed again.
     Cost: one pass over the touched slabs.
     """
-    _wetting_slabs(phi, psi, h, slabs, touched)
+    if parallel:
+        _wetting_slabs(phi, psi, h, slabs, touched)
+    else:
+        _wetting_slabs_serial(phi, psi, h, slabs, touched)
     total = 0.0
     for i in range(slabs.size):
         total += slabs[i]
