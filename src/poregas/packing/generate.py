@@ -672,9 +672,10 @@ def generate_packing(
     2-core machine, one thread (CPU seconds, ``benchmarks/bench_packing.py --scaling 10000 100000``):
     4.9 s for 10,000 equal spheres, 53 s for 100,000 (peak RSS 0.25 GB), 648 s for 1,000,000 (peak RSS
     0.60 GB, porosity 0.3562; CPU per grain grows as N^0.06 from 10^4), 7.9 s and 112 s for 10,000 and
-    100,000 normal (std/mean 0.5; N^0.15). All kernels are serial; the result does not depend on the
-    number of numba threads. The algorithm and the measured speed-ups are described in the
-    module docstring.
+    100,000 normal (std/mean 0.5; N^0.15), with the former serial kernels. From 20,000 grains on the
+    kernels run on numba's threads (``poregas --threads``; see :mod:`poregas.packing._kernels_fire`);
+    the result is the same bit for bit for any number of threads. The work arrays add about 0.3 kB per
+    grain. The algorithm and the measured speed-ups are described in the module docstring.
 
     Examples
     --------
