@@ -89,7 +89,7 @@ def _scaling_row(n: int, std: float, seed: int, force_tol: float | None, save: s
     if force_tol is not None:
         kw["force_tol"] = force_tol
     generate_packing(300, seed=0, **kw)  # numba warm-up
-    generate_packing(30_000, seed=0, **kw)  # the threaded kernels' warm-up (compiled for packs of 20,000 or more)
+    generate_packing(20_000, seed=0, **kw)  # the threaded kernels' warm-up (they run for packs of 20,000 or more)
     t, c = time.perf_counter(), time.process_time()
     pack = generate_packing(n, seed=seed, **kw)
     wall, cpu = time.perf_counter() - t, time.process_time() - c
@@ -153,7 +153,7 @@ def run_profile(n: int, std: float, seed: int) -> None:
 
     kw = {"distribution": "normal", "std": std} if std > 0 else {}
     generate_packing(300, seed=0, **kw)
-    generate_packing(30_000, seed=0, **kw)  # warm-up of the split kernels
+    generate_packing(20_000, seed=0, **kw)  # warm-up of the split kernels
     rows = []
     plain = G._Minimiser.minimise
 
