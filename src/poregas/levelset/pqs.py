@@ -118,9 +118,10 @@ class PQSSimulation(SteppingModel):
         when, for two windows of ``window`` iterations in a row, the change of
         Sw over the window plus the change still to come -- the geometric
         series of the shrinking changes -- is below ``sw_tol``), ``max_iter``
-        per step, ``reinit_every`` (iterations between band rebuilds: the
-        cells off the interface drift from distances as they move with their
-        own curvature, which shifts the discrete curvature at the interface),
+        per step, ``reinit_every`` (iterations between band rebuilds, default
+        30: the cells off the interface drift from distances as they move with
+        their own curvature, which shifts the discrete curvature at the
+        interface; 60 moved a Haines jump of finney75 at dx = 0.16),
         ``cfl`` (time step as a fraction of the CFL + curvature limit
         ``1 / (|a| d / dx + 2 d b / dx^2)``), ``jump_sw`` (Sw change that
         flags a Haines / Melrose event).

@@ -32,7 +32,7 @@ class PQSParams:
     inlet_depth: float = 3.0
     sw_tol: float = 1e-4
     window: int = 60
-    reinit_every: int = 20
+    reinit_every: int = 30
     max_iter: int = 40000
     cfl: float = 1.2
     jump_sw: float = 0.02
