@@ -100,41 +100,53 @@ def _link(c, p, first_child, next_sibling):
 
 
 @njit(cache=True)
+def _join(queue, n_q, shape, periodic, full, edge, state, first_child, next_sibling):
+    """Join to the forest the orphans (state 2) that the forest cells ``queue[:n_q]`` reach (breadth first).
+
+    Each joins the first cell that reaches it (a child of it) and is queued in its turn. Cost: 3^d - 1
+    neighbour checks per queued cell (sequential).
+    """
+    offs = _offsets(shape, full)
+    buf = np.empty(26, np.int64)
+    head = 0
+    while head < n_q:
+        x = queue[head]
+        head += 1
+        m = _neighbours(x, offs, edge, shape, periodic, full, buf)
+        for a in range(m):
+            q = buf[a]
+            if state[q] == 2:
+                state[q] = 1
+                _link(q, x, first_child, next_sibling)
+                queue[n_q] = q
+                n_q += 1
+
+
+@njit(cache=True)
 def build_forest(phi, water, source, shape, periodic, full, edge, state, first_child, next_sibling, queue, cut):
     """Grow the forest from the ``source`` cells (breadth first) through the ``water`` cells; the rest is cut.
 
     ``water`` (uint8) flags the cells that may join (with ``phi >= 0``); ``source`` the linear indices of the
     roots (those that are water); ``queue`` (the water's size) is scratch. The water not reached goes to
     ``cut``; returns its number.
-    Cost: one visit of each reached cell (3^d - 1 neighbour checks) and one pass over the grid (sequential).
+    Cost: two passes over the grid and one visit of each reached cell (3^d - 1 neighbour checks; sequential).
     """
     n = phi.size
-    offs = _offsets(shape, full)
-    buf = np.empty(26, np.int64)
-    state[:] = 0
     first_child[:] = -1
+    for c in range(n):  # all the water an orphan to start with
+        state[c] = 2 if (water[c] != 0 and phi[c] >= 0.0) else 0
     n_q = 0
     for t in range(source.size):
         c = source[t]
-        if water[c] != 0 and phi[c] >= 0.0 and state[c] == 0:
+        if state[c] == 2:
             state[c] = 1
             queue[n_q] = c
             n_q += 1
-    head = 0
-    while head < n_q:
-        c = queue[head]
-        head += 1
-        m = _neighbours(c, offs, edge, shape, periodic, full, buf)
-        for a in range(m):
-            q = buf[a]
-            if state[q] == 0 and water[q] != 0 and phi[q] >= 0.0:
-                state[q] = 1
-                _link(q, c, first_child, next_sibling)
-                queue[n_q] = q
-                n_q += 1
+    _join(queue, n_q, shape, periodic, full, edge, state, first_child, next_sibling)
     n_cut = 0
     for c in range(n):
-        if state[c] == 0 and water[c] != 0 and phi[c] >= 0.0:
+        if state[c] == 2:
+            state[c] = 0
             cut[n_cut] = c
             n_cut += 1
     return n_cut
@@ -199,18 +211,7 @@ def cut_forest(phi, changed, shape, periodic, full, edge, state, first_child, ne
                 break
     for t in range(n_q):
         state[queue[t]] = 1
-    head = 0
-    while head < n_q:  # ... and the orphans they reach join through them, breadth first
-        x = queue[head]
-        head += 1
-        m = _neighbours(x, offs, edge, shape, periodic, full, buf)
-        for a in range(m):
-            q = buf[a]
-            if state[q] == 2:
-                state[q] = 1
-                _link(q, x, first_child, next_sibling)
-                queue[n_q] = q
-                n_q += 1
+    _join(queue, n_q, shape, periodic, full, edge, state, first_child, next_sibling)  # ... and what they reach
     n_cut = 0
     for t in range(n_orph):
         c = orphans[t]
