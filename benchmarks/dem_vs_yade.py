@@ -26,8 +26,8 @@ The comparison (:data:`TARGET`, :data:`ENSEMBLE_SE`): the peak deviator stress p
 and, over the packs of ``--seeds``, the means of the volumetric strain at the peak
 (:func:`ensemble`). The latter is not a per-pack quantity: the peak of a dense sample
 is a flat top along which the sample dilates at 0.6-1.2 volumetric per axial strain,
-so the round-off of one code (a pack moved by 1e-12) moves it by 10-30 % at 2,000
-spheres and up to a factor 2 at 1,000.
+so the round-off of one code (a pack moved by 1e-12) moves it by 10-46 % at 2,000
+spheres and by 6 % to a factor 2 at 1,000, for peak deviators within 0.6 %.
 
 Prints both summaries side by side with the relative differences of the peak
 deviator stress and of the volumetric strain at the peak (the issue's target:
