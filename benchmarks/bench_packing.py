@@ -162,7 +162,7 @@ def run_profile(n: int, std: float, seed: int) -> None:
         out = plain(self, x, r, inv_mass, box, *args, **kwargs)
         cpu, wall = time.process_time() - c, time.perf_counter() - w
         lengths, periodic, origin = Box(box, periodic=True).kernel_form()
-        skin = args[4] if len(args) > 4 else kwargs.get("skin", G._SKIN)
+        skin = args[3] if len(args) > 3 else kwargs.get("skin", G._SKIN)  # after max_steps, f_tol, on_steps
         c = time.process_time()
         m, _ = KF.build_rows(x, r, skin, lengths, periodic, origin, self.start, self.pi, self.pj, self.buf,
                              self.threaded)
