@@ -17,24 +17,27 @@ log(cost per grain) against log(N) (0 = linear cost). ``--pack FILE --tile K``
 replaces the packing stage by reading a periodic pack and repeating it K x K x K
 times (a valid periodic pack, not a new random one: the row says so).
 
-Measured 2026-12-17 (2 threads, numba layer omp, the machine shared by about six
-engineers; load average in brackets), input a generate_packing pack of 15,625
-grains (lognormal std/mean 0.3, seed 1, porosity 0.3315) read, and tiled
-2^3 and 4^3, because no 10^6-grain packer had landed
-(``north_star_runs.jsonl``, ``north_star_cost.png``):
+Measured 2026-12-17 after the geometry kernels and the Morton renumbering of
+drain (2 threads, numba layer omp, the machine shared by about six engineers,
+load average 14-22 during the 10^6 run, 8-9 for the others; a
+generate_packing pack of 15,625 grains, lognormal std/mean 0.3, seed 1,
+porosity 0.3329, read and tiled 2^3 and 4^3: no real 10^6-grain pack existed
+by 16:15; ``north_star_runs.jsonl``, ``north_star_cost.png``):
 
     python benchmarks/bench_north_star.py --pack pack15625.npz --tile K --record north_star_runs.jsonl
     python benchmarks/bench_north_star.py --plot north_star_cost.png --record north_star_runs.jsonl
 
-          N     pores  network delaunay   drain        network regular  peak    load
-     15,625    96,239   4.3 s CPU (26 s)   0.5 (2.9)     3.6 (21.9)   0.35 GB  24
-    125,000   769,912  30.5 (180)          5.1 (34.3)   25.2 (324)    1.12 GB  24-22
-  1,000,000 6,159,296   257 (1,460)       45.5 (97)    254 (558)     6.74 GB  20-8.5
+          N     pores  network delaunay   drain         network regular  peak    load
+     15,625    96,197   3.9 s CPU (5.8 s)   0.5 (0.7)     3.2 (5.9)     0.33 GB  8.4
+    125,000   769,576  27.0 (40.7)          4.4 (6.4)    23.4 (34.8)    1.00 GB  9.2-8.3
+  1,000,000 6,156,608  207.6 (1,364)       49.5 (255)   191.5 (603)     5.99 GB  13.6-22-9.5
 
-The network rows ran with the tessellation in 4 slabs (now one: bench_network.py).
-CPU per grain: slope -0.02 (Delaunay network), +0.02 (regular), +0.10 (drain,
-cache misses of its serial union-find passes); threshold C = 5.45 and
-Sw_irr 0.168-0.169 at every size (tiles of one pack).
+CPU per grain: slope -0.04 (Delaunay network), -0.02 (regular), +0.13 (drain);
+threshold C 5.35-5.40 and Sw_irr 0.164 at every size (tiles of one pack).
+Before (same kind of input, load 20-8.5): 257 s CPU (1,460 s wall) Delaunay,
+45.5 s drain, 254 s regular, 6.74 GB peak. CPU times under this load are
+inflated and vary by 10-20 % between runs; the side-by-side comparisons are
+in DESIGN.md / benchmarks/README.md.
 """
 
 from __future__ import annotations
