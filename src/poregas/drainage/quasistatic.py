@@ -341,10 +341,20 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
 
     Notes
     -----
-    Memory: about 300 bytes per pore at peak beyond the network (CSR graph
+    Memory: about 340 bytes per pore at peak beyond the network (CSR graph
     with int32 indices and int8 shifts, union-find arrays, per-pore steps,
-    the observables' temporaries): measured 0.33 GB extra resident memory at
-    1.16 M pores, 0.8x the network itself; no arrays of size steps x pores.
+    the observables' temporaries, the renumbering): measured 0.33 GB extra
+    resident memory at 1.16 M pores before the renumbering (which adds two
+    int64 per pore and a renumbered copy of the throat and contact indices),
+    0.8x the network itself; no arrays of size steps x pores.
+
+    Cost: the invasion heap and the two union-find passes are serial; they
+    run on the pores renumbered along a Morton curve of their centres
+    (:mod:`poregas.drainage.locality`; the same result, bit for bit). At
+    6.16 M pores (10^6 grains), side by side with the network order at load
+    14-19: 43.2 s CPU against 49.8 s; of 50.5 s CPU (profiled, load 17-20)
+    the passes took 11.2 (trapping), 10.0 (invasion) and 6.6 (connection),
+    the observables 9.5, the graph 1.9 and the renumbering 2.0.
 
     Examples
     --------

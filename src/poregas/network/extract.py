@@ -251,14 +251,13 @@ def extract_network(
     inscribed circles and spheres) and the face/edge keys are parallel numba
     kernels over independent rows, and the face/edge sorts run in key bands on
     threads (:mod:`poregas.network.threadpool`); results do not depend on the
-    thread count. Measured with
-    benchmarks/bench_network.py (fresh process per run, peak = VmHWM) on a
-    shared 2-core machine: 100,000 spheres (std/mean 0.3) 17-19 s CPU, 0.82-0.87
-    GB peak; 10^6 spheres (a 15,625-grain pack tiled 4 x 4 x 4, 6.16 M pores)
-    257-270 s CPU and 6.0-6.4 GB peak with 4 slabs and 2 threads (OpenMP
-    layer), 1,020-1,460 s wall at load 18-23 (before: 185 s CPU, 277 s wall at
-    load 5, 6.5 GB); the tessellation alone 130-133 s CPU, 188-196 s wall in
-    one slab at load 4-7. The input checks
+    thread count. Measured (fresh process per run, peak = VmHWM, 2 threads,
+    OpenMP layer, a shared 2-core machine): 10^6 spheres (a 15,625-grain pack
+    tiled 4 x 4 x 4, 6.16 M pores) 208 s CPU, 1,364 s wall at load 14-22,
+    5.9 GB peak (benchmarks/bench_north_star.py); Qhull alone 80-107 s CPU of
+    it. At 1.25 x 10^5 grains, side by side with the former NumPy geometry
+    (one thread, load 11-17): 27.5-28.3 s CPU against 28.7-31.5, 0.92 GB peak
+    against 1.03. The input checks
     (overlapping pairs by KD-tree, cached on the Packing, done once by
     ``read_packing``) cost about 6 s for 10^6 equal spheres and 24 s for 10^6
     lognormal ones (S0 1.4), 1-2.5 s at 1.3 x 10^5.
