@@ -21,7 +21,9 @@ def test_terzaghi_degree_meets_its_published_time_factors():
 @pytest.mark.slow
 def test_consolidation_follows_terzaghi_once_quasi_static(seed):
     # about 25 s. The first wave transits (T_v < 0.05 at 12,000 steps) are inertial; after that the
-    # settlement follows Terzaghi's U with the independently predicted c_v (measured max 0.07)
+    # settlement follows Terzaghi's U with the independently predicted c_v. Over realisations the largest
+    # |U - U_T| scatters: 0.135, 0.051, 0.034, 0.060 for seeds 51-54 (0.070, 0.201, 0.137, 0.077 with the
+    # packer before 11d2faa); this seed misses 0.10 today (issue 13, open)
     quick = consolidation_job(ConsolidationConfig(dim=2, n=64, seed=seed(51), steps=12_000, records=16,
                                                   grain_steps=10))
     s, t = quick.summary(), quick.table
@@ -39,7 +41,10 @@ def test_consolidation_follows_terzaghi_once_quasi_static(seed):
 @pytest.mark.slow
 def test_consolidation_matches_terzaghi_over_the_issue_window():
     # the issue's criterion over 0.005 < T_v < 1.5; a stiff pore fluid (small undrained settlement) and
-    # 100,000 DEM steps so that T_v = 0.005 is past the first wave transits (about 3 minutes)
+    # 100,000 DEM steps so that T_v = 0.005 is past the first wave transits (about 3 minutes). Seeds 1, 2, 3
+    # give 0.426, 0.177, 0.060 today (0.064 for seed 1 with the packer before 11d2faa): on seed 1 the sample
+    # settles to 1.45 times the dry test's drained settlement (U > 1: grains rearrange under the load), so
+    # this test fails until issue 13's sample question is settled
     res = consolidation_job(ConsolidationConfig(dim=2, n=100, seed=1, steps=100_000, records=30,
                                                 bulk_modulus=5e7, grain_steps=10))
     assert res.summary()["max_u_error"] < 0.10
@@ -64,7 +69,9 @@ def test_consolidation_command_writes_the_contract_files(tmp_path):
 
 @pytest.mark.slow
 def test_3d_consolidation_follows_terzaghi():
-    # about 60 s: 100 spheres between walls (1,100 domains), 3,000 DEM steps (measured max 0.074)
+    # about 60 s: 100 spheres between walls (1,100 domains), 3,000 DEM steps. Seeds 2-5 give 0.140, 0.133,
+    # 0.157, 0.067 today and 0.075, 0.121, 0.150, 0.142 with the packer before 11d2faa: 100-sphere samples
+    # do not meet 0.10 reliably (issue 13, open)
     res = consolidation_job(ConsolidationConfig(dim=3, n=100, seed=2, steps=3000, records=6, grain_steps=10))
     assert res.summary()["max_u_error"] < 0.10
     assert abs(res.summary()["mass_balance_error"]) < 1e-8
