@@ -253,9 +253,10 @@ def extract_network(
     threads (:mod:`poregas.network.threadpool`); results do not depend on the
     thread count. Measured (fresh process per run, peak = VmHWM, 2 threads,
     OpenMP layer, a shared 2-core machine): 10^6 spheres (a 15,625-grain pack
-    tiled 4 x 4 x 4, 6.16 M pores) 208 s CPU, 1,364 s wall at load 14-22,
-    5.9 GB peak (benchmarks/bench_north_star.py); Qhull alone 80-107 s CPU of
-    it. At 1.25 x 10^5 grains, side by side with the former NumPy geometry
+    tiled 4 x 4 x 4, 6.16 M pores) 205.8 s CPU, 235 s wall at load 7, 5.86 GB
+    peak, beside the former NumPy geometry's 223.7 s CPU, 278 s wall (load
+    4-6.5), 5.84 GB; 208 s CPU, 1,364 s wall at load 14-22; Qhull alone 80-107
+    s CPU of it, single-threaded. At 1.25 x 10^5 grains, side by side with the former NumPy geometry
     (one thread, load 11-17): 27.5-28.3 s CPU against 28.7-31.5, 0.92 GB peak
     against 1.03. The input checks
     (overlapping pairs by KD-tree, cached on the Packing, done once by
