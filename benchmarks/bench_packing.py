@@ -12,9 +12,7 @@ Run::
     python benchmarks/bench_packing.py --only 1000000 [--std 0.3]   # one large pack: wall, CPU, peak RSS
     python benchmarks/bench_packing.py --memory 10000 [--std 0.5]    # peak memory per grain (the refusal's basis)
     python benchmarks/bench_packing.py --porosity                    # packs at prescribed porosities, 2,000 grains
-    python benchmarks/bench_packing.py --profile 100000 [--std 0.5]  # where the time goes (NUMBA_NUM_THREADS=1, 2)
-    python benchmarks/bench_packing.py --scaling 10000 100000 1000000 [--std 0.5] [--threads 1 2] [--save DIR]
-                                                                     # cost per grain against N (and the packs)
+    python benchmarks/bench_packing.py --scaling 10000 100000 1000000 [--std 0.5]  # cost per grain against N
 
 Wall-clock and CPU (process) time are both printed: on a shared machine the CPU
 time is the fairer figure. numba compilation (cached afterwards) is excluded by a
@@ -81,124 +79,43 @@ def run_only(n: int, std: float, seed: int) -> None:
           f"max overlap {pack.max_overlap:.1e}, peak RSS {peak_rss_gb():.2f} GB", flush=True)
 
 
-def _scaling_row(n: int, std: float, seed: int, force_tol: float | None, save: str | None = None) -> dict:
-    """One pack in this process: wall and CPU seconds, peak RSS, porosity, largest overlap; saved if ``save``."""
+def _scaling_row(n: int, std: float, seed: int, force_tol: float | None) -> dict:
+    """One pack in this process: wall and CPU seconds, peak RSS, porosity, largest overlap."""
     import numba
 
     kw = {"distribution": "normal", "std": std} if std > 0 else {}
     if force_tol is not None:
         kw["force_tol"] = force_tol
     generate_packing(300, seed=0, **kw)  # numba warm-up
-    generate_packing(20_000, seed=0, **kw)  # the threaded kernels' warm-up (they run for packs of 20,000 or more)
     t, c = time.perf_counter(), time.process_time()
     pack = generate_packing(n, seed=seed, **kw)
     wall, cpu = time.perf_counter() - t, time.process_time() - c
-    if save:
-        from pathlib import Path
-
-        from poregas.packing.io import write_packing
-
-        Path(save).mkdir(parents=True, exist_ok=True)
-        write_packing(Path(save) / f"pack_{n}_{'normal' + str(std) if std > 0 else 'equal'}_seed{seed}.npz", pack)
     return {"n": n, "std": std, "wall": wall, "cpu": cpu, "rss": peak_rss_gb(), "porosity": pack.porosity,
-                "overlap": pack.max_overlap / pack.mean_radius, "threads": numba.get_num_threads(),
-                "layer": numba.threading_layer()}
+                "overlap": pack.max_overlap, "threads": numba.get_num_threads(), "layer": numba.threading_layer()}
 
 
-def run_scaling(sizes: list[int], std: float, seed: int, force_tol: float | None, threads: list[int] | None = None,
-                save: str | None = None) -> None:
-    """Each size (and thread count) in a fresh process (peak RSS is per process); cost per grain and its
-    log-log slope against N."""
+def run_scaling(sizes: list[int], std: float, seed: int, force_tol: float | None) -> None:
+    """Each size in a fresh process (peak RSS is per process); cost per grain and its log-log slope."""
     import json
     import os
     import subprocess
     import sys
 
     rows = []
-    for t in threads or [None]:
-        env = dict(os.environ) if t is None else {**os.environ, "NUMBA_NUM_THREADS": str(t)}
-        for n in sizes:
-            code = (f"import json, sys; sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r}); "
-                    f"import bench_packing as b; print(json.dumps(b._scaling_row({n}, {std}, {seed}, {force_tol}, "
-                    f"{save!r})))")
-            out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
-                                 env=env).stdout
-            rows.append(json.loads(out.strip().splitlines()[-1]))
-            r = rows[-1]
-            print(f"N {n:8d} {'normal std/mean ' + str(std) if std > 0 else 'equal spheres'}: {r['cpu']:8.1f} s CPU "
-                  f"{r['wall']:8.1f} s wall  {r['cpu'] / n * 1e6:6.1f} us CPU and {r['wall'] / n * 1e6:6.1f} us wall "
-                  f"per grain  peak RSS {r['rss']:.2f} GB  porosity {r['porosity']:.4f}  max overlap "
-                  f"{r['overlap']:.1e} R  ({r['threads']} threads, {r['layer']}, load {os.getloadavg()[0]:.1f})",
-                  flush=True)
-    for t in sorted({r["threads"] for r in rows}):
-        sub = [r for r in rows if r["threads"] == t]
-        if len(sub) > 1:
-            logn = np.log([r["n"] for r in sub])
-            cpu = np.polyfit(logn, np.log([r["cpu"] / r["n"] for r in sub]), 1)[0]
-            wall = np.polyfit(logn, np.log([r["wall"] / r["n"] for r in sub]), 1)[0]
-            print(f"{t} threads: log-log slope of the cost per grain against N: CPU {cpu:.2f}, wall {wall:.2f} "
-                  "(0 = linear cost)")
-
-
-def run_profile(n: int, std: float, seed: int) -> None:
-    """Where a pack's time goes: each minimisation's FIRE steps, list builds, CPU and wall seconds, and one
-    list build and one force sweep timed on its final state (CPU per grain). Run with 1 and 2 threads."""
-    import os
-
-    import numba
-
-    from poregas.packing import _kernels_fire as KF
-    from poregas.packing import generate as G
-    from poregas.packing.box import Box
-
-    kw = {"distribution": "normal", "std": std} if std > 0 else {}
-    generate_packing(300, seed=0, **kw)
-    generate_packing(20_000, seed=0, **kw)  # warm-up of the split kernels
-    rows = []
-    plain = G._Minimiser.minimise
-
-    def timed(self, x, r, inv_mass, box, *args, **kwargs):
-        c, w = time.process_time(), time.perf_counter()
-        out = plain(self, x, r, inv_mass, box, *args, **kwargs)
-        cpu, wall = time.process_time() - c, time.perf_counter() - w
-        lengths, periodic, origin = Box(box, periodic=True).kernel_form()
-        skin = args[3] if len(args) > 3 else kwargs.get("skin", G._SKIN)  # after max_steps, f_tol, on_steps
-        c = time.process_time()
-        m, _ = KF.build_rows(x, r, skin, lengths, periodic, origin, self.start, self.pi, self.pj, self.buf,
-                             self.threaded)
-        build = time.process_time() - c
-        nf = KF.far_pairs(self.start, self.pi, self.pj, KF.run_length(x.shape[0]), self.far)
-        f, v = np.zeros_like(x), np.zeros_like(x)
-        part, runs = np.zeros((KF._n_blocks(x.shape[0]), 7)), np.zeros((KF.SUPERBLOCKS, 3))
-        c = time.process_time()
-        for _ in range(5):
-            KF._forces(x, v, r, lengths, periodic, self.start, self.pi, self.pj, self.far, nf, f, part, runs,
-                       self.threaded)
-        sweep = (time.process_time() - c) / 5
-        rows.append((*self.log[-1], cpu, wall, skin, build, sweep, m / x.shape[0], nf / max(m, 1)))
-        return out
-
-    G._Minimiser.minimise = timed
-    try:
-        c, w = time.process_time(), time.perf_counter()
-        pack = generate_packing(n, seed=seed, **kw)
-        cpu, wall = time.process_time() - c, time.perf_counter() - w
-    finally:
-        G._Minimiser.minimise = plain
-    print(f"N {n} {'normal std/mean ' + str(std) if std > 0 else 'equal spheres'}, {numba.get_num_threads()} threads "
-          f"({numba.threading_layer()}, load {os.getloadavg()[0]:.1f}): {cpu:.1f} s CPU, {wall:.1f} s wall, porosity "
-          f"{pack.porosity:.4f} (the timings of the profile are outside these)")
-    print(f"{'stage':>5s} {'steps':>6s} {'builds':>6s} {'CPU s':>7s} {'wall s':>7s} {'skin':>5s} {'build us/grain':>14s} "
-          f"{'sweep us/grain':>14s} {'pairs/grain':>11s} {'far':>6s}")
-    for k, (steps, builds, c, w, skin, build, sweep, ppg, far) in enumerate(rows):
-        print(f"{k:5d} {steps:6d} {builds:6d} {c:7.1f} {w:7.1f} {skin:5.2f} {build / n * 1e6:14.2f} "
-              f"{sweep / n * 1e6:14.3f} {ppg:11.2f} {far:6.3f}")
-    steps = sum(r[0] for r in rows)
-    builds = sum(r[1] for r in rows)
-    est_build = sum(r[1] * r[5] for r in rows)
-    est_sweep = sum(r[0] * r[6] for r in rows)
-    print(f"all: {steps} steps, {builds} builds; builds ~{est_build:.1f} s CPU, force sweeps ~{est_sweep:.1f} s CPU, "
-          f"the rest (FIRE update, sums, wrap) ~{sum(r[2] for r in rows) - est_build - est_sweep:.1f} s CPU")
+    for n in sizes:
+        code = (f"import json, sys; sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r}); "
+                f"import bench_packing as b; print(json.dumps(b._scaling_row({n}, {std}, {seed}, {force_tol})))")
+        out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+        rows.append(json.loads(out.strip().splitlines()[-1]))
+        r = rows[-1]
+        print(f"N {n:8d} {'normal std/mean ' + str(std) if std > 0 else 'equal spheres'}: {r['wall']:8.1f} s wall "
+              f"{r['cpu']:8.1f} s CPU  {r['cpu'] / n * 1e6:6.1f} us CPU per grain  peak RSS {r['rss']:.2f} GB  "
+              f"porosity {r['porosity']:.4f}  max overlap {r['overlap']:.1e} R  "
+              f"({r['threads']} threads, {r['layer']}, load {os.getloadavg()[0]:.1f})", flush=True)
+    if len(rows) > 1:
+        n = np.log([r["n"] for r in rows])
+        slope = np.polyfit(n, np.log([r["cpu"] / r["n"] for r in rows]), 1)[0]
+        print(f"log-log slope of CPU per grain against N: {slope:.2f} (0 = linear cost)")
 
 
 def run_memory(n: int, std: float, seed: int) -> None:
@@ -254,18 +171,9 @@ def main() -> None:
                          "max overlap, CPU per grain and its log-log slope")
     ap.add_argument("--force-tol", type=float, default=None,
                     help="with --scaling: generate_packing's force_tol (default: its default)")
-    ap.add_argument("--threads", type=int, nargs="+", default=None,
-                    help="with --scaling: run every size with each of these numba thread counts (default: numba's)")
-    ap.add_argument("--save", default=None, metavar="DIR",
-                    help="with --scaling: write each pack to DIR/pack_<N>_<equal|normal<std>>_seed<seed>.npz")
-    ap.add_argument("--profile", type=int, default=0, metavar="N",
-                    help="where the time of one pack of N grains goes (stages, list builds, force sweeps)")
     args = ap.parse_args()
-    if args.profile:
-        run_profile(args.profile, args.std, args.seed)
-        return
     if args.scaling:
-        run_scaling(args.scaling, args.std, args.seed, args.force_tol, args.threads, args.save)
+        run_scaling(args.scaling, args.std, args.seed, args.force_tol)
         return
     if args.memory:
         run_memory(args.memory, args.std, args.seed)

@@ -14,11 +14,10 @@ fixture (tests/conftest.py), so the suite can run on other realisations.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 import pytest
 
-from poregas.packing import Box, _kernels, _kernels_fire
+from poregas.packing import Box, _kernels
 from poregas.packing.distributions import make_distribution
 from poregas.packing.generate import generate_packing
 
@@ -72,75 +71,27 @@ def test_cell_list_pairs_equal_a_brute_force_search(dim, seed):
         assert {tuple(p) for p in got} == set(zip(ii.tolist(), jj.tolist()))
 
 
-def _sweep(x, r, box, threaded):
-    """One pair-list build and force sweep of the FIRE kernels; returns the pairs, far pairs, sums and forces."""
-    n = r.size
-    kbox = Box(box).kernel_form()
-    start = np.zeros(n + 1, np.int64)
-    pi, pj, buf, far = (np.empty(20 * n, np.int64) for _ in range(4))
-    m, _ = _kernels_fire.build_rows(x, r, 0.3, *kbox, start, pi, pj, buf, threaded)
-    assert 0 < m <= pi.size
-    nf = _kernels_fire.far_pairs(start, pi, pj, _kernels_fire.run_length(n), far)
-    f, v = np.zeros_like(x), np.cos(np.arange(x.size, dtype=float)).reshape(x.shape)
-    part = np.zeros((_kernels_fire._n_blocks(n), 7))
-    runs = np.zeros((_kernels_fire.SUPERBLOCKS, 3))
-    sums = _kernels_fire._forces(x, v, r, kbox[0], kbox[1], start, pi, pj, far, nf, f, part, runs, threaded)
-    return pi[:m].copy(), pj[:m].copy(), nf, sums, f, v
-
-
 @pytest.mark.parametrize("dim", [2, 3])
-def test_threaded_force_sweep_equals_the_direct_sums_and_the_serial_bytes(dim, seed):
-    # 24,000 grains: split into 24 runs (local pairs in all three phases, far ones across the periodic x faces)
+def test_overlap_forces_and_energy_equal_the_direct_sums(dim, seed):
     rng = np.random.default_rng(seed(10 + dim))
-    n = 24_000
-    r = rng.lognormal(0.0, 0.3, n)
-    vol = (4.0 / 3.0 * np.pi * r**3).sum() if dim == 3 else (np.pi * r**2).sum()
-    box = np.full(dim, (vol / (0.85 if dim == 3 else 1.0)) ** (1.0 / dim))  # dense enough to overlap
-    x = rng.random((n, dim)) * box
-    x = x[np.argsort(x[:, 0], kind="stable")]  # slabs along x, as the generator's cell order makes them
-    pi, pj, nf, (u, nco, sov, pw, vv, ff), f, v = _sweep(x, r, box, True)
-    ref_i, ref_j = np.empty(20 * n, np.int64), np.empty(20 * n, np.int64)
-    assert _kernels.build_pairs(x, r, 0.3, *Box(box).kernel_form(), ref_i, ref_j) == pi.size
-    assert np.array_equal(pi, ref_i[: pi.size]) and np.array_equal(pj, ref_j[: pi.size])  # same list, same order
-    assert 0 < nf < pi.size // 10
-    # the direct sums over the listed pairs (the list itself is checked against brute force in test_neighbours)
-    d = x[pj] - x[pi]
-    d -= box * np.round(d / box)
-    dist = np.sqrt((d**2).sum(1))
-    ov = np.maximum(r[pi] + r[pj] - dist, 0.0)
-    push = (ov / dist)[:, None] * d
-    f_ref = np.zeros_like(x)
-    np.add.at(f_ref, pi, -push)
-    np.add.at(f_ref, pj, push)
-    assert nco == np.count_nonzero(ov) > n
+    x, r, box = _random_grains(rng, dim, 200, 0.3)
+    r = r * 1.6  # dense enough to overlap
+    box = np.maximum(box, 2.0 * (np.sort(r)[-2:].sum() + 0.3) + 0.01)
+    pi = np.empty(40 * r.size, np.int64)
+    pj = np.empty_like(pi)
+    m = _kernels.build_pairs(x, r, 0.3, *Box(box).kernel_form(), pi, pj)
+    f = np.zeros_like(x)
+    u, nco, sov = _kernels.forces(x, r, box, np.ones(dim, bool), pi, pj, m, f)
+    d, dist, sig = _reference_separations(x, r, box)
+    ov = np.triu(np.where(dist < sig, sig - dist, 0.0), 1)
+    assert nco == np.count_nonzero(ov) > 0
     assert u == pytest.approx(0.5 * (ov**2).sum(), rel=1e-12)
     assert sov == pytest.approx(ov.sum(), rel=1e-12)
-    assert np.allclose(f, f_ref, rtol=0, atol=1e-12)
-    assert (pw, vv, ff) == pytest.approx(((f * v).sum(), (v * v).sum(), (f * f).sum()), rel=1e-12)
-    serial = _sweep(x, r, box, False)
-    assert serial[3] == (u, nco, sov, pw, vv, ff) and np.array_equal(serial[4], f)  # the same bytes
-
-
-@pytest.mark.slow
-def test_a_split_pack_is_the_same_for_one_and_two_threads_and_the_serial_kernels(seed, monkeypatch):
-    # 20,000 grains: the smallest pack split into blocks and runs (about 10 s CPU each)
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("needs 2 numba threads")
-    from poregas.packing import generate as G
-
-    before = numba.get_num_threads()
-    packs = []
-    try:
-        for t in (2, 1):
-            numba.set_num_threads(t)
-            packs.append(generate_packing(_kernels_fire.SPLIT_MIN, distribution="normal", std=0.5, seed=seed(21)))
-    finally:
-        numba.set_num_threads(before)
-    monkeypatch.setattr(G.numba, "get_num_threads", lambda: 2)  # threaded kernels on whatever threads numba has
-    packs.append(generate_packing(_kernels_fire.SPLIT_MIN, distribution="normal", std=0.5, seed=seed(21)))
-    for p in packs[1:]:
-        assert np.array_equal(p.centers, packs[0].centers) and np.array_equal(p.box.lengths, packs[0].box.lengths)
-    assert packs[0].porosity <= 0.34 and packs[0].max_overlap < 1e-3
+    ov = ov + ov.T
+    with np.errstate(invalid="ignore", divide="ignore"):
+        unit = np.where(dist[..., None] > 0, d / dist[..., None], 0.0)
+    f_ref = -(ov[..., None] * unit).sum(axis=1)  # pushed away from each overlapping neighbour
+    assert np.allclose(f, f_ref, atol=1e-12)
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,5 @@
 """Numba kernels of the packing package: the minimum image of a box, the cell-list
-Verlet neighbour list and the wrap of positions into a box (the FIRE minimisation
-of the packing generator, threaded, is in :mod:`poregas.packing._kernels_fire`).
+Verlet neighbour list, harmonic soft-sphere forces and FIRE energy minimisation.
 
 Private: :mod:`poregas.packing.neighbours` (the neighbour list) and
 :mod:`poregas.packing.generate` (the packing generator) validate inputs and
@@ -9,15 +8,37 @@ document the algorithms. Every kernel works in 2D and 3D (``x`` has shape
 ``lengths`` float64[d], ``periodic`` bool[d] and, where cells are needed,
 ``origin`` float64[d]. Every separation goes through :func:`minimum_image`.
 
-Every kernel here is serial, so results are bit-for-bit the same for any number
-of numba threads (the packing generator's threaded scan of :func:`_scan` over
-fixed blocks of grains gives the same pairs in the same order as :func:`build_pairs`).
+Every kernel is serial, so results are bit-for-bit the same for any number of
+numba threads. The Verlet-list build is serial too: on this shared 2-core
+machine (load average ~9) one build of 100,000 random grains at fraction 0.64
+took 228-248 ms serial against 314-441 ms for the former two-pass threaded
+build on 1-2 threads, and ``generate_packing(20_000, seed=1)`` 17.1-17.8 s CPU /
+32-40 s wall against 24.8-26.6 s / 48-67 s with it.
+
+Energy (lengths in units of the mean radius)::
+
+    U = 1/2 * sum over overlapping pairs (r_i + r_j - |x_i - x_j|)**2
+
+so the force on a grain is the sum of its overlaps along the contact normals.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+# FIRE parameters: the values recommended by Bitzek et al. 2006, PRL 97, 170201.
+_N_MIN = 5
+_F_INC = 1.1
+_F_DEC = 0.5
+ALPHA0 = 0.1
+_F_ALPHA = 0.99
+
+# status codes of fire_minimize
+RELAXED = 0  # energy reached ~0: no overlap left (unjammed)
+JAMMED = 1  # forces balanced with overlaps left (jammed)
+MAX_STEPS = 2  # step budget exhausted
+OUTSIDE = 3  # a grain left the box along a wall axis (walls exert no force in this kernel)
 
 #: Most cells a neighbour list uses per grain (dilute systems get larger cells instead of empty ones).
 _MAX_CELLS_PER_GRAIN = 8
@@ -47,7 +68,8 @@ def max_displacement2(x, x_ref, lengths, periodic):
         for k in range(d):
             t = minimum_image(x[i, k] - x_ref[i, k], lengths[k], periodic[k])
             s += t * t
-        best = max(best, s)
+        if s > best:
+            best = s
     return best
 
 
@@ -90,12 +112,11 @@ def _cell_edge(r, skin, lengths, n, d):
 def _cell_grid(x, r, skin, lengths, periodic, origin):
     """Cell list (CSR by cell) with cells of edge >= 2 mean(r) + skin.
 
-    Returns ``(bad, nc, hc, count, order, xw, xs, rs)``: ``bad = -1`` or the
-    first grain with a non-finite coordinate or outside ``[origin, origin + L]``
-    along a wall axis (then the rest is not filled); cells per axis, cell edges,
-    cell offsets into ``order`` (grains sorted by cell), the positions relative
-    to ``origin``, wrapped along periodic axes, and ``x``, ``r`` in cell order
-    (``xs[t] = x[order[t]]``, so a cell's grains are read from contiguous memory). On a wall axis cells clamp at the
+    Returns ``(bad, nc, hc, count, order, xw)``: ``bad = -1`` or the first
+    grain with a non-finite coordinate or outside ``[origin, origin + L]`` along
+    a wall axis (then the rest is not filled); cells per axis, cell edges, cell
+    offsets into ``order`` (grains sorted by cell) and the positions relative to
+    ``origin``, wrapped along periodic axes. On a wall axis cells clamp at the
     walls (a grain on the upper wall is in the last cell). O(n + cells).
     """
     n, d = x.shape
@@ -116,7 +137,7 @@ def _cell_grid(x, r, skin, lengths, periodic, origin):
         for k in range(d):
             xi = x[i, k]
             if not np.isfinite(xi) or (not periodic[k] and (xi < origin[k] or xi > origin[k] + lengths[k])):
-                return i, nc, hc, count, order, xw, xw, r
+                return i, nc, hc, count, order, xw
             u = (xi - origin[k]) * inv[k]
             if periodic[k]:
                 u -= np.floor(u)
@@ -134,14 +155,7 @@ def _cell_grid(x, r, skin, lengths, periodic, origin):
         c = (cid[i, 0] * nc[1] + cid[i, 1]) * nc[2] + cid[i, 2]
         order[fill[c]] = i
         fill[c] += 1
-    xs = np.empty((n, d))
-    rs = np.empty(n)
-    for t in range(n):
-        j = order[t]
-        rs[t] = r[j]
-        for k in range(d):
-            xs[t, k] = x[j, k]
-    return -1, nc, hc, count, order, xw, xs, rs
+    return -1, nc, hc, count, order, xw
 
 
 @njit(cache=True)
@@ -155,7 +169,7 @@ def _wrap_cell(a, n, wrap):
 
 
 @njit(cache=True)
-def _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, xs, rs, out, o0, cap):
+def _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, out, o0, cap):
     """Half-list neighbours of grain ``i`` written to ``out[o0:]``; returns their number.
 
     A pair is found from its larger grain (ties: the smaller index), which scans
@@ -181,12 +195,12 @@ def _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, xs, rs, ou
                 q = base + _wrap_cell(c, nc[2], wc)
                 for t in range(count[q], count[q + 1]):
                     j = order[t]
-                    rj = rs[t]
+                    rj = r[j]
                     if rj > ri or (rj == ri and j <= i):
                         continue
                     s = 0.0
                     for k in range(d):
-                        dx = minimum_image(xs[t, k] - x[i, k], lengths[k], periodic[k])
+                        dx = minimum_image(x[j, k] - x[i, k], lengths[k], periodic[k])
                         s += dx * dx
                     cut = ri + rj + skin
                     if s < cut * cut:
@@ -214,17 +228,92 @@ def build_pairs(x, r, skin, lengths, periodic, origin, pi, pj):
     dense pack.
     """
     n = x.shape[0]
-    bad, nc, hc, count, order, xw, xs, rs = _cell_grid(x, r, skin, lengths, periodic, origin)
+    bad, nc, hc, count, order, xw = _cell_grid(x, r, skin, lengths, periodic, origin)
     if bad >= 0:
         return -1 - bad
     cap = pi.shape[0]
     m = 0
     for i in range(n):
-        k = _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, xs, rs, pj, m, cap)
+        k = _scan(i, x, r, xw, skin, lengths, periodic, nc, hc, count, order, pj, m, cap)
         for t in range(m, min(m + k, cap)):
             pi[t] = i
         m += k
     return m
+
+
+@njit(cache=True)
+def _forces3(x, r, lengths, periodic, pi, pj, m, f):
+    lx, ly, lz = lengths[0], lengths[1], lengths[2]
+    px, py, pz = periodic[0], periodic[1], periodic[2]
+    u = 0.0
+    nco = 0
+    sov = 0.0
+    for p in range(m):
+        i = pi[p]
+        j = pj[p]
+        dx = minimum_image(x[j, 0] - x[i, 0], lx, px)
+        dy = minimum_image(x[j, 1] - x[i, 1], ly, py)
+        dz = minimum_image(x[j, 2] - x[i, 2], lz, pz)
+        s = dx * dx + dy * dy + dz * dz
+        sig = r[i] + r[j]
+        if s < sig * sig and s > 0.0:
+            dist = np.sqrt(s)
+            ov = sig - dist
+            u += 0.5 * ov * ov
+            nco += 1
+            sov += ov
+            g = ov / dist
+            f[i, 0] -= g * dx
+            f[j, 0] += g * dx
+            f[i, 1] -= g * dy
+            f[j, 1] += g * dy
+            f[i, 2] -= g * dz
+            f[j, 2] += g * dz
+    return u, nco, sov
+
+
+@njit(cache=True)
+def _forces2(x, r, lengths, periodic, pi, pj, m, f):
+    lx, ly = lengths[0], lengths[1]
+    px, py = periodic[0], periodic[1]
+    u = 0.0
+    nco = 0
+    sov = 0.0
+    for p in range(m):
+        i = pi[p]
+        j = pj[p]
+        dx = minimum_image(x[j, 0] - x[i, 0], lx, px)
+        dy = minimum_image(x[j, 1] - x[i, 1], ly, py)
+        s = dx * dx + dy * dy
+        sig = r[i] + r[j]
+        if s < sig * sig and s > 0.0:
+            dist = np.sqrt(s)
+            ov = sig - dist
+            u += 0.5 * ov * ov
+            nco += 1
+            sov += ov
+            g = ov / dist
+            f[i, 0] -= g * dx
+            f[j, 0] += g * dx
+            f[i, 1] -= g * dy
+            f[j, 1] += g * dy
+    return u, nco, sov
+
+
+@njit(cache=True)
+def forces(x, r, lengths, periodic, pi, pj, m, f):
+    """Harmonic overlap forces of the first ``m`` listed pairs into ``f``; returns
+    (energy, number of contacts, sum of overlaps). O(n + m).
+
+    Two grains at the same point exert no force on each other (no direction).
+    """
+    n, d = x.shape
+    for i in range(n):
+        for k in range(d):
+            f[i, k] = 0.0
+    if d == 3:
+        return _forces3(x, r, lengths, periodic, pi, pj, m, f)
+    return _forces2(x, r, lengths, periodic, pi, pj, m, f)
 
 
 @njit(cache=True)
@@ -244,3 +333,137 @@ def wrap(x, lengths, periodic, origin):
                 if t >= lengths[k]:
                     t = 0.0
                 x[i, k] = t + origin[k]
+
+
+def new_pair_arrays(n: int, d: int) -> tuple[np.ndarray, np.ndarray]:
+    """Pair-list arrays sized for a dense pack (grown on demand by the caller)."""
+    cap = max(64, (12 if d == 3 else 6) * n)
+    return np.empty(cap, np.int64), np.empty(cap, np.int64)
+
+
+@njit(cache=True)
+def fire_minimize(x, v, state, r, inv_mass, lengths, periodic, origin, skin, max_steps, u_tol, f_tol, pi, pj):
+    """Minimise the overlap energy of grains ``x`` (modified in place) with FIRE.
+
+    Stops when the energy per grain falls below ``u_tol`` (RELAXED), when the
+    root-mean-square net force falls below ``f_tol`` times the mean contact
+    overlap while overlaps remain (JAMMED), or after ``max_steps`` (MAX_STEPS).
+    The Verlet list is rebuilt whenever a grain moved more than ``skin/2``.
+    ``inv_mass`` holds the inverse inertia of each grain (FIRE only needs the
+    right order of magnitude: it sets the stable time step of grains with many
+    contacts).
+
+    The FIRE state lives in ``v`` (velocities) and ``state`` = ``[dt, alpha,
+    n_positive, dt_max]``, both updated in place, so a minimisation can be run
+    in chunks of ``max_steps``: consecutive calls continue one minimisation
+    (start a new one with ``v = 0`` and ``state = [dt0, 0.1, 0, 10 dt0]``).
+    Each call starts with a fresh pair list and ends with the grains wrapped
+    into the box, so the chunk length is part of the (deterministic) result.
+    The box is in kernel form (``lengths, periodic, origin``); walls exert no
+    force here, so a grain that leaves the box along a wall axis stops the
+    call with status OUTSIDE (the generator's boxes are periodic).
+
+    Returns
+    -------
+    status, steps, energy, n_contacts, mean_overlap, n_pairs_needed
+        ``n_pairs_needed > len(pi)`` means the pair arrays were too small: the
+        call stopped early with its state saved, and the caller continues it
+        with larger arrays. With status OUTSIDE, ``n_pairs_needed`` is
+        ``-1 - i`` for the grain ``i`` that left.
+    """
+    n, d = x.shape
+    f = np.zeros((n, d))
+    x0 = x.copy()
+    m = build_pairs(x, r, skin, lengths, periodic, origin, pi, pj)
+    if m < 0:
+        return OUTSIDE, 0, 0.0, 0, 0.0, m
+    if m > pi.shape[0]:
+        return MAX_STEPS, 0, 0.0, 0, 0.0, m
+    u, nco, sov = forces(x, r, lengths, periodic, pi, pj, m, f)
+    dt = state[0]
+    alpha = state[1]
+    npos = int(state[2])
+    dtmax = state[3]
+    half2 = 0.25 * skin * skin
+    status = MAX_STEPS
+    step = 0
+    while step < max_steps:
+        if u < u_tol * n:
+            status = RELAXED
+            break
+        pw = 0.0
+        vv = 0.0
+        ff = 0.0
+        for i in range(n):
+            for k in range(d):
+                pw += f[i, k] * v[i, k]
+                vv += v[i, k] * v[i, k]
+                ff += f[i, k] * f[i, k]
+        if nco > 0 and np.sqrt(ff / n) < f_tol * sov / nco:
+            status = JAMMED
+            break
+        # FIRE: mix the velocity towards the force, adapt the time step
+        if pw > 0.0:
+            a1 = 1.0 - alpha
+            c = alpha * np.sqrt(vv / ff) if ff > 0.0 else 0.0
+            npos += 1
+            if npos > _N_MIN:
+                dt = min(dt * _F_INC, dtmax)
+                alpha *= _F_ALPHA
+        else:
+            npos = 0
+            dt *= _F_DEC
+            alpha = ALPHA0
+            a1 = 0.0
+            c = 0.0
+        # semi-implicit Euler step, tracking the largest displacement
+        moved = 0.0
+        for i in range(n):
+            s = 0.0
+            w = dt * inv_mass[i]
+            for k in range(d):
+                vk = a1 * v[i, k] + c * f[i, k] + w * f[i, k]
+                v[i, k] = vk
+                x[i, k] += dt * vk
+                t = minimum_image(x[i, k] - x0[i, k], lengths[k], periodic[k])
+                s += t * t
+            if s > moved:
+                moved = s
+        if moved > half2:  # the rule of needs_rebuild, fused into the step
+            wrap(x, lengths, periodic, origin)
+            m = build_pairs(x, r, skin, lengths, periodic, origin, pi, pj)
+            if m < 0 or m > pi.shape[0]:
+                step += 1
+                state[0] = dt
+                state[1] = alpha
+                state[2] = npos
+                return (OUTSIDE if m < 0 else MAX_STEPS), step, u, nco, 0.0, m
+            for i in range(n):
+                for k in range(d):
+                    x0[i, k] = x[i, k]
+        u, nco, sov = forces(x, r, lengths, periodic, pi, pj, m, f)
+        step += 1
+    wrap(x, lengths, periodic, origin)
+    state[0] = dt
+    state[1] = alpha
+    state[2] = npos
+    mean_ov = sov / nco if nco > 0 else 0.0
+    return status, step, u, nco, mean_ov, m
+
+
+@njit(cache=True)
+def contact_ratio_min(x, r, lengths, periodic, pi, pj, m):
+    """Smallest ``|x_i - x_j| / (r_i + r_j)`` over the first ``m`` listed pairs (1e300 if none). O(m)."""
+    n, d = x.shape
+    best = 1e300
+    for p in range(m):
+        i = pi[p]
+        j = pj[p]
+        s = 0.0
+        for k in range(d):
+            t = minimum_image(x[j, k] - x[i, k], lengths[k], periodic[k])
+            s += t * t
+        q = np.sqrt(s) / (r[i] + r[j])
+        if q < best:
+            best = q
+    return best

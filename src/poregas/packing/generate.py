@@ -80,26 +80,7 @@ uniform start): 4,818 steps against 4,941, fraction 0.6446 against 0.6453 at 10^
 A Jacobi-style threaded force sweep over a full (both-way) neighbour list, the
 form whose result does not depend on the thread count: 165 ns per grain serial
 against 97 for the half-list sweep at 10^5, 129 ns CPU and the same wall time as
-the serial half list on 2 threads under this load, so the kernels stayed serial then.
-
-Threads (:mod:`poregas.packing._kernels_fire`). Where the time went at N = 10^5
-(seed 0, one thread, the former serial kernels, load 3-5): 2,446 FIRE steps in 6
-stages, 45 s CPU; the first stage 631 steps with 111 list builds (one every 5.7
-steps) at 1.1-1.5 us per grain per build, 20 s CPU; a force sweep 0.12-0.17 us per
-grain. List builds were 40 % of the CPU, force sweeps and the FIRE update the rest.
-Every kernel is now threaded without giving up the bytes: the per-grain loops run
-over fixed blocks of 1,024 grains, the pair-list scan writes each block's pairs into
-its own slot (then copied into place: the same pairs in the same order as the serial
-build), and the force sweep scatters each pair onto both grains in three phases of
-runs of n/24 consecutive grains (the cell order makes a run a slab of the box; runs
-three apart never write the same row), the pairs whose grains are n/24 or more
-indices apart (across the periodic x faces) last and serially. The pack is the same
-bit for bit for any number of threads, and the serial compilation of the same loops
-(below 20,000 grains, or one thread) gives it too; against the former serial kernels
-it differs by the round-off of the force sums only (800 equal spheres, seed 11:
-porosity 0.356338 against 0.356340; 10^5 equal spheres, seed 0: 2,450 FIRE steps
-in stages of 631, 360, 483, 245, 318 and 413 against 631, 360, 479, 248, 318, 410,
-porosity 0.3561 in both).
+the serial half list on 2 threads under this load, so the kernels stay serial.
 
 Before issue 16:
 About half of a FIRE minimisation is spent rebuilding the Verlet list (0.85 us
@@ -187,12 +168,11 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import numba
 import numpy as np
 from tqdm.auto import tqdm
 
 from ..progress import compile_notice
-from . import _kernels_fire as KF
+from . import _kernels as K
 from .box import Box
 from .checks import (
     as_radii,
@@ -288,60 +268,47 @@ def _draw_radii(
 
 
 class _Minimiser:
-    """Runs FIRE minimisations in chunks of ``_CHUNK`` steps (for the progress bar), holding the work
-    arrays of :mod:`poregas.packing._kernels_fire` and growing them on demand.
-
-    Packs of ``_kernels_fire.SPLIT_MIN`` grains or more are split into blocks and
-    runs (see :mod:`poregas.packing._kernels_fire`), and run threaded when numba
-    has more than one thread (the same bytes on any number of threads); smaller
-    packs are one block and one run, on the serial compilation of the same loops.
-    """
+    """Runs FIRE minimisations in chunks of ``_CHUNK`` steps (for the progress bar),
+    growing the pair-list arrays on demand."""
 
     def __init__(self, n: int, dim: int) -> None:
-        self.start = np.zeros(n + 1, np.int64)
-        self._grow((12 if dim == 3 else 6) * n)
-        self.threaded = n >= KF.SPLIT_MIN and numba.get_num_threads() > 1
-        self.log: list[tuple[int, int]] = []  # (FIRE steps, list builds) of each minimisation, for profiles
+        self.pi, self.pj = K.new_pair_arrays(n, dim)
 
-    def _grow(self, needed: int, buf_needed: int = 0) -> None:
+    def _grow(self, needed: int) -> None:
         cap = int(needed * 1.25) + 64
-        self.pi, self.pj, self.far = (np.empty(cap, np.int64) for _ in range(3))
-        self.buf = np.empty(max(int(buf_needed * 1.25), cap + cap // 4) + 64, np.int64)
+        self.pi, self.pj = np.empty(cap, np.int64), np.empty(cap, np.int64)
 
     def minimise(self, x, r, inv_mass, box, max_steps, f_tol, on_steps, skin=_SKIN, u_tol=_U_TOL) -> tuple[int, float]:
         """One minimisation from rest in the periodic box of lengths ``box``; returns (status, mean overlap)."""
         lengths, periodic, origin = Box(box, periodic=True).kernel_form()
         v = np.zeros_like(x)
-        state = np.array([_DT0, KF.ALPHA0, 0.0, 10.0 * _DT0, 0.0])
+        state = np.array([_DT0, K.ALPHA0, 0.0, 10.0 * _DT0])
         done = 0
         while True:
             chunk = min(_CHUNK, max_steps - done)
-            status, steps, _u, _nco, mean_ov, m, nbuf = KF.fire_minimize(
-                x, v, state, r, inv_mass, lengths, periodic, origin, skin, chunk, u_tol, f_tol,
-                self.start, self.pi, self.pj, self.buf, self.far, self.threaded,
+            status, steps, _u, _nco, mean_ov, m = K.fire_minimize(
+                x, v, state, r, inv_mass, lengths, periodic, origin, skin, chunk, u_tol, f_tol, self.pi, self.pj
             )
             done += steps
             on_steps(steps)
-            if status == KF.OUTSIDE:  # a periodic box has no outside: only a non-finite position gets here
+            if status == K.OUTSIDE:  # a periodic box has no outside: only a non-finite position gets here
                 raise RuntimeError(f"packing: grain {-1 - m} reached a non-finite position during FIRE")
-            if m > self.pi.shape[0] or nbuf > self.buf.shape[0]:
-                self._grow(max(m, self.pi.shape[0]), nbuf)
+            if m > self.pi.shape[0]:
+                self._grow(m)
                 continue
-            if status != KF.MAX_STEPS or done >= max_steps:
-                self.log.append((done, int(state[4])))
+            if status != K.MAX_STEPS or done >= max_steps:
                 return status, mean_ov
 
     def min_contact_ratio(self, x, r, box) -> float:
         """Smallest ``d_ij / (r_i + r_j)`` over the pairs within the skin, periodic box of lengths ``box``."""
         lengths, periodic, origin = Box(box, periodic=True).kernel_form()
         while True:
-            m, nbuf = KF.build_rows(x, r, _SKIN, lengths, periodic, origin, self.start, self.pi, self.pj, self.buf,
-                                    self.threaded)
+            m = K.build_pairs(x, r, _SKIN, lengths, periodic, origin, self.pi, self.pj)
             if m < 0:
                 raise RuntimeError(f"packing: grain {-1 - m} has a non-finite position")
-            if m <= self.pi.shape[0] and nbuf <= self.buf.shape[0]:
-                return float(KF.contact_ratio_min(x, r, lengths, periodic, self.start, self.pj))
-            self._grow(max(m, self.pi.shape[0]), nbuf)
+            if m <= self.pi.shape[0]:
+                return float(K.contact_ratio_min(x, r, lengths, periodic, self.pi, self.pj, m))
+            self._grow(m)
 
 
 def _cell_order(x: np.ndarray, box: np.ndarray) -> np.ndarray:
@@ -479,7 +446,7 @@ def _walk_to_jamming(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: fl
         last_ov = mean_ov
         if stage == 0:  # the grains moved far in the first relaxation: restore memory locality
             g.resort()
-        if status == KF.RELAXED:
+        if status == K.RELAXED:
             if jammed_once:
                 break  # walked just past the jamming point: overlap-free and near-jammed
             g.grow(1.02)  # started below jamming (very wide distributions): grow
@@ -512,7 +479,7 @@ def _relax_at_fraction(g: _Grains, fire: _Minimiser, bar: _Progress, force_tol: 
                                     bar.on_steps, skin)
     g.resort()
     bar.stage(0, g.phi(), mean_ov)
-    if status != KF.RELAXED:
+    if status != K.RELAXED:
         return False
     residual = _POLISH_RESIDUAL * 2.0 * _POLISH_INFLATE * float(g.r.min())  # largest overlap left, inflated radii
     u_tol = 0.5 * residual**2 / g.r.size  # total energy below 0.5 residual^2: no single overlap above residual
@@ -672,10 +639,9 @@ def generate_packing(
     2-core machine, one thread (CPU seconds, ``benchmarks/bench_packing.py --scaling 10000 100000``):
     4.9 s for 10,000 equal spheres, 53 s for 100,000 (peak RSS 0.25 GB), 648 s for 1,000,000 (peak RSS
     0.60 GB, porosity 0.3562; CPU per grain grows as N^0.06 from 10^4), 7.9 s and 112 s for 10,000 and
-    100,000 normal (std/mean 0.5; N^0.15), with the former serial kernels. From 20,000 grains on the
-    kernels run on numba's threads (``poregas --threads``; see :mod:`poregas.packing._kernels_fire`);
-    the result is the same bit for bit for any number of threads. The work arrays add about 0.3 kB per
-    grain. The algorithm and the measured speed-ups are described in the module docstring.
+    100,000 normal (std/mean 0.5; N^0.15). All kernels are serial; the result does not depend on the
+    number of numba threads. The algorithm and the measured speed-ups are described in the
+    module docstring.
 
     Examples
     --------

@@ -21,10 +21,9 @@ periodic face has not "moved" by a box length).
   :func:`~poregas.packing._kernels.build_pairs` instead).
 * Periodic axes need ``r_1 + r_2 + skin < L / 2`` (``r_1, r_2`` the two largest
   radii), so that a pair has one image within reach; refused otherwise.
-* The build is serial: the same pairs in the same order for any number of
-  threads. (The packing generator scans the same cells threaded, block by block,
-  into the same list: :func:`poregas.packing._kernels_fire.build_rows`.) A cell's
-  grains are copied into contiguous memory before the scan.
+* The build is serial (measured faster here than a threaded two-pass build, see
+  :mod:`poregas.packing._kernels`): the same pairs in the same order for any
+  number of threads.
 * Cost: O(n) time and memory for dense packs (cells of edge ``2 mean(r) + skin``,
   enlarged in dilute systems to at most 8 cells per grain; each grain scans the
   cells within ``2 r_i + skin``, so a wide size distribution costs
