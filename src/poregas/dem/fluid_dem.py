@@ -81,6 +81,7 @@ __all__ = ["STORAGE_DRIFT", "FluidDEM", "FluidDEMResult", "FluidDEMState", "Flui
 #: fraction away from the one of the last update (the volume in the factorised matrix).
 STORAGE_DRIFT = 0.1
 
+
 class FluidDEM(SteppingModel):
     """A DEM assembly in a periodic cell with a single pore fluid in its Delaunay domains.
 
