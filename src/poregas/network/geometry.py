@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels
+from . import _kernels, _kernels_clearance
 
 #: Additive correction of Eq. 1 (Mason and Mellor 1995).
 EQ1_CORRECTION = 1.6
@@ -92,7 +92,7 @@ def throat_inscribed_circle(points: np.ndarray, radii: np.ndarray) -> tuple[np.n
     points, radii = _check(points, radii, 3, "throat_inscribed_circle")
     if points.shape[0] == 0:
         return np.zeros(0), np.zeros((0, 3)), np.zeros(0, bool)
-    return _kernels.face_max_clearance(points, radii)
+    return _kernels_clearance.face_max_clearance(points, radii)
 
 
 def pore_inscribed_sphere(
@@ -103,7 +103,7 @@ def pore_inscribed_sphere(
     ``max over P in the closed tetrahedron of min_i (|P - X_i| - r_i)``: the sphere
     tangent to all four grains when its centre is inside the cell, otherwise the
     best constrained sphere centred on a face or an edge (all critical points of
-    the clearance are enumerated exactly; see :mod:`poregas.network._kernels`).
+    the clearance are enumerated exactly; see :mod:`poregas.network._kernels_clearance`).
 
     Parameters
     ----------
@@ -148,7 +148,7 @@ def pore_inscribed_sphere(
         raise ValueError("pore_inscribed_sphere: face_bound must not contain NaN")
     if points.shape[0] == 0:
         return np.zeros(0), np.zeros((0, 3)), np.zeros(0, bool)
-    return _kernels.cell_max_clearance(points, radii, face_bound)
+    return _kernels_clearance.cell_max_clearance(points, radii, face_bound)
 
 
 def pore_inscribed_circle(points: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
