@@ -149,6 +149,7 @@ def main() -> int:
             "stiffness_ratio": 0.25, "friction": cfg.friction, "density": cfg.density, "local_damping": cfg.damping,
             "confining": cfg.confining, "load": cfg.load, "bulk_modulus": cfg.bulk_modulus,
             "viscosity": s["viscosity"], "dt": dt, "rest_steps": args.rest_steps, "steps": steps,
+            "preload": cfg.preload, "cycle_steps": args.rest_steps // 2,
             "record_every": max(1, steps // 60)}
     yd, yj = _run_yade(out, "yade", conf)
     factor = float(s["permeability_before"]) / float(yj["permeability"])

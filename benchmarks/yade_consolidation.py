@@ -18,6 +18,9 @@ the one ``TriaxialStressController`` calls vertical)::
     rest_steps     steps of the dry consolidation (all walls servo'd to ``confining``)
     steps          steps of the consolidation after the load step
     record_every   steps between two rows
+    preload        overconsolidation, as poregas's ``--preload``: after the dry consolidation the top wall is
+                   taken oedometrically (lateral walls fixed) to ``confining + preload * load`` and back to
+                   ``confining``, ``cycle_steps`` steps each (default 0: no cycle)
     permeability_factor   FlowEngine.permeabilityFactor, a uniform multiplier of YADE's throat conductances
                    (default 1: YADE's own law)
 
@@ -79,9 +82,15 @@ O.engines = [
 O.dt = cfg["dt"]
 O.run(cfg["rest_steps"], True)
 
-# YADE's permeability of the consolidated sample: steady flow between the drained top and bottom walls
+# overconsolidation: an oedometric load-unload cycle of the dry sample (lateral walls fixed from here on)
 triax.stressMask = 2
 triax.goal1 = triax.goal3 = 0.0
+if cfg.get("preload", 0.0) > 0:
+    for goal in (conf + cfg["preload"] * cfg["load"], conf):
+        triax.goal2 = -goal
+        O.run(cfg["cycle_steps"], True)
+
+# YADE's permeability of the consolidated sample: steady flow between the drained top and bottom walls
 triax.goal2 = -conf
 flow.dead = False
 flow.fluidBulkModulus = 0.0

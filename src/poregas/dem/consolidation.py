@@ -89,6 +89,10 @@ class ConsolidationConfig(LabConfig):
         Dry consolidation stress (Pa) before the load step.
     load : float
         Total-stress step on the upper wall (Pa).
+    preload : float
+        Overconsolidation: the dry sample is first loaded oedometrically to ``confining + preload * load`` and
+        unloaded to ``confining`` (>= 0; 0: no cycle), so the test's step is a reload of an overconsolidated
+        sample (overconsolidation ratio ``1 + preload * load / confining``).
     bulk_modulus : float
         Fluid K_f (Pa); default 2e7, a compressible pore fluid, so the fluid's undrained stiffening of the
         grains leaves the DEM's time step about the dry one.
@@ -120,6 +124,7 @@ class ConsolidationConfig(LabConfig):
     seed: int = 0
     confining: float = 1e5
     load: float = 2e4
+    preload: float = 2.0
     bulk_modulus: float = 2e7
     viscosity: float | None = None
     a0: float = 0.02
@@ -138,7 +143,7 @@ class ConsolidationConfig(LabConfig):
     progress: bool = False
 
     def __post_init__(self) -> None:
-        check_options(self, positive=("confining", "load", "a0", "duration"), at_least={"records": 4, "grain_steps": 1,
+        check_options(self, positive=("confining", "load", "a0", "duration"), nonneg=("preload",), at_least={"records": 4, "grain_steps": 1,
                                                                                       "throat_update_every": 0})
         _set(self, "steps", _int_at_least("steps", self.steps, self.records * self.grain_steps,
                                           " (a fluid step per record at least)"))
@@ -183,30 +188,55 @@ def consolidated_sample(config: ConsolidationConfig, pack) -> tuple[tuple, float
     box = Box(s.lengths.copy(), periodic=sim.box.periodic.copy(), origin=s.origin.copy())
     rest = DEMSimulation((s.x.copy(), sim.r.copy(), box), material, dt=dt, steps_per_record=200)
     consolidate(rest, Control(wall_stress={top: config.confining}), {f"wall_stress_{top}": config.confining})
+    if config.preload > 0:
+        peak = config.confining + config.preload * config.load
+        consolidate(rest, Control(wall_stress={top: peak}), {f"wall_stress_{top}": peak})
+        consolidate(rest, Control(wall_stress={top: config.confining}), {f"wall_stress_{top}": config.confining})
     s = rest.state
     return (s.x.copy(), rest.r.copy(), Box(s.lengths.copy(), periodic=box.periodic, origin=s.origin.copy())), dt
 
 
-def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -> tuple[float, int, tuple]:
+def top_grains(x: np.ndarray, r: np.ndarray, box) -> np.ndarray:
+    """Indices of the grains touching (overlapping) the upper wall of a walled sample (``box`` a Box or a DEM
+    state). O(N)."""
+    ax = x.shape[1] - 1
+    ids = np.flatnonzero(x[:, ax] + r > box.origin[ax] + box.lengths[ax])
+    if not len(ids):
+        raise ValueError("consolidation: no grain touches the upper wall")
+    return ids
+
+
+def level(x: np.ndarray, ids: np.ndarray, box) -> float:
+    """Mean height of grains ``ids`` above the lower wall (``box`` a Box or a DEM state). O(len(ids))."""
+    ax = x.shape[1] - 1
+    return float(x[ids, ax].mean() - box.origin[ax])
+
+
+def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -> tuple[float, int, tuple, np.ndarray]:
     """Drained constrained modulus ``M = load / strain`` of the dry sample under the test's load step.
 
     A fresh simulation of the sample first comes to rest at ``confining`` (it re-settles a little: the
-    contacts' shear history is not carried over), then takes the step and comes to rest again; the strain
-    is that of the second rest. Returns ``(M, records of 200 steps the first rest took, (x, r, box) at the
-    end)``, the coupled run repeating that first rest drained so it starts from the same state.
+    contacts' shear history is not carried over), then takes the step and comes to rest again. The strain
+    is that of the layer below the grains touching the upper wall (their mean height above the lower wall,
+    :func:`level`), as the coupled run's settlement: the upper wall's own contacts, in the drained layer,
+    take 10-20 % of the wall's settlement at 100 disks. Returns ``(M, records of 200 steps the first rest
+    took, (x, r, box) at the end, those grains)``, the coupled run repeating that first rest drained so it
+    starts from the same state.
     """
     x, r, box = grains
     ax = box.dim - 1
     top = f"{AXES[ax]}+"
     sim = DEMSimulation((x, r, box), _material(config), dt=dt, steps_per_record=200)
-    h0 = consolidate(sim, Control(wall_stress={top: config.confining}),
-                     {f"wall_stress_{top}": config.confining})[f"length_{AXES[ax]}"]
-    rest = len(sim.state.rows)
+    consolidate(sim, Control(wall_stress={top: config.confining}), {f"wall_stress_{top}": config.confining})
+    s = sim.state
+    ids = top_grains(s.x, r, s)
+    h0 = level(s.x, ids, s)
+    rest = len(s.rows)
     target = config.confining + config.load
-    h1 = consolidate(sim, Control(wall_stress={top: target}), {f"wall_stress_{top}": target})[f"length_{AXES[ax]}"]
+    consolidate(sim, Control(wall_stress={top: target}), {f"wall_stress_{top}": target})
     s = sim.state
     loaded = (s.x.copy(), r, Box(s.lengths.copy(), periodic=box.periodic.copy(), origin=s.origin.copy()))
-    return float(config.load / ((h0 - h1) / h0)), rest, loaded
+    return float(config.load / ((h0 - level(s.x, ids, s)) / h0)), rest, loaded, ids
 
 
 def sample_permeability(config: ConsolidationConfig, grains: tuple) -> tuple[float, float, float]:
@@ -249,7 +279,9 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     probe_model = FluidDEM(probe, ref, boundary_pressure={f"{AXES[ax]}+": 0.0}, pumped=True)
     probe_model.prepare()  # pumped: reports the fluid's time-step limit without refusing the dry dt
     dt_dem = min(dt, 0.9 * probe_model.dt_fluid_limit)
-    modulus, rest, loaded = constrained_modulus(config, grains, dt_dem)
+    # the fluid forces are held over a fluid step: it must stay within the fluid springs' limit too
+    grain_steps = max(1, min(config.grain_steps, int(0.9 * probe_model.dt_fluid_limit // dt_dem)))
+    modulus, rest, loaded, ids = constrained_modulus(config, grains, dt_dem)
     # the step's permeability: the geometric mean of the dry sample's before and after the step (compaction
     # closes the throats: 27 % less after a step of half the confining stress at 100 disks)
     k0, porosity, h_dr = sample_permeability(config, grains)
@@ -262,43 +294,45 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
         viscosity = config.viscosity
     cv = k / (viscosity * storage)
     t_end = config.duration * h_dr**2 / cv
-    coupled = max(config.records, int(round(t_end / (dt_dem * config.grain_steps))))
-    if coupled * config.grain_steps > 10**8:
+    coupled = max(config.records, round(t_end / (dt_dem * grain_steps)))
+    if coupled * grain_steps > 10**8:
         raise ValueError(f"--viscosity: {viscosity:g} Pa s makes T_v = {config.duration:g} take "
-                         f"{coupled * config.grain_steps:.3g} DEM steps of {dt_dem:.3g} s (more than 1e8); give a "
+                         f"{coupled * grain_steps:.3g} DEM steps of {dt_dem:.3g} s (more than 1e8); give a "
                          "smaller viscosity or leave it out (it then follows --steps)")
     fluid = lab_fluid(config, rmean, viscosity=viscosity)
     sim = DEMSimulation((x, r, box), material, dt=dt_dem)
     model = FluidDEM(sim, fluid, boundary_pressure={f"{AXES[ax]}+": 0.0}, pressure_update=config.pressure_update,
-                     grain_steps=config.grain_steps, total_stress=True,
+                     grain_steps=grain_steps, total_stress=True,
                      throat_update_every=config.throat_update_every)
     a = AXES[ax]
     # the dry rest of the modulus run, repeated with every pore drained (p = 0: no fluid force), then the step
     values = [FluidStep(Control(wall_stress={f"{a}+": config.confining}), pore_pressure=0.0,
-                        coupled_steps=200 // config.grain_steps)] * rest
+                        coupled_steps=200 // grain_steps)] * rest
     target = config.confining + config.load
     per = _record_steps(coupled, config.records, 1e-3 / config.duration)
     values += [FluidStep(Control(wall_stress={f"{a}+": target}), coupled_steps=n) for n in per]
     frames = None if config.vtk_dir is None else FluidFrames(config.vtk_dir)
-    rows = []
+    rows, levels = [], []
     for row in model.iterate(ValueSchedule(values), checkpoint=config.checkpoint_dir):
         rows.append(row)
+        levels.append(level(model.dem.state.x, ids, model.dem.state))
         if frames is not None and len(rows) >= rest:
             frames.add(model)
     res = model.conclude()
     start = rows[rest - 1]
-    height = float(start[f"length_{a}"])
+    height = levels[rest - 1]
     rows = rows[rest:]
     time = np.array([row["time"] for row in rows]) - start["time"]
-    length = np.array([row[f"length_{a}"] for row in rows])
-    settlement = height - length
+    settlement = height - np.array(levels[rest:])
     s0 = height * config.load / (modulus + config.bulk_modulus / porosity)
     s_inf = height * config.load / modulus
     u = (settlement - s0) / (s_inf - s0)
     tv = cv * time / h_dr**2
     u_t = terzaghi_degree(tv)
     window = (tv > 0.005) & (tv < 1.5)
+    wall = float(start[f"length_{a}"]) - np.array([row[f"length_{a}"] for row in rows])
     table = {"time": time, "degree_of_consolidation": u, "settlement": settlement, "strain": settlement / height,
+             "wall_settlement": wall,
              "total_stress": np.array([row[f"total_wall_stress_{a}+"] for row in rows]),
              "effective_stress": np.array([row[f"stress_{a}{a}"] for row in rows]),
              "mean_excess_pressure": np.array([row["mean_pressure"] for row in rows]),
@@ -308,7 +342,8 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     info = fluid_summary(s, len(x), s["steps"], s["seconds"], config.pressure_update)
     info.update({"dim": d, "cv_predicted": cv, "drainage_length": h_dr, "height": height, "permeability": k,
                  "permeability_before": k0, "permeability_after": k1,
-                 "constrained_modulus": modulus, "porosity": porosity, "viscosity": viscosity,
+                 "constrained_modulus": modulus, "porosity": porosity, "grain_steps": grain_steps,
+                 "wall_settlement": float(wall[-1]), "viscosity": viscosity,
                  "bulk_modulus": config.bulk_modulus, "load": config.load, "confining": config.confining,
                  "settlement_undrained": s0, "settlement_final": s_inf, "duration": t_end, "dt": dt_dem,
                  "max_u_error": float(np.max(np.abs(u - u_t)[window])) if window.any() else None,

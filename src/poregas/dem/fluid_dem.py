@@ -132,9 +132,11 @@ class FluidDEM(SteppingModel):
     Notes
     -----
     The fluid stiffens the grains by about ``K_f A^2 / V``: :meth:`prepare` refuses a
-    DEM time step above :meth:`fluid_time_step` (with water and 0.5 mm sand about 9x
-    below the dry limit in 3D). The fluid forces of a coupled step are those of the
-    previous fluid update (a one-step lag), held over its ``grain_steps`` DEM steps.
+    fluid step (``grain_steps`` DEM steps) above :meth:`fluid_time_step` (with water and 0.5 mm sand
+    about 9x below the dry limit in 3D). The fluid forces of a coupled step are those of the
+    previous fluid update (a one-step lag), held over its ``grain_steps`` DEM steps: a lagged, held
+    spring, unstable when the fluid step passes the limit (a consolidation sample of 100 disks, fluid
+    step 9x the limit, crept to 10x its drained settlement; within the limit it settles to it).
     Cost per coupled step: the DEM's, the domain geometry O(T + M), the force weights
     O(T + M) (reused with fixed grains; the throats' face topology is computed once a mesh,
     :attr:`FluidMesh.throat_faces`) and one implicit solve (LU reused with fixed grains; with
@@ -256,11 +258,12 @@ class FluidDEM(SteppingModel):
         st.wall_fluid_force = mesh.wall_force(geo.pos, p)
         self._mesh = mesh
         self.dt_fluid_limit = self.fluid_time_step(mesh, geo)
-        if self.dem.dt > self.dt_fluid_limit and not self.pumped:
+        if self.dt > self.dt_fluid_limit and not self.pumped:
             raise ValueError(
-                f"FluidDEM: the DEM time step {self.dem.dt:.3g} s is above the limit {self.dt_fluid_limit:.3g} s of "
-                f"the fluid's stiffening of the grains (0.5 sqrt(m / (K_f A^2 / V))); give DEMSimulation(dt <= "
-                f"{self.dt_fluid_limit:.3g}) or a smaller Fluid.bulk_modulus")
+                f"FluidDEM: the fluid step grain_steps * dt = {self.dt:.3g} s is above the limit "
+                f"{self.dt_fluid_limit:.3g} s of the fluid's stiffening of the grains (0.5 sqrt(m / (K_f A^2 / V)): "
+                f"the fluid forces are held over a fluid step); give grain_steps * dt <= {self.dt_fluid_limit:.3g} "
+                "or a smaller Fluid.bulk_modulus")
 
     @property
     def factorisations(self) -> int:
@@ -268,7 +271,7 @@ class FluidDEM(SteppingModel):
         return self._retired_factorisations + self.solver.factorisations
 
     def fluid_time_step(self, mesh: FluidMesh, geo: FluidGeometry) -> float:
-        """``0.5 min_i sqrt(m_i / k_f,i)``: the DEM time step the undrained fluid springs allow
+        """``0.5 min_i sqrt(m_i / k_f,i)``: the fluid step the undrained fluid springs allow
         (:func:`~poregas.dem.fluid_forces.fluid_stiffness`; stable for ``omega dt < 2``, halved for the one-step
         lag of the fluid forces and the contact springs beside them)."""
         k = fluid_stiffness(geo.pos, geo.radii, mesh.cell_grains, geo.volume, self.fluid.bulk_modulus,
