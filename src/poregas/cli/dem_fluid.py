@@ -50,7 +50,7 @@ def add_options(p: argparse.ArgumentParser) -> None:
     :class:`~poregas.dem.isochoric.IsochoricConfig`, :class:`~poregas.dem.consolidation.ConsolidationConfig`).
     """
     num = _common._number
-    integer = lambda s: _common._number(s, int)  # noqa: E731
+    integer = lambda s: _common._number(s, int)
     g = p.add_argument_group("pore fluid (uniaxial, isochoric, consolidation)")
     g.add_argument("--bulk-modulus", type=num, default=None,
                    help="fluid bulk modulus K_f, Pa (uniaxial, isochoric 2.2e9 water; consolidation 2e7)")
@@ -80,7 +80,11 @@ def add_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--bond-strength", type=num, default=None,
                    help="isochoric: tensile bond force of the tension material / r_mean^(d-1), Pa (1.2e5)")
     g.add_argument("--load", type=num, default=None, help="consolidation: total-stress step, Pa (2e4)")
-    g.add_argument("--grain-steps", type=integer, default=None, help="consolidation: DEM steps a fluid step (4)")
+    g.add_argument("--preload", type=num, default=None,
+                   help="consolidation: the dry oedometric load-unload cycle before the step, to confining + "
+                        "PRELOAD x load (2; 0: none)")
+    g.add_argument("--grain-steps", type=integer, default=None,
+                   help="consolidation: DEM steps a fluid step at most (4; fewer when the fluid's time-step limit asks)")
     g.add_argument("--throat-update-every", type=integer, default=None,
                    help="consolidation: coupled steps between updates of the conductances, force weights and "
                         "implicit factor (1: every step, the default; 0: at a remesh only, as YADE's FlowEngine)")
@@ -91,8 +95,8 @@ def add_options(p: argparse.ArgumentParser) -> None:
 
 def _config_class(test: str):
     from ..dem.consolidation import ConsolidationConfig
-    from ..dem.isochoric import IsochoricConfig
     from ..dem.inflow_outflow import InflowOutflowConfig
+    from ..dem.isochoric import IsochoricConfig
     from ..dem.uniaxial import UniaxialConfig
 
     return {"uniaxial": UniaxialConfig, "isochoric": IsochoricConfig, "consolidation": ConsolidationConfig,
