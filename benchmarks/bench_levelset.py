@@ -167,7 +167,8 @@ else:
     from poregas.levelset import run_pqs
     from poregas.levelset.geometries import finney75
     geo = finney75(dx=arg["dx"], cells=int(round(8.0 / arg["dx"])))
-    res = run_pqs(geo.psi, geo.grid, curvature_start=1.5, dkappa=0.1, max_steps=60, **geo.pqs_kwargs(),
+    ladder = dict(cycle="both", kappa_max=8.0, kappa_min=1.0) if case == "finney-cycle" else {}
+    res = run_pqs(geo.psi, geo.grid, curvature_start=1.5, dkappa=0.1, max_steps=200, **ladder, **geo.pqs_kwargs(),
                   **arg.get("options", {}))
 h = hashlib.sha256(np.ascontiguousarray(res.phi).tobytes())
 for k in ("curvature", "sw", "iterations"):
@@ -180,6 +181,7 @@ print(json.dumps({"src": poregas.__file__, "wall": time.perf_counter() - t0, "cp
                   "entry": res.entry_curvature, "sw_end": float(res.curve["sw"][-1]), "steps": int(res.n_steps),
                   "iterations": int(np.sum(res.curve["iterations"])), "sha": h.hexdigest()[:16], "layer": layer,
                   "sw": [float(v) for v in res.curve["sw"]], "curvature": [float(v) for v in res.curve["curvature"]],
+                  "step_iterations": [int(v) for v in res.curve["iterations"]],
                   "events": [[float(k), e] for k, e in zip(res.curve["curvature"], res.curve["event"]) if e]}))
 """
 
@@ -208,10 +210,10 @@ def bench_compare(old_src: str, finney_dx: float, options: dict, cases: list[str
 
     new_src = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
     runs = {"disks10": ("disks", {"start": 10.0}), "disks2": ("disks", {"start": 2.0}),
-            "finney": ("finney", {"dx": finney_dx})}
+            "finney": ("finney", {"dx": finney_dx}), "finney-cycle": ("finney-cycle", {"dx": finney_dx})}
     for name in cases:
         case, arg = runs[name]
-        new_arg = dict(arg, options=options) if case == "finney" and options else arg
+        new_arg = dict(arg, options=options) if case.startswith("finney") and options else arg
         load0 = os.getloadavg()[0]
         with ThreadPoolExecutor(2) as pool:
             old, new = pool.map(_run_case, (old_src, new_src), (case, case), (arg, new_arg))
@@ -221,12 +223,16 @@ def bench_compare(old_src: str, finney_dx: float, options: dict, cases: list[str
             print(f"    {label}: entry {r['entry']:.2f}, Sw end {r['sw_end']:.4f}, {r['steps']} steps, "
                   f"{r['iterations']} iterations, {r['cpu']:.1f} s CPU ({1e3 * r['cpu'] / max(r['iterations'], 1):.2f} "
                   f"ms an iteration), {r['wall']:.1f} s wall [{r['sha']}]; events {_events(r)}")
-        common = min(len(old["sw"]), len(new["sw"]))
-        same_k = old["curvature"][:common] == new["curvature"][:common]
-        dsw = max((abs(a - b) for a, b in zip(old["sw"][:common], new["sw"][:common])), default=0.0)
+        for label, r in (("old", old), ("new", new)):
+            print(f"    {label} iterations a step: " + " ".join(f"{k:.2f}:{n}" for k, n in
+                                                            zip(r["curvature"], r.get("step_iterations", []))))
+        old_sw = {(round(k, 9), i > 0 and old["curvature"][i - 1] > k): s
+                  for i, (k, s) in enumerate(zip(old["curvature"], old["sw"]))}
+        pairs = [(old_sw[key], s) for i, (k, s) in enumerate(zip(new["curvature"], new["sw"]))
+                 if (key := (round(k, 9), i > 0 and new["curvature"][i - 1] > k)) in old_sw]
+        dsw = max((abs(a - b) for a, b in pairs), default=0.0)
         print(f"    same bytes: {old['sha'] == new['sha']}; same events: {old['events'] == new['events']}; "
-              f"largest Sw difference over the {common} common steps: {dsw:.4f}"
-              f"{'' if same_k else ' (different curvature ladders)'}; iterations new / old "
+              f"largest Sw difference over the {len(pairs)} rungs both ran: {dsw:.4f}; iterations new / old "
               f"{new['iterations'] / max(old['iterations'], 1):.3f}", flush=True)
 
 
@@ -448,7 +454,7 @@ def main() -> None:
     ap.add_argument("--profile-start", type=float, default=1.5)
     ap.add_argument("--pqs-option", action="append", default=[], metavar="KEY=VALUE", type=_pqs_option,
                     help="a PQS parameter for the current code's Fig. 13 run of --compare (repeatable)")
-    ap.add_argument("--compare-cases", nargs="+", choices=["disks10", "disks2", "finney"],
+    ap.add_argument("--compare-cases", nargs="+", choices=["disks10", "disks2", "finney", "finney-cycle"],
                     default=["disks10", "disks2", "finney"])
     args = ap.parse_args()
     print(f"bench_levelset ({_load()})")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -12,7 +13,7 @@ _TOL = 1e-12
 class LadderPosition(Protocol):
     """What the ladder reads of a run to choose the next curvature."""
 
-    state: object  # with .kappa, .phase, .breakthrough
+    state: object  # with .kappa, .phase, .breakthrough, .rows
 
     def nw_connected_inside(self) -> bool:
         """Is non-wetting phase connected to its source left inside the sample?"""
@@ -35,12 +36,17 @@ class CurvatureLadder:
         Imbibition ends below this curvature, or when the connected non-wetting
         phase has left the sample.
     cycle : {"drainage", "imbibition", "both"}
+    max_stride : int
+        Most rungs one step may climb (1: every rung). See :meth:`stride`.
+    jump_sw : float
+        The Sw change of an event (:class:`~poregas.levelset.state.PQSParams`).
 
     Notes
     -----
     :meth:`next` gives ``(kappa, phase)`` for the next step, ``(None, "drainage")``
     for the Eq. 3 step, or None when the ladder is over; rungs are float sums
-    ``kappa + dkappa`` of the previous curvature, so a resumed run repeats them.
+    ``kappa + m dkappa`` of the previous curvature (``m`` the stride, read from the
+    rows), so a resumed run repeats them.
 
     Examples
     --------
@@ -55,8 +61,12 @@ class CurvatureLadder:
     kappa_max: float | None = None
     kappa_min: float = 0.0
     cycle: str = "drainage"
+    max_stride: int = 1
+    jump_sw: float = 0.02
 
     def __post_init__(self) -> None:
+        if int(self.max_stride) != self.max_stride or self.max_stride < 1:
+            raise ValueError(f"PQS: max_stride must be an integer >= 1, got {self.max_stride}")
         if not self.dkappa > 0:
             raise ValueError(f"PQS: dkappa must be > 0, got {self.dkappa}")
         if self.cycle not in ("drainage", "imbibition", "both"):
@@ -85,13 +95,37 @@ class CurvatureLadder:
             over = (self.kappa_max is not None and st.kappa + self.dkappa > self.kappa_max + _TOL) or (
                 self.kappa_max is None and st.breakthrough)
             if not over:
-                return st.kappa + self.dkappa, "drainage"
+                m = self.stride(st, "drainage")
+                if self.kappa_max is not None:
+                    m = max(1, min(m, math.floor((self.kappa_max + _TOL - st.kappa) / self.dkappa)))
+                return st.kappa + m * self.dkappa, "drainage"
             if self.cycle != "both":
                 return None
-        nxt = st.kappa - self.dkappa
-        if nxt < self.kappa_min - _TOL or not run.nw_connected_inside():
+        if st.kappa - self.dkappa < self.kappa_min - _TOL or not run.nw_connected_inside():
             return None
-        return nxt, "imbibition"
+        m = max(1, min(self.stride(st, "imbibition"), math.floor((st.kappa - self.kappa_min + _TOL) / self.dkappa)))
+        return st.kappa - m * self.dkappa, "imbibition"
+
+    def stride(self, state, phase: str) -> int:
+        """Rungs the next ``phase`` step after ``state.rows`` climbs: 1 after an event or a phase change, twice the last step's
+        stride (at most ``max_stride``) after a step that changed Sw by at most ``jump_sw / 2``, else the same.
+
+        A step of more than one rung is kept only when it is quiet (:func:`quiet_step`); otherwise
+        :class:`~poregas.levelset.PQSSimulation` redoes it as one rung, so every event lands on the rung the
+        fixed ladder gives it.
+        """
+        if self.max_stride == 1:
+            return 1
+        rows = state.rows
+        if len(rows) < 2 or rows[-1]["cycle"] != phase or rows[-2]["cycle"] != phase:
+            return 1
+        last, prev = rows[-1], rows[-2]
+        if last["event"]:
+            return 1
+        m = max(1, round(abs(last["curvature"] - prev["curvature"]) / self.dkappa))
+        if abs(last["sw"] - prev["sw"]) <= 0.5 * self.jump_sw:
+            m *= 2
+        return min(m, self.max_stride)
 
     def total(self, cap: int | None = None) -> int | None:
         """Number of rungs when the ladder is finite (at most ``cap``), else None (it ends at breakthrough).

@@ -214,10 +214,12 @@ class PQSSimulation(SteppingModel):
             if not (self.seed & (psi < 0)).any():
                 raise ValueError("PQS: nw_seed_mask has no cell in pore space")
         self.solid = Solid(psi, grid, p, self.seed)
-        self.ladder = CurvatureLadder(p.curvature_start, self.dkappa, p.kappa_max, p.kappa_min, p.cycle)
+        self.ladder = CurvatureLadder(p.curvature_start, self.dkappa, p.kappa_max, p.kappa_min, p.cycle,
+                                      p.max_stride, p.jump_sw)
         self.state: PQSState | None = None
         self.work: Workspace | None = None
         self.kept: dict[int, np.ndarray] = {}
+        self.work_iterations = 0
 
     @property
     def psi(self) -> np.ndarray:
@@ -272,9 +274,32 @@ class PQSSimulation(SteppingModel):
     def step(self, value: tuple[float | None, str]) -> dict:
         """Run one curvature step ``(kappa, phase)`` of the ladder to steady state; return its row.
 
-        ``kappa = None`` is the Eq. 3 step from the initial interface.
+        ``kappa = None`` is the Eq. 3 step from the initial interface. A step of
+        more than one rung (``max_stride > 1``) that is not quiet
+        (:func:`quiet_step`) is undone and run as one rung instead; the row's
+        iterations count both.
         """
         kappa, phase = value
+        st, p = self.state, self.params
+        wasted = 0
+        if kappa is not None and st.kappa is not None and abs(kappa - st.kappa) > 1.5 * self.dkappa:
+            saved = (st.phi.copy(), st.trap_kappa.copy(), st.breakthrough, st.entry_curvature, st.kappa, st.phase)
+            row = self._relax_at(kappa, phase, give_up=p.jump_sw * self.solid.pore_volume)
+            if row is not None and quiet_step(row, st.rows[-1], saved[1], st.trap_kappa, p.jump_sw):
+                return self._keep(row)
+            wasted = self.work_iterations
+            st.phi, st.trap_kappa, st.breakthrough, st.entry_curvature, st.kappa, st.phase = saved
+            kappa = st.kappa + (self.dkappa if phase == "drainage" else -self.dkappa)
+        row = self._relax_at(kappa, phase)
+        row["iterations"] += wasted
+        return self._keep(row)
+
+    def _relax_at(self, kappa: float | None, phase: str, give_up: float = np.inf) -> dict | None:
+        """Relax the state at ``kappa`` (None: the Eq. 3 step) in ``phase``; the row, not yet kept.
+
+        None when the step gave up (:func:`~poregas.levelset.relax.relax`'s ``give_up``, in cells);
+        :attr:`work_iterations` holds its iterations either way.
+        """
         st, p = self.state, self.params
         st.phase = phase
         if kappa is None:
@@ -282,9 +307,16 @@ class PQSSimulation(SteppingModel):
             iters, conv, a = relax(self.work, st, self.solid, p, eq3[0], compressible=eq3)
             kappa = a / p.b
         else:
-            iters, conv, _ = relax(self.work, st, self.solid, p, p.b * kappa)
+            iters, conv, _ = relax(self.work, st, self.solid, p, p.b * kappa, give_up=give_up)
+        self.work_iterations = iters
+        if self.work.gave_up:
+            return None
         st.kappa = float(kappa)
-        row = self._measure(iters, conv)
+        return self._measure(iters, conv)
+
+    def _keep(self, row: dict) -> dict:
+        """Append ``row`` to the curve and keep the snapshot it asks for."""
+        st = self.state
         st.rows.append(row)
         s = row["step"]
         if self.snapshot_every and s % self.snapshot_every == 0:
@@ -398,6 +430,18 @@ class PQSSimulation(SteppingModel):
                 "area_fluid_fluid": ff, "area_fluid_solid": fs, "components_w": n_w,
                 "components_nw": n_n, "event": "+".join(events), "cycle": st.phase,
                 "iterations": int(iters), "converged": bool(converged)}
+
+
+def quiet_step(row: dict, prev: dict, trap_before: np.ndarray, trap_after: np.ndarray, jump_sw: float) -> bool:
+    """Is a step of several rungs as good as the rungs one by one: no event, Sw within ``jump_sw`` of the
+    previous row and no water newly trapped (trapped water keeps the curvature it was cut off at)?
+
+    In drainage Sw falls rung by rung, so a total change within ``jump_sw`` holds no Haines jump of a rung.
+    Cost: one pass over ``trap_kappa``.
+    """
+    if row["event"] or abs(row["sw"] - prev["sw"]) > jump_sw:
+        return False
+    return bool(np.array_equal(np.isinf(trap_before), np.isinf(trap_after)))
 
 
 def run_pqs(psi: np.ndarray, grid: Grid, *, max_steps: int | None = None, **kwargs) -> PQSResult:

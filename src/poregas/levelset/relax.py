@@ -19,6 +19,7 @@ from .grid import as3d
 from .measures import connected_to, label_phase, region_volume
 from .reinit import BandScratch, reinit_with_band
 from .state import PQSParams, PQSState
+from .steady import SteadyTest
 
 
 @dataclass
@@ -41,6 +42,7 @@ class Workspace:
     counts: tuple[int, int] = (0, 0)
     kappa_now: float = 0.0
     last_a: float = field(default=float("nan"))
+    gave_up: bool = False
 
 
 def start_workspace(state: PQSState, solid: Solid, params: PQSParams, *, fresh: bool) -> Workspace:
@@ -146,14 +148,18 @@ def compressible_model(state: PQSState, solid: Solid, params: PQSParams) -> tupl
 
 
 def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: float,
-          compressible: tuple[float, float, float] | None = None) -> tuple[int, bool, float]:
+          compressible: tuple[float, float, float] | None = None, give_up: float = np.inf) -> tuple[int, bool, float]:
     """Evolve Eq. 2 at pressure ``a`` (or Eq. 3 with ``compressible = (a0, K, Vm)``) until steady.
 
-    Steady: for two windows of ``params.window`` iterations in a row the change of
-    the non-wetting volume over the window plus the change still to come (the
-    geometric series of the shrinking changes) is below ``sw_tol`` of the pore
-    volume, and the trapped set has not changed. Updates ``state.phi`` (and
-    ``state.trap_kappa``) in place.
+    Steady (:class:`~poregas.levelset.steady.SteadyTest`): for two windows of
+    ``params.window`` iterations in a row, the zero level set has moved by less
+    than ``creep_tol`` cells net since the start of one of the last three
+    windows, no cell has changed sign and the non-wetting volume has changed by
+    less than ``sw_tol`` of the pore volume since then; and the trapped set has
+    not changed. Updates ``state.phi`` (and
+    ``state.trap_kappa``) in place. With a finite ``give_up`` the step stops
+    early (``ws.gave_up``, not converged) once the non-wetting volume has
+    changed by more than ``give_up`` cells or the trapped set has changed.
 
     Returns
     -------
@@ -174,9 +180,10 @@ def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: fl
     update_trapping(ws, state, solid)
     rebuild_band(ws, state, solid, p, full=True)  # a step depends on phi alone: resumed runs repeat it exactly
     chunk = p.reinit_every if compressible is None else max(1, p.reinit_every // 4)
-    ref_vol = region_volume(state.phi, dx)
-    last_settled = False
-    last_dv = np.nan
+    test = SteadyTest(p.creep_tol, p.sw_tol * solid.pore_volume)
+    cells0 = region_volume(state.phi, dx) / dx**solid.grid.dim
+    test.start(state.phi, ws.band, cells0)
+    ws.gave_up = False
     since_check = iters = windows = 0
     work = np.empty(0)
     kcap = curvature_cap(solid)
@@ -200,25 +207,23 @@ def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: fl
         if since_check < p.window:
             continue
         windows += 1
-        # steady: the Sw change over the window plus what is still to come (geometric series of the
-        # shrinking changes) is below sw_tol, twice in a row (grid-pinned contact lines creep in bursts)
-        vol = region_volume(state.phi, dx)
-        dv = (vol - ref_vol) / dx**solid.grid.dim  # cells, as pore_volume
-        ratio = dv / last_dv if last_dv != 0.0 else 0.0
-        to_come = 0.0 if ratio <= 0.0 else (abs(dv) * ratio / (1.0 - ratio) if ratio < 1.0 else np.inf)
-        settled = dv == 0.0 or abs(dv) + to_come < p.sw_tol * solid.pore_volume
-        steady = settled and last_settled
-        last_settled = settled
-        last_dv = dv
-        ref_vol = vol
-        if steady or windows % 5 == 0:
+        since_check = 0
+        cells = region_volume(state.phi, dx) / dx**solid.grid.dim
+        steady = test.steady(state.phi, ws.band, cells, dx)
+        if abs(cells - cells0) > give_up:
+            ws.gave_up = True
+            return iters, False, a
+        if steady or windows % 5 == 0 or np.isfinite(give_up):
             if update_trapping(ws, state, solid):
+                if np.isfinite(give_up):
+                    ws.gave_up = True
+                    return iters, False, a
                 rebuild_band(ws, state, solid, p)
+                test.passed = 0
                 steady = False
             if steady:
                 ws.last_a = a
                 return iters, True, a
-        since_check = 0
     update_trapping(ws, state, solid)
     ws.last_a = a
     return iters, False, a

@@ -31,11 +31,13 @@ class PQSParams:
     band: float = 5.0
     inlet_depth: float = 3.0
     sw_tol: float = 1e-4
+    creep_tol: float = 0.01
     window: int = 60
     reinit_every: int = 30
     max_iter: int = 40000
     cfl: float = 1.2
     jump_sw: float = 0.02
+    max_stride: int = 1
 
 
 @dataclass
