@@ -18,9 +18,21 @@ by default (each code's own choices): the time step (poregas ``0.2 sqrt(m/k)``, 
 the arm YADE's torques use too), the servo's wall stiffness (poregas's
 ``Control(gain=0.75, memory=0.8)``, ``poregas.dem.triaxial.WALL_SERVO``, is YADE's
 ``TriaxialStressController`` rule with the stiffness summed every step rather than
-every tenth) and the start of the axial loading (YADE's ``strainDamping`` 0.99 brings
-the walls to speed in about 100 steps, poregas at once). ``--matched`` runs YADE on
-poregas's choice of all four (``--same-dt`` the time step alone).
+every tenth), the start of the axial loading (YADE's ``strainDamping`` 0.99 brings
+the walls to speed in about 100 steps, poregas at once) and the cap on a servo wall's
+demanded speed (YADE ``max_vel`` 1 m/s, poregas 1e-3 mean radii per step times the gain;
+both cap the demand and then add the memory of the last move). ``--matched`` runs YADE on
+poregas's choice of all five (``--same-dt`` the time step alone).
+
+The servo's cap decides where the consolidation ends: a wall sample consolidated without
+friction never stops creeping (its grains slide into denser arrangements at constant
+stress: porosity 0.40894 -> 0.40877 over 2,000 steps at 1,000 spheres, in both codes), so
+the first check where the unbalanced force is below 0.01 sets how long it creeps before the
+loading. poregas capped the sum of demand and memory (its walls closed at most at the cap,
+YADE's at up to 3.75 times its own): its unbalanced force fell more slowly (0.013 against
+0.008 after 400 steps on the seed-1 pack), its consolidation ended later on 8 of 9 packs
+(2,500 steps against YADE's 400 on seed 1, the creep in between), and its samples peaked
+later and dilated more. With YADE's order both end together (400 / 400, 2,450 / 2,400).
 
 The comparison (:data:`TARGET`, :data:`ENSEMBLE_SE`): the peak deviator stress per pack,
 and, over the packs of ``--seeds``, the means of the volumetric strain at the peak
@@ -147,27 +159,33 @@ def poregas_side(pack_file: Path, args) -> tuple[dict, dict]:
     return curve, s
 
 
-def yade_model(args) -> dict:
+def yade_model(args, ps: dict) -> dict:
     """YADE's options that differ from poregas's model: its own (default) or, with ``--matched``, poregas's.
 
     poregas takes a contact's relative velocity at lever arms ``r - overlap/2`` (YADE's
     ``avoidGranularRatcheting`` takes the radii), sums the servo's wall stiffness every
-    step (YADE every tenth) and moves the axial walls at full speed from the first step
-    (YADE's ``strainDamping`` 0.99 reaches it in about 100 steps).
+    step (YADE every tenth), moves the axial walls at full speed from the first step
+    (YADE's ``strainDamping`` 0.99 reaches it in about 100 steps) and caps a servo wall's
+    demanded speed at ``ps["wall_speed_cap"]`` (1e-3 mean radii per step; YADE's ``max_vel``
+    1 m/s before its gain 0.75, so ``max_vel = cap / gain`` is poregas's cap; YADE scales it
+    by ``3 L_axis / (Lx + Ly + Lz)``, 0.98-1.02 on these samples). ``ps``: poregas's summary.
     """
     if args.matched:
-        return {"avoid_ratcheting": False, "stiffness_update_interval": 1, "strain_damping": 0.0}
-    return {"avoid_ratcheting": True, "stiffness_update_interval": 10, "strain_damping": 0.99}
+        return {"avoid_ratcheting": False, "stiffness_update_interval": 1, "strain_damping": 0.0,
+                "max_vel": ps["wall_speed_cap"] / ps["servo_gain"]}
+    return {"avoid_ratcheting": True, "stiffness_update_interval": 10, "strain_damping": 0.99, "max_vel": 1.0}
 
 
-def yade_side(pack_file: Path, args, rate: float, dt: float | None, out: Path) -> tuple[dict, dict]:
-    """YADE's triaxial on the pack file: (curve, summary), with the poregas summary's derived keys."""
+def yade_side(pack_file: Path, args, rate: float, ps: dict, out: Path) -> tuple[dict, dict]:
+    """YADE's triaxial on the pack file: (curve, summary), with the poregas summary's derived keys (``ps``: poregas's
+    summary on the same pack, whose dt and servo cap ``--same-dt`` / ``--matched`` give YADE)."""
+    dt = ps["dt"] if args.same_dt else None
     t = time.perf_counter()
     res = yade_triaxial(pack_file, confining=args.confining, strain_rate=rate, axial_strain_end=args.axial_strain,
                         young=args.young, stiffness_ratio=args.stiffness_ratio, friction=args.friction,
                         density=args.density, local_damping=args.damping, wall_friction=args.wall_friction, dt=dt,
                         dt_safety=args.yade_dt_safety, record_every=args.yade_record_every, rattler_below=3,
-                        consolidation_friction=args.consolidation_friction, **yade_model(args),
+                        consolidation_friction=args.consolidation_friction, **yade_model(args, ps),
                         out_dir=out, timeout=args.timeout)
     from poregas.dem.triaxial import peak
 
@@ -236,7 +254,7 @@ def round_off_spread(pack, args, rate: float, folder: Path, ps: dict, ys: dict) 
         sub.mkdir(exist_ok=True)
         f = write_yade_packing(sub / "pack.xyzr", perturbed(pack, k))
         _, p = poregas_side(f, args)
-        _, y = yade_side(f, args, rate, p["dt"] if args.same_dt else None, sub)
+        _, y = yade_side(f, args, rate, p, sub)
         runs["poregas"].append({key: p[key] for key in PEAK_KEYS})
         runs["yade"].append({key: y[key] for key in PEAK_KEYS})
     out = {"runs": runs}
@@ -359,19 +377,22 @@ def reanalyse(seed: int, out: Path) -> dict:
 def compare_one(seed: int, args, out: Path) -> dict:
     from poregas.dem.job import TriaxialConfig
     from poregas.io import write_csv, write_json
-    from poregas.packing import generate_packing
+    from poregas.packing import generate_packing, read_packing
 
     folder = out / f"seed{seed}"
     folder.mkdir(parents=True, exist_ok=True)
-    pack = generate_packing(args.n, dim=3, mean_radius=args.mean_radius, seed=seed)
-    if args.sample == "dense":
-        pack = dense_sample(pack, args)
+    if args.packs is not None:  # the very packs of an earlier run: old and new code on the same grains
+        pack = read_packing(Path(args.packs) / f"seed{seed}" / "pack.xyzr")
+    else:
+        pack = generate_packing(args.n, dim=3, mean_radius=args.mean_radius, seed=seed)
+        if args.sample == "dense":
+            pack = dense_sample(pack, args)
     pack_file = write_yade_packing(folder / "pack.xyzr", pack)
     rate = TriaxialConfig(confining=args.confining, density=args.density, strain_rate=args.strain_rate).rate_for(
         2.0 * float(pack.mean_radius))
     pc, ps = poregas_side(pack_file, args)
     write_csv(folder / "poregas_triaxial.csv", pc)
-    yc, ys = yade_side(pack_file, args, rate, ps["dt"] if args.same_dt else None, folder)
+    yc, ys = yade_side(pack_file, args, rate, ps, folder)
     print(f"\nseed {seed}: {pack.n} spheres ({args.sample} sample), confining {args.confining:g} Pa, friction {args.friction}, "
           f"strain rate {rate:.4g} 1/s, damping {args.damping}")
     diffs, curves = compare_peaks(pc, ps, yc, ys)
@@ -419,6 +440,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--perturbed", type=int, default=0,
                     help="also run both codes on this many copies of each pack moved by 1e-12 of its coordinates "
                          "(round-off): the spread of each code's own peak (default 0)")
+    ap.add_argument("--packs", default=None,
+                    help="read each seed's pack from DIR/seed<k>/pack.xyzr (an earlier run's --out) instead of "
+                         "making it: the same grains for old and new code")
     ap.add_argument("--timeout", type=float, default=3600.0, help="seconds allowed for one YADE run")
     ap.add_argument("--out", default="dem_vs_yade", help="output folder")
     ap.add_argument("--reanalyse", action="store_true",

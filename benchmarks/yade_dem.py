@@ -138,8 +138,8 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
                   dt_safety: float = 0.5, dt: float | None = None, stress_tol: float = 0.01,
                   unbalanced_tol: float = 0.01, record_every: int = 200, rattler_below: int = 3,
                   consolidation_friction: float | None = None, avoid_ratcheting: bool = True,
-                  stiffness_update_interval: int = 10, strain_damping: float = 0.99,
-                  out_dir: str | os.PathLike | None = None, timeout: float | None = None) -> YadeTriaxial:
+                  stiffness_update_interval: int = 10, strain_damping: float = 0.99, check_every: int = 100,
+                  consolidation_steps: int | None = None, max_vel: float = 1.0, out_dir: str | os.PathLike | None = None, timeout: float | None = None) -> YadeTriaxial:
     """The triaxial test of ``yade_triaxial.py`` on a packing file, one thread (see that script for the model).
 
     Parameters
@@ -172,6 +172,14 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
         ``r - overlap/2`` as poregas), the steps between two sums of the servo's wall
         stiffness (10, YADE's default; poregas: 1) and the smoothing of the axial wall
         speed (0.99; poregas: 0, the speed at once).
+    check_every, consolidation_steps : int
+        Steps between two checks of the consolidation criterion (100); or consolidate for
+        exactly ``consolidation_steps`` (None: until the criterion holds).
+    max_vel : float
+        ``TriaxialStressController.max_vel`` (m/s, YADE's default 1): the cap on a servo
+        wall's demanded move per step over dt (times ``3 L_axis / (Lx + Ly + Lz)``),
+        before its memory adds 0.8 of the last move; poregas's ``max_wall_velocity``
+        is the same cap times the gain 0.75.
     out_dir : path-like, optional
         Where ``yade_triaxial.csv`` and ``yade_summary.json`` go (default a
         temporary folder, removed).
@@ -200,7 +208,9 @@ def yade_triaxial(packing_file: str | os.PathLike, *, confining: float, strain_r
         "dt_safety": dt_safety, "dt": dt, "stress_tol": stress_tol, "unbalanced_tol": unbalanced_tol,
         "record_every": int(record_every), "rattler_below": int(rattler_below),
         "avoid_ratcheting": bool(avoid_ratcheting), "stiffness_update_interval": int(stiffness_update_interval),
-        "strain_damping": float(strain_damping),
+        "strain_damping": float(strain_damping), "check_every": int(check_every),
+        "consolidation_steps": None if consolidation_steps is None else int(consolidation_steps),
+        "max_vel": float(max_vel),
     }
     try:
         summary = run_yade(TRIAXIAL_SCRIPT, config, threads=1, timeout=timeout)

@@ -33,6 +33,12 @@ Run by YADE, not by Python (``benchmarks/yade_dem.py`` does it for you)::
     strain_damping    TriaxialStressController.strainDamping of the axial walls
                       (default 0.99: full speed after about 100 steps; 0: at once,
                       as poregas)
+    max_vel           TriaxialStressController.max_vel (m/s; YADE's default 1): its cap on a
+                      servo wall's demanded move per step, max_vel dt times 3 L_axis / (Lx + Ly +
+                      Lz), before the memory 0.8 adds the last move
+    check_every       steps between two checks of the consolidation criterion (100)
+    consolidation_steps   consolidate for exactly this many steps instead (the criterion
+                      is not checked; null: until it is met)
 
 The model is the one poregas's DEM implements (its brief and YADE's manual):
 
@@ -53,8 +59,9 @@ The model is the one poregas's DEM implements (its brief and YADE's manual):
   0.99 by default: the full speed after about 100 steps).
 
 Phases: isotropic consolidation (all walls servo'd to ``confining``) until every wall
-stress is within ``stress_tol`` and the unbalanced force is below ``unbalanced_tol``,
-then loading along ``axial_axis`` at constant ``strain_rate`` with the lateral walls
+stress is within ``stress_tol`` and the unbalanced force is below ``unbalanced_tol``
+at a check (every ``check_every`` steps; the summary's ``consolidation.log`` holds each
+check), or for ``consolidation_steps``, then loading along ``axial_axis`` at constant ``strain_rate`` with the lateral walls
 servo'd to ``confining``. Strains are engineering strains from the start of loading
 (compression positive): ``axial = (L0 - L) / L0``, ``volumetric = (V0 - V) / V0``
 (dilation negative), from the inner wall faces. Stresses are wall forces over the
@@ -101,9 +108,11 @@ def checked_config(path):
         "avoid_ratcheting": True,
         "stiffness_update_interval": 10,
         "strain_damping": 0.99,
+        "consolidation_steps": None,
+        "max_vel": 1.0,
     }
     cfg = read_config(path, defaults)
-    for k in ("young", "stiffness_ratio", "density", "confining", "strain_rate", "axial_strain_end"):
+    for k in ("young", "stiffness_ratio", "density", "confining", "strain_rate", "axial_strain_end", "max_vel"):
         if not (isinstance(cfg.get(k), (int, float)) and cfg[k] > 0):
             raise SystemExit(f"yade_triaxial: {k} must be a number > 0, got {cfg.get(k)!r}")
     if not (0 <= cfg["friction"] and 0 <= cfg["wall_friction"] and 0 <= cfg["local_damping"] < 1):
@@ -111,6 +120,11 @@ def checked_config(path):
     if not (isinstance(cfg["stiffness_update_interval"], int) and cfg["stiffness_update_interval"] >= 1):
         raise SystemExit(f"yade_triaxial: stiffness_update_interval must be an integer >= 1, "
                          f"got {cfg['stiffness_update_interval']!r}")
+    if not (isinstance(cfg["check_every"], int) and cfg["check_every"] >= 1):
+        raise SystemExit(f"yade_triaxial: check_every must be an integer >= 1, got {cfg['check_every']!r}")
+    n_iso = cfg["consolidation_steps"]
+    if n_iso is not None and not (isinstance(n_iso, int) and n_iso >= 1):
+        raise SystemExit(f"yade_triaxial: consolidation_steps must be an integer >= 1 or null, got {n_iso!r}")
     if not 0 <= cfg["strain_damping"] < 1:
         raise SystemExit(f"yade_triaxial: strain_damping must be in [0, 1), got {cfg['strain_damping']!r}")
     return cfg
@@ -142,7 +156,7 @@ n_grains = len(grain_ids)
 triax = TriaxialStressController(
     thickness=thickness, stressMask=7, internalCompaction=False,
     goal1=-S0, goal2=-S0, goal3=-S0, computeStressStrainInterval=1,
-    stiffnessUpdateInterval=int(cfg["stiffness_update_interval"]),
+    stiffnessUpdateInterval=int(cfg["stiffness_update_interval"]), max_vel=float(cfg["max_vel"]),
     wall_left_id=wall_ids[0], wall_right_id=wall_ids[1], wall_bottom_id=wall_ids[2],
     wall_top_id=wall_ids[3], wall_back_id=wall_ids[4], wall_front_id=wall_ids[5], label="triax",
 )
@@ -190,21 +204,29 @@ def coordination():
     return sum(kept) / len(kept) if kept else 0.0
 
 
-# ---- isotropic consolidation
+# ---- isotropic consolidation: until the criterion holds at a check, or for consolidation_steps
 t0 = time.perf_counter()
 iso_steps = 0
+grain_volume = sum(4 / 3 * math.pi * r**3 for _, r in spheres)
+iso_log = {"step": [], "max_stress_error": [], "unbalanced_force": [], "porosity": []}
 while True:
-    O.run(cfg["check_every"], True)
-    iso_steps += cfg["check_every"]
-    s, _ = wall_stresses()
-    if max(abs(v - S0) for v in s) < cfg["stress_tol"] * S0 and utils.unbalancedForce() < cfg["unbalanced_tol"]:
+    n_iso = cfg["consolidation_steps"]
+    O.run(cfg["check_every"] if n_iso is None else min(cfg["check_every"], n_iso - iso_steps), True)
+    iso_steps = O.iter
+    s, L = wall_stresses()
+    err = max(abs(v - S0) for v in s) / S0
+    unbalanced = utils.unbalancedForce()
+    for key, value in (("step", iso_steps), ("max_stress_error", err), ("unbalanced_force", unbalanced),
+                       ("porosity", 1 - grain_volume / (L[0] * L[1] * L[2]))):
+        iso_log[key].append(value)
+    if (n_iso is None and err < cfg["stress_tol"] and unbalanced < cfg["unbalanced_tol"]) or iso_steps == n_iso:
         break
     if iso_steps > cfg["max_steps"]:
         raise SystemExit(f"yade_triaxial: consolidation did not converge in {iso_steps} steps (wall stresses {s})")
 iso_seconds = time.perf_counter() - t0
 _, L0 = wall_stresses()
 V0 = L0[0] * L0[1] * L0[2]
-iso_state = {"porosity": 1 - sum(4 / 3 * math.pi * r**3 for _, r in spheres) / V0, "lengths": L0, "steps": iso_steps}
+iso_state = {"porosity": 1 - grain_volume / V0, "lengths": L0, "steps": iso_steps, "log": iso_log}
 
 # ---- the friction of the test (Ip2_FrictMat_FrictMat_FrictPhys takes the lower of the two materials' angles)
 O.materials[grain_mat].frictionAngle = math.atan(cfg["friction"])

@@ -293,18 +293,18 @@ def _cell_servo(pint, pflt, r, mp, vol, d, periodic, cmode, ctarget, crate, sp, 
             mod += kn * dist * dist * nk * nk * nk * nk
         sig /= vol
         mod = max(mod / vol, wall_stiffness(mp[E_], rmean, d) * 4.0 * rmean * rmean / vol)
-        rate = alpha * (ctarget[k] - sig) / (mod * dt)
-        if sp[3] != 0.0:
+        rate = min(max(alpha * (ctarget[k] - sig) / (mod * dt), -rate_max), rate_max)
+        if sp[3] != 0.0:  # as the walls: the demand capped, then the memory added
             rate += sp[3] * crate[k]
-        crate[k] = min(max(rate, -rate_max), rate_max)
+        crate[k] = rate
 
 
 @njit(cache=True)
 def _wall_servo(wfn, r, mp, d, periodic, wmode, wtarget, wpos, wvel, wforce, wstiff, lengths, sp, dt, rmean):
     """Wall force sums (grain order) and the next inward velocity of each servo wall.
 
-    ``sp = (gain, speed cap, strain-rate cap, memory)``: PFC's servo plus ``memory`` times the last velocity
-    (YADE's TriaxialStressController with memory 0.8; :mod:`poregas.dem.control`).
+    ``sp = (gain, speed cap, strain-rate cap, memory)``: PFC's servo capped, plus ``memory`` times the last
+    velocity (YADE's TriaxialStressController with memory 0.8; :mod:`poregas.dem.control`).
     """
     n = wfn.shape[0]
     for k in range(d):
@@ -327,10 +327,10 @@ def _wall_servo(wfn, r, mp, d, periodic, wmode, wtarget, wpos, wvel, wforce, wst
             wstiff[k, s] = ktot
             if wmode[k, s] == 2:
                 kk = max(ktot, wall_stiffness(mp[E_], rmean, d))
-                u = sp[0] * area * (wtarget[k, s] - ftot / area) / (kk * dt)
-                if sp[3] != 0.0:
+                u = min(max(sp[0] * area * (wtarget[k, s] - ftot / area) / (kk * dt), -sp[1]), sp[1])
+                if sp[3] != 0.0:  # YADE's order: the demand capped, then the memory of the last velocity added
                     u += sp[3] * wvel[k, s]
-                wvel[k, s] = min(max(u, -sp[1]), sp[1])
+                wvel[k, s] = u
 
 
 @njit(cache=True)

@@ -20,9 +20,12 @@ strains at ``rate = gain (sigma_target - sigma_kk) / (M_k dt)`` with
 stress approaches its target without overshoot in the quasi-static limit.
 
 ``memory`` (default 0: the plain rule above) adds that fraction of the last
-step's servo velocity (rate) to the new one, ``u_k = gain A (sigma_target -
-sigma) / (K dt) + memory u_(k-1)``: YADE's ``TriaxialStressController`` (its
-``stressDamping`` 0.25 and fixed 0.8, i.e. ``gain = 0.75, memory = 0.8``). A wall
+step's servo velocity (rate) to the new, capped one, ``u_k = min(gain A (sigma_target -
+sigma) / (K dt), cap) + memory u_(k-1)``: YADE's ``TriaxialStressController`` (its
+``stressDamping`` 0.25 and fixed 0.8, i.e. ``gain = 0.75, memory = 0.8``; YADE caps
+its demand before the memory too, so a wall closing on a sample reaches
+``cap / (1 - memory)``: capping the sum instead made poregas's walls close 5 times
+slower, its consolidation end later than YADE's on the same pack). A wall
 that must keep moving at ``u`` (a lateral wall of a dilating sample) lags its
 target by a stress error ``(1 - memory) u K dt / (gain A)``: with YADE's values
 7.5 times smaller than the default rule's (gain 0.5, memory 0). In the
@@ -93,9 +96,11 @@ class Control:
     gain : float
         Servo relaxation factor in (0, 1].
     max_wall_velocity : float, optional
-        Cap on a servo wall's speed (m/s); default: 1e-3 mean radii per time step.
+        Cap on a servo wall's demanded speed (m/s), before ``memory`` adds to it;
+        default: 1e-3 mean radii per time step.
     max_strain_rate : float, optional
-        Cap on a servo axis's strain rate (1/s); default: 1e-4 per time step.
+        Cap on a servo axis's demanded strain rate (1/s), before ``memory``; default:
+        1e-4 per time step.
     memory : float
         Fraction in [0, 1) of the last servo velocity (strain rate) kept in the next
         (0: the plain PFC rule; YADE's TriaxialStressController: 0.8 with ``gain`` 0.75).

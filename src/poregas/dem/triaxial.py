@@ -545,7 +545,7 @@ def run_triaxial(pack: Packing, config, *, steps_per_record: int | None = None) 
         "wall_friction": material.friction if config.wall_friction is None else config.wall_friction,
         "consolidation_friction": config.friction if schedule.consolidation_friction is None
         else schedule.consolidation_friction, "servo_gain": schedule.servo["gain"],
-        "servo_memory": schedule.servo["memory"],
+        "servo_memory": schedule.servo["memory"], "wall_speed_cap": schedule.wall_speed_cap,
         "packing": config.packing, "mean_radius": float(sample.mean_radius),
         "residual_fraction": RESIDUAL_FRACTION,
     }
