@@ -71,7 +71,12 @@ def test_a_dem_time_step_above_the_fluid_limit_is_refused(seed):
     x, r, box = disks(6, 8, seed(24), gap=0.02, jitter=0.005)
     sim = DEMSimulation((x, r, box), Material(young=1e8, local_damping=0.2), dt=4e-6)
     m = FluidDEM(sim, Fluid(bulk_modulus=100 * K_F, a0=2e-5, conductance="lubrication"))
-    with pytest.raises(ValueError, match=r"FluidDEM: the DEM time step .* give DEMSimulation\(dt <="):
+    with pytest.raises(ValueError, match=r"FluidDEM: the fluid step grain_steps \* dt = 4e-06 s is above the limit"):
+        m.step(0)
+    # the fluid forces are held over a fluid step: at K_F the DEM step is within the limit, three of them are not
+    sim = DEMSimulation((x, r, box), Material(young=1e8, local_damping=0.2), dt=4e-6)
+    m = FluidDEM(sim, Fluid(bulk_modulus=K_F, a0=2e-5, conductance="lubrication"), grain_steps=3)
+    with pytest.raises(ValueError, match=r"FluidDEM: the fluid step grain_steps \* dt = 1.2e-05 s is above the limit"):
         m.step(0)
 
 

@@ -3,14 +3,23 @@
 The sample: a periodic pack walled on its last axis (y in 2D, z in 3D; the
 lateral axes stay periodic, :func:`poregas.dem.fluid_lab.walled_sample`),
 consolidated dry to ``confining`` (servo on the upper wall and the lateral
-cell), then held laterally (oedometric: the lateral length is fixed). The
+cell), then held laterally (oedometric: the lateral length is fixed) and
+overconsolidated as a lab sample is: taken dry to ``confining + preload *
+load`` and back to ``confining``, so that the test's step is a reload (a
+first loading rearranges the grains, plastic and path-dependent; on the
+reload a slow dry ramp and the sudden step give the same modulus to 0.5 % at
+100 disks, Terzaghi's elastic skeleton). The
 fluid domains are closed against the walls (:mod:`poregas.dem.fluid_mesh`);
 the upper wall is drained (its domains held at 0), the lower one
 impermeable. At time 0 the TOTAL stress on the upper wall steps from
 ``confining`` to ``confining + load`` (a servo on contacts plus the fluid's
 push on the wall, :class:`poregas.dem.fluid_dem.FluidDEM` ``total_stress``)
 and is held; the excess pore pressure the step raises drains out through the
-top while the sample settles.
+top while the sample settles. The settlement is that of the grains touching
+the upper wall (their mean height above the lower wall): the wall's own
+contacts lie in the drained layer and settle at once, 10-20 % of the wall's
+settlement at 100 disks (the lab's bedding error; the wall's settlement is
+the table's ``wall_settlement``).
 
 Terzaghi's 1D theory with a compressible fluid and incompressible grains:
 the excess pressure obeys ``du/dt = c_v d2u/dz2`` with
@@ -29,9 +38,19 @@ measured INDEPENDENTLY of the transient on the same consolidated sample:
 ``k`` by steady-flow solves between the two walls (both drained,
 :func:`poregas.dem.fluid_network.permeability`) on the dry sample before and
 after the step (their geometric mean: compaction closes throats), ``M`` by the
-same load step on the dry sample (``load / strain`` once at rest), ``n`` from
+same load step on the dry sample (``load / strain`` once at rest, the strain of the same grains), ``n`` from
 the pore volumes, and ``H_dr`` is the distance from the drained layer (the domains on
 the upper wall) to the impermeable wall.
+
+The fluid forces on the grains are held over a fluid step (``grain_steps``
+DEM steps), a lagged spring of stiffness about ``K_f A^2 / V``: the fluid
+step is kept within :meth:`~poregas.dem.fluid_dem.FluidDEM.fluid_time_step`
+(``grain_steps`` lowered to fit; at the default ``bulk_modulus`` it is 1).
+Beyond it the grains jiggle and the sample creeps on (100 disks with a fluid
+step 9x the limit settled 2-10x its drained settlement). The first
+``T_v`` after the step is inertial: the load crosses the sample as a damped
+wave (a period ``4 H / sqrt((M + K_f / n) / (rho_s (1 - n)))``, the summary's
+``wave_period``, about 300 DEM steps at 100 disks), so Terzaghi's curve is followed once that is short against ``t``.
 """
 
 from __future__ import annotations
@@ -107,7 +126,7 @@ class ConsolidationConfig(LabConfig):
     records : int
         Records, spaced logarithmically in time from ``T_v = 1e-3`` (>= 4).
     grain_steps : int
-        DEM steps per fluid step.
+        DEM steps per fluid step at most: fewer when the fluid step would pass the fluid's time-step limit.
     throat_update_every : int
         Coupled steps between evaluations of the throats' conductances, the fluid-force weights and the
         implicit factor (:class:`~poregas.dem.fluid_dem.FluidDEM`; 1: every step, 0: at a remesh only).
@@ -172,8 +191,9 @@ def _material(config: ConsolidationConfig) -> Material:
 
 
 def consolidated_sample(config: ConsolidationConfig, pack) -> tuple[tuple, float]:
-    """The walled sample consolidated dry to ``confining`` and let come to rest with its lateral length held:
-    ``((x, r, box), dt)``. Cost: two DEM rests."""
+    """The walled sample consolidated dry to ``confining`` and let come to rest with its lateral length held,
+    then (``preload > 0``) loaded oedometrically to ``confining + preload * load`` and unloaded to ``confining``:
+    ``((x, r, box), dt)``. Cost: two DEM rests, two more with the preload."""
     d = pack.dim
     ax = d - 1
     sample = walled_sample(pack, ax)
@@ -345,7 +365,9 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
                  "constrained_modulus": modulus, "porosity": porosity, "grain_steps": grain_steps,
                  "wall_settlement": float(wall[-1]), "viscosity": viscosity,
                  "bulk_modulus": config.bulk_modulus, "load": config.load, "confining": config.confining,
-                 "settlement_undrained": s0, "settlement_final": s_inf, "duration": t_end, "dt": dt_dem,
+                 "settlement_undrained": s0, "settlement_final": s_inf,
+                 "wave_period": 4.0 * height / math.sqrt((modulus + config.bulk_modulus / porosity)
+                                                         / (config.density * (1.0 - porosity))), "duration": t_end, "dt": dt_dem,
                  "max_u_error": float(np.max(np.abs(u - u_t)[window])) if window.any() else None,
                  "remeshes": s["remeshes"], "factorisations": s["factorisations"],
                  "config": config_record(config)})
