@@ -242,13 +242,14 @@ def build_pairs(x, r, skin, lengths, periodic, origin, pi, pj):
 
 
 @njit(cache=True)
-def _forces3(x, r, lengths, periodic, pi, pj, m, f):
+def _forces3(x, r, lengths, periodic, pi, pj, p0, p1, f):
+    """Forces of the pairs ``p0..p1 - 1`` added into ``f``; returns (energy, contacts, sum of overlaps)."""
     lx, ly, lz = lengths[0], lengths[1], lengths[2]
     px, py, pz = periodic[0], periodic[1], periodic[2]
     u = 0.0
     nco = 0
     sov = 0.0
-    for p in range(m):
+    for p in range(p0, p1):
         i = pi[p]
         j = pj[p]
         dx = minimum_image(x[j, 0] - x[i, 0], lx, px)
@@ -273,13 +274,14 @@ def _forces3(x, r, lengths, periodic, pi, pj, m, f):
 
 
 @njit(cache=True)
-def _forces2(x, r, lengths, periodic, pi, pj, m, f):
+def _forces2(x, r, lengths, periodic, pi, pj, p0, p1, f):
+    """Forces of the pairs ``p0..p1 - 1`` added into ``f``; returns (energy, contacts, sum of overlaps)."""
     lx, ly = lengths[0], lengths[1]
     px, py = periodic[0], periodic[1]
     u = 0.0
     nco = 0
     sov = 0.0
-    for p in range(m):
+    for p in range(p0, p1):
         i = pi[p]
         j = pj[p]
         dx = minimum_image(x[j, 0] - x[i, 0], lx, px)
@@ -312,8 +314,8 @@ def forces(x, r, lengths, periodic, pi, pj, m, f):
         for k in range(d):
             f[i, k] = 0.0
     if d == 3:
-        return _forces3(x, r, lengths, periodic, pi, pj, m, f)
-    return _forces2(x, r, lengths, periodic, pi, pj, m, f)
+        return _forces3(x, r, lengths, periodic, pi, pj, 0, m, f)
+    return _forces2(x, r, lengths, periodic, pi, pj, 0, m, f)
 
 
 @njit(cache=True)

@@ -173,6 +173,7 @@ from tqdm.auto import tqdm
 
 from ..progress import compile_notice
 from . import _kernels as K
+from . import _kernels_fire as KF
 from .box import Box
 from .checks import (
     as_radii,
@@ -268,11 +269,14 @@ def _draw_radii(
 
 
 class _Minimiser:
-    """Runs FIRE minimisations in chunks of ``_CHUNK`` steps (for the progress bar),
-    growing the pair-list arrays on demand."""
+    """Runs FIRE minimisations in chunks of ``_CHUNK`` steps (for the progress bar), growing the pair-list
+    arrays and the build's scratch on demand: the threaded kernels of :mod:`._kernels_fire` from
+    ``KF.SPLIT_FROM`` grains on, the serial ones (the same bytes, no thread wake-ups) below."""
 
     def __init__(self, n: int, dim: int) -> None:
         self.pi, self.pj = K.new_pair_arrays(n, dim)
+        self.threaded = n >= KF.SPLIT_FROM
+        self.scratch, self.counts, self.fb = KF.workspace(n, dim) if self.threaded else (None, None, None)
 
     def _grow(self, needed: int) -> None:
         cap = int(needed * 1.25) + 64
@@ -286,13 +290,18 @@ class _Minimiser:
         done = 0
         while True:
             chunk = min(_CHUNK, max_steps - done)
-            status, steps, _u, _nco, mean_ov, m = K.fire_minimize(
-                x, v, state, r, inv_mass, lengths, periodic, origin, skin, chunk, u_tol, f_tol, self.pi, self.pj
-            )
+            args = (x, v, state, r, inv_mass, lengths, periodic, origin, skin, chunk, u_tol, f_tol, self.pi, self.pj)
+            if self.threaded:
+                status, steps, _u, _nco, mean_ov, m = KF.fire_minimize(*args, self.scratch, self.counts, self.fb)
+            else:
+                status, steps, _u, _nco, mean_ov, m = K.fire_minimize(*args)
             done += steps
             on_steps(steps)
             if status == K.OUTSIDE:  # a periodic box has no outside: only a non-finite position gets here
                 raise RuntimeError(f"packing: grain {-1 - m} reached a non-finite position during FIRE")
+            if m < -1:
+                self.scratch = KF.grow_scratch(x.shape[0], -2 - m)
+                continue
             if m > self.pi.shape[0]:
                 self._grow(m)
                 continue
