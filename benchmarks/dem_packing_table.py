@@ -7,7 +7,7 @@ grains and seed: ``generate_packing(method="dem", friction=mu)``, then the
 periodic network and quasi-static drainage (``drain(net, sources=3)``) for the
 threshold curvature C = kappa R_avg. One numba thread by default.
 
-    NUMBA_NUM_THREADS=1 NUMBA_THREADING_LAYER=omp python benchmarks/dem_packing_table.py [--n 500] [--seeds 1 2]
+    NUMBA_NUM_THREADS=1 NUMBA_THREADING_LAYER=omp python benchmarks/dem_packing_table.py [--n 500] [--seeds 1 2] [--mu 0]
 
 Prints a Markdown table (one row per pack and seed, then the means): the packing's
 wall seconds and CPU seconds (``time.process_time``, all threads of this process),
@@ -67,6 +67,8 @@ def main() -> None:
     ap.add_argument("--min-sorting", type=float, default=0.0, help="only Table 1 rows of at least this S0")
     ap.add_argument("--packs", type=int, nargs="+", default=None,
                     help="only these Table 1 packs (numbers as in poregas.packing.TABLE1, e.g. 52 56)")
+    ap.add_argument("--mu", type=float, nargs="+", default=None,
+                    help="only these friction coefficients of the DEM rows (default: all; the jam row is kept)")
     args = ap.parse_args()
     import numba
 
@@ -75,6 +77,7 @@ def main() -> None:
     print("| pack | method | mu | porosity | coordination | drainage threshold C | seconds (packing) | CPU seconds |")
     print("|---|---|---|---|---|---|---|---|")
     for name, dist, mean_radius, mus in _cases(not args.skip_equal, args.min_sorting, args.packs):
+        mus = [m for m in mus if args.mu is None or m in args.mu]
         for method, mu in [("jam", None)] + [("dem", m) for m in mus]:
             vals = []
             for seed in args.seeds:
