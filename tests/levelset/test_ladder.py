@@ -64,3 +64,31 @@ def test_bad_ladders_are_refused_by_name(kw, word):
     args = dict(start=3.0, dkappa=0.5, kappa_max=None, kappa_min=0.0, cycle="drainage") | kw
     with pytest.raises(ValueError, match=word):
         CurvatureLadder(**args)
+
+
+def _rows(*steps, phase="drainage"):
+    """Rows ``(curvature, sw, event)`` of finished steps."""
+    return [{"curvature": k, "sw": s, "event": e, "cycle": phase} for k, s, e in steps]
+
+
+def test_the_stride_doubles_after_quiet_steps_up_to_its_cap_and_falls_to_one_after_an_event():
+    ladder = CurvatureLadder(1.0, 0.1, 3.0, 0.5, "both", max_stride=4, jump_sw=0.02)
+    state = SimpleNamespace(kappa=1.1, phase="drainage", breakthrough=False, rows=_rows((1.0, 0.9, ""), (1.1, 0.899, "")))
+    assert ladder.stride(state, "drainage") == 2
+    state.rows = _rows((1.1, 0.9, ""), (1.3, 0.895, ""))
+    assert ladder.stride(state, "drainage") == 4
+    state.rows = _rows((1.3, 0.9, ""), (1.7, 0.899, ""))
+    assert ladder.stride(state, "drainage") == 4                       # the cap
+    state.rows = _rows((1.3, 0.9, ""), (1.5, 0.885, ""))                # 0.015 > jump_sw / 2: the stride stays
+    assert ladder.stride(state, "drainage") == 2
+    state.rows = _rows((1.3, 0.9, ""), (1.4, 0.85, "haines"))
+    assert ladder.stride(state, "drainage") == 1
+    assert ladder.stride(state, "imbibition") == 1                      # a phase change starts at one rung
+    # the stride never climbs past kappa_max: from 2.8 in strides of 4 the next rung is 3.0
+    state.kappa, state.rows = 2.8, _rows((2.4, 0.5, ""), (2.8, 0.5, ""))
+    assert ladder.next(SimpleNamespace(state=state, nw_connected_inside=lambda: True), 5)[0] == pytest.approx(3.0)
+
+
+def test_max_stride_must_be_a_positive_integer():
+    with pytest.raises(ValueError, match="max_stride must be an integer >= 1"):
+        CurvatureLadder(1.0, 0.1, max_stride=0)
