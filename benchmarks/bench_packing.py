@@ -12,7 +12,8 @@ Run::
     python benchmarks/bench_packing.py --only 1000000 [--std 0.3]   # one large pack: wall, CPU, peak RSS
     python benchmarks/bench_packing.py --memory 10000 [--std 0.5]    # peak memory per grain (the refusal's basis)
     python benchmarks/bench_packing.py --porosity                    # packs at prescribed porosities, 2,000 grains
-    python benchmarks/bench_packing.py --scaling 10000 100000 1000000 [--std 0.5]  # cost per grain against N
+    python benchmarks/bench_packing.py --scaling 10000 100000 1000000 [--std 0.5] [--threads 1 2] [--save DIR]
+        # cost per grain against N, CPU and wall, one and two threads (speed-up), packs saved as .npz
 
 Wall-clock and CPU (process) time are both printed: on a shared machine the CPU
 time is the fairer figure. numba compilation (cached afterwards) is excluded by a
@@ -79,43 +80,62 @@ def run_only(n: int, std: float, seed: int) -> None:
           f"max overlap {pack.max_overlap:.1e}, peak RSS {peak_rss_gb():.2f} GB", flush=True)
 
 
-def _scaling_row(n: int, std: float, seed: int, force_tol: float | None) -> dict:
-    """One pack in this process: wall and CPU seconds, peak RSS, porosity, largest overlap."""
+def _scaling_row(n: int, std: float, seed: int, force_tol: float | None, save: str | None) -> dict:
+    """One pack in this process: wall and CPU seconds, peak RSS, porosity, largest overlap (and the pack saved)."""
+    import os
+
     import numba
+
+    from poregas.packing import write_packing
 
     kw = {"distribution": "normal", "std": std} if std > 0 else {}
     if force_tol is not None:
         kw["force_tol"] = force_tol
-    generate_packing(300, seed=0, **kw)  # numba warm-up
+    generate_packing(300, seed=0, **kw)  # numba warm-up (serial kernels)
+    generate_packing(20_000, seed=0, **kw)  # and the threaded ones
+    load = os.getloadavg()[0]
     t, c = time.perf_counter(), time.process_time()
     pack = generate_packing(n, seed=seed, **kw)
     wall, cpu = time.perf_counter() - t, time.process_time() - c
+    if save:
+        os.makedirs(save, exist_ok=True)
+        name = f"pack_{n}_{'normal' + str(std) if std > 0 else 'equal'}_seed{seed}.npz"
+        write_packing(pack, os.path.join(save, name))
     return {"n": n, "std": std, "wall": wall, "cpu": cpu, "rss": peak_rss_gb(), "porosity": pack.porosity,
-                "overlap": pack.max_overlap, "threads": numba.get_num_threads(), "layer": numba.threading_layer()}
+                "overlap": pack.max_overlap, "threads": numba.get_num_threads(), "layer": numba.threading_layer(),
+                "load": [load, os.getloadavg()[0]]}
 
 
-def run_scaling(sizes: list[int], std: float, seed: int, force_tol: float | None) -> None:
-    """Each size in a fresh process (peak RSS is per process); cost per grain and its log-log slope."""
+def run_scaling(sizes: list[int], std: float, seed: int, force_tol: float | None, threads: list[int],
+                save: str | None) -> None:
+    """Each size and thread count in a fresh process (peak RSS is per process); cost per grain and its log-log slope
+    for each thread count; with several thread counts the speed-up (wall of the first / wall of each)."""
     import json
     import os
     import subprocess
     import sys
 
-    rows = []
+    rows = {t: [] for t in threads}
     for n in sizes:
-        code = (f"import json, sys; sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r}); "
-                f"import bench_packing as b; print(json.dumps(b._scaling_row({n}, {std}, {seed}, {force_tol})))")
-        out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
-        rows.append(json.loads(out.strip().splitlines()[-1]))
-        r = rows[-1]
-        print(f"N {n:8d} {'normal std/mean ' + str(std) if std > 0 else 'equal spheres'}: {r['wall']:8.1f} s wall "
-              f"{r['cpu']:8.1f} s CPU  {r['cpu'] / n * 1e6:6.1f} us CPU per grain  peak RSS {r['rss']:.2f} GB  "
-              f"porosity {r['porosity']:.4f}  max overlap {r['overlap']:.1e} R  "
-              f"({r['threads']} threads, {r['layer']}, load {os.getloadavg()[0]:.1f})", flush=True)
-    if len(rows) > 1:
-        n = np.log([r["n"] for r in rows])
-        slope = np.polyfit(n, np.log([r["cpu"] / r["n"] for r in rows]), 1)[0]
-        print(f"log-log slope of CPU per grain against N: {slope:.2f} (0 = linear cost)")
+        for nt in threads:
+            code = (f"import json, sys; sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r}); "
+                    f"import bench_packing as b; "
+                    f"print(json.dumps(b._scaling_row({n}, {std}, {seed}, {force_tol}, {save!r})))")
+            env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
+            out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
+                                 env=env).stdout
+            r = json.loads(out.strip().splitlines()[-1])
+            rows[nt].append(r)
+            speed = f"  speed-up {rows[threads[0]][-1]['wall'] / r['wall']:.2f}x" if nt != threads[0] else ""
+            print(f"N {n:8d} {'normal std/mean ' + str(std) if std > 0 else 'equal spheres'}: {r['threads']} threads "
+                  f"({r['layer']}): {r['cpu']:8.1f} s CPU {r['wall']:8.1f} s wall  {r['cpu'] / n * 1e6:6.1f} us CPU "
+                  f"per grain  peak RSS {r['rss']:.2f} GB  porosity {r['porosity']:.4f}  max overlap "
+                  f"{r['overlap']:.1e} R  load {r['load'][0]:.1f} -> {r['load'][1]:.1f}{speed}", flush=True)
+    for nt in threads:
+        if len(rows[nt]) > 1:
+            n = np.log([r["n"] for r in rows[nt]])
+            slope = np.polyfit(n, np.log([r["cpu"] / r["n"] for r in rows[nt]]), 1)[0]
+            print(f"{nt} threads: log-log slope of CPU per grain against N: {slope:.2f} (0 = linear cost)")
 
 
 def run_memory(n: int, std: float, seed: int) -> None:
@@ -171,9 +191,13 @@ def main() -> None:
                          "max overlap, CPU per grain and its log-log slope")
     ap.add_argument("--force-tol", type=float, default=None,
                     help="with --scaling: generate_packing's force_tol (default: its default)")
+    ap.add_argument("--threads", type=int, nargs="+", default=[1], metavar="T",
+                    help="with --scaling: numba thread counts, each size run at each (default 1)")
+    ap.add_argument("--save", default=None, metavar="DIR",
+                    help="with --scaling: write each pack to DIR/pack_<N>_<grains>_seed<S>.npz")
     args = ap.parse_args()
     if args.scaling:
-        run_scaling(args.scaling, args.std, args.seed, args.force_tol)
+        run_scaling(args.scaling, args.std, args.seed, args.force_tol, args.threads, args.save)
         return
     if args.memory:
         run_memory(args.memory, args.std, args.seed)
