@@ -266,12 +266,19 @@ FIGURE_CASES = {
     "finney-bt": ["--geometry", "finney75"],
     "finney-cycle": ["--geometry", "finney75", "--cycle", "both", "--kappa-max", "8"],
 }
+FIGURE_CASES |= {f"{name}-stride": [*args, "--max-stride", "8"] for name, args in list(FIGURE_CASES.items())}
 
 
 def _run_figure(src: str, case: str, threads: int, out: str) -> dict:
-    """One README command in a fresh process with ``src`` first on the path: timings and its summary."""
+    """One README command in a fresh process with ``src`` first on the path: timings and its summary.
+
+    The old code runs a ``-stride`` case without ``--max-stride`` (it has no such option): the fixed ladder.
+    """
     env = dict(os.environ, PYTHONPATH=src)
-    argv = ["--threads", str(threads), "pqs", *FIGURE_CASES[case], "--no-vtk", "--quiet", "--out", out]
+    args = FIGURE_CASES[case]
+    if case.endswith("-stride") and not os.path.exists(os.path.join(src, "poregas", "levelset", "steady.py")):
+        args = args[:-2]
+    argv = ["--threads", str(threads), "pqs", *args, "--no-vtk", "--quiet", "--out", out]
     load0 = os.getloadavg()[0]
     res = subprocess.run([sys.executable, "-c", _FIGURE, *argv], check=False, env=env, capture_output=True,
                          text=True)

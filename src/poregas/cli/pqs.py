@@ -104,9 +104,15 @@ def register(sub) -> None:
     n.add_argument("--outlet", default=None, help="wetting outlet face (default x+)")
     n.add_argument("--open-faces", action="store_true", help="all faces open to flow (Fig. 14); finney75 default")
     n.add_argument("--sw-tol", type=_common.positive_float, default=1e-4,
-                   help="steady state: Sw changes by less than this over a --window, counting what is still to come "
-                        "(default 1e-4)")
+                   help="steady state: Sw changes by less than this, net since the start of one of the last three "
+                        "--windows (default 1e-4)")
     n.add_argument("--window", type=_common.positive_int, default=60, help="iterations between steady-state checks (default 60)")
+    n.add_argument("--creep-tol", type=_common.positive_float,
+                   help="steady state: the interface moves by less than this many cells net over that lag, no cell "
+                        "changes sign, for two windows in a row (default 0.01)")
+    n.add_argument("--max-stride", type=_common.positive_int,
+                   help="adaptive curvature steps: up to this many --dkappa rungs a step where Sw barely changes; a "
+                        "step with an event, a trapping or an Sw change over 0.02 is redone as one rung (default 1)")
     n.add_argument("--snapshot-every", type=_common.positive_int, help="keep phi every N steps (default 1 in 2D, 5 in 3D)")
     n.add_argument("--no-vtk", action="store_true", help="do not write .vti snapshots (nor their phi.pvd series)")
     n.add_argument("--method", choices=("pqs", "morphological"), default="pqs",

@@ -45,7 +45,7 @@ OPTION_USERS = {
 
 #: Options of a PQS run (ladder, faces, snapshots) that ``--throats`` does not use (its ladders are per throat).
 RUN_OPTIONS = ("dkappa", "curvature_start", "kappa_max", "kappa_min", "inlet", "outlet", "open_faces",
-               "snapshot_every", "warm_start", "warm_fraction")
+               "snapshot_every", "warm_start", "warm_fraction", "max_stride")
 
 
 def check_option_users(options: Mapping[str, Any]) -> None:
@@ -133,6 +133,8 @@ class PQSConfig:
     open_faces: bool = False
     sw_tol: float = 1e-4
     window: int = 60
+    creep_tol: float | None = None
+    max_stride: int | None = None
     snapshot_every: int | None = None
     method: str = "pqs"
     warm_start: bool = False
@@ -200,6 +202,7 @@ def _checked_fields(c: PQSConfig) -> dict[str, Any]:
         "grain_value": _finite, "length_scale": _positive, "dx": _positive, "dkappa": _positive,
         "curvature_start": _positive, "kappa_max": _positive, "kappa_min": _nonneg,
         "inlet": face, "outlet": face, "snapshot_every": lambda n, v: _int_at_least(n, v, 1),
+        "creep_tol": _positive, "max_stride": lambda n, v: _int_at_least(n, v, 1),
     }
     out = {name: None if getattr(c, name) is None else check(name, getattr(c, name)) for name, check in checks.items()}
     out |= {
@@ -397,7 +400,13 @@ class PQSPlan:
         return PQSSimulation(geo.psi, geo.grid, cycle=c.cycle, curvature_start=k_start, dkappa=dk, kappa_max=k_max,
                              kappa_min=k_min, checkpoint_dir=ckpt, nw_seed_mask=seed,
                              progress=c.progress, snapshot_every=self.snapshot_every, sw_tol=c.sw_tol,
-                             window=c.window, **self.bounds)
+                             window=c.window, **self.numerics, **self.bounds)
+
+    @property
+    def numerics(self) -> dict:
+        """The steady test's creep tolerance and the ladder's stride, where the config sets them."""
+        c = self.config
+        return {k: v for k, v in (("creep_tol", c.creep_tol), ("max_stride", c.max_stride)) if v is not None}
 
 
 @dataclass
