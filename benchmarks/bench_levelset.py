@@ -294,6 +294,7 @@ def _run_figure(src: str, case: str, threads: int, out: str) -> dict:
     r["broke_through"] = any("breakthrough" in row["event"] for row in rows)
     r["steps"] = len(rows)
     r["iterations"] = sum(int(row["iterations"]) for row in rows)
+    r["events"] = " ".join(f"{float(row['curvature']):.2f}:{row['event']}" for row in rows if row["event"]) or "none"
     for cyc in ("drainage", "imbibition"):
         last = [row for row in rows if row.get("cycle", "drainage") == cyc]
         r[f"sw_{cyc}"] = float(last[-1]["sw"]) if last else None
@@ -327,7 +328,7 @@ def bench_figures(old_src: str | None, cases: list[str], threads: list[int]) -> 
                       f"{r['threads']} threads, load {r['load0']:.1f} -> {r['load1']:.1f} on {os.cpu_count()} cores; "
                       f"{r['steps']} steps, {r['iterations']} iterations "
                       f"({1e3 * r['cpu'] / max(r['iterations'], 1):.2f} ms CPU an iteration), entry kappa {entry}, "
-                      f"broke through: {r['broke_through']}; {sw}",
+                      f"broke through: {r['broke_through']}; {sw}; events {r['events']}",
                       flush=True)
 
 
