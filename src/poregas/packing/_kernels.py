@@ -109,6 +109,58 @@ def _cell_edge(r, skin, lengths, n, d):
 
 
 @njit(cache=True)
+def _cell_shape(r, skin, lengths, n, d):
+    """Cells per axis (int64[3], 1 past ``d``) and their edges, of edge >= :func:`_cell_edge`. O(d)."""
+    h = _cell_edge(r, skin, lengths, n, d)
+    nc = np.ones(3, np.int64)
+    hc = np.ones(3)
+    for k in range(d):
+        nc[k] = max(1, int(np.floor(lengths[k] / h)))
+        hc[k] = lengths[k] / nc[k]
+    return nc, hc
+
+
+@njit(cache=True)
+def _cell_of(i, x, lengths, periodic, origin, nc, xw):
+    """Cell of grain ``i`` (row-major over the axes), its position relative to ``origin`` wrapped along
+    periodic axes written to ``xw[i]``; -1 for a non-finite coordinate or one outside ``[origin, origin + L]``
+    along a wall axis. On a wall axis cells clamp (a grain on the upper wall is in the last cell). O(d)."""
+    d = x.shape[1]
+    c = 0
+    for k in range(3):
+        ck = 0
+        if k < d:
+            xi = x[i, k]
+            if not np.isfinite(xi) or (not periodic[k] and (xi < origin[k] or xi > origin[k] + lengths[k])):
+                return -1
+            u = (xi - origin[k]) * (1.0 / lengths[k])
+            if periodic[k]:
+                u -= np.floor(u)
+            ck = min(int(u * nc[k]), nc[k] - 1)
+            xw[i, k] = u * lengths[k]
+        c = c * nc[k] + ck
+    return c
+
+
+@njit(cache=True)
+def _sort_by_cell(cell, ncell):
+    """Counting sort of the grains by ``cell``: ``(count, order)``, CSR offsets of each cell into ``order``
+    (grains in index order within a cell). O(n + cells)."""
+    n = cell.shape[0]
+    count = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        count[cell[i] + 1] += 1
+    for c in range(ncell):
+        count[c + 1] += count[c]
+    fill = count[:-1].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    return count, order
+
+
+@njit(cache=True)
 def _cell_grid(x, r, skin, lengths, periodic, origin):
     """Cell list (CSR by cell) with cells of edge >= 2 mean(r) + skin.
 
@@ -116,45 +168,17 @@ def _cell_grid(x, r, skin, lengths, periodic, origin):
     grain with a non-finite coordinate or outside ``[origin, origin + L]`` along
     a wall axis (then the rest is not filled); cells per axis, cell edges, cell
     offsets into ``order`` (grains sorted by cell) and the positions relative to
-    ``origin``, wrapped along periodic axes. On a wall axis cells clamp at the
-    walls (a grain on the upper wall is in the last cell). O(n + cells).
+    ``origin``, wrapped along periodic axes (:func:`_cell_of`). O(n + cells).
     """
     n, d = x.shape
-    h = _cell_edge(r, skin, lengths, n, d)
-    nc = np.ones(3, np.int64)
-    hc = np.ones(3)
-    for k in range(d):
-        nc[k] = max(1, int(np.floor(lengths[k] / h)))
-        hc[k] = lengths[k] / nc[k]
-    ncell = nc[0] * nc[1] * nc[2]
-    inv = 1.0 / lengths
-    # counting sort of the grains by cell (CSR layout)
-    cid = np.zeros((n, 3), np.int64)
+    nc, hc = _cell_shape(r, skin, lengths, n, d)
     xw = np.zeros((n, 3))
-    count = np.zeros(ncell + 1, np.int64)
-    order = np.empty(n, np.int64)
+    cell = np.empty(n, np.int64)
     for i in range(n):
-        for k in range(d):
-            xi = x[i, k]
-            if not np.isfinite(xi) or (not periodic[k] and (xi < origin[k] or xi > origin[k] + lengths[k])):
-                return i, nc, hc, count, order, xw
-            u = (xi - origin[k]) * inv[k]
-            if periodic[k]:
-                u -= np.floor(u)
-            ck = int(u * nc[k])
-            if ck >= nc[k]:
-                ck = nc[k] - 1
-            cid[i, k] = ck
-            xw[i, k] = u * lengths[k]
-        c = (cid[i, 0] * nc[1] + cid[i, 1]) * nc[2] + cid[i, 2]
-        count[c + 1] += 1
-    for c in range(ncell):
-        count[c + 1] += count[c]
-    fill = count[:-1].copy()
-    for i in range(n):
-        c = (cid[i, 0] * nc[1] + cid[i, 1]) * nc[2] + cid[i, 2]
-        order[fill[c]] = i
-        fill[c] += 1
+        cell[i] = _cell_of(i, x, lengths, periodic, origin, nc, xw)
+        if cell[i] < 0:
+            return i, nc, hc, np.zeros(1, np.int64), np.empty(0, np.int64), xw
+    count, order = _sort_by_cell(cell, nc[0] * nc[1] * nc[2])
     return -1, nc, hc, count, order, xw
 
 

@@ -34,10 +34,12 @@ from ._kernels import (
     MAX_STEPS,
     OUTSIDE,
     RELAXED,
-    _cell_grid,
+    _cell_of,
+    _cell_shape,
     _forces2,
     _forces3,
     _scan,
+    _sort_by_cell,
     minimum_image,
     wrap,
 )
@@ -69,6 +71,22 @@ def grow_scratch(n: int, per_block: int) -> np.ndarray:
 
 
 @njit(parallel=True, cache=True)
+def _cell_grid_threaded(x, r, skin, lengths, periodic, origin):
+    """:func:`poregas.packing._kernels._cell_grid` with the grains' cells found in threads (the same result)."""
+    n, d = x.shape
+    nc, hc = _cell_shape(r, skin, lengths, n, d)
+    xw = np.zeros((n, 3))
+    cell = np.empty(n, np.int64)
+    for i in prange(n):
+        cell[i] = _cell_of(i, x, lengths, periodic, origin, nc, xw)
+    for i in range(n):
+        if cell[i] < 0:
+            return i, nc, hc, np.zeros(1, np.int64), np.empty(0, np.int64), xw
+    count, order = _sort_by_cell(cell, nc[0] * nc[1] * nc[2])
+    return -1, nc, hc, count, order, xw
+
+
+@njit(parallel=True, cache=True)
 def build_pairs_threaded(x, r, skin, lengths, periodic, origin, pi, pj, scratch, counts):
     """:func:`poregas.packing._kernels.build_pairs` with the scan over blocks of ``BLOCK`` grains in threads.
 
@@ -81,7 +99,7 @@ def build_pairs_threaded(x, r, skin, lengths, periodic, origin, pi, pj, scratch,
     did not fit (then ``m`` is 0). O(n) for a dense pack.
     """
     n = x.shape[0]
-    bad, nc, hc, count, order, xw = _cell_grid(x, r, skin, lengths, periodic, origin)
+    bad, nc, hc, count, order, xw = _cell_grid_threaded(x, r, skin, lengths, periodic, origin)
     if bad >= 0:
         return -1 - bad, 0
     nb = max(1, (n + BLOCK - 1) // BLOCK)
