@@ -4,7 +4,10 @@ The issue's bounds: equal spheres at mu = 0.5 come out at porosity 0.37-0.45 wit
 4-6 contacts per non-rattler (isostatic frictional packs approach d + 1 = 4,
 random loose packing is ~0.45: Silbert 2010, Song et al. 2008); at mu = 0 they
 match the generator's frictionless jammed packs (porosity <= 0.37; the FIRE
-packs are at 0.355, isostatic z = 2d = 6). 150 spheres per pack, two seeds.
+packs are at 0.355, isostatic z = 2d = 6). 150 spheres per frictional pack, two seeds;
+300 per frictionless one (its DEM starts from the FIRE jammed pack, and 2 of 11 such
+150-sphere packs, partly ordered already at 0.324 and 0.336, crystallised under the
+stress-controlled cell, porosity 0.287-0.293; none of 12 at 300 spheres did).
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ def packs(seed):
     out = {}
     for mu in (0.0, 0.5):
         for k in (1, 2):
-            start = generate_packing(_N, seed=seed(k), porosity=0.6)
+            start = generate_packing(_N if mu else 2 * _N, seed=seed(k), porosity=0.6)
             out[(mu, k)] = dem_compaction(start, mu)
     return out
 

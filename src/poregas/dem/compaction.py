@@ -11,7 +11,11 @@ energy minimisation does in a fraction of the time. Measured (500 grains, seed 1
 thread, load 13-15 on 2 cores): Table 1's S0 1.25 (pack 48) at porosity 0.3364 in 45,500
 time steps (53 s) against 0.3418 in 1861 s from the dilute start; S0 1.64 (pack 56) 0.3162
 in 54,500 steps against 0.3264 in 142,000; equal spheres (200) 0.3588 in 4,500 steps
-against 0.3658 in 54,000.
+against 0.3658 in 54,000. The DEM pack is its FIRE start squeezed: 0.0008-0.0016 denser
+(300 and 500 equal spheres, 18 seeds). Small samples of equal spheres can crystallise on
+this path: 2 of 11 at 150 spheres, whose FIRE packs were partly ordered already (porosity
+0.324, 0.336), came out at 0.287-0.293 (the dilute start gave 0.367, 0.368); none of 12 at
+300 spheres nor of 6 at 500 did.
 
 Real sediments are frictional: compaction with friction gives mechanically
 stable packs anywhere from random close packing (mu = 0, porosity ~0.36 for
