@@ -92,3 +92,21 @@ def test_adaptive_stride_enters_the_slit_at_the_fixed_ladder_s_rung_in_fewer_ste
     sw = dict(zip(np.round(fixed.curve["curvature"], 9), fixed.curve["sw"]))
     for k, s in zip(np.round(adaptive.curve["curvature"], 9), adaptive.curve["sw"]):
         assert abs(sw[k] - s) < 2e-3
+
+
+@pytest.mark.slow
+def test_fracture_haines_jumps_land_within_two_rungs_above_two_over_g():
+    # the README's Fig. 11 run (dx = 0.025, rungs of 0.267 from 2.67): the volume test of before stopped the
+    # 6.93 and 7.20 steps while the third meniscus still crept (180 and 600 iterations) and found that jump at
+    # 7.73, four rungs above 2/g = 6.67; the creep-aware test finds each jump on the second rung above its 2/g
+    from poregas.levelset.geometries import fracture2d
+    from poregas.levelset.policy import default_ladder
+
+    geo = fracture2d()
+    k0, dk, k_max, _ = default_ladder(geo)
+    res = run_pqs(geo.psi, geo.grid, curvature_start=k0, dkappa=dk, kappa_max=k_max, **geo.pqs_kwargs())
+    ev = np.asarray(res.curve["event"]).astype(str)
+    jumps = np.asarray(res.curve["curvature"])[["haines" in e for e in ev]]
+    exact = np.asarray(geo.params["throat_curvatures"])
+    assert jumps.size == 3
+    assert np.all(jumps > exact) and np.all(jumps <= exact + 2 * dk + 1e-9)
