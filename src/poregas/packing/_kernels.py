@@ -368,6 +368,26 @@ def new_pair_arrays(n: int, d: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
+def fire_mix(pw, vv, ff, dt, alpha, npos, dtmax):
+    """FIRE's rule for one step (Bitzek et al. 2006), from the power ``pw = F.v``, ``vv = |v|^2`` and ``ff = |F|^2``.
+
+    Returns ``(a1, c, dt, alpha, npos)``: the new velocity is ``a1 v + c F`` plus
+    the step ``dt F / m`` (mixed towards the force while the power is positive,
+    the time step growing after ``_N_MIN`` such steps; zeroed with the time step
+    halved when it is not). O(1).
+    """
+    if pw > 0.0:
+        a1 = 1.0 - alpha
+        c = alpha * np.sqrt(vv / ff) if ff > 0.0 else 0.0
+        npos += 1
+        if npos > _N_MIN:
+            dt = min(dt * _F_INC, dtmax)
+            alpha *= _F_ALPHA
+        return a1, c, dt, alpha, npos
+    return 0.0, 0.0, dt * _F_DEC, ALPHA0, 0
+
+
+@njit(cache=True)
 def fire_minimize(x, v, state, r, inv_mass, lengths, periodic, origin, skin, max_steps, u_tol, f_tol, pi, pj):
     """Minimise the overlap energy of grains ``x`` (modified in place) with FIRE.
 
@@ -428,20 +448,7 @@ def fire_minimize(x, v, state, r, inv_mass, lengths, periodic, origin, skin, max
         if nco > 0 and np.sqrt(ff / n) < f_tol * sov / nco:
             status = JAMMED
             break
-        # FIRE: mix the velocity towards the force, adapt the time step
-        if pw > 0.0:
-            a1 = 1.0 - alpha
-            c = alpha * np.sqrt(vv / ff) if ff > 0.0 else 0.0
-            npos += 1
-            if npos > _N_MIN:
-                dt = min(dt * _F_INC, dtmax)
-                alpha *= _F_ALPHA
-        else:
-            npos = 0
-            dt *= _F_DEC
-            alpha = ALPHA0
-            a1 = 0.0
-            c = 0.0
+        a1, c, dt, alpha, npos = fire_mix(pw, vv, ff, dt, alpha, npos, dtmax)
         # semi-implicit Euler step, tracking the largest displacement
         moved = 0.0
         for i in range(n):

@@ -25,11 +25,6 @@ import numpy as np
 from numba import njit, prange
 
 from ._kernels import (
-    _F_ALPHA,
-    _F_DEC,
-    _F_INC,
-    _N_MIN,
-    ALPHA0,
     JAMMED,
     MAX_STEPS,
     OUTSIDE,
@@ -40,6 +35,7 @@ from ._kernels import (
     _forces3,
     _scan,
     _sort_by_cell,
+    fire_mix,
     minimum_image,
     wrap,
 )
@@ -270,19 +266,7 @@ def fire_minimize(
         if nco > 0 and np.sqrt(ff / n) < f_tol * sov / nco:
             status = JAMMED
             break
-        if pw > 0.0:
-            a1 = 1.0 - alpha
-            c = alpha * np.sqrt(vv / ff) if ff > 0.0 else 0.0
-            npos += 1
-            if npos > _N_MIN:
-                dt = min(dt * _F_INC, dtmax)
-                alpha *= _F_ALPHA
-        else:
-            npos = 0
-            dt *= _F_DEC
-            alpha = ALPHA0
-            a1 = 0.0
-            c = 0.0
+        a1, c, dt, alpha, npos = fire_mix(pw, vv, ff, dt, alpha, npos, dtmax)
         moved = step(x, v, f, x0, inv_mass, dt, a1, c, lengths, periodic)
         if moved > half2:
             m, need = _rebuild(x, r, skin, lengths, periodic, origin, pi, pj, scratch, counts)
