@@ -8,8 +8,9 @@ document the algorithms. Every kernel works in 2D and 3D (``x`` has shape
 ``lengths`` float64[d], ``periodic`` bool[d] and, where cells are needed,
 ``origin`` float64[d]. Every separation goes through :func:`minimum_image`.
 
-Every kernel is serial, so results are bit-for-bit the same for any number of
-numba threads. The Verlet-list build is serial too: on this shared 2-core
+Every kernel here is serial, so results are bit-for-bit the same for any number
+of numba threads (the threaded FIRE of packs from 20,000 grains is in
+:mod:`poregas.packing._kernels_fire`: the same bytes for any thread count too). The Verlet-list build is serial too: on this shared 2-core
 machine (load average ~9) one build of 100,000 random grains at fraction 0.64
 took 228-248 ms serial against 314-441 ms for the former two-pass threaded
 build on 1-2 threads, and ``generate_packing(20_000, seed=1)`` 17.1-17.8 s CPU /

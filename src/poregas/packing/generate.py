@@ -74,6 +74,36 @@ do not. Two changes, measured side by side with the former code:
   it at 2.4x the steps); a uniform 5e-3 in the first stage with 1.5e-2 or 3e-2
   after it gives 0.6449 or 0.6444 at 3,552-3,813 or 2,714-2,993 steps.
 
+Threads (issue 16, second part). From 20,000 grains (``_kernels_fire.SPLIT_FROM``)
+each FIRE step is three parallel regions, each a sweep over every pair or grain
+(tens of milliseconds of work per wake-up at 10^6): the forces of two fixed halves
+of the pair list into two arrays, their sum with the FIRE power summed over fixed
+blocks of 8,192 grains, and the step; the list build scans blocks of grains in
+threads into a scratch array copied in block order, so it lists exactly the serial
+build's pairs. Every cut depends on the sizes only: the same bytes for any thread
+count (below 20,000 grains the serial kernels, whose bytes the threaded ones
+reproduce with one force array). Where the time went (serial kernels, one thread):
+10^5 equal spheres stage 0 631 steps and 112 list builds, 18.7 s of 42.6 s CPU;
+10^6 stage 0 639 steps and 150 builds (1.14 us per grain each, 69 % of the stage),
+249 s CPU, stage 1 362 steps and 35 builds, 78 s: the first stage's builds grow
+with N (the largest displacement among more grains crosses the skin sooner), the
+steps do not. Measured side by side at load 12-20 on the 2 cores (omp): 10^5 equal
+spheres, seed 0, 41.8 s CPU with the serial kernels, 45.3 s with the threaded ones
+on one thread, 49.7 s on two (the same bytes on one and two; porosity 0.35614
+against 0.35607 serial); the wall speed-up could not be measured at that load.
+
+Tried and not kept (issue 16, second part; 10^4-10^5 grains, one thread): copies of
+the grains in cell order for the build's candidates (0.85 against 0.90 us per grain:
+the build is compute-bound, not memory-bound); a branch-free candidate test and a
+branch-free force sweep (no gain; the sweep 1.2x slower); rebuilding on the sum of
+the two largest displacements instead of twice the largest (8 % fewer builds at
+10^4); a cap of 0.02 R on a grain's move per step in the first stage (10^5, seed 0:
+83 builds instead of 151, 2,604 steps instead of 2,446, fraction 0.6443 against
+0.6439, about 13 % less work; one seed only, not adopted); the secant aiming at a
+tenth of the overlap instead of a fifth (10^4, seeds 0-3: 2,144 steps against 2,395,
+fraction 0.0002 lower); FIRE 2.0's half step back when the power turns negative
+(no gain).
+
 Tried and not kept: a stratified start (one grain per cell of a cubic grid,
 uniform inside it, to remove the long-wavelength density fluctuations of the
 uniform start): 4,818 steps against 4,941, fraction 0.6446 against 0.6453 at 10^4.
@@ -648,8 +678,9 @@ def generate_packing(
     2-core machine, one thread (CPU seconds, ``benchmarks/bench_packing.py --scaling 10000 100000``):
     4.9 s for 10,000 equal spheres, 53 s for 100,000 (peak RSS 0.25 GB), 648 s for 1,000,000 (peak RSS
     0.60 GB, porosity 0.3562; CPU per grain grows as N^0.06 from 10^4), 7.9 s and 112 s for 10,000 and
-    100,000 normal (std/mean 0.5; N^0.15). All kernels are serial; the result does not depend on the
-    number of numba threads. The algorithm and the measured speed-ups are described in the
+    100,000 normal (std/mean 0.5; N^0.15). From 20,000 grains the FIRE kernels run on numba's threads
+    (:mod:`poregas.packing._kernels_fire`), below that serially; the result does not depend on the number
+    of threads. The algorithm and the measured speed-ups are described in the
     module docstring.
 
     Examples
