@@ -14,9 +14,11 @@
    runs with the old and the current code side by side, each in its own process (one numba thread, CPU
    seconds beside wall seconds, since the machine is shared): the 4 x 5 disk pack of the coupled model
    started at kappa = 10 and at kappa = 2 (dx = 0.08, steps of 0.5 to 14), and the Fig. 13 sample's
-   drainage to breakthrough (``--finney-dx``, default 0.08: 100^3; ``--compare-cases`` picks among the
-   three). Prints entry curvatures, the final Sw, steps, iterations, CPU ms an iteration, the events, whether
-   the two codes gave the same bytes and the same events, and the largest Sw difference. ``--pqs-option
+   drainage to breakthrough (``--finney-dx``, default 0.08: 100^3), and ``finney-cycle``: its Fig. 13-14 cycle
+   (drainage from C = 1.5 to 8, imbibition back to 1, steps of 0.1; ``--compare-cases`` picks among the four).
+   Prints entry curvatures, the final Sw, steps, iterations (and per step), CPU ms an iteration, the events,
+   whether the two codes gave the same bytes and the same events, and the largest Sw difference over the
+   rungs both ran. ``--pqs-option
    KEY=VALUE`` (repeatable) sets a PQS parameter of the current code's Fig. 13 run only: ``--compare`` of the
    current ``src`` against itself then measures a numerical lead beside the default (e.g. ``--compare src
    --compare-cases finney --finney-dx 0.16 --pqs-option reinit_every=30``).
@@ -26,8 +28,10 @@
    CPU seconds (the child's rusage), the load (``os.getloadavg``) before and after, numba's threading layer,
    the entry curvature, whether the run broke through, steps and Sw at the end of each cycle. ``--cases``
    picks among ``fracture2d`` (Fig. 11-12 cycle), ``finney-bt`` (Fig. 13 drainage to breakthrough) and
-   ``finney-cycle`` (Fig. 13-14: drainage to C = 8 and back to C = 1 in steps of 0.1). A small PQS cycle
-   per source folder first fills numba's cache, so that no timed run compiles.
+   ``finney-cycle`` (Fig. 13-14: drainage to C = 8 and back to C = 1 in steps of 0.1), each also as
+   ``<case>-stride`` with ``--max-stride 8`` (the old code, which has no such option, runs the fixed
+   ladder there). A small PQS cycle per source folder first fills numba's cache, so that no timed run
+   compiles. Each run prints its events.
 
 6. ``profile``: where one Fig. 13 drainage step spends its CPU seconds (one thread): the Eq. 2 sweeps, the
    band rebuilds (reinitialisation and the list of cells to evolve), the volume sums of the convergence test,
