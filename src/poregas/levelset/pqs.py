@@ -114,10 +114,14 @@ class PQSSimulation(SteppingModel):
     **options
         Fields of :class:`PQSParams`: ``b`` (interfacial-tension coefficient),
         ``a0``, ``bulk_modulus`` K and ``volume_gain`` (Vm = V0 (1 + gain)) of
-        Eq. 3, ``band`` (half-width in cells), ``sw_tol`` (a step is steady
-        when, for two windows of ``window`` iterations in a row, the change of
-        Sw over the window plus the change still to come -- the geometric
-        series of the shrinking changes -- is below ``sw_tol``), ``max_iter``
+        Eq. 3, ``band`` (half-width in cells), ``creep_tol`` and ``sw_tol`` (a
+        step is steady when, for two windows of ``window`` iterations in a row,
+        the interface has moved by less than ``creep_tol`` cells (0.01) net
+        since the start of one of the last three windows, no cell has changed
+        sign and Sw has changed by less than ``sw_tol``:
+        :class:`~poregas.levelset.steady.SteadyTest`), ``max_stride`` (up to
+        this many rungs a step where Sw barely changes, default 1:
+        :meth:`~poregas.levelset.ladder.CurvatureLadder.stride`), ``max_iter``
         per step, ``reinit_every`` (iterations between band rebuilds, default
         30: the cells off the interface drift from distances as they move with
         their own curvature, which shifts the discrete curvature at the
