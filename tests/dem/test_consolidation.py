@@ -56,7 +56,7 @@ def test_consolidation_follows_terzaghi_once_quasi_static(seed):
 def test_consolidation_over_the_issue_window_settles_to_the_drained_settlement(seed):
     # about 2 minutes a seed: 100 disks, a stiff pore fluid (small undrained settlement), T_v = 1.5 in
     # 100,000 DEM steps. The issue's criterion, the largest |U - U_T| over 0.005 < T_v < 1.5 within 0.10, is
-    # NOT met over realisations: seeds 1, 2, 3 give 0.014, 0.261, 0.123 (seeds 2 and 3 drain faster than
+    # NOT met over realisations: seeds 1-4 give 0.014, 0.261, 0.123, 0.043 (seeds 2 and 3 drain faster than
     # their homogeneous Terzaghi from the load's first wave transit on, U ahead by 0.1-0.2 until T_v ~ 0.4).
     # What holds on every seed: the sample settles to the dry test's drained settlement (U(1.5) - U_T(1.5):
     # -0.007, 0.048, 0.016), where with the fluid step 9x its limit it crept on to U(1.5) = 2.34 (seed 1) and
