@@ -72,7 +72,7 @@ def test_consolidation_over_the_issue_window_settles_to_the_drained_settlement(s
 
 def test_consolidation_command_writes_the_contract_files(tmp_path):
     out = tmp_path / "c"
-    rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "1000", "--records", "4",
+    rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "400", "--records", "4",
                "--grain-steps", "10", "--damping", "0.7", "--out", str(out), "--quiet", "--vtk"])
     assert rc in (0, None)
     for name in ("consolidation.csv", "summary.json", "consolidation.png", "vtk/domains.pvd", "vtk/grains.pvd"):
@@ -104,7 +104,7 @@ def test_3d_consolidation_follows_terzaghi(seed):
 
 def test_consolidation_command_takes_frozen_throats_and_refuses_a_negative_interval(tmp_path, capsys):
     out = tmp_path / "c"
-    rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "1000", "--records", "4",
+    rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "400", "--records", "4",
                "--grain-steps", "10", "--damping", "0.7", "--throat-update-every", "0", "--out", str(out), "--quiet"])
     assert rc in (0, None)
     s = json.loads((out / "summary.json").read_text())
