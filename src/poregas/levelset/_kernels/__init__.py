@@ -10,6 +10,7 @@ Sign convention (see ``pqs.py``): ``phi < 0`` in the non-wetting phase,
 * :mod:`.reinit` -- signed-distance reinitialisation of a narrow band, from the previous band;
 * :mod:`.transform` -- the same on the whole grid by an exact feature transform;
 * :mod:`.flow` -- Eq. 2 on the band cells;
+* :mod:`.speed` -- how far the interface moved over a window (the steady test);
 * :mod:`.sdf` -- the exact grain level set of a union of spheres;
 * :mod:`.volume` -- the volume of a level set's negative region.
 """
