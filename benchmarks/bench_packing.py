@@ -100,7 +100,7 @@ def _scaling_row(n: int, std: float, seed: int, force_tol: float | None, save: s
     if save:
         os.makedirs(save, exist_ok=True)
         name = f"pack_{n}_{'normal' + str(std) if std > 0 else 'equal'}_seed{seed}.npz"
-        write_packing(pack, os.path.join(save, name))
+        write_packing(os.path.join(save, name), pack)
     return {"n": n, "std": std, "wall": wall, "cpu": cpu, "rss": peak_rss_gb(), "porosity": pack.porosity,
                 "overlap": pack.max_overlap, "threads": numba.get_num_threads(), "layer": numba.threading_layer(),
                 "load": [load, os.getloadavg()[0]]}
@@ -122,9 +122,11 @@ def run_scaling(sizes: list[int], std: float, seed: int, force_tol: float | None
                     f"import bench_packing as b; "
                     f"print(json.dumps(b._scaling_row({n}, {std}, {seed}, {force_tol}, {save!r})))")
             env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
-            out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
-                                 env=env).stdout
-            r = json.loads(out.strip().splitlines()[-1])
+            run = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True,
+                                 env=env)
+            if run.returncode != 0:
+                raise SystemExit(f"N = {n}, {nt} threads failed:\n{run.stderr}")
+            r = json.loads(run.stdout.strip().splitlines()[-1])
             rows[nt].append(r)
             speed = f"  speed-up {rows[threads[0]][-1]['wall'] / r['wall']:.2f}x" if nt != threads[0] else ""
             print(f"N {n:8d} {'normal std/mean ' + str(std) if std > 0 else 'equal spheres'}: {r['threads']} threads "
