@@ -9,6 +9,7 @@ import pytest
 
 from poregas.cli.main import main
 from poregas.dem.consolidation import ConsolidationConfig, consolidation_job, terzaghi_degree
+from poregas.dem.fluid_dem import FluidDEM
 
 
 def test_terzaghi_degree_meets_its_published_time_factors():
@@ -113,3 +114,28 @@ def test_consolidation_command_takes_frozen_throats_and_refuses_a_negative_inter
     assert rc == 2
     assert capsys.readouterr().err.strip().splitlines()[-1] == \
         "poregas dem: error: --throat-update-every: must be >= 0, got -1"
+
+
+class _Killed(BaseException):
+    """Stands for a kill: nothing in poregas catches it."""
+
+
+def test_a_killed_consolidation_resumes_to_the_uninterrupted_table(tmp_path, monkeypatch, seed):
+    cfg = {"dim": 2, "n": 30, "seed": seed(7), "steps": 200, "records": 4, "damping": 0.7}
+    ref = consolidation_job(ConsolidationConfig(**cfg)).table
+    step, calls = FluidDEM.step, []
+
+    def dying(self, value):
+        calls.append(1)
+        if len(calls) == 3:  # into the dry rest: the settlement is measured from its last record
+            raise _Killed
+        return step(self, value)
+
+    monkeypatch.setattr(FluidDEM, "step", dying)
+    with pytest.raises(_Killed):
+        consolidation_job(ConsolidationConfig(**cfg, checkpoint_dir=str(tmp_path / "ck")))
+    monkeypatch.setattr(FluidDEM, "step", step)
+    again = consolidation_job(ConsolidationConfig(**cfg, checkpoint_dir=str(tmp_path / "ck"))).table
+    assert again.keys() == ref.keys()
+    for key in ref:
+        assert np.array_equal(again[key], ref[key]), key

@@ -323,7 +323,7 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     sim = DEMSimulation((x, r, box), material, dt=dt_dem)
     model = FluidDEM(sim, fluid, boundary_pressure={f"{AXES[ax]}+": 0.0}, pressure_update=config.pressure_update,
                      grain_steps=grain_steps, total_stress=True,
-                     throat_update_every=config.throat_update_every)
+                     throat_update_every=config.throat_update_every, gauge_grains=ids)
     a = AXES[ax]
     # the dry rest of the modulus run, repeated with every pore drained (p = 0: no fluid force), then the step
     values = [FluidStep(Control(wall_stress={f"{a}+": config.confining}), pore_pressure=0.0,
@@ -332,18 +332,16 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     per = _record_steps(coupled, config.records, 1e-3 / config.duration)
     values += [FluidStep(Control(wall_stress={f"{a}+": target}), coupled_steps=n) for n in per]
     frames = None if config.vtk_dir is None else FluidFrames(config.vtk_dir)
-    rows, levels = [], []
-    for row in model.iterate(ValueSchedule(values), checkpoint=config.checkpoint_dir):
-        rows.append(row)
-        levels.append(level(model.dem.state.x, ids, model.dem.state))
-        if frames is not None and len(rows) >= rest:
+    for _ in model.iterate(ValueSchedule(values), checkpoint=config.checkpoint_dir):
+        if frames is not None and len(model.state.rows) >= rest:
             frames.add(model)
     res = model.conclude()
+    rows = model.state.rows  # every row, those of a resumed run's earlier part too
     start = rows[rest - 1]
-    height = levels[rest - 1]
+    height = start["gauge_level"]
     rows = rows[rest:]
     time = np.array([row["time"] for row in rows]) - start["time"]
-    settlement = height - np.array(levels[rest:])
+    settlement = height - np.array([row["gauge_level"] for row in rows])
     s0 = height * config.load / (modulus + config.bulk_modulus / porosity)
     s_inf = height * config.load / modulus
     u = (settlement - s0) / (s_inf - s0)

@@ -128,6 +128,9 @@ class FluidDEM(SteppingModel):
         Every record is a :class:`FluidStep` with a ``pore_pressure``: every pore is held at it, so the fluid
         has no undrained stiffness and the DEM time step is not bounded by :meth:`fluid_time_step`; a
         record without one is refused.
+    gauge_grains : array of int, optional
+        Walled sample: grains whose mean height above the lower wall is written to each row as
+        ``gauge_level`` (a settlement gauge, e.g. the grains touching the loaded wall).
 
     Notes
     -----
@@ -159,7 +162,7 @@ class FluidDEM(SteppingModel):
                  pressure_update: str = "implicit", grain_steps: int = 1, steps_per_record: int = 10,
                  remesh_every: int = 0, volume_floor: float = VOLUME_FLOOR, profile_bins: int = 0,
                  total_stress: bool = False, compressible_grains: bool = False, pumped: bool = False,
-                 throat_update_every: int = 1):
+                 throat_update_every: int = 1, gauge_grains: np.ndarray | None = None):
         if not isinstance(dem, DEMSimulation):
             raise TypeError(f"FluidDEM: dem must be a DEMSimulation, got {type(dem).__name__}")
         if not isinstance(fluid, Fluid):
@@ -186,6 +189,12 @@ class FluidDEM(SteppingModel):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
                 raise ValueError(f"FluidDEM: {name} must be an integer >= {low}, got {v!r}")
         d = dem.dim
+        gauge = None if gauge_grains is None else np.asarray(gauge_grains)
+        if gauge is not None and not len(walls):
+            raise ValueError("FluidDEM: gauge_grains needs a walled sample (the gauge measures along the wall axis)")
+        if gauge is not None and (gauge.ndim != 1 or not len(gauge) or not np.issubdtype(gauge.dtype, np.integer)
+                                  or gauge.min() < 0 or gauge.max() >= dem.n):
+            raise ValueError(f"FluidDEM: gauge_grains must be a non-empty 1-D array of grain indices in [0, {dem.n})")
         if profile_bins and sealed_axis is None:
             raise ValueError("FluidDEM: profile_bins needs a sealed_axis (the profile runs along it)")
         if sealed_axis is not None and not (isinstance(sealed_axis, (int, np.integer)) and 0 <= sealed_axis < d):
@@ -215,6 +224,7 @@ class FluidDEM(SteppingModel):
         self.r0 = np.array(self.dem.r, copy=True)
         self.dt = self.dem.dt * self.grain_steps
         self.throat_update_every = int(throat_update_every)
+        self.gauge_grains = None if gauge is None else gauge.astype(np.int64)
         self.solver = FluidLinearSolver()
         self._retired_factorisations = 0  # those of the solvers before the last remesh
         self.seconds = {"grains": 0.0, "fluid": 0.0, "remesh": 0.0}
@@ -237,6 +247,8 @@ class FluidDEM(SteppingModel):
                   "volume_floor": self.volume_floor, "profile_bins": self.profile_bins,
                   "total_stress": self.total_stress, "compressible_grains": self.compressible_grains,
                   "pumped": self.pumped, "throat_update_every": self.throat_update_every}
+        if self.gauge_grains is not None:
+            arrays = {**arrays, "gauge_grains": self.gauge_grains}
         return params, arrays
 
     def prepare(self) -> None:
@@ -573,7 +585,8 @@ class FluidDEM(SteppingModel):
 
     def row(self) -> dict:
         """The DEM row plus ``mean_pressure`` (volume-weighted over all domains), ``fluid_mass``,
-        ``mass_balance_error``, ``net_inflow`` (cumulative, kg; per unit thickness in 2D), ``n_domains``, ``remeshes``;
+        ``mass_balance_error``, ``net_inflow`` (cumulative, kg; per unit thickness in 2D), ``n_domains``, ``remeshes``,
+        ``gauge_level`` with ``gauge_grains``;
         walled: ``fluid_wall_stress_<face>`` (the fluid's push on the wall / its area) and ``total_wall_stress_<face>``
         (contacts plus fluid); periodic: ``total_stress_<aa>`` (contact stress plus ``mean_pressure``: the total
         stress of a uniform pore pressure)."""
@@ -592,6 +605,8 @@ class FluidDEM(SteppingModel):
         if self.walled:
             ax = self._mesh.wall_axis
             area = float(np.prod(np.delete(ds.lengths, ax)))
+            if self.gauge_grains is not None:
+                row["gauge_level"] = float(ds.x[self.gauge_grains, ax].mean() - ds.origin[ax])
             for side, sign in ((0, "-"), (1, "+")):
                 face = f"{AXES[ax]}{sign}"
                 fluid = float(st.wall_fluid_force[side] / area)

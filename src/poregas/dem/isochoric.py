@@ -204,12 +204,11 @@ def isochoric_job(config: IsochoricConfig | Mapping[str, Any]) -> IsochoricResul
         values = [FluidStep(Control(), p) for p in pressures for _ in range(config.records_per_stage)]
         ck = None if config.checkpoint_dir is None else f"{config.checkpoint_dir}/{name}"
         frames = None if config.vtk_dir is None else FluidFrames(config.vtk_dir, prefix=f"{name}_")
-        rows = []
-        for row in model.iterate(ValueSchedule(values), checkpoint=ck):
-            rows.append(row)
-            if frames is not None and len(rows) % config.records_per_stage == 0:
+        for _ in model.iterate(ValueSchedule(values), checkpoint=ck):
+            if frames is not None and len(model.state.rows) % config.records_per_stage == 0:
                 frames.add(model)
         res = model.conclude()
+        rows = model.state.rows  # every row, those of a resumed run's earlier part too
         last = [rows[k] for k in range(config.records_per_stage - 1, len(rows), config.records_per_stage)]
         broken_before = 0
         for k, row in enumerate(last):
