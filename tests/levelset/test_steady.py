@@ -5,7 +5,7 @@ import pytest
 
 from poregas.levelset import Grid, run_pqs
 from poregas.levelset._kernels.speed import interface_motion
-from poregas.levelset.steady import SteadyTest
+from poregas.levelset.steady import SteadyTest, VolumeTest
 
 
 def _motion_numpy(phi, cells, before):
@@ -98,15 +98,29 @@ def test_adaptive_stride_enters_the_slit_at_the_fixed_ladder_s_rung_in_fewer_ste
 def test_fracture_haines_jumps_land_within_two_rungs_above_two_over_g():
     # the README's Fig. 11 run (dx = 0.025, rungs of 0.267 from 2.67): the volume test of before stopped the
     # 6.93 and 7.20 steps while the third meniscus still crept (180 and 600 iterations) and found that jump at
-    # 7.73, four rungs above 2/g = 6.67; the creep-aware test finds each jump on the second rung above its 2/g
+    # 7.73, four rungs above 2/g = 6.67; the creep-aware test (creep_tol, not the default: it can run to max_iter
+    # on finney75) finds each jump on the second rung above its 2/g
     from poregas.levelset.geometries import fracture2d
     from poregas.levelset.policy import default_ladder
 
     geo = fracture2d()
     k0, dk, k_max, _ = default_ladder(geo)
-    res = run_pqs(geo.psi, geo.grid, curvature_start=k0, dkappa=dk, kappa_max=k_max, **geo.pqs_kwargs())
+    res = run_pqs(geo.psi, geo.grid, curvature_start=k0, dkappa=dk, kappa_max=k_max, creep_tol=0.01,
+                  **geo.pqs_kwargs())
     ev = np.asarray(res.curve["event"]).astype(str)
     jumps = np.asarray(res.curve["curvature"])[["haines" in e for e in ev]]
     exact = np.asarray(geo.params["throat_curvatures"])
     assert jumps.size == 3
     assert np.all(jumps > exact) and np.all(jumps <= exact + 2 * dk + 1e-9)
+
+
+def test_the_volume_test_waits_for_a_geometric_creep_to_die_out():
+    # changes of 8, 4, 2, 1, ... cells a window: what is still to come is the change itself (ratio 1/2), so the
+    # window settles once twice its change is below vol_tol (2 * 0.25 < 1 at the sixth window, again at the seventh)
+    test = VolumeTest(vol_tol=1.0)
+    test.start(None, None, 0.0)
+    cells, steady = 0.0, []
+    for w in range(10):
+        cells += 8.0 / 2**w
+        steady.append(test.steady(None, None, cells, 1.0))
+    assert steady.index(True) == 6

@@ -114,12 +114,16 @@ class PQSSimulation(SteppingModel):
     **options
         Fields of :class:`PQSParams`: ``b`` (interfacial-tension coefficient),
         ``a0``, ``bulk_modulus`` K and ``volume_gain`` (Vm = V0 (1 + gain)) of
-        Eq. 3, ``band`` (half-width in cells), ``creep_tol`` and ``sw_tol`` (a
+        Eq. 3, ``band`` (half-width in cells), ``sw_tol`` and ``creep_tol`` (a
         step is steady when, for two windows of ``window`` iterations in a row,
-        the interface has moved by less than ``creep_tol`` cells (0.01) net
+        Sw's change plus what is still to come is below ``sw_tol``,
+        :class:`~poregas.levelset.steady.VolumeTest`; with ``creep_tol``, e.g.
+        0.01, when the interface has moved by less than ``creep_tol`` cells net
         since the start of one of the last three windows, no cell has changed
         sign and Sw has changed by less than ``sw_tol``:
-        :class:`~poregas.levelset.steady.SteadyTest`), ``max_stride`` (up to
+        :class:`~poregas.levelset.steady.SteadyTest`, which finds creeping
+        Haines jumps closer to their exact curvature but may run to
+        ``max_iter`` where the interface wobbles), ``max_stride`` (up to
         this many rungs a step where Sw barely changes, default 1:
         :meth:`~poregas.levelset.ladder.CurvatureLadder.stride`), ``max_iter``
         per step, ``reinit_every`` (iterations between band rebuilds, default

@@ -19,7 +19,7 @@ from .grid import as3d
 from .measures import connected_to, label_phase, region_volume
 from .reinit import BandScratch, reinit_with_band
 from .state import PQSParams, PQSState
-from .steady import SteadyTest
+from .steady import SteadyTest, VolumeTest
 
 
 @dataclass
@@ -151,11 +151,14 @@ def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: fl
           compressible: tuple[float, float, float] | None = None, give_up: float = np.inf) -> tuple[int, bool, float]:
     """Evolve Eq. 2 at pressure ``a`` (or Eq. 3 with ``compressible = (a0, K, Vm)``) until steady.
 
-    Steady (:class:`~poregas.levelset.steady.SteadyTest`): for two windows of
-    ``params.window`` iterations in a row, the zero level set has moved by less
-    than ``creep_tol`` cells net since the start of one of the last three
-    windows, no cell has changed sign and the non-wetting volume has changed by
-    less than ``sw_tol`` of the pore volume since then; and the trapped set has
+    Steady: for two windows of ``params.window`` iterations in a row the
+    non-wetting volume's change over the window plus the change still to come
+    is below ``sw_tol`` of the pore volume
+    (:class:`~poregas.levelset.steady.VolumeTest`), or with ``creep_tol`` the
+    zero level set has moved by less than ``creep_tol`` cells net since the
+    start of one of the last three windows, no cell has changed sign and the
+    volume has changed by less than ``sw_tol`` since then
+    (:class:`~poregas.levelset.steady.SteadyTest`); and the trapped set has
     not changed. Updates ``state.phi`` (and
     ``state.trap_kappa``) in place. With a finite ``give_up`` the step stops
     early (``ws.gave_up``, not converged) once the non-wetting volume has
@@ -180,7 +183,8 @@ def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: fl
     update_trapping(ws, state, solid)
     rebuild_band(ws, state, solid, p, full=True)  # a step depends on phi alone: resumed runs repeat it exactly
     chunk = p.reinit_every if compressible is None else max(1, p.reinit_every // 4)
-    test = SteadyTest(p.creep_tol, p.sw_tol * solid.pore_volume)
+    vol_tol = p.sw_tol * solid.pore_volume
+    test = VolumeTest(vol_tol) if p.creep_tol is None else SteadyTest(p.creep_tol, vol_tol)
     cells0 = region_volume(state.phi, dx) / dx**solid.grid.dim
     test.start(state.phi, ws.band, cells0)
     ws.gave_up = False
@@ -219,7 +223,7 @@ def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: fl
                     ws.gave_up = True
                     return iters, False, a
                 rebuild_band(ws, state, solid, p)
-                test.passed = 0
+                test.hold()
                 steady = False
             if steady:
                 ws.last_a = a

@@ -31,7 +31,7 @@ class PQSParams:
     band: float = 5.0
     inlet_depth: float = 3.0
     sw_tol: float = 1e-4
-    creep_tol: float = 0.01
+    creep_tol: float | None = None
     window: int = 60
     reinit_every: int = 30
     max_iter: int = 40000

@@ -1,4 +1,9 @@
-"""When a PQS step is steady: the interface no longer moves anywhere, over a few windows of iterations.
+"""When a PQS step is steady: two tests over windows of iterations.
+
+:class:`VolumeTest` (the default): the non-wetting volume's change over a
+window, plus the geometric series of what is still to come, below a tolerance
+twice in a row. :class:`SteadyTest` (with ``creep_tol``): the interface no
+longer moves anywhere.
 
 The explicit scheme on a grid with a band rebuilt every ``reinit_every``
 iterations does not always reach a fixed point: a meniscus pinned at the grid
@@ -61,7 +66,41 @@ class SteadyTest:
         self.start(phi, band, cells)
         return self.passed >= 2
 
-    def reset(self) -> None:
-        """Forget the past windows (after the trapped set changed: the band changed)."""
-        self.past.clear()
+    def hold(self) -> None:
+        """Not steady at this window (the trapped set changed): two more quiet windows are needed."""
         self.passed = 0
+
+
+
+@dataclass
+class VolumeTest:
+    """Steady when, for two windows in a row, the non-wetting volume's change over the window plus the change
+    still to come (the geometric series of the shrinking changes) is below ``vol_tol`` cells.
+
+    It can stop while a grid-pinned meniscus still creeps towards a Haines jump (fracture2d's third jump found
+    at 7.73 where :class:`SteadyTest` finds 7.20, 2/g = 6.67), but it always ends where the interface wobbles
+    without a period of up to three windows, which :class:`SteadyTest` may not (finney75 at dx 0.16, C = 3.4:
+    40,000 iterations unconverged). Cost: nothing beyond the volume.
+    """
+
+    vol_tol: float
+    last: float = float("nan")
+    last_dv: float = float("nan")
+    settled: bool = False
+
+    def start(self, phi: np.ndarray, band: np.ndarray, cells: float) -> None:
+        """Record the volume at the start of the first window."""
+        self.last = cells
+
+    def steady(self, phi: np.ndarray, band: np.ndarray, cells: float, dx: float) -> bool:
+        """At a window's end: steady when this window and the one before settled."""
+        dv = cells - self.last
+        ratio = dv / self.last_dv if self.last_dv != 0.0 else 0.0
+        to_come = 0.0 if ratio <= 0.0 else (abs(dv) * ratio / (1.0 - ratio) if ratio < 1.0 else np.inf)
+        settled = dv == 0.0 or abs(dv) + to_come < self.vol_tol
+        steady = settled and self.settled
+        self.settled, self.last_dv, self.last = settled, dv, cells
+        return steady
+
+    def hold(self) -> None:
+        """Not steady at this window (the trapped set changed); the window's settling still counts."""
