@@ -49,99 +49,19 @@ for a lognormal with std/mean 0.5 (1,000 grains, 20 seeds); 0.8434 +- 0.0010 for
 isostatic, ~6.03 contacts per non-rattler with ~2 % rattlers, as jammed
 frictionless spheres must be (z = 2d).
 
-Speed (measured on this shared 2-core machine, under a load average of 4-8 from
-other jobs, so wall times are inflated and noisy)
------------------------------------------------------------------------
-Issue 16 (one numba thread, load average 12-21 from other jobs: CPU seconds and
-FIRE steps are the comparable figures). Where the time went before it: at
-N = 10^5 (seed 1) 7,546 FIRE steps in 12 stages, 135 s CPU; the five stages above
-a mean overlap of 0.01 took 4,845 of the steps (1,510, 1,058, 699, 870, 708) at
-0.14-0.32 us per grain-step (the list rebuilt every ~9 steps in the first, 1.7 us
-per grain per build), the seven below it 300-500 steps each at 0.11-0.13 us
-(force sweep 0.08-0.10 us per grain, build 0.8-1.1 us). The early stages grow with
-N as about N^(1/3) (the first two: 1,275 and 677 steps at 10^4, 1,510 and 1,058 at
-10^5; the soft long-wavelength modes relax at the speed of sound), the late ones
-do not. Two changes, measured side by side with the former code:
-
-* the secant step of rule 3: 10^4 equal spheres 4,941 / 5,677 steps (seeds 1, 2)
-  instead of 6,270 / 6,859, fraction 0.6453 / 0.6457 against - / 0.6458;
-* ``force_tol`` 3e-2 instead of 1e-2 (1.5e-2 far above jamming instead of 5e-3):
-  with the secant step, 10^4 equal spheres 2,387 / 2,481 steps, fraction 0.6442 /
-  0.6439; 10^4 truncated normal std/mean 0.5 3,561 / 3,271 steps against 7,608 /
-  8,439, porosity 0.3260 / 0.3268 against 0.3251 / 0.3246; 10^5 equal spheres
-  2,516 steps, 56 s CPU, fraction 0.6440 against 7,546 steps, 135 s, 0.6455. The
-  looser tolerance costs 0.0015 in packing fraction (``force_tol=1e-2`` restores
-  it at 2.4x the steps); a uniform 5e-3 in the first stage with 1.5e-2 or 3e-2
-  after it gives 0.6449 or 0.6444 at 3,552-3,813 or 2,714-2,993 steps.
-
-Threads (issue 16, second part). From 20,000 grains (``_kernels_fire.SPLIT_FROM``)
-each FIRE step is three parallel regions, each a sweep over every pair or grain
-(tens of milliseconds of work per wake-up at 10^6): the forces of two fixed halves
-of the pair list into two arrays, their sum with the FIRE power summed over fixed
-blocks of 8,192 grains, and the step; the list build scans blocks of grains in
-threads into a scratch array copied in block order, so it lists exactly the serial
-build's pairs. Every cut depends on the sizes only: the same bytes for any thread
-count (below 20,000 grains the serial kernels, whose bytes the threaded ones
-reproduce with one force array). Where the time went (serial kernels, one thread):
-10^5 equal spheres stage 0 631 steps and 112 list builds, 18.7 s of 42.6 s CPU;
-10^6 stage 0 639 steps and 150 builds (1.14 us per grain each, 69 % of the stage),
-249 s CPU, stage 1 362 steps and 35 builds, 78 s: the first stage's builds grow
-with N (the largest displacement among more grains crosses the skin sooner), the
-steps do not. Measured side by side at load 12-20 on the 2 cores (omp): 10^5 equal
-spheres, seed 0, 41.8 s CPU with the serial kernels, 45.3 s with the threaded ones
-on one thread, 49.7 s on two (the same bytes on one and two; porosity 0.35614
-against 0.35607 serial); the wall speed-up could not be measured at that load.
-
-Tried and not kept (issue 16, second part; 10^4-10^5 grains, one thread): copies of
-the grains in cell order for the build's candidates (0.85 against 0.90 us per grain:
-the build is compute-bound, not memory-bound); a branch-free candidate test and a
-branch-free force sweep (no gain; the sweep 1.2x slower); rebuilding on the sum of
-the two largest displacements instead of twice the largest (8 % fewer builds at
-10^4); a cap of 0.02 R on a grain's move per step in the first stage (10^5, seed 0:
-83 builds instead of 151, 2,604 steps instead of 2,446, fraction 0.6443 against
-0.6439, about 13 % less work; one seed only, not adopted); the secant aiming at a
-tenth of the overlap instead of a fifth (10^4, seeds 0-3: 2,144 steps against 2,395,
-fraction 0.0002 lower); FIRE 2.0's half step back when the power turns negative
-(no gain).
-
-Tried and not kept: a stratified start (one grain per cell of a cubic grid,
-uniform inside it, to remove the long-wavelength density fluctuations of the
-uniform start): 4,818 steps against 4,941, fraction 0.6446 against 0.6453 at 10^4.
-A Jacobi-style threaded force sweep over a full (both-way) neighbour list, the
-form whose result does not depend on the thread count: 165 ns per grain serial
-against 97 for the half-list sweep at 10^5, 129 ns CPU and the same wall time as
-the serial half list on 2 threads under this load, so the kernels stay serial.
-
-Before issue 16:
-About half of a FIRE minimisation is spent rebuilding the Verlet list (0.85 us
-per grain per build against 0.06 us per force sweep); far above jamming the grains
-move far and the list is rebuilt every other step. Changes, each measured on
-runs of ``generate_packing(20_000, seed=1)`` (``benchmarks/bench_packing.py --only N``):
-
-* Verlet-list build (the neighbour list of :mod:`poregas.packing.neighbours`,
-  ``_kernels.build_pairs``; packs bit-identical for any thread count): a
-  two-pass threaded build took 73-92 ms wall for 100,000 grains with 2
-  threads against 106-116 ms serial on a quiet machine, but under a load
-  average of ~9 the serial build won (228-248 ms against 314-441 ms; 20,000
-  grains 17.1-17.8 s CPU / 32-40 s wall against 24.8-26.6 s / 48-67 s), and
-  the serial build is the one kept;
-* shrink factor 0.8 of the mean overlap per stage instead of 0.5: 6,540 FIRE
-  steps instead of 8,563 (20,000 equal spheres, fraction 0.6454 vs 0.6455) and
-  8,018 instead of 10,962 (10,000 lognormal std/mean 0.3, 0.6685 vs 0.6687);
-  0.95 gives 6,381 steps but risks overshooting jamming for wide distributions;
-* Verlet skin 0.6 instead of 0.3 while the mean overlap is above 0.01:
-  21.7 s CPU instead of 24.7 s (20,000, shrink 0.5); skin 1.0 gave no gain;
-* starting fraction 0.70 instead of 0.80: 2 % fewer steps but a looser pack
-  (0.6435), not adopted.
-
-With all of it, 20,000 equal spheres: 6,928 steps, 40.9 s wall / 23.1 s CPU
-(before: 8,563 steps, 55 s wall / 21 s CPU single-threaded), fraction 0.6455;
-100,000 equal spheres (``benchmarks/bench_packing.py --only 100000``): 125.6 s
-wall, 137.6 s CPU (2 threads, CPU includes thread spin-wait), peak RSS 0.32 GB,
-fraction 0.6454 (before: 317 s wall / 132 s CPU under load). The list build
-stays the bottleneck, most of all in the first stage, where the largest
-displacement among more grains crosses the skin sooner (measured 0.25 us per
-grain-step at 20,000 against 0.6 at 100,000 in that stage, under load).
+Cost
+----
+About 2,500 FIRE steps for 10^5 equal spheres, each a force sweep (about 0.1 us a
+grain) and, every few steps, a Verlet-list build (about 1 us a grain; the first
+stage's builds are most of the time). From 20,000 grains (``_kernels_fire.SPLIT_FROM``)
+each step is three parallel sweeps — the forces of two fixed halves of the pair
+list into two arrays, their sum with the FIRE powers over fixed blocks of 8,192
+grains, the step — and the build scans blocks of grains in threads, listing
+exactly the serial build's pairs; every cut depends on the sizes only, so the
+same bytes for any thread count (smaller packs use the serial kernels). 10^5
+equal spheres on a quiet machine: 55 s CPU on one thread, 35 s wall on two;
+10^6 about 600 s CPU, 0.8 GB. The measurements behind these choices, and what was
+tried and not kept, are in ``benchmarks/README.md`` ("Packing cost against N").
 
 Packs at a prescribed porosity
 ------------------------------
