@@ -121,7 +121,7 @@ class _Killed(BaseException):
 
 
 def test_a_killed_consolidation_resumes_to_the_uninterrupted_table(tmp_path, monkeypatch, seed):
-    cfg = {"dim": 2, "n": 30, "seed": seed(7), "steps": 200, "records": 4, "damping": 0.7}
+    cfg = {"dim": 2, "n": 30, "seed": seed(7), "steps": 200, "records": 4, "damping": 0.7, "preload": 0}
     ref = consolidation_job(ConsolidationConfig(**cfg)).table
     step, calls = FluidDEM.step, []
 
