@@ -71,16 +71,15 @@ class SteadyTest:
         self.passed = 0
 
 
-
 @dataclass
 class VolumeTest:
     """Steady when, for two windows in a row, the non-wetting volume's change over the window plus the change
     still to come (the geometric series of the shrinking changes) is below ``vol_tol`` cells.
 
     It can stop while a grid-pinned meniscus still creeps towards a Haines jump (fracture2d's third jump found
-    at 7.73 where :class:`SteadyTest` finds 7.20, 2/g = 6.67), but it always ends where the interface wobbles
-    without a period of up to three windows, which :class:`SteadyTest` may not (finney75 at dx 0.16, C = 3.4:
-    40,000 iterations unconverged). Cost: nothing beyond the volume.
+    at 7.73 where :class:`SteadyTest` finds 7.20, 2/g = 6.67), but it ends steps where the interface wobbles
+    irregularly, where :class:`SteadyTest` may run to ``max_iter`` (finney75 at dx 0.16, C = 3.4: 40,000
+    iterations unconverged against 360). Cost: nothing beyond the volume.
     """
 
     vol_tol: float
