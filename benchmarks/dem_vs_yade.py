@@ -168,12 +168,14 @@ def yade_model(args, ps: dict) -> dict:
     (YADE's ``strainDamping`` 0.99 reaches it in about 100 steps) and caps a servo wall's
     demanded speed at ``ps["wall_speed_cap"]`` (1e-3 mean radii per step; YADE's ``max_vel``
     1 m/s before its gain 0.75, so ``max_vel = cap / gain`` is poregas's cap; YADE scales it
-    by ``3 L_axis / (Lx + Ly + Lz)``, 0.98-1.02 on these samples). ``ps``: poregas's summary.
+    by ``3 L_axis / (Lx + Ly + Lz)``, 0.98-1.02 on these samples) and checks the end of the consolidation at every
+    record (``ps["steps_per_record"]`` steps; YADE's script every 100 by default). ``ps``: poregas's summary.
     """
     if args.matched:
         return {"avoid_ratcheting": False, "stiffness_update_interval": 1, "strain_damping": 0.0,
-                "max_vel": ps["wall_speed_cap"] / ps["servo_gain"]}
-    return {"avoid_ratcheting": True, "stiffness_update_interval": 10, "strain_damping": 0.99, "max_vel": 1.0}
+                "max_vel": ps["wall_speed_cap"] / ps["servo_gain"], "check_every": int(ps["steps_per_record"])}
+    return {"avoid_ratcheting": True, "stiffness_update_interval": 10, "strain_damping": 0.99, "max_vel": 1.0,
+            "check_every": 100}
 
 
 def yade_side(pack_file: Path, args, rate: float, ps: dict, out: Path) -> tuple[dict, dict]:
@@ -435,7 +437,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--matched", action="store_true",
                     help="YADE on poregas's model where they differ: poregas's dt (--same-dt), relative velocity at "
                          "lever arms r - overlap/2 (avoidGranularRatcheting off), the wall stiffness summed every "
-                         "step, the axial wall speed at once (strainDamping 0)")
+                         "step, the axial wall speed at once (strainDamping 0), the servo's cap, the end of the "
+                         "consolidation checked at every poregas record (check_every = poregas's steps per record)")
     ap.add_argument("--yade-record-every", type=int, default=100, help="YADE steps between curve rows (100)")
     ap.add_argument("--perturbed", type=int, default=0,
                     help="also run both codes on this many copies of each pack moved by 1e-12 of its coordinates "
