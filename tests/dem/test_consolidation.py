@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 
 from poregas.cli.main import main
-from poregas.dem.consolidation import ConsolidationConfig, consolidation_job, terzaghi_degree
+from poregas.dem.consolidation import (
+    ConsolidationConfig,
+    consolidation_job,
+    terzaghi_degree,
+    terzaghi_excess_pressure,
+)
 from poregas.dem.fluid_dem import FluidDEM
 
 
@@ -17,6 +22,19 @@ def test_terzaghi_degree_meets_its_published_time_factors():
     u = terzaghi_degree(np.array([0.197, 0.848, 1e-3]))
     assert u[0] == pytest.approx(0.5, abs=1e-3) and u[1] == pytest.approx(0.9, abs=1e-3)
     assert u[2] == pytest.approx(2 * np.sqrt(1e-3 / np.pi), rel=1e-6)
+
+
+def test_terzaghi_isochrones_meet_the_half_space_solution_and_the_degree():
+    # early, near the drained face the layer is a half-space: u / u0 = erf(z / (2 sqrt(T_v))) (exact for a
+    # half-space; the impermeable face's image term is exp(-1 / T_v)-small here); the depth average is 1 - U
+    from math import erf
+
+    z = np.linspace(0.0, 0.3, 31)
+    half_space = np.array([erf(v / (2 * np.sqrt(0.002))) for v in z])
+    assert np.allclose(terzaghi_excess_pressure(z, 0.002), half_space, atol=1e-9)
+    zz = (np.arange(20_000) + 0.5) / 20_000  # midpoint rule, error O(1e-9)
+    for tv in (0.01, 0.2, 1.0):
+        assert np.mean(terzaghi_excess_pressure(zz, tv)) == pytest.approx(1 - terzaghi_degree(tv)[0], abs=1e-7)
 
 
 def _late_error(table: dict, after: float = 0.05) -> float:

@@ -86,7 +86,8 @@ from .fluid_network import fluid_geometry, permeability
 from .material import Material, critical_time_step
 from .simulation import DEMSimulation
 
-__all__ = ["ConsolidationConfig", "ConsolidationResult", "consolidation_job", "terzaghi_degree"]
+__all__ = ["ConsolidationConfig", "ConsolidationResult", "consolidation_job", "terzaghi_degree",
+           "terzaghi_excess_pressure"]
 
 
 def terzaghi_degree(tv: np.ndarray, terms: int = 200) -> np.ndarray:
@@ -95,6 +96,15 @@ def terzaghi_degree(tv: np.ndarray, terms: int = 200) -> np.ndarray:
     tv = np.atleast_1d(np.asarray(tv, dtype=float))
     m = (2 * np.arange(terms) + 1) * math.pi / 2
     return 1.0 - (2.0 / m**2 * np.exp(-np.outer(tv, m**2))).sum(axis=1)
+
+
+def terzaghi_excess_pressure(depth: np.ndarray, tv: float, terms: int = 400) -> np.ndarray:
+    """Terzaghi's isochrone: excess pressure over its initial value at ``depth`` (fractions of the drainage length
+    below the drained face, 0 to 1: the impermeable face) and time factor ``tv`` > 0,
+    ``sum_m 2 / M_m sin(M_m depth) exp(-M_m^2 T_v)``. Its depth average is ``1 - U(T_v)``. O(terms len(depth))."""
+    m = (2 * np.arange(terms) + 1) * math.pi / 2
+    z = np.atleast_1d(np.asarray(depth, dtype=float))
+    return (2.0 / m * np.sin(np.outer(z, m)) * np.exp(-(m**2) * tv)).sum(axis=1)
 
 
 @lab_options
@@ -130,6 +140,9 @@ class ConsolidationConfig(LabConfig):
     throat_update_every : int
         Coupled steps between evaluations of the throats' conductances, the fluid-force weights and the
         implicit factor (:class:`~poregas.dem.fluid_dem.FluidDEM`; 1: every step, 0: at a remesh only).
+    profile_bins : int
+        Slabs of the width-averaged excess-pressure isochrones recorded with every record
+        (:attr:`ConsolidationResult.isochrones`; 0: none).
     young, density, friction, damping : float
         Grain material (``damping`` Cundall's local damping).
     """
@@ -153,6 +166,7 @@ class ConsolidationConfig(LabConfig):
     grain_steps: int = 4
     throat_update_every: int = 1
     pressure_update: str = "implicit"
+    profile_bins: int = 0
     young: float = 1e8
     density: float = 2650.0
     friction: float = 0.5
@@ -163,7 +177,8 @@ class ConsolidationConfig(LabConfig):
 
     def __post_init__(self) -> None:
         check_options(self, positive=("confining", "load", "a0", "duration"), nonneg=("preload",), at_least={"records": 4, "grain_steps": 1,
-                                                                                      "throat_update_every": 0})
+                                                                                      "throat_update_every": 0,
+                                                                                      "profile_bins": 0})
         _set(self, "steps", _int_at_least("steps", self.steps, self.records * self.grain_steps,
                                           " (a fluid step per record at least)"))
 
@@ -175,10 +190,14 @@ class ConsolidationResult:
     total_stress, effective_stress, mean_excess_pressure`` and ``strain, bottom_total_stress, time_factor,
     terzaghi``); ``info``: the summary. ``effective_stress`` is the contacts' Love-Weber stress on the loaded
     axis (the sample's mean), ``mean_excess_pressure`` the volume-weighted mean pore pressure, so that
-    ``effective_stress + mean_excess_pressure`` is the total stress of the sample (equilibrium)."""
+    ``effective_stress + mean_excess_pressure`` is the total stress of the sample (equilibrium).
+    ``isochrones`` (with ``profile_bins``): ``time_factor`` (records,), ``depth`` and ``excess_pressure``
+    (records, bins): each slab's volume-weighted mean distance below the drained layer (the upper wall's domains)
+    in drainage lengths and its mean excess pressure over the load (NaN for an empty slab); else None."""
 
     table: dict[str, np.ndarray]
     info: dict
+    isochrones: dict[str, np.ndarray] | None = None
 
     def summary(self) -> dict:
         """``mass_balance_error, n_grains, n_domains, steps, seconds, pressure_update, cv_predicted,
@@ -323,7 +342,8 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     sim = DEMSimulation((x, r, box), material, dt=dt_dem)
     model = FluidDEM(sim, fluid, boundary_pressure={f"{AXES[ax]}+": 0.0}, pressure_update=config.pressure_update,
                      grain_steps=grain_steps, total_stress=True,
-                     throat_update_every=config.throat_update_every, gauge_grains=ids)
+                     throat_update_every=config.throat_update_every, gauge_grains=ids,
+                     profile_bins=config.profile_bins)
     a = AXES[ax]
     # the dry rest of the modulus run, repeated with every pore drained (p = 0: no fluid force), then the step
     values = [FluidStep(Control(wall_stress={f"{a}+": config.confining}), pore_pressure=0.0,
@@ -369,4 +389,18 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
                  "max_u_error": float(np.max(np.abs(u - u_t)[window])) if window.any() else None,
                  "remeshes": s["remeshes"], "factorisations": s["factorisations"],
                  "config": config_record(config)})
-    return ConsolidationResult(table=table, info=info)
+    return ConsolidationResult(table=table, info=info, isochrones=_isochrones(rows, tv, config, start, h_dr))
+
+
+def _isochrones(rows: list[dict], tv: np.ndarray, config: ConsolidationConfig, start: dict, h_dr: float
+                ) -> dict[str, np.ndarray] | None:
+    """The records' width-averaged excess pressures over the load against depth below the drained layer, in
+    drainage lengths (:attr:`ConsolidationResult.isochrones`); None without ``profile_bins``. O(records bins)."""
+    if not config.profile_bins:
+        return None
+    drained = float(start[f"length_{AXES[config.dim - 1]}"]) - h_dr  # the drained layer below the upper wall
+    def column(key: str) -> np.ndarray:
+        return np.array([[np.nan if v is None else v for v in row[key]] for row in rows], dtype=float)
+    return {"time_factor": tv, "depth": (column("profile_position") - drained) / h_dr,
+            "excess_pressure": column("profile") / config.load}
+
