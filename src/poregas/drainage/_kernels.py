@@ -2,8 +2,10 @@
 
 Union-find with periodic shift vectors
 --------------------------------------
-Every union-find node ``x`` stores ``parent[x]`` and ``off[x]``: the integer
-image-cell position of ``x`` minus that of its parent. ``find`` returns the root
+Every union-find node ``x`` stores, in one row ``uf[x] = (parent, off_x, off_y,
+off_z)`` of an int32 (n, 4) array (one cache line holds four nodes, so a
+``find`` step touches one line), its parent and the integer image-cell
+position of ``x`` minus that of its parent. ``find`` returns the root
 and the position of ``x`` relative to the root. Uniting two nodes that are
 already in one cluster through a connection of shift ``s`` closes a loop whose
 net shift is ``off(a) + s - off(b)``; a non-zero net shift means the cluster
@@ -15,98 +17,111 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
+from numba.cpython.unsafe.numbers import trailing_zeros
+
+from ..network.threadpool import stable_lexsort
 
 # ----------------------------------------------------------------------------
-# binary heap of throat entries, ordered by (key, throat index)
+# invasion order: a bitset priority queue over throat ranks
 # ----------------------------------------------------------------------------
+
+
+def _queue_levels(n: int) -> np.ndarray:
+    """Word offsets of the levels of a hierarchical bitset over ``n`` keys (level 0 = one bit per key).
+
+    Level l + 1 has one bit per word of level l; the last level is one word.
+    The last entry is the total number of words (about n / 63).
+    """
+    offs = [0]
+    words = max(1, (n + 63) // 64)
+    while True:
+        offs.append(offs[-1] + words)
+        if words == 1:
+            return np.array(offs, dtype=np.int64)
+        words = (words + 63) // 64
 
 
 @nb.njit(cache=True, inline="always")
-def _before(k1, t1, k2, t2):
-    return k1 < k2 or (k1 == k2 and t1 < t2)
+def _queue_push(bits, offs, r):
+    """Insert key ``r``: set its bit and, where a word was empty, the bit of that word one level up."""
+    for lev in range(offs.size - 1):
+        i = offs[lev] + (r >> 6)
+        old = bits[i]
+        bits[i] = old | (np.uint64(1) << np.uint64(r & 63))
+        if old != 0:
+            return
+        r >>= 6
 
 
-@nb.njit(cache=True)
-def _heap_push(hk, ht, hp, size, k, t, p):
-    i = size
-    while i > 0:
-        parent = (i - 1) >> 1
-        if _before(k, t, hk[parent], ht[parent]):
-            hk[i] = hk[parent]
-            ht[i] = ht[parent]
-            hp[i] = hp[parent]
-            i = parent
-        else:
+@nb.njit(cache=True, inline="always")
+def _queue_pop(bits, offs):
+    """Remove and return the smallest key (the queue must not be empty): one word per level down and up."""
+    top = offs.size - 2
+    r = 0
+    for lev in range(top, -1, -1):
+        r = (r << 6) + np.int64(trailing_zeros(bits[offs[lev] + r]))
+    key = r
+    for lev in range(top + 1):
+        i = offs[lev] + (r >> 6)
+        bits[i] &= ~(np.uint64(1) << np.uint64(r & 63))
+        if bits[i] != 0:
             break
-    hk[i] = k
-    ht[i] = t
-    hp[i] = p
-    return size + 1
+        r >>= 6
+    return key
 
 
-@nb.njit(cache=True)
-def _heap_pop(hk, ht, hp, size):
-    k0 = hk[0]
-    t0 = ht[0]
-    p0 = hp[0]
-    size -= 1
-    k = hk[size]
-    t = ht[size]
-    p = hp[size]
-    i = 0
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        if child + 1 < size and _before(hk[child + 1], ht[child + 1], hk[child], ht[child]):
-            child += 1
-        if _before(hk[child], ht[child], k, t):
-            hk[i] = hk[child]
-            ht[i] = ht[child]
-            hp[i] = hp[child]
-            i = child
-        else:
-            break
-    if size > 0:
-        hk[i] = k
-        ht[i] = t
-        hp[i] = p
-    return k0, t0, p0, size
-
-
-@nb.njit(cache=True)
 def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
     """Invasion percolation without trapping from the source pores.
 
     Returns ``order`` (pores in the order they are invaded, sources excluded),
     ``c_inv`` (running maximum of the popped throat curvature: the applied
     curvature at which each pore is reached in a continuous ramp; inf if never).
-    The heap is keyed by ``(C_crit, throat index)``. Cost O(Nt log Nt).
+    Throats are reached in the order ``(C_crit, throat index)``. Each throat
+    enters the queue at most once (from the first of its pores invaded), so
+    the queue is a set of throat ranks in that order: a hierarchical bitset
+    (Nt / 8 bytes, cache-resident) whose push and pop-minimum touch one word
+    per level (4 levels at 10^7 throats). Cost: one stable sort of ``c_crit``
+    (in threads) and O(Nt) queue operations.
     """
-    n = is_source.size
     nt = c_crit.size
+    by_rank = stable_lexsort((c_crit,))
+    rank = np.empty(nt, np.int32)
+    rank[by_rank] = np.arange(nt, dtype=np.int32)
+    adj_rank = rank[adj_throat]
+    del rank
+    return _invasion(ptr, adj_rank, adj_pore, np.ascontiguousarray(c_crit[by_rank]), is_source, _queue_levels(nt))
+
+
+@nb.njit(cache=True)
+def _invasion(ptr, adj_rank, adj_pore, c_sorted, is_source, offs):
+    """:func:`invasion_order` on throat ranks: ``adj_rank`` per adjacency entry, ``c_sorted`` by rank."""
+    n = is_source.size
     popped = is_source.copy()
     c_inv = np.full(n, np.inf)
     order = np.empty(n, np.int64)
-    hk = np.empty(nt + 1)
-    ht = np.empty(nt + 1, np.int32)
-    hp = np.empty(nt + 1, np.int32)
-    size = 0
+    bits = np.zeros(offs[-1], np.uint64)
+    target = np.empty(c_sorted.size, np.int32)  # pore a queued throat leads to
+    queued = 0
     for s in range(n):
         if is_source[s]:
             c_inv[s] = -np.inf
             for j in range(ptr[s], ptr[s + 1]):
                 q = adj_pore[j]
                 if not popped[q]:
-                    t = adj_throat[j]
-                    size = _heap_push(hk, ht, hp, size, c_crit[t], t, q)
+                    r = adj_rank[j]
+                    target[r] = q
+                    _queue_push(bits, offs, r)
+                    queued += 1
     k = 0
     running = -np.inf
-    while size > 0:
-        key, _, p, size = _heap_pop(hk, ht, hp, size)
+    while queued > 0:
+        r = _queue_pop(bits, offs)
+        queued -= 1
+        p = target[r]
         if popped[p]:
             continue
         popped[p] = True
+        key = c_sorted[r]
         if key > running:
             running = key
         c_inv[p] = running
@@ -115,8 +130,10 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
         for j in range(ptr[p], ptr[p + 1]):
             q = adj_pore[j]
             if not popped[q]:
-                tt = adj_throat[j]
-                size = _heap_push(hk, ht, hp, size, c_crit[tt], tt, q)
+                rr = adj_rank[j]
+                target[rr] = q
+                _queue_push(bits, offs, rr)
+                queued += 1
     return order[:k], c_inv
 
 
@@ -125,24 +142,33 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
 # ----------------------------------------------------------------------------
 
 
+@nb.njit(cache=True)
+def _new_forest(n):
+    """Union-find rows (n, 4) int32: every node its own root, offsets 0."""
+    uf = np.zeros((n, 4), np.int32)
+    for x in range(n):
+        uf[x, 0] = x
+    return uf
+
+
 @nb.njit(cache=True, inline="always")
-def _find(parent, off, x, out):
+def _find(uf, x, out):
     """Root of ``x`` (path halving); writes the position of ``x`` relative to the root into ``out``."""
     o0 = 0
     o1 = 0
     o2 = 0
-    while parent[x] != x:
-        p = parent[x]
-        gp = parent[p]
+    while uf[x, 0] != x:
+        p = uf[x, 0]
+        gp = uf[p, 0]
         if gp != p:  # halve: x now points to its grandparent
-            off[x, 0] += off[p, 0]
-            off[x, 1] += off[p, 1]
-            off[x, 2] += off[p, 2]
-            parent[x] = gp
-        o0 += off[x, 0]
-        o1 += off[x, 1]
-        o2 += off[x, 2]
-        x = parent[x]
+            uf[x, 1] += uf[p, 1]
+            uf[x, 2] += uf[p, 2]
+            uf[x, 3] += uf[p, 3]
+            uf[x, 0] = gp
+        o0 += uf[x, 1]
+        o1 += uf[x, 2]
+        o2 += uf[x, 3]
+        x = uf[x, 0]
     out[0] = o0
     out[1] = o1
     out[2] = o2
@@ -150,50 +176,74 @@ def _find(parent, off, x, out):
 
 
 @nb.njit(cache=True, inline="always")
-def _link(parent, off, size, flag, ra, rb, d0, d1, d2):
+def _link(uf, size, flag, ra, rb, d0, d1, d2):
     """Join roots ``ra`` and ``rb`` where pos(rb) - pos(ra) = d (a loop if ra == rb). Returns the root."""
     if ra == rb:
         if d0 != 0 or d1 != 0 or d2 != 0:
             flag[ra] = True
         return ra
     if size[ra] < size[rb]:
-        parent[ra] = rb
-        off[ra, 0] = -d0
-        off[ra, 1] = -d1
-        off[ra, 2] = -d2
+        uf[ra, 0] = rb
+        uf[ra, 1] = -d0
+        uf[ra, 2] = -d1
+        uf[ra, 3] = -d2
         size[rb] += size[ra]
         flag[rb] = flag[rb] or flag[ra]
         return rb
-    parent[rb] = ra
-    off[rb, 0] = d0
-    off[rb, 1] = d1
-    off[rb, 2] = d2
+    uf[rb, 0] = ra
+    uf[rb, 1] = d0
+    uf[rb, 2] = d1
+    uf[rb, 3] = d2
     size[ra] += size[rb]
     flag[ra] = flag[ra] or flag[rb]
     return ra
 
 
 @nb.njit(cache=True)
-def _union(parent, off, size, flag, a, b, s0, s1, s2, oa, ob):
+def _union(uf, size, flag, a, b, s0, s1, s2, oa, ob):
     """Unite ``a`` and ``b`` where pos(b) = pos(a) + s. Returns the new root.
 
     Sets ``flag`` of the root when a loop with a non-zero net shift closes, and
     ORs the flags of two merged roots.
     """
-    ra = _find(parent, off, a, oa)
-    rb = _find(parent, off, b, ob)
-    return _link(parent, off, size, flag, ra, rb, oa[0] + s0 - ob[0], oa[1] + s1 - ob[1], oa[2] + s2 - ob[2])
+    ra = _find(uf, a, oa)
+    rb = _find(uf, b, ob)
+    return _link(uf, size, flag, ra, rb, oa[0] + s0 - ob[0], oa[1] + s1 - ob[1], oa[2] + s2 - ob[2])
+
+
+@nb.njit(cache=True, inline="always")
+def _join(uf, size, flag, rp, op, q, s0, s1, s2, oq):
+    """Unite root ``rp`` (holding pore p at offset ``op`` from it) with pore ``q`` at pos(p) + s.
+
+    Returns ``(root, rq, flag_q)``: the new root, q's former root and that
+    root's flag before the union; ``op`` becomes p's offset from the new root,
+    so a pore joined to several neighbours is found once, not once a union.
+    """
+    rq = _find(uf, q, oq)
+    fq = flag[rq]
+    d0 = op[0] + s0 - oq[0]
+    d1 = op[1] + s1 - oq[1]
+    d2 = op[2] + s2 - oq[2]
+    root = _link(uf, size, flag, rp, rq, d0, d1, d2)
+    if root != rp:
+        op[0] -= d0
+        op[1] -= d1
+        op[2] -= d2
+    return root, rq, fq
 
 
 @nb.njit(cache=True)
-def _add_pore(p, parent, off, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
-              occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, oa, ob):
-    """Make pore ``p`` wet and unite it with its wet neighbours (throats and, optionally, rings)."""
+def _add_pore(p, uf, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
+              occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, op, oq):
+    """Make pore ``p`` (a lone root) wet, unite it with its wet neighbours (throats and, optionally,
+    rings) and return its root."""
     wet[p] = True
+    rp = p
+    op[:] = 0
     for j in range(ptr[p], ptr[p + 1]):
         q = adj_pore[j]
         if wet[q]:
-            _union(parent, off, size, flag, p, q, adj_shift[j, 0], adj_shift[j, 1], adj_shift[j, 2], oa, ob)
+            rp, _, _ = _join(uf, size, flag, rp, op, q, adj_shift[j, 0], adj_shift[j, 1], adj_shift[j, 2], oq)
     if use_rings:
         for i in range(occ_ptr[p], occ_ptr[p + 1]):
             pos = occ_pos[i]
@@ -202,11 +252,12 @@ def _add_pore(p, parent, off, size, flag, wet, ptr, adj_pore, adj_shift, use_rin
             if r < 0:
                 rep[k] = pos
             else:
-                # pos(p) - pos(rep pore) in the frame of the contact's first pore
-                _union(parent, off, size, flag, contact_pores[r], p,
-                       contact_shift[pos, 0] - contact_shift[r, 0],
-                       contact_shift[pos, 1] - contact_shift[r, 1],
-                       contact_shift[pos, 2] - contact_shift[r, 2], oa, ob)
+                # pos(rep pore) - pos(p) in the frame of the contact's first pore
+                rp, _, _ = _join(uf, size, flag, rp, op, contact_pores[r],
+                                 contact_shift[r, 0] - contact_shift[pos, 0],
+                                 contact_shift[r, 1] - contact_shift[pos, 1],
+                                 contact_shift[r, 2] - contact_shift[pos, 2], oq)
+    return rp
 
 
 @nb.njit(cache=True)
@@ -221,8 +272,7 @@ def trapping_pass(order, is_source, outlet, ptr, adj_pore, adj_shift, use_rings,
     escaping cluster).
     """
     n = is_source.size
-    parent = np.arange(n).astype(np.int32)
-    off = np.zeros((n, 3), np.int32)
+    uf = _new_forest(n)
     size = np.ones(n, np.int32)
     flag = outlet.copy()
     wet = np.zeros(n, np.bool_)
@@ -234,17 +284,17 @@ def trapping_pass(order, is_source, outlet, ptr, adj_pore, adj_shift, use_rings,
         in_order[order[i]] = True
     for p in range(n):
         if not is_source[p] and not in_order[p]:
-            _add_pore(p, parent, off, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
+            _add_pore(p, uf, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
                       occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, oa, ob)
     escapes = np.zeros(order.size, np.bool_)
     for i in range(order.size - 1, -1, -1):
         p = order[i]
-        _add_pore(p, parent, off, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
-                  occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, oa, ob)
-        escapes[i] = flag[_find(parent, off, p, oa)]
+        rp = _add_pore(p, uf, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
+                       occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, oa, ob)
+        escapes[i] = flag[rp]
     initial_escape = False
     for p in range(n):
-        if wet[p] and parent[p] == p and flag[p]:
+        if wet[p] and uf[p, 0] == p and flag[p]:
             initial_escape = True
             break
     return escapes, initial_escape
@@ -263,8 +313,7 @@ def connection_pass(drain_step, n_steps, outlet, ptr, adj_pore, adj_shift, use_r
     assigned once, when its cluster first escapes: cost O(N alpha(N)).
     """
     n = drain_step.size
-    parent = np.arange(n).astype(np.int32)
-    off = np.zeros((n, 3), np.int32)
+    uf = _new_forest(n)
     size = np.ones(n, np.int32)
     flag = outlet.copy()
     wet = np.zeros(n, np.bool_)
@@ -294,11 +343,13 @@ def connection_pass(drain_step, n_steps, outlet, ptr, adj_pore, adj_shift, use_r
             if flag[p]:
                 until[p] = s + 1
             wet[p] = True
+            rp = p
+            oa[:] = 0
             for j in range(ptr[p], ptr[p + 1]):
                 q = adj_pore[j]
                 if wet[q]:
-                    _union_listed(parent, off, size, flag, nxt, until, s + 1, p, q,
-                                  adj_shift[j, 0], adj_shift[j, 1], adj_shift[j, 2], oa, ob)
+                    rp = _join_listed(uf, size, flag, nxt, until, s + 1, rp, oa, q,
+                                      adj_shift[j, 0], adj_shift[j, 1], adj_shift[j, 2], ob)
             if use_rings:
                 for ii in range(occ_ptr[p], occ_ptr[p + 1]):
                     pos = occ_pos[ii]
@@ -307,10 +358,10 @@ def connection_pass(drain_step, n_steps, outlet, ptr, adj_pore, adj_shift, use_r
                     if r < 0:
                         rep[k] = pos
                     else:
-                        _union_listed(parent, off, size, flag, nxt, until, s + 1, contact_pores[r], p,
-                                      contact_shift[pos, 0] - contact_shift[r, 0],
-                                      contact_shift[pos, 1] - contact_shift[r, 1],
-                                      contact_shift[pos, 2] - contact_shift[r, 2], oa, ob)
+                        rp = _join_listed(uf, size, flag, nxt, until, s + 1, rp, oa, contact_pores[r],
+                                          contact_shift[r, 0] - contact_shift[pos, 0],
+                                          contact_shift[r, 1] - contact_shift[pos, 1],
+                                          contact_shift[r, 2] - contact_shift[pos, 2], ob)
     return until
 
 
@@ -325,26 +376,23 @@ def _mark_members(r, nxt, until, value):
 
 
 @nb.njit(cache=True)
-def _union_listed(parent, off, size, flag, nxt, until, value, a, b, s0, s1, s2, oa, ob):
-    """``_union`` that also keeps circular member lists and stamps ``until`` on
-    the members of a cluster at the moment it starts to escape."""
-    ra = _find(parent, off, a, oa)
-    rb = _find(parent, off, b, ob)
-    fa = flag[ra]
-    fb = flag[rb]
-    r = _link(parent, off, size, flag, ra, rb, oa[0] + s0 - ob[0], oa[1] + s1 - ob[1], oa[2] + s2 - ob[2])
-    if ra == rb:
-        if flag[r] and not fa:
-            _mark_members(r, nxt, until, value)
-        return r
-    if fa and not fb:
-        _mark_members(rb, nxt, until, value)
-    elif fb and not fa:
-        _mark_members(ra, nxt, until, value)
-    t = nxt[ra]
-    nxt[ra] = nxt[rb]
-    nxt[rb] = t
-    return r
+def _join_listed(uf, size, flag, nxt, until, value, rp, op, q, s0, s1, s2, oq):
+    """:func:`_join` that also keeps circular member lists and stamps ``until`` on the members of a
+    cluster at the moment it starts to escape. Returns the new root."""
+    fp = flag[rp]
+    root, rq, fq = _join(uf, size, flag, rp, op, q, s0, s1, s2, oq)
+    if rp == rq:
+        if flag[root] and not fp:
+            _mark_members(root, nxt, until, value)
+        return root
+    if fp and not fq:
+        _mark_members(rq, nxt, until, value)
+    elif fq and not fp:
+        _mark_members(rp, nxt, until, value)
+    t = nxt[rp]
+    nxt[rp] = nxt[rq]
+    nxt[rq] = t
+    return root
 
 
 @nb.njit(cache=True)
@@ -354,15 +402,14 @@ def gas_wrap_step(conns, shift, invaded_step, order_t, n_pores):
     ``order_t`` lists throats by increasing ``invaded_step`` (throats never
     invaded excluded). Returns the step, or -1 if the gas never wraps.
     """
-    parent = np.arange(n_pores).astype(np.int32)
-    off = np.zeros((n_pores, 3), np.int32)
+    uf = _new_forest(n_pores)
     size = np.ones(n_pores, np.int32)
     flag = np.zeros(n_pores, np.bool_)
     oa = np.zeros(3, np.int64)
     ob = np.zeros(3, np.int64)
     for i in range(order_t.size):
         t = order_t[i]
-        r = _union(parent, off, size, flag, conns[t, 0], conns[t, 1], shift[t, 0], shift[t, 1], shift[t, 2], oa, ob)
+        r = _union(uf, size, flag, conns[t, 0], conns[t, 1], shift[t, 0], shift[t, 1], shift[t, 2], oa, ob)
         if flag[r]:
             return invaded_step[t]
     return -1
