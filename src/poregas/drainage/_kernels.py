@@ -122,8 +122,7 @@ def _invasion(ptr, adj_rank, adj_pore, c_sorted, is_source, offs):
             continue
         popped[p] = True
         key = c_sorted[r]
-        if key > running:
-            running = key
+        running = max(running, key)
         c_inv[p] = running
         order[k] = p
         k += 1
@@ -233,8 +232,25 @@ def _join(uf, size, flag, rp, op, q, s0, s1, s2, oq):
 
 
 @nb.njit(cache=True)
-def _add_pore(p, uf, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
-              occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, op, oq):
+def _add_pore(
+    p,
+    uf,
+    size,
+    flag,
+    wet,
+    ptr,
+    adj_pore,
+    adj_shift,
+    use_rings,
+    occ_ptr,
+    occ_pos,
+    contact_of_pos,
+    contact_pores,
+    contact_shift,
+    rep,
+    op,
+    oq,
+):
     """Make pore ``p`` (a lone root) wet, unite it with its wet neighbours (throats and, optionally,
     rings) and return its root."""
     wet[p] = True
@@ -253,16 +269,37 @@ def _add_pore(p, uf, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
                 rep[k] = pos
             else:
                 # pos(rep pore) - pos(p) in the frame of the contact's first pore
-                rp, _, _ = _join(uf, size, flag, rp, op, contact_pores[r],
-                                 contact_shift[r, 0] - contact_shift[pos, 0],
-                                 contact_shift[r, 1] - contact_shift[pos, 1],
-                                 contact_shift[r, 2] - contact_shift[pos, 2], oq)
+                rp, _, _ = _join(
+                    uf,
+                    size,
+                    flag,
+                    rp,
+                    op,
+                    contact_pores[r],
+                    contact_shift[r, 0] - contact_shift[pos, 0],
+                    contact_shift[r, 1] - contact_shift[pos, 1],
+                    contact_shift[r, 2] - contact_shift[pos, 2],
+                    oq,
+                )
     return rp
 
 
 @nb.njit(cache=True)
-def trapping_pass(order, is_source, outlet, ptr, adj_pore, adj_shift, use_rings,
-                  occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, n_contacts):
+def trapping_pass(
+    order,
+    is_source,
+    outlet,
+    ptr,
+    adj_pore,
+    adj_shift,
+    use_rings,
+    occ_ptr,
+    occ_pos,
+    contact_of_pos,
+    contact_pores,
+    contact_shift,
+    n_contacts,
+):
     """Reverse-time union-find: which invaded pores had an escaping wetting cluster.
 
     Pores never invaded are added first, then the invaded pores in reverse
@@ -284,13 +321,47 @@ def trapping_pass(order, is_source, outlet, ptr, adj_pore, adj_shift, use_rings,
         in_order[order[i]] = True
     for p in range(n):
         if not is_source[p] and not in_order[p]:
-            _add_pore(p, uf, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
-                      occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, oa, ob)
+            _add_pore(
+                p,
+                uf,
+                size,
+                flag,
+                wet,
+                ptr,
+                adj_pore,
+                adj_shift,
+                use_rings,
+                occ_ptr,
+                occ_pos,
+                contact_of_pos,
+                contact_pores,
+                contact_shift,
+                rep,
+                oa,
+                ob,
+            )
     escapes = np.zeros(order.size, np.bool_)
     for i in range(order.size - 1, -1, -1):
         p = order[i]
-        rp = _add_pore(p, uf, size, flag, wet, ptr, adj_pore, adj_shift, use_rings,
-                       occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, rep, oa, ob)
+        rp = _add_pore(
+            p,
+            uf,
+            size,
+            flag,
+            wet,
+            ptr,
+            adj_pore,
+            adj_shift,
+            use_rings,
+            occ_ptr,
+            occ_pos,
+            contact_of_pos,
+            contact_pores,
+            contact_shift,
+            rep,
+            oa,
+            ob,
+        )
         escapes[i] = flag[rp]
     initial_escape = False
     for p in range(n):
@@ -301,8 +372,21 @@ def trapping_pass(order, is_source, outlet, ptr, adj_pore, adj_shift, use_rings,
 
 
 @nb.njit(cache=True)
-def connection_pass(drain_step, n_steps, outlet, ptr, adj_pore, adj_shift, use_rings,
-                    occ_ptr, occ_pos, contact_of_pos, contact_pores, contact_shift, n_contacts):
+def connection_pass(
+    drain_step,
+    n_steps,
+    outlet,
+    ptr,
+    adj_pore,
+    adj_shift,
+    use_rings,
+    occ_ptr,
+    occ_pos,
+    contact_of_pos,
+    contact_pores,
+    contact_shift,
+    n_contacts,
+):
     """Per-step connectivity of the wetting phase, by reverse-time union-find over steps.
 
     ``drain_step[p]`` is the first step at which pore ``p`` holds gas (-1 for
@@ -348,8 +432,21 @@ def connection_pass(drain_step, n_steps, outlet, ptr, adj_pore, adj_shift, use_r
             for j in range(ptr[p], ptr[p + 1]):
                 q = adj_pore[j]
                 if wet[q]:
-                    rp = _join_listed(uf, size, flag, nxt, until, s + 1, rp, oa, q,
-                                      adj_shift[j, 0], adj_shift[j, 1], adj_shift[j, 2], ob)
+                    rp = _join_listed(
+                        uf,
+                        size,
+                        flag,
+                        nxt,
+                        until,
+                        s + 1,
+                        rp,
+                        oa,
+                        q,
+                        adj_shift[j, 0],
+                        adj_shift[j, 1],
+                        adj_shift[j, 2],
+                        ob,
+                    )
             if use_rings:
                 for ii in range(occ_ptr[p], occ_ptr[p + 1]):
                     pos = occ_pos[ii]
@@ -358,10 +455,21 @@ def connection_pass(drain_step, n_steps, outlet, ptr, adj_pore, adj_shift, use_r
                     if r < 0:
                         rep[k] = pos
                     else:
-                        rp = _join_listed(uf, size, flag, nxt, until, s + 1, rp, oa, contact_pores[r],
-                                          contact_shift[r, 0] - contact_shift[pos, 0],
-                                          contact_shift[r, 1] - contact_shift[pos, 1],
-                                          contact_shift[r, 2] - contact_shift[pos, 2], ob)
+                        rp = _join_listed(
+                            uf,
+                            size,
+                            flag,
+                            nxt,
+                            until,
+                            s + 1,
+                            rp,
+                            oa,
+                            contact_pores[r],
+                            contact_shift[r, 0] - contact_shift[pos, 0],
+                            contact_shift[r, 1] - contact_shift[pos, 1],
+                            contact_shift[r, 2] - contact_shift[pos, 2],
+                            ob,
+                        )
     return until
 
 
