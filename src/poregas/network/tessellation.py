@@ -24,17 +24,19 @@ box ("pore frame"); vertex image shifts are integers relative to that frame.
 
 Slabs
 -----
-On request (``periodic_cells(slabs=k)``) the box is cut along x into k
-slabs. Each slab is triangulated
-on its own, with the copies within the shell width of it, in concurrent
-threads (Qhull releases the GIL), and keeps the cells whose canonical vertex
-it owns; check 1 is made against the slab's own shell, check 2 on the union.
-So the stitched result is the same set of cells as one triangulation of the
-whole box (Delaunay and regular tessellations of points in general position
-are unique), listed slab by slab, the same for any thread count. On the
-shared 2-core machine it did not pay at 10^6 grains (the shells add points;
-``benchmarks/bench_network.py``), so the networks use one slab. A Delaunay library with periodic or parallel
-triangulation was measured instead and not taken (``benchmarks/bench_network.py``).
+The box can be cut along x into k slabs (``periodic_cells(slabs=k)``). Each
+slab is triangulated on its own, with the copies within the shell width of
+it, in concurrent threads (Qhull releases the GIL: a Python loop beside it
+keeps its core), and keeps the cells whose canonical vertex it owns; check 1
+is made against the slab's own shell, check 2 on the union. So the stitched
+result is the same set of cells as one triangulation of the whole box
+(Delaunay and regular tessellations of points in general position are
+unique), listed slab by slab, the same for any thread count. By default
+packs of at least :data:`SLAB_GRAINS` grains are cut into 2 slabs (each
+slab's shell adds about 4 % of points at 10^6 grains, and both cores
+triangulate), smaller ones are one piece, so their cells keep Qhull's order
+of the whole box. A Delaunay library with periodic or parallel triangulation
+was measured instead and not taken (``benchmarks/bench_network.py``).
 
 Regular tessellation
 --------------------
@@ -58,6 +60,9 @@ from ..packing.packing import degenerate_message
 from . import _kernels
 from .geometry import simplex_volume
 from .threadpool import map_threads
+
+#: Periodic packs of at least this many grains are triangulated in 2 slabs by default (one piece below).
+SLAB_GRAINS = 1 << 18
 
 #: Local vertex indices of the face opposite vertex j of a tetrahedron (scipy's neighbour convention).
 FACE_VERTICES = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]], dtype=np.int64)
@@ -238,7 +243,7 @@ def periodic_cells(
     regular: bool = False,
     margin: float | None = None,
     max_tries: int = 8,
-    slabs: int = 1,
+    slabs: int | None = None,
 ) -> Cells:
     """Cells of the periodic (d-torus) Delaunay or regular tessellation, each exactly once.
 
@@ -256,14 +261,13 @@ def periodic_cells(
         ``a`` the mean centre spacing. Widened automatically until the result is proven.
     max_tries : int
         Widenings before giving up.
-    slabs : int
+    slabs : int, optional
         Slabs along x triangulated separately, in concurrent threads, and
-        stitched (default 1: one Qhull run). Every slab count gives the same
-        set of cells (each proven, their volumes summing to the box); the count
-        changes only their order, and the vertex order within a cell. Each
-        slab's shell adds points: measured at 10^6 grains on the shared 2-core
-        machine, 2 slabs cost 10 % more CPU and were no faster in wall time
-        (``benchmarks/bench_network.py``), so the networks use one.
+        stitched. Default: 2 for at least :data:`SLAB_GRAINS` grains, else 1
+        (one Qhull run); never the thread count, so the cells do not depend
+        on it. Every slab count gives the same set of cells (each proven,
+        their volumes summing to the box); the count changes only their
+        order, and the vertex order within a cell.
 
     Returns
     -------
@@ -284,6 +288,8 @@ def periodic_cells(
     n, dim = centers.shape
     if n < dim + 1:
         raise TessellationError(f"a periodic tessellation needs at least {dim + 1} grains, got {n}")
+    if slabs is None:
+        slabs = 2 if n >= SLAB_GRAINS else 1
     if isinstance(slabs, bool) or not isinstance(slabs, (int, np.integer)) or slabs < 1:
         raise ValueError(f"periodic_cells: slabs must be an integer >= 1, got {slabs!r}")
     spacing = (np.prod(lengths) / n) ** (1.0 / dim)
