@@ -16,6 +16,7 @@ import pytest
 from poregas.packing import _kernels as K
 from poregas.packing import _kernels_fire as KF
 from poregas.packing import generate as G
+from poregas.packing import jamming as J
 from poregas.packing.box import Box
 
 
@@ -50,7 +51,7 @@ def _minimise(x, r, edge, kernel, nf=1):
     dim = x.shape[1]
     lengths, periodic, origin = Box(edge, periodic=True).kernel_form()
     x, v = x.copy(), np.zeros_like(x)
-    state = np.array([G._DT0, K.ALPHA0, 0.0, 10.0 * G._DT0])
+    state = np.array([J.DT0, K.ALPHA0, 0.0, 10.0 * J.DT0])
     pi, pj = K.new_pair_arrays(x.shape[0], dim)
     args = (x, v, state, r, np.ones(r.size), lengths, periodic, origin, 0.3, 5000, 1e-14, 3e-2, pi, pj)
     if kernel == "serial":
@@ -103,3 +104,26 @@ def test_threaded_packs_do_not_depend_on_the_number_of_threads(seed, monkeypatch
         numba.set_num_threads(before)
     assert np.array_equal(packs[0].centers, packs[1].centers)
     assert np.array_equal(packs[0].box.lengths, packs[1].box.lengths)
+
+
+def test_a_capped_step_moves_no_grain_further_than_the_cap_and_the_rest_as_uncapped(seed):
+    rng = np.random.default_rng(seed(64))
+    n, dim, dt, cap = 3000, 3, 0.1, 0.02
+    x0 = rng.random((n, dim)) * 20.0
+    v0, f = rng.normal(size=(n, dim)) * 0.1, rng.normal(size=(n, dim))
+    lengths, periodic, _ = Box(np.full(dim, 20.0), periodic=True).kernel_form()
+    inv_mass = np.ones(n)
+    free = (x0.copy(), v0.copy())
+    KF.step(free[0], free[1], f, x0, inv_mass, dt, 0.9, 0.05, lengths, periodic, np.inf)
+    capped = (x0.copy(), v0.copy())
+    moved2 = KF.step(capped[0], capped[1], f, x0, inv_mass, dt, 0.9, 0.05, lengths, periodic, cap)
+    step_free = np.linalg.norm(free[0] - x0, axis=1)
+    step_capped = np.linalg.norm(capped[0] - x0, axis=1)
+    over = step_free > cap
+    assert 0 < over.sum() < n  # both kinds of grain are present
+    assert np.sqrt(moved2) == pytest.approx(cap, rel=1e-12) and step_capped.max() <= cap * (1 + 1e-12)
+    np.testing.assert_allclose(step_capped[over], cap, rtol=1e-12)
+    assert np.array_equal(capped[0][~over], free[0][~over]) and np.array_equal(capped[1][~over], free[1][~over])
+    # a capped grain keeps its direction: velocity scaled by cap / (dt |v|)
+    q = cap / (dt * np.linalg.norm(free[1][over], axis=1))
+    np.testing.assert_allclose(capped[1][over], free[1][over] * q[:, None], rtol=1e-12)

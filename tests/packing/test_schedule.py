@@ -1,14 +1,14 @@
-"""The stage schedule of the jamming walk (``generate._shrink_factor``): the secant step."""
+"""The stage schedule of the jamming walk (``jamming.shrink_factor``): the secant step."""
 
 from __future__ import annotations
 
 import pytest
 
-from poregas.packing import generate as G
+from poregas.packing import jamming as J
 
 
 def test_first_jammed_stage_removes_the_plain_fraction_of_the_overlap():
-    assert G._shrink_factor(None, 1.0, 0.04, 1e-4) == pytest.approx(1.0 - G._SHRINK * 0.02, rel=1e-15)
+    assert J.shrink_factor(None, 1.0, 0.04, 1e-4) == pytest.approx(1.0 - J.SHRINK * 0.02, rel=1e-15)
 
 
 @pytest.mark.parametrize("mean_ov", [2e-2, 3e-3, 4e-4])
@@ -19,18 +19,18 @@ def test_secant_step_lands_on_the_goal_of_a_linear_branch(mean_ov):
     a, s_j, tol = 1.2, 0.97, 1e-4
     s_prev = s_j + 1.5 * mean_ov / a
     s = s_j + mean_ov / a
-    factor = G._shrink_factor((s_prev, a * (s_prev - s_j)), s, mean_ov, tol)
-    goal = max(0.5 * tol, G._GOAL_RATIO * mean_ov)
+    factor = J.shrink_factor((s_prev, a * (s_prev - s_j)), s, mean_ov, tol)
+    goal = max(0.5 * tol, J.GOAL_RATIO * mean_ov)
     assert a * (s * factor - s_j) == pytest.approx(goal, rel=1e-9)
 
 
 def test_secant_step_is_capped_at_twice_the_plain_step():
     # a nearly flat branch would ask for a huge shrink: the cap removes 0.8 of the overlap from the radii
-    factor = G._shrink_factor((1.0 + 1e-3, 0.0100001), 1.0, 0.01, 1e-4)
-    assert factor == pytest.approx(1.0 - G._SHRINK * 0.01, rel=1e-15)
+    factor = J.shrink_factor((1.0 + 1e-3, 0.0100001), 1.0, 0.01, 1e-4)
+    assert factor == pytest.approx(1.0 - J.SHRINK * 0.01, rel=1e-15)
 
 
 @pytest.mark.parametrize("previous", [(0.99, 0.05), (1.01, 0.005), (1.0, 0.02)])
 def test_no_usable_secant_falls_back_to_the_plain_step(previous):
     # the previous stage at a smaller or equal scale, or an overlap that grew while the radii shrank
-    assert G._shrink_factor(previous, 1.0, 0.01, 1e-4) == pytest.approx(1.0 - G._SHRINK * 0.005, rel=1e-15)
+    assert J.shrink_factor(previous, 1.0, 0.01, 1e-4) == pytest.approx(1.0 - J.SHRINK * 0.005, rel=1e-15)

@@ -202,19 +202,34 @@ def sum_power(fb, v):
 
 
 @njit(parallel=True, cache=True)
-def step(x, v, f, x0, inv_mass, dt, a1, c, lengths, periodic):
+def step(x, v, f, x0, inv_mass, dt, a1, c, lengths, periodic, max_move):
     """Semi-implicit Euler step of FIRE (``v = a1 v + c F + dt F / m``, ``x += dt v``); returns the largest
-    squared minimum-image displacement from ``x0``. O(n d)."""
+    squared minimum-image displacement from ``x0``.
+
+    A grain whose step ``dt |v|`` would exceed ``max_move`` has its velocity scaled
+    down to move exactly ``max_move`` (``inf``: no cap, the plain step bit for bit). O(n d).
+    """
     n, d = x.shape
     nb = max(1, (n + BLOCK - 1) // BLOCK)
     part = np.zeros(nb)
+    cap2 = max_move * max_move
+    vi = np.empty((nb, 3))
     for b in prange(nb):
         moved = 0.0
         for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
-            s = 0.0
             w = dt * inv_mass[i]
+            vv = 0.0
             for k in range(d):
                 vk = a1 * v[i, k] + c * f[i, k] + w * f[i, k]
+                vi[b, k] = vk
+                vv += vk * vk
+            if dt * dt * vv > cap2:
+                q = max_move / (dt * np.sqrt(vv))
+                for k in range(d):
+                    vi[b, k] *= q
+            s = 0.0
+            for k in range(d):
+                vk = vi[b, k]
                 v[i, k] = vk
                 x[i, k] += dt * vk
                 t = minimum_image(x[i, k] - x0[i, k], lengths[k], periodic[k])
@@ -232,12 +247,30 @@ def _rebuild(x, r, skin, lengths, periodic, origin, pi, pj, scratch, counts):
 
 @njit(cache=True)
 def fire_minimize(
-    x, v, state, r, inv_mass, lengths, periodic, origin, skin, max_steps, u_tol, f_tol, pi, pj, scratch, counts, fb
+    x,
+    v,
+    state,
+    r,
+    inv_mass,
+    lengths,
+    periodic,
+    origin,
+    skin,
+    max_steps,
+    u_tol,
+    f_tol,
+    pi,
+    pj,
+    scratch,
+    counts,
+    fb,
+    max_move=np.inf,
 ):
     """:func:`poregas.packing._kernels.fire_minimize` on threads (its arguments, rules and returns).
 
-    Also takes the build's ``scratch`` and ``counts`` (see :func:`build_pairs_threaded`) and the force
-    arrays ``fb`` (``(PAIR_BLOCKS, n, d)``). A call that needs more scratch stops with its state saved
+    Also takes the build's ``scratch`` and ``counts`` (see :func:`build_pairs_threaded`), the force
+    arrays ``fb`` (``(PAIR_BLOCKS, n, d)``) and ``max_move``, the largest distance a grain moves in one
+    step (see :func:`step`; the default ``inf``, no cap, gives the serial kernel's rules). A call that needs more scratch stops with its state saved
     and returns ``-2 - slots`` (slots per block) as ``n_pairs_needed``; the caller grows it and continues.
     """
     n = x.shape[0]
@@ -267,7 +300,7 @@ def fire_minimize(
             status = JAMMED
             break
         a1, c, dt, alpha, npos = fire_mix(pw, vv, ff, dt, alpha, npos, dtmax)
-        moved = step(x, v, f, x0, inv_mass, dt, a1, c, lengths, periodic)
+        moved = step(x, v, f, x0, inv_mass, dt, a1, c, lengths, periodic, max_move)
         if moved > half2:
             m, need = _rebuild(x, r, skin, lengths, periodic, origin, pi, pj, scratch, counts)
             if need > 0 or m < 0 or m > pi.shape[0]:
