@@ -17,8 +17,8 @@ wall distance on wall axes), ``volumetric_strain`` (``(V0 - V) / V0``),
 ``coordination`` (contacts, grain or wall, per non-rattler grain; a rattler has
 fewer than ``d`` contacts: 2 in 2D, 3 in 3D, one pass), ``n_contacts``,
 ``kinetic_energy`` (translation about the cell's affine field plus rotation),
-``elastic_energy``, ``unbalanced_force`` (mean |net force| over free grains /
-mean contact normal force), ``broken_bonds``, ``wall_stress_<face>`` (normal
+``elastic_energy``, ``unbalanced_force`` (mean |net force| over free grains, before local damping
+(:meth:`DEMSimulation.net_forces`), / mean contact normal force), ``broken_bonds``, ``wall_stress_<face>`` (normal
 force on the wall / its area, 2D per unit thickness) and ``length_<axis>``.
 """
 
@@ -207,6 +207,7 @@ class DEMSimulation(SteppingModel):
                                  f"{self.dt_critical:.6g} s (critical_time_step); give dt <= {self.dt_critical:.6g}")
             self.dt = float(dt)
         self.gravity = self._vector("gravity", gravity, d)
+        self._external = None  # the external force of the last step (advance)
         rmean = float(g.r.mean())
         self.skin = 0.2 * rmean if skin is None else float(skin)
         if not math.isfinite(self.skin) or self.skin <= 0:
@@ -403,6 +404,7 @@ class DEMSimulation(SteppingModel):
             if control.wall_friction is not None:
                 mp[K.WMU_] = control.wall_friction
         parallel = self.parallel if self.parallel is not None else numba.get_num_threads() > 1
+        self._external = ext  # the force the last step added, part of the net force of row()
         ext = np.zeros((self.n, d)) if ext is None else ext
         status, info, done, s.pint, s.pflt, s.cap = K.run_steps(
             s.x, s.v, s.w, s.f, s.t, self.r, self.mass, self.inv_m, self.inv_i, self.held, ext, self.gravity,
@@ -443,6 +445,23 @@ class DEMSimulation(SteppingModel):
         branches = np.concatenate([c.branch, (c.wall_point - self.state.x[c.wall_grain])])
         return love_weber_stress(forces, branches, self.volume)
 
+    def net_forces(self, contacts: Contacts | None = None) -> np.ndarray:
+        """Net force (n, d) on each grain before local damping: its grain and wall contact forces, gravity and the
+        external force of the last step.
+
+        The force the grains are out of balance by (YADE's ``O.forces``, PFC's unbalanced force): local damping
+        (``F - alpha |F| sign(v)``, in the state's ``f``) is the integrator's, not a force on the grain. O(n + m).
+        """
+        c = self.contacts() if contacts is None else contacts
+        fc, fw = c.forces(), c.wall_forces()
+        net = self.mass[:, None] * self.gravity[None, :]
+        for k in range(self.dim):
+            net[:, k] += np.bincount(c.j, fc[:, k], self.n) - np.bincount(c.i, fc[:, k], self.n) \
+                - np.bincount(c.wall_grain, fw[:, k], self.n)
+        if self._external is not None:
+            net += self._external
+        return net
+
     def row(self) -> dict:
         """The macroscopic quantities of the current state (see the module docstring). O(n + m)."""
         s, d = self.state, self.dim
@@ -472,7 +491,8 @@ class DEMSimulation(SteppingModel):
         row["elastic_energy"] = float(el)
         fn = np.concatenate([np.abs(c.normal_force), np.abs(c.wall_normal_force)])
         free = ~self.held
-        net = np.sqrt(np.einsum("ij,ij->i", s.f[free], s.f[free])).mean() if free.any() else 0.0
+        f = self.net_forces(c)[free]
+        net = np.sqrt(np.einsum("ij,ij->i", f, f)).mean() if free.any() else 0.0
         row["unbalanced_force"] = float(net / fn.mean()) if fn.size and fn.mean() > 0 else 0.0
         row["broken_bonds"] = int(np.count_nonzero(s.bstate[:, 0] == 0)) if len(s.bstate) else 0
         for face in face_names(d):

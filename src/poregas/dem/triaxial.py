@@ -14,7 +14,8 @@ in 3D and y in 2D):
    friction: the switch is part of each record's :class:`Control`, so a resumed
    run replays it. It ends at the first record where every
    boundary stress is within ``stress_tol`` (1 %) of ``s3`` and the unbalanced
-   force ratio (mean net force / mean contact force) is below
+   force ratio (mean net force before local damping / mean contact force, YADE's
+   ``unbalancedForce()``; :meth:`~poregas.dem.simulation.DEMSimulation.net_forces`) is below
    ``unbalanced_tol`` (:data:`UNBALANCED_TOL`: 0.01 between walls, YADE's usual
    threshold; 0.05 in a periodic cell, whose servo keeps a floor near 0.035).
 2. **Axial loading.** The two axial walls move inward at the constant speed
