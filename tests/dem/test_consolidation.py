@@ -45,11 +45,13 @@ def _late_error(table: dict, after: float = 0.05) -> float:
 
 @pytest.mark.slow
 def test_consolidation_follows_terzaghi_once_quasi_static(seed):
-    # about 15 s a seed (one thread). 64 disks, T_v = 1.5 in 12,000 DEM steps (the load's wave period about 240
-    # steps: T_v = 0.05 is 1.7 periods). Over T_v > 0.05 the largest |U - U_T| of seeds 51-54 is 0.143, 0.045,
-    # 0.041, 0.061 (overconsolidated, fluid step within its limit, settlement at the top grains): three of four
-    # meet the issue's 0.10; seed 51 drains faster early than its homogeneous Terzaghi (0.166 with 60,000 steps:
-    # not inertia, the 8-row sample's own heterogeneity)
+    # about 15 s a seed (one thread). 64 disks, T_v = 1.5 in 12,000 DEM steps (the load's wave period 204-231
+    # steps, T_v 0.026-0.029). Over T_v > 0.05 the largest |U - U_T| of seeds 51-54 is 0.150, 0.045, 0.047, 0.061
+    # (overconsolidated, fluid step within its limit, settlement at the top grains): three of four meet the
+    # issue's 0.10. Over the issue's window: 0.191, 0.134, 0.169, 0.155, on seeds 52-54 at T_v = 0.0054 (U behind
+    # by 0.13-0.17: the load's first transit, 0.2 wave periods after the step), on seed 51 at T_v = 0.024 (U
+    # ahead by 0.19: its loose top row drains at once, the isochrones' drained face 0.06 H_dr below the drained
+    # domains; 0.166 with 60,000 steps: not inertia)
     errors = []
     for k in range(4):
         res = consolidation_job(ConsolidationConfig(dim=2, n=64, seed=seed(51 + k), steps=12_000, records=16,
@@ -89,6 +91,23 @@ def test_consolidation_over_the_issue_window_settles_to_the_drained_settlement(s
         assert abs(s["mass_balance_error"]) < 1e-8
 
 
+@pytest.mark.slow
+def test_consolidation_of_16_grain_rows_meets_the_issue_window(seed):
+    # about 90 s a seed (one thread): 256 disks (16 rows), T_v = 1.5 in 60,000 DEM steps (the load's wave period
+    # 405-478 steps, T_v 0.010-0.012). The issue's criterion, the largest |U - U_T| over 0.005 < T_v < 1.5 within
+    # 0.10, holds on seeds 1-2: 0.075, 0.087 (seeds 3-4 being measured). At 64 disks (8 rows) and 3-D 100 spheres (4.6 layers) it does not: the
+    # grain layer next to the drained wall is loose, its wide throats drain it at once (the isochrones' effective
+    # drained face 0.13-0.18 H_dr below the drained domains in 3-D, 0.01-0.08 H_dr here), so U runs ahead by
+    # about that layer's share; with 16 rows the share and the load's transit are small enough
+    for k in range(4):
+        res = consolidation_job(ConsolidationConfig(dim=2, n=256, seed=seed(1 + k), steps=60_000, records=40,
+                                                    grain_steps=10))
+        s, t = res.summary(), res.table
+        assert s["max_u_error"] < 0.10, (k, s["max_u_error"])
+        assert abs(t["degree_of_consolidation"][-1] - t["terzaghi"][-1]) < 0.03
+        assert abs(s["mass_balance_error"]) < 1e-8
+
+
 def test_consolidation_command_writes_the_contract_files(tmp_path):
     out = tmp_path / "c"
     rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "400", "--records", "4",
@@ -111,7 +130,11 @@ def test_3d_consolidation_follows_terzaghi(seed):
     # about 25 s a seed: 100 spheres between walls (1,100 domains), T_v = 1.5 in 3,000 DEM steps. Over
     # T_v > 0.05 the largest |U - U_T| of seeds 2-5 is 0.066, 0.075, 0.050, 0.014; over the issue's
     # 0.005 < T_v it is 0.108, 0.118, 0.126, 0.133, all at T_v = 0.0185 (37 DEM steps after the step: the
-    # load's first wave transit), so the issue's window is not met at this length
+    # load's first wave transit), so the issue's window is not met at this size. More steps do not meet it:
+    # with 15,000 (wave period T_v 0.011) seeds 2-4 give 0.196, 0.182, 0.155 over the window (over T_v > 0.05:
+    # 0.155, 0.182, 0.151), U ahead from the transit on: 4.6 layers, and the loose layer next to the drained wall
+    # drains at once (the isochrones' effective drained face 0.13-0.21 H_dr below the drained domains); a stiffer
+    # fluid (K_f 2e8, Skempton's B 0.98 against 0.82) leaves seed 2 at 0.153
     for k in range(4):
         res = consolidation_job(ConsolidationConfig(dim=3, n=100, seed=seed(2 + k), steps=3000, records=6,
                                                     grain_steps=10))

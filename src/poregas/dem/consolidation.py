@@ -51,6 +51,19 @@ step 9x the limit settled 2-10x its drained settlement). The first
 ``T_v`` after the step is inertial: the load crosses the sample as a damped
 wave (a period ``4 H / sqrt((M + K_f / n) / (rho_s (1 - n)))``, the summary's
 ``wave_period``, about 300 DEM steps at 100 disks), so Terzaghi's curve is followed once that is short against ``t``.
+
+Where a small sample departs from this homogeneous Terzaghi (``ConsolidationConfig(profile_bins=...)`` records
+the isochrones, :attr:`ConsolidationResult.isochrones`, beside :func:`terzaghi_excess_pressure`): the grain layer
+next to the flat drained wall is looser than the bulk (its pore volume per slab about twice the interior's),
+its throats wider (Eq. 9, the conductance growing as ``a^3`` or ``a^4``), so the domains down to about one grain
+diameter below the drained layer stay near zero excess pressure from the first wave transit on: the effective
+drained face lies ``delta`` below the drained domains' centroids (least-squares ``delta`` of the isochrones
+over ``0.05 < T_v < 0.5``: 0.13-0.21 ``H_dr`` for 3-D 100 spheres, 4.6 layers; -0.01-0.06 for 2-D 64 disks;
+0.01-0.08 for 256 disks), and the skeleton above that face settles at once. ``U`` so runs ahead of Terzaghi by
+about that layer's share of the settlement until the consolidation front has passed it, an offset that falls
+with the number of grain layers. A fluid stiff enough for Skempton's ``B`` near 1 does not remove it (3-D 100 spheres, seed
+2: ``K_f`` 2e7, ``B`` 0.82, largest ``|U - U_T|`` 0.196; ``K_f`` 2e8, ``B`` 0.98, 0.153), so it is not the
+compressible fluid's undrained settlement, which ``s_0`` accounts for.
 """
 
 from __future__ import annotations
