@@ -113,6 +113,9 @@ def register(sub) -> None:
     n.add_argument("--max-stride", type=_common.positive_int,
                    help="adaptive curvature steps: up to this many --dkappa rungs a step where Sw barely changes; a "
                         "step with an event, a trapping or an Sw change over 0.02 is redone as one rung (default 1)")
+    n.add_argument("--stages", type=_common.positive_int,
+                   help="Eq. 2 by RKL2 super steps of up to N stages over the same pseudo-time (default 1: Euler "
+                        "steps); each reaches at most the pressure term's CFL step, about 2/(C dx) Euler steps")
     n.add_argument("--snapshot-every", type=_common.positive_int, help="keep phi every N steps (default 1 in 2D, 5 in 3D)")
     n.add_argument("--no-vtk", action="store_true", help="do not write .vti snapshots (nor their phi.pvd series)")
     n.add_argument("--method", choices=("pqs", "morphological"), default="pqs",

@@ -135,6 +135,7 @@ class PQSConfig:
     window: int = 60
     creep_tol: float | None = None
     max_stride: int | None = None
+    stages: int | None = None
     snapshot_every: int | None = None
     method: str = "pqs"
     warm_start: bool = False
@@ -203,6 +204,7 @@ def _checked_fields(c: PQSConfig) -> dict[str, Any]:
         "curvature_start": _positive, "kappa_max": _positive, "kappa_min": _nonneg,
         "inlet": face, "outlet": face, "snapshot_every": lambda n, v: _int_at_least(n, v, 1),
         "creep_tol": _positive, "max_stride": lambda n, v: _int_at_least(n, v, 1),
+        "stages": lambda n, v: _int_at_least(n, v, 1),
     }
     out = {name: None if getattr(c, name) is None else check(name, getattr(c, name)) for name, check in checks.items()}
     out |= {
@@ -404,9 +406,10 @@ class PQSPlan:
 
     @property
     def numerics(self) -> dict:
-        """The steady test's creep tolerance and the ladder's stride, where the config sets them."""
+        """The steady test's creep tolerance, the ladder's stride and the RKL2 stages, where the config sets them."""
         c = self.config
-        return {k: v for k, v in (("creep_tol", c.creep_tol), ("max_stride", c.max_stride)) if v is not None}
+        return {k: v for k, v in (("creep_tol", c.creep_tol), ("max_stride", c.max_stride), ("stages", c.stages))
+                if v is not None}
 
 
 @dataclass

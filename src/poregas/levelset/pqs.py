@@ -131,7 +131,11 @@ class PQSSimulation(SteppingModel):
         their own curvature, which shifts the discrete curvature at the
         interface; 60 moved a Haines jump of finney75 at dx = 0.16),
         ``cfl`` (time step as a fraction of the CFL + curvature limit
-        ``1 / (|a| d / dx + 2 d b / dx^2)``), ``jump_sw`` (Sw change that
+        ``1 / (|a| d / dx + 2 d b / dx^2)``), ``stages`` (1, the default:
+        explicit Euler steps; N >= 2: RKL2 super steps of up to N stages
+        over the same pseudo-time, :func:`~poregas.levelset.relax.super_steps`;
+        windows, rebuilds and ``max_iter`` count pseudo-time in Euler steps,
+        the row's ``iterations`` the rate evaluations), ``jump_sw`` (Sw change that
         flags a Haines / Melrose event).
 
     Notes
@@ -203,6 +207,8 @@ class PQSSimulation(SteppingModel):
                 raise ValueError(f"PQS: max_steps must be >= 1, got {max_steps}")
         if p.b <= 0:
             raise ValueError(f"PQS: b must be > 0, got {p.b}")
+        if not (isinstance(p.stages, (int, np.integer)) and p.stages >= 1):
+            raise ValueError(f"PQS: stages must be an integer >= 1, got {p.stages!r}")
         if (cycle != "imbibition" and curvature_start is not None and kappa_max is not None
                 and kappa_max < curvature_start):
             raise ValueError(f"PQS: kappa_max ({kappa_max:g}) is below curvature_start ({curvature_start:g}); "

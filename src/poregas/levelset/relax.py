@@ -126,6 +126,46 @@ def time_step(a: float, solid: Solid, params: PQSParams) -> float:
     return params.cfl / (abs(a) * d / dx + 2.0 * d * b / dx**2)
 
 
+def super_steps(a: float, n_iter: int, solid: Solid, params: PQSParams) -> tuple[int, int]:
+    """``(stages, super steps)`` of RKL2 that cover the pseudo-time of ``n_iter`` explicit steps with the fewest
+    rate evaluations, at most ``params.stages`` stages a super step.
+
+    A super step of ``s`` stages reaches ``(s^2 + s - 2) / 4`` curvature-limited Euler steps (Meyer, Balsara &
+    Aslam 2014) but no more than the pressure term's own CFL step ``cfl dx / (|a| d)``, which bounds the gain
+    to about ``2 b / (|a| dx)`` explicit steps a super step.
+    """
+    d, dx = solid.grid.dim, solid.grid.dx
+    span = n_iter * time_step(a, solid, params)
+    par = time_step(0.0, solid, params)
+    hyp = np.inf if a == 0.0 else params.cfl * dx / (abs(a) * d)
+    best = (n_iter, 1, n_iter)  # Euler: n_iter evaluations
+    for s in range(2, params.stages + 1):
+        m = max(1, int(np.ceil(span / min(par * (s * s + s - 2) / 4.0, hyp) - 1e-9)))
+        best = min(best, (m * s, s, m))
+    return best[1], best[2]
+
+
+def advance(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: float, n_iter: int,
+            kcap: float, work: np.ndarray) -> tuple[int, np.ndarray]:
+    """Evolve Eq. 2 over the pseudo-time of ``n_iter`` explicit steps: Euler steps, or with ``params.stages``
+    >= 2 the RKL2 super steps that cover the same pseudo-time (:func:`super_steps`).
+
+    Returns the rate evaluations (sweeps over the band) and the scratch (grown when the band outgrew it).
+    """
+    p, dx = params, solid.grid.dx
+    dt = time_step(a, solid, p)
+    need = ws.band.size * (1 if p.stages == 1 else 4)
+    if work.size < need:
+        work = np.empty(2 * need)
+    s, m = super_steps(a, n_iter, solid, p)
+    if s == 1:
+        _kernels.evolve(as3d(state.phi), solid.psi3, ws.band, ws.coords, a, p.b, dx, dt, n_iter, kcap, work)
+        return n_iter, work
+    _kernels.evolve_rkl2(as3d(state.phi), solid.psi3, ws.band, ws.coords, a, p.b, dx, n_iter * dt / m, s, m, kcap,
+                         work)
+    return m * s, work
+
+
 def curvature_cap(solid: Solid) -> float:
     """Largest curvature the kernel lets a cell feel: (dimensions that have extent - 1) / dx."""
     return max(1, sum(n > 1 for n in solid.grid.shape) - 1) / solid.grid.dx
@@ -188,7 +228,7 @@ def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: fl
     cells0 = region_volume(state.phi, dx) / dx**solid.grid.dim
     test.start(state.phi, ws.band, cells0)
     ws.gave_up = False
-    since_check = iters = windows = 0
+    since_check = iters = windows = sweeps = 0
     work = np.empty(0)
     kcap = curvature_cap(solid)
     while iters < p.max_iter:
@@ -197,10 +237,8 @@ def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: fl
             vol = region_volume(state.phi, dx)
             a = a0 * np.exp(min(K * (1.0 - vol / vm), 50.0))
             ws.kappa_now = a / p.b
-        dt = time_step(a, solid, p)
-        if work.size < ws.band.size:
-            work = np.empty(2 * ws.band.size)
-        _kernels.evolve(as3d(state.phi), solid.psi3, ws.band, ws.coords, a, p.b, dx, dt, chunk, kcap, work)
+        n, work = advance(ws, state, solid, p, a, chunk, kcap, work)
+        sweeps += n
         if ws.grow_only is not None:
             idx, floor = ws.grow_only
             flat = state.phi.ravel()
@@ -216,18 +254,18 @@ def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: fl
         steady = test.steady(state.phi, ws.band, cells, dx)
         if abs(cells - cells0) > give_up:
             ws.gave_up = True
-            return iters, False, a
+            return sweeps, False, a
         if steady or windows % 5 == 0 or np.isfinite(give_up):
             if update_trapping(ws, state, solid):
                 if np.isfinite(give_up):
                     ws.gave_up = True
-                    return iters, False, a
+                    return sweeps, False, a
                 rebuild_band(ws, state, solid, p)
                 test.hold()
                 steady = False
             if steady:
                 ws.last_a = a
-                return iters, True, a
+                return sweeps, True, a
     update_trapping(ws, state, solid)
     ws.last_a = a
-    return iters, False, a
+    return sweeps, False, a

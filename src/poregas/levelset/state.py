@@ -38,6 +38,7 @@ class PQSParams:
     cfl: float = 1.2
     jump_sw: float = 0.02
     max_stride: int = 1
+    stages: int = 1
 
 
 @dataclass
