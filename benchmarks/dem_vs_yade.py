@@ -170,12 +170,18 @@ def yade_model(args, ps: dict) -> dict:
     1 m/s before its gain 0.75, so ``max_vel = cap / gain`` is poregas's cap; YADE scales it
     by ``3 L_axis / (Lx + Ly + Lz)``, 0.98-1.02 on these samples) and checks the end of the consolidation at every
     record (``ps["steps_per_record"]`` steps; YADE's script every 100 by default). ``ps``: poregas's summary.
+    With ``--same-consolidation`` YADE consolidates for exactly poregas's ``consolidation_steps`` (the end of the
+    consolidation decided once, by poregas's check).
     """
     if args.matched:
-        return {"avoid_ratcheting": False, "stiffness_update_interval": 1, "strain_damping": 0.0,
-                "max_vel": ps["wall_speed_cap"] / ps["servo_gain"], "check_every": int(ps["steps_per_record"])}
-    return {"avoid_ratcheting": True, "stiffness_update_interval": 10, "strain_damping": 0.99, "max_vel": 1.0,
-            "check_every": 100}
+        model = {"avoid_ratcheting": False, "stiffness_update_interval": 1, "strain_damping": 0.0,
+                 "max_vel": ps["wall_speed_cap"] / ps["servo_gain"], "check_every": int(ps["steps_per_record"])}
+    else:
+        model = {"avoid_ratcheting": True, "stiffness_update_interval": 10, "strain_damping": 0.99, "max_vel": 1.0,
+                 "check_every": 100}
+    if args.same_consolidation:
+        model["consolidation_steps"] = int(ps["consolidation_steps"])
+    return model
 
 
 def yade_side(pack_file: Path, args, rate: float, ps: dict, out: Path) -> tuple[dict, dict]:
@@ -439,6 +445,10 @@ def main(argv: list[str] | None = None) -> None:
                          "lever arms r - overlap/2 (avoidGranularRatcheting off), the wall stiffness summed every "
                          "step, the axial wall speed at once (strainDamping 0), the servo's cap, the end of the "
                          "consolidation checked at every poregas record (check_every = poregas's steps per record)")
+    ap.add_argument("--same-consolidation", action="store_true",
+                    help="YADE consolidates for exactly poregas's consolidation steps instead of checking the "
+                         "criterion itself: a creeping pack, whose first check below the unbalanced-force tolerance "
+                         "is a chance event, starts its loading at the same step in both")
     ap.add_argument("--yade-record-every", type=int, default=100, help="YADE steps between curve rows (100)")
     ap.add_argument("--perturbed", type=int, default=0,
                     help="also run both codes on this many copies of each pack moved by 1e-12 of its coordinates "
