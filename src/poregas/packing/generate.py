@@ -163,18 +163,14 @@ def _relax_at_fraction(g: Grains, fire: Minimiser, bar: Progress, force_tol: flo
     that gives the target exactly.
     """
     skin = SKIN_EARLY if g.edge > 2.0 * (g.two_largest + SKIN_EARLY) else SKIN
-    status, mean_ov = fire.minimise(
-        g.x, g.r, g.inv_mass, g.box, max_steps, force_tol * EARLY_FTOL_FACTOR, bar.on_steps, skin
-    )
+    status, mean_ov = fire.minimise(g, 1.0, max_steps, force_tol * EARLY_FTOL_FACTOR, bar.on_steps, skin)
     g.resort()
     bar.stage(0, g.phi(), mean_ov)
     if status != K.RELAXED:
         return False
     residual = _POLISH_RESIDUAL * 2.0 * _POLISH_INFLATE * float(g.r.min())  # largest overlap left, inflated radii
     u_tol = 0.5 * residual**2 / g.r.size  # total energy below 0.5 residual^2: no single overlap above residual
-    fire.minimise(
-        g.x, g.r * (1.0 + _POLISH_INFLATE), g.inv_mass, g.box, max_steps, 0.0, bar.on_steps, SKIN, u_tol=u_tol
-    )
+    fire.minimise(g, 1.0 + _POLISH_INFLATE, max_steps, 0.0, bar.on_steps, SKIN, u_tol=u_tol)
     q = fire.min_contact_ratio(g.x, g.r, g.box)
     if q < 1.0:  # the polish ran out of steps: remove the last overlaps (the target is then missed by ~3 (1 - q))
         g.s *= q * (1.0 - 1e-12)

@@ -91,7 +91,8 @@ GOAL_RATIO = 0.2  # the secant step aims the next stage's mean overlap at this f
 MAX_MOVE_EARLY = 0.02  # a grain's largest move per FIRE step (mean radii) in the first CAP_STAGES stages
 CAP_STAGES = 1
 _MAX_STAGES = 400
-_CHUNK = 1000  # FIRE steps per kernel call (progress-bar granularity)
+_CHUNK = 1000  # FIRE steps per serial kernel call (progress-bar granularity)
+RESORT_STEPS = 200  # FIRE steps per threaded kernel call, the grains re-sorted by cell after each
 _START_OVERLAP = 1.0  # mean overlap (mean radii) the progress bar counts from: random grains overlap by ~R
 
 
@@ -101,50 +102,59 @@ def grain_volume(r: np.ndarray, dim: int) -> float:
 
 
 class Minimiser:
-    """Runs FIRE minimisations in chunks of ``_CHUNK`` steps (for the progress bar), growing the pair-list
-    arrays and the build's scratch on demand: the threaded kernels of :mod:`._kernels_fire` from
-    ``KF.SPLIT_FROM`` grains on, the serial ones (the same bytes, no thread wake-ups) below."""
+    """Runs FIRE minimisations in chunks (for the progress bar), growing the pair-list arrays and the
+    build's scratch on demand: the threaded kernels of :mod:`._kernels_fire` from ``KF.SPLIT_FROM``
+    grains on, in chunks of ``RESORT_STEPS`` with the grains put back in cell order after each (far
+    above jamming grains travel far, and a build over grains scattered in memory costs up to 9x one
+    over grains in cell order at 10^6); the serial ones below (``_CHUNK`` steps, the order kept)."""
 
     def __init__(self, n: int, dim: int) -> None:
         self.pi, self.pj = K.new_pair_arrays(n, dim)
         self.threaded = n >= KF.SPLIT_FROM
         self.scratch, self.counts, self.fb = KF.workspace(n, dim) if self.threaded else (None, None, None)
+        self.chunk = RESORT_STEPS if self.threaded else _CHUNK
 
     def _grow(self, needed: int) -> None:
         cap = int(needed * 1.25) + 64
         self.pi, self.pj = np.empty(cap, np.int64), np.empty(cap, np.int64)
 
     def minimise(
-        self, x, r, inv_mass, box, max_steps, f_tol, on_steps, skin=SKIN, u_tol=U_TOL, max_move=np.inf
+        self, g: Grains, scale, max_steps, f_tol, on_steps, skin=SKIN, u_tol=U_TOL, max_move=np.inf
     ) -> tuple[int, float]:
-        """One minimisation from rest in the periodic box of lengths ``box``; returns (status, mean overlap).
+        """One minimisation of the grains ``g`` at radii ``g.r * scale`` from rest; returns (status, mean overlap).
 
-        ``max_move`` caps a grain's move per step (threaded kernels only; the serial ones take no cap)."""
-        lengths, periodic, origin = Box(box, periodic=True).kernel_form()
-        v = np.zeros_like(x)
+        ``max_move`` caps a grain's move per step (threaded kernels only; the serial ones take no cap).
+        Between the threaded kernels' chunks the grains are re-sorted by cell (:meth:`Grains.resort`).
+        """
+        lengths, periodic, origin = Box(g.box, periodic=True).kernel_form()
+        r = g.r * scale
+        v = np.zeros_like(g.x)
         state = np.array([DT0, K.ALPHA0, 0.0, 10.0 * DT0])
         done = 0
         while True:
-            chunk = min(_CHUNK, max_steps - done)
-            args = (x, v, state, r, inv_mass, lengths, periodic, origin, skin, chunk, u_tol, f_tol, self.pi, self.pj)
+            chunk = min(self.chunk, max_steps - done)
+            args = (g.x, v, state, r, g.inv_mass, lengths, periodic, origin, skin, chunk, u_tol, f_tol)
             if self.threaded:
                 status, steps, _u, _nco, mean_ov, m = KF.fire_minimize(
-                    *args, self.scratch, self.counts, self.fb, max_move
+                    *args, self.pi, self.pj, self.scratch, self.counts, self.fb, max_move
                 )
             else:
-                status, steps, _u, _nco, mean_ov, m = K.fire_minimize(*args)
+                status, steps, _u, _nco, mean_ov, m = K.fire_minimize(*args, self.pi, self.pj)
             done += steps
             on_steps(steps)
             if status == K.OUTSIDE:  # a periodic box has no outside: only a non-finite position gets here
                 raise RuntimeError(f"packing: grain {-1 - m} reached a non-finite position during FIRE")
             if m < -1:
-                self.scratch = KF.grow_scratch(x.shape[0], -2 - m)
+                self.scratch = KF.grow_scratch(g.x.shape[0], -2 - m)
                 continue
             if m > self.pi.shape[0]:
                 self._grow(m)
                 continue
             if status != K.MAX_STEPS or done >= max_steps:
                 return status, mean_ov
+            if self.threaded:
+                k = g.resort()
+                v, r = np.ascontiguousarray(v[k]), g.r * scale
 
     def min_contact_ratio(self, x, r, box) -> float:
         """Smallest ``d_ij / (r_i + r_j)`` over the pairs within the skin, periodic box of lengths ``box``."""
@@ -198,8 +208,8 @@ class Grains:
             )
         self.s *= factor
 
-    def resort(self) -> None:
-        """Restore memory locality after the grains moved far (cell order)."""
+    def resort(self) -> np.ndarray:
+        """Restore memory locality after the grains moved far (cell order); returns the permutation. O(n log n)."""
         k = _cell_order(self.x, self.box)
         self.x, self.r, self.inv_mass, self.order = (
             np.ascontiguousarray(self.x[k]),
@@ -207,6 +217,7 @@ class Grains:
             self.inv_mass[k],
             self.order[k],
         )
+        return k
 
 
 def place_grains(r: np.ndarray, dim: int, phi0: float, u: np.ndarray, rbar: float) -> Grains:
@@ -300,9 +311,7 @@ def walk_to_jamming(
         tol = force_tol * (EARLY_FTOL_FACTOR if early else 1.0)
         skin = SKIN_EARLY if early and g.edge > 2.0 * (g.two_largest * g.s + SKIN_EARLY) else SKIN
         cap = MAX_MOVE_EARLY if stage < CAP_STAGES and fire.threaded else np.inf
-        status, mean_ov = fire.minimise(
-            g.x, g.r * g.s, g.inv_mass, g.box, max_steps, tol, bar.on_steps, skin, max_move=cap
-        )
+        status, mean_ov = fire.minimise(g, g.s, max_steps, tol, bar.on_steps, skin, max_move=cap)
         last_ov = mean_ov
         if stage == 0:  # the grains moved far in the first relaxation: restore memory locality
             g.resort()
