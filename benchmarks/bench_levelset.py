@@ -30,7 +30,8 @@
    picks among ``fracture2d`` (Fig. 11-12 cycle), ``finney-bt`` (Fig. 13 drainage to breakthrough) and
    ``finney-cycle`` (Fig. 13-14: drainage to C = 8 and back to C = 1 in steps of 0.1), each also as
    ``<case>-stride`` with ``--max-stride 8`` (the old code, which has no such option, runs the fixed
-   ladder there). A small PQS cycle per source folder first fills numba's cache, so that no timed run
+   ladder there) and as ``<case>-rkl`` with ``--stages 8`` (RKL2 super steps; the old code runs its Euler
+   steps there). A small PQS cycle per source folder first fills numba's cache, so that no timed run
    compiles. Each run prints its events.
 
 6. ``profile``: where one Fig. 13 drainage step spends its CPU seconds (one thread): the Eq. 2 sweeps, the
@@ -271,16 +272,21 @@ FIGURE_CASES = {
     "finney-cycle": ["--geometry", "finney75", "--cycle", "both", "--kappa-max", "8"],
 }
 FIGURE_CASES |= {f"{name}-stride": [*args, "--max-stride", "8"] for name, args in list(FIGURE_CASES.items())}
+FIGURE_CASES |= {f"{name}-rkl": [*args, "--stages", "8"] for name, args in list(FIGURE_CASES.items())
+                 if not name.endswith("-stride")}
 
 
 def _run_figure(src: str, case: str, threads: int, out: str) -> dict:
     """One README command in a fresh process with ``src`` first on the path: timings and its summary.
 
-    The old code runs a ``-stride`` case without ``--max-stride`` (it has no such option): the fixed ladder.
+    The old code runs a ``-stride`` case without ``--max-stride`` (it has no such option): the fixed ladder; and
+    a ``-rkl`` case without ``--stages``: the Euler steps.
     """
     env = dict(os.environ, PYTHONPATH=src)
     args = FIGURE_CASES[case]
     if case.endswith("-stride") and not os.path.exists(os.path.join(src, "poregas", "levelset", "steady.py")):
+        args = args[:-2]
+    if case.endswith("-rkl") and not os.path.exists(os.path.join(src, "poregas", "levelset", "_kernels", "rkl.py")):
         args = args[:-2]
     argv = ["--threads", str(threads), "pqs", *args, "--no-vtk", "--quiet", "--out", out]
     load0 = os.getloadavg()[0]
