@@ -34,6 +34,15 @@ YADE's at up to 3.75 times its own): its unbalanced force fell more slowly (0.01
 (2,500 steps against YADE's 400 on seed 1, the creep in between), and its samples peaked
 later and dilated more. With YADE's order both end together (400 / 400, 2,450 / 2,400).
 
+Where the consolidation ends is a chance event on a pack that creeps. Both codes stop at the first check (every
+poregas record, 50 steps here: ``--matched`` gives YADE the same ``check_every``) where every wall stress is within
+1 % of s3 and the unbalanced force (the net force before local damping over the mean contact force, YADE's
+``unbalancedForce()``) is below 0.01. On the 2,000-sphere seed-5 pack both codes' porosity agrees within 1e-6 for
+the first 2,000 steps, then the two trajectories part (chaos) while the pack creeps from porosity 0.39803 to 0.3966
+with the unbalanced force between 0.01 and 0.05; the first dip below 0.01 came at 12,850 steps in YADE and 14,400 in
+poregas. Neither is wrong: the rule is the same, its outcome is a first passage of a fluctuating signal.
+``--same-consolidation`` makes YADE consolidate for exactly poregas's steps.
+
 The comparison (:data:`TARGET`, :data:`ENSEMBLE_SE`): the peak deviator stress per pack,
 and, over the packs of ``--seeds``, the means of the volumetric strain at the peak
 (:func:`ensemble`). The latter is not a per-pack quantity: the peak of a dense sample
