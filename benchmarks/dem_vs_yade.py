@@ -40,7 +40,10 @@ poregas record, 50 steps here: ``--matched`` gives YADE the same ``check_every``
 ``unbalancedForce()``) is below 0.01. On the 2,000-sphere seed-5 pack both codes' porosity agrees within 1e-6 for
 the first 2,000 steps, then the two trajectories part (chaos) while the pack creeps from porosity 0.39803 to 0.3966
 with the unbalanced force between 0.01 and 0.05; the first dip below 0.01 came at 12,850 steps in YADE and 14,400 in
-poregas. Neither is wrong: the rule is the same, its outcome is a first passage of a fluctuating signal.
+poregas. Neither is wrong: the rule is the same, its outcome is a first passage of a fluctuating signal. Packs that
+do not creep can part too: at the crossing the two codes' unbalanced forces on states 3e-6 apart in porosity differ
+by up to 20 % either way (2,000 spheres, seed 2, step 300: poregas 0.0093, YADE 0.0115, so 300 steps against 900;
+1,000 spheres, seed 1, step 400: 0.0104 against 0.0084).
 ``--same-consolidation`` makes YADE consolidate for exactly poregas's steps.
 
 The comparison (:data:`TARGET`, :data:`ENSEMBLE_SE`): the peak deviator stress per pack,
