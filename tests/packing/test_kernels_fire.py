@@ -127,3 +127,17 @@ def test_a_capped_step_moves_no_grain_further_than_the_cap_and_the_rest_as_uncap
     # a capped grain keeps its direction: velocity scaled by cap / (dt |v|)
     q = cap / (dt * np.linalg.norm(free[1][over], axis=1))
     np.testing.assert_allclose(capped[1][over], free[1][over] * q[:, None], rtol=1e-12)
+
+
+@pytest.mark.slow  # 16 packs of 3,000 grains
+@pytest.mark.parametrize(("kw", "limit"), [({}, 0.37), ({"distribution": "normal", "std": 0.5}, 0.34)])
+def test_the_threaded_walk_packs_as_dense_as_the_serial_one(kw, limit, seed, monkeypatch):
+    # the threaded path (stage-0 cap, re-sorts between chunks) against the serial kernels on the same grains
+    # and starts: over 4 seeds the mean porosity within 0.002 (about 2 standard errors of a 3,000-grain
+    # pack's spread, 0.001-0.002) and every pack overlap-free and below the porosity bound
+    serial = [G.generate_packing(3000, seed=seed(70 + k), **kw) for k in range(4)]
+    monkeypatch.setattr(KF, "SPLIT_FROM", 100)
+    threaded = [G.generate_packing(3000, seed=seed(70 + k), **kw) for k in range(4)]
+    a, b = np.array([p.porosity for p in serial]), np.array([p.porosity for p in threaded])
+    assert abs(a.mean() - b.mean()) < 2e-3
+    assert all(p.max_overlap < 1e-9 and p.porosity < limit for p in threaded)
