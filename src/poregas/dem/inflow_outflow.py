@@ -297,10 +297,10 @@ def _walled_sample(config: InflowOutflowConfig, pack) -> tuple[tuple, float, flo
     simulation of it takes to come to rest: ``((x, r, box), dt, M, rest)``. Cost: three DEM rests."""
     from .consolidation import consolidated_sample, constrained_modulus
 
-    grains, dt = consolidated_sample(config, pack)
-    probe = SimpleNamespace(confining=config.confining, load=config.stage_pressure, young=config.young,
+    probe = SimpleNamespace(confining=config.confining, load=config.stage_pressure, preload=0.0, young=config.young,
                             density=config.density, friction=config.friction, local_damping=config.local_damping)
-    modulus, rest, _ = constrained_modulus(probe, grains, dt)
+    grains, dt = consolidated_sample(probe, pack)  # no overconsolidation cycle
+    modulus, rest = constrained_modulus(probe, grains, dt)[:2]
     return grains, dt, modulus, rest
 
 
