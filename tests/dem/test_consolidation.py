@@ -46,9 +46,9 @@ def _late_error(table: dict, after: float = 0.05) -> float:
 @pytest.mark.slow
 def test_consolidation_follows_terzaghi_once_quasi_static(seed):
     # about 15 s a seed (one thread). 64 disks, T_v = 1.5 in 12,000 DEM steps (the load's wave period 204-231
-    # steps, T_v 0.026-0.029). Over T_v > 0.05 the largest |U - U_T| of seeds 51-54 is 0.150, 0.045, 0.047, 0.061
+    # steps, T_v 0.026-0.029). Over T_v > 0.05 the largest |U - U_T| of seeds 51-54 is 0.143, 0.045, 0.041, 0.061
     # (overconsolidated, fluid step within its limit, settlement at the top grains): three of four meet the
-    # issue's 0.10. Over the issue's window: 0.191, 0.134, 0.169, 0.155, on seeds 52-54 at T_v = 0.0054 (U behind
+    # issue's 0.10. Over the issue's window (40 records): 0.191, 0.134, 0.169, 0.155, on seeds 52-54 at T_v = 0.0054 (U behind
     # by 0.13-0.17: the load's first transit, 0.2 wave periods after the step), on seed 51 at T_v = 0.024 (U
     # ahead by 0.19: its loose top row drains at once, the isochrones' drained face 0.06 H_dr below the drained
     # domains; 0.166 with 60,000 steps: not inertia)
@@ -93,7 +93,7 @@ def test_consolidation_over_the_issue_window_settles_to_the_drained_settlement(s
 
 @pytest.mark.slow
 def test_consolidation_of_16_grain_rows_meets_the_issue_window(seed):
-    # about 90 s a seed (one thread): 256 disks (16 rows), T_v = 1.5 in 60,000 DEM steps (the load's wave period
+    # 90-140 CPU s a seed (one thread): 256 disks (16 rows), T_v = 1.5 in 60,000 DEM steps (the load's wave period
     # 405-478 steps, T_v 0.010-0.012). The issue's criterion, the largest |U - U_T| over 0.005 < T_v < 1.5 within
     # 0.10, holds on seeds 1-4: 0.075, 0.087, 0.095, 0.053 (over T_v > 0.05: 0.037, 0.062, 0.058, 0.035; U(1.5) -
     # U_T(1.5) -0.013, -0.004, -0.006, -0.015). The bounds below leave room for other seeds (mean 0.078, spread
