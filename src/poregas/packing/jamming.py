@@ -63,8 +63,17 @@ grains, the step — and the build scans blocks of grains in threads, listing
 exactly the serial build's pairs; every cut depends on the sizes only, so the
 same bytes for any thread count (smaller packs use the serial kernels). 10^5
 equal spheres on a quiet machine: 55 s CPU on one thread, 35 s wall on two;
-10^6 about 600 s CPU, 0.8 GB. The measurements behind these choices, and what was
-tried and not kept, are in ``benchmarks/README.md`` ("Packing cost against N").
+10^6 about 600 s CPU, 0.8 GB. Two rules of the threaded path (from 20,000 grains;
+smaller packs keep the serial path's bytes): in the first stage no grain moves more
+than ``MAX_MOVE_EARLY`` (0.02 R) a step, so with the early skin of 0.6 R the list
+lasts at least 15 steps (without it the builds grow with N: the largest of more
+displacements crosses the skin sooner; 10^5 equal spheres, seed 0: stage 0 13.7 s
+CPU against 24.8 s, 42.3 s against 50.0 s in all, packing fraction 0.64416 against
+0.64386); and the grains are re-sorted by cell every ``RESORT_STEPS`` (200) steps,
+since in the first stage they travel far from their cell order (10^6: a build at the
+end of stage 0 took 9.5 s on that order, 1.0 s re-sorted). The measurements behind
+these choices, and what was tried and not kept, are in ``benchmarks/README.md``
+("Packing cost against N").
 """
 
 from __future__ import annotations
