@@ -8,6 +8,9 @@ width-averaged pressure isochrones (``profile_bins``) and reports
 * the load's wave period in ``T_v`` (the first transit is inertial: ``U`` lags Terzaghi until it has passed);
 * Skempton's ``B = 1 - s_0 / s_inf`` of the job's compressible-fluid Terzaghi (the initial excess pressure over
   the load) beside the largest width-averaged excess pressure measured in the deepest slab;
+* ``drained_face_offset``: the depth ``delta`` (drainage lengths) below the drained layer of the effective drained
+  face, the least-squares fit over the isochrones of ``0.05 <= T_v <= 0.5`` of Terzaghi's isochrones of a layer
+  ``1 - delta`` deep drained at ``delta`` (zero above it), ``B`` fixed (a diagnostic, not the prediction);
 * the isochrones at ``T_v = 0.01, 0.05, 0.1, 0.2, 0.5`` beside Terzaghi's series (``B`` times
   :func:`~poregas.dem.consolidation.terzaghi_excess_pressure`), written to ``OUT/isochrones_<dim>d_<n>_<seed>.png``.
 
@@ -32,6 +35,26 @@ from poregas.dem.consolidation import ConsolidationConfig, consolidation_job, te
 TIMES = (0.01, 0.05, 0.1, 0.2, 0.5)
 
 
+def drained_face_offset(iso: dict, b: float) -> float:
+    """Least-squares depth of the effective drained face below the drained layer, in drainage lengths (see the
+    module docstring). O(records bins) an evaluation."""
+    from scipy.optimize import minimize_scalar
+
+    sel = np.flatnonzero((iso["time_factor"] >= 0.05) & (iso["time_factor"] <= 0.5))
+
+    def misfit(d: float) -> float:
+        total = 0.0
+        for i in sel:
+            z = iso["depth"][i]
+            ok = np.isfinite(z) & np.isfinite(iso["excess_pressure"][i])
+            u = np.where(z[ok] > d, b * terzaghi_excess_pressure(np.clip((z[ok] - d) / (1 - d), 0, 1),
+                                                                 float(iso["time_factor"][i]) / (1 - d) ** 2), 0.0)
+            total += float(np.sum((u - iso["excess_pressure"][i][ok]) ** 2))
+        return total
+
+    return float(minimize_scalar(misfit, bounds=(-0.3, 0.5), method="bounded").x)
+
+
 def sample_report(res) -> dict:
     """The departure figures of one consolidation result (see the module docstring). O(records bins)."""
     s, t, iso = res.summary(), res.table, res.isochrones
@@ -46,6 +69,7 @@ def sample_report(res) -> dict:
             "most_behind": float(du[i_min]), "most_behind_tv": float(tv[i_min]),
             "wave_period_tv": s["wave_period"] * s["cv_predicted"] / s["drainage_length"] ** 2,
             "skempton_b": b, "deepest_peak_excess": float(np.nanmax(deep)),
+            "drained_face_offset": drained_face_offset(iso, b),
             "u_end_error": float(du[-1]), "constrained_modulus": s["constrained_modulus"],
             "porosity": s["porosity"], "height": s["height"], "drainage_length": s["drainage_length"],
             "steps": s["steps"], "seconds": s["seconds"]}
@@ -109,7 +133,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"n {n} seed {seed}: max |U-U_T| {row['max_u_error']:.3f} (T_v > 0.05: {row['max_u_error_late']:.3f})"
                   f", ahead {row['most_ahead']:+.3f} at T_v {row['most_ahead_tv']:.3g}, behind {row['most_behind']:+.3f}"
                   f" at {row['most_behind_tv']:.3g}, wave period T_v {row['wave_period_tv']:.3g}, B {row['skempton_b']:.3f},"
-                  f" U(1.5) - U_T {row['u_end_error']:+.3f}, {row['cpu_seconds']:.0f} CPU s", flush=True)
+                  f" drained face {row['drained_face_offset']:+.3f} H_dr, U(1.5) - U_T {row['u_end_error']:+.3f},"
+                  f" {row['cpu_seconds']:.0f} CPU s", flush=True)
     meta = {"threading_layer": numba.threading_layer(), "threads": numba.get_num_threads(),
             "load": os.getloadavg(), "bulk_modulus": a.bulk_modulus}
     (out / "summary.json").write_text(json.dumps({"meta": meta, "runs": rows}, indent=1))
