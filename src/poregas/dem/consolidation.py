@@ -63,7 +63,9 @@ over ``0.05 < T_v < 0.5``: 0.13-0.21 ``H_dr`` for 3-D 100 spheres, 4.6 layers; -
 about that layer's share of the settlement until the consolidation front has passed it, an offset that falls
 with the number of grain layers. A fluid stiff enough for Skempton's ``B`` near 1 does not remove it (3-D 100 spheres, seed
 2: ``K_f`` 2e7, ``B`` 0.82, largest ``|U - U_T|`` 0.196; ``K_f`` 2e8, ``B`` 0.98, 0.153), so it is not the
-compressible fluid's undrained settlement, which ``s_0`` accounts for.
+compressible fluid's undrained settlement, which ``s_0`` accounts for: just after the first transit
+(``T_v = 0.02``) the deepest slab's excess pressure over the lower wall's total-stress increment is ``B`` to
+0.2-2 % (2-D 64 and 256 disks, 3-D 100 spheres, ``B`` 0.78-0.98).
 """
 
 from __future__ import annotations
