@@ -126,6 +126,7 @@ def run(n: int, std: float, seed: int, pack_file: str | None, k: int) -> dict:
         "load_end": os.getloadavg()[0],
         "rows": rows,
         "tiled": k if pack_file else 1,
+        "pack": pack_file or "generated",
     }
     print(
         f"\nN = {pack.n} grains, porosity {pack.porosity:.4f}, {summary[0]} pores, {summary[1]} throats"
@@ -147,6 +148,8 @@ def plot(results: list[dict], path: str) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
+    # tiled packs and runs labelled as another code or input are kept in the record, not drawn
+    results = [r for r in results if r.get("tiled", 1) == 1 and "label" not in r]
     fig, ax = plt.subplots(figsize=(6, 4.2))
     # a pack that was read (or tiled) is no packing cost: only generated packs are drawn
     stages = list(
