@@ -1,12 +1,12 @@
 """Pore renumbering along a Morton (Z-order) curve, for the cache locality of drainage's serial passes.
 
-The union-find and heap passes of :mod:`poregas.drainage._kernels` visit
+The union-find and invasion passes of :mod:`poregas.drainage._kernels` visit
 pores in invasion order and follow throats to their neighbours; with the
 pores numbered in the tessellation's order, neighbours lie far apart in
 memory and most visits miss the cache at 10^6 grains. Numbering the pores
 along a Morton curve of their centres puts neighbours a few entries apart.
-The drainage result does not depend on the pore numbering (the heap is keyed
-by throat, the union-find answers are set properties), so ``drain`` runs its
+The drainage result does not depend on the pore numbering (the invasion queue is
+keyed by throat, the union-find answers are set properties), so ``drain`` runs its
 passes on the renumbered graph and maps the per-pore answers back: the same
 result, bit for bit.
 """

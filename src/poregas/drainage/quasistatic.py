@@ -273,7 +273,8 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     reports that limit at every distinct curvature at which a pore drains.
 
     Algorithm (exact, O(Nt log Nt + N alpha(N))): invasion percolation without
-    trapping gives the invasion order with a heap; a reverse-time union-find
+    trapping gives the invasion order with a priority queue of throat ranks
+    (a hierarchical bitset, :func:`poregas.drainage._kernels.invasion_order`); a reverse-time union-find
     carrying integer shift vectors then adds wet pores back in reverse order
     and marks a pore trapped when its cluster does not wrap (does not reach
     the outlet). This is exact with trapping feedback because a trapped
