@@ -245,9 +245,10 @@ def extract_network(
 
     Cost: a periodic network of N grains has about 6.1-6.4 N pores and twice as
     many throats. Qhull on the grains plus their images in a shell of width
-    ``2 sqrt(a^2 + r_max^2)`` (a = mean spacing) is about half the CPU time and
-    single-threaded (slabs on threads, :mod:`poregas.network.tessellation`, did
-    not pay on 2 shared cores); the geometry (volumes, areas, circumcentres,
+    ``2 sqrt(a^2 + r_max^2)`` (a = mean spacing) is half to two thirds of the
+    CPU time; from 2^18 grains it runs as 2 slabs in concurrent threads
+    (:mod:`poregas.network.tessellation`: 7 % more CPU, 0.59x the wall time at
+    421,875 grains), below that single-threaded; the geometry (volumes, areas, circumcentres,
     inscribed circles and spheres) and the face/edge keys are parallel numba
     kernels over independent rows, and the face/edge sorts run in key bands on
     threads (:mod:`poregas.network.threadpool`); results do not depend on the
@@ -258,7 +259,10 @@ def extract_network(
     4-6.5), 5.84 GB; 208 s CPU, 1,364 s wall at load 14-22; Qhull alone 80-107
     s CPU of it, single-threaded. At 1.25 x 10^5 grains, side by side with the former NumPy geometry
     (one thread, load 11-17): 27.5-28.3 s CPU against 28.7-31.5, 0.92 GB peak
-    against 1.03. The input checks
+    against 1.03. A real random pack of 10^6 equal spheres (6.11 M pores, load
+    11-18, 2 threads): 177.7 s CPU (825 s wall, load 5-11) in one piece, 238.6
+    s CPU (1,211 s wall, load 17-18) in 2 slabs, 5.85-5.92 GB peak; the wall
+    times on this machine measure its load, not the code. The input checks
     (overlapping pairs by KD-tree, cached on the Packing, done once by
     ``read_packing``) cost about 6 s for 10^6 equal spheres and 24 s for 10^6
     lognormal ones (S0 1.4), 1-2.5 s at 1.3 x 10^5.

@@ -35,7 +35,10 @@ unique), listed slab by slab, the same for any thread count. By default
 packs of at least :data:`SLAB_GRAINS` grains are cut into 2 slabs (each
 slab's shell adds about 4 % of points at 10^6 grains, and both cores
 triangulate), smaller ones are one piece, so their cells keep Qhull's order
-of the whole box. A Delaunay library with periodic or parallel triangulation
+of the whole box. Measured side by side (421,875 grains, the two runs at
+once on the shared 2-core machine, load 15-17, 2 threads): one piece 64.1 s
+CPU, 1,003 s wall, 2.05 GB peak; 2 slabs 68.5 s CPU, 596 s wall, 2.48 GB; the
+same 2,597,319 cells. A Delaunay library with periodic or parallel triangulation
 was measured instead and not taken (``benchmarks/bench_network.py``).
 
 Regular tessellation
