@@ -71,7 +71,9 @@ displacements crosses the skin sooner; 10^5 equal spheres, seed 0: stage 0 13.7 
 CPU against 24.8 s, 42.3 s against 50.0 s in all, packing fraction 0.64416 against
 0.64386); and the grains are re-sorted by cell every ``RESORT_STEPS`` (200) steps,
 since in the first stage they travel far from their cell order (10^6: a build at the
-end of stage 0 took 9.5 s on that order, 1.0 s re-sorted). The measurements behind
+end of stage 0 took 9.5 s on that order, 1.0 s re-sorted; stage 0 itself, 792
+steps, took 207 s CPU with the re-sorts against 199 s without at a load of 17, no gain
+shown: its steps, not its builds, are its cost). The measurements behind
 these choices, and what was tried and not kept, are in ``benchmarks/README.md``
 ("Packing cost against N").
 """
