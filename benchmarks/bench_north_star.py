@@ -17,27 +17,28 @@ log(cost per grain) against log(N) (0 = linear cost). ``--pack FILE --tile K``
 replaces the packing stage by reading a periodic pack and repeating it K x K x K
 times (a valid periodic pack, not a new random one: the row says so).
 
-Measured 2026-12-17 after the geometry kernels and the Morton renumbering of
-drain (2 threads, numba layer omp, the machine shared by about six engineers,
-load average 14-22 during the 10^6 run, 8-9 for the others; a
-generate_packing pack of 15,625 grains, lognormal std/mean 0.3, seed 1,
-porosity 0.3329, read and tiled 2^3 and 4^3: no real 10^6-grain pack existed
-by 16:15; ``north_star_runs.jsonl``, ``north_star_cost.png``):
+Measured 2026-12-17, 2 threads, numba layer omp, the machine shared by about
+six engineers (load 17-18 through the runs: wall times measure the load, CPU
+times are inflated by it); equal spheres, generated (seed 1) at 10^4 and 10^5,
+the real random 10^6 pack of another engineer read at 10^6
+(``north_star_runs.jsonl``, ``north_star_cost.png``; tiled and old-code runs
+stay in the record, labelled, and are not drawn):
 
-    python benchmarks/bench_north_star.py --pack pack15625.npz --tile K --record north_star_runs.jsonl
+    python benchmarks/bench_north_star.py --sizes 10000 100000 --record north_star_runs.jsonl
+    python benchmarks/bench_north_star.py --pack /tmp/pack1e6/pack_1000000_equal_seed0.npz --record north_star_runs.jsonl
     python benchmarks/bench_north_star.py --plot north_star_cost.png --record north_star_runs.jsonl
 
-          N     pores  network delaunay   drain         network regular  peak    load
-     15,625    96,197   3.9 s CPU (5.8 s)   0.5 (0.7)     3.2 (5.9)     0.33 GB  8.4
-    125,000   769,576  27.0 (40.7)          4.4 (6.4)    23.4 (34.8)    1.00 GB  9.2-8.3
-  1,000,000 6,156,608  207.6 (1,364)       49.5 (255)   191.5 (603)     5.99 GB  13.6-22-9.5
+          N     pores  pack         network delaunay  drain       network regular  peak     total wall
+     10,000    61,018  5.2 (53)     2.1 s CPU (21 s)  0.2 (1.8)   1.7 (14)         0.29 GB  1.5 min
+    100,000   611,049  101.3 (570)  20.2 (159)        4.2 (51)    20.7 (287)       1.03 GB  17.8 min
+  1,000,000 6,110,864  read         238.6 (1,211)     61.9 (618)  214.6 (1,274)    6.24 GB  52.4 min
 
-CPU per grain: slope -0.04 (Delaunay network), -0.02 (regular), +0.13 (drain);
-threshold C 5.35-5.40 and Sw_irr 0.164 at every size (tiles of one pack).
-Before (same kind of input, load 20-8.5): 257 s CPU (1,460 s wall) Delaunay,
-45.5 s drain, 254 s regular, 6.74 GB peak. CPU times under this load are
-inflated and vary by 10-20 % between runs; the side-by-side comparisons are
-in DESIGN.md / benchmarks/README.md.
+CPU per grain: slope +0.29 (pack), +0.02 (Delaunay network), +0.05 (regular),
++0.22 (drain); threshold C 6.05-6.10, Sw_irr 0.174-0.175. The code before
+(cc8fef2) on the same 10^6 pack, load 5-18: network 177.7 s CPU (825 s
+wall), drain 45.7 (232), regular 183.8 (1,129), 6.28 GB, 36.6 min. The 10^6
+networks now come from 2 slabs (the same cells in another order, so the 5
+random source pores differ: threshold 6.05 against 6.15).
 """
 
 from __future__ import annotations
