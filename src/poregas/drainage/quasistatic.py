@@ -349,13 +349,15 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     int64 per pore and a renumbered copy of the throat and contact indices),
     0.8x the network itself; no arrays of size steps x pores.
 
-    Cost: the invasion heap and the two union-find passes are serial; they
+    Cost: the invasion queue and the two union-find passes are serial; they
     run on the pores renumbered along a Morton curve of their centres
     (:mod:`poregas.drainage.locality`; the same result, bit for bit). At
-    6.16 M pores (10^6 grains), side by side with the network order at load
-    14-19: 43.2 s CPU against 49.8 s; of 50.5 s CPU (profiled, load 17-20)
-    the passes took 11.2 (trapping), 10.0 (invasion) and 6.6 (connection),
-    the observables 9.5, the graph 1.9 and the renumbering 2.0.
+    6.16 M pores (10^6 grains), the code before and this one at once, in
+    fresh processes, load 13-17, 2 threads: 41.1 s CPU before, 39.5 s now,
+    identical results; the invasion 9.1 s before, now 3.8 s plus a threaded
+    sort of the throat curvatures; trapping 9.7 s, connection 6.3 s (memory
+    bound: about 5 cache misses a union), the observables 7.1, the graph 1.5
+    and the renumbering 1.8.
 
     Examples
     --------
