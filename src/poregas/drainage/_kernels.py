@@ -319,30 +319,12 @@ def trapping_pass(
     in_order = np.zeros(n, np.bool_)
     for i in range(order.size):
         in_order[order[i]] = True
-    for p in range(n):
-        if not is_source[p] and not in_order[p]:
-            _add_pore(
-                p,
-                uf,
-                size,
-                flag,
-                wet,
-                ptr,
-                adj_pore,
-                adj_shift,
-                use_rings,
-                occ_ptr,
-                occ_pos,
-                contact_of_pos,
-                contact_pores,
-                contact_shift,
-                rep,
-                oa,
-                ob,
-            )
+    never = np.nonzero(~is_source & ~in_order)[0]  # wet throughout: added first
+    m = never.size
     escapes = np.zeros(order.size, np.bool_)
-    for i in range(order.size - 1, -1, -1):
-        p = order[i]
+    for i in range(m + order.size):
+        k = order.size - 1 - (i - m)  # then the invaded pores, last invaded first
+        p = never[i] if i < m else order[k]
         rp = _add_pore(
             p,
             uf,
@@ -362,7 +344,8 @@ def trapping_pass(
             oa,
             ob,
         )
-        escapes[i] = flag[rp]
+        if i >= m:
+            escapes[k] = flag[rp]
     initial_escape = False
     for p in range(n):
         if wet[p] and uf[p, 0] == p and flag[p]:

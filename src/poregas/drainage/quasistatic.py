@@ -355,8 +355,8 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     6.16 M pores (10^6 grains), the code before and this one at once, in
     fresh processes, load 13-17, 2 threads: 41.1 s CPU before, 39.5 s now,
     identical results; the invasion 9.1 s before, now 3.8 s plus a threaded
-    sort of the throat curvatures; trapping 9.7 s, connection 6.3 s (memory
-    bound: about 5 cache misses a union), the observables 7.1, the graph 1.5
+    sort of the throat curvatures; trapping 9.7 s, connection 6.3 s, the
+    observables 7.1, the graph 1.5
     and the renumbering 1.8.
 
     Examples
