@@ -262,7 +262,11 @@ def extract_network(
     against 1.03. A real random pack of 10^6 equal spheres (6.11 M pores, load
     11-18, 2 threads): 177.7 s CPU (825 s wall, load 5-11) in one piece, 238.6
     s CPU (1,211 s wall, load 17-18) in 2 slabs, 5.85-5.92 GB peak; the wall
-    times on this machine measure its load, not the code. The input checks
+    times on this machine measure its load, not the code. The same pack, the
+    code before and this one at once (fresh processes, load 2.3-5.3): one
+    piece 186.7 s CPU, 431 s wall, 5.71 GB; 2 slabs 203.9 s CPU, 358 s wall,
+    5.63 GB; both 6,110,864 pores, 4 neighbours each, volumes summing to the
+    box, V - E + F - T = 0. The input checks
     (overlapping pairs by KD-tree, cached on the Packing, done once by
     ``read_packing``) cost about 6 s for 10^6 equal spheres and 24 s for 10^6
     lognormal ones (S0 1.4), 1-2.5 s at 1.3 x 10^5.
