@@ -29,6 +29,9 @@ def _evolve(phi, a, b, dx, span, stages, steps):
     return np.sqrt(np.clip(0.5 - phi / dx, 0, 1).sum() * dx * dx / np.pi)
 
 
+# The RKL2 kernels take about 70 s to compile in a fresh environment (CI, no numba cache) and are an option, not
+# the default stepping: their exact tests run with the slow ones (`pytest -m slow`)
+@pytest.mark.slow
 @pytest.mark.parametrize("stages", [3, 6, 11])
 def test_rkl2_shrinks_a_circle_by_curvature_as_exactly_as_euler_steps(stages):
     # kappa flow of a circle: r^2 = R^2 - 2 b t. One super step of s stages spans (s^2 + s - 2) / 4 Euler steps.
@@ -44,6 +47,7 @@ def test_rkl2_shrinks_a_circle_by_curvature_as_exactly_as_euler_steps(stages):
     assert abs(rkl - euler) < 2e-4
 
 
+@pytest.mark.slow
 def test_rkl2_moves_a_flat_front_at_the_pressure_speed():
     # a plane has no curvature: phi falls by a t (ENO2 is exact on a linear field) wherever the x faces'
     # mirror cells are more than 2 cells a stage away (one super step of 5 stages)
