@@ -77,7 +77,7 @@ def test_pack_config_from_options_takes_a_namespace_s_fields_and_ignores_its_oth
 
 
 def test_pack_config_from_options_refuses_an_unknown_option_naming_the_known_ones():
-    with pytest.raises(ValueError, match=r"pack: unknown option 'grains' \(known: basis, dim, distribution"):
+    with pytest.raises(ValueError, match=r"pack: unknown option 'grains' \(known: aspect, basis, dim, distribution"):
         PackConfig.from_options({"grains": 10})
 
 

@@ -49,28 +49,56 @@ def register(sub) -> None:
         help="grain-size distribution (default: mono in 3D; in 2D a 50:50 bidisperse mix, radius ratio 1.4, "
         "since equal disks crystallise)",
     )
-    p.add_argument("--mean-radius", type=_common.positive_float, default=None,
-                   help="mean grain radius (default 1; mono, normal, lognormal)")
+    p.add_argument(
+        "--mean-radius",
+        type=_common.positive_float,
+        default=None,
+        help="mean grain radius (default 1; mono, normal, lognormal)",
+    )
     spread = p.add_mutually_exclusive_group()
     spread.add_argument("--std", type=_common.nonneg_float, help="standard deviation of the radius (normal, lognormal)")
     spread.add_argument("--sorting", type=float, help="target Trask coefficient S0 = sqrt(d75/d25) instead of --std")
     p.add_argument("--radii", type=_common.positive_float, nargs="+", help="mixture: component radii")
-    p.add_argument("--fractions", type=_common.nonneg_float, nargs="+",
-                   help="mixture: number fractions of the components (one per radius, summing to 1)")
+    p.add_argument(
+        "--fractions",
+        type=_common.nonneg_float,
+        nargs="+",
+        help="mixture: number fractions of the components (one per radius, summing to 1)",
+    )
     p.add_argument("--table", metavar="CSV", help="table: file of 'radius,cumulative_fraction' rows (sieve curve)")
-    p.add_argument("--basis", choices=("number", "mass"), default=None,
-                   help="table: basis of the fractions (default number)")
+    p.add_argument(
+        "--basis", choices=("number", "mass"), default=None, help="table: basis of the fractions (default number)"
+    )
     p.add_argument("--porosity", type=_porosity, default=None, help=_POROSITY_HELP)
+    p.add_argument(
+        "--aspect",
+        type=_common.positive_float,
+        nargs="+",
+        metavar="L",
+        help="relative lengths of the periodic box, one per axis (e.g. --aspect 1 1 4: a tall box, "
+        "four times as long along z, at the same packing fraction; default: a cube)",
+    )
     p.add_argument("--seed", type=_common.seed, default=0, help="random seed, >= 0 (default 0)")
-    p.add_argument("--method", choices=("jam", "dem"), default="jam",
-                   help="jam: frictionless jamming by FIRE (default); dem: a mechanically stable frictional pack, "
-                        "compacted by DEM from a dilute random set under a small isotropic stress and relaxed to "
-                        "rest (looser the larger --friction); stats.json then gives its coordination")
-    p.add_argument("--friction", type=_common.nonneg_float, default=None,
-                   help="--method dem: grain friction coefficient mu >= 0 (e.g. 0.5)")
-    p.add_argument("--vtk", action="store_true",
-                   help="also write packing.vtu for ParaView: grains as points with a radius array (Glyph: Sphere, "
-                   "scale array radius, factor 2; or the Point Gaussian representation)")
+    p.add_argument(
+        "--method",
+        choices=("jam", "dem"),
+        default="jam",
+        help="jam: frictionless jamming by FIRE (default); dem: a mechanically stable frictional pack, "
+        "compacted by DEM from a dilute random set under a small isotropic stress and relaxed to "
+        "rest (looser the larger --friction); stats.json then gives its coordination",
+    )
+    p.add_argument(
+        "--friction",
+        type=_common.nonneg_float,
+        default=None,
+        help="--method dem: grain friction coefficient mu >= 0 (e.g. 0.5)",
+    )
+    p.add_argument(
+        "--vtk",
+        action="store_true",
+        help="also write packing.vtu for ParaView: grains as points with a radius array (Glyph: Sphere, "
+        "scale array radius, factor 2; or the Point Gaussian representation)",
+    )
     _common.add_common(p, "poregas-pack")
     p.set_defaults(func=run)
 

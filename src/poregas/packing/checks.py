@@ -44,8 +44,9 @@ def _is_real(value: Any) -> bool:
     return isinstance(value, Real) and not isinstance(value, bool)
 
 
-def _check_real(name: str, value: Any, *, low: float, inclusive: bool, high: float | None = None,
-                optional: bool = False) -> None:
+def _check_real(
+    name: str, value: Any, *, low: float, inclusive: bool, high: float | None = None, optional: bool = False
+) -> None:
     """A finite real number in ``(low, high)`` (``[low, high)`` if ``inclusive``), else TypeError/ValueError."""
     if value is None and optional:
         return
@@ -69,8 +70,21 @@ def _check_int(name: str, value: Any, *, low: int, optional: bool = False) -> No
         raise ValueError(f"{name} must be >= {low}, got {value}")
 
 
-def check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fraction, force_tol, overlap_tol,
-                     max_steps, distribution_options, progress) -> float | None:
+def check_arguments(
+    n,
+    mean_radius,
+    std,
+    sorting,
+    dim,
+    seed,
+    porosity,
+    target_fraction,
+    force_tol,
+    overlap_tol,
+    max_steps,
+    distribution_options,
+    progress,
+) -> float | None:
     """Type and range of every scalar argument of :func:`generate_packing`; returns the target fraction."""
     _check_int("n", n, low=1, optional=True)
     if dim not in (2, 3) or isinstance(dim, bool) or not isinstance(dim, Integral):
@@ -80,7 +94,9 @@ def check_arguments(n, mean_radius, std, sorting, dim, seed, porosity, target_fr
     _check_real("sorting", sorting, low=1.0, inclusive=True, optional=True)
     if seed is not None and not isinstance(seed, np.random.Generator):
         if isinstance(seed, bool) or not isinstance(seed, Integral):
-            raise TypeError(f"seed must be an integer >= 0, a numpy Generator or None, got {type(seed).__name__} {seed!r}")
+            raise TypeError(
+                f"seed must be an integer >= 0, a numpy Generator or None, got {type(seed).__name__} {seed!r}"
+            )
         if seed < 0:
             raise ValueError(f"seed must be >= 0, got {seed}")
     _check_real("porosity", porosity, low=0.0, inclusive=False, high=1.0, optional=True)
@@ -116,6 +132,24 @@ def check_method(method: Any, friction: Any, target: float | None) -> None:
     _check_real("friction", friction, low=0.0, inclusive=True)
     if target is not None:
         raise ValueError("method='dem' makes its own porosity (set by friction); do not give porosity/target_fraction")
+
+
+def as_aspect(aspect: Any, dim: int) -> np.ndarray | None:
+    """The relative box lengths ``aspect`` (None: a cube) as ``dim`` finite floats > 0; refused naming ``aspect``.
+
+    A cube's aspect (all lengths equal) is returned as None, so it gives the cube's pack bit for bit. O(dim).
+    """
+    if aspect is None:
+        return None
+    try:
+        a = np.asarray(aspect, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise TypeError(f"aspect must be {dim} numbers (relative box lengths), got {aspect!r}") from None
+    if a.size != dim or not np.all(np.isfinite(a)) or np.any(a <= 0):
+        raise ValueError(
+            f"aspect must be {dim} finite numbers > 0 (relative box lengths, one per axis), got {aspect!r}"
+        )
+    return None if np.all(a == a[0]) else a
 
 
 def as_radii(radii: Any) -> np.ndarray:

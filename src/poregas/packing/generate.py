@@ -64,6 +64,7 @@ from ..progress import compile_notice
 from . import _kernels as K
 from .box import Box
 from .checks import (
+    as_aspect,
     as_radii,
     check_arguments,
     check_memory,
@@ -188,6 +189,7 @@ def _jam_then_expand(
     force_tol: float,
     overlap_tol: float,
     max_steps: int,
+    aspect: np.ndarray | None,
 ) -> Grains:
     """Grains that jam at the target: the default jammed pack of the same grains and start, expanded to it.
 
@@ -197,7 +199,7 @@ def _jam_then_expand(
     denser than the target; its message starts with ``asked`` (the target as the
     caller gave it) and gives the jammed porosity, which a new call may ask for.
     """
-    g = place_grains(r, u.shape[1], PHI0[u.shape[1]], u, rbar)
+    g = place_grains(r, u.shape[1], PHI0[u.shape[1]], u, rbar, aspect)
     walk_to_jamming(g, fire, bar, force_tol, overlap_tol, max_steps)
     reached = g.phi()
     if target > reached:
@@ -222,6 +224,7 @@ def generate_packing(
     sorting: float | None = None,
     radii: np.ndarray | None = None,
     dim: int = 3,
+    aspect: Any = None,
     seed: int | np.random.Generator | None = None,
     porosity: float | None = None,
     target_fraction: float | None = None,
@@ -233,7 +236,11 @@ def generate_packing(
     method: str = "jam",
     friction: float | None = None,
 ) -> Packing:
-    """Generate a dense random packing in a periodic cube (square in 2D): jammed, or at a given porosity.
+    """Generate a dense random packing in a periodic box, a cube (square in 2D) or of any ``aspect``: jammed,
+    or at a given porosity.
+
+    ``aspect=(1, 1, 4)`` makes a rectangular periodic box of those relative lengths (a tall sample: many
+    grain layers along z for few grains) at the same packing fraction targets as a cube.
 
     Parameters
     ----------
@@ -253,6 +260,11 @@ def generate_packing(
         The grain radii themselves; overrides the distribution.
     dim : {2, 3}
         Disks (2) or spheres (3).
+    aspect : sequence of ``dim`` floats, optional
+        Relative lengths of the periodic box (x, y[, z]), each finite and > 0; the box
+        keeps the volume the packing fraction sets. Default (and any equal lengths): a
+        cube, the same pack bit for bit. Its shortest edge must exceed twice the sum of
+        the two largest radii plus a skin (else refused: use more grains).
     seed : int >= 0 or numpy.random.Generator, optional
         Seed of the radii sample and the initial positions; the same seed gives
         the same pack bit for bit.
@@ -366,6 +378,7 @@ def generate_packing(
         progress,
     )
     check_method(method, friction, target)
+    box_aspect = as_aspect(aspect, dim)
     if method == "dem":
         from ..dem.compaction import START_FRACTION
 
@@ -380,7 +393,7 @@ def generate_packing(
     # internal units: mean radius 1; box fixed, radii scaled by g.s
     rbar = float(radii_out.mean())
     u = rng.random((radii_out.size, dim))  # the start: uniform positions, scaled to the box
-    g = place_grains(radii_out / rbar, dim, PHI0[dim] if target is None else target, u, rbar)
+    g = place_grains(radii_out / rbar, dim, PHI0[dim] if target is None else target, u, rbar, box_aspect)
     fire = Minimiser(radii_out.size, dim)
     bar = Progress(progress, overlap_tol)
     try:
@@ -394,7 +407,17 @@ def generate_packing(
                     else f"target_fraction {target_fraction:g}, i.e. porosity {1.0 - target:.4g},"
                 )
                 g = _jam_then_expand(
-                    radii_out / rbar, u, rbar, fire, bar, target, asked, force_tol, overlap_tol, int(max_steps)
+                    radii_out / rbar,
+                    u,
+                    rbar,
+                    fire,
+                    bar,
+                    target,
+                    asked,
+                    force_tol,
+                    overlap_tol,
+                    int(max_steps),
+                    box_aspect,
                 )
         bar.finish()
     finally:

@@ -204,11 +204,12 @@ class Grains:
 
     @property
     def edge(self) -> float:
-        return float(self.box[0])
+        """The shortest box length (the one that limits the largest grains and the skin)."""
+        return float(self.box.min())
 
     def phi(self, scale: float | None = None) -> float:
         """Packing fraction at radii ``r * scale`` (default: the current ``s``)."""
-        return grain_volume(self.r * (self.s if scale is None else scale), self.dim) / self.edge**self.dim
+        return grain_volume(self.r * (self.s if scale is None else scale), self.dim) / box_volume(self.box)
 
     def grow(self, factor: float) -> None:
         """Scale the radii by ``factor``, refusing a pack whose largest grains would span half the box."""
@@ -231,20 +232,37 @@ class Grains:
         return k
 
 
-def place_grains(r: np.ndarray, dim: int, phi0: float, u: np.ndarray, rbar: float) -> Grains:
-    """Grains of radii ``r`` (mean 1) at ``u * edge`` (``u`` uniform in [0, 1)^dim) in the periodic cube
-    that holds them at packing fraction ``phi0``."""
+def box_volume(box: np.ndarray) -> float:
+    """Volume (area in 2D) of a box of lengths ``box``: ``edge**dim`` for a cube, bit for bit. O(dim)."""
+    if np.all(box == box[0]):
+        return float(box[0] ** box.size)
+    return float(np.prod(box))
+
+
+def box_lengths(volume: float, dim: int, aspect: np.ndarray | None) -> np.ndarray:
+    """Lengths of the box of ``volume`` with relative lengths ``aspect`` (None: a cube). O(dim)."""
+    if aspect is None:
+        return np.full(dim, volume ** (1.0 / dim))
+    return aspect * (volume / float(np.prod(aspect))) ** (1.0 / dim)
+
+
+def place_grains(
+    r: np.ndarray, dim: int, phi0: float, u: np.ndarray, rbar: float, aspect: np.ndarray | None = None
+) -> Grains:
+    """Grains of radii ``r`` (mean 1) at ``u * box`` (``u`` uniform in [0, 1)^dim) in the periodic box of
+    relative lengths ``aspect`` (None: a cube) that holds them at packing fraction ``phi0``."""
     n = r.size
-    edge = (grain_volume(r, dim) / phi0) ** (1.0 / dim)
+    box = box_lengths(grain_volume(r, dim) / phi0, dim, aspect)
+    edge = float(box.min())
     two_largest = float(np.sort(r)[-2:].sum()) if n > 1 else 2.0 * float(r[0])
     if edge <= 2.0 * (two_largest + SKIN):
+        shape = ("cube" if dim == 3 else "square") if aspect is None else f"box of aspect {tuple(aspect.tolist())}"
         raise ValueError(
-            f"n = {n} grains are too few for a periodic {'cube' if dim == 3 else 'square'}: the box edge "
+            f"n = {n} grains are too few for a periodic {shape}: the shortest box edge "
             f"({edge * rbar:.3g}) must exceed twice the two largest radii ({2 * two_largest * rbar:.3g}); "
-            "use more grains"
+            "use more grains" + ("" if aspect is None else " or a less elongated aspect")
         )
-    box = np.full(dim, edge)
-    x = u * edge
+    x = u * box[0] if aspect is None else u * box
     # grains are kept in cell order for memory locality
     order = _cell_order(x, box)
     x, r = np.ascontiguousarray(x[order]), r[order]

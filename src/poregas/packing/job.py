@@ -3,7 +3,7 @@
 :class:`PackConfig` holds the command's options under the command line's own
 names (``n``, ``dim``, ``distribution``, ``mean_radius``, ``std``,
 ``sorting``, ``radii``, ``fractions``, ``table``, ``basis``, ``porosity``,
-``seed``) and refuses, on construction, everything the command refuses, with
+``seed``, ``aspect``) and refuses, on construction, everything the command refuses, with
 the command's one-line messages (they name the command-line option, e.g.
 ``--std does not apply to --distribution mono``). :func:`pack_job` is a plain
 module-level function of that configuration, so
@@ -181,6 +181,8 @@ class PackConfig:
         Frictionless jamming (default) or frictional DEM compaction.
     friction : float, optional
         Grain friction coefficient of ``method="dem"`` (>= 0; needed there, refused otherwise).
+    aspect : tuple of float, optional
+        Relative lengths of the periodic box, one per axis (``dim`` numbers > 0); None: a cube.
 
     Raises
     ------
@@ -212,6 +214,7 @@ class PackConfig:
     seed: int = 0
     method: str = "jam"
     friction: float | None = None
+    aspect: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         for name, value in self._checked_values().items():
@@ -241,6 +244,7 @@ class PackConfig:
             "basis": lambda n, v: _choice(n, v, BASES),
             "porosity": _porosity,
             "friction": _nonneg,
+            "aspect": lambda n, v: _numbers(n, v, _positive),
         }
         for name, check in optional.items():
             value = getattr(self, name)
@@ -274,6 +278,11 @@ class PackConfig:
             total = float(np.sum(self.fractions))
             if abs(total - 1.0) > _FRACTION_SUM_TOL:
                 raise ValueError(f"--fractions must sum to 1 (number fractions of --radii), they sum to {total:g}")
+        if self.aspect is not None and len(self.aspect) != self.dim:
+            raise ValueError(
+                f"--aspect: give {self.dim} relative box lengths (one per axis of --dim {self.dim}), "
+                f"got {len(self.aspect)}"
+            )
         if kind == "table" and not self.table:
             raise ValueError("--distribution table needs --table CSV")
         if self.method == "dem":
@@ -392,9 +401,12 @@ class PackJobResult:
         """
         pack = self.packing
         out = pack.stats() | {
-            "distribution": self.config.distribution_name, "seed": self.config.seed,
-            "box": [float(x) for x in pack.box.lengths], "jammed": self.jammed,
-            "porosity_target": self.config.porosity, "method": self.config.method,
+            "distribution": self.config.distribution_name,
+            "seed": self.config.seed,
+            "box": [float(x) for x in pack.box.lengths],
+            "jammed": self.jammed,
+            "porosity_target": self.config.porosity,
+            "method": self.config.method,
         }
         if self.config.method == "dem":
             from ..dem.compaction import coordination_number
@@ -441,9 +453,16 @@ def pack_job(config: PackConfig | Mapping[str, Any], *, progress: bool = False) 
         config = PackConfig.from_options(config)
     try:
         pack = generate_packing(
-            config.n, distribution=config.make_distribution(), mean_radius=config.mean_radius_or_default,
-            dim=config.dim, seed=config.seed, porosity=config.porosity, progress=progress,
-            method=config.method, friction=config.friction,
+            config.n,
+            distribution=config.make_distribution(),
+            mean_radius=config.mean_radius_or_default,
+            dim=config.dim,
+            seed=config.seed,
+            porosity=config.porosity,
+            progress=progress,
+            method=config.method,
+            friction=config.friction,
+            aspect=config.aspect,
         )
     except JammingLimitError as exc:
         raise JammingLimitError(f"--{exc}", exc.porosity, exc.jammed_porosity) from None
