@@ -315,9 +315,9 @@ def test_warm_started_pqs_enters_the_gap_where_the_cold_run_enters_in_fewer_step
 
 
 def test_a_warm_start_whose_first_step_breaks_through_is_repeated_cold(monkeypatch, cold_gap):
-    import poregas.levelset.job as J
+    import poregas.levelset.warmstart as W
 
-    monkeypatch.setattr(J, "warm_start_point", lambda *a, **k: 6.0)   # a bound above the PQS entry
+    monkeypatch.setattr(W, "warm_start_point", lambda *a, **k: 6.0)   # a bound above the PQS entry
     job = pqs_job({**COARSE_GAP, "warm_start": True})
     assert job.plan.warm.start == pytest.approx(6.0) and job.plan.warm.fallback
     cold = cold_gap
