@@ -234,10 +234,13 @@ def _join(uf, size, flag, rp, op, q, s0, s1, s2, oq):
 @nb.njit(cache=True)
 def _add_pore(
     p,
+    value,
     uf,
     size,
     flag,
     wet,
+    nxt,
+    since,
     ptr,
     adj_pore,
     adj_shift,
@@ -252,14 +255,18 @@ def _add_pore(
     oq,
 ):
     """Make pore ``p`` (a lone root) wet, unite it with its wet neighbours (throats and, optionally,
-    rings) and return its root."""
+    rings) and return its root; the members of a cluster that starts to escape get ``since = value``."""
     wet[p] = True
+    if flag[p]:
+        since[p] = value
     rp = p
     op[:] = 0
     for j in range(ptr[p], ptr[p + 1]):
         q = adj_pore[j]
         if wet[q]:
-            rp, _, _ = _join(uf, size, flag, rp, op, q, adj_shift[j, 0], adj_shift[j, 1], adj_shift[j, 2], oq)
+            rp = _join_listed(
+                uf, size, flag, nxt, since, value, rp, op, q, adj_shift[j, 0], adj_shift[j, 1], adj_shift[j, 2], oq
+            )
     if use_rings:
         for i in range(occ_ptr[p], occ_ptr[p + 1]):
             pos = occ_pos[i]
@@ -269,10 +276,13 @@ def _add_pore(
                 rep[k] = pos
             else:
                 # pos(rep pore) - pos(p) in the frame of the contact's first pore
-                rp, _, _ = _join(
+                rp = _join_listed(
                     uf,
                     size,
                     flag,
+                    nxt,
+                    since,
+                    value,
                     rp,
                     op,
                     contact_pores[r],
@@ -300,13 +310,26 @@ def trapping_pass(
     contact_shift,
     n_contacts,
 ):
-    """Reverse-time union-find: which invaded pores had an escaping wetting cluster.
+    """Reverse-time union-find: which invaded pores had an escaping wetting cluster, and since when.
 
     Pores never invaded are added first, then the invaded pores in reverse
     invasion order; a pore escapes if, once added, its cluster wraps (or holds
-    an outlet pore). Returns ``escapes`` (bool per entry of ``order``) and
-    ``initial_escape`` (whether the initial wet set, all but the sources, has any
-    escaping cluster).
+    an outlet pore). Returns ``escapes`` (bool per entry of ``order``),
+    ``initial_escape`` (whether the initial wet set, all but the sources, has
+    any escaping cluster) and ``escape_at`` (int32 per pore): the entry of
+    ``order`` being added when the pore's cluster started to escape
+    (``order.size`` while the never-invaded pores were added; -1 never, and for
+    the sources). Escaping clusters stay escaping as pores are added, so every
+    pore is stamped once (circular member lists merged with the roots):
+    O(N alpha(N)) in all.
+
+    ``escape_at`` gives the connected water at every step from this one pass
+    (:func:`connected_until`). Trapped pores, which stay wet, join the
+    clusters here only at their invasion time, not from the start; but any
+    cluster holding a trapped pore after that time lies inside the pore's
+    non-escaping cluster of its own time (the earliest trapped pore of a
+    cluster sees all its other pores wet), so it does not escape either way,
+    and every escape time is the one of the wet set with the trapped pores.
     """
     n = is_source.size
     uf = _new_forest(n)
@@ -316,6 +339,8 @@ def trapping_pass(
     rep = np.full(n_contacts, -1, np.int32)
     oa = np.zeros(3, np.int64)
     ob = np.zeros(3, np.int64)
+    nxt = np.arange(n).astype(np.int32)
+    since = np.full(n, -1, np.int32)
     in_order = np.zeros(n, np.bool_)
     for i in range(order.size):
         in_order[order[i]] = True
@@ -325,12 +350,16 @@ def trapping_pass(
     for i in range(m + order.size):
         k = order.size - 1 - (i - m)  # then the invaded pores, last invaded first
         p = never[i] if i < m else order[k]
+        value = order.size if i < m else k
         rp = _add_pore(
             p,
+            value,
             uf,
             size,
             flag,
             wet,
+            nxt,
+            since,
             ptr,
             adj_pore,
             adj_shift,
@@ -351,108 +380,28 @@ def trapping_pass(
         if wet[p] and uf[p, 0] == p and flag[p]:
             initial_escape = True
             break
-    return escapes, initial_escape
+    return escapes, initial_escape, since
 
 
 @nb.njit(cache=True)
-def connection_pass(
-    drain_step,
-    n_steps,
-    outlet,
-    ptr,
-    adj_pore,
-    adj_shift,
-    use_rings,
-    occ_ptr,
-    occ_pos,
-    contact_of_pos,
-    contact_pores,
-    contact_shift,
-    n_contacts,
-):
-    """Per-step connectivity of the wetting phase, by reverse-time union-find over steps.
+def connected_until(escape_at, order_step, n_steps):
+    """``connected_until`` per pore from :func:`trapping_pass`'s ``escape_at``, in O(N).
 
-    ``drain_step[p]`` is the first step at which pore ``p`` holds gas (-1 for
-    sources, ``n_steps`` if it stays wet). Returns ``connected_until``: pore
-    ``p`` belongs to an escaping (wrapping / outlet-connected) wet cluster at
-    step ``s`` exactly when ``s < connected_until[p]``. Going back in time wet
-    clusters only merge and escaping clusters stay escaping, so every pore is
-    assigned once, when its cluster first escapes: cost O(N alpha(N)).
+    ``order_step[k]`` is the schedule step of the invasion curvature of
+    ``order[k]`` (non-decreasing in ``k``: the reverse pass meets the steps in
+    decreasing order). Pore ``p`` is wet and on an escaping cluster at step
+    ``s`` exactly when ``s < order_step[escape_at[p]]`` (``n_steps`` for
+    ``escape_at = order.size``, never for -1).
     """
-    n = drain_step.size
-    uf = _new_forest(n)
-    size = np.ones(n, np.int32)
-    flag = outlet.copy()
-    wet = np.zeros(n, np.bool_)
-    rep = np.full(n_contacts, -1, np.int32)
-    oa = np.zeros(3, np.int64)
-    ob = np.zeros(3, np.int64)
-    nxt = np.arange(n).astype(np.int32)  # circular member lists, merged with the roots
+    n = escape_at.size
     until = np.zeros(n, np.int64)
-    # bucket pores by drain step (0..n_steps); sources (-1) are never wet
-    count = np.zeros(n_steps + 2, np.int64)
+    m = order_step.size
     for p in range(n):
-        if drain_step[p] >= 0:
-            count[drain_step[p] + 1] += 1
-    for g in range(1, n_steps + 2):
-        count[g] += count[g - 1]
-    bucket = np.empty(count[n_steps + 1], np.int64)
-    fill = count[:-1].copy()
-    for p in range(n):
-        g = drain_step[p]
-        if g >= 0:
-            bucket[fill[g]] = p
-            fill[g] += 1
-    for s in range(n_steps - 1, -1, -1):
-        g = s + 1  # pores with drain_step == g are wet at steps <= s
-        for i in range(count[g], count[g + 1]):
-            p = bucket[i]
-            if flag[p]:
-                until[p] = s + 1
-            wet[p] = True
-            rp = p
-            oa[:] = 0
-            for j in range(ptr[p], ptr[p + 1]):
-                q = adj_pore[j]
-                if wet[q]:
-                    rp = _join_listed(
-                        uf,
-                        size,
-                        flag,
-                        nxt,
-                        until,
-                        s + 1,
-                        rp,
-                        oa,
-                        q,
-                        adj_shift[j, 0],
-                        adj_shift[j, 1],
-                        adj_shift[j, 2],
-                        ob,
-                    )
-            if use_rings:
-                for ii in range(occ_ptr[p], occ_ptr[p + 1]):
-                    pos = occ_pos[ii]
-                    k = contact_of_pos[pos]
-                    r = rep[k]
-                    if r < 0:
-                        rep[k] = pos
-                    else:
-                        rp = _join_listed(
-                            uf,
-                            size,
-                            flag,
-                            nxt,
-                            until,
-                            s + 1,
-                            rp,
-                            oa,
-                            contact_pores[r],
-                            contact_shift[r, 0] - contact_shift[pos, 0],
-                            contact_shift[r, 1] - contact_shift[pos, 1],
-                            contact_shift[r, 2] - contact_shift[pos, 2],
-                            ob,
-                        )
+        e = escape_at[p]
+        if e >= m:
+            until[p] = n_steps
+        elif e >= 0:
+            until[p] = order_step[e]
     return until
 
 

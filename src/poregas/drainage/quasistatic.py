@@ -411,10 +411,10 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
         bar.update()
         ring_args = (bool(rings), g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
                      g["contact_shift"], net.n_contacts)
-        escapes, initial = K.trapping_pass(order_r, source_r, outlet_r, g["ptr"], g["adj_pore"], g["adj_shift"],
-                                           *ring_args)
+        escapes, initial, escape_at = K.trapping_pass(order_r, source_r, outlet_r, g["ptr"], g["adj_pore"],
+                                                      g["adj_shift"], *ring_args)
         order = perm[order_r]
-        del order_r
+        del order_r, g, ring_args
         if not initial:
             what = "wraps around the periodic cell" if net.periodic else f"reaches the outlet face {outlet!r}"
             raise ValueError(f"drain: no wetting cluster {what}: water can never escape, nothing can drain")
@@ -428,9 +428,8 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
         step = step_index(sched, c_drain)
         step[~np.isfinite(c_drain)] = n_steps
         step[is_source] = -1
-        until = K.connection_pass(step[perm], n_steps, outlet_r, g["ptr"], g["adj_pore"], g["adj_shift"],
-                                  *ring_args)[rank]
-        del g, ring_args
+        until = K.connected_until(escape_at, step_index(sched, c_inv[order]), n_steps)[rank]
+        del escape_at
         bar.update()
         curve = drainage_curve(net, sched, step, until)
         infinitesimal = schedule is None and dc == 0

@@ -192,7 +192,7 @@ def honeycomb_network(n: int, *, seed: int = 0, finite: bool = True, gap: float 
     the matching exact 2D radius ``r = R_avg / C`` (gap ``2 r``); so the
     fraction of throats with ``C_crit <= C`` is a uniform bond occupation.
     """
-    pack = periodic_triangular_disks(n, max(2, 2 * int(round(n / np.sqrt(3)))), gap=gap)
+    pack = periodic_triangular_disks(n, max(2, 2 * round(n / np.sqrt(3))), gap=gap)
     sub = tuple(np.ravel(np.column_stack([pack.box.origin, pack.box.upper]))) if finite else None
     net = extract_network(pack, sub_box=sub)
     c = np.random.default_rng(seed).uniform(*c_range, size=net.n_throats)
