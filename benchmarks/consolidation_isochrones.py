@@ -47,8 +47,14 @@ def drained_face_offset(iso: dict, b: float) -> float:
         for i in sel:
             z = iso["depth"][i]
             ok = np.isfinite(z) & np.isfinite(iso["excess_pressure"][i])
-            u = np.where(z[ok] > d, b * terzaghi_excess_pressure(np.clip((z[ok] - d) / (1 - d), 0, 1),
-                                                                 float(iso["time_factor"][i]) / (1 - d) ** 2), 0.0)
+            u = np.where(
+                z[ok] > d,
+                b
+                * terzaghi_excess_pressure(
+                    np.clip((z[ok] - d) / (1 - d), 0, 1), float(iso["time_factor"][i]) / (1 - d) ** 2
+                ),
+                0.0,
+            )
             total += float(np.sum((u - iso["excess_pressure"][i][ok]) ** 2))
         return total
 
@@ -63,16 +69,26 @@ def sample_report(res) -> dict:
     i_max, i_min = np.flatnonzero(window)[[np.argmax(du[window]), np.argmin(du[window])]]
     b = 1.0 - s["settlement_undrained"] / s["settlement_final"]
     deep = iso["excess_pressure"][:, -1]
-    return {"n_grains": s["n_grains"], "max_u_error": s["max_u_error"],
-            "max_u_error_late": float(np.max(np.abs(du[late]))),
-            "most_ahead": float(du[i_max]), "most_ahead_tv": float(tv[i_max]),
-            "most_behind": float(du[i_min]), "most_behind_tv": float(tv[i_min]),
-            "wave_period_tv": s["wave_period"] * s["cv_predicted"] / s["drainage_length"] ** 2,
-            "skempton_b": b, "deepest_peak_excess": float(np.nanmax(deep)),
-            "drained_face_offset": drained_face_offset(iso, b),
-            "u_end_error": float(du[-1]), "constrained_modulus": s["constrained_modulus"],
-            "porosity": s["porosity"], "height": s["height"], "drainage_length": s["drainage_length"],
-            "steps": s["steps"], "seconds": s["seconds"]}
+    return {
+        "n_grains": s["n_grains"],
+        "max_u_error": s["max_u_error"],
+        "max_u_error_late": float(np.max(np.abs(du[late]))),
+        "most_ahead": float(du[i_max]),
+        "most_ahead_tv": float(tv[i_max]),
+        "most_behind": float(du[i_min]),
+        "most_behind_tv": float(tv[i_min]),
+        "wave_period_tv": s["wave_period"] * s["cv_predicted"] / s["drainage_length"] ** 2,
+        "skempton_b": b,
+        "deepest_peak_excess": float(np.nanmax(deep)),
+        "drained_face_offset": drained_face_offset(iso, b),
+        "u_end_error": float(du[-1]),
+        "constrained_modulus": s["constrained_modulus"],
+        "porosity": s["porosity"],
+        "height": s["height"],
+        "drainage_length": s["drainage_length"],
+        "steps": s["steps"],
+        "seconds": s["seconds"],
+    }
 
 
 def isochrone_figure(res, path: Path, title: str) -> None:
@@ -90,8 +106,9 @@ def isochrone_figure(res, path: Path, title: str) -> None:
         i = int(np.argmin(np.abs(np.log(iso["time_factor"] / target))))
         colour = f"C{k}"
         ax.plot(b * terzaghi_excess_pressure(zz, float(iso["time_factor"][i])), zz, "-", color=colour)
-        ax.plot(iso["excess_pressure"][i], iso["depth"][i], "o", color=colour,
-                label=f"T_v = {iso['time_factor'][i]:.3g}")
+        ax.plot(
+            iso["excess_pressure"][i], iso["depth"][i], "o", color=colour, label=f"T_v = {iso['time_factor'][i]:.3g}"
+        )
     ax.invert_yaxis()
     ax.set_xlabel("excess pressure / load")
     ax.set_ylabel("depth below the drained layer / drainage length")
@@ -111,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--records", type=int, default=40)
     p.add_argument("--bins", type=int, default=10)
     p.add_argument("--bulk-modulus", type=float, default=2e7)
+    p.add_argument("--aspect", type=float, default=1.0, help="height over width of the generated pack (1: cube)")
     p.add_argument("--out", default="consolidation_isochrones")
     a = p.parse_args(argv)
     if len(a.steps) not in (1, len(a.n)):
@@ -123,20 +141,47 @@ def main(argv: list[str] | None = None) -> int:
     for n, steps in zip(a.n, a.steps * len(a.n) if len(a.steps) == 1 else a.steps):
         for seed in a.seeds:
             cpu = time.process_time()
-            res = consolidation_job(ConsolidationConfig(dim=a.dim, n=n, seed=seed, steps=steps, records=a.records,
-                                                        grain_steps=10, bulk_modulus=a.bulk_modulus,
-                                                        profile_bins=a.bins))
-            row = {"dim": a.dim, "n": n, "seed": seed, **sample_report(res), "cpu_seconds": time.process_time() - cpu}
+            res = consolidation_job(
+                ConsolidationConfig(
+                    dim=a.dim,
+                    n=n,
+                    seed=seed,
+                    steps=steps,
+                    records=a.records,
+                    grain_steps=10,
+                    bulk_modulus=a.bulk_modulus,
+                    profile_bins=a.bins,
+                    aspect=a.aspect,
+                )
+            )
+            row = {
+                "dim": a.dim,
+                "n": n,
+                "seed": seed,
+                "aspect": a.aspect,
+                **sample_report(res),
+                "cpu_seconds": time.process_time() - cpu,
+            }
             rows.append(row)
-            isochrone_figure(res, out / f"isochrones_{a.dim}d_{n}_{seed}.png",
-                             f"{a.dim}-D, {n} grains, seed {seed}, {steps} steps")
-            print(f"n {n} seed {seed}: max |U-U_T| {row['max_u_error']:.3f} (T_v > 0.05: {row['max_u_error_late']:.3f})"
-                  f", ahead {row['most_ahead']:+.3f} at T_v {row['most_ahead_tv']:.3g}, behind {row['most_behind']:+.3f}"
-                  f" at {row['most_behind_tv']:.3g}, wave period T_v {row['wave_period_tv']:.3g}, B {row['skempton_b']:.3f},"
-                  f" drained face {row['drained_face_offset']:+.3f} H_dr, U(1.5) - U_T {row['u_end_error']:+.3f},"
-                  f" {row['cpu_seconds']:.0f} CPU s", flush=True)
-    meta = {"threading_layer": numba.threading_layer(), "threads": numba.get_num_threads(),
-            "load": os.getloadavg(), "bulk_modulus": a.bulk_modulus}
+            isochrone_figure(
+                res,
+                out / f"isochrones_{a.dim}d_{n}_a{a.aspect:g}_{seed}.png",
+                f"{a.dim}-D, {n} grains, aspect {a.aspect:g}, seed {seed}, {steps} steps",
+            )
+            print(
+                f"n {n} seed {seed}: max |U-U_T| {row['max_u_error']:.3f} (T_v > 0.05: {row['max_u_error_late']:.3f})"
+                f", ahead {row['most_ahead']:+.3f} at T_v {row['most_ahead_tv']:.3g}, behind {row['most_behind']:+.3f}"
+                f" at {row['most_behind_tv']:.3g}, wave period T_v {row['wave_period_tv']:.3g}, B {row['skempton_b']:.3f},"
+                f" drained face {row['drained_face_offset']:+.3f} H_dr, U(1.5) - U_T {row['u_end_error']:+.3f},"
+                f" {row['cpu_seconds']:.0f} CPU s",
+                flush=True,
+            )
+    meta = {
+        "threading_layer": numba.threading_layer(),
+        "threads": numba.get_num_threads(),
+        "load": os.getloadavg(),
+        "bulk_modulus": a.bulk_modulus,
+    }
     (out / "summary.json").write_text(json.dumps({"meta": meta, "runs": rows}, indent=1))
     print(json.dumps(meta))
     return 0

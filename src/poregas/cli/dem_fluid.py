@@ -88,6 +88,9 @@ def add_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--throat-update-every", type=integer, default=None,
                    help="consolidation: coupled steps between updates of the conductances, force weights and "
                         "implicit factor (1: every step, the default; 0: at a remesh only, as YADE's FlowEngine)")
+    g.add_argument("--aspect", type=num, default=None,
+                   help="consolidation: height (loaded axis) over width of the generated pack (1: a cube; e.g. 4: "
+                        "many grain layers for few grains)")
     from . import dem_inflow
 
     dem_inflow.add_options(g)

@@ -101,8 +101,18 @@ from .fluid_network import fluid_geometry, permeability
 from .material import Material, critical_time_step
 from .simulation import DEMSimulation
 
-__all__ = ["ConsolidationConfig", "ConsolidationResult", "consolidation_job", "terzaghi_degree",
-           "terzaghi_excess_pressure"]
+__all__ = [
+    "ConsolidationConfig",
+    "ConsolidationResult",
+    "consolidation_job",
+    "terzaghi_degree",
+    "terzaghi_excess_pressure",
+]
+
+#: Largest grain-grain or grain-wall overlap (fraction of the smaller radius) accepted when a DEM state of this test
+#: is carried into a fresh simulation: the state came to rest under the confining stress, where a grain on a strong
+#: force chain at the wall overlaps it by more than a starting pack may (0.055 at 1,000 spheres under 1e5 Pa).
+CARRIED_OVERLAP = 0.2
 
 
 def terzaghi_degree(tv: np.ndarray, terms: int = 200) -> np.ndarray:
@@ -158,6 +168,10 @@ class ConsolidationConfig(LabConfig):
     profile_bins : int
         Slabs of the width-averaged excess-pressure isochrones recorded with every record
         (:attr:`ConsolidationResult.isochrones`; 0: none).
+    aspect : float
+        Height (loaded axis) over the lateral width of the generated periodic pack (> 0; 1: a cube): a tall
+        sample has many grain layers for few grains (:func:`~poregas.packing.generate_packing`'s ``aspect``).
+        Not with ``packing`` (a file keeps its box).
     young, density, friction, damping : float
         Grain material (``damping`` Cundall's local damping).
     """
@@ -182,6 +196,7 @@ class ConsolidationConfig(LabConfig):
     throat_update_every: int = 1
     pressure_update: str = "implicit"
     profile_bins: int = 0
+    aspect: float = 1.0
     young: float = 1e8
     density: float = 2650.0
     friction: float = 0.5
@@ -191,12 +206,19 @@ class ConsolidationConfig(LabConfig):
     progress: bool = False
 
     def __post_init__(self) -> None:
-        check_options(self, positive=("confining", "load", "a0", "duration"), nonneg=("preload",), at_least={"records": 4, "grain_steps": 1,
-                                                                                      "throat_update_every": 0,
-                                                                                      "profile_bins": 0})
-        _set(self, "steps", _int_at_least("steps", self.steps, self.records * self.grain_steps,
-                                          " (a fluid step per record at least)"))
-
+        check_options(
+            self,
+            positive=("confining", "load", "a0", "duration", "aspect"),
+            nonneg=("preload",),
+            at_least={"records": 4, "grain_steps": 1, "throat_update_every": 0, "profile_bins": 0},
+        )
+        _set(
+            self,
+            "steps",
+            _int_at_least("steps", self.steps, self.records * self.grain_steps, " (a fluid step per record at least)"),
+        )
+        if self.aspect != 1 and self.packing is not None:
+            raise ValueError(f"--aspect: shapes a generated pack; --packing {self.packing} keeps its own box")
 
 
 @dataclass
@@ -224,6 +246,28 @@ def _material(config: ConsolidationConfig) -> Material:
     return lab_material(config)
 
 
+def _carried(grains: tuple, material: Material, dt: float, **options) -> DEMSimulation:
+    """A DEM simulation of a state this test brought to rest (overlaps up to :data:`CARRIED_OVERLAP`)."""
+    return DEMSimulation(grains, material, dt=dt, max_overlap=CARRIED_OVERLAP, **options)
+
+
+def consolidation_packing(config: ConsolidationConfig):
+    """The test's periodic starting pack: :func:`~poregas.dem.fluid_lab.lab_packing`, or with ``aspect != 1`` a
+    jammed pack of ``n`` grains in a box ``aspect`` times taller (loaded axis) than wide; ValueError naming
+    ``--aspect`` for a box too narrow for its grains. Cost: the pack's generation or reading."""
+    if config.aspect == 1:
+        return lab_packing(config, "consolidation")
+    from ..packing import generate_packing
+
+    shape = (1.0,) * (config.dim - 1) + (float(config.aspect),)
+    try:
+        return generate_packing(
+            config.n, dim=config.dim, mean_radius=config.mean_radius, seed=config.seed, aspect=shape
+        )
+    except ValueError as exc:
+        raise ValueError(f"--aspect: {exc}") from None
+
+
 def consolidated_sample(config: ConsolidationConfig, pack) -> tuple[tuple, float]:
     """The walled sample consolidated dry to ``confining`` and let come to rest with its lateral length held,
     then (``preload > 0``) loaded oedometrically to ``confining + preload * load`` and unloaded to ``confining``:
@@ -236,11 +280,14 @@ def consolidated_sample(config: ConsolidationConfig, pack) -> tuple[tuple, float
     top = f"{AXES[ax]}+"
     sim = DEMSimulation(sample, material, dt=dt, steps_per_record=200)
     lateral = {AXES[a]: config.confining for a in range(d) if a != ax}
-    consolidate(sim, Control(wall_stress={top: config.confining}, cell_stress=lateral),
-                {f"wall_stress_{top}": config.confining, **{f"stress_{a}{a}": v for a, v in lateral.items()}})
+    consolidate(
+        sim,
+        Control(wall_stress={top: config.confining}, cell_stress=lateral),
+        {f"wall_stress_{top}": config.confining, **{f"stress_{a}{a}": v for a, v in lateral.items()}},
+    )
     s = sim.state
     box = Box(s.lengths.copy(), periodic=sim.box.periodic.copy(), origin=s.origin.copy())
-    rest = DEMSimulation((s.x.copy(), sim.r.copy(), box), material, dt=dt, steps_per_record=200)
+    rest = _carried((s.x.copy(), sim.r.copy(), box), material, dt, steps_per_record=200)
     consolidate(rest, Control(wall_stress={top: config.confining}), {f"wall_stress_{top}": config.confining})
     if config.preload > 0:
         peak = config.confining + config.preload * config.load
@@ -280,7 +327,7 @@ def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -
     x, r, box = grains
     ax = box.dim - 1
     top = f"{AXES[ax]}+"
-    sim = DEMSimulation((x, r, box), _material(config), dt=dt, steps_per_record=200)
+    sim = _carried((x, r, box), _material(config), dt, steps_per_record=200)
     consolidate(sim, Control(wall_stress={top: config.confining}), {f"wall_stress_{top}": config.confining})
     s = sim.state
     ids = top_grains(s.x, r, s)
@@ -321,7 +368,7 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     """
     if not isinstance(config, ConsolidationConfig):
         config = ConsolidationConfig.from_options(config)
-    pack = lab_packing(config, "consolidation")
+    pack = consolidation_packing(config)
     d = pack.dim
     ax = d - 1
     grains, dt = consolidated_sample(config, pack)
@@ -329,7 +376,7 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     rmean = float(r.mean())
     ref = lab_fluid(config, rmean, viscosity=None)  # Fluid's default viscosity: the time-step probe
     material = _material(config)
-    probe = DEMSimulation((x, r, box), material, dt=dt)
+    probe = _carried((x, r, box), material, dt)
     probe_model = FluidDEM(probe, ref, boundary_pressure={f"{AXES[ax]}+": 0.0}, pumped=True)
     probe_model.prepare()  # pumped: reports the fluid's time-step limit without refusing the dry dt
     dt_dem = min(dt, 0.9 * probe_model.dt_fluid_limit)
@@ -350,19 +397,29 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     t_end = config.duration * h_dr**2 / cv
     coupled = max(config.records, round(t_end / (dt_dem * grain_steps)))
     if coupled * grain_steps > 10**8:
-        raise ValueError(f"--viscosity: {viscosity:g} Pa s makes T_v = {config.duration:g} take "
-                         f"{coupled * grain_steps:.3g} DEM steps of {dt_dem:.3g} s (more than 1e8); give a "
-                         "smaller viscosity or leave it out (it then follows --steps)")
+        raise ValueError(
+            f"--viscosity: {viscosity:g} Pa s makes T_v = {config.duration:g} take "
+            f"{coupled * grain_steps:.3g} DEM steps of {dt_dem:.3g} s (more than 1e8); give a "
+            "smaller viscosity or leave it out (it then follows --steps)"
+        )
     fluid = lab_fluid(config, rmean, viscosity=viscosity)
-    sim = DEMSimulation((x, r, box), material, dt=dt_dem)
-    model = FluidDEM(sim, fluid, boundary_pressure={f"{AXES[ax]}+": 0.0}, pressure_update=config.pressure_update,
-                     grain_steps=grain_steps, total_stress=True,
-                     throat_update_every=config.throat_update_every, gauge_grains=ids,
-                     profile_bins=config.profile_bins)
+    sim = _carried((x, r, box), material, dt_dem)
+    model = FluidDEM(
+        sim,
+        fluid,
+        boundary_pressure={f"{AXES[ax]}+": 0.0},
+        pressure_update=config.pressure_update,
+        grain_steps=grain_steps,
+        total_stress=True,
+        throat_update_every=config.throat_update_every,
+        gauge_grains=ids,
+        profile_bins=config.profile_bins,
+    )
     a = AXES[ax]
     # the dry rest of the modulus run, repeated with every pore drained (p = 0: no fluid force), then the step
-    values = [FluidStep(Control(wall_stress={f"{a}+": config.confining}), pore_pressure=0.0,
-                        coupled_steps=200 // grain_steps)] * rest
+    values = [
+        FluidStep(Control(wall_stress={f"{a}+": config.confining}), pore_pressure=0.0, coupled_steps=200 // grain_steps)
+    ] * rest
     target = config.confining + config.load
     per = _record_steps(coupled, config.records, 1e-3 / config.duration)
     values += [FluidStep(Control(wall_stress={f"{a}+": target}), coupled_steps=n) for n in per]
@@ -384,38 +441,68 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     u_t = terzaghi_degree(tv)
     window = (tv > 0.005) & (tv < 1.5)
     wall = float(start[f"length_{a}"]) - np.array([row[f"length_{a}"] for row in rows])
-    table = {"time": time, "degree_of_consolidation": u, "settlement": settlement, "strain": settlement / height,
-             "wall_settlement": wall,
-             "total_stress": np.array([row[f"total_wall_stress_{a}+"] for row in rows]),
-             "effective_stress": np.array([row[f"stress_{a}{a}"] for row in rows]),
-             "mean_excess_pressure": np.array([row["mean_pressure"] for row in rows]),
-             "bottom_total_stress": np.array([row[f"total_wall_stress_{a}-"] for row in rows]),
-             "time_factor": tv, "terzaghi": u_t}
+    table = {
+        "time": time,
+        "degree_of_consolidation": u,
+        "settlement": settlement,
+        "strain": settlement / height,
+        "wall_settlement": wall,
+        "total_stress": np.array([row[f"total_wall_stress_{a}+"] for row in rows]),
+        "effective_stress": np.array([row[f"stress_{a}{a}"] for row in rows]),
+        "mean_excess_pressure": np.array([row["mean_pressure"] for row in rows]),
+        "bottom_total_stress": np.array([row[f"total_wall_stress_{a}-"] for row in rows]),
+        "time_factor": tv,
+        "terzaghi": u_t,
+    }
     s = res.summary()
     info = fluid_summary(s, len(x), s["steps"], s["seconds"], config.pressure_update)
-    info.update({"dim": d, "cv_predicted": cv, "drainage_length": h_dr, "height": height, "permeability": k,
-                 "permeability_before": k0, "permeability_after": k1,
-                 "constrained_modulus": modulus, "porosity": porosity, "grain_steps": grain_steps,
-                 "wall_settlement": float(wall[-1]), "viscosity": viscosity,
-                 "bulk_modulus": config.bulk_modulus, "load": config.load, "confining": config.confining,
-                 "settlement_undrained": s0, "settlement_final": s_inf,
-                 "wave_period": 4.0 * height / math.sqrt((modulus + config.bulk_modulus / porosity)
-                                                         / (config.density * (1.0 - porosity))), "duration": t_end, "dt": dt_dem,
-                 "max_u_error": float(np.max(np.abs(u - u_t)[window])) if window.any() else None,
-                 "remeshes": s["remeshes"], "factorisations": s["factorisations"],
-                 "config": config_record(config)})
+    info.update(
+        {
+            "dim": d,
+            "cv_predicted": cv,
+            "drainage_length": h_dr,
+            "height": height,
+            "permeability": k,
+            "permeability_before": k0,
+            "permeability_after": k1,
+            "constrained_modulus": modulus,
+            "porosity": porosity,
+            "grain_steps": grain_steps,
+            "wall_settlement": float(wall[-1]),
+            "viscosity": viscosity,
+            "bulk_modulus": config.bulk_modulus,
+            "load": config.load,
+            "confining": config.confining,
+            "settlement_undrained": s0,
+            "settlement_final": s_inf,
+            "wave_period": 4.0
+            * height
+            / math.sqrt((modulus + config.bulk_modulus / porosity) / (config.density * (1.0 - porosity))),
+            "duration": t_end,
+            "dt": dt_dem,
+            "max_u_error": float(np.max(np.abs(u - u_t)[window])) if window.any() else None,
+            "remeshes": s["remeshes"],
+            "factorisations": s["factorisations"],
+            "config": config_record(config),
+        }
+    )
     return ConsolidationResult(table=table, info=info, isochrones=_isochrones(rows, tv, config, start, h_dr))
 
 
-def _isochrones(rows: list[dict], tv: np.ndarray, config: ConsolidationConfig, start: dict, h_dr: float
-                ) -> dict[str, np.ndarray] | None:
+def _isochrones(
+    rows: list[dict], tv: np.ndarray, config: ConsolidationConfig, start: dict, h_dr: float
+) -> dict[str, np.ndarray] | None:
     """The records' width-averaged excess pressures over the load against depth below the drained layer, in
     drainage lengths (:attr:`ConsolidationResult.isochrones`); None without ``profile_bins``. O(records bins)."""
     if not config.profile_bins:
         return None
     drained = float(start[f"length_{AXES[config.dim - 1]}"]) - h_dr  # the drained layer below the upper wall
+
     def column(key: str) -> np.ndarray:
         return np.array([[np.nan if v is None else v for v in row[key]] for row in rows], dtype=float)
-    return {"time_factor": tv, "depth": (column("profile_position") - drained) / h_dr,
-            "excess_pressure": column("profile") / config.load}
 
+    return {
+        "time_factor": tv,
+        "depth": (column("profile_position") - drained) / h_dr,
+        "excess_pressure": column("profile") / config.load,
+    }
