@@ -184,3 +184,12 @@ def test_a_killed_consolidation_resumes_to_the_uninterrupted_table(tmp_path, mon
     assert again.keys() == ref.keys()
     for key in ref:
         assert np.array_equal(again[key], ref[key]), key
+
+
+def test_consolidation_refuses_a_bad_aspect_naming_it():
+    with pytest.raises(ValueError, match=r"^--aspect: must be a positive number, got 0"):
+        ConsolidationConfig(dim=3, aspect=0)
+    with pytest.raises(ValueError, match=r"^--aspect: shapes a generated pack; --packing p.txt keeps its own box$"):
+        ConsolidationConfig(dim=3, aspect=2, packing="p.txt")
+    with pytest.raises(ValueError, match=r"^--aspect: n = 64 grains are too few for a periodic box"):
+        consolidation_job(ConsolidationConfig(dim=3, n=64, aspect=40))
