@@ -335,3 +335,53 @@ def bridge_sums(rho_step, ev_ptr, ev_k, ev_w, ev_wc, ev_wv, ev_wvc, r1, r2, d, r
             areac[s] += nwc[k] * length
             j += 1
     return vol, area, volc, areac
+
+
+@nb.njit(cache=True, nogil=True)
+def throat_sums(conns, drain_step, until, area, open_step, n_steps):
+    """Per-step sums of the throat observables in one pass over the throats (O(Nt + steps)).
+
+    A throat holds a meniscus for ``lo <= s < hi`` (``lo`` the first, ``hi``
+    the second drain step of its pores, ``lo >= 0``), on connected water for
+    ``lo <= s < hi_c`` (``hi_c`` also bounded by the ``until`` of its wet pore);
+    it is invaded from ``max(hi, 0, open_step)``. Returns ``(S + 1)`` arrays
+    of the interval starts and ends of the meniscus area (total, connected)
+    and count (total, connected), each summed in throat order (the sums of
+    ``numpy.bincount``, bit for bit), and the counts of throats invaded and
+    open at each step (``S``).
+    """
+    nt = conns.shape[0]
+    m = n_steps + 1
+    start = np.zeros((4, m))
+    end = np.zeros((4, m))
+    invaded = np.zeros(n_steps, np.int64)
+    opened = np.zeros(n_steps, np.int64)
+    for t in range(nt):
+        a = conns[t, 0]
+        b = conns[t, 1]
+        da = drain_step[a]
+        db = drain_step[b]
+        hi = max(da, db)
+        lo = max(min(da, db), 0)
+        wet_end = a if da > db else b
+        hi_c = max(lo, min(hi, until[wet_end]))
+        lo_b = min(lo, n_steps)
+        if hi > lo:
+            hi_b = min(hi, n_steps)
+            start[0, lo_b] += area[t]
+            end[0, hi_b] += area[t]
+            start[2, lo_b] += 1.0
+            end[2, hi_b] += 1.0
+        if hi_c > lo:
+            hi_b = min(hi_c, n_steps)
+            start[1, lo_b] += area[t]
+            end[1, hi_b] += area[t]
+            start[3, lo_b] += 1.0
+            end[3, hi_b] += 1.0
+        o = open_step[t]
+        if o < n_steps:
+            opened[o] += 1
+        inv = max(max(hi, 0), o)
+        if inv < n_steps:
+            invaded[inv] += 1
+    return start, end, invaded, opened

@@ -45,7 +45,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..network.network import PoreNetwork
-from ._kernels import first_at_least, ring_events, ring_sums
+from ._kernels import first_at_least, ring_events, ring_sums, throat_sums
 from .rings import BETA_MAX, ring_geometry, ring_tables
 
 #: columns of ``drainage.csv`` (DESIGN.md), in order
@@ -95,13 +95,27 @@ def throat_invasion_step(net: PoreNetwork, curvature: np.ndarray, drain_step: np
     return np.maximum(np.maximum(hi, 0), step_index(curvature, np.asarray(net.throat_c_crit, float)))
 
 
-def _interval_sum(lo: np.ndarray, hi: np.ndarray, weight: np.ndarray, n_steps: int) -> np.ndarray:
-    """Sum of ``weight`` over the items active at each step, item i active for lo[i] <= s < hi[i]."""
-    keep = hi > lo
-    w = weight[keep]
-    diff = np.bincount(np.clip(lo[keep], 0, n_steps), w, minlength=n_steps + 1)
-    diff -= np.bincount(np.clip(hi[keep], 0, n_steps), w, minlength=n_steps + 1)
-    return np.cumsum(diff[:-1])
+def _throat_curves(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarray,
+                   connected_until: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Throat meniscus area and count (total, on connected water) and the invaded and open fractions per step.
+
+    One pass over the throats (:func:`poregas.analysis._kernels.throat_sums`),
+    then a cumulative sum over the steps; O(Nt + S) time, O(S) memory beyond
+    the inputs.
+    """
+    n = curvature.size
+    open_step = step_index(curvature, np.asarray(net.throat_c_crit, float))
+    start, end, inv, opened = throat_sums(_index_array(net.throat_conns), drain_step, connected_until,
+                                          np.ascontiguousarray(net.throat_area, dtype=float), open_step, n)
+    men_area, men_area_c, men, men_c = np.cumsum((start - end)[:, :-1], axis=1)
+    nt = max(net.n_throats, 1)
+    return men_area, men_area_c, men, men_c, np.cumsum(inv) / nt, np.cumsum(opened) / nt
+
+
+def _index_array(a: np.ndarray) -> np.ndarray:
+    """A network index array as the kernels take it: int32 or int64, C-contiguous, without a copy where it is."""
+    a = np.asarray(a)
+    return np.ascontiguousarray(a if a.dtype in (np.int32, np.int64) else a.astype(np.int64))
 
 
 def _power_weight(f: np.ndarray, step: float, power: float) -> np.ndarray:
@@ -249,25 +263,7 @@ def drainage_curve(net: PoreNetwork, curvature: np.ndarray, drain_step: np.ndarr
     # wet pore volume: pore wet at s iff ds > s  (ds in -1..n)
     wet_vol = _still_sum(ds, vp, n)
     conn_vol = _still_sum(until, vp, n)
-    # throat menisci
-    conns = np.asarray(net.throat_conns, np.int64)
-    da, db = ds[conns[:, 0]], ds[conns[:, 1]]
-    lo = np.maximum(np.minimum(da, db), 0)
-    hi = np.maximum(da, db)
-    wet_end = np.where(da > db, conns[:, 0], conns[:, 1])
-    hi_c = np.maximum(lo, np.minimum(hi, until[wet_end]))
-    at = np.asarray(net.throat_area, float)
-    ones = np.ones(at.size)
-    men_area = _interval_sum(lo, hi, at, n)
-    men_area_c = _interval_sum(lo, hi_c, at, n)
-    men = _interval_sum(lo, hi, ones, n)
-    men_c = _interval_sum(lo, hi_c, ones, n)
-    # invaded throats: both pores hold gas and C >= C_crit
-    open_step = step_index(curvature, np.asarray(net.throat_c_crit, float))
-    inv = throat_invasion_step(net, curvature, ds)
-    nt = max(conns.shape[0], 1)
-    invaded = np.cumsum(np.bincount(inv[inv < n], minlength=n)[:n]) / nt
-    open_frac = np.cumsum(np.bincount(open_step[open_step < n], minlength=n)[:n]) / nt
+    men_area, men_area_c, men, men_c, invaded, open_frac = _throat_curves(net, curvature, ds, until)
     ring = ring_water(net, curvature, ds, until)
     area = men_area + ring["area"]
     area_c = men_area_c + ring["area_connected"]
