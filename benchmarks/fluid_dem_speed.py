@@ -8,10 +8,11 @@ A jammed periodic pack (poregas's generator), water-saturated, compacted at a
 constant cell strain rate (so the grains move, the domains change volume and
 the implicit update iterates every step), for each pressure update; also the
 fixed-grain case (one factorisation reused), and the moving case with the
-throats frozen between remeshes (``FluidDEM(throat_update_every=0)``: what
-YADE's FlowEngine does, its conductances, facet-force cache and CHOLMOD factor
-kept from one triangulation to the next, ``meshUpdateInterval`` steps apart;
-``--remesh-every`` sets both). ``--warmup`` coupled steps run
+throats updated every coupled step (``FluidDEM(throat_update_every=1)``), every
+``DEFAULT_UPDATES`` steps (FluidDEM's default) and frozen between remeshes
+(``throat_update_every=0``: what YADE's FlowEngine does, its conductances,
+facet-force cache and CHOLMOD factor kept from one triangulation to the next,
+``meshUpdateInterval`` steps apart; ``--remesh-every`` sets both). ``--warmup`` coupled steps run
 first and are not timed (compilation, the first factorisation; YADE's run
 likewise starts with untimed steps: its first triangulation and factorisation).
 Prints one line per case: wall and CPU rates (on a loaded shared machine the
@@ -27,6 +28,7 @@ YADE (one thread, CHOLMOD, the triangulation in the foreground).
 from __future__ import annotations
 
 import argparse
+import inspect
 import os
 import sys
 import tempfile
@@ -42,6 +44,8 @@ from poregas.dem.fluid_dem import FluidDEM
 from poregas.packing import generate_packing, write_packing
 
 HERE = Path(__file__).resolve().parent
+#: FluidDEM's default throat update interval (the default-settings case)
+DEFAULT_UPDATES = inspect.signature(FluidDEM).parameters["throat_update_every"].default
 
 
 def _layer() -> str | None:
@@ -136,7 +140,8 @@ def main() -> None:
     fluid = Fluid(bulk_modulus=a.bulk_modulus, a0=0.02 * 5e-4, conductance="lubrication")
     dt, _ = time_step(pack, fluid, "implicit")
     rate = 0.05 / (a.steps * dt) * 0.01  # 0.05 % strain over the timed steps
-    cases = [("implicit", False, 1), ("implicit", True, 1), ("implicit", True, 0), ("explicit", True, 1)]
+    updates = sorted({1, DEFAULT_UPDATES}) + [0]
+    cases = [("implicit", False, 1)] + [("implicit", True, k) for k in updates] + [("explicit", True, 1)]
     out = []
     for rep in range(a.repeats):
         for update, moving, every in cases:

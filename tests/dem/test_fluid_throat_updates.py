@@ -15,8 +15,9 @@ def test_updates_every_k_steps_and_at_each_remesh(seed):
     m = _model(seed(42), velocities=0.05, steps_per_record=10, throat_update_every=4)
     for _ in range(3):
         m.step(0)
-    # at prepare, then at coupled steps 4, 8, ..., 28
-    assert m.solver.factorisations == 1 + 30 // 4 and m.state.throat_step == 28
+    # updated at prepare, then at coupled steps 4, 8, ..., 28; factorised once, at prepare: the updated matrices
+    # are solved by conjugate gradients preconditioned with that factor
+    assert m.solver.factorisations == 1 and m.state.throat_step == 28 and m.solver.iterations >= 2 * 29
     r = _model(seed(42), velocities=0.05, steps_per_record=10, throat_update_every=0, remesh_every=6)
     for _ in range(3):
         r.step(0)

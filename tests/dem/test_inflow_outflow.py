@@ -132,8 +132,15 @@ def test_moving_grains_reach_each_stage_pressure_and_stop_flowing(seed):
         for col in ("pore_pressure", "deep_pore_pressure"):
             # measured 0.06-0.6 % of a step at the stage ends (the skeleton still relaxing)
             assert _stage(res, n, k, col)[-1] == pytest.approx(pb, abs=0.01 * dp)
+        # the grains still move at the stage end (locally damped, their kinetic energy about 1e-3 of its value at
+        # the onset): the pore breathes and the stiff water follows, so its inflow then is the part that fills its
+        # volume change (measured equal to 0.1 % of the peak; 1-4 % of the peak in all). What must decay is the
+        # rest, the inflow that raises its pressure (the diffusion): measured 0.001-0.03 % of the peak (seeds 32, 33;
+        # throats updated every 1 or 10 steps), the bound of the fixed-grain run's decayed inflow
         q = _stage(res, n, k, "net_inflow")
-        assert abs(q[-1]) < 0.02 * np.max(np.abs(q))  # measured 0.2-0.9 %
+        filling = q - _stage(res, n, k, "volume_inflow")
+        assert np.max(np.abs(filling)) > 0.5 * np.max(np.abs(q))  # at the onset it is most of it: measured 0.85-1.7
+        assert abs(filling[-1]) < 0.005 * np.max(np.abs(q))
 
 
 def test_an_unknown_sample_is_refused_naming_it():

@@ -2,7 +2,8 @@
 
 Writes ``inflow_outflow.csv`` (``time, boundary_pressure, pore_pressure,
 net_inflow, pore_volume`` at the interior pore, plus ``pore_mass``,
-``deep_pore_pressure``, ``deep_net_inflow``, ``layer_pore_volume``), ``summary.json`` (the keys every
+``deep_pore_pressure``, ``deep_net_inflow``, ``layer_pore_volume``, ``volume_inflow``,
+``deep_volume_inflow``: the part of each inflow that fills its pore's volume change), ``summary.json`` (the keys every
 fluid test writes and the pores' depths, the predicted diffusivity, the stage
 time) and ``inflow_outflow.png``.
 """

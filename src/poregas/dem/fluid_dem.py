@@ -15,16 +15,18 @@ Remeshing: when a domain inverts (its signed volume changes sign) or every
 MASS is carried over (:func:`poregas.dem.fluid_network.mass_transfer`), so
 remeshing conserves mass to round-off.
 
-Throat updates: by default the throats (gaps, apertures, lengths,
-conductances), the fluid-force weights and the implicit matrix follow the
-grains every coupled step. ``throat_update_every = K`` evaluates them every K
-coupled steps and at each remesh only (0: at each remesh only), as YADE's
-FlowEngine keeps its conductances, its facet-force cache and its CHOLMOD
-factor from one triangulation to the next; the pore volumes, and so the
-``-dVp`` term of Eq. 8, the mass balance and the inversion check, still
-follow the grains every step. Between updates the implicit matrix and its
-storage term ``V/K_f`` are those of the last update, factorised once then,
-so a coupled step costs one direct solve. An update also comes as soon as a
+Throat updates: the throats (gaps, apertures, lengths, conductances), the
+fluid-force weights and the implicit matrix are evaluated every
+``throat_update_every = K`` coupled steps (default 10; 1: every step) and at
+each remesh (0: at each remesh only, as YADE's FlowEngine keeps its
+conductances, its facet-force cache and its CHOLMOD factor from one
+triangulation to the next); the pore volumes, and so the ``-dVp`` term of
+Eq. 8, the mass balance and the inversion check, follow the grains every
+step. Between updates the implicit matrix and its storage term ``V/K_f`` are
+those of the last update: with K = 0 factorised then, so a coupled step costs
+one direct solve; with K > 1 solved by conjugate gradients preconditioned
+with the factor of the mesh (two factor solves a step, no factorisation
+until the mesh changes or the iterations stall). An update also comes as soon as a
 domain's storage volume is more than :data:`STORAGE_DRIFT` away from the one
 in that matrix (a domain squeezed shut would otherwise drain more than it
 holds), as YADE re-triangulates past a volumetric strain ``defTolerance``.
@@ -35,7 +37,8 @@ faces), ``throughput`` the sum of its magnitudes step by step, and
 ``M_stored`` the mass of the other domains (the scale of a closed sample,
 which has no throughput).
 
-The state, step value and result records are in :mod:`poregas.dem.fluid_dem_state`.
+The state, step value and result records are in :mod:`poregas.dem.fluid_dem_state`, the rows and the
+summary in :mod:`poregas.dem.fluid_dem_records`.
 """
 
 from __future__ import annotations
@@ -51,6 +54,7 @@ from ..driver import SteppingModel
 from ..packing.box import Box
 from .control import Control
 from .fluid import Fluid
+from .fluid_dem_records import FluidDEMRecords
 from .fluid_dem_state import DEM_FIELDS as _DEM_FIELDS
 from .fluid_dem_state import (
     FluidDEMResult,
@@ -71,7 +75,6 @@ from .fluid_network import (
     grain_mean_pressure,
     implicit_update,
     mass_transfer,
-    pressure_profile,
 )
 from .simulation import DEMSimulation, DEMState
 
@@ -82,7 +85,7 @@ __all__ = ["STORAGE_DRIFT", "FluidDEM", "FluidDEMResult", "FluidDEMState", "Flui
 STORAGE_DRIFT = 0.1
 
 
-class FluidDEM(SteppingModel):
+class FluidDEM(FluidDEMRecords, SteppingModel):
     """A DEM assembly in a periodic cell with a single pore fluid in its Delaunay domains.
 
     Parameters
@@ -107,10 +110,11 @@ class FluidDEM(SteppingModel):
     remesh_every : int
         Re-tessellate every this many coupled steps (0: only when a domain inverts).
     throat_update_every : int
-        Evaluate the throats (conductances), the fluid-force weights and the implicit matrix's factor every
-        this many coupled steps, at each remesh and once a domain's storage volume has drifted by
-        :data:`STORAGE_DRIFT` (1, the default: every step; 0: no scheduled update, YADE FlowEngine's choice).
-        Other than 1, each update costs a factorisation (0.4-0.6 s for 6,100 domains).
+        Evaluate the throats (conductances), the fluid-force weights and the implicit matrix every this many
+        coupled steps, at each remesh and once a domain's storage volume has drifted by :data:`STORAGE_DRIFT`
+        (10, the default; 1: every step; 0: no scheduled update, YADE FlowEngine's choice, each update then
+        refactorising the matrix, 0.4-0.6 s for 6,100 domains). The lab tests of inflow-outflow, uniaxial and
+        isochoric pressurisation pass with 1 and 10 alike (the consolidation job sets its own, default 1).
     volume_floor : float
         Smallest storage volume of a domain, a fraction of the mean pore volume.
     profile_bins : int
@@ -162,7 +166,7 @@ class FluidDEM(SteppingModel):
                  pressure_update: str = "implicit", grain_steps: int = 1, steps_per_record: int = 10,
                  remesh_every: int = 0, volume_floor: float = VOLUME_FLOOR, profile_bins: int = 0,
                  total_stress: bool = False, compressible_grains: bool = False, pumped: bool = False,
-                 throat_update_every: int = 1, gauge_grains: np.ndarray | None = None):
+                 throat_update_every: int = 10, gauge_grains: np.ndarray | None = None):
         if not isinstance(dem, DEMSimulation):
             raise TypeError(f"FluidDEM: dem must be a DEMSimulation, got {type(dem).__name__}")
         if not isinstance(fluid, Fluid):
@@ -328,34 +332,6 @@ class FluidDEM(SteppingModel):
         self.state.rows.append(row)
         return row
 
-    def conclude(self) -> FluidDEMResult:
-        """The :class:`FluidDEMResult` of the state."""
-        st = self.state
-        names = list(st.rows[0]) if st.rows else []
-        table = {k: np.array([row[k] for row in st.rows]) for k in names}
-        ds = self.dem.state
-        mesh = self._mesh
-        geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
-        seconds = sum(self.seconds.values())
-        info = {"mass_balance_error": self.mass_balance_error(), "n_grains": self.dem.n,
-                "n_domains": mesh.n_domains, "n_throats": mesh.n_throats, "steps": int(ds.step),
-                "coupled_steps": int(st.coupled_steps), "seconds": seconds,
-                "seconds_grains": self.seconds["grains"], "seconds_fluid": self.seconds["fluid"],
-                "seconds_remesh": self.seconds["remesh"], "pressure_update": self.pressure_update,
-                **{f"cpu_seconds_{k}": v for k, v in self.cpu.items()},
-                "dt": self.dem.dt, "dt_fluid": self.dt, "remeshes": int(st.remeshes),
-                "fluid_substeps": int(st.substeps), "factorisations": self.factorisations,
-                "throat_update_every": self.throat_update_every,
-                "particle_steps_per_second": (self.dem.n * st.coupled_steps * self.grain_steps / seconds)
-                if seconds > 0 else None}
-        return FluidDEMResult(table=table, pressure=st.pressure.copy(), centroid=geo.centroid, volume=geo.volume,
-                              mesh=mesh, dem=self.dem.conclude(), info=info)
-
-    def progress_postfix(self, row: dict) -> dict[str, str]:
-        """Time, mean pressure and mass balance."""
-        return {"t": f"{row['time']:.3g}", "p": f"{row['mean_pressure']:.3g}",
-                "mb": f"{row['mass_balance_error']:.1e}"}
-
     # ------------------------------------------------------------ mesh
     def _build(self, x: np.ndarray, lengths: np.ndarray, origin: np.ndarray) -> FluidMesh:
         t0 = _time.perf_counter()
@@ -405,9 +381,12 @@ class FluidDEM(SteppingModel):
         return geo
 
     def _refresh_throats(self, mesh: FluidMesh) -> None:
-        """With ``throat_update_every != 1``: evaluate the throats at the current grains, keep them (and the
-        grains, for a resume) and factorise the implicit matrix of their conductances and storage volumes.
-        Its time counts as remeshing (``seconds["remesh"]``)."""
+        """With ``throat_update_every != 1``: evaluate the throats at the current grains and keep them (and the
+        grains, for a resume). The implicit matrix of their conductances and storage volumes is factorised
+        when the solver has no factor yet (a new mesh) or with ``throat_update_every=0`` (rare updates, each
+        then followed by one direct solve a step); otherwise it is solved by conjugate gradients
+        preconditioned with the factor the solver has (two factor solves a step instead of a factorisation,
+        0.4-0.6 s for 6,100 domains, every K steps). Its time counts as remeshing (``seconds["remesh"]``)."""
         if self.throat_update_every == 1:
             return
         t0 = _time.perf_counter()
@@ -419,7 +398,8 @@ class FluidDEM(SteppingModel):
         st.throat_x, st.throat_lengths = ds.x.copy(), ds.lengths.copy()
         st.throat_origin, st.throat_radii = ds.origin.copy(), np.array(r, copy=True)
         st.throat_step = int(st.coupled_steps)
-        if self.pressure_update == "implicit" and not self.pumped:
+        if self.pressure_update == "implicit" and not self.pumped and \
+                (self.solver.factorisations == 0 or self.throat_update_every == 0):
             fixed, _ = self._reservoirs(mesh)
             self.solver.prime(mesh, geo.volume, geo.conductance, self.fluid, self.dt, fixed)
             st.factor_volume, st.factor_conductance = self.solver.factor_volume, self.solver.factor_conductance
@@ -563,56 +543,3 @@ class FluidDEM(SteppingModel):
         st, ds = self.state, self.dem.state
         for k in _DEM_FIELDS:
             setattr(st, f"dem_{k}", getattr(ds, k))
-
-    # ------------------------------------------------------------ measures
-    def profile(self, geo: FluidGeometry) -> tuple[list, list]:
-        """Width-averaged pressures and mean distances from the ``+`` face of ``profile_bins`` equal slabs
-        (:func:`~poregas.dem.fluid_network.pressure_profile`)."""
-        ax = int(self.sealed_axis)
-        return pressure_profile(geo, self.state.pressure, ax, float(self.dem.state.lengths[ax]), self.profile_bins)
-
-    def stored_mass(self) -> float:
-        """Fluid mass in the domains not held at a prescribed pressure."""
-        fixed, _ = self._reservoirs(self._mesh)
-        return float(self.state.mass[~fixed].sum())
-
-    def mass_balance_error(self) -> float:
-        """``(M_in - dM_stored) / throughput`` (the stored mass when nothing flowed in or out)."""
-        st = self.state
-        stored = self.stored_mass()
-        scale = st.throughput if st.throughput > 0 else max(stored, 1e-300)
-        return float((st.inflow - (stored - st.mass0)) / scale)
-
-    def row(self) -> dict:
-        """The DEM row plus ``mean_pressure`` (volume-weighted over all domains), ``fluid_mass``,
-        ``mass_balance_error``, ``net_inflow`` (cumulative, kg; per unit thickness in 2D), ``n_domains``, ``remeshes``,
-        ``gauge_level`` with ``gauge_grains``;
-        walled: ``fluid_wall_stress_<face>`` (the fluid's push on the wall / its area) and ``total_wall_stress_<face>``
-        (contacts plus fluid); periodic: ``total_stress_<aa>`` (contact stress plus ``mean_pressure``: the total
-        stress of a uniform pore pressure)."""
-        st, ds = self.state, self.dem.state
-        row = self.dem.row()
-        geo = self._geometry(self._mesh, ds.x, ds.lengths, st.pressure)
-        geo_v = geo.volume
-        row["mean_pressure"] = float(np.sum(st.pressure * geo_v) / np.sum(geo_v))
-        if self.profile_bins:
-            row["profile"], row["profile_position"] = self.profile(geo)
-        row["fluid_mass"] = self.stored_mass()
-        row["net_inflow"] = float(st.inflow)
-        row["mass_balance_error"] = self.mass_balance_error()
-        row["n_domains"] = self._mesh.n_domains
-        row["remeshes"] = int(st.remeshes)
-        if self.walled:
-            ax = self._mesh.wall_axis
-            area = float(np.prod(np.delete(ds.lengths, ax)))
-            if self.gauge_grains is not None:
-                row["gauge_level"] = float(ds.x[self.gauge_grains, ax].mean() - ds.origin[ax])
-            for side, sign in ((0, "-"), (1, "+")):
-                face = f"{AXES[ax]}{sign}"
-                fluid = float(st.wall_fluid_force[side] / area)
-                row[f"fluid_wall_stress_{face}"] = fluid
-                row[f"total_wall_stress_{face}"] = row[f"wall_stress_{face}"] + fluid
-        else:
-            for a in range(self.dim):
-                row[f"total_stress_{AXES[a]}{AXES[a]}"] = row[f"stress_{AXES[a]}{AXES[a]}"] + row["mean_pressure"]
-        return row

@@ -21,6 +21,10 @@ pressurised layer) and at a deep pore (``0.9 H``), every record:
   pressures (kg/s; per unit thickness in 2D; with water it is a small
   difference of large throat flows, so it is taken from the mass the step
   moved, not recomputed): it rises after each stage's onset and decays to zero;
+* ``volume_inflow``: the part of that inflow that fills the pore's volume change at its density,
+  ``rho(p) dVp / dt`` over the same step (the rest, ``rho Vp / K_f dp/dt``, raises its pressure). With
+  moving grains the pore breathes as its grains rearrange, and the stiff water follows it: at a stage's
+  end the inflow is this part alone (the periodic sample's grains, locally damped, still move then);
 * ``pore_volume``: its pore volume, growing stage by stage: at a uniform
   pressure p, ``Vp(p) = V_simplex - S (1 - p / (3 K_s))^d`` with S the grain
   sectors in the domain (Eq. 7), plus what the grains' motion gives.
@@ -91,7 +95,7 @@ __all__ = ["InflowOutflowConfig", "InflowOutflowResult", "half_rise_time", "infl
 
 #: Columns of ``inflow_outflow.csv``.
 COLUMNS = ("time", "boundary_pressure", "pore_pressure", "net_inflow", "pore_volume", "pore_mass",
-           "deep_pore_pressure", "deep_net_inflow", "layer_pore_volume")
+           "deep_pore_pressure", "deep_net_inflow", "layer_pore_volume", "volume_inflow", "deep_volume_inflow")
 #: The two samples of the test.
 SAMPLES = ("periodic", "walled")
 
@@ -239,19 +243,31 @@ class _StagedModel(FluidDEM):
         d -= np.rint(d / lengths) * lengths
         return int(np.argmin(np.einsum("ij,ij->i", d, d)))
 
+    def _step_volumes(self) -> np.ndarray:
+        """The recorded pores' volumes in the last coupled step's mass-to-pressure conversion (the grains now, the
+        Eq. 7 radii of the pressures before that step; of the pressures now before the first step). O(T) unless
+        cached."""
+        st, ds = self.state, self.dem.state
+        p = st.pressure if st.pressure_prev is None else st.pressure_prev
+        return self._geometry(self._mesh, ds.x, ds.lengths, p).volume[list(self.pores)]
+
     def _coupled_step(self, *args, **kwargs) -> None:
-        """FluidDEM's coupled step, keeping the mass each recorded pore gained in it (through its throats)."""
+        """FluidDEM's coupled step, keeping the mass each recorded pore gained in it (through its throats) and the
+        part of it that fills the pore's volume change at its density."""
         st = self.state
-        before, remeshes = st.mass.copy(), st.remeshes
+        before, remeshes, v0 = st.mass.copy(), st.remeshes, self._step_volumes()
         super()._coupled_step(*args, **kwargs)
         if st.remeshes == remeshes:
             self._gain = [float(st.mass[i] - before[i]) / self.dt for i in self.pores]
+            rho = self.fluid.rho(st.pressure[list(self.pores)])
+            self._volume_gain = [float(g) for g in rho * (self._step_volumes() - v0) / self.dt]
         else:  # the pores were renumbered: no rate for this step
-            self._gain = [math.nan, math.nan]
+            self._gain = self._volume_gain = [math.nan, math.nan]
 
     def row(self) -> dict:
-        """FluidDEM's row plus the boundary pressure and the two pores' pressure, inflow, volume and mass (the
-        inflow is NaN once a remesh renumbered the domains: the pores are then followed by position)."""
+        """FluidDEM's row plus the boundary pressure and the two pores' pressure, inflow (and its volume part),
+        volume and mass (the inflows are NaN once a remesh renumbered the domains: the pores are then followed by
+        position)."""
         row = super().row()
         st, ds = self.state, self.dem.state
         geo = self._geometry(self._mesh, ds.x, ds.lengths, st.pressure)
@@ -260,6 +276,7 @@ class _StagedModel(FluidDEM):
             i = self._pore_now(k, geo)
             row[f"{prefix}pore_pressure"] = float(st.pressure[i])
             row[f"{prefix}net_inflow"] = self._gain[k] if st.remeshes == 0 else math.nan
+            row[f"{prefix}volume_inflow"] = self._volume_gain[k] if st.remeshes == 0 else math.nan
             if not prefix:
                 row["pore_volume"] = float(geo.volume[i])
                 row["pore_mass"] = float(st.mass[i])
