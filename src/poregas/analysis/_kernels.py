@@ -6,7 +6,7 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def ring_events(cptr, cpores, drain_step, until, n_steps, share):
     """Events of the ring sums, bucketed by step (counting sort, O(M + steps)).
 
@@ -28,8 +28,7 @@ def ring_events(cptr, cpores, drain_step, until, n_steps, share):
         t = 0
         for i in range(cptr[k], cptr[k + 1]):
             u = until[cpores[i]]
-            if u > t:
-                t = u
+            t = max(t, u)
         t_k[k] = t
         for i in range(cptr[k], cptr[k + 1]):
             d = max(drain_step[cpores[i]], 0)
@@ -113,7 +112,7 @@ def _monotone_between(a, b, u):
     return min(max(v, lo), hi)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, ev_wv, ev_wvc, i0, frac, fv, ig, wg, scale_v,
               scale_a, tab_v, tab_a, node_c):
     """Ring water volume and ring gas/water area at every step, total and connected.
@@ -157,10 +156,8 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, ev_wv, ev_wvc, i0, fra
             a0 = i0[k]
             g0 = ig[k]
             u = wg[k]
-            if a0 < imin:
-                imin = a0
-            if a0 + 1 > imax:
-                imax = a0 + 1
+            imin = min(imin, a0)
+            imax = max(imax, a0 + 1)
             for gg in range(2):
                 gw = (1.0 - u) if gg == 0 else u
                 if gw == 0.0:
@@ -193,10 +190,8 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, ev_wv, ev_wvc, i0, fra
         else:
             nn = 3
             j = int(np.rint(pos[s]))
-            if j < 1:
-                j = 1
-            if j > nj - 2:
-                j = nj - 2
+            j = max(j, 1)
+            j = min(j, nj - 2)
             t = pos[s] - j
             node[0], node[1], node[2] = j - 1, j, j + 1
             wts[0] = 0.5 * t * (t - 1.0)
@@ -224,7 +219,7 @@ def ring_sums(pos, ceff, ev_ptr, ev_contact, ev_w, ev_wc, ev_wv, ev_wvc, i0, fra
     return vol, area, volc, areac
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def first_at_least(sched, x):
     """For each value, the index of the first schedule entry >= it (``searchsorted(..., 'left')``).
 

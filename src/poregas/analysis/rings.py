@@ -131,7 +131,7 @@ def _stable_branch_start(d: float, beta_max: float) -> tuple[float, float]:
     top = int(np.argmax(kap))
     lo, hi = beta[max(top - 1, 0)], beta[min(top + 1, beta.size - 1)]
     g = (np.sqrt(5.0) - 1.0) / 2.0
-    f = lambda b: float(ring_geometry(np.array(b), d)[0])  # noqa: E731
+    f = lambda b: float(ring_geometry(np.array(b), d)[0])
     while hi - lo > 1e-12:
         m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)
         if f(m1) < f(m2):

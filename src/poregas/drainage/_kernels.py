@@ -92,7 +92,7 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
     return _invasion(ptr, adj_rank, adj_pore, np.ascontiguousarray(c_crit[by_rank]), is_source, _queue_levels(nt))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def _invasion(ptr, adj_rank, adj_pore, c_sorted, is_source, offs):
     """:func:`invasion_order` on throat ranks: ``adj_rank`` per adjacency entry, ``c_sorted`` by rank."""
     n = is_source.size
@@ -294,7 +294,7 @@ def _add_pore(
     return rp
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def trapping_pass(
     order,
     is_source,
@@ -383,7 +383,7 @@ def trapping_pass(
     return escapes, initial_escape, since
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def connected_until(escape_at, order_step, n_steps):
     """``connected_until`` per pore from :func:`trapping_pass`'s ``escape_at``, in O(N).
 
@@ -435,13 +435,27 @@ def _join_listed(uf, size, flag, nxt, until, value, rp, op, q, s0, s1, s2, oq):
     return root
 
 
-@nb.njit(cache=True)
-def gas_wrap_step(conns, shift, invaded_step, order_t, n_pores):
+@nb.njit(cache=True, nogil=True)
+def gas_wrap_step(conns, shift, invaded_step, n_steps, n_pores):
     """First step at which the gas (drained pores joined by invaded throats) wraps the cell.
 
-    ``order_t`` lists throats by increasing ``invaded_step`` (throats never
-    invaded excluded). Returns the step, or -1 if the gas never wraps.
+    Throats are united in the order of ``invaded_step`` (ties by throat index,
+    a counting sort; steps >= ``n_steps``, never invaded, left out). Returns
+    the step, or -1 if the gas never wraps. O(Nt + steps + N alpha(N)).
     """
+    nt = invaded_step.size
+    count = np.zeros(n_steps + 1, np.int64)
+    for t in range(nt):
+        if invaded_step[t] < n_steps:
+            count[invaded_step[t] + 1] += 1
+    for s in range(n_steps):
+        count[s + 1] += count[s]
+    order_t = np.empty(count[n_steps], np.int64)
+    for t in range(nt):
+        g = invaded_step[t]
+        if g < n_steps:
+            order_t[count[g]] = t
+            count[g] += 1
     uf = _new_forest(n_pores)
     size = np.ones(n_pores, np.int32)
     flag = np.zeros(n_pores, np.bool_)
@@ -455,7 +469,7 @@ def gas_wrap_step(conns, shift, invaded_step, order_t, n_pores):
     return -1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def build_graph(n, conns, shift, contact_ptr, contact_pores):
     """CSR adjacency of the throat graph (both directions, with shifts) and pore -> contact occurrences.
 

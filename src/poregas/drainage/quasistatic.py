@@ -28,9 +28,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..analysis.observables import drainage_curve, ring_water, step_index
+from ..analysis.observables import drainage_curve, ring_water, step_index, throat_invasion_step
 from ..analysis.regimes import hydrate_regimes
 from ..network.network import PoreNetwork, face_names
+from ..network.threadpool import map_threads
 from ..progress import compile_notice
 from . import _kernels as K
 from .locality import morton_order
@@ -250,6 +251,17 @@ def _irreducible(net: PoreNetwork, step: np.ndarray, n_steps: int, c_irr: float)
     return pores, float(np.clip(pores + ring / total, 0.0, 1.0))
 
 
+def _wrap_step(net: PoreNetwork, sched: np.ndarray, step: np.ndarray, outlet_mask: np.ndarray) -> int:
+    """First step at which the gas wraps the periodic cell, or reaches the outlet of a finite network (-1 never)."""
+    n_steps = sched.size
+    if net.periodic:
+        inv = throat_invasion_step(net, sched, step)
+        return int(K.gas_wrap_step(np.ascontiguousarray(net.throat_conns), _shift3(net.throat_shift, net.dim, np.int64),
+                                   inv, n_steps, net.n_pores))
+    hit = step[outlet_mask]
+    return int(hit.min()) if hit.size and hit.min() < n_steps else -1
+
+
 def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None = None,
           seed: int | np.random.Generator = 0, schedule: np.ndarray | Sequence[float] | None = None,
           dc: float = 0.05, rings: bool = True, inlet: str | None = None, outlet: str | None = None,
@@ -431,21 +443,14 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
         until = K.connected_until(escape_at, step_index(sched, c_inv[order]), n_steps)[rank]
         del escape_at
         bar.update()
-        curve = drainage_curve(net, sched, step, until)
+        # the curve in one thread, the gas wrap and the irreducible saturation in another (nogil kernels)
+        curve, (ws, (sw_pores, sw_rings)) = map_threads(lambda job: job(), [
+            lambda: drainage_curve(net, sched, step, until),
+            lambda: (_wrap_step(net, sched, step, outlet_mask),
+                     _irreducible(net, step, n_steps, c_irreducible))])
         infinitesimal = schedule is None and dc == 0
         thr, row = _threshold(sched, curve["sw"], infinitesimal)
         curve["regime"] = hydrate_regimes(sched, curve["interface_area_connected_fraction"], thr)
-        # first gas wrap / outlet breakthrough
-        if net.periodic:
-            conns = np.asarray(net.throat_conns, np.int64)
-            sa, sb = step[conns[:, 0]], step[conns[:, 1]]
-            inv = np.maximum(np.maximum(np.maximum(sa, sb), 0), step_index(sched, c_crit))
-            ok = np.flatnonzero(inv < n_steps)
-            order_t = ok[np.argsort(inv[ok], kind="stable")]
-            ws = K.gas_wrap_step(conns, _shift3(net.throat_shift, net.dim, np.int64), inv, order_t, n)
-        else:
-            hit = step[outlet_mask]
-            ws = int(hit.min()) if hit.size and hit.min() < n_steps else -1
         bar.update()
         c_inv_out = np.where(np.isfinite(c_drain), c_drain, np.inf)
         c_inv_out[is_source] = -np.inf
@@ -454,7 +459,6 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
             warnings.warn(f"drain: pores drain up to C = {last:.4g}, past c_irreducible = {c_irreducible:g}; "
                           "sw_irreducible_with_rings takes the rings of the final drained pores at c_irreducible",
                           stacklevel=2)
-        sw_pores, sw_rings = _irreducible(net, step, n_steps, c_irreducible)
         return DrainageResult(
             curve=curve,
             threshold_curvature=thr,
