@@ -70,9 +70,22 @@ def _queue_pop(bits, offs):
     return key
 
 
-def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
+def throat_ranks(c_crit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rank of each throat in the order ``(C_crit, throat index)`` (int32) and ``c_crit`` in that order.
+
+    One stable sort of ``c_crit`` in threads (:func:`poregas.network.threadpool.stable_lexsort`).
+    """
+    by_rank = stable_lexsort((c_crit,))
+    rank = np.empty(c_crit.size, np.int32)
+    rank[by_rank] = np.arange(c_crit.size, dtype=np.int32)
+    return rank, np.ascontiguousarray(c_crit[by_rank])
+
+
+def invasion_order(ptr, adj_rank, adj_pore, c_sorted, is_source):
     """Invasion percolation without trapping from the source pores.
 
+    ``adj_rank`` is the rank (:func:`throat_ranks`) of the throat of each
+    adjacency entry, ``c_sorted`` the critical curvatures in rank order.
     Returns ``order`` (pores in the order they are invaded, sources excluded),
     ``c_inv`` (running maximum of the popped throat curvature: the applied
     curvature at which each pore is reached in a continuous ramp; inf if never).
@@ -80,16 +93,9 @@ def invasion_order(ptr, adj_throat, adj_pore, c_crit, is_source):
     enters the queue at most once (from the first of its pores invaded), so
     the queue is a set of throat ranks in that order: a hierarchical bitset
     (Nt / 8 bytes, cache-resident) whose push and pop-minimum touch one word
-    per level (4 levels at 10^7 throats). Cost: one stable sort of ``c_crit``
-    (in threads) and O(Nt) queue operations.
+    per level (4 levels at 10^7 throats). Cost: O(Nt) queue operations.
     """
-    nt = c_crit.size
-    by_rank = stable_lexsort((c_crit,))
-    rank = np.empty(nt, np.int32)
-    rank[by_rank] = np.arange(nt, dtype=np.int32)
-    adj_rank = rank[adj_throat]
-    del rank
-    return _invasion(ptr, adj_rank, adj_pore, np.ascontiguousarray(c_crit[by_rank]), is_source, _queue_levels(nt))
+    return _invasion(ptr, adj_rank, adj_pore, c_sorted, is_source, _queue_levels(c_sorted.size))
 
 
 @nb.njit(cache=True, nogil=True)
@@ -470,10 +476,10 @@ def gas_wrap_step(conns, shift, invaded_step, n_steps, n_pores):
 
 
 @nb.njit(cache=True, nogil=True)
-def build_graph(n, conns, shift, contact_ptr, contact_pores):
+def build_graph(n, conns, shift, throat_rank, contact_ptr, contact_pores):
     """CSR adjacency of the throat graph (both directions, with shifts) and pore -> contact occurrences.
 
-    Counting sort, O(N + Nt + M). Returns ``ptr, adj_pore, adj_throat, adj_shift,
+    Counting sort, O(N + Nt + M). Returns ``ptr, adj_pore, adj_rank, adj_shift,
     occ_ptr, occ_pos, contact_of_pos``; indices are int32 and shifts int8 to
     halve the memory traffic of the union-find passes (the wrapper checks the
     ranges).
@@ -487,7 +493,7 @@ def build_graph(n, conns, shift, contact_ptr, contact_pores):
         ptr[i + 1] += ptr[i]
     fill = ptr[:-1].copy()
     adj_pore = np.empty(2 * nt, np.int32)
-    adj_throat = np.empty(2 * nt, np.int32)
+    adj_rank = np.empty(2 * nt, np.int32)  # the throat's rank (throat_ranks) of each entry
     adj_shift = np.empty((2 * nt, 3), np.int8)
     for t in range(nt):
         a = conns[t, 0]
@@ -495,14 +501,14 @@ def build_graph(n, conns, shift, contact_ptr, contact_pores):
         j = fill[a]
         fill[a] += 1
         adj_pore[j] = b
-        adj_throat[j] = t
+        adj_rank[j] = throat_rank[t]
         adj_shift[j, 0] = shift[t, 0]
         adj_shift[j, 1] = shift[t, 1]
         adj_shift[j, 2] = shift[t, 2]
         j = fill[b]
         fill[b] += 1
         adj_pore[j] = a
-        adj_throat[j] = t
+        adj_rank[j] = throat_rank[t]
         adj_shift[j, 0] = -shift[t, 0]
         adj_shift[j, 1] = -shift[t, 1]
         adj_shift[j, 2] = -shift[t, 2]
@@ -523,4 +529,4 @@ def build_graph(n, conns, shift, contact_ptr, contact_pores):
         p = contact_pores[i]
         occ_pos[fill[p]] = i
         fill[p] += 1
-    return ptr, adj_pore, adj_throat, adj_shift, occ_ptr, occ_pos, contact_of_pos
+    return ptr, adj_pore, adj_rank, adj_shift, occ_ptr, occ_pos, contact_of_pos

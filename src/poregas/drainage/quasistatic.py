@@ -145,17 +145,18 @@ def _renumbering(net: PoreNetwork) -> tuple[np.ndarray, np.ndarray]:
     return perm, rank
 
 
-def _graph(net: PoreNetwork, rank: np.ndarray) -> dict[str, np.ndarray]:
-    """CSR adjacency (with shifts) and pore -> contact-occurrence lists, pores renumbered by ``rank`` (old -> new)."""
+def _graph(net: PoreNetwork, rank: np.ndarray, throat_rank: np.ndarray) -> dict[str, np.ndarray]:
+    """CSR adjacency (with shifts and throat ranks) and pore -> contact-occurrence lists, pores renumbered by
+    ``rank`` (old -> new)."""
     conns = np.ascontiguousarray(rank[np.asarray(net.throat_conns, dtype=np.int64)])
     shift = _shift3(net.throat_shift, net.dim, np.int64)
     cptr = np.ascontiguousarray(net.contact_pore_ptr, dtype=np.int64)
     cpores = np.ascontiguousarray(rank[np.asarray(net.contact_pores, dtype=np.int64)], dtype=np.int32)
     cshift = _shift3(net.contact_pore_shift, net.dim, np.int8)
-    ptr, adj_pore, adj_throat, adj_shift, occ_ptr, occ_pos, contact_of_pos = K.build_graph(
-        net.n_pores, conns, shift, cptr, cpores)
+    ptr, adj_pore, adj_rank, adj_shift, occ_ptr, occ_pos, contact_of_pos = K.build_graph(
+        net.n_pores, conns, shift, throat_rank, cptr, cpores)
     return {
-        "ptr": ptr, "adj_pore": adj_pore, "adj_throat": adj_throat, "adj_shift": adj_shift, "occ_ptr": occ_ptr,
+        "ptr": ptr, "adj_pore": adj_pore, "adj_rank": adj_rank, "adj_shift": adj_shift, "occ_ptr": occ_ptr,
         "occ_pos": occ_pos, "contact_of_pos": contact_of_pos, "contact_pores": cpores, "contact_shift": cshift,
     }
 
@@ -413,12 +414,15 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
         is_source[src] = True
         # the serial passes run on pores renumbered along a Morton curve (cache locality); their
         # answers do not depend on the numbering and are mapped back (locality module)
-        perm, rank = _renumbering(net)
-        g = _graph(net, rank)
         c_crit = np.ascontiguousarray(net.throat_c_crit, dtype=float)
+        (perm, rank), (throat_rank, c_sorted) = map_threads(lambda job: job(), [
+            lambda: _renumbering(net), lambda: K.throat_ranks(c_crit)])
+        g = _graph(net, rank, throat_rank)
+        del throat_rank
         source_r, outlet_r = is_source[perm], outlet_mask[perm]
         bar.update()
-        order_r, c_inv = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c_crit, source_r)
+        order_r, c_inv = K.invasion_order(g["ptr"], g["adj_rank"], g["adj_pore"], c_sorted, source_r)
+        del c_sorted
         c_inv = c_inv[rank]
         bar.update()
         ring_args = (bool(rings), g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
