@@ -305,6 +305,10 @@ def _run_figure(src: str, case: str, threads: int, out: str) -> dict:
     r["steps"] = len(rows)
     r["iterations"] = sum(int(row["iterations"]) for row in rows)
     r["events"] = " ".join(f"{float(row['curvature']):.2f}:{row['event']}" for row in rows if row["event"]) or "none"
+    bt = [row for row in rows if "breakthrough" in row["event"]]
+    r["bt_curvature"] = float(bt[0]["curvature"]) if bt else None
+    r["bt_sw"] = float(bt[0]["sw"]) if bt else None
+    r["last_curvature"] = float(rows[-1]["curvature"]) if rows else None
     for cyc in ("drainage", "imbibition"):
         last = [row for row in rows if row.get("cycle", "drainage") == cyc]
         r[f"sw_{cyc}"] = float(last[-1]["sw"]) if last else None
@@ -334,11 +338,13 @@ def bench_figures(old_src: str | None, cases: list[str], threads: list[int]) -> 
                 entry = "none" if r["entry"] is None else f"{r['entry']:.3f}"
                 sw = ", ".join(f"Sw end of {c} {r[f'sw_{c}']:.3f}" for c in ("drainage", "imbibition")
                                if r[f"sw_{c}"] is not None)
+                bt = ("no" if r["bt_curvature"] is None
+                      else f"at C = {r['bt_curvature']:.3f} with Sw {r['bt_sw']:.4f}")
                 print(f"    {name}: {r['wall']:.1f} s wall, {r['cpu']:.1f} s CPU, layer {r['layer']}, "
                       f"{r['threads']} threads, load {r['load0']:.1f} -> {r['load1']:.1f} on {os.cpu_count()} cores; "
-                      f"{r['steps']} steps, {r['iterations']} iterations "
-                      f"({1e3 * r['cpu'] / max(r['iterations'], 1):.2f} ms CPU an iteration), entry kappa {entry}, "
-                      f"broke through: {r['broke_through']}; {sw}; events {r['events']}",
+                      f"{r['steps']} steps to C = {r['last_curvature']:.3f}, {r['iterations']} rate evaluations "
+                      f"({1e3 * r['cpu'] / max(r['iterations'], 1):.2f} ms CPU each), entry kappa {entry}, "
+                      f"breakthrough {bt}; {sw}; events {r['events']}",
                       flush=True)
 
 
@@ -475,7 +481,7 @@ def main() -> None:
     ap.add_argument("--compare-cases", nargs="+", choices=["disks10", "disks2", "finney", "finney-cycle"],
                     default=["disks10", "disks2", "finney"])
     args = ap.parse_args()
-    print(f"bench_levelset ({_load()})")
+    print(f"bench_levelset ({_load()}; {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())})")
     if args.only in (None, "reinit"):
         print("reinitialisation, 200^3:")
         bench_reinit()
@@ -494,7 +500,7 @@ def main() -> None:
     if args.only in (None, "profile"):
         print("where a Fig. 13 drainage step spends its time:")
         bench_profile(args.profile_start, args.profile_steps, args.finney_dx)
-    print(f"done ({_load()})")
+    print(f"done ({_load()}; {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())})")
 
 
 if __name__ == "__main__":

@@ -76,3 +76,24 @@ def test_super_steps_cover_the_span_with_fewest_evaluations_within_both_limits()
             assert m == 30
     assert super_steps(30.0, 30, solid, p) == (1, 30)  # the pressure term's CFL near the Euler step: no gain
     assert super_steps(1.5, 30, solid, PQSParams()) == (1, 30)  # stages=1: the Euler steps
+
+
+def test_super_cfl_caps_a_super_step_at_its_fraction_of_the_pressure_step():
+    grid = Grid(shape=(50, 50, 50), dx=0.16)
+    solid = Solid(np.full(grid.shape, -1.0), grid, PQSParams(), None)
+    for reach in (0.3, 0.6, 1.2, 2.4):
+        p = PQSParams(stages=8, super_cfl=reach)
+        s, m = super_steps(1.5, 30, solid, p)
+        if s > 1:
+            assert 30 * time_step(1.5, solid, p) / m <= reach * grid.dx / (1.5 * 3) * (1 + 1e-9)
+    # finney75 at dx 0.16, C = 3.0: at 1.2 four stages cover 30 Euler steps in 24 evaluations, at 0.9 none gains
+    assert super_steps(3.0, 30, solid, PQSParams(stages=8)) == (4, 6)
+    assert super_steps(3.0, 30, solid, PQSParams(stages=8, super_cfl=0.9)) == (1, 30)
+
+
+def test_super_cfl_must_be_positive():
+    from poregas.levelset import PQSSimulation
+
+    grid = Grid(shape=(20, 20, 1), dx=0.1)
+    with pytest.raises(ValueError, match="super_cfl must be > 0"):
+        PQSSimulation(np.full(grid.shape, -1.0), grid, stages=4, super_cfl=0.0)

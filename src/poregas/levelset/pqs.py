@@ -129,13 +129,19 @@ class PQSSimulation(SteppingModel):
         per step, ``reinit_every`` (iterations between band rebuilds, default
         30: the cells off the interface drift from distances as they move with
         their own curvature, which shifts the discrete curvature at the
-        interface; 60 moved a Haines jump of finney75 at dx = 0.16),
+        interface; 60, or a rebuild only once the front has moved half a cell,
+        settles finney75's creeping Haines jump at C = 2.2 at dx = 0.16, which 15
+        and 30 keep),
         ``cfl`` (time step as a fraction of the CFL + curvature limit
         ``1 / (|a| d / dx + 2 d b / dx^2)``), ``stages`` (1, the default:
         explicit Euler steps; N >= 2: RKL2 super steps of up to N stages
         over the same pseudo-time, :func:`~poregas.levelset.relax.super_steps`;
         windows, rebuilds and ``max_iter`` count pseudo-time in Euler steps,
-        the row's ``iterations`` the rate evaluations), ``jump_sw`` (Sw change that
+        the row's ``iterations`` the rate evaluations), ``super_cfl`` (a super
+        step's cap as a fraction of the pressure term's CFL step ``dx / (|a| d)``,
+        default ``cfl``; at 1.2 it settles creeping menisci that Euler steps carry
+        to a Haines jump, at 0.6-0.9 on finney75 at dx 0.16 the super steps fall
+        back to Euler steps), ``jump_sw`` (Sw change that
         flags a Haines / Melrose event).
 
     Notes
@@ -209,6 +215,8 @@ class PQSSimulation(SteppingModel):
             raise ValueError(f"PQS: b must be > 0, got {p.b}")
         if not (isinstance(p.stages, (int, np.integer)) and p.stages >= 1):
             raise ValueError(f"PQS: stages must be an integer >= 1, got {p.stages!r}")
+        if p.super_cfl is not None and not p.super_cfl > 0:
+            raise ValueError(f"PQS: super_cfl must be > 0, got {p.super_cfl!r}")
         if (cycle != "imbibition" and curvature_start is not None and kappa_max is not None
                 and kappa_max < curvature_start):
             raise ValueError(f"PQS: kappa_max ({kappa_max:g}) is below curvature_start ({curvature_start:g}); "

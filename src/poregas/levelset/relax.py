@@ -131,13 +131,16 @@ def super_steps(a: float, n_iter: int, solid: Solid, params: PQSParams) -> tuple
     rate evaluations, at most ``params.stages`` stages a super step.
 
     A super step of ``s`` stages reaches ``(s^2 + s - 2) / 4`` curvature-limited Euler steps (Meyer, Balsara &
-    Aslam 2014) but no more than the pressure term's own CFL step ``cfl dx / (|a| d)``, which bounds the gain
-    to about ``2 b / (|a| dx)`` explicit steps a super step.
+    Aslam 2014) but no more than ``super_cfl`` (default ``cfl``) times the pressure term's CFL step
+    ``dx / (|a| d)``, which bounds the gain to about ``2 b / (|a| dx)`` explicit steps a super step. At 1.2
+    times that step a creeping meniscus settles that Euler steps (at ``cfl`` 1.2 or 0.6) and super steps of
+    half the length carry on to its Haines jump (finney75 at dx 0.16, C = 3.0).
     """
     d, dx = solid.grid.dim, solid.grid.dx
     span = n_iter * time_step(a, solid, params)
     par = time_step(0.0, solid, params)
-    hyp = np.inf if a == 0.0 else params.cfl * dx / (abs(a) * d)
+    reach = params.cfl if params.super_cfl is None else params.super_cfl
+    hyp = np.inf if a == 0.0 else reach * dx / (abs(a) * d)
     best = (n_iter, 1, n_iter)  # Euler: n_iter evaluations
     for s in range(2, params.stages + 1):
         m = max(1, int(np.ceil(span / min(par * (s * s + s - 2) / 4.0, hyp) - 1e-9)))

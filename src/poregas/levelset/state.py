@@ -39,6 +39,7 @@ class PQSParams:
     jump_sw: float = 0.02
     max_stride: int = 1
     stages: int = 1
+    super_cfl: float | None = None
 
 
 @dataclass
