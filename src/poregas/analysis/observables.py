@@ -90,7 +90,7 @@ def throat_invasion_step(net: PoreNetwork, curvature: np.ndarray, drain_step: np
         In ``0..S``; ``throats_invaded_fraction`` at step s counts the throats with a value <= s. O(Nt).
     """
     ds = np.asarray(drain_step, np.int64)
-    conns = np.asarray(net.throat_conns, np.int64)
+    conns = np.asarray(net.throat_conns)
     hi = np.maximum(ds[conns[:, 0]], ds[conns[:, 1]])
     return np.maximum(np.maximum(hi, 0), step_index(curvature, np.asarray(net.throat_c_crit, float)))
 

@@ -140,18 +140,18 @@ def _renumbering(net: PoreNetwork) -> tuple[np.ndarray, np.ndarray]:
         perm = morton_order(coords)
     else:
         perm = np.arange(n, dtype=np.int64)
-    rank = np.empty(n, dtype=np.int64)
-    rank[perm] = np.arange(n, dtype=np.int64)
+    rank = np.empty(n, dtype=np.int32)  # _check_network: n < 2**31
+    rank[perm] = np.arange(n, dtype=np.int32)
     return perm, rank
 
 
 def _graph(net: PoreNetwork, rank: np.ndarray, throat_rank: np.ndarray) -> dict[str, np.ndarray]:
     """CSR adjacency (with shifts and throat ranks) and pore -> contact-occurrence lists, pores renumbered by
     ``rank`` (old -> new)."""
-    conns = np.ascontiguousarray(rank[np.asarray(net.throat_conns, dtype=np.int64)])
-    shift = _shift3(net.throat_shift, net.dim, np.int64)
+    conns = np.ascontiguousarray(rank[np.asarray(net.throat_conns)])  # int32, as the network's indices
+    shift = _shift3(net.throat_shift, net.dim, np.int32)
     cptr = np.ascontiguousarray(net.contact_pore_ptr, dtype=np.int64)
-    cpores = np.ascontiguousarray(rank[np.asarray(net.contact_pores, dtype=np.int64)], dtype=np.int32)
+    cpores = np.ascontiguousarray(rank[np.asarray(net.contact_pores)])
     cshift = _shift3(net.contact_pore_shift, net.dim, np.int8)
     ptr, adj_pore, adj_rank, adj_shift, occ_ptr, occ_pos, contact_of_pos = K.build_graph(
         net.n_pores, conns, shift, throat_rank, cptr, cpores)
@@ -257,7 +257,7 @@ def _wrap_step(net: PoreNetwork, sched: np.ndarray, step: np.ndarray, outlet_mas
     n_steps = sched.size
     if net.periodic:
         inv = throat_invasion_step(net, sched, step)
-        return int(K.gas_wrap_step(np.ascontiguousarray(net.throat_conns), _shift3(net.throat_shift, net.dim, np.int64),
+        return int(K.gas_wrap_step(np.ascontiguousarray(net.throat_conns), _shift3(net.throat_shift, net.dim, np.int32),
                                    inv, n_steps, net.n_pores))
     hit = step[outlet_mask]
     return int(hit.min()) if hit.size and hit.min() < n_steps else -1

@@ -15,7 +15,7 @@ from ..packing.box import Box
 from ..packing.packing import OVERLAP_TOLERANCE, Packing
 from ..progress import compile_notice
 from . import geometry
-from .network import PoreNetwork, face_names
+from .network import PoreNetwork, compact_index, face_names
 from .tessellation import Cells, face_vertices, finite_cells, periodic_cells
 from .topology import Edges, Faces, cell_edges, finite_faces, periodic_faces, planar_edges
 
@@ -121,6 +121,8 @@ def _assemble(pack: Packing, cells: Cells, faces: Faces, coords: np.ndarray, per
     ``tolerance`` is the contact gap tolerance as a fraction of R_avg (``contact_tolerance``); ``bounds``
     (d, 2) the sub-box of a finite network, recorded as its ``domain``.
     """
+    fields.update(pore_grains=cells.grains, throat_conns=faces.conns, throat_shift=faces.shift,
+                  throat_grains=faces.grains, pore_grain_shift=cells.shifts, pore_throats=faces.pore_throats)
     return PoreNetwork(
         box=pack.box,
         domain=pack.box if periodic else Box(bounds[:, 1] - bounds[:, 0], periodic=False, origin=bounds[:, 0]),
@@ -128,15 +130,9 @@ def _assemble(pack: Packing, cells: Cells, faces: Faces, coords: np.ndarray, per
         r_avg=pack.mean_radius,
         grain_radii=pack.radii.copy(),
         pore_coords=coords,
-        pore_grains=cells.grains,
-        throat_conns=faces.conns,
-        throat_shift=faces.shift,
-        throat_grains=faces.grains,
         tessellation=tessellation,
         contact_tolerance=tolerance,
-        pore_grain_shift=cells.shifts,
-        pore_throats=faces.pore_throats,
-        **fields,
+        **{k: compact_index(v) if isinstance(v, np.ndarray) else v for k, v in fields.items()},
     )
 
 

@@ -33,6 +33,27 @@ FACE_NAMES = tuple(FACES)
 FACE_WORDS = {"x-": "xmin", "x+": "xmax", "y-": "ymin", "y+": "ymax", "z-": "zmin", "z+": "zmax"}
 
 
+#: Integer dtype of a network's index and image-shift arrays wherever their values fit (else int64).
+INDEX_DTYPE = np.int32
+
+
+def compact_index(a: np.ndarray) -> np.ndarray:
+    """An integer array as :data:`INDEX_DTYPE` (int32) when every entry fits, else unchanged; other arrays as given.
+
+    Network indices (pores, throats, grains, contact incidences) fit int32 up
+    to 2^31 - 1 entries (about 3.5 x 10^8 grains) and image shifts always do;
+    int32 halves their memory (at 10^6 grains 2.5 GB of int64 become 1.24 GB).
+    Costs one min/max pass and one copy.
+    """
+    a = np.asarray(a)
+    if a.dtype.kind not in "iu" or a.dtype == INDEX_DTYPE:
+        return a
+    info = np.iinfo(INDEX_DTYPE)
+    if a.size and (a.min() < info.min or a.max() > info.max):
+        return a
+    return a.astype(INDEX_DTYPE)
+
+
 def _empty(*shape: int, dtype=float):
     return field(default_factory=lambda: np.zeros(shape, dtype=dtype))
 
@@ -154,13 +175,13 @@ class PoreNetwork:
     bulk_volume: float = float("nan")
     porosity_grains: float = float("nan")
     pore_cell_volume: np.ndarray = _empty(0)
-    pore_grain_shift: np.ndarray = _empty(0, 4, 3, dtype=np.int64)
-    pore_throats: np.ndarray = _empty(0, 4, dtype=np.int64)
+    pore_grain_shift: np.ndarray = _empty(0, 4, 3, dtype=INDEX_DTYPE)
+    pore_throats: np.ndarray = _empty(0, 4, dtype=INDEX_DTYPE)
     throat_centered: np.ndarray = _empty(0, dtype=bool)
-    contact_shift: np.ndarray = _empty(0, 3, dtype=np.int64)
+    contact_shift: np.ndarray = _empty(0, 3, dtype=INDEX_DTYPE)
     n_edges: int = 0
-    boundary_pores: np.ndarray = _empty(0, dtype=np.int64)
-    boundary_face: np.ndarray = _empty(0, dtype=np.int64)
+    boundary_pores: np.ndarray = _empty(0, dtype=INDEX_DTYPE)
+    boundary_face: np.ndarray = _empty(0, dtype=INDEX_DTYPE)
     boundary_r_inscribed: np.ndarray = _empty(0)
     boundary_c_crit: np.ndarray = _empty(0)
     boundary_area: np.ndarray = _empty(0)
