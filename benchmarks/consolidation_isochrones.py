@@ -12,7 +12,9 @@ width-averaged pressure isochrones (``profile_bins``) and reports
   face, the least-squares fit over the isochrones of ``0.05 <= T_v <= 0.5`` of Terzaghi's isochrones of a layer
   ``1 - delta`` deep drained at ``delta`` (zero above it), ``B`` fixed (a diagnostic, not the prediction);
 * the isochrones at ``T_v = 0.01, 0.05, 0.1, 0.2, 0.5`` beside Terzaghi's series (``B`` times
-  :func:`~poregas.dem.consolidation.terzaghi_excess_pressure`), written to ``OUT/isochrones_<dim>d_<n>_<seed>.png``.
+  :func:`~poregas.dem.consolidation.terzaghi_excess_pressure`), written to
+  ``OUT/isochrones_<dim>d_<n>_a<aspect>_<seed>.png`` (every record's in ``.npz``, the run's table in
+  ``OUT/consolidation_<dim>d_<n>_a<aspect>_<seed>.csv``).
 
 ``summary.json`` holds every figure. Example (the slow-test settings of 2-D 64 disks)::
 
@@ -31,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from poregas.dem.consolidation import ConsolidationConfig, consolidation_job, terzaghi_excess_pressure
+from poregas.io.files import write_csv
 
 TIMES = (0.01, 0.05, 0.1, 0.2, 0.5)
 
@@ -163,9 +166,12 @@ def main(argv: list[str] | None = None) -> int:
                 "cpu_seconds": time.process_time() - cpu,
             }
             rows.append(row)
+            tag = f"{a.dim}d_{n}_a{a.aspect:g}_{seed}"
+            write_csv(out / f"consolidation_{tag}.csv", res.table)
+            np.savez(out / f"isochrones_{tag}.npz", **res.isochrones)
             isochrone_figure(
                 res,
-                out / f"isochrones_{a.dim}d_{n}_a{a.aspect:g}_{seed}.png",
+                out / f"isochrones_{tag}.png",
                 f"{a.dim}-D, {n} grains, aspect {a.aspect:g}, seed {seed}, {steps} steps",
             )
             print(
