@@ -144,18 +144,18 @@ class FluidDEM(FluidDEMRecords, SteppingModel):
     previous fluid update (a one-step lag), held over its ``grain_steps`` DEM steps: a lagged, held
     spring, unstable when the fluid step passes the limit (a consolidation sample of 100 disks, fluid
     step 9x the limit, crept to 10x its drained settlement; within the limit it settles to it).
-    Cost per coupled step: the DEM's, the domain geometry O(T + M), the force weights
-    O(T + M) (reused with fixed grains; the throats' face topology is computed once a mesh,
-    :attr:`FluidMesh.throat_faces`) and one implicit solve (LU reused with fixed grains; with
-    moving grains a few conjugate-gradient iterations preconditioned by the last LU, started from
-    the last two pressures extrapolated). With frozen throats (``throat_update_every=0``) the
-    domain volumes O(T), one direct solve with the factor of the last update and the forces of its
-    weights. Measured with ``benchmarks/fluid_dem_speed.py --repeats 3 --yade`` (one thread, CPU
-    time, a machine loaded 13.7-14.2 on 2 cores), 1,000 spheres (6,100 domains) in water, CPU ms a
-    coupled step (:attr:`cpu`): every-step update 67,000-70,000 particle-steps per CPU-second
-    moving (grains 0.75, geometry 4.7, two preconditioner solves 5.8, forces 3.2); frozen throats
-    151,000-180,000 (grains 0.7, geometry 1.6, one solve 3.0, forces 0.4); YADE's
-    PeriodicFlowEngine in the same runs 96,000-107,000; 210,000-263,000 with fixed grains.
+    Cost per coupled step: the DEM's, the domain geometry O(T) (and the throats O(M) at a throat
+    update), the force weights O(T + M) at a throat update (reused between; the throats' face
+    topology is computed once a mesh, :attr:`FluidMesh.throat_faces`) and their forces O(T + M), and
+    one implicit solve (LU reused with fixed grains; with moving grains a few conjugate-gradient
+    iterations preconditioned by the mesh's LU, started from the last two pressures extrapolated;
+    with ``throat_update_every=0`` one direct solve with the factor of the last update). Measured
+    with ``benchmarks/fluid_dem_speed.py``'s cases (one thread, CPU time, omp layer, a machine loaded
+    9.5-12 on 2 cores), 1,000 spheres (6,112 domains) in water, moving grains, CPU ms a coupled step
+    (:attr:`cpu`): the default (K = 10) 128,000-141,000 particle-steps per CPU-second (grains 0.6,
+    domains 1.4-1.5, two preconditioner solves 4.2-4.6, forces 0.6, throat updates 0.4); K = 1
+    81,000-86,000 (geometry 3.8-4.1, solve 4.4-4.7, forces 2.6-2.7); K = 0 209,000-211,000 (one
+    direct solve 2.3); YADE's PeriodicFlowEngine in the same runs 110,000-113,000.
     """
 
     name = "fluid_dem"
