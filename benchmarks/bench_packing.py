@@ -172,11 +172,32 @@ def run_scaling(
                 f"{r['overlap']:.1e} R  load {r['load'][0]:.1f} -> {r['load'][1]:.1f}{speed}",
                 flush=True,
             )
+            print("    " + _verdict(r), flush=True)
     for nt in threads:
         if len(rows[nt]) > 1:
             n = np.log([r["n"] for r in rows[nt]])
             slope = np.polyfit(n, np.log([r["cpu"] / r["n"] for r in rows[nt]]), 1)[0]
             print(f"{nt} threads: log-log slope of CPU per grain against N: {slope:.2f} (0 = linear cost)")
+
+
+#: Issue 16's targets of a 10^6 pack: porosity (equal spheres / std/mean 0.5), largest overlap, wall, memory.
+_TARGETS = {"porosity": {0.0: 0.37, 0.5: 0.34}, "overlap": 1e-3, "wall": 300.0, "rss": 4.0}
+
+
+def _verdict(r: dict) -> str:
+    """Each of issue 16's targets for this row: the figure, the bound and met / NOT met."""
+    bound = _TARGETS["porosity"].get(r["std"])
+    checks = [
+        ("porosity", r["porosity"], bound),
+        ("max overlap / R", r["overlap"], _TARGETS["overlap"]),
+        ("wall s", r["wall"], _TARGETS["wall"]),
+        ("peak RSS GB", r["rss"], _TARGETS["rss"]),
+    ]
+    return "targets: " + "; ".join(
+        f"{name} {value:.4g} <= {limit:g} {'met' if value <= limit else 'NOT met'}"
+        for name, value, limit in checks
+        if limit is not None
+    )
 
 
 def run_memory(n: int, std: float, seed: int) -> None:

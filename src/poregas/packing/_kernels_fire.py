@@ -11,7 +11,7 @@ pairs (at 10^6 grains tens of milliseconds of work for one wake-up):
    and ``|F|^2`` summed over fixed blocks of ``BLOCK`` grains and then in block order;
 3. the velocity and position update, with the largest displacement since the
    last build (a maximum, exact in any order); a grain's move per step may be
-   capped (``max_move``, the generator's first stage), its velocity scaled down.
+   capped (``max_move``, the generator's stages far above jamming), its velocity scaled down.
 
 The pair-list build scans fixed blocks of grains in parallel into one scratch
 array and copies them in block order, so it gives exactly the pairs, in exactly

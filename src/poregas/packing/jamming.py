@@ -64,12 +64,16 @@ exactly the serial build's pairs; every cut depends on the sizes only, so the
 same bytes for any thread count (smaller packs use the serial kernels). 10^5
 equal spheres on a quiet machine: 55 s CPU on one thread, 35 s wall on two;
 10^6 about 600 s CPU, 0.8 GB. Two rules of the threaded path (from 20,000 grains;
-smaller packs keep the serial path's bytes): in the first stage no grain moves more
-than ``MAX_MOVE_EARLY`` (0.02 R) a step, so with the early skin of 0.6 R the list
-lasts at least 15 steps (without it the builds grow with N: the largest of more
-displacements crosses the skin sooner; 10^5 equal spheres, seed 0: stage 0 13.7 s
-CPU against 24.8 s, 42.3 s against 50.0 s in all, packing fraction 0.64416 against
-0.64386); and the grains are re-sorted by cell every ``RESORT_STEPS`` (200) steps,
+smaller packs keep the serial path's bytes): in the stages far above jamming (those
+run with the early skin and tolerance, mean overlap above ``EARLY_OVERLAP``) no grain
+moves more than ``MAX_MOVE_EARLY`` (0.02 R) a step, so with the early skin of 0.6 R the
+list lasts at least 15 steps (without it the builds grow with N: the largest of more
+displacements crosses the skin sooner; 10^5 equal spheres, seed 0, the cap in the first
+stage only: stage 0 13.7 s CPU against 24.8 s, 42.3 s against 50.0 s in all, packing
+fraction 0.64416 against 0.64386; in every early stage: 10^5 normal std/mean 0.5, seed 0,
+the later early stages' 141 builds fall to 70, 61.2 s CPU against 69.0 s, porosity
+0.32560 against 0.32539; equal spheres 37.0 s against 38.7 s, 0.35577 against
+0.35584, one thread at a load of 10); and the grains are re-sorted by cell every ``RESORT_STEPS`` (200) steps,
 since in the first stage they travel far from their cell order (10^6: a build at the
 end of stage 0 took 9.5 s on that order, 1.0 s re-sorted; stage 0 itself, 792
 steps, took 207 s CPU with the re-sorts against 199 s without at a load of 17, no gain
@@ -99,8 +103,7 @@ EARLY_FTOL_FACTOR = 0.5  # force_tol factor of the stages far above jamming
 EARLY_OVERLAP = 1e-2  # mean overlap (mean radii) above which a stage counts as far above jamming
 SHRINK = 0.8  # fraction of the mean overlap removed per stage (0.5: 24 % more FIRE steps, same density)
 GOAL_RATIO = 0.2  # the secant step aims the next stage's mean overlap at this fraction of the current
-MAX_MOVE_EARLY = 0.02  # a grain's largest move per FIRE step (mean radii) in the first CAP_STAGES stages
-CAP_STAGES = 1
+MAX_MOVE_EARLY = 0.02  # a grain's largest move per FIRE step (mean radii) in the early stages (threaded path)
 _MAX_STAGES = 400
 _CHUNK = 1000  # FIRE steps per serial kernel call (progress-bar granularity)
 RESORT_STEPS = 200  # FIRE steps per threaded kernel call, the grains re-sorted by cell after each
@@ -339,7 +342,7 @@ def walk_to_jamming(
         early = last_ov > EARLY_OVERLAP
         tol = force_tol * (EARLY_FTOL_FACTOR if early else 1.0)
         skin = SKIN_EARLY if early and g.edge > 2.0 * (g.two_largest * g.s + SKIN_EARLY) else SKIN
-        cap = MAX_MOVE_EARLY if stage < CAP_STAGES and fire.threaded else np.inf
+        cap = MAX_MOVE_EARLY if early and fire.threaded else np.inf
         status, mean_ov = fire.minimise(g, g.s, max_steps, tol, bar.on_steps, skin, max_move=cap)
         last_ov = mean_ov
         if stage == 0:  # the grains moved far in the first relaxation: restore memory locality
