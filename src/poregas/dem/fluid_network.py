@@ -291,6 +291,7 @@ class FluidLinearSolver:
         self._key = None
         self._pattern = None
         self._lu = None
+        self._assembled = None  # (key, pattern, diag, off) of the last matrix assembled
         self.tolerance = float(tolerance)
         self.max_iterations = int(max_iterations)
         self.factorisations = 0
@@ -359,7 +360,7 @@ class FluidLinearSolver:
         if same and key == self._key:
             p[pat.free_domain] = self._lu.solve(rhs)
             return p
-        diag, off = pat.values(store, c)
+        diag, off = self._values(pat, key, store, c)
         sol = None
         if same and self._lu is not None:
             start = rhs_storage if guess is None else guess
@@ -369,6 +370,14 @@ class FluidLinearSolver:
             sol = self._lu.solve(rhs)
         p[pat.free_domain] = sol
         return p
+
+    def _values(self, pat: _Pattern, key: tuple, store: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The matrix values of ``key``, assembled again only when it changed (with frozen throats the matrix is
+        the same from one update to the next). O(T + M) when assembled."""
+        a = self._assembled
+        if a is None or a[1] is not pat or a[0] != key:
+            a = self._assembled = (key, pat, *pat.values(store, c))
+        return a[2], a[3]
 
     def _factor(self, pat: _Pattern, diag: np.ndarray, off: np.ndarray, key: tuple, volume: np.ndarray,
                 conductance: np.ndarray) -> None:
