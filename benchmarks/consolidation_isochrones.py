@@ -8,6 +8,8 @@ width-averaged pressure isochrones (``profile_bins``) and reports
 * the load's wave period in ``T_v`` (the first transit is inertial: ``U`` lags Terzaghi until it has passed);
 * Skempton's ``B = 1 - s_0 / s_inf`` of the job's compressible-fluid Terzaghi (the initial excess pressure over
   the load) beside the largest width-averaged excess pressure measured in the deepest slab;
+* ``decay_ratio``: the late (``0.3 < T_v < 1.2``) decay rate of the mean excess pressure over Terzaghi's
+  first-mode rate (1: the late consolidation runs at the predicted ``c_v``);
 * ``drained_face_offset``: the depth ``delta`` (drainage lengths) below the drained layer of the effective drained
   face, the least-squares fit over the isochrones of ``0.05 <= T_v <= 0.5`` of Terzaghi's isochrones of a layer
   ``1 - delta`` deep drained at ``delta`` (zero above it), ``B`` fixed (a diagnostic, not the prediction);
@@ -64,6 +66,15 @@ def drained_face_offset(iso: dict, b: float) -> float:
     return float(minimize_scalar(misfit, bounds=(-0.3, 0.5), method="bounded").x)
 
 
+def decay_ratio(table: dict, low: float = 0.3, high: float = 1.2) -> float:
+    """Measured decay rate of the mean excess pressure over ``low < T_v < high`` (least-squares slope of its log
+    against ``T_v``) over Terzaghi's first-mode rate ``pi^2 / 4``: 1 when the late consolidation runs at the
+    predicted ``c_v`` whatever happened early. O(records)."""
+    tv, p = table["time_factor"], table["mean_excess_pressure"]
+    sel = (tv > low) & (tv < high) & (p > 0)
+    return float(-np.polyfit(tv[sel], np.log(p[sel]), 1)[0] / (np.pi**2 / 4))
+
+
 def sample_report(res) -> dict:
     """The departure figures of one consolidation result (see the module docstring). O(records bins)."""
     s, t, iso = res.summary(), res.table, res.isochrones
@@ -84,6 +95,9 @@ def sample_report(res) -> dict:
         "skempton_b": b,
         "deepest_peak_excess": float(np.nanmax(deep)),
         "drained_face_offset": drained_face_offset(iso, b),
+        "decay_ratio": decay_ratio(t),
+        "permeability_before": s["permeability_before"],
+        "permeability_after": s["permeability_after"],
         "u_end_error": float(du[-1]),
         "constrained_modulus": s["constrained_modulus"],
         "porosity": s["porosity"],
