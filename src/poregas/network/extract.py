@@ -312,6 +312,10 @@ def extract_network(
 
         bar.set_postfix_str("throats")
         faces = periodic_faces(cells) if periodic else finite_faces(cells)
+        # the network's own index arrays as int32 from here on (the peak memory is still to come)
+        cells.grains, cells.shifts = compact_index(cells.grains), compact_index(cells.shifts)
+        faces.conns, faces.shift = compact_index(faces.conns), compact_index(faces.shift)
+        faces.grains, faces.pore_throats = compact_index(faces.grains), compact_index(faces.pore_throats)
         bar.update()
 
         if pack.dim == 2:
