@@ -44,6 +44,7 @@ random source pores differ: threshold 6.05 against 6.15).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import subprocess
@@ -107,7 +108,11 @@ def run(n: int, std: float, seed: int, pack_file: str | None, k: int) -> dict:
         kw = {"distribution": "lognormal", "std": std} if std > 0 else {}
         pack = stage("pack", lambda: generate_packing(n, seed=seed, **kw))
     net = stage("network delaunay", lambda: extract_network(pack))
-    res = stage("drain", lambda: drain(net, sources=5, seed=seed))
+    split: dict[str, float] = {}
+    with drain_split(split):
+        res = stage("drain", lambda: drain(net, sources=5, seed=seed))
+    rows[-1]["split_wall_s"] = split
+    print("    drain split (wall s): " + ", ".join(f"{k.strip('_')} {v:.1f}" for k, v in split.items()), flush=True)
     summary = (net.n_pores, net.n_throats, res.threshold_curvature, res.sw_irreducible)
     net = res = None  # release the Delaunay network before the regular one
     stage("network regular", lambda: extract_network(pack, tessellation="regular"))
@@ -129,9 +134,7 @@ def run(n: int, std: float, seed: int, pack_file: str | None, k: int) -> dict:
         "tiled": k if pack_file else 1,
         "pack": pack_file or "generated",
     }
-    print(
-        f"\nN = {pack.n} grains, porosity {pack.porosity:.4f}, {summary[0]} pores, {summary[1]} throats"
-    )
+    print(f"\nN = {pack.n} grains, porosity {pack.porosity:.4f}, {summary[0]} pores, {summary[1]} throats")
     print(f"threshold C = {summary[2]:.2f}, Sw_irr = {summary[3]:.3f}")
     print(
         f"total {total:.1f} s ({total / 60:.1f} min), peak memory {out['peak_gb']:.2f} GB; numba layer "
@@ -139,6 +142,66 @@ def run(n: int, std: float, seed: int, pack_file: str | None, k: int) -> dict:
         f"on {os.cpu_count()} cores"
     )
     return out
+
+
+def newest_per_size(results: list[dict]) -> list[dict]:
+    """The last recorded untiled, unlabelled run of each N, by increasing N.
+
+    Tiled packs and runs labelled as another code or input stay in the record
+    and are not drawn; of several runs of one size the newest (latest in the
+    file) is drawn.
+    """
+    newest = {r["n"]: r for r in results if r.get("tiled", 1) == 1 and "label" not in r}
+    return [newest[n] for n in sorted(newest)]
+
+
+#: the parts of ``drain`` timed by :func:`drain_split` (module, function)
+DRAIN_PARTS = (
+    ("quasistatic", "_check_network"),
+    ("quasistatic", "_renumbering"),
+    ("_kernels", "throat_ranks"),
+    ("quasistatic", "_graph"),
+    ("_kernels", "invasion_order"),
+    ("_kernels", "trapping_pass"),
+    ("_kernels", "connected_until"),
+    ("quasistatic", "drainage_curve"),
+    ("quasistatic", "_wrap_step"),
+    ("quasistatic", "_irreducible"),
+)
+
+
+@contextlib.contextmanager
+def drain_split(seconds: dict):
+    """Time the parts of ``drain`` (wall seconds into ``seconds``) by wrapping them for the duration.
+
+    The renumbering runs beside the throat ranks, and the curve beside the gas
+    wrap and the irreducible saturation, in two threads: their wall times overlap.
+    """
+    import poregas.drainage._kernels as kern
+    import poregas.drainage.quasistatic as quasi
+
+    mods = {"quasistatic": quasi, "_kernels": kern}
+    saved = []
+    for mod_name, name in DRAIN_PARTS:
+        mod = mods[mod_name]
+        fn = getattr(mod, name, None)
+        if fn is None:
+            continue
+
+        def timed(*a, _fn=fn, _name=name, **k):
+            t0 = time.perf_counter()
+            try:
+                return _fn(*a, **k)
+            finally:
+                seconds[_name] = seconds.get(_name, 0.0) + time.perf_counter() - t0
+
+        saved.append((mod, name, fn))
+        setattr(mod, name, timed)
+    try:
+        yield seconds
+    finally:
+        for mod, name, fn in saved:
+            setattr(mod, name, fn)
 
 
 def plot(results: list[dict], path: str) -> None:
@@ -149,36 +212,23 @@ def plot(results: list[dict], path: str) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    # tiled packs and runs labelled as another code or input are kept in the record, not drawn
-    results = [r for r in results if r.get("tiled", 1) == 1 and "label" not in r]
+    results = newest_per_size(results)
     fig, ax = plt.subplots(figsize=(6, 4.2))
     # a pack that was read (or tiled) is no packing cost: only generated packs are drawn
-    stages = list(
-        dict.fromkeys(
-            x["stage"]
-            for r in results
-            for x in r["rows"]
-            if not x["stage"].startswith("pack (")
-        )
-    )
+    stages = list(dict.fromkeys(x["stage"] for r in results for x in r["rows"] if not x["stage"].startswith("pack (")))
     for s in stages:
         have = [r for r in results if any(x["stage"] == s for x in r["rows"])]
         n = np.array([r["n"] for r in have], float)
-        cost = (
-            np.array(
-                [next(x["cpu_s"] for x in r["rows"] if x["stage"] == s) for r in have]
-            )
-            / n
-        )
-        slope = (
-            np.polyfit(np.log(n), np.log(cost), 1)[0] if len(n) > 1 else float("nan")
-        )
+        cost = np.array([next(x["cpu_s"] for x in r["rows"] if x["stage"] == s) for r in have]) / n
+        slope = np.polyfit(np.log(n), np.log(cost), 1)[0] if len(n) > 1 else float("nan")
         ax.loglog(n, cost * 1e6, "o-", label=f"{s} (slope {slope:+.2f})")
     ax.set_xlabel("grains N")
     ax.set_ylabel("CPU time per grain (µs)")
     r = results[-1]
+    loads = ", ".join(f"{x['load_start']:.1f}" for x in results)
     ax.set_title(
-        f"pack → network → drain, {r['threads']} threads ({r['layer']})", fontsize=10
+        f"pack → network → drain, {r['threads']} threads ({r['layer']})\nnewest run of each N; load at its start {loads}",
+        fontsize=9,
     )
     ax.legend(fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
@@ -195,9 +245,7 @@ def main() -> None:
         nargs="+",
         help="run each size in a fresh process, then plot",
     )
-    ap.add_argument(
-        "--plot", help="draw the cost per grain of the recorded runs into this file"
-    )
+    ap.add_argument("--plot", help="draw the cost per grain of the recorded runs into this file")
     ap.add_argument(
         "--record",
         default="north_star_runs.jsonl",
@@ -243,9 +291,7 @@ def main() -> None:
             fh.write(json.dumps(out) + "\n")
     if args.plot:
         with open(args.record) as fh:
-            results = sorted(
-                (json.loads(line) for line in fh if line.strip()), key=lambda r: r["n"]
-            )
+            results = sorted((json.loads(line) for line in fh if line.strip()), key=lambda r: r["n"])
         plot(results, args.plot)
         print(f"plot: {args.plot} ({len(results)} runs from {args.record})")
 
