@@ -32,24 +32,42 @@ class FluidDEMRecords:
         mesh = self._mesh
         geo = self._geometry(mesh, ds.x, ds.lengths, st.pressure)
         seconds = sum(self.seconds.values())
-        info = {"mass_balance_error": self.mass_balance_error(), "n_grains": self.dem.n,
-                "n_domains": mesh.n_domains, "n_throats": mesh.n_throats, "steps": int(ds.step),
-                "coupled_steps": int(st.coupled_steps), "seconds": seconds,
-                "seconds_grains": self.seconds["grains"], "seconds_fluid": self.seconds["fluid"],
-                "seconds_remesh": self.seconds["remesh"], "pressure_update": self.pressure_update,
-                **{f"cpu_seconds_{k}": v for k, v in self.cpu.items()},
-                "dt": self.dem.dt, "dt_fluid": self.dt, "remeshes": int(st.remeshes),
-                "fluid_substeps": int(st.substeps), "factorisations": self.factorisations,
-                "throat_update_every": self.throat_update_every,
-                "particle_steps_per_second": (self.dem.n * st.coupled_steps * self.grain_steps / seconds)
-                if seconds > 0 else None}
-        return FluidDEMResult(table=table, pressure=st.pressure.copy(), centroid=geo.centroid, volume=geo.volume,
-                              mesh=mesh, dem=self.dem.conclude(), info=info)
+        info = {
+            "mass_balance_error": self.mass_balance_error(),
+            "n_grains": self.dem.n,
+            "n_domains": mesh.n_domains,
+            "n_throats": mesh.n_throats,
+            "steps": int(ds.step),
+            "coupled_steps": int(st.coupled_steps),
+            "seconds": seconds,
+            "seconds_grains": self.seconds["grains"],
+            "seconds_fluid": self.seconds["fluid"],
+            "seconds_remesh": self.seconds["remesh"],
+            "pressure_update": self.pressure_update,
+            **{f"cpu_seconds_{k}": v for k, v in self.cpu.items()},
+            "dt": self.dem.dt,
+            "dt_fluid": self.dt,
+            "remeshes": int(st.remeshes),
+            "fluid_substeps": int(st.substeps),
+            "factorisations": self.factorisations,
+            "throat_update_every": self.throat_update_every,
+            "particle_steps_per_second": (self.dem.n * st.coupled_steps * self.grain_steps / seconds)
+            if seconds > 0
+            else None,
+        }
+        return FluidDEMResult(
+            table=table,
+            pressure=st.pressure.copy(),
+            centroid=geo.centroid,
+            volume=geo.volume,
+            mesh=mesh,
+            dem=self.dem.conclude(),
+            info=info,
+        )
 
     def progress_postfix(self, row: dict) -> dict[str, str]:
         """Time, mean pressure and mass balance."""
-        return {"t": f"{row['time']:.3g}", "p": f"{row['mean_pressure']:.3g}",
-                "mb": f"{row['mass_balance_error']:.1e}"}
+        return {"t": f"{row['time']:.3g}", "p": f"{row['mean_pressure']:.3g}", "mb": f"{row['mass_balance_error']:.1e}"}
 
     def profile(self, geo: FluidGeometry) -> tuple[list, list]:
         """Width-averaged pressures and mean distances from the ``+`` face of ``profile_bins`` equal slabs
