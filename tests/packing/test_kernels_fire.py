@@ -47,13 +47,14 @@ def test_threaded_build_lists_the_serial_pairs_in_the_serial_order(dim, spread, 
     assert np.array_equal(pi[:m], qi[:m]) and np.array_equal(pj[:m], qj[:m])
 
 
-def _minimise(x, r, edge, kernel, nf=1):
+def _minimise(x, r, edge, kernel, nf=1, inv_mass=None):
     dim = x.shape[1]
     lengths, periodic, origin = Box(edge, periodic=True).kernel_form()
     x, v = x.copy(), np.zeros_like(x)
     state = np.array([J.DT0, K.ALPHA0, 0.0, 10.0 * J.DT0])
     pi, pj = K.new_pair_arrays(x.shape[0], dim)
-    args = (x, v, state, r, np.ones(r.size), lengths, periodic, origin, 0.3, 5000, 1e-14, 3e-2, pi, pj)
+    w = np.ones(r.size) if inv_mass is None else inv_mass
+    args = (x, v, state, r, w, lengths, periodic, origin, 0.3, 5000, 1e-14, 3e-2, pi, pj)
     if kernel == "serial":
         out = K.fire_minimize(*args)
     else:
@@ -71,6 +72,24 @@ def test_threaded_fire_with_one_force_array_gives_the_serial_bytes(seed):
     assert serial == threaded and np.array_equal(xs, xt)
 
 
+def test_a_jammed_stop_has_the_inertia_weighted_rms_force_below_the_tolerance_in_both_kernels(seed):
+    # the stopping test weights each grain's |F|^2 by its inverse inertia (the generator's 1 / max(1, r^2))
+    rng = np.random.default_rng(seed(63))
+    x, r, edge = _grains(rng, 2000, 3, 0.4, 0.75)
+    w = 1.0 / np.maximum(1.0, r**2)
+    (status, steps, _u, nco, mean_ov, m), xs = _minimise(x, r, edge, "serial", inv_mass=w)
+    threaded, xt = _minimise(x, r, edge, "threaded", inv_mass=w)
+    assert status == K.JAMMED and steps > 50 and threaded == (status, steps, _u, nco, mean_ov, m)
+    assert np.array_equal(xs, xt)
+    lengths, periodic, origin = Box(edge, periodic=True).kernel_form()
+    pi, pj = K.new_pair_arrays(2000, 3)
+    m = K.build_pairs(xs, r, 0.3, lengths, periodic, origin, pi, pj)
+    f = np.zeros_like(xs)
+    _, nco2, sov = K.forces(xs, r, lengths, periodic, pi, pj, m, f)
+    assert nco2 == nco and sov / nco == pytest.approx(mean_ov, rel=1e-12)
+    assert np.sqrt(((f * f).sum(axis=1) * w).sum() / 2000) < 3e-2 * mean_ov
+
+
 def test_two_force_arrays_give_the_serial_forces_to_round_off(seed):
     # the split sums differ from the serial ones in the last bits only
     rng = np.random.default_rng(seed(62))
@@ -82,12 +101,14 @@ def test_two_force_arrays_give_the_serial_forces_to_round_off(seed):
     u, nco, sov = K.forces(x, r, lengths, periodic, pi, pj, m, f)
     fb = np.empty((2, 2000, 3))
     u2, nco2, sov2 = KF.forces_split(x, r, lengths, periodic, pi, pj, m, fb)
-    pw, vv, ff = KF.sum_power(fb, np.ones_like(x))
+    w = rng.uniform(0.2, 1.0, 2000)
+    pw, vv, ff, fm = KF.sum_power(fb, np.ones_like(x), w)
     assert nco2 == nco > 2000
     assert u2 == pytest.approx(u, rel=1e-13) and sov2 == pytest.approx(sov, rel=1e-13)
     np.testing.assert_allclose(fb[0], f, rtol=0, atol=1e-13)
     assert ff == pytest.approx((f * f).sum(), rel=1e-12) and pw == pytest.approx(f.sum(), rel=1e-9, abs=1e-9)
     assert vv == 6000.0
+    assert fm == pytest.approx(((f * f).sum(axis=1) * w).sum(), rel=1e-12)
 
 
 def test_threaded_packs_do_not_depend_on_the_number_of_threads(seed, monkeypatch):

@@ -393,8 +393,11 @@ def fire_minimize(x, v, state, r, inv_mass, lengths, periodic, origin, skin, max
     """Minimise the overlap energy of grains ``x`` (modified in place) with FIRE.
 
     Stops when the energy per grain falls below ``u_tol`` (RELAXED), when the
-    root-mean-square net force falls below ``f_tol`` times the mean contact
-    overlap while overlaps remain (JAMMED), or after ``max_steps`` (MAX_STEPS).
+    root mean square of the net forces weighted by the inverse inertia,
+    ``sqrt(sum_i |F_i|^2 inv_mass_i / n)`` (the plain rms force for unit
+    inertia), falls below ``f_tol`` times the mean contact overlap while
+    overlaps remain (JAMMED), or after ``max_steps`` (MAX_STEPS). The weight
+    counts a large grain's force per contact: its inertia grows as its contacts.
     The Verlet list is rebuilt whenever a grain moved more than ``skin/2``.
     ``inv_mass`` holds the inverse inertia of each grain (FIRE only needs the
     right order of magnitude: it sets the stable time step of grains with many
@@ -441,12 +444,15 @@ def fire_minimize(x, v, state, r, inv_mass, lengths, periodic, origin, skin, max
         pw = 0.0
         vv = 0.0
         ff = 0.0
+        fm = 0.0
         for i in range(n):
+            w = inv_mass[i]
             for k in range(d):
                 pw += f[i, k] * v[i, k]
                 vv += v[i, k] * v[i, k]
                 ff += f[i, k] * f[i, k]
-        if nco > 0 and np.sqrt(ff / n) < f_tol * sov / nco:
+                fm += f[i, k] * f[i, k] * w
+        if nco > 0 and np.sqrt(fm / n) < f_tol * sov / nco:
             status = JAMMED
             break
         a1, c, dt, alpha, npos = fire_mix(pw, vv, ff, dt, alpha, npos, dtmax)

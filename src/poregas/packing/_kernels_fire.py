@@ -7,8 +7,9 @@ pairs (at 10^6 grains tens of milliseconds of work for one wake-up):
 
 1. the force sweep: the half pair list cut in ``PAIR_BLOCKS`` (2) fixed ranges,
    each scattering its forces into its own array (no write conflicts, no atomics);
-2. the sum of those arrays into the force, with the FIRE power ``F.v``, ``|v|^2``
-   and ``|F|^2`` summed over fixed blocks of ``BLOCK`` grains and then in block order;
+2. the sum of those arrays into the force, with the FIRE power ``F.v``, ``|v|^2``,
+   ``|F|^2`` and the stopping test's ``sum |F_i|^2 inv_mass_i`` summed over fixed
+   blocks of ``BLOCK`` grains and then in block order;
 3. the velocity and position update, with the largest displacement since the
    last build (a maximum, exact in any order); a grain's move per step may be
    capped (``max_move``, the generator's stages far above jamming), its velocity scaled down.
@@ -170,16 +171,19 @@ def forces_split(x, r, lengths, periodic, pi, pj, m, fb):
 
 
 @njit(parallel=True, cache=True)
-def sum_power(fb, v):
-    """Sum the force arrays into ``fb[0]``; returns ``(F.v, |v|^2, |F|^2)`` summed over fixed grain blocks. O(n d)."""
+def sum_power(fb, v, inv_mass):
+    """Sum the force arrays into ``fb[0]``; returns ``(F.v, |v|^2, |F|^2, sum |F_i|^2 inv_mass_i)`` summed over
+    fixed grain blocks. O(n d)."""
     nf, n, d = fb.shape
     nb = max(1, (n + BLOCK - 1) // BLOCK)
-    part = np.zeros((nb, 3))
+    part = np.zeros((nb, 4))
     for b in prange(nb):
         pw = 0.0
         vv = 0.0
         ff = 0.0
+        fm = 0.0
         for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
+            w = inv_mass[i]
             for k in range(d):
                 fk = fb[0, i, k]
                 for a in range(1, nf):
@@ -189,17 +193,21 @@ def sum_power(fb, v):
                 pw += fk * vk
                 vv += vk * vk
                 ff += fk * fk
+                fm += fk * fk * w
         part[b, 0] = pw
         part[b, 1] = vv
         part[b, 2] = ff
+        part[b, 3] = fm
     pw = 0.0
     vv = 0.0
     ff = 0.0
+    fm = 0.0
     for b in range(nb):
         pw += part[b, 0]
         vv += part[b, 1]
         ff += part[b, 2]
-    return pw, vv, ff
+        fm += part[b, 3]
+    return pw, vv, ff, fm
 
 
 @njit(parallel=True, cache=True)
@@ -296,8 +304,8 @@ def fire_minimize(
         if u < u_tol * n:
             status = RELAXED
             break
-        pw, vv, ff = sum_power(fb, v)
-        if nco > 0 and np.sqrt(ff / n) < f_tol * sov / nco:
+        pw, vv, ff, fm = sum_power(fb, v, inv_mass)
+        if nco > 0 and np.sqrt(fm / n) < f_tol * sov / nco:
             status = JAMMED
             break
         a1, c, dt, alpha, npos = fire_mix(pw, vv, ff, dt, alpha, npos, dtmax)

@@ -277,7 +277,9 @@ def generate_packing(
         The same target given as the packing fraction ``1 - porosity``; give one
         of the two.
     force_tol : float
-        Each FIRE minimisation stops when the rms net force falls below
+        Each FIRE minimisation stops when the rms net force (each grain's
+        scaled by one over the square root of its inertia, ``max(1, r^2)`` in
+        mean radii: per contact for large grains) falls below
         ``force_tol`` times the mean overlap (half that while the mean overlap
         is above 0.01 mean radii: the rearrangement far above jamming sets the
         final density). Smaller: denser, slower (1e-2: packing fraction 0.0015

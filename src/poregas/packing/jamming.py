@@ -14,7 +14,10 @@ Rev. Lett. 97, 170201):
    0.92 in 2D), so they overlap heavily.
 2. FIRE minimises the harmonic overlap energy ``U = 1/2 sum (r_i + r_j - d_ij)^2``:
    the grains rearrange collectively until the net force on each is balanced
-   (a jammed, overlapping state).
+   (a jammed, overlapping state: the rms of ``F_i / sqrt(m_i)`` below ``force_tol``
+   times the mean overlap, with inertia ``m_i = max(1, r_i^2)``, about a grain's
+   contacts, so a large grain's force counts per contact; for equal spheres the
+   plain rms force).
 3. The radii are shrunk and FIRE minimises again; repeated, this walks the
    pack down its own jamming branch until the mean overlap is below
    ``overlap_tol`` (1e-4 mean radii): the pack is then within about 1e-4 of its
