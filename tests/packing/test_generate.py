@@ -3,9 +3,10 @@
 N = 1000 is enough for the thresholds. Measured over 20 seeds (0-19, mean +- sd;
 issue 16's schedule, ``force_tol`` 3e-2): packing fraction 0.6433 +- 0.0010
 (min 0.6421) for 1000 equal spheres, so the bound 0.639 is 4.3 sd below the
-mean; porosity 0.3269 +- 0.0016 (truncated normal) and 0.3072 +- 0.0037
-(lognormal) at std/mean 0.5, against the bound 0.34 (8 sd); 2-D bidisperse
-disks 0.8434 +- 0.0010. (Before issue 16: 0.6450 +- 0.0013, 0.3258 +- 0.0014,
+mean; porosity 0.3274 +- 0.0015 (truncated normal, max 0.3299) and 0.3073 +- 0.0034
+(lognormal, max 0.3121) at std/mean 0.5, against the bound 0.34 (8 sd); 2-D bidisperse
+disks 0.8434 +- 0.0010 (the inertia-weighted jamming test; the plain rms force gave
+0.3269 +- 0.0016, 0.3072 +- 0.0037 and 0.8434 +- 0.0010). (Before issue 16: 0.6450 +- 0.0013, 0.3258 +- 0.0014,
 0.3054 +- 0.0035, 0.8447 +- 0.0009 at twice the CPU time.) The spread of the jamming
 fraction only narrows with N (roughly as N^-1/2, O'Hern et al. 2003); the
 benchmark and the slow tests run N = 5000-7000. Seeds go through the ``seed``

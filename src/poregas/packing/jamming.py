@@ -48,10 +48,11 @@ uniform 1e-2; 0.6433 when the first stages are loosened instead).
 
 What it reaches (default settings): packing fraction 0.6433 +- 0.0010 for
 1,000 equal spheres (20 seeds), 0.6440 for 10,000 and for 100,000; a porosity of
-0.3269 +- 0.0016 for a truncated normal with std/mean 0.5 and 0.3072 +- 0.0037
+0.3274 +- 0.0015 for a truncated normal with std/mean 0.5 and 0.3073 +- 0.0034
 for a lognormal with std/mean 0.5 (1,000 grains, 20 seeds); 0.8434 +- 0.0010 for
-2-D bidisperse disks (before issue 16's ``force_tol`` of 3e-2: 0.6450, 0.6455 at
-100,000, 0.3258, 0.3054, 0.8447); no overlap left (``max_overlap`` = 0), and the equal-sphere packs are
+2-D bidisperse disks (with the plain rms force as the jamming test, before issue 16's
+session 8: 0.3269 +- 0.0016, 0.3072 +- 0.0037, 0.8434 +- 0.0010; before issue 16's
+``force_tol`` of 3e-2: 0.6450, 0.6455 at 100,000, 0.3258, 0.3054, 0.8447); no overlap left (``max_overlap`` = 0), and the equal-sphere packs are
 isostatic, ~6.03 contacts per non-rattler with ~2 % rattlers, as jammed
 frictionless spheres must be (z = 2d).
 
