@@ -26,7 +26,8 @@
    --geometry G [--cycle both] --no-vtk --quiet``, each in its own process with one and with two threads
    (``--threads``), and with ``--compare OLD_SRC`` the old code beside the new one at the same time: wall and
    CPU seconds (the child's rusage), the load (``os.getloadavg``) before and after, numba's threading layer,
-   the entry curvature, whether the run broke through, steps and Sw at the end of each cycle. ``--cases``
+   the threads, the steps and the last curvature, the rate evaluations (Euler steps or RKL2 stages) and CPU ms
+   each, the entry curvature, the breakthrough curvature and its Sw, Sw at the end of each cycle, the events. ``--cases``
    picks among ``fracture2d`` (Fig. 11-12 cycle), ``finney-bt`` (Fig. 13 drainage to breakthrough) and
    ``finney-cycle`` (Fig. 13-14: drainage to C = 8 and back to C = 1 in steps of 0.1), each also as
    ``<case>-stride`` with ``--max-stride 8`` (the old code, which has no such option, runs the fixed
