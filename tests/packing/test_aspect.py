@@ -4,8 +4,8 @@ The checks are those of ``test_generate.py`` for the cube (packing fraction, lar
 isostatic contacts), over three seeds. 1,000 equal spheres in a 1 x 1 x 4 box (shortest edge
 11.8 R, about six grains across) pack to the cube's fraction: measured over seeds 0-9, 0.6439
 +- 0.0009 (min 0.6428) against 0.6433 +- 0.0010 for the cube (20 seeds), so the cube's bound
-0.639 holds with a 5 sd margin; 1,000 truncated-normal grains (std/mean 0.5), porosity 0.3279
-+- 0.0013 (max 0.3294) against the cube's 0.3274 +- 0.0015 and the bound 0.34 (9 sd).
+0.639 holds with a 5 sd margin; 1,000 truncated-normal grains (std/mean 0.5), porosity 0.3285
++- 0.0015 (max 0.3300) against the cube's 0.3274 +- 0.0015 and the bound 0.34 (7 sd).
 """
 
 from __future__ import annotations
