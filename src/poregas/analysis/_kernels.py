@@ -332,6 +332,18 @@ def bridge_sums(rho_step, ev_ptr, ev_k, ev_w, ev_wc, ev_wv, ev_wvc, r1, r2, d, r
     return vol, area, volc, areac
 
 
+@nb.njit(cache=True, inline="always")
+def _add_interval(start, end, row, lo, hi, w, n_steps):
+    """Add weight ``w`` (to row ``row``) and a count of 1 (to row ``row + 2``) active for ``lo <= s < hi``."""
+    if hi > lo:
+        a = min(lo, n_steps)
+        b = min(hi, n_steps)
+        start[row, a] += w
+        end[row, b] += w
+        start[row + 2, a] += 1.0
+        end[row + 2, b] += 1.0
+
+
 @nb.njit(cache=True, nogil=True)
 def throat_sums(conns, drain_step, until, area, open_step, n_steps):
     """Per-step sums of the throat observables in one pass over the throats (O(Nt + steps)).
@@ -360,19 +372,8 @@ def throat_sums(conns, drain_step, until, area, open_step, n_steps):
         lo = max(min(da, db), 0)
         wet_end = a if da > db else b
         hi_c = max(lo, min(hi, until[wet_end]))
-        lo_b = min(lo, n_steps)
-        if hi > lo:
-            hi_b = min(hi, n_steps)
-            start[0, lo_b] += area[t]
-            end[0, hi_b] += area[t]
-            start[2, lo_b] += 1.0
-            end[2, hi_b] += 1.0
-        if hi_c > lo:
-            hi_b = min(hi_c, n_steps)
-            start[1, lo_b] += area[t]
-            end[1, hi_b] += area[t]
-            start[3, lo_b] += 1.0
-            end[3, hi_b] += 1.0
+        _add_interval(start, end, 0, lo, hi, area[t], n_steps)
+        _add_interval(start, end, 1, lo, hi_c, area[t], n_steps)
         o = open_step[t]
         if o < n_steps:
             opened[o] += 1

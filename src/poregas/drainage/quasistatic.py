@@ -293,9 +293,14 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     the outlet). This is exact with trapping feedback because a trapped
     cluster is surrounded by gas: invading it in the trap-free order reaches
     only its own pores and never lowers the curvature at which any other pore
-    is reached. A second reverse pass over the steps gives the connected water
-    at every step, from which :func:`poregas.analysis.drainage_curve` computes
-    all observables without a steps x N loop.
+    is reached. The same pass stamps each pore with the moment its cluster
+    starts to escape, which gives the connected water at every step (the
+    trapped pores, wet throughout, join the pass only at their invasion time,
+    but any cluster holding one afterwards lies inside its non-escaping
+    cluster of that time, so no escape time changes:
+    :func:`poregas.drainage._kernels.trapping_pass`); from it
+    :func:`poregas.analysis.drainage_curve` computes all observables without a
+    steps x N loop.
 
     Parameters
     ----------
