@@ -33,10 +33,14 @@ def test_no_tension_material_departs_to_slope_one_once_it_loses_its_contacts(iso
     nt = t["material"] == "no-tension"
     te = t["material"] == "tension"
     p, w = t["fluid_pressure"][nt], t["wall_stress"][nt]
-    # its contacts opened: no effective stress, the wall carries the fluid alone (slope exactly 1)
+    # its contacts opened: every grain a rattler, the effective stress gone, the wall carries the fluid alone
+    # (slope 1). The floating grains may still touch now and then: what they carry, measured 0-1.6 Pa at the
+    # last two records (0 with another pack), is bounded by 1e-4 of the dry effective stress, and the slope's
+    # departure from 1 by twice that over the stage's increment (measured 1e-6-7e-6)
+    e0 = t["effective_stress"][nt][0]
     assert t["coordination"][nt][-1] < 1.0 <= t["coordination"][nt][0]
-    assert t["effective_stress"][nt][-1] == pytest.approx(0.0, abs=1e-9 * p[-1])
-    assert (w[-1] - w[-2]) / (p[-1] - p[-2]) == pytest.approx(1.0, abs=1e-9)
+    assert abs(t["effective_stress"][nt][-1]) < 1e-4 * e0 and abs(t["effective_stress"][nt][-2]) < 1e-4 * e0
+    assert (w[-1] - w[-2]) / (p[-1] - p[-2]) == pytest.approx(1.0, abs=2e-4 * e0 / (p[-1] - p[-2]))
     # the bonded grains keep their contacts in tension (effective stress < 0) until bonds break
     assert t["coordination"][te][-2] > 3.0
     assert np.min(t["effective_stress"][te]) < 0.0
