@@ -19,7 +19,7 @@ import numpy as np
 
 from ..network.extract import extract_network
 from ..network.geometry import eq1_throat_radius
-from ..network.network import PoreNetwork
+from ..network.network import PoreNetwork, compact_index
 from ..packing.box import Box
 from ..packing.packing import Packing
 
@@ -69,26 +69,27 @@ def lattice_network(conns: np.ndarray, shift: np.ndarray, c_crit: np.ndarray, *,
     else:
         cp = np.array([p for c in contact_pores for p in c], np.int64)
         cs = np.array([s for c in contact_shifts for s in c], np.int64).reshape(-1, 3)
+    ci = compact_index  # the int32 indices of extracted networks
     return PoreNetwork(
         box=Box([length] * 3, periodic=periodic),
         periodic=periodic,
         r_avg=1.0,
         grain_radii=np.ones(2 * max(nc, 1)),
         pore_coords=np.zeros((n_pores, 3)),
-        pore_grains=np.zeros((n_pores, 4), np.int64),
+        pore_grains=np.zeros((n_pores, 4), np.int32),
         pore_volume=np.ones(n_pores) if pore_volume is None else np.asarray(pore_volume, float),
         pore_r_inscribed=np.full(n_pores, 0.5),
-        throat_conns=conns,
-        throat_shift=shift,
-        throat_grains=np.zeros((conns.shape[0], 3), np.int64),
+        throat_conns=ci(conns),
+        throat_shift=ci(shift),
+        throat_grains=np.zeros((conns.shape[0], 3), np.int32),
         throat_r_inscribed=r,
         throat_c_crit=c_crit,
         throat_area=np.pi * r**2,
-        contact_grains=np.arange(2 * nc, dtype=np.int64).reshape(-1, 2),
+        contact_grains=np.arange(2 * nc, dtype=np.int32).reshape(-1, 2),
         contact_gap=np.zeros(nc),
-        contact_pore_ptr=ptr,
-        contact_pores=cp,
-        contact_pore_shift=cs,
+        contact_pore_ptr=ci(ptr),
+        contact_pores=ci(cp),
+        contact_pore_shift=ci(cs),
         pore_faces=pore_faces or {},
     )
 
