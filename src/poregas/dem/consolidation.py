@@ -60,8 +60,16 @@ diameter below the drained layer stay near zero excess pressure from the first w
 drained face lies ``delta`` below the drained domains' centroids (least-squares ``delta`` of the isochrones
 over ``0.05 < T_v < 0.5``: 0.13-0.21 ``H_dr`` for 3-D 100 spheres, 4.6 layers; -0.01-0.06 for 2-D 64 disks;
 0.01-0.08 for 256 disks), and the skeleton above that face settles at once. ``U`` so runs ahead of Terzaghi by
-about that layer's share of the settlement until the consolidation front has passed it, an offset that falls
-with the number of grain layers. A fluid stiff enough for Skempton's ``B`` near 1 does not remove it (3-D 100 spheres, seed
+about that layer's share of the settlement until the consolidation front has passed it. In 2-D the offset falls
+with the number of grain rows (the issue's 0.10 met at 16 rows); in 3-D it does not: a tall sample (``aspect``
+4, 300 spheres, 16 layers, 48,000 steps) gives 0.162-0.286 over seeds 1-4 against 0.155-0.196 at 100 spheres
+(4.6 layers). There the skeleton is not homogeneous: in the dry load step the three slabs of sixteen next to
+each wall take 27-58 % (top, with the gauge grains) and 23-52 % (bottom) of the gauge's settlement, the ten
+interior slabs 19-34 % (their strain 0.30-0.53 of the sample's mean: the interior is 2-3 times stiffer than
+``M``), and the larger the top zone's share the larger the seed's error. ``U`` gains its lead during the load's
+first wave transit (``T_v`` 0.005-0.014, the impermeable wall's total stress overshooting to 1.045 of the
+applied) and keeps it; the late mean excess pressure decays at 0.91-0.94 of Terzaghi's first-mode rate, so
+``c_v`` itself is right to 10 %. A fluid stiff enough for Skempton's ``B`` near 1 does not remove it (3-D 100 spheres, seed
 2: ``K_f`` 2e7, ``B`` 0.82, largest ``|U - U_T|`` 0.196; ``K_f`` 2e8, ``B`` 0.98, 0.153), so it is not the
 compressible fluid's undrained settlement, which ``s_0`` accounts for: just after the first transit
 (``T_v = 0.02``) the deepest slab's excess pressure over the lower wall's total-stress increment is ``B`` to
