@@ -219,3 +219,10 @@ def test_consolidation_refuses_a_bad_aspect_naming_it():
         ConsolidationConfig(dim=3, aspect=2, packing="p.txt")
     with pytest.raises(ValueError, match=r"^--aspect: n = 64 grains are too few for a periodic box"):
         consolidation_job(ConsolidationConfig(dim=3, n=64, aspect=40))
+
+
+def test_consolidation_command_refuses_a_bad_aspect_in_one_line(tmp_path, capsys):
+    rc = main(["dem", "consolidation", "--dim", "3", "--aspect", "-1", "--out", str(tmp_path / "x")])
+    assert rc == 2
+    assert capsys.readouterr().err.strip().splitlines()[-1] == \
+        "poregas dem: error: --aspect: must be a positive number, got -1.0"
