@@ -24,7 +24,7 @@ import numpy as np
 
 def tile_network(net, k: int):
     """The periodic network of the pack tiled ``k`` times along each axis."""
-    from poregas.network.network import PoreNetwork
+    from poregas.network.network import PoreNetwork, compact_index
     from poregas.packing.box import Box
 
     if k == 1:
@@ -51,16 +51,18 @@ def tile_network(net, k: int):
     c_ptr = np.zeros(nc * net.n_contacts + 1, np.int64)
     c_ptr[1:] = np.cumsum(np.tile(sizes, nc))
     coords = (net.pore_coords[None, :, :] + cells[:, None, :] * L).reshape(-1, 3)
+    ci = compact_index  # int32 indices, as extract_network gives them
     return PoreNetwork(
         box=Box(L * k, periodic=True), periodic=True, r_avg=net.r_avg, grain_radii=rep(net.grain_radii),
-        pore_coords=coords, pore_grains=(net.pore_grains[None] + (np.arange(nc) * ng)[:, None, None]).reshape(-1, 4),
+        pore_coords=coords, pore_grains=ci((net.pore_grains[None] + (np.arange(nc) * ng)[:, None, None]).reshape(-1, 4)),
         pore_volume=rep(net.pore_volume), pore_r_inscribed=rep(net.pore_r_inscribed),
-        throat_conns=t_conns, throat_shift=t_shift,
-        throat_grains=(net.throat_grains[None] + (np.arange(nc) * ng)[:, None, None]).reshape(-1, 3),
+        throat_conns=ci(t_conns), throat_shift=ci(t_shift),
+        throat_grains=ci((net.throat_grains[None] + (np.arange(nc) * ng)[:, None, None]).reshape(-1, 3)),
         throat_r_inscribed=rep(net.throat_r_inscribed), throat_c_crit=rep(net.throat_c_crit),
         throat_area=rep(net.throat_area),
-        contact_grains=(net.contact_grains[None] + (np.arange(nc) * ng)[:, None, None]).reshape(-1, 2),
-        contact_gap=rep(net.contact_gap), contact_pore_ptr=c_ptr, contact_pores=c_pores, contact_pore_shift=c_shift,
+        contact_grains=ci((net.contact_grains[None] + (np.arange(nc) * ng)[:, None, None]).reshape(-1, 2)),
+        contact_gap=rep(net.contact_gap), contact_pore_ptr=ci(c_ptr), contact_pores=ci(c_pores),
+        contact_pore_shift=ci(c_shift),
     )
 
 
