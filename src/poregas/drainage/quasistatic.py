@@ -364,18 +364,23 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
     with int32 indices and int8 shifts, union-find arrays, per-pore steps,
     the observables' temporaries, the renumbering): measured 0.33 GB extra
     resident memory at 1.16 M pores before the renumbering (which adds two
-    int64 per pore and a renumbered copy of the throat and contact indices),
-    0.8x the network itself; no arrays of size steps x pores.
+    int32 per pore and a renumbered copy of the throat and contact indices);
+    no arrays of size steps x pores. At 6.11 M pores the whole process
+    (network of int32 indices loaded, drained) peaks at 5.59 GB against
+    6.09 GB with the int64 network and the code before.
 
-    Cost: the invasion queue and the two union-find passes are serial; they
-    run on the pores renumbered along a Morton curve of their centres
-    (:mod:`poregas.drainage.locality`; the same result, bit for bit). At
-    6.16 M pores (10^6 grains), the code before and this one at once, in
-    fresh processes, load 13-17, 2 threads: 41.1 s CPU before, 39.5 s now,
-    identical results; the invasion 9.1 s before, now 3.8 s plus a threaded
-    sort of the throat curvatures; trapping 9.7 s, connection 6.3 s, the
-    observables 7.1, the graph 1.5
-    and the renumbering 1.8.
+    Cost: the invasion queue and the union-find pass are serial; they run on
+    the pores renumbered along a Morton curve of their centres
+    (:mod:`poregas.drainage.locality`; the same result, bit for bit), while
+    two pairs of stages share the two threads (the renumbering beside the
+    sort of the throat ranks; the curve beside the gas wrap and the
+    irreducible saturation). At 6.11 M pores (the real 10^6-grain pack),
+    the code before and this one at once in fresh processes, 2 threads,
+    load 9-11.5: 41.4 s CPU, 289 s wall before, 35.4 s CPU, 226 s wall now
+    (34.1 s, 166 s on a second run), identical results; of the CPU now
+    the trapping pass with the connection stamps 10.2 s (trapping 8.2 plus
+    connection 6.0 before), the invasion 3.6-4.0 (7.8 with its sort before),
+    the graph 2.9, the observables and the rest in the two threads.
 
     Examples
     --------
