@@ -54,8 +54,9 @@ def test_consolidation_follows_terzaghi_once_quasi_static(seed):
     # domains; 0.166 with 60,000 steps: not inertia)
     errors = []
     for k in range(4):
-        res = consolidation_job(ConsolidationConfig(dim=2, n=64, seed=seed(51 + k), steps=12_000, records=16,
-                                                    grain_steps=10))
+        res = consolidation_job(
+            ConsolidationConfig(dim=2, n=64, seed=seed(51 + k), steps=12_000, records=16, grain_steps=10)
+        )
         s, t = res.summary(), res.table
         errors.append(_late_error(t))
         assert abs(s["mass_balance_error"]) < 1e-8
@@ -83,8 +84,11 @@ def test_consolidation_over_the_issue_window_settles_to_the_drained_settlement(s
     # -0.007, 0.048, 0.016), where with the fluid step 9x its limit it crept on to U(1.5) = 2.34 (seed 1) and
     # 10.4 (seed 3)
     for k in range(3):
-        res = consolidation_job(ConsolidationConfig(dim=2, n=100, seed=seed(1 + k), steps=100_000, records=30,
-                                                    bulk_modulus=5e7, grain_steps=10))
+        res = consolidation_job(
+            ConsolidationConfig(
+                dim=2, n=100, seed=seed(1 + k), steps=100_000, records=30, bulk_modulus=5e7, grain_steps=10
+            )
+        )
         s, t = res.summary(), res.table
         assert abs(t["degree_of_consolidation"][-1] - t["terzaghi"][-1]) < 0.06
         assert s["max_u_error"] < 0.30  # the measured spread above, not the issue's 0.10
@@ -103,8 +107,9 @@ def test_consolidation_of_16_grain_rows_meets_the_issue_window(seed):
     # the settlement; with 16 rows the share and the load's transit are small enough
     errors = []
     for k in range(4):
-        res = consolidation_job(ConsolidationConfig(dim=2, n=256, seed=seed(1 + k), steps=60_000, records=40,
-                                                    grain_steps=10))
+        res = consolidation_job(
+            ConsolidationConfig(dim=2, n=256, seed=seed(1 + k), steps=60_000, records=40, grain_steps=10)
+        )
         s, t = res.summary(), res.table
         errors.append(s["max_u_error"])
         assert abs(t["degree_of_consolidation"][-1] - t["terzaghi"][-1]) < 0.03
@@ -114,19 +119,53 @@ def test_consolidation_of_16_grain_rows_meets_the_issue_window(seed):
 
 def test_consolidation_command_writes_the_contract_files(tmp_path):
     out = tmp_path / "c"
-    rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "400", "--records", "4",
-               "--grain-steps", "10", "--damping", "0.7", "--out", str(out), "--quiet", "--vtk"])
+    rc = main(
+        [
+            "dem",
+            "consolidation",
+            "--dim",
+            "2",
+            "--n",
+            "30",
+            "--steps",
+            "400",
+            "--records",
+            "4",
+            "--grain-steps",
+            "10",
+            "--damping",
+            "0.7",
+            "--out",
+            str(out),
+            "--quiet",
+            "--vtk",
+        ]
+    )
     assert rc in (0, None)
     for name in ("consolidation.csv", "summary.json", "consolidation.png", "vtk/domains.pvd", "vtk/grains.pvd"):
         assert (out / name).is_file(), name
     s = json.loads((out / "summary.json").read_text())
-    for key in ("mass_balance_error", "n_grains", "n_domains", "steps", "seconds", "pressure_update",
-                "cv_predicted", "drainage_length"):
+    for key in (
+        "mass_balance_error",
+        "n_grains",
+        "n_domains",
+        "steps",
+        "seconds",
+        "pressure_update",
+        "cv_predicted",
+        "drainage_length",
+    ):
         assert key in s
     assert abs(s["mass_balance_error"]) < 1e-8 and s["pressure_update"] == "implicit"
     head = (out / "consolidation.csv").read_text().splitlines()[0].split(",")
-    assert {"time", "degree_of_consolidation", "settlement", "total_stress", "effective_stress",
-            "mean_excess_pressure"} <= set(head)
+    assert {
+        "time",
+        "degree_of_consolidation",
+        "settlement",
+        "total_stress",
+        "effective_stress",
+        "mean_excess_pressure",
+    } <= set(head)
 
 
 @pytest.mark.slow
@@ -140,8 +179,9 @@ def test_3d_consolidation_follows_terzaghi(seed):
     # drains at once (the isochrones' effective drained face 0.13-0.21 H_dr below the drained domains); a stiffer
     # fluid (K_f 2e8, Skempton's B 0.98 against 0.82) leaves seed 2 at 0.153
     for k in range(4):
-        res = consolidation_job(ConsolidationConfig(dim=3, n=100, seed=seed(2 + k), steps=3000, records=6,
-                                                    grain_steps=10))
+        res = consolidation_job(
+            ConsolidationConfig(dim=3, n=100, seed=seed(2 + k), steps=3000, records=6, grain_steps=10)
+        )
         s, t = res.summary(), res.table
         assert _late_error(t) < 0.10
         assert abs(t["degree_of_consolidation"][-1] - t["terzaghi"][-1]) < 0.03
@@ -162,8 +202,9 @@ def test_3d_consolidation_of_a_tall_sample_over_the_issue_window(seed):
     # the drained end state (U(1.5) - U_T(1.5) +0.040, +0.006, -0.050, -0.008), equilibrium once past the
     # transit, the mass balance
     for k in range(4):
-        res = consolidation_job(ConsolidationConfig(dim=3, n=300, aspect=4, seed=seed(1 + k), steps=48_000,
-                                                    records=40, grain_steps=10))
+        res = consolidation_job(
+            ConsolidationConfig(dim=3, n=300, aspect=4, seed=seed(1 + k), steps=48_000, records=40, grain_steps=10)
+        )
         s, t = res.summary(), res.table
         assert abs(t["degree_of_consolidation"][-1] - t["terzaghi"][-1]) < 0.07
         assert abs(s["mass_balance_error"]) < 1e-8
@@ -176,15 +217,38 @@ def test_3d_consolidation_of_a_tall_sample_over_the_issue_window(seed):
 
 def test_consolidation_command_takes_frozen_throats_and_refuses_a_negative_interval(tmp_path, capsys):
     out = tmp_path / "c"
-    rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "400", "--records", "4",
-               "--grain-steps", "10", "--damping", "0.7", "--throat-update-every", "0", "--out", str(out), "--quiet"])
+    rc = main(
+        [
+            "dem",
+            "consolidation",
+            "--dim",
+            "2",
+            "--n",
+            "30",
+            "--steps",
+            "400",
+            "--records",
+            "4",
+            "--grain-steps",
+            "10",
+            "--damping",
+            "0.7",
+            "--throat-update-every",
+            "0",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     assert rc in (0, None)
     s = json.loads((out / "summary.json").read_text())
     assert s["config"]["throat_update_every"] == 0 and abs(s["mass_balance_error"]) < 1e-8
     rc = main(["dem", "consolidation", "--dim", "2", "--throat-update-every", "-1", "--out", str(tmp_path / "x")])
     assert rc == 2
-    assert capsys.readouterr().err.strip().splitlines()[-1] == \
-        "poregas dem: error: --throat-update-every: must be >= 0, got -1"
+    assert (
+        capsys.readouterr().err.strip().splitlines()[-1]
+        == "poregas dem: error: --throat-update-every: must be >= 0, got -1"
+    )
 
 
 class _Killed(BaseException):
@@ -224,5 +288,7 @@ def test_consolidation_refuses_a_bad_aspect_naming_it():
 def test_consolidation_command_refuses_a_bad_aspect_in_one_line(tmp_path, capsys):
     rc = main(["dem", "consolidation", "--dim", "3", "--aspect", "-1", "--out", str(tmp_path / "x")])
     assert rc == 2
-    assert capsys.readouterr().err.strip().splitlines()[-1] == \
-        "poregas dem: error: --aspect: must be a positive number, got -1.0"
+    assert (
+        capsys.readouterr().err.strip().splitlines()[-1]
+        == "poregas dem: error: --aspect: must be a positive number, got -1.0"
+    )
