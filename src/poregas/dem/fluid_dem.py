@@ -114,7 +114,8 @@ class FluidDEM(FluidDEMRecords, SteppingModel):
         coupled steps, at each remesh and once a domain's storage volume has drifted by :data:`STORAGE_DRIFT`
         (10, the default; 1: every step; 0: no scheduled update, YADE FlowEngine's choice, each update then
         refactorising the matrix, 0.4-0.6 s for 6,100 domains). The lab tests of inflow-outflow, uniaxial and
-        isochoric pressurisation pass with 1 and 10 alike (the consolidation job sets its own, default 1).
+        isochoric pressurisation (default and slow) pass with 1 and 10 alike, and the consolidation tests
+        (default and slow) with 10 in place of the consolidation job's own default, 1.
     volume_floor : float
         Smallest storage volume of a domain, a fraction of the mean pore volume.
     profile_bins : int
