@@ -476,13 +476,12 @@ def gas_wrap_step(conns, shift, invaded_step, n_steps, n_pores):
 
 
 @nb.njit(cache=True, nogil=True)
-def build_graph(n, conns, shift, throat_rank, contact_ptr, contact_pores):
-    """CSR adjacency of the throat graph (both directions, with shifts) and pore -> contact occurrences.
+def throat_adjacency(n, conns, shift, throat_rank):
+    """CSR adjacency of the throat graph, both directions: ``ptr, adj_pore, adj_rank, adj_shift``.
 
-    Counting sort, O(N + Nt + M). Returns ``ptr, adj_pore, adj_rank, adj_shift,
-    occ_ptr, occ_pos, contact_of_pos``; indices are int32 and shifts int8 to
-    halve the memory traffic of the union-find passes (the wrapper checks the
-    ranges).
+    ``adj_rank`` holds the rank (:func:`throat_ranks`) of each entry's throat.
+    Counting sort, O(N + Nt); indices int32 and shifts int8 to halve the
+    memory traffic of the serial passes (the wrapper checks the ranges).
     """
     nt = conns.shape[0]
     ptr = np.zeros(n + 1, np.int64)
@@ -493,7 +492,7 @@ def build_graph(n, conns, shift, throat_rank, contact_ptr, contact_pores):
         ptr[i + 1] += ptr[i]
     fill = ptr[:-1].copy()
     adj_pore = np.empty(2 * nt, np.int32)
-    adj_rank = np.empty(2 * nt, np.int32)  # the throat's rank (throat_ranks) of each entry
+    adj_rank = np.empty(2 * nt, np.int32)
     adj_shift = np.empty((2 * nt, 3), np.int8)
     for t in range(nt):
         a = conns[t, 0]
@@ -512,6 +511,12 @@ def build_graph(n, conns, shift, throat_rank, contact_ptr, contact_pores):
         adj_shift[j, 0] = -shift[t, 0]
         adj_shift[j, 1] = -shift[t, 1]
         adj_shift[j, 2] = -shift[t, 2]
+    return ptr, adj_pore, adj_rank, adj_shift
+
+
+@nb.njit(cache=True, nogil=True)
+def contact_occurrences(n, contact_ptr, contact_pores):
+    """Pore -> contact-occurrence lists: ``occ_ptr, occ_pos, contact_of_pos`` (counting sort, O(N + M), int32)."""
     m = contact_pores.size
     nc = contact_ptr.size - 1
     contact_of_pos = np.empty(m, np.int32)
@@ -529,4 +534,4 @@ def build_graph(n, conns, shift, throat_rank, contact_ptr, contact_pores):
         p = contact_pores[i]
         occ_pos[fill[p]] = i
         fill[p] += 1
-    return ptr, adj_pore, adj_rank, adj_shift, occ_ptr, occ_pos, contact_of_pos
+    return occ_ptr, occ_pos, contact_of_pos

@@ -147,17 +147,23 @@ def _renumbering(net: PoreNetwork) -> tuple[np.ndarray, np.ndarray]:
 
 def _graph(net: PoreNetwork, rank: np.ndarray, throat_rank: np.ndarray) -> dict[str, np.ndarray]:
     """CSR adjacency (with shifts and throat ranks) and pore -> contact-occurrence lists, pores renumbered by
-    ``rank`` (old -> new)."""
-    conns = np.ascontiguousarray(rank[np.asarray(net.throat_conns)])  # int32, as the network's indices
-    shift = _shift3(net.throat_shift, net.dim, np.int32)
-    cptr = np.ascontiguousarray(net.contact_pore_ptr, dtype=np.int64)
-    cpores = np.ascontiguousarray(rank[np.asarray(net.contact_pores)])
-    cshift = _shift3(net.contact_pore_shift, net.dim, np.int8)
-    ptr, adj_pore, adj_rank, adj_shift, occ_ptr, occ_pos, contact_of_pos = K.build_graph(
-        net.n_pores, conns, shift, throat_rank, cptr, cpores)
+    ``rank`` (old -> new); the two are built in two threads."""
+
+    def throats():
+        conns = np.ascontiguousarray(rank[np.asarray(net.throat_conns)])  # int32, as the network's indices
+        return K.throat_adjacency(net.n_pores, conns, _shift3(net.throat_shift, net.dim, np.int32), throat_rank)
+
+    def contacts():
+        cpores = np.ascontiguousarray(rank[np.asarray(net.contact_pores)])
+        cptr = np.ascontiguousarray(net.contact_pore_ptr, dtype=np.int64)
+        return cpores, K.contact_occurrences(net.n_pores, cptr, cpores)
+
+    (ptr, adj_pore, adj_rank, adj_shift), (cpores, (occ_ptr, occ_pos, contact_of_pos)) = map_threads(
+        lambda job: job(), [throats, contacts])
     return {
         "ptr": ptr, "adj_pore": adj_pore, "adj_rank": adj_rank, "adj_shift": adj_shift, "occ_ptr": occ_ptr,
-        "occ_pos": occ_pos, "contact_of_pos": contact_of_pos, "contact_pores": cpores, "contact_shift": cshift,
+        "occ_pos": occ_pos, "contact_of_pos": contact_of_pos, "contact_pores": cpores,
+        "contact_shift": _shift3(net.contact_pore_shift, net.dim, np.int8),
     }
 
 
