@@ -195,12 +195,14 @@ def test_3d_consolidation_of_a_tall_sample_over_the_issue_window(seed):
     # wave period T_v 0.012-0.016). The issue's criterion, the largest |U - U_T| over 0.005 < T_v < 1.5 within 0.10,
     # is NOT met in 3-D at this size: seeds 1-4 give 0.286, 0.223, 0.162, 0.203 (over T_v > 0.05: 0.283, 0.183,
     # 0.081, 0.128), no better than 100 spheres (4.6 layers: 0.155-0.196), so more layers alone do not remove it.
-    # U runs ahead during the load's first wave transit (seeds 3, 4: from 0.05-0.10 at T_v 0.0045 to 0.23-0.31 at
-    # T_v 0.0095-0.014, while the impermeable wall's total stress overshoots to 1.045 of the applied one) and
-    # then closes in on Terzaghi's curve: the mean excess pressure decays over 0.3 < T_v < 1.2 at 0.91-0.94 of
-    # Terzaghi's first-mode rate (seeds 3, 4), so the independent c_v is right to 10 %. What holds on every seed:
-    # the drained end state (U(1.5) - U_T(1.5) +0.040, +0.006, -0.050, -0.008), equilibrium once past the
-    # transit, the mass balance
+    # U gains most of its lead during the load's first wave transit (from 0.05-0.13 at T_v 0.0045 to 0.29-0.39 by
+    # T_v 0.014, the impermeable wall's total stress overshooting to 1.035-1.047 of the applied one) and then
+    # closes in (the late mean excess pressure decays at 1.21, 1.10, 0.91, 0.94 times Terzaghi's first-mode rate).
+    # The sample is not Terzaghi's homogeneous layer: in the dry load step the three slabs of sixteen next to each
+    # wall take 27-58 % (top) and 23-52 % (bottom) of the gauge's settlement, the interior's strain is 0.30-0.53 of
+    # the mean (benchmarks/consolidation_strain_profile.py). What holds on every seed: the drained end state
+    # (U(1.5) - U_T(1.5) +0.040, +0.006, -0.050, -0.008), equilibrium once past the transit (the impermeable
+    # wall's total stress within 0.5 % of the applied over T_v > 0.05), the mass balance
     for k in range(4):
         res = consolidation_job(
             ConsolidationConfig(dim=3, n=300, aspect=4, seed=seed(1 + k), steps=48_000, records=40, grain_steps=10)

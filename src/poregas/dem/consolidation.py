@@ -66,10 +66,10 @@ with the number of grain rows (the issue's 0.10 met at 16 rows); in 3-D it does 
 (4.6 layers). There the skeleton is not homogeneous: in the dry load step the three slabs of sixteen next to
 each wall take 27-58 % (top, with the gauge grains) and 23-52 % (bottom) of the gauge's settlement, the ten
 interior slabs 19-34 % (their strain 0.30-0.53 of the sample's mean: the interior is 2-3 times stiffer than
-``M``), and the larger the top zone's share the larger the seed's error. ``U`` gains its lead during the load's
-first wave transit (``T_v`` 0.005-0.014, the impermeable wall's total stress overshooting to 1.045 of the
-applied) and keeps it; the late mean excess pressure decays at 0.91-0.94 of Terzaghi's first-mode rate, so
-``c_v`` itself is right to 10 %. A fluid stiff enough for Skempton's ``B`` near 1 does not remove it (3-D 100 spheres, seed
+``M``), and the larger the top zone's share the larger the seed's error. ``U`` gains most of its lead during
+the load's first wave transit (from 0.05-0.13 at ``T_v`` 0.0045 to 0.29-0.39 by 0.014, the impermeable wall's
+total stress overshooting to 1.035-1.047 of the applied) and then closes in; the late (``0.3 < T_v < 1.2``) mean
+excess pressure decays at 1.21, 1.10, 0.91, 0.94 times Terzaghi's first-mode rate. A fluid stiff enough for Skempton's ``B`` near 1 does not remove it (3-D 100 spheres, seed
 2: ``K_f`` 2e7, ``B`` 0.82, largest ``|U - U_T|`` 0.196; ``K_f`` 2e8, ``B`` 0.98, 0.153), so it is not the
 compressible fluid's undrained settlement, which ``s_0`` accounts for: just after the first transit
 (``T_v = 0.02``) the deepest slab's excess pressure over the lower wall's total-stress increment is ``B`` to
