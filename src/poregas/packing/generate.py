@@ -350,7 +350,9 @@ def generate_packing(
     2-core machine, one thread (CPU seconds, ``benchmarks/bench_packing.py --scaling 10000 100000``):
     4.9 s for 10,000 equal spheres, 53 s for 100,000 (peak RSS 0.25 GB), 648 s for 1,000,000 (peak RSS
     0.60 GB, porosity 0.3562; CPU per grain grows as N^0.06 from 10^4), 7.9 s and 112 s for 10,000 and
-    100,000 normal (std/mean 0.5; N^0.15). From 20,000 grains the FIRE kernels run on numba's threads
+    100,000 normal (std/mean 0.5; N^0.15; with the early-stage cap and the inertia-weighted jamming test
+    of issue 16's session 8, 100,000 normal 51-54 s against 65-68 s for the code before, side by side,
+    and 1,000,000 normal 615 s CPU on two threads at a load of 6-13, 0.76 GB, porosity 0.3260). From 20,000 grains the FIRE kernels run on numba's threads
     (:mod:`poregas.packing._kernels_fire`), below that serially; the result does not depend on the number
     of threads. The algorithm and the measured speed-ups are described in the
     module docstring.
