@@ -32,6 +32,12 @@ from pathlib import Path
 import numpy as np
 
 
+def neighbours(conns: np.ndarray, p: int) -> np.ndarray:
+    """The pores sharing a throat with pore ``p`` (``conns`` the throats' pore pairs)."""
+    rows = conns[(conns == p).any(axis=1)]
+    return rows[rows != p]
+
+
 def best_of(fn, repeat: int):
     best, out = np.inf, None
     for _ in range(repeat):
@@ -97,26 +103,22 @@ def main() -> None:
     t_trap = min(r[2] for r in runs)
     op_trapped = np.asarray(ip["pore.trapped"], bool)
 
-    # ---- poregas: the trapping core (invasion order + reverse union-find), and the full drain()
-    from poregas.drainage import _kernels as K
-
-    g = Q._graph(net)
+    # ---- poregas: the trapping core (invasion order + reverse union-find, the graph build included), and drain()
     is_src = inlet.copy()
     outlet_flag = outlet & ~is_src
 
     def core():
-        order, c_inv = K.invasion_order(g["ptr"], g["adj_throat"], g["adj_pore"], c, is_src)
-        esc, _ = K.trapping_pass(order, is_src, outlet_flag, g["ptr"], g["adj_pore"], g["adj_shift"], False,
-                                 g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
-                                 g["contact_shift"], net.n_contacts)
-        return order, esc
+        return Q.invade_and_trap(net, is_src, outlet_flag, False)
 
     core()
-    t_core, (order, esc) = best_of(core, args.repeat)
+    t_core, inv = best_of(core, args.repeat)
+    core_trapped = np.zeros(net.n_pores, bool)
+    core_trapped[inv.order[~inv.escapes]] = True
     schedule = np.append(np.arange(np.floor(finite_c.min()), c_top, 0.05), [c_top + 0.75, c_top + 2.0])
     drain(net, inlet="x-", outlet="x+", rings=False, schedule=schedule)
     t_full, res = best_of(lambda: drain(net, inlet="x-", outlet="x+", rings=False, schedule=schedule), args.repeat)
-    t_graph, _ = best_of(lambda: Q._graph(net), args.repeat)
+    if not np.array_equal(core_trapped, res.trapped):
+        raise SystemExit("bench_openpnm: the trapping core and drain() disagree")
 
     ours = res.trapped
     compare = ~inlet
@@ -124,13 +126,14 @@ def main() -> None:
     differ = np.flatnonzero(compare & (ours != op_trapped))
     # pores whose every neighbour is an outlet pore: OpenPNM lets gas reach them through an outlet pore while
     # still counting that outlet pore as the water reservoir; here an invaded outlet pore holds gas
-    behind_outlet = [p for p in differ if np.all(outlet[g["adj_pore"][g["ptr"][p]:g["ptr"][p + 1]]])]
+    conns = np.asarray(net.throat_conns)
+    behind_outlet = [p for p in differ if np.all(outlet[neighbours(conns, p)])]
     print(f"trapped pores: poregas {ours[compare].sum()}, OpenPNM {op_trapped[compare].sum()}, "
           f"identical sets: {same} (differ at {differ.size} pores, {len(behind_outlet)} of them reachable only "
           f"through outlet pores; identical elsewhere: {differ.size == len(behind_outlet)})")
     print(f"OpenPNM 3.{op.__version__.split('.', 1)[1]}: InvasionPercolation.run {t_run:.4f} s + apply_trapping "
           f"{t_trap:.4f} s = {t_run + t_trap:.4f} s (warm, best of {args.repeat})")
-    print(f"poregas: invasion + trapping kernels {t_core:.4f} s (+ graph build {t_graph:.4f} s); full drain() with "
+    print(f"poregas: invasion + trapping (invade_and_trap, graph build included) {t_core:.4f} s; full drain() with "
           f"{schedule.size} steps and all observables {t_full:.4f} s (warm, best of {args.repeat})")
 
 

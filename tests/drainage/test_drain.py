@@ -117,7 +117,7 @@ def test_partial_ring_connects_water_that_throats_alone_would_trap():
     conns = [(1, 2), (1, 2), (0, 3), (0, 1)]
     shift = [(0, 0, 0), (0, 1, 0), (0, 0, 0), (0, 0, 0)]
     c = [9.0, 9.0, 2.0, 8.0]
-    kw = dict(n_pores=4, contact_pores=[[0, 3, 1]])
+    kw = {"n_pores": 4, "contact_pores": [[0, 3, 1]]}
     net = lattice_network(conns, shift, c, **kw)
     with_rings = drain(net, sources=[0], schedule=[1.0, 3.0], rings=True)
     throats_only = drain(net, sources=[0], schedule=[1.0, 3.0], rings=False)
@@ -242,3 +242,22 @@ def test_pores_draining_past_c_irreducible_are_warned_about():
     with pytest.warns(UserWarning, match=r"pores drain up to C = [\d.]+, past c_irreducible = 2"):
         res = drain(net, sources=2, seed=0, dc=0.1, c_irreducible=2.0)
     assert res.sw_irreducible_with_rings >= res.sw_irreducible_pores
+
+
+@pytest.mark.parametrize("periodic", [True, False])
+def test_invade_and_trap_is_the_core_drain_reports(periodic):
+    from poregas.drainage import invade_and_trap
+
+    net = cubic_lattice(5, seed=4, periodic=periodic)
+    kw = {"sources": 2, "seed": 0} if periodic else {"inlet": "x-", "outlet": "x+"}
+    res = drain(net, dc=0.1, **kw)
+    source = np.zeros(net.n_pores, bool)
+    source[res.sources] = True
+    outlet = np.zeros(net.n_pores, bool) if periodic else np.asarray(net.pore_faces["x+"], bool) & ~source
+    inv = invade_and_trap(net, source, outlet, True)
+    assert inv.initial and np.array_equal(np.sort(np.concatenate([inv.order, res.sources])), np.arange(net.n_pores))
+    trapped = np.zeros(net.n_pores, bool)
+    trapped[inv.order[~inv.escapes]] = True
+    assert np.array_equal(trapped, res.trapped)
+    drained = inv.order[inv.escapes]
+    assert np.array_equal(inv.c_inv[drained], res.invasion_curvature[drained])

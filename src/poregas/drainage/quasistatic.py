@@ -25,6 +25,8 @@ from __future__ import annotations
 import numbers
 import warnings
 from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -127,6 +129,53 @@ def _shift3(shift: np.ndarray, dim: int, dtype) -> np.ndarray:
     if dim < 3:
         a = np.concatenate([a, np.zeros((a.shape[0], 3 - dim), dtype)], axis=1)
     return np.ascontiguousarray(a)
+
+
+@dataclass
+class Invasion:
+    """The serial core of :func:`drain`: invasion percolation from the sources, then trapping.
+
+    ``order`` the pores in invasion order (sources excluded), ``c_inv`` each pore's invasion curvature (the
+    running maximum of the throat curvatures popped), ``escapes`` whether ``order[k]``'s water had escaped when
+    it was invaded (else it is trapped), ``initial`` whether the water escapes before any invasion,
+    ``escape_at`` per renumbered pore the position in ``order`` at which its cluster starts to escape
+    (:func:`~poregas.drainage._kernels.connected_until`), ``rank`` the Morton renumbering (old -> new).
+    """
+
+    order: np.ndarray
+    c_inv: np.ndarray
+    escapes: np.ndarray
+    initial: bool
+    escape_at: np.ndarray
+    rank: np.ndarray
+
+
+def invade_and_trap(net: PoreNetwork, is_source: np.ndarray, outlet: np.ndarray, rings: bool,
+                    bar: Any = None) -> Invasion:
+    """Invasion percolation from the ``is_source`` pores and the reverse union-find trapping pass towards the
+    ``outlet`` pores (mask; a periodic network's water escapes by wrapping), with pendular-ring connectivity if
+    ``rings``. The passes run on the pores renumbered along a Morton curve (cache locality); their answers do not
+    depend on the numbering and are mapped back (:mod:`~poregas.drainage.locality`). ``bar`` (a tqdm bar or None)
+    is advanced twice. Cost: O(Nt log Nt) for the throat ranks (two threads beside the renumbering), then
+    O(Nt alpha(N)) serial.
+    """
+    c_crit = np.ascontiguousarray(net.throat_c_crit, dtype=float)
+    (perm, rank), (throat_rank, c_sorted) = map_threads(lambda job: job(), [
+        lambda: _renumbering(net), lambda: K.throat_ranks(c_crit)])
+    g = _graph(net, rank, throat_rank)
+    del throat_rank
+    source_r, outlet_r = is_source[perm], outlet[perm]
+    if bar is not None:
+        bar.update()
+    order_r, c_inv = K.invasion_order(g["ptr"], g["adj_rank"], g["adj_pore"], c_sorted, source_r)
+    del c_sorted
+    if bar is not None:
+        bar.update()
+    ring_args = (bool(rings), g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
+                 g["contact_shift"], net.n_contacts)
+    escapes, initial, escape_at = K.trapping_pass(order_r, source_r, outlet_r, g["ptr"], g["adj_pore"],
+                                                  g["adj_shift"], *ring_args)
+    return Invasion(perm[order_r], c_inv[rank], escapes, bool(initial), escape_at, rank)
 
 
 def _renumbering(net: PoreNetwork) -> tuple[np.ndarray, np.ndarray]:
@@ -428,25 +477,11 @@ def drain(net: PoreNetwork, *, sources: int | Sequence[int] | np.ndarray | None 
                 raise ValueError("drain: every outlet pore is a source; no water can escape")
         is_source = np.zeros(n, bool)
         is_source[src] = True
-        # the serial passes run on pores renumbered along a Morton curve (cache locality); their
-        # answers do not depend on the numbering and are mapped back (locality module)
         c_crit = np.ascontiguousarray(net.throat_c_crit, dtype=float)
-        (perm, rank), (throat_rank, c_sorted) = map_threads(lambda job: job(), [
-            lambda: _renumbering(net), lambda: K.throat_ranks(c_crit)])
-        g = _graph(net, rank, throat_rank)
-        del throat_rank
-        source_r, outlet_r = is_source[perm], outlet_mask[perm]
-        bar.update()
-        order_r, c_inv = K.invasion_order(g["ptr"], g["adj_rank"], g["adj_pore"], c_sorted, source_r)
-        del c_sorted
-        c_inv = c_inv[rank]
-        bar.update()
-        ring_args = (bool(rings), g["occ_ptr"], g["occ_pos"], g["contact_of_pos"], g["contact_pores"],
-                     g["contact_shift"], net.n_contacts)
-        escapes, initial, escape_at = K.trapping_pass(order_r, source_r, outlet_r, g["ptr"], g["adj_pore"],
-                                                      g["adj_shift"], *ring_args)
-        order = perm[order_r]
-        del order_r, g, ring_args
+        core = invade_and_trap(net, is_source, outlet_mask, rings, bar)
+        order, c_inv, escapes, escape_at, rank = core.order, core.c_inv, core.escapes, core.escape_at, core.rank
+        initial = core.initial
+        del core
         if not initial:
             what = "wraps around the periodic cell" if net.periodic else f"reaches the outlet face {outlet!r}"
             raise ValueError(f"drain: no wetting cluster {what}: water can never escape, nothing can drain")
