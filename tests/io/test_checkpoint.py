@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from poregas.io.checkpoint import CheckpointMismatch, Checkpointer, canonical_json, run_identity
+from poregas.io.checkpoint import Checkpointer, CheckpointMismatch, canonical_json, run_identity
 
 PARAMS = {"dx": 0.05, "cycle": "both", "kappa_max": None, "faces": ["x-", "x+"], "nested": {"n": 3, "b": True}}
 

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from poregas.io import files as io_files
-from poregas.io.vtk import VTKSeries, read_pvd, read_vtp, write_vtp
+from poregas.io.vtk import read_pvd, read_vtp, write_vtp
+from poregas.io.vtk_series import VTKSeries
 
 
 def _grains(n=6, m=4, dim=3):
@@ -80,7 +81,7 @@ def test_vtp_round_trips_points_lines_and_arrays_of_every_dtype_exactly(tmp_path
 
 
 def test_2d_disks_get_z_zero_and_2d_vectors_a_zero_z_component(tmp_path):
-    x, r, v, lines, fn, fs = _grains(dim=2)
+    x, r, v, lines, _fn, fs = _grains(dim=2)
     omega = np.linspace(-1.0, 1.0, 6)  # 2D angular velocity: a scalar per disk
     d = read_vtp(write_vtp(tmp_path / "d.vtp", x, radius=r, point_data={"velocity": v, "omega": omega},
                            lines=lines, cell_data={"shear_force": fs}))

@@ -131,7 +131,7 @@ def write(result: TriaxialResult, out: str | Path) -> dict:
                 out / "deviator.png")
     save_figure(volumetric_figure(result.curve, title=title, peak=summary), out / "volumetric.png")
     if result.frames:
-        from ..io.vtk import VTKSeries
+        from ..io.vtk_series import VTKSeries
 
         series = VTKSeries(out / "vtk", "grains")
         for fr in result.frames:

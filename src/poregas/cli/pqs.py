@@ -141,7 +141,8 @@ def _check_options(args: argparse.Namespace) -> None:
 
 
 def _write_snapshots(out: Path, geo, res, write_vtk: bool) -> list[str]:
-    from ..io.vtk import VTKSeries, write_vti
+    from ..io.vtk import write_vti
+    from ..io.vtk_series import VTKSeries
 
     snap_dir = out / "snapshots"
     series = VTKSeries(snap_dir, "phi", kind="vti")  # the .vti snapshots as a time series (time: the step)

@@ -277,7 +277,7 @@ class FluidFrames:
     """
 
     def __init__(self, folder: str | Path, prefix: str = "") -> None:
-        from ..io.vtk import VTKSeries
+        from ..io.vtk_series import VTKSeries
 
         self.folder = Path(folder)
         self.domains = VTKSeries(self.folder, f"{prefix}domains", kind="vtu")

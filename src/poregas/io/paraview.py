@@ -49,7 +49,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .vtk import VTKSeries, write_vtu
+from .vtk import write_vtu
+from .vtk_series import VTKSeries
 
 if TYPE_CHECKING:
     from ..drainage.result import DrainageResult
