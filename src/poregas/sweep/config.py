@@ -186,7 +186,7 @@ def sweep_config(table: dict, *, source: str = "<sweep>", base: str | Path = "."
     >>> sweep_config({"sweep": {"command": "pack", "grid": {"nn": [100]}}})
     Traceback (most recent call last):
     ...
-    poregas.sweep.config.SweepConfigError: <sweep>: [sweep.grid] 'nn' is not an option of poregas pack (options: basis, dim, distribution, fractions, friction, mean-radius, method, n, porosity, radii, seed, sorting, std, table)
+    poregas.sweep.config.SweepConfigError: <sweep>: [sweep.grid] 'nn' is not an option of poregas pack (options: aspect, basis, dim, distribution, fractions, friction, mean-radius, method, n, porosity, radii, seed, sorting, std, table)
     """
     from ..io.checkpoint import run_identity
 
