@@ -37,6 +37,11 @@ def test_terzaghi_isochrones_meet_the_half_space_solution_and_the_degree():
         assert np.mean(terzaghi_excess_pressure(zz, tv)) == pytest.approx(1 - terzaghi_degree(tv)[0], abs=1e-7)
 
 
+#: A small command run for the contract tests (30 disks, 400 steps, 4 records): files and options, not physics.
+SMALL_RUN = ["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "400", "--records", "4", "--grain-steps", "10",
+             "--damping", "0.7"]
+
+
 def _late_error(table: dict, after: float = 0.05) -> float:
     """Largest |U - U_Terzaghi| over ``after < T_v < 1.5``."""
     window = (table["time_factor"] > after) & (table["time_factor"] < 1.5)
@@ -119,28 +124,7 @@ def test_consolidation_of_16_grain_rows_meets_the_issue_window(seed):
 
 def test_consolidation_command_writes_the_contract_files(tmp_path):
     out = tmp_path / "c"
-    rc = main(
-        [
-            "dem",
-            "consolidation",
-            "--dim",
-            "2",
-            "--n",
-            "30",
-            "--steps",
-            "400",
-            "--records",
-            "4",
-            "--grain-steps",
-            "10",
-            "--damping",
-            "0.7",
-            "--out",
-            str(out),
-            "--quiet",
-            "--vtk",
-        ]
-    )
+    rc = main([*SMALL_RUN, "--out", str(out), "--quiet", "--vtk"])
     assert rc in (0, None)
     for name in ("consolidation.csv", "summary.json", "consolidation.png", "vtk/domains.pvd", "vtk/grains.pvd"):
         assert (out / name).is_file(), name
@@ -219,29 +203,7 @@ def test_3d_consolidation_of_a_tall_sample_over_the_issue_window(seed):
 
 def test_consolidation_command_takes_frozen_throats_and_refuses_a_negative_interval(tmp_path, capsys):
     out = tmp_path / "c"
-    rc = main(
-        [
-            "dem",
-            "consolidation",
-            "--dim",
-            "2",
-            "--n",
-            "30",
-            "--steps",
-            "400",
-            "--records",
-            "4",
-            "--grain-steps",
-            "10",
-            "--damping",
-            "0.7",
-            "--throat-update-every",
-            "0",
-            "--out",
-            str(out),
-            "--quiet",
-        ]
-    )
+    rc = main([*SMALL_RUN, "--throat-update-every", "0", "--out", str(out), "--quiet"])
     assert rc in (0, None)
     s = json.loads((out / "summary.json").read_text())
     assert s["config"]["throat_update_every"] == 0 and abs(s["mass_balance_error"]) < 1e-8
