@@ -10,7 +10,7 @@ drainage (13c), the C-Sw curves (Fig. 14), and writes VTK files for ParaView.
     python examples/pqs_finney75.py [--out DIR] [--quick] [--kappa-max C]
 
 The full run has 136 steps (drainage C 1.5 -> 8, imbibition back to C 1):
-percolation at C = 2.9 (370 s CPU on 2 threads to there), Sw 0.12 at the end
+percolation at C = 2.9 (180 s wall, 314 s CPU on 2 idle cores to there), Sw 0.12 at the end
 of drainage and 0.83 back at C = 1 (an earlier session's whole run, about 45
 minutes quiet); on the current code 55 steps, to C = 6.9, took 1,749 s CPU and
 50 minutes wall on 2 cores at a load of 9 -> 4 (benchmarks/README.md). ``--quick`` is a smoke run of the pipeline:
