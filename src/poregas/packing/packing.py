@@ -356,9 +356,13 @@ class Packing:
 
     @property
     def max_overlap(self) -> float:
-        """Largest pairwise overlap as a fraction of the mean radius (0 if none)."""
-        _, sep = self.pairs_within(0.0)
-        return float(max(0.0, -sep.min()) / self.mean_radius) if sep.size else 0.0
+        """Largest pairwise overlap as a fraction of the mean radius (0 if none).
+
+        From :meth:`overlapping_pairs` (radius-binned KD-trees, cached): O(N log N) time and O(N) memory for
+        any size distribution.
+        """
+        _, overlap = self.overlapping_pairs()
+        return float(overlap.max() / self.mean_radius) if overlap.size else 0.0
 
     # -- derived packs -----------------------------------------------------
     def translated(self, shift: np.ndarray) -> Packing:
