@@ -55,3 +55,15 @@ def test_bad_files_are_refused_with_the_line_named(tmp_path, text, msg):
 def test_missing_file_is_named(tmp_path):
     with pytest.raises(PackingFileError, match="no such file"):
         read_packing(tmp_path / "nope.xyzr")
+
+
+def test_packing_rows_are_savetxt_bytes():
+    import io as _io
+
+    from poregas.packing.io import _rows_text
+
+    rng = np.random.default_rng(3)
+    data = np.concatenate([rng.random((250, 4)) * 10.0 ** rng.integers(-20, 20, (250, 1)), -rng.random((7, 4))])
+    want = _io.StringIO()
+    np.savetxt(want, data, fmt="%.17g")
+    assert _rows_text(data, rows_per_chunk=100) == want.getvalue()

@@ -117,3 +117,28 @@ def test_a_sub_box_of_a_mixed_box_must_lie_inside_the_centres_along_its_wall_axe
         pack.check_sub_box((-3, 9, 1, 9, 1, 9), "sub_box")  # inside the bounding box, outside the disk
     with pytest.raises(ValueError, match=r"periodic along x only \(walls along y, z\) needs --sub-box"):
         pack.check_sub_box(None, "--sub-box")
+
+
+@pytest.mark.parametrize("distribution, std, dim", [("normal", 0.5, 3), ("lognormal", 0.3, 3), ("mono", None, 2)])
+def test_overlaps_from_the_cell_list_are_the_kd_trees_answer_bit_for_bit(distribution, std, dim, seed):
+    from poregas.packing import generate_packing
+
+    pack = generate_packing(400, distribution=distribution, std=std, dim=dim, seed=seed(5))
+    grown = Packing(pack.centers, pack.radii * 1.02, pack.box)  # thousands of overlaps, many across the faces
+    pairs, overlap = grown.overlapping_pairs()
+    kd = grown._kd_candidates()
+    d = grown.box.minimum_image(grown.centers[kd[:, 1]] - grown.centers[kd[:, 0]])
+    ov = grown.radii[kd[:, 0]] + grown.radii[kd[:, 1]] - np.linalg.norm(d, axis=1)
+    keep = ov > 0
+    kd, ov = kd[keep], ov[keep]
+    order = np.lexsort((kd[:, 1], kd[:, 0]))
+    assert len(pairs) > pack.n and np.array_equal(pairs, kd[order]) and np.array_equal(overlap, ov[order])
+    assert grown._cell_list_candidates() is not None
+
+
+def test_a_periodic_box_too_small_for_the_cell_list_takes_the_kd_trees():
+    box = Box([4.0, 4.0, 4.0], periodic=True)
+    pack = Packing([[0.5, 1.0, 1.0], [3.0, 1.0, 1.0], [2.0, 3.0, 3.0]], [1.1, 1.0, 0.2], box)
+    assert pack._cell_list_candidates() is None
+    pairs, overlap = pack.overlapping_pairs()
+    assert pairs.tolist() == [[0, 1]] and overlap == pytest.approx([0.6], abs=1e-12)

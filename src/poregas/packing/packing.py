@@ -8,6 +8,7 @@ from functools import cached_property
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
+from . import _kernels as K
 from .box import Box, format_bounds, format_option
 from .stats import trask_sorting
 
@@ -270,16 +271,63 @@ class Packing:
 
         Notes
         -----
-        Grains are binned by radius (factors of 2) and each pair of bins is
-        searched with a KD-tree at the reach of its largest radii, so a wide size
-        distribution does not make every grain a candidate neighbour of every
-        other within twice the largest radius. Cost O(N log N); computed once per
-        pack and cached.
+        The candidates come from the packer's cell list
+        (:func:`poregas.packing._kernels.build_pairs`, cells of two mean radii,
+        each pair found from its larger grain, so a wide size distribution
+        costs O(sum r_i^d)) at a skin of ``1e-12`` of the largest diameter;
+        the overlap of each is then measured as below, so the answer does not
+        depend on how candidates are found. A periodic box too small for the
+        cell list (the two largest radii reaching half a periodic length)
+        takes KD-trees per radius class instead. O(N) time and memory for a
+        dense pack (10^6 grains of std/mean 0.5: about 1.5 s); computed once
+        per pack and cached.
         """
         return self._overlaps
 
     @cached_property
     def _overlaps(self) -> tuple[np.ndarray, np.ndarray]:
+        pairs = self._cell_list_candidates()
+        if pairs is None:
+            pairs = self._kd_candidates()
+        if pairs.size == 0:
+            return np.zeros((0, 2), dtype=np.int64), np.zeros(0)
+        d = self.box.minimum_image(self.centers[pairs[:, 1]] - self.centers[pairs[:, 0]])
+        overlap = self.radii[pairs[:, 0]] + self.radii[pairs[:, 1]] - np.linalg.norm(d, axis=1)
+        keep = overlap > 0
+        pairs, overlap = pairs[keep], overlap[keep]
+        order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+        return pairs[order], overlap[order]
+
+    def _cell_list_candidates(self) -> np.ndarray | None:
+        """Pairs closer than ``ri + rj`` plus a round-off skin, ``i < j``, by the cell list; None where it
+        does not apply (the two largest radii plus the skin reach half a periodic length). O(N) for a dense
+        pack."""
+        r = self.radii
+        skin = 2e-12 * float(r.max())
+        per = self.box.periodic
+        if r.size >= 2 and per.any():
+            if float(np.sort(r)[-2:].sum()) + skin >= 0.5 * float(self.box.lengths[per].min()):
+                return None
+        lengths, periodic, origin = self.box.kernel_form()
+        if not per.all():  # wall axes: the cell grid spans the centres (no wrap, plain separations there)
+            lo = np.minimum(origin, self.centers.min(axis=0))
+            hi = np.maximum(origin + lengths, self.centers.max(axis=0))
+            origin = np.where(per, origin, lo)
+            lengths = np.where(per, lengths, np.maximum(hi - lo, float(r.max())))
+        pi = np.empty(2 * r.size + 64, np.int64)
+        pj = np.empty_like(pi)
+        while True:
+            m = K.build_pairs(self.centers, r, skin, lengths, periodic, origin, pi, pj)
+            if m < 0:  # unreachable: centres are finite and the wall axes span them
+                raise RuntimeError(f"packing: the cell list refused grain {-1 - m}")
+            if m <= pi.size:
+                break
+            pi, pj = np.empty(int(m * 1.25) + 64, np.int64), np.empty(int(m * 1.25) + 64, np.int64)
+        return np.sort(np.column_stack([pi[:m], pj[:m]]), axis=1)
+
+    def _kd_candidates(self) -> np.ndarray:
+        """Pairs within reach of their radius classes' largest radii (factors of 2), ``i < j``, by KD-trees.
+        O(N log N)."""
         r_max = float(self.radii.max())
         pts, boxsize = self._kd_frame(self.centers, 2.0 * r_max)
         level = np.minimum(np.floor(np.log2(r_max / self.radii)), 30).astype(np.int64)
@@ -298,14 +346,8 @@ class Packing:
                     found.append(np.column_stack([groups[a][m["i"]], groups[b][m["j"]]]) if m.size else None)
         found = [f for f in found if f is not None]
         if not found:
-            return np.zeros((0, 2), dtype=np.int64), np.zeros(0)
-        pairs = np.sort(np.concatenate(found).astype(np.int64), axis=1)
-        d = self.box.minimum_image(self.centers[pairs[:, 1]] - self.centers[pairs[:, 0]])
-        overlap = self.radii[pairs[:, 0]] + self.radii[pairs[:, 1]] - np.linalg.norm(d, axis=1)
-        keep = overlap > 0
-        pairs, overlap = pairs[keep], overlap[keep]
-        order = np.lexsort((pairs[:, 1], pairs[:, 0]))
-        return pairs[order], overlap[order]
+            return np.zeros((0, 2), dtype=np.int64)
+        return np.sort(np.concatenate(found).astype(np.int64), axis=1)
 
     def excess_overlaps(self, tolerance: float = OVERLAP_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
         """Pairs overlapping by more than ``tolerance`` times the smaller radius, worst first.
@@ -358,8 +400,8 @@ class Packing:
     def max_overlap(self) -> float:
         """Largest pairwise overlap as a fraction of the mean radius (0 if none).
 
-        From :meth:`overlapping_pairs` (radius-binned KD-trees, cached): O(N log N) time and O(N) memory for
-        any size distribution.
+        From :meth:`overlapping_pairs` (the packer's cell list, cached): O(N) time and memory for a dense pack
+        of any size distribution.
         """
         _, overlap = self.overlapping_pairs()
         return float(overlap.max() / self.mean_radius) if overlap.size else 0.0
