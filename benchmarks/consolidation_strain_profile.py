@@ -37,7 +37,7 @@ def strain_profile(config: ConsolidationConfig, bins: int, edge: int) -> dict:
     """
     grains, dt = consolidated_sample(config, consolidation_packing(config))
     x0, _, box0 = grains
-    modulus, _, (x1, _, box1), ids = constrained_modulus(config, grains, dt)
+    modulus, _, (x1, _, box1), ids, _ = constrained_modulus(config, grains, dt)
     ax = x0.shape[1] - 1
     z0 = x0[:, ax] - box0.origin[ax]
     down = z0 - (x1[:, ax] - box1.origin[ax])

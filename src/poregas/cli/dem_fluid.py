@@ -91,6 +91,10 @@ def add_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--aspect", type=num, default=None,
                    help="consolidation: height (loaded axis) over width of the generated pack (1: a cube; e.g. 4: "
                         "many grain layers for few grains)")
+    g.add_argument("--gauge", type=num, default=None,
+                   help="consolidation: interior strain gauge between the grain layers at GAUGE and 1 - GAUGE of "
+                        "the height, with its own M, k and Terzaghi's sub-layer series (0: none, the default; "
+                        "< 0.5); --duration and --steps then count its T_v")
     from . import dem_inflow
 
     dem_inflow.add_options(g)

@@ -87,6 +87,7 @@ import numpy as np
 
 from ..packing.box import Box
 from ..packing.job import _int_at_least
+from .consolidation_gauge import gauge_layers, gauge_length, gauge_properties, terzaghi_gauge_degree
 from .control import Control
 from .fluid_dem import FluidDEM, FluidStep
 from .fluid_lab import (
@@ -176,6 +177,11 @@ class ConsolidationConfig(LabConfig):
     profile_bins : int
         Slabs of the width-averaged excess-pressure isochrones recorded with every record
         (:attr:`ConsolidationResult.isochrones`; 0: none).
+    gauge : float
+        Interior strain gauge (:mod:`poregas.dem.consolidation_gauge`): the grain layers at heights ``gauge`` and
+        ``1 - gauge`` of the wall spacing (0: none; ``0 < gauge < 0.5``); the summary's and table's ``gauge_``
+        fields hold its ``U_g`` against Terzaghi's sub-layer series with its own ``c_v``, and ``duration`` and
+        ``steps`` then count in the gauge's ``T_v``. Not with ``checkpoint_dir`` resumed mid-run.
     aspect : float
         Height (loaded axis) over the lateral width of the generated periodic pack (> 0; 1: a cube): a tall
         sample has many grain layers for few grains (:func:`~poregas.packing.generate_packing`'s ``aspect``).
@@ -204,6 +210,7 @@ class ConsolidationConfig(LabConfig):
     throat_update_every: int = 1
     pressure_update: str = "implicit"
     profile_bins: int = 0
+    gauge: float = 0.0
     aspect: float = 1.0
     young: float = 1e8
     density: float = 2650.0
@@ -225,6 +232,10 @@ class ConsolidationConfig(LabConfig):
             "steps",
             _int_at_least("steps", self.steps, self.records * self.grain_steps, " (a fluid step per record at least)"),
         )
+        if not 0 <= self.gauge < 0.5:
+            raise ValueError(
+                f"--gauge: must be 0 (none) or between 0 and 0.5 (a fraction of the height), got {self.gauge!r}"
+            )
         if self.aspect != 1 and self.packing is not None:
             raise ValueError(f"--aspect: shapes a generated pack; --packing {self.packing} keeps its own box")
 
@@ -321,7 +332,9 @@ def level(x: np.ndarray, ids: np.ndarray, box) -> float:
     return float(x[ids, ax].mean() - box.origin[ax])
 
 
-def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -> tuple[float, int, tuple, np.ndarray]:
+def constrained_modulus(
+    config: ConsolidationConfig, grains: tuple, dt: float
+) -> tuple[float, int, tuple, np.ndarray, dict | None]:
     """Drained constrained modulus ``M = load / strain`` of the dry sample under the test's load step.
 
     A fresh simulation of the sample first comes to rest at ``confining`` (it re-settles a little: the
@@ -329,8 +342,10 @@ def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -
     is that of the layer below the grains touching the upper wall (their mean height above the lower wall,
     :func:`level`), as the coupled run's settlement: the upper wall's own contacts, in the drained layer,
     take 10-20 % of the wall's settlement at 100 disks. Returns ``(M, records of 200 steps the first rest
-    took, (x, r, box) at the end, those grains)``, the coupled run repeating that first rest drained so it
-    starts from the same state.
+    took, (x, r, box) at the end, those grains, gauge)``, the coupled run repeating that first rest drained so it
+    starts from the same state; ``gauge`` (with ``config.gauge``, else None): the gauge's ``layers``
+    (:func:`~poregas.dem.consolidation_gauge.gauge_layers` at the rest), ``modulus`` ``M_g`` and the layers'
+    heights above the lower wall ``before`` and ``after`` the step.
     """
     x, r, box = grains
     ax = box.dim - 1
@@ -340,25 +355,48 @@ def constrained_modulus(config: ConsolidationConfig, grains: tuple, dt: float) -
     s = sim.state
     ids = top_grains(s.x, r, s)
     h0 = level(s.x, ids, s)
+    layers = gauge_layers(s.x, r, s, config.gauge) if config.gauge else None
+    before = None if layers is None else _layer_heights(s.x, layers, s)
     rest = len(s.rows)
     target = config.confining + config.load
     consolidate(sim, Control(wall_stress={top: target}), {f"wall_stress_{top}": target})
     s = sim.state
     loaded = (s.x.copy(), r, Box(s.lengths.copy(), periodic=box.periodic.copy(), origin=s.origin.copy()))
-    return float(config.load / ((h0 - level(s.x, ids, s)) / h0)), rest, loaded, ids
+    gauge = None
+    if layers is not None:
+        after = _layer_heights(s.x, layers, s)
+        strain = 1.0 - (after[1] - after[0]) / (before[1] - before[0])
+        gauge = {"layers": layers, "modulus": float(config.load / strain), "before": before, "after": after}
+    return float(config.load / ((h0 - level(s.x, ids, s)) / h0)), rest, loaded, ids, gauge
 
 
-def sample_permeability(config: ConsolidationConfig, grains: tuple) -> tuple[float, float, float]:
-    """``(k, porosity, H_dr)`` of the walled sample: one steady solve between its walls, both drained."""
+def _layer_heights(x: np.ndarray, layers: tuple[np.ndarray, np.ndarray], box) -> tuple[float, float]:
+    """Mean heights above the lower wall of the gauge's two layers. O(len(layers))."""
+    return level(x, layers[0], box), level(x, layers[1], box)
+
+
+def sample_permeability(
+    config: ConsolidationConfig, grains: tuple, bounds: tuple[float, float] | None = None
+) -> tuple[float, float, float, tuple[float, float] | None]:
+    """``(k, porosity, H_dr, gauge)`` of the walled sample: one steady solve between its walls, both drained;
+    ``gauge``: ``(k_g, n_g)`` of the slab between ``bounds`` (heights above the lower wall,
+    :func:`~poregas.dem.consolidation_gauge.gauge_properties`) from the same solve, or None without ``bounds``."""
     x, r, box = grains
     ax = box.dim - 1
     fluid = lab_fluid(config, float(r.mean()), viscosity=None)  # k does not depend on the viscosity
     mesh = build_fluid_mesh(x, r, box)
     xa, ra = mesh.points(x, r, box.lengths, box.origin)
     geo = fluid_geometry(mesh, xa, box.lengths, ra, fluid)
-    k = permeability(mesh, geo, box.lengths, fluid)["permeability"]  # independent of the viscosity
+    solve = permeability(mesh, geo, box.lengths, fluid)
     top = mesh.face_domains[f"{AXES[ax]}+"]
-    return k, float(geo.volume.sum() / np.prod(box.lengths)), float(geo.centroid[top, ax].mean() - box.origin[ax])
+    height = geo.centroid[:, ax] - box.origin[ax]
+    gauge = None if bounds is None else gauge_properties(solve, height, geo.volume, bounds, fluid.viscosity)
+    return (
+        solve["permeability"],
+        float(geo.volume.sum() / np.prod(box.lengths)),
+        float(height[top].mean()),
+        gauge,
+    )
 
 
 def _record_steps(total: int, records: int, first_fraction: float) -> list[int]:
@@ -390,19 +428,24 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     dt_dem = min(dt, 0.9 * probe_model.dt_fluid_limit)
     # the fluid forces are held over a fluid step: it must stay within the fluid springs' limit too
     grain_steps = max(1, min(config.grain_steps, int(0.9 * probe_model.dt_fluid_limit // dt_dem)))
-    modulus, rest, loaded, ids = constrained_modulus(config, grains, dt_dem)
+    modulus, rest, loaded, ids, gauge = constrained_modulus(config, grains, dt_dem)
     # the step's permeability: the geometric mean of the dry sample's before and after the step (compaction
     # closes the throats: 27 % less after a step of half the confining stress at 100 disks)
-    k0, porosity, h_dr = sample_permeability(config, grains)
-    k1 = sample_permeability(config, loaded)[0]
+    k0, porosity, h_dr, g0 = sample_permeability(config, grains, None if gauge is None else gauge["before"])
+    k1, _, _, g1 = sample_permeability(config, loaded, None if gauge is None else gauge["after"])
     k = math.sqrt(k0 * k1)
     storage = 1.0 / modulus + porosity / config.bulk_modulus
+    if gauge is not None:
+        gauge.update(permeability=math.sqrt(g0[0] * g1[0]), porosity=g0[1])
+        gauge["storage"] = 1.0 / gauge["modulus"] + gauge["porosity"] / config.bulk_modulus
+    # the run's T_v: the gauge's with a gauge, else the sample's
+    k_run, storage_run = (k, storage) if gauge is None else (gauge["permeability"], gauge["storage"])
     if config.viscosity is None:
-        viscosity = k * config.steps * dt_dem / (config.duration * h_dr**2 * storage)
+        viscosity = k_run * config.steps * dt_dem / (config.duration * h_dr**2 * storage_run)
     else:
         viscosity = config.viscosity
     cv = k / (viscosity * storage)
-    t_end = config.duration * h_dr**2 / cv
+    t_end = config.duration * h_dr**2 * viscosity * storage_run / k_run
     coupled = max(config.records, round(t_end / (dt_dem * grain_steps)))
     if coupled * grain_steps > 10**8:
         raise ValueError(
@@ -432,9 +475,17 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     per = _record_steps(coupled, config.records, 1e-3 / config.duration)
     values += [FluidStep(Control(wall_stress={f"{a}+": target}), coupled_steps=n) for n in per]
     frames = None if config.vtk_dir is None else FluidFrames(config.vtk_dir)
+    lengths = []  # the gauge's length at the records from the step's start on
     for _ in model.iterate(ValueSchedule(values), checkpoint=config.checkpoint_dir):
         if frames is not None and len(model.state.rows) >= rest:
             frames.add(model)
+        if gauge is not None and len(model.state.rows) >= rest:
+            lengths.append(gauge_length(model.dem.state.x, gauge["layers"], ax))
+    if gauge is not None and len(lengths) != len(model.state.rows) - rest + 1:
+        raise ValueError(
+            f"--gauge: the run resumed from {config.checkpoint_dir} after the step began: its gauge records are "
+            "lost; rerun it from the start (remove the checkpoint)"
+        )
     res = model.conclude()
     rows = model.state.rows  # every row, those of a resumed run's earlier part too
     start = rows[rest - 1]
@@ -494,7 +545,51 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
             "config": config_record(config),
         }
     )
+    if gauge is not None:
+        _gauge_fields(table, info, gauge, np.array(lengths), config, viscosity, h_dr)
     return ConsolidationResult(table=table, info=info, isochrones=_isochrones(rows, tv, config, start, h_dr))
+
+
+def _gauge_fields(
+    table: dict,
+    info: dict,
+    gauge: dict,
+    lengths: np.ndarray,
+    config: ConsolidationConfig,
+    viscosity: float,
+    h_dr: float,
+) -> None:
+    """Add the interior gauge's columns (``gauge_strain, gauge_degree, gauge_time_factor, gauge_terzaghi``) and
+    summary fields (``gauge_*``) to ``table`` and ``info`` in place (:mod:`~poregas.dem.consolidation_gauge`).
+    ``lengths``: the gauge's length at the step's start and at every record after it; the depths from the layers'
+    heights at the dry rest (the coupled run's start repeats it). O(records terms)."""
+    strain = 1.0 - lengths[1:] / lengths[0]
+    m_g, n_g = gauge["modulus"], gauge["porosity"]
+    e0 = config.load / (m_g + config.bulk_modulus / n_g)
+    e_inf = config.load / m_g
+    u = (strain - e0) / (e_inf - e0)
+    cv = gauge["permeability"] / (viscosity * gauge["storage"])
+    tv = cv * table["time"] / h_dr**2
+    lo, hi = gauge["before"]
+    z1, z2 = (float(np.clip((h_dr - h) / h_dr, 0.0, 1.0)) for h in (hi, lo))
+    u_t = terzaghi_gauge_degree(tv, z1, z2)
+    window = (tv > 0.005) & (tv < 1.5)
+    table.update(gauge_strain=strain, gauge_degree=u, gauge_time_factor=tv, gauge_terzaghi=u_t)
+    info.update(
+        {
+            "gauge": config.gauge,
+            "gauge_grains": [len(ids) for ids in gauge["layers"]],
+            "gauge_length": float(lengths[0]),
+            "gauge_depth": [z1, z2],
+            "gauge_modulus": m_g,
+            "gauge_permeability": gauge["permeability"],
+            "gauge_porosity": n_g,
+            "gauge_cv": cv,
+            "gauge_strain_undrained": e0,
+            "gauge_strain_final": e_inf,
+            "gauge_max_u_error": float(np.max(np.abs(u - u_t)[window])) if window.any() else None,
+        }
+    )
 
 
 def _isochrones(
