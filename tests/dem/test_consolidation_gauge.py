@@ -59,8 +59,8 @@ def test_consolidation_refuses_a_bad_gauge_naming_it(tmp_path, capsys):
 
 def test_consolidation_command_writes_the_gauge_fields(tmp_path):
     out = tmp_path / "c"
-    rc = main(["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "400", "--records", "4",
-               "--grain-steps", "10", "--damping", "0.7", "--gauge", "0.25", "--out", str(out), "--quiet"])
+    run = "dem consolidation --dim 2 --n 30 --steps 400 --records 4 --grain-steps 10 --damping 0.7 --gauge 0.25"
+    rc = main([*run.split(), "--out", str(out), "--quiet"])
     assert rc in (0, None)
     s = json.loads((out / "summary.json").read_text())
     assert s["gauge"] == 0.25 and s["gauge_modulus"] > 0 and s["gauge_permeability"] > 0
