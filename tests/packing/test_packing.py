@@ -17,7 +17,7 @@ def test_simple_cubic_lattice_has_the_exact_porosity():
 
 def test_touching_lattice_has_no_overlap_and_six_contacts_per_grain():
     pack = _cubic_lattice()
-    pairs, sep = pack.pairs_within(1e-9)
+    pairs, _sep = pack.pairs_within(1e-9)
     assert pack.max_overlap == pytest.approx(0.0, abs=1e-12)
     assert len(pairs) == 3 * pack.n  # 6 contacts per grain, each pair once
 
@@ -73,8 +73,16 @@ def _brute_pairs(pack, gap):
     return {(int(a), int(b)): float(sep[a, b]) for a, b in zip(i, j)}
 
 
-@pytest.mark.parametrize("dim, periodic", [(3, [True, False, True]), (3, [False, True, False]), (2, [False, True]),
-                                           (3, [True, True, True]), (2, [False, False])])
+@pytest.mark.parametrize(
+    "dim, periodic",
+    [
+        (3, [True, False, True]),
+        (3, [False, True, False]),
+        (2, [False, True]),
+        (3, [True, True, True]),
+        (2, [False, False]),
+    ],
+)
 def test_pairs_and_overlaps_of_a_mixed_box_equal_a_brute_force_search(dim, periodic, seed):
     rng = np.random.default_rng(seed(31))
     box = Box([6.0, 5.0, 7.0][:dim], periodic=periodic, origin=[-1.0, 2.0, 0.5][:dim])
@@ -112,8 +120,11 @@ def test_a_sub_box_of_a_mixed_box_must_lie_inside_the_centres_along_its_wall_axe
     pack = Packing(np.column_stack([x, disk]), np.full(len(disk), 0.1), box)
     ok = pack.check_sub_box((-3, 9, 3, 7, 3, 7), "sub_box")  # x may reach beyond the cell: copies fill it
     assert ok.tolist() == [[-3, 9], [3, 7], [3, 7]]
-    with pytest.raises(ValueError, match=r"corner \(-3, 1, 1\) lies .* outside the grain centres' extent along the "
-                                         r"wall axes y, z"):
+    with pytest.raises(
+        ValueError,
+        match=r"corner \(-3, 1, 1\) lies .* outside the grain centres' extent along the "
+        r"wall axes y, z",
+    ):
         pack.check_sub_box((-3, 9, 1, 9, 1, 9), "sub_box")  # inside the bounding box, outside the disk
     with pytest.raises(ValueError, match=r"periodic along x only \(walls along y, z\) needs --sub-box"):
         pack.check_sub_box(None, "--sub-box")

@@ -75,15 +75,11 @@ def _read_text(path: Path, max_overlap: float) -> Packing:
                 bad = next(t for t in tokens if not _is_float(t))
                 raise PackingFileError(f"{path}:{lineno}: {_shown(bad)} is not a number") from None
             if len(vals) not in (3, 4):
-                raise PackingFileError(
-                    f"{path}:{lineno}: expected 4 columns (x y z r) or 3 (x y r), got {len(vals)}"
-                )
+                raise PackingFileError(f"{path}:{lineno}: expected 4 columns (x y z r) or 3 (x y r), got {len(vals)}")
             if ncol is None:
                 ncol = len(vals)
             elif len(vals) != ncol:
-                raise PackingFileError(
-                    f"{path}:{lineno}: {len(vals)} columns, but the first grain line had {ncol}"
-                )
+                raise PackingFileError(f"{path}:{lineno}: {len(vals)} columns, but the first grain line had {ncol}")
             if not all(np.isfinite(vals)):
                 raise PackingFileError(f"{path}:{lineno}: NaN or infinite value")
             if vals[-1] <= 0:

@@ -93,11 +93,15 @@ class Packing:
         centers = np.ascontiguousarray(_as_float_array(self.centers, "centers"))
         radii = np.ascontiguousarray(_as_float_array(self.radii, "radii"))
         if centers.ndim != 2 or centers.shape[1] != box.dim:
-            raise ValueError(f"packing: centers must have shape (n, {box.dim}) for a {box.dim}D box, got {centers.shape}")
+            raise ValueError(
+                f"packing: centers must have shape (n, {box.dim}) for a {box.dim}D box, got {centers.shape}"
+            )
         if radii.ndim != 1 and radii.size == centers.shape[0]:
             radii = radii.reshape(-1)  # a column, or one scalar radius for a single grain
         if radii.shape != (centers.shape[0],):
-            raise ValueError(f"packing: radii must have shape ({centers.shape[0]},) (one per centre), got {radii.shape}")
+            raise ValueError(
+                f"packing: radii must have shape ({centers.shape[0]},) (one per centre), got {radii.shape}"
+            )
         if centers.shape[0] == 0:
             raise ValueError("packing: no grains")
         if not (np.all(np.isfinite(centers)) and np.all(np.isfinite(radii))):
@@ -305,9 +309,9 @@ class Packing:
         r = self.radii
         skin = 2e-12 * float(r.max())
         per = self.box.periodic
-        if r.size >= 2 and per.any():
-            if float(np.sort(r)[-2:].sum()) + skin >= 0.5 * float(self.box.lengths[per].min()):
-                return None
+        reach = float(np.sort(r)[-2:].sum()) + skin if r.size >= 2 else 0.0
+        if per.any() and reach >= 0.5 * float(self.box.lengths[per].min()):
+            return None
         lengths, periodic, origin = self.box.kernel_form()
         if not per.all():  # wall axes: the cell grid spans the centres (no wrap, plain separations there)
             lo = np.minimum(origin, self.centers.min(axis=0))
@@ -493,8 +497,7 @@ class Packing:
         scale = min(1.0, float(np.min(np.where(reach > 0, depth / np.where(reach > 0, reach, 1.0), np.inf))))
         if np.any(half <= 0) or not np.all(depth > 0) or scale <= 0:
             raise ValueError(
-                f"the pack of {self.n} grains is too small for a sub-box {m:.3g} (two mean diameters) "
-                "inside its grains"
+                f"the pack of {self.n} grains is too small for a sub-box {m:.3g} (two mean diameters) inside its grains"
             )
         step = 10.0 ** np.floor(np.log10(0.01 * self.mean_radius))
         return np.column_stack([np.ceil((c - scale * half) / step) * step, np.floor((c + scale * half) / step) * step])
@@ -553,8 +556,11 @@ class Packing:
         if np.any(excess > 0):
             k = int(np.argmax(excess.max(axis=1)))
             where = ", ".join(f"{v:.6g}" for v in corners[k])
-            hull = "the convex hull of the grain centres" if walls.all() else (
-                f"the grain centres' extent along the wall axes {_axes(walls)}")
+            hull = (
+                "the convex hull of the grain centres"
+                if walls.all()
+                else (f"the grain centres' extent along the wall axes {_axes(walls)}")
+            )
             raise ValueError(
                 f"{name} {format_bounds(b, name)} reaches outside the pack: its corner ({where}) lies "
                 f"{excess[k].max():.3g} outside {hull}, where cells are thin "
