@@ -28,8 +28,25 @@ def test_same_seed_gives_the_same_file(tmp_path, seed):
 def test_sorting_target_reaches_the_pack(tmp_path, seed):
     out = tmp_path / "s"
     # (truncated normal: 1.6 % of 400-grain lognormal samples hold grains too large for the periodic cell)
-    assert main(["pack", "--n", "400", "--distribution", "normal", "--sorting", "1.3", "--seed", str(seed(0)),
-                 "--out", str(out), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "pack",
+                "--n",
+                "400",
+                "--distribution",
+                "normal",
+                "--sorting",
+                "1.3",
+                "--seed",
+                str(seed(0)),
+                "--out",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     got = json.loads((out / "stats.json").read_text())["trask_sorting"]
     # the pack holds exactly the sample of the distribution whose S0 is 1.3 (any seed) ...
     sample = make_distribution("normal", mean_radius=1.0, sorting=1.3).sample(400, np.random.default_rng(seed(0)))
@@ -82,8 +99,11 @@ def test_pack_command_writes_what_pack_job_and_write_give(tmp_path, seed):
     argv = ["--n", "150", "--distribution", "normal", "--std", "0.2", "--porosity", "0.42", "--seed", str(seed(6))]
     assert main(["pack", *argv, "--vtk", "--out", str(tmp_path / "cli"), "--quiet"]) == 0
     (tmp_path / "job").mkdir()
-    write(pack_job(PackConfig(n=150, distribution="normal", std=0.2, porosity=0.42, seed=seed(6))), tmp_path / "job",
-          vtk=True)
+    write(
+        pack_job(PackConfig(n=150, distribution="normal", std=0.2, porosity=0.42, seed=seed(6))),
+        tmp_path / "job",
+        vtk=True,
+    )
     for name in ("packing.xyzr", "stats.json", "grain_sizes.png", "packing.png", "packing.vtu"):
         assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "job" / name).read_bytes(), name
     meshio = pytest.importorskip("meshio")  # --vtk: the grains for ParaView, read by an independent reader
@@ -91,3 +111,8 @@ def test_pack_command_writes_what_pack_job_and_write_give(tmp_path, seed):
     np.testing.assert_allclose(m.points, pack.centers, rtol=0, atol=1e-12)  # the .xyzr holds 17 digits
     np.testing.assert_allclose(m.point_data["radius"].ravel(), pack.radii, rtol=1e-15)
 
+
+def test_pack_prints_where_its_time_went(tmp_path, capsys, seed):
+    assert main(["pack", "--n", "100", "--seed", str(seed(4)), "--out", str(tmp_path / "t")]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert line.startswith("time: pack ") and ", statistics " in line and ", files " in line and "s CPU" in line

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -152,16 +153,34 @@ def run(args: argparse.Namespace) -> int:
 
     config = config_from_args(args)
     out = _common.out_dir(args)
+    clock = _Clock()
     try:
         result = pack_job(config, progress=not args.quiet)
     except (TypeError, ValueError) as exc:
         raise _common.UserError(str(exc)) from None
+    walk = clock.lap()
+    stats = result.summary()  # the overlap check, cached on the pack for write's stats.json
+    check = clock.lap()
     write(result, out, vtk=args.vtk)
-    stats = result.summary()
+    files = clock.lap()
     _common.say(
         args,
         f"{result.packing.n} grains ({_state(result)}), R_avg = {stats['mean_radius']:.4g}, "
         f"std = {stats['std_radius']:.4g}, porosity = {stats['porosity']:.4f}, S0 = {stats['trask_sorting']:.3f}, "
         f"max overlap = {stats['max_overlap']:.2e} R -> {out}/packing.xyzr",
     )
+    _common.say(args, f"time: pack {walk}, statistics {check}, files {files} (wall, CPU of all threads)")
     return 0
+
+
+class _Clock:
+    """Wall and process CPU seconds between laps, as ``"12.3 s (20.1 s CPU)"``."""
+
+    def __init__(self) -> None:
+        self.wall, self.cpu = time.perf_counter(), time.process_time()
+
+    def lap(self) -> str:
+        wall, cpu = time.perf_counter(), time.process_time()
+        text = f"{wall - self.wall:.1f} s ({cpu - self.cpu:.1f} s CPU)"
+        self.wall, self.cpu = wall, cpu
+        return text
