@@ -366,48 +366,126 @@ def face_tangent_gaps(fpos, frad):
 
 
 @numba.njit(cache=True)
-def ldl_solve(ptr, row, val, diag, perm, b):
-    """``x = P^T L^-T D^-1 L^-1 P b``: the solve with a sparse ``L D L^T`` factor of ``P A P^T``.
+def supernodes(ptr, row):
+    """The fundamental supernodes of a unit lower triangular CSC factor (``ptr``, ``row``, each column's first
+    entry its diagonal, rows sorted): runs of columns j whose rows below the diagonal are column j + 1's rows.
 
-    ``L`` unit lower triangular in CSC (``ptr``, ``row``, ``val``; each column's first entry the
-    diagonal), ``diag`` (n,) D, ``perm`` (n,) the symmetric permutation (row ``perm[i]`` of the
-    factor is row i of A). Forward by columns, backward by column dot products: two passes
-    over L, serial, O(nnz(L)), each unrolled by four (the backward dot product in four partial
-    sums, added in a fixed order: the same bytes every run), 10-15 % faster than one entry a turn.
+    Returns ``first`` (S + 1,) the first column of each supernode (and n), ``rptr`` (S + 1,) and ``rows`` the
+    rows below each supernode's diagonal block, and ``vptr`` (S + 1,) where each supernode's values start in
+    the packed storage of :func:`supernode_values`. O(nnz).
+    """
+    n = ptr.shape[0] - 1
+    mark = np.zeros(n + 1, np.int64)
+    mark[0] = 1
+    mark[n] = 1
+    for j in range(n - 1):
+        a0, a1, b0 = ptr[j] + 1, ptr[j + 1], ptr[j + 1]
+        if a1 - a0 != ptr[j + 2] - b0:
+            mark[j + 1] = 1
+            continue
+        for k in range(a1 - a0):
+            if row[a0 + k] != row[b0 + k]:
+                mark[j + 1] = 1
+                break
+    first = np.flatnonzero(mark)
+    ns = first.shape[0] - 1
+    rptr = np.zeros(ns + 1, np.int64)
+    vptr = np.zeros(ns + 1, np.int64)
+    for s in range(ns):
+        f = first[s]
+        w = first[s + 1] - f
+        below = ptr[f + 1] - ptr[f] - w
+        rptr[s + 1] = rptr[s] + below
+        vptr[s + 1] = vptr[s] + (w * (w - 1)) // 2 + below * w
+    rows = np.empty(rptr[ns], np.int64)
+    for s in range(ns):
+        f = first[s]
+        w = first[s + 1] - f
+        for i in range(rptr[s + 1] - rptr[s]):
+            rows[rptr[s] + i] = row[ptr[f] + w + i]
+    return first, rptr, rows, vptr
+
+
+@numba.njit(cache=True)
+def supernode_values(ptr, val, first, rptr, vptr):
+    """The entries below the diagonal of the factor packed by supernode (:func:`supernodes`): for supernode s of
+    width w, its diagonal block's strict lower triangle by rows (row i's i entries), then the rows below it as a
+    dense row-major (below, w) block. O(nnz)."""
+    ns = first.shape[0] - 1
+    out = np.empty(vptr[ns])
+    for s in range(ns):
+        f = first[s]
+        w = first[s + 1] - f
+        tri = vptr[s]
+        rect = tri + (w * (w - 1)) // 2
+        for k in range(w):
+            c0 = ptr[f + k]
+            for i in range(k + 1, w):
+                out[tri + (i * (i - 1)) // 2 + k] = val[c0 + i - k]
+            for i in range(rptr[s + 1] - rptr[s]):
+                out[rect + i * w + k] = val[c0 + w - k + i]
+    return out
+
+
+@numba.njit(cache=True, fastmath={"reassoc"})
+def supernodal_solve(first, rptr, rows, vptr, val, diag, perm, b):
+    """``x = P^T L^-T D^-1 L^-1 P b``: the solve with a sparse ``L D L^T`` factor of ``P A P^T`` packed by
+    supernode (:func:`supernode_values`; ``diag`` (n,) D, ``perm`` (n,) the symmetric permutation, row
+    ``perm[i]`` of the factor row i of A).
+
+    Forward: a supernode's triangle, then a dense product of its rows below, each a dot product of w
+    contiguous entries; backward: their transposed product accumulated over contiguous entries, then the
+    triangle. O(nnz(L)), serial; the contiguous loops are vectorised with reassociated sums (the fixed order
+    the compiled code gives: the same bytes every run on a machine), twice the speed of one entry at a time.
     """
     n = diag.shape[0]
+    ns = first.shape[0] - 1
     y = np.empty(n)
     for i in range(n):
         y[perm[i]] = b[i]
-    for j in range(n):
-        yj = y[j]
-        k, end = ptr[j] + 1, ptr[j + 1]
-        while k + 3 < end:  # the rows of a column are distinct: the four updates are independent
-            r0, r1, r2, r3 = row[k], row[k + 1], row[k + 2], row[k + 3]
-            v0, v1, v2, v3 = val[k] * yj, val[k + 1] * yj, val[k + 2] * yj, val[k + 3] * yj
-            y[r0] -= v0
-            y[r1] -= v1
-            y[r2] -= v2
-            y[r3] -= v3
-            k += 4
-        while k < end:
-            y[row[k]] -= val[k] * yj
-            k += 1
+    for s in range(ns):
+        f = first[s]
+        w = first[s + 1] - f
+        tri = vptr[s]
+        ys = y[f:f + w]
+        for i in range(1, w):
+            vv = val[tri + (i * (i - 1)) // 2:tri + (i * (i + 1)) // 2]
+            t = 0.0
+            for k in range(i):
+                t += vv[k] * ys[k]
+            ys[i] -= t
+        rect = tri + (w * (w - 1)) // 2
+        rr = rows[rptr[s]:rptr[s + 1]]
+        for i in range(rr.shape[0]):
+            vv = val[rect + i * w:rect + (i + 1) * w]
+            t = 0.0
+            for k in range(w):
+                t += vv[k] * ys[k]
+            y[rr[i]] -= t
     for j in range(n):
         y[j] /= diag[j]
-    for j in range(n - 1, -1, -1):
-        s0 = s1 = s2 = s3 = 0.0
-        k, end = ptr[j] + 1, ptr[j + 1]
-        while k + 3 < end:
-            s0 += val[k] * y[row[k]]
-            s1 += val[k + 1] * y[row[k + 1]]
-            s2 += val[k + 2] * y[row[k + 2]]
-            s3 += val[k + 3] * y[row[k + 3]]
-            k += 4
-        while k < end:
-            s0 += val[k] * y[row[k]]
-            k += 1
-        y[j] -= (s0 + s1) + (s2 + s3)
+    acc = np.empty(n)
+    for s in range(ns - 1, -1, -1):
+        f = first[s]
+        w = first[s + 1] - f
+        tri = vptr[s]
+        ys = y[f:f + w]
+        aa = acc[:w]
+        aa[:] = 0.0
+        rect = tri + (w * (w - 1)) // 2
+        rr = rows[rptr[s]:rptr[s + 1]]
+        for i in range(rr.shape[0]):
+            vv = val[rect + i * w:rect + (i + 1) * w]
+            yr = y[rr[i]]
+            for k in range(w):
+                aa[k] += vv[k] * yr
+        for k in range(w):
+            ys[k] -= aa[k]
+        for i in range(w - 1, 0, -1):
+            vv = val[tri + (i * (i - 1)) // 2:tri + (i * (i + 1)) // 2]
+            yi = ys[i]
+            for k in range(i):
+                ys[k] -= vv[k] * yi
     x = np.empty(n)
     for i in range(n):
         x[i] = y[perm[i]]

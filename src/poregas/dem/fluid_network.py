@@ -78,10 +78,11 @@ class _LDLT:
     """The solve of a symmetric LU factor ``P A P^T = L U`` as ``L D L^T`` (``D`` the diagonal of U).
 
     With SuperLU's symmetric mode and diagonal pivots the row and column permutations agree and
-    ``U = D L^T`` to round-off, so only L is kept: one numba pass over it forward and one backward
-    (:func:`poregas.dem._kernels_fluid.ldl_solve`, 2.2-2.6 ms for 6,100 domains and 0.77 M entries
-    against SuperLU's own 3.4 ms; bound by the memory traffic of L, so slower on a loaded machine),
-    and the preconditioner is exactly symmetric.
+    ``U = D L^T`` to round-off, so only L is kept, packed by supernode (runs of columns sharing
+    their rows, :func:`poregas.dem._kernels_fluid.supernodes`: 86 % of the 0.76 M entries of a
+    6,100-domain factor are in supernodes 16 columns wide or more) and solved over dense blocks
+    (:func:`poregas.dem._kernels_fluid.supernodal_solve`: 0.7 ms of CPU for those 6,100 domains,
+    half the time of one entry at a time); the preconditioner is exactly symmetric.
     """
 
     def __init__(self, lu) -> None:
@@ -89,17 +90,17 @@ class _LDLT:
             raise ValueError("_LDLT: the factor's row and column permutations differ (not a symmetric factor)")
         low = lu.L.tocsc()
         low.sort_indices()
-        self.ptr = low.indptr.astype(np.int64)
-        # 2-byte row indices below 65,536 domains: a sixth less memory traffic in the solve (its bound)
-        self.row = low.indices.astype(np.uint16 if lu.shape[0] <= 65536 else np.int32)
-        self.val = np.ascontiguousarray(low.data)
+        ptr, row = low.indptr.astype(np.int64), low.indices.astype(np.int64)
+        self.first, self.rptr, self.rows, self.vptr = _kernels_fluid.supernodes(ptr, row)
+        self.val = _kernels_fluid.supernode_values(ptr, np.ascontiguousarray(low.data), self.first, self.rptr,
+                                                   self.vptr)
         self.diag = np.ascontiguousarray(lu.U.diagonal())
         self.perm = lu.perm_r.astype(np.int64)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """``A^-1 b`` through the factor. O(nnz(L))."""
-        return _kernels_fluid.ldl_solve(self.ptr, self.row, self.val, self.diag, self.perm,
-                                        np.ascontiguousarray(b, dtype=np.float64))
+        return _kernels_fluid.supernodal_solve(self.first, self.rptr, self.rows, self.vptr, self.val, self.diag,
+                                               self.perm, np.ascontiguousarray(b, dtype=np.float64))
 
 
 @dataclass
@@ -280,7 +281,7 @@ class FluidLinearSolver:
     the pressures' accuracy only: the mass moved by the fluxes of any pressures is
     conserved exactly. ``factorisations`` and ``iterations`` count the work done.
     Cost for 6,100 domains (SuperLU, 0.77 M entries in L): a factorisation 0.4-0.6 s and a
-    preconditioner solve (:class:`_LDLT`) about 2.6-3 ms of CPU, two of them a step with moving grains.
+    preconditioner solve (:class:`_LDLT`) about 0.7 ms of CPU, two of them a step with moving grains.
     """
 
     def __init__(self, *, tolerance: float = 1e-9, max_iterations: int = 10) -> None:
