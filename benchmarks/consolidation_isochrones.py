@@ -18,6 +18,9 @@ width-averaged pressure isochrones (``profile_bins``) and reports
   ``OUT/isochrones_<dim>d_<n>_a<aspect>_<seed>.png`` (every record's in ``.npz``, the run's table in
   ``OUT/consolidation_<dim>d_<n>_a<aspect>_<seed>.csv``).
 
+With ``--gauge G`` the interior gauge's figures too (:mod:`poregas.dem.consolidation_gauge`): its largest
+``|U_g - U_g,T|`` over the window and over ``T_v > 0.05`` (the gauge's ``T_v``), ``M_g / M``, ``k_g / k``.
+
 ``summary.json`` holds every figure. Example (the slow-test settings of 2-D 64 disks)::
 
     NUMBA_NUM_THREADS=1 python benchmarks/consolidation_isochrones.py --dim 2 --n 64 --seeds 51 52 53 54 \\
@@ -105,6 +108,34 @@ def sample_report(res) -> dict:
         "drainage_length": s["drainage_length"],
         "steps": s["steps"],
         "seconds": s["seconds"],
+        **gauge_report(res),
+    }
+
+
+def gauge_report(res) -> dict:
+    """The interior gauge's figures (``gauge_*``: the summary's, and the largest ``|U_g - U_g,T|`` over
+    ``T_v > 0.05``); empty without a gauge. O(records)."""
+    s, t = res.summary(), res.table
+    if "gauge_degree" not in t:
+        return {}
+    tv, du = t["gauge_time_factor"], t["gauge_degree"] - t["gauge_terzaghi"]
+    late = (tv > 0.05) & (tv < 1.5)
+    keys = (
+        "gauge",
+        "gauge_grains",
+        "gauge_depth",
+        "gauge_modulus",
+        "gauge_permeability",
+        "gauge_porosity",
+        "gauge_cv",
+        "gauge_max_u_error",
+    )
+    return {
+        **{k: s[k] for k in keys},
+        "gauge_max_u_error_late": float(np.max(np.abs(du[late]))),
+        "gauge_u_end_error": float(du[-1]),
+        "gauge_modulus_over_sample": s["gauge_modulus"] / s["constrained_modulus"],
+        "gauge_permeability_over_sample": s["gauge_permeability"] / s["permeability"],
     }
 
 
@@ -146,6 +177,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--bins", type=int, default=10)
     p.add_argument("--bulk-modulus", type=float, default=2e7)
     p.add_argument("--aspect", type=float, default=1.0, help="height over width of the generated pack (1: cube)")
+    p.add_argument(
+        "--gauge", type=float, default=0.0, help="interior strain gauge (ConsolidationConfig.gauge; 0: none)"
+    )
     p.add_argument("--out", default="consolidation_isochrones")
     a = p.parse_args(argv)
     if len(a.steps) not in (1, len(a.n)):
@@ -169,6 +203,7 @@ def main(argv: list[str] | None = None) -> int:
                     bulk_modulus=a.bulk_modulus,
                     profile_bins=a.bins,
                     aspect=a.aspect,
+                    gauge=a.gauge,
                 )
             )
             row = {
@@ -196,6 +231,13 @@ def main(argv: list[str] | None = None) -> int:
                 f" {row['cpu_seconds']:.0f} CPU s",
                 flush=True,
             )
+            if a.gauge:
+                print(
+                    f"  gauge {a.gauge:g}: max |U_g - U_g,T| {row['gauge_max_u_error']:.3f} (T_v > 0.05: "
+                    f"{row['gauge_max_u_error_late']:.3f}), M_g / M {row['gauge_modulus_over_sample']:.2f}, "
+                    f"k_g / k {row['gauge_permeability_over_sample']:.2f}, depths {row['gauge_depth']}",
+                    flush=True,
+                )
     meta = {
         "threading_layer": numba.threading_layer(),
         "threads": numba.get_num_threads(),
