@@ -97,6 +97,7 @@ from tqdm.auto import tqdm
 from . import _kernels as K
 from . import _kernels_fire as KF
 from .box import Box
+from .neighbours import cell_order
 
 PHI0 = {3: 0.80, 2: 0.92}  # starting packing fraction, well above jamming
 SKIN = 0.3  # Verlet skin, in mean radii (0.1-0.5 all cost about the same near jamming)
@@ -188,9 +189,7 @@ class Minimiser:
 
 def _cell_order(x: np.ndarray, box: np.ndarray) -> np.ndarray:
     """Permutation sorting grains by cell of a ~2-radius grid, so neighbours sit close in memory."""
-    nc = np.maximum(1, np.floor(box / (2.0 + SKIN))).astype(np.int64)
-    c = np.minimum((x / box * nc).astype(np.int64), nc - 1)
-    return np.argsort(np.ravel_multi_index(tuple(c.T), tuple(nc)), kind="stable")
+    return cell_order(x, np.zeros(box.size), box, 2.0 + SKIN)
 
 
 @dataclass

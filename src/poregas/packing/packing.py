@@ -10,6 +10,7 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from . import _kernels as K
 from .box import Box, format_bounds, format_option
+from .neighbours import cell_order
 from .stats import trask_sorting
 
 #: Largest grain overlap accepted by ``read_packing`` and ``extract_network``, as a
@@ -276,15 +277,17 @@ class Packing:
         Notes
         -----
         The candidates come from the packer's cell list
-        (:func:`poregas.packing._kernels.build_pairs`, cells of two mean radii,
+        (:func:`poregas.packing._kernels.build_pairs`: cells of two mean radii,
         each pair found from its larger grain, so a wide size distribution
-        costs O(sum r_i^d)) at a skin of ``1e-12`` of the largest diameter;
-        the overlap of each is then measured as below, so the answer does not
-        depend on how candidates are found. A periodic box too small for the
+        costs O(sum r_i^d)) over the grains in cell order, at a skin of
+        ``1e-12`` of the largest diameter; each candidate's overlap is then
+        measured with :meth:`Box.minimum_image`, so the answer does not depend
+        on how the candidates were found. A periodic box too small for the
         cell list (the two largest radii reaching half a periodic length)
         takes KD-trees per radius class instead. O(N) time and memory for a
-        dense pack (10^6 grains of std/mean 0.5: about 1.5 s); computed once
-        per pack and cached.
+        dense pack (10^6 grains of std/mean 0.5: 1.4 s CPU, against 8.9 s for
+        the KD-trees; 7.5 s for the cell list over the grains in a saved
+        file's order); computed once per pack and cached.
         """
         return self._overlaps
 
@@ -318,16 +321,18 @@ class Packing:
             hi = np.maximum(origin + lengths, self.centers.max(axis=0))
             origin = np.where(per, origin, lo)
             lengths = np.where(per, lengths, np.maximum(hi - lo, float(r.max())))
+        k = cell_order(self.centers, origin, lengths, 2.0 * self.mean_radius + skin)
+        x, r = np.ascontiguousarray(self.centers[k]), r[k]
         pi = np.empty(2 * r.size + 64, np.int64)
         pj = np.empty_like(pi)
         while True:
-            m = K.build_pairs(self.centers, r, skin, lengths, periodic, origin, pi, pj)
+            m = K.build_pairs(x, r, skin, lengths, periodic, origin, pi, pj)
             if m < 0:  # unreachable: centres are finite and the wall axes span them
                 raise RuntimeError(f"packing: the cell list refused grain {-1 - m}")
             if m <= pi.size:
                 break
             pi, pj = np.empty(int(m * 1.25) + 64, np.int64), np.empty(int(m * 1.25) + 64, np.int64)
-        return np.sort(np.column_stack([pi[:m], pj[:m]]), axis=1)
+        return np.sort(np.column_stack([k[pi[:m]], k[pj[:m]]]), axis=1)
 
     def _kd_candidates(self) -> np.ndarray:
         """Pairs within reach of their radius classes' largest radii (factors of 2), ``i < j``, by KD-trees.
