@@ -12,6 +12,42 @@ import numba
 import numpy as np
 
 
+@numba.njit(inline="always")
+def _solid_sector(num, la, lb, lc, sa, sb, sc, sab, sac, sbc):
+    """``Omega`` at a tetrahedron's vertex by Van Oosterom and Strackee, ``2 atan2(|det|, l_a l_b l_c + (a.b) l_c +
+    (a.c) l_b + (b.c) l_a)``, from its three edges' lengths l, squared lengths s and the squared lengths of the
+    opposite edges (``a.b = (s_a + s_b - s_ab) / 2``)."""
+    ab = 0.5 * (sa + sb - sab)
+    ac = 0.5 * (sa + sc - sac)
+    bc = 0.5 * (sb + sc - sbc)
+    return 2.0 * math.atan2(num, la * lb * lc + ab * lc + ac * lb + bc * la)
+
+
+@numba.njit(inline="always")
+def _tetra_sectors(p, r):
+    """``det`` of a tetrahedron's edges from vertex 0 (six times its signed volume) and ``sum_i Omega_i r_i^3``
+    over its vertices (``p`` (4, 3), ``r`` (4,)): the six edge lengths once, the solid angles from them
+    (:func:`_solid_sector`)."""
+    ux, uy, uz = p[1, 0] - p[0, 0], p[1, 1] - p[0, 1], p[1, 2] - p[0, 2]
+    vx, vy, vz = p[2, 0] - p[0, 0], p[2, 1] - p[0, 1], p[2, 2] - p[0, 2]
+    wx, wy, wz = p[3, 0] - p[0, 0], p[3, 1] - p[0, 1], p[3, 2] - p[0, 2]
+    det = ux * (vy * wz - vz * wy) + uy * (vz * wx - vx * wz) + uz * (vx * wy - vy * wx)
+    s01 = ux * ux + uy * uy + uz * uz
+    s02 = vx * vx + vy * vy + vz * vz
+    s03 = wx * wx + wy * wy + wz * wz
+    s12 = (vx - ux) ** 2 + (vy - uy) ** 2 + (vz - uz) ** 2
+    s13 = (wx - ux) ** 2 + (wy - uy) ** 2 + (wz - uz) ** 2
+    s23 = (wx - vx) ** 2 + (wy - vy) ** 2 + (wz - vz) ** 2
+    l01, l02, l03 = math.sqrt(s01), math.sqrt(s02), math.sqrt(s03)
+    l12, l13, l23 = math.sqrt(s12), math.sqrt(s13), math.sqrt(s23)
+    num = abs(det)
+    sectors = _solid_sector(num, l01, l02, l03, s01, s02, s03, s12, s13, s23) * r[0] ** 3
+    sectors += _solid_sector(num, l12, l13, l01, s12, s13, s01, s23, s02, s03) * r[1] ** 3
+    sectors += _solid_sector(num, l23, l02, l12, s23, s02, s12, s03, s13, s01) * r[2] ** 3
+    sectors += _solid_sector(num, l03, l13, l23, s03, s13, s23, s01, s02, s12) * r[3] ** 3
+    return det, sectors
+
+
 @numba.njit(cache=True)
 def domain_geometry(x, lengths, wrap, grains, shifts, radii):
     """Vertex positions (T, k, d), signed volume (T,), pore volume (T,) and centroid (T, d) of every domain.
@@ -58,38 +94,8 @@ def domain_geometry(x, lengths, wrap, grains, shifts, radii):
                 sectors += 0.5 * math.acos(cosang) * radii[t, i] ** 2
             pore[t] = abs(area) - sectors
             continue
-        ax = pos[t, 1, 0] - pos[t, 0, 0]
-        ay = pos[t, 1, 1] - pos[t, 0, 1]
-        az = pos[t, 1, 2] - pos[t, 0, 2]
-        bx = pos[t, 2, 0] - pos[t, 0, 0]
-        by = pos[t, 2, 1] - pos[t, 0, 1]
-        bz = pos[t, 2, 2] - pos[t, 0, 2]
-        cx = pos[t, 3, 0] - pos[t, 0, 0]
-        cy = pos[t, 3, 1] - pos[t, 0, 1]
-        cz = pos[t, 3, 2] - pos[t, 0, 2]
-        det = ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)
+        det, sectors = _tetra_sectors(pos[t], radii[t])
         signed[t] = det / 6.0
-        sectors = 0.0
-        for i in range(4):
-            p = (i + 1) % 4
-            q = (i + 2) % 4
-            o = (i + 3) % 4
-            ux = pos[t, p, 0] - pos[t, i, 0]
-            uy = pos[t, p, 1] - pos[t, i, 1]
-            uz = pos[t, p, 2] - pos[t, i, 2]
-            vx = pos[t, q, 0] - pos[t, i, 0]
-            vy = pos[t, q, 1] - pos[t, i, 1]
-            vz = pos[t, q, 2] - pos[t, i, 2]
-            wx = pos[t, o, 0] - pos[t, i, 0]
-            wy = pos[t, o, 1] - pos[t, i, 1]
-            wz = pos[t, o, 2] - pos[t, i, 2]
-            lu = math.sqrt(ux * ux + uy * uy + uz * uz)
-            lv = math.sqrt(vx * vx + vy * vy + vz * vz)
-            lw = math.sqrt(wx * wx + wy * wy + wz * wz)
-            num = abs(ux * (vy * wz - vz * wy) + uy * (vz * wx - vx * wz) + uz * (vx * wy - vy * wx))
-            den = (lu * lv * lw + (ux * vx + uy * vy + uz * vz) * lw + (ux * wx + uy * wy + uz * wz) * lv
-                   + (vx * wx + vy * wy + vz * wz) * lu)
-            sectors += 2.0 * math.atan2(num, den) * radii[t, i] ** 3
         pore[t] = abs(det) / 6.0 - sectors / 3.0
     return pos, signed, pore, cen
 
