@@ -496,3 +496,57 @@ def supernodal_solve(first, rptr, rows, vptr, val, diag, perm, b):
     for i in range(n):
         x[i] = y[perm[i]]
     return x
+
+
+@numba.njit(cache=True)
+def _dot(a, b):
+    s = 0.0
+    for i in range(a.shape[0]):
+        s += a[i] * b[i]
+    return s
+
+
+@numba.njit(cache=True)
+def preconditioned_cg(diag, off, ptr, col, rhs, x0, first, rptr, rows, vptr, val, ldiag, perm, tolerance,
+                      max_iterations):
+    """Conjugate gradients on the matrix of :func:`assemble` (``diag``, ``off``, ``ptr``, ``col``) from ``x0``,
+    preconditioned by a supernodal ``L D L^T`` factor (:func:`supernodal_solve`).
+
+    Stops when the estimated error of the solution, the last update's largest entry times ``q / (1 - q)``
+    with q the ratio of the last two updates (q < 0.5), is at most ``tolerance`` times the solution's
+    largest magnitude. Returns ``(x, iterations, converged)``; one factor solve and one product a
+    iteration, O(nnz(L) + nnz(A)) each, serial, sums in index order.
+    """
+    n = x0.shape[0]
+    x = x0.copy()
+    q = np.empty(n)
+    matvec(diag, off, ptr, col, x, q)
+    r = rhs - q
+    if not np.any(r):
+        return x, 0, True
+    z = supernodal_solve(first, rptr, rows, vptr, val, ldiag, perm, r)
+    d = z.copy()
+    rz = _dot(r, z)
+    last = math.inf
+    for k in range(1, max_iterations + 1):
+        matvec(diag, off, ptr, col, d, q)
+        alpha = rz / _dot(d, q)
+        dmax = 0.0
+        xmax = 0.0
+        for i in range(n):
+            x[i] += alpha * d[i]
+            r[i] -= alpha * q[i]
+            dmax = max(dmax, abs(d[i]))
+            xmax = max(xmax, abs(x[i]))
+        step = abs(alpha) * dmax
+        ratio = step / last
+        last = step
+        if step == 0.0 or (k > 1 and ratio < 0.5 and step * ratio / (1.0 - ratio) <= tolerance * xmax):
+            return x, k, True
+        z = supernodal_solve(first, rptr, rows, vptr, val, ldiag, perm, r)
+        rz_new = _dot(r, z)
+        beta = rz_new / rz
+        for i in range(n):
+            d[i] = z[i] + beta * d[i]
+        rz = rz_new
+    return x, max_iterations, False

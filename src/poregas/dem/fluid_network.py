@@ -313,34 +313,12 @@ class FluidLinearSolver:
         with q the ratio of the last two updates (the contraction the LU of a nearby matrix
         gives), is below ``tolerance`` times their largest magnitude.
         """
-        x = x0.copy()
-        q = np.empty_like(x)
-        _kernels_fluid.matvec(diag, off, pat.ptr, pat.col, x, q)
-        r = rhs - q
-        if not np.any(r):
-            return x
-        z = self._lu.solve(r)
-        d = z.copy()
-        rz = float(r @ z)
-        last = math.inf
-        for k in range(1, self.max_iterations + 1):
-            _kernels_fluid.matvec(diag, off, pat.ptr, pat.col, d, q)
-            alpha = rz / float(d @ q)
-            x += alpha * d
-            r -= alpha * q
-            step = abs(alpha) * float(np.max(np.abs(d)))
-            ratio = step / last
-            last = step
-            scale = float(np.max(np.abs(x)))
-            if step == 0.0 or (k > 1 and ratio < 0.5 and step * ratio / (1.0 - ratio) <= self.tolerance * scale):
-                self.iterations += k
-                return x
-            z = self._lu.solve(r)
-            rz_new = float(r @ z)
-            d = z + (rz_new / rz) * d
-            rz = rz_new
-        self.iterations += self.max_iterations
-        return None
+        lu = self._lu
+        x, k, ok = _kernels_fluid.preconditioned_cg(diag, off, pat.ptr, pat.col, rhs, x0, lu.first, lu.rptr, lu.rows,
+                                                    lu.vptr, lu.val, lu.diag, lu.perm, self.tolerance,
+                                                    self.max_iterations)
+        self.iterations += k
+        return x if ok else None
 
     def solve(self, mesh: FluidMesh, geo: FluidGeometry, fluid: Fluid, dt: float, fixed: np.ndarray,
               rhs_storage: np.ndarray, fixed_pressure: np.ndarray, guess: np.ndarray | None = None) -> np.ndarray:
