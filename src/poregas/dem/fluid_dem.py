@@ -329,6 +329,7 @@ class FluidDEM(FluidDEMRecords, SteppingModel):
             raise ValueError("FluidDEM(pumped=True): every record needs a FluidStep with a pore_pressure")
         for _ in range(fstep.coupled_steps or self.steps_per_record):
             self._coupled_step(fstep.control, fstep.pore_pressure)
+        self._sync_dem()
         row = self.row()
         self.state.rows.append(row)
         return row
@@ -473,7 +474,6 @@ class FluidDEM(FluidDEMRecords, SteppingModel):
             self.dem.r = self._radii(mesh, p)
         self.cpu["forces"] += _time.process_time() - c4
         self.seconds["fluid"] += _time.perf_counter() - t2
-        self._sync_dem()
 
     @staticmethod
     def _timed(fn, *args) -> float:
@@ -541,6 +541,7 @@ class FluidDEM(FluidDEMRecords, SteppingModel):
         return new
 
     def _sync_dem(self) -> None:
+        """Point the coupled state's ``dem_*`` fields at the DEM state's values (after the coupled steps of a row)."""
         st, ds = self.state, self.dem.state
         for k in _DEM_FIELDS:
             setattr(st, f"dem_{k}", getattr(ds, k))
