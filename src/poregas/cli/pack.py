@@ -169,7 +169,12 @@ def run(args: argparse.Namespace) -> int:
         f"std = {stats['std_radius']:.4g}, porosity = {stats['porosity']:.4f}, S0 = {stats['trask_sorting']:.3f}, "
         f"max overlap = {stats['max_overlap']:.2e} R -> {out}/packing.xyzr",
     )
-    _common.say(args, f"time: pack {walk}, statistics {check}, files {files} (wall, CPU of all threads)")
+    import numba
+
+    from .. import threads
+
+    layer = f"{numba.get_num_threads()} numba threads, {threads.threading_layer() or 'no'} threading layer"
+    _common.say(args, f"time: pack {walk}, statistics {check}, files {files} (wall, CPU of all threads; {layer})")
     return 0
 
 
