@@ -397,6 +397,8 @@ class FluidDEM(FluidDEMRecords, SteppingModel):
         r = self._radii(mesh, st.pressure)
         geo = self._geometry_at(mesh, ds.x, ds.lengths, ds.origin, r)
         self._frozen = (mesh, geo)
+        # at these grains the geometry with these frozen throats is geo itself: no second evaluation of the domains
+        self._geo_cache = (*self._geo_cache[:5], geo)
         st.throat_x, st.throat_lengths = ds.x.copy(), ds.lengths.copy()
         st.throat_origin, st.throat_radii = ds.origin.copy(), np.array(r, copy=True)
         st.throat_step = int(st.coupled_steps)
