@@ -82,7 +82,8 @@ class _LDLT:
     their rows, :func:`poregas.dem._kernels_fluid.supernodes`: 86 % of the 0.76 M entries of a
     6,100-domain factor are in supernodes 16 columns wide or more) and solved over dense blocks
     (:func:`poregas.dem._kernels_fluid.supernodal_solve`: 0.7 ms of CPU for those 6,100 domains,
-    half the time of one entry at a time); the preconditioner is exactly symmetric.
+    half the time of one entry at a time); the preconditioner is exactly symmetric. The direct solve
+    (:meth:`solve`) uses the float64 entries, the conjugate gradients their float32 copy (:attr:`val32`).
     """
 
     def __init__(self, lu) -> None:
@@ -94,6 +95,9 @@ class _LDLT:
         self.first, self.rptr, self.rows, self.vptr = _kernels_fluid.supernodes(ptr, row)
         self.val = _kernels_fluid.supernode_values(ptr, np.ascontiguousarray(low.data), self.first, self.rptr,
                                                    self.vptr)
+        #: the entries rounded to float32: the conjugate gradients' preconditioner (still exactly symmetric and
+        #: positive definite; 0.6 against 0.7 ms a solve, the same iterations on moving grains)
+        self.val32 = self.val.astype(np.float32)
         self.diag = np.ascontiguousarray(lu.U.diagonal())
         self.perm = lu.perm_r.astype(np.int64)
 
@@ -315,7 +319,7 @@ class FluidLinearSolver:
         """
         lu = self._lu
         x, k, ok = _kernels_fluid.preconditioned_cg(diag, off, pat.ptr, pat.col, rhs, x0, lu.first, lu.rptr, lu.rows,
-                                                    lu.vptr, lu.val, lu.diag, lu.perm, self.tolerance,
+                                                    lu.vptr, lu.val32, lu.diag, lu.perm, self.tolerance,
                                                     self.max_iterations)
         self.iterations += k
         return x if ok else None
