@@ -21,6 +21,10 @@ from .reinit import BandScratch, reinit_with_band
 from .state import PQSParams, PQSState
 from .steady import SteadyTest, VolumeTest
 
+#: half-width (cells, a cube) of the evolved neighbourhood of a moving interface cell: one more than the
+#: reach of Eq. 2's stencil, so that every cell whose update reads a moving cell evolves
+FREEZE_REACH = 3
+
 
 @dataclass
 class Workspace:
@@ -43,6 +47,7 @@ class Workspace:
     kappa_now: float = 0.0
     last_a: float = field(default=float("nan"))
     gave_up: bool = False
+    live: int = 0
 
 
 def start_workspace(state: PQSState, solid: Solid, params: PQSParams, *, fresh: bool) -> Workspace:
@@ -160,13 +165,35 @@ def advance(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: 
     need = ws.band.size * (1 if p.stages == 1 else 4)
     if work.size < need:
         work = np.empty(2 * need)
+    band, coords = moving_band(ws, state, solid, p, a, n_iter, kcap, work)
     s, m = super_steps(a, n_iter, solid, p)
     if s == 1:
-        _kernels.evolve(as3d(state.phi), solid.psi3, ws.band, ws.coords, a, p.b, dx, dt, n_iter, kcap, work)
+        _kernels.evolve(as3d(state.phi), solid.psi3, band, coords, a, p.b, dx, dt, n_iter, kcap, work)
         return n_iter, work
-    _kernels.evolve_rkl2(as3d(state.phi), solid.psi3, ws.band, ws.coords, a, p.b, dx, n_iter * dt / m, s, m, kcap,
-                         work)
+    _kernels.evolve_rkl2(as3d(state.phi), solid.psi3, band, coords, a, p.b, dx, n_iter * dt / m, s, m, kcap, work)
     return m * s, work
+
+
+def moving_band(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: float, n_iter: int,
+                kcap: float, work: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The band cells to evolve over the next ``n_iter`` iterations, and their ``(i, j, k)``.
+
+    With ``params.freeze`` > 0 only the cells within :data:`FREEZE_REACH`
+    cells of a moving interface cell: one whose next Euler step moves it by
+    more than ``freeze`` cells over ``n_iter`` steps (at that rate); the other
+    cells keep their values until a neighbour moves (their interface cells'
+    rates are tested again at the next call, after the next band rebuild).
+    Sets ``ws.live`` (the cells' count). Cost: one rate sweep over the band.
+    """
+    if not params.freeze > 0.0:
+        ws.live = ws.band.size
+        return ws.band, ws.coords
+    dx = solid.grid.dx
+    thr = params.freeze * dx / n_iter
+    pick = _kernels.moving_part(as3d(state.phi), solid.psi3, ws.band, ws.coords, a, params.b, dx,
+                                time_step(a, solid, params), kcap, thr, FREEZE_REACH, work, ws.mark)
+    ws.live = pick.size
+    return ws.band[pick], ws.coords[pick]
 
 
 def curvature_cap(solid: Solid) -> float:

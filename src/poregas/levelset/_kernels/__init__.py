@@ -11,17 +11,19 @@ Sign convention (see ``pqs.py``): ``phi < 0`` in the non-wetting phase,
 * :mod:`.transform` -- the same on the whole grid by an exact feature transform;
 * :mod:`.flow` -- Eq. 2 on the band cells;
 * :mod:`.rkl` -- the same by RKL2 super steps;
+* :mod:`.moving` -- the part of the band that still moves (the rest is frozen);
 * :mod:`.speed` -- how far the interface moved over a window (the steady test);
 * :mod:`.sdf` -- the exact grain level set of a union of spheres;
 * :mod:`.volume` -- the volume of a level set's negative region.
 """
 
 from .flow import build_band, evolve
+from .moving import moving_part
 from .reinit import band_rebuild
 from .rkl import evolve_rkl2
 from .sdf import spheres_sdf, spheres_sdf_masked, spheres_sdf_brute
 from .transform import reinit_transform
 from .volume import region_cells
 
-__all__ = ["band_rebuild", "build_band", "evolve", "evolve_rkl2", "region_cells", "reinit_transform", "spheres_sdf",
-           "spheres_sdf_masked", "spheres_sdf_brute"]
+__all__ = ["band_rebuild", "build_band", "evolve", "evolve_rkl2", "moving_part", "region_cells", "reinit_transform",
+           "spheres_sdf", "spheres_sdf_masked", "spheres_sdf_brute"]
