@@ -315,7 +315,8 @@ def _walled_sample(config: InflowOutflowConfig, pack) -> tuple[tuple, float, flo
     from .consolidation import consolidated_sample, constrained_modulus
 
     probe = SimpleNamespace(confining=config.confining, load=config.stage_pressure, preload=0.0, young=config.young,
-                            density=config.density, friction=config.friction, local_damping=config.local_damping)
+                            density=config.density, friction=config.friction, local_damping=config.local_damping,
+                            gauge=0.0)  # no interior strain gauge
     grains, dt = consolidated_sample(probe, pack)  # no overconsolidation cycle
     modulus, rest = constrained_modulus(probe, grains, dt)[:2]
     return grains, dt, modulus, rest
