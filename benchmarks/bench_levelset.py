@@ -313,6 +313,10 @@ def _run_figure(src: str, case: str, threads: int, out: str) -> dict:
     for cyc in ("drainage", "imbibition"):
         last = [row for row in rows if row.get("cycle", "drainage") == cyc]
         r[f"sw_{cyc}"] = float(last[-1]["sw"]) if last else None
+        r[f"steps_{cyc}"] = len(last)
+        r[f"iterations_{cyc}"] = sum(int(row["iterations"]) for row in last)
+    r["snap_offs"] = [float(row["curvature"]) for row in rows if "snap-off" in row["event"]]
+    r["unconverged"] = sum("unconverged" in row["event"] for row in rows)
     return r
 
 
@@ -341,12 +345,15 @@ def bench_figures(old_src: str | None, cases: list[str], threads: list[int]) -> 
                                if r[f"sw_{c}"] is not None)
                 bt = ("no" if r["bt_curvature"] is None
                       else f"at C = {r['bt_curvature']:.3f} with Sw {r['bt_sw']:.4f}")
+                phases = ", ".join(f"{c} {r[f'steps_{c}']} steps / {r[f'iterations_{c}']} evaluations"
+                                   for c in ("drainage", "imbibition") if r[f"steps_{c}"])
+                snaps = ", ".join(f"{k:.2f}" for k in r["snap_offs"]) or "none"
                 print(f"    {name}: {r['wall']:.1f} s wall, {r['cpu']:.1f} s CPU, layer {r['layer']}, "
                       f"{r['threads']} threads, load {r['load0']:.1f} -> {r['load1']:.1f} on {os.cpu_count()} cores; "
                       f"{r['steps']} steps to C = {r['last_curvature']:.3f}, {r['iterations']} rate evaluations "
-                      f"({1e3 * r['cpu'] / max(r['iterations'], 1):.2f} ms CPU each), entry kappa {entry}, "
-                      f"breakthrough {bt}; {sw}; events {r['events']}",
-                      flush=True)
+                      f"({1e3 * r['cpu'] / max(r['iterations'], 1):.2f} ms CPU each; {phases}; "
+                      f"{r['unconverged']} unconverged), entry kappa {entry}, breakthrough {bt}, snap-off at C = "
+                      f"{snaps}; {sw}; events {r['events']}", flush=True)
 
 
 def bench_profile(start: float, steps: int, dx: float) -> None:
@@ -376,6 +383,7 @@ def bench_profile(start: float, steps: int, dx: float) -> None:
     sim = pqs.PQSSimulation(geo.psi, geo.grid, curvature_start=start, dkappa=0.1, **geo.pqs_kwargs())
     timed_kernels = type("TimedKernels", (), {k: staticmethod(getattr(kernels, k)) for k in kernels.__all__})
     timed_kernels.evolve = staticmethod(timed("Eq. 2 sweeps (evolve)", kernels.evolve))
+    timed_kernels.moving_part = staticmethod(timed("moving part", kernels.moving_part))
     parts = [(relax, "rebuild_band", "band rebuild"), (relax, "update_trapping", "trapping labels"),
              (relax, "region_volume", "volume sums"), (pqs.PQSSimulation, "_measure", "row measures")]
     originals = [getattr(owner, attr) for owner, attr, _ in parts]
@@ -396,7 +404,7 @@ def bench_profile(start: float, steps: int, dx: float) -> None:
             setattr(owner, attr, f)
     print(f"  {steps} steps, {iters} iterations, {total:.1f} s CPU ({total / max(iters, 1) * 1e3:.2f} ms an "
           f"iteration; layer {numba.threading_layer()}, 1 thread, {_load()}):")
-    for name in ["Eq. 2 sweeps (evolve)"] + [name for _, _, name in parts]:
+    for name in ["Eq. 2 sweeps (evolve)", "moving part"] + [name for _, _, name in parts]:
         print(f"    {name:24s} {spent.get(name, 0.0):7.1f} s  {100 * spent.get(name, 0.0) / total:5.1f} %  "
               f"{calls.get(name, 0)} calls")
     _rebuild_stages(sim)
