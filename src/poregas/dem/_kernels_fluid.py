@@ -479,6 +479,11 @@ def supernodal_solve(first, rptr, rows, vptr, val, diag, perm, b):
         f = first[s]
         w = first[s + 1] - f
         tri = vptr[s]
+        if w == 1:  # a single column (most supernodes, few entries): no block to set up
+            yf = y[f]
+            for i in range(rptr[s + 1] - rptr[s]):
+                y[rows[rptr[s] + i]] -= val[tri + i] * yf
+            continue
         ys = y[f:f + w]
         for i in range(1, w):
             vv = val[tri + (i * (i - 1)) // 2:tri + (i * (i + 1)) // 2]
@@ -501,6 +506,12 @@ def supernodal_solve(first, rptr, rows, vptr, val, diag, perm, b):
         f = first[s]
         w = first[s + 1] - f
         tri = vptr[s]
+        if w == 1:
+            t = 0.0
+            for i in range(rptr[s + 1] - rptr[s]):
+                t += val[tri + i] * y[rows[rptr[s] + i]]
+            y[f] -= t
+            continue
         ys = y[f:f + w]
         aa = acc[:w]
         aa[:] = 0.0
