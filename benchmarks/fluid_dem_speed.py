@@ -20,7 +20,8 @@ CPU figure is the code's speed), the CPU split grains / fluid geometry /
 pressure solve / fluid forces / remeshing (with throat updates) / other
 (Python between them) of the timed steps in milliseconds a coupled step
 (``FluidDEM.cpu``; YADE's engines' wall-clock split), the load average and
-numba's threading layer. With ``--yade``
+numba's threading layer; at the end a summary per case over the repeats (the rate's range, its ratio to
+YADE's median, the median split and the preconditioner solves a step). With ``--yade``
 the same packing file, dt, strain rate, fluid bulk modulus and viscosity go to
 YADE (one thread, CHOLMOD, the triangulation in the foreground).
 """
@@ -121,6 +122,42 @@ def yade_case(pack, fluid, steps: int, warmup: int, dt: float, rate: float, reme
             "mean_pressure": r["mean_pressure"], "load": r["load_average"][0]}
 
 
+def _label(r: dict) -> str:
+    if r["code"] == "yade":
+        return "YADE PeriodicFlowEngine"
+    if not r["moving"]:
+        return "poregas fixed grains"
+    default = " (default)" if r["throat_update_every"] == DEFAULT_UPDATES else ""
+    return f"poregas moving, throat_update_every={r['throat_update_every']}{default}"
+
+
+def summarise(results: list[dict]) -> None:
+    """Print, per case over the repeats, the particle-steps per CPU second (range), the ratio to YADE's median,
+    the median CPU split of a coupled step (ms) and the preconditioner solves a step."""
+    groups: dict[str, list[dict]] = {}
+    for r in results:
+        groups.setdefault(_label(r), []).append(r)
+    yade = groups.get("YADE PeriodicFlowEngine")
+    ref = float(np.median([r["particle_steps_per_cpu_s"] for r in yade])) if yade else None
+    print("summary: particle-steps per CPU second, one thread each, load "
+          f"{min(r['load'] for r in results):.2f}-{max(r['load'] for r in results):.2f}, layer {_layer()}")
+    for name, rs in groups.items():
+        rate = [r["particle_steps_per_cpu_s"] for r in rs]
+        line = f"  {name}: {min(rate) / 1e3:.0f}k-{max(rate) / 1e3:.0f}k"
+        if ref:
+            line += f" ({min(rate) / ref:.2f}-{max(rate) / ref:.2f}x YADE's median)"
+        if rs[0]["code"] == "poregas":
+            parts = ("grains", "geometry", "solve", "forces", "remesh", "other")
+            line += "; CPU ms a step: " + ", ".join(
+                f"{k} {np.median([r[f'cpu_ms_{k}'] for r in rs]):.2f}" for k in parts)
+            if rs[0]["cg_iterations"] is not None:
+                line += f"; preconditioner solves a step {np.median([r['cg_iterations'] for r in rs]) / rs[0]['steps']:.2f}"
+        else:
+            line += "; wall ms a step (its timers): grains " + \
+                f"{np.median([r['wall_ms_grains'] for r in rs]):.2f}, fluid {np.median([r['wall_ms_fluid'] for r in rs]):.2f}"
+        print(line, flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dim", type=int, default=3)
@@ -158,6 +195,7 @@ def main() -> None:
             r = yade_case(pack, fluid, a.steps, a.warmup, dt, rate, a.remesh_every)
             out.append(r)
             print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
+    summarise(out)
     if a.json:
         from poregas.io.files import write_json
 
