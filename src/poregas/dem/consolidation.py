@@ -445,7 +445,7 @@ def consolidation_job(config: ConsolidationConfig | Mapping[str, Any]) -> Consol
     else:
         viscosity = config.viscosity
     cv = k / (viscosity * storage)
-    t_end = config.duration * h_dr**2 * viscosity * storage_run / k_run
+    t_end = config.duration * h_dr**2 / (k_run / (viscosity * storage_run))
     coupled = max(config.records, round(t_end / (dt_dem * grain_steps)))
     if coupled * grain_steps > 10**8:
         raise ValueError(
