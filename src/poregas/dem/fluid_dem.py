@@ -150,13 +150,15 @@ class FluidDEM(FluidDEMRecords, SteppingModel):
     topology is computed once a mesh, :attr:`FluidMesh.throat_faces`) and their forces O(T + M), and
     one implicit solve (LU reused with fixed grains; with moving grains a few conjugate-gradient
     iterations preconditioned by the mesh's LU, started from the last two pressures extrapolated;
-    with ``throat_update_every=0`` one direct solve with the factor of the last update). Measured
-    with ``benchmarks/fluid_dem_speed.py``'s cases (one thread, CPU time, omp layer, a machine loaded
-    9.5-12 on 2 cores), 1,000 spheres (6,112 domains) in water, moving grains, CPU ms a coupled step
-    (:attr:`cpu`): the default (K = 10) 128,000-141,000 particle-steps per CPU-second (grains 0.6,
-    domains 1.4-1.5, two preconditioner solves 4.2-4.6, forces 0.6, throat updates 0.4); K = 1
-    81,000-86,000 (geometry 3.8-4.1, solve 4.4-4.7, forces 2.6-2.7); K = 0 209,000-211,000 (one
-    direct solve 2.3); YADE's PeriodicFlowEngine in the same runs 110,000-113,000.
+    with ``throat_update_every=0`` one direct solve with the factor of the last update; the factor is
+    solved by supernodes, its float32 copy as the preconditioner). Measured with
+    ``benchmarks/fluid_dem_speed.py --dim 3 --n 1000 --steps 100 --yade`` (one thread, CPU time, omp layer,
+    old code beside new in one run, a machine loaded 10.8-11.8 on 2 cores), 1,000 spheres (6,112 domains)
+    in water, moving grains, CPU ms a coupled step (:attr:`cpu`): the default (K = 10) 202,000-208,000
+    particle-steps per CPU-second (grains 0.65, domains 0.92-0.94, two preconditioner solves with the
+    rest of the pressure update 2.2-2.3, forces 0.65-0.68, throat updates 0.34-0.37); K = 0
+    238,000-260,000 (one direct solve with the update 1.7-1.9); YADE's PeriodicFlowEngine in the same runs
+    87,000-121,000 (d77701c's default 106,000-122,000).
     """
 
     name = "fluid_dem"

@@ -277,15 +277,19 @@ class FluidLinearSolver:
     built once per mesh. A call with the same matrix inputs (storage volumes,
     conductances, dt, reservoir mask) reuses the LU factors (fixed grains: one
     factorisation a run). When the grains moved, the matrix changed a little: it is
-    solved by conjugate gradients preconditioned with the last LU, starting from
-    ``guess`` (the previous step's pressures), and refactorised only when that takes
-    more than ``max_iterations`` or the mesh changed. The ``tolerance`` bounds the
-    estimated error of the pressures relative to their largest magnitude (measured:
-    two iterations a step leave 1e-13 of it on 1,000 moving spheres in water); it sets
+    solved by conjugate gradients preconditioned with the last LU (its entries in float32),
+    starting from ``guess`` (the previous step's pressures), and refactorised only when
+    that takes more than ``max_iterations`` or the mesh changed. The ``tolerance`` bounds
+    the estimated error of the pressures relative to their largest magnitude; it sets
     the pressures' accuracy only: the mass moved by the fluxes of any pressures is
-    conserved exactly. ``factorisations`` and ``iterations`` count the work done.
-    Cost for 6,100 domains (SuperLU, 0.77 M entries in L): a factorisation 0.4-0.6 s and a
-    preconditioner solve (:class:`_LDLT`) about 0.7 ms of CPU, two of them a step with moving grains.
+    conserved exactly. ``factorisations`` and ``iterations`` (one preconditioner solve
+    each) count the work done. Measured on 1,000 moving spheres in water
+    (``benchmarks/fluid_dem_speed.py``, throats updated every 10 steps): the extrapolated
+    guess is 1e-5 to 1e-4 of the largest pressure away, one iteration leaves 8e-9 to 6e-8
+    of it and two 3e-11 to 4e-10, so a step takes two (one would need a tolerance of 1e-7).
+    Cost for 6,100 domains (SuperLU, 0.76 M entries in L): a factorisation 0.4-0.6 s, a
+    direct solve (:class:`_LDLT`, float64) about 0.7 ms of CPU and a preconditioner solve
+    (float32) about 0.6 ms.
     """
 
     def __init__(self, *, tolerance: float = 1e-9, max_iterations: int = 10) -> None:
