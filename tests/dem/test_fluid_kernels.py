@@ -54,8 +54,9 @@ def test_supernodal_solve_matches_an_independent_sparse_solve(seed):
     t = mesh.n_domains
     a, b = mesh.throat_conns[:, 0], mesh.throat_conns[:, 1]
     c = np.random.default_rng(seed(33)).uniform(0.5, 2.0, len(a))
-    lap = sp.coo_matrix((np.concatenate([c, c, -c, -c]), (np.concatenate([a, b, a, b]), np.concatenate([a, b, b, a]))),
-                        shape=(t, t))
+    lap = sp.coo_matrix(
+        (np.concatenate([c, c, -c, -c]), (np.concatenate([a, b, a, b]), np.concatenate([a, b, b, a]))), shape=(t, t)
+    )
     mat = sp.csc_matrix(lap + sp.diags(np.full(t, 1e-3)))
     lu = _LDLT(_factorise(mat))
     assert np.diff(lu.first).max() >= 16  # the dense blocks are exercised
