@@ -153,11 +153,13 @@ def test_minimum_image_kernel_gives_the_bits_of_box_minimum_image(seed):
     rng = np.random.default_rng(seed(51))
     lengths = np.array([3.0, 7.3, 0.1])
     box = Box(lengths, periodic=[True, True, False])
-    t = np.concatenate([
-        rng.uniform(-40.0, 40.0, (2000, 3)),
-        np.outer(np.arange(-6, 7) * 0.5, lengths),  # exact half-integer multiples: the ties
-        np.outer(np.arange(-6, 7) * 0.5, np.nextafter(lengths, 0)),
-    ])
+    t = np.concatenate(
+        [
+            rng.uniform(-40.0, 40.0, (2000, 3)),
+            np.outer(np.arange(-6, 7) * 0.5, lengths),  # exact half-integer multiples: the ties
+            np.outer(np.arange(-6, 7) * 0.5, np.nextafter(lengths, 0)),
+        ]
+    )
     want = box.minimum_image(t)
     lengths_k, periodic_k, _ = box.kernel_form()
     got = np.array([[K.minimum_image(v, lengths_k[k], periodic_k[k]) for k, v in enumerate(row)] for row in t])
@@ -179,7 +181,9 @@ def test_a_grain_outside_the_box_along_a_wall_axis_is_refused_by_name():
     box = Box([10.0, 10.0], periodic=[True, False])
     nl = NeighbourList(box, skin=0.3)
     x = np.array([[1.0, 1.0], [25.0, 10.0], [3.0, 10.5]])  # x: periodic, any image; y = 10 is on the wall
-    with pytest.raises(ValueError, match=r"grain 2 lies outside the box along the wall axis y: y = 10.5 not in \[0, 10\]"):
+    with pytest.raises(
+        ValueError, match=r"grain 2 lies outside the box along the wall axis y: y = 10.5 not in \[0, 10\]"
+    ):
         nl.build(x, np.ones(3))
     x[2, 1] = np.nan
     with pytest.raises(ValueError, match="grain 2 has a non-finite position"):
@@ -197,8 +201,10 @@ def test_a_grain_outside_the_box_along_a_wall_axis_is_refused_by_name():
         (lambda: NeighbourList(Box([10.0, 10.0]), 0.3).build(np.zeros((2, 3)), np.ones(2)), r"shape \(n, 2\)"),
         (lambda: NeighbourList(Box([10.0, 10.0]), 0.3).build(np.zeros((2, 2)), np.ones(3)), "2 positions but 3 radii"),
         (lambda: NeighbourList(Box([10.0, 10.0]), 0.3).build(np.zeros((2, 2)), [1.0, -1.0]), r"r\[1\] = -1"),
-        (lambda: NeighbourList(Box([10.0, 4.0]), 0.3).build(np.zeros((2, 2)), np.ones(2)),
-         r"less than half the periodic box length Ly = 4"),
+        (
+            lambda: NeighbourList(Box([10.0, 4.0]), 0.3).build(np.zeros((2, 2)), np.ones(2)),
+            r"less than half the periodic box length Ly = 4",
+        ),
     ],
 )
 def test_bad_input_is_refused_in_one_line_naming_the_parameter(call, message):
@@ -233,3 +239,12 @@ def test_a_dilute_system_gets_larger_cells_instead_of_an_enormous_empty_grid():
     i, j = NeighbourList(box, 0.0).build(x, np.full(3, 0.01))
     assert list(zip(i.tolist(), j.tolist())) == [(0, 1)]  # 0.015 apart through the x face
     assert NeighbourList(box, 0.0).build(x, np.zeros(3))[0].size == 0  # zero radii, zero skin: nothing touches
+
+
+def test_cell_order_sorts_by_row_major_cell_and_keeps_ties_in_index_order():
+    from poregas.packing.neighbours import cell_order
+
+    x = np.array([[3.5, 0.5], [0.5, 3.5], [0.5, 0.5], [3.9, 0.1], [-0.2, 4.5], [0.6, 0.4]])
+    # 4 x 4 cells of edge 1 over [0, 4)^2; positions outside count in the edge cells
+    k = cell_order(x, np.zeros(2), np.array([4.0, 4.0]), 1.0)
+    assert k.tolist() == [2, 5, 1, 4, 0, 3]
