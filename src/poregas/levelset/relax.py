@@ -25,6 +25,10 @@ from .steady import SteadyTest, VolumeTest
 #: reach of Eq. 2's stencil, so that every cell whose update reads a moving cell evolves
 FREEZE_REACH = 3
 
+#: the band is rebuilt only around the evolved cells (:func:`local_rebuild`) when they are fewer than this
+#: fraction of the band
+LOCAL_FRACTION = 0.5
+
 
 @dataclass
 class Workspace:
@@ -48,6 +52,10 @@ class Workspace:
     last_a: float = field(default=float("nan"))
     gave_up: bool = False
     live: int = 0
+    live_cells: np.ndarray | None = None
+    moving: np.ndarray | None = None
+    compressible: bool = False
+    local: tuple[np.ndarray, ...] | None = None
 
 
 def start_workspace(state: PQSState, solid: Solid, params: PQSParams, *, fresh: bool) -> Workspace:
@@ -74,15 +82,61 @@ def rebuild_band(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams
     level set does not move.
     """
     dx = solid.grid.dx
-    scan = None if full or ws.band_all is None else ws.band_all
-    _, ws.band_all = reinit_with_band(state.phi, dx, params.band * dx, (False,) * 3, keep,
-                                      out=state.phi, scratch=ws.scratch, scan=scan, floor=solid.psi)
+    live, ws.live_cells = ws.live_cells, None
+    if full or ws.band_all is None:
+        _, ws.band_all = reinit_with_band(state.phi, dx, params.band * dx, (False,) * 3, keep,
+                                          out=state.phi, scratch=ws.scratch, floor=solid.psi)
+    elif live is not None and live.size < LOCAL_FRACTION * ws.band.size:
+        ws.band_all = local_rebuild(ws, state, solid, params, live, keep)
+    else:
+        _, ws.band_all = reinit_with_band(state.phi, dx, params.band * dx, (False,) * 3, keep,
+                                          out=state.phi, scratch=ws.scratch, scan=ws.band_all, floor=solid.psi)
     if ws.fixed_val is not None:
         state.phi.ravel()[ws.fixed_idx] = ws.fixed_val
     # evolve where the stencil (two cells) stays inside the rebuilt band; cells more
     # than 1.5 cells deep in a grain only feed stencils and keep their distances
     ws.band, ws.coords = _kernels.build_band(as3d(state.phi), solid.psi3, ws.band_all, ws.active3,
                                              (params.band - 2.5) * dx, 1.5 * dx, ws.mark)
+
+
+def local_rebuild(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, live: np.ndarray,
+                  keep: bool) -> np.ndarray:
+    """The band rebuilt only where the cells ``live`` (the only ones evolved since the last rebuild) can have
+    changed it; returns the new band.
+
+    A rebuilt value depends on the interface cells within the band's half-width
+    ``w`` (``params.band`` cells), so only cells within ``w + 1`` cells of a live
+    cell can change (the region U); they are rebuilt from every interface cell
+    within ``w + 1`` cells of U (the band cells scanned), into a scratch copy, and
+    only U is written back. Elsewhere the band keeps the values its last rebuild
+    gave it (the frozen cells and the interface cells there did not change).
+    Cost: four dilations of grid masks (:func:`~poregas.levelset._kernels.moving.dilate`, three passes over
+    the grid each) and a rebuild of the scanned part of the band.
+    """
+    dx, n = solid.grid.dx, state.phi.size
+    if ws.local is None:
+        ws.local = (np.zeros(n, np.uint8), np.zeros(n, np.uint8), np.zeros(n, np.uint8), np.empty(n))
+    near, far, scratch, out = ws.local
+    grow = int(np.ceil(params.band)) + 1
+    shape3 = as3d(state.phi).shape
+    near[:] = 0
+    near[live] = 1
+    _kernels.dilate(near.reshape(shape3), grow, scratch.reshape(shape3))
+    far[:] = near
+    _kernels.dilate(far.reshape(shape3), grow, scratch.reshape(shape3))
+    band_all = ws.band_all
+    scan = band_all[far[band_all] == 1]
+    _, part = reinit_with_band(state.phi, dx, params.band * dx, (False,) * 3, keep, out=out.reshape(state.phi.shape),
+                               scratch=ws.scratch, scan=scan, floor=solid.psi)
+    flat = state.phi.ravel()
+    for cells in (scan, part):
+        inside = cells[near[cells] == 1]
+        flat[inside] = out[inside]
+    keep_mask = scratch
+    keep_mask[:] = 0
+    keep_mask[band_all[near[band_all] == 0]] = 1
+    keep_mask[part[near[part] == 1]] = 1
+    return np.flatnonzero(keep_mask)
 
 
 def update_trapping(ws: Workspace, state: PQSState, solid: Solid) -> bool:
@@ -165,35 +219,56 @@ def advance(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: 
     need = ws.band.size * (1 if p.stages == 1 else 4)
     if work.size < need:
         work = np.empty(2 * need)
-    band, coords = moving_band(ws, state, solid, p, a, n_iter, kcap, work)
+    band, coords = live_band(ws, p)
+    before = state.phi.ravel()[band]
     s, m = super_steps(a, n_iter, solid, p)
     if s == 1:
         _kernels.evolve(as3d(state.phi), solid.psi3, band, coords, a, p.b, dx, dt, n_iter, kcap, work)
-        return n_iter, work
-    _kernels.evolve_rkl2(as3d(state.phi), solid.psi3, band, coords, a, p.b, dx, n_iter * dt / m, s, m, kcap, work)
-    return m * s, work
+        evaluations = n_iter
+    else:
+        _kernels.evolve_rkl2(as3d(state.phi), solid.psi3, band, coords, a, p.b, dx, n_iter * dt / m, s, m, kcap,
+                             work)
+        evaluations = m * s
+    if p.freeze > 0.0 and not ws.compressible:
+        mark_moving(ws, state, solid, p, band, before)
+    ws.live = band.size
+    return evaluations, work
 
 
-def moving_band(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: float, n_iter: int,
-                kcap: float, work: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The band cells to evolve over the next ``n_iter`` iterations, and their ``(i, j, k)``.
+def live_band(ws: Workspace, params: PQSParams) -> tuple[np.ndarray, np.ndarray]:
+    """The band cells to evolve over the next iterations, and their ``(i, j, k)``.
 
-    With ``params.freeze`` > 0 only the cells within :data:`FREEZE_REACH`
-    cells of a moving interface cell: one whose next Euler step moves it by
-    more than ``freeze`` cells over ``n_iter`` steps (at that rate); the other
-    cells keep their values until a neighbour moves (their interface cells'
-    rates are tested again at the next call, after the next band rebuild).
-    Sets ``ws.live`` (the cells' count). Cost: one rate sweep over the band.
+    The whole band at a step's start (``ws.moving`` is None), without
+    ``params.freeze`` or under Eq. 3; otherwise only the band cells in
+    ``ws.moving``, the region around the interface cells that moved by more
+    than ``freeze`` cells over the last rebuild interval
+    (:func:`mark_moving`). Sets ``ws.live_cells`` (None: all). Cost: one pass over the band.
     """
-    if not params.freeze > 0.0:
-        ws.live = ws.band.size
+    if ws.moving is None or not params.freeze > 0.0:
+        ws.live_cells = None
         return ws.band, ws.coords
-    dx = solid.grid.dx
-    thr = params.freeze * dx / n_iter
-    pick = _kernels.moving_part(as3d(state.phi), solid.psi3, ws.band, ws.coords, a, params.b, dx,
-                                time_step(a, solid, params), kcap, thr, FREEZE_REACH, work, ws.mark)
-    ws.live = pick.size
-    return ws.band[pick], ws.coords[pick]
+    pick = np.flatnonzero(ws.moving.ravel()[ws.band])
+    ws.live_cells = ws.band[pick]
+    return ws.live_cells, ws.coords[pick]
+
+
+def mark_moving(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, cells: np.ndarray,
+                before: np.ndarray) -> None:
+    """``ws.moving``: 1 within :data:`FREEZE_REACH` cells of the interface cells among ``cells`` that moved by
+    more than ``params.freeze`` cells since ``before`` (their values then), else 0.
+
+    Cells outside it keep their values (frozen) until the region reaches them;
+    it grows by up to :data:`FREEZE_REACH` cells a rebuild interval, as fast
+    as a disturbance spreads by Eq. 2's curvature term over one (about 2.4
+    cells at ``cfl`` 1.2). Cost: one pass over ``cells`` and three over the grid.
+    """
+    if ws.moving is None:
+        ws.moving = np.zeros(as3d(state.phi).shape, np.uint8)
+    if ws.local is None:
+        n = state.phi.size
+        ws.local = (np.zeros(n, np.uint8), np.zeros(n, np.uint8), np.zeros(n, np.uint8), np.empty(n))
+    _kernels.moving_region(as3d(state.phi), cells, before, params.freeze * solid.grid.dx, FREEZE_REACH, ws.moving,
+                           ws.local[2].reshape(ws.moving.shape))
 
 
 def curvature_cap(solid: Solid) -> float:
@@ -258,6 +333,7 @@ def relax(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: fl
     cells0 = region_volume(state.phi, dx) / dx**solid.grid.dim
     test.start(state.phi, ws.band, cells0)
     ws.gave_up = False
+    ws.moving, ws.compressible = None, compressible is not None  # every band cell evolves at first
     since_check = iters = windows = sweeps = 0
     work = np.empty(0)
     kcap = curvature_cap(solid)

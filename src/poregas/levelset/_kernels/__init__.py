@@ -18,12 +18,12 @@ Sign convention (see ``pqs.py``): ``phi < 0`` in the non-wetting phase,
 """
 
 from .flow import build_band, evolve
-from .moving import moving_part
+from .moving import dilate, moving_region
 from .reinit import band_rebuild
 from .rkl import evolve_rkl2
 from .sdf import spheres_sdf, spheres_sdf_masked, spheres_sdf_brute
 from .transform import reinit_transform
 from .volume import region_cells
 
-__all__ = ["band_rebuild", "build_band", "evolve", "evolve_rkl2", "moving_part", "region_cells", "reinit_transform",
-           "spheres_sdf", "spheres_sdf_masked", "spheres_sdf_brute"]
+__all__ = ["band_rebuild", "build_band", "dilate", "evolve", "evolve_rkl2", "moving_region", "region_cells",
+           "reinit_transform", "spheres_sdf", "spheres_sdf_masked", "spheres_sdf_brute"]
