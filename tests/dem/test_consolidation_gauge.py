@@ -79,17 +79,18 @@ def test_consolidation_command_writes_the_gauge_fields(tmp_path):
 
 @pytest.mark.slow
 def test_3d_interior_gauge_over_the_issue_window(seed):
-    # about 250-300 CPU s a seed (one thread, 18 CPU minutes in all): the tall 3-D sample of
-    # test_consolidation.py (300 spheres, aspect 4, 16 layers), the gauge between the grain layers at 0.2 and 0.8 of
-    # the height (15-21 grains a layer, depths 0.19-0.80 H_dr), T_v (the gauge's) = 1.5 in 48,000 DEM steps. The
-    # issue's criterion on the gauge, the largest |U_g - U_g,T| over 0.005 < T_v < 1.5 within 0.10, is NOT met:
-    # seeds 1-4 give 0.306, 0.106, 0.224, 0.115 (over T_v > 0.05: 0.306, 0.069, 0.224, 0.040; the whole sample's U
-    # 0.313, 0.225, 0.183, 0.206 over its shorter window). The interior is 1.50-2.45 times stiffer than the
-    # sample's M (k_g / k 0.91-0.94), but its strain in the coupled run is not the dry step's: at the end U_g is
-    # 0.70, 0.92, 0.83, 0.97 against Terzaghi's 0.98 (seeds 1 and 3 lag most at T_v 0.59; seeds 2 and 4 err most at T_v 0.005-0.008, the load's transit), where the whole sample's
-    # end U is 1.01, 0.97, 0.86, 0.95 (Terzaghi's 0.93, 0.95, 0.90, 0.96 at its own T_v): the grains' rearrangements
-    # move strain between the wall zones and the interior with the loading path (a sudden dry step against the
-    # fluid's gradual transfer), so the interior's M from the dry step does not carry over at 16 layers
+    # about 250-300 CPU s a seed (one thread, 18 CPU minutes in all): the tall 3-D sample of test_consolidation.py
+    # (300 spheres, aspect 4, 16 layers), the gauge between the grain layers at 0.2 and 0.8 of the height (15-21
+    # grains a layer, depths 0.19-0.80 H_dr), T_v (the gauge's) = 1.5 in 48,000 DEM steps. The issue's criterion on
+    # the gauge, the largest |U_g - U_g,T| over 0.005 < T_v < 1.5 within 0.10, is NOT met: seeds 1-4 give 0.306,
+    # 0.106, 0.224, 0.115 (over T_v > 0.05: 0.306, 0.069, 0.224, 0.040; the whole sample's U 0.313, 0.225, 0.183,
+    # 0.206 over its shorter window). The interior is 1.50-2.45 times stiffer than the sample's M (k_g / k 0.91-0.94),
+    # but its strain in the coupled run is not the dry step's: at the end U_g is 0.70, 0.92, 0.83, 0.97 against
+    # Terzaghi's 0.98 (seeds 1 and 3 lag most at T_v 0.59; seeds 2 and 4 err most at T_v 0.005-0.008, the load's
+    # transit), where the whole sample's end U is 1.01, 0.97, 0.86, 0.95 (Terzaghi's 0.93, 0.95, 0.90, 0.96 at its own
+    # T_v): the grains' rearrangements move strain between the wall zones and the interior with the loading path (a
+    # sudden dry step against the fluid's gradual transfer), so the interior's M from the dry step does not carry over
+    # at 16 layers
     for k in range(4):
         res = consolidation_job(
             ConsolidationConfig(dim=3, n=300, aspect=4, seed=seed(1 + k), steps=48_000, records=40, gauge=0.2)
