@@ -74,6 +74,19 @@ excess pressure decays at 1.21, 1.10, 0.91, 0.94 times Terzaghi's first-mode rat
 compressible fluid's undrained settlement, which ``s_0`` accounts for: just after the first transit
 (``T_v = 0.02``) the deepest slab's excess pressure over the lower wall's total-stress increment is ``B`` to
 0.2-2 % (2-D 64 and 256 disks, 3-D 100 spheres, ``B`` 0.78-0.98).
+
+The interior gauge (``gauge``, :mod:`poregas.dem.consolidation_gauge`) measures as a laboratory's internal strain
+gauge does: the strain between two grain layers away from the walls, its own ``M_g`` (the same dry step), ``k_g``
+and ``n_g`` (the same steady solves), against Terzaghi's series averaged over the gauge's depths, ``H_dr`` the
+whole layer's. On the tall 3-D sample (``gauge=0.2``: layers at 0.2 and 0.8 of the height, 15-21 grains each,
+depths 0.19-0.80 ``H_dr``) it does not meet the issue's 0.10 either: 0.306, 0.106, 0.224, 0.115 on seeds 1-4
+(over ``T_v > 0.05``: 0.306, 0.069, 0.224, 0.040). ``M_g`` is 1.50-2.45 times ``M`` (``k_g`` 0.91-0.94 of ``k``),
+but the interior's strain in the coupled run is not the dry step's: at ``T_v = 1.5`` ``U_g`` is 0.70, 0.92, 0.83,
+0.97 against Terzaghi's 0.98, while the whole sample's strain ends where the dry step's does (its final ``U``
+within 0.09 of Terzaghi's). The grains' rearrangements move strain between the wall zones and the interior with
+the loading path (the dry step's sudden load against the fluid's gradual transfer), so a sub-layer's dry modulus
+does not carry over at 16 layers; other gauge heights (0.1-0.35, and a least-squares strain over every grain
+between them) give 0.10-0.92 on seeds 1-4, none within 0.10 on all four.
 """
 
 from __future__ import annotations
