@@ -86,7 +86,7 @@ but the interior's strain in the coupled run is not the dry step's: at ``T_v = 1
 within 0.09 of Terzaghi's). The grains' rearrangements move strain between the wall zones and the interior with
 the loading path (the dry step's sudden load against the fluid's gradual transfer), so a sub-layer's dry modulus
 does not carry over at 16 layers; other gauge heights (0.1-0.35, and a least-squares strain over every grain
-between them) give 0.10-0.92 on seeds 1-4, none within 0.10 on all four.
+between them, post hoc from the same runs) give 0.10-0.92, none within 0.10 on all four seeds.
 """
 
 from __future__ import annotations
