@@ -142,7 +142,13 @@ class PQSSimulation(SteppingModel):
         default ``cfl``; at 1.2 it settles creeping menisci that Euler steps carry
         to a Haines jump, at 0.6-0.9 on finney75 at dx 0.16 the super steps fall
         back to Euler steps), ``jump_sw`` (Sw change that
-        flags a Haines / Melrose event).
+        flags a Haines / Melrose event), ``freeze`` (default 1e-3; 0 turns it
+        off: after a step's first rebuild interval only the band cells within
+        3 cells of an interface cell that moved by more than ``freeze`` cells
+        over the last interval evolve, the others keep their values, and while
+        those are under half the band it is rebuilt only around them,
+        :func:`~poregas.levelset.relax.live_band`,
+        :func:`~poregas.levelset.relax.local_rebuild`; not under Eq. 3).
 
     Notes
     -----
