@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .stencil import _clamp, _differs, _minmod_select
+from .stencil import _clamp, _minmod_select, _on_interface
 
 
 @njit(cache=True, inline="always")
@@ -132,7 +132,6 @@ def evolve(phi, psi, band, coords, a, b, dx, dt, n_iter, kcap, work):
 
 @njit(cache=True, parallel=True)
 def _mark_band(pf, sf, af, band_all, limit, grain_depth, mark, nx, ny, nz):
-    sx = ny * nz
     for qq in prange(band_all.size):
         c = band_all[np.int64(qq)]
         if not (af[c] and sf[c] < grain_depth):
@@ -140,9 +139,7 @@ def _mark_band(pf, sf, af, band_all, limit, grain_depth, mark, nx, ny, nz):
         if abs(pf[c]) < limit:
             mark[c] = 1
             continue
-        neg = pf[c] < 0.0
-        if (_differs(pf, c, c // sx, nx, sx, False, neg) or _differs(pf, c, (c // nz) % ny, ny, nz, False, neg)
-                or _differs(pf, c, c % nz, nz, 1, False, neg)):
+        if _on_interface(pf, c, nx, ny, nz, pf[c] < 0.0):
             mark[c] = 1
 
 

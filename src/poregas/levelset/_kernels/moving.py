@@ -4,21 +4,17 @@ from __future__ import annotations
 
 from numba import njit, prange
 
-from .stencil import _differs
+from .stencil import _on_interface
 
 
 @njit(cache=True, parallel=True)
 def _mark_movers(pf, cells, before, thr, nx, ny, nz, mask):
     """``mask[c] = 1`` at each of ``cells`` that moved by more than ``thr`` since ``before`` and is an interface
     cell (a face neighbour of the other sign); the other cells are left alone (both cores)."""
-    sx = ny * nz
     for q in prange(cells.size):
         c = cells[q]
-        if abs(pf[c] - before[q]) > thr:
-            neg = pf[c] < 0.0
-            if (_differs(pf, c, c // sx, nx, sx, False, neg) or _differs(pf, c, (c // nz) % ny, ny, nz, False, neg)
-                    or _differs(pf, c, c % nz, nz, 1, False, neg)):
-                mask[c] = 1
+        if abs(pf[c] - before[q]) > thr and _on_interface(pf, c, nx, ny, nz, pf[c] < 0.0):
+            mask[c] = 1
 
 
 @njit(cache=True)

@@ -53,3 +53,11 @@ def _differs(pf, c, p, n, st, per, neg):
         if (pf[c + (q - p) * st] < 0.0) != neg:
             return True
     return False
+
+
+@njit(cache=True, inline="always")
+def _on_interface(pf, c, nx, ny, nz, neg):
+    """Has cell c (of sign ``neg``) a face neighbour of the other sign? Mirror faces, no periodic axis."""
+    sx = ny * nz
+    return (_differs(pf, c, c // sx, nx, sx, False, neg) or _differs(pf, c, (c // nz) % ny, ny, nz, False, neg)
+            or _differs(pf, c, c % nz, nz, 1, False, neg))
