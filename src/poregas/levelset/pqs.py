@@ -142,13 +142,15 @@ class PQSSimulation(SteppingModel):
         default ``cfl``; at 1.2 it settles creeping menisci that Euler steps carry
         to a Haines jump, at 0.6-0.9 on finney75 at dx 0.16 the super steps fall
         back to Euler steps), ``jump_sw`` (Sw change that
-        flags a Haines / Melrose event), ``freeze`` (default 1e-3; 0 turns it
-        off: after a step's first rebuild interval only the band cells within
-        3 cells of an interface cell that moved by more than ``freeze`` cells
-        over the last interval evolve, the others keep their values, and while
-        those are under half the band it is rebuilt only around them,
+        flags a Haines / Melrose event), ``freeze`` (default 0: off; X > 0:
+        after a step's first rebuild interval only the band cells within 3
+        cells of an interface cell that moved by more than X cells over the
+        last interval evolve, the others keep their values, and while those
+        are under half the band it is rebuilt only around them,
         :func:`~poregas.levelset.relax.live_band`,
-        :func:`~poregas.levelset.relax.local_rebuild`; not under Eq. 3).
+        :func:`~poregas.levelset.relax.local_rebuild`; not under Eq. 3; at
+        1e-3 it loses finney75's creeping Haines jumps at C = 3.0, dx 0.16,
+        and C = 2.8, dx 0.08, so it is an option).
 
     Notes
     -----

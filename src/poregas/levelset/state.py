@@ -40,7 +40,7 @@ class PQSParams:
     max_stride: int = 1
     stages: int = 1
     super_cfl: float | None = None
-    freeze: float = 1e-3
+    freeze: float = 0.0
 
 
 @dataclass
