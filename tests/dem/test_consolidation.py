@@ -38,8 +38,22 @@ def test_terzaghi_isochrones_meet_the_half_space_solution_and_the_degree():
 
 
 #: A small command run for the contract tests (30 disks, 400 steps, 4 records): files and options, not physics.
-SMALL_RUN = ["dem", "consolidation", "--dim", "2", "--n", "30", "--steps", "400", "--records", "4", "--grain-steps", "10",
-             "--damping", "0.7"]
+SMALL_RUN = [
+    "dem",
+    "consolidation",
+    "--dim",
+    "2",
+    "--n",
+    "30",
+    "--steps",
+    "400",
+    "--records",
+    "4",
+    "--grain-steps",
+    "10",
+    "--damping",
+    "0.7",
+]
 
 
 def _late_error(table: dict, after: float = 0.05) -> float:
@@ -102,11 +116,13 @@ def test_consolidation_over_the_issue_window_settles_to_the_drained_settlement(s
 
 @pytest.mark.slow
 def test_consolidation_of_16_grain_rows_meets_the_issue_window(seed):
-    # 90-140 CPU s a seed (one thread): 256 disks (16 rows), T_v = 1.5 in 60,000 DEM steps (the load's wave period
-    # 405-478 steps, T_v 0.010-0.012). The issue's criterion, the largest |U - U_T| over 0.005 < T_v < 1.5 within
-    # 0.10, holds on seeds 1-4: 0.075, 0.087, 0.095, 0.053 (over T_v > 0.05: 0.037, 0.062, 0.058, 0.035; U(1.5) -
-    # U_T(1.5) -0.013, -0.004, -0.006, -0.015). The bounds below leave room for other seeds (mean 0.078, spread
-    # 0.018). At 64 disks (8 rows) and 3-D 100 spheres (4.6 layers) it does not hold: the grain layer next to the
+    # 70-140 CPU s a seed (one thread): 256 disks (16 rows), T_v = 1.5 in 60,000 DEM steps. The issue's criterion,
+    # the largest |U - U_T| over 0.005 < T_v < 1.5 within 0.10, held on seeds 1-4 with session 7's packs (0.075,
+    # 0.087, 0.095, 0.053); the packs generated since (the packer's changes before d77701c; the same figures at
+    # d77701c and after the gauge option) give 0.110, 0.094, 0.075, 0.101 (wave period T_v 0.014, 0.012, 0.009,
+    # 0.016; over T_v > 0.05: 0.039, 0.091, 0.062, 0.066; U(1.5) - U_T(1.5) -0.021, +0.025, -0.002, -0.004), seeds 1
+    # and 4 at T_v = 0.0054 (U behind: the load's first transit). The bounds below hold for both sets (mean 0.078
+    # and 0.095). At 64 disks (8 rows) and 3-D 100 spheres (4.6 layers) it does not hold: the grain layer next to the
     # drained wall is loose, its wide throats drain it at once (the isochrones' effective drained face 0.13-0.21
     # H_dr below the drained domains in 3-D, 0.01-0.08 H_dr here), so U runs ahead by about that layer's share of
     # the settlement; with 16 rows the share and the load's transit are small enough
