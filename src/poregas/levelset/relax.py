@@ -51,7 +51,6 @@ class Workspace:
     kappa_now: float = 0.0
     last_a: float = field(default=float("nan"))
     gave_up: bool = False
-    live: int = 0
     live_cells: np.ndarray | None = None
     moving: np.ndarray | None = None
     compressible: bool = False
@@ -210,7 +209,8 @@ def super_steps(a: float, n_iter: int, solid: Solid, params: PQSParams) -> tuple
 def advance(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: float, n_iter: int,
             kcap: float, work: np.ndarray) -> tuple[int, np.ndarray]:
     """Evolve Eq. 2 over the pseudo-time of ``n_iter`` explicit steps: Euler steps, or with ``params.stages``
-    >= 2 the RKL2 super steps that cover the same pseudo-time (:func:`super_steps`).
+    >= 2 the RKL2 super steps that cover the same pseudo-time (:func:`super_steps`); with ``params.freeze``
+    only the moving part of the band (:func:`live_band`), whose region it then updates (:func:`mark_moving`).
 
     Returns the rate evaluations (sweeps over the band) and the scratch (grown when the band outgrew it).
     """
@@ -220,7 +220,8 @@ def advance(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: 
     if work.size < need:
         work = np.empty(2 * need)
     band, coords = live_band(ws, p)
-    before = state.phi.ravel()[band]
+    freezing = p.freeze > 0.0 and not ws.compressible
+    before = state.phi.ravel()[band] if freezing else None
     s, m = super_steps(a, n_iter, solid, p)
     if s == 1:
         _kernels.evolve(as3d(state.phi), solid.psi3, band, coords, a, p.b, dx, dt, n_iter, kcap, work)
@@ -229,9 +230,8 @@ def advance(ws: Workspace, state: PQSState, solid: Solid, params: PQSParams, a: 
         _kernels.evolve_rkl2(as3d(state.phi), solid.psi3, band, coords, a, p.b, dx, n_iter * dt / m, s, m, kcap,
                              work)
         evaluations = m * s
-    if p.freeze > 0.0 and not ws.compressible:
+    if freezing:
         mark_moving(ws, state, solid, p, band, before)
-    ws.live = band.size
     return evaluations, work
 
 
