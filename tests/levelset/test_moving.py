@@ -10,6 +10,9 @@ from poregas.levelset.reinit import BandScratch, reinit_with_band
 from poregas.levelset.relax import Workspace, local_rebuild
 from poregas.levelset.state import PQSParams, PQSState
 
+# freeze is an option, off by default: its tests stay out of the default suite's time (run with -m slow)
+pytestmark = pytest.mark.slow
+
 
 @pytest.mark.parametrize("shape", [(13, 9, 7), (10, 11, 1), (5, 6, 8)])
 @pytest.mark.parametrize("reach", [1, 2, 4])
