@@ -345,6 +345,19 @@ def level(x: np.ndarray, ids: np.ndarray, box) -> float:
     return float(x[ids, ax].mean() - box.origin[ax])
 
 
+def dry_rest(config: ConsolidationConfig, grains: tuple, dt: float) -> tuple[DEMSimulation, np.ndarray, float]:
+    """A fresh dry simulation of the sample ``(x, r, box)`` brought to rest at ``confining`` (records of 200
+    steps): ``(sim, the grains touching the upper wall, their mean height above the lower wall)``. Cost: one DEM
+    rest."""
+    x, r, box = grains
+    top = f"{AXES[box.dim - 1]}+"
+    sim = _carried((x, r, box), _material(config), dt, steps_per_record=200)
+    consolidate(sim, Control(wall_stress={top: config.confining}), {f"wall_stress_{top}": config.confining})
+    s = sim.state
+    ids = top_grains(s.x, r, s)
+    return sim, ids, level(s.x, ids, s)
+
+
 def constrained_modulus(
     config: ConsolidationConfig, grains: tuple, dt: float
 ) -> tuple[float, int, tuple, np.ndarray, dict | None]:
@@ -360,14 +373,11 @@ def constrained_modulus(
     (:func:`~poregas.dem.consolidation_gauge.gauge_layers` at the rest), ``modulus`` ``M_g`` and the layers'
     heights above the lower wall ``before`` and ``after`` the step.
     """
-    x, r, box = grains
+    _, r, box = grains
     ax = box.dim - 1
     top = f"{AXES[ax]}+"
-    sim = _carried((x, r, box), _material(config), dt, steps_per_record=200)
-    consolidate(sim, Control(wall_stress={top: config.confining}), {f"wall_stress_{top}": config.confining})
+    sim, ids, h0 = dry_rest(config, grains, dt)
     s = sim.state
-    ids = top_grains(s.x, r, s)
-    h0 = level(s.x, ids, s)
     layers = gauge_layers(s.x, r, s, config.gauge) if config.gauge else None
     before = None if layers is None else _layer_heights(s.x, layers, s)
     rest = len(s.rows)
