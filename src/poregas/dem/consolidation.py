@@ -47,7 +47,10 @@ DEM steps), a lagged spring of stiffness about ``K_f A^2 / V``: the fluid
 step is kept within :meth:`~poregas.dem.fluid_dem.FluidDEM.fluid_time_step`
 (``grain_steps`` lowered to fit; at the default ``bulk_modulus`` it is 1).
 Beyond it the grains jiggle and the sample creeps on (100 disks with a fluid
-step 9x the limit settled 2-10x its drained settlement). The first
+step 9x the limit settled 2-10x its drained settlement). Within the limit a sample whose dry contact network
+carries the step only in a fragile state still settles on (2-D seed 2 of 100 disks: 14x): the fluid forces
+disturb it and it gives way; :func:`poregas.dem.consolidation_kick.carries_load` tells such a sample from one
+that carries its load. The first
 ``T_v`` after the step is inertial: the load crosses the sample as a damped
 wave (a period ``4 H / sqrt((M + K_f / n) / (rho_s (1 - n)))``, the summary's
 ``wave_period``, about 300 DEM steps at 100 disks), so Terzaghi's curve is followed once that is short against ``t``.
