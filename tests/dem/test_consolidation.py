@@ -105,8 +105,10 @@ def test_consolidation_over_the_issue_window_settles_to_the_drained_settlement(s
     # 10.4 (seed 3). The samples are those of the first seeds that carry their load step
     # (poregas.dem.consolidation_kick.carries_load): seed 2 of today's packs does not (a small force kick of the
     # dry sample settles it 1.0-14x its drained settlement) and in the coupled run it settled 14x (issue 13):
-    # the fluid forces disturb a fragile contact network, which gives way; seeds 1, 3, 4 meet the bounds
-    # (U(1.5) - U_T(1.5) on seed 4: -0.000, max |U - U_T| 0.045)
+    # the fluid forces disturb a fragile contact network, which gives way. On today's packs the samples are seeds
+    # 1, 3, 4: U(1.5) - U_T(1.5) -0.020, -0.071, -0.000, max |U - U_T| 0.021, 0.097, 0.045: seed 3 FAILS the
+    # end-state bound (the same at 74d06d7, where seed 2 failed first): not a collapse but a slower drainage
+    # than its predicted c_v (U behind by 0.08-0.10 from T_v 0.25 on, 660 Pa of mean excess pressure left at 1.5)
     samples = []
     for k in range(6):
         config = ConsolidationConfig(
