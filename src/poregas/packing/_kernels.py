@@ -60,21 +60,15 @@ def minimum_image(t, length, periodic):
 
 
 @njit(cache=True)
-def displacement2(i, x, x_ref, lengths, periodic):
-    """Squared minimum-image displacement ``|x_i - x_ref_i|^2`` of grain ``i``. O(d)."""
-    s = 0.0
-    for k in range(x.shape[1]):
-        t = minimum_image(x[i, k] - x_ref[i, k], lengths[k], periodic[k])
-        s += t * t
-    return s
-
-
-@njit(cache=True)
 def max_displacement2(x, x_ref, lengths, periodic):
     """Largest squared minimum-image displacement ``|x_i - x_ref_i|^2`` over the grains. O(n d)."""
+    n, d = x.shape
     best = 0.0
-    for i in range(x.shape[0]):
-        s = displacement2(i, x, x_ref, lengths, periodic)
+    for i in range(n):
+        s = 0.0
+        for k in range(d):
+            t = minimum_image(x[i, k] - x_ref[i, k], lengths[k], periodic[k])
+            s += t * t
         if s > best:
             best = s
     return best

@@ -19,20 +19,6 @@ array and copies them in block order, so it gives exactly the pairs, in exactly
 the order, of the serial :func:`poregas.packing._kernels.build_pairs`. Every cut
 (pair ranges, grain blocks) depends on the sizes only, never on the thread
 count, so a pack is the same bit for bit on any number of threads.
-
-The list is not rebuilt whole for a few fast grains (:func:`update_list`). Each
-grain has a reference position; the list holds every pair whose references are
-closer than ``r_i + r_j + skin``, so while every grain is within ``skin / 2`` of
-its reference no pair missing from it overlaps. When grains pass ``skin / 2``
-(far above jamming: a few hundred rattlers at the move cap while most grains
-moved a fifth of that) they become fast: their reference is moved to where they
-are and their pairs are found again, from the last full build's cell grid (the
-other grains' references are where that build put them) widened to
-``r_i + r_max + skin``, and from the other fast grains one by one, into an extra
-pair list whose forces are added after the main list's (serially, in list
-order). A full build only when the fast grains would pass ``fraction`` of ``n``
-(:func:`fast_workspace`) or the extra list is full. All of it is serial and in
-index order: the same bytes for any thread count.
 """
 
 from __future__ import annotations
@@ -53,7 +39,6 @@ from ._kernels import (
     _scan,
     _sort_by_cell,
     _wrap_cell,
-    displacement2,
     fire_mix,
     minimum_image,
     wrap,
@@ -400,7 +385,11 @@ def update_list(x, x0, r, rmax, skin, lengths, periodic, origin, grid, pj, start
     k = 0
     nf = meta[0]
     for i in range(n):
-        if displacement2(i, x, x0, lengths, periodic) > half2:
+        s = 0.0
+        for a in range(d):
+            t = minimum_image(x[i, a] - x0[i, a], lengths[a], periodic[a])
+            s += t * t
+        if s > half2:
             if k >= new.shape[0] or (not fast[i] and nf >= flist.shape[0]):
                 return False
             new[k] = i

@@ -81,11 +81,7 @@ the later early stages' 141 builds fall to 70, 61.2 s CPU against 69.0 s, porosi
 since in the first stage they travel far from their cell order (10^6: a build at the
 end of stage 0 took 9.5 s on that order, 1.0 s re-sorted; stage 0 itself, 792
 steps, took 207 s CPU with the re-sorts against 199 s without at a load of 17, no gain
-shown: its steps, not its builds, are its cost); and a grain that passes half the skin has its own pairs found
-again instead of the whole list being rebuilt, until ``FAST_FRACTION`` (1 %) of the grains did
-(:func:`poregas.packing._kernels_fire.update_list`; exact: every pair within reach listed at every step; 10^5
-normal std/mean 0.5, seed 0, one thread, side by side: 60.7 s CPU against 68.8 s, 64 full builds against about
-144, 3,388 steps against 3,414, porosity 0.32569 against 0.32572). The measurements behind
+shown: its steps, not its builds, are its cost). The measurements behind
 these choices, and what was tried and not kept, are in ``benchmarks/README.md``
 ("Packing cost against N").
 """
