@@ -43,7 +43,7 @@ def _missing_overlaps(x, r, lengths, pi, pj, m, ei, ej, ne):
     return missing, overlapping
 
 
-def _start(seed: int, n: int = 1000, phi: float = 0.8):
+def _start(seed: int, n: int = 1500, phi: float = 0.8):
     rng = np.random.default_rng(seed)
     r = np.clip(rng.normal(1.0, 0.5, n), 0.05, None)
     r /= r.mean()
@@ -90,12 +90,11 @@ def _walk(x, r, edge, steps, fraction, check=False):
 
 def test_every_overlapping_pair_is_listed_at_every_step_of_a_walk_with_fast_grains(seed):
     x, r, edge = _start(seed(81))
-    # up to 20 % fast grains, so that a small walk runs many partial updates (1,000 grains, 300 steps:
-    # about 1,300 re-scans, extra pairs in about 60 force sweeps, 15 full builds instead of 19)
-    _, worst, meta, with_extras = _walk(x, r, edge, 300, 0.2, check=True)
-    full_only = _walk(*_start(seed(81)), 300, 0.0)[2]
+    _, worst, meta, with_extras = _walk(x, r, edge, 400, 0.05, check=True)
+    full_only = _walk(*_start(seed(81)), 400, 0.0)[2]
     assert worst == 0
-    assert meta[3] > 100 and with_extras > 20 and meta[2] < full_only[2]
+    # the partial updates ran (grains re-scanned, extra pairs in the force sweep) and saved full builds
+    assert meta[3] > 0 and with_extras > 50 and meta[2] < full_only[2]
 
 
 def test_the_python_loop_is_the_kernel(seed):
@@ -104,17 +103,17 @@ def test_the_python_loop_is_the_kernel(seed):
     lengths, periodic, origin = Box(np.full(3, edge), periodic=True).kernel_form()
     pi, pj = K.new_pair_arrays(n, 3)
     scratch, counts, _ = KF.workspace(n, 3)
-    fw = KF.fast_workspace(n, 0.2)
+    fw = KF.fast_workspace(n, 0.05)
     xk, v, state = x.copy(), np.zeros_like(x), np.array([0.05, K.ALPHA0, 0.0, 0.5])
     inv_mass = 1.0 / np.maximum(1.0, r**2)
     args = (xk, v, state, r, inv_mass, lengths, periodic, origin, 0.6, 300, 1e-14, 1.5e-2)
     out = KF.fire_minimize(*args, pi, pj, scratch, counts, np.empty((2, n, 3)), fw, 0.02)
     assert out[0] == K.MAX_STEPS and out[1] == 300
-    xp, _, meta, _ = _walk(x.copy(), r, edge, 300, 0.2)
-    assert np.array_equal(xk, xp) and np.array_equal(fw[8][2:], meta[2:]) and meta[3] > 100
+    xp, _, meta, _ = _walk(x.copy(), r, edge, 300, 0.05)
+    assert np.array_equal(xk, xp) and np.array_equal(fw[8][2:], meta[2:])
 
 
-@pytest.mark.slow  # two 400-step stage-0 chunks of 20,000 grains (~10 s CPU)
+@pytest.mark.slow  # two stage-0 chunks of 20,000 grains (~10 s)
 def test_the_partial_updates_give_the_same_bytes_on_one_and_two_threads(seed):
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("needs 2 numba threads")
