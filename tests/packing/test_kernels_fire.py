@@ -59,8 +59,7 @@ def _minimise(x, r, edge, kernel, nf=1, inv_mass=None):
         out = K.fire_minimize(*args)
     else:
         scratch, counts, _ = KF.workspace(x.shape[0], dim)
-        fw = KF.fast_workspace(x.shape[0], 0.0)  # every update a full build: the serial rule
-        out = KF.fire_minimize(*args, scratch, counts, np.empty((nf, x.shape[0], dim)), fw)
+        out = KF.fire_minimize(*args, scratch, counts, np.empty((nf, x.shape[0], dim)))
     return out, x
 
 

@@ -31,14 +31,12 @@ from ._kernels import (
     MAX_STEPS,
     OUTSIDE,
     RELAXED,
-    _axis_range,
     _cell_of,
     _cell_shape,
     _forces2,
     _forces3,
     _scan,
     _sort_by_cell,
-    _wrap_cell,
     fire_mix,
     minimum_image,
     wrap,
@@ -52,8 +50,6 @@ PAIR_BLOCKS = 2
 SPLIT_FROM = 20_000
 #: Scratch slots per grain of the threaded build (a block that needs more asks for a larger scratch).
 SCRATCH_PER_GRAIN = 16
-#: Extra pair slots per fast grain (a re-scan finds ~15 pairs within the early skin; overflow: a full build).
-EXTRA_PER_FAST = 64
 
 
 def workspace(n: int, d: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -100,16 +96,10 @@ def build_pairs_threaded(x, r, skin, lengths, periodic, origin, pi, pj, scratch,
     ``needed`` > 0 the scratch slots per block the fullest block needed, when it
     did not fit (then ``m`` is 0). O(n) for a dense pack.
     """
+    n = x.shape[0]
     bad, nc, hc, count, order, xw = _cell_grid_threaded(x, r, skin, lengths, periodic, origin)
     if bad >= 0:
         return -1 - bad, 0
-    return _pairs_from_grid(x, r, skin, lengths, periodic, nc, hc, count, order, xw, pi, pj, scratch, counts)
-
-
-@njit(parallel=True, cache=True)
-def _pairs_from_grid(x, r, skin, lengths, periodic, nc, hc, count, order, xw, pi, pj, scratch, counts):
-    """The pairs of :func:`build_pairs_threaded` from its cell grid (``_cell_grid``'s returns); its returns."""
-    n = x.shape[0]
     nb = max(1, (n + BLOCK - 1) // BLOCK)
     per = scratch.shape[0] // nb
     filled = np.zeros(nb, np.int64)
@@ -258,189 +248,10 @@ def step(x, v, f, x0, inv_mass, dt, a1, c, lengths, periodic, max_move):
     return part.max()
 
 
-def fast_workspace(n: int, fraction: float) -> tuple:
-    """The state of :func:`fire_minimize`'s partial list updates: up to ``fraction * n`` fast grains.
-
-    ``(fast, flist, new, ei, ej, head, nxt, start, meta)``: a flag per grain, the
-    fast grains, the scratch of one update's new ones, the extra pairs (``ei[p]``
-    the grain whose re-scan found the pair, ``ej[p]`` the other), a linked list of
-    each fast grain's extra pairs (``head``, ``nxt``), the main list's offsets per
-    grain (``start``, n + 1) and ``meta = [fast grains, extra pairs, full builds, re-scans]`` (the last two
-    counted over the workspace's life).
-    ``fraction`` 0: every update is a full build (the serial kernels' rule).
-    Memory ``(17 + (16 + 24 EXTRA_PER_FAST) fraction) n`` bytes (33 n at 1 %).
-    """
-    nf = int(fraction * n)
-    ne = nf * EXTRA_PER_FAST
-    return (
-        np.zeros(n, np.bool_),
-        np.empty(nf, np.int64),
-        np.empty(nf, np.int64),
-        np.empty(ne, np.int64),
-        np.empty(ne, np.int64),
-        np.full(n, -1, np.int64),
-        np.empty(ne, np.int64),
-        np.zeros(n + 1, np.int64),
-        np.zeros(4, np.int64),
-    )
-
-
 @njit(cache=True)
-def _listed(i, j, r, pj, start, fw):
-    """True when the pair ``(i, j)`` is in the main list or among the extra pairs. O(pairs of i and j)."""
-    fast, head, nxt, ej = fw[0], fw[5], fw[6], fw[4]
-    a, b = (i, j) if r[j] < r[i] or (r[j] == r[i] and j > i) else (j, i)  # the grain whose scan lists it
-    for t in range(start[a], start[a + 1]):
-        if pj[t] == b:
-            return True
-    for a, b in ((i, j), (j, i)):
-        if fast[a]:
-            p = head[a]
-            while p >= 0:
-                if ej[p] == b:
-                    return True
-                p = nxt[p]
-    return False
-
-
-@njit(cache=True)
-def _near(i, j, x0, r, skin, lengths, periodic):
-    """True when the references of ``i`` and ``j`` are closer than ``r_i + r_j + skin`` (the list's test)."""
-    s = 0.0
-    for k in range(x0.shape[1]):
-        t = minimum_image(x0[j, k] - x0[i, k], lengths[k], periodic[k])
-        s += t * t
-    cut = r[i] + r[j] + skin
-    return s < cut * cut
-
-
-@njit(cache=True)
-def _add_pair(i, j, r, pj, start, fw):
-    """Adds ``(i, j)`` to the extra pairs unless listed; returns False when the extra arrays are full."""
-    if _listed(i, j, r, pj, start, fw):
-        return True
-    ei, ej, head, nxt, meta = fw[3], fw[4], fw[5], fw[6], fw[8]
-    e = meta[1]
-    if e >= ei.shape[0]:
-        return False
-    ei[e] = i
-    ej[e] = j
-    nxt[e] = head[i]
-    head[i] = e
-    meta[1] = e + 1
-    return True
-
-
-@njit(cache=True)
-def _rescan(i, x0, r, rmax, skin, lengths, periodic, origin, grid, pj, start, fw):
-    """Lists every pair of grain ``i`` whose references are within ``r_i + r_j + skin``: the grains not fast
-    from the last build's cell grid (their reference is where it put them), the fast ones one by one.
-    Returns False when the extra arrays are full. O(grains within ``r_i + r_max + skin`` + fast grains)."""
-    nc, hc, count, order = grid
-    fast, flist, meta = fw[0], fw[1], fw[8]
-    d = x0.shape[1]
-    lo = np.zeros(3, np.int64)
-    hi = np.zeros(3, np.int64)
-    wr = np.zeros(3, np.bool_)
-    cut = r[i] + rmax + skin
-    for k in range(d):
-        u = (x0[i, k] - origin[k]) * (1.0 / lengths[k])
-        if periodic[k]:
-            u -= np.floor(u)
-        lo[k], hi[k], wr[k] = _axis_range(u * lengths[k], cut, hc[k], nc[k], periodic[k])
-    for a in range(lo[0], hi[0] + 1):
-        aa = _wrap_cell(a, nc[0], wr[0])
-        for b in range(lo[1], hi[1] + 1):
-            base = (aa * nc[1] + _wrap_cell(b, nc[1], wr[1])) * nc[2]
-            for c in range(lo[2], hi[2] + 1):
-                q = base + _wrap_cell(c, nc[2], wr[2])
-                for t in range(count[q], count[q + 1]):
-                    j = order[t]
-                    near = not fast[j] and _near(i, j, x0, r, skin, lengths, periodic)
-                    if near and not _add_pair(i, j, r, pj, start, fw):
-                        return False
-    for q in range(meta[0]):
-        j = flist[q]
-        near = j != i and _near(i, j, x0, r, skin, lengths, periodic)
-        if near and not _add_pair(i, j, r, pj, start, fw):
-            return False
-    return True
-
-
-@njit(cache=True)
-def update_list(x, x0, r, rmax, skin, lengths, periodic, origin, grid, pj, start, fw):
-    """Keeps the pair list exact after a step in which some grain moved more than ``skin / 2`` from its reference.
-
-    The grains past ``skin / 2`` (in index order) become fast: their reference is
-    set to where they are and their pairs are found again (:func:`_rescan`), so
-    every grain is again within ``skin / 2`` of its reference and every pair whose
-    references are within ``r_i + r_j + skin`` is listed: no pair missing from the
-    list can overlap. Returns False (nothing changed but references and flags of
-    this update: the caller does a full build) when the fast grains would exceed
-    the workspace or the extra pairs overflow. O(n d) plus the re-scans.
-    """
-    fast, flist, new, meta = fw[0], fw[1], fw[2], fw[8]
-    n, d = x.shape
-    half2 = 0.25 * skin * skin
-    k = 0
-    nf = meta[0]
-    for i in range(n):
-        s = 0.0
-        for a in range(d):
-            t = minimum_image(x[i, a] - x0[i, a], lengths[a], periodic[a])
-            s += t * t
-        if s > half2:
-            if k >= new.shape[0] or (not fast[i] and nf >= flist.shape[0]):
-                return False
-            new[k] = i
-            k += 1
-            if not fast[i]:
-                nf += 1
-    for q in range(k):
-        i = new[q]
-        for a in range(d):
-            x0[i, a] = x[i, a]
-        if not fast[i]:
-            fast[i] = True
-            flist[meta[0]] = i
-            meta[0] += 1
-    meta[3] += k
-    for q in range(k):
-        if not _rescan(new[q], x0, r, rmax, skin, lengths, periodic, origin, grid, pj, start, fw):
-            return False
-    return True
-
-
-@njit(parallel=True, cache=True)
-def full_build(x, x0, r, skin, lengths, periodic, origin, pi, pj, scratch, counts, fw):
-    """Builds the whole list (:func:`build_pairs_threaded`'s returns ``m, need``), sets every reference to
-    ``x`` and clears the fast grains and extra pairs; also returns the cell grid. O(n)."""
-    bad, nc, hc, count, order, xw = _cell_grid_threaded(x, r, skin, lengths, periodic, origin)
-    grid = (nc, hc, count, order)
-    if bad >= 0:
-        return -1 - bad, 0, grid
-    m, need = _pairs_from_grid(x, r, skin, lengths, periodic, nc, hc, count, order, xw, pi, pj, scratch, counts)
-    fast, flist, head, start, meta = fw[0], fw[1], fw[5], fw[7], fw[8]
-    for q in range(meta[0]):
-        fast[flist[q]] = False
-        head[flist[q]] = -1
-    meta[0] = 0
-    meta[1] = 0
-    meta[2] += 1
-    if need == 0 and 0 <= m <= pi.shape[0]:
-        for i in range(x.shape[0]):
-            start[i + 1] = start[i] + counts[i]
-    x0[:] = x
-    return m, need, grid
-
-
-@njit(cache=True)
-def extra_forces(x, r, lengths, periodic, fw, f):
-    """Forces of the extra pairs added into ``f`` (serial, in list order); (energy, contacts, sum of overlaps)."""
-    ne = fw[8][1]
-    if x.shape[1] == 3:
-        return _forces3(x, r, lengths, periodic, fw[3], fw[4], 0, ne, f)
-    return _forces2(x, r, lengths, periodic, fw[3], fw[4], 0, ne, f)
+def _rebuild(x, r, skin, lengths, periodic, origin, pi, pj, scratch, counts):
+    wrap(x, lengths, periodic, origin)
+    return build_pairs_threaded(x, r, skin, lengths, periodic, origin, pi, pj, scratch, counts)
 
 
 @njit(cache=True)
@@ -462,7 +273,6 @@ def fire_minimize(
     scratch,
     counts,
     fb,
-    fw,
     max_move=np.inf,
 ):
     """:func:`poregas.packing._kernels.fire_minimize` on threads (its arguments, rules and returns).
@@ -474,8 +284,7 @@ def fire_minimize(
     """
     n = x.shape[0]
     x0 = x.copy()
-    rmax = r.max()
-    m, need, grid = full_build(x, x0, r, skin, lengths, periodic, origin, pi, pj, scratch, counts, fw)
+    m, need = build_pairs_threaded(x, r, skin, lengths, periodic, origin, pi, pj, scratch, counts)
     if need > 0:
         return MAX_STEPS, 0, 0.0, 0, 0.0, -2 - need
     if m < 0:
@@ -501,9 +310,8 @@ def fire_minimize(
             break
         a1, c, dt, alpha, npos = fire_mix(pw, vv, ff, dt, alpha, npos, dtmax)
         moved = step(x, v, f, x0, inv_mass, dt, a1, c, lengths, periodic, max_move)
-        if moved > half2 and not update_list(x, x0, r, rmax, skin, lengths, periodic, origin, grid, pj, fw[7], fw):
-            wrap(x, lengths, periodic, origin)
-            m, need, grid = full_build(x, x0, r, skin, lengths, periodic, origin, pi, pj, scratch, counts, fw)
+        if moved > half2:
+            m, need = _rebuild(x, r, skin, lengths, periodic, origin, pi, pj, scratch, counts)
             if need > 0 or m < 0 or m > pi.shape[0]:
                 nstep += 1
                 state[0] = dt
@@ -511,12 +319,8 @@ def fire_minimize(
                 state[2] = npos
                 code = -2 - need if need > 0 else m
                 return (OUTSIDE if m < 0 else MAX_STEPS), nstep, u, nco, 0.0, code
+            x0[:] = x
         u, nco, sov = forces_split(x, r, lengths, periodic, pi, pj, m, fb)
-        if fw[8][1] > 0:
-            u2, nco2, sov2 = extra_forces(x, r, lengths, periodic, fw, f)
-            u += u2
-            nco += nco2
-            sov += sov2
         nstep += 1
     wrap(x, lengths, periodic, origin)
     state[0] = dt

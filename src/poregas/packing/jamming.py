@@ -111,7 +111,6 @@ GOAL_RATIO = 0.2  # the secant step aims the next stage's mean overlap at this f
 MAX_MOVE_EARLY = 0.02  # a grain's largest move per FIRE step (mean radii) in the early stages (threaded path)
 _MAX_STAGES = 400
 _CHUNK = 1000  # FIRE steps per serial kernel call (progress-bar granularity)
-FAST_FRACTION = 0.01  # most grains (fraction) whose pairs the threaded FIRE re-finds between full builds
 RESORT_STEPS = 200  # FIRE steps per threaded kernel call, the grains re-sorted by cell after each
 _START_OVERLAP = 1.0  # mean overlap (mean radii) the progress bar counts from: random grains overlap by ~R
 
@@ -133,7 +132,6 @@ class Minimiser:
         self.threaded = n >= KF.SPLIT_FROM
         self.scratch, self.counts, self.fb = KF.workspace(n, dim) if self.threaded else (None, None, None)
         self.chunk = RESORT_STEPS if self.threaded else _CHUNK
-        self.fw = KF.fast_workspace(n, FAST_FRACTION) if self.threaded else None
 
     def _grow(self, needed: int) -> None:
         cap = int(needed * 1.25) + 64
@@ -157,7 +155,7 @@ class Minimiser:
             args = (g.x, v, state, r, g.inv_mass, lengths, periodic, origin, skin, chunk, u_tol, f_tol)
             if self.threaded:
                 status, steps, _u, _nco, mean_ov, m = KF.fire_minimize(
-                    *args, self.pi, self.pj, self.scratch, self.counts, self.fb, self.fw, max_move
+                    *args, self.pi, self.pj, self.scratch, self.counts, self.fb, max_move
                 )
             else:
                 status, steps, _u, _nco, mean_ov, m = K.fire_minimize(*args, self.pi, self.pj)
