@@ -10,15 +10,17 @@ model, the uniaxial, isochoric and consolidation tests).
 
 from .compaction import CompactionResult, coordination_number, dem_compaction
 from .consolidation import ConsolidationConfig, ConsolidationResult, consolidation_job, terzaghi_degree
+from .consolidation_gauge import terzaghi_gauge_degree
+from .consolidation_kick import carries_load
 from .contacts import BrokenBonds, Contacts
 from .control import Control
 from .fluid import Fluid
 from .fluid_dem import FluidDEM, FluidDEMResult, FluidDEMState, FluidStep
 from .fluid_forces import fluid_forces
-from .isochoric import IsochoricConfig, IsochoricResult, isochoric_job
 from .fluid_mesh import FluidMesh, build_fluid_mesh
 from .fluid_network import fluid_geometry, permeability
 from .grains import MAX_OVERLAP, Grains, as_grains, spatial_order
+from .isochoric import IsochoricConfig, IsochoricResult, isochoric_job
 from .job import TriaxialConfig, triaxial_job
 from .material import Material, critical_time_step, grain_inertia, grain_mass, grain_time_steps, scaled_masses
 from .simulation import DEMInstability, DEMResult, DEMSimulation, DEMState
@@ -55,6 +57,7 @@ __all__ = [
     "UniaxialResult",
     "as_grains",
     "build_fluid_mesh",
+    "carries_load",
     "consolidation_job",
     "coordination_number",
     "critical_time_step",
@@ -73,6 +76,7 @@ __all__ = [
     "scaled_masses",
     "spatial_order",
     "terzaghi_degree",
+    "terzaghi_gauge_degree",
     "triaxial_job",
     "uniaxial_job",
 ]
