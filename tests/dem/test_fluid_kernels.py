@@ -9,7 +9,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
-from poregas.dem import _kernels_fluid
+from poregas.dem import _kernels_fluid, _kernels_solve
 from poregas.dem.fluid import Fluid
 from poregas.dem.fluid_mesh import build_fluid_mesh
 from poregas.dem.fluid_network import _LDLT, _factorise, fluid_geometry
@@ -63,5 +63,5 @@ def test_supernodal_solve_matches_an_independent_sparse_solve(seed):
     rhs = np.random.default_rng(seed(34)).standard_normal(t)
     ref = spsolve(mat, rhs)
     assert np.allclose(lu.solve(rhs), ref, rtol=0, atol=1e-10 * np.abs(ref).max())
-    x32 = _kernels_fluid.supernodal_solve(lu.first, lu.rptr, lu.rows, lu.vptr, lu.val32, lu.diag, lu.perm, rhs)
+    x32 = _kernels_solve.supernodal_solve(lu.first, lu.rptr, lu.rows, lu.vptr, lu.val32, lu.diag, lu.perm, rhs)
     assert np.allclose(x32, ref, rtol=0, atol=1e-4 * np.abs(ref).max())  # float32 entries: a preconditioner

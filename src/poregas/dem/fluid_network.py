@@ -43,7 +43,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from ..network.tessellation import face_vertices
-from . import _kernels_fluid
+from . import _kernels_fluid, _kernels_solve
 from .fluid import Fluid, apertures, conductances
 from .fluid_mesh import FluidMesh, throat_gaps
 
@@ -79,9 +79,9 @@ class _LDLT:
 
     With SuperLU's symmetric mode and diagonal pivots the row and column permutations agree and
     ``U = D L^T`` to round-off, so only L is kept, packed by supernode (runs of columns sharing
-    their rows, :func:`poregas.dem._kernels_fluid.supernodes`: 86 % of the 0.76 M entries of a
+    their rows, :func:`poregas.dem._kernels_solve.supernodes`: 86 % of the 0.76 M entries of a
     6,100-domain factor are in supernodes 16 columns wide or more) and solved over dense blocks
-    (:func:`poregas.dem._kernels_fluid.supernodal_solve`: 0.7 ms of CPU for those 6,100 domains,
+    (:func:`poregas.dem._kernels_solve.supernodal_solve`: 0.7 ms of CPU for those 6,100 domains,
     half the time of one entry at a time); the preconditioner is exactly symmetric. The direct solve
     (:meth:`solve`) uses the float64 entries, the conjugate gradients their float32 copy (:attr:`val32`).
     """
@@ -92,8 +92,8 @@ class _LDLT:
         low = lu.L.tocsc()
         low.sort_indices()
         ptr, row = low.indptr.astype(np.int64), low.indices.astype(np.int64)
-        self.first, self.rptr, self.rows, self.vptr = _kernels_fluid.supernodes(ptr, row)
-        self.val = _kernels_fluid.supernode_values(ptr, np.ascontiguousarray(low.data), self.first, self.rptr,
+        self.first, self.rptr, self.rows, self.vptr = _kernels_solve.supernodes(ptr, row)
+        self.val = _kernels_solve.supernode_values(ptr, np.ascontiguousarray(low.data), self.first, self.rptr,
                                                    self.vptr)
         #: the entries rounded to float32: the conjugate gradients' preconditioner (still exactly symmetric and
         #: positive definite; 0.6 against 0.7 ms a solve, the same iterations on moving grains)
@@ -103,7 +103,7 @@ class _LDLT:
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """``A^-1 b`` through the factor. O(nnz(L))."""
-        return _kernels_fluid.supernodal_solve(self.first, self.rptr, self.rows, self.vptr, self.val, self.diag,
+        return _kernels_solve.supernodal_solve(self.first, self.rptr, self.rows, self.vptr, self.val, self.diag,
                                                self.perm, np.ascontiguousarray(b, dtype=np.float64))
 
 
@@ -322,7 +322,7 @@ class FluidLinearSolver:
         gives), is below ``tolerance`` times their largest magnitude.
         """
         lu = self._lu
-        x, k, ok = _kernels_fluid.preconditioned_cg(diag, off, pat.ptr, pat.col, rhs, x0, lu.first, lu.rptr, lu.rows,
+        x, k, ok = _kernels_solve.preconditioned_cg(diag, off, pat.ptr, pat.col, rhs, x0, lu.first, lu.rptr, lu.rows,
                                                     lu.vptr, lu.val32, lu.diag, lu.perm, self.tolerance,
                                                     self.max_iterations)
         self.iterations += k
