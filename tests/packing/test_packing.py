@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from poregas.packing import Box, Packing
+from poregas.packing.overlaps import cell_list_candidates
 
 
 def _cubic_lattice(n=4, r=0.5):
@@ -144,12 +145,12 @@ def test_overlaps_from_the_cell_list_are_the_kd_trees_answer_bit_for_bit(distrib
     kd, ov = kd[keep], ov[keep]
     order = np.lexsort((kd[:, 1], kd[:, 0]))
     assert len(pairs) > pack.n and np.array_equal(pairs, kd[order]) and np.array_equal(overlap, ov[order])
-    assert grown._cell_list_candidates() is not None
+    assert cell_list_candidates(grown.centers, grown.radii, grown.box) is not None
 
 
 def test_a_periodic_box_too_small_for_the_cell_list_takes_the_kd_trees():
     box = Box([4.0, 4.0, 4.0], periodic=True)
     pack = Packing([[0.5, 1.0, 1.0], [3.0, 1.0, 1.0], [2.0, 3.0, 3.0]], [1.1, 1.0, 0.2], box)
-    assert pack._cell_list_candidates() is None
+    assert cell_list_candidates(pack.centers, pack.radii, pack.box) is None
     pairs, overlap = pack.overlapping_pairs()
     assert pairs.tolist() == [[0, 1]] and overlap == pytest.approx([0.6], abs=1e-12)

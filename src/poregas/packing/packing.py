@@ -8,9 +8,8 @@ from functools import cached_property
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from . import _kernels as K
 from .box import Box, format_bounds, format_option
-from .neighbours import cell_order
+from .overlaps import cell_list_candidates
 from .stats import trask_sorting
 
 #: Largest grain overlap accepted by ``read_packing`` and ``extract_network``, as a
@@ -293,7 +292,7 @@ class Packing:
 
     @cached_property
     def _overlaps(self) -> tuple[np.ndarray, np.ndarray]:
-        pairs = self._cell_list_candidates()
+        pairs = cell_list_candidates(self.centers, self.radii, self.box)
         if pairs is None:
             pairs = self._kd_candidates()
         if pairs.size == 0:
@@ -304,35 +303,6 @@ class Packing:
         pairs, overlap = pairs[keep], overlap[keep]
         order = np.lexsort((pairs[:, 1], pairs[:, 0]))
         return pairs[order], overlap[order]
-
-    def _cell_list_candidates(self) -> np.ndarray | None:
-        """Pairs closer than ``ri + rj`` plus a round-off skin, ``i < j``, by the cell list; None where it
-        does not apply (the two largest radii plus the skin reach half a periodic length). O(N) for a dense
-        pack."""
-        r = self.radii
-        skin = 2e-12 * float(r.max())
-        per = self.box.periodic
-        reach = float(np.sort(r)[-2:].sum()) + skin if r.size >= 2 else 0.0
-        if per.any() and reach >= 0.5 * float(self.box.lengths[per].min()):
-            return None
-        lengths, periodic, origin = self.box.kernel_form()
-        if not per.all():  # wall axes: the cell grid spans the centres (no wrap, plain separations there)
-            lo = np.minimum(origin, self.centers.min(axis=0))
-            hi = np.maximum(origin + lengths, self.centers.max(axis=0))
-            origin = np.where(per, origin, lo)
-            lengths = np.where(per, lengths, np.maximum(hi - lo, float(r.max())))
-        k = cell_order(self.centers, origin, lengths, 2.0 * self.mean_radius + skin)
-        x, r = np.ascontiguousarray(self.centers[k]), r[k]
-        pi = np.empty(2 * r.size + 64, np.int64)
-        pj = np.empty_like(pi)
-        while True:
-            m = K.build_pairs(x, r, skin, lengths, periodic, origin, pi, pj)
-            if m < 0:  # unreachable: centres are finite and the wall axes span them
-                raise RuntimeError(f"packing: the cell list refused grain {-1 - m}")
-            if m <= pi.size:
-                break
-            pi, pj = np.empty(int(m * 1.25) + 64, np.int64), np.empty(int(m * 1.25) + 64, np.int64)
-        return np.sort(np.column_stack([k[pi[:m]], k[pj[:m]]]), axis=1)
 
     def _kd_candidates(self) -> np.ndarray:
         """Pairs within reach of their radius classes' largest radii (factors of 2), ``i < j``, by KD-trees.
