@@ -26,10 +26,15 @@ the depth average of Terzaghi's isochrone over the gauge (``z_1 = 0, z_2 = 1`` g
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from .consolidation import ConsolidationConfig
+
 __all__ = [
+    "gauge_fields",
     "gauge_layers",
     "gauge_length",
     "gauge_properties",
@@ -84,3 +89,45 @@ def gauge_properties(
     slope = float(np.sum(w * (z - zm) * (p - pm)) / np.sum(w * (z - zm) ** 2))
     k = viscosity * solve["flow"] / (solve["area"] * abs(slope))
     return k, float(w.sum() / (solve["area"] * (hi - lo)))
+
+
+def gauge_fields(
+    table: dict,
+    info: dict,
+    gauge: dict,
+    lengths: np.ndarray,
+    config: ConsolidationConfig,
+    viscosity: float,
+    h_dr: float,
+) -> None:
+    """Add the interior gauge's columns (``gauge_strain, gauge_degree, gauge_time_factor, gauge_terzaghi``) and
+    summary fields (``gauge_*``) to ``table`` and ``info`` in place (:mod:`~poregas.dem.consolidation_gauge`).
+    ``lengths``: the gauge's length at the step's start and at every record after it; the depths from the layers'
+    heights at the dry rest (the coupled run's start repeats it). O(records terms)."""
+    strain = 1.0 - lengths[1:] / lengths[0]
+    m_g, n_g = gauge["modulus"], gauge["porosity"]
+    e0 = config.load / (m_g + config.bulk_modulus / n_g)
+    e_inf = config.load / m_g
+    u = (strain - e0) / (e_inf - e0)
+    cv = gauge["permeability"] / (viscosity * gauge["storage"])
+    tv = cv * table["time"] / h_dr**2
+    lo, hi = gauge["before"]
+    z1, z2 = (float(np.clip((h_dr - h) / h_dr, 0.0, 1.0)) for h in (hi, lo))
+    u_t = terzaghi_gauge_degree(tv, z1, z2)
+    window = (tv > 0.005) & (tv < 1.5)
+    table.update(gauge_strain=strain, gauge_degree=u, gauge_time_factor=tv, gauge_terzaghi=u_t)
+    info.update(
+        {
+            "gauge": config.gauge,
+            "gauge_grains": [len(ids) for ids in gauge["layers"]],
+            "gauge_length": float(lengths[0]),
+            "gauge_depth": [z1, z2],
+            "gauge_modulus": m_g,
+            "gauge_permeability": gauge["permeability"],
+            "gauge_porosity": n_g,
+            "gauge_cv": cv,
+            "gauge_strain_undrained": e0,
+            "gauge_strain_final": e_inf,
+            "gauge_max_u_error": float(np.max(np.abs(u - u_t)[window])) if window.any() else None,
+        }
+    )
